@@ -1,0 +1,91 @@
+"""Result records shared by every analysis (frozen, built whole)."""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+__all__ = ["AnalysisResult", "Status", "finite_or_none", "skipped"]
+
+
+class Status(enum.StrEnum):
+    """What an analysis concluded (DESIGN.md, "Output")."""
+
+    CERTIFIED = "certified"
+    NOT_CERTIFIED = "not_certified"
+    REFUTED = "refuted"
+    CORROBORATES = "corroborates"
+    INFORMATIONAL = "informational"
+    FAILED = "failed"
+    SKIPPED = "skipped"
+
+
+def finite_or_none(x: float | None) -> float | None:
+    """JSON has no inf or NaN: a missing or non-finite result is null (DESIGN.md, "Rates")."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+@dataclass(frozen=True, slots=True)
+class AnalysisResult:
+    """The outcome of one analysis.
+
+    Attributes
+    ----------
+    name
+        The JSON key (``closed_form_paper``, ``lmi``, ...).
+    sound
+        Whether the analysis may certify (DESIGN.md, "The analyses").
+    status
+        Its conclusion.
+    reason
+        One sentence: why this status.
+    margin
+        A short human summary of its margin, for the text table.
+    record
+        The JSON object of DESIGN.md's contract for this analysis (``sound`` and ``status``
+        included), read-only.
+    data
+        Bulky data only reports need (time series); not part of the JSON contract.
+    seconds
+        Wall time of the analysis [s].
+    """
+
+    name: str
+    sound: bool
+    status: Status
+    reason: str
+    margin: str
+    record: Mapping[str, Any]
+    data: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    seconds: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "record", MappingProxyType(dict(self.record)))
+        object.__setattr__(self, "data", MappingProxyType(dict(self.data)))
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object for ``analyses.<name>``."""
+        out = dict(self.record)
+        out["sound"] = self.sound
+        out["status"] = self.status.value
+        out["reason"] = self.reason
+        return out
+
+
+def skipped(name: str, sound: bool, reason: str, keys: tuple[str, ...]) -> AnalysisResult:
+    """A result for an analysis that did not run: every contract key present and null."""
+    return AnalysisResult(
+        name=name,
+        sound=sound,
+        status=Status.SKIPPED,
+        reason=reason,
+        margin="not run",
+        record={k: None for k in keys},
+    )

@@ -1,0 +1,166 @@
+"""The ``omnicert`` command: argument parsing, exit codes and printing; nothing else.
+
+Exit codes (DESIGN.md, "Verdict"): 0 certified / valid / done, 1 refuted / invalid,
+2 input error, 3 not certified, 4 internal error.  Every exception is caught here: an input
+problem is one line on stderr with exit 2, anything unexpected is one line with exit 4, and
+no traceback reaches the user (set OMNICERT_DEBUG=1 to see it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from collections.abc import Sequence
+from typing import Any, NoReturn, TextIO
+
+from omnicert import __version__
+from omnicert.errors import InputError, OmnicertError
+
+__all__ = ["main"]
+
+EXIT_INPUT = 2
+EXIT_INTERNAL = 4
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors as exit 2 and one line (as for any input error)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(EXIT_INPUT)
+
+
+def _analyses_arg(text: str) -> list[str]:
+    from omnicert.pipeline import ANALYSES  # light: no heavy imports at module level
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    for n in names:
+        if n not in ANALYSES:
+            raise argparse.ArgumentTypeError(
+                f"unknown analysis {n!r} (allowed: {', '.join(ANALYSES)})"
+            )
+    return names
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="omnicert",
+        description=(
+            "Stability certificates for the passivity-based (ETEDPOF, eq. 29) tracking "
+            "controller of a (3,0) omnidirectional robot."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"omnicert {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("check", help="certify, refute or fail to certify a gains.yaml")
+    p.add_argument("file", help="the gains.yaml to check")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument(
+        "--analyses",
+        type=_analyses_arg,
+        default=None,
+        help="comma-separated: closed_form, linearised, lmi, simulation (default: all)",
+    )
+    p.add_argument("--output", "-o", help="write the JSON result to this file as well")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages")
+
+    sub.add_parser("schema", help="print the JSON Schema of gains.yaml")
+    return parser
+
+
+def _progress(enabled: bool, stream: TextIO) -> Any:
+    if not enabled or not stream.isatty():
+        return None
+
+    def say(message: str) -> None:
+        stream.write(f"\r\033[K… {message}")
+        stream.flush()
+
+    return say
+
+
+def _text_report(result: Any) -> str:
+    spec = result.spec
+    ref = spec.trajectory
+    lines = [
+        f"omnicert {__version__}: {spec.name} ({spec.source.path})",
+        f"reference: {ref.describe()}; n* = {ref.sup_speed_norm:.6g}, "
+        f"ρ* = {ref.sup_planar_speed:.6g} m/s, sup|φ̇*| = {ref.sup_yaw_rate:.6g} rad/s",
+        "",
+    ]
+    rows = [("analysis", "sound", "result", "margin")]
+    for a in result.analyses:
+        rows.append((a.name, "yes" if a.sound else "no", a.status.value, a.margin))
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    for r in rows:
+        lines.append("  ".join(r[i].ljust(widths[i]) for i in range(3)) + "  " + r[3])
+    lines.append("")
+    for a in result.analyses:
+        if a.status.value != "skipped":
+            lines.append(f"- {a.name}: {a.reason}")
+    for w in spec.warnings:
+        lines.append(f"warning: {w}")
+    v = result.verdict
+    lines += ["", f"VERDICT: {v.kind.value.replace('_', ' ').upper()} (exit {v.exit_code})"]
+    lines += [f"  {r}" for r in v.reasons]
+    return "\n".join(lines) + "\n"
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from omnicert.files import write_atomic
+    from omnicert.load import load_spec
+    from omnicert.pipeline import ANALYSES, check
+
+    spec = load_spec(args.file)
+    say = _progress(not args.quiet, sys.stderr)
+    result = check(spec, args.analyses or ANALYSES, progress=say)
+    if say is not None:
+        sys.stderr.write("\r\033[K")
+    payload = json.dumps(result.to_json(), indent=2, sort_keys=False, allow_nan=False) + "\n"
+    if args.output:
+        write_atomic(args.output, payload)
+    if args.format == "json":
+        sys.stdout.write(payload)
+    else:
+        sys.stdout.write(_text_report(result))
+    return int(result.verdict.exit_code)
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from omnicert.load import input_schema
+
+    sys.stdout.write(json.dumps(input_schema(), indent=2) + "\n")
+    return 0
+
+
+_COMMANDS = {"check": _cmd_check, "schema": _cmd_schema}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (never raises, except SystemExit of --help)."""
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code) if isinstance(exc.code, int) else EXIT_INPUT
+    try:
+        return _COMMANDS[args.command](args)
+    except InputError as exc:
+        sys.stderr.write(exc.one_line() + "\n")
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write("omnicert: interrupted\n")
+        return 130
+    except BrokenPipeError:
+        return 0
+    except (OmnicertError, Exception) as exc:  # noqa: BLE001 - the top of main catches all
+        if os.environ.get("OMNICERT_DEBUG"):
+            traceback.print_exc()
+        summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
+        sys.stderr.write(f"omnicert: internal error: {summary}\n")
+        return EXIT_INTERNAL

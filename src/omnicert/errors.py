@@ -1,0 +1,70 @@
+"""Exception types of omnicert (standard library only).
+
+Every failure that reaches a user is one of these, so that the CLI can map it to an exit code
+and a one-line message without a traceback (DESIGN.md, "Verdict").
+"""
+
+from __future__ import annotations
+
+__all__ = ["InputError", "InternalError", "OmnicertError", "SolverFailure"]
+
+
+class OmnicertError(Exception):
+    """Base class of every error omnicert raises on purpose."""
+
+
+class InputError(OmnicertError):
+    """A problem with a user's file, reported as ``FILE:LINE:COL: field.path: what (allowed)``.
+
+    Parameters
+    ----------
+    file
+        The file the problem is in (as the user named it).
+    line, column
+        1-based position of the offending node, or ``None`` when the problem is the whole file.
+    field
+        Dotted path of the field (``robot.wheel_radius``, ``gains.K1[2]``); empty for the file.
+    message
+        What is wrong.
+    allowed
+        What is allowed instead, shown in parentheses; empty when the message says it already.
+    """
+
+    def __init__(
+        self,
+        file: str,
+        line: int | None,
+        column: int | None,
+        field: str,
+        message: str,
+        allowed: str = "",
+    ) -> None:
+        self.file = file
+        self.line = line
+        self.column = column
+        self.field = field
+        self.message = message
+        self.allowed = allowed
+        super().__init__(self.one_line())
+
+    def one_line(self) -> str:
+        """Return the single line shown to the user."""
+        where = self.file
+        if self.line is not None:
+            where += f":{self.line}:{self.column if self.column is not None else 1}"
+        text = f"{where}: "
+        if self.field:
+            text += f"{self.field}: "
+        text += self.message
+        if self.allowed:
+            text += f" ({self.allowed})"
+        # One line, always: a message built from user data must not break the contract.
+        return " ".join(text.split())
+
+
+class SolverFailure(OmnicertError):
+    """A numerical solve that did not reach a usable optimum (status, warning or exception)."""
+
+
+class InternalError(OmnicertError):
+    """A bug: an internal contradiction between analyses, or an impossible state."""

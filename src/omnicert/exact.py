@@ -1,0 +1,130 @@
+"""Exact verification of matrix inequalities in rational arithmetic.
+
+A symmetric rational matrix M is positive definite exactly when every pivot of its LDLᵀ
+factorisation without pivoting is positive (Sylvester's criterion in factored form).  The
+pivots are computed with FLINT rationals (``fmpq``), so the answer is a proof, not a
+floating-point estimate; the smallest pivot is reported as the certificate's exact margin.
+
+Float results of solvers enter here only after rounding to rationals; problem data enters as the
+exact rationals of the user's decimals (DESIGN.md, "Exact inputs").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+from flint import fmpq, fmpq_mat
+
+__all__ = [
+    "DefinitenessProof",
+    "QMatrix",
+    "prove_positive_definite",
+    "rational_lower_bound",
+    "rational_matrix",
+    "round_symmetric",
+    "to_fraction",
+]
+
+QMatrix = fmpq_mat
+
+
+def to_fraction(q: fmpq) -> Fraction:
+    """Convert a FLINT rational to a :class:`fractions.Fraction`."""
+    return Fraction(int(q.p), int(q.q))
+
+
+def _q(x: Fraction | int | fmpq) -> fmpq:
+    if isinstance(x, fmpq):
+        return x
+    if isinstance(x, int):
+        return fmpq(x)
+    return fmpq(x.numerator, x.denominator)
+
+
+def rational_matrix(rows: Sequence[Sequence[Fraction | int | fmpq]]) -> QMatrix:
+    """Build an exact rational matrix from nested sequences of rationals."""
+    n, m = len(rows), len(rows[0])
+    return fmpq_mat(n, m, [_q(x) for row in rows for x in row])
+
+
+def round_symmetric(matrix: np.ndarray, max_denominator: int | None = None) -> QMatrix:
+    """Round a float matrix to an exactly symmetric rational one.
+
+    Each entry is taken as the exact rational of its double (or, with ``max_denominator``, its
+    best approximation with a bounded denominator) and the result is symmetrised exactly,
+    (M + Mᵀ)/2, so that the verified matrix is the one stored in a certificate.
+    """
+    n = matrix.shape[0]
+    out = fmpq_mat(n, n)
+    for i in range(n):
+        for j in range(i, n):
+            x = 0.5 * (float(matrix[i, j]) + float(matrix[j, i]))
+            f = Fraction(x) if max_denominator is None else Fraction(x).limit_denominator(max_denominator)
+            out[i, j] = out[j, i] = fmpq(f.numerator, f.denominator)
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class DefinitenessProof:
+    """Outcome of an exact LDLᵀ test.
+
+    Attributes
+    ----------
+    positive_definite
+        Whether every pivot is > 0 (then the matrix is positive definite, exactly).
+    min_pivot
+        The smallest pivot computed (the first non-positive one when the test fails).
+    failing_index
+        Index of the first non-positive pivot, or None.
+    """
+
+    positive_definite: bool
+    min_pivot: Fraction
+    failing_index: int | None
+
+
+def prove_positive_definite(matrix: QMatrix) -> DefinitenessProof:
+    """Decide exactly whether the symmetric rational ``matrix`` is positive definite.
+
+    LDLᵀ without pivoting: d_k = m_kk − Σ_{j<k} l_kj² d_j, l_ik = (m_ik − Σ_j l_ij l_kj d_j)/d_k.
+    It stops at the first pivot ≤ 0, which disproves definiteness (the leading k×k minor is
+    d_1⋯d_k ≤ 0 while the earlier ones are positive).
+    """
+    n = matrix.nrows()
+    if matrix.ncols() != n:
+        raise ValueError("matrix is not square")
+    for i in range(n):
+        for j in range(i + 1, n):
+            if matrix[i, j] != matrix[j, i]:
+                raise ValueError("matrix is not exactly symmetric")
+    L = [[fmpq(0)] * n for _ in range(n)]
+    d = [fmpq(0)] * n
+    min_pivot: fmpq | None = None
+    for k in range(n):
+        s = matrix[k, k]
+        for j in range(k):
+            s -= L[k][j] * L[k][j] * d[j]
+        d[k] = s
+        min_pivot = s if min_pivot is None or s < min_pivot else min_pivot
+        if s <= 0:
+            return DefinitenessProof(False, to_fraction(s), k)
+        for i in range(k + 1, n):
+            t = matrix[i, k]
+            for j in range(k):
+                t -= L[i][j] * L[k][j] * d[j]
+            L[i][k] = t / s
+    assert min_pivot is not None
+    return DefinitenessProof(True, to_fraction(min_pivot), None)
+
+
+def rational_lower_bound(x: float, relative: float = 1e-9, absolute: float = 1e-12) -> Fraction:
+    """A short rational slightly below the float ``x``, to be proved by an exact test.
+
+    The slack (``relative``·|x| + ``absolute``) absorbs the float error of the estimate; the
+    bound is only trusted after the exact test that follows it.
+    """
+    y = x - relative * abs(x) - absolute
+    return Fraction(y).limit_denominator(10**15) if y == y else Fraction(0)

@@ -1,0 +1,883 @@
+"""The only reader of gains.yaml: file → validated :class:`~omnicert.spec.Spec`.
+
+Reading is in three steps, each of which may stop with a one-line
+:class:`~omnicert.errors.InputError` (``FILE:LINE:COL: field.path: what is wrong (allowed)``):
+
+1. **Compose** the YAML 1.2 text with ruamel.yaml into nodes, never constructing Python objects
+   from tags (safe by construction: a ``!!python/object`` tag is only a string here, and is
+   rejected).  The file's size, its nesting depth and the number of nodes after alias
+   expansion are limited (a "billion laughs" anchor bomb stops at the node limit).
+2. **Convert** nodes to plain data, keeping every node's line and column, rejecting duplicate
+   keys, non-string keys and unknown tags.  Numbers become the exact rational of their decimal
+   text (DESIGN.md, "Exact inputs").
+3. **Validate** with pydantic models whose errors are mapped back to the nodes' positions.
+
+``input_schema()`` returns the JSON Schema of the same models (``omnicert schema``).
+"""
+
+from __future__ import annotations
+
+import csv
+import difflib
+import hashlib
+import io
+import json
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    WithJsonSchema,
+    model_validator,
+)
+from pydantic.functional_validators import PlainValidator
+from pydantic_core import PydanticCustomError
+
+from omnicert.errors import InputError
+from omnicert.gains import Definiteness, Gains, definiteness_problem
+from omnicert.model import RobotParameters
+from omnicert.numbers import Matrix3
+from omnicert.spec import InitialState, Limits, Requirements, Source, Spec, angle_warning
+from omnicert.trajectory import Circle, Heading, Lemniscate, Line, Reference, Waypoints
+
+__all__ = [
+    "MAX_CSV_ROWS",
+    "MAX_FILE_BYTES",
+    "MAX_NODES",
+    "input_schema",
+    "load_spec",
+    "spec_from_data",
+]
+
+#: Largest gains.yaml accepted [bytes] (DESIGN.md, "Fields").
+MAX_FILE_BYTES = 1 << 20
+#: Largest waypoints CSV accepted [rows] (DESIGN.md, "Fields").
+MAX_CSV_ROWS = 100_000
+#: Largest number of nodes after alias expansion; a real gains file has well under 200.
+MAX_NODES = 10_000
+#: Deepest nesting accepted; the schema itself nests four levels.
+MAX_DEPTH = 16
+
+_YAML_TAGS = {
+    "tag:yaml.org,2002:str",
+    "tag:yaml.org,2002:int",
+    "tag:yaml.org,2002:float",
+    "tag:yaml.org,2002:bool",
+    "tag:yaml.org,2002:null",
+    "tag:yaml.org,2002:seq",
+    "tag:yaml.org,2002:map",
+}
+
+Path_ = tuple[str | int, ...]
+
+
+# -------------------------------------------------------------------------------------------
+# Step 1-2: compose and convert, keeping positions
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Positions:
+    """Line and column (1-based) of every value node, and of every mapping key, by path."""
+
+    values: dict[Path_, tuple[int, int]]
+    keys: dict[Path_, tuple[int, int]]
+
+    def of(self, path: Path_, *, key: bool = False) -> tuple[int, int] | None:
+        """Position of the node at ``path``, or of its nearest ancestor that has one."""
+        table = self.keys if key else self.values
+        if path in table:
+            return table[path]
+        for cut in range(len(path) - 1, -1, -1):
+            if path[:cut] in self.values:
+                return self.values[path[:cut]]
+        return None
+
+
+def _format_path(path: Path_) -> str:
+    out = ""
+    for p in path:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        else:
+            out += ("." if out else "") + p
+    return out
+
+
+def _scalar_value(node: Any, file: str, path: Path_) -> Any:
+    tag, text = node.tag, node.value
+    if tag == "tag:yaml.org,2002:null":
+        return None
+    if tag == "tag:yaml.org,2002:bool":
+        return text.lower() == "true"
+    if tag == "tag:yaml.org,2002:int":
+        t = text.replace("_", "")
+        sign = -1 if t.startswith("-") else 1
+        body = t.lstrip("+-")
+        if body.startswith(("0x", "0X")):
+            return Fraction(sign * int(body[2:], 16))
+        if body.startswith(("0o", "0O")):
+            return Fraction(sign * int(body[2:], 8))
+        return Fraction(sign * int(body))
+    if tag == "tag:yaml.org,2002:float":
+        t = text.replace("_", "").lower()
+        if t.lstrip("+-") in (".inf", "inf"):
+            return -math.inf if t.startswith("-") else math.inf
+        if t in (".nan", "nan"):
+            return math.nan
+        try:
+            return Fraction(t)
+        except (ValueError, ZeroDivisionError):
+            line, col = node.start_mark.line + 1, node.start_mark.column + 1
+            raise InputError(
+                file, line, col, _format_path(path), f"cannot read the number {text!r}"
+            ) from None
+    return str(text)
+
+
+def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
+    """Convert a composed node tree to plain data, recording positions (iteratively)."""
+    values: dict[Path_, tuple[int, int]] = {}
+    keys: dict[Path_, tuple[int, int]] = {}
+    count = 0
+
+    def pos(node: Any) -> tuple[int, int]:
+        return node.start_mark.line + 1, node.start_mark.column + 1
+
+    def build(node: Any, path: Path_, depth: int) -> Any:
+        nonlocal count
+        count += 1
+        if count > MAX_NODES:
+            line, col = pos(node)
+            raise InputError(
+                file, line, col, _format_path(path),
+                f"the document expands to more than {MAX_NODES} nodes (YAML aliases?)",
+                f"at most {MAX_NODES} nodes",
+            )
+        if depth > MAX_DEPTH:
+            line, col = pos(node)
+            raise InputError(
+                file, line, col, _format_path(path), "nesting is too deep",
+                f"at most {MAX_DEPTH} levels",
+            )
+        if node.tag not in _YAML_TAGS:
+            line, col = pos(node)
+            raise InputError(
+                file, line, col, _format_path(path), f"the tag {node.tag!r} is not allowed",
+                "plain YAML scalars, lists and mappings only",
+            )
+        values[path] = pos(node)
+        if node.tag == "tag:yaml.org,2002:map":
+            out: dict[str, Any] = {}
+            first_at: dict[str, int] = {}
+            for knode, vnode in node.value:
+                if knode.tag != "tag:yaml.org,2002:str":
+                    line, col = pos(knode)
+                    raise InputError(
+                        file, line, col, _format_path(path), "keys must be plain strings"
+                    )
+                key = str(knode.value)
+                if key in out:
+                    line, col = pos(knode)
+                    raise InputError(
+                        file, line, col, _format_path((*path, key)),
+                        f"duplicate key {key!r} (first given on line {first_at[key]})",
+                        "each key once",
+                    )
+                first_at[key] = pos(knode)[0]
+                keys[(*path, key)] = pos(knode)
+                out[key] = build(vnode, (*path, key), depth + 1)
+            return out
+        if node.tag == "tag:yaml.org,2002:seq":
+            return [build(item, (*path, i), depth + 1) for i, item in enumerate(node.value)]
+        return _scalar_value(node, file, path)
+
+    return build(root, (), 0), _Positions(values, keys)
+
+
+def _compose(text: str, file: str) -> Any:
+    from ruamel.yaml import YAML
+    from ruamel.yaml.error import MarkedYAMLError, YAMLError
+
+    yaml = YAML(typ="safe", pure=True)
+    yaml.version = (1, 2)
+    try:
+        return yaml.compose(io.StringIO(text))
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark is not None else None
+        col = mark.column + 1 if mark is not None else None
+        problem = exc.problem or exc.context or "invalid YAML"
+        raise InputError(file, line, col, "", f"YAML syntax error: {problem}") from None
+    except (YAMLError, RecursionError) as exc:
+        text_ = "nesting is too deep" if isinstance(exc, RecursionError) else str(exc)
+        raise InputError(file, None, None, "", f"YAML error: {text_}") from None
+
+
+# -------------------------------------------------------------------------------------------
+# Step 3: validation models
+# -------------------------------------------------------------------------------------------
+
+
+def _number(value: Any) -> Fraction:
+    if isinstance(value, bool):
+        raise PydanticCustomError("number", "must be a number, got {got}", {"got": str(value).lower()})
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, int):
+        return Fraction(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise PydanticCustomError("finite", "must be a finite number, got {got}", {"got": repr(value)})
+        return Fraction(repr(value))
+    if value is None:
+        raise PydanticCustomError("number", "must be a number, got null", {})
+    if isinstance(value, str):
+        raise PydanticCustomError("number", "must be a number, got the text {got!r}", {"got": value[:40]})
+    raise PydanticCustomError("number", "must be a number, got a {got}", {"got": type(value).__name__})
+
+
+def _positive(value: Any) -> Fraction:
+    q = _number(value)
+    if q <= 0:
+        raise PydanticCustomError("positive", "must be > 0, got {got}", {"got": f"{float(q):g}"})
+    return q
+
+
+def _nonnegative(value: Any) -> Fraction:
+    q = _number(value)
+    if q < 0:
+        raise PydanticCustomError("nonnegative", "must be ≥ 0, got {got}", {"got": f"{float(q):g}"})
+    return q
+
+
+Real = Annotated[Fraction, PlainValidator(_number), WithJsonSchema({"type": "number"})]
+Positive = Annotated[
+    Fraction, PlainValidator(_positive), WithJsonSchema({"type": "number", "exclusiveMinimum": 0})
+]
+NonNegative = Annotated[
+    Fraction, PlainValidator(_nonnegative), WithJsonSchema({"type": "number", "minimum": 0})
+]
+
+
+def _vector(n: int) -> Any:
+    def check(value: Any) -> tuple[Fraction, ...]:
+        if not isinstance(value, list) or len(value) != n:
+            got = f"a list of {len(value)}" if isinstance(value, list) else _kind(value)
+            raise PydanticCustomError("vector", "must be a list of {n} numbers, got {got}", {"n": n, "got": got})
+        out = []
+        for i, v in enumerate(value):
+            try:
+                out.append(_number(v))
+            except PydanticCustomError as exc:
+                raise PydanticCustomError("entry", "{message}", {"message": exc.message(), "index": [i]}) from None
+        return tuple(out)
+
+    schema = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
+    return Annotated[tuple[Fraction, ...], PlainValidator(check), WithJsonSchema(schema)]
+
+
+Vec2 = _vector(2)
+Vec3 = _vector(3)
+
+
+def _kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, Fraction | int | float):
+        return "a number"
+    if isinstance(value, str):
+        return "text"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    return "null" if value is None else type(value).__name__
+
+
+def _gain(value: Any) -> Matrix3:
+    allowed = "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists"
+    if not isinstance(value, list) or len(value) != 3:
+        raise PydanticCustomError("gain", "must be {allowed}, got {got}", {"allowed": allowed, "got": _kind(value)})
+    if all(not isinstance(v, list) for v in value):
+        diag = []
+        for i, v in enumerate(value):
+            try:
+                diag.append(_number(v))
+            except PydanticCustomError as exc:
+                raise PydanticCustomError("entry", "{message}", {"message": exc.message(), "index": [i]}) from None
+        z = Fraction(0)
+        return ((diag[0], z, z), (z, diag[1], z), (z, z, diag[2]))
+    rows: list[tuple[Fraction, Fraction, Fraction]] = []
+    for i, row in enumerate(value):
+        if not isinstance(row, list) or len(row) != 3:
+            raise PydanticCustomError(
+                "entry", "row must be a list of 3 numbers, got {got} ({allowed})",
+                {"got": _kind(row), "allowed": allowed, "index": [i]},
+            )
+        entries = []
+        for j, v in enumerate(row):
+            try:
+                entries.append(_number(v))
+            except PydanticCustomError as exc:
+                raise PydanticCustomError("entry", "{message}", {"message": exc.message(), "index": [i, j]}) from None
+        rows.append((entries[0], entries[1], entries[2]))
+    for i in range(3):
+        for j in range(i + 1, 3):
+            if rows[i][j] != rows[j][i]:
+                raise PydanticCustomError(
+                    "entry",
+                    "is not symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b} (a full gain must be symmetric)",
+                    {"i": i, "j": j, "a": f"{float(rows[i][j]):g}", "b": f"{float(rows[j][i]):g}", "index": [j, i]},
+                )
+    return tuple(rows)
+
+
+_GAIN_SCHEMA = {
+    "description": "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists",
+    "oneOf": [
+        {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+        {
+            "type": "array",
+            "minItems": 3,
+            "maxItems": 3,
+            "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+        },
+    ],
+}
+GainMatrix = Annotated[Matrix3, PlainValidator(_gain), WithJsonSchema(_GAIN_SCHEMA)]
+
+
+def _heading(value: Any) -> Heading:
+    if value == "tangent":
+        return "tangent"
+    if isinstance(value, str):
+        raise PydanticCustomError("heading", "must be 'tangent' or a number [rad], got {got!r}", {"got": value[:40]})
+    try:
+        return _number(value)
+    except PydanticCustomError as exc:
+        raise PydanticCustomError("heading", "{message} (or 'tangent')", {"message": exc.message()}) from None
+
+
+HeadingField = Annotated[
+    Fraction | Literal["tangent"],
+    PlainValidator(_heading),
+    WithJsonSchema({"oneOf": [{"const": "tangent"}, {"type": "number"}]}),
+]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, arbitrary_types_allowed=True)
+
+
+class RobotIn(_Model):
+    """robot: physical parameters (SI)."""
+
+    mass: Positive = Field(description="M_p [kg]")
+    yaw_inertia: Positive = Field(description="I_p [kg m^2]; not given in the paper")
+    wheel_inertia: Positive = Field(description="I_phi [kg m^2], the paper's I_r")
+    wheel_radius: Positive = Field(description="r [m]")
+    wheel_distance: Positive = Field(description="L [m], centre to wheel")
+    wheel_angle_deg: Real = Field(
+        default=Fraction(30), description="delta [deg]; the model's D is constant only at 30"
+    )
+
+    @model_validator(mode="after")
+    def _thirty(self) -> RobotIn:
+        if self.wheel_angle_deg != 30:
+            raise PydanticCustomError(
+                "field:wheel_angle_deg",
+                "is {got}, but the model (4) has a constant D only at δ = 30° (math-audit Task 1) "
+                "(allowed: 30)",
+                {"got": f"{float(self.wheel_angle_deg):g}"},
+            )
+        return self
+
+
+class GainsIn(_Model):
+    """gains: K1 ⪰ 0, K2 ≻ 0, R ≻ 0 (eq. 29)."""
+
+    K1: GainMatrix = Field(description="position-error gain, positive semidefinite")
+    K2: GainMatrix = Field(description="velocity-error gain, positive definite")
+    R: GainMatrix = Field(description="damping of eq. (18), positive definite")
+
+    @model_validator(mode="after")
+    def _definite(self) -> GainsIn:
+        for name, required in (
+            ("K1", Definiteness.POSITIVE_SEMIDEFINITE),
+            ("K2", Definiteness.POSITIVE_DEFINITE),
+            ("R", Definiteness.POSITIVE_DEFINITE),
+        ):
+            problem = definiteness_problem(getattr(self, name), required)
+            if problem:
+                allowed = "K1 ⪰ 0" if name == "K1" else f"{name} ≻ 0"
+                raise PydanticCustomError(f"field:{name}", "{p} (allowed: {a})", {"p": problem, "a": allowed})
+        return self
+
+
+def _check_tangent(heading: Heading, rate: Fraction) -> None:
+    if heading == "tangent" and rate == 0:
+        raise PydanticCustomError(
+            "field:heading",
+            "is 'tangent' but angular_rate is 0, so the path has no direction "
+            "(allowed: a nonzero angular_rate, or a constant heading)",
+            {},
+        )
+
+
+class CircleIn(_Model):
+    """A circle run at a constant angular rate."""
+
+    type: Literal["circle"]
+    radius: Positive = Field(description="[m]")
+    angular_rate: Real = Field(description="w [rad/s]")
+    center: Vec2 = Field(default=(Fraction(0), Fraction(0)), description="[m]")
+    phase: Real = Field(default=Fraction(0), description="theta0 [rad]")
+    heading: HeadingField = Field(default="tangent", description="'tangent' or a constant [rad]")
+
+    @model_validator(mode="after")
+    def _tangent(self) -> CircleIn:
+        _check_tangent(self.heading, self.angular_rate)
+        return self
+
+
+class LemniscateIn(_Model):
+    """A Gerono lemniscate x = cx + A sin(wt), y = cy + (A/2) sin(2wt)."""
+
+    type: Literal["lemniscate"]
+    size: Positive = Field(description="A [m]")
+    angular_rate: Real = Field(description="w [rad/s]")
+    center: Vec2 = Field(default=(Fraction(0), Fraction(0)), description="[m]")
+    heading: HeadingField = Field(default="tangent", description="'tangent' or a constant [rad]")
+
+    @model_validator(mode="after")
+    def _tangent(self) -> LemniscateIn:
+        _check_tangent(self.heading, self.angular_rate)
+        return self
+
+
+class LineIn(_Model):
+    """A straight line at constant velocity."""
+
+    type: Literal["line"]
+    start: Vec2 = Field(description="[m]")
+    velocity: Vec2 = Field(description="[m/s]")
+    heading: Real = Field(description="constant heading [rad] (a number only)")
+
+
+class WaypointsIn(_Model):
+    """A cubic spline through a CSV of t,x,y,phi rows."""
+
+    type: Literal["waypoints"]
+    file: str = Field(description="CSV path relative to the YAML file's folder")
+    periodic: bool = Field(default=False, description="the last row repeats the first")
+
+
+TrajectoryIn = Annotated[
+    CircleIn | LemniscateIn | LineIn | WaypointsIn, Field(discriminator="type")
+]
+
+
+class InitialStateIn(_Model):
+    """The robot's state at the start."""
+
+    pose: Vec3 = Field(description="q(0) = (x, y, phi) [m, m, rad]")
+    velocity: Vec3 = Field(description="world-frame qdot(0) [m/s, m/s, rad/s]")
+
+
+class LimitsIn(_Model):
+    """Actuator limits."""
+
+    wheel_torque: Positive = Field(description="[N m], each wheel")
+
+
+class RequirementsIn(_Model):
+    """What a certificate must also show."""
+
+    min_decay_rate: NonNegative = Field(default=Fraction(0), description="[1/s]")
+
+
+def _name(value: Any) -> str:
+    if not isinstance(value, str):
+        raise PydanticCustomError("name", "must be text, got {got}", {"got": _kind(value)})
+    if not value or len(value) > 80 or not value.isprintable():
+        raise PydanticCustomError(
+            "name", "must be 1 to 80 printable characters, got {n} characters", {"n": len(value)}
+        )
+    return value
+
+
+class SpecIn(_Model):
+    """gains.yaml (DESIGN.md, "Input: gains.yaml")."""
+
+    name: Annotated[str, PlainValidator(_name), WithJsonSchema({"type": "string", "maxLength": 80})] | None = Field(
+        default=None, description="case name; defaults to the file's stem"
+    )
+    robot: RobotIn
+    gains: GainsIn
+    trajectory: TrajectoryIn
+    initial_state: InitialStateIn | None = None
+    limits: LimitsIn | None = None
+    requirements: RequirementsIn = Field(default_factory=RequirementsIn)
+
+
+_SECTION_KEYS: dict[Path_, tuple[str, ...]] = {
+    (): tuple(SpecIn.model_fields),
+    ("robot",): tuple(RobotIn.model_fields),
+    ("gains",): tuple(GainsIn.model_fields),
+    ("initial_state",): tuple(InitialStateIn.model_fields),
+    ("limits",): tuple(LimitsIn.model_fields),
+    ("requirements",): tuple(RequirementsIn.model_fields),
+}
+_TRAJECTORY_KEYS: dict[str, tuple[str, ...]] = {
+    "circle": tuple(CircleIn.model_fields),
+    "lemniscate": tuple(LemniscateIn.model_fields),
+    "line": tuple(LineIn.model_fields),
+    "waypoints": tuple(WaypointsIn.model_fields),
+}
+
+
+def input_schema() -> dict[str, Any]:
+    """Return the JSON Schema of gains.yaml (``omnicert schema``)."""
+    schema = SpecIn.model_json_schema()
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["title"] = "omnicert gains.yaml"
+    return schema
+
+
+# -------------------------------------------------------------------------------------------
+# Error mapping
+# -------------------------------------------------------------------------------------------
+
+
+def _error_to_input_error(err: Mapping[str, Any], data: Any, positions: _Positions, file: str) -> InputError:
+    loc: list[str | int] = list(err["loc"])
+    # Discriminated unions add the tag to the location: trajectory.circle.radius.
+    if len(loc) >= 2 and loc[0] == "trajectory" and loc[1] in _TRAJECTORY_KEYS:
+        loc.pop(1)
+    ctx = err.get("ctx") or {}
+    etype = err["type"]
+    message = err["msg"]
+    allowed = ""
+    if etype.startswith("field:"):
+        loc.append(etype.split(":", 1)[1])
+    if "index" in ctx:
+        loc.extend(ctx["index"])
+    path: Path_ = tuple(loc)
+    key_pos = False
+    if etype == "extra_forbidden":
+        parent, key = path[:-1], str(path[-1])
+        known = _known_keys(parent, data)
+        section = _format_path(parent) or "the top level"
+        message = f"unknown key {key!r} in {section}"
+        close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+        if close:
+            message += f"; did you mean {close[0]!r}?"
+        allowed = "allowed: " + ", ".join(known)
+        key_pos = True
+    elif etype == "missing":
+        message = "is required but missing"
+        parent = path[:-1]
+        known = _known_keys(parent, data)
+        if known:
+            allowed = f"{_format_path(parent) or 'the top level'} takes: " + ", ".join(known)
+    elif etype == "union_tag_invalid":
+        message = f"unknown trajectory type {ctx.get('tag')!r}"
+        allowed = "allowed: " + ", ".join(_TRAJECTORY_KEYS)
+        path = (*path, "type")
+    elif etype == "union_tag_not_found":
+        message = "trajectory.type is required"
+        allowed = "allowed: " + ", ".join(_TRAJECTORY_KEYS)
+    elif etype in ("model_type", "model_attributes_type", "dict_type"):
+        message = f"must be a mapping, got {_kind(_lookup(data, path))}"
+    elif etype == "literal_error":
+        message = f"must be {ctx.get('expected', 'one of the allowed values')}"
+    elif etype in ("bool_type", "bool_parsing"):
+        message = f"must be true or false, got {_kind(_lookup(data, path))}"
+    elif etype in ("string_type",):
+        message = f"must be text, got {_kind(_lookup(data, path))}"
+    if etype not in ("extra_forbidden", "missing", "union_tag_invalid", "union_tag_not_found") and message.endswith(")") and " (allowed: " in message:
+        message, allowed = message.rsplit(" (", 1)
+        allowed = allowed[:-1]
+    where = positions.of(path, key=key_pos)
+    line, col = where if where is not None else (None, None)
+    return InputError(file, line, col, _format_path(path), message, allowed)
+
+
+def _lookup(data: Any, path: Path_) -> Any:
+    cur = data
+    for p in path:
+        try:
+            cur = cur[p]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return cur
+
+
+def _known_keys(parent: Path_, data: Any) -> tuple[str, ...]:
+    if parent == ("trajectory",):
+        kind = _lookup(data, ("trajectory", "type"))
+        return _TRAJECTORY_KEYS.get(kind, ("type",)) if isinstance(kind, str) else ("type",)
+    return _SECTION_KEYS.get(parent, ())
+
+
+# -------------------------------------------------------------------------------------------
+# Building the spec
+# -------------------------------------------------------------------------------------------
+
+
+def _decimal_text(q: Fraction) -> str:
+    """Shortest exact text of a rational: a terminating decimal when there is one."""
+    if q.denominator == 1:
+        return str(q.numerator)
+    d = q.denominator
+    twos = fives = 0
+    while d % 2 == 0:
+        d //= 2
+        twos += 1
+    while d % 5 == 0:
+        d //= 5
+        fives += 1
+    if d != 1:
+        return f"{q.numerator}/{q.denominator}"
+    digits = max(twos, fives)
+    scaled = q * 10**digits
+    sign = "-" if scaled < 0 else ""
+    s = str(abs(scaled.numerator)).rjust(digits + 1, "0")
+    return f"{sign}{s[:-digits]}.{s[-digits:]}".rstrip("0").rstrip(".")
+
+
+def _jsonable(value: Any) -> Any:
+    """Plain JSON data of a validated model; numbers as their exact decimal text."""
+    if isinstance(value, BaseModel):
+        return {
+            k: _jsonable(getattr(value, k))
+            for k in type(value).model_fields
+            if getattr(value, k) is not None
+        }
+    if isinstance(value, Fraction):
+        return _decimal_text(value)
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: _Positions) -> Waypoints:
+    line, col = positions.of(("trajectory", "file")) or (None, None)
+
+    def fail(message: str, allowed: str = "") -> InputError:
+        return InputError(file, line, col, "trajectory.file", message, allowed)
+
+    raw = Path(spec_in.file)
+    if raw.is_absolute():
+        raise fail(f"{spec_in.file!r} is an absolute path", "a path relative to the YAML file's folder")
+    base = base_dir.resolve()
+    target = (base / raw).resolve()
+    if not target.is_relative_to(base):
+        raise fail(f"{spec_in.file!r} leaves the YAML file's folder", "a path inside that folder")
+    if not target.is_file():
+        raise fail(f"the CSV file {spec_in.file!r} does not exist", "an existing CSV of t,x,y,phi")
+    csv_name = str(Path(file).parent / raw) if file else str(target)
+    data = target.read_bytes()[: MAX_FILE_BYTES * 8 + 1]
+    if len(data) > MAX_FILE_BYTES * 8:
+        raise fail(f"the CSV file is larger than {MAX_FILE_BYTES * 8} bytes")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError(csv_name, None, None, "", "is not UTF-8 text") from None
+    reader = csv.reader(io.StringIO(text))
+    rows: list[list[float]] = []
+    header_seen = False
+    for row in reader:
+        lineno = reader.line_num
+        if not row or all(not c.strip() for c in row):
+            continue
+        if not header_seen:
+            header = [c.strip().lower() for c in row]
+            if header != ["t", "x", "y", "phi"]:
+                raise InputError(csv_name, lineno, 1, "header", f"is {','.join(row)!r}", "exactly t,x,y,phi")
+            header_seen = True
+            continue
+        if len(row) != 4:
+            raise InputError(csv_name, lineno, 1, "row", f"has {len(row)} columns", "4 columns t,x,y,phi")
+        vals = []
+        for j, cell in enumerate(row):
+            name = ("t", "x", "y", "phi")[j]
+            try:
+                v = float(cell)
+            except ValueError:
+                raise InputError(csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not a number") from None
+            if not math.isfinite(v):
+                raise InputError(csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not finite", "finite numbers")
+            vals.append(v)
+        if rows and vals[0] <= rows[-1][0]:
+            raise InputError(csv_name, lineno, 1, "t", f"{vals[0]:g} does not increase", "strictly increasing times")
+        rows.append(vals)
+        if len(rows) > MAX_CSV_ROWS:
+            raise InputError(csv_name, lineno, 1, "", f"has more than {MAX_CSV_ROWS} rows", f"at most {MAX_CSV_ROWS}")
+    if not header_seen:
+        raise InputError(csv_name, None, None, "", "is empty", "a header t,x,y,phi and at least 2 rows")
+    need = 3 if spec_in.periodic else 2
+    if len(rows) < need:
+        raise InputError(csv_name, None, None, "", f"has {len(rows)} rows", f"at least {need} waypoints")
+    if spec_in.periodic and rows[0][1:] != rows[-1][1:]:
+        raise InputError(
+            csv_name, None, None, "", "is periodic but its last row does not repeat the first",
+            "with periodic: true the last x,y,phi equal the first",
+        )
+    cols = list(zip(*rows, strict=True))
+    return Waypoints(
+        times=tuple(cols[0]), xs=tuple(cols[1]), ys=tuple(cols[2]), phis=tuple(cols[3]),
+        periodic=spec_in.periodic, source=raw.name,
+    )
+
+
+def _reference(traj: Any, base_dir: Path, file: str, positions: _Positions) -> Reference:
+    if isinstance(traj, CircleIn):
+        return Circle(
+            radius=traj.radius, angular_rate=traj.angular_rate,
+            center=(traj.center[0], traj.center[1]), phase=traj.phase, heading=traj.heading,
+        )
+    if isinstance(traj, LemniscateIn):
+        return Lemniscate(
+            size=traj.size, angular_rate=traj.angular_rate,
+            center=(traj.center[0], traj.center[1]), heading=traj.heading,
+        )
+    if isinstance(traj, LineIn):
+        return Line(
+            start=(traj.start[0], traj.start[1]), velocity=(traj.velocity[0], traj.velocity[1]),
+            heading=traj.heading,
+        )
+    assert isinstance(traj, WaypointsIn)
+    return _read_waypoints(traj, base_dir, file, positions)
+
+
+def _warnings(model: SpecIn) -> Iterator[str]:
+    candidates: list[tuple[str, Fraction]] = []
+    traj = model.trajectory
+    if isinstance(traj, CircleIn):
+        candidates.append(("trajectory.phase", traj.phase))
+    if isinstance(traj, CircleIn | LemniscateIn | LineIn) and traj.heading != "tangent":
+        candidates.append(("trajectory.heading", Fraction(traj.heading)))
+    if model.initial_state is not None:
+        candidates.append(("initial_state.pose[2]", model.initial_state.pose[2]))
+    for path, value in candidates:
+        w = angle_warning(path, value)
+        if w:
+            yield w
+
+
+def spec_from_data(
+    data: Any,
+    *,
+    file: str = "<data>",
+    sha256: str = "",
+    base_dir: Path | None = None,
+    positions: _Positions | None = None,
+) -> Spec:
+    """Validate plain data (as read from YAML, or built by a sweep) into a :class:`Spec`.
+
+    Raises
+    ------
+    InputError
+        For the first problem found, with its position when ``positions`` are known.
+    """
+    positions = positions or _Positions({}, {})
+    if not isinstance(data, dict):
+        line, col = positions.of(()) or (None, None)
+        raise InputError(
+            file, line, col, "", f"the document must be a mapping, got {_kind(data)}",
+            "a mapping with robot, gains, trajectory",
+        )
+    try:
+        model = SpecIn.model_validate(data)
+    except ValidationError as exc:
+        errors = sorted(
+            (_error_to_input_error(e, data, positions, file) for e in exc.errors()),
+            key=lambda e: (e.line or 0, e.column or 0),
+        )
+        first = errors[0]
+        if len(errors) > 1:
+            first.message += f" [and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''}]"
+            first.args = (first.one_line(),)
+        raise first from None
+    base_dir = base_dir or Path.cwd()
+    reference = _reference(model.trajectory, base_dir, file, positions)
+    robot = RobotParameters(
+        mass=model.robot.mass, yaw_inertia=model.robot.yaw_inertia,
+        wheel_inertia=model.robot.wheel_inertia, wheel_radius=model.robot.wheel_radius,
+        wheel_distance=model.robot.wheel_distance, wheel_angle_deg=model.robot.wheel_angle_deg,
+    )
+    gains = Gains(K1=model.gains.K1, K2=model.gains.K2, R=model.gains.R)
+    init = None
+    if model.initial_state is not None:
+        p, v = model.initial_state.pose, model.initial_state.velocity
+        init = InitialState(pose=(p[0], p[1], p[2]), velocity=(v[0], v[1], v[2]))
+    limits = Limits(model.limits.wheel_torque) if model.limits is not None else None
+    requirements = Requirements(model.requirements.min_decay_rate)
+    name = model.name or (Path(file).stem if file and not file.startswith("<") else "unnamed")
+    document = json.dumps(_jsonable(model), sort_keys=True)
+    return Spec(
+        name=name[:80], robot=robot, gains=gains, trajectory=reference, initial_state=init,
+        limits=limits, requirements=requirements, source=Source(file, sha256),
+        document=document, warnings=tuple(_warnings(model)),
+    )
+
+
+def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:
+    """Read and convert a gains.yaml to plain data with positions (steps 1-2).
+
+    Returns
+    -------
+    data, positions, file, raw
+        The plain data, the node positions, the file name as given, and its bytes.
+    """
+    file = str(path)
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise InputError(file, None, None, "", "no such file", "the path of a gains.yaml") from None
+    except IsADirectoryError:
+        raise InputError(file, None, None, "", "is a directory", "the path of a gains.yaml") from None
+    except OSError as exc:
+        raise InputError(file, None, None, "", f"cannot be read: {exc.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise InputError(file, None, None, "", f"is larger than {MAX_FILE_BYTES} bytes", "at most 1 MiB")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(file, None, None, "", f"is not UTF-8 text (byte {exc.start})") from None
+    if "\x00" in text:
+        raise InputError(file, None, None, "", "contains a NUL character", "UTF-8 text")
+    root = _compose(text, file)
+    if root is None:
+        raise InputError(file, None, None, "", "is empty", "a mapping with robot, gains, trajectory")
+    data, positions = _convert(root, file)
+    return data, positions, file, raw
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read, convert and validate a gains.yaml file.
+
+    Raises
+    ------
+    InputError
+        On the first problem, as ``FILE:LINE:COL: field.path: what is wrong (what is allowed)``.
+    """
+    data, positions, file, raw = read_document(path)
+    return spec_from_data(
+        data,
+        file=file,
+        sha256=hashlib.sha256(raw).hexdigest(),
+        base_dir=Path(path).parent,
+        positions=positions,
+    )

@@ -1,0 +1,181 @@
+"""check(spec) → CheckResult: run the analyses, combine them into a verdict.  No I/O.
+
+Analyses run in a fixed order so that the linearised decay rate can set the simulation's horizon
+(DESIGN.md, "Simulation metrics": passed in by the pipeline so that siblings stay independent).
+Each analysis module is imported only when it is asked for, which keeps cvxpy and python-control
+off the start-up path of ``--analyses closed_form``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+from omnicert import __version__
+from omnicert.analyses.base import AnalysisResult, Status, finite_or_none, skipped
+from omnicert.analyses.closed_form import CORRECTED_KEYS, PAPER_KEYS, analyse_corrected, analyse_paper
+from omnicert.errors import OmnicertError
+from omnicert.spec import Spec
+from omnicert.verdict import Verdict, decide
+
+__all__ = ["ANALYSES", "SCHEMA_VERSION", "CheckResult", "check", "versions"]
+
+#: Version of the JSON output contract (README, "JSON output").
+SCHEMA_VERSION = 1
+
+#: Analysis groups of ``--analyses``, in the order they run.
+ANALYSES = ("closed_form", "linearised", "lmi", "simulation")
+
+LMI_KEYS = (
+    "method", "local_decay_rate", "decay_rate", "speed_margin", "speed_margin_capped",
+    "region_level", "initial_error_inside", "certified_peak_wheel_torque", "verified",
+    "min_pivot", "certificate",
+)
+LINEARISED_KEYS = ("decay_rate", "method")
+SIMULATION_KEYS = (
+    "converged", "final_error", "peak_wheel_torque", "peak_wheel", "peak_time", "comparison",
+)
+
+_MODULES = {
+    "lmi": ("omnicert.analyses.lmi", True, LMI_KEYS),
+    "linearised": ("omnicert.analyses.linearised", False, LINEARISED_KEYS),
+    "simulation": ("omnicert.analyses.simulation", False, SIMULATION_KEYS),
+}
+
+Progress = Callable[[str], None]
+
+
+def versions() -> dict[str, str]:
+    """Versions of omnicert and of the libraries that produce its numbers (no imports)."""
+    out = {"omnicert": __version__}
+    for dist in ("numpy", "scipy", "cvxpy", "clarabel", "control", "python-flint"):
+        try:
+            out[dist] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class CheckResult:
+    """Everything ``omnicert check`` found for one spec."""
+
+    spec: Spec
+    analyses: tuple[AnalysisResult, ...]
+    verdict: Verdict
+    seconds: float
+    versions: Mapping[str, str] = field(default_factory=lambda: MappingProxyType(versions()))
+
+    def analysis(self, name: str) -> AnalysisResult | None:
+        """The result of the analysis with JSON key ``name``, if it is there."""
+        return next((a for a in self.analyses if a.name == name), None)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object of DESIGN.md's output contract (``--format json``)."""
+        spec = self.spec
+        ref = spec.trajectory
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "omnicert_version": __version__,
+            "name": spec.name,
+            "input": {"path": spec.source.path, "sha256": spec.source.sha256},
+            "verdict": self.verdict.kind.value if self.verdict.exit_code != 4 else "internal_error",
+            "exit_code": self.verdict.exit_code,
+            "reasons": list(self.verdict.reasons),
+            "warnings": list(spec.warnings),
+            "model": {
+                "a": float(spec.robot.a),
+                "d1": float(spec.robot.d1),
+                "d3": float(spec.robot.d3),
+            },
+            "reference": {
+                "description": ref.describe(),
+                "max_speed_norm": finite_or_none(ref.sup_speed_norm),
+                "max_planar_speed": finite_or_none(ref.sup_planar_speed),
+                "max_yaw_rate": finite_or_none(ref.sup_yaw_rate),
+                "period": finite_or_none(ref.period),
+            },
+            "analyses": {a.name: a.to_json() for a in self.analyses},
+            "timings": {a.name: round(a.seconds, 6) for a in self.analyses},
+            "versions": dict(self.versions),
+            "spec": spec.document,
+        }
+
+
+def _timed(fn: Callable[[], AnalysisResult]) -> AnalysisResult:
+    t0 = time.perf_counter()
+    result = fn()
+    object.__setattr__(result, "seconds", time.perf_counter() - t0)
+    return result
+
+
+def _failed(name: str, sound: bool, keys: Sequence[str], exc: Exception) -> AnalysisResult:
+    """An analysis that raised: recorded as failed with the exception's one-line summary."""
+    summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+    return AnalysisResult(
+        name=name, sound=sound, status=Status.FAILED, reason=f"analysis failed ({summary})",
+        margin="failed", record={k: None for k in keys},
+    )
+
+
+def check(
+    spec: Spec,
+    analyses: Sequence[str] = ANALYSES,
+    *,
+    progress: Progress | None = None,
+    options: Mapping[str, Any] | None = None,
+) -> CheckResult:
+    """Run the requested analyses on ``spec`` and decide the verdict.
+
+    Parameters
+    ----------
+    spec
+        A validated spec.
+    analyses
+        Names from :data:`ANALYSES`; the others are reported as skipped.
+    progress
+        Called with a short message before each analysis (for a progress display).
+    options
+        Extra keyword options passed to analyses that accept them (e.g. report curves).
+    """
+    t0 = time.perf_counter()
+    wanted = set(analyses)
+    say = progress or (lambda _msg: None)
+    results: list[AnalysisResult] = []
+    context: dict[str, Any] = dict(options or {})
+    for group in ANALYSES:
+        if group == "closed_form":
+            if group in wanted:
+                say("closed-form analyses")
+                results.append(_timed(lambda: analyse_paper(spec)))
+                results.append(_timed(lambda: analyse_corrected(spec)))
+            else:
+                results.append(skipped("closed_form_paper", False, "not requested", PAPER_KEYS))
+                results.append(skipped("closed_form_corrected", True, "not requested", CORRECTED_KEYS))
+            continue
+        module_name, sound, keys = _MODULES[group]
+        if group not in wanted:
+            results.append(skipped(group, sound, "not requested", keys))
+            continue
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name != module_name:
+                raise
+            results.append(skipped(group, sound, "not built in this version", keys))
+            continue
+        say(f"{group} analysis")
+        try:
+            result = _timed(lambda m=module: m.analyse(spec, context))  # type: ignore[misc]
+        except OmnicertError as exc:
+            result = _failed(group, sound, keys, exc)
+        results.append(result)
+        if group == "linearised" and result.status is not Status.FAILED:
+            context["linearised_decay_rate"] = result.record.get("decay_rate")
+    verdict = decide(results)
+    return CheckResult(spec, tuple(results), verdict, time.perf_counter() - t0)

@@ -1,0 +1,1121 @@
+"""Reference trajectories x1*(t), x2*(t) = ẋ1*(t), ẋ2*(t), with exact sup norms and rigorous
+enclosures.
+
+Only the reference velocity x2*(t) enters the tracking-error dynamics of (29) (DESIGN.md, "What a
+certificate claims"), so each reference provides, besides float samples for simulation and
+plots:
+
+- the sup norms n* = sup‖x2*‖, ρ* = sup‖(x21*, x22*)‖ and sup|φ̇*| (closed form for the
+  analytic shapes, rigorous upper bounds for waypoints);
+- rigorous ball-arithmetic enclosures of x2* and ẋ2* over time intervals (``flint.arb``), from
+  which verification proves that a polytope contains every reference velocity
+  (:meth:`Reference.support_upper`) and that a box holds x2* on a time interval
+  (:meth:`Reference.velocity_box`).
+
+Time scaling: running a reference k times faster maps x2* to k·x2*(k t) (DESIGN.md,
+"Speed margin"); :meth:`Reference.scaled` returns that reference.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Literal
+
+import numpy as np
+from flint import arb
+
+from omnicert.numbers import Interval, arb_bounds, arb_from_fraction, sqrt_upper
+
+__all__ = [
+    "Circle",
+    "Heading",
+    "Lemniscate",
+    "Line",
+    "Reference",
+    "ReferenceSample",
+    "TimeScaled",
+    "Waypoints",
+    "arb_interval",
+    "planar_velocity_polygon",
+]
+
+Heading = Literal["tangent"] | Fraction
+Ball3 = tuple[arb, arb, arb]
+Box3 = tuple[Interval, Interval, Interval]
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True, slots=True)
+class ReferenceSample:
+    """Reference values at times ``t`` (shape (n,)): arrays of shape (n, 3).
+
+    Attributes
+    ----------
+    t
+        Times [s].
+    pose
+        x1* = (x*, y*, φ*) [m, m, rad]; φ* unwrapped (continuous).
+    velocity
+        x2* = q̇_d [m/s, m/s, rad/s] (world frame).
+    acceleration
+        ẋ2* = q̈_d [m/s², m/s², rad/s²].
+    """
+
+    t: np.ndarray
+    pose: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+
+def arb_interval(lo: Fraction, hi: Fraction) -> arb:
+    """Return a ball containing the closed rational interval [lo, hi]."""
+    return arb_from_fraction(lo).union(arb_from_fraction(hi))
+
+
+def _arb_pi() -> arb:
+    return arb.pi()
+
+
+class Reference(ABC):
+    """A reference trajectory; subclasses are frozen dataclasses of exact parameters."""
+
+    __slots__ = ()
+    kind: str
+
+    # ---- float evaluation -------------------------------------------------------------------
+    @abstractmethod
+    def sample(self, t: np.ndarray) -> ReferenceSample:
+        """Evaluate x1*, x2*, ẋ2* at the times ``t`` [s] (vectorised)."""
+
+    @property
+    @abstractmethod
+    def period(self) -> float | None:
+        """Period of x2*(t) [s], or None when the reference is not periodic."""
+
+    @property
+    def start_time(self) -> float:
+        """Time at which the reference starts and the robot is released [s]."""
+        return 0.0
+
+    @property
+    @abstractmethod
+    def sup_speed_norm(self) -> float:
+        """n* = sup_t ‖x2*(t)‖ [SI, m/s and rad/s mixed as in the paper]."""
+
+    @property
+    @abstractmethod
+    def sup_planar_speed(self) -> float:
+        """ρ* = sup_t √(x21*² + x22*²) [m/s]."""
+
+    @property
+    @abstractmethod
+    def sup_yaw_rate(self) -> float:
+        """sup_t |φ̇*(t)| [rad/s]."""
+
+    @abstractmethod
+    def describe(self) -> str:
+        """One phrase naming the shape and its speed, for summaries and reports."""
+
+    @abstractmethod
+    def speed_parameter(self) -> tuple[str, float, str] | None:
+        """Return (name, value, unit) of the parameter that sets the speed, if any."""
+
+    # ---- rigorous enclosures ----------------------------------------------------------------
+    @abstractmethod
+    def velocity_ball(self, t: arb) -> Ball3:
+        """Interval extension of x2* on the ball ``t`` (encloses x2*(τ) for every τ in t)."""
+
+    @abstractmethod
+    def acceleration_ball(self, t: arb) -> Ball3:
+        """Interval extension of ẋ2* on the ball ``t``."""
+
+    @abstractmethod
+    def pose_ball(self, t: arb) -> Ball3:
+        """Interval extension of x1* on the ball ``t``."""
+
+    @abstractmethod
+    def time_cover(self) -> list[Interval]:
+        """Rational time intervals whose union holds every time the reference visits."""
+
+    def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:
+        """Rigorous rational upper bounds of (n*, ρ*, sup|φ̇*|), by branch and bound.
+
+        Squared norms are bounded with their derivative 2 x2*ᵀẋ2* in the mean-value form, so
+        that the boxes near the maximum need not be tiny.
+        """
+
+        def sq(channels: tuple[int, ...]) -> tuple[Callable[[arb], arb], Callable[[arb], arb]]:
+            def value(t: arb) -> arb:
+                v = self.velocity_ball(t)
+                return sum((v[i] ** 2 for i in channels), arb(0))
+
+            def slope(t: arb) -> arb:
+                v, acc = self.velocity_ball(t), self.acceleration_ball(t)
+                return 2 * sum((v[i] * acc[i] for i in channels), arb(0))
+
+            return value, slope
+
+        def yaw(sign: int) -> tuple[Callable[[arb], arb], Callable[[arb], arb]]:
+            return (
+                lambda t: sign * self.velocity_ball(t)[2],
+                lambda t: sign * self.acceleration_ball(t)[2],
+            )
+
+        cover = self.time_cover()
+        norm2 = _rigorous_sup(*sq((0, 1, 2)), cover=cover)
+        planar2 = _rigorous_sup(*sq((0, 1)), cover=cover)
+        yaw_max = max(_rigorous_sup(*yaw(1), cover=cover), _rigorous_sup(*yaw(-1), cover=cover))
+        return (
+            sqrt_upper(max(norm2, Fraction(0))),
+            sqrt_upper(max(planar2, Fraction(0))),
+            max(yaw_max, Fraction(0)),
+        )
+
+    def velocity_box(self, t_lo: Fraction, t_hi: Fraction, pieces: int = 4) -> Box3:
+        """Rigorous box holding x2*(t) for every t in [t_lo, t_hi] (rational bounds).
+
+        The interval is cut into ``pieces`` and, on each piece, the mean-value form
+        x2*(t_m) + [−h, h]·ẋ2*([t]) is intersected with the direct enclosure; the box is the
+        union of the pieces' boxes.
+        """
+        lo = [Fraction(0)] * 3
+        hi = [Fraction(0)] * 3
+        step = (t_hi - t_lo) / pieces
+        for j in range(pieces):
+            a = t_lo + j * step
+            b = a + step
+            ball = self._velocity_mean_value(a, b)
+            for i in range(3):
+                bl, bh = arb_bounds(ball[i])
+                if j == 0 or bl < lo[i]:
+                    lo[i] = bl
+                if j == 0 or bh > hi[i]:
+                    hi[i] = bh
+        return ((lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2]))
+
+    def _velocity_mean_value(self, a: Fraction, b: Fraction) -> Ball3:
+        tm = arb_from_fraction((a + b) / 2)
+        half = arb_interval(-(b - a) / 2, (b - a) / 2)
+        direct = self.velocity_ball(arb_interval(a, b))
+        centre = self.velocity_ball(tm)
+        slope = self.acceleration_ball(arb_interval(a, b))
+        out = []
+        for i in range(3):
+            mv = centre[i] + half * slope[i]
+            both = mv.intersection(direct[i]) if mv.overlaps(direct[i]) else mv
+            out.append(both)
+        return out[0], out[1], out[2]
+
+    def support_upper(self, normal: Sequence[Fraction]) -> Fraction:
+        """Rigorous upper bound of sup_t nᵀx2*(t) for a rational direction n.
+
+        Used to prove that a polytope {v : n_jᵀv ≤ c_j} contains every reference velocity.
+        Generic branch and bound with the mean-value form; analytic shapes override it with a
+        closed form.
+        """
+        n = [arb_from_fraction(Fraction(c)) for c in normal]
+
+        def support_ball(t: arb) -> arb:
+            v = self.velocity_ball(t)
+            return n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
+
+        def support_slope(t: arb) -> arb:
+            acc = self.acceleration_ball(t)
+            return n[0] * acc[0] + n[1] * acc[1] + n[2] * acc[2]
+
+        return _rigorous_sup(support_ball, support_slope, cover=self.time_cover())
+
+    # ---- derived ----------------------------------------------------------------------------
+    def scaled(self, k: Fraction) -> Reference:
+        """The same path run k times faster: x2* ↦ k·x2*(k t) (k > 0)."""
+        if k == 1:
+            return self
+        return TimeScaled(self, Fraction(k))
+
+    def planar_velocity_circle(self) -> tuple[Fraction, Fraction] | None:
+        """Return (ρ, φ̇*) when x2* runs on a planar circle of radius ρ at constant yaw rate."""
+        return None
+
+    def constant_velocity(self) -> tuple[Fraction, Fraction, Fraction] | None:
+        """Return x2* when it is constant (exact), else None."""
+        return None
+
+
+# -------------------------------------------------------------------------------------------
+# Branch and bound
+# -------------------------------------------------------------------------------------------
+
+#: Relative gap at which a rigorous supremum search stops; the returned bound is rigorous in
+#: any case, the gap only limits how much it may overestimate (1e-7 relative is far below
+#: every tolerance of the analyses that use it).
+_SUP_RTOL = 1e-7
+_SUP_MAX_BOXES = 100_000
+
+
+def _ball(lo: float, hi: float) -> arb:
+    """Ball containing the float interval [lo, hi] (floats are exact dyadics)."""
+    return arb(lo).union(arb(hi))
+
+
+def _rigorous_sup(
+    ball_fn: Callable[[arb], arb],
+    slope: Callable[[arb], arb] | None = None,
+    *,
+    cover: Sequence[Interval],
+) -> Fraction:
+    """Return a rational upper bound of sup f over the union of ``cover``.
+
+    ``ball_fn`` is an interval extension of f; ``slope`` optionally one of f′ (mean-value form).
+    Boxes are split at their midpoint, largest upper bound first, until that bound is within
+    ``_SUP_RTOL`` of the best value seen at a box centre (a lower bound of the sup).  Box ends
+    are floats, hence exact dyadic rationals, so that splitting stays cheap; the cover's ends
+    are widened outwards to floats first.
+    """
+
+    def bound(lo: float, hi: float) -> tuple[float, float]:
+        box = _ball(lo, hi)
+        up = ball_fn(box).upper()
+        mid = 0.5 * (lo + hi)
+        centre = ball_fn(arb(mid))
+        if slope is not None and hi > lo:
+            mv = centre + (box - mid) * slope(box)
+            up = min(up, mv.upper())
+        return float(up.mid()) if up.is_exact() else math.inf, float(centre.lower().mid())
+
+    heap: list[tuple[float, float, float]] = []
+    best_below = -math.inf
+    for lo_q, hi_q in cover:
+        lo = math.nextafter(float(lo_q), -math.inf) if Fraction(float(lo_q)) > lo_q else float(lo_q)
+        hi = math.nextafter(float(hi_q), math.inf) if Fraction(float(hi_q)) < hi_q else float(hi_q)
+        up, below = bound(lo, hi)
+        best_below = max(best_below, below)
+        heapq.heappush(heap, (-up, lo, hi))
+    for _ in range(_SUP_MAX_BOXES):
+        neg_up, lo, hi = heap[0]
+        up = -neg_up
+        if up - best_below <= _SUP_RTOL * max(abs(best_below), 1e-12):
+            break
+        mid = 0.5 * (lo + hi)
+        if not lo < mid < hi:  # cannot split further in floats: keep the bound as it is
+            break
+        heapq.heappop(heap)
+        for a, b in ((lo, mid), (mid, hi)):
+            u, below = bound(a, b)
+            best_below = max(best_below, below)
+            heapq.heappush(heap, (-u, a, b))
+    top = -heap[0][0]
+    if not math.isfinite(top):
+        raise ValueError("supremum enclosure diverged")
+    # Round the float bound up to be safe against the float conversion of the arb endpoint.
+    return Fraction(math.nextafter(top, math.inf))
+
+
+def _maximize_1d(f: Callable[[np.ndarray], np.ndarray], lo: float, hi: float) -> float:
+    """Max of a smooth function on [lo, hi] to about machine precision (float, not rigorous).
+
+    A dense grid locates the best sample; golden-section search refines its bracket.
+    """
+    grid = np.linspace(lo, hi, 8193)
+    vals = f(grid)
+    j = int(np.argmax(vals))
+    a = grid[max(j - 1, 0)]
+    b = grid[min(j + 1, grid.size - 1)]
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = float(f(np.array([c]))[0]), float(f(np.array([d]))[0])
+    for _ in range(80):
+        if fc > fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = float(f(np.array([c]))[0])
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = float(f(np.array([d]))[0])
+    return max(float(vals[j]), fc, fd)
+
+
+def _heading_text(h: Heading) -> str:
+    return "tangent heading" if h == "tangent" else f"constant heading {float(h):g} rad"
+
+
+# -------------------------------------------------------------------------------------------
+# Circle
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Circle(Reference):
+    """Circle x = cx + ρ cos(θ0 + w t), y = cy + ρ sin(θ0 + w t) (paper, Section 4).
+
+    Parameters
+    ----------
+    radius
+        ρ [m], > 0.
+    angular_rate
+        w [rad/s]; the sign sets the direction.
+    center
+        (cx, cy) [m].
+    phase
+        θ0 [rad].
+    heading
+        ``"tangent"``: φ*(t) = θ0 + w t + sign(w)·π/2 (DESIGN.md, "Heading tangent"); or a
+        constant [rad].
+    """
+
+    radius: Fraction
+    angular_rate: Fraction
+    center: tuple[Fraction, Fraction] = (Fraction(0), Fraction(0))
+    phase: Fraction = Fraction(0)
+    heading: Heading = "tangent"
+    kind: str = field(default="circle", init=False)
+
+    def sample(self, t: np.ndarray) -> ReferenceSample:  # noqa: D102
+        t = np.asarray(t, dtype=float)
+        rho, w = float(self.radius), float(self.angular_rate)
+        u = float(self.phase) + w * t
+        c, s = np.cos(u), np.sin(u)
+        pose = np.empty((t.size, 3))
+        vel = np.empty((t.size, 3))
+        acc = np.empty((t.size, 3))
+        pose[:, 0] = float(self.center[0]) + rho * c
+        pose[:, 1] = float(self.center[1]) + rho * s
+        vel[:, 0] = -rho * w * s
+        vel[:, 1] = rho * w * c
+        acc[:, 0] = -rho * w * w * c
+        acc[:, 1] = -rho * w * w * s
+        if self.heading == "tangent":
+            pose[:, 2] = u + math.copysign(math.pi / 2.0, w)
+            vel[:, 2] = w
+        else:
+            pose[:, 2] = float(self.heading)
+            vel[:, 2] = 0.0
+        acc[:, 2] = 0.0
+        return ReferenceSample(t, pose, vel, acc)
+
+    @property
+    def period(self) -> float | None:  # noqa: D102
+        w = float(self.angular_rate)
+        return _TWO_PI / abs(w) if w != 0 else None
+
+    @property
+    def sup_planar_speed(self) -> float:  # noqa: D102
+        return float(self.radius * abs(self.angular_rate))
+
+    @property
+    def sup_yaw_rate(self) -> float:  # noqa: D102
+        return float(abs(self.angular_rate)) if self.heading == "tangent" else 0.0
+
+    @property
+    def sup_speed_norm(self) -> float:  # noqa: D102
+        return math.hypot(self.sup_planar_speed, self.sup_yaw_rate)
+
+    def describe(self) -> str:  # noqa: D102
+        return (
+            f"circle of radius {float(self.radius):g} m at {float(self.angular_rate):g} rad/s, "
+            f"{_heading_text(self.heading)}"
+        )
+
+    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
+        return ("angular_rate", float(self.angular_rate), "rad/s")
+
+    def _u(self, t: arb) -> arb:
+        return arb_from_fraction(self.phase) + arb_from_fraction(self.angular_rate) * t
+
+    def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
+        u = self._u(t)
+        rw = arb_from_fraction(self.radius * self.angular_rate)
+        yaw = arb_from_fraction(self.angular_rate if self.heading == "tangent" else Fraction(0))
+        return -rw * u.sin(), rw * u.cos(), yaw
+
+    def acceleration_ball(self, t: arb) -> Ball3:  # noqa: D102
+        u = self._u(t)
+        rw2 = arb_from_fraction(self.radius * self.angular_rate**2)
+        return -rw2 * u.cos(), -rw2 * u.sin(), arb(0)
+
+    def pose_ball(self, t: arb) -> Ball3:  # noqa: D102
+        u = self._u(t)
+        rho = arb_from_fraction(self.radius)
+        x = arb_from_fraction(self.center[0]) + rho * u.cos()
+        y = arb_from_fraction(self.center[1]) + rho * u.sin()
+        if self.heading == "tangent":
+            half_pi = _arb_pi() / 2
+            phi = u + (half_pi if self.angular_rate > 0 else -half_pi)
+        else:
+            phi = arb_from_fraction(self.heading)
+        return x, y, phi
+
+    def time_cover(self) -> list[Interval]:  # noqa: D102
+        if self.angular_rate == 0:
+            return [(Fraction(0), Fraction(0))]
+        # One period 2π/|w|, covered from above by a rational bound (covering more than a
+        # period only repeats values).
+        t_hi = arb_bounds(2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate)))[1]
+        n = 64
+        return [(t_hi * j / n, t_hi * (j + 1) / n) for j in range(n)]
+
+    def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:  # noqa: D102
+        planar = self.radius * abs(self.angular_rate)
+        yaw = abs(self.angular_rate) if self.heading == "tangent" else Fraction(0)
+        return sqrt_upper(planar**2 + yaw**2), planar, yaw
+
+    def support_upper(self, normal: Sequence[Fraction]) -> Fraction:
+        """sup_t nᵀx2*(t) = ρ|w|·‖(n1, n2)‖ + n3·φ̇*, exactly up to the square root's bound."""
+        n1, n2, n3 = (Fraction(c) for c in normal)
+        planar = self.radius * abs(self.angular_rate)
+        yaw = self.angular_rate if self.heading == "tangent" else Fraction(0)
+        if planar == 0:
+            return n3 * yaw
+        return sqrt_upper(planar**2 * (n1**2 + n2**2)) + n3 * yaw
+
+    def planar_velocity_circle(self) -> tuple[Fraction, Fraction] | None:  # noqa: D102
+        yaw = self.angular_rate if self.heading == "tangent" else Fraction(0)
+        return self.radius * abs(self.angular_rate), yaw
+
+    def constant_velocity(self) -> tuple[Fraction, Fraction, Fraction] | None:  # noqa: D102
+        if self.angular_rate == 0:
+            return (Fraction(0), Fraction(0), Fraction(0))
+        return None
+
+
+# -------------------------------------------------------------------------------------------
+# Lemniscate of Gerono
+# -------------------------------------------------------------------------------------------
+
+
+def _gerono_g(u: np.ndarray) -> np.ndarray:
+    """g(u) = sin u (1 + 2cos²u) / (cos²u + cos²2u), so that φ̇* = −w g(w t) (tangent)."""
+    c = np.cos(u)
+    return np.sin(u) * (1.0 + 2.0 * c * c) / (c * c + np.cos(2.0 * u) ** 2)
+
+
+def _gerono_g_prime(u: np.ndarray) -> np.ndarray:
+    """g′(u) by the quotient rule: N′ = cos u (6cos²u − 3), Dn′ = −sin 2u − 2 sin 4u."""
+    c, s = np.cos(u), np.sin(u)
+    num = s * (1.0 + 2.0 * c * c)
+    den = c * c + np.cos(2.0 * u) ** 2
+    dnum = c * (6.0 * c * c - 3.0)
+    dden = -np.sin(2.0 * u) - 2.0 * np.sin(4.0 * u)
+    return (dnum * den - num * dden) / (den * den)
+
+
+def _gerono_tangent_angle(u: np.ndarray, w: float) -> np.ndarray:
+    """Continuous angle of the Gerono velocity, starting at its principal value at u = 0.
+
+    The velocity direction is sign(w)·(cos u, cos 2u).  For w > 0 the principal angle
+    atan2(cos 2u, cos u) jumps by 2π where cos u < 0 and cos 2u changes sign (u mod 2π = 3π/4,
+    5π/4); between those points (where the principal value is positive and u mod 2π lies in
+    (π/2, 3π/2)) the continuous angle is the principal one minus 2π.  The net turn over a
+    period is zero (a figure eight), so the angle is periodic.
+    """
+    principal = np.arctan2(np.cos(2.0 * u), np.cos(u))
+    um = np.mod(u, _TWO_PI)
+    lobe = (um > math.pi / 2.0) & (um < 1.5 * math.pi) & (principal > 0.0)
+    psi = principal - _TWO_PI * lobe
+    return psi if w > 0 else psi - math.pi
+
+
+@dataclass(frozen=True, slots=True)
+class Lemniscate(Reference):
+    """Lemniscate of Gerono x = cx + A sin(w t), y = cy + (A/2) sin(2 w t).
+
+    Parameters
+    ----------
+    size
+        A [m], > 0.
+    angular_rate
+        w [rad/s], ≠ 0 with tangent heading.
+    center
+        (cx, cy) [m].
+    heading
+        ``"tangent"``: the continuous angle of the velocity, φ̇* = −w g(w t) with
+        g(u) = sin u (1 + 2cos²u)/(cos²u + cos²2u); or a constant [rad].
+    """
+
+    size: Fraction
+    angular_rate: Fraction
+    center: tuple[Fraction, Fraction] = (Fraction(0), Fraction(0))
+    heading: Heading = "tangent"
+    kind: str = field(default="lemniscate", init=False)
+
+    def sample(self, t: np.ndarray) -> ReferenceSample:  # noqa: D102
+        t = np.asarray(t, dtype=float)
+        A, w = float(self.size), float(self.angular_rate)
+        u = w * t
+        pose = np.empty((t.size, 3))
+        vel = np.empty((t.size, 3))
+        acc = np.empty((t.size, 3))
+        pose[:, 0] = float(self.center[0]) + A * np.sin(u)
+        pose[:, 1] = float(self.center[1]) + 0.5 * A * np.sin(2.0 * u)
+        vel[:, 0] = A * w * np.cos(u)
+        vel[:, 1] = A * w * np.cos(2.0 * u)
+        acc[:, 0] = -A * w * w * np.sin(u)
+        acc[:, 1] = -2.0 * A * w * w * np.sin(2.0 * u)
+        if self.heading == "tangent":
+            pose[:, 2] = _gerono_tangent_angle(u, w)
+            vel[:, 2] = -w * _gerono_g(u)
+            acc[:, 2] = -w * w * _gerono_g_prime(u)
+        else:
+            pose[:, 2] = float(self.heading)
+            vel[:, 2] = 0.0
+            acc[:, 2] = 0.0
+        return ReferenceSample(t, pose, vel, acc)
+
+    @property
+    def period(self) -> float | None:  # noqa: D102
+        w = float(self.angular_rate)
+        return _TWO_PI / abs(w) if w != 0 else None
+
+    @property
+    def sup_planar_speed(self) -> float:
+        """ρ* = √2·A·|w|, at u = 0 where cos²u + cos²2u reaches its maximum 2."""
+        return math.sqrt(2.0) * float(self.size) * abs(float(self.angular_rate))
+
+    @property
+    def sup_yaw_rate(self) -> float:
+        """|w|·max|g|, maximised numerically over one half period (g(u + π) = −g(u))."""
+        if self.heading != "tangent" or self.angular_rate == 0:
+            return 0.0
+        return abs(float(self.angular_rate)) * _maximize_1d(
+            lambda u: np.abs(_gerono_g(u)), 0.0, math.pi
+        )
+
+    @property
+    def sup_speed_norm(self) -> float:  # noqa: D102
+        A, w = float(self.size), abs(float(self.angular_rate))
+        if w == 0:
+            return 0.0
+        tangent = self.heading == "tangent"
+
+        def norm2(u: np.ndarray) -> np.ndarray:
+            planar = (A * w) ** 2 * (np.cos(u) ** 2 + np.cos(2.0 * u) ** 2)
+            yaw = (w * _gerono_g(u)) ** 2 if tangent else 0.0
+            return np.sqrt(planar + yaw)
+
+        return _maximize_1d(norm2, 0.0, math.pi)
+
+    def describe(self) -> str:  # noqa: D102
+        return (
+            f"Gerono lemniscate of size {float(self.size):g} m at "
+            f"{float(self.angular_rate):g} rad/s, {_heading_text(self.heading)}"
+        )
+
+    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
+        return ("angular_rate", float(self.angular_rate), "rad/s")
+
+    def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
+        w = arb_from_fraction(self.angular_rate)
+        aw = arb_from_fraction(self.size * self.angular_rate)
+        u = w * t
+        cu, c2u = u.cos(), (2 * u).cos()
+        if self.heading == "tangent":
+            yaw = -w * u.sin() * (1 + 2 * cu**2) / (cu**2 + c2u**2)
+        else:
+            yaw = arb(0)
+        return aw * cu, aw * c2u, yaw
+
+    def acceleration_ball(self, t: arb) -> Ball3:  # noqa: D102
+        w = arb_from_fraction(self.angular_rate)
+        aw2 = arb_from_fraction(self.size * self.angular_rate**2)
+        u = w * t
+        if self.heading == "tangent":
+            c, s = u.cos(), u.sin()
+            c2, s2, s4 = (2 * u).cos(), (2 * u).sin(), (4 * u).sin()
+            num = s * (1 + 2 * c**2)
+            den = c**2 + c2**2
+            dnum = c * (6 * c**2 - 3)
+            dden = -s2 - 2 * s4
+            yaw_acc = -(w**2) * (dnum * den - num * dden) / den**2
+        else:
+            yaw_acc = arb(0)
+        return -aw2 * u.sin(), -2 * aw2 * (2 * u).sin(), yaw_acc
+
+    def pose_ball(self, t: arb) -> Ball3:  # noqa: D102
+        w = arb_from_fraction(self.angular_rate)
+        A = arb_from_fraction(self.size)
+        u = w * t
+        x = arb_from_fraction(self.center[0]) + A * u.sin()
+        y = arb_from_fraction(self.center[1]) + A / 2 * (2 * u).sin()
+        if self.heading == "tangent":
+            mid, rad = t.mid(), t.rad()
+            if rad != 0:
+                raise ValueError("tangent heading enclosure is only provided at points")
+            tf = float(mid)
+            phi_float = float(
+                _gerono_tangent_angle(np.array([float(self.angular_rate) * tf]),
+                                      float(self.angular_rate))[0]
+            )
+            # The principal branch is known exactly; pick the continuous one by the float angle.
+            principal = arb.atan2(
+                arb_from_fraction(self.angular_rate) * (2 * u).cos(),
+                arb_from_fraction(self.angular_rate) * u.cos(),
+            )
+            turns = round((phi_float - float(principal.mid())) / _TWO_PI)
+            phi = principal + 2 * turns * _arb_pi()
+        else:
+            phi = arb_from_fraction(self.heading)
+        return x, y, phi
+
+    def time_cover(self) -> list[Interval]:  # noqa: D102
+        if self.angular_rate == 0:
+            return [(Fraction(0), Fraction(0))]
+        t_hi = arb_bounds(2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate)))[1]
+        n = 128
+        return [(t_hi * j / n, t_hi * (j + 1) / n) for j in range(n)]
+
+
+# -------------------------------------------------------------------------------------------
+# Line
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Line(Reference):
+    """Straight line at constant velocity, constant heading.
+
+    Parameters
+    ----------
+    start
+        (x0, y0) [m] at t = 0.
+    velocity
+        (vx, vy) [m/s].
+    heading
+        φ* [rad], a number (DESIGN.md: ``line`` takes a number only).
+    """
+
+    start: tuple[Fraction, Fraction]
+    velocity: tuple[Fraction, Fraction]
+    heading: Fraction = Fraction(0)
+    kind: str = field(default="line", init=False)
+
+    def sample(self, t: np.ndarray) -> ReferenceSample:  # noqa: D102
+        t = np.asarray(t, dtype=float)
+        vx, vy = float(self.velocity[0]), float(self.velocity[1])
+        pose = np.empty((t.size, 3))
+        pose[:, 0] = float(self.start[0]) + vx * t
+        pose[:, 1] = float(self.start[1]) + vy * t
+        pose[:, 2] = float(self.heading)
+        vel = np.tile([vx, vy, 0.0], (t.size, 1))
+        return ReferenceSample(t, pose, vel, np.zeros((t.size, 3)))
+
+    @property
+    def period(self) -> float | None:  # noqa: D102
+        return None
+
+    @property
+    def sup_planar_speed(self) -> float:  # noqa: D102
+        return math.hypot(float(self.velocity[0]), float(self.velocity[1]))
+
+    @property
+    def sup_yaw_rate(self) -> float:  # noqa: D102
+        return 0.0
+
+    @property
+    def sup_speed_norm(self) -> float:  # noqa: D102
+        return self.sup_planar_speed
+
+    def describe(self) -> str:  # noqa: D102
+        return (
+            f"line at velocity ({float(self.velocity[0]):g}, {float(self.velocity[1]):g}) m/s, "
+            f"{_heading_text(self.heading)}"
+        )
+
+    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
+        return ("speed", self.sup_planar_speed, "m/s")
+
+    def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
+        return (arb_from_fraction(self.velocity[0]), arb_from_fraction(self.velocity[1]), arb(0))
+
+    def acceleration_ball(self, t: arb) -> Ball3:  # noqa: D102
+        return arb(0), arb(0), arb(0)
+
+    def pose_ball(self, t: arb) -> Ball3:  # noqa: D102
+        return (
+            arb_from_fraction(self.start[0]) + arb_from_fraction(self.velocity[0]) * t,
+            arb_from_fraction(self.start[1]) + arb_from_fraction(self.velocity[1]) * t,
+            arb_from_fraction(self.heading),
+        )
+
+    def time_cover(self) -> list[Interval]:  # noqa: D102
+        return [(Fraction(0), Fraction(0))]
+
+    def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:  # noqa: D102
+        planar = sqrt_upper(self.velocity[0] ** 2 + self.velocity[1] ** 2)
+        return planar, planar, Fraction(0)
+
+    def support_upper(self, normal: Sequence[Fraction]) -> Fraction:  # noqa: D102
+        return Fraction(normal[0]) * self.velocity[0] + Fraction(normal[1]) * self.velocity[1]
+
+    def constant_velocity(self) -> tuple[Fraction, Fraction, Fraction] | None:  # noqa: D102
+        return (self.velocity[0], self.velocity[1], Fraction(0))
+
+
+# -------------------------------------------------------------------------------------------
+# Waypoints
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Segment:
+    """One spline piece: value = Σ c_k (t − t0)^(3−k) on [t0, t1], coefficients exact."""
+
+    t0: Fraction
+    t1: Fraction
+    coeffs: tuple[tuple[Fraction, Fraction, Fraction, Fraction], ...]  # per channel x, y, φ
+
+
+def _poly_range(coeffs: Sequence[Fraction], lo: Fraction, hi: Fraction) -> Interval:
+    """Exact range of the quadratic c0 s² + c1 s + c2 on s ∈ [lo, hi]."""
+    c0, c1, c2 = coeffs
+
+    def val(s: Fraction) -> Fraction:
+        return (c0 * s + c1) * s + c2
+
+    cands = [val(lo), val(hi)]
+    if c0 != 0:
+        s_star = -c1 / (2 * c0)
+        if lo < s_star < hi:
+            cands.append(val(s_star))
+    return min(cands), max(cands)
+
+
+@dataclass(frozen=True, slots=True)
+class Waypoints(Reference):
+    """Not-a-knot cubic spline through (t, x, y, φ) rows (DESIGN.md, "Waypoints").
+
+    Periodic only with ``periodic=True`` (then the last row repeats the first and the spline is
+    periodic).  After the last time the reference holds still (x2* = 0), and that rest state is
+    part of the velocity set.  The spline's float coefficients define the reference; rigorous
+    bounds treat them as the exact rationals they are.
+
+    Parameters
+    ----------
+    times, xs, ys, phis
+        The rows [s, m, m, rad], times strictly increasing.
+    periodic
+        Whether the path repeats with period t_last − t_first.
+    source
+        The CSV file's name, for descriptions.
+    """
+
+    times: tuple[float, ...]
+    xs: tuple[float, ...]
+    ys: tuple[float, ...]
+    phis: tuple[float, ...]
+    periodic: bool = False
+    source: str = ""
+    kind: str = field(default="waypoints", init=False)
+    _segments: tuple[_Segment, ...] = field(default=(), init=False, repr=False, compare=False)
+    _splines: tuple[object, ...] = field(default=(), init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline  # only waypoints need splines
+
+        t = np.array(self.times)
+        bc = "periodic" if self.periodic else "not-a-knot"
+        splines = tuple(
+            CubicSpline(t, np.array(vals), bc_type=bc) for vals in (self.xs, self.ys, self.phis)
+        )
+        segments = []
+        for i in range(t.size - 1):
+            coeffs = tuple(
+                tuple(Fraction(float(sp.c[k, i])) for k in range(4)) for sp in splines
+            )
+            segments.append(
+                _Segment(Fraction(self.times[i]), Fraction(self.times[i + 1]), coeffs)  # type: ignore[arg-type]
+            )
+        object.__setattr__(self, "_splines", splines)
+        object.__setattr__(self, "_segments", tuple(segments))
+
+    @property
+    def start_time(self) -> float:  # noqa: D102
+        return self.times[0]
+
+    @property
+    def end_time(self) -> float:
+        """Last waypoint time [s]; afterwards the reference holds still (aperiodic case)."""
+        return self.times[-1]
+
+    def _local_time(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t0, t1 = self.times[0], self.times[-1]
+        if self.periodic:
+            return t0 + np.mod(t - t0, t1 - t0), np.zeros(t.shape, dtype=bool)
+        hold = t > t1
+        return np.clip(t, t0, t1), hold
+
+    def sample(self, t: np.ndarray) -> ReferenceSample:  # noqa: D102
+        t = np.asarray(t, dtype=float)
+        tl, hold = self._local_time(t)
+        pose = np.empty((t.size, 3))
+        vel = np.empty((t.size, 3))
+        acc = np.empty((t.size, 3))
+        for i, sp in enumerate(self._splines):
+            pose[:, i] = sp(tl)  # type: ignore[operator]
+            vel[:, i] = np.where(hold, 0.0, sp(tl, 1))  # type: ignore[operator]
+            acc[:, i] = np.where(hold, 0.0, sp(tl, 2))  # type: ignore[operator]
+        return ReferenceSample(t, pose, vel, acc)
+
+    @property
+    def period(self) -> float | None:  # noqa: D102
+        return self.times[-1] - self.times[0] if self.periodic else None
+
+    def _velocity_ranges(self, pieces: int = 8) -> list[Box3]:
+        """Exact ranges of x2* on ``pieces`` sub-intervals of every segment (and at rest)."""
+        boxes: list[Box3] = []
+        for seg in self._segments:
+            h = seg.t1 - seg.t0
+            for j in range(pieces):
+                lo, hi = h * j / pieces, h * (j + 1) / pieces
+                box = tuple(
+                    _poly_range((3 * c[0], 2 * c[1], c[2]), lo, hi) for c in seg.coeffs
+                )
+                boxes.append(box)  # type: ignore[arg-type]
+        if not self.periodic:
+            z = (Fraction(0), Fraction(0))
+            boxes.append((z, z, z))
+        return boxes
+
+    def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:  # noqa: D102
+        norm2 = planar2 = Fraction(0)
+        yaw = Fraction(0)
+        for box in self._velocity_ranges(16):
+            sq = [max(lo * lo, hi * hi) for lo, hi in box]
+            norm2 = max(norm2, sq[0] + sq[1] + sq[2])
+            planar2 = max(planar2, sq[0] + sq[1])
+            yaw = max(yaw, abs(box[2][0]), abs(box[2][1]))
+        return sqrt_upper(norm2), sqrt_upper(planar2), yaw
+
+    @property
+    def sup_speed_norm(self) -> float:
+        """Rigorous upper bound of n* (waypoints have no closed form)."""
+        return float(self.sup_bounds()[0])
+
+    @property
+    def sup_planar_speed(self) -> float:  # noqa: D102
+        return float(self.sup_bounds()[1])
+
+    @property
+    def sup_yaw_rate(self) -> float:  # noqa: D102
+        return float(self.sup_bounds()[2])
+
+    def describe(self) -> str:  # noqa: D102
+        shape = "periodic " if self.periodic else ""
+        return f"{shape}waypoint spline {self.source} ({len(self.times)} rows)"
+
+    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
+        return None
+
+    def _segment_of(self, t: Fraction) -> _Segment:
+        for seg in self._segments:
+            if t <= seg.t1:
+                return seg
+        return self._segments[-1]
+
+    def _ball_from_poly(self, t: arb, derivative: int) -> Ball3:
+        lo, hi = arb_bounds(t)
+        t0, t1 = Fraction(self.times[0]), Fraction(self.times[-1])
+        if self.periodic:
+            period = t1 - t0
+            if hi - lo >= period:
+                lo, hi = t0, t1
+            else:
+                shift = ((lo - t0) // period) * period
+                lo, hi = lo - shift, hi - shift
+        pieces: list[Box3] = []
+        if not self.periodic and hi > t1:
+            z = (Fraction(0), Fraction(0))
+            pieces.append((z, z, z))
+            hi = t1
+        if self.periodic and hi > t1:
+            pieces.append(self._poly_box(t0, hi - (t1 - t0), derivative))
+            hi = t1
+        lo = max(lo, t0)
+        if lo <= hi:
+            pieces.append(self._poly_box(lo, hi, derivative))
+        out = []
+        for i in range(3):
+            a = min(p[i][0] for p in pieces)
+            b = max(p[i][1] for p in pieces)
+            out.append(arb_interval(a, b))
+        return out[0], out[1], out[2]
+
+    def _poly_box(self, lo: Fraction, hi: Fraction, derivative: int) -> Box3:
+        ranges: list[list[Fraction]] = [[], [], []]
+        for seg in self._segments:
+            a, b = max(lo, seg.t0), min(hi, seg.t1)
+            if a > b:
+                continue
+            for i, c in enumerate(seg.coeffs):
+                if derivative == 1:
+                    q = (3 * c[0], 2 * c[1], c[2])
+                else:
+                    q = (Fraction(0), 6 * c[0], 2 * c[1])
+                r = _poly_range(q, a - seg.t0, b - seg.t0)
+                ranges[i].extend(r)
+        return tuple((min(r), max(r)) for r in ranges)  # type: ignore[return-value]
+
+    def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
+        return self._ball_from_poly(t, 1)
+
+    def acceleration_ball(self, t: arb) -> Ball3:  # noqa: D102
+        return self._ball_from_poly(t, 2)
+
+    def pose_ball(self, t: arb) -> Ball3:  # noqa: D102
+        lo, hi = arb_bounds(t)
+        if lo != hi:
+            raise ValueError("waypoint pose enclosure is only provided at points")
+        tl = Fraction(float(self._local_time(np.array([float(lo)]))[0][0]))
+        seg = self._segment_of(tl)
+        s = tl - seg.t0
+        vals = [((c[0] * s + c[1]) * s + c[2]) * s + c[3] for c in seg.coeffs]
+        return arb_from_fraction(vals[0]), arb_from_fraction(vals[1]), arb_from_fraction(vals[2])
+
+    def time_cover(self) -> list[Interval]:  # noqa: D102
+        cover = [(seg.t0, seg.t1) for seg in self._segments]
+        if not self.periodic:
+            end = Fraction(self.times[-1])
+            cover.append((end + 1, end + 1))  # the rest state after the last row
+        return cover
+
+    def support_upper(self, normal: Sequence[Fraction]) -> Fraction:
+        """Exact: nᵀx2* is a quadratic on each segment; the rest state contributes 0."""
+        n = [Fraction(c) for c in normal]
+        best: Fraction | None = None if self.periodic else Fraction(0)
+        for seg in self._segments:
+            q = [sum(n[i] * m * seg.coeffs[i][k] for i in range(3)) for k, m in ((0, 3), (1, 2), (2, 1))]
+            _, hi = _poly_range((q[0], q[1], q[2]), Fraction(0), seg.t1 - seg.t0)
+            best = hi if best is None else max(best, hi)
+        assert best is not None
+        return best
+
+
+# -------------------------------------------------------------------------------------------
+# Time scaling
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class TimeScaled(Reference):
+    """The reference ``base`` run ``factor`` times faster: x1*(t) = base(k t), x2* = k·base′(k t).
+
+    Parameters
+    ----------
+    base
+        The declared reference.
+    factor
+        k > 0, the speed factor of DESIGN.md "Speed margin".
+    """
+
+    base: Reference
+    factor: Fraction
+    kind: str = field(default="scaled", init=False)
+
+    def sample(self, t: np.ndarray) -> ReferenceSample:  # noqa: D102
+        k = float(self.factor)
+        t = np.asarray(t, dtype=float)
+        s = self.base.sample(k * t)
+        return ReferenceSample(t, s.pose, k * s.velocity, k * k * s.acceleration)
+
+    @property
+    def period(self) -> float | None:  # noqa: D102
+        p = self.base.period
+        return None if p is None else p / float(self.factor)
+
+    @property
+    def start_time(self) -> float:  # noqa: D102
+        return self.base.start_time / float(self.factor)
+
+    @property
+    def sup_speed_norm(self) -> float:  # noqa: D102
+        return float(self.factor) * self.base.sup_speed_norm
+
+    @property
+    def sup_planar_speed(self) -> float:  # noqa: D102
+        return float(self.factor) * self.base.sup_planar_speed
+
+    @property
+    def sup_yaw_rate(self) -> float:  # noqa: D102
+        return float(self.factor) * self.base.sup_yaw_rate
+
+    def describe(self) -> str:  # noqa: D102
+        return f"{self.base.describe()}, run {float(self.factor):g}× faster"
+
+    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
+        p = self.base.speed_parameter()
+        return None if p is None else (p[0], p[1] * float(self.factor), p[2])
+
+    def _k(self) -> arb:
+        return arb_from_fraction(self.factor)
+
+    def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
+        k = self._k()
+        v = self.base.velocity_ball(k * t)
+        return k * v[0], k * v[1], k * v[2]
+
+    def acceleration_ball(self, t: arb) -> Ball3:  # noqa: D102
+        k = self._k()
+        a = self.base.acceleration_ball(k * t)
+        return k * k * a[0], k * k * a[1], k * k * a[2]
+
+    def pose_ball(self, t: arb) -> Ball3:  # noqa: D102
+        return self.base.pose_ball(self._k() * t)
+
+    def time_cover(self) -> list[Interval]:  # noqa: D102
+        return [(lo / self.factor, hi / self.factor) for lo, hi in self.base.time_cover()]
+
+    def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:  # noqa: D102
+        n, p, y = self.base.sup_bounds()
+        return self.factor * n, self.factor * p, self.factor * y
+
+    def support_upper(self, normal: Sequence[Fraction]) -> Fraction:  # noqa: D102
+        return self.factor * self.base.support_upper(normal)
+
+    def planar_velocity_circle(self) -> tuple[Fraction, Fraction] | None:  # noqa: D102
+        c = self.base.planar_velocity_circle()
+        return None if c is None else (self.factor * c[0], self.factor * c[1])
+
+    def constant_velocity(self) -> tuple[Fraction, Fraction, Fraction] | None:  # noqa: D102
+        v = self.base.constant_velocity()
+        return None if v is None else (self.factor * v[0], self.factor * v[1], self.factor * v[2])
+
+
+# -------------------------------------------------------------------------------------------
+# Rigorous velocity sets
+# -------------------------------------------------------------------------------------------
+
+
+def _rational_direction(theta: float) -> tuple[Fraction, Fraction]:
+    """A short rational vector close to (cos θ, sin θ); any nonzero vector would do."""
+    return (
+        Fraction(math.cos(theta)).limit_denominator(4096),
+        Fraction(math.sin(theta)).limit_denominator(4096),
+    )
+
+
+def planar_velocity_polygon(reference: Reference, directions: int = 128) -> list[tuple[Fraction, Fraction]]:
+    """Vertices of a polygon that provably contains every planar velocity (x21*, x22*).
+
+    The polygon is the intersection of the half-planes n_jᵀv ≤ c_j with c_j a rigorous upper
+    bound of sup_t n_jᵀx2*(t) (:meth:`Reference.support_upper`), for ``directions`` rational
+    directions n_j around the circle; each half-plane contains the whole velocity curve, hence
+    so does their intersection.  Its vertices are the exact intersections of consecutive lines.
+    For a circle of planar speed ρ the polygon's vertices lie within ρ/cos(π/directions).
+    """
+    normals = [_rational_direction(_TWO_PI * j / directions) for j in range(directions)]
+    offsets = [reference.support_upper((n[0], n[1], Fraction(0))) for n in normals]
+    vertices: list[tuple[Fraction, Fraction]] = []
+    for j in range(directions):
+        (a1, b1), c1 = normals[j], offsets[j]
+        (a2, b2), c2 = normals[(j + 1) % directions], offsets[(j + 1) % directions]
+        det = a1 * b2 - a2 * b1
+        x = (c1 * b2 - c2 * b1) / det
+        y = (a1 * c2 - a2 * c1) / det
+        if not vertices or vertices[-1] != (x, y):
+            vertices.append((x, y))
+    return vertices
