@@ -228,11 +228,11 @@ def test_condition_number_of_B_is_one_over_sqrt2_L(phi):
 def test_condition_number_and_determinant_match_the_audit_numbers():
     B = input_matrix(TABLE1, 0.3)
     assert np.linalg.cond(B, 2) == pytest.approx(3.767218, rel=1e-6)
-    # det B = 3√3 L/(2r³) = 8803.54 (its sign depends on the wheel numbering).
-    assert abs(np.linalg.det(B)) == pytest.approx(
+    # det B = 3√3 L/(2r³) = 8803.54 for every φ.
+    assert np.linalg.det(B) == pytest.approx(
         3 * math.sqrt(3) * L_WHEEL / (2 * R_WHEEL**3), rel=1e-10
     )
-    assert abs(np.linalg.det(B)) == pytest.approx(8803.54, abs=5e-3)
+    assert np.linalg.det(B) == pytest.approx(8803.54, abs=5e-3)
 
 
 def test_B_vectorises_over_angles():
