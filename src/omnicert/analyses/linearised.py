@@ -1,0 +1,841 @@
+"""Linearised cross-check: frozen-time poles (python-control) and Floquet multipliers (scipy).
+
+The tracking-error dynamics of (29), linearised along the reference, are the linear
+time-varying system (DESIGN.md; math-audit item 6, with the quadratic term C(e2)e2 dropped)
+
+    ė = A(x2*(t)) e,   A(s) = [[0, I], [−D⁻¹(I + K1), −D⁻¹(R + K2 − a G(s))]],
+
+from :func:`omnicert.error_dynamics.error_matrix`.  A is affine in s, so it is stored once as
+A(s) = A₀ + s₁A₁ + s₂A₂ + s₃A₃ (:class:`AffineErrorMatrix`).  What this module concludes:
+
+- **Constant reference velocity** (line, standstill): the system is time-invariant and its
+  exact decay rate is −max Re λ(A(x2*)) (method ``"eigenvalues"``).
+- **Periodic reference** of period T: the transition matrix over one period (the monodromy
+  Φ(T)) has eigenvalues μᵢ, the Floquet multipliers; every solution decays like
+  max|μᵢ|^(t/T), so the true rate is α = −ln(max|μᵢ|)/T (method ``"floquet"``).  Negative means
+  unstable.  Φ(T) is integrated with ``solve_ivp`` (DOP853) at two tolerances; their difference
+  is the ``error_estimate`` the verdict adds to its contradiction tolerance.
+- **Aperiodic reference** (a waypoint spline that holds still after its last row): the
+  transition matrix over the spline's window gives the transient gain sup‖Φ(t, t0)‖ and the
+  average rate over the window, but the *uniform* exponential rate (the largest α with
+  ‖Φ(t, s)‖ ≤ K e^(−α(t−s)) for all t ≥ s, which is what a certified rate bounds from below)
+  is set by the rest state alone, because a finite window only changes the constant K.  So
+  ``decay_rate`` is −max Re λ(A(x2*_rest)) (method ``"transition_matrix"``), with the window's
+  numbers recorded beside it.
+
+**Frozen-time poles are not proof.**  The eigenvalues of A(x2*(t)) at each frozen t describe
+the time-invariant systems one would get by freezing the reference; for a time-varying system
+they neither imply nor refute stability.  They can all lie far to the left while the true
+system decays slowly or even grows (parametric resonance), and they can be unstable at some t
+while the true system decays well (the Table 1 gains on a Gerono lemniscate: the slowest frozen
+pole gives 0.043 1/s, the Floquet rate is 0.153 1/s).  So the rate that refutes is always the
+Floquet (or exact) one; the frozen-time poles, damping ratios and natural frequencies
+(``control.damp``) are reported for insight only.
+
+Status: ``refuted`` when the rate is negative (unstable linearisation) or below
+``requirements.min_decay_rate``, each beyond its error estimate; ``corroborates`` otherwise; never
+``certified`` (DESIGN.md, "The analyses").  python-control is imported lazily, inside the
+frozen-time function only (DESIGN.md, "Dependency choices"): :func:`decay_rate` never loads it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
+from omnicert.error_dynamics import error_matrix
+from omnicert.errors import SolverFailure
+from omnicert.gains import Gains
+from omnicert.model import RobotParameters
+from omnicert.spec import Spec
+from omnicert.trajectory import Reference
+
+__all__ = [
+    "FLOQUET_ATOL",
+    "FLOQUET_RTOL",
+    "LINEARISED_KEYS",
+    "AffineErrorMatrix",
+    "FrozenTimePoles",
+    "LinearisedRate",
+    "analyse",
+    "decay_rate",
+    "eigenvalue_rate",
+    "floquet",
+    "frozen_time_poles",
+    "linearised_rate",
+    "transition_matrix",
+]
+
+FloatArray = npt.NDArray[np.float64]
+ComplexArray = npt.NDArray[np.complex128]
+
+#: Keys of ``analyses.linearised`` in the JSON output (DESIGN.md "Output" plus this module's).
+LINEARISED_KEYS = (
+    "decay_rate", "method", "error_estimate", "period", "multipliers", "floquet_exponents",
+    "poles", "segments", "slowest_frozen_pole", "slowest_frozen_time", "frozen",
+    "frozen_vs_true", "window", "transient_gain", "window_rate", "min_decay_rate",
+)
+
+#: Tolerances of the monodromy integration.  The rate's error is far below 1e-6 relative (the
+#: verdict's tolerance) at these; the second, looser run only measures that error.
+FLOQUET_RTOL = 1e-10
+FLOQUET_ATOL = 1e-13
+_LOOSE_RTOL = 1e-8
+_LOOSE_ATOL = 1e-11
+#: Largest |α|·(segment length): a segment's transition matrix then keeps its slowest entries
+#: above e⁻⁵ of its identity start, far above the absolute tolerance, so the integration stays
+#: relatively accurate however long the period.
+_SEGMENT_EXPONENT = 5.0
+_MAX_SEGMENTS = 4096
+#: Stiffness ratio max|λ|·T above which the implicit Radau method replaces DOP853.
+_STIFF_RATIO = 2.0e4
+#: Frozen-time samples over one period (or window); the slowest is then refined locally.
+FROZEN_SAMPLES = 128
+#: Pieces of an aperiodic window at whose ends the transient gain ‖Φ(t, t0)‖₂ is sampled.
+_WINDOW_PIECES = 64
+
+
+# -------------------------------------------------------------------------------------------
+# The affine error matrix
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class AffineErrorMatrix:
+    """A(s) = A₀ + Σᵢ sᵢ Aᵢ of the linearised error dynamics (DESIGN.md; math-audit item 6).
+
+    Attributes
+    ----------
+    constant
+        A₀ = A(0), shape (6, 6) [1/s², 1/s].
+    slopes
+        A₁, A₂, A₃, shape (3, 6, 6): ∂A/∂sᵢ [1/s per unit of sᵢ].
+    inertia
+        Diagonal of D [kg, kg, kg m²], for the disturbance input of the frozen-time systems.
+    """
+
+    constant: FloatArray
+    slopes: FloatArray
+    inertia: FloatArray
+
+    @classmethod
+    def from_spec(cls, robot: RobotParameters, gains: Gains) -> AffineErrorMatrix:
+        """Tabulate A from :func:`omnicert.error_dynamics.error_matrix` (affine in s exactly)."""
+        a0 = error_matrix(robot, gains, np.zeros(3))
+        slopes = error_matrix(robot, gains, np.eye(3)) - a0
+        return cls(constant=a0, slopes=slopes, inertia=np.diag(robot.inertia).copy())
+
+    def at(self, s: npt.ArrayLike) -> FloatArray:
+        """A(s) for s of shape (..., 3) → (..., 6, 6)."""
+        sv = np.asarray(s, dtype=float)
+        out: FloatArray = self.constant + np.tensordot(sv, self.slopes, axes=1)
+        return out
+
+
+def _velocity_function(reference: Reference) -> Callable[[float], FloatArray]:
+    def velocity(t: float) -> FloatArray:
+        v: FloatArray = reference.sample(np.array([t])).velocity[0]
+        return v
+
+    return velocity
+
+
+# -------------------------------------------------------------------------------------------
+# Transition matrices and Floquet multipliers
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Transition:
+    """Φ(t1, t0) = exp(log_scale)·matrix, kept scaled so that long horizons cannot underflow."""
+
+    matrix: FloatArray
+    log_scale: float
+    nfev: int
+    method: str
+
+
+def transition_matrix(
+    affine: AffineErrorMatrix,
+    reference: Reference,
+    t0: float,
+    t1: float,
+    *,
+    segments: int = 1,
+    rtol: float = FLOQUET_RTOL,
+    atol: float = FLOQUET_ATOL,
+    stiff: bool = False,
+) -> tuple[FloatArray, float, int]:
+    """Transition matrix Φ(t1, t0) of ė = A(x2*(t)) e, as (scaled matrix, log scale, nfev).
+
+    Φ(t1, t0) = exp(log_scale) · matrix, with ‖matrix‖_max = 1.  The interval is cut into
+    ``segments`` pieces, each integrated from the identity (Φ' = A(x2*(t))Φ, the 36 entries in
+    one ``solve_ivp`` call whose right-hand side is one 6x6 matrix product) and multiplied in
+    order, renormalising after each product.
+
+    Parameters
+    ----------
+    affine
+        A(s) of the error dynamics.
+    reference
+        The reference whose velocity x2*(t) enters A.
+    t0, t1
+        Interval [s], t1 ≥ t0.
+    segments
+        Number of pieces (≥ 1).
+    rtol, atol
+        Tolerances of ``solve_ivp`` (relative, and absolute on entries of an identity start).
+    stiff
+        Use the implicit Radau method (with the exact Jacobian A ⊗ I) instead of DOP853.
+
+    Raises
+    ------
+    SolverFailure
+        When the integrator stops early or produces non-finite values.
+    """
+    result = _transition(affine, reference, t0, t1, segments, rtol, atol, stiff)
+    return result.matrix, result.log_scale, result.nfev
+
+
+def _transition(
+    affine: AffineErrorMatrix,
+    reference: Reference,
+    t0: float,
+    t1: float,
+    segments: int,
+    rtol: float,
+    atol: float,
+    stiff: bool,
+) -> _Transition:
+    from scipy.integrate import solve_ivp
+
+    velocity = _velocity_function(reference)
+
+    def rhs(t: float, y: FloatArray) -> FloatArray:
+        out: FloatArray = (affine.at(velocity(t)) @ y.reshape(6, 6)).ravel()
+        return out
+
+    def jac(t: float, y: FloatArray) -> FloatArray:
+        # d vec(AΦ)/d vec(Φ) for row-major vec is A ⊗ I₆.
+        out: FloatArray = np.kron(affine.at(velocity(t)), np.eye(6)).astype(float)
+        return out
+
+    method = "Radau" if stiff else "DOP853"
+    extra: dict[str, Any] = {"jac": jac} if stiff else {}
+    edges = np.linspace(t0, t1, max(1, segments) + 1)
+    matrix: FloatArray = np.eye(6)
+    log_scale = 0.0
+    nfev = 0
+    for a, b in itertools.pairwise(edges):
+        if b <= a:
+            continue
+        with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
+            warnings.simplefilter("always")
+            sol = solve_ivp(
+                rhs, (float(a), float(b)), np.eye(6).ravel(), method=method, rtol=rtol,
+                atol=atol, **extra,
+            )
+        nfev += int(sol.nfev)
+        if sol.status != 0:
+            raise SolverFailure(
+                f"transition-matrix integration stopped at t = {sol.t[-1]:.6g} s of "
+                f"[{a:.6g}, {b:.6g}] s: {sol.message}"
+            )
+        step = sol.y[:, -1].reshape(6, 6)
+        if not np.all(np.isfinite(step)):
+            raise SolverFailure("transition-matrix integration produced non-finite values")
+        if caught:
+            raise SolverFailure(
+                f"transition-matrix integration warned: {caught[0].message}"
+            )
+        matrix = step @ matrix
+        scale = float(np.abs(matrix).max())
+        if scale == 0.0 or not math.isfinite(scale):
+            raise SolverFailure("transition matrix underflowed or overflowed")
+        matrix = matrix / scale
+        log_scale += math.log(scale)
+    return _Transition(matrix, log_scale, nfev, method)
+
+
+@dataclass(frozen=True, slots=True)
+class FloquetResult:
+    """Floquet multipliers of one period.
+
+    Attributes
+    ----------
+    log_multipliers
+        ln μᵢ (complex logarithms of the monodromy's eigenvalues, so that multipliers far
+        below the float range stay representable), shape (6,).
+    period
+        T [s].
+    decay_rate
+        α = −ln(max|μᵢ|)/T [1/s]; negative means unstable.
+    segments
+        Pieces the period was integrated in.
+    nfev
+        Right-hand-side evaluations.
+    method
+        The ``solve_ivp`` method used.
+    """
+
+    log_multipliers: ComplexArray
+    period: float
+    decay_rate: float
+    segments: int
+    nfev: int
+    method: str
+
+    @property
+    def multipliers(self) -> ComplexArray:
+        """μᵢ [-] (0 where they underflow)."""
+        with np.errstate(under="ignore", over="ignore"):
+            out: ComplexArray = np.exp(self.log_multipliers)
+        return out
+
+    @property
+    def exponents(self) -> FloatArray:
+        """Floquet exponents Re(ln μᵢ)/T [1/s], in decreasing order."""
+        out: FloatArray = np.sort(self.log_multipliers.real / self.period)[::-1]
+        return out
+
+
+def _frozen_abscissae(affine: AffineErrorMatrix, velocities: FloatArray) -> FloatArray:
+    """Spectral abscissa max Re λ(A(x2*)) at each frozen velocity [1/s]."""
+    out: FloatArray = np.linalg.eigvals(affine.at(velocities)).real.max(axis=-1)
+    return out
+
+
+def floquet(
+    robot: RobotParameters,
+    gains: Gains,
+    reference: Reference,
+    *,
+    rtol: float = FLOQUET_RTOL,
+    atol: float = FLOQUET_ATOL,
+) -> FloquetResult:
+    """Floquet multipliers and decay rate of the linearised error dynamics over one period.
+
+    Parameters
+    ----------
+    robot, gains
+        The closed loop (29).
+    reference
+        A periodic reference (``reference.period`` not None).
+    rtol, atol
+        ``solve_ivp`` tolerances of the monodromy integration.
+
+    Returns
+    -------
+    FloquetResult
+        With α = −ln(max|μᵢ|)/T [1/s].
+
+    Raises
+    ------
+    ValueError
+        When the reference is not periodic.
+    SolverFailure
+        When the integration fails.
+
+    Notes
+    -----
+    The number of segments is chosen so that |α|·T/segments ≤ 5 (first from the frozen-time
+    abscissae, then checked against the computed α and redone if needed), which keeps every
+    segment's slowest mode well above the absolute tolerance.  The stiff Radau method is used
+    when max|λ|·T over the frozen-time matrices exceeds 2·10⁴.
+    """
+    period = reference.period
+    if period is None:
+        raise ValueError("Floquet multipliers need a periodic reference")
+    affine = AffineErrorMatrix.from_spec(robot, gains)
+    t0 = reference.start_time
+    times = t0 + np.linspace(0.0, period, 33)
+    mats = affine.at(reference.sample(times).velocity)
+    eig = np.linalg.eigvals(mats)
+    stiff = float(np.abs(eig).max()) * period > _STIFF_RATIO
+    scale = float(np.abs(eig.real.max(axis=-1)).max())
+    segments = _segments_for(scale * period)
+    for _ in range(3):
+        tr = _transition(affine, reference, t0, t0 + period, segments, rtol, atol, stiff)
+        with np.errstate(divide="ignore"):
+            logs = np.log(np.linalg.eigvals(tr.matrix).astype(complex)) + tr.log_scale
+        top = float(logs.real.max())
+        rate = -top / period
+        needed = _segments_for(abs(rate) * period)
+        if needed <= segments or segments >= _MAX_SEGMENTS:
+            break
+        segments = needed
+    if not math.isfinite(rate):
+        raise SolverFailure("the monodromy matrix is singular to working precision")
+    return FloquetResult(logs, period, rate, segments, tr.nfev, tr.method)
+
+
+def _segments_for(exponent: float) -> int:
+    if not math.isfinite(exponent):
+        return _MAX_SEGMENTS
+    return int(min(_MAX_SEGMENTS, max(1, math.ceil(exponent / _SEGMENT_EXPONENT))))
+
+
+def eigenvalue_rate(matrix: FloatArray) -> tuple[float, float, ComplexArray]:
+    """Exact rate −max Re λ(A) of a constant system, its error estimate, and the poles.
+
+    The error estimate is the first-order perturbation bound ε_mach·‖A‖₂·κ(λ) of the
+    rightmost eigenvalues, with κ(λ) = 1/|yᴴx| from unit left and right eigenvectors.
+
+    Parameters
+    ----------
+    matrix
+        A, shape (6, 6) [1/s].
+
+    Returns
+    -------
+    rate, error, poles
+        [1/s], [1/s], and the eigenvalues [1/s] sorted by decreasing real part.
+    """
+    from scipy.linalg import eig
+
+    w, vl, vr = eig(matrix, left=True, right=True)
+    order = np.argsort(-w.real)
+    w, vl, vr = w[order], vl[:, order], vr[:, order]
+    top = w.real[0]
+    rightmost = np.abs(w.real - top) <= 1e-9 * max(1.0, abs(top))
+    with np.errstate(divide="ignore"):
+        kappa = 1.0 / np.abs(np.sum(vl.conj() * vr, axis=0))
+    cond = float(np.max(np.where(rightmost, kappa, 0.0)))
+    if not math.isfinite(cond):
+        cond = 1e16
+    err = float(np.finfo(float).eps * np.linalg.norm(matrix, 2) * max(cond, 1.0))
+    poles: ComplexArray = w.astype(complex)
+    return float(-top), err, poles
+
+
+# -------------------------------------------------------------------------------------------
+# The rate of a reference, whatever its kind
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class LinearisedRate:
+    """The true linearised decay rate of one reference, with how it was found.
+
+    Attributes
+    ----------
+    decay_rate
+        α [1/s]; negative means unstable.
+    method
+        ``"floquet"``, ``"eigenvalues"`` or ``"transition_matrix"`` (module docstring).
+    error_estimate
+        Estimated absolute error of α [1/s], or None when not estimated.
+    floquet
+        The Floquet result (periodic references).
+    poles
+        Eigenvalues of the constant (or rest-state) matrix [1/s] (other references).
+    window
+        (t0, t1) of an aperiodic reference's moving part [s].
+    transient_gain
+        sup‖Φ(t, t0)‖₂ over the window (aperiodic references) [-].
+    window_rate
+        −ln‖Φ(t1, t0)‖₂/(t1 − t0), the average rate over the window [1/s].
+    """
+
+    decay_rate: float
+    method: str
+    error_estimate: float | None
+    floquet: FloquetResult | None = None
+    poles: ComplexArray | None = None
+    window: tuple[float, float] | None = None
+    transient_gain: float | None = None
+    window_rate: float | None = None
+
+
+def _aperiodic_window(reference: Reference) -> tuple[float, float]:
+    """(start, end) of the part of an aperiodic reference that moves [s].
+
+    ``time_cover`` holds every time the reference visits (for waypoints, also one instant of
+    the rest state after the last row), so its largest end bounds the moving part.
+    """
+    t0 = reference.start_time
+    t1 = max(float(hi) for _, hi in reference.time_cover())
+    return t0, max(t0, t1)
+
+
+def linearised_rate(
+    robot: RobotParameters,
+    gains: Gains,
+    reference: Reference,
+    *,
+    error_estimate: bool = True,
+) -> LinearisedRate:
+    """Compute the true decay rate of the linearised error dynamics along ``reference``.
+
+    Parameters
+    ----------
+    robot, gains
+        The closed loop (29).
+    reference
+        Any reference (constant-velocity, periodic or aperiodic).
+    error_estimate
+        For periodic references, also integrate at a looser tolerance and report the
+        difference as the error estimate (doubles the cost).
+
+    Raises
+    ------
+    SolverFailure
+        When an integration fails, or an aperiodic reference has no constant rest state.
+    """
+    affine = AffineErrorMatrix.from_spec(robot, gains)
+    constant = reference.constant_velocity()
+    if constant is not None:
+        rate, eig_err, poles = eigenvalue_rate(affine.at([float(x) for x in constant]))
+        return LinearisedRate(rate, "eigenvalues", eig_err, poles=poles)
+    if reference.period is not None:
+        fl = floquet(robot, gains, reference)
+        err: float | None = None
+        if error_estimate:
+            loose = floquet(robot, gains, reference, rtol=_LOOSE_RTOL, atol=_LOOSE_ATOL)
+            err = abs(loose.decay_rate - fl.decay_rate)
+        return LinearisedRate(fl.decay_rate, "floquet", err, floquet=fl)
+    return _aperiodic_rate(affine, reference)
+
+
+def _aperiodic_rate(affine: AffineErrorMatrix, reference: Reference) -> LinearisedRate:
+    t0, t1 = _aperiodic_window(reference)
+    tail = reference.sample(np.array([t1 + 1.0, t1 + 2.0, 2.0 * t1 + 10.0])).velocity
+    if np.abs(tail - tail[0]).max() > 1e-12 * max(1.0, float(np.abs(tail).max())):
+        raise SolverFailure(
+            "an aperiodic reference without a constant rest state has no linearised rate"
+        )
+    rate, err, poles = eigenvalue_rate(affine.at(tail[0]))
+    if t1 <= t0:
+        return LinearisedRate(rate, "eigenvalues", err, poles=poles)
+    # Φ(t, t0) over the moving window, kept as e^L·M with ‖M‖₂ = 1 so that long windows
+    # cannot overflow; its norm is sampled at the ends of 64 equal pieces.
+    edges = np.linspace(t0, t1, _WINDOW_PIECES + 1)
+    matrix = np.eye(6)
+    log_norm = 0.0
+    peak_log = 0.0
+    for a, b in itertools.pairwise(edges):
+        tr = _transition(
+            affine, reference, float(a), float(b), 1, FLOQUET_RTOL, FLOQUET_ATOL, False
+        )
+        matrix = tr.matrix @ matrix
+        nrm = float(np.linalg.norm(matrix, 2))
+        if nrm == 0.0 or not math.isfinite(nrm):
+            raise SolverFailure("the window's transition matrix underflowed or overflowed")
+        matrix = matrix / nrm
+        log_norm += tr.log_scale + math.log(nrm)
+        peak_log = max(peak_log, log_norm)
+    return LinearisedRate(
+        rate, "transition_matrix", err, poles=poles, window=(t0, t1),
+        transient_gain=math.exp(min(peak_log, 700.0)), window_rate=-log_norm / (t1 - t0),
+    )
+
+
+# -------------------------------------------------------------------------------------------
+# Frozen-time poles (python-control)
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class FrozenTimePoles:
+    """Poles of the frozen-time systems ė = A(x2*(t_k)) e + [0; D⁻¹] w, y = e1.
+
+    Insight only: frozen-time poles prove nothing for a time-varying system (module docstring).
+
+    Attributes
+    ----------
+    times
+        Sample times t_k [s], shape (n,).
+    poles
+        Poles at each time [1/s], shape (n, 6).
+    natural_frequencies
+        ωₙ = |λ| [rad/s], shape (n, 6) (``control.damp``).
+    damping_ratios
+        ζ = −Re λ/|λ| [-], shape (n, 6).
+    slowest_pole
+        The pole with the largest real part over the trajectory [1/s] (refined in t).
+    slowest_time
+        Where it occurs [s].
+    """
+
+    times: FloatArray
+    poles: ComplexArray
+    natural_frequencies: FloatArray
+    damping_ratios: FloatArray
+    slowest_pole: complex
+    slowest_time: float
+
+    @property
+    def rate_min(self) -> float:
+        """Slowest frozen-time rate −max_t max Re λ(t) [1/s] (negative: some t unstable)."""
+        return -self.slowest_pole.real
+
+    @property
+    def rate_max(self) -> float:
+        """Fastest frozen-time rate −min_t max Re λ(t) [1/s]."""
+        return float(-self.poles.real.max(axis=1).min())
+
+    def summary(self) -> dict[str, Any]:
+        """JSON summary: rates, damping, frequency range, instability, sample count."""
+        return {
+            "rate_min": finite_or_none(self.rate_min),
+            "rate_max": finite_or_none(self.rate_max),
+            "min_damping_ratio": finite_or_none(float(self.damping_ratios.min())),
+            "natural_frequency_min": finite_or_none(float(self.natural_frequencies.min())),
+            "natural_frequency_max": finite_or_none(float(self.natural_frequencies.max())),
+            "unstable": bool(self.rate_min < 0.0),
+            "samples": int(self.times.size),
+        }
+
+
+def _frozen_times(reference: Reference, samples: int) -> FloatArray:
+    t0 = reference.start_time
+    if reference.constant_velocity() is not None:
+        return np.array([t0])
+    period = reference.period
+    if period is not None:
+        out: FloatArray = t0 + np.linspace(0.0, period, samples, endpoint=False)
+        return out
+    a, b = _aperiodic_window(reference)
+    return np.linspace(a, b, samples) if b > a else np.array([a])
+
+
+def frozen_time_poles(
+    robot: RobotParameters,
+    gains: Gains,
+    reference: Reference,
+    *,
+    samples: int = FROZEN_SAMPLES,
+) -> FrozenTimePoles:
+    """Frozen-time ``control.ss`` systems along the reference: poles, ωₙ, ζ, slowest pole.
+
+    Parameters
+    ----------
+    robot, gains
+        The closed loop (29).
+    reference
+        The reference; sampled over one period, over an aperiodic reference's moving window,
+        or once for a constant velocity.
+    samples
+        Number of equally spaced frozen times.
+
+    Notes
+    -----
+    Each system has the error dynamics' A(x2*(t_k)), a force disturbance input B = [0; D⁻¹] and
+    the position error as output C = [I 0]; only A matters for the poles.  The time of the
+    slowest pole is refined between the neighbours of the worst sample by a bounded scalar
+    search on the spectral abscissa.
+    """
+    import control
+    from scipy.optimize import minimize_scalar
+
+    affine = AffineErrorMatrix.from_spec(robot, gains)
+    times = _frozen_times(reference, samples)
+    mats = affine.at(reference.sample(times).velocity)
+    b_in = np.vstack([np.zeros((3, 3)), np.diag(1.0 / affine.inertia)])
+    c_out = np.hstack([np.eye(3), np.zeros((3, 3))])
+    d_ff = np.zeros((3, 3))
+
+    def damp(a_mat: FloatArray) -> tuple[FloatArray, FloatArray, ComplexArray]:
+        sys = control.ss(a_mat, b_in, c_out, d_ff)
+        wn, zeta, poles = control.damp(sys, doprint=False)
+        return np.asarray(wn, float), np.asarray(zeta, float), np.asarray(poles, complex)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rows = [damp(m) for m in mats]
+        wn = np.array([r[0] for r in rows])
+        zeta = np.array([r[1] for r in rows])
+        poles = np.array([r[2] for r in rows])
+        k = int(np.argmax(poles.real.max(axis=1)))
+        t_best, pole_best = float(times[k]), complex(poles[k][np.argmax(poles[k].real)])
+        if times.size > 1:
+            dt = float(times[1] - times[0])
+
+            def minus_abscissa(t: float) -> float:
+                v = reference.sample(np.array([t])).velocity
+                return -float(_frozen_abscissae(affine, v)[0])
+
+            res = minimize_scalar(
+                minus_abscissa, bounds=(t_best - dt, t_best + dt), method="bounded",
+                options={"xatol": 1e-9 * max(1.0, abs(t_best))},
+            )
+            if -float(res.fun) > pole_best.real:
+                t_best = float(res.x)
+                p = damp(affine.at(reference.sample(np.array([t_best])).velocity[0]))[2]
+                pole_best = complex(p[np.argmax(p.real)])
+    return FrozenTimePoles(times, poles, wn, zeta, pole_best, t_best)
+
+
+# -------------------------------------------------------------------------------------------
+# Public rate function and the analysis
+# -------------------------------------------------------------------------------------------
+
+
+def decay_rate(spec: Spec, factor: float | Fraction = 1.0) -> float:
+    """Return the true linearised rate α(k) [1/s] of the declared reference run k times faster.
+
+    The rate that a certificate's α may never exceed (DESIGN.md, "Verdict"): the Floquet rate
+    for periodic references, the exact eigenvalue rate for constant ones, the rest state's
+    rate for aperiodic ones (module docstring).  Negative means unstable.  Does not import
+    python-control; one tolerance only (no error estimate), for plots of α against speed.
+
+    Parameters
+    ----------
+    spec
+        The validated spec.
+    factor
+        Speed factor k > 0 (``spec.trajectory.scaled(k)``).
+
+    Raises
+    ------
+    ValueError
+        When k ≤ 0.
+    SolverFailure
+        When an integration fails.
+    """
+    k = factor if isinstance(factor, Fraction) else Fraction(float(factor))
+    if k <= 0:
+        raise ValueError(f"the speed factor must be > 0, got {float(k):g}")
+    ref = spec.trajectory.scaled(k)
+    return linearised_rate(spec.robot, spec.gains, ref, error_estimate=False).decay_rate
+
+
+def _pairs(z: ComplexArray | None) -> list[list[float | None]] | None:
+    if z is None:
+        return None
+    return [[finite_or_none(float(c.real)), finite_or_none(float(c.imag))] for c in z]
+
+
+def _compare_frozen(rate: float, tol: float, frozen: FrozenTimePoles) -> str:
+    """How the frozen-time poles relate to the true rate (see LINEARISED_KEYS docs)."""
+    if frozen.rate_min > rate + tol:
+        return "frozen_faster"
+    if frozen.rate_min < 0.0 <= rate - tol:
+        return "frozen_unstable"
+    if frozen.rate_min < rate - tol:
+        return "frozen_slower"
+    return "agree"
+
+
+_FROZEN_TEXT = {
+    "frozen_faster": (
+        "every frozen-time pole decays faster than the true system, so trusting them would "
+        "over-estimate the rate"
+    ),
+    "frozen_unstable": (
+        "some frozen-time poles are unstable while the true system decays, so trusting them "
+        "would refute wrongly"
+    ),
+    "frozen_slower": "the slowest frozen-time pole under-estimates the true rate",
+    "agree": "the slowest frozen-time pole gives the true rate",
+}
+
+
+def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisResult:
+    """Run the ``linearised`` analysis: true rate, Floquet multipliers, frozen-time poles.
+
+    Parameters
+    ----------
+    spec
+        The validated spec (its declared trajectory at the declared speed).
+    context
+        Pipeline context (unused; accepted for the pipeline's uniform call).
+
+    Returns
+    -------
+    AnalysisResult
+        Name ``linearised``, never sound.  ``refuted`` when α + error < 0 (unstable) or
+        α + error < ``min_decay_rate``; ``failed`` when an integration fails; otherwise
+        ``corroborates``.  Record keys: :data:`LINEARISED_KEYS`.
+    """
+    del context
+    ref = spec.trajectory
+    required = float(spec.requirements.min_decay_rate)
+    try:
+        lr = linearised_rate(spec.robot, spec.gains, ref)
+        frozen = frozen_time_poles(spec.robot, spec.gains, ref)
+    except (SolverFailure, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+        reason = " ".join(f"linearised check could not be computed: {exc}".split())[:300]
+        record: dict[str, Any] = {k: None for k in LINEARISED_KEYS}
+        record["min_decay_rate"] = required
+        return AnalysisResult(
+            name="linearised", sound=False, status=Status.FAILED, reason=reason,
+            margin="failed", record=record,
+        )
+    rate = lr.decay_rate
+    err = lr.error_estimate or 0.0
+    tol = max(1e-6 * abs(rate), err)
+    relation = _compare_frozen(rate, tol, frozen) if lr.method != "eigenvalues" else "agree"
+    fl = lr.floquet
+    record = {
+        "decay_rate": finite_or_none(rate),
+        "method": lr.method,
+        "error_estimate": finite_or_none(lr.error_estimate),
+        "period": finite_or_none(ref.period),
+        "multipliers": None,
+        "floquet_exponents": None,
+        "poles": _pairs(lr.poles),
+        "segments": fl.segments if fl is not None else None,
+        "slowest_frozen_pole": [frozen.slowest_pole.real, frozen.slowest_pole.imag],
+        "slowest_frozen_time": finite_or_none(frozen.slowest_time),
+        "frozen": frozen.summary(),
+        "frozen_vs_true": relation,
+        "window": list(lr.window) if lr.window is not None else None,
+        "transient_gain": finite_or_none(lr.transient_gain),
+        "window_rate": finite_or_none(lr.window_rate),
+        "min_decay_rate": required,
+    }
+    if fl is not None:
+        order = np.argsort(-fl.log_multipliers.real)
+        record["multipliers"] = _pairs(fl.multipliers[order])
+        record["floquet_exponents"] = [finite_or_none(float(x)) for x in fl.exponents]
+    data = {
+        "frozen_times": frozen.times,
+        "frozen_poles": frozen.poles,
+        "frozen_damping_ratios": frozen.damping_ratios,
+        "frozen_natural_frequencies": frozen.natural_frequencies,
+    }
+    how = {
+        "floquet": f"Floquet multipliers over the period {ref.period or 0.0:.6g} s",
+        "eigenvalues": "exact eigenvalues (constant reference velocity)",
+        "transition_matrix": "eigenvalues of the rest state after the moving window",
+    }[lr.method]
+    if fl is not None:
+        how += f", largest |μ| = {math.exp(float(fl.log_multipliers.real.max())):.6g}"
+    frozen_note = ""
+    if lr.method != "eigenvalues":
+        frozen_note = (
+            f"; frozen-time poles give {frozen.rate_min:.6g} 1/s at worst: "
+            f"{_FROZEN_TEXT[relation]}"
+        )
+    if rate + err < 0.0 or (rate + err <= 0.0 and rate < 0.0):
+        status = Status.REFUTED
+        reason = (
+            f"the linearised error dynamics are unstable: decay rate {rate:.6g} 1/s < 0 "
+            f"({how}){frozen_note}"
+        )
+    elif rate + err < required:
+        status = Status.REFUTED
+        reason = (
+            f"the true linearised decay rate {rate:.6g} 1/s ({how}) is below the required "
+            f"min_decay_rate {required:.6g} 1/s, so no certificate can meet it{frozen_note}"
+        )
+    else:
+        status = Status.CORROBORATES
+        reason = (
+            f"the linearised error dynamics decay at {rate:.6g} 1/s ({how}, error "
+            f"≤ {err:.2g} 1/s){frozen_note}"
+        )
+    return AnalysisResult(
+        name="linearised", sound=False, status=status, reason=reason,
+        margin=f"α = {rate:.6g} 1/s ({lr.method})", record=record, data=data,
+    )
