@@ -1,0 +1,774 @@
+"""Simulation of the robot model (4) under law (29), with the computed-torque comparison.
+
+What is integrated is the robot itself, D q̈ + C(q̇) q̇ = B(φ) τ (paper eq. (4), with the
+audit's corrections: math-audit "What an implementation must use", item 2), with the wheel
+torques τ of :class:`omnicert.controller.PassivityLaw` (eq. (29), item 4) recomputed from the
+state at every evaluation: not the error equation, so that the simulation checks the model, the
+law and the error dynamics together.  State (q, q̇) plus two quadrature states for the ISE
+integrals; ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-9, atol 1e-11).
+
+Metrics (DESIGN.md, "Simulation metrics"), with e = (e1, e2) = (q − q_d, q̇ − q̇_d):
+
+- final error ‖e(T_end)‖ [SI, mixed units as in the paper];
+- ISE ∫‖e1,xy‖² dt [m² s] and ∫e13² dt [rad² s];
+- 2% settling time: the last time ‖e1‖ exceeds 2% of ‖e1(0)‖ [s] (null when e1(0) = 0, or
+  when it never settles within the horizon);
+- blow-up bound ‖e‖ > 10³·max(1, ‖e(0)‖): a terminal event, and the case is refuted
+  ("diverges");
+- peak |τᵢ| per wheel, the wheel and time of the largest (wheels numbered 1-3 as τ1..τ3 of
+  eq. (4)); refined between samples of the dense output.
+
+Horizon (passed in by the pipeline as ``context["linearised_decay_rate"]`` = α, so that the
+sibling analyses stay independent): with an initial error, T = t0 + min(300 s, max(T_α + W,
+P, 10 s)), where T_α = 2 ln(50)/α (twice the time e^(−αt) takes to fall to 2%, to cover the
+transient constant and the nonlinearity) when α > 0, 2 ln(10³)/|α| (long enough to grow past
+the blow-up bound) when α < 0, and 60 s when α is unknown; P is the period (one at least) and W
+an aperiodic reference's moving window.  Without an initial state the robot starts on the
+reference and T = t0 + min(300 s, max(P, W + 10 s, 10 s)): the run then measures the
+feed-forward torques.
+
+Status: ``refuted`` when the integration fails, the error passes the blow-up bound, or a peak
+wheel torque exceeds ``limits.wheel_torque`` (the reason names the wheel and the time);
+``corroborates`` otherwise.  Never ``certified`` (DESIGN.md, "The analyses").
+
+Computed-torque comparison (DESIGN.md, "Computed-torque comparison"; the paper's Section 4):
+the classical law τ = B⁻¹(φ)[D(q̈* − K_p e1 − K_d e2) + C(q̇)q̇] with K_p = kp·I [1/s²],
+K_d = 2√kp·I [1/s], from the same initial state over the same horizon, with kp found by
+bracketed root-finding (``scipy.optimize.brentq`` on ln kp) so that its peak wheel torque
+equals that of (29).  The bracket's upper end comes from the torque at t = 0, which the peak
+cannot be below.  Both ISEs are reported with kp, and whether the passive law is better (the
+paper's claim), whatever it shows.  Skipped without an initial state (zero error: nothing to
+compare, DESIGN.md "No initial_state").
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
+from omnicert.controller import ComputedTorqueLaw, PassivityLaw, TorqueLaw
+from omnicert.model import RobotParameters, coriolis, input_matrix
+from omnicert.spec import Spec
+from omnicert.trajectory import Reference
+
+__all__ = [
+    "BLOWUP_FACTOR",
+    "HORIZON_CAP",
+    "SIMULATION_KEYS",
+    "Run",
+    "analyse",
+    "compare_computed_torque",
+    "run_metrics",
+    "simulate",
+    "simulation_horizon",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Keys of ``analyses.simulation`` in the JSON output (DESIGN.md "Output" plus this module's).
+SIMULATION_KEYS = (
+    "converged", "diverged", "final_error", "initial_error", "blowup_bound",
+    "peak_wheel_torque", "peak_wheel", "peak_time", "ise_position", "ise_heading",
+    "settling_time", "horizon", "wheel_torque_limit", "exceeds_limit", "first_exceedance",
+    "start_on_reference", "comparison",
+)
+
+#: Longest simulated time [s] (DESIGN.md: the horizon is capped).
+HORIZON_CAP = 300.0
+#: Shortest simulated time [s].
+HORIZON_MIN = 10.0
+#: Time allowed to settle when the linearised rate is unknown [s] (the audit's 60 s runs).
+HORIZON_UNKNOWN_RATE = 60.0
+#: ‖e‖ > BLOWUP_FACTOR·max(1, ‖e(0)‖) means divergence (DESIGN.md, "Simulation metrics").
+BLOWUP_FACTOR = 1.0e3
+#: Settling band: 2% of ‖e1(0)‖.
+SETTLE_FRACTION = 0.02
+#: Final ‖e‖ that counts as "stayed on the reference" when e(0) = 0 [SI]; far above the
+#: integration error (rtol 1e-9) and far below any physical error.
+_ZERO_ERROR_TOL = 1e-6
+#: Integration tolerances: peak torques and ISEs are then accurate to about 1e-8 relative,
+#: far below the 2% the paper's figure can be read to.
+RTOL = 1e-9
+ATOL = 1e-11
+#: Dense-output samples on which peaks, settling and exceedances are located (then refined),
+#: and samples kept in ``data`` for the report's figures.
+_DENSE_POINTS = 4001
+_SERIES_POINTS = 2001
+#: Relative tolerance of the peak-torque match of the computed-torque comparison.
+_MATCH_RTOL = 1e-7
+
+
+# -------------------------------------------------------------------------------------------
+# Horizon
+# -------------------------------------------------------------------------------------------
+
+
+def _moving_window(reference: Reference) -> float:
+    """Length of an aperiodic reference's moving part [s] (0 for periodic or constant ones)."""
+    if reference.period is not None or reference.constant_velocity() is not None:
+        return 0.0
+    t1 = max(float(hi) for _, hi in reference.time_cover())
+    return max(0.0, t1 - reference.start_time)
+
+
+def simulation_horizon(
+    reference: Reference, decay_rate: float | None, *, initial_error: bool = True
+) -> float:
+    """Return the simulated duration T − t0 [s] (module docstring, "Horizon").
+
+    Parameters
+    ----------
+    reference
+        The declared reference.
+    decay_rate
+        The linearised decay rate α [1/s] from the pipeline, or None.
+    initial_error
+        Whether the run starts off the reference (False: zero error, feed-forward only).
+    """
+    period = reference.period or 0.0
+    window = _moving_window(reference)
+    if not initial_error:
+        return min(HORIZON_CAP, max(period, window + HORIZON_MIN, HORIZON_MIN))
+    if decay_rate is None or not math.isfinite(decay_rate) or decay_rate == 0.0:
+        settle = HORIZON_UNKNOWN_RATE
+    elif decay_rate > 0.0:
+        settle = 2.0 * math.log(1.0 / SETTLE_FRACTION) / decay_rate
+    else:
+        settle = 2.0 * math.log(BLOWUP_FACTOR) / abs(decay_rate)
+    return min(HORIZON_CAP, max(settle + window, period, HORIZON_MIN))
+
+
+# -------------------------------------------------------------------------------------------
+# One run of model (4)
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Run:
+    """One simulation of model (4) under a control law.
+
+    Attributes
+    ----------
+    t
+        Solver step times [s].
+    y
+        States at the steps, shape (8, n): q [m, m, rad], q̇ [m/s, m/s, rad/s], then the ISE
+        integrals ∫‖e1,xy‖² dt [m² s] and ∫e13² dt [rad² s].
+    dense
+        Dense output y(t) for t within [t[0], t[-1]] (vectorised).
+    success
+        Whether the integrator reached the requested end or the blow-up event.
+    message
+        The integrator's message, or the exception's text.
+    diverged
+        Whether the blow-up event ended the run.
+    t_end
+        Requested end time [s].
+    reference
+        The reference of the run.
+    law
+        The control law of the run.
+    """
+
+    t: FloatArray
+    y: FloatArray
+    dense: Callable[[FloatArray], FloatArray] | None
+    success: bool
+    message: str
+    diverged: bool
+    t_end: float
+    reference: Reference
+    law: TorqueLaw
+
+    def states(self, times: FloatArray) -> FloatArray:
+        """State at ``times`` (within the run) from the dense output, shape (8, n)."""
+        if self.dense is None:
+            raise ValueError("the run has no dense output")
+        return self.dense(np.asarray(times, dtype=float))
+
+    def errors(self, times: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """e1, e2 at ``times``, each shape (n, 3)."""
+        y = self.states(times)
+        ref = self.reference.sample(times)
+        return y[:3].T - ref.pose, y[3:6].T - ref.velocity
+
+    def torques(self, times: FloatArray) -> FloatArray:
+        """Wheel torques of the law at ``times`` [N m], shape (n, 3)."""
+        y = self.states(times)
+        ref = self.reference.sample(times)
+        return self.law.torque(y[:3].T, y[3:6].T, ref.pose, ref.velocity, ref.acceleration)
+
+
+def simulate(
+    robot: RobotParameters,
+    reference: Reference,
+    law: TorqueLaw,
+    q0: npt.ArrayLike,
+    qdot0: npt.ArrayLike,
+    duration: float,
+    *,
+    blowup_bound: float | None = None,
+    rtol: float = RTOL,
+    atol: float = ATOL,
+) -> Run:
+    """Integrate model (4), D q̈ + C(q̇) q̇ = B(φ) τ, under ``law`` from (q0, q̇0).
+
+    Parameters
+    ----------
+    robot
+        Robot parameters (D, a, B(φ) of eq. (4)).
+    reference
+        The reference q_d(t) the law tracks; the run starts at ``reference.start_time``.
+    law
+        τ(q, q̇, q_d, q̇_d, q̈_d) [N m].
+    q0, qdot0
+        Initial pose [m, m, rad] and world-frame rate [m/s, m/s, rad/s].
+    duration
+        Simulated time [s].
+    blowup_bound
+        Terminal event when ‖e‖ reaches it [SI]; None: no event.
+    rtol, atol
+        ``solve_ivp`` tolerances.
+
+    Returns
+    -------
+    Run
+        Never raises for numerical trouble: a failure is ``success=False`` with the message.
+    """
+    from scipy.integrate import solve_ivp
+
+    inertia = np.diag(robot.inertia).copy()
+    a = float(robot.a)
+    t0 = reference.start_time
+
+    def rhs(t: float, y: FloatArray) -> FloatArray:
+        ref = reference.sample(np.array([t]))
+        q, qd = y[:3], y[3:6]
+        tau = law.torque(q, qd, ref.pose[0], ref.velocity[0], ref.acceleration[0])
+        # Model (4): q̈ = D⁻¹ (B(φ) τ − C(q̇) q̇).
+        qdd = (input_matrix(robot, q[2]) @ tau - coriolis(a, qd) @ qd) / inertia
+        e1 = q - ref.pose[0]
+        return np.concatenate([qd, qdd, [e1[0] ** 2 + e1[1] ** 2, e1[2] ** 2]])
+
+    events: list[Callable[[float, FloatArray], float]] = []
+    if blowup_bound is not None:
+        bound = float(blowup_bound)
+
+        def blowup(t: float, y: FloatArray) -> float:
+            ref = reference.sample(np.array([t]))
+            e = np.concatenate([y[:3] - ref.pose[0], y[3:6] - ref.velocity[0]])
+            return float(np.linalg.norm(e)) - bound
+
+        blowup.terminal = True  # type: ignore[attr-defined]
+        blowup.direction = 1.0  # type: ignore[attr-defined]
+        events.append(blowup)
+
+    y0 = np.concatenate([np.asarray(q0, float), np.asarray(qdot0, float), [0.0, 0.0]])
+    try:
+        with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
+            warnings.simplefilter("always")
+            sol = solve_ivp(
+                rhs, (t0, t0 + duration), y0, method="DOP853", rtol=rtol, atol=atol,
+                dense_output=True, events=events or None,
+            )
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        empty = np.zeros((8, 0))
+        return Run(
+            np.zeros(0), empty, None, False, f"{type(exc).__name__}: {exc}", False,
+            t0 + duration, reference, law,
+        )
+    diverged = sol.status == 1
+    finite = bool(np.all(np.isfinite(sol.y)))
+    message = str(sol.message)
+    if caught and sol.status == 0:
+        message = f"{message} (warning: {caught[0].message})"
+    success = sol.status in (0, 1) and finite and not (caught and not diverged)
+    if not finite:
+        message = "the state became non-finite"
+    return Run(
+        np.asarray(sol.t, float), np.asarray(sol.y, float), sol.sol, success, message,
+        diverged, t0 + duration, reference, law,
+    )
+
+
+# -------------------------------------------------------------------------------------------
+# Metrics
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class RunMetrics:
+    """Metrics of one finished run (module docstring; DESIGN.md "Simulation metrics").
+
+    Attributes
+    ----------
+    final_error
+        ‖e(T_end)‖ [SI].
+    ise_position, ise_heading
+        ∫‖e1,xy‖² dt [m² s], ∫e13² dt [rad² s].
+    settling_time
+        Last time ‖e1‖ > 2% of ‖e1(0)‖, from the start [s]; None when e1(0) = 0 or not settled.
+    peak_wheel_torque
+        max_t |τᵢ(t)| for each wheel [N m].
+    peak_wheel
+        Wheel (1-3) of the largest peak.
+    peak_time
+        Time of the largest peak, from the start [s].
+    grid
+        Dense sample times [s] (solver steps and a uniform grid).
+    """
+
+    final_error: float
+    ise_position: float
+    ise_heading: float
+    settling_time: float | None
+    peak_wheel_torque: tuple[float, float, float]
+    peak_wheel: int
+    peak_time: float
+    grid: FloatArray
+
+
+def _grid(run: Run) -> FloatArray:
+    t0, t1 = float(run.t[0]), float(run.t[-1])
+    out: FloatArray = np.unique(np.concatenate([run.t, np.linspace(t0, t1, _DENSE_POINTS)]))
+    return out
+
+
+def _refine_max(
+    f: Callable[[float], float], lo: float, hi: float, best: float
+) -> tuple[float, float]:
+    """Maximise f on [lo, hi] by a bounded scalar search; return (value, t), not below best."""
+    from scipy.optimize import minimize_scalar
+
+    if hi <= lo:
+        return best, lo
+    res = minimize_scalar(
+        lambda t: -f(t), bounds=(lo, hi), method="bounded",
+        options={"xatol": 1e-10 * max(1.0, abs(hi))},
+    )
+    return -float(res.fun), float(res.x)
+
+
+def _crossing(f: Callable[[float], float], lo: float, hi: float) -> float:
+    """Return a root of f between lo (f > 0) and hi (f ≤ 0), found by brentq."""
+    from scipy.optimize import brentq
+
+    if f(hi) > 0.0 or f(lo) <= 0.0:
+        return lo
+    return float(brentq(f, lo, hi, xtol=1e-12 * max(1.0, abs(hi))))
+
+
+def run_metrics(run: Run) -> RunMetrics:
+    """Compute the metrics of a successful run (see :class:`RunMetrics`)."""
+    grid = _grid(run)
+    t0 = float(run.t[0])
+    e1, e2 = run.errors(grid)
+    final = float(np.linalg.norm(np.concatenate([e1[-1], e2[-1]])))
+    y_end = run.y[:, -1]
+    # Settling: last crossing of the 2% band of ‖e1(0)‖.
+    n1 = np.linalg.norm(e1, axis=1)
+    settling: float | None = None
+    threshold = SETTLE_FRACTION * float(n1[0])
+    if n1[0] > 0.0:
+        above = np.nonzero(n1 > threshold)[0]
+        last = int(above[-1]) if above.size else 0
+        if last < grid.size - 1:
+
+            def excess(t: float) -> float:
+                a, _ = run.errors(np.array([t]))
+                return float(np.linalg.norm(a[0])) - threshold
+
+            settling = _crossing(excess, float(grid[last]), float(grid[last + 1])) - t0
+    # Peak wheel torques, each refined around its best sample.
+    tau = np.abs(run.torques(grid))
+    peaks: list[float] = []
+    times: list[float] = []
+    for i in range(3):
+        j = int(np.argmax(tau[:, i]))
+        lo, hi = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, grid.size - 1)])
+
+        def mag(t: float, i: int = i) -> float:
+            return float(abs(run.torques(np.array([t]))[0, i]))
+
+        value, when = _refine_max(mag, lo, hi, float(tau[j, i]))
+        if value < tau[j, i]:
+            value, when = float(tau[j, i]), float(grid[j])
+        peaks.append(value)
+        times.append(when)
+    wheel = int(np.argmax(peaks))
+    return RunMetrics(
+        final_error=final,
+        ise_position=float(y_end[6]),
+        ise_heading=float(y_end[7]),
+        settling_time=settling,
+        peak_wheel_torque=(peaks[0], peaks[1], peaks[2]),
+        peak_wheel=wheel + 1,
+        peak_time=times[wheel] - t0,
+        grid=grid,
+    )
+
+
+def _first_exceedance(run: Run, grid: FloatArray, limit: float) -> tuple[int, float] | None:
+    """(wheel 1-3, time from start [s]) where some |τᵢ| first exceeds ``limit``, or None."""
+    tau = np.abs(run.torques(grid))
+    over = tau > limit
+    rows = np.nonzero(over.any(axis=1))[0]
+    if rows.size == 0:
+        return None
+    j = int(rows[0])
+    wheel = int(np.argmax(tau[j] - limit))
+    t0 = float(run.t[0])
+    if j == 0:
+        return wheel + 1, 0.0
+
+    def below(t: float) -> float:
+        return limit - float(abs(run.torques(np.array([t]))[0, wheel]))
+
+    return wheel + 1, _crossing(below, float(grid[j - 1]), float(grid[j])) - t0
+
+
+# -------------------------------------------------------------------------------------------
+# Computed-torque comparison
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Comparison:
+    """The classical computed-torque run whose peak wheel torque matches (29)'s.
+
+    Attributes
+    ----------
+    kp
+        K_p = kp·I [1/s²] (K_d = 2√kp·I [1/s]); None when no kp matches.
+    run
+        The matching run (None when none matches).
+    metrics
+        Its metrics.
+    evaluations
+        Simulations spent by the root-finding.
+    reason
+        Why no kp matches (None when one does).
+    """
+
+    kp: float | None
+    run: Run | None
+    metrics: RunMetrics | None
+    evaluations: int
+    reason: str | None
+
+
+def compare_computed_torque(
+    robot: RobotParameters,
+    reference: Reference,
+    q0: npt.ArrayLike,
+    qdot0: npt.ArrayLike,
+    duration: float,
+    target_peak: float,
+    *,
+    blowup_bound: float | None = None,
+) -> Comparison:
+    """Find kp so that the classical computed torque's peak wheel torque equals ``target_peak``.
+
+    Parameters
+    ----------
+    robot, reference
+        As in :func:`simulate`.
+    q0, qdot0
+        The initial state of the passive run [m, m, rad], [m/s, m/s, rad/s].
+    duration
+        The passive run's horizon [s].
+    target_peak
+        Peak wheel torque of (29) on that run [N m].
+    blowup_bound
+        As in :func:`simulate`.
+
+    Notes
+    -----
+    peak(kp) ≥ max_i |τᵢ(0; kp)|, and τ(0; kp) is known without simulating (the law at the
+    initial state), so the smallest kp with max_i |τᵢ(0; kp)| = target bounds a root from above;
+    it is the root when the computed-torque peak is at t = 0.  Otherwise the bracket is widened
+    downwards by halving, and ``brentq`` on ln kp finds a root to 1e-7 relative.
+    """
+    from scipy.optimize import brentq
+
+    t0 = reference.start_time
+    ref0 = reference.sample(np.array([t0]))
+    q0a = np.asarray(q0, float)
+    qd0a = np.asarray(qdot0, float)
+    count = 0
+    cache: dict[float, tuple[Run, RunMetrics | None]] = {}
+
+    def torque0(kp: float) -> float:
+        law = ComputedTorqueLaw.critically_damped(robot, kp)
+        tau = law.torque(q0a, qd0a, ref0.pose[0], ref0.velocity[0], ref0.acceleration[0])
+        return float(np.abs(tau).max())
+
+    def peak(kp: float) -> float:
+        nonlocal count
+        if kp not in cache:
+            count += 1
+            law = ComputedTorqueLaw.critically_damped(robot, kp)
+            run = simulate(robot, reference, law, q0a, qd0a, duration, blowup_bound=blowup_bound)
+            ok = run.success and not run.diverged
+            cache[kp] = (run, run_metrics(run) if ok else None)
+        metrics = cache[kp][1]
+        return math.inf if metrics is None else max(metrics.peak_wheel_torque)
+
+    def done(kp: float, reason: str | None = None) -> Comparison:
+        if reason is not None:
+            return Comparison(None, None, None, count, reason)
+        run, metrics = cache[kp]
+        return Comparison(kp, run, metrics, count, None)
+
+    # Upper end: the smallest kp whose t = 0 torque reaches the target (closed form, cheap).
+    grid = np.logspace(-8, 8, 321)
+    t0_peaks = np.array([torque0(float(k)) for k in grid])
+    reach = np.nonzero(t0_peaks >= target_peak)[0]
+    if reach.size == 0:
+        return done(0.0, "no kp up to 1e8 1/s² reaches the passive peak torque at t = 0")
+    j = int(reach[0])
+    if j == 0:
+        hi = float(grid[0])
+    else:
+        hi = math.exp(
+            brentq(
+                lambda u: torque0(math.exp(u)) - target_peak,
+                math.log(grid[j - 1]), math.log(grid[j]), xtol=1e-12,
+            )
+        )
+    tol = _MATCH_RTOL * target_peak
+    f_hi = peak(hi) - target_peak
+    if abs(f_hi) <= tol:
+        return done(hi)
+    if not math.isfinite(f_hi):
+        return done(0.0, f"the computed-torque run at kp = {hi:.6g} 1/s² failed or diverged")
+    lo = hi
+    f_lo = f_hi
+    for _ in range(40):
+        lo /= 2.0
+        f_lo = peak(lo) - target_peak
+        if f_lo < 0.0:
+            break
+    if not f_lo < 0.0:
+        return done(
+            0.0,
+            f"even kp = {lo:.3g} 1/s² gives a computed-torque peak above the passive "
+            f"{target_peak:.6g} N m (feed-forward dominated)",
+        )
+    u = brentq(
+        lambda u: peak(math.exp(u)) - target_peak, math.log(lo), math.log(hi),
+        xtol=1e-9, rtol=_MATCH_RTOL,
+    )
+    best = math.exp(u)
+    peak(best)
+    return done(best)
+
+
+# -------------------------------------------------------------------------------------------
+# The analysis
+# -------------------------------------------------------------------------------------------
+
+
+def _series(run: Run, points: int) -> dict[str, FloatArray]:
+    t = np.linspace(float(run.t[0]), float(run.t[-1]), points)
+    y = run.states(t)
+    ref = run.reference.sample(t)
+    return {
+        "t": t,
+        "pose": y[:3].T.copy(),
+        "velocity": y[3:6].T.copy(),
+        "pose_ref": ref.pose,
+        "velocity_ref": ref.velocity,
+        "e1": y[:3].T - ref.pose,
+        "e2": y[3:6].T - ref.velocity,
+        "torque": run.torques(t),
+    }
+
+
+def _failed_record(base: dict[str, Any]) -> dict[str, Any]:
+    record: dict[str, Any] = {k: None for k in SIMULATION_KEYS}
+    record.update(base)
+    return record
+
+
+def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisResult:
+    """Run the ``simulation`` analysis: model (4) under (29), metrics, CT comparison.
+
+    Parameters
+    ----------
+    spec
+        The validated spec.
+    context
+        Pipeline context; ``linearised_decay_rate`` [1/s] (float or None) sets the horizon.
+
+    Returns
+    -------
+    AnalysisResult
+        Name ``simulation``, never sound.  Record keys :data:`SIMULATION_KEYS`; ``data`` holds
+        the time series of both runs (``t``, ``pose``, ``pose_ref``, ``e1``, ``e2``,
+        ``torque``, and ``ct_*`` for the computed-torque run) for the report's figures.
+    """
+    ctx = context or {}
+    alpha = ctx.get("linearised_decay_rate")
+    rate = float(alpha) if isinstance(alpha, int | float) else None
+    robot, ref = spec.robot, spec.trajectory
+    t0 = ref.start_time
+    start = ref.sample(np.array([t0]))
+    on_reference = spec.initial_state is None
+    if spec.initial_state is None:
+        q0, qd0 = start.pose[0].copy(), start.velocity[0].copy()
+    else:
+        q0 = np.array([float(x) for x in spec.initial_state.pose])
+        qd0 = np.array([float(x) for x in spec.initial_state.velocity])
+    e0 = np.concatenate([q0 - start.pose[0], qd0 - start.velocity[0]])
+    e0_norm = float(np.linalg.norm(e0))
+    bound = BLOWUP_FACTOR * max(1.0, e0_norm)
+    duration = simulation_horizon(ref, rate, initial_error=not on_reference)
+    limit = float(spec.limits.wheel_torque) if spec.limits is not None else None
+    law = PassivityLaw.from_gains(robot, spec.gains)
+    run = simulate(robot, ref, law, q0, qd0, duration, blowup_bound=bound)
+    base = {
+        "initial_error": e0_norm,
+        "blowup_bound": bound,
+        "horizon": duration,
+        "wheel_torque_limit": limit,
+        "start_on_reference": on_reference,
+    }
+
+    if not run.success:
+        return AnalysisResult(
+            name="simulation", sound=False, status=Status.REFUTED,
+            reason=(
+                f"the integration of model (4) under (29) failed at t = "
+                f"{(float(run.t[-1]) - t0) if run.t.size else 0.0:.6g} s: {run.message}"
+            ),
+            margin="integration failed",
+            record=_failed_record({**base, "converged": False, "diverged": False}),
+        )
+    if run.diverged:
+        t_div = float(run.t[-1]) - t0
+        return AnalysisResult(
+            name="simulation", sound=False, status=Status.REFUTED,
+            reason=(
+                f"the tracking error diverges: ‖e‖ reached the blow-up bound {bound:.6g} "
+                f"(10³·max(1, ‖e(0)‖)) at t = {t_div:.6g} s"
+            ),
+            margin=f"diverges at t = {t_div:.4g} s",
+            record=_failed_record({**base, "converged": False, "diverged": True}),
+            data=_series(run, _SERIES_POINTS),
+        )
+
+    m = run_metrics(run)
+    converged = m.final_error <= (
+        SETTLE_FRACTION * e0_norm if e0_norm > 0.0 else _ZERO_ERROR_TOL
+    )
+    exceed = _first_exceedance(run, m.grid, limit) if limit is not None else None
+    data: dict[str, Any] = dict(_series(run, _SERIES_POINTS))
+
+    comparison: dict[str, Any] | None = None
+    if not on_reference:
+        cmp = compare_computed_torque(
+            robot, ref, q0, qd0, duration, max(m.peak_wheel_torque), blowup_bound=bound
+        )
+        comparison = _comparison_record(cmp, m)
+        if cmp.run is not None:
+            ct = _series(cmp.run, _SERIES_POINTS)
+            data.update({f"ct_{k}": v for k, v in ct.items() if k != "t"})
+            data["ct_t"] = ct["t"]
+
+    record = {
+        **base,
+        "converged": converged,
+        "diverged": False,
+        "final_error": finite_or_none(m.final_error),
+        "peak_wheel_torque": [finite_or_none(x) for x in m.peak_wheel_torque],
+        "peak_wheel": m.peak_wheel,
+        "peak_time": finite_or_none(m.peak_time),
+        "ise_position": finite_or_none(m.ise_position),
+        "ise_heading": finite_or_none(m.ise_heading),
+        "settling_time": finite_or_none(m.settling_time),
+        "exceeds_limit": (exceed is not None) if limit is not None else None,
+        "first_exceedance": (
+            {"wheel": exceed[0], "time": exceed[1]} if exceed is not None else None
+        ),
+        "comparison": comparison,
+    }
+    peak = max(m.peak_wheel_torque)
+    margin = f"peak |τ| = {peak:.4g} N m (wheel {m.peak_wheel})"
+    if exceed is not None and limit is not None:
+        wheel, when = exceed
+        reason = (
+            f"wheel {wheel} exceeds the torque limit {limit:.6g} N m at t = {when:.6g} s; the "
+            f"peak is |τ{m.peak_wheel}| = {peak:.6g} N m on wheel {m.peak_wheel} at "
+            f"t = {m.peak_time:.6g} s"
+        )
+        return AnalysisResult(
+            name="simulation", sound=False, status=Status.REFUTED, reason=reason,
+            margin=margin, record=record, data=data,
+        )
+    if converged:
+        how = (
+            f"converges: ‖e‖ falls from {e0_norm:.4g} to {m.final_error:.3g} in "
+            f"{duration:.4g} s"
+            if e0_norm > 0.0
+            else f"stays on the reference for {duration:.4g} s (‖e‖ ≤ {m.final_error:.3g})"
+        )
+    else:
+        how = (
+            f"has not settled within the {duration:.4g} s horizon (‖e‖ = {m.final_error:.3g} "
+            f"from {e0_norm:.4g}) but stays below the blow-up bound"
+        )
+    reason = f"model (4) under (29) {how}; peak |τ| = {peak:.6g} N m on wheel {m.peak_wheel}"
+    if limit is not None:
+        reason += f", within the limit {limit:.6g} N m"
+    return AnalysisResult(
+        name="simulation", sound=False, status=Status.CORROBORATES, reason=reason,
+        margin=margin, record=record, data=data,
+    )
+
+
+def _comparison_record(cmp: Comparison, passive: RunMetrics) -> dict[str, Any]:
+    """JSON of the computed-torque comparison (DESIGN.md, "Computed-torque comparison")."""
+    out: dict[str, Any] = {
+        "law": "classical computed torque, Kp = kp I, Kd = 2 sqrt(kp) I",
+        "matched_peak_wheel_torque": finite_or_none(max(passive.peak_wheel_torque)),
+        "kp": None,
+        "kd": None,
+        "evaluations": cmp.evaluations,
+        "reason": cmp.reason,
+    }
+    if cmp.kp is None or cmp.metrics is None:
+        return out
+    ct = cmp.metrics
+    better_pos = passive.ise_position < ct.ise_position
+    better_head = passive.ise_heading < ct.ise_heading
+    out.update({
+        "kp": cmp.kp,
+        "kd": 2.0 * math.sqrt(cmp.kp),
+        "peak_wheel_torque": [finite_or_none(x) for x in ct.peak_wheel_torque],
+        "peak_wheel": ct.peak_wheel,
+        "peak_time": finite_or_none(ct.peak_time),
+        "ise_position": {
+            "passive": finite_or_none(passive.ise_position),
+            "computed_torque": finite_or_none(ct.ise_position),
+        },
+        "ise_heading": {
+            "passive": finite_or_none(passive.ise_heading),
+            "computed_torque": finite_or_none(ct.ise_heading),
+        },
+        "settling_time": {
+            "passive": finite_or_none(passive.settling_time),
+            "computed_torque": finite_or_none(ct.settling_time),
+        },
+        "passive_better_position": better_pos,
+        "passive_better_heading": better_head,
+        "passive_better": better_pos and better_head,
+    })
+    return out
