@@ -58,6 +58,13 @@ __all__ = [
 
 #: Largest gains.yaml accepted [bytes] (DESIGN.md, "Fields").
 MAX_FILE_BYTES = 1 << 20
+#: Largest magnitude of any number in the input [SI].  Far beyond any robot, and small enough
+#: that squares and products of inputs (a = 3I_φ/(2r²), (a·n*)², speed factors up to 100) stay
+#: finite floats: without it, 1e400 or a radius of 1e-400 crashed the analyses with an
+#: OverflowError (exit 4) instead of an input error.
+MAX_MAGNITUDE = Fraction(10**9)
+#: Smallest value of a quantity that must be positive [SI] (1/MAX_MAGNITUDE, same reason).
+MIN_POSITIVE = Fraction(1, 10**9)
 #: Largest waypoints CSV accepted [rows] (DESIGN.md, "Fields").
 MAX_CSV_ROWS = 100_000
 #: Largest number of nodes after alias expansion; a real gains file has well under 200.
@@ -227,6 +234,16 @@ def _compose(text: str, file: str) -> Any:
 
 
 def _number(value: Any) -> Fraction:
+    q = _parse_number(value)
+    if abs(q) > MAX_MAGNITUDE:
+        raise PydanticCustomError(
+            "magnitude", "is too large in size (allowed: |x| ≤ {m} in SI units)",
+            {"m": f"{float(MAX_MAGNITUDE):g}"},
+        )
+    return q
+
+
+def _parse_number(value: Any) -> Fraction:
     if isinstance(value, bool):
         raise PydanticCustomError("number", "must be a number, got {got}", {"got": str(value).lower()})
     if isinstance(value, Fraction):
@@ -248,6 +265,11 @@ def _positive(value: Any) -> Fraction:
     q = _number(value)
     if q <= 0:
         raise PydanticCustomError("positive", "must be > 0, got {got}", {"got": f"{float(q):g}"})
+    if q < MIN_POSITIVE:
+        raise PydanticCustomError(
+            "positive", "is too small (allowed: ≥ {m} in SI units)",
+            {"m": f"{float(MIN_POSITIVE):g}"},
+        )
     return q
 
 
@@ -258,12 +280,17 @@ def _nonnegative(value: Any) -> Fraction:
     return q
 
 
-Real = Annotated[Fraction, PlainValidator(_number), WithJsonSchema({"type": "number"})]
+_NUMBER_SCHEMA = {
+    "type": "number", "minimum": -float(MAX_MAGNITUDE), "maximum": float(MAX_MAGNITUDE),
+}
+Real = Annotated[Fraction, PlainValidator(_number), WithJsonSchema(_NUMBER_SCHEMA)]
 Positive = Annotated[
-    Fraction, PlainValidator(_positive), WithJsonSchema({"type": "number", "exclusiveMinimum": 0})
+    Fraction,
+    PlainValidator(_positive),
+    WithJsonSchema({**_NUMBER_SCHEMA, "minimum": float(MIN_POSITIVE)}),
 ]
 NonNegative = Annotated[
-    Fraction, PlainValidator(_nonnegative), WithJsonSchema({"type": "number", "minimum": 0})
+    Fraction, PlainValidator(_nonnegative), WithJsonSchema({**_NUMBER_SCHEMA, "minimum": 0})
 ]
 
 
@@ -280,7 +307,7 @@ def _vector(n: int) -> Any:
                 raise PydanticCustomError("entry", "{message}", {"message": exc.message(), "index": [i]}) from None
         return tuple(out)
 
-    schema = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
+    schema = {"type": "array", "items": _NUMBER_SCHEMA, "minItems": n, "maxItems": n}
     return Annotated[tuple[Fraction, ...], PlainValidator(check), WithJsonSchema(schema)]
 
 
@@ -343,12 +370,12 @@ def _gain(value: Any) -> Matrix3:
 _GAIN_SCHEMA = {
     "description": "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists",
     "oneOf": [
-        {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+        {"type": "array", "items": _NUMBER_SCHEMA, "minItems": 3, "maxItems": 3},
         {
             "type": "array",
             "minItems": 3,
             "maxItems": 3,
-            "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+            "items": {"type": "array", "items": _NUMBER_SCHEMA, "minItems": 3, "maxItems": 3},
         },
     ],
 }
@@ -716,6 +743,11 @@ def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: 
                 raise InputError(csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not a number") from None
             if not math.isfinite(v):
                 raise InputError(csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not finite", "finite numbers")
+            if abs(v) > MAX_MAGNITUDE:
+                raise InputError(
+                    csv_name, lineno, j + 1, name, f"{cell.strip()!r} is too large in size",
+                    f"|x| ≤ {float(MAX_MAGNITUDE):g} in SI units",
+                )
             vals.append(v)
         if rows and vals[0] <= rows[-1][0]:
             raise InputError(csv_name, lineno, 1, "t", f"{vals[0]:g} does not increase", "strictly increasing times")
@@ -799,10 +831,16 @@ def spec_from_data(
     try:
         model = SpecIn.model_validate(data)
     except ValidationError as exc:
-        errors = sorted(
-            (_error_to_input_error(e, data, positions, file) for e in exc.errors()),
-            key=lambda e: (e.line or 0, e.column or 0),
+        # A misspelt key is also a missing one: report the unknown key first (it carries the
+        # "did you mean" suggestion), then the other problems in file order.
+        ranked = sorted(
+            (
+                (e["type"] != "extra_forbidden", _error_to_input_error(e, data, positions, file))
+                for e in exc.errors()
+            ),
+            key=lambda pe: (pe[0], pe[1].line or 0, pe[1].column or 0),
         )
+        errors = [e for _, e in ranked]
         first = errors[0]
         if len(errors) > 1:
             first.message += f" [and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''}]"
@@ -855,7 +893,11 @@ def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise InputError(file, None, None, "", f"is not UTF-8 text (byte {exc.start})") from None
+        before = raw[: exc.start]
+        line, col = before.count(b"\n") + 1, exc.start - (before.rfind(b"\n") + 1) + 1
+        raise InputError(
+            file, line, col, "", f"is not UTF-8 text (byte {exc.start})", "UTF-8 text"
+        ) from None
     if "\x00" in text:
         raise InputError(file, None, None, "", "contains a NUL character", "UTF-8 text")
     root = _compose(text, file)
