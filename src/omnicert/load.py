@@ -201,6 +201,10 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
                 first_at[key] = pos(knode)[0]
                 keys[(*path, key)] = pos(knode)
                 out[key] = build(vnode, (*path, key), depth + 1)
+                if vnode.tag == "tag:yaml.org,2002:null" and vnode.value == "":
+                    # An empty value has no text: ruamel marks it at the next token, often on
+                    # the next line.  Point at its key instead.
+                    values[(*path, key)] = pos(knode)
             return out
         if node.tag == "tag:yaml.org,2002:seq":
             return [build(item, (*path, i), depth + 1) for i, item in enumerate(node.value)]
@@ -222,6 +226,11 @@ def _compose(text: str, file: str) -> Any:
         line = mark.line + 1 if mark is not None else None
         col = mark.column + 1 if mark is not None else None
         problem = exc.problem or exc.context or "invalid YAML"
+        start = exc.context_mark
+        opened_before = start is not None and mark is not None and start.line != mark.line
+        if exc.problem and exc.context and opened_before:
+            # An unclosed bracket is found where parsing fails; say where it was opened.
+            problem += f" ({exc.context} started on line {start.line + 1})"
         raise InputError(file, line, col, "", f"YAML syntax error: {problem}") from None
     except (YAMLError, RecursionError) as exc:
         text_ = "nesting is too deep" if isinstance(exc, RecursionError) else str(exc)
@@ -721,6 +730,7 @@ def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: 
         raise InputError(csv_name, None, None, "", "is not UTF-8 text") from None
     reader = csv.reader(io.StringIO(text))
     rows: list[list[float]] = []
+    last_line: int | None = None
     header_seen = False
     for row in reader:
         lineno = reader.line_num
@@ -752,6 +762,7 @@ def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: 
         if rows and vals[0] <= rows[-1][0]:
             raise InputError(csv_name, lineno, 1, "t", f"{vals[0]:g} does not increase", "strictly increasing times")
         rows.append(vals)
+        last_line = lineno
         if len(rows) > MAX_CSV_ROWS:
             raise InputError(csv_name, lineno, 1, "", f"has more than {MAX_CSV_ROWS} rows", f"at most {MAX_CSV_ROWS}")
     if not header_seen:
@@ -761,7 +772,7 @@ def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: 
         raise InputError(csv_name, None, None, "", f"has {len(rows)} rows", f"at least {need} waypoints")
     if spec_in.periodic and rows[0][1:] != rows[-1][1:]:
         raise InputError(
-            csv_name, None, None, "", "is periodic but its last row does not repeat the first",
+            csv_name, last_line, 1, "", "is periodic but its last row does not repeat the first",
             "with periodic: true the last x,y,phi equal the first",
         )
     cols = list(zip(*rows, strict=True))
