@@ -580,11 +580,43 @@ _TRAJECTORY_KEYS: dict[str, tuple[str, ...]] = {
 }
 
 
+def _json_number(value: Any) -> Any:
+    """Turn a default as pydantic prints it (a Fraction's text, "0") back into a JSON number."""
+    if isinstance(value, list):
+        return [_json_number(v) for v in value]
+    if isinstance(value, str):
+        try:
+            q = Fraction(value)
+        except (ValueError, ZeroDivisionError):
+            return value
+        return int(q) if q.denominator == 1 else float(q)
+    return value
+
+
+def _numeric_defaults(node: Any) -> None:
+    """Make every default of a number or list-of-numbers field a number, in place."""
+    if isinstance(node, dict):
+        if "default" in node and node.get("type") in ("number", "array"):
+            node["default"] = _json_number(node["default"])
+        for v in node.values():
+            _numeric_defaults(v)
+    elif isinstance(node, list):
+        for v in node:
+            _numeric_defaults(v)
+
+
 def input_schema() -> dict[str, Any]:
     """Return the JSON Schema of gains.yaml (``omnicert schema``)."""
     schema = SpecIn.model_json_schema()
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     schema["title"] = "omnicert gains.yaml"
+    # Fractions print as text ("0"), which would make a default invalid under its own type.
+    _numeric_defaults(schema)
+    # The validator admits δ = 30° only (model (4) has a constant D only there).
+    angle = schema["$defs"]["RobotIn"]["properties"]["wheel_angle_deg"]
+    angle.pop("minimum", None)
+    angle.pop("maximum", None)
+    angle["const"] = 30
     return schema
 
 
