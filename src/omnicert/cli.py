@@ -68,6 +68,14 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--output", "-o", help="write the JSON result to this file as well")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress messages")
+    p.add_argument(
+        "--certificate", metavar="FILE", help="write the LMI certificate (exact rationals) here"
+    )
+
+    v = sub.add_parser("verify", help="re-prove a certificate file in exact arithmetic")
+    v.add_argument("certificate", help="a certificate written by `omnicert check --certificate`")
+    v.add_argument("--spec", help="the gains.yaml it must be about (default: the one it stores)")
+    v.add_argument("--format", choices=("text", "json"), default="text")
 
     sub.add_parser("schema", help="print the JSON Schema of gains.yaml")
     return parser
@@ -121,7 +129,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
     result = check(spec, args.analyses or ANALYSES, progress=say)
     if say is not None:
         sys.stderr.write("\r\033[K")
-    payload = json.dumps(result.to_json(), indent=2, sort_keys=False, allow_nan=False) + "\n"
+    document = result.to_json()
+    if args.certificate:
+        _write_certificate(result, args.certificate, document)
+    payload = json.dumps(document, indent=2, sort_keys=False, allow_nan=False) + "\n"
     if args.output:
         write_atomic(args.output, payload)
     if args.format == "json":
@@ -131,6 +142,41 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return int(result.verdict.exit_code)
 
 
+def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None:
+    from omnicert.certificate import certificate_document, write_certificate
+
+    lmi = result.analysis("lmi")
+    cert = lmi.data.get("certificate") if lmi is not None else None
+    if cert is None:
+        sys.stderr.write(f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n")
+        return
+    write_certificate(path, certificate_document(result.spec, cert, result.versions))
+    document["analyses"]["lmi"]["certificate"] = path
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from omnicert.certificate import read_certificate, verify_document
+    from omnicert.load import load_spec, spec_from_document
+
+    document = read_certificate(args.certificate)
+    spec = load_spec(args.spec) if args.spec else None
+    result = verify_document(
+        document, lambda doc: spec_from_document(doc, file="<certificate spec>"), spec,
+        file=args.certificate,
+    )
+    if args.format == "json":
+        out = {"valid": result.valid, "reason": result.reason, "checks": list(result.checks)}
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+    else:
+        for c in result.checks:
+            sys.stdout.write(f"ok: {c}\n")
+        if result.valid:
+            sys.stdout.write(f"VALID: {args.certificate}\n")
+        else:
+            sys.stdout.write(f"INVALID: {result.reason}\n")
+    return 0 if result.valid else 1
+
+
 def _cmd_schema(args: argparse.Namespace) -> int:
     from omnicert.load import input_schema
 
@@ -138,7 +184,7 @@ def _cmd_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-_COMMANDS = {"check": _cmd_check, "schema": _cmd_schema}
+_COMMANDS = {"check": _cmd_check, "verify": _cmd_verify, "schema": _cmd_schema}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

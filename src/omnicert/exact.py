@@ -21,6 +21,7 @@ from flint import fmpq, fmpq_mat
 __all__ = [
     "DefinitenessProof",
     "QMatrix",
+    "polytope_vertices",
     "prove_positive_definite",
     "rational_lower_bound",
     "rational_matrix",
@@ -128,3 +129,39 @@ def rational_lower_bound(x: float, relative: float = 1e-9, absolute: float = 1e-
     """
     y = x - relative * abs(x) - absolute
     return Fraction(y).limit_denominator(10**15) if y == y else Fraction(0)
+
+
+def _det3(m: Sequence[Sequence[fmpq]]) -> fmpq:
+    (a, b, c), (d, e, f), (g, h, k) = m
+    return a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g)
+
+
+def polytope_vertices(
+    normals: Sequence[Sequence[Fraction]], offsets: Sequence[Fraction]
+) -> list[tuple[Fraction, Fraction, Fraction]]:
+    """Exact vertices of the bounded 3-D polytope {v : n_jᵀv ≤ c_j} (flat ones included).
+
+    Every triple of planes with independent normals is intersected by Cramer's rule in exact
+    rationals, and the point is kept when it satisfies every inequality exactly.  For a
+    bounded polytope this is its vertex set, so conv(vertices) equals the polytope; callers
+    must pass a bounded system (e.g. with ±ê_i among the normals).
+    """
+    N = [[_q(x) for x in n] for n in normals]
+    C = [_q(c) for c in offsets]
+    found: set[tuple[fmpq, fmpq, fmpq]] = set()
+    m = len(N)
+    for i in range(m):
+        for j in range(i + 1, m):
+            for k in range(j + 1, m):
+                rows = (N[i], N[j], N[k])
+                det = _det3(rows)
+                if det == 0:
+                    continue
+                rhs = (C[i], C[j], C[k])
+                point = []
+                for col in range(3):
+                    mat = [[rhs[r] if c == col else rows[r][c] for c in range(3)] for r in range(3)]
+                    point.append(_det3(mat) / det)
+                if all(N[t][0] * point[0] + N[t][1] * point[1] + N[t][2] * point[2] <= C[t] for t in range(m)):
+                    found.add((point[0], point[1], point[2]))
+    return sorted((to_fraction(x), to_fraction(y), to_fraction(z)) for x, y, z in found)

@@ -54,6 +54,7 @@ __all__ = [
     "input_schema",
     "load_spec",
     "spec_from_data",
+    "spec_from_document",
 ]
 
 #: Largest gains.yaml accepted [bytes] (DESIGN.md, "Fields").
@@ -266,7 +267,7 @@ def _parse_number(value: Any) -> Fraction:
     if value is None:
         raise PydanticCustomError("number", "must be a number, got null", {})
     if isinstance(value, str):
-        raise PydanticCustomError("number", "must be a number, got the text {got!r}", {"got": value[:40]})
+        raise PydanticCustomError("number", "must be a number, got the text {got}", {"got": repr(value[:40])})
     raise PydanticCustomError("number", "must be a number, got a {got}", {"got": type(value).__name__})
 
 
@@ -395,7 +396,7 @@ def _heading(value: Any) -> Heading:
     if value == "tangent":
         return "tangent"
     if isinstance(value, str):
-        raise PydanticCustomError("heading", "must be 'tangent' or a number [rad], got {got!r}", {"got": value[:40]})
+        raise PydanticCustomError("heading", "must be 'tangent' or a number [rad], got {got}", {"got": repr(value[:40])})
     try:
         return _number(value)
     except PydanticCustomError as exc:
@@ -910,6 +911,36 @@ def spec_from_data(
         limits=limits, requirements=requirements, source=Source(file, sha256),
         document=document, warnings=tuple(_warnings(model)),
     )
+
+
+_TEXT_KEYS = {"name", "type", "file"}
+
+
+def _numbers_from_text(value: Any, key: str = "") -> Any:
+    """Turn the exact decimal/rational strings of a stored document back into Fractions."""
+    if isinstance(value, dict):
+        return {k: _numbers_from_text(v, k) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_numbers_from_text(v, key) for v in value]
+    if isinstance(value, str) and key not in _TEXT_KEYS and value != "tangent":
+        try:
+            return Fraction(value)
+        except (ValueError, ZeroDivisionError):
+            return value
+    return value
+
+
+def spec_from_document(
+    document: str | Mapping[str, Any], *, file: str = "<document>", sha256: str = "",
+    base_dir: Path | None = None,
+) -> Spec:
+    """Rebuild a :class:`Spec` from its stored document (``Spec.document``), exactly.
+
+    Certificates and sweeps store the validated input with every number as its exact decimal
+    text; this is the inverse of that serialisation.
+    """
+    data = json.loads(document) if isinstance(document, str) else dict(document)
+    return spec_from_data(_numbers_from_text(data), file=file, sha256=sha256, base_dir=base_dir)
 
 
 def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:

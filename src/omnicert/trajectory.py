@@ -42,6 +42,7 @@ __all__ = [
     "Waypoints",
     "arb_interval",
     "planar_velocity_polygon",
+    "rigorous_sup",
 ]
 
 Heading = Literal["tangent"] | Fraction
@@ -168,9 +169,9 @@ class Reference(ABC):
             )
 
         cover = self.time_cover()
-        norm2 = _rigorous_sup(*sq((0, 1, 2)), cover=cover)
-        planar2 = _rigorous_sup(*sq((0, 1)), cover=cover)
-        yaw_max = max(_rigorous_sup(*yaw(1), cover=cover), _rigorous_sup(*yaw(-1), cover=cover))
+        norm2 = rigorous_sup(*sq((0, 1, 2)), cover=cover)
+        planar2 = rigorous_sup(*sq((0, 1)), cover=cover)
+        yaw_max = max(rigorous_sup(*yaw(1), cover=cover), rigorous_sup(*yaw(-1), cover=cover))
         return (
             sqrt_upper(max(norm2, Fraction(0))),
             sqrt_upper(max(planar2, Fraction(0))),
@@ -229,7 +230,7 @@ class Reference(ABC):
             acc = self.acceleration_ball(t)
             return n[0] * acc[0] + n[1] * acc[1] + n[2] * acc[2]
 
-        return _rigorous_sup(support_ball, support_slope, cover=self.time_cover())
+        return rigorous_sup(support_ball, support_slope, cover=self.time_cover())
 
     # ---- derived ----------------------------------------------------------------------------
     def scaled(self, k: Fraction) -> Reference:
@@ -251,10 +252,9 @@ class Reference(ABC):
 # Branch and bound
 # -------------------------------------------------------------------------------------------
 
-#: Relative gap at which a rigorous supremum search stops; the returned bound is rigorous in
-#: any case, the gap only limits how much it may overestimate (1e-7 relative is far below
-#: every tolerance of the analyses that use it).
-_SUP_RTOL = 1e-7
+#: The default relative gap at which a rigorous supremum search stops is 1e-7: the returned
+#: bound is rigorous in any case, the gap only limits how much it may overestimate, and 1e-7
+#: is far below every tolerance of the analyses that use it.
 _SUP_MAX_BOXES = 100_000
 
 
@@ -263,19 +263,22 @@ def _ball(lo: float, hi: float) -> arb:
     return arb(lo).union(arb(hi))
 
 
-def _rigorous_sup(
+def rigorous_sup(
     ball_fn: Callable[[arb], arb],
     slope: Callable[[arb], arb] | None = None,
     *,
     cover: Sequence[Interval],
+    rtol: float = 1e-7,
+    max_boxes: int = _SUP_MAX_BOXES,
 ) -> Fraction:
     """Return a rational upper bound of sup f over the union of ``cover``.
 
     ``ball_fn`` is an interval extension of f; ``slope`` optionally one of f′ (mean-value form).
     Boxes are split at their midpoint, largest upper bound first, until that bound is within
-    ``_SUP_RTOL`` of the best value seen at a box centre (a lower bound of the sup).  Box ends
+    ``rtol`` of the best value seen at a box centre (a lower bound of the sup).  Box ends
     are floats, hence exact dyadic rationals, so that splitting stays cheap; the cover's ends
-    are widened outwards to floats first.
+    are widened outwards to floats first.  After ``max_boxes`` splits the largest upper bound
+    left is returned: still rigorous, only less tight.
     """
 
     def bound(lo: float, hi: float) -> tuple[float, float]:
@@ -296,10 +299,10 @@ def _rigorous_sup(
         up, below = bound(lo, hi)
         best_below = max(best_below, below)
         heapq.heappush(heap, (-up, lo, hi))
-    for _ in range(_SUP_MAX_BOXES):
+    for _ in range(max_boxes):
         neg_up, lo, hi = heap[0]
         up = -neg_up
-        if up - best_below <= _SUP_RTOL * max(abs(best_below), 1e-12):
+        if up - best_below <= rtol * max(abs(best_below), 1e-12):
             break
         mid = 0.5 * (lo + hi)
         if not lo < mid < hi:  # cannot split further in floats: keep the bound as it is

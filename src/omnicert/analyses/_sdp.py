@@ -1,0 +1,246 @@
+"""The one module that imports cvxpy: parametrised Lyapunov LMIs solved with Clarabel.
+
+Problems are compiled once per structure (kind and numbers of pieces) with cvxpy Parameters
+(DPP), so that bisections re-solve them without rebuilding; DESIGN.md measured a rebuild at
+4.4× the cost of a re-solve.
+
+The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a set of *pieces*:
+
+- a **point** s: one LMI  A(s)ᵀP + PA(s) + 2αP + mI ⪯ 0;
+- a **disc** of planar velocities ‖(s1, s2) − (c1, c2)‖ ≤ r at a fixed yaw rate s3.  In the error
+  dynamics s1 and s2 enter only through one column, A(s) = A(c) + BΔC with Δ = (s1 − c1, s2 − c2)ᵀ,
+  B = (a/d1)[ê5, −ê4] and C = ê6ᵀ (1-based indices; :mod:`omnicert.error_dynamics`).  By
+  Young's inequality PBΔC + CᵀΔᵀBᵀP ⪯ λ⁻¹PBBᵀP + λr²CᵀC for any λ > 0 and ‖Δ‖ ≤ r, so
+
+      [[A(c)ᵀP + PA(c) + 2αP + mI + λr²CᵀC, PB], [BᵀP, −λI]] ⪯ 0
+
+  (a Schur complement) implies the condition on the whole disc; for a single unstructured
+  block Δ this is also necessary (Petersen's lemma), so a disc costs one 8×8 LMI instead of
+  the many vertices of a polygon around it, and nothing is lost to a polygon's corners.
+
+Two problem kinds:
+
+``rate`` (normalised; a rate α)
+    minimise tr P  s.t.  I ⪯ P ⪯ κI  and every piece's condition.  The normalisation fixes the
+    scale so that the explicit margin m means something; minimising the trace keeps P well
+    conditioned (a pure feasibility objective drives P to κ).
+
+``region`` (homogeneous; a rate α on a region that holds initial errors e0)
+    minimise max_i e0_iᵀPe0_i  s.t.  [[P, ê6], [ê6ᵀ, b²]] ⪰ 0  and every piece's condition.
+    The first constraint is (P⁻¹)₆₆ ≤ b², i.e. Ω = {eᵀPe ≤ 1} lies inside |e23| ≤ b; e0 ∈ Ω iff
+    the optimum is ≤ 1.  The margin forces P ≻ 0 (a singular direction x would give
+    xᵀ(AᵀP + PA)x = 0 < m|x|²).
+
+Strict inequalities do not exist numerically: every one carries the explicit margin m, and no
+solver status other than "optimal" is accepted ("optimal_inaccurate" is a failure).  A solver
+warning, exception or non-optimal status is a :class:`SolveOutcome` with ``ok=False`` and the
+solver's words; nothing raises to the caller.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+__all__ = ["KAPPA", "MARGIN", "Pieces", "SolveOutcome", "solve_rate", "solve_region", "solver_versions"]
+
+#: Upper end of the normalisation I ⪯ P ⪯ κI (DESIGN.md, "LMI scale").
+KAPPA = 1e6
+#: Margin m of the decrease conditions, in the units of P (I ⪯ P for ``rate``; Ω = {eᵀPe ≤ 1}
+#: for ``region``).  About 100× the solver's feasibility tolerance on these problems, so that
+#: the float solution is still strictly feasible once rounded to rationals, and small enough to
+#: cost less than 1e-6 1/s of rate.
+MARGIN = 1e-6
+
+_E6 = np.zeros((6, 1))
+_E6[5, 0] = 1.0
+_C_TC = _E6 @ _E6.T
+
+
+@dataclass(frozen=True, slots=True)
+class Pieces:
+    """Matrices of one LMI instance: point matrices, disc centre matrices and disc radii².
+
+    Attributes
+    ----------
+    points
+        A(s) for each point piece, shape (n_p, 6, 6).
+    discs
+        A(c) for each disc's centre, shape (n_d, 6, 6).
+    radii2
+        r² of each disc [(m/s)²], shape (n_d,).
+    coupling
+        B = (a/d1)[ê5, −ê4] of the module docstring, shape (6, 2).
+    """
+
+    points: np.ndarray
+    discs: np.ndarray
+    radii2: np.ndarray
+    coupling: np.ndarray
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(number of points, number of discs): the compiled problem's structure."""
+        return int(self.points.shape[0]), int(self.discs.shape[0])
+
+
+@dataclass(frozen=True, slots=True)
+class SolveOutcome:
+    """Result of one solve.
+
+    Attributes
+    ----------
+    ok
+        True only for solver status "optimal" with no warning.
+    status
+        The solver's status, or the exception's name.
+    message
+        The solver's words when not ok (status, warning text or exception text).
+    P
+        The Lyapunov matrix (float, symmetric) when ok.
+    multipliers
+        The discs' λ when ok, shape (n_d,).
+    value
+        The optimal objective (tr P for ``rate``, max e0ᵀPe0 for ``region``).
+    solve_seconds
+        Clarabel's own solve time [s].
+    wall_seconds
+        Wall time of the call, cvxpy included [s].
+    """
+
+    ok: bool
+    status: str
+    message: str
+    P: np.ndarray | None
+    multipliers: np.ndarray | None
+    value: float | None
+    solve_seconds: float
+    wall_seconds: float
+
+
+def solver_versions() -> dict[str, str]:
+    """Versions of cvxpy and Clarabel (imports cvxpy)."""
+    import importlib.metadata
+
+    import cvxpy as cp
+
+    return {"cvxpy": cp.__version__, "clarabel": importlib.metadata.version("clarabel")}
+
+
+def _piece_constraints(
+    P: Any, alpha: Any, n_points: int, n_discs: int
+) -> tuple[list[Any], list[Any], list[Any], list[Any], Any, Any]:
+    import cvxpy as cp
+
+    eye = np.eye(6)
+    A_pts = [cp.Parameter((6, 6)) for _ in range(n_points)]
+    A_dsc = [cp.Parameter((6, 6)) for _ in range(n_discs)]
+    r2 = [cp.Parameter(nonneg=True) for _ in range(n_discs)]
+    B = cp.Parameter((6, 2))
+    lam = cp.Variable(n_discs, nonneg=True) if n_discs else None
+    cons = []
+    # Point pieces: A(s)ᵀP + PA(s) + 2αP ⪯ −mI.
+    for A in A_pts:
+        cons.append(-(A.T @ P + P @ A + 2 * alpha * P) - MARGIN * eye >> 0)
+    # Disc pieces (module docstring): the Schur complement of the S-procedure bound.
+    for j, A in enumerate(A_dsc):
+        assert lam is not None
+        top = A.T @ P + P @ A + 2 * alpha * P + MARGIN * eye + (lam[j] * r2[j]) * _C_TC
+        PB = P @ B
+        block = cp.bmat([[top, PB], [PB.T, -lam[j] * np.eye(2)]])
+        cons.append(-block >> 0)
+    return cons, A_pts, A_dsc, r2, B, lam
+
+
+@lru_cache(maxsize=64)
+def _rate_problem(n_points: int, n_discs: int) -> tuple[Any, ...]:
+    import cvxpy as cp
+
+    P = cp.Variable((6, 6), symmetric=True)
+    alpha = cp.Parameter(nonneg=True)
+    cons, A_pts, A_dsc, r2, B, lam = _piece_constraints(P, alpha, n_points, n_discs)
+    eye = np.eye(6)
+    cons += [P >> eye, P << KAPPA * eye]
+    return cp.Problem(cp.Minimize(cp.trace(P)), cons), P, lam, alpha, A_pts, A_dsc, r2, B
+
+
+@lru_cache(maxsize=64)
+def _region_problem(n_points: int, n_discs: int, n_errors: int) -> tuple[Any, ...]:
+    import cvxpy as cp
+
+    P = cp.Variable((6, 6), symmetric=True)
+    t = cp.Variable()
+    alpha = cp.Parameter(nonneg=True)
+    b2 = cp.Parameter((1, 1), nonneg=True)
+    cons, A_pts, A_dsc, r2, B, lam = _piece_constraints(P, alpha, n_points, n_discs)
+    # e0 e0ᵀ as a matrix parameter: e0ᵀPe0 = tr(E P) is parameter × variable (DPP).
+    E = [cp.Parameter((6, 6)) for _ in range(n_errors)]
+    # (P⁻¹)₆₆ ≤ b² by the Schur complement: Ω = {eᵀPe ≤ 1} ⊂ {|e23| ≤ b}.
+    cons.append(cp.bmat([[P, _E6], [_E6.T, b2]]) >> 0)
+    cons += [cp.trace(Ei @ P) <= t for Ei in E]
+    return cp.Problem(cp.Minimize(t), cons), P, lam, alpha, A_pts, A_dsc, r2, B, b2, E
+
+
+def _assign(pieces: Pieces, A_pts: list[Any], A_dsc: list[Any], r2: list[Any], B: Any) -> None:
+    for param, value in zip(A_pts, pieces.points, strict=True):
+        param.value = value
+    for param, value in zip(A_dsc, pieces.discs, strict=True):
+        param.value = value
+    for param, value in zip(r2, pieces.radii2, strict=True):
+        param.value = float(value)
+    B.value = pieces.coupling
+
+
+def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
+    import cvxpy as cp
+
+    t0 = time.perf_counter()
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            problem.solve(solver=cp.CLARABEL)
+    except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+        return SolveOutcome(False, type(exc).__name__, " ".join(str(exc).split())[:300], None,
+                            None, None, 0.0, time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    stats = problem.solver_stats
+    solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
+    status = str(problem.status)
+    if caught:
+        text = " ".join(str(caught[0].message).split())[:300]
+        return SolveOutcome(False, status, f"solver warning: {text}", None, None, None, solve_time, wall)
+    if status != cp.OPTIMAL or P.value is None:
+        return SolveOutcome(False, status, f"solver status {status}", None, None, None, solve_time, wall)
+    Pv = np.asarray(P.value, dtype=float)
+    mult = np.asarray(lam.value, dtype=float) if lam is not None else np.zeros(0)
+    return SolveOutcome(True, status, "", 0.5 * (Pv + Pv.T), mult, float(problem.value), solve_time, wall)
+
+
+def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
+    """Solve the ``rate`` problem (module docstring) for the pieces and α [1/s]."""
+    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B = _rate_problem(*pieces.shape)
+    _assign(pieces, A_pts, A_dsc, r2, B)
+    alpha_p.value = float(alpha)
+    return _solve(problem, P, lam)
+
+
+def solve_region(
+    pieces: Pieces, alpha: float, e23_bound: float, errors: Sequence[np.ndarray]
+) -> SolveOutcome:
+    """Solve the ``region`` problem: pieces built with the e23 interval ±b, rate α, b, and the
+    initial errors Ω must hold."""
+    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B, b2, E = _region_problem(*pieces.shape, len(errors))
+    _assign(pieces, A_pts, A_dsc, r2, B)
+    alpha_p.value = float(alpha)
+    b2.value = np.array([[float(e23_bound) ** 2]])
+    for param, e in zip(E, errors, strict=True):
+        v = np.asarray(e, dtype=float)
+        param.value = np.outer(v, v)
+    return _solve(problem, P, lam)

@@ -1,0 +1,865 @@
+"""LMI Lyapunov certificates V = eᵀPe common to every reference velocity, re-proved exactly.
+
+The error dynamics of (29) are ė = A(x2*(t) + e23·ê3) e with A affine in its argument
+(:mod:`omnicert.error_dynamics`).  Let S be a polytope with vertices {v_i} that provably holds
+every x2*(t), and let |e23| ≤ b on the region.  Then at every time the argument lies in the
+polytope S ⊕ [−b, b]ê3, whose vertices are s_ij = v_i ± b ê3, and since A is affine the matrix
+A(x2*(t) + e23 ê3) is a convex combination Σλ_ij A(s_ij) of the vertex matrices.  The
+decrease condition is affine in A, so
+
+    A(s_ij)ᵀP + P A(s_ij) + 2αP ⪯ −mI   for every vertex
+
+implies Aᵀ P + P A + 2αP ⪯ −mI along every trajectory that stays in |e23| ≤ b: the vertices
+suffice.  On Ω = {eᵀPe ≤ c} with c·(P⁻¹)₆₆ ≤ b² (so |e23| ≤ b on Ω) V decreases, hence Ω is
+invariant and ‖e(t)‖ ≤ √(λmax/λmin)·e^(−αt)‖e(0)‖: α is the certified rate of the error norm.
+
+S is the H-polytope {v : n_jᵀv ≤ c_j} for a fixed set of integer directions n_j, with c_j a
+rigorous upper bound of sup_t n_jᵀx2*(t) (:meth:`~omnicert.trajectory.Reference.support_upper`;
+closed form for circles and lines, ball-arithmetic branch and bound otherwise); each halfspace
+contains the whole velocity curve, so S does, and its vertices are enumerated exactly.  When
+the planar velocity runs on a circle at a constant yaw rate (circles, constant-heading circles)
+S is instead that disc at that yaw rate, handled exactly by the S-procedure LMI of
+:mod:`omnicert.analyses._sdp` (the e23 interval then gives two discs).  Running the trajectory k
+times faster multiplies x2* by k, and conv(S ∪ kS) holds k'x2* for every k' in [1, k]
+(DESIGN.md, "Speed margin"); as every condition is affine in s, holding on the pieces of S and
+of kS is holding on their convex hull.
+
+Everything the solver returns is re-proved from the decimal inputs in exact rational arithmetic
+(:func:`verify_common`) before this analysis may say "certified".
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+from flint import arb, fmpq, fmpq_mat
+
+from omnicert.analyses import _sdp
+from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
+from omnicert.error_dynamics import error_matrix, error_matrix_exact
+from omnicert.exact import polytope_vertices, prove_positive_definite, rational_matrix, to_fraction
+from omnicert.numbers import arb_bounds, arb_from_fraction
+from omnicert.spec import Spec
+from omnicert.trajectory import Reference, rigorous_sup
+
+__all__ = [
+    "CommonCertificate",
+    "VelocitySet",
+    "analyse",
+    "certified_torque_bound",
+    "velocity_set",
+    "verify_common",
+]
+
+#: Largest speed factor searched (DESIGN.md, "Speed margin").
+SPEED_CAP = 100.0
+#: Bisections on α end on the grid α_j = α_ub·j/2¹² (α_ub the slowest frozen vertex rate, an
+#: upper bound of any common-P rate): the result depends on the problem, never on the bracket.
+RATE_GRID = 1 << 12
+#: Speed factors are searched on [1, 100] (or [0, 1]) in 2¹⁶ equal steps.
+SPEED_GRID = 1 << 16
+#: Region radii b are searched on b_ref·2^(i/4).
+_B_STEPS_PER_OCTAVE = 4
+#: Smallest rate counted as a rate [1/s]: α ≥ this, so that "α > 0" of DESIGN.md is strict.
+RATE_FLOOR = 1e-6
+#: P is rounded to this dyadic grid before the exact test (keeps the rationals short).
+_ROUND_BITS = 48
+#: Relative slack kept between e0ᵀPe0 and the level c, so that the exact test of "inside" has
+#: room for the rounding of P.
+_INSIDE_SLACK = 1e-6
+
+#: How many grid steps a search backs off when an exact proof fails at its tightest point.
+_BACKOFF = 6
+
+
+# -------------------------------------------------------------------------------------------
+# The velocity polytope S
+# -------------------------------------------------------------------------------------------
+
+
+Point = tuple[Fraction, Fraction, Fraction]
+
+
+@dataclass(frozen=True, slots=True)
+class VelocitySet:
+    """S, proved to hold every x2*(t): a planar disc at a yaw rate, or an H-polytope.
+
+    Attributes
+    ----------
+    kind
+        ``"disc"`` (‖(x21*, x22*)‖ ≤ radius, x23* = yaw) or ``"polytope"``.
+    radius, yaw
+        The disc's radius [m/s] and yaw rate [rad/s] (``kind == "disc"``).
+    normals, offsets
+        S = {v : n_jᵀv ≤ c_j} (``kind == "polytope"``), c_j rigorous upper bounds of
+        sup_t n_jᵀx2*(t).
+    vertices
+        The polytope's exact vertices (empty for a disc).
+    """
+
+    kind: str
+    radius: Fraction = Fraction(0)
+    yaw: Fraction = Fraction(0)
+    normals: tuple[Point, ...] = ()
+    offsets: tuple[Fraction, ...] = ()
+    vertices: tuple[Point, ...] = ()
+
+    def pieces(
+        self, factors: Sequence[Fraction], b: Fraction
+    ) -> tuple[list[Point], list[tuple[Point, Fraction]]]:
+        """Points and discs whose hull holds k·x2*(t) + e23·ê3 for k in the factors' range
+        and |e23| ≤ b (module docstring)."""
+        points: set[Point] = set()
+        discs: set[tuple[Point, Fraction]] = set()
+        shifts = (-b, b) if b > 0 else (Fraction(0),)
+        for k in factors:
+            if self.kind == "disc":
+                for e in shifts:
+                    centre = (Fraction(0), Fraction(0), k * self.yaw + e)
+                    if k * self.radius == 0:
+                        points.add(centre)
+                    else:
+                        discs.add((centre, k * self.radius))
+                continue
+            base = [(Fraction(0),) * 3] if k == 0 else [(k * v[0], k * v[1], k * v[2]) for v in self.vertices]
+            for v in base:
+                for e in shifts:
+                    points.add((v[0], v[1], v[2] + e))  # type: ignore[arg-type]
+        return sorted(points), sorted(discs)
+
+    def describe(self) -> str:
+        """One phrase for reasons and reports."""
+        if self.kind == "disc":
+            return f"disc of planar speed ≤ {float(self.radius):.6g} m/s at yaw rate {float(self.yaw):.6g} rad/s"
+        return f"polytope with {len(self.vertices)} vertices"
+
+
+def _polygon_directions(sides: int) -> list[Point]:
+    out = []
+    for j in range(sides):
+        th = 2.0 * math.pi * j / sides
+        out.append(
+            (
+                Fraction(math.cos(th)).limit_denominator(1024),
+                Fraction(math.sin(th)).limit_denominator(1024),
+                Fraction(0),
+            )
+        )
+    return out
+
+
+def polytope_directions(reference: Reference) -> list[Point]:
+    """The rational directions n_j of a polytope S for a reference."""
+    if reference.constant_velocity() is not None:
+        return [
+            tuple(Fraction(s * (i == k)) for k in range(3))  # type: ignore[misc]
+            for i in range(3)
+            for s in (1, -1)
+        ]
+    cube = [
+        (Fraction(i), Fraction(j), Fraction(k))
+        for i, j, k in itertools.product((-1, 0, 1), repeat=3)
+        if (i, j, k) != (0, 0, 0)
+    ]
+    return cube + _polygon_directions(8)
+
+
+def velocity_set(reference: Reference) -> VelocitySet:
+    """Build S for a reference: a disc when the planar velocity runs on a circle at constant
+    yaw rate, else an H-polytope with rigorous offsets and exact vertices."""
+    circle = reference.planar_velocity_circle()
+    if circle is not None and reference.constant_velocity() is None:
+        return VelocitySet("disc", radius=circle[0], yaw=circle[1])
+    normals = polytope_directions(reference)
+    offsets = [reference.support_upper(n) for n in normals]
+    vertices = polytope_vertices(normals, offsets)
+    return VelocitySet("polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices))
+
+
+# -------------------------------------------------------------------------------------------
+# Certified torque bound
+# -------------------------------------------------------------------------------------------
+
+
+def _feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
+    """Rigorous upper bounds of sup_t ‖(D q̈_d + C(q̇_d)q̇_d)_xy‖ [N] and sup_t |d3 φ̈_d| [N m].
+
+    The feed-forward of (29) (math-audit item 4) is D q̈_d + C(q̇_d)q̇_d, with
+    C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0).
+    """
+    ref = spec.trajectory
+    d1 = arb_from_fraction(spec.robot.d1)
+    d3 = arb_from_fraction(spec.robot.d3)
+    a = arb_from_fraction(spec.robot.a)
+
+    def xy2(t: arb) -> arb:
+        v, acc = ref.velocity_ball(t), ref.acceleration_ball(t)
+        fx = d1 * acc[0] + a * v[2] * v[1]
+        fy = d1 * acc[1] - a * v[2] * v[0]
+        return fx * fx + fy * fy
+
+    def z(t: arb) -> arb:
+        return abs(d3 * ref.acceleration_ball(t)[2])
+
+    # A torque bound needs no more than 0.1 % accuracy; the box budget bounds the cost on
+    # flat functions (a circle's ‖ff_xy‖ is constant), where the result stays rigorous.
+    cover = ref.time_cover()
+    xy = rigorous_sup(xy2, cover=cover, rtol=1e-3, max_boxes=1000)
+    zz = rigorous_sup(z, cover=cover, rtol=1e-3, max_boxes=1000)
+    xy_up = arb_bounds(arb_from_fraction(max(xy, Fraction(0))).sqrt())[1]
+    return xy_up, max(zz, Fraction(0))
+
+
+def certified_torque_bound(
+    spec: Spec,
+    P: fmpq_mat,
+    level: Fraction,
+    factor: Fraction = Fraction(1),
+    feedforward: tuple[Fraction, Fraction] | None = None,
+) -> Fraction:
+    """Rigorous bound of every |τ_i| while the error stays in Ω = {eᵀPe ≤ c} [N m].
+
+    τ = B⁻¹(φ)[ff(t) − M e] with M = [I + K1, R + K2] (math-audit item 4).  Row i of
+    B⁻¹(φ) = r J1 R(φ) diag(2/3, 2/3, 1/(3L²)) is u_i(φ) = r((2/3)ĉ_i(φ), 1/(3L)) with ĉ_i a
+    unit vector turning with φ, whatever the wheel.  Hence, for any heading,
+
+        |u_i·ff| ≤ (2r/3)‖ff_xy‖ + (r/(3L))|ff_z|,
+        max_Ω |u_i·M e| = √c·√(u_iᵀQu_i) ≤ √c·√((2r/3)²λM(Q_xy) + 2(2r/3)(r/3L)‖Q_xz‖ + (r/3L)²Q_zz)
+
+    with Q = M P⁻¹ Mᵀ, computed exactly and bounded by ball arithmetic.  The feed-forward scales
+    with the square of the speed factor.  The bound holds for each of the three wheels.
+    """
+    r = arb_from_fraction(spec.robot.wheel_radius)
+    L = arb_from_fraction(spec.robot.wheel_distance)
+    ff_xy, ff_z = feedforward if feedforward is not None else _feedforward_sup(spec)
+    k2 = arb_from_fraction(factor * factor)
+    K1, K2, R = spec.gains.K1, spec.gains.K2, spec.gains.R
+    M = rational_matrix(
+        [[(1 if i == j else 0) + K1[i][j] for j in range(3)] + [R[i][j] + K2[i][j] for j in range(3)]
+         for i in range(3)]
+    )
+    Q = M * P.inv() * M.transpose()
+    q = [[arb(Q[i, j]) for j in range(3)] for i in range(3)]
+    half_tr = (q[0][0] + q[1][1]) / 2
+    lam_xy = half_tr + (((q[0][0] - q[1][1]) / 2) ** 2 + q[0][1] ** 2).sqrt()
+    xz = (q[0][2] ** 2 + q[1][2] ** 2).sqrt()
+    u_xy, u_z = 2 * r / 3, r / (3 * L)
+    quad = u_xy**2 * lam_xy + 2 * u_xy * u_z * xz + u_z**2 * q[2][2]
+    ff = k2 * (u_xy * arb_from_fraction(ff_xy) + u_z * arb_from_fraction(ff_z))
+    total = ff + (arb_from_fraction(level) * quad).sqrt()
+    return arb_bounds(total)[1]
+
+
+# -------------------------------------------------------------------------------------------
+# Exact verification
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class CommonCertificate:
+    """A common-P certificate, every number exact.
+
+    Attributes
+    ----------
+    P
+        The Lyapunov matrix (exact rationals).
+    multipliers
+        λ of each disc piece, in the order of :meth:`VelocitySet.pieces` (exact, > 0).
+    alpha
+        The certified rate [1/s].
+    e23_bound
+        b: Ω lies in |e23| ≤ b (0 for the local certificate).
+    level
+        c: Ω = {eᵀPe ≤ c} (None for the local certificate).
+    factors
+        Speed factors the pieces cover, e.g. (1,), (1, k) or (0, k).
+    velocities
+        S.
+    min_pivot
+        The smallest exact LDLᵀ pivot over P and every piece's condition.
+    initial_error_inside
+        Proved e0ᵀPe0 ≤ c for every initial error of the factors; None without one.
+    torque_bound
+        Certified bound on each |τ_i| over Ω [N m], or None.
+    """
+
+    P: fmpq_mat
+    multipliers: tuple[Fraction, ...]
+    alpha: Fraction
+    e23_bound: Fraction
+    level: Fraction | None
+    factors: tuple[Fraction, ...]
+    velocities: VelocitySet
+    min_pivot: Fraction
+    initial_error_inside: bool | None
+    torque_bound: Fraction | None = None
+
+    def P_float(self) -> np.ndarray:
+        """P as floats."""
+        return np.array([[float(to_fraction(self.P[i, j])) for j in range(6)] for i in range(6)])
+
+
+@dataclass(frozen=True, slots=True)
+class Verification:
+    """Outcome of :func:`verify_common`: ok, or the first failing condition."""
+
+    ok: bool
+    reason: str
+    min_pivot: Fraction | None = None
+
+
+def _quad_upper(P: fmpq_mat, box: Sequence[tuple[Fraction, Fraction]]) -> Fraction:
+    """Rigorous upper bound of eᵀPe over a box of rational intervals (ball arithmetic)."""
+    balls = [arb_from_fraction(lo).union(arb_from_fraction(hi)) for lo, hi in box]
+    total = arb(0)
+    for i in range(6):
+        for j in range(6):
+            total += arb(P[i, j]) * balls[i] * balls[j]
+    return arb_bounds(total)[1]
+
+
+def _q(x: Fraction) -> fmpq:
+    return fmpq(x.numerator, x.denominator)
+
+
+def _coupling_exact(spec: Spec) -> fmpq_mat:
+    """B = (a/d1)[ê5, −ê4] of the disc S-procedure (:mod:`omnicert.analyses._sdp`), exact."""
+    g = spec.robot.a / spec.robot.d1
+    B = fmpq_mat(6, 2)
+    B[4, 0] = _q(g)
+    B[3, 1] = _q(-g)
+    return B
+
+
+def _coupling(spec: Spec) -> np.ndarray:
+    g = float(spec.robot.a / spec.robot.d1)
+    B = np.zeros((6, 2))
+    B[4, 0] = g
+    B[3, 1] = -g
+    return B
+
+
+def _fmt(s: Sequence[Fraction]) -> str:
+    return "(" + ", ".join(f"{float(x):.6g}" for x in s) + ")"
+
+
+def verify_common(
+    spec: Spec,
+    P: fmpq_mat,
+    multipliers: Sequence[Fraction],
+    alpha: Fraction,
+    velocities: VelocitySet,
+    factors: Sequence[Fraction],
+    e23_bound: Fraction,
+    level: Fraction | None,
+) -> Verification:
+    """Prove a common-P certificate in exact arithmetic, from the spec's decimals.
+
+    Checks that P is symmetric and P ≻ 0; that −(A(s)ᵀP + PA(s) + 2αP) ≻ 0 at every point
+    piece and that the disc pieces' 8×8 S-procedure matrices are negative definite with λ > 0
+    (:mod:`omnicert.analyses._sdp`), every A rebuilt exactly (never from solver floats); if a
+    level c is given, that c·(P⁻¹)₆₆ ≤ b² (Ω inside the e23 interval) and, when the spec declares
+    an initial state, that e0ᵀPe0 ≤ c for the initial error at every factor (π and the
+    reference's trigonometric values by rigorous enclosures).  That S holds the reference is
+    proved where S is built (:func:`velocity_set`) and again by ``omnicert verify``.
+    """
+    for i in range(6):
+        for j in range(i + 1, 6):
+            if P[i, j] != P[j, i]:
+                return Verification(False, "P is not symmetric")
+    proof = prove_positive_definite(P)
+    if not proof.positive_definite:
+        return Verification(False, f"P is not positive definite (pivot {proof.failing_index})")
+    min_pivot = proof.min_pivot
+    a2 = _q(2 * alpha)
+    points, discs = velocities.pieces(factors, e23_bound)
+    if len(multipliers) != len(discs):
+        return Verification(False, f"{len(multipliers)} multipliers for {len(discs)} discs")
+    for s in points:
+        A = rational_matrix(error_matrix_exact(spec.robot, spec.gains, s))
+        pr = prove_positive_definite(-(A.transpose() * P + P * A + a2 * P))
+        if not pr.positive_definite:
+            return Verification(False, f"decrease condition fails at s = {_fmt(s)}")
+        min_pivot = min(min_pivot, pr.min_pivot)
+    if discs:
+        B = _coupling_exact(spec)
+        PB = P * B
+    for (centre, radius), lam in zip(discs, multipliers, strict=True):
+        if lam <= 0:
+            return Verification(False, "a disc multiplier λ is not positive")
+        A = rational_matrix(error_matrix_exact(spec.robot, spec.gains, centre))
+        top = A.transpose() * P + P * A + a2 * P
+        top[5, 5] += _q(lam * radius * radius)
+        block = fmpq_mat(8, 8)
+        for i in range(6):
+            for j in range(6):
+                block[i, j] = -top[i, j]
+            for j in range(2):
+                block[i, 6 + j] = -PB[i, j]
+                block[6 + j, i] = -PB[i, j]
+        block[6, 6] = block[7, 7] = _q(lam)
+        pr = prove_positive_definite(block)
+        if not pr.positive_definite:
+            return Verification(
+                False, f"decrease condition fails on the disc of radius {float(radius):.6g} at s = {_fmt(centre)}"
+            )
+        min_pivot = min(min_pivot, pr.min_pivot)
+    if level is not None:
+        pinv66 = to_fraction(P.inv()[5, 5])
+        if level * pinv66 > e23_bound**2:
+            return Verification(False, "Ω is not inside the e23 interval (c·(P⁻¹)₆₆ > b²)")
+        for k in factors:
+            box = spec.initial_error_enclosure(k)
+            if box is not None and _quad_upper(P, box) > level:
+                return Verification(False, f"the initial error at speed factor {float(k):g} is not inside Ω")
+    return Verification(True, "", min_pivot)
+
+
+# -------------------------------------------------------------------------------------------
+# Search
+# -------------------------------------------------------------------------------------------
+
+
+def _round_dyadic(x: float) -> fmpq:
+    scale = 1 << _ROUND_BITS
+    return fmpq(int(round(x * scale)), scale)
+
+
+def _round_P(P: np.ndarray) -> fmpq_mat:
+    out = fmpq_mat(6, 6)
+    for i in range(6):
+        for j in range(i, 6):
+            out[i, j] = out[j, i] = _round_dyadic(0.5 * (P[i, j] + P[j, i]))
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class _Found:
+    """A float solution the search accepted, before its exact proof."""
+
+    alpha: float
+    b: Fraction
+    P: np.ndarray
+    multipliers: np.ndarray
+    level: float | None
+
+
+@dataclass(slots=True)
+class _Search:
+    """Bookkeeping of one LMI analysis: the solve cache, counts and times (not a result)."""
+
+    spec: Spec
+    S: VelocitySet
+    solves: int = 0
+    solver_seconds: float = 0.0
+    wall_seconds: float = 0.0
+    last_failure: str = ""
+    cache: dict[tuple[Any, ...], _sdp.SolveOutcome] = field(default_factory=dict)
+
+    def pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
+        points, discs = self.S.pieces(factors, b)
+        robot, gains = self.spec.robot, self.spec.gains
+
+        def mats(ss: Sequence[Point]) -> np.ndarray:
+            if not ss:
+                return np.zeros((0, 6, 6))
+            return error_matrix(robot, gains, np.array([[float(x) for x in p] for p in ss]))
+
+        return _sdp.Pieces(
+            points=mats(points),
+            discs=mats([c for c, _ in discs]),
+            radii2=np.array([float(r) ** 2 for _, r in discs]),
+            coupling=_coupling(self.spec),
+        )
+
+    def rate(self, factors: tuple[Fraction, ...], b: Fraction, alpha: float) -> _sdp.SolveOutcome:
+        key = ("rate", factors, b, alpha)
+        if key not in self.cache:
+            self.cache[key] = self._count(_sdp.solve_rate(self.pieces(factors, b), alpha))
+        return self.cache[key]
+
+    def region(self, factors: tuple[Fraction, ...], b: Fraction, alpha: float) -> _sdp.SolveOutcome:
+        key = ("region", factors, b, alpha)
+        if key not in self.cache:
+            errors = _errors(self.spec, factors)
+            self.cache[key] = self._count(_sdp.solve_region(self.pieces(factors, b), alpha, float(b), errors))
+        return self.cache[key]
+
+    def _count(self, out: _sdp.SolveOutcome) -> _sdp.SolveOutcome:
+        self.solves += 1
+        self.solver_seconds += out.solve_seconds
+        self.wall_seconds += out.wall_seconds
+        if not out.ok:
+            self.last_failure = out.message
+        return out
+
+    def found(self, out: _sdp.SolveOutcome, alpha: float, b: Fraction, level: float | None) -> _Found:
+        assert out.P is not None and out.multipliers is not None
+        return _Found(alpha, b, out.P, out.multipliers, level)
+
+
+def _bisect(pred: Callable[[int], bool], lo: int, hi: int) -> int:
+    """Largest integer in [lo, hi) with pred true, given pred(lo) true and pred(hi) false."""
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if pred(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def _rate_upper_bound(search: _Search, factors: tuple[Fraction, ...]) -> float:
+    """min over the pieces' centre matrices of −max Re λ(A): no common P certifies a faster
+    rate (a point of S is a frozen system that V must certify at rate α)."""
+    p = search.pieces(factors, Fraction(0))
+    mats = np.concatenate([p.points, p.discs])
+    return float(min(-np.max(np.linalg.eigvals(A).real) for A in mats))
+
+
+def _b_grid(b_ref: float, i: int) -> Fraction:
+    return Fraction(b_ref * 2.0 ** (i / _B_STEPS_PER_OCTAVE)).limit_denominator(1 << 30)
+
+
+def _errors(spec: Spec, factors: Sequence[Fraction]) -> list[np.ndarray]:
+    out = []
+    for k in factors:
+        e = spec.initial_error(float(k))
+        if e is not None:
+            out.append(e)
+    return out
+
+
+def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:
+    """Is there b (on its grid) whose region certificate at α holds the initial errors?
+
+    Feasibility of the region problem is monotone in b (a wider yaw-rate interval makes every
+    piece's condition harder), so the largest feasible grid b is found by bisection; the value
+    max e0ᵀPe0 (≤ 1 means e0 ∈ Ω) is then minimised over the feasible b by a ternary search on
+    the grid, stopping at the first b whose value is ≤ 1 − slack.
+    """
+    errors = _errors(search.spec, factors)
+    need = max(abs(e[5]) for e in errors)
+    b_ref = max(need, 1e-3)
+    lo = -4 * _B_STEPS_PER_OCTAVE if need == 0 else 1  # b_grid(1) > need
+    hi = 10 * _B_STEPS_PER_OCTAVE
+
+    def solve(i: int) -> _sdp.SolveOutcome:
+        return search.region(factors, _b_grid(b_ref, i), alpha)
+
+    def accept(i: int) -> _Found | None:
+        out = solve(i)
+        if out.ok and out.value is not None and out.value <= 1.0 - _INSIDE_SLACK:
+            return search.found(out, alpha, _b_grid(b_ref, i), 1.0)
+        return None
+
+    if not solve(lo).ok:
+        return None
+    top = hi if solve(hi).ok else _bisect(lambda i: solve(i).ok, lo, hi)
+    for i in (lo, top):
+        if (f := accept(i)) is not None:
+            return f
+
+    def value(i: int) -> float:
+        out = solve(i)
+        return out.value if out.ok and out.value is not None else math.inf
+
+    a, b = lo, top
+    while b - a > 2:
+        m1 = a + (b - a) // 3
+        m2 = b - (b - a) // 3
+        for m in (m1, m2):
+            if (f := accept(m)) is not None:
+                return f
+        if value(m1) <= value(m2):
+            b = m2
+        else:
+            a = m1
+    for i in range(a, b + 1):
+        if (f := accept(i)) is not None:
+            return f
+    return None
+
+
+def _local_rate(search: _Search, factors: tuple[Fraction, ...]) -> tuple[float, int, _Found] | None:
+    """Largest α on its grid with a common P at b = 0: (α_ub, grid index, solution)."""
+    ub = _rate_upper_bound(search, factors)
+    if ub <= RATE_FLOOR:
+        return None
+
+    def alpha_of(j: int) -> float:
+        return max(ub * j / RATE_GRID, RATE_FLOOR)
+
+    def ok(j: int) -> bool:
+        return search.rate(factors, Fraction(0), alpha_of(j)).ok
+
+    if not ok(0):
+        return None
+    j = _bisect(ok, 0, RATE_GRID)
+    return ub, j, search.found(search.rate(factors, Fraction(0), alpha_of(j)), alpha_of(j), Fraction(0), None)
+
+
+def _rate_with_region(
+    search: _Search, factors: tuple[Fraction, ...], ub: float, local_j: int
+) -> Iterator[_Found]:
+    """With an initial state: the largest α (grid, ≤ the local one) whose region holds it,
+    then a few smaller α (better conditioned) for when the exact proof of the first fails."""
+
+    def alpha_of(j: int) -> float:
+        return max(ub * j / RATE_GRID, RATE_FLOOR)
+
+    def ok(j: int) -> bool:
+        return _region_exists(search, factors, alpha_of(j)) is not None
+
+    if not ok(0):
+        return
+    top = local_j if ok(local_j) else _bisect(ok, 0, local_j)
+    for j in range(top, max(top - _BACKOFF, -1), -1):
+        found = _region_exists(search, factors, alpha_of(j))
+        if found is not None:
+            yield found
+
+
+def _region_of_local(search: _Search, local: CommonCertificate) -> CommonCertificate | None:
+    """Without an initial state: the region the local certificate's own P proves.
+
+    The local P satisfies every condition strictly at b = 0, so by continuity it does for small
+    b > 0; the largest grid b for which the exact proof still passes (same P, same λ for the
+    discs at s3 ± b) gives Ω = {eᵀPe ≤ b²/(P⁻¹)₆₆}, which lies exactly inside |e23| ≤ b, at the
+    local rate itself.
+    """
+    spec = search.spec
+    pinv66 = to_fraction(local.P.inv()[5, 5])
+    b_ref = 1e-2
+    lam = local.multipliers[0] if local.multipliers else None
+
+    def attempt(i: int) -> CommonCertificate | None:
+        b = _b_grid(b_ref, i)
+        n_discs = len(search.S.pieces(local.factors, b)[1])
+        mult = (lam,) * n_discs if lam is not None else ()
+        level = b * b / pinv66
+        check = verify_common(spec, local.P, mult, local.alpha, search.S, local.factors, b, level)
+        if not check.ok:
+            return None
+        assert check.min_pivot is not None
+        return CommonCertificate(
+            local.P, mult, local.alpha, b, level, local.factors, search.S, check.min_pivot, None
+        )
+
+    lo, hi = -24 * _B_STEPS_PER_OCTAVE, 10 * _B_STEPS_PER_OCTAVE
+    if attempt(lo) is None:
+        return None
+    top = hi if attempt(hi) is not None else _bisect(lambda i: attempt(i) is not None, lo, hi)
+    return attempt(top)
+
+
+def _prove(search: _Search, factors: tuple[Fraction, ...], found: _Found) -> CommonCertificate | str:
+    """Round a float solution and prove it exactly; the certificate, or the failing condition."""
+    spec = search.spec
+    P = _round_P(found.P)
+    multipliers = tuple(to_fraction(_round_dyadic(float(x))) for x in found.multipliers)
+    alpha = Fraction(math.floor(found.alpha * (1 << 40)), 1 << 40)
+    level: Fraction | None = None
+    if found.level is not None:
+        if spec.initial_state is not None:
+            level = Fraction(1)  # Ω = {eᵀPe ≤ 1} as solved
+        else:
+            level = found.b**2 / to_fraction(P.inv()[5, 5])
+    check = verify_common(spec, P, multipliers, alpha, search.S, factors, found.b, level)
+    if not check.ok:
+        return check.reason
+    assert check.min_pivot is not None
+    inside = None if spec.initial_state is None or level is None else True
+    return CommonCertificate(P, multipliers, alpha, found.b, level, factors, search.S, check.min_pivot, inside)
+
+
+def _speed_factor(i: int, below: bool) -> Fraction:
+    if below:
+        return Fraction(i, SPEED_GRID)
+    return 1 + Fraction(int(SPEED_CAP) - 1, SPEED_GRID) * i
+
+
+def _claim_holds(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:
+    """The declared claim at rate α over the factors: with a region holding the initial
+    errors when an initial state is declared, else local."""
+    if search.spec.initial_state is not None:
+        return _region_exists(search, factors, alpha)
+    out = search.rate(factors, Fraction(0), alpha)
+    return search.found(out, alpha, Fraction(0), None) if out.ok else None
+
+
+def _speed_margin(
+    search: _Search, holds_at_one: bool, alpha_req: float, torque_ok: Callable[[CommonCertificate], bool]
+) -> tuple[Fraction, bool, CommonCertificate | None]:
+    """Largest grid factor k whose claim (with requirements) is proved on [1, k] (or [0, k])."""
+    below = not holds_at_one
+    proofs: dict[int, CommonCertificate | None] = {}
+
+    def factors_of(i: int) -> tuple[Fraction, ...]:
+        k = _speed_factor(i, below)
+        return (Fraction(0), k) if below else (Fraction(1), k)
+
+    def proved(i: int) -> CommonCertificate | None:
+        if i not in proofs:
+            f = factors_of(i)
+            found = _claim_holds(search, f, alpha_req)
+            cert = None if found is None else _prove(search, f, found)
+            proofs[i] = cert if isinstance(cert, CommonCertificate) and torque_ok(cert) else None
+        return proofs[i]
+
+    def ok(i: int) -> bool:
+        return proved(i) is not None
+
+    if below:
+        if not ok(1):
+            return Fraction(0), False, None
+        i = SPEED_GRID - 1 if ok(SPEED_GRID - 1) else _bisect(ok, 1, SPEED_GRID - 1)
+        return _speed_factor(i, True), False, proved(i)
+    if ok(SPEED_GRID):
+        return _speed_factor(SPEED_GRID, False), True, proved(SPEED_GRID)
+    i = _bisect(ok, 0, SPEED_GRID)
+    return _speed_factor(i, False), False, proved(i) if i > 0 else None
+
+
+def _with_torque(spec: Spec, cert: CommonCertificate, ff: tuple[Fraction, Fraction] | None) -> CommonCertificate:
+    # The local certificate's region is a point: its torques are the feed-forward's.
+    level = cert.level if cert.level is not None else Fraction(0)
+    bound = certified_torque_bound(spec, cert.P, level, max(cert.factors), ff)
+    return CommonCertificate(
+        cert.P, cert.multipliers, cert.alpha, cert.e23_bound, cert.level, cert.factors,
+        cert.velocities, cert.min_pivot, cert.initial_error_inside, bound,
+    )
+
+
+def _e1_radius(cert: CommonCertificate) -> float | None:
+    """Radius of the largest ball of e1 (e2 = 0) inside Ω: √(c / λmax(P11)) [SI]."""
+    if cert.level is None:
+        return None
+    lam = float(np.linalg.eigvalsh(cert.P_float()[:3, :3])[-1])
+    return finite_or_none(math.sqrt(float(cert.level) / lam))
+
+
+def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult:
+    """The common-P LMI analysis (DESIGN.md "lmi"); every solver failure becomes a reason."""
+    del context
+    t0 = time.perf_counter()
+    S = velocity_set(spec.trajectory)
+    search = _Search(spec, S)
+    one = (Fraction(1),)
+    min_rate = float(spec.requirements.min_decay_rate)
+    alpha_req = max(min_rate, RATE_FLOOR)
+    limit = spec.limits.wheel_torque if spec.limits is not None else None
+    ff = _feedforward_sup(spec) if limit is not None else None
+
+    def torque_ok(cert: CommonCertificate) -> bool:
+        if limit is None:
+            return True
+        bound = _with_torque(spec, cert, ff).torque_bound
+        return bound is not None and bound <= limit
+
+    record: dict[str, Any] = {
+        "method": "common",
+        "local_decay_rate": None,
+        "decay_rate": None,
+        "speed_margin": None,
+        "speed_margin_capped": False,
+        "region_level": None,
+        "e23_bound": None,
+        "region_e1_radius": None,
+        "initial_error_inside": None,
+        "certified_peak_wheel_torque": None,
+        "verified": "none",
+        "min_pivot": None,
+        "certificate": None,
+        "velocity_set": S.describe(),
+        "kappa": _sdp.KAPPA,
+        "margin": _sdp.MARGIN,
+    }
+    reason = ""
+    cert: CommonCertificate | None = None
+    local = _local_rate(search, one)
+    if local is None:
+        reason = (
+            "no common quadratic Lyapunov function at any positive rate "
+            f"({search.last_failure or 'a frozen system of S is unstable'})"
+        )
+    else:
+        ub, local_j, found = local
+        local_cert = _prove(search, one, found)
+        if isinstance(local_cert, str):
+            reason = f"exact re-verification failed: {local_cert}"
+        else:
+            record["local_decay_rate"] = float(local_cert.alpha)
+            if spec.initial_state is not None:
+                failure = "no region certificate holds the initial error (at any rate)"
+                for region in _rate_with_region(search, one, ub, local_j):
+                    proved = _prove(search, one, region)
+                    if isinstance(proved, CommonCertificate):
+                        cert = _with_torque(spec, proved, ff)
+                        break
+                    failure = f"exact re-verification of the region failed: {proved}"
+            else:
+                failure = "the local certificate proves no region of positive size"
+                own = _region_of_local(search, local_cert)
+                cert = _with_torque(spec, own, ff) if own is not None else None
+            if cert is None:
+                reason = failure
+    holds = False
+    if cert is not None:
+        record.update(
+            decay_rate=float(cert.alpha),
+            region_level=float(cert.level) if cert.level is not None else None,
+            e23_bound=float(cert.e23_bound),
+            region_e1_radius=_e1_radius(cert),
+            initial_error_inside=cert.initial_error_inside,
+            certified_peak_wheel_torque=[float(cert.torque_bound)] * 3 if cert.torque_bound is not None else None,
+            verified="exact",
+            min_pivot=float(cert.min_pivot),
+        )
+        holds = True
+        if cert.alpha < spec.requirements.min_decay_rate:
+            holds = False
+            reason = f"certified rate {float(cert.alpha):.6g} 1/s is below the required {min_rate:g} 1/s"
+        elif limit is not None and cert.torque_bound is not None and cert.torque_bound > limit:
+            holds = False
+            reason = (
+                f"certified torque bound {float(cert.torque_bound):.4g} N m over Ω exceeds the "
+                f"limit {float(limit):g} N m"
+            )
+    margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, torque_ok)
+    record.update(
+        speed_margin=float(margin),
+        speed_margin_capped=capped,
+        solves=search.solves,
+        solver_seconds=search.solver_seconds,
+        cvxpy_seconds=search.wall_seconds,
+        seconds=time.perf_counter() - t0,
+    )
+    if holds and cert is not None:
+        status = Status.CERTIFIED
+        where = "holding the initial error" if cert.initial_error_inside else "local"
+        reason = (
+            f"common P proved exactly: rate {float(cert.alpha):.4g} 1/s on Ω = {{eᵀPe ≤ "
+            f"{float(cert.level or 0):.4g}}} ({where}, |e23| ≤ {float(cert.e23_bound):.3g}), "
+            f"speed margin ×{float(margin):.4g}"
+        )
+        summary = (
+            f"α = {float(cert.alpha):.4g} 1/s (local {record['local_decay_rate']:.4g}), "
+            f"speed ×{float(margin):.4g}"
+        )
+    else:
+        status = Status.NOT_CERTIFIED
+        summary = f"speed ×{float(margin):.4g}"
+        if record["local_decay_rate"] is not None:
+            summary = f"local α = {record['local_decay_rate']:.4g} 1/s; " + summary
+    return AnalysisResult(
+        name="lmi", sound=True, status=status, reason=reason, margin=summary, record=record,
+        data={"certificate": cert, "speed_certificate": margin_cert},
+    )
