@@ -23,7 +23,7 @@ from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
 from omnicert.verdict import Verdict, decide
 
-__all__ = ["ANALYSES", "SCHEMA_VERSION", "CheckResult", "check", "versions"]
+__all__ = ["ANALYSES", "REPORT_SPEED_FACTORS", "SCHEMA_VERSION", "CheckResult", "check", "figure_data", "versions"]
 
 #: Version of the JSON output contract (README, "JSON output").
 SCHEMA_VERSION = 1
@@ -179,3 +179,81 @@ def check(
             context["linearised_decay_rate"] = result.record.get("decay_rate")
     verdict = decide(results)
     return CheckResult(spec, tuple(results), verdict, time.perf_counter() - t0)
+
+
+#: Speed factors of the report's curves: 0.1 to 10 on a log grid of 25 points, plus 1.
+REPORT_SPEED_FACTORS = tuple(sorted({round(0.1 * 100.0 ** (i / 24), 6) for i in range(25)} | {1.0}))
+
+
+def _plain(x: Any) -> Any:
+    """JSON-ready copy of figure data: arrays to nested lists, floats to 7 significant digits
+    (reports show at most 4; fewer digits keep files small and renders reproducible)."""
+    import numpy as np
+
+    if isinstance(x, np.ndarray):
+        return _plain(x.tolist())
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_plain(v) for v in x]
+    if isinstance(x, float | np.floating):
+        return float(f"{float(x):.7g}") if np.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+def figure_data(
+    result: CheckResult,
+    factors: Sequence[float] = REPORT_SPEED_FACTORS,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """The data only report figures need (issue 5), computed when a report is asked for.
+
+    - ``speed_curves``: on the stated grid of speed factors k, the true linearised decay rate
+      and the proved local LMI rate of the declared trajectory run k times faster;
+    - ``simulation``: the time series of the simulation (pose, reference, errors, torques of the
+      passive law and of the computed-torque comparison), downsampled;
+    - ``region``: P, the level c, b and the initial error, to draw projections of Ω.
+
+    Missing analyses give missing entries (the report says "not run").
+    """
+    from fractions import Fraction
+
+    spec = result.spec
+    say = progress or (lambda _m: None)
+    out: dict[str, Any] = {"speed_factors": list(factors)}
+    lin_rates: list[float | None] = []
+    lmi_rates: list[float | None] = []
+    want_lin = result.analysis("linearised") is not None and result.analysis("linearised").status is not Status.SKIPPED  # type: ignore[union-attr]
+    want_lmi = result.analysis("lmi") is not None and result.analysis("lmi").status is not Status.SKIPPED  # type: ignore[union-attr]
+    lin_mod = importlib.import_module("omnicert.analyses.linearised") if want_lin else None
+    lmi_mod = importlib.import_module("omnicert.analyses.lmi") if want_lmi else None
+    for i, k in enumerate(factors):
+        say(f"report curves: speed factor {k:g} ({i + 1}/{len(factors)})")
+        kq = Fraction(k).limit_denominator(10**6)
+        try:
+            lin_rates.append(finite_or_none(lin_mod.decay_rate(spec, kq)) if lin_mod else None)
+        except OmnicertError:
+            lin_rates.append(None)
+        lmi_rates.append(lmi_mod.local_decay_rate(spec, kq) if lmi_mod else None)
+    out["speed_curves"] = {
+        "linearised_decay_rate": lin_rates if want_lin else None,
+        "lmi_local_decay_rate": lmi_rates if want_lmi else None,
+    }
+    sim = result.analysis("simulation")
+    out["simulation"] = _plain(dict(sim.data)) if sim is not None and sim.data else None
+    lmi = result.analysis("lmi")
+    if lmi is not None and lmi.record.get("lyapunov_matrix") is not None:
+        e0 = spec.initial_error()
+        out["region"] = _plain(
+            {
+                "P": lmi.record["lyapunov_matrix"],
+                "level": lmi.record.get("region_level"),
+                "e23_bound": lmi.record.get("e23_bound"),
+                "initial_error": e0,
+            }
+        )
+    else:
+        out["region"] = None
+    return out

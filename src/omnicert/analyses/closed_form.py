@@ -732,6 +732,13 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
         )
         hi = min(eps_c0, c2)
         interval = [0.0, hi] if hi > 0 else None
+    v2_gammas = None
+    if choice is not None:
+        one = 1.0 + p.g.k1_min
+        v2_gammas = (
+            one * (p.d_max + 0.5 * a * choice.e_bar) + 0.25 * (p.g.r_max + a * p.n_star) ** 2,
+            one * _beta_float(p, sharpest, (1.0,)),
+        )
     record = {
         "eq23_bound": bound23,
         "eq23_holds": p.rho_star < bound23,
@@ -743,6 +750,10 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
         "epsilon": float(cert.epsilon) if cert else (choice.epsilon if choice else None),
         "epsilon_interval": interval,
         "epsilon_c0_limit": eps_c0,
+        # det P = −γ1′ε² + γ2′ε of C2 at the chosen region (math-audit Task 5, "Corrected
+        # certificate with V2"), for the report's figure of det P against ε.
+        "v2_gamma1": v2_gammas[0] if v2_gammas else None,
+        "v2_gamma2": v2_gammas[1] if v2_gammas else None,
         "region_radius": float(cert.region_radius) if cert else None,
         "region_level": float(cert.region_level) if cert else None,
         "decay_rate": finite_or_none(float(cert.decay_rate)) if cert else None,

@@ -54,6 +54,7 @@ __all__ = [
     "VelocitySet",
     "analyse",
     "certified_torque_bound",
+    "local_decay_rate",
     "velocity_set",
     "verify_common",
 ]
@@ -588,11 +589,16 @@ def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float)
     return None
 
 
-def _local_rate(search: _Search, factors: tuple[Fraction, ...]) -> tuple[float, int, _Found] | None:
-    """Largest α on its grid with a common P at b = 0: (α_ub, grid index, solution)."""
+def _local_rate(search: _Search, factors: tuple[Fraction, ...]) -> tuple[float, int, CommonCertificate] | str:
+    """Largest α on its grid with a proved common P at b = 0: (α_ub, grid index, certificate).
+
+    The tightest grid point's solution is the worst conditioned; when its exact proof fails the
+    search backs off a few grid steps (each one costs 2⁻¹² of α_ub).  Returns the reason when
+    there is none.
+    """
     ub = _rate_upper_bound(search, factors)
     if ub <= RATE_FLOOR:
-        return None
+        return f"a frozen system of S decays at only {ub:.4g} 1/s"
 
     def alpha_of(j: int) -> float:
         return max(ub * j / RATE_GRID, RATE_FLOOR)
@@ -601,9 +607,18 @@ def _local_rate(search: _Search, factors: tuple[Fraction, ...]) -> tuple[float, 
         return search.rate(factors, Fraction(0), alpha_of(j)).ok
 
     if not ok(0):
-        return None
-    j = _bisect(ok, 0, RATE_GRID)
-    return ub, j, search.found(search.rate(factors, Fraction(0), alpha_of(j)), alpha_of(j), Fraction(0), None)
+        return search.last_failure or "no common P exists at any positive rate"
+    top = _bisect(ok, 0, RATE_GRID)
+    failure = ""
+    for j in range(top, max(top - _BACKOFF, -1), -1):
+        out = search.rate(factors, Fraction(0), alpha_of(j))
+        if not out.ok:
+            continue
+        cert = _prove(search, factors, search.found(out, alpha_of(j), Fraction(0), None))
+        if isinstance(cert, CommonCertificate):
+            return ub, j, cert
+        failure = cert
+    return f"exact re-verification failed: {failure}"
 
 
 def _rate_with_region(
@@ -785,32 +800,25 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
     reason = ""
     cert: CommonCertificate | None = None
     local = _local_rate(search, one)
-    if local is None:
-        reason = (
-            "no common quadratic Lyapunov function at any positive rate "
-            f"({search.last_failure or 'a frozen system of S is unstable'})"
-        )
+    if isinstance(local, str):
+        reason = f"no common quadratic Lyapunov function proved at any positive rate: {local}"
     else:
-        ub, local_j, found = local
-        local_cert = _prove(search, one, found)
-        if isinstance(local_cert, str):
-            reason = f"exact re-verification failed: {local_cert}"
+        ub, local_j, local_cert = local
+        record["local_decay_rate"] = float(local_cert.alpha)
+        if spec.initial_state is not None:
+            failure = "no region certificate holds the initial error (at any rate)"
+            for region in _rate_with_region(search, one, ub, local_j):
+                proved = _prove(search, one, region)
+                if isinstance(proved, CommonCertificate):
+                    cert = _with_torque(spec, proved, ff)
+                    break
+                failure = f"exact re-verification of the region failed: {proved}"
         else:
-            record["local_decay_rate"] = float(local_cert.alpha)
-            if spec.initial_state is not None:
-                failure = "no region certificate holds the initial error (at any rate)"
-                for region in _rate_with_region(search, one, ub, local_j):
-                    proved = _prove(search, one, region)
-                    if isinstance(proved, CommonCertificate):
-                        cert = _with_torque(spec, proved, ff)
-                        break
-                    failure = f"exact re-verification of the region failed: {proved}"
-            else:
-                failure = "the local certificate proves no region of positive size"
-                own = _region_of_local(search, local_cert)
-                cert = _with_torque(spec, own, ff) if own is not None else None
-            if cert is None:
-                reason = failure
+            failure = "the local certificate proves no region of positive size"
+            own = _region_of_local(search, local_cert)
+            cert = _with_torque(spec, own, ff) if own is not None else None
+        if cert is None:
+            reason = failure
     holds = False
     if cert is not None:
         record.update(
@@ -822,6 +830,7 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
             certified_peak_wheel_torque=[float(cert.torque_bound)] * 3 if cert.torque_bound is not None else None,
             verified="exact",
             min_pivot=float(cert.min_pivot),
+            lyapunov_matrix=cert.P_float().tolist(),
         )
         holds = True
         if cert.alpha < spec.requirements.min_decay_rate:
@@ -863,3 +872,16 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         name="lmi", sound=True, status=status, reason=reason, margin=summary, record=record,
         data={"certificate": cert, "speed_certificate": margin_cert},
     )
+
+
+def local_decay_rate(spec: Spec, factor: Fraction = Fraction(1)) -> float | None:
+    """The proved local common-P rate at one speed factor k [1/s], or None (for plots).
+
+    The same search and exact proof as :func:`analyse`'s ``local_decay_rate``, for the declared
+    trajectory run k times faster (only k·S is covered, not [1, k]).
+    """
+    scaled = spec.trajectory.scaled(Fraction(factor)) if factor != 1 else spec.trajectory
+    search = _Search(spec, velocity_set(scaled))
+    one = (Fraction(1),)
+    local = _local_rate(search, one)
+    return None if isinstance(local, str) else float(local[2].alpha)
