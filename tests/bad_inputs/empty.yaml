@@ -1,0 +1,2 @@
+# nothing but comments
+# expect: empty.yaml: |is empty

@@ -1,0 +1,16 @@
+# no gains
+# expect: missing_section.yaml:3:1: gains: |is required but missing
+name: bad-case
+robot:
+  mass: 9.58
+  yaw_inertia: 0.17
+  wheel_inertia: 0.52
+  wheel_radius: 0.03812
+  wheel_distance: 0.1877
+trajectory:
+  type: circle
+  radius: 0.5
+  angular_rate: 0.5
+initial_state:
+  pose: [0, 0, 1.5]
+  velocity: [0, 0, 0]

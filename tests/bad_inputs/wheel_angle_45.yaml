@@ -1,0 +1,21 @@
+# the model holds only at 30 degrees
+# expect: wheel_angle_45.yaml:10:20: robot.wheel_angle_deg: |(allowed: 30)
+name: bad-case
+robot:
+  mass: 9.58
+  yaw_inertia: 0.17
+  wheel_inertia: 0.52
+  wheel_radius: 0.03812
+  wheel_distance: 0.1877
+  wheel_angle_deg: 45
+gains:
+  K1: [200, 200, 200]
+  K2: [200, 200, 100]
+  R: [200, 200, 30]
+trajectory:
+  type: circle
+  radius: 0.5
+  angular_rate: 0.5
+initial_state:
+  pose: [0, 0, 1.5]
+  velocity: [0, 0, 0]
