@@ -33,6 +33,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    StrictBool,
     ValidationError,
     WithJsonSchema,
     model_validator,
@@ -514,7 +515,8 @@ class WaypointsIn(_Model):
 
     type: Literal["waypoints"]
     file: str = Field(description="CSV path relative to the YAML file's folder")
-    periodic: bool = Field(default=False, description="the last row repeats the first")
+    # Strict: YAML 1.2 booleans are true/false only; pydantic's lax mode would take "yes", 1.
+    periodic: StrictBool = Field(default=False, description="the last row repeats the first")
 
 
 TrajectoryIn = Annotated[
