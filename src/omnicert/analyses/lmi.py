@@ -61,11 +61,13 @@ __all__ = [
 
 #: Largest speed factor searched (DESIGN.md, "Speed margin").
 SPEED_CAP = 100.0
-#: Bisections on α end on the grid α_j = α_ub·j/2¹² (α_ub the slowest frozen vertex rate, an
+#: Bisections on α end on the grid α_j = α_ub·j/2¹⁰ (α_ub the slowest frozen piece's rate, an
 #: upper bound of any common-P rate): the result depends on the problem, never on the bracket.
-RATE_GRID = 1 << 12
-#: Speed factors are searched on [1, 100] (or [0, 1]) in 2¹⁶ equal steps.
-SPEED_GRID = 1 << 16
+#: 2⁻¹⁰ of α_ub is 0.1 % of the rate, well inside what a user reads.
+RATE_GRID = 1 << 10
+#: Speed factors k ≥ 1 are searched on the log grid 100^(i/2¹⁰) (steps of 0.45 %), factors
+#: below 1 on i/2¹⁰.
+SPEED_GRID = 1 << 10
 #: Region radii b are searched on b_ref·2^(i/4).
 _B_STEPS_PER_OCTAVE = 4
 #: Smallest rate counted as a rate [1/s]: α ≥ this, so that "α > 0" of DESIGN.md is strict.
@@ -683,10 +685,12 @@ def _prove(search: _Search, factors: tuple[Fraction, ...], found: _Found) -> Com
     alpha = Fraction(math.floor(found.alpha * (1 << 40)), 1 << 40)
     level: Fraction | None = None
     if found.level is not None:
+        # The largest level whose Ω lies in |e23| ≤ b, computed exactly from the rounded P
+        # (the solve made (P⁻¹)₆₆ ≤ b² tight, so rounding may move it either way); with an
+        # initial state Ω = {eᵀPe ≤ 1} was solved for, and the slack on e0ᵀPe0 ≤ 1 absorbs it.
+        level = found.b**2 / to_fraction(P.inv()[5, 5])
         if spec.initial_state is not None:
-            level = Fraction(1)  # Ω = {eᵀPe ≤ 1} as solved
-        else:
-            level = found.b**2 / to_fraction(P.inv()[5, 5])
+            level = min(level, Fraction(1))
     check = verify_common(spec, P, multipliers, alpha, search.S, factors, found.b, level)
     if not check.ok:
         return check.reason
@@ -696,9 +700,12 @@ def _prove(search: _Search, factors: tuple[Fraction, ...], found: _Found) -> Com
 
 
 def _speed_factor(i: int, below: bool) -> Fraction:
+    """Grid point i of the speed-factor search (see SPEED_GRID), as a short rational."""
     if below:
         return Fraction(i, SPEED_GRID)
-    return 1 + Fraction(int(SPEED_CAP) - 1, SPEED_GRID) * i
+    if i >= SPEED_GRID:
+        return Fraction(int(SPEED_CAP))
+    return Fraction(SPEED_CAP ** (i / SPEED_GRID)).limit_denominator(1 << 20)
 
 
 def _claim_holds(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:

@@ -1,0 +1,268 @@
+"""LMI certificates: rates against the exact linearised truth, speed margins, regions,
+soundness under tampering and solver failure (issue 3, "Must show")."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from fractions import Fraction
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from flint import fmpq
+
+from omnicert.analyses import _sdp, lmi
+from omnicert.analyses.base import Status
+from omnicert.model import matrix_G
+from conftest import DROP, make_spec
+
+# ---------------------------------------------------------------------------------------------
+# Independent truth: on the Table 1 circle with tangent heading the linearised error dynamics
+# are block-triangular with constant diagonal blocks (the planar velocity enters only the column
+# coupling e23 into the xy rows; the yaw rate w enters the xy block as a constant gyroscopic
+# term), so the exact decay rate is −max Re λ of the frozen matrix at any instant.  Computed here
+# from the audit's formulas with numpy, not with omnicert's error_dynamics.
+# ---------------------------------------------------------------------------------------------
+
+MP, IP, IPHI, R_WHEEL, L = 9.58, 0.17, 0.52, 0.03812, 0.1877
+A_COEF = 3 * IPHI / (2 * R_WHEEL**2)
+D = np.diag([MP + A_COEF, MP + A_COEF, IP + 3 * IPHI * L**2 / R_WHEEL**2])
+K1 = np.diag([200.0, 200.0, 200.0])
+K2 = np.diag([200.0, 200.0, 100.0])
+RR = np.diag([200.0, 200.0, 30.0])
+
+
+def true_rate(w: float, radius: float = 0.5) -> float:
+    s = np.array([0.0, radius * w, w])  # x2* at t = 0 (any instant gives the same rate)
+    Di = np.linalg.inv(D)
+    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Di @ (np.eye(3) + K1), -Di @ (RR + K2 - A_COEF * matrix_G(s))]])
+    return float(-np.linalg.eigvals(A).real.max())
+
+
+def test_truth_matches_issue_numbers() -> None:
+    # The issue's rates (4-6 digits) from this independent computation.
+    for w, rate in [(0.5, 0.20700), (1.0, 0.12035), (2.0, 0.050480)]:
+        assert true_rate(w) == pytest.approx(rate, rel=1e-4)
+
+
+def circle_spec(w: float, **changes: object) -> object:
+    return make_spec(trajectory={"angular_rate": Fraction(str(w))}, initial_state=DROP, **changes)
+
+
+@pytest.mark.parametrize("w", [0.5, 1.0, 2.0])
+def test_local_rate_within_two_percent_below_truth(w: float) -> None:
+    certified = lmi.local_decay_rate(circle_spec(w))  # type: ignore[arg-type]
+    truth = true_rate(w)
+    assert certified is not None
+    assert certified <= truth
+    assert certified >= 0.98 * truth
+
+
+@pytest.fixture(scope="module")
+def paper_lmi() -> object:
+    return lmi.analyse(make_spec())
+
+
+def test_paper_initial_state_certified_inside_region(paper_lmi: object) -> None:
+    r = paper_lmi
+    assert r.status is Status.CERTIFIED  # type: ignore[attr-defined]
+    rec = r.record  # type: ignore[attr-defined]
+    assert rec["initial_error_inside"] is True
+    assert rec["verified"] == "exact"
+    assert 0 < rec["decay_rate"] <= rec["local_decay_rate"] <= true_rate(0.5)
+    # The region holds the initial error: e0ᵀPe0 ≤ c, recomputed here in floats.
+    P = np.array(rec["lyapunov_matrix"])
+    e0 = np.array([-0.5, 0.0, 1.5 - math.pi / 2, 0.0, -0.25, -0.5])
+    assert e0 @ P @ e0 <= rec["region_level"] * (1 + 1e-9)
+    # Ω lies inside |e23| ≤ b: c·(P⁻¹)₆₆ ≤ b².
+    assert rec["region_level"] * np.linalg.inv(P)[5, 5] <= rec["e23_bound"] ** 2 * (1 + 1e-9)
+
+
+def test_certified_torque_bound_covers_the_simulated_peak(paper_lmi: object) -> None:
+    # The simulation from the same initial state stays in Ω, so a sound bound over Ω is at least
+    # the simulated peak of 8.08 N m (issue 4).
+    bound = paper_lmi.record["certified_peak_wheel_torque"]  # type: ignore[attr-defined]
+    assert bound is not None and min(bound) >= 8.08
+
+
+def test_speed_margin_against_true_limit() -> None:
+    # True limit: the rate falls to 0.1 1/s at w = 1.18911 (issue 3), found here by bisection on
+    # the independent truth.
+    lo, hi = 1.0, 1.5
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if true_rate(mid) >= 0.1 else (lo, mid)
+    assert lo == pytest.approx(1.18911, rel=1e-5)
+    r = lmi.analyse(circle_spec(1.0, requirements={"min_decay_rate": Fraction("0.1")}))  # type: ignore[arg-type]
+    assert r.status is Status.CERTIFIED
+    k = r.record["speed_margin"]
+    assert 0.97 * lo <= k <= lo
+    # With the paper's initial state declared, the margin must also keep e0 inside Ω: smaller.
+    with_state = lmi.analyse(
+        make_spec(trajectory={"angular_rate": Fraction(1)}, requirements={"min_decay_rate": Fraction("0.1")})
+    )
+    assert with_state.record["speed_margin"] < k
+
+
+def test_rate_requirement_above_truth_is_never_certified() -> None:
+    r = lmi.analyse(circle_spec(0.5, requirements={"min_decay_rate": Fraction("0.21")}))  # type: ignore[arg-type]
+    assert r.status is Status.NOT_CERTIFIED
+    assert r.record["speed_margin"] < 1
+
+
+def test_disc_certificate_holds_at_sampled_points() -> None:
+    # The disc pieces use the S-procedure; check the proved P at points on the velocity circle
+    # with plain float eigenvalues: the decrease condition must hold everywhere on it.
+    spec = circle_spec(1.0)
+    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))  # type: ignore[attr-defined]
+    local = lmi._local_rate(search, (Fraction(1),))
+    assert not isinstance(local, str)
+    cert = local[2]
+    P, alpha = cert.P_float(), float(cert.alpha)
+    from omnicert.error_dynamics import error_matrix
+
+    th = np.linspace(0, 2 * np.pi, 721)
+    s = np.stack([-0.5 * np.sin(th), 0.5 * np.cos(th), np.ones_like(th)], axis=1)
+    for A in error_matrix(spec.robot, spec.gains, s):  # type: ignore[attr-defined]
+        assert np.linalg.eigvalsh(A.T @ P + P @ A + 2 * alpha * P).max() < 0
+
+
+def test_lemniscate_common_rate_is_a_fraction_of_floquet() -> None:
+    # Issue 6: the common P reaches only about 0.043 1/s where the Floquet truth is 0.15328.
+    spec = make_spec(
+        trajectory={"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7")},
+        initial_state=DROP,
+    )
+    rate = lmi.local_decay_rate(spec)
+    assert rate is not None
+    assert rate <= 0.15328
+    assert 0.03 <= rate <= 0.06
+
+
+# ---------------------------------------------------------------------------------------------
+# Solver failures are "not certified", never a crash and never a pass
+# ---------------------------------------------------------------------------------------------
+
+
+class _FakeProblem:
+    def __init__(self, status: str, raise_error: bool = False, warn: bool = False) -> None:
+        self.status = status
+        self.value = 1.0
+        self._raise = raise_error
+        self._warn = warn
+        self.solver_stats = SimpleNamespace(solve_time=0.001)
+
+    def solve(self, **_: object) -> None:
+        import cvxpy as cp
+
+        if self._raise:
+            raise cp.error.SolverError("Solver 'CLARABEL' failed.")
+        if self._warn:
+            warnings.warn("Solution may be inaccurate.", UserWarning, stacklevel=1)
+
+
+@pytest.mark.parametrize(
+    ("status", "raise_error", "warn"),
+    [("optimal_inaccurate", False, False), ("infeasible", False, False), ("optimal", True, False), ("optimal", False, True)],
+)
+def test_solve_maps_non_optimal_outcomes_to_failure(status: str, raise_error: bool, warn: bool) -> None:
+    P = SimpleNamespace(value=np.eye(6))
+    out = _sdp._solve(_FakeProblem(status, raise_error, warn), P, None)  # type: ignore[attr-defined]
+    assert not out.ok
+    assert out.message
+
+
+@pytest.mark.parametrize("status", ["optimal_inaccurate", "infeasible", "SolverError"])
+def test_analysis_with_failing_solver_is_not_certified(monkeypatch: pytest.MonkeyPatch, status: str) -> None:
+    def failing(*_: object, **__: object) -> _sdp.SolveOutcome:
+        return _sdp.SolveOutcome(False, status, f"solver status {status}", None, None, None, 0.0, 0.0)
+
+    monkeypatch.setattr(_sdp, "solve_rate", failing)
+    monkeypatch.setattr(_sdp, "solve_region", failing)
+    r = lmi.analyse(make_spec())
+    assert r.status is Status.NOT_CERTIFIED
+    assert status in r.reason
+    assert r.record["verified"] == "none"
+
+
+def test_margin_free_formulation_returns_zero() -> None:
+    # Why omnicert never writes P ≻ 0 as P ⪰ 0: the margin-free LMI is solved by P = 0, which
+    # certifies nothing.  omnicert's problem normalises I ⪯ P and adds a margin m.
+    import cvxpy as cp
+
+    spec = circle_spec(0.5)
+    A = lmi._Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(0)).discs[0]  # type: ignore[attr-defined]
+    P = cp.Variable((6, 6), symmetric=True)
+    prob = cp.Problem(cp.Minimize(cp.trace(P)), [P >> 0, -(A.T @ P + P @ A) >> 0])
+    prob.solve(solver=cp.CLARABEL)
+    assert np.abs(P.value).max() < 1e-6
+    out = _sdp.solve_rate(lmi._Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(0)), 0.1)  # type: ignore[attr-defined]
+    assert out.ok and out.P is not None
+    assert np.linalg.eigvalsh(out.P)[0] >= 1 - 1e-6
+
+
+# ---------------------------------------------------------------------------------------------
+# Tampering just past the boundary fails the exact verification
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def local_cert() -> tuple[object, object]:
+    spec = circle_spec(0.5)
+    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))  # type: ignore[attr-defined]
+    local = lmi._local_rate(search, (Fraction(1),))
+    assert not isinstance(local, str)
+    return spec, local[2]
+
+
+def _verify(spec: object, cert: object, **over: object) -> lmi.Verification:
+    c = cert
+    args = {
+        "P": c.P, "multipliers": c.multipliers, "alpha": c.alpha, "velocities": c.velocities,  # type: ignore[attr-defined]
+        "factors": c.factors, "e23_bound": c.e23_bound, "level": c.level,  # type: ignore[attr-defined]
+    }
+    args.update(over)
+    return lmi.verify_common(spec, **args)  # type: ignore[arg-type]
+
+
+def test_untampered_certificate_verifies(local_cert: tuple[object, object]) -> None:
+    assert _verify(*local_cert).ok
+
+
+def test_rate_above_truth_fails(local_cert: tuple[object, object]) -> None:
+    spec, cert = local_cert
+    too_fast = Fraction(true_rate(0.5)) * (1 + Fraction(1, 10**6))
+    assert not _verify(spec, cert, alpha=too_fast).ok
+
+
+def test_P_moved_along_smallest_pivot_direction_fails(local_cert: tuple[object, object]) -> None:
+    spec, cert = local_cert
+    P = cert.P_float()  # type: ignore[attr-defined]
+    lam, vec = np.linalg.eigh(P)
+    v = vec[:, 0]
+    # Subtracting a little more than λmin along its eigenvector makes P indefinite.
+    Q = cert.P - _outer(v, lam[0] * (1 + 1e-6))  # type: ignore[attr-defined]
+    assert not _verify(spec, cert, P=Q).ok
+
+
+def _outer(v: np.ndarray, scale: float) -> object:
+    from flint import fmpq_mat
+
+    out = fmpq_mat(6, 6)
+    for i in range(6):
+        for j in range(6):
+            x = Fraction(float(v[i] * v[j] * scale))
+            out[i, j] = fmpq(x.numerator, x.denominator)
+    return out
+
+
+def test_smaller_velocity_set_or_region_tampering_fails(local_cert: tuple[object, object]) -> None:
+    spec, cert = local_cert
+    own = lmi._region_of_local(lmi._Search(spec, cert.velocities), cert)  # type: ignore[attr-defined]
+    assert own is not None
+    assert _verify(spec, own).ok
+    # c a little larger: Ω leaves the e23 interval.
+    assert not _verify(spec, own, level=own.level * (1 + Fraction(1, 10**6))).ok
+    # b a little smaller with the same c: Ω leaves the interval.
+    assert not _verify(spec, own, e23_bound=own.e23_bound * (1 - Fraction(1, 10**6))).ok
