@@ -1,0 +1,55 @@
+"""The closed-form path stays light: no cvxpy, python-control or matplotlib (DESIGN.md)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from conftest import EXAMPLE, ROOT
+
+HEAVY = ("cvxpy", "control", "matplotlib")
+
+SCRIPT = """
+import contextlib, io, json, sys
+from omnicert.cli import main
+out = io.StringIO()
+with contextlib.redirect_stdout(out):
+    code = main(["check", sys.argv[1], "--analyses", "closed_form", "--format", "json"])
+loaded = sorted(m for m in sys.modules if m.split(".")[0] in {heavy!r})
+verdict = json.loads(out.getvalue())["verdict"]
+print(json.dumps({{"code": code, "verdict": verdict, "heavy": loaded}}))
+"""
+
+
+def run_script(script: str, *args: str) -> dict:
+    proc = subprocess.run(
+        [sys.executable, "-c", script, *args],
+        cwd=ROOT, capture_output=True, text=True, timeout=120, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_closed_form_check_does_not_import_heavy_libraries():
+    result = run_script(SCRIPT.format(heavy=set(HEAVY)), str(EXAMPLE))
+    assert result["code"] == 0
+    assert result["verdict"] == "certified"
+    assert result["heavy"] == []
+
+
+def test_help_does_not_import_heavy_libraries():
+    script = (
+        "import sys\nfrom omnicert.cli import main\ncode = main(['--help'])\n"
+        f"print(__import__('json').dumps({{'code': code, 'heavy': sorted(m for m in sys.modules "
+        f"if m.split('.')[0] in {set(HEAVY)!r})}}))\n"
+    )
+    result = run_script(script)
+    assert result == {"code": 0, "heavy": []}
+
+
+def test_the_probe_would_see_a_heavy_import():
+    # The checks above cannot pass by accident: the same probe run on the same path does see
+    # a library that path really imports (numpy).
+    result = run_script(SCRIPT.format(heavy={"numpy"}), str(EXAMPLE))
+    assert "numpy" in result["heavy"]
