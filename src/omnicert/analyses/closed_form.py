@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
-from flint import arb
+from flint import arb, fmpq
 
 from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
@@ -550,6 +550,26 @@ def _speed_margin(holds: Callable[[float], bool], holds_at_one: bool) -> tuple[f
 # ---- exact verification --------------------------------------------------------------------
 
 
+def _fmpq(x: Fraction) -> fmpq:
+    return fmpq(x.numerator, x.denominator)
+
+
+def _positive_definite_3(
+    m00: fmpq, m01: fmpq, m02: fmpq, m11: fmpq, m12: fmpq, m22: fmpq
+) -> bool:
+    """Decide [[m00, m01, m02], [·, m11, m12], [·, ·, m22]] ≻ 0 exactly (Sylvester's criterion)."""
+    if not m00 > 0:
+        return False
+    if not m00 * m11 - m01 * m01 > 0:
+        return False
+    det = (
+        m00 * (m11 * m22 - m12 * m12)
+        - m01 * (m01 * m22 - m12 * m02)
+        + m02 * (m01 * m12 - m11 * m02)
+    )
+    return bool(det > 0)
+
+
 def _lower_eigen_bound(m: Matrix3, float_value: float) -> Fraction | None:
     """A proved rational ℓ ≤ λmin(m) (exact for diagonal m), or None if the proof fails."""
     if is_diagonal(m):
@@ -632,14 +652,25 @@ def _prove(
     else:
         beta_f = _beta_float(p, test, [float(k) for k in factors])
         beta = rational_lower_bound(beta_f)
-        points: list[tuple[Fraction, Fraction]] = []
+        # R + K2 + (a/2)F(v) − βI ≻ 0 at every vertex v of k·polygon, in exact rationals
+        # (FLINT's fmpq: this loop over 128 vertices per factor dominated the check's time
+        # with Fraction matrices).  F(v) only changes the (0, 2) and (1, 2) entries.
+        base = [
+            [_fmpq(R[i][j] + K2[i][j] - (beta if i == j else 0)) for j in range(3)]
+            for i in range(3)
+        ]
+        half_a = _fmpq(a / 2)
         for k in factors:
-            points.extend([(k * x, k * y) for x, y in p.polygon] if k != 0 else [(Fraction(0), Fraction(0))])
-        for vx, vy in points:
-            Fm = ((0, 0, vy), (0, 0, -vx), (vy, -vx, 0))
-            m = [[R[i][j] + K2[i][j] + a / 2 * Fm[i][j] - (beta if i == j else 0) for j in range(3)] for i in range(3)]
-            if not prove_positive_definite(rational_matrix(m)).positive_definite:
-                return None, "C1: the pointwise bound did not pass the exact test at a polygon vertex"
+            hk = half_a * _fmpq(k)
+            for vx, vy in (p.polygon if k != 0 else ((Fraction(0), Fraction(0)),)):
+                m02 = base[0][2] + hk * _fmpq(vy)
+                m12 = base[1][2] - hk * _fmpq(vx)
+                if not _positive_definite_3(
+                    base[0][0], base[0][1], m02, base[1][1], m12, base[2][2]
+                ):
+                    return None, (
+                        "C1: the pointwise bound did not pass the exact test at a polygon vertex"
+                    )
     if beta <= 0:
         return None, f"C1 fails: β = {float(beta):.6g} ≤ 0"
     # Initial errors and region.
