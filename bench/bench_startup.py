@@ -138,9 +138,9 @@ def main() -> int:
     print(
         f"\nclosed-form check: median {check[1]:.3f} s against the {TARGET_S} s target: {verdict}"
     )
-    print(
-        f"({args.repeats} repeats each after one warm-up, {os.cpu_count()} CPUs, {sys.executable})"
-    )
+    cache = "off" if args.no_bytecode_cache else "on"
+    print(f"({args.repeats} repeats each after one warm-up; bytecode cache {cache}; ", end="")
+    print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}; {sys.executable})")
     if args.profile:
         profile()
     return 0
