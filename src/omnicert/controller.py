@@ -75,6 +75,9 @@ class TorqueLaw(Protocol):
 
 def _matvec(m: FloatArray, v: FloatArray) -> FloatArray:
     """Batched m @ v for m of shape (..., 3, 3) and v of shape (..., 3)."""
+    if m.ndim == 2 and v.ndim == 1:  # one state: a plain product is 5x faster than einsum
+        single: FloatArray = m @ v
+        return single
     out: FloatArray = np.einsum("...ij,...j->...i", m, v)
     return out
 

@@ -21,15 +21,17 @@ Metrics (DESIGN.md, "Simulation metrics"), with e = (e1, e2) = (q − q_d, q̇ �
 Horizon (passed in by the pipeline as ``context["linearised_decay_rate"]`` = α, so that the
 sibling analyses stay independent): with an initial error, T = t0 + min(300 s, max(T_α + W,
 P, 10 s)), where T_α = 2 ln(50)/α (twice the time e^(−αt) takes to fall to 2%, to cover the
-transient constant and the nonlinearity) when α > 0, 2 ln(10³)/|α| (long enough to grow past
-the blow-up bound) when α < 0, and 60 s when α is unknown; P is the period (one at least) and W
+transient constant and the nonlinearity) when α > 0, twice the time e^(|α|t)‖e(0)‖ takes to
+reach the blow-up bound when α < 0, and 60 s when α is unknown; P is the period (one at least) and W
 an aperiodic reference's moving window.  Without an initial state the robot starts on the
 reference and T = t0 + min(300 s, max(P, W + 10 s, 10 s)): the run then measures the
 feed-forward torques.
 
 Status: ``refuted`` when the integration fails, the error passes the blow-up bound, or a peak
 wheel torque exceeds ``limits.wheel_torque`` (the reason names the wheel and the time);
-``corroborates`` otherwise.  Never ``certified`` (DESIGN.md, "The analyses").
+``corroborates`` when the error falls below 2% of ‖e(0)‖ by the end (or, from zero error, stays
+below 1e-6); ``informational`` when it does neither (inconclusive: not settled within the
+capped horizon, or bounded but not decaying).  Never ``certified`` (DESIGN.md, "The analyses").
 
 Computed-torque comparison (DESIGN.md, "Computed-torque comparison"; the paper's Section 4):
 the classical law τ = B⁻¹(φ)[D(q̈* − K_p e1 − K_d e2) + C(q̇)q̇] with K_p = kp·I [1/s²],
@@ -103,6 +105,12 @@ _DENSE_POINTS = 4001
 _SERIES_POINTS = 2001
 #: Relative tolerance of the peak-torque match of the computed-torque comparison.
 _MATCH_RTOL = 1e-7
+#: Tolerances of the root-finding runs of the comparison (peaks to about 1e-7 relative, well
+#: within the match); the run reported is repeated at RTOL, ATOL.
+_SEARCH_RTOL = 1e-7
+_SEARCH_ATOL = 1e-9
+#: Most brentq iterations of the match (each one simulation); it needs about 10 at most.
+_MATCH_MAXITER = 40
 
 
 # -------------------------------------------------------------------------------------------
@@ -119,7 +127,7 @@ def _moving_window(reference: Reference) -> float:
 
 
 def simulation_horizon(
-    reference: Reference, decay_rate: float | None, *, initial_error: bool = True
+    reference: Reference, decay_rate: float | None, initial_error_norm: float = 1.0
 ) -> float:
     """Return the simulated duration T − t0 [s] (module docstring, "Horizon").
 
@@ -129,19 +137,21 @@ def simulation_horizon(
         The declared reference.
     decay_rate
         The linearised decay rate α [1/s] from the pipeline, or None.
-    initial_error
-        Whether the run starts off the reference (False: zero error, feed-forward only).
+    initial_error_norm
+        ‖e(0)‖ [SI]; 0 means the run starts on the reference (feed-forward only).
     """
     period = reference.period or 0.0
     window = _moving_window(reference)
-    if not initial_error:
+    if initial_error_norm <= 0.0:
         return min(HORIZON_CAP, max(period, window + HORIZON_MIN, HORIZON_MIN))
     if decay_rate is None or not math.isfinite(decay_rate) or decay_rate == 0.0:
         settle = HORIZON_UNKNOWN_RATE
     elif decay_rate > 0.0:
         settle = 2.0 * math.log(1.0 / SETTLE_FRACTION) / decay_rate
     else:
-        settle = 2.0 * math.log(BLOWUP_FACTOR) / abs(decay_rate)
+        # Twice the time e^(|α|t)‖e(0)‖ takes to reach the blow-up bound.
+        growth = BLOWUP_FACTOR * max(1.0, initial_error_norm) / initial_error_norm
+        settle = 2.0 * math.log(growth) / abs(decay_rate)
     return min(HORIZON_CAP, max(settle + window, period, HORIZON_MIN))
 
 
@@ -251,11 +261,15 @@ def simulate(
     def rhs(t: float, y: FloatArray) -> FloatArray:
         ref = reference.sample(np.array([t]))
         q, qd = y[:3], y[3:6]
-        tau = law.torque(q, qd, ref.pose[0], ref.velocity[0], ref.acceleration[0])
+        pose = ref.pose[0]
+        tau = law.torque(q, qd, pose, ref.velocity[0], ref.acceleration[0])
+        out = np.empty(8)
+        out[:3] = qd
         # Model (4): q̈ = D⁻¹ (B(φ) τ − C(q̇) q̇).
-        qdd = (input_matrix(robot, q[2]) @ tau - coriolis(a, qd) @ qd) / inertia
-        e1 = q - ref.pose[0]
-        return np.concatenate([qd, qdd, [e1[0] ** 2 + e1[1] ** 2, e1[2] ** 2]])
+        out[3:6] = (input_matrix(robot, q[2]) @ tau - coriolis(a, qd) @ qd) / inertia
+        out[6] = (q[0] - pose[0]) ** 2 + (q[1] - pose[1]) ** 2
+        out[7] = (q[2] - pose[2]) ** 2
+        return out
 
     events: list[Callable[[float, FloatArray], float]] = []
     if blowup_bound is not None:
@@ -493,8 +507,9 @@ def compare_computed_torque(
     -----
     peak(kp) ≥ max_i |τᵢ(0; kp)|, and τ(0; kp) is known without simulating (the law at the
     initial state), so the smallest kp with max_i |τᵢ(0; kp)| = target bounds a root from above;
-    it is the root when the computed-torque peak is at t = 0.  Otherwise the bracket is widened
-    downwards by halving, and ``brentq`` on ln kp finds a root to 1e-7 relative.
+    it is the root when the computed-torque peak is at t = 0.  Otherwise a lower end is found
+    by stepping down, and ``brentq`` on ln kp finds a root to about 1e-7 relative in the peak,
+    with runs at rtol 1e-7; the matching run is then repeated at the full tolerance.
     """
     from scipy.optimize import brentq
 
@@ -503,28 +518,34 @@ def compare_computed_torque(
     q0a = np.asarray(q0, float)
     qd0a = np.asarray(qdot0, float)
     count = 0
-    cache: dict[float, tuple[Run, RunMetrics | None]] = {}
+    cache: dict[float, tuple[Run, RunMetrics | None, bool]] = {}
 
     def torque0(kp: float) -> float:
         law = ComputedTorqueLaw.critically_damped(robot, kp)
         tau = law.torque(q0a, qd0a, ref0.pose[0], ref0.velocity[0], ref0.acceleration[0])
         return float(np.abs(tau).max())
 
-    def peak(kp: float) -> float:
+    def peak(kp: float, *, full: bool = False) -> float:
+        """Peak wheel torque of the run at kp [N m] (inf when it fails); cached by kp."""
         nonlocal count
-        if kp not in cache:
+        if kp not in cache or (full and not cache[kp][2]):
             count += 1
             law = ComputedTorqueLaw.critically_damped(robot, kp)
-            run = simulate(robot, reference, law, q0a, qd0a, duration, blowup_bound=blowup_bound)
+            tol = (RTOL, ATOL) if full else (_SEARCH_RTOL, _SEARCH_ATOL)
+            run = simulate(
+                robot, reference, law, q0a, qd0a, duration, blowup_bound=blowup_bound,
+                rtol=tol[0], atol=tol[1],
+            )
             ok = run.success and not run.diverged
-            cache[kp] = (run, run_metrics(run) if ok else None)
+            cache[kp] = (run, run_metrics(run) if ok else None, full)
         metrics = cache[kp][1]
         return math.inf if metrics is None else max(metrics.peak_wheel_torque)
 
-    def done(kp: float, reason: str | None = None) -> Comparison:
-        if reason is not None:
+    def done(kp: float | None, reason: str | None = None) -> Comparison:
+        if kp is None:
             return Comparison(None, None, None, count, reason)
-        run, metrics = cache[kp]
+        peak(kp, full=True)
+        run, metrics, _ = cache[kp]
         return Comparison(kp, run, metrics, count, None)
 
     # Upper end: the smallest kp whose t = 0 torque reaches the target (closed form, cheap).
@@ -532,7 +553,7 @@ def compare_computed_torque(
     t0_peaks = np.array([torque0(float(k)) for k in grid])
     reach = np.nonzero(t0_peaks >= target_peak)[0]
     if reach.size == 0:
-        return done(0.0, "no kp up to 1e8 1/s² reaches the passive peak torque at t = 0")
+        return done(None, "no kp up to 1e8 1/s² reaches the passive peak torque at t = 0")
     j = int(reach[0])
     if j == 0:
         hi = float(grid[0])
@@ -543,32 +564,35 @@ def compare_computed_torque(
                 math.log(grid[j - 1]), math.log(grid[j]), xtol=1e-12,
             )
         )
-    tol = _MATCH_RTOL * target_peak
-    f_hi = peak(hi) - target_peak
-    if abs(f_hi) <= tol:
+    # Full accuracy at once: when the computed-torque peak is at t = 0 this is the answer.
+    f_hi = peak(hi, full=True) - target_peak
+    if abs(f_hi) <= _MATCH_RTOL * target_peak:
         return done(hi)
     if not math.isfinite(f_hi):
-        return done(0.0, f"the computed-torque run at kp = {hi:.6g} 1/s² failed or diverged")
-    lo = hi
-    f_lo = f_hi
-    for _ in range(40):
-        lo /= 2.0
-        f_lo = peak(lo) - target_peak
+        return done(None, f"the computed-torque run at kp = {hi:.6g} 1/s² failed or diverged")
+    # Lower end: the peak grows at least like √kp once feedback dominates, so this guess is
+    # usually below the root; otherwise step down by 4.
+    lo = hi * min(0.5, (target_peak / (f_hi + target_peak)) ** 2)
+    f_lo = peak(lo) - target_peak
+    for _ in range(30):
         if f_lo < 0.0:
             break
+        lo /= 4.0
+        f_lo = peak(lo) - target_peak
     if not f_lo < 0.0:
         return done(
-            0.0,
+            None,
             f"even kp = {lo:.3g} 1/s² gives a computed-torque peak above the passive "
             f"{target_peak:.6g} N m (feed-forward dominated)",
         )
-    u = brentq(
-        lambda u: peak(math.exp(u)) - target_peak, math.log(lo), math.log(hi),
-        xtol=1e-9, rtol=_MATCH_RTOL,
-    )
-    best = math.exp(u)
-    peak(best)
-    return done(best)
+    try:
+        u = brentq(
+            lambda u: peak(math.exp(u)) - target_peak, math.log(lo), math.log(hi),
+            xtol=1e-8, rtol=_MATCH_RTOL, maxiter=_MATCH_MAXITER,
+        )
+    except (RuntimeError, ValueError) as exc:
+        return done(None, f"the peak-torque match did not converge ({exc})")
+    return done(math.exp(u))
 
 
 # -------------------------------------------------------------------------------------------
@@ -630,7 +654,7 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
     e0 = np.concatenate([q0 - start.pose[0], qd0 - start.velocity[0]])
     e0_norm = float(np.linalg.norm(e0))
     bound = BLOWUP_FACTOR * max(1.0, e0_norm)
-    duration = simulation_horizon(ref, rate, initial_error=not on_reference)
+    duration = simulation_horizon(ref, rate, 0.0 if on_reference else max(e0_norm, 1e-12))
     limit = float(spec.limits.wheel_torque) if spec.limits is not None else None
     law = PassivityLaw.from_gains(robot, spec.gains)
     run = simulate(robot, ref, law, q0, qd0, duration, blowup_bound=bound)
@@ -722,15 +746,17 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
         )
     else:
         how = (
-            f"has not settled within the {duration:.4g} s horizon (‖e‖ = {m.final_error:.3g} "
-            f"from {e0_norm:.4g}) but stays below the blow-up bound"
+            f"is inconclusive: the error has not fallen below 2% of ‖e(0)‖ within the "
+            f"{duration:.4g} s horizon (‖e‖ = {m.final_error:.3g} from {e0_norm:.4g}), nor "
+            f"passed the blow-up bound {bound:.4g}"
         )
     reason = f"model (4) under (29) {how}; peak |τ| = {peak:.6g} N m on wheel {m.peak_wheel}"
     if limit is not None:
         reason += f", within the limit {limit:.6g} N m"
     return AnalysisResult(
-        name="simulation", sound=False, status=Status.CORROBORATES, reason=reason,
-        margin=margin, record=record, data=data,
+        name="simulation", sound=False,
+        status=Status.CORROBORATES if converged else Status.INFORMATIONAL,
+        reason=reason, margin=margin, record=record, data=data,
     )
 
 
