@@ -442,3 +442,50 @@ def test_records_hold_the_contract_keys(paper_spec, corrected_example):
     assert set(CORRECTED_CONTRACT) | {"sound", "status"} <= set(corrected)
     assert paper["sound"] is False and paper["status"] == "informational"
     assert corrected["sound"] is True and corrected["status"] == "certified"
+
+
+def _simulate_error(e0, x2_ref, t_end, dt=2e-3):
+    """RK4 of the error dynamics of DESIGN.md, written out here independently of the package.
+
+    ė1 = e2,  D ė2 = −(I+K1)e1 − (R + K2 − aG(x2*))e2 − C(e2)e2,
+    with C(e2)e2 = a·e23·(e22, −e21, 0).
+    """
+
+    def rhs(t, e):
+        e1, e2 = e[:3], e[3:]
+        s = x2_ref(t)
+        G = np.array([[0, -s[2], -s[1]], [s[2], 0, s[0]], [0, 0, 0]])
+        ce = A * e2[2] * np.array([e2[1], -e2[0], 0.0])
+        force = -(np.eye(3) + K1) @ e1 - (RG + K2 - A * G) @ e2 - ce
+        return np.r_[e2, force / np.diag(DM)]
+
+    ts = np.arange(0.0, t_end + dt / 2, dt)
+    out = np.empty((ts.size, 6))
+    e = np.array(e0, dtype=float)
+    for i, t in enumerate(ts):
+        out[i] = e
+        k1 = rhs(t, e)
+        k2 = rhs(t + dt / 2, e + dt / 2 * k1)
+        k3 = rhs(t + dt / 2, e + dt / 2 * k2)
+        k4 = rhs(t + dt, e + dt * k3)
+        e = e + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ts, out
+
+
+def test_example_certificate_holds_along_a_simulation(corrected_example):
+    # V̇2 ≤ −λmin(P)‖e‖² and V2 ≤ ½λmax(H2)‖e‖² give V2(e(t)) ≤ V2(e(0))·e^(−2αt) on Ω, for the
+    # certified α: check it along the true (nonlinear) error trajectory from the paper's e(0).
+    rec = corrected_example.record
+    H = h2(rec["epsilon"])
+    alpha = rec["decay_rate"]
+
+    def x2_ref(t):
+        return np.array([-0.25 * math.sin(0.5 * t), 0.25 * math.cos(0.5 * t), 0.5])
+
+    ts, es = _simulate_error(paper_initial_error(), x2_ref, t_end=20.0)
+    v = 0.5 * np.einsum("ni,ij,nj->n", es, H, es)
+    assert v[0] <= rec["region_level"]
+    assert np.all(v <= rec["region_level"] * (1 + 1e-9))  # Ω is invariant
+    assert np.all(v <= v[0] * np.exp(-2 * alpha * ts) * (1 + 1e-6))
+    # And the bound is not vacuous: the error really decays over the run.
+    assert v[-1] < 0.5 * v[0]
