@@ -27,7 +27,7 @@ from fractions import Fraction
 from typing import Literal
 
 import numpy as np
-from flint import arb
+from flint import arb, fmpq
 
 from omnicert.numbers import Interval, arb_bounds, arb_from_fraction, sqrt_upper
 
@@ -788,6 +788,31 @@ def _poly_range(coeffs: Sequence[Fraction], lo: Fraction, hi: Fraction) -> Inter
     return min(cands), max(cands)
 
 
+def _fmpq(x: Fraction) -> fmpq:
+    return fmpq(x.numerator, x.denominator)
+
+
+def _fraction(x: fmpq) -> Fraction:
+    return Fraction(int(x.p), int(x.q))
+
+
+def _quadratic_range_q(c0: fmpq, c1: fmpq, c2: fmpq, lo: fmpq, hi: fmpq) -> tuple[fmpq, fmpq]:
+    """Exact range of c0 s² + c1 s + c2 on s ∈ [lo, hi] (:func:`_poly_range` in FLINT rationals).
+
+    FLINT's fmpq is about ten times faster than Fraction here, where waypoints with thousands
+    of rows made the rigorous bounds take minutes.
+    """
+    a = (c0 * lo + c1) * lo + c2
+    b = (c0 * hi + c1) * hi + c2
+    low, high = (a, b) if a <= b else (b, a)
+    if c0 != 0:
+        s = -c1 / (2 * c0)
+        if lo < s < hi:
+            v = (c0 * s + c1) * s + c2
+            low, high = min(low, v), max(high, v)
+    return low, high
+
+
 @dataclass(frozen=True, slots=True)
 class Waypoints(Reference):
     """Not-a-knot cubic spline through (t, x, y, φ) rows (DESIGN.md, "Waypoints").
@@ -816,6 +841,16 @@ class Waypoints(Reference):
     kind: str = field(default="waypoints", init=False)
     _segments: tuple[_Segment, ...] = field(default=(), init=False, repr=False, compare=False)
     _splines: tuple[object, ...] = field(default=(), init=False, repr=False, compare=False)
+    # Per segment, its length h and the exact velocity polynomials (3c0, 2c1, c2) of x, y, φ as
+    # FLINT rationals, built on first use (a one-element list: the dataclass is frozen).
+    _velocity_q: list[list[tuple[fmpq, tuple[tuple[fmpq, fmpq, fmpq], ...]]]] = field(
+        default_factory=list, init=False, repr=False, compare=False
+    )
+    # sup_bounds() is exact work over every segment, asked for by every analysis and summary:
+    # computed once (a one-element list, since the dataclass is frozen).
+    _sup_cache: list[tuple[Fraction, Fraction, Fraction]] = field(
+        default_factory=list, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         from scipy.interpolate import CubicSpline  # only waypoints need splines
@@ -885,14 +920,41 @@ class Waypoints(Reference):
         return boxes
 
     def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:  # noqa: D102
-        norm2 = planar2 = Fraction(0)
-        yaw = Fraction(0)
-        for box in self._velocity_ranges(16):
-            sq = [max(lo * lo, hi * hi) for lo, hi in box]
-            norm2 = max(norm2, sq[0] + sq[1] + sq[2])
-            planar2 = max(planar2, sq[0] + sq[1])
-            yaw = max(yaw, abs(box[2][0]), abs(box[2][1]))
-        return sqrt_upper(norm2), sqrt_upper(planar2), yaw
+        if not self._sup_cache:
+            self._sup_cache.append(self._sup_bounds())
+        return self._sup_cache[0]
+
+    def _velocity_polys(self) -> list[tuple[fmpq, tuple[tuple[fmpq, fmpq, fmpq], ...]]]:
+        if not self._velocity_q:
+            self._velocity_q.append(
+                [
+                    (
+                        _fmpq(seg.t1 - seg.t0),
+                        tuple((_fmpq(3 * c[0]), _fmpq(2 * c[1]), _fmpq(c[2])) for c in seg.coeffs),
+                    )
+                    for seg in self._segments
+                ]
+            )
+        return self._velocity_q[0]
+
+    def _sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:
+        # The exact ranges of x2* on 16 sub-intervals of every segment; their corners bound the
+        # norms.  The rest state after the last row (x2* = 0) adds nothing to a supremum ≥ 0.
+        pieces = 16
+        zero = fmpq(0)
+        norm2 = planar2 = yaw = zero
+        for h, polys in self._velocity_polys():
+            for j in range(pieces):
+                lo, hi = h * j / pieces, h * (j + 1) / pieces
+                sq = []
+                for i, (c0, c1, c2) in enumerate(polys):
+                    a, b = _quadratic_range_q(c0, c1, c2, lo, hi)
+                    sq.append(max(a * a, b * b))
+                    if i == 2:
+                        yaw = max(yaw, abs(a), abs(b))
+                norm2 = max(norm2, sq[0] + sq[1] + sq[2])
+                planar2 = max(planar2, sq[0] + sq[1])
+        return sqrt_upper(_fraction(norm2)), sqrt_upper(_fraction(planar2)), _fraction(yaw)
 
     @property
     def sup_speed_norm(self) -> float:
@@ -988,14 +1050,15 @@ class Waypoints(Reference):
 
     def support_upper(self, normal: Sequence[Fraction]) -> Fraction:
         """Exact: nᵀx2* is a quadratic on each segment; the rest state contributes 0."""
-        n = [Fraction(c) for c in normal]
-        best: Fraction | None = None if self.periodic else Fraction(0)
-        for seg in self._segments:
-            q = [sum(n[i] * m * seg.coeffs[i][k] for i in range(3)) for k, m in ((0, 3), (1, 2), (2, 1))]
-            _, hi = _poly_range((q[0], q[1], q[2]), Fraction(0), seg.t1 - seg.t0)
-            best = hi if best is None else max(best, hi)
+        n0, n1, n2 = (_fmpq(Fraction(c)) for c in normal)
+        zero = fmpq(0)
+        best: fmpq | None = None if self.periodic else zero
+        for h, (px, py, pphi) in self._velocity_polys():
+            q = [n0 * px[k] + n1 * py[k] + n2 * pphi[k] for k in range(3)]
+            _, hi = _quadratic_range_q(q[0], q[1], q[2], zero, h)
+            best = hi if best is None or hi > best else best
         assert best is not None
-        return best
+        return _fraction(best)
 
 
 # -------------------------------------------------------------------------------------------
