@@ -222,6 +222,9 @@ def _transition(
 
     def rhs(t: float, y: FloatArray) -> FloatArray:
         out: FloatArray = (affine.at(velocity(t)) @ y.reshape(6, 6)).ravel()
+        if not np.all(np.isfinite(out)):
+            # A NaN derivative would make the step-size control loop forever: stop here.
+            raise SolverFailure(f"non-finite transition-matrix derivative at t = {t:.6g} s")
         return out
 
     def jac(t: float, y: FloatArray) -> FloatArray:

@@ -103,6 +103,9 @@ ATOL = 1e-11
 #: and samples kept in ``data`` for the report's figures.
 _DENSE_POINTS = 4001
 _SERIES_POINTS = 2001
+#: Right-hand-side evaluations after which a run is abandoned as an integration failure
+#: (about 100 s of work; a 300 s horizon of the paper's case needs about 3·10⁴).
+_MAX_EVALUATIONS = 1_000_000
 #: Relative tolerance of the peak-torque match of the computed-torque comparison.
 _MATCH_RTOL = 1e-7
 #: Tolerances of the root-finding runs of the comparison (peaks to about 1e-7 relative, well
@@ -216,6 +219,10 @@ class Run:
         return self.law.torque(y[:3].T, y[3:6].T, ref.pose, ref.velocity, ref.acceleration)
 
 
+class _AbortError(Exception):
+    """Raised inside the right-hand side to stop a hopeless integration."""
+
+
 def simulate(
     robot: RobotParameters,
     reference: Reference,
@@ -258,7 +265,13 @@ def simulate(
     a = float(robot.a)
     t0 = reference.start_time
 
+    evaluations = 0
+
     def rhs(t: float, y: FloatArray) -> FloatArray:
+        nonlocal evaluations
+        evaluations += 1
+        if evaluations > _MAX_EVALUATIONS:
+            raise _AbortError(f"more than {_MAX_EVALUATIONS} right-hand-side evaluations")
         ref = reference.sample(np.array([t]))
         q, qd = y[:3], y[3:6]
         pose = ref.pose[0]
@@ -269,6 +282,9 @@ def simulate(
         out[3:6] = (input_matrix(robot, q[2]) @ tau - coriolis(a, qd) @ qd) / inertia
         out[6] = (q[0] - pose[0]) ** 2 + (q[1] - pose[1]) ** 2
         out[7] = (q[2] - pose[2]) ** 2
+        if not np.all(np.isfinite(out)):
+            # A NaN derivative would make the step-size control loop forever: stop here.
+            raise _AbortError(f"non-finite state derivative at t = {t:.6g} s")
         return out
 
     events: list[Callable[[float, FloatArray], float]] = []
@@ -292,7 +308,7 @@ def simulate(
                 rhs, (t0, t0 + duration), y0, method="DOP853", rtol=rtol, atol=atol,
                 dense_output=True, events=events or None,
             )
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+    except (_AbortError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         empty = np.zeros((8, 0))
         return Run(
             np.zeros(0), empty, None, False, f"{type(exc).__name__}: {exc}", False,
