@@ -1,0 +1,861 @@
+"""What a stability report says, computed from a saved result document alone (no analysis runs).
+
+The document is the JSON object of ``omnicert check --format json`` (DESIGN.md, "Output"),
+optionally with the ``figure_data`` of :func:`omnicert.pipeline.figure_data`.  Everything here
+is plain text: user strings (the case name, the file path, reasons) stay data, and each output
+format escapes them its own way (Jinja2 autoescape for HTML; Typst reads them as JSON strings
+and never parses them as markup).  Numbers are rounded for display (4 significant digits,
+6 for the model constants) so that re-rendering gives the same text.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+__all__ = [
+    "ANALYSIS_LABELS",
+    "ANALYSIS_METHODS",
+    "EvidenceRow",
+    "Formula",
+    "Remedy",
+    "ReportContent",
+    "Table",
+    "build_content",
+    "fmt",
+    "report_date",
+    "speed_meaning",
+]
+
+#: Display names of the analyses of DESIGN.md, in the report's order.
+ANALYSIS_LABELS: Mapping[str, str] = {
+    "closed_form_paper": "Paper's test, as printed",
+    "closed_form_corrected": "Corrected closed form (V2)",
+    "lmi": "LMI (common P)",
+    "linearised": "Linearised (Floquet)",
+    "simulation": "Simulation",
+}
+
+#: What each analysis is, one phrase (shown under its name in the evidence table).
+ANALYSIS_METHODS: Mapping[str, str] = {
+    "closed_form_paper": "eq. (23), γ1–γ3 of (28), Prop. 8",
+    "closed_form_corrected": "corrected (23), pointwise test; math-audit §5",
+    "lmi": "V = eᵀPe over all reference velocities, re-proved exactly",
+    "linearised": "error dynamics linearised along the reference",
+    "simulation": "model (4) under (29), and computed torque",
+}
+
+_VERIFIED: Mapping[str, str] = {
+    "exact": "re-proved in exact rational arithmetic",
+    "interval": "re-proved in interval arithmetic",
+}
+
+_STATUS_LABELS: Mapping[str, str] = {
+    "certified": "certified",
+    "not_certified": "not certified",
+    "refuted": "REFUTES",
+    "corroborates": "corroborates",
+    "informational": "informational",
+    "failed": "failed",
+    "skipped": "not run",
+}
+
+_VERDICT_LABELS: Mapping[str, str] = {
+    "certified": "CERTIFIED",
+    "not_certified": "NOT CERTIFIED",
+    "refuted": "REFUTED",
+    "internal_error": "INTERNAL ERROR",
+}
+
+NOT_RUN = "not run"
+
+
+# ---- number formatting ---------------------------------------------------------------------
+
+
+def fmt(x: Any, sig: int = 4, unit: str = "") -> str:
+    """Format a number for display: ``sig`` significant digits, Unicode minus, null "not run".
+
+    Integers print without a decimal point; very small or large magnitudes use ``e`` notation.
+    """
+    if x is None:
+        return NOT_RUN
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if not isinstance(x, int | float):
+        return str(x)
+    v = float(x)
+    if not math.isfinite(v):
+        return "∞" if v > 0 else ("−∞" if v < 0 else "NaN")
+    if v == 0:
+        text = "0"
+    elif 1e-3 <= abs(v) < 1e6:
+        text = f"{v:.{sig}g}"
+        if "e" in text:  # .g switched to exponent (e.g. 1e+05 at sig=1): write it out
+            text = f"{v:.0f}"
+    else:
+        mantissa, exponent = f"{v:.{sig - 1}e}".split("e")
+        text = f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+    text = text.replace("-", "−")
+    return f"{text} {unit}" if unit else text
+
+
+def _interval(iv: Any, sig: int = 4) -> str:
+    if iv is None:
+        return "empty"
+    lo, hi = iv
+    return f"({fmt(lo, sig)}, {fmt(hi, sig)})"
+
+
+def _vector(v: Sequence[Any] | None, sig: int = 4) -> str:
+    if v is None:
+        return NOT_RUN
+    return "(" + ", ".join(fmt(x, sig) for x in v) + ")"
+
+
+def report_date(generated: _dt.datetime) -> str:
+    """Format the report's date for its header (UTC, to the minute)."""
+    return generated.astimezone(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+
+
+# ---- records -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Table:
+    """A table of plain-text cells: a header row and body rows."""
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+
+
+@dataclass(frozen=True, slots=True)
+class EvidenceRow:
+    """One analysis in the evidence table."""
+
+    key: str
+    analysis: str
+    method: str
+    sound: str
+    status: str
+    result: str
+    margin: str
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class Formula:
+    """A formula the analyses use, in Unicode text, with where it comes from."""
+
+    title: str
+    text: str
+    source: str
+
+
+@dataclass(frozen=True, slots=True)
+class Remedy:
+    """A binding condition and what would change it."""
+
+    condition: str
+    change: str
+    refutes: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class ReportContent:
+    """Every text of a report, in the order the report shows it."""
+
+    title: str
+    name: str
+    input_path: str
+    sha256: str
+    date: str
+    versions: str
+    schema_version: str
+    verdict: str
+    verdict_label: str
+    exit_code: str
+    claim: str
+    margin: str
+    reasons: tuple[str, ...]
+    evidence: tuple[EvidenceRow, ...]
+    comparison: Table
+    audit_note: str
+    parameters: Table
+    derived: Table
+    gains: Table
+    reference: Table
+    case: Table
+    formulas: tuple[Formula, ...]
+    remedy_title: str
+    remedy_intro: str
+    remedies: tuple[Remedy, ...]
+    warnings: tuple[str, ...]
+
+    def to_data(self) -> dict[str, Any]:
+        """Plain JSON-ready data (for the Typst template)."""
+        return asdict(self)
+
+
+# ---- helpers on the document ---------------------------------------------------------------
+
+
+def _analyses(document: Mapping[str, Any]) -> Mapping[str, Mapping[str, Any]]:
+    analyses = document.get("analyses")
+    return analyses if isinstance(analyses, Mapping) else {}
+
+
+def _ran(record: Mapping[str, Any] | None) -> bool:
+    return record is not None and record.get("status") not in (None, "skipped")
+
+
+def spec_of(document: Mapping[str, Any]) -> dict[str, Any]:
+    """Return the validated input (exact decimal strings) stored in the document, or {}."""
+    text = document.get("spec")
+    if isinstance(text, str):
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError:
+            return {}
+        return data if isinstance(data, dict) else {}
+    return dict(text) if isinstance(text, Mapping) else {}
+
+
+def _wheel_limit(document: Mapping[str, Any]) -> float | None:
+    limits = spec_of(document).get("limits") or {}
+    value = limits.get("wheel_torque") if isinstance(limits, Mapping) else None
+    return float(value) if value is not None else None
+
+
+def _min_rate(document: Mapping[str, Any]) -> float:
+    req = spec_of(document).get("requirements") or {}
+    value = req.get("min_decay_rate") if isinstance(req, Mapping) else None
+    return float(value) if value is not None else 0.0
+
+
+def speed_meaning(document: Mapping[str, Any], k: float | None) -> str:
+    """Say what running the declared trajectory k times faster means physically.
+
+    The speed factor multiplies x2* (DESIGN.md, "Speed margin"): the planar speed ρ* [m/s],
+    the yaw rate sup|φ̇*| [rad/s] and, for a circle or a lemniscate, the angular rate w [rad/s].
+    """
+    if k is None:
+        return NOT_RUN
+    ref = document.get("reference") or {}
+    parts = []
+    rho = ref.get("max_planar_speed")
+    if rho is not None:
+        parts.append(f"planar speed ρ* ≤ {fmt(k * rho)} m/s")
+    yaw = ref.get("max_yaw_rate")
+    if yaw:
+        parts.append(f"yaw rate ≤ {fmt(k * yaw)} rad/s")
+    traj = spec_of(document).get("trajectory") or {}
+    w = traj.get("angular_rate") if isinstance(traj, Mapping) else None
+    if w is not None and traj.get("type") in ("circle", "lemniscate"):
+        parts.append(f"{traj['type']} at w ≤ {fmt(k * abs(float(w)))} rad/s")
+    return ", ".join(parts) if parts else "no speed to scale"
+
+
+def _label(key: str) -> str:
+    """Return an analysis's name for use inside a sentence (lower-case first, except LMI)."""
+    label = ANALYSIS_LABELS.get(key, key.replace("_", " "))
+    return label if label[1:2].isupper() else label[:1].lower() + label[1:]
+
+
+def _factor(record: Mapping[str, Any], key: str = "speed_margin") -> str:
+    k = record.get(key)
+    if k is None:
+        return "n/a"
+    capped = record.get("speed_margin_capped") and key == "speed_margin"
+    return f"≥ ×{fmt(k)} (search cap)" if capped else f"×{fmt(k)}"
+
+
+# ---- evidence ------------------------------------------------------------------------------
+
+
+def _margin_text(key: str, r: Mapping[str, Any], document: Mapping[str, Any]) -> str:
+    if not _ran(r):
+        return NOT_RUN
+    if r.get("status") == "failed":
+        return "failed"
+    if key == "closed_form_paper":
+        return f"speed {_factor(r)} (not a bound: unsound)"
+    if key == "closed_form_corrected":
+        text = f"speed {_factor(r)}"
+        if r.get("decay_rate") is not None:
+            text += f"; α = {fmt(r['decay_rate'])} 1/s"
+        if r.get("pointwise_margin") is not None:
+            text += f"; inf λmin = {fmt(r['pointwise_margin'])}"
+        return text
+    if key == "lmi":
+        text = f"speed {_factor(r)}"
+        if r.get("decay_rate") is not None:
+            text += f"; α = {fmt(r['decay_rate'])} 1/s on Ω"
+        if r.get("local_decay_rate") is not None:
+            text += f" (local {fmt(r['local_decay_rate'])})"
+        return text
+    if key == "linearised":
+        rate = r.get("decay_rate")
+        return f"true rate {fmt(rate)} 1/s" if rate is not None else "no rate"
+    if key == "simulation":
+        peak = r.get("peak_wheel_torque")
+        if not peak:
+            return "no peak"
+        text = f"peak |τ| {fmt(max(peak))} N m (wheel {r.get('peak_wheel', '?')})"
+        limit = _wheel_limit(document)
+        if limit is not None:
+            text += f"; limit {fmt(limit)} N m"
+        return text
+    k = r.get("speed_margin")
+    return f"speed {_factor(r)}" if k is not None else "n/a"
+
+
+def _evidence(document: Mapping[str, Any]) -> tuple[EvidenceRow, ...]:
+    analyses = _analyses(document)
+    keys = [k for k in ANALYSIS_LABELS if k in analyses] + [
+        k for k in analyses if k not in ANALYSIS_LABELS
+    ]
+    rows = []
+    for key in keys:
+        r = analyses.get(key) or {}
+        status = str(r.get("status") or "skipped")
+        reason = str(r.get("reason") or "")
+        if status == "skipped":
+            reason = f"{NOT_RUN}: {reason}" if reason else NOT_RUN
+        rows.append(
+            EvidenceRow(
+                key=key,
+                analysis=ANALYSIS_LABELS.get(key, key.replace("_", " ")),
+                method=ANALYSIS_METHODS.get(key, ""),
+                sound="yes" if r.get("sound") else "no",
+                status=status,
+                result=_STATUS_LABELS.get(status, status),
+                margin=_margin_text(key, r, document),
+                reason=reason,
+            )
+        )
+    return tuple(rows)
+
+
+def _comparison(document: Mapping[str, Any]) -> Table:
+    """Set the paper's own test beside the corrected one, quantity by quantity."""
+    analyses = _analyses(document)
+    p = analyses.get("closed_form_paper") or {}
+    c = analyses.get("closed_form_corrected") or {}
+    ref = document.get("reference") or {}
+    n_star, rho = ref.get("max_speed_norm"), ref.get("max_planar_speed")
+    header = ("", "Paper, as printed", "Corrected (math-audit)")
+    if not _ran(p) and not _ran(c):
+        return Table(header, (("closed-form analyses", NOT_RUN, NOT_RUN),))
+
+    def holds(flag: Any) -> str:
+        return NOT_RUN if flag is None else ("holds" if flag else "fails")
+
+    paper_ran, corr_ran = _ran(p), _ran(c)
+    rows: list[tuple[str, ...]] = []
+    rows.append((
+        "Speed condition (23)",
+        f"‖x2*‖ < (λm(K2) + λm(R))/a = {fmt(p.get('eq23_bound'))} m/s; n* = {fmt(n_star)}: "
+        f"{holds(p.get('eq23_holds'))}" if paper_ran else NOT_RUN,
+        f"ρ* < 2(λm(K2) + λm(R))/a = {fmt(c.get('eq23_bound'))} m/s; ρ* = {fmt(rho)}: "
+        f"{holds(c.get('eq23_holds'))}" if corr_ran else NOT_RUN,
+    ))
+    rows.append((
+        "Stability test",
+        f"γ3 > 0 (Prop. 8): γ3 = {fmt(p.get('gamma3'))}: {holds(p.get('gamma3_holds'))}"
+        if paper_ran else NOT_RUN,
+        "inf_t λmin(R + K2 + (a/2)F(x2*(t))) = "
+        f"{fmt(c.get('pointwise_margin'))} > 0: {holds(c.get('pointwise_holds'))}"
+        if corr_ran else NOT_RUN,
+    ))
+    v26 = p.get("v26_corrected") or {}
+    rows.append((
+        "Admissible ε",
+        f"printed (28): {_interval(p.get('epsilon_interval'))}; V(26) derived correctly: "
+        f"{_interval(v26.get('epsilon_interval'))} (γ3c = {fmt(v26.get('gamma3'))})"
+        if paper_ran else NOT_RUN,
+        f"V2: {_interval(c.get('epsilon_interval'))}"
+        + (f"; chosen ε = {fmt(c['epsilon'])}" if c.get("epsilon") is not None else "")
+        if corr_ran else NOT_RUN,
+    ))
+    rows.append((
+        "Largest speed factor",
+        f"(23): {_factor(p, 'eq23_speed_margin')}; γ3 > 0: {_factor(p, 'gamma3_speed_margin')}"
+        if paper_ran else NOT_RUN,
+        f"(23): {_factor(c, 'eq23_speed_margin')}; pointwise: "
+        f"{_factor(c, 'pointwise_speed_margin')}" if corr_ran else NOT_RUN,
+    ))
+    rows.append((
+        "What it may conclude",
+        "nothing: not a valid certificate (math-audit §5)",
+        f"a local certificate ({_VERIFIED.get(str(c.get('verified')), 'not re-verified')}): "
+        f"{_STATUS_LABELS.get(str(c.get('status')), NOT_RUN)}" if corr_ran else NOT_RUN,
+    ))
+    return Table(header, tuple(rows))
+
+
+def _audit_note(document: Mapping[str, Any]) -> str:
+    p = _analyses(document).get("closed_form_paper") or {}
+    v26 = p.get("v26_corrected") or {}
+    gamma3c = v26.get("gamma3")
+    text = (
+        "The paper's Proposition 8 test, γ3 > 0 with ε small, is not a valid certificate "
+        "(math-audit §5). The printed bound after (27) is wrong (ε multiplies the K1 cross "
+        "term, the ‖e1‖² coefficient should be ε(1 + λm(K1)), γ2 lacks a factor ½), and it fails "
+        "on an explicit counterexample: at ε = 0.05, x2* = 0, e1 = (1, 0, 0), "
+        "e2 = (−0.28, 0, 0) the true V̇ of (26) is +19.53 while the printed bound claims "
+        "V̇ ≤ −147.2 with γ3 = 16000 > 0. Derived correctly, det P of V(26) tends to "
+        "−λM(K1)²/4 as ε → 0"
+    )
+    if gamma3c is not None:
+        text += f" ({fmt(gamma3c)} here)"
+    text += (
+        ", so the test can never pass for K1 ≠ 0. This report shows the paper's numbers for "
+        "comparison only; they never count toward the verdict."
+    )
+    return text
+
+
+# ---- verdict box ---------------------------------------------------------------------------
+
+
+def _certifying(document: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
+    return [
+        (k, r) for k, r in _analyses(document).items()
+        if r.get("sound") and r.get("status") == "certified"
+    ]
+
+
+def _region_text(key: str, r: Mapping[str, Any]) -> str:
+    level = fmt(r.get("region_level"))
+    if key == "lmi":
+        text = f"Ω = {{eᵀPe ≤ {level}}}"
+        extras = []
+        if r.get("e23_bound") is not None:
+            extras.append(f"|e23| ≤ {fmt(r['e23_bound'])} rad/s on Ω")
+        if r.get("region_e1_radius") is not None:
+            extras.append(f"every e1 with ‖e1‖ ≤ {fmt(r['region_e1_radius'])} and e2 = 0 lies in Ω")
+        return text + (f" ({'; '.join(extras)})" if extras else "")
+    if key == "closed_form_corrected":
+        text = f"Ω = {{V2 ≤ {level}}}"
+        if r.get("region_radius") is not None:
+            text += f" (inside ‖e‖ ≤ {fmt(r['region_radius'])})"
+        return text
+    return "its region"
+
+
+def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
+    """Return the claim in one sentence and the speed margin with its physical meaning."""
+    verdict = document.get("verdict")
+    ref = document.get("reference") or {}
+    trajectory = str(ref.get("description") or "declared reference")
+    at_speed = (
+        f"at the declared speed (ρ* = {fmt(ref.get('max_planar_speed'))} m/s, "
+        f"sup|φ̇*| = {fmt(ref.get('max_yaw_rate'))} rad/s)"
+    )
+    certs = _certifying(document)
+    if verdict == "certified" and certs:
+        key, r = max(certs, key=lambda kr: (kr[1].get("decay_rate") or 0.0, kr[0] == "lmi"))
+        inside = r.get("initial_error_inside")
+        where = (
+            "; Ω holds the declared initial error" if inside
+            else ("; no initial state is declared, so the claim is local" if inside is None
+                  else "")
+        )
+        how = _VERIFIED.get(str(r.get("verified")), "not re-verified")
+        claim = (
+            f"Tracking the {trajectory}, {at_speed}, with controller (29), every error that "
+            f"starts in Ω stays in Ω and decays at least as fast as e^(−αt) with "
+            f"α = {fmt(r.get('decay_rate'))} 1/s, where {_region_text(key, r)}{where}. "
+            f"Proved by the {_label(key)} analysis, {how}."
+        )
+        best = max(certs, key=lambda kr: kr[1].get("speed_margin") or 0.0)
+        k = best[1].get("speed_margin")
+        margin = (
+            f"Speed margin {_factor(best[1])} ({ANALYSIS_LABELS.get(best[0], best[0])}): the "
+            f"claim also holds with the trajectory run up to {fmt(k)} times as fast, i.e. "
+            f"{speed_meaning(document, k)}."
+        )
+        return claim, margin
+    sound = [
+        (k, r) for k, r in _analyses(document).items() if r.get("sound") and _ran(r)
+        and r.get("speed_margin") is not None
+    ]
+    if verdict == "refuted":
+        claim = (
+            f"Tracking the {trajectory}, {at_speed}, with controller (29) fails the declared "
+            f"case: {'; '.join(str(x) for x in document.get('reasons') or [])}"
+        )
+    elif verdict == "internal_error":
+        claim = "The analyses contradict each other; no claim is made (a bug; please report it)."
+    else:
+        claim = (
+            f"No sound analysis certifies tracking the {trajectory}, {at_speed}, with "
+            "controller (29), and none refutes it."
+        )
+    certified = [(k, r) for k, r in sound if r.get("status") == "certified"]
+    closest = [(k, r) for k, r in sound if r.get("status") != "certified"]
+    if certified:
+        key, r = max(certified, key=lambda kr: kr[1].get("speed_margin") or 0.0)
+        margin = (
+            f"Speed margin: none for the declared case. The {_label(key)} "
+            f"analysis certifies stability up to {_factor(r)} "
+            f"({speed_meaning(document, r.get('speed_margin'))}), but that does not cover what "
+            "refutes the case (section 4)."
+        )
+    elif closest and any(r.get("speed_margin") for _, r in closest):
+        key, r = max(closest, key=lambda kr: kr[1].get("speed_margin") or 0.0)
+        margin = (
+            f"Speed margin: none at the declared speed. Closest: the "
+            f"{_label(key)} analysis would hold at {_factor(r)} "
+            f"({speed_meaning(document, r.get('speed_margin'))}); see section 4."
+        )
+    elif sound:
+        margin = "Speed margin: none; no sound analysis holds at any speed factor tried."
+    else:
+        margin = f"Speed margin: {NOT_RUN} (no sound analysis ran)."
+    return claim, margin
+
+
+def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
+    """List what the claim does not say."""
+    out = [
+        "The claim is about model (4) with exactly the parameters of section 3; it is local: "
+        "errors that start outside Ω are not covered.",
+        "The linearised check and the simulation can refute or corroborate, never certify; "
+        "the paper's test is shown but never counts.",
+    ]
+    lin = _analyses(document).get("linearised") or {}
+    lmi = _analyses(document).get("lmi") or {}
+    if lin.get("decay_rate") is not None and lmi.get("decay_rate") is not None:
+        out.append(
+            f"Certified rate {fmt(lmi['decay_rate'])} 1/s on Ω against the true linearised "
+            f"rate {fmt(lin['decay_rate'])} 1/s: the gap is what the certificate gives up."
+        )
+    return tuple(out)
+
+
+# ---- model and gains -----------------------------------------------------------------------
+
+_ROBOT_ROWS = (
+    ("mass", "M_p", "platform mass", "kg"),
+    ("yaw_inertia", "I_p", "platform yaw inertia (not given in the paper)", "kg m²"),
+    ("wheel_inertia", "Iφ", "wheel inertia (the paper's I_r)", "kg m²"),
+    ("wheel_radius", "r", "wheel radius", "m"),
+    ("wheel_distance", "L", "centre to wheel", "m"),
+    ("wheel_angle_deg", "δ", "wheel angle (D is constant only at 30°)", "deg"),
+)
+
+
+def _decimal(text: Any) -> str:
+    return NOT_RUN if text is None else str(text).replace("-", "−")
+
+
+def _parameters(spec: Mapping[str, Any]) -> Table:
+    robot = spec.get("robot") or {}
+    rows = tuple(
+        (symbol, what, _decimal(robot.get(key)), unit) for key, symbol, what, unit in _ROBOT_ROWS
+    )
+    return Table(("symbol", "parameter", "value (as written)", "unit"), rows)
+
+
+def _derived(document: Mapping[str, Any]) -> Table:
+    model = document.get("model") or {}
+    rows = (
+        ("a", fmt(model.get("a"), 6), "kg", "3Iφ/(2r²)", "paper, after eq. (4); math-audit Task 1"),
+        ("d1", fmt(model.get("d1"), 6), "kg", "M_p + a", "paper, after eq. (4)"),
+        ("d3", fmt(model.get("d3"), 6), "kg m²", "I_p + 3IφL²/r² = I_p + 2aL²",
+         "paper, after eq. (4); math-audit Task 1"),
+    )
+    return Table(("symbol", "value", "unit", "formula", "source"), rows)
+
+
+def _matrix(m: Any) -> str:
+    if not isinstance(m, list) or len(m) != 3:
+        return NOT_RUN
+    rows = [[_decimal(x) for x in row] for row in m]
+    off = any(rows[i][j] not in ("0", "0.0") for i in range(3) for j in range(3) if i != j)
+    if not off:
+        return "diag(" + ", ".join(rows[i][i] for i in range(3)) + ")"
+    return "[" + "; ".join(", ".join(row) for row in rows) + "]"
+
+
+def _gains(spec: Mapping[str, Any]) -> Table:
+    g = spec.get("gains") or {}
+    rows = (
+        ("K1", _matrix(g.get("K1")), "N/m (x, y), N m/rad (φ)", "position gain; I + K1 ≻ 0"),
+        ("K2", _matrix(g.get("K2")), "N s/m (x, y), N m s/rad (φ)", "velocity gain; R + K2 ≻ 0"),
+        ("R", _matrix(g.get("R")), "N s/m (x, y), N m s/rad (φ)", "damping of (19)"),
+    )
+    return Table(("gain", "value", "unit", "role"), rows)
+
+
+def _reference(document: Mapping[str, Any]) -> Table:
+    ref = document.get("reference") or {}
+    rows = [
+        ("trajectory", str(ref.get("description") or NOT_RUN), ""),
+        ("n* = sup‖x2*‖", fmt(ref.get("max_speed_norm")), "SI (m/s and rad/s mixed)"),
+        ("ρ* = sup planar speed", fmt(ref.get("max_planar_speed")), "m/s"),
+        ("sup|φ̇*|", fmt(ref.get("max_yaw_rate")), "rad/s"),
+    ]
+    if ref.get("period") is not None:
+        rows.append(("period", fmt(ref.get("period")), "s"))
+    return Table(("quantity", "value", "unit"), tuple(rows))
+
+
+def _case(document: Mapping[str, Any]) -> Table:
+    spec = spec_of(document)
+    init = spec.get("initial_state")
+    rows: list[tuple[str, str, str]] = []
+    if isinstance(init, Mapping):
+        pose = init.get("pose") or []
+        vel = init.get("velocity") or []
+        rows.append(("initial pose q(0)", "(" + ", ".join(map(_decimal, pose)) + ")", "m, m, rad"))
+        rows.append(("initial velocity q̇(0)", "(" + ", ".join(map(_decimal, vel)) + ")",
+                     "m/s, m/s, rad/s"))
+        e0 = _initial_error(document)
+        if e0 is not None:
+            rows.append(("initial error e(0) = (e1, e2)", _vector(e0), "SI"))
+    else:
+        rows.append(("initial state", "not declared (region claims are local)", ""))
+    limit = _wheel_limit(document)
+    rows.append(("wheel torque limit", fmt(limit) if limit is not None else "none declared",
+                 "N m" if limit is not None else ""))
+    rows.append(("required decay rate", fmt(_min_rate(document)), "1/s"))
+    return Table(("item", "value", "unit"), tuple(rows))
+
+
+def _initial_error(document: Mapping[str, Any]) -> list[float] | None:
+    fd = document.get("figure_data") or {}
+    region = fd.get("region") or {}
+    if region.get("initial_error") is not None:
+        return list(region["initial_error"])
+    sim = fd.get("simulation") or {}
+    if sim.get("e1") and sim.get("e2"):
+        return list(sim["e1"][0]) + list(sim["e2"][0])
+    return None
+
+
+_FORMULAS = (
+    Formula(
+        "Model",
+        "D q̈ + C(q̇) q̇ = B(φ) τ,  D = diag(d1, d1, d3),  C(q̇) = a [[0, φ̇, 0], [−φ̇, 0, 0], "
+        "[0, 0, 0]]",
+        "paper eq. (4); math-audit Task 1 (C takes φ̇, not φ; D constant only at δ = 30°)",
+    ),
+    Formula(
+        "Controller",
+        "τ = B⁻¹(φ) [D q̈* + C(q̇*) q̇* − (I + K1) e1 − (R + K2) e2],  e1 = q − q*, e2 = q̇ − q̇*",
+        "paper eq. (29), simplified as in math-audit key finding 5",
+    ),
+    Formula(
+        "Error dynamics",
+        "ė1 = e2,  D ė2 = −(I + K1) e1 − (R + K2 − a G(x2*)) e2 − C(e2) e2",
+        "paper eq. (25) with the corrected J22*, R22* (math-audit Task 4: factor a/2, sign)",
+    ),
+    Formula(
+        "Printed speed condition",
+        "λm(K2) + λm(R) − a ‖x2*‖ > 0",
+        "paper eq. (23); sufficient but twice too conservative (math-audit Task 5)",
+    ),
+    Formula(
+        "Corrected speed condition",
+        "β = λm(K2) + λm(R) − (a/2) ρ* > 0",
+        "math-audit Task 5, \"Proposition 6 and (23)\" (‖F(x2*)‖ = ρ*)",
+    ),
+    Formula(
+        "Printed Proposition 8 test",
+        "det P = −γ1 ε² + γ2 ε + γ3 > 0, claimed to reduce to γ3 > 0 as ε → 0",
+        "paper eq. (28); not a valid certificate (math-audit §5); γ2 printed without its ½",
+    ),
+    Formula(
+        "Corrected Lyapunov function",
+        "V2 = ½ e2ᵀDe2 + ½ e1ᵀ(I + K1)e1 + ε e1ᵀDe2 + ½ ε e1ᵀK2e1;  det P = −γ1′ε² + γ2′ε, "
+        "γ1′ = (1 + λm(K1))(λM(D) + (a/2)ē) + ¼(λM(R) + a n*)²,  γ2′ = (1 + λm(K1)) β",
+        "math-audit Task 5, \"Corrected certificate with V2\" (conditions C0–C2)",
+    ),
+    Formula(
+        "Pointwise test",
+        "inf over t of λmin(R + K2 + (a/2) F(x2*(t))) > 0",
+        "math-audit Task 6 (not in the paper); replaces β in C1 when sharper",
+    ),
+    Formula(
+        "LMI certificate",
+        "V = eᵀPe,  A(s)ᵀP + P A(s) + 2αP ⪯ −mI for every vertex s of S ⊕ [−b, b]ê3, "
+        "Ω = {eᵀPe ≤ c} ⊂ {|e23| ≤ b}; re-proved in exact rationals",
+        "DESIGN.md, \"lmi\" and \"The nonlinear term\"",
+    ),
+)
+
+
+# ---- what would make it pass ---------------------------------------------------------------
+
+
+def _remedies(document: Mapping[str, Any]) -> tuple[str, str, tuple[Remedy, ...]]:
+    verdict = document.get("verdict")
+    analyses = _analyses(document)
+    if verdict == "certified":
+        return (
+            "Limits of the claim",
+            "Certified: nothing needs to change. The claim holds only as stated:",
+            tuple(Remedy(text, "") for text in _limits(document)),
+        )
+    out: list[Remedy] = []
+    limit = _wheel_limit(document)
+    min_rate = _min_rate(document)
+    lmi = analyses.get("lmi") or {}
+    for key, r in analyses.items():
+        status = r.get("status")
+        reason = str(r.get("reason") or "")
+        label = ANALYSIS_LABELS.get(key, key)
+        if status == "refuted":
+            out.append(Remedy(f"{label}: {reason}", _refuted_change(key, r, limit, min_rate, lmi),
+                              refutes=True))
+        elif r.get("sound") and status == "not_certified":
+            out.append(Remedy(f"{label}: {reason}", _sound_change(document, r, limit, min_rate)))
+        elif r.get("sound") and status == "failed":
+            out.append(Remedy(f"{label}: {reason}", "Fix the failure above and check again."))
+    out.sort(key=lambda rem: not rem.refutes)
+    if not out:
+        out.append(Remedy(
+            "No sound analysis ran." if verdict != "internal_error" else "Internal contradiction.",
+            "Run the closed-form and LMI analyses (omnicert check without --analyses)."
+            if verdict != "internal_error" else "Report the input file and this report as a bug.",
+        ))
+    intro = (
+        "Refuted: the declared case fails. The binding conditions, and what to change:"
+        if verdict == "refuted" else
+        "Not certified: nothing refutes the case, but no sound certificate covers it. The "
+        "binding conditions, and what to change:"
+    )
+    return "What would make it pass", intro, tuple(out)
+
+
+def _refuted_change(
+    key: str, r: Mapping[str, Any], limit: float | None, min_rate: float, lmi: Mapping[str, Any]
+) -> str:
+    if key == "simulation" and r.get("exceeds_limit"):
+        peak = max(r.get("peak_wheel_torque") or [0.0])
+        text = (
+            f"Raise the wheel torque limit to at least {fmt(peak)} N m (the simulated peak), or "
+            "lower the peak: it is set by the feed-forward plus (I + K1)e1 + (R + K2)e2 of (29)"
+        )
+        if r.get("peak_time") is not None and float(r["peak_time"]) <= 1e-9:
+            text += (
+                "; here the peak is at t = 0, i.e. the gains acting on the initial error, so "
+                "start closer to the reference or use smaller K1, K2"
+            )
+        bound = lmi.get("certified_peak_wheel_torque")
+        if bound:
+            text += (
+                f". A certificate also needs the certified bound over Ω ({fmt(max(bound))} N m) "
+                "within the limit"
+            )
+        return text + "."
+    if key == "simulation":
+        return (
+            "The nonlinear closed loop leaves the blow-up bound from the declared initial "
+            "state: start closer to the reference, slow the trajectory, or add damping (R + K2)."
+        )
+    if key == "linearised":
+        rate = r.get("decay_rate")
+        if rate is not None and rate > 0 and min_rate > 0:
+            return (
+                f"No certificate can be faster than the true rate {fmt(rate)} 1/s: lower "
+                f"min_decay_rate to at most that (certified rates are lower still), or change "
+                "the gains to make the slowest mode faster."
+            )
+        return (
+            "The linearised error dynamics are unstable at the declared speed: slow the "
+            "trajectory or change the gains."
+        )
+    return "Change what the reason names and check again."
+
+
+def _sound_change(
+    document: Mapping[str, Any], r: Mapping[str, Any], limit: float | None, min_rate: float
+) -> str:
+    changes = []
+    k = r.get("speed_margin")
+    if k is not None and 0 < k < 1:
+        changes.append(
+            f"run the trajectory at most ×{fmt(k)} as fast ({speed_meaning(document, k)})"
+        )
+    if r.get("initial_error_inside") is False:
+        changes.append("start closer to the reference: the initial error lies outside Ω")
+    rate = r.get("decay_rate")
+    if min_rate > 0 and rate is not None and rate < min_rate:
+        changes.append(f"lower min_decay_rate to at most {fmt(rate)} 1/s (certified here)")
+    bound = r.get("certified_peak_wheel_torque")
+    if limit is not None and bound and max(bound) > limit:
+        changes.append(
+            f"raise the torque limit to {fmt(max(bound))} N m (the certified bound over Ω) or "
+            "certify a smaller region (a smaller initial error)"
+        )
+    if r.get("local_decay_rate") and r.get("decay_rate") is None:
+        changes.append(
+            f"a local certificate exists (rate {fmt(r['local_decay_rate'])} 1/s) but no region "
+            "holds the initial error: start closer to the reference"
+        )
+    if not changes:
+        changes.append("raise the damping R + K2 (the conditions need R + K2 to dominate (a/2)F)")
+    return "; ".join(c[0].upper() + c[1:] for c in changes) + "."
+
+
+# ---- everything ----------------------------------------------------------------------------
+
+
+def build_content(document: Mapping[str, Any], date: str, renderer: str = "") -> ReportContent:
+    """Build the report's texts for ``document`` (a result of ``omnicert check``).
+
+    Parameters
+    ----------
+    document
+        The result object, optionally with ``figure_data``.
+    date
+        The date shown in the header (see :func:`report_date`).
+    renderer
+        Versions of the rendering libraries, appended to the reproducibility stamp.
+    """
+    spec = spec_of(document)
+    name = str(document.get("name") or spec.get("name") or "unnamed")
+    versions = document.get("versions") or {}
+    stamp = ", ".join(f"{k} {v}" for k, v in versions.items()) or NOT_RUN
+    if renderer:
+        stamp += f"; rendered with {renderer}"
+    verdict = str(document.get("verdict") or "internal_error")
+    claim, margin = _claim(document)
+    remedy_title, remedy_intro, remedies = _remedies(document)
+    inp = document.get("input") or {}
+    return ReportContent(
+        title=f"Stability report: {name}",
+        name=name,
+        input_path=str(inp.get("path") or NOT_RUN),
+        sha256=str(inp.get("sha256") or NOT_RUN),
+        date=date,
+        versions=stamp,
+        schema_version=str(document.get("schema_version")),
+        verdict=verdict,
+        verdict_label=_VERDICT_LABELS.get(verdict, verdict.upper()),
+        exit_code=str(document.get("exit_code")),
+        claim=claim,
+        margin=margin,
+        reasons=tuple(str(x) for x in document.get("reasons") or ()),
+        evidence=_evidence(document),
+        comparison=_comparison(document),
+        audit_note=_audit_note(document),
+        parameters=_parameters(spec),
+        derived=_derived(document),
+        gains=_gains(spec),
+        reference=_reference(document),
+        case=_case(document),
+        formulas=_FORMULAS,
+        remedy_title=remedy_title,
+        remedy_intro=remedy_intro,
+        remedies=remedies,
+        warnings=tuple(str(w) for w in document.get("warnings") or ()),
+    )

@@ -1,0 +1,70 @@
+"""The HTML report: one self-contained file (inline CSS and SVG, no script, no network).
+
+Jinja2 renders ``templates/report.html.j2`` with autoescape on, so every user string (the case
+name, file path, reasons) is escaped; only the SVG figures, which :mod:`.figures` draws from
+numbers and fixed labels, are inserted as markup.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from importlib import resources
+from typing import TYPE_CHECKING, Any
+
+from omnicert.report.content import ReportContent
+from omnicert.report.figures import RenderedFigure
+
+if TYPE_CHECKING:
+    import jinja2
+
+__all__ = ["render_html"]
+
+
+@functools.cache
+def _environment() -> jinja2.Environment:
+    import jinja2
+
+    return jinja2.Environment(
+        loader=jinja2.PackageLoader("omnicert.report", "templates"),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
+
+
+def _css() -> str:
+    return resources.files("omnicert.report").joinpath("templates/report.css").read_text("utf-8")
+
+
+def render_html(content: ReportContent, figures: Sequence[RenderedFigure]) -> str:
+    """Render the report as one HTML document.
+
+    Parameters
+    ----------
+    content
+        The report's texts (:func:`omnicert.report.content.build_content`).
+    figures
+        The figures (:func:`omnicert.report.figures.render_figures`), in order.
+    """
+    import markupsafe
+
+    template = _environment().get_template("report.html.j2")
+    context: dict[str, Any] = {
+        "c": content,
+        "css": markupsafe.Markup(_css()),
+        "figures": [
+            {
+                "key": f.key,
+                "number": f.number,
+                "title": f.title,
+                "caption": f.caption,
+                "svg": markupsafe.Markup(f.svg) if f.svg else None,
+                "missing": f.missing,
+            }
+            for f in figures
+        ],
+    }
+    return template.render(context)
