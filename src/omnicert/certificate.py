@@ -28,6 +28,7 @@ from omnicert.analyses.lmi import (
     certified_torque_bound,
     verify_common,
 )
+from omnicert.analyses.periodic import PeriodicCertificate, chord_data, verify_periodic
 from omnicert.errors import InputError
 from omnicert.exact import polytope_vertices
 from omnicert.files import write_atomic
@@ -39,6 +40,7 @@ __all__ = [
     "SpecBuilder",
     "VerifyResult",
     "certificate_document",
+    "periodic_certificate_document",
     "read_certificate",
     "verify_document",
     "write_certificate",
@@ -112,6 +114,88 @@ def certificate_document(spec: Spec, cert: CommonCertificate, versions: Mapping[
         "margins": {"min_pivot": _q(cert.min_pivot)},
         "versions": dict(versions),
     }
+
+
+def periodic_certificate_document(
+    spec: Spec, cert: PeriodicCertificate, versions: Mapping[str, str]
+) -> dict[str, Any]:
+    """The JSON document of a periodic certificate: the grid, every P_k and Y_k, exact."""
+    chord = cert.chord
+    return {
+        "kind": CERTIFICATE_KIND,
+        "schema_version": CERTIFICATE_SCHEMA_VERSION,
+        "omnicert_version": __version__,
+        "method": "periodic",
+        "input": {"path": spec.source.path, "sha256": spec.source.sha256},
+        "spec": json.loads(spec.document),
+        "claim": {
+            "statement": (
+                "every tracking error starting in Ω(t0) = {eᵀP(t0)e ≤ c} stays in Ω(t) and its norm "
+                "decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic on the "
+                "grid; without a level the claim is local (c → 0)"
+            ),
+            "speed_factors": ["1"],
+            "decay_rate": _q(cert.alpha),
+            "e23_bound": _q(cert.e23_bound),
+            "region_level": _q(cert.level) if cert.level is not None else None,
+            "initial_error_inside": cert.initial_error_inside,
+        },
+        "error_dynamics": _FACTORISATION,
+        "grid": {
+            "phases": [_q(x) for x in chord.phases],
+            "chord_points": [[_q(x) for x in p] for p in chord.points],
+            "remainders": [[_q(x) for x in r] for r in chord.remainders],
+        },
+        "P": [[[_fmpq_text(M[i, j]) for j in range(6)] for i in range(6)] for M in cert.P],
+        "Y": [[[_fmpq_text(M[i, j]) for j in range(6)] for i in range(6)] for M in cert.Y],
+        "margins": {"min_pivot": _q(cert.min_pivot)},
+        "versions": dict(versions),
+    }
+
+
+def _verify_periodic(doc: Mapping[str, Any], spec: Spec, checks: list[str]) -> VerifyResult:
+    def fail(reason: str) -> VerifyResult:
+        return VerifyResult(False, reason, tuple(checks))
+
+    claim = _get(doc, "claim", dict)
+    alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
+    b = _frac(claim.get("e23_bound"), "claim.e23_bound")
+    level = None if claim.get("region_level") is None else _frac(claim["region_level"], "claim.region_level")
+    grid = _get(doc, "grid", dict)
+    phases = [_frac(x, "grid.phases") for x in _get(grid, "phases", list, "grid.")]
+    if len(phases) < 2 or phases[0] != 0 or phases[-1] != 1 or any(a >= c for a, c in zip(phases, phases[1:], strict=False)):
+        return fail("the grid's phases must increase strictly from 0 to 1")
+    if spec.trajectory.period is None:
+        return fail("a periodic certificate needs a periodic reference")
+    P_raw = _get(doc, "P", list)
+    Y_raw = _get(doc, "Y", list)
+    n = len(phases) - 1
+    if len(P_raw) != n or len(Y_raw) != n:
+        raise _Malformed("P and Y need one 6x6 matrix per grid interval")
+    P = [_matrix(M, 6, "P") for M in P_raw]
+    Y = [_matrix(M, 6, "Y") for M in Y_raw]
+    # The chord data is rebuilt from the spec, never read from the file.
+    chord = chord_data(spec.trajectory, phases)
+    checks.append(f"chord points and remainders rebuilt rigorously on the {n}-interval grid")
+    if alpha < 0 or b < 0 or (level is not None and level < 0):
+        return fail("the claim's rate, e23 bound or level is negative")
+    result = verify_periodic(spec, chord, P, Y, alpha, b, level)
+    if not result.ok:
+        return fail(result.reason)
+    checks.append(
+        "every P_k ≻ 0 and every interval's decrease condition proved by exact LDLᵀ "
+        f"(smallest pivot {float(result.min_pivot or 0):.3e})"
+    )
+    if level is not None:
+        checks.append("Ω(t) lies inside the e23 interval at every grid point")
+        if spec.initial_state is not None:
+            checks.append("the initial error lies in Ω(t0)")
+    if claim.get("initial_error_inside") and (spec.initial_state is None or level is None):
+        return fail("the claim says the initial error is inside Ω, but there is no region or initial state")
+    if alpha < spec.requirements.min_decay_rate:
+        return fail(f"the rate {float(alpha):.6g} 1/s is below requirements.min_decay_rate")
+    checks.append(f"rate {float(alpha):.6g} 1/s meets the requirement")
+    return VerifyResult(True, "valid", tuple(checks))
 
 
 def write_certificate(path: str | Path, document: Mapping[str, Any]) -> None:
@@ -249,7 +333,7 @@ def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) ->
     if doc.get("schema_version") != CERTIFICATE_SCHEMA_VERSION:
         raise _Malformed(f"schema_version: expected {CERTIFICATE_SCHEMA_VERSION}")
     method = _get(doc, "method", str)
-    if method != "common":
+    if method not in ("common", "periodic"):
         raise _Malformed(f"method: {method!r} is not supported by this version")
     stored_spec = _get(doc, "spec", dict)
     input_info = _get(doc, "input", dict)
@@ -267,6 +351,8 @@ def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) ->
     else:
         spec = stored
         checks.append("spec rebuilt from the certificate")
+    if method == "periodic":
+        return _verify_periodic(doc, spec, checks)
     claim = _get(doc, "claim", dict)
     factors = tuple(_frac(k, "claim.speed_factors") for k in _get(claim, "speed_factors", list, "claim."))
     if not factors or any(k < 0 for k in factors):

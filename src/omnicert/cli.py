@@ -143,14 +143,25 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None:
-    from omnicert.certificate import certificate_document, write_certificate
+    from omnicert.certificate import (
+        certificate_document,
+        periodic_certificate_document,
+        write_certificate,
+    )
 
     lmi = result.analysis("lmi")
-    cert = lmi.data.get("certificate") if lmi is not None else None
-    if cert is None:
+    if lmi is None:
+        return
+    periodic = lmi.data.get("periodic_certificate")
+    common = lmi.data.get("certificate")
+    if lmi.record.get("method") == "periodic" and periodic is not None:
+        doc = periodic_certificate_document(result.spec, periodic, result.versions)
+    elif common is not None:
+        doc = certificate_document(result.spec, common, result.versions)
+    else:
         sys.stderr.write(f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n")
         return
-    write_certificate(path, certificate_document(result.spec, cert, result.versions))
+    write_certificate(path, doc)
     document["analyses"]["lmi"]["certificate"] = path
 
 

@@ -23,7 +23,16 @@ from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
 from omnicert.verdict import Verdict, decide
 
-__all__ = ["ANALYSES", "REPORT_SPEED_FACTORS", "SCHEMA_VERSION", "CheckResult", "check", "figure_data", "versions"]
+__all__ = [
+    "ANALYSES",
+    "REPORT_SPEED_FACTORS",
+    "SCHEMA_VERSION",
+    "CheckResult",
+    "check",
+    "figure_data",
+    "merge_periodic",
+    "versions",
+]
 
 #: Version of the JSON output contract (README, "JSON output").
 SCHEMA_VERSION = 1
@@ -123,6 +132,81 @@ def _failed(name: str, sound: bool, keys: Sequence[str], exc: Exception) -> Anal
     )
 
 
+#: The periodic method runs when the common P's local rate is below this fraction of the
+#: linearised truth (or fails, or misses the requirement) on a periodic reference.
+PERIODIC_TRIGGER = 0.9
+
+
+def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, Any]) -> bool:
+    """Issue 6: common P first (cheaper); the periodic P(t) when it falls short."""
+    ref = spec.trajectory
+    if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
+        return False
+    if common.status is not Status.CERTIFIED:
+        return True
+    truth = context.get("linearised_decay_rate")
+    local = common.record.get("local_decay_rate")
+    return truth is not None and local is not None and local < PERIODIC_TRIGGER * truth
+
+
+def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult) -> AnalysisResult:
+    """The ``lmi`` entry with the best sound method that succeeds (DESIGN.md, issue 6).
+
+    The common-P result stands when it certifies; otherwise a periodic certificate certifies
+    when it meets what it can show (a local rate ≥ the requirement, no initial state to hold,
+    no torque limit: its region and torque bounds are local).  Both methods' local rates are
+    reported, with the periodic grid size.
+    """
+    rec = dict(common.record)
+    c_rate = rec.get("local_decay_rate")
+    p_rate = periodic.record.get("local_decay_rate")
+    rec["common_local_decay_rate"] = c_rate
+    rec["periodic_local_decay_rate"] = p_rate
+    rec["grid_intervals"] = periodic.record.get("grid_intervals")
+    rec["periodic_stages"] = periodic.record.get("stages")
+    rec["periodic_seconds"] = periodic.record.get("seconds")
+    data = dict(common.data)
+    data["periodic_certificate"] = periodic.data.get("certificate")
+    better = p_rate is not None and (c_rate is None or p_rate > c_rate)
+    if better:
+        rec["method"] = "periodic"
+        rec["local_decay_rate"] = p_rate
+    status, reason, margin = common.status, common.reason, common.margin
+    if periodic.status is Status.CERTIFIED and better:
+        needs = []
+        if spec.initial_state is not None:
+            needs.append("a region holding the declared initial error")
+        if spec.limits is not None:
+            needs.append("a certified torque bound")
+        assert p_rate is not None
+        if p_rate < float(spec.requirements.min_decay_rate):
+            needs.append(f"a rate ≥ {float(spec.requirements.min_decay_rate):g} 1/s")
+        if needs:
+            reason = (
+                f"{common.reason}; the periodic method proves a local rate {p_rate:.4g} 1/s "
+                f"(N = {rec['grid_intervals']}) but not {', '.join(needs)}"
+            )
+            if common.status is Status.CERTIFIED:
+                margin = f"{common.margin}; periodic local α = {p_rate:.4g}"
+        else:
+            status = Status.CERTIFIED
+            reason = periodic.reason + (
+                f"; the common P certifies {c_rate:.4g} 1/s" if c_rate is not None else ""
+            )
+            rec.update(
+                decay_rate=p_rate,
+                region_level=periodic.record.get("region_level"),
+                e23_bound=periodic.record.get("e23_bound"),
+                verified="exact",
+                min_pivot=periodic.record.get("min_pivot"),
+            )
+            margin = periodic.margin
+    return AnalysisResult(
+        name="lmi", sound=True, status=status, reason=reason, margin=margin, record=rec, data=data,
+        seconds=common.seconds + periodic.seconds,
+    )
+
+
 def check(
     spec: Spec,
     analyses: Sequence[str] = ANALYSES,
@@ -174,6 +258,14 @@ def check(
             result = _timed(lambda m=module: m.analyse(spec, context))  # type: ignore[misc]
         except OmnicertError as exc:
             result = _failed(group, sound, keys, exc)
+        if group == "lmi" and _periodic_wanted(spec, result, context):
+            say("periodic LMI analysis")
+            periodic = importlib.import_module("omnicert.analyses.periodic")
+            try:
+                extra = _timed(lambda: periodic.analyse(spec, context))
+            except OmnicertError as exc:
+                extra = _failed("periodic", True, keys, exc)
+            result = merge_periodic(spec, result, extra)
         results.append(result)
         if group == "linearised" and result.status is not Status.FAILED:
             context["linearised_decay_rate"] = result.record.get("decay_rate")

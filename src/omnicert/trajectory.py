@@ -200,6 +200,20 @@ class Reference(ABC):
                     hi[i] = bh
         return ((lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2]))
 
+    def period_ball(self) -> arb | None:
+        """The period of x2* as a ball (exact when rational), or None when aperiodic."""
+        return None
+
+    def phase_times(self, theta_lo: Fraction, theta_hi: Fraction) -> Interval:
+        """A rational interval holding every t = t0 + θT for θ in [θ_lo, θ_hi] (periodic only)."""
+        T = self.period_ball()
+        if T is None:
+            raise ValueError("phase times need a periodic reference")
+        t0 = arb_from_fraction(Fraction(self.start_time))
+        lo = arb_bounds(t0 + arb_from_fraction(theta_lo) * T)[0]
+        hi = arb_bounds(t0 + arb_from_fraction(theta_hi) * T)[1]
+        return lo, hi
+
     def _velocity_mean_value(self, a: Fraction, b: Fraction) -> Ball3:
         tm = arb_from_fraction((a + b) / 2)
         half = arb_interval(-(b - a) / 2, (b - a) / 2)
@@ -454,6 +468,11 @@ class Circle(Reference):
             phi = arb_from_fraction(self.heading)
         return x, y, phi
 
+    def period_ball(self) -> arb | None:  # noqa: D102
+        if self.angular_rate == 0:
+            return None
+        return 2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate))
+
     def time_cover(self) -> list[Interval]:  # noqa: D102
         if self.angular_rate == 0:
             return [(Fraction(0), Fraction(0))]
@@ -664,6 +683,11 @@ class Lemniscate(Reference):
         else:
             phi = arb_from_fraction(self.heading)
         return x, y, phi
+
+    def period_ball(self) -> arb | None:  # noqa: D102
+        if self.angular_rate == 0:
+            return None
+        return 2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate))
 
     def time_cover(self) -> list[Interval]:  # noqa: D102
         if self.angular_rate == 0:
@@ -1041,6 +1065,11 @@ class Waypoints(Reference):
         vals = [((c[0] * s + c[1]) * s + c[2]) * s + c[3] for c in seg.coeffs]
         return arb_from_fraction(vals[0]), arb_from_fraction(vals[1]), arb_from_fraction(vals[2])
 
+    def period_ball(self) -> arb | None:  # noqa: D102
+        if not self.periodic:
+            return None
+        return arb_from_fraction(Fraction(self.times[-1]) - Fraction(self.times[0]))
+
     def time_cover(self) -> list[Interval]:  # noqa: D102
         cover = [(seg.t0, seg.t1) for seg in self._segments]
         if not self.periodic:
@@ -1131,6 +1160,10 @@ class TimeScaled(Reference):
 
     def pose_ball(self, t: arb) -> Ball3:  # noqa: D102
         return self.base.pose_ball(self._k() * t)
+
+    def period_ball(self) -> arb | None:  # noqa: D102
+        T = self.base.period_ball()
+        return None if T is None else T / self._k()
 
     def time_cover(self) -> list[Interval]:  # noqa: D102
         return [(lo / self.factor, hi / self.factor) for lo, hi in self.base.time_cover()]

@@ -244,3 +244,299 @@ def solve_region(
         v = np.asarray(e, dtype=float)
         param.value = np.outer(v, v)
     return _solve(problem, P, lam)
+
+
+# -------------------------------------------------------------------------------------------
+# Periodic P(t) (issue 6)
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicPieces:
+    """Data of the periodic LMI on a grid of N intervals, two discs per interval.
+
+    Attributes
+    ----------
+    inv_h
+        1/h_k of each interval [1/s], shape (N,).
+    centres
+        A(c) at each interval's two disc centres (yaw rate low and high end), (N, 2, 6, 6).
+    radii2
+        r² of those discs, shape (N, 2).
+    coupling
+        B of the disc S-procedure, shape (6, 2).
+    """
+
+    inv_h: np.ndarray
+    centres: np.ndarray
+    radii2: np.ndarray
+    coupling: np.ndarray
+
+    @property
+    def n(self) -> int:
+        """Number of intervals."""
+        return int(self.inv_h.shape[0])
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicOutcome:
+    """Result of a periodic solve: the P_k and the multipliers λ[k, disc, end] when ok."""
+
+    ok: bool
+    status: str
+    message: str
+    P: np.ndarray | None
+    multipliers: np.ndarray | None
+    value: float | None
+    solve_seconds: float
+    wall_seconds: float
+
+
+def _periodic_constraints(n: int, alpha: Any, Ps: list[Any]) -> tuple[list[Any], dict[str, Any]]:
+    import cvxpy as cp
+
+    eye = np.eye(6)
+    inv_h = cp.Parameter(n, nonneg=True)
+    A = [[cp.Parameter((6, 6)) for _ in range(2)] for _ in range(n)]
+    r2 = cp.Parameter((n, 2), nonneg=True)
+    B = cp.Parameter((6, 2))
+    lam = cp.Variable((n, 4), nonneg=True)
+    cons = []
+    for k in range(n):
+        P0, P1 = Ps[k], Ps[(k + 1) % n]
+        dP = inv_h[k] * (P1 - P0)  # Ṗ on the interval, P(t) = (1 − θ)P_k + θP_{k+1}
+        for d in range(2):
+            for end, Pe in enumerate((P0, P1)):
+                j = 2 * d + end
+                top = dP + A[k][d].T @ Pe + Pe @ A[k][d] + 2 * alpha * Pe + MARGIN * eye
+                top = top + (lam[k, j] * r2[k, d]) * _C_TC
+                PB = Pe @ B
+                cons.append(-cp.bmat([[top, PB], [PB.T, -lam[k, j] * np.eye(2)]]) >> 0)
+    return cons, {"inv_h": inv_h, "A": A, "r2": r2, "B": B, "lam": lam}
+
+
+@lru_cache(maxsize=16)
+def _periodic_rate_problem(n: int) -> tuple[Any, ...]:
+    import cvxpy as cp
+
+    Ps = [cp.Variable((6, 6), symmetric=True) for _ in range(n)]
+    alpha = cp.Parameter(nonneg=True)
+    cons, par = _periodic_constraints(n, alpha, Ps)
+    eye = np.eye(6)
+    for P in Ps:
+        cons += [P >> eye, P << KAPPA * eye]
+    objective = cp.Minimize(sum(cp.trace(P) for P in Ps) / n)
+    return cp.Problem(objective, cons), Ps, alpha, par
+
+
+@lru_cache(maxsize=16)
+def _periodic_region_problem(n: int, n_errors: int) -> tuple[Any, ...]:
+    import cvxpy as cp
+
+    Ps = [cp.Variable((6, 6), symmetric=True) for _ in range(n)]
+    alpha = cp.Parameter(nonneg=True)
+    cons, par = _periodic_constraints(n, alpha, Ps)
+    b2 = cp.Parameter((1, 1), nonneg=True)
+    t = cp.Variable()
+    # Ω(t) = {eᵀP(t)e ≤ 1} ⊂ {|e23| ≤ b} for all t: the Schur form is affine in P, so the grid
+    # points suffice.
+    cons += [cp.bmat([[P, _E6], [_E6.T, b2]]) >> 0 for P in Ps]
+    E = [cp.Parameter((6, 6)) for _ in range(n_errors)]
+    cons += [cp.trace(Ei @ Ps[0]) <= t for Ei in E]  # the initial error against P(0)
+    par.update(b2=b2, E=E)
+    return cp.Problem(cp.Minimize(t), cons), Ps, alpha, par
+
+
+def _assign_periodic(pieces: PeriodicPieces, par: dict[str, Any]) -> None:
+    par["inv_h"].value = pieces.inv_h
+    for k in range(pieces.n):
+        for d in range(2):
+            par["A"][k][d].value = pieces.centres[k, d]
+    par["r2"].value = pieces.radii2
+    par["B"].value = pieces.coupling
+
+
+def _solve_periodic(problem: Any, Ps: list[Any], lam: Any) -> PeriodicOutcome:
+    import cvxpy as cp
+
+    t0 = time.perf_counter()
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            problem.solve(solver=cp.CLARABEL)
+    except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+        return PeriodicOutcome(False, type(exc).__name__, " ".join(str(exc).split())[:300], None,
+                               None, None, 0.0, time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    stats = problem.solver_stats
+    solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
+    status = str(problem.status)
+    if caught:
+        text = " ".join(str(caught[0].message).split())[:300]
+        return PeriodicOutcome(False, status, f"solver warning: {text}", None, None, None, solve_time, wall)
+    if status != cp.OPTIMAL or any(P.value is None for P in Ps):
+        return PeriodicOutcome(False, status, f"solver status {status}", None, None, None, solve_time, wall)
+    stack = np.array([0.5 * (P.value + P.value.T) for P in Ps])
+    return PeriodicOutcome(True, status, "", stack, np.asarray(lam.value), float(problem.value), solve_time, wall)
+
+
+def solve_periodic_rate(pieces: PeriodicPieces, alpha: float) -> PeriodicOutcome:
+    """Periodic ``rate`` problem: P_k normalised I ⪯ P_k ⪯ κI, rate α on every interval."""
+    problem, Ps, alpha_p, par = _periodic_rate_problem(pieces.n)
+    _assign_periodic(pieces, par)
+    alpha_p.value = float(alpha)
+    return _solve_periodic(problem, Ps, par["lam"])
+
+
+def solve_periodic_region(
+    pieces: PeriodicPieces, alpha: float, e23_bound: float, errors: Sequence[np.ndarray]
+) -> PeriodicOutcome:
+    """Periodic ``region`` problem: Ω(t) in |e23| ≤ b, minimising max e0ᵀP(0)e0."""
+    problem, Ps, alpha_p, par = _periodic_region_problem(pieces.n, len(errors))
+    _assign_periodic(pieces, par)
+    alpha_p.value = float(alpha)
+    par["b2"].value = np.array([[float(e23_bound) ** 2]])
+    for param, e in zip(par["E"], errors, strict=True):
+        v = np.asarray(e, dtype=float)
+        param.value = np.outer(v, v)
+    return _solve_periodic(problem, Ps, par["lam"])
+
+
+# -------------------------------------------------------------------------------------------
+# Direct conic assembly for large structured LMIs (periodic certificates)
+# -------------------------------------------------------------------------------------------
+#
+# cvxpy's compile time grows steeply with the number of LMI blocks (about 8 s for 1,000 4×4
+# blocks here), while the problems of the periodic method have a fixed, simple structure.  They
+# are assembled here directly in Clarabel's form A x + s = b, s ∈ K, with each symmetric matrix
+# variable X stored as svec(X): its upper triangle column by column, off-diagonal entries
+# scaled by √2 (Clarabel's PSDTriangleConeT convention), so that svec is an isometry.
+
+
+def _svec_index(n: int) -> list[tuple[int, int]]:
+    return [(i, j) for j in range(n) for i in range(j + 1)]
+
+
+def svec(M: np.ndarray) -> np.ndarray:
+    """svec of a symmetric matrix in Clarabel's convention (upper triangle, columns, √2)."""
+    n = M.shape[0]
+    return np.array([M[i, j] * (1.0 if i == j else np.sqrt(2.0)) for i, j in _svec_index(n)])
+
+
+def smat(v: np.ndarray, n: int) -> np.ndarray:
+    """Inverse of :func:`svec`."""
+    M = np.zeros((n, n))
+    for k, (i, j) in enumerate(_svec_index(n)):
+        if i == j:
+            M[i, i] = v[k]
+        else:
+            M[i, j] = M[j, i] = v[k] / np.sqrt(2.0)
+    return M
+
+
+@lru_cache(maxsize=16)
+def _basis(n: int) -> np.ndarray:
+    """The svec basis B_k (shape (n(n+1)/2, n, n)): X = Σ x_k B_k for x = svec(X)."""
+    out = []
+    for i, j in _svec_index(n):
+        B = np.zeros((n, n))
+        if i == j:
+            B[i, i] = 1.0
+        else:
+            B[i, j] = B[j, i] = 1.0 / np.sqrt(2.0)
+        out.append(B)
+    return np.array(out)
+
+
+@dataclass
+class ConicLmiProblem:
+    """An SDP  minimise qᵀx  s.t.  M_c(x) = C_c + Σ_t (U_tᵀ X_t W_t + W_tᵀ X_t U_t) ⪰ 0.
+
+    Built incrementally (:meth:`matrix`, :meth:`lmi`, :meth:`minimise_trace`), solved with
+    Clarabel directly.  X_t are symmetric matrix variables; U_t, W_t map an n×n variable into an
+    m×m constraint (n×m matrices), which covers c·X (U = W = (c/2)·I), AᵀX + XA (U = A, W = I),
+    and embeddings into larger blocks.
+    """
+
+    sizes: list[int]
+    offsets: list[int]
+    q: list[float]
+    rows: list[np.ndarray]
+    cols: list[np.ndarray]
+    vals: list[np.ndarray]
+    b: list[np.ndarray]
+    cones: list[int]
+    n_rows: int = 0
+
+    @classmethod
+    def empty(cls) -> ConicLmiProblem:
+        """A problem with no variables."""
+        return cls([], [], [], [], [], [], [], [])
+
+    def matrix(self, n: int) -> int:
+        """Add an n×n symmetric matrix variable; returns its handle."""
+        self.offsets.append(sum(s * (s + 1) // 2 for s in self.sizes))
+        self.sizes.append(n)
+        self.q.extend([0.0] * (n * (n + 1) // 2))
+        return len(self.sizes) - 1
+
+    def minimise_trace(self, var: int, weight: float) -> None:
+        """Add weight·tr(X_var) to the objective."""
+        n = self.sizes[var]
+        for k, (i, j) in enumerate(_svec_index(n)):
+            if i == j:
+                self.q[self.offsets[var] + k] += weight
+
+    def lmi(self, const: np.ndarray, terms: Sequence[tuple[int, np.ndarray, np.ndarray]]) -> None:
+        """Add  const + Σ (UᵀXW + WᵀXU) ⪰ 0  (const symmetric m×m; U, W of shape n×m)."""
+        m = const.shape[0]
+        dim = m * (m + 1) // 2
+        # s = b − A x with s = svec(M(x)): b = svec(const), column k of A = −svec(L(B_k)).
+        self.b.append(svec(const))
+        for var, U, W in terms:
+            n = self.sizes[var]
+            Bk = _basis(n)
+            images = np.einsum("ni,knl,lj->kij", U, Bk, W)
+            images = images + np.transpose(images, (0, 2, 1))
+            idx = _svec_index(m)
+            scale = np.array([1.0 if i == j else np.sqrt(2.0) for i, j in idx])
+            cols = np.stack([images[:, i, j] for i, j in idx], axis=1) * scale  # (k, dim)
+            k_idx, r_idx = np.nonzero(np.abs(cols) > 0)
+            self.rows.append(self.n_rows + r_idx)
+            self.cols.append(self.offsets[var] + k_idx)
+            self.vals.append(-cols[k_idx, r_idx])
+        self.cones.append(m)
+        self.n_rows += dim
+
+    def solve(self, max_iter: int = 200) -> tuple[str, np.ndarray | None, float]:
+        """Solve; returns (Clarabel status text, x or None, solve seconds)."""
+        import clarabel
+        from scipy import sparse
+
+        n_x = len(self.q)
+        A = sparse.csc_matrix(
+            (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
+            shape=(self.n_rows, n_x),
+        )
+        b = np.concatenate(self.b)
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        settings.max_iter = max_iter
+        cones = [clarabel.PSDTriangleConeT(m) for m in self.cones]
+        P = sparse.csc_matrix((n_x, n_x))
+        t0 = time.perf_counter()
+        try:
+            solver = clarabel.DefaultSolver(P, np.array(self.q), A, b, cones, settings)
+            sol = solver.solve()
+        except Exception as exc:  # noqa: BLE001 - a solver crash is a failed solve, never ours
+            return f"error: {' '.join(str(exc).split())[:200]}", None, time.perf_counter() - t0
+        status = str(sol.status)
+        x = np.array(sol.x) if status in ("Solved", "AlmostSolved") else None
+        return status, x, float(getattr(sol, "solve_time", time.perf_counter() - t0))
+
+    def value(self, x: np.ndarray, var: int) -> np.ndarray:
+        """X_var from a solution vector."""
+        n = self.sizes[var]
+        o = self.offsets[var]
+        return smat(x[o : o + n * (n + 1) // 2], n)

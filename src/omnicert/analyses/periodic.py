@@ -1,0 +1,718 @@
+"""Periodic Lyapunov certificates V(t, e) = eᵀP(t)e, P periodic (issue 6), re-proved exactly.
+
+A single quadratic V common to every reference velocity is nearly exact on circles and lines but
+conservative where the yaw rate φ̇*(t) varies along the path.  Here P(t) is piecewise linear on
+a grid 0 = θ_0 < … < θ_N = 1 of the period's phase (t_k = t0 + θ_k T), with P(θ_N) = P(θ_0).
+
+**The interval condition.**  On interval k let θ ∈ [0, 1] be the local time, h its length,
+P(θ) = P_k + θΔP (ΔP = P_{k+1} − P_k, so Ṗ = ΔP/h).  The reference velocity is written as a
+chord plus a remainder, x2*(t) = ṽ_k + θΔṽ + r(t), with ṽ_k rational points near x2*(t_k) and
+|r_i| ≤ δ_i: if ℓ interpolates x2* at the ends, g = x2* − ℓ vanishes at both ends and
+ġ = ẋ2* − (mean of ẋ2*), so |g_i| ≤ θ(1−θ)h·W_i ≤ hW_i/4 with W_i the width of an enclosure of
+ẋ2*_i on the interval; moving the ends to the rational ṽ adds their enclosure radii.  The e23
+interval |e23| ≤ b of the region adds ±b to r3 (:mod:`omnicert.error_dynamics`: the nonlinear
+system is A(x2* + e23 ê3)).  With A affine, A(θ, r) = A_k + θΔA + A_lin(r) and
+
+    G(θ, r) = Ṗ + A(θ, r)ᵀP(θ) + P(θ)A(θ, r) + 2αP(θ)
+            = (1−θ)[Q_0 + L_0(r)] + θ[Q_1 + L_1(r)] − θ(1−θ)F2,
+
+where Q_j, L_j are G's parts at the ends and F2 = ΔAᵀΔP + ΔPΔA is the coefficient of θ² (the
+only term that is not affine in θ).  If Y ⪰ 0 and Y + F2 ⪰ 0 then −θ(1−θ)F2 ⪯ θ(1−θ)Y ⪯ ¼Y, so
+
+    Q_j + L_j(r) + ¼Y ⪯ −mI  for j ∈ {0, 1} and every vertex r of the remainder box
+
+implies G(θ, r) ⪯ −mI on the whole interval and box (G is affine in r for fixed θ, and the
+bound is a convex combination of the two ends).  Hence V̇ ≤ −2αV − m‖e‖² along every solution
+that stays in |e23| ≤ b, for all t.  Ω(t) = {eᵀP(t)e ≤ c} lies in |e23| ≤ b for all t when
+[[P(t), ê6], [ê6ᵀ, b²/c]] ⪰ 0, which is affine in θ and so holds between grid points when it
+holds at them; the initial error is checked against P(t0), the phase at which the reference
+starts.  1/h is irrational for trigonometric references (T = 2π/|w|): it enters as a rational
+m_h with |1/h − m_h| ≤ ε_h, and the condition is proved with the extra −ε_h‖ΔP‖I.
+
+**Cascade fast path.**  When K1, K2 and R do not couple the (x, y) rows to the φ row, the φ
+error (e13, e23) obeys a linear time-invariant system of its own, and the (x, y) errors obey
+ė_xy = A_xy(x23*(t) + e23)e_xy + c(t)e23, where A_xy depends on the yaw rate only.  The search
+then solves the periodic LMI of the 4-dimensional (x, y) system (a yaw-rate interval, no planar
+velocity at all), takes a constant Lyapunov matrix P_φ of the φ system, and assembles
+P(t) = diag(P_xy(t), p·P_φ), Y = diag(Y_xy, q·I) with scalars p, q large enough that the cross
+terms c(t) are dominated (Schur complements).  The assembled certificate is then proved with
+the general conditions above; the fast path only makes the search cheap.
+
+Exact verification (:func:`verify_periodic`) rebuilds every matrix from the decimal inputs and
+the rigorous chord data, and proves every condition by exact LDLᵀ.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+from flint import arb, fmpq, fmpq_mat
+
+from omnicert.analyses._sdp import ConicLmiProblem
+from omnicert.analyses.base import AnalysisResult, Status
+from omnicert.error_dynamics import error_matrix, error_matrix_exact
+from omnicert.exact import prove_positive_definite, rational_matrix, to_fraction
+from omnicert.numbers import arb_bounds, arb_from_fraction
+from omnicert.spec import Spec
+from omnicert.trajectory import Reference
+
+__all__ = [
+    "ChordData",
+    "PeriodicCertificate",
+    "PeriodicVerification",
+    "analyse",
+    "chord_data",
+    "decoupled",
+    "region_of_local",
+    "search_local_rate",
+    "verify_periodic",
+]
+
+Point = tuple[Fraction, Fraction, Fraction]
+
+XY = (0, 1, 3, 4)
+PHI = (2, 5)
+#: Margin m of every LMI of the search, in the units of P (P ⪰ I).
+MARGIN = 1e-7
+#: Rounding of solver floats to dyadic rationals before the exact proof.
+_ROUND_BITS = 48
+#: Pieces of each interval's acceleration enclosure (their union is the interval's range).
+_ACC_PIECES = 8
+#: Default size budget and wall-time budget of the adaptive search.
+MAX_INTERVALS = 512
+TIME_BUDGET = 25.0
+
+
+# -------------------------------------------------------------------------------------------
+# Rigorous chord data
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class ChordData:
+    """Chord points and remainders of a grid (module docstring), every number rational.
+
+    Attributes
+    ----------
+    phases
+        θ_0 = 0 < … < θ_N = 1.
+    points
+        ṽ_k for k = 0..N−1 (ṽ_N = ṽ_0: x2* is periodic).
+    remainders
+        (δ1, δ2, δ3) of each interval: |x2*(t) − chord| ≤ δ componentwise.
+    inv_h, inv_h_err
+        m_h and ε_h with |1/h_k − m_h| ≤ ε_h [1/s].
+    """
+
+    phases: tuple[Fraction, ...]
+    points: tuple[Point, ...]
+    remainders: tuple[Point, ...]
+    inv_h: tuple[Fraction, ...]
+    inv_h_err: tuple[Fraction, ...]
+
+    @property
+    def n(self) -> int:
+        """Number of intervals."""
+        return len(self.phases) - 1
+
+    def point(self, k: int) -> Point:
+        """ṽ_k, with ṽ_N = ṽ_0."""
+        return self.points[k % self.n]
+
+
+def _mid_and_radius(x: arb) -> tuple[Fraction, Fraction]:
+    lo, hi = arb_bounds(x)
+    mid_f = float((lo + hi) / 2)
+    scale = 1 << 40
+    mid = Fraction(round(mid_f * scale), scale)
+    return mid, max(hi - mid, mid - lo)
+
+
+def chord_data(reference: Reference, phases: Sequence[Fraction]) -> ChordData:
+    """Rigorous chord points, remainders and interval lengths for a periodic reference."""
+    T = reference.period_ball()
+    if T is None:
+        raise ValueError("the periodic method needs a periodic reference")
+    n = len(phases) - 1
+    t0 = arb_from_fraction(Fraction(reference.start_time))
+    pts: list[Point] = []
+    errs: list[Point] = []
+    for k in range(n):
+        tk = t0 + arb_from_fraction(phases[k]) * T
+        v = reference.velocity_ball(tk)
+        mr = [_mid_and_radius(c) for c in v]
+        pts.append((mr[0][0], mr[1][0], mr[2][0]))
+        errs.append((mr[0][1], mr[1][1], mr[2][1]))
+    rems: list[Point] = []
+    inv_h: list[Fraction] = []
+    inv_h_err: list[Fraction] = []
+    for k in range(n):
+        lo, hi = reference.phase_times(phases[k], phases[k + 1])
+        h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
+        h_hi = arb_bounds(h_ball)[1]
+        widths = [Fraction(0)] * 3
+        mins: list[Fraction | None] = [None] * 3
+        maxs: list[Fraction | None] = [None] * 3
+        step = (hi - lo) / _ACC_PIECES
+        for q in range(_ACC_PIECES):
+            a, b = lo + q * step, lo + (q + 1) * step
+            acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
+            for i in range(3):
+                al, au = arb_bounds(acc[i])
+                mins[i] = al if mins[i] is None or al < mins[i] else mins[i]  # type: ignore[operator]
+                maxs[i] = au if maxs[i] is None or au > maxs[i] else maxs[i]  # type: ignore[operator]
+        for i in range(3):
+            widths[i] = maxs[i] - mins[i]  # type: ignore[operator]
+        e0, e1 = errs[k], errs[(k + 1) % n]
+        rem = tuple(h_hi / 4 * widths[i] + max(e0[i], e1[i]) for i in range(3))
+        rems.append(_round_up_point(rem))  # type: ignore[arg-type]
+        m, err = _mid_and_radius(1 / h_ball)
+        inv_h.append(m)
+        inv_h_err.append(_round_up(err))
+    return ChordData(tuple(phases), tuple(pts), tuple(rems), tuple(inv_h), tuple(inv_h_err))
+
+
+def _round_up(x: Fraction) -> Fraction:
+    """A short rational ≥ x (keeps verification arithmetic small)."""
+    scale = 1 << 60
+    return Fraction(math.ceil(x * scale), scale)
+
+
+def _round_up_point(p: Sequence[Fraction]) -> Point:
+    return (_round_up(p[0]), _round_up(p[1]), _round_up(p[2]))
+
+
+# -------------------------------------------------------------------------------------------
+# The certificate and its exact verification
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicCertificate:
+    """A periodic certificate, every number exact.
+
+    Attributes
+    ----------
+    chord
+        The grid and its chord data.
+    P, Y
+        P_k and Y_k for k = 0..N−1 (6×6 rationals).
+    alpha
+        Certified rate [1/s].
+    e23_bound
+        b: Ω(t) ⊂ {|e23| ≤ b} (0 for the local certificate).
+    level
+        c of Ω(t) = {eᵀP(t)e ≤ c}, or None (local).
+    min_pivot
+        Smallest exact pivot of all conditions.
+    initial_error_inside
+        Proved e0ᵀP(t0)e0 ≤ c, or None.
+    """
+
+    chord: ChordData
+    P: tuple[fmpq_mat, ...]
+    Y: tuple[fmpq_mat, ...]
+    alpha: Fraction
+    e23_bound: Fraction
+    level: Fraction | None
+    min_pivot: Fraction
+    initial_error_inside: bool | None
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicVerification:
+    """Outcome of :func:`verify_periodic`."""
+
+    ok: bool
+    reason: str
+    min_pivot: Fraction | None = None
+
+
+def _q(x: Fraction) -> fmpq:
+    return fmpq(x.numerator, x.denominator)
+
+
+def _frobenius_upper(M: fmpq_mat) -> Fraction:
+    s = Fraction(0)
+    for i in range(M.nrows()):
+        for j in range(M.ncols()):
+            s += to_fraction(M[i, j]) ** 2
+    return arb_bounds(arb_from_fraction(s).sqrt())[1] if s > 0 else Fraction(0)
+
+
+def _a_lin_basis(spec: Spec) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
+    """A_lin(ê_i) = A(ê_i) − A(0), exactly, so that A_lin(r) = Σ r_i A_lin(ê_i) (A is affine)."""
+    zero = rational_matrix(error_matrix_exact(spec.robot, spec.gains, (Fraction(0),) * 3))
+    out = []
+    for i in range(3):
+        e = tuple(Fraction(int(i == j)) for j in range(3))
+        out.append(rational_matrix(error_matrix_exact(spec.robot, spec.gains, e)) - zero)  # type: ignore[arg-type]
+    return out[0], out[1], out[2]
+
+
+def verify_periodic(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[fmpq_mat],
+    Y: Sequence[fmpq_mat],
+    alpha: Fraction,
+    e23_bound: Fraction,
+    level: Fraction | None,
+) -> PeriodicVerification:
+    """Prove a periodic certificate in exact arithmetic (module docstring, every condition)."""
+    n = chord.n
+    if len(P) != n or len(Y) != n:
+        return PeriodicVerification(False, "the grid and the number of P_k or Y_k differ")
+    a2 = _q(2 * alpha)
+    quarter = fmpq(1, 4)
+    min_pivot: Fraction | None = None
+
+    def check(M: fmpq_mat, what: str) -> str | None:
+        nonlocal min_pivot
+        for i in range(M.nrows()):
+            for j in range(i + 1, M.ncols()):
+                if M[i, j] != M[j, i]:
+                    return f"{what} is not symmetric"
+        pr = prove_positive_definite(M)
+        if not pr.positive_definite:
+            return f"{what} fails"
+        min_pivot = pr.min_pivot if min_pivot is None else min(min_pivot, pr.min_pivot)
+        return None
+
+    for k in range(n):
+        if (why := check(P[k], f"P_{k} ≻ 0")) is not None:
+            return PeriodicVerification(False, why)
+    A_at = [rational_matrix(error_matrix_exact(spec.robot, spec.gains, chord.point(k))) for k in range(n)]
+    basis = _a_lin_basis(spec)
+    for k in range(n):
+        P0, P1 = P[k], P[(k + 1) % n]
+        dP = P1 - P0
+        A0, A1 = A_at[k], A_at[(k + 1) % n]
+        dA = A1 - A0
+        F2 = dA.transpose() * dP + dP * dA
+        if (why := check(Y[k], f"Y_{k} ≻ 0")) is not None:
+            return PeriodicVerification(False, why)
+        if (why := check(Y[k] + F2, f"Y_{k} + F2_{k} ≻ 0 (interval {k})")) is not None:
+            return PeriodicVerification(False, why)
+        delta = chord.remainders[k]
+        r3 = delta[2] + e23_bound
+        shift = _q(chord.inv_h_err[k] * _frobenius_upper(dP))
+        eye = fmpq_mat(6, 6)
+        for i in range(6):
+            eye[i, i] = shift
+        dP_h = dP * _q(chord.inv_h[k])
+        for end, (Pe, Ae) in enumerate(((P0, A0), (P1, A1))):
+            base = dP_h + Ae.transpose() * Pe + Pe * Ae + a2 * Pe + quarter * Y[k]
+            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
+                L = basis[0] * _q(s1 * delta[0]) + basis[1] * _q(s2 * delta[1]) + basis[2] * _q(s3 * r3)
+                M = -(base + L.transpose() * Pe + Pe * L) - eye
+                if (why := check(M, f"decrease condition on interval {k} at end {end}")) is not None:
+                    return PeriodicVerification(False, why)
+    if level is not None:
+        for k in range(n):
+            pinv66 = to_fraction(P[k].inv()[5, 5])
+            if level * pinv66 > e23_bound**2:
+                return PeriodicVerification(False, f"Ω(t_{k}) is not inside the e23 interval")
+        box = spec.initial_error_enclosure()
+        if box is not None:
+            balls = [arb_from_fraction(lo).union(arb_from_fraction(hi)) for lo, hi in box]
+            total = arb(0)
+            for i in range(6):
+                for j in range(6):
+                    total += arb(P[0][i, j]) * balls[i] * balls[j]
+            if arb_bounds(total)[1] > level:
+                return PeriodicVerification(False, "the initial error is not inside Ω(t0)")
+    return PeriodicVerification(True, "", min_pivot)
+
+
+# -------------------------------------------------------------------------------------------
+# Search: the cascade fast path
+# -------------------------------------------------------------------------------------------
+
+
+def decoupled(spec: Spec) -> bool:
+    """Whether K1, K2 and R leave the φ row uncoupled from the (x, y) rows (cascade)."""
+    return all(m[i][2] == 0 and m[2][i] == 0 for m in (spec.gains.K1, spec.gains.K2, spec.gains.R) for i in (0, 1))
+
+
+def _embed(indices: Sequence[int]) -> np.ndarray:
+    """E (len(indices)×6) with Eᵀ X E placing X at the given indices of a 6×6 matrix."""
+    E = np.zeros((len(indices), 6))
+    for a, i in enumerate(indices):
+        E[a, i] = 1.0
+    return E
+
+
+@dataclass(frozen=True, slots=True)
+class _ReducedSolution:
+    alpha: float
+    P: np.ndarray  # (N, 4, 4)
+    Y: np.ndarray  # (N, 4, 4)
+    solve_seconds: float
+
+
+def _solve_reduced(
+    spec: Spec, chord: ChordData, alpha: float, b: float
+) -> tuple[_ReducedSolution | None, str, float]:
+    """The periodic LMI of the (x, y) subsystem (cascade path), solved with Clarabel."""
+    n = chord.n
+    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
+    full = error_matrix(spec.robot, spec.gains, pts)
+    ix = np.ix_(XY, XY)
+    A_pts = full[:, ix[0], ix[1]]
+    A3 = (error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0])) - error_matrix(
+        spec.robot, spec.gains, np.zeros(3)))[ix]
+    pr = ConicLmiProblem.empty()
+    P = [pr.matrix(4) for _ in range(n)]
+    Y = [pr.matrix(4) for _ in range(n)]
+    I4 = np.eye(4)
+    half = 0.5 * I4
+    for k in range(n):
+        pr.minimise_trace(P[k], 1.0 / n)
+        pr.lmi(-I4, [(P[k], half, I4)])  # P_k ⪰ I
+        k1 = (k + 1) % n
+        dA = A_pts[k + 1] - A_pts[k]
+        pr.lmi(-MARGIN * I4, [(Y[k], half, I4)])  # Y ⪰ mI
+        # Y + ΔAᵀΔP + ΔPΔA ⪰ mI, ΔP = P_{k+1} − P_k.
+        pr.lmi(-MARGIN * I4, [(Y[k], half, I4), (P[k1], dA, I4), (P[k], -dA, I4)])
+        inv_h = float(chord.inv_h[k])
+        r3 = float(chord.remainders[k][2]) + b
+        for end, Pe in ((0, P[k]), (1, P[k1])):
+            Ae = A_pts[k + end]
+            for sign in (-1.0, 1.0):
+                Ar = Ae + sign * r3 * A3
+                # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼Y) − mI ⪰ 0
+                terms = [(P[k1], -0.5 * inv_h * I4, I4), (P[k], 0.5 * inv_h * I4, I4), (Y[k], -0.125 * I4, I4)]
+                terms.append((Pe, -(Ar + alpha * I4), I4))
+                pr.lmi(-MARGIN * I4, terms)
+    status, x, seconds = pr.solve()
+    if x is None:
+        return None, status, seconds
+    Pv = np.array([pr.value(x, v) for v in P])
+    Yv = np.array([pr.value(x, v) for v in Y])
+    return _ReducedSolution(alpha, Pv, Yv, seconds), status, seconds
+
+
+def _phi_lyapunov(spec: Spec, alpha: float) -> np.ndarray | None:
+    """A constant P_φ ≻ 0 with A_φᵀP_φ + P_φA_φ + 2αP_φ ≺ 0 (Lyapunov equation), or None."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    A = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
+    shifted = A + alpha * np.eye(2)
+    if np.max(np.linalg.eigvals(shifted).real) >= 0:
+        return None
+    P = solve_continuous_lyapunov(shifted.T, -np.eye(2))
+    return 0.5 * (P + P.T)
+
+
+def _round(M: np.ndarray) -> fmpq_mat:
+    scale = 1 << _ROUND_BITS
+    n = M.shape[0]
+    out = fmpq_mat(n, n)
+    for i in range(n):
+        for j in range(i, n):
+            out[i, j] = out[j, i] = fmpq(int(round(0.5 * (M[i, j] + M[j, i]) * scale)), scale)
+    return out
+
+
+def _assemble(
+    spec: Spec, chord: ChordData, sol: _ReducedSolution, P_phi: np.ndarray, b: float
+) -> tuple[list[np.ndarray], list[np.ndarray]] | None:
+    """Full P_k = diag(P_xy, p·P_φ), Y_k = diag(Y_xy, q·I) with p, q from Schur complements."""
+    n = chord.n
+    Exy, Ephi = _embed(XY), _embed(PHI)
+    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
+    A_pts = error_matrix(spec.robot, spec.gains, pts)
+    A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
+    P_xy = [Exy.T @ sol.P[k] @ Exy for k in range(n)]
+    Y_xy = [Exy.T @ sol.Y[k] @ Exy for k in range(n)]
+    Pphi6 = Ephi.T @ P_phi @ Ephi
+    Iphi6 = Ephi.T @ Ephi
+    xy, ph = list(XY), list(PHI)
+    # q: Y + F2 ≻ 0 with the φ block qI dominating the cross terms of F2.
+    q = 0.0
+    for k in range(n):
+        dP = P_xy[(k + 1) % n] - P_xy[k]
+        dA = A_pts[k + 1] - A_pts[k]
+        F2 = dA.T @ dP + dP @ dA
+        Z = (Y_xy[k] + F2)[np.ix_(xy, xy)]
+        S = F2[np.ix_(xy, ph)]
+        try:
+            need = np.linalg.eigvalsh(S.T @ np.linalg.solve(Z, S) - F2[np.ix_(ph, ph)])[-1]
+        except np.linalg.LinAlgError:
+            return None
+        q = max(q, float(need))
+    q = 4.0 * q + 1e-6
+    Y_full = [Y_xy[k] + q * Iphi6 for k in range(n)]
+    W = -(A0[np.ix_(ph, ph)].T @ P_phi + P_phi @ A0[np.ix_(ph, ph)] + 2 * sol.alpha * P_phi)
+    if np.linalg.eigvalsh(W)[0] <= 0:
+        return None
+    W_isqrt = np.linalg.inv(np.linalg.cholesky(W))
+    p = 0.0
+    for k in range(n):
+        dP = P_xy[(k + 1) % n] - P_xy[k]
+        delta = [float(x) for x in chord.remainders[k]]
+        r3 = delta[2] + b
+        inv_h = float(chord.inv_h[k])
+        for end, Pe in ((0, P_xy[k]), (1, P_xy[(k + 1) % n])):
+            Ae = A_pts[k + end]
+            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
+                Ar = Ae + error_matrix(spec.robot, spec.gains, np.array([s1 * delta[0], s2 * delta[1], s3 * r3])) - A0
+                # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
+                M0 = -(inv_h * dP + Ar.T @ Pe + Pe @ Ar + 2 * sol.alpha * Pe + 0.25 * Y_full[k])
+                Mxy = M0[np.ix_(xy, xy)]
+                H = M0[np.ix_(xy, ph)]
+                if np.linalg.eigvalsh(Mxy)[0] <= 0:
+                    return None
+                need_mat = H.T @ np.linalg.solve(Mxy, H) - M0[np.ix_(ph, ph)]
+                need = np.linalg.eigvalsh(W_isqrt @ need_mat @ W_isqrt.T)[-1]
+                p = max(p, float(need))
+    p = 4.0 * p + 1.0
+    return [P_xy[k] + p * Pphi6 for k in range(n)], Y_full
+
+
+def _prove_assembled(
+    spec: Spec, chord: ChordData, P: list[np.ndarray], Y: list[np.ndarray], alpha: float, b: Fraction,
+    level: Fraction | None,
+) -> PeriodicCertificate | str:
+    Pq = tuple(_round(M) for M in P)
+    Yq = tuple(_round(M) for M in Y)
+    aq = Fraction(math.floor(alpha * (1 << 40)), 1 << 40)
+    check = verify_periodic(spec, chord, Pq, Yq, aq, b, level)
+    if not check.ok:
+        return check.reason
+    assert check.min_pivot is not None
+    inside = None if level is None or spec.initial_state is None else True
+    return PeriodicCertificate(chord, Pq, Yq, aq, b, level, check.min_pivot, inside)
+
+
+@dataclass
+class SearchLog:
+    """What the adaptive search did: grid sizes, rates and times per stage (for reports)."""
+
+    stages: list[dict[str, Any]]
+    solves: int = 0
+    solver_seconds: float = 0.0
+
+
+def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction, ...]:
+    out = [phases[0]]
+    for k in range(len(phases) - 1):
+        if tight[k]:
+            out.append((phases[k] + phases[k + 1]) / 2)
+        out.append(phases[k + 1])
+    return tuple(out)
+
+
+def _tightness(spec: Spec, chord: ChordData, sol: _ReducedSolution, target: float, b: float) -> list[bool]:
+    """Intervals whose reduced conditions, with this solution, fail at the rate ``target``."""
+    n = chord.n
+    ix = np.ix_(XY, XY)
+    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
+    A_pts = error_matrix(spec.robot, spec.gains, pts)[:, ix[0], ix[1]]
+    A3 = (error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0])) - error_matrix(
+        spec.robot, spec.gains, np.zeros(3)))[ix]
+    out = []
+    for k in range(n):
+        k1 = (k + 1) % n
+        dP = sol.P[k1] - sol.P[k]
+        inv_h = float(chord.inv_h[k])
+        r3 = float(chord.remainders[k][2]) + b
+        worst = -math.inf
+        for end, Pe in ((0, sol.P[k]), (1, sol.P[k1])):
+            for sign in (-1.0, 1.0):
+                Ar = A_pts[k + end] + sign * r3 * A3
+                G = inv_h * dP + Ar.T @ Pe + Pe @ Ar + 2 * target * Pe + 0.25 * sol.Y[k]
+                worst = max(worst, float(np.linalg.eigvalsh(G)[-1]))
+        out.append(worst > -MARGIN)
+    return out
+
+
+def search_local_rate(
+    spec: Spec,
+    upper: float | None = None,
+    *,
+    start_intervals: int = 32,
+    max_intervals: int = MAX_INTERVALS,
+    time_budget: float = TIME_BUDGET,
+    target_fraction: float = 0.97,
+) -> tuple[PeriodicCertificate | None, SearchLog, str]:
+    """Adaptive search for the largest local periodic rate (cascade path), proved exactly.
+
+    Starts from a uniform grid, bisects α (bracketed by ``upper``, e.g. the Floquet rate, when
+    known), then refines the intervals whose conditions are tight at a higher rate, keeping the
+    proved rate as the next lower bracket (a certificate on a grid stays one on its refinement:
+    boxes only shrink).  Stops when the rate improves by less than 0.5 %, reaches
+    ``target_fraction`` of ``upper``, or the size or time budget is spent.
+    """
+    t_start = time.perf_counter()
+    log = SearchLog([])
+    ref = spec.trajectory
+    if not decoupled(spec):
+        return None, log, "the gains couple the φ row to the (x, y) rows (only the cascade path is built)"
+    phi_rate = -float(np.max(np.linalg.eigvals(
+        error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]).real))
+    hi = min(upper if upper is not None else math.inf, phi_rate * 0.999)
+    if not math.isfinite(hi):
+        hi = phi_rate * 0.999
+    phases = tuple(Fraction(k, start_intervals) for k in range(start_intervals + 1))
+    best: PeriodicCertificate | None = None
+    lo = 0.0
+    failure = "no feasible rate"
+    while True:
+        chord = chord_data(ref, phases)
+        stage_lo, stage_hi = lo, hi
+        sol_best: _ReducedSolution | None = None
+        for _ in range(7 if best is None else 5):
+            if time.perf_counter() - t_start > time_budget:
+                break
+            mid = 0.5 * (stage_lo + stage_hi) if stage_lo > 0 or best is not None else 0.5 * stage_hi
+            sol, status, secs = _solve_reduced(spec, chord, mid, 0.0)
+            log.solves += 1
+            log.solver_seconds += secs
+            if sol is not None:
+                stage_lo, sol_best = mid, sol
+            else:
+                stage_hi = mid
+                failure = f"solver status {status}"
+        proved: PeriodicCertificate | None = None
+        if sol_best is not None:
+            P_phi = _phi_lyapunov(spec, sol_best.alpha)
+            asm = _assemble(spec, chord, sol_best, P_phi, 0.0) if P_phi is not None else None
+            if asm is not None:
+                cert = _prove_assembled(spec, chord, asm[0], asm[1], sol_best.alpha, Fraction(0), None)
+                if isinstance(cert, PeriodicCertificate):
+                    proved = cert
+                else:
+                    failure = f"exact verification failed: {cert}"
+            else:
+                failure = "the cascade assembly failed"
+        log.stages.append({
+            "intervals": chord.n,
+            "rate": float(proved.alpha) if proved else None,
+            "seconds": time.perf_counter() - t_start,
+        })
+        improved = proved is not None and (best is None or proved.alpha > best.alpha * Fraction(1005, 1000))
+        if proved is not None and (best is None or proved.alpha > best.alpha):
+            best = proved
+            lo = float(proved.alpha)
+        if (
+            not improved
+            or chord.n * 2 > max_intervals
+            or time.perf_counter() - t_start > time_budget
+            or (upper is not None and best is not None and float(best.alpha) >= target_fraction * upper)
+        ):
+            break
+        tight = _tightness(spec, chord, sol_best, min(hi, 1.02 * stage_lo), 0.0) if sol_best else [True] * chord.n
+        if sum(tight) == 0 or sum(tight) > 0.6 * chord.n:
+            tight = [True] * chord.n
+        phases = _refine(phases, tight)
+    return best, log, "" if best is not None else failure
+
+
+def _float_conditions_hold(
+    spec: Spec, chord: ChordData, P: Sequence[np.ndarray], Y: Sequence[np.ndarray], alpha: float, b: float
+) -> bool:
+    """The decrease conditions of :func:`verify_periodic` at e23 bound b, in floats (a fast
+    pre-check; only the exact proof counts)."""
+    n = chord.n
+    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
+    A_pts = error_matrix(spec.robot, spec.gains, pts)
+    A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
+    basis = [error_matrix(spec.robot, spec.gains, np.eye(3)[i]) - A0 for i in range(3)]
+    for k in range(n):
+        P0, P1 = P[k], P[(k + 1) % n]
+        dP = P1 - P0
+        d = [float(x) for x in chord.remainders[k]]
+        r3 = d[2] + b
+        for end, Pe in ((0, P0), (1, P1)):
+            base = float(chord.inv_h[k]) * dP + A_pts[k + end].T @ Pe + Pe @ A_pts[k + end] + 2 * alpha * Pe + 0.25 * Y[k]
+            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
+                L = s1 * d[0] * basis[0] + s2 * d[1] * basis[1] + s3 * r3 * basis[2]
+                if np.linalg.eigvalsh(base + L.T @ Pe + Pe @ L)[-1] >= -1e-12:
+                    return False
+    return True
+
+
+def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertificate | None:
+    """The region the local certificate's own P(t) proves (no initial state declared).
+
+    As for the common method: the local P(t) satisfies every condition strictly at b = 0, so
+    also for small b > 0; the largest b on a log grid whose float pre-check passes is then
+    proved exactly, with c = b² / max_k (P_k⁻¹)₆₆ so that Ω(t) lies in |e23| ≤ b at every grid
+    point (hence, by affinity, at every t).
+    """
+    Pf = [np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)]) for M in local.P]
+    Yf = [np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)]) for M in local.Y]
+    alpha = float(local.alpha)
+
+    def b_of(i: int) -> float:
+        return 1e-2 * 2.0 ** (i / 4)
+
+    lo, hi = -96, 40
+    if not _float_conditions_hold(spec, local.chord, Pf, Yf, alpha, b_of(lo)):
+        return None
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if _float_conditions_hold(spec, local.chord, Pf, Yf, alpha, b_of(mid)):
+            lo = mid
+        else:
+            hi = mid
+    for i in range(lo, lo - 8, -1):
+        b = Fraction(b_of(i)).limit_denominator(1 << 30)
+        worst = max(to_fraction(M.inv()[5, 5]) for M in local.P)
+        level = b * b / worst
+        check = verify_periodic(spec, local.chord, local.P, local.Y, local.alpha, b, level)
+        if check.ok:
+            assert check.min_pivot is not None
+            return PeriodicCertificate(local.chord, local.P, local.Y, local.alpha, b, level, check.min_pivot, None)
+    return None
+
+
+def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult:
+    """The periodic method for the pipeline: the local rate (cascade path), proved exactly."""
+    t0 = time.perf_counter()
+    ctx = context or {}
+    if spec.trajectory.period is None:
+        return AnalysisResult(
+            name="periodic", sound=True, status=Status.SKIPPED, reason="the reference is not periodic",
+            margin="not run", record={"method": "periodic"},
+        )
+    cert, log, why = search_local_rate(spec, ctx.get("linearised_decay_rate"))
+    record: dict[str, Any] = {
+        "method": "periodic",
+        "local_decay_rate": float(cert.alpha) if cert else None,
+        "grid_intervals": cert.chord.n if cert else None,
+        "stages": log.stages,
+        "solves": log.solves,
+        "solver_seconds": log.solver_seconds,
+        "seconds": time.perf_counter() - t0,
+        "verified": "exact" if cert else "none",
+        "min_pivot": float(cert.min_pivot) if cert else None,
+    }
+    if cert is None:
+        return AnalysisResult(
+            name="periodic", sound=True, status=Status.NOT_CERTIFIED, reason=f"periodic method: {why}",
+            margin="no periodic certificate", record=record,
+        )
+    region = region_of_local(spec, cert) if spec.initial_state is None else None
+    record.update(
+        region_level=float(region.level) if region and region.level is not None else None,
+        e23_bound=float(region.e23_bound) if region else None,
+    )
+    reason = (
+        f"periodic P(t) on {cert.chord.n} intervals proved exactly: local rate "
+        f"{float(cert.alpha):.4g} 1/s"
+    )
+    return AnalysisResult(
+        name="periodic", sound=True, status=Status.CERTIFIED, reason=reason,
+        margin=f"local α = {float(cert.alpha):.4g} 1/s (N = {cert.chord.n})", record=record,
+        data={"certificate": region or cert},
+    )
