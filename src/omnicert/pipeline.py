@@ -142,9 +142,11 @@ def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, A
     ref = spec.trajectory
     if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
         return False
+    truth = context.get("linearised_decay_rate")
+    if truth is not None and truth < float(spec.requirements.min_decay_rate):
+        return False  # no certificate can beat the true rate: the requirement is out of reach
     if common.status is not Status.CERTIFIED:
         return True
-    truth = context.get("linearised_decay_rate")
     local = common.record.get("local_decay_rate")
     return truth is not None and local is not None and local < PERIODIC_TRIGGER * truth
 

@@ -1,0 +1,119 @@
+"""Periodic certificates V = eᵀP(t)e (issue 6): the lemniscate, circles, soundness."""
+
+from __future__ import annotations
+
+import copy
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from conftest import DROP, make_spec
+from omnicert.analyses import lmi, periodic
+from omnicert.certificate import read_certificate, verify_document
+from omnicert.load import load_spec, spec_from_document
+from omnicert.pipeline import check
+
+ROOT = Path(__file__).resolve().parents[2]
+LEMNISCATE = ROOT / "certificates" / "lemniscate-table1"
+#: Floquet rate of Table 1 gains on the Gerono lemniscate of size 0.8 at w = 0.7 (issue 6; the
+#: linearised analysis reproduces it, tests/analyses/test_linearised.py).
+FLOQUET = 0.15328
+
+
+def lemniscate_spec(**changes: Any) -> Any:
+    return make_spec(
+        trajectory={"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7")},
+        initial_state=DROP,
+        **changes,
+    )
+
+
+@pytest.fixture(scope="module")
+def committed() -> dict[str, Any]:
+    return read_certificate(LEMNISCATE / "certificate.json")
+
+
+def verify(doc: dict[str, Any], spec: Any = None) -> Any:
+    return verify_document(doc, spec_from_document, spec)
+
+
+def test_committed_lemniscate_certificate_proves_95_percent_of_floquet(committed: dict[str, Any]) -> None:
+    result = verify(committed, load_spec(LEMNISCATE / "gains.yaml"))
+    assert result.valid, result.reason
+    alpha = float(Fraction(committed["claim"]["decay_rate"]))
+    assert 0.95 * FLOQUET <= alpha <= FLOQUET
+    assert committed["method"] == "periodic"
+
+
+def test_rate_above_floquet_fails(committed: dict[str, Any]) -> None:
+    doc = copy.deepcopy(committed)
+    doc["claim"]["decay_rate"] = str(Fraction(FLOQUET) * (1 + Fraction(1, 10**6)))
+    assert not verify(doc).valid
+
+
+def test_perturbed_P_k_fails(committed: dict[str, Any]) -> None:
+    doc = copy.deepcopy(committed)
+    k = 17
+    P = np.array([[float(Fraction(x)) for x in row] for row in doc["P"][k]])
+    lam, vec = np.linalg.eigh(P)
+    Q = P - (1 + 1e-6) * lam[0] * np.outer(vec[:, 0], vec[:, 0])
+    doc["P"][k] = [[str(Fraction(float(x))) for x in row] for row in 0.5 * (Q + Q.T)]
+    result = verify(doc)
+    assert not result.valid
+    assert "P_17" in result.reason or "interval 1" in result.reason
+
+
+def test_coarser_grid_with_the_same_P_fails(committed: dict[str, Any]) -> None:
+    # Drop every other grid point (and its P_k, Y_k): the intervals double and the certificate,
+    # tight on its own grid, no longer proves the rate.
+    doc = copy.deepcopy(committed)
+    doc["grid"]["phases"] = doc["grid"]["phases"][::2]
+    doc["P"] = doc["P"][::2]
+    doc["Y"] = doc["Y"][::2]
+    assert not verify(doc).valid
+
+
+def test_small_grid_search_is_proved_and_below_floquet() -> None:
+    spec = lemniscate_spec()
+    cert, log, why = periodic.search_local_rate(spec, FLOQUET, start_intervals=16, max_intervals=32)
+    assert cert is not None, why
+    assert cert.chord.n <= 32
+    assert 0 < float(cert.alpha) < FLOQUET
+    # Better than the common P's ≈ 0.043 already on 32 intervals.
+    common = lmi.local_decay_rate(spec)
+    assert common is not None and float(cert.alpha) > common
+    check_ = periodic.verify_periodic(spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level)
+    assert check_.ok
+    assert [s["intervals"] for s in log.stages] == sorted(s["intervals"] for s in log.stages)
+
+
+def test_on_circles_periodic_agrees_with_common() -> None:
+    spec = make_spec(trajectory={"angular_rate": Fraction(1)}, initial_state=DROP)
+    truth = 0.12034867940151896  # exact block eigenvalues (tests/analyses/test_lmi.py)
+    common = lmi.local_decay_rate(spec)
+    cert, _, why = periodic.search_local_rate(spec, truth, start_intervals=8, max_intervals=8)
+    assert cert is not None, why
+    assert common is not None
+    # Not worse than the common P, within the bisection's resolution (7 halvings of [0, truth]).
+    assert float(cert.alpha) >= common - truth / 2**7
+    assert float(cert.alpha) <= truth
+
+
+def test_floquet_below_requirement_is_never_certified() -> None:
+    spec = lemniscate_spec(requirements={"min_decay_rate": Fraction("0.16")})
+    result = check(spec, ["linearised", "lmi"])
+    assert result.verdict.exit_code == 1  # the linearised truth 0.153 refutes the requirement
+    assert result.analysis("lmi").status.value != "certified"  # type: ignore[union-attr]
+
+
+def test_coupled_gains_are_refused_by_the_cascade_path() -> None:
+    spec = make_spec(
+        gains={"K1": [[200, 0, 20], [0, 200, 0], [20, 0, 200]], "K2": [200, 200, 100], "R": [200, 200, 30]},
+        trajectory={"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7")},
+        initial_state=DROP,
+    )
+    cert, _, why = periodic.search_local_rate(spec, FLOQUET)
+    assert cert is None and "couple" in why
