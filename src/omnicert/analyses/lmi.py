@@ -54,6 +54,7 @@ __all__ = [
     "VelocitySet",
     "analyse",
     "certified_torque_bound",
+    "certify_at",
     "local_decay_rate",
     "velocity_set",
     "verify_common",
@@ -892,3 +893,56 @@ def local_decay_rate(spec: Spec, factor: Fraction = Fraction(1)) -> float | None
     one = (Fraction(1),)
     local = _local_rate(search, one)
     return None if isinstance(local, str) else float(local[2].alpha)
+
+
+#: The e23 interval of :func:`certify_at` with an initial state: b = 5/4·|e0,23| + 1/100 [rad/s].
+#: The region must hold e0, so b > |e0,23|; a wider interval makes every vertex condition
+#: harder.  On the paper's case the full search settles at b ≈ 1.19·|e0,23|.
+VERDICT_B_FACTOR = Fraction(5, 4)
+VERDICT_B_OFFSET = Fraction(1, 100)
+
+
+def certify_at(spec: Spec, alpha: float | None = None, e23_bound: Fraction | None = None) -> CommonCertificate | str:
+    """One LMI solve at a fixed rate, proved exactly: the ``--metric verdict`` of sweeps.
+
+    Solves the common-P problem once at α = ``alpha`` (default: the requirement, at least
+    :data:`RATE_FLOOR`) and proves the result exactly, with the region holding the initial error
+    when one is declared (e23 interval b = ``e23_bound``, default 5/4·|e0,23| + 1/100) and the
+    torque bound checked against the limit when one is declared.  Returns the certificate or
+    the reason there is none.  It can only say "certified" when :func:`analyse` would too (same
+    conditions, same exact proof); it may say "not certified" where the full search, which also
+    moves b and α, succeeds.
+    """
+    a = max(float(spec.requirements.min_decay_rate), RATE_FLOOR) if alpha is None else alpha
+    search = _Search(spec, velocity_set(spec.trajectory))
+    one = (Fraction(1),)
+    if spec.initial_state is None:
+        out = search.rate(one, Fraction(0), a)
+        if not out.ok:
+            return out.message
+        found = search.found(out, a, Fraction(0), None)
+        cert = _prove(search, one, found)
+        if isinstance(cert, str):
+            return cert
+        own = _region_of_local(search, cert)
+        cert = own if own is not None else cert
+    else:
+        e0 = spec.initial_error()
+        assert e0 is not None
+        b = e23_bound if e23_bound is not None else VERDICT_B_FACTOR * Fraction(abs(float(e0[5]))) + VERDICT_B_OFFSET
+        b = Fraction(b).limit_denominator(1 << 30)
+        out = search.region(one, b, a)
+        if not out.ok or out.value is None:
+            return out.message or "no region certificate at this rate"
+        if out.value > 1.0 - _INSIDE_SLACK:
+            return "the region at this rate and e23 interval does not hold the initial error"
+        proved = _prove(search, one, search.found(out, a, b, 1.0))
+        if isinstance(proved, str):
+            return proved
+        cert = proved
+    if spec.limits is not None:
+        cert = _with_torque(spec, cert, _feedforward_sup(spec))
+        assert cert.torque_bound is not None
+        if cert.torque_bound > spec.limits.wheel_torque:
+            return f"certified torque bound {float(cert.torque_bound):.4g} N m exceeds the limit"
+    return cert
