@@ -29,7 +29,12 @@ def main() -> None:
 
     cold = []
     for _ in range(3):
-        out = subprocess.run([sys.executable, "-c", COLD.format(path=str(EXAMPLE))], capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", COLD.format(path=str(EXAMPLE))],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         cold.append(float(out.stdout.split()[0]))
     spec = load_spec(EXAMPLE)
     lmi.analyse(spec)  # warm up: imports, compiled problems
@@ -54,14 +59,38 @@ def main() -> None:
     ver = []
     for _ in range(20):
         t0 = time.perf_counter()
-        check = lmi.verify_common(spec, cert.P, cert.multipliers, cert.alpha, cert.velocities, cert.factors, cert.e23_bound, cert.level)
+        check = lmi.verify_common(
+            spec,
+            cert.P,
+            cert.multipliers,
+            cert.alpha,
+            cert.velocities,
+            cert.factors,
+            cert.e23_bound,
+            cert.level,
+        )
         ver.append(time.perf_counter() - t0)
         assert check.ok
+    med = statistics.median
+    n_discs = len(cert.velocities.pieces(cert.factors, cert.e23_bound)[1])
+    rows = [
+        (
+            "cold analysis (new process, imports included)",
+            f"median {med(cold):.2f} s, min {min(cold):.2f} s",
+        ),
+        (
+            "warm analysis (same process)",
+            f"median {med(warm):.2f} s, min {min(warm):.2f} s, {solves} solves",
+        ),
+        (
+            "re-solve wall / Clarabel solve time",
+            f"median {med(ratios):.2f} (wall {1e3 * med(walls):.1f} ms)",
+        ),
+        (f"exact verification (P, {n_discs} discs, Ω, e0)", f"median {1e3 * med(ver):.1f} ms"),
+    ]
     print("LMI analysis of certificates/paper-table1 (local rate, region holding e0, speed margin)")
-    print(f"  cold (new process, imports included): median {statistics.median(cold):.2f} s  min {min(cold):.2f} s")
-    print(f"  warm (same process):                  median {statistics.median(warm):.2f} s  min {min(warm):.2f} s  ({solves} solves)")
-    print(f"  re-solve wall / Clarabel solve time:  median {statistics.median(ratios):.2f}  (wall {1e3 * statistics.median(walls):.1f} ms)")
-    print(f"  exact verification (P, {len(cert.velocities.pieces(cert.factors, cert.e23_bound)[1])} discs, Ω, e0): median {1e3 * statistics.median(ver):.1f} ms")
+    for name, value in rows:
+        print(f"  {name:<48} {value}")
 
 
 if __name__ == "__main__":

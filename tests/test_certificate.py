@@ -43,7 +43,10 @@ def q(x: Fraction) -> str:
 def test_committed_certificate_is_valid_through_cli() -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "omnicert", "verify", str(CERT), "--spec", str(GAINS)],
-        capture_output=True, text=True, check=False, cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=ROOT,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "VALID" in proc.stdout
@@ -89,7 +92,8 @@ def test_velocity_set_smaller_than_the_reference_fails(document: dict[str, Any])
 
 
 @pytest.mark.parametrize(
-    ("field", "scale"), [("e23_bound", 1 - Fraction(1, 10**3)), ("region_level", 1 + Fraction(1, 10**3))]
+    ("field", "scale"),
+    [("e23_bound", 1 - Fraction(1, 10**3)), ("region_level", 1 + Fraction(1, 10**3))],
 )
 def test_region_tampering_fails(document: dict[str, Any], field: str, scale: Fraction) -> None:
     doc = copy.deepcopy(document)
@@ -112,7 +116,9 @@ def test_other_spec_fails_by_hash(tmp_path: Path, document: dict[str, Any]) -> N
     assert main(["verify", str(CERT), "--spec", str(other)]) == 1
 
 
-def test_malformed_certificate_is_an_input_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_malformed_certificate_is_an_input_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     bad = tmp_path / "cert.json"
     bad.write_text('{"kind": "omnicert-lyapunov-certificate", "schema_version": 1, "P": 3')
     assert main(["verify", str(bad)]) == 2
@@ -126,7 +132,9 @@ def test_malformed_certificate_is_an_input_error(tmp_path: Path, capsys: pytest.
 
 def test_certificate_round_trip(tmp_path: Path) -> None:
     out = tmp_path / "c.json"
-    code = main(["check", str(GAINS), "--analyses", "lmi", "--certificate", str(out), "--format", "json"])
+    code = main(
+        ["check", str(GAINS), "--analyses", "lmi", "--certificate", str(out), "--format", "json"]
+    )
     assert code == 0
     doc = read_certificate(out)
     assert verify(doc, load_spec(GAINS)).valid

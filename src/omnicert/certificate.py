@@ -12,6 +12,7 @@ interval and holds the initial error, and recomputes the torque bound.
 
 from __future__ import annotations
 
+import itertools
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -80,7 +81,9 @@ def _velocity_set_json(S: VelocitySet) -> dict[str, Any]:
     }
 
 
-def certificate_document(spec: Spec, cert: CommonCertificate, versions: Mapping[str, str]) -> dict[str, Any]:
+def certificate_document(
+    spec: Spec, cert: CommonCertificate, versions: Mapping[str, str]
+) -> dict[str, Any]:
     """The JSON document of a common-P certificate (exact numbers as "p/q" text)."""
     points, discs = cert.velocities.pieces(cert.factors, cert.e23_bound)
     return {
@@ -130,7 +133,8 @@ def periodic_certificate_document(
         "spec": json.loads(spec.document),
         "claim": {
             "statement": (
-                "every tracking error starting in Ω(t0) = {eᵀP(t0)e ≤ c} stays in Ω(t) and its norm "
+                "every tracking error starting in Ω(t0) = {eᵀP(t0)e ≤ c} stays in Ω(t) and its "
+                "norm "
                 "decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic on the "
                 "grid; without a level the claim is local (c → 0)"
             ),
@@ -160,10 +164,19 @@ def _verify_periodic(doc: Mapping[str, Any], spec: Spec, checks: list[str]) -> V
     claim = _get(doc, "claim", dict)
     alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
     b = _frac(claim.get("e23_bound"), "claim.e23_bound")
-    level = None if claim.get("region_level") is None else _frac(claim["region_level"], "claim.region_level")
+    level = (
+        None
+        if claim.get("region_level") is None
+        else _frac(claim["region_level"], "claim.region_level")
+    )
     grid = _get(doc, "grid", dict)
     phases = [_frac(x, "grid.phases") for x in _get(grid, "phases", list, "grid.")]
-    if len(phases) < 2 or phases[0] != 0 or phases[-1] != 1 or any(a >= c for a, c in zip(phases, phases[1:], strict=False)):
+    if (
+        len(phases) < 2
+        or phases[0] != 0
+        or phases[-1] != 1
+        or any(a >= c for a, c in itertools.pairwise(phases))
+    ):
         return fail("the grid's phases must increase strictly from 0 to 1")
     if spec.trajectory.period is None:
         return fail("a periodic certificate needs a periodic reference")
@@ -191,7 +204,9 @@ def _verify_periodic(doc: Mapping[str, Any], spec: Spec, checks: list[str]) -> V
         if spec.initial_state is not None:
             checks.append("the initial error lies in Ω(t0)")
     if claim.get("initial_error_inside") and (spec.initial_state is None or level is None):
-        return fail("the claim says the initial error is inside Ω, but there is no region or initial state")
+        return fail(
+            "the claim says the initial error is inside Ω, but there is no region or initial state"
+        )
     if alpha < spec.requirements.min_decay_rate:
         return fail(f"the rate {float(alpha):.6g} 1/s is below requirements.min_decay_rate")
     checks.append(f"rate {float(alpha):.6g} 1/s meets the requirement")
@@ -256,7 +271,9 @@ def _velocity_set_from(doc: Mapping[str, Any]) -> VelocitySet:
     offsets = [_frac(c, "velocity_set.offsets") for c in offsets_raw]
     # The verifier derives the vertices itself: stored vertices are never trusted.
     vertices = polytope_vertices(normals, offsets)
-    return VelocitySet("polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices))
+    return VelocitySet(
+        "polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices)
+    )
 
 
 def _velocity_set_holds_reference(spec: Spec, S: VelocitySet) -> str | None:
@@ -268,7 +285,10 @@ def _velocity_set_holds_reference(spec: Spec, S: VelocitySet) -> str | None:
             return "the velocity set is a disc but the reference's planar velocity is not a circle"
         rho, yaw = circle
         if rho > S.radius:
-            return f"the reference's planar speed {float(rho):g} exceeds the disc radius {float(S.radius):g}"
+            return (
+                f"the reference's planar speed {float(rho):g} exceeds the disc radius "
+                f"{float(S.radius):g}"
+            )
         if yaw != S.yaw:
             return "the reference's yaw rate differs from the disc's"
         return None
@@ -279,13 +299,18 @@ def _velocity_set_holds_reference(spec: Spec, S: VelocitySet) -> str | None:
         if bound > c:
             return (
                 f"the reference leaves the velocity polytope: sup nᵀx2* ≤ {float(bound):.9g} is "
-                f"not below the offset {float(c):.9g} for n = ({', '.join(f'{float(x):g}' for x in n)})"
+                f"not below the offset {float(c):.9g} for n = "
+                f"({', '.join(f'{float(x):g}' for x in n)})"
             )
     return None
 
 
 def _matrix(rows: Any, n: int, where: str) -> fmpq_mat:
-    if not isinstance(rows, list) or len(rows) != n or any(not isinstance(r, list) or len(r) != n for r in rows):
+    if (
+        not isinstance(rows, list)
+        or len(rows) != n
+        or any(not isinstance(r, list) or len(r) != n for r in rows)
+    ):
         raise _Malformed(f"{where}: must be a {n}x{n} list of rationals")
     out = fmpq_mat(n, n)
     for i in range(n):
@@ -296,7 +321,10 @@ def _matrix(rows: Any, n: int, where: str) -> fmpq_mat:
 
 
 def verify_document(
-    document: Mapping[str, Any], rebuild: SpecBuilder, spec: Spec | None = None, file: str = "<certificate>"
+    document: Mapping[str, Any],
+    rebuild: SpecBuilder,
+    spec: Spec | None = None,
+    file: str = "<certificate>",
 ) -> VerifyResult:
     """Re-prove a certificate document from scratch (see the module docstring).
 
@@ -354,12 +382,18 @@ def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) ->
     if method == "periodic":
         return _verify_periodic(doc, spec, checks)
     claim = _get(doc, "claim", dict)
-    factors = tuple(_frac(k, "claim.speed_factors") for k in _get(claim, "speed_factors", list, "claim."))
+    factors = tuple(
+        _frac(k, "claim.speed_factors") for k in _get(claim, "speed_factors", list, "claim.")
+    )
     if not factors or any(k < 0 for k in factors):
         raise _Malformed("claim.speed_factors: must be non-negative rationals")
     alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
     b = _frac(claim.get("e23_bound"), "claim.e23_bound")
-    level = None if claim.get("region_level") is None else _frac(claim["region_level"], "claim.region_level")
+    level = (
+        None
+        if claim.get("region_level") is None
+        else _frac(claim["region_level"], "claim.region_level")
+    )
     S = _velocity_set_from(_get(doc, "velocity_set", dict))
     why = _velocity_set_holds_reference(spec, S)
     if why:
@@ -381,13 +415,20 @@ def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) ->
         if spec.initial_state is not None:
             checks.append("the initial error lies in Ω at every covered speed factor")
     if claim.get("initial_error_inside") and (spec.initial_state is None or level is None):
-        return fail("the claim says the initial error is inside Ω, but there is no region or initial state")
+        return fail(
+            "the claim says the initial error is inside Ω, but there is no region or initial state"
+        )
     torque = claim.get("torque_bound")
     if torque is not None:
         stated = _frac(torque, "claim.torque_bound")
-        bound = certified_torque_bound(spec, P, level if level is not None else Fraction(0), max(factors))
+        bound = certified_torque_bound(
+            spec, P, level if level is not None else Fraction(0), max(factors)
+        )
         if bound > stated:
-            return fail(f"the torque bound {float(stated):.6g} N m is not proved (recomputed {float(bound):.6g})")
+            return fail(
+                f"the torque bound {float(stated):.6g} N m is not proved "
+                f"(recomputed {float(bound):.6g})"
+            )
         checks.append(f"every wheel torque ≤ {float(stated):.6g} N m over Ω")
         if spec.limits is not None and stated > spec.limits.wheel_torque:
             return fail("the torque bound exceeds limits.wheel_torque")
@@ -418,7 +459,9 @@ def read_certificate(path: str | Path) -> dict[str, Any]:
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         line = getattr(exc, "lineno", None)
         col = getattr(exc, "colno", None)
-        raise InputError(file, line, col, "", f"is not valid JSON ({exc.__class__.__name__})") from None
+        raise InputError(
+            file, line, col, "", f"is not valid JSON ({exc.__class__.__name__})"
+        ) from None
     if not isinstance(document, dict):
         raise InputError(file, None, None, "", "is not a JSON object")
     return document

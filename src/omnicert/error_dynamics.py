@@ -48,7 +48,9 @@ def error_matrix(robot: RobotParameters, gains: Gains, s: np.ndarray) -> np.ndar
     return out
 
 
-def error_rhs(robot: RobotParameters, gains: Gains, x2_ref: np.ndarray, e: np.ndarray) -> np.ndarray:
+def error_rhs(
+    robot: RobotParameters, gains: Gains, x2_ref: np.ndarray, e: np.ndarray
+) -> np.ndarray:
     """ė of the nonlinear error dynamics at one instant (x2_ref, e of shapes (3,), (6,))."""
     K1, K2, R = gains.as_float()
     D = np.diag(robot.inertia)

@@ -63,7 +63,11 @@ def round_symmetric(matrix: np.ndarray, max_denominator: int | None = None) -> Q
     for i in range(n):
         for j in range(i, n):
             x = 0.5 * (float(matrix[i, j]) + float(matrix[j, i]))
-            f = Fraction(x) if max_denominator is None else Fraction(x).limit_denominator(max_denominator)
+            f = (
+                Fraction(x)
+                if max_denominator is None
+                else Fraction(x).limit_denominator(max_denominator)
+            )
             out[i, j] = out[j, i] = fmpq(f.numerator, f.denominator)
     return out
 
@@ -162,6 +166,9 @@ def polytope_vertices(
                 for col in range(3):
                     mat = [[rhs[r] if c == col else rows[r][c] for c in range(3)] for r in range(3)]
                     point.append(_det3(mat) / det)
-                if all(N[t][0] * point[0] + N[t][1] * point[1] + N[t][2] * point[2] <= C[t] for t in range(m)):
+                if all(
+                    N[t][0] * point[0] + N[t][1] * point[1] + N[t][2] * point[2] <= C[t]
+                    for t in range(m)
+                ):
                     found.add((point[0], point[1], point[2]))
     return sorted((to_fraction(x), to_fraction(y), to_fraction(z)) for x, y, z in found)

@@ -18,7 +18,12 @@ from typing import Any
 
 from omnicert import __version__
 from omnicert.analyses.base import AnalysisResult, Status, finite_or_none, skipped
-from omnicert.analyses.closed_form import CORRECTED_KEYS, PAPER_KEYS, analyse_corrected, analyse_paper
+from omnicert.analyses.closed_form import (
+    CORRECTED_KEYS,
+    PAPER_KEYS,
+    analyse_corrected,
+    analyse_paper,
+)
 from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
 from omnicert.verdict import Verdict, decide
@@ -41,13 +46,26 @@ SCHEMA_VERSION = 1
 ANALYSES = ("closed_form", "linearised", "lmi", "simulation")
 
 LMI_KEYS = (
-    "method", "local_decay_rate", "decay_rate", "speed_margin", "speed_margin_capped",
-    "region_level", "initial_error_inside", "certified_peak_wheel_torque", "verified",
-    "min_pivot", "certificate",
+    "method",
+    "local_decay_rate",
+    "decay_rate",
+    "speed_margin",
+    "speed_margin_capped",
+    "region_level",
+    "initial_error_inside",
+    "certified_peak_wheel_torque",
+    "verified",
+    "min_pivot",
+    "certificate",
 )
 LINEARISED_KEYS = ("decay_rate", "method")
 SIMULATION_KEYS = (
-    "converged", "final_error", "peak_wheel_torque", "peak_wheel", "peak_time", "comparison",
+    "converged",
+    "final_error",
+    "peak_wheel_torque",
+    "peak_wheel",
+    "peak_time",
+    "comparison",
 )
 
 _MODULES = {
@@ -127,8 +145,12 @@ def _failed(name: str, sound: bool, keys: Sequence[str], exc: Exception) -> Anal
     """An analysis that raised: recorded as failed with the exception's one-line summary."""
     summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
     return AnalysisResult(
-        name=name, sound=sound, status=Status.FAILED, reason=f"analysis failed ({summary})",
-        margin="failed", record={k: None for k in keys},
+        name=name,
+        sound=sound,
+        status=Status.FAILED,
+        reason=f"analysis failed ({summary})",
+        margin="failed",
+        record={k: None for k in keys},
     )
 
 
@@ -204,7 +226,13 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
             )
             margin = periodic.margin
     return AnalysisResult(
-        name="lmi", sound=True, status=status, reason=reason, margin=margin, record=rec, data=data,
+        name="lmi",
+        sound=True,
+        status=status,
+        reason=reason,
+        margin=margin,
+        record=rec,
+        data=data,
         seconds=common.seconds + periodic.seconds,
     )
 
@@ -242,7 +270,9 @@ def check(
                 results.append(_timed(lambda: analyse_corrected(spec)))
             else:
                 results.append(skipped("closed_form_paper", False, "not requested", PAPER_KEYS))
-                results.append(skipped("closed_form_corrected", True, "not requested", CORRECTED_KEYS))
+                results.append(
+                    skipped("closed_form_corrected", True, "not requested", CORRECTED_KEYS)
+                )
             continue
         module_name, sound, keys = _MODULES[group]
         if group not in wanted:
@@ -264,7 +294,7 @@ def check(
             say("periodic LMI analysis")
             periodic = importlib.import_module("omnicert.analyses.periodic")
             try:
-                extra = _timed(lambda: periodic.analyse(spec, context))
+                extra = _timed(lambda m=periodic: m.analyse(spec, context))  # type: ignore[misc]
             except OmnicertError as exc:
                 extra = _failed("periodic", True, keys, exc)
             result = merge_periodic(spec, result, extra)
@@ -280,8 +310,10 @@ REPORT_SPEED_FACTORS = tuple(sorted({round(0.1 * 100.0 ** (i / 24), 6) for i in 
 
 
 def _plain(x: Any) -> Any:
-    """JSON-ready copy of figure data: arrays to nested lists, floats to 7 significant digits
-    (reports show at most 4; fewer digits keep files small and renders reproducible)."""
+    """JSON-ready copy of figure data: arrays to lists, floats to 7 significant digits.
+
+    Reports show at most 4; fewer digits keep files small and renders reproducible.
+    """
     import numpy as np
 
     if isinstance(x, np.ndarray):
@@ -319,8 +351,11 @@ def figure_data(
     out: dict[str, Any] = {"speed_factors": list(factors)}
     lin_rates: list[float | None] = []
     lmi_rates: list[float | None] = []
-    want_lin = result.analysis("linearised") is not None and result.analysis("linearised").status is not Status.SKIPPED  # type: ignore[union-attr]
-    want_lmi = result.analysis("lmi") is not None and result.analysis("lmi").status is not Status.SKIPPED  # type: ignore[union-attr]
+    def ran(name: str) -> bool:
+        r = result.analysis(name)
+        return r is not None and r.status is not Status.SKIPPED
+
+    want_lin, want_lmi = ran("linearised"), ran("lmi")
     lin_mod = importlib.import_module("omnicert.analyses.linearised") if want_lin else None
     lmi_mod = importlib.import_module("omnicert.analyses.lmi") if want_lmi else None
     for i, k in enumerate(factors):

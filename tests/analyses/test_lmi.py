@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from flint import fmpq
 
+from conftest import DROP, make_spec
 from omnicert.analyses import _sdp, lmi
 from omnicert.analyses.base import Status
 from omnicert.model import matrix_G
-from conftest import DROP, make_spec
 
 # ---------------------------------------------------------------------------------------------
 # Independent truth: on the Table 1 circle with tangent heading the linearised error dynamics
@@ -36,7 +36,12 @@ RR = np.diag([200.0, 200.0, 30.0])
 def true_rate(w: float, radius: float = 0.5) -> float:
     s = np.array([0.0, radius * w, w])  # x2* at t = 0 (any instant gives the same rate)
     Di = np.linalg.inv(D)
-    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Di @ (np.eye(3) + K1), -Di @ (RR + K2 - A_COEF * matrix_G(s))]])
+    A = np.block(
+        [
+            [np.zeros((3, 3)), np.eye(3)],
+            [-Di @ (np.eye(3) + K1), -Di @ (RR + K2 - A_COEF * matrix_G(s))],
+        ]
+    )
     return float(-np.linalg.eigvals(A).real.max())
 
 
@@ -100,7 +105,10 @@ def test_speed_margin_against_true_limit() -> None:
     assert 0.97 * lo <= k <= lo
     # With the paper's initial state declared, the margin must also keep e0 inside Ω: smaller.
     with_state = lmi.analyse(
-        make_spec(trajectory={"angular_rate": Fraction(1)}, requirements={"min_decay_rate": Fraction("0.1")})
+        make_spec(
+            trajectory={"angular_rate": Fraction(1)},
+            requirements={"min_decay_rate": Fraction("0.1")},
+        )
     )
     assert with_state.record["speed_margin"] < k
 
@@ -164,9 +172,16 @@ class _FakeProblem:
 
 @pytest.mark.parametrize(
     ("status", "raise_error", "warn"),
-    [("optimal_inaccurate", False, False), ("infeasible", False, False), ("optimal", True, False), ("optimal", False, True)],
+    [
+        ("optimal_inaccurate", False, False),
+        ("infeasible", False, False),
+        ("optimal", True, False),
+        ("optimal", False, True),
+    ],
 )
-def test_solve_maps_non_optimal_outcomes_to_failure(status: str, raise_error: bool, warn: bool) -> None:
+def test_solve_maps_non_optimal_outcomes_to_failure(
+    status: str, raise_error: bool, warn: bool
+) -> None:
     P = SimpleNamespace(value=np.eye(6))
     out = _sdp._solve(_FakeProblem(status, raise_error, warn), P, None)  # type: ignore[attr-defined]
     assert not out.ok
@@ -174,9 +189,13 @@ def test_solve_maps_non_optimal_outcomes_to_failure(status: str, raise_error: bo
 
 
 @pytest.mark.parametrize("status", ["optimal_inaccurate", "infeasible", "SolverError"])
-def test_analysis_with_failing_solver_is_not_certified(monkeypatch: pytest.MonkeyPatch, status: str) -> None:
+def test_analysis_with_failing_solver_is_not_certified(
+    monkeypatch: pytest.MonkeyPatch, status: str
+) -> None:
     def failing(*_: object, **__: object) -> _sdp.SolveOutcome:
-        return _sdp.SolveOutcome(False, status, f"solver status {status}", None, None, None, 0.0, 0.0)
+        return _sdp.SolveOutcome(
+            False, status, f"solver status {status}", None, None, None, 0.0, 0.0
+        )
 
     monkeypatch.setattr(_sdp, "solve_rate", failing)
     monkeypatch.setattr(_sdp, "solve_region", failing)
@@ -192,12 +211,19 @@ def test_margin_free_formulation_returns_zero() -> None:
     import cvxpy as cp
 
     spec = circle_spec(0.5)
-    A = lmi._Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(0)).discs[0]  # type: ignore[attr-defined]
+    A = (
+        lmi._Search(spec, lmi.velocity_set(spec.trajectory))
+        .pieces((Fraction(1),), Fraction(0))
+        .discs[0]
+    )  # type: ignore[attr-defined]
     P = cp.Variable((6, 6), symmetric=True)
     prob = cp.Problem(cp.Minimize(cp.trace(P)), [P >> 0, -(A.T @ P + P @ A) >> 0])
     prob.solve(solver=cp.CLARABEL)
     assert np.abs(P.value).max() < 1e-6
-    out = _sdp.solve_rate(lmi._Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(0)), 0.1)  # type: ignore[attr-defined]
+    out = _sdp.solve_rate(
+        lmi._Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(0)),
+        0.1,
+    )  # type: ignore[attr-defined]
     assert out.ok and out.P is not None
     assert np.linalg.eigvalsh(out.P)[0] >= 1 - 1e-6
 
@@ -219,8 +245,13 @@ def local_cert() -> tuple[object, object]:
 def _verify(spec: object, cert: object, **over: object) -> lmi.Verification:
     c = cert
     args = {
-        "P": c.P, "multipliers": c.multipliers, "alpha": c.alpha, "velocities": c.velocities,  # type: ignore[attr-defined]
-        "factors": c.factors, "e23_bound": c.e23_bound, "level": c.level,  # type: ignore[attr-defined]
+        "P": c.P,
+        "multipliers": c.multipliers,
+        "alpha": c.alpha,
+        "velocities": c.velocities,  # type: ignore[attr-defined]
+        "factors": c.factors,
+        "e23_bound": c.e23_bound,
+        "level": c.level,  # type: ignore[attr-defined]
     }
     args.update(over)
     return lmi.verify_common(spec, **args)  # type: ignore[arg-type]

@@ -40,7 +40,9 @@ def verify(doc: dict[str, Any], spec: Any = None) -> Any:
     return verify_document(doc, spec_from_document, spec)
 
 
-def test_committed_lemniscate_certificate_proves_95_percent_of_floquet(committed: dict[str, Any]) -> None:
+def test_committed_lemniscate_certificate_proves_95_percent_of_floquet(
+    committed: dict[str, Any],
+) -> None:
     result = verify(committed, load_spec(LEMNISCATE / "gains.yaml"))
     assert result.valid, result.reason
     alpha = float(Fraction(committed["claim"]["decay_rate"]))
@@ -85,7 +87,9 @@ def test_small_grid_search_is_proved_and_below_floquet() -> None:
     # Better than the common P's ≈ 0.043 already on 32 intervals.
     common = lmi.local_decay_rate(spec)
     assert common is not None and float(cert.alpha) > common
-    check_ = periodic.verify_periodic(spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level)
+    check_ = periodic.verify_periodic(
+        spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
+    )
     assert check_.ok
     assert [s["intervals"] for s in log.stages] == sorted(s["intervals"] for s in log.stages)
 
@@ -111,7 +115,11 @@ def test_floquet_below_requirement_is_never_certified() -> None:
 
 def test_coupled_gains_are_refused_by_the_cascade_path() -> None:
     spec = make_spec(
-        gains={"K1": [[200, 0, 20], [0, 200, 0], [20, 0, 200]], "K2": [200, 200, 100], "R": [200, 200, 30]},
+        gains={
+            "K1": [[200, 0, 20], [0, 200, 0], [20, 0, 200]],
+            "K2": [200, 200, 100],
+            "R": [200, 200, 30],
+        },
         trajectory={"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7")},
         initial_state=DROP,
     )

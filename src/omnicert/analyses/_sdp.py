@@ -48,7 +48,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["KAPPA", "MARGIN", "Pieces", "SolveOutcome", "solve_rate", "solve_region", "solver_versions"]
+__all__ = [
+    "KAPPA",
+    "MARGIN",
+    "Pieces",
+    "SolveOutcome",
+    "solve_rate",
+    "solve_region",
+    "solver_versions",
+]
 
 #: Upper end of the normalisation I ⪯ P ⪯ κI (DESIGN.md, "LMI scale").
 KAPPA = 1e6
@@ -207,20 +215,34 @@ def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
             warnings.simplefilter("always")
             problem.solve(solver=cp.CLARABEL)
     except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
-        return SolveOutcome(False, type(exc).__name__, " ".join(str(exc).split())[:300], None,
-                            None, None, 0.0, time.perf_counter() - t0)
+        return SolveOutcome(
+            False,
+            type(exc).__name__,
+            " ".join(str(exc).split())[:300],
+            None,
+            None,
+            None,
+            0.0,
+            time.perf_counter() - t0,
+        )
     wall = time.perf_counter() - t0
     stats = problem.solver_stats
     solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
     status = str(problem.status)
     if caught:
         text = " ".join(str(caught[0].message).split())[:300]
-        return SolveOutcome(False, status, f"solver warning: {text}", None, None, None, solve_time, wall)
+        return SolveOutcome(
+            False, status, f"solver warning: {text}", None, None, None, solve_time, wall
+        )
     if status != cp.OPTIMAL or P.value is None:
-        return SolveOutcome(False, status, f"solver status {status}", None, None, None, solve_time, wall)
+        return SolveOutcome(
+            False, status, f"solver status {status}", None, None, None, solve_time, wall
+        )
     Pv = np.asarray(P.value, dtype=float)
     mult = np.asarray(lam.value, dtype=float) if lam is not None else np.zeros(0)
-    return SolveOutcome(True, status, "", 0.5 * (Pv + Pv.T), mult, float(problem.value), solve_time, wall)
+    return SolveOutcome(
+        True, status, "", 0.5 * (Pv + Pv.T), mult, float(problem.value), solve_time, wall
+    )
 
 
 def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
@@ -234,9 +256,13 @@ def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
 def solve_region(
     pieces: Pieces, alpha: float, e23_bound: float, errors: Sequence[np.ndarray]
 ) -> SolveOutcome:
-    """Solve the ``region`` problem: pieces built with the e23 interval ±b, rate α, b, and the
-    initial errors Ω must hold."""
-    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B, b2, E = _region_problem(*pieces.shape, len(errors))
+    """Solve the ``region`` problem (module docstring).
+
+    The pieces are built with the e23 interval ±b; Ω must hold every initial error given.
+    """
+    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B, b2, E = _region_problem(
+        *pieces.shape, len(errors)
+    )
     _assign(pieces, A_pts, A_dsc, r2, B)
     alpha_p.value = float(alpha)
     b2.value = np.array([[float(e23_bound) ** 2]])
@@ -366,19 +392,33 @@ def _solve_periodic(problem: Any, Ps: list[Any], lam: Any) -> PeriodicOutcome:
             warnings.simplefilter("always")
             problem.solve(solver=cp.CLARABEL)
     except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
-        return PeriodicOutcome(False, type(exc).__name__, " ".join(str(exc).split())[:300], None,
-                               None, None, 0.0, time.perf_counter() - t0)
+        return PeriodicOutcome(
+            False,
+            type(exc).__name__,
+            " ".join(str(exc).split())[:300],
+            None,
+            None,
+            None,
+            0.0,
+            time.perf_counter() - t0,
+        )
     wall = time.perf_counter() - t0
     stats = problem.solver_stats
     solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
     status = str(problem.status)
     if caught:
         text = " ".join(str(caught[0].message).split())[:300]
-        return PeriodicOutcome(False, status, f"solver warning: {text}", None, None, None, solve_time, wall)
+        return PeriodicOutcome(
+            False, status, f"solver warning: {text}", None, None, None, solve_time, wall
+        )
     if status != cp.OPTIMAL or any(P.value is None for P in Ps):
-        return PeriodicOutcome(False, status, f"solver status {status}", None, None, None, solve_time, wall)
+        return PeriodicOutcome(
+            False, status, f"solver status {status}", None, None, None, solve_time, wall
+        )
     stack = np.array([0.5 * (P.value + P.value.T) for P in Ps])
-    return PeriodicOutcome(True, status, "", stack, np.asarray(lam.value), float(problem.value), solve_time, wall)
+    return PeriodicOutcome(
+        True, status, "", stack, np.asarray(lam.value), float(problem.value), solve_time, wall
+    )
 
 
 def solve_periodic_rate(pieces: PeriodicPieces, alpha: float) -> PeriodicOutcome:
@@ -419,7 +459,7 @@ def _svec_index(n: int) -> list[tuple[int, int]]:
 
 
 def svec(M: np.ndarray) -> np.ndarray:
-    """svec of a symmetric matrix in Clarabel's convention (upper triangle, columns, √2)."""
+    """Svec of a symmetric matrix in Clarabel's convention (upper triangle, columns, √2)."""
     n = M.shape[0]
     return np.array([M[i, j] * (1.0 if i == j else np.sqrt(2.0)) for i, j in _svec_index(n)])
 
@@ -529,7 +569,7 @@ class ConicLmiProblem:
         try:
             solver = clarabel.DefaultSolver(P, np.array(self.q), A, b, cones, settings)
             sol = solver.solve()
-        except Exception as exc:  # noqa: BLE001 - a solver crash is a failed solve, never ours
+        except Exception as exc:
             return f"error: {' '.join(str(exc).split())[:200]}", None, time.perf_counter() - t0
         status = str(sol.status)
         x = np.array(sol.x) if status in ("Solved", "AlmostSolved") else None

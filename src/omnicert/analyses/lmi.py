@@ -118,8 +118,10 @@ class VelocitySet:
     def pieces(
         self, factors: Sequence[Fraction], b: Fraction
     ) -> tuple[list[Point], list[tuple[Point, Fraction]]]:
-        """Points and discs whose hull holds k·x2*(t) + e23·ê3 for k in the factors' range
-        and |e23| ≤ b (module docstring)."""
+        """Points and discs whose hull holds k·x2*(t) + e23·ê3 (module docstring).
+
+        k ranges over the factors' range and |e23| ≤ b.
+        """
         points: set[Point] = set()
         discs: set[tuple[Point, Fraction]] = set()
         shifts = (-b, b) if b > 0 else (Fraction(0),)
@@ -132,16 +134,23 @@ class VelocitySet:
                     else:
                         discs.add((centre, k * self.radius))
                 continue
-            base = [(Fraction(0),) * 3] if k == 0 else [(k * v[0], k * v[1], k * v[2]) for v in self.vertices]
+            base = (
+                [(Fraction(0),) * 3]
+                if k == 0
+                else [(k * v[0], k * v[1], k * v[2]) for v in self.vertices]
+            )
             for v in base:
                 for e in shifts:
-                    points.add((v[0], v[1], v[2] + e))  # type: ignore[arg-type]
+                    points.add((v[0], v[1], v[2] + e))
         return sorted(points), sorted(discs)
 
     def describe(self) -> str:
         """One phrase for reasons and reports."""
         if self.kind == "disc":
-            return f"disc of planar speed ≤ {float(self.radius):.6g} m/s at yaw rate {float(self.yaw):.6g} rad/s"
+            return (
+                f"disc of planar speed ≤ {float(self.radius):.6g} m/s at yaw rate "
+                f"{float(self.yaw):.6g} rad/s"
+            )
         return f"polytope with {len(self.vertices)} vertices"
 
 
@@ -176,15 +185,20 @@ def polytope_directions(reference: Reference) -> list[Point]:
 
 
 def velocity_set(reference: Reference) -> VelocitySet:
-    """Build S for a reference: a disc when the planar velocity runs on a circle at constant
-    yaw rate, else an H-polytope with rigorous offsets and exact vertices."""
+    """Build S for a reference.
+
+    A disc when the planar velocity runs on a circle at constant yaw rate, else an H-polytope
+    with rigorous offsets and exact vertices.
+    """
     circle = reference.planar_velocity_circle()
     if circle is not None and reference.constant_velocity() is None:
         return VelocitySet("disc", radius=circle[0], yaw=circle[1])
     normals = polytope_directions(reference)
     offsets = [reference.support_upper(n) for n in normals]
     vertices = polytope_vertices(normals, offsets)
-    return VelocitySet("polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices))
+    return VelocitySet(
+        "polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices)
+    )
 
 
 # -------------------------------------------------------------------------------------------
@@ -246,8 +260,11 @@ def certified_torque_bound(
     k2 = arb_from_fraction(factor * factor)
     K1, K2, R = spec.gains.K1, spec.gains.K2, spec.gains.R
     M = rational_matrix(
-        [[(1 if i == j else 0) + K1[i][j] for j in range(3)] + [R[i][j] + K2[i][j] for j in range(3)]
-         for i in range(3)]
+        [
+            [(1 if i == j else 0) + K1[i][j] for j in range(3)]
+            + [R[i][j] + K2[i][j] for j in range(3)]
+            for i in range(3)
+        ]
     )
     Q = M * P.inv() * M.transpose()
     q = [[arb(Q[i, j]) for j in range(3)] for i in range(3)]
@@ -412,7 +429,9 @@ def verify_common(
         pr = prove_positive_definite(block)
         if not pr.positive_definite:
             return Verification(
-                False, f"decrease condition fails on the disc of radius {float(radius):.6g} at s = {_fmt(centre)}"
+                False,
+                f"decrease condition fails on the disc of radius {float(radius):.6g} "
+                f"at s = {_fmt(centre)}",
             )
         min_pivot = min(min_pivot, pr.min_pivot)
     if level is not None:
@@ -422,7 +441,9 @@ def verify_common(
         for k in factors:
             box = spec.initial_error_enclosure(k)
             if box is not None and _quad_upper(P, box) > level:
-                return Verification(False, f"the initial error at speed factor {float(k):g} is not inside Ω")
+                return Verification(
+                    False, f"the initial error at speed factor {float(k):g} is not inside Ω"
+                )
     return Verification(True, "", min_pivot)
 
 
@@ -433,7 +454,7 @@ def verify_common(
 
 def _round_dyadic(x: float) -> fmpq:
     scale = 1 << _ROUND_BITS
-    return fmpq(int(round(x * scale)), scale)
+    return fmpq(round(x * scale), scale)
 
 
 def _round_P(P: np.ndarray) -> fmpq_mat:
@@ -493,7 +514,9 @@ class _Search:
         key = ("region", factors, b, alpha)
         if key not in self.cache:
             errors = _errors(self.spec, factors)
-            self.cache[key] = self._count(_sdp.solve_region(self.pieces(factors, b), alpha, float(b), errors))
+            self.cache[key] = self._count(
+                _sdp.solve_region(self.pieces(factors, b), alpha, float(b), errors)
+            )
         return self.cache[key]
 
     def _count(self, out: _sdp.SolveOutcome) -> _sdp.SolveOutcome:
@@ -504,7 +527,9 @@ class _Search:
             self.last_failure = out.message
         return out
 
-    def found(self, out: _sdp.SolveOutcome, alpha: float, b: Fraction, level: float | None) -> _Found:
+    def found(
+        self, out: _sdp.SolveOutcome, alpha: float, b: Fraction, level: float | None
+    ) -> _Found:
         assert out.P is not None and out.multipliers is not None
         return _Found(alpha, b, out.P, out.multipliers, level)
 
@@ -521,8 +546,11 @@ def _bisect(pred: Callable[[int], bool], lo: int, hi: int) -> int:
 
 
 def _rate_upper_bound(search: _Search, factors: tuple[Fraction, ...]) -> float:
-    """min over the pieces' centre matrices of −max Re λ(A): no common P certifies a faster
-    rate (a point of S is a frozen system that V must certify at rate α)."""
+    """Min over the pieces' centre matrices of −max Re λ(A) [1/s].
+
+    No common P certifies a faster rate: a point of S is a frozen system that V must certify at
+    rate α.
+    """
     p = search.pieces(factors, Fraction(0))
     mats = np.concatenate([p.points, p.discs])
     return float(min(-np.max(np.linalg.eigvals(A).real) for A in mats))
@@ -542,7 +570,7 @@ def _errors(spec: Spec, factors: Sequence[Fraction]) -> list[np.ndarray]:
 
 
 def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:
-    """Is there b (on its grid) whose region certificate at α holds the initial errors?
+    """Find b on its grid whose region certificate at α holds the initial errors, if any.
 
     Feasibility of the region problem is monotone in b (a wider yaw-rate interval makes every
     piece's condition harder), so the largest feasible grid b is found by bisection; the value
@@ -592,7 +620,9 @@ def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float)
     return None
 
 
-def _local_rate(search: _Search, factors: tuple[Fraction, ...]) -> tuple[float, int, CommonCertificate] | str:
+def _local_rate(
+    search: _Search, factors: tuple[Fraction, ...]
+) -> tuple[float, int, CommonCertificate] | str:
     """Largest α on its grid with a proved common P at b = 0: (α_ub, grid index, certificate).
 
     The tightest grid point's solution is the worst conditioned; when its exact proof fails the
@@ -627,8 +657,10 @@ def _local_rate(search: _Search, factors: tuple[Fraction, ...]) -> tuple[float, 
 def _rate_with_region(
     search: _Search, factors: tuple[Fraction, ...], ub: float, local_j: int
 ) -> Iterator[_Found]:
-    """With an initial state: the largest α (grid, ≤ the local one) whose region holds it,
-    then a few smaller α (better conditioned) for when the exact proof of the first fails."""
+    """With an initial state: the largest grid α (≤ the local one) whose region holds it.
+
+    A few smaller α (better conditioned) follow, for when the exact proof of the first fails.
+    """
 
     def alpha_of(j: int) -> float:
         return max(ub * j / RATE_GRID, RATE_FLOOR)
@@ -678,7 +710,9 @@ def _region_of_local(search: _Search, local: CommonCertificate) -> CommonCertifi
     return attempt(top)
 
 
-def _prove(search: _Search, factors: tuple[Fraction, ...], found: _Found) -> CommonCertificate | str:
+def _prove(
+    search: _Search, factors: tuple[Fraction, ...], found: _Found
+) -> CommonCertificate | str:
     """Round a float solution and prove it exactly; the certificate, or the failing condition."""
     spec = search.spec
     P = _round_P(found.P)
@@ -697,7 +731,9 @@ def _prove(search: _Search, factors: tuple[Fraction, ...], found: _Found) -> Com
         return check.reason
     assert check.min_pivot is not None
     inside = None if spec.initial_state is None or level is None else True
-    return CommonCertificate(P, multipliers, alpha, found.b, level, factors, search.S, check.min_pivot, inside)
+    return CommonCertificate(
+        P, multipliers, alpha, found.b, level, factors, search.S, check.min_pivot, inside
+    )
 
 
 def _speed_factor(i: int, below: bool) -> Fraction:
@@ -710,8 +746,10 @@ def _speed_factor(i: int, below: bool) -> Fraction:
 
 
 def _claim_holds(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:
-    """The declared claim at rate α over the factors: with a region holding the initial
-    errors when an initial state is declared, else local."""
+    """The declared claim at rate α over the factors.
+
+    With a region holding the initial errors when an initial state is declared, else local.
+    """
     if search.spec.initial_state is not None:
         return _region_exists(search, factors, alpha)
     out = search.rate(factors, Fraction(0), alpha)
@@ -719,7 +757,10 @@ def _claim_holds(search: _Search, factors: tuple[Fraction, ...], alpha: float) -
 
 
 def _speed_margin(
-    search: _Search, holds_at_one: bool, alpha_req: float, torque_ok: Callable[[CommonCertificate], bool]
+    search: _Search,
+    holds_at_one: bool,
+    alpha_req: float,
+    torque_ok: Callable[[CommonCertificate], bool],
 ) -> tuple[Fraction, bool, CommonCertificate | None]:
     """Largest grid factor k whose claim (with requirements) is proved on [1, k] (or [0, k])."""
     below = not holds_at_one
@@ -751,13 +792,23 @@ def _speed_margin(
     return _speed_factor(i, False), False, proved(i) if i > 0 else None
 
 
-def _with_torque(spec: Spec, cert: CommonCertificate, ff: tuple[Fraction, Fraction] | None) -> CommonCertificate:
+def _with_torque(
+    spec: Spec, cert: CommonCertificate, ff: tuple[Fraction, Fraction] | None
+) -> CommonCertificate:
     # The local certificate's region is a point: its torques are the feed-forward's.
     level = cert.level if cert.level is not None else Fraction(0)
     bound = certified_torque_bound(spec, cert.P, level, max(cert.factors), ff)
     return CommonCertificate(
-        cert.P, cert.multipliers, cert.alpha, cert.e23_bound, cert.level, cert.factors,
-        cert.velocities, cert.min_pivot, cert.initial_error_inside, bound,
+        cert.P,
+        cert.multipliers,
+        cert.alpha,
+        cert.e23_bound,
+        cert.level,
+        cert.factors,
+        cert.velocities,
+        cert.min_pivot,
+        cert.initial_error_inside,
+        bound,
     )
 
 
@@ -835,7 +886,9 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
             e23_bound=float(cert.e23_bound),
             region_e1_radius=_e1_radius(cert),
             initial_error_inside=cert.initial_error_inside,
-            certified_peak_wheel_torque=[float(cert.torque_bound)] * 3 if cert.torque_bound is not None else None,
+            certified_peak_wheel_torque=[float(cert.torque_bound)] * 3
+            if cert.torque_bound is not None
+            else None,
             verified="exact",
             min_pivot=float(cert.min_pivot),
             lyapunov_matrix=cert.P_float().tolist(),
@@ -843,7 +896,9 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         holds = True
         if cert.alpha < spec.requirements.min_decay_rate:
             holds = False
-            reason = f"certified rate {float(cert.alpha):.6g} 1/s is below the required {min_rate:g} 1/s"
+            reason = (
+                f"certified rate {float(cert.alpha):.6g} 1/s is below the required {min_rate:g} 1/s"
+            )
         elif limit is not None and cert.torque_bound is not None and cert.torque_bound > limit:
             holds = False
             reason = (
@@ -877,7 +932,12 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         if record["local_decay_rate"] is not None:
             summary = f"local α = {record['local_decay_rate']:.4g} 1/s; " + summary
     return AnalysisResult(
-        name="lmi", sound=True, status=status, reason=reason, margin=summary, record=record,
+        name="lmi",
+        sound=True,
+        status=status,
+        reason=reason,
+        margin=summary,
+        record=record,
         data={"certificate": cert, "speed_certificate": margin_cert},
     )
 
@@ -902,7 +962,9 @@ VERDICT_B_FACTOR = Fraction(5, 4)
 VERDICT_B_OFFSET = Fraction(1, 100)
 
 
-def certify_at(spec: Spec, alpha: float | None = None, e23_bound: Fraction | None = None) -> CommonCertificate | str:
+def certify_at(
+    spec: Spec, alpha: float | None = None, e23_bound: Fraction | None = None
+) -> CommonCertificate | str:
     """One LMI solve at a fixed rate, proved exactly: the ``--metric verdict`` of sweeps.
 
     Solves the common-P problem once at α = ``alpha`` (default: the requirement, at least
@@ -929,7 +991,11 @@ def certify_at(spec: Spec, alpha: float | None = None, e23_bound: Fraction | Non
     else:
         e0 = spec.initial_error()
         assert e0 is not None
-        b = e23_bound if e23_bound is not None else VERDICT_B_FACTOR * Fraction(abs(float(e0[5]))) + VERDICT_B_OFFSET
+        b = (
+            e23_bound
+            if e23_bound is not None
+            else VERDICT_B_FACTOR * Fraction(abs(float(e0[5]))) + VERDICT_B_OFFSET
+        )
         b = Fraction(b).limit_denominator(1 << 30)
         out = search.region(one, b, a)
         if not out.ok or out.value is None:

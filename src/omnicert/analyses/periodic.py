@@ -157,22 +157,16 @@ def chord_data(reference: Reference, phases: Sequence[Fraction]) -> ChordData:
         lo, hi = reference.phase_times(phases[k], phases[k + 1])
         h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
         h_hi = arb_bounds(h_ball)[1]
-        widths = [Fraction(0)] * 3
-        mins: list[Fraction | None] = [None] * 3
-        maxs: list[Fraction | None] = [None] * 3
         step = (hi - lo) / _ACC_PIECES
+        ranges: list[list[Fraction]] = [[], [], []]
         for q in range(_ACC_PIECES):
             a, b = lo + q * step, lo + (q + 1) * step
             acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
             for i in range(3):
-                al, au = arb_bounds(acc[i])
-                mins[i] = al if mins[i] is None or al < mins[i] else mins[i]  # type: ignore[operator]
-                maxs[i] = au if maxs[i] is None or au > maxs[i] else maxs[i]  # type: ignore[operator]
-        for i in range(3):
-            widths[i] = maxs[i] - mins[i]  # type: ignore[operator]
+                ranges[i].extend(arb_bounds(acc[i]))
+        widths = [max(r) - min(r) for r in ranges]
         e0, e1 = errs[k], errs[(k + 1) % n]
-        rem = tuple(h_hi / 4 * widths[i] + max(e0[i], e1[i]) for i in range(3))
-        rems.append(_round_up_point(rem))  # type: ignore[arg-type]
+        rems.append(_round_up_point([h_hi / 4 * widths[i] + max(e0[i], e1[i]) for i in range(3)]))
         m, err = _mid_and_radius(1 / h_ball)
         inv_h.append(m)
         inv_h_err.append(_round_up(err))
@@ -252,8 +246,8 @@ def _a_lin_basis(spec: Spec) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
     zero = rational_matrix(error_matrix_exact(spec.robot, spec.gains, (Fraction(0),) * 3))
     out = []
     for i in range(3):
-        e = tuple(Fraction(int(i == j)) for j in range(3))
-        out.append(rational_matrix(error_matrix_exact(spec.robot, spec.gains, e)) - zero)  # type: ignore[arg-type]
+        e = [Fraction(int(i == j)) for j in range(3)]
+        out.append(rational_matrix(error_matrix_exact(spec.robot, spec.gains, e)) - zero)
     return out[0], out[1], out[2]
 
 
@@ -289,7 +283,10 @@ def verify_periodic(
     for k in range(n):
         if (why := check(P[k], f"P_{k} ≻ 0")) is not None:
             return PeriodicVerification(False, why)
-    A_at = [rational_matrix(error_matrix_exact(spec.robot, spec.gains, chord.point(k))) for k in range(n)]
+    A_at = [
+        rational_matrix(error_matrix_exact(spec.robot, spec.gains, chord.point(k)))
+        for k in range(n)
+    ]
     basis = _a_lin_basis(spec)
     for k in range(n):
         P0, P1 = P[k], P[(k + 1) % n]
@@ -311,9 +308,15 @@ def verify_periodic(
         for end, (Pe, Ae) in enumerate(((P0, A0), (P1, A1))):
             base = dP_h + Ae.transpose() * Pe + Pe * Ae + a2 * Pe + quarter * Y[k]
             for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                L = basis[0] * _q(s1 * delta[0]) + basis[1] * _q(s2 * delta[1]) + basis[2] * _q(s3 * r3)
+                L = (
+                    basis[0] * _q(s1 * delta[0])
+                    + basis[1] * _q(s2 * delta[1])
+                    + basis[2] * _q(s3 * r3)
+                )
                 M = -(base + L.transpose() * Pe + Pe * L) - eye
-                if (why := check(M, f"decrease condition on interval {k} at end {end}")) is not None:
+                if (
+                    why := check(M, f"decrease condition on interval {k} at end {end}")
+                ) is not None:
                     return PeriodicVerification(False, why)
     if level is not None:
         for k in range(n):
@@ -339,7 +342,11 @@ def verify_periodic(
 
 def decoupled(spec: Spec) -> bool:
     """Whether K1, K2 and R leave the φ row uncoupled from the (x, y) rows (cascade)."""
-    return all(m[i][2] == 0 and m[2][i] == 0 for m in (spec.gains.K1, spec.gains.K2, spec.gains.R) for i in (0, 1))
+    return all(
+        m[i][2] == 0 and m[2][i] == 0
+        for m in (spec.gains.K1, spec.gains.K2, spec.gains.R)
+        for i in (0, 1)
+    )
 
 
 def _embed(indices: Sequence[int]) -> np.ndarray:
@@ -367,8 +374,10 @@ def _solve_reduced(
     full = error_matrix(spec.robot, spec.gains, pts)
     ix = np.ix_(XY, XY)
     A_pts = full[:, ix[0], ix[1]]
-    A3 = (error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0])) - error_matrix(
-        spec.robot, spec.gains, np.zeros(3)))[ix]
+    A3 = (
+        error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0]))
+        - error_matrix(spec.robot, spec.gains, np.zeros(3))
+    )[ix]
     pr = ConicLmiProblem.empty()
     P = [pr.matrix(4) for _ in range(n)]
     Y = [pr.matrix(4) for _ in range(n)]
@@ -389,7 +398,11 @@ def _solve_reduced(
             for sign in (-1.0, 1.0):
                 Ar = Ae + sign * r3 * A3
                 # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼Y) − mI ⪰ 0
-                terms = [(P[k1], -0.5 * inv_h * I4, I4), (P[k], 0.5 * inv_h * I4, I4), (Y[k], -0.125 * I4, I4)]
+                terms = [
+                    (P[k1], -0.5 * inv_h * I4, I4),
+                    (P[k], 0.5 * inv_h * I4, I4),
+                    (Y[k], -0.125 * I4, I4),
+                ]
                 terms.append((Pe, -(Ar + alpha * I4), I4))
                 pr.lmi(-MARGIN * I4, terms)
     status, x, seconds = pr.solve()
@@ -408,8 +421,9 @@ def _phi_lyapunov(spec: Spec, alpha: float) -> np.ndarray | None:
     shifted = A + alpha * np.eye(2)
     if np.max(np.linalg.eigvals(shifted).real) >= 0:
         return None
-    P = solve_continuous_lyapunov(shifted.T, -np.eye(2))
-    return 0.5 * (P + P.T)
+    P: np.ndarray = np.asarray(solve_continuous_lyapunov(shifted.T, -np.eye(2)), dtype=float)
+    out: np.ndarray = 0.5 * (P + P.T)
+    return out
 
 
 def _round(M: np.ndarray) -> fmpq_mat:
@@ -418,7 +432,7 @@ def _round(M: np.ndarray) -> fmpq_mat:
     out = fmpq_mat(n, n)
     for i in range(n):
         for j in range(i, n):
-            out[i, j] = out[j, i] = fmpq(int(round(0.5 * (M[i, j] + M[j, i]) * scale)), scale)
+            out[i, j] = out[j, i] = fmpq(round(0.5 * (M[i, j] + M[j, i]) * scale), scale)
     return out
 
 
@@ -464,7 +478,13 @@ def _assemble(
         for end, Pe in ((0, P_xy[k]), (1, P_xy[(k + 1) % n])):
             Ae = A_pts[k + end]
             for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                Ar = Ae + error_matrix(spec.robot, spec.gains, np.array([s1 * delta[0], s2 * delta[1], s3 * r3])) - A0
+                Ar = (
+                    Ae
+                    + error_matrix(
+                        spec.robot, spec.gains, np.array([s1 * delta[0], s2 * delta[1], s3 * r3])
+                    )
+                    - A0
+                )
                 # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
                 M0 = -(inv_h * dP + Ar.T @ Pe + Pe @ Ar + 2 * sol.alpha * Pe + 0.25 * Y_full[k])
                 Mxy = M0[np.ix_(xy, xy)]
@@ -479,7 +499,12 @@ def _assemble(
 
 
 def _prove_assembled(
-    spec: Spec, chord: ChordData, P: list[np.ndarray], Y: list[np.ndarray], alpha: float, b: Fraction,
+    spec: Spec,
+    chord: ChordData,
+    P: list[np.ndarray],
+    Y: list[np.ndarray],
+    alpha: float,
+    b: Fraction,
     level: Fraction | None,
 ) -> PeriodicCertificate | str:
     Pq = tuple(_round(M) for M in P)
@@ -511,14 +536,18 @@ def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction
     return tuple(out)
 
 
-def _tightness(spec: Spec, chord: ChordData, sol: _ReducedSolution, target: float, b: float) -> list[bool]:
+def _tightness(
+    spec: Spec, chord: ChordData, sol: _ReducedSolution, target: float, b: float
+) -> list[bool]:
     """Intervals whose reduced conditions, with this solution, fail at the rate ``target``."""
     n = chord.n
     ix = np.ix_(XY, XY)
     pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
     A_pts = error_matrix(spec.robot, spec.gains, pts)[:, ix[0], ix[1]]
-    A3 = (error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0])) - error_matrix(
-        spec.robot, spec.gains, np.zeros(3)))[ix]
+    A3 = (
+        error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0]))
+        - error_matrix(spec.robot, spec.gains, np.zeros(3))
+    )[ix]
     out = []
     for k in range(n):
         k1 = (k + 1) % n
@@ -556,9 +585,18 @@ def search_local_rate(
     log = SearchLog([])
     ref = spec.trajectory
     if not decoupled(spec):
-        return None, log, "the gains couple the φ row to the (x, y) rows (only the cascade path is built)"
-    phi_rate = -float(np.max(np.linalg.eigvals(
-        error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]).real))
+        return (
+            None,
+            log,
+            "the gains couple the φ row to the (x, y) rows (only the cascade path is built)",
+        )
+    phi_rate = -float(
+        np.max(
+            np.linalg.eigvals(
+                error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
+            ).real
+        )
+    )
     hi = min(upper if upper is not None else math.inf, phi_rate * 0.999)
     if not math.isfinite(hi):
         hi = phi_rate * 0.999
@@ -573,7 +611,9 @@ def search_local_rate(
         for _ in range(7 if best is None else 5):
             if time.perf_counter() - t_start > time_budget:
                 break
-            mid = 0.5 * (stage_lo + stage_hi) if stage_lo > 0 or best is not None else 0.5 * stage_hi
+            mid = (
+                0.5 * (stage_lo + stage_hi) if stage_lo > 0 or best is not None else 0.5 * stage_hi
+            )
             sol, status, secs = _solve_reduced(spec, chord, mid, 0.0)
             log.solves += 1
             log.solver_seconds += secs
@@ -587,19 +627,25 @@ def search_local_rate(
             P_phi = _phi_lyapunov(spec, sol_best.alpha)
             asm = _assemble(spec, chord, sol_best, P_phi, 0.0) if P_phi is not None else None
             if asm is not None:
-                cert = _prove_assembled(spec, chord, asm[0], asm[1], sol_best.alpha, Fraction(0), None)
+                cert = _prove_assembled(
+                    spec, chord, asm[0], asm[1], sol_best.alpha, Fraction(0), None
+                )
                 if isinstance(cert, PeriodicCertificate):
                     proved = cert
                 else:
                     failure = f"exact verification failed: {cert}"
             else:
                 failure = "the cascade assembly failed"
-        log.stages.append({
-            "intervals": chord.n,
-            "rate": float(proved.alpha) if proved else None,
-            "seconds": time.perf_counter() - t_start,
-        })
-        improved = proved is not None and (best is None or proved.alpha > best.alpha * Fraction(1005, 1000))
+        log.stages.append(
+            {
+                "intervals": chord.n,
+                "rate": float(proved.alpha) if proved else None,
+                "seconds": time.perf_counter() - t_start,
+            }
+        )
+        improved = proved is not None and (
+            best is None or proved.alpha > best.alpha * Fraction(1005, 1000)
+        )
         if proved is not None and (best is None or proved.alpha > best.alpha):
             best = proved
             lo = float(proved.alpha)
@@ -607,10 +653,18 @@ def search_local_rate(
             not improved
             or chord.n * 2 > max_intervals
             or time.perf_counter() - t_start > time_budget
-            or (upper is not None and best is not None and float(best.alpha) >= target_fraction * upper)
+            or (
+                upper is not None
+                and best is not None
+                and float(best.alpha) >= target_fraction * upper
+            )
         ):
             break
-        tight = _tightness(spec, chord, sol_best, min(hi, 1.02 * stage_lo), 0.0) if sol_best else [True] * chord.n
+        tight = (
+            _tightness(spec, chord, sol_best, min(hi, 1.02 * stage_lo), 0.0)
+            if sol_best
+            else [True] * chord.n
+        )
         if sum(tight) == 0 or sum(tight) > 0.6 * chord.n:
             tight = [True] * chord.n
         phases = _refine(phases, tight)
@@ -618,10 +672,17 @@ def search_local_rate(
 
 
 def _float_conditions_hold(
-    spec: Spec, chord: ChordData, P: Sequence[np.ndarray], Y: Sequence[np.ndarray], alpha: float, b: float
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    alpha: float,
+    b: float,
 ) -> bool:
-    """The decrease conditions of :func:`verify_periodic` at e23 bound b, in floats (a fast
-    pre-check; only the exact proof counts)."""
+    """Check the decrease conditions of :func:`verify_periodic` at e23 bound b, in floats.
+
+    A fast pre-check; only the exact proof counts.
+    """
     n = chord.n
     pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
     A_pts = error_matrix(spec.robot, spec.gains, pts)
@@ -633,7 +694,13 @@ def _float_conditions_hold(
         d = [float(x) for x in chord.remainders[k]]
         r3 = d[2] + b
         for end, Pe in ((0, P0), (1, P1)):
-            base = float(chord.inv_h[k]) * dP + A_pts[k + end].T @ Pe + Pe @ A_pts[k + end] + 2 * alpha * Pe + 0.25 * Y[k]
+            base = (
+                float(chord.inv_h[k]) * dP
+                + A_pts[k + end].T @ Pe
+                + Pe @ A_pts[k + end]
+                + 2 * alpha * Pe
+                + 0.25 * Y[k]
+            )
             for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
                 L = s1 * d[0] * basis[0] + s2 * d[1] * basis[1] + s3 * r3 * basis[2]
                 if np.linalg.eigvalsh(base + L.T @ Pe + Pe @ L)[-1] >= -1e-12:
@@ -649,12 +716,18 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
     proved exactly, with c = b² / max_k (P_k⁻¹)₆₆ so that Ω(t) lies in |e23| ≤ b at every grid
     point (hence, by affinity, at every t).
     """
-    Pf = [np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)]) for M in local.P]
-    Yf = [np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)]) for M in local.Y]
+    Pf = [
+        np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)])
+        for M in local.P
+    ]
+    Yf = [
+        np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)])
+        for M in local.Y
+    ]
     alpha = float(local.alpha)
 
     def b_of(i: int) -> float:
-        return 1e-2 * 2.0 ** (i / 4)
+        return float(1e-2 * 2.0 ** (i / 4))
 
     lo, hi = -96, 40
     if not _float_conditions_hold(spec, local.chord, Pf, Yf, alpha, b_of(lo)):
@@ -672,7 +745,9 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
         check = verify_periodic(spec, local.chord, local.P, local.Y, local.alpha, b, level)
         if check.ok:
             assert check.min_pivot is not None
-            return PeriodicCertificate(local.chord, local.P, local.Y, local.alpha, b, level, check.min_pivot, None)
+            return PeriodicCertificate(
+                local.chord, local.P, local.Y, local.alpha, b, level, check.min_pivot, None
+            )
     return None
 
 
@@ -682,8 +757,12 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
     ctx = context or {}
     if spec.trajectory.period is None:
         return AnalysisResult(
-            name="periodic", sound=True, status=Status.SKIPPED, reason="the reference is not periodic",
-            margin="not run", record={"method": "periodic"},
+            name="periodic",
+            sound=True,
+            status=Status.SKIPPED,
+            reason="the reference is not periodic",
+            margin="not run",
+            record={"method": "periodic"},
         )
     cert, log, why = search_local_rate(spec, ctx.get("linearised_decay_rate"))
     record: dict[str, Any] = {
@@ -699,8 +778,12 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
     }
     if cert is None:
         return AnalysisResult(
-            name="periodic", sound=True, status=Status.NOT_CERTIFIED, reason=f"periodic method: {why}",
-            margin="no periodic certificate", record=record,
+            name="periodic",
+            sound=True,
+            status=Status.NOT_CERTIFIED,
+            reason=f"periodic method: {why}",
+            margin="no periodic certificate",
+            record=record,
         )
     region = region_of_local(spec, cert) if spec.initial_state is None else None
     record.update(
@@ -712,7 +795,11 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         f"{float(cert.alpha):.4g} 1/s"
     )
     return AnalysisResult(
-        name="periodic", sound=True, status=Status.CERTIFIED, reason=reason,
-        margin=f"local α = {float(cert.alpha):.4g} 1/s (N = {cert.chord.n})", record=record,
+        name="periodic",
+        sound=True,
+        status=Status.CERTIFIED,
+        reason=reason,
+        margin=f"local α = {float(cert.alpha):.4g} 1/s (N = {cert.chord.n})",
+        record=record,
         data={"certificate": region or cert},
     )
