@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import EXAMPLE, ROOT
+from support import EXAMPLE, ROOT
 from omnicert.cli import main
 
 BAD = Path(__file__).parent / "bad_inputs"

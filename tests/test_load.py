@@ -15,7 +15,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from conftest import DROP, EXAMPLE, make_data, make_spec
+from support import DROP, EXAMPLE, make_data, make_spec
 from omnicert.errors import InputError
 from omnicert.load import MAX_CSV_ROWS, input_schema, load_spec, spec_from_data
 from omnicert.trajectory import Circle, Lemniscate, Line, Waypoints

@@ -6,7 +6,7 @@ import json
 import subprocess
 import sys
 
-from conftest import EXAMPLE, ROOT
+from support import EXAMPLE, ROOT
 
 HEAVY = ("cvxpy", "control", "matplotlib")
 

@@ -14,7 +14,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from conftest import DROP, make_spec
+from support import DROP, make_spec
 from omnicert.analyses.base import Status
 from omnicert.analyses.closed_form import (
     analyse_corrected,
@@ -311,7 +311,7 @@ def test_v2_certificate_just_outside_the_pointwise_limit(rel):
 
 @pytest.fixture(scope="module")
 def corrected_example():
-    from conftest import EXAMPLE
+    from support import EXAMPLE
     from omnicert.load import load_spec
 
     return analyse_corrected(load_spec(EXAMPLE))

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from flint import fmpq
 
-from conftest import DROP, make_spec
+from support import DROP, make_spec
 from omnicert.analyses import _sdp, lmi
 from omnicert.analyses.base import Status
 from omnicert.model import matrix_G

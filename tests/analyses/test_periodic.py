@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from conftest import DROP, make_spec
+from support import DROP, make_spec
 from omnicert.analyses import lmi, periodic
 from omnicert.certificate import read_certificate, verify_document
 from omnicert.load import load_spec, spec_from_document
