@@ -106,12 +106,15 @@ _SERIES_POINTS = 2001
 #: Right-hand-side evaluations after which a run is abandoned as an integration failure
 #: (about 100 s of work; a 300 s horizon of the paper's case needs about 3·10⁴).
 _MAX_EVALUATIONS = 1_000_000
-#: Relative tolerance of the peak-torque match of the computed-torque comparison.
+#: Relative tolerance of the peak-torque match of the computed-torque comparison (brentq's; the
+#: reported run, at the full tolerance, matches to about the search runs' accuracy, 1e-6).
 _MATCH_RTOL = 1e-7
-#: Tolerances of the root-finding runs of the comparison (peaks to about 1e-7 relative, well
-#: within the match); the run reported is repeated at RTOL, ATOL.
-_SEARCH_RTOL = 1e-7
-_SEARCH_ATOL = 1e-9
+#: Tolerances of the root-finding runs of the comparison (peaks to about 1e-6 relative); the
+#: run reported is repeated at RTOL, ATOL.
+_SEARCH_RTOL = 1e-6
+_SEARCH_ATOL = 1e-8
+#: Halvings of kp in the search for the bracket's lower end (down to 1/4096 of the t = 0 kp).
+_SCAN_STEPS = 12
 #: Most brentq iterations of the match (each one simulation); it needs about 10 at most.
 _MATCH_MAXITER = 40
 
@@ -485,6 +488,9 @@ class Comparison:
         Simulations spent by the root-finding.
     reason
         Why no kp matches (None when one does).
+    smallest_peak
+        When the computed-torque peak stays above the target: (kp [1/s²], peak [N m]) of the
+        smallest peak the scan found; None otherwise.
     """
 
     kp: float | None
@@ -492,6 +498,7 @@ class Comparison:
     metrics: RunMetrics | None
     evaluations: int
     reason: str | None
+    smallest_peak: tuple[float, float] | None = None
 
 
 def compare_computed_torque(
@@ -523,9 +530,11 @@ def compare_computed_torque(
     -----
     peak(kp) ≥ max_i |τᵢ(0; kp)|, and τ(0; kp) is known without simulating (the law at the
     initial state), so the smallest kp with max_i |τᵢ(0; kp)| = target bounds a root from above;
-    it is the root when the computed-torque peak is at t = 0.  Otherwise a lower end is found
-    by stepping down, and ``brentq`` on ln kp finds a root to about 1e-7 relative in the peak,
-    with runs at rtol 1e-7; the matching run is then repeated at the full tolerance.
+    it is the root when the computed-torque peak is at t = 0.  Otherwise kp is halved until the
+    peak falls below the target, and ``brentq`` on ln kp finds a root in the last bracket, with
+    runs at rtol 1e-6; the matching run is then repeated at the full tolerance.  The peak is not
+    monotone in kp: when it rises again before reaching the target (or after 12 halvings), no
+    kp matches, and the smallest peak found is reported instead.
     """
     from scipy.optimize import brentq
 
@@ -557,12 +566,14 @@ def compare_computed_torque(
         metrics = cache[kp][1]
         return math.inf if metrics is None else max(metrics.peak_wheel_torque)
 
-    def done(kp: float | None, reason: str | None = None) -> Comparison:
+    def done(
+        kp: float | None, reason: str | None = None, best: tuple[float, float] | None = None
+    ) -> Comparison:
         if kp is None:
-            return Comparison(None, None, None, count, reason)
+            return Comparison(None, None, None, count, reason, best)
         peak(kp, full=True)
         run, metrics, _ = cache[kp]
-        return Comparison(kp, run, metrics, count, None)
+        return Comparison(kp, run, metrics, count, None, None)
 
     # Upper end: the smallest kp whose t = 0 torque reaches the target (closed form, cheap).
     grid = np.logspace(-8, 8, 321)
@@ -586,24 +597,40 @@ def compare_computed_torque(
         return done(hi)
     if not math.isfinite(f_hi):
         return done(None, f"the computed-torque run at kp = {hi:.6g} 1/s² failed or diverged")
-    # Lower end: the peak grows at least like √kp once feedback dominates, so this guess is
-    # usually below the root; otherwise step down by 4.
-    lo = hi * min(0.5, (target_peak / (f_hi + target_peak)) ** 2)
-    f_lo = peak(lo) - target_peak
-    for _ in range(30):
-        if f_lo < 0.0:
+    # Lower end: scan down by factors of 2.  The peak is not monotone in kp (small gains leave
+    # large errors, and a large torque to correct them late), so the scan also stops once the
+    # peak has risen twice in a row: past its minimum, no smaller kp can match either.
+    upper, f_upper = hi, f_hi
+    best_kp, best_peak = hi, f_hi + target_peak
+    lo: float | None = None
+    previous = f_hi
+    rising = 0
+    kp = hi
+    for _ in range(_SCAN_STEPS):
+        kp /= 2.0
+        f_kp = peak(kp) - target_peak
+        if f_kp + target_peak < best_peak:
+            best_kp, best_peak = kp, f_kp + target_peak
+        if f_kp < 0.0:
+            lo = kp
             break
-        lo /= 4.0
-        f_lo = peak(lo) - target_peak
-    if not f_lo < 0.0:
+        rising = rising + 1 if f_kp > previous else 0
+        if rising >= 2:
+            break
+        previous = f_kp
+        upper, f_upper = kp, f_kp
+    if lo is None:
         return done(
             None,
-            f"even kp = {lo:.3g} 1/s² gives a computed-torque peak above the passive "
-            f"{target_peak:.6g} N m (feed-forward dominated)",
+            f"no kp gives the passive peak {target_peak:.6g} N m: the smallest computed-torque "
+            f"peak found (kp halved from {hi:.4g} 1/s²) is {best_peak:.6g} N m at "
+            f"kp = {best_kp:.4g} 1/s²",
+            best=(best_kp, best_peak),
         )
+    del f_upper
     try:
         u = brentq(
-            lambda u: peak(math.exp(u)) - target_peak, math.log(lo), math.log(hi),
+            lambda u: peak(math.exp(u)) - target_peak, math.log(lo), math.log(upper),
             xtol=1e-8, rtol=_MATCH_RTOL, maxiter=_MATCH_MAXITER,
         )
     except (RuntimeError, ValueError) as exc:
@@ -785,6 +812,11 @@ def _comparison_record(cmp: Comparison, passive: RunMetrics) -> dict[str, Any]:
         "kd": None,
         "evaluations": cmp.evaluations,
         "reason": cmp.reason,
+        "smallest_peak": (
+            {"kp": cmp.smallest_peak[0], "peak_wheel_torque": finite_or_none(cmp.smallest_peak[1])}
+            if cmp.smallest_peak is not None else None
+        ),
+        "passive_better": None,
     }
     if cmp.kp is None or cmp.metrics is None:
         return out
