@@ -575,22 +575,35 @@ def compare_computed_torque(
         run, metrics, _ = cache[kp]
         return Comparison(kp, run, metrics, count, None, None)
 
-    # Upper end: the smallest kp whose t = 0 torque reaches the target (closed form, cheap).
+    # Upper end: the first kp at which the t = 0 torque rises through the target, on a grid
+    # of the closed form (cheap, no simulation); the peak of a run is never below it.
     grid = np.logspace(-8, 8, 321)
     t0_peaks = np.array([torque0(float(k)) for k in grid])
-    reach = np.nonzero(t0_peaks >= target_peak)[0]
-    if reach.size == 0:
-        return done(None, "no kp up to 1e8 1/s² reaches the passive peak torque at t = 0")
-    j = int(reach[0])
-    if j == 0:
-        hi = float(grid[0])
-    else:
-        hi = math.exp(
-            brentq(
-                lambda u: torque0(math.exp(u)) - target_peak,
-                math.log(grid[j - 1]), math.log(grid[j]), xtol=1e-12,
-            )
+    below = t0_peaks < target_peak
+    if not below.any():
+        k = int(np.argmin(t0_peaks))
+        return done(
+            None,
+            f"no kp gives the passive peak {target_peak:.6g} N m: at t = 0 alone the computed-"
+            f"torque law needs at least {t0_peaks[k]:.6g} N m for every kp in [1e-8, 1e8] 1/s²",
+            best=(float(grid[k]), float(t0_peaks[k])),
         )
+    first_below = int(np.argmax(below))
+    ups = np.nonzero(~below[first_below:])[0]
+    if ups.size == 0:
+        return done(
+            None,
+            f"the computed-torque torque at t = 0 stays below the passive peak "
+            f"{target_peak:.6g} N m for every kp up to 1e8 1/s²: that peak comes from the "
+            f"feed-forward later in the run, not from the initial error",
+        )
+    j = first_below + int(ups[0])
+    hi = math.exp(
+        brentq(
+            lambda u: torque0(math.exp(u)) - target_peak,
+            math.log(grid[j - 1]), math.log(grid[j]), xtol=1e-12,
+        )
+    )
     # Full accuracy at once: when the computed-torque peak is at t = 0 this is the answer.
     f_hi = peak(hi, full=True) - target_peak
     if abs(f_hi) <= _MATCH_RTOL * target_peak:
