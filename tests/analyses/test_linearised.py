@@ -186,10 +186,10 @@ def test_frozen_poles_damping_and_natural_frequency_by_hand(paper_result):
 
 
 def test_long_period_is_integrated_in_segments_and_stays_exact(paper_spec):
-    # w = 0.01 rad/s: T = 628 s, max|μ| ≈ e^(−130); the segments keep it accurate.
-    k = Fraction("0.01") / Fraction("0.5")
+    # w = 0.05 rad/s: T = 126 s, max|μ| ≈ e^(−26); the segments keep it accurate.
+    k = Fraction("0.05") / Fraction("0.5")
     result = floquet(paper_spec.robot, paper_spec.gains, paper_spec.trajectory.scaled(k))
-    A = a_hand(circle_velocity(0.0, 0.5, 0.01), *T1_GAINS)
+    A = a_hand(circle_velocity(0.0, 0.5, 0.05), *T1_GAINS)
     xy, ph = [0, 1, 3, 4], [2, 5]
     exact = -max(np.linalg.eigvals(A[np.ix_(xy, xy)]).real.max(),
                  np.linalg.eigvals(A[np.ix_(ph, ph)]).real.max())

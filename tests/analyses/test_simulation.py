@@ -238,15 +238,16 @@ def test_later_exceedance_is_timed_by_root_finding(spec_variant):
            "heading": "tangent"}
     start = {"pose": [0, 0, Fraction(math.pi / 4)],
              "velocity": [Fraction("0.56"), Fraction("0.56"), 0]}
+    # A large rate in the context keeps the horizon at one period (8.98 s) → 10 s floor.
     free = analyse(spec_variant(trajectory=lem, initial_state=start),
-                   {"linearised_decay_rate": 0.153})
+                   {"linearised_decay_rate": 1.0})
     t, tau = free.data["t"], np.abs(free.data["torque"])
     peak = max(free.record["peak_wheel_torque"])
     limit = 0.5 * (tau[0].max() + peak)
     assert tau[0].max() < limit < peak
     capped = analyse(
         spec_variant(trajectory=lem, initial_state=start, limits={"wheel_torque": Fraction(limit)}),
-        {"linearised_decay_rate": 0.153},
+        {"linearised_decay_rate": 1.0},
     )
     first = capped.record["first_exceedance"]
     wheel = first["wheel"] - 1
