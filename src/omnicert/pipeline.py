@@ -160,9 +160,18 @@ PERIODIC_TRIGGER = 0.9
 
 
 def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, Any]) -> bool:
-    """Issue 6: common P first (cheaper); the periodic P(t) when it falls short."""
+    """Issue 6: common P first (cheaper); the periodic P(t) when it falls short.
+
+    It runs on periodic references whose common-P certificate fails, misses the requirement, or
+    certifies less than :data:`PERIODIC_TRIGGER` of the linearised truth, when no initial state
+    and no torque limit are declared; never when the requirement exceeds the truth.
+    """
     ref = spec.trajectory
     if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
+        return False
+    # Its certificates are local (no region holding a declared initial error, no torque bound
+    # yet): with either declared it could not change the verdict, and it costs seconds.
+    if spec.initial_state is not None or spec.limits is not None:
         return False
     truth = context.get("linearised_decay_rate")
     if truth is not None and truth < float(spec.requirements.min_decay_rate):

@@ -579,8 +579,12 @@ def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float)
     """
     errors = _errors(search.spec, factors)
     need = max(abs(e[5]) for e in errors)
-    b_ref = max(need, 1e-3)
-    lo = -4 * _B_STEPS_PER_OCTAVE if need == 0 else 1  # b_grid(1) > need
+    # The grid's scale: |e0,23| (b must exceed it), or a twentieth of ‖e0‖ when the initial
+    # yaw-rate error is small (the region must still hold the other components, and tiny b
+    # make the problem badly scaled).
+    scale = max(float(np.linalg.norm(e)) for e in errors)
+    b_ref = max(need, 0.05 * scale, 1e-3)
+    lo = 1 if need >= b_ref else -8  # b_grid(1) > need
     hi = 10 * _B_STEPS_PER_OCTAVE
 
     def solve(i: int) -> _sdp.SolveOutcome:
@@ -592,8 +596,13 @@ def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float)
             return search.found(out, alpha, _b_grid(b_ref, i), 1.0)
         return None
 
-    if not solve(lo).ok:
-        return None
+    # The smallest b may fail numerically (tiny b scale the problem badly): then step up an
+    # octave at a time.  "infeasible" at the smallest b is final, as feasibility only gets
+    # harder with b.
+    while not solve(lo).ok:
+        if solve(lo).status == "infeasible" or lo + _B_STEPS_PER_OCTAVE >= hi:
+            return None
+        lo += _B_STEPS_PER_OCTAVE
     top = hi if solve(hi).ok else _bisect(lambda i: solve(i).ok, lo, hi)
     for i in (lo, top):
         if (f := accept(i)) is not None:
