@@ -62,8 +62,10 @@ from omnicert.trajectory import Reference
 __all__ = [
     "FLOQUET_ATOL",
     "FLOQUET_RTOL",
+    "FROZEN_SAMPLES",
     "LINEARISED_KEYS",
     "AffineErrorMatrix",
+    "FloquetResult",
     "FrozenTimePoles",
     "LinearisedRate",
     "analyse",
@@ -98,6 +100,8 @@ _SEGMENT_EXPONENT = 5.0
 _MAX_SEGMENTS = 4096
 #: Stiffness ratio max|λ|·T above which the implicit Radau method replaces DOP853.
 _STIFF_RATIO = 2.0e4
+#: Warning categories that say nothing about the numbers (library deprecations): ignored.
+_NOT_NUMERICAL = (DeprecationWarning, PendingDeprecationWarning, FutureWarning)
 #: Frozen-time samples over one period (or window); the slowest is then refined locally.
 FROZEN_SAMPLES = 128
 #: Pieces of an aperiodic window at whose ends the transient gain ‖Φ(t, t0)‖₂ is sampled.
@@ -256,9 +260,10 @@ def _transition(
         step = sol.y[:, -1].reshape(6, 6)
         if not np.all(np.isfinite(step)):
             raise SolverFailure("transition-matrix integration produced non-finite values")
-        if caught:
+        numerical = [w for w in caught if not issubclass(w.category, _NOT_NUMERICAL)]
+        if numerical:
             raise SolverFailure(
-                f"transition-matrix integration warned: {caught[0].message}"
+                f"transition-matrix integration warned: {numerical[0].message}"
             )
         matrix = step @ matrix
         scale = float(np.abs(matrix).max())
@@ -759,6 +764,27 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
         Name ``linearised``, never sound.  ``refuted`` when α + error < 0 (unstable) or
         α + error < ``min_decay_rate``; ``failed`` when an integration fails; otherwise
         ``corroborates``.  Record keys: :data:`LINEARISED_KEYS`.
+
+    Notes
+    -----
+    Record keys (null where they do not apply):
+
+    - ``decay_rate`` α [1/s] (negative: unstable), ``method`` (module docstring),
+      ``error_estimate`` [1/s] (Floquet: difference of the rtol 1e-10 and 1e-8 runs;
+      eigenvalues: ε‖A‖κ(λ)), ``min_decay_rate`` [1/s] (the requirement it was compared with);
+    - ``period`` T [s]; ``multipliers`` μᵢ as [re, im], largest |μ| first; ``floquet_exponents``
+      ln|μᵢ|/T [1/s]; ``segments`` (pieces of the monodromy integration);
+    - ``poles`` [re, im] [1/s] of the constant (or rest-state) matrix;
+    - ``slowest_frozen_pole`` [re, im] [1/s] and ``slowest_frozen_time`` [s]; ``frozen``:
+      ``rate_min``/``rate_max`` (−max Re λ at the worst/best frozen time) [1/s],
+      ``min_damping_ratio`` [-], ``natural_frequency_min``/``_max`` [rad/s], ``unstable``,
+      ``samples``; ``frozen_vs_true``: ``agree``, ``frozen_faster`` (every frozen pole
+      decays faster than the true system: trusting them over-estimates the rate),
+      ``frozen_unstable`` (some frozen pole unstable, the system decays), ``frozen_slower``;
+    - aperiodic references: ``window`` [t0, t1] [s], ``transient_gain`` sup‖Φ(t, t0)‖₂ [-]
+      (sampled at 65 times), ``window_rate`` −ln‖Φ(t1, t0)‖₂/(t1 − t0) [1/s].
+
+    ``data`` holds the frozen-time samples (times, poles, ζ, ωₙ) for plots.
     """
     del context
     ref = spec.trajectory

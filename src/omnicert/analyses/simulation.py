@@ -103,6 +103,9 @@ ATOL = 1e-11
 #: and samples kept in ``data`` for the report's figures.
 _DENSE_POINTS = 4001
 _SERIES_POINTS = 2001
+#: Warning categories that say nothing about the numbers (library deprecations): ignored; any
+#: other warning during an integration makes the run a failure (DESIGN.md, "Solver noise").
+_NOT_NUMERICAL = (DeprecationWarning, PendingDeprecationWarning, FutureWarning)
 #: Right-hand-side evaluations after which a run is abandoned as an integration failure
 #: (about 100 s of work; a 300 s horizon of the paper's case needs about 3·10⁴).
 _MAX_EVALUATIONS = 1_000_000
@@ -320,9 +323,10 @@ def simulate(
     diverged = sol.status == 1
     finite = bool(np.all(np.isfinite(sol.y)))
     message = str(sol.message)
-    if caught and sol.status == 0:
-        message = f"{message} (warning: {caught[0].message})"
-    success = sol.status in (0, 1) and finite and not (caught and not diverged)
+    numerical = [w for w in caught if not issubclass(w.category, _NOT_NUMERICAL)]
+    if numerical and sol.status == 0:
+        message = f"{message} (warning: {numerical[0].message})"
+    success = sol.status in (0, 1) and finite and not (numerical and not diverged)
     if not finite:
         message = "the state became non-finite"
     return Run(
@@ -692,8 +696,28 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
     -------
     AnalysisResult
         Name ``simulation``, never sound.  Record keys :data:`SIMULATION_KEYS`; ``data`` holds
-        the time series of both runs (``t``, ``pose``, ``pose_ref``, ``e1``, ``e2``,
-        ``torque``, and ``ct_*`` for the computed-torque run) for the report's figures.
+        the time series of both runs (``t``, ``pose``, ``velocity``, ``pose_ref``,
+        ``velocity_ref``, ``e1``, ``e2``, ``torque``, and ``ct_*`` for the computed-torque
+        run), 2001 samples each, for the report's figures (paper Figs. 2-6).
+
+    Notes
+    -----
+    Record keys (null where they do not apply):
+
+    - ``converged`` (‖e(T_end)‖ ≤ 2% of ‖e(0)‖, or ≤ 1e-6 from zero error), ``diverged``,
+      ``final_error`` ‖e(T_end)‖ and ``initial_error`` ‖e(0)‖ [SI], ``blowup_bound`` [SI],
+      ``horizon`` T − t0 [s], ``start_on_reference`` (no initial state);
+    - ``peak_wheel_torque`` max_t |τᵢ| [N m] per wheel, ``peak_wheel`` (1-3), ``peak_time``
+      [s from the start]; ``ise_position`` [m² s], ``ise_heading`` [rad² s],
+      ``settling_time`` [s];
+    - ``wheel_torque_limit`` [N m], ``exceeds_limit``, ``first_exceedance`` {wheel, time [s]};
+    - ``comparison``: ``kp`` [1/s²], ``kd`` [1/s], the computed-torque run's
+      ``peak_wheel_torque``/``peak_wheel``/``peak_time``, ``ise_position``, ``ise_heading``
+      and ``settling_time`` as {passive, computed_torque}, ``passive_better_position``,
+      ``passive_better_heading``, ``passive_better`` (both; null when no kp matches),
+      ``matched_peak_wheel_torque`` [N m], ``evaluations`` (simulations spent), ``reason`` and
+      ``smallest_peak`` {kp, peak_wheel_torque} when no kp matches; null without an initial
+      state.
     """
     ctx = context or {}
     alpha = ctx.get("linearised_decay_rate")
