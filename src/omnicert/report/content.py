@@ -803,7 +803,8 @@ def _sound_change(
         )
     if not changes:
         changes.append("raise the damping R + K2 (the conditions need R + K2 to dominate (a/2)F)")
-    return "; ".join(c[0].upper() + c[1:] for c in changes) + "."
+    text = "; ".join(changes)
+    return text[0].upper() + text[1:] + "."
 
 
 # ---- everything ----------------------------------------------------------------------------

@@ -82,13 +82,13 @@
 // ---- evidence -------------------------------------------------------------------------------
 = 1. Evidence
 #table(
-  columns: (28mm, 11mm, 25mm, 31mm, 1fr),
+  columns: (28mm, 11mm, 23mm, 34mm, 1fr),
   fill: (_, y) => if y == 0 { soft },
   table.header(..("analysis", "sound", "result", "margin", "reason").map(h => strong(h))),
   ..c.evidence.map(r => (
     [#strong(r.analysis) \ #text(7pt, fill: muted, r.method)],
     [#r.sound],
-    text(weight: "bold", fill: status-colour(r.status), r.result),
+    text(8pt, weight: "bold", fill: status-colour(r.status), r.result),
     [#r.margin],
     text(7.6pt, r.reason),
   )).flatten(),
