@@ -152,6 +152,18 @@ def test_floquet_equals_the_exact_block_eigenvalues_on_the_circle(paper_spec, w)
     )
 
 
+@pytest.mark.parametrize(
+    ("w", "mu", "half_digit"),
+    [("0.2", 9.8e-5, 0.05e-5), ("1", 0.469, 5e-4), ("3", 0.946, 5e-4), ("10", 0.998, 5e-4)],
+)
+def test_largest_multipliers_match_the_audit(paper_spec, w, mu, half_digit):
+    # math-audit Task 5, "What is actually true": the largest Floquet multipliers on the
+    # circle, printed to 2-3 digits (tolerance: half a unit of the last printed digit).
+    k = Fraction(w) / Fraction("0.5")
+    result = floquet(paper_spec.robot, paper_spec.gains, paper_spec.trajectory.scaled(k))
+    assert abs(np.abs(result.multipliers).max() - mu) <= half_digit
+
+
 def test_paper_case_record(paper_result):
     r = paper_result
     assert r.name == "linearised" and not r.sound
