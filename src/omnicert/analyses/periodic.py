@@ -79,8 +79,9 @@ Point = tuple[Fraction, Fraction, Fraction]
 
 XY = (0, 1, 3, 4)
 PHI = (2, 5)
-#: Margin m of every LMI of the search, in the units of P (P ⪰ I).
-MARGIN = 1e-7
+#: Margin m of every LMI of the search, in the units of P (P ⪰ I): 10⁴× the solver's
+#: tolerance so that rounded solutions stay strictly feasible; it costs < 1e-5 1/s of rate.
+MARGIN = 1e-5
 #: Rounding of solver floats to dyadic rationals before the exact proof.
 _ROUND_BITS = 48
 #: Pieces of each interval's acceleration enclosure (their union is the interval's range).
@@ -413,6 +414,76 @@ def _solve_reduced(
     return _ReducedSolution(alpha, Pv, Yv, seconds), status, seconds
 
 
+def _solve_full(
+    spec: Spec, chord: ChordData, alpha: float, b: float
+) -> tuple[tuple[np.ndarray, np.ndarray] | None, str, float]:
+    """The periodic LMI of the whole 6-dimensional error system (general path).
+
+    Per interval and end: the yaw remainder (and the e23 interval) at its two vertices, and the
+    planar remainder as a disc of radius ρ = ‖(δ1, δ2)‖ through the S-procedure of
+    :mod:`omnicert.analyses._sdp` (an 8×8 block with its own multiplier μ); plus Y ⪰ mI,
+    Y + F2 ⪰ mI and P_k ⪰ I.  The disc holds the remainder box, so the box-vertex conditions
+    that :func:`verify_periodic` proves follow from these.
+    """
+    n = chord.n
+    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
+    A_pts = error_matrix(spec.robot, spec.gains, pts)
+    A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
+    A3 = error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0])) - A0
+    g = float(spec.robot.a / spec.robot.d1)
+    B = np.zeros((6, 2))
+    B[4, 0] = g
+    B[3, 1] = -g
+    top = np.hstack([np.eye(6), np.zeros((6, 2))])  # 6×8: embeds a 6×6 block at the top left
+    bottom = np.hstack([np.zeros((2, 6)), np.eye(2)])  # 2×8
+    e5 = np.zeros((1, 8))
+    e5[0, 5] = 1.0 / np.sqrt(2.0)
+    e6 = np.zeros((1, 8))
+    e6[0, 6] = 1.0 / np.sqrt(2.0)
+    e7 = np.zeros((1, 8))
+    e7[0, 7] = 1.0 / np.sqrt(2.0)
+    I6, half6 = np.eye(6), 0.5 * np.eye(6)
+    pr = ConicLmiProblem.empty()
+    P = [pr.matrix(6) for _ in range(n)]
+    Y = [pr.matrix(6) for _ in range(n)]
+    mu = [[pr.matrix(1) for _ in range(4)] for _ in range(n)]
+    const8 = np.zeros((8, 8))
+    const8[:6, :6] = -MARGIN * I6
+    for k in range(n):
+        pr.minimise_trace(P[k], 1.0 / n)
+        pr.lmi(-I6, [(P[k], half6, I6)])
+        k1 = (k + 1) % n
+        dA = A_pts[k + 1] - A_pts[k]
+        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6)])
+        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6), (P[k1], dA, I6), (P[k], -dA, I6)])
+        inv_h = float(chord.inv_h[k])
+        d = [float(x) for x in chord.remainders[k]]
+        rho = float(np.hypot(d[0], d[1]))
+        r3 = d[2] + b
+        j = 0
+        for end, Pe in ((0, P[k]), (1, P[k1])):
+            Ae = A_pts[k + end]
+            for sign in (-1.0, 1.0):
+                Ar = Ae + sign * r3 * A3
+                # −[[ΔP/h + ArᵀPe + PeAr + 2αPe + ¼Y + μCᵀC + mI, ρPeB], [ρBᵀPe, −μI]] ⪰ 0
+                terms = [
+                    (P[k1], -0.5 * inv_h * top, top),
+                    (P[k], 0.5 * inv_h * top, top),
+                    (Y[k], -0.125 * top, top),
+                    (Pe, -(Ar + alpha * I6) @ top, top),
+                    (Pe, top, -rho * B @ bottom),
+                    (mu[k][j], -e5, e5),
+                    (mu[k][j], e6, e6),
+                    (mu[k][j], e7, e7),
+                ]
+                pr.lmi(const8, terms)
+                j += 1
+    status, x, seconds = pr.solve()
+    if x is None:
+        return None, status, seconds
+    return (np.array([pr.value(x, v) for v in P]), np.array([pr.value(x, v) for v in Y])), status, seconds
+
+
 def _phi_lyapunov(spec: Spec, alpha: float) -> np.ndarray | None:
     """A constant P_φ ≻ 0 with A_φᵀP_φ + P_φA_φ + 2αP_φ ≺ 0 (Lyapunov equation), or None."""
     from scipy.linalg import solve_continuous_lyapunov
@@ -564,6 +635,50 @@ def _tightness(
     return out
 
 
+def _stage(
+    spec: Spec, chord: ChordData, lo: float, hi: float, steps: int, log: SearchLog, deadline: float
+) -> tuple[PeriodicCertificate | None, Any, float, str]:
+    """Bisect α on one grid and prove the best solution; (certificate, solution, α, failure)."""
+    cascade = decoupled(spec)
+    best_sol: Any = None
+    best_alpha = lo
+    failure = "no feasible rate"
+    for _ in range(steps):
+        if time.perf_counter() > deadline:
+            break
+        mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
+        if cascade:
+            sol, status, secs = _solve_reduced(spec, chord, mid, 0.0)
+        else:
+            sol, status, secs = _solve_full(spec, chord, mid, 0.0)
+        log.solves += 1
+        log.solver_seconds += secs
+        if sol is not None and not cascade:
+            # An "AlmostSolved" answer must still satisfy the conditions it will be proved on.
+            P_f, Y_f = sol
+            if not _float_conditions_hold(spec, chord, list(P_f), list(Y_f), mid, 0.0):
+                sol, status = None, f"{status}, conditions violated"
+        if sol is not None:
+            lo, best_sol, best_alpha = mid, sol, mid
+        else:
+            hi = mid
+            failure = f"solver status {status}"
+    if best_sol is None:
+        return None, None, lo, failure
+    if cascade:
+        P_phi = _phi_lyapunov(spec, best_alpha)
+        asm = _assemble(spec, chord, best_sol, P_phi, 0.0) if P_phi is not None else None
+        if asm is None:
+            return None, best_sol, best_alpha, "the cascade assembly failed"
+        P_full, Y_full = asm
+    else:
+        P_full, Y_full = list(best_sol[0]), list(best_sol[1])
+    cert = _prove_assembled(spec, chord, P_full, Y_full, best_alpha, Fraction(0), None)
+    if isinstance(cert, str):
+        return None, best_sol, best_alpha, f"exact verification failed: {cert}"
+    return cert, best_sol, best_alpha, ""
+
+
 def search_local_rate(
     spec: Spec,
     upper: float | None = None,
@@ -573,69 +688,34 @@ def search_local_rate(
     time_budget: float = TIME_BUDGET,
     target_fraction: float = 0.97,
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
-    """Adaptive search for the largest local periodic rate (cascade path), proved exactly.
+    """Adaptive search for the largest local periodic rate, proved exactly.
 
     Starts from a uniform grid, bisects α (bracketed by ``upper``, e.g. the Floquet rate, when
     known), then refines the intervals whose conditions are tight at a higher rate, keeping the
     proved rate as the next lower bracket (a certificate on a grid stays one on its refinement:
-    boxes only shrink).  Stops when the rate improves by less than 0.5 %, reaches
-    ``target_fraction`` of ``upper``, or the size or time budget is spent.
+    every interval's data only shrinks).  Stops when the rate improves by less than 0.5 %,
+    reaches ``target_fraction`` of ``upper``, or the size or time budget is spent.  Uses the
+    cascade path when the gains allow it (module docstring), else the full 6-dimensional LMI.
     """
     t_start = time.perf_counter()
+    deadline = t_start + time_budget
     log = SearchLog([])
     ref = spec.trajectory
-    if not decoupled(spec):
-        return (
-            None,
-            log,
-            "the gains couple the φ row to the (x, y) rows (only the cascade path is built)",
-        )
-    phi_rate = -float(
-        np.max(
-            np.linalg.eigvals(
-                error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
-            ).real
-        )
-    )
-    hi = min(upper if upper is not None else math.inf, phi_rate * 0.999)
-    if not math.isfinite(hi):
-        hi = phi_rate * 0.999
+    cascade = decoupled(spec)
+    hi = upper if upper is not None and upper > 0 else 10.0
+    if cascade:
+        phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
+        hi = min(hi, -0.999 * float(np.max(np.linalg.eigvals(phi).real)))
     phases = tuple(Fraction(k, start_intervals) for k in range(start_intervals + 1))
     best: PeriodicCertificate | None = None
     lo = 0.0
     failure = "no feasible rate"
     while True:
         chord = chord_data(ref, phases)
-        stage_lo, stage_hi = lo, hi
-        sol_best: _ReducedSolution | None = None
-        for _ in range(7 if best is None else 5):
-            if time.perf_counter() - t_start > time_budget:
-                break
-            mid = (
-                0.5 * (stage_lo + stage_hi) if stage_lo > 0 or best is not None else 0.5 * stage_hi
-            )
-            sol, status, secs = _solve_reduced(spec, chord, mid, 0.0)
-            log.solves += 1
-            log.solver_seconds += secs
-            if sol is not None:
-                stage_lo, sol_best = mid, sol
-            else:
-                stage_hi = mid
-                failure = f"solver status {status}"
-        proved: PeriodicCertificate | None = None
-        if sol_best is not None:
-            P_phi = _phi_lyapunov(spec, sol_best.alpha)
-            asm = _assemble(spec, chord, sol_best, P_phi, 0.0) if P_phi is not None else None
-            if asm is not None:
-                cert = _prove_assembled(
-                    spec, chord, asm[0], asm[1], sol_best.alpha, Fraction(0), None
-                )
-                if isinstance(cert, PeriodicCertificate):
-                    proved = cert
-                else:
-                    failure = f"exact verification failed: {cert}"
-            else:
-                failure = "the cascade assembly failed"
+        proved, sol, stage_alpha, why = _stage(
+            spec, chord, lo, hi, 7 if best is None else 5, log, deadline
+        )
+        failure = why or failure
         log.stages.append(
             {
                 "intervals": chord.n,
@@ -652,19 +732,14 @@ def search_local_rate(
         if (
             not improved
             or chord.n * 2 > max_intervals
-            or time.perf_counter() - t_start > time_budget
-            or (
-                upper is not None
-                and best is not None
-                and float(best.alpha) >= target_fraction * upper
-            )
+            or time.perf_counter() > deadline
+            or (upper is not None and best is not None and float(best.alpha) >= target_fraction * upper)
         ):
             break
-        tight = (
-            _tightness(spec, chord, sol_best, min(hi, 1.02 * stage_lo), 0.0)
-            if sol_best
-            else [True] * chord.n
-        )
+        if cascade and sol is not None:
+            tight = _tightness(spec, chord, sol, min(hi, 1.02 * stage_alpha), 0.0)
+        else:
+            tight = [True] * chord.n
         if sum(tight) == 0 or sum(tight) > 0.6 * chord.n:
             tight = [True] * chord.n
         phases = _refine(phases, tight)
@@ -691,6 +766,11 @@ def _float_conditions_hold(
     for k in range(n):
         P0, P1 = P[k], P[(k + 1) % n]
         dP = P1 - P0
+        dA = A_pts[k + 1] - A_pts[k]
+        if np.linalg.eigvalsh(P0)[0] <= 0 or np.linalg.eigvalsh(Y[k])[0] <= 0:
+            return False
+        if np.linalg.eigvalsh(Y[k] + dA.T @ dP + dP @ dA)[0] <= 0:
+            return False
         d = [float(x) for x in chord.remainders[k]]
         r3 = d[2] + b
         for end, Pe in ((0, P0), (1, P1)):
