@@ -284,3 +284,24 @@ def test_a_saved_result_without_figure_data_still_renders(example_doc, tmp_path)
     doc = json.loads(json.dumps({k: v for k, v in example_doc.items() if k != "figure_data"}))
     text, _pages = pdf_text(_render(doc, tmp_path, ".pdf"))
     assert "CERTIFIED" in text and "no figure data" in text
+
+
+def test_report_format_from_the_suffix():
+    assert omnicert.report.report_format("a/b.PDF") == "pdf"
+    assert omnicert.report.report_format("b.htm") == "html"
+    with pytest.raises(InputError, match=r"out\.txt: unknown report format"):
+        omnicert.report.report_format("out.txt")
+
+
+def test_importing_the_report_package_is_light():
+    # matplotlib, Jinja2 and Typst are imported only when a report is drawn.
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, omnicert.report; "
+        "print(sorted(m for m in ('matplotlib', 'jinja2', 'typst') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                         text=True)
+    assert out.stdout.strip() == "[]"

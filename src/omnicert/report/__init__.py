@@ -36,6 +36,7 @@ __all__ = [
     "render_bytes",
     "render_report",
     "render_reports",
+    "report_format",
 ]
 
 #: Report formats by file suffix.
@@ -44,7 +45,16 @@ FORMATS: Mapping[str, str] = {".html": "html", ".htm": "html", ".pdf": "pdf"}
 _VERDICTS = ("certified", "not_certified", "refuted", "internal_error")
 
 
-def _format_of(path: str | Path) -> str:
+def report_format(path: str | Path) -> str:
+    """Return the report format of ``path`` from its suffix: ``"html"`` or ``"pdf"``.
+
+    The CLI calls it before solving, so that a bad ``--report`` name fails fast.
+
+    Raises
+    ------
+    InputError
+        For any other suffix.
+    """
     suffix = Path(path).suffix.lower()
     if suffix not in FORMATS:
         raise InputError(
@@ -176,7 +186,7 @@ def render_reports(
     from omnicert.files import write_atomic
     from omnicert.report.figures import render_figures
 
-    kinds = [_format_of(p) for p in paths]
+    kinds = [report_format(p) for p in paths]
     _check_document(document)
     epoch = _epoch(generated)
     figures = render_figures(document)

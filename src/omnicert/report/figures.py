@@ -17,7 +17,7 @@ import math
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from omnicert.report.content import NOT_RUN, fmt, spec_of
 
@@ -582,7 +582,7 @@ _MARGINS: Mapping[str, Mapping[str, float]] = {
     "detp": {"left": 0.1, "right": 0.99, "bottom": 0.15, "top": 0.92, "wspace": 0.25},
     "speed_margins": {"left": 0.25, "right": 0.97, "bottom": 0.17, "top": 0.97},
     "decay_rate": {"left": 0.08, "right": 0.98, "bottom": 0.15, "top": 0.97},
-    "region": {"left": 0.09, "right": 0.99, "bottom": 0.3, "top": 0.97, "wspace": 0.25},
+    "region": {"left": 0.09, "right": 0.99, "bottom": 0.3, "top": 0.93, "wspace": 0.25},
 }
 
 _Builder = Callable[[Mapping[str, Any], "Figure"], str]
@@ -633,7 +633,8 @@ def render_figures(document: Mapping[str, Any]) -> tuple[RenderedFigure, ...]:
     from matplotlib.figure import Figure
 
     out = []
-    with matplotlib.rc_context(dict(_RC)):  # type: ignore[arg-type]
+    # rc_context's stub types the keys as a Literal of every rcParam: pass the dict as Any.
+    with matplotlib.rc_context(cast(Any, dict(_RC))):
         for number, key in enumerate(FIGURE_KEYS, start=1):
             title, size, build = _BUILDERS[key]
             fig = Figure(figsize=size)
