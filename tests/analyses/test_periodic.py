@@ -10,11 +10,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from support import DROP, make_spec
 from omnicert.analyses import lmi, periodic
 from omnicert.certificate import read_certificate, verify_document
 from omnicert.load import load_spec, spec_from_document
 from omnicert.pipeline import check
+from support import DROP, make_spec
 
 ROOT = Path(__file__).resolve().parents[2]
 LEMNISCATE = ROOT / "certificates" / "lemniscate-table1"
@@ -113,15 +113,56 @@ def test_floquet_below_requirement_is_never_certified() -> None:
     assert result.analysis("lmi").status.value != "certified"  # type: ignore[union-attr]
 
 
-def test_coupled_gains_are_refused_by_the_cascade_path() -> None:
-    spec = make_spec(
-        gains={
-            "K1": [[200, 0, 20], [0, 200, 0], [20, 0, 200]],
-            "K2": [200, 200, 100],
-            "R": [200, 200, 30],
-        },
-        trajectory={"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7")},
-        initial_state=DROP,
+# ---------------------------------------------------------------------------------------------
+# Coupled gains: no common P exists, the periodic P(t) certifies (issue 6)
+# ---------------------------------------------------------------------------------------------
+
+COUPLED = ROOT / "certificates" / "coupled-circle"
+
+
+def _hand_matrix(spec: Any, s: np.ndarray) -> np.ndarray:
+    """A(s) from the audit's item 6, built here with numpy (not omnicert's error_dynamics)."""
+    K1, K2, R = (np.array(m, dtype=float) for m in spec.gains.as_float())
+    a = float(spec.robot.a)
+    D = np.diag([float(spec.robot.d1), float(spec.robot.d1), float(spec.robot.d3)])
+    G = np.array([[0, -s[2], -s[1]], [s[2], 0, s[0]], [0, 0, 0]])
+    Di = np.linalg.inv(D)
+    return np.block(
+        [[np.zeros((3, 3)), np.eye(3)], [-Di @ (np.eye(3) + K1), -Di @ (R + K2 - a * G)]]
     )
-    cert, _, why = periodic.search_local_rate(spec, FLOQUET)
-    assert cert is None and "couple" in why
+
+
+def test_coupled_case_has_no_common_P_but_is_stable_and_periodically_certified() -> None:
+    spec = load_spec(COUPLED / "gains.yaml")
+    radius, w = 2.0, 0.3
+    T = 2 * np.pi / w
+
+    def velocity(t: float) -> np.ndarray:
+        return np.array([-radius * w * np.sin(w * t), radius * w * np.cos(w * t), 0.0])
+
+    # Some frozen-time matrix is unstable: no V = eᵀPe can decrease along it.
+    frozen = max(
+        np.linalg.eigvals(_hand_matrix(spec, velocity(t))).real.max()
+        for t in np.linspace(0, T, 361)
+    )
+    assert frozen > 0.04
+    assert lmi.local_decay_rate(spec) is None
+    # The time-varying system decays: an RK4 monodromy of the hand-built A(t).
+    steps = 4000
+    h = T / steps
+    Phi = np.eye(6)
+    for i in range(steps):
+        t = i * h
+        k1 = _hand_matrix(spec, velocity(t)) @ Phi
+        k2 = _hand_matrix(spec, velocity(t + h / 2)) @ (Phi + h / 2 * k1)
+        k3 = _hand_matrix(spec, velocity(t + h / 2)) @ (Phi + h / 2 * k2)
+        k4 = _hand_matrix(spec, velocity(t + h)) @ (Phi + h * k3)
+        Phi = Phi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    floquet = -np.log(np.abs(np.linalg.eigvals(Phi)).max()) / T
+    assert floquet == pytest.approx(0.0627262, rel=1e-4)
+    # The committed periodic certificate proves a positive rate below the truth, exactly.
+    doc = read_certificate(COUPLED / "certificate.json")
+    result = verify(doc, spec)
+    assert result.valid, result.reason
+    alpha = float(Fraction(doc["claim"]["decay_rate"]))
+    assert 0.5 * floquet < alpha < floquet
