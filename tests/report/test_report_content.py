@@ -185,3 +185,24 @@ def test_every_character_is_in_the_report_font(example_doc, refuted_doc, hostile
     for doc in (example_doc, refuted_doc, hostile_doc):
         text = json.dumps(build_content(doc, "DATE").to_data(), ensure_ascii=False)
         assert {ch for ch in text if ord(ch) not in cmap} == set()
+
+
+def _with_limit(doc: dict[str, Any], limit: str) -> dict[str, Any]:
+    out = copy.deepcopy(doc)
+    spec = json.loads(out["spec"])
+    spec["limits"] = {"wheel_torque": limit}
+    out["spec"] = json.dumps(spec)
+    return out
+
+
+def test_limits_say_whether_a_torque_limit_is_certified(example_doc):
+    bound = max(example_doc["analyses"]["lmi"]["certified_peak_wheel_torque"])
+    peak = max(example_doc["analyses"]["simulation"]["peak_wheel_torque"])
+    roomy = build_content(_with_limit(example_doc, str(round(2 * bound))), "DATE")
+    assert any(f"the LMI (common P) analysis bounds every |τ_i| over Ω by {bound:.4g} N m"
+               in r.condition for r in roomy.remedies)
+    # Between the simulated peak and the certified bound: nothing certifies the limit.
+    tight = build_content(_with_limit(example_doc, str(round((peak + bound) / 2))), "DATE")
+    line = next(r.condition for r in tight.remedies if "Wheel torque limit" in r.condition)
+    assert "no certifying analysis bounds the torque within it" in line
+    assert f"peak {peak:.4g} N m" in line and "cannot certify" in line

@@ -529,6 +529,30 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
         "The linearised check and the simulation can refute or corroborate, never certify; "
         "the paper's test is shown but never counts.",
     ]
+    limit = _wheel_limit(document)
+    certs = _certifying(document)
+    if limit is not None and certs:
+        bounds = [
+            (k, max(r["certified_peak_wheel_torque"])) for k, r in certs
+            if r.get("certified_peak_wheel_torque")
+        ]
+        within = [(k, b) for k, b in bounds if b <= limit]
+        if within:
+            key, bound = min(within, key=lambda kb: kb[1])
+            out.append(
+                f"Wheel torque limit {fmt(limit)} N m: the {_label(key)} analysis bounds every "
+                f"|τ_i| over Ω by {fmt(bound)} N m."
+            )
+        else:
+            sim = _analyses(document).get("simulation") or {}
+            peak = sim.get("peak_wheel_torque")
+            out.append(
+                f"Wheel torque limit {fmt(limit)} N m: no certifying analysis bounds the torque "
+                "within it over Ω; only the simulation checks it"
+                + (f" (peak {fmt(max(peak))} N m from the declared initial state)" if peak
+                   else "")
+                + ", and a simulation cannot certify."
+            )
     lin = _analyses(document).get("linearised") or {}
     lmi = _analyses(document).get("lmi") or {}
     if lin.get("decay_rate") is not None and lmi.get("decay_rate") is not None:
