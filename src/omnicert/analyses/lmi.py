@@ -569,8 +569,13 @@ def _errors(spec: Spec, factors: Sequence[Fraction]) -> list[np.ndarray]:
     return out
 
 
-def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:
+def _region_exists(
+    search: _Search, factors: tuple[Fraction, ...], alpha: float, hint: Fraction | None = None
+) -> _Found | None:
     """Find b on its grid whose region certificate at α holds the initial errors, if any.
+
+    ``hint`` (a b that worked nearby, e.g. at the declared speed) is tried first: one solve
+    when it works.
 
     Feasibility of the region problem is monotone in b (a wider yaw-rate interval makes every
     piece's condition harder), so the largest feasible grid b is found by bisection; the value
@@ -578,6 +583,14 @@ def _region_exists(search: _Search, factors: tuple[Fraction, ...], alpha: float)
     the grid, stopping at the first b whose value is ≤ 1 − slack.
     """
     errors = _errors(search.spec, factors)
+    if hint is not None:
+        # Scale the hint with the initial yaw-rate error, which grows with the speed factor.
+        base = _errors(search.spec, (Fraction(1),))
+        ratio = max(abs(e[5]) for e in errors) / max(abs(base[0][5]), 1e-12) if base else 1.0
+        hint = Fraction(float(hint) * max(1.0, ratio)).limit_denominator(1 << 30)
+        out = search.region(factors, hint, alpha)
+        if out.ok and out.value is not None and out.value <= 1.0 - _INSIDE_SLACK:
+            return search.found(out, alpha, hint, 1.0)
     need = max(abs(e[5]) for e in errors)
     # The grid's scale: |e0,23| (b must exceed it), or a twentieth of ‖e0‖ when the initial
     # yaw-rate error is small (the region must still hold the other components, and tiny b
@@ -754,13 +767,15 @@ def _speed_factor(i: int, below: bool) -> Fraction:
     return Fraction(SPEED_CAP ** (i / SPEED_GRID)).limit_denominator(1 << 20)
 
 
-def _claim_holds(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:
+def _claim_holds(
+    search: _Search, factors: tuple[Fraction, ...], alpha: float, hint: Fraction | None = None
+) -> _Found | None:
     """The declared claim at rate α over the factors.
 
     With a region holding the initial errors when an initial state is declared, else local.
     """
     if search.spec.initial_state is not None:
-        return _region_exists(search, factors, alpha)
+        return _region_exists(search, factors, alpha, hint)
     out = search.rate(factors, Fraction(0), alpha)
     return search.found(out, alpha, Fraction(0), None) if out.ok else None
 
@@ -770,6 +785,7 @@ def _speed_margin(
     holds_at_one: bool,
     alpha_req: float,
     torque_ok: Callable[[CommonCertificate], bool],
+    hint: Fraction | None = None,
 ) -> tuple[Fraction, bool, CommonCertificate | None]:
     """Largest grid factor k whose claim (with requirements) is proved on [1, k] (or [0, k])."""
     below = not holds_at_one
@@ -782,7 +798,7 @@ def _speed_margin(
     def proved(i: int) -> CommonCertificate | None:
         if i not in proofs:
             f = factors_of(i)
-            found = _claim_holds(search, f, alpha_req)
+            found = _claim_holds(search, f, alpha_req, hint)
             cert = None if found is None else _prove(search, f, found)
             proofs[i] = cert if isinstance(cert, CommonCertificate) and torque_ok(cert) else None
         return proofs[i]
@@ -914,7 +930,8 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
                 f"certified torque bound {float(cert.torque_bound):.4g} N m over Ω exceeds the "
                 f"limit {float(limit):g} N m"
             )
-    margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, torque_ok)
+    hint = cert.e23_bound if cert is not None and cert.e23_bound > 0 else None
+    margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, torque_ok, hint)
     record.update(
         speed_margin=float(margin),
         speed_margin_capped=capped,
