@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from report_support import COMMITTED
 
 from omnicert.report.figures import FIGURE_KEYS, region_ellipse, region_section, render_figures
 
@@ -143,3 +144,23 @@ def test_a_missing_lmi_leaves_the_region_out_and_the_truth_in(example_doc):
 def test_figures_are_deterministic(example_doc, example_figures):
     again = render_figures(example_doc)
     assert [f.svg for f in again] == [f.svg for f in example_figures]
+
+
+def test_drawing_leaves_no_global_matplotlib_state(example_doc):
+    # rcParams are restored, and pyplot (with its global figure manager) is never imported.
+    import subprocess
+    import sys
+
+    code = (
+        "import json, sys, matplotlib\n"
+        "from omnicert.report import read_result\n"
+        "from omnicert.report.figures import render_figures\n"
+        # Reading rcParams['backend'] would itself import pyplot: leave that key out.
+        "rc = lambda: {k: matplotlib.rcParams[k] for k in matplotlib.rcParams if k != 'backend'}\n"
+        "before = rc()\n"
+        f"render_figures(read_result({str(COMMITTED)!r}))\n"
+        "print('pyplot' if 'matplotlib.pyplot' in sys.modules else 'no-pyplot', rc() == before)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                         text=True)
+    assert out.stdout.split() == ["no-pyplot", "True"]

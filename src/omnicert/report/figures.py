@@ -630,6 +630,7 @@ def render_figures(document: Mapping[str, Any]) -> tuple[RenderedFigure, ...]:
     whose data is missing has ``svg=None`` and says why in ``missing``.
     """
     import matplotlib
+    from matplotlib.backends.backend_svg import FigureCanvasSVG
     from matplotlib.figure import Figure
 
     out = []
@@ -638,6 +639,7 @@ def render_figures(document: Mapping[str, Any]) -> tuple[RenderedFigure, ...]:
         for number, key in enumerate(FIGURE_KEYS, start=1):
             title, size, build = _BUILDERS[key]
             fig = Figure(figsize=size)
+            FigureCanvasSVG(fig)  # the SVG backend, explicitly; pyplot is never imported
             fig.subplots_adjust(**_MARGINS[key])
             try:
                 caption = build(document, fig)
