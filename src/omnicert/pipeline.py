@@ -233,6 +233,13 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
                 verified="exact",
                 min_pivot=periodic.record.get("min_pivot"),
             )
+            if common.status is not Status.CERTIFIED:
+                # The periodic certificate holds at the declared speed; faster speeds are not
+                # searched by that method (its P(t) is tied to the period), so the margin it
+                # proves is exactly 1.
+                rec["speed_margin"] = 1.0
+                rec["speed_margin_capped"] = False
+                rec["speed_margin_method"] = "periodic (declared speed only)"
             margin = periodic.margin
     return AnalysisResult(
         name="lmi",
