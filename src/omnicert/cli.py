@@ -77,6 +77,46 @@ def _build_parser() -> argparse.ArgumentParser:
     v.add_argument("--spec", help="the gains.yaml it must be about (default: the one it stores)")
     v.add_argument("--format", choices=("text", "json"), default="text")
 
+    w = sub.add_parser(
+        "sweep",
+        help="check a grid of variants of a gains.yaml (maps of verdict, rate, speed margin)",
+        description=(
+            "Vary numeric fields of FILE over a cartesian grid and check every point. "
+            "PATH is a dotted path into the file: gains.K2[0] (one entry of a diagonal gain), "
+            "gains.K2[0][1] (both symmetric entries of a full gain), gains.K2* (scale the whole "
+            "gain), trajectory.angular_rate, robot.mass, requirements.min_decay_rate, ... "
+            "VALUES is lo:hi:n (n exact rationals lo + i(hi-lo)/(n-1)), lo:hi:n:log, or a list "
+            "a,b,c. Every point is validated before any work starts. Writes rows.jsonl (the "
+            "journal), rows.parquet, rows.csv, sweep.json and report.html into the folder. "
+            "Exit: 0 every point certified, 1 some point refuted, 2 input error, 3 otherwise, "
+            "4 internal error; 130 when interrupted (continue with --resume)."
+        ),
+    )
+    w.add_argument("file", help="the gains.yaml to vary")
+    w.add_argument(
+        "--vary", action="append", required=True, metavar="PATH=VALUES",
+        help="an axis of the grid (repeat for more axes; the first varies slowest)",
+    )
+    w.add_argument("--output", "-o", required=True, metavar="DIR", help="the output folder")
+    w.add_argument(
+        "--metric", choices=("verdict", "full"), default="verdict",
+        help="verdict: one exactly verified LMI solve at the required rate per point "
+        "(default); full: omnicert check's certified rate and speed margin",
+    )
+    w.add_argument(
+        "--jobs", "-j", type=int, default=None, help="local worker processes (default: all cores)"
+    )
+    w.add_argument(
+        "--dask", metavar="ADDRESS", default=None,
+        help="run on a Dask cluster: tcp://host:port, or 'local' for a local cluster "
+        "(needs the omnicert[cluster] extra)",
+    )
+    w.add_argument(
+        "--resume", action="store_true",
+        help="continue the sweep in DIR; recompute nothing it holds",
+    )
+    w.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+
     sub.add_parser("schema", help="print the JSON Schema of gains.yaml")
     return parser
 
@@ -195,7 +235,44 @@ def _cmd_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-_COMMANDS = {"check": _cmd_check, "verify": _cmd_verify, "schema": _cmd_schema}
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from omnicert import sweep
+
+    if args.jobs is not None and args.jobs < 1:
+        raise InputError("--jobs", None, None, "", f"{args.jobs} workers", "a whole number ≥ 1")
+    plan = sweep.plan_sweep(args.file, args.vary, args.metric)
+    workers = args.jobs or os.cpu_count() or 1
+    if args.dask:
+        executor: sweep.Executor = sweep.dask_executor(args.dask, workers)
+    else:
+        executor = sweep.JoblibExecutor(workers)
+    try:
+        with sweep.interrupt_on_sigterm(), sweep.progress_display(not args.quiet) as bar:
+            outcome = sweep.run_sweep(
+                plan, args.output, executor=executor, resume=args.resume, progress=bar
+            )
+    except sweep.SweepInterrupted as exc:
+        sys.stderr.write(
+            f"omnicert: sweep interrupted after {exc.done} of {exc.total} points; "
+            f"continue with: omnicert sweep ... -o {exc.folder} --resume\n"
+        )
+        return 130
+    counts = ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in outcome.counts.items() if n)
+    shape = " x ".join(str(n) for n in plan.shape)
+    sys.stdout.write(
+        f"omnicert {__version__}: sweep of {plan.size} points ({shape}) of {plan.file}, "
+        f"metric {plan.metric}\n"
+        f"{counts}; {outcome.computed} computed in {outcome.seconds:.3g} s\n"
+        f"wrote {os.path.join(outcome.folder, sweep.FILES['parquet'])}, "
+        f"{sweep.FILES['csv']}, {sweep.FILES['meta']}, {sweep.FILES['report']}\n"
+        f"EXIT {outcome.exit_code}\n"
+    )
+    return outcome.exit_code
+
+
+_COMMANDS = {
+    "check": _cmd_check, "verify": _cmd_verify, "schema": _cmd_schema, "sweep": _cmd_sweep,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
