@@ -23,17 +23,13 @@ from typing import Any
 from flint import fmpq, fmpq_mat
 
 from omnicert import __version__
-from omnicert.analyses.lmi import (
-    CommonCertificate,
-    VelocitySet,
-    certified_torque_bound,
-    verify_common,
-)
+from omnicert.analyses.lmi import CommonCertificate, VelocitySet, verify_common
 from omnicert.analyses.periodic import PeriodicCertificate, chord_data, verify_periodic
 from omnicert.errors import InputError
 from omnicert.exact import polytope_vertices
 from omnicert.files import write_atomic
 from omnicert.spec import Spec
+from omnicert.torque_bound import certified_torque_bound
 
 __all__ = [
     "CERTIFICATE_KIND",

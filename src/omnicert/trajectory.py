@@ -74,6 +74,11 @@ class ReferenceSample:
     acceleration: np.ndarray
 
 
+# Balls are squared by multiplication, never with ``**``: python-flint's arb power goes through
+# exp/log and returns NaN for a ball whose midpoint is exactly 0 (e.g. the difference of two
+# equal balls).
+
+
 def arb_interval(lo: Fraction, hi: Fraction) -> arb:
     """Return a ball containing the closed rational interval [lo, hi]."""
     return arb_from_fraction(lo).union(arb_from_fraction(hi))
@@ -154,7 +159,7 @@ class Reference(ABC):
         def sq(channels: tuple[int, ...]) -> tuple[Callable[[arb], arb], Callable[[arb], arb]]:
             def value(t: arb) -> arb:
                 v = self.velocity_ball(t)
-                return sum((v[i] ** 2 for i in channels), arb(0))
+                return sum((v[i] * v[i] for i in channels), arb(0))
 
             def slope(t: arb) -> arb:
                 v, acc = self.velocity_ball(t), self.acceleration_ball(t)
@@ -637,7 +642,7 @@ class Lemniscate(Reference):
         u = w * t
         cu, c2u = u.cos(), (2 * u).cos()
         if self.heading == "tangent":
-            yaw = -w * u.sin() * (1 + 2 * cu**2) / (cu**2 + c2u**2)
+            yaw = -w * u.sin() * (1 + 2 * cu * cu) / (cu * cu + c2u * c2u)
         else:
             yaw = arb(0)
         return aw * cu, aw * c2u, yaw
@@ -649,11 +654,11 @@ class Lemniscate(Reference):
         if self.heading == "tangent":
             c, s = u.cos(), u.sin()
             c2, s2, s4 = (2 * u).cos(), (2 * u).sin(), (4 * u).sin()
-            num = s * (1 + 2 * c**2)
-            den = c**2 + c2**2
-            dnum = c * (6 * c**2 - 3)
+            num = s * (1 + 2 * c * c)
+            den = c * c + c2 * c2
+            dnum = c * (6 * c * c - 3)
             dden = -s2 - 2 * s4
-            yaw_acc = -(w**2) * (dnum * den - num * dden) / den**2
+            yaw_acc = -(w * w) * (dnum * den - num * dden) / (den * den)
         else:
             yaw_acc = arb(0)
         return -aw2 * u.sin(), -2 * aw2 * (2 * u).sin(), yaw_acc

@@ -96,9 +96,9 @@ def test_a_torque_refutation_says_what_to_change(refuted_doc):
     assert first.refutes and first.condition.startswith("Simulation: wheel 3 exceeds")
     assert "at least 8.077 N m" in first.change
     assert "at t = 0" in first.change  # the peak is the gains acting on the initial error
-    # The corrected closed form still certifies stability; the margin says so without
-    # pretending that it covers the torque limit.
-    assert "certifies stability up to ×3.397" in c.margin
+    # A declared limit needs a certified torque bound over Ω (DESIGN.md, "Verdict"); the V2
+    # region's bound exceeds 5 N m, so no sound analysis holds at any speed.
+    assert c.margin.startswith("Speed margin: none")
     lmi_row = next(r for r in c.evidence if r.key == "lmi")
     assert lmi_row.result == "not run" and lmi_row.margin == "not run"
 

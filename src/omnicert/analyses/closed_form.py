@@ -37,6 +37,7 @@ from omnicert.model import matrix_F
 from omnicert.numbers import Matrix3, arb_from_fraction, matrix_to_float
 from omnicert.paper import AUDIT_COUNTEREXAMPLE
 from omnicert.spec import Spec
+from omnicert.torque_bound import certified_torque_bound
 from omnicert.trajectory import planar_velocity_polygon
 
 __all__ = [
@@ -342,6 +343,8 @@ class V2Certificate:
         Proved β of C1 [N s/m].
     initial_error_inside
         Whether V2(e0) ≤ c was proved (None without an initial state).
+    torque_bound
+        Certified bound on every |τ_i| over Ω when a torque limit is declared [N m], else None.
     """
 
     test: str
@@ -353,6 +356,7 @@ class V2Certificate:
     decay_rate: Fraction
     beta: Fraction
     initial_error_inside: bool | None
+    torque_bound: Fraction | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -703,8 +707,19 @@ def _prove(
     if rate <= 0 or rate < spec.requirements.min_decay_rate:
         return None, f"rate {float(rate):.6g} 1/s is below the required {float(spec.requirements.min_decay_rate):g}"
     del region_given
+    torque = None
+    if spec.limits is not None:
+        # Ω = {V2 ≤ c} = {eᵀ(H2/2)e ≤ c}: the same certified bound as the LMI's (DESIGN.md,
+        # "Verdict": a declared limit needs a certified torque bound over Ω).
+        half = rational_matrix([[x / 2 for x in row] for row in H])
+        torque = certified_torque_bound(spec, half, level, k_hi)
+        if torque > spec.limits.wheel_torque:
+            return None, (
+                f"the certified torque bound {float(torque):.4g} N m over Ω exceeds the limit "
+                f"{float(spec.limits.wheel_torque):g} N m"
+            )
     return (
-        V2Certificate(test, min(factors), k_hi, eps, e_bar, level, rate, beta, inside),
+        V2Certificate(test, min(factors), k_hi, eps, e_bar, level, rate, beta, inside, torque),
         "",
     )
 
@@ -734,6 +749,9 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
         choice, cert, why = _certify_at(p, test, 1.0)
 
         def holds(k: float, test: str = test) -> bool:
+            if spec.limits is not None:
+                # The torque bound is part of the claim: only the exact proof decides it.
+                return _certify_at(p, test, k)[1] is not None
             return _meets(p, _best_choice(p, test, _factors(k), None if spec.initial_state else 0.0))
 
         margin, capped = _speed_margin(holds, cert is not None)
@@ -793,6 +811,9 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
         "speed_margin_capped": best["capped"],
         "verified": "exact" if cert else "none",
         "local": True,
+        "certified_peak_wheel_torque": (
+            [float(cert.torque_bound)] * 3 if cert is not None and cert.torque_bound is not None else None
+        ),
     }
     if cert is not None:
         status = Status.CERTIFIED

@@ -47,13 +47,13 @@ from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import polytope_vertices, prove_positive_definite, rational_matrix, to_fraction
 from omnicert.numbers import arb_bounds, arb_from_fraction
 from omnicert.spec import Spec
-from omnicert.trajectory import Reference, rigorous_sup
+from omnicert.torque_bound import certified_torque_bound, feedforward_sup
+from omnicert.trajectory import Reference
 
 __all__ = [
     "CommonCertificate",
     "VelocitySet",
     "analyse",
-    "certified_torque_bound",
     "certify_at",
     "local_decay_rate",
     "velocity_set",
@@ -199,83 +199,6 @@ def velocity_set(reference: Reference) -> VelocitySet:
     return VelocitySet(
         "polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices)
     )
-
-
-# -------------------------------------------------------------------------------------------
-# Certified torque bound
-# -------------------------------------------------------------------------------------------
-
-
-def _feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
-    """Rigorous upper bounds of sup_t ‖(D q̈_d + C(q̇_d)q̇_d)_xy‖ [N] and sup_t |d3 φ̈_d| [N m].
-
-    The feed-forward of (29) (math-audit item 4) is D q̈_d + C(q̇_d)q̇_d, with
-    C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0).
-    """
-    ref = spec.trajectory
-    d1 = arb_from_fraction(spec.robot.d1)
-    d3 = arb_from_fraction(spec.robot.d3)
-    a = arb_from_fraction(spec.robot.a)
-
-    def xy2(t: arb) -> arb:
-        v, acc = ref.velocity_ball(t), ref.acceleration_ball(t)
-        fx = d1 * acc[0] + a * v[2] * v[1]
-        fy = d1 * acc[1] - a * v[2] * v[0]
-        return fx * fx + fy * fy
-
-    def z(t: arb) -> arb:
-        return abs(d3 * ref.acceleration_ball(t)[2])
-
-    # A torque bound needs no more than 0.1 % accuracy; the box budget bounds the cost on
-    # flat functions (a circle's ‖ff_xy‖ is constant), where the result stays rigorous.
-    cover = ref.time_cover()
-    xy = rigorous_sup(xy2, cover=cover, rtol=1e-3, max_boxes=1000)
-    zz = rigorous_sup(z, cover=cover, rtol=1e-3, max_boxes=1000)
-    xy_up = arb_bounds(arb_from_fraction(max(xy, Fraction(0))).sqrt())[1]
-    return xy_up, max(zz, Fraction(0))
-
-
-def certified_torque_bound(
-    spec: Spec,
-    P: fmpq_mat,
-    level: Fraction,
-    factor: Fraction = Fraction(1),
-    feedforward: tuple[Fraction, Fraction] | None = None,
-) -> Fraction:
-    """Rigorous bound of every |τ_i| while the error stays in Ω = {eᵀPe ≤ c} [N m].
-
-    τ = B⁻¹(φ)[ff(t) − M e] with M = [I + K1, R + K2] (math-audit item 4).  Row i of
-    B⁻¹(φ) = r J1 R(φ) diag(2/3, 2/3, 1/(3L²)) is u_i(φ) = r((2/3)ĉ_i(φ), 1/(3L)) with ĉ_i a
-    unit vector turning with φ, whatever the wheel.  Hence, for any heading,
-
-        |u_i·ff| ≤ (2r/3)‖ff_xy‖ + (r/(3L))|ff_z|,
-        max_Ω |u_i·M e| = √c·√(u_iᵀQu_i) ≤ √c·√((2r/3)²λM(Q_xy) + 2(2r/3)(r/3L)‖Q_xz‖ + (r/3L)²Q_zz)
-
-    with Q = M P⁻¹ Mᵀ, computed exactly and bounded by ball arithmetic.  The feed-forward scales
-    with the square of the speed factor.  The bound holds for each of the three wheels.
-    """
-    r = arb_from_fraction(spec.robot.wheel_radius)
-    L = arb_from_fraction(spec.robot.wheel_distance)
-    ff_xy, ff_z = feedforward if feedforward is not None else _feedforward_sup(spec)
-    k2 = arb_from_fraction(factor * factor)
-    K1, K2, R = spec.gains.K1, spec.gains.K2, spec.gains.R
-    M = rational_matrix(
-        [
-            [(1 if i == j else 0) + K1[i][j] for j in range(3)]
-            + [R[i][j] + K2[i][j] for j in range(3)]
-            for i in range(3)
-        ]
-    )
-    Q = M * P.inv() * M.transpose()
-    q = [[arb(Q[i, j]) for j in range(3)] for i in range(3)]
-    half_tr = (q[0][0] + q[1][1]) / 2
-    lam_xy = half_tr + (((q[0][0] - q[1][1]) / 2) ** 2 + q[0][1] ** 2).sqrt()
-    xz = (q[0][2] ** 2 + q[1][2] ** 2).sqrt()
-    u_xy, u_z = 2 * r / 3, r / (3 * L)
-    quad = u_xy**2 * lam_xy + 2 * u_xy * u_z * xz + u_z**2 * q[2][2]
-    ff = k2 * (u_xy * arb_from_fraction(ff_xy) + u_z * arb_from_fraction(ff_z))
-    total = ff + (arb_from_fraction(level) * quad).sqrt()
-    return arb_bounds(total)[1]
 
 
 # -------------------------------------------------------------------------------------------
@@ -855,7 +778,7 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
     min_rate = float(spec.requirements.min_decay_rate)
     alpha_req = max(min_rate, RATE_FLOOR)
     limit = spec.limits.wheel_torque if spec.limits is not None else None
-    ff = _feedforward_sup(spec) if limit is not None else None
+    ff = feedforward_sup(spec) if limit is not None else None
 
     def torque_ok(cert: CommonCertificate) -> bool:
         if limit is None:
@@ -1033,7 +956,7 @@ def certify_at(
             return proved
         cert = proved
     if spec.limits is not None:
-        cert = _with_torque(spec, cert, _feedforward_sup(spec))
+        cert = _with_torque(spec, cert, feedforward_sup(spec))
         assert cert.torque_bound is not None
         if cert.torque_bound > spec.limits.wheel_torque:
             return f"certified torque bound {float(cert.torque_bound):.4g} N m exceeds the limit"
