@@ -71,6 +71,31 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--certificate", metavar="FILE", help="write the LMI certificate (exact rationals) here"
     )
+    p.add_argument(
+        "--report",
+        metavar="OUT",
+        action="append",
+        default=[],
+        help="write the stability report to OUT (.html or .pdf; may be repeated)",
+    )
+    p.add_argument(
+        "--figure-data",
+        action="store_true",
+        help="compute the report's figure data and include it in --output (for omnicert report)",
+    )
+
+    r = sub.add_parser("report", help="re-render a saved result as HTML or PDF, without solving")
+    r.add_argument(
+        "result", help="a result written by `omnicert check --output R.json --report ...`"
+    )
+    r.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT",
+        action="append",
+        required=True,
+        help="the report to write (.html or .pdf; may be repeated)",
+    )
 
     v = sub.add_parser("verify", help="re-prove a certificate file in exact arithmetic")
     v.add_argument("certificate", help="a certificate written by `omnicert check --certificate`")
@@ -94,12 +119,17 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     w.add_argument("file", help="the gains.yaml to vary")
     w.add_argument(
-        "--vary", action="append", required=True, metavar="PATH=VALUES",
+        "--vary",
+        action="append",
+        required=True,
+        metavar="PATH=VALUES",
         help="an axis of the grid (repeat for more axes; the first varies slowest)",
     )
     w.add_argument("--output", "-o", required=True, metavar="DIR", help="the output folder")
     w.add_argument(
-        "--metric", choices=("verdict", "full"), default="verdict",
+        "--metric",
+        choices=("verdict", "full"),
+        default="verdict",
         help="verdict: one exactly verified LMI solve at the required rate per point "
         "(default); full: omnicert check's certified rate and speed margin",
     )
@@ -107,12 +137,15 @@ def _build_parser() -> argparse.ArgumentParser:
         "--jobs", "-j", type=int, default=None, help="local worker processes (default: all cores)"
     )
     w.add_argument(
-        "--dask", metavar="ADDRESS", default=None,
+        "--dask",
+        metavar="ADDRESS",
+        default=None,
         help="run on a Dask cluster: tcp://host:port, or 'local' for a local cluster "
         "(needs the omnicert[cluster] extra)",
     )
     w.add_argument(
-        "--resume", action="store_true",
+        "--resume",
+        action="store_true",
         help="continue the sweep in DIR; recompute nothing it holds",
     )
     w.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
@@ -164,17 +197,39 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from omnicert.load import load_spec
     from omnicert.pipeline import ANALYSES, check
 
+    if args.report:
+        from omnicert.report import report_format
+
+        for out in args.report:
+            report_format(out)  # a bad suffix fails before any solving
     spec = load_spec(args.file)
     say = _progress(not args.quiet, sys.stderr)
     result = check(spec, args.analyses or ANALYSES, progress=say)
-    if say is not None:
-        sys.stderr.write("\r\033[K")
     document = result.to_json()
     if args.certificate:
         _write_certificate(result, args.certificate, document)
+    full = document
+    if args.report or args.figure_data:
+        from omnicert.pipeline import figure_data
+
+        full = dict(document)
+        full["figure_data"] = figure_data(result, progress=say)
+    if say is not None:
+        sys.stderr.write("\r\033[K")
+    if args.report:
+        from omnicert.report import render_reports
+
+        render_reports(full, args.report)
+        for out in args.report:
+            sys.stderr.write(f"omnicert: wrote {out}\n")
     payload = json.dumps(document, indent=2, sort_keys=False, allow_nan=False) + "\n"
     if args.output:
-        write_atomic(args.output, payload)
+        if full is document:
+            write_atomic(args.output, payload)
+        else:
+            from omnicert.report import dump_result
+
+            write_atomic(args.output, dump_result(full))
     if args.format == "json":
         sys.stdout.write(payload)
     else:
@@ -199,7 +254,9 @@ def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None
     elif common is not None:
         doc = certificate_document(result.spec, common, result.versions)
     else:
-        sys.stderr.write(f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n")
+        sys.stderr.write(
+            f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n"
+        )
         return
     write_certificate(path, doc)
     document["analyses"]["lmi"]["certificate"] = path
@@ -212,7 +269,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     document = read_certificate(args.certificate)
     spec = load_spec(args.spec) if args.spec else None
     result = verify_document(
-        document, lambda doc: spec_from_document(doc, file="<certificate spec>"), spec,
+        document,
+        lambda doc: spec_from_document(doc, file="<certificate spec>"),
+        spec,
         file=args.certificate,
     )
     if args.format == "json":
@@ -226,6 +285,23 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         else:
             sys.stdout.write(f"INVALID: {result.reason}\n")
     return 0 if result.valid else 1
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from omnicert.report import read_result, render_reports, report_format
+
+    document = read_result(args.result)
+    for out in args.output:
+        report_format(out)
+    if not document.get("figure_data"):
+        sys.stderr.write(
+            f"omnicert: {args.result} has no figure data: only the det P and speed-margin "
+            "figures are drawn (write it with omnicert check --output R.json --figure-data)\n"
+        )
+    render_reports(document, args.output)
+    for out in args.output:
+        sys.stderr.write(f"omnicert: wrote {out}\n")
+    return 0
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
@@ -271,7 +347,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {
-    "check": _cmd_check, "verify": _cmd_verify, "schema": _cmd_schema, "sweep": _cmd_sweep,
+    "check": _cmd_check,
+    "verify": _cmd_verify,
+    "report": _cmd_report,
+    "schema": _cmd_schema,
+    "sweep": _cmd_sweep,
 }
 
 
@@ -292,7 +372,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
-    except (OmnicertError, Exception) as exc:  # noqa: BLE001 - the top of main catches all
+    except (OmnicertError, Exception) as exc:
         if os.environ.get("OMNICERT_DEBUG"):
             traceback.print_exc()
         summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
