@@ -574,6 +574,11 @@ def test_outputs_agree_and_the_report_is_self_contained(
     assert "<script" not in html and "http://" not in html.replace('"http://www.w3.org/', "")
     assert html.count("<svg") == 3 * len(sweep_quantities())  # three pairs of axes, every map
     assert html.count("<details") == 3 and "line-table1" in html
+    import re
+    import xml.etree.ElementTree as ET
+
+    for svg in re.findall(r"<svg.*?</svg>", html, flags=re.S):
+        ET.fromstring(svg)  # each inline figure is well-formed SVG
 
 
 def sweep_quantities() -> tuple[Any, ...]:

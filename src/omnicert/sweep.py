@@ -118,7 +118,7 @@ FILES: Mapping[str, str] = {
 #: Version of sweep.json and of the row columns.
 SWEEP_SCHEMA_VERSION = 1
 #: Columns that measure time, left out when two runs' tables are compared.
-TIMING_COLUMNS = ("seconds", "lmi_seconds", "solver_seconds")
+TIMING_COLUMNS = ("seconds", "cpu_seconds", "lmi_seconds", "solver_seconds")
 #: Largest grid accepted [points]: each point is validated one by one before the sweep starts
 #: (about 0.6 ms each), so a million points already take ten minutes of validation alone.
 MAX_POINTS = 1_000_000
@@ -1148,7 +1148,7 @@ class _TaskResult:
 def _evaluate_point(
     task: _Task, index: int, data: dict[str, Any], hint: bool | None
 ) -> dict[str, Any]:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row: dict[str, Any]
     try:
         spec = spec_from_data(
@@ -1165,6 +1165,7 @@ def _evaluate_point(
         }
     row["point"] = index
     row["seconds"] = time.perf_counter() - t0
+    row["cpu_seconds"] = time.process_time() - c0
     return _finish_row(row, task.metric)
 
 
@@ -1397,6 +1398,7 @@ RESULT_COLUMNS: tuple[tuple[str, str], ...] = (
     ("pointwise_holds", "bool"),
     ("solves", "int"),
     ("seconds", "float"),
+    ("cpu_seconds", "float"),
     ("lmi_seconds", "float"),
     ("solver_seconds", "float"),
 )

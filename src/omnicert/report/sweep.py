@@ -30,6 +30,7 @@ from omnicert.files import write_atomic
 
 if TYPE_CHECKING:
     import jinja2
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 __all__ = [
@@ -241,8 +242,15 @@ def _panels(grid: _Grid, x: int, y: int) -> tuple[list[dict[int, int]], int]:
     return [dict(zip(others, c, strict=True)) for c in combos], total
 
 
+def _short(path: str) -> str:
+    """The last segment of a path (``requirements.min_decay_rate`` → ``min_decay_rate``)."""
+    return path.rsplit(".", 1)[-1]
+
+
 def _panel_title(grid: _Grid, fixed: Mapping[int, int]) -> str:
-    return ", ".join(f"{grid.paths[k]} = {grid.values[k][v]:.4g}" for k, v in sorted(fixed.items()))
+    return ", ".join(
+        f"{_short(grid.paths[k])} = {grid.values[k][v]:.4g}" for k, v in sorted(fixed.items())
+    )
 
 
 def _finite(values: Sequence[Sequence[Any]]) -> list[float]:
@@ -293,6 +301,9 @@ def map_figure(
             norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
     mesh = None
     drawn_boundaries: set[str] = set()
+    # White cell edges only where cells are large enough to read them (> 8 pt).
+    cell_pt = 72.0 * 0.8 * min(width / ncols / len(xe), panel_h / len(ye))
+    edge = 0.3 if cell_pt > 8.0 else 0.0
     for n, fixed in enumerate(panels):
         ax = axs[n // ncols][n % ncols]
         values = grid.array(column, x, y, fixed)
@@ -322,7 +333,14 @@ def map_figure(
             data = np.ma.masked_invalid(z)
         ax.set_facecolor(_GREY)
         mesh = ax.pcolormesh(
-            xe, ye, data, cmap=cmap, norm=norm, shading="flat", edgecolors="white", linewidth=0.3
+            xe,
+            ye,
+            data,
+            cmap=cmap,
+            norm=norm,
+            shading="flat",
+            edgecolors="white",
+            linewidth=edge,
         )
         if verdict:
             for col, _label, style in _BOUNDARIES:
@@ -336,18 +354,24 @@ def map_figure(
             ax.set_xscale("log")
         if grid.log[y]:
             ax.set_yscale("log")
+        _value_ticks(ax, grid.values[x], grid.values[y])
         ax.set_xlim(xe[0], xe[-1])
         ax.set_ylim(ye[0], ye[-1])
         if fixed:
-            ax.set_title(_panel_title(grid, fixed), fontsize=6.5)
-        if n // ncols == nrows - 1:
+            ax.set_title(_panel_title(grid, fixed), fontsize=6.5, pad=2.5)
+        if len(panels) == 1:
             ax.set_xlabel(_axis_label(grid.paths[x]))
-        if n % ncols == 0:
             ax.set_ylabel(_axis_label(grid.paths[y]))
     for n in range(len(panels), nrows * ncols):
         axs[n // ncols][n % ncols].set_visible(False)
+        # The panel above an empty slot is the lowest of its column: it shows the x ticks.
+        axs[n // ncols - 1][n % ncols].xaxis.set_tick_params(labelbottom=True)
     height = fig.get_figheight()
     bottom = 0.55 / height
+    if len(panels) > 1:
+        # One label per figure: the panels share their axes.
+        fig.supxlabel(_axis_label(grid.paths[x]), y=0.12 / height, fontsize=7.5)
+        fig.supylabel(_axis_label(grid.paths[y]), x=0.01, fontsize=7.5)
     if verdict:
         handles: list[Any] = [
             Patch(facecolor=c, edgecolor="none", label=label) for _, c, label in VERDICT_STYLE
@@ -370,18 +394,19 @@ def map_figure(
             bbox_to_anchor=(0.5, 1.0),
             handlelength=2.6,
         )
-        fig.subplots_adjust(left=0.1, right=0.98, bottom=bottom, top=top, hspace=0.4, wspace=0.12)
+        fig.subplots_adjust(left=0.1, right=0.98, bottom=bottom, top=top, hspace=0.45, wspace=0.12)
     else:
         top = 1.0 - 0.3 / height
-        fig.subplots_adjust(left=0.1, right=0.86, bottom=bottom, top=top, hspace=0.4, wspace=0.12)
+        fig.subplots_adjust(left=0.1, right=0.86, bottom=bottom, top=top, hspace=0.45, wspace=0.12)
         cax = fig.add_axes((0.89, bottom, 0.02, top - bottom))
         if mesh is not None:
             fig.colorbar(mesh, cax=cax, label=quantity.label)
     if total > len(panels):
         fig.text(
-            0.01,
+            0.99,
             0.005,
             f"{len(panels)} of {total} combinations of the other axes shown",
+            ha="right",
             fontsize=6.5,
         )
     return fig
@@ -407,6 +432,20 @@ def _boundary_segments(
             if j + 1 < ny and isinstance(values[j + 1][i], bool) and values[j + 1][i] != v:
                 out.append([(xe[i], ye[j + 1]), (xe[i + 1], ye[j + 1])])
     return out
+
+
+#: Axes with at most this many values get a tick at each value.
+_VALUE_TICKS = 8
+
+
+def _value_ticks(ax: Axes, xs: Sequence[float], ys: Sequence[float]) -> None:
+    """Ticks at the grid's own values when there are few of them (cells are then wide)."""
+    if len(xs) <= _VALUE_TICKS:
+        ax.set_xticks(list(xs), [f"{v:.4g}" for v in xs])
+        ax.minorticks_off()
+    if len(ys) <= _VALUE_TICKS:
+        ax.set_yticks(list(ys), [f"{v:.4g}" for v in ys])
+        ax.minorticks_off()
 
 
 def _colormap() -> Any:
