@@ -498,7 +498,10 @@ def test_joblib_and_dask_give_the_same_table(line_file: Path, tmp_path: Path) ->
     client = Client(cluster)
     executor = sweep.DaskExecutor(client, owned=(cluster,))
     assert executor.workers == 2
-    sweep.run_sweep(plan, tmp_path / "dask", executor=executor, report=False)
+    try:
+        sweep.run_sweep(plan, tmp_path / "dask", executor=executor, report=False)
+    finally:
+        executor.close()
     reference = _without_timing(tmp_path / "joblib")
     assert reference.num_rows == 18
     assert _without_timing(tmp_path / "dask").equals(reference)

@@ -333,6 +333,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             f"continue with: omnicert sweep ... -o {exc.folder} --resume\n"
         )
         return 130
+    finally:
+        executor.close()
     counts = ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in outcome.counts.items() if n)
     shape = " x ".join(str(n) for n in plan.shape)
     sys.stdout.write(

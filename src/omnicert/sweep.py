@@ -1679,13 +1679,13 @@ def run_sweep(
     folder
         The output folder (created if needed).
     executor
-        Where points run (default: joblib over every core).
+        Where points run (default: joblib over every core).  The caller closes it.
     resume
         Continue the sweep this folder holds, computing only the points its journal lacks.
         Without it, a folder that already holds a sweep is an error.
     progress
         Called as ``progress(done, total)`` after each batch of rows is journalled (also once at
-        the start); an exception it raises stops the sweep like an interrupt.
+        the start); a KeyboardInterrupt it raises stops the sweep like Ctrl-C.
     report
         Write ``report.html`` at the end.
 
@@ -1810,8 +1810,6 @@ def _run_locked(
         meta["summary"] = _summary_of(list(done_rows.values()), plan.size)
         write_atomic(meta_path, json.dumps(meta, indent=2) + "\n")
         raise SweepInterrupted(len(done_rows), plan.size, str(out)) from None
-    finally:
-        executor.close()
     seconds = time.perf_counter() - t0
     rows = [done_rows[i] for i in range(plan.size)]
     summary = _summary_of(rows, plan.size)
