@@ -188,22 +188,25 @@ class Reference(ABC):
 
         The interval is cut into ``pieces`` and, on each piece, the mean-value form
         x2*(t_m) + [−h, h]·ẋ2*([t]) is intersected with the direct enclosure; the box is the
-        union of the pieces' boxes.
+        union of the pieces' boxes.  A piece whose enclosure is not finite (an interval
+        extension can blow up on a wide interval, e.g. a denominator ball that reaches 0) is
+        halved until it is, up to 2⁻²⁰ of the interval.
         """
-        lo = [Fraction(0)] * 3
-        hi = [Fraction(0)] * 3
+        ranges: list[list[Fraction]] = [[], [], []]
         step = (t_hi - t_lo) / pieces
-        for j in range(pieces):
-            a = t_lo + j * step
-            b = a + step
+        todo = [(t_lo + j * step, t_lo + (j + 1) * step, 0) for j in range(pieces)]
+        while todo:
+            a, b, depth = todo.pop()
             ball = self._velocity_mean_value(a, b)
+            if not all(x.is_finite() for x in ball):
+                if depth >= 20:
+                    raise ValueError("the velocity enclosure does not converge")
+                mid = (a + b) / 2
+                todo += [(a, mid, depth + 1), (mid, b, depth + 1)]
+                continue
             for i in range(3):
-                bl, bh = arb_bounds(ball[i])
-                if j == 0 or bl < lo[i]:
-                    lo[i] = bl
-                if j == 0 or bh > hi[i]:
-                    hi[i] = bh
-        return ((lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2]))
+                ranges[i].extend(arb_bounds(ball[i]))
+        return tuple((min(r), max(r)) for r in ranges)  # type: ignore[return-value]
 
     def period_ball(self) -> arb | None:
         """The period of x2* as a ball (exact when rational), or None when aperiodic."""
@@ -228,8 +231,12 @@ class Reference(ABC):
         out = []
         for i in range(3):
             mv = centre[i] + half * slope[i]
-            both = mv.intersection(direct[i]) if mv.overlaps(direct[i]) else mv
-            out.append(both)
+            if not direct[i].is_finite():
+                out.append(mv)
+            elif not mv.is_finite():
+                out.append(direct[i])
+            else:
+                out.append(mv.intersection(direct[i]) if mv.overlaps(direct[i]) else mv)
         return out[0], out[1], out[2]
 
     def support_upper(self, normal: Sequence[Fraction]) -> Fraction:

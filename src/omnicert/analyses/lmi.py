@@ -66,6 +66,8 @@ SPEED_CAP = 100.0
 #: upper bound of any common-P rate): the result depends on the problem, never on the bracket.
 #: 2⁻¹⁰ of α_ub is 0.1 % of the rate, well inside what a user reads.
 RATE_GRID = 1 << 10
+#: The coarser grid of the rate on a region that holds the initial error (see _rate_with_region).
+REGION_RATE_GRID = 1 << 7
 #: Speed factors k ≥ 1 are searched on the log grid 100^(i/2¹⁰) (steps of 0.45 %), factors
 #: below 1 on i/2¹⁰.
 SPEED_GRID = 1 << 10
@@ -176,12 +178,15 @@ def polytope_directions(reference: Reference) -> list[Point]:
             for i in range(3)
             for s in (1, -1)
         ]
-    cube = [
+    # The axes and the planar diagonals: an octagonal prism (16 vertices).  The yaw-rate range
+    # is what binds (the planar velocity only enters the coupling column of A); on the Table 1
+    # lemniscate the 26 directions of the cube, with 48 vertices, certify the same rate at three
+    # times the cost.
+    return [
         (Fraction(i), Fraction(j), Fraction(k))
         for i, j, k in itertools.product((-1, 0, 1), repeat=3)
-        if (i, j, k) != (0, 0, 0)
+        if (i, j, k) != (0, 0, 0) and (k == 0 or (i, j) == (0, 0))
     ]
-    return cube + _polygon_directions(8)
 
 
 def velocity_set(reference: Reference) -> VelocitySet:
@@ -521,7 +526,7 @@ def _region_exists(
     scale = max(float(np.linalg.norm(e)) for e in errors)
     b_ref = max(need, 0.05 * scale, 1e-3)
     lo = 1 if need >= b_ref else -8  # b_grid(1) > need
-    hi = 10 * _B_STEPS_PER_OCTAVE
+    hi = 7 * _B_STEPS_PER_OCTAVE  # b up to 128·b_ref
 
     def solve(i: int) -> _sdp.SolveOutcome:
         return search.region(factors, _b_grid(b_ref, i), alpha)
@@ -604,18 +609,22 @@ def _rate_with_region(
 ) -> Iterator[_Found]:
     """With an initial state: the largest grid α (≤ the local one) whose region holds it.
 
-    A few smaller α (better conditioned) follow, for when the exact proof of the first fails.
+    The grid is α_ub·j/2⁷ (each probe costs a search over b, so the region's rate is resolved
+    to 0.8 % of α_ub rather than the local rate's 0.1 %).  A few smaller α (better conditioned)
+    follow, for when the exact proof of the first fails.
     """
+    coarse = RATE_GRID // REGION_RATE_GRID
 
     def alpha_of(j: int) -> float:
-        return max(ub * j / RATE_GRID, RATE_FLOOR)
+        return max(ub * j / REGION_RATE_GRID, RATE_FLOOR)
 
     def ok(j: int) -> bool:
         return _region_exists(search, factors, alpha_of(j)) is not None
 
     if not ok(0):
         return
-    top = local_j if ok(local_j) else _bisect(ok, 0, local_j)
+    top_j = local_j // coarse
+    top = top_j if ok(top_j) else _bisect(ok, 0, top_j)
     for j in range(top, max(top - _BACKOFF, -1), -1):
         found = _region_exists(search, factors, alpha_of(j))
         if found is not None:
