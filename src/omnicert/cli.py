@@ -14,6 +14,7 @@ import os
 import sys
 import traceback
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from omnicert import __version__
@@ -38,12 +39,28 @@ def _analyses_arg(text: str) -> list[str]:
     from omnicert.pipeline import ANALYSES  # light: no heavy imports at module level
 
     names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"no analysis named (allowed: {', '.join(ANALYSES)})")
     for n in names:
         if n not in ANALYSES:
             raise argparse.ArgumentTypeError(
                 f"unknown analysis {n!r} (allowed: {', '.join(ANALYSES)})"
             )
     return names
+
+
+def _check_output_path(path: str, what: str) -> None:
+    """Fail fast (exit 2) on an output path that cannot be written, before any work."""
+    target = Path(path)
+    parent = target.parent if str(target.parent) else Path(".")
+    if target.is_dir():
+        raise InputError(path, None, None, "", f"{what} is a directory", "a file path")
+    if not parent.is_dir():
+        raise InputError(
+            path, None, None, "", f"the folder of the {what} does not exist", "an existing folder"
+        )
+    if not os.access(parent, os.W_OK):
+        raise InputError(path, None, None, "", f"the folder of the {what} is not writable")
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -197,6 +214,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from omnicert.load import load_spec
     from omnicert.pipeline import ANALYSES, check
 
+    for path, what in [(args.output, "--output"), (args.certificate, "--certificate")] + [
+        (out, "--report") for out in args.report
+    ]:
+        if path:
+            _check_output_path(path, what)
     if args.report:
         from omnicert.report import report_format
 
@@ -292,6 +314,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     document = read_result(args.result)
     for out in args.output:
+        _check_output_path(out, "report")
         report_format(out)
     if not document.get("figure_data"):
         sys.stderr.write(
