@@ -53,33 +53,54 @@ def cases() -> dict[str, Any]:
 
     paper = load_spec(EXAMPLE)
     robot = {
-        "mass": Fraction("9.58"), "yaw_inertia": Fraction("0.17"),
-        "wheel_inertia": Fraction("0.52"), "wheel_radius": Fraction("0.03812"),
+        "mass": Fraction("9.58"),
+        "yaw_inertia": Fraction("0.17"),
+        "wheel_inertia": Fraction("0.52"),
+        "wheel_radius": Fraction("0.03812"),
         "wheel_distance": Fraction("0.1877"),
     }
     t1 = {"K1": [200, 200, 200], "K2": [200, 200, 100], "R": [200, 200, 30]}
-    fast = spec_from_data({
-        "robot": robot, "gains": t1,
-        "trajectory": {"type": "circle", "radius": Fraction("0.5"), "angular_rate": 5,
-                       "heading": "tangent"},
-        "initial_state": {"pose": [0, 0, Fraction("1.5")], "velocity": [0, 0, 0]},
-    })
-    lem = spec_from_data({
-        "robot": robot, "gains": t1,
-        "trajectory": {"type": "lemniscate", "size": Fraction("0.8"),
-                       "angular_rate": Fraction("0.7"), "heading": "tangent"},
-        "initial_state": {"pose": [0, 0, Fraction("0.7")], "velocity": [0, 0, 0]},
-    })
-    res = spec_from_data({
-        "robot": robot,
-        "gains": {
-            "K1": [[8, 0, Fraction("0.9")], [0, 190, 0], [Fraction("0.9"), 0, 37]],
-            "K2": [[Fraction("2.2"), 0, Fraction("1.3")], [0, 34, 0],
-                   [Fraction("1.3"), 0, Fraction("1.1")]],
-            "R": [[55, 0, Fraction("9.7")], [0, Fraction("5.6"), 0], [Fraction("9.7"), 0, 2]],
-        },
-        "trajectory": {"type": "circle", "radius": 1, "angular_rate": 2, "heading": 0},
-    })
+    fast = spec_from_data(
+        {
+            "robot": robot,
+            "gains": t1,
+            "trajectory": {
+                "type": "circle",
+                "radius": Fraction("0.5"),
+                "angular_rate": 5,
+                "heading": "tangent",
+            },
+            "initial_state": {"pose": [0, 0, Fraction("1.5")], "velocity": [0, 0, 0]},
+        }
+    )
+    lem = spec_from_data(
+        {
+            "robot": robot,
+            "gains": t1,
+            "trajectory": {
+                "type": "lemniscate",
+                "size": Fraction("0.8"),
+                "angular_rate": Fraction("0.7"),
+                "heading": "tangent",
+            },
+            "initial_state": {"pose": [0, 0, Fraction("0.7")], "velocity": [0, 0, 0]},
+        }
+    )
+    res = spec_from_data(
+        {
+            "robot": robot,
+            "gains": {
+                "K1": [[8, 0, Fraction("0.9")], [0, 190, 0], [Fraction("0.9"), 0, 37]],
+                "K2": [
+                    [Fraction("2.2"), 0, Fraction("1.3")],
+                    [0, 34, 0],
+                    [Fraction("1.3"), 0, Fraction("1.1")],
+                ],
+                "R": [[55, 0, Fraction("9.7")], [0, Fraction("5.6"), 0], [Fraction("9.7"), 0, 2]],
+            },
+            "trajectory": {"type": "circle", "radius": 1, "angular_rate": 2, "heading": 0},
+        }
+    )
     return {
         "paper circle w=0.5": paper,
         "circle w=5": fast,
@@ -99,22 +120,36 @@ def main() -> None:
     rows: list[tuple[str, str, float, float, str]] = []
     specs = cases()
     linearised.decay_rate(specs["paper circle w=0.5"])  # warm scipy
-    linearised.analyse(specs["paper circle w=0.5"])     # warm python-control
+    linearised.analyse(specs["paper circle w=0.5"])  # warm python-control
     rates: dict[str, float] = {}
     for name, spec in specs.items():
         lo, med, rate = timed(lambda s=spec: linearised.decay_rate(s), n)
         rates[name] = rate
         rows.append(("linearised.decay_rate", name, lo, med, f"α = {rate:.6g} 1/s"))
         lo, med, res = timed(lambda s=spec: linearised.analyse(s), n)
-        rows.append(("linearised.analyse", name, lo, med,
-                     f"{res.record['method']}, err {res.record['error_estimate']:.1e}"))
+        rows.append(
+            (
+                "linearised.analyse",
+                name,
+                lo,
+                med,
+                f"{res.record['method']}, err {res.record['error_estimate']:.1e}",
+            )
+        )
     for name in ("paper circle w=0.5", "circle w=5", "lemniscate 0.8, w=0.7"):
         spec = specs[name]
         ctx = {"linearised_decay_rate": rates[name]}
         lo, med, res = timed(lambda s=spec, c=ctx: simulation.analyse(s, c), max(1, n // 2))
         cmp = res.record["comparison"] or {}
-        rows.append(("simulation.analyse", name, lo, med,
-                     f"T = {res.record['horizon']:.4g} s, CT runs {cmp.get('evaluations')}"))
+        rows.append(
+            (
+                "simulation.analyse",
+                name,
+                lo,
+                med,
+                f"T = {res.record['horizon']:.4g} s, CT runs {cmp.get('evaluations')}",
+            )
+        )
         from omnicert.controller import PassivityLaw
 
         law = PassivityLaw.from_gains(spec.robot, spec.gains)
@@ -144,8 +179,9 @@ def main() -> None:
         "print(time.perf_counter() - t)"
     )
     rows.append(("cold decay_rate (imports)", "paper circle w=0.5", cold_rate, cold_rate, ""))
-    rows.append(("cold analyse (imports control)", "paper circle w=0.5", cold_analyse,
-                 cold_analyse, ""))
+    rows.append(
+        ("cold analyse (imports control)", "paper circle w=0.5", cold_analyse, cold_analyse, "")
+    )
 
     w1 = max(len(r[0]) for r in rows)
     w2 = max(len(r[1]) for r in rows)

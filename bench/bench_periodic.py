@@ -28,46 +28,44 @@ def main() -> None:
     print(f"Table 1 gains, Gerono lemniscate 0.8 m at 0.7 rad/s; Floquet rate {FLOQUET} 1/s")
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     t0 = time.perf_counter()
-    common = lmi.local_decay_rate(spec)
-    print(
-        f"common P: {common:.5f} 1/s ({common / FLOQUET:.3f} of Floquet) in {time.perf_counter() - t0:.2f} s"
-    )
-    print(
-        f"{'N':>5} {'rate [1/s]':>11} {'/Floquet':>9} {'wall [s]':>9} {'solves':>7} {'solver [s]':>11}"
-    )
+    common = lmi.local_decay_rate(spec) or float("nan")
+    took = time.perf_counter() - t0
+    print(f"common P: {common:.5f} 1/s ({common / FLOQUET:.3f} of Floquet) in {took:.2f} s")
+    header = ("N", "rate [1/s]", "/Floquet", "wall [s]", "solves", "solver [s]")
+    print("{:>5} {:>11} {:>9} {:>9} {:>7} {:>11}".format(*header))
     n = 16
     while n <= args.max_n:
         t0 = time.perf_counter()
-        cert, log, why = periodic.search_local_rate(
+        cert, log, _ = periodic.search_local_rate(
             spec, FLOQUET, start_intervals=n, max_intervals=n, time_budget=600.0
         )
         wall = time.perf_counter() - t0
         rate = float(cert.alpha) if cert else float("nan")
-        print(
-            f"{n:>5} {rate:>11.5f} {rate / FLOQUET:>9.3f} {wall:>9.2f} {log.solves:>7} {log.solver_seconds:>11.2f}"
-        )
+        row = (n, rate, rate / FLOQUET, wall, log.solves, log.solver_seconds)
+        print("{:>5} {:>11.5f} {:>9.3f} {:>9.2f} {:>7} {:>11.2f}".format(*row))
         n *= 2
     t0 = time.perf_counter()
-    cert, log, why = periodic.search_local_rate(spec, FLOQUET)
+    cert, log, _ = periodic.search_local_rate(spec, FLOQUET)
     wall = time.perf_counter() - t0
     print("adaptive search (check's defaults: 32 intervals, refine, budget 25 s):")
     for stage in log.stages:
         rate = stage["rate"]
-        print(
-            f"  N = {stage['intervals']:>4}: rate {rate if rate is None else round(rate, 5)} at {stage['seconds']:.1f} s"
-        )
-    if cert is not None:
-        print(
-            f"  result {float(cert.alpha):.5f} 1/s = {float(cert.alpha) / FLOQUET:.3f} of Floquet, N = {cert.chord.n}, {wall:.1f} s, {log.solves} solves"
-        )
+        shown = "none" if rate is None else f"{rate:.5f}"
+        print(f"  N = {stage['intervals']:>4}: rate {shown} at {stage['seconds']:.1f} s")
+    if cert is None:
+        return
+    alpha = float(cert.alpha)
+    print(
+        f"  result {alpha:.5f} 1/s = {alpha / FLOQUET:.3f} of Floquet, N = {cert.chord.n}, "
+        f"{wall:.1f} s, {log.solves} solves"
+    )
     t0 = time.perf_counter()
-    if cert is not None:
-        check = periodic.verify_periodic(
-            spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
-        )
-        print(
-            f"  exact verification of the N = {cert.chord.n} certificate: {time.perf_counter() - t0:.2f} s ({'ok' if check.ok else check.reason})"
-        )
+    check = periodic.verify_periodic(
+        spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
+    )
+    took = time.perf_counter() - t0
+    state = "ok" if check.ok else check.reason
+    print(f"  exact verification of the N = {cert.chord.n} certificate: {took:.2f} s ({state})")
 
 
 if __name__ == "__main__":

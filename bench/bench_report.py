@@ -76,7 +76,10 @@ def cold_both(doc: dict[str, Any]) -> float:
         path = Path(d) / "result.json"
         path.write_text(dump_result(doc), encoding="utf-8")
         out = subprocess.run(
-            [sys.executable, "-c", _COLD, str(path)], check=True, capture_output=True, text=True,
+            [sys.executable, "-c", _COLD, str(path)],
+            check=True,
+            capture_output=True,
+            text=True,
             cwd=ROOT,
         )
     return float(out.stdout.strip().splitlines()[-1])
@@ -104,8 +107,10 @@ def main() -> None:
             ("figures (7 SVG)", timed(lambda: render_figures(doc), args.repeats)),
             ("html, figures included", timed(lambda: render_bytes(doc, "html"), args.repeats)),
             ("pdf, figures included", timed(lambda: render_bytes(doc, "pdf"), args.repeats)),
-            ("both (render_reports)", timed(
-                lambda: render_reports(doc, [f"{d}/r.html", f"{d}/r.pdf"]), args.repeats)),
+            (
+                "both (render_reports)",
+                timed(lambda: render_reports(doc, [f"{d}/r.html", f"{d}/r.pdf"]), args.repeats),
+            ),
         ]
         sizes = {p.suffix: p.stat().st_size for p in Path(d).iterdir()}
     cold = cold_both(doc)

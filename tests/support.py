@@ -76,5 +76,3 @@ def make_spec(**changes: Any) -> Spec:
 
 
 DROP = _DROP
-
-

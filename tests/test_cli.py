@@ -24,8 +24,8 @@ from pathlib import Path
 
 import pytest
 
-from support import EXAMPLE, ROOT
 from omnicert.cli import main
+from support import EXAMPLE, ROOT
 
 BAD = Path(__file__).parent / "bad_inputs"
 BAD_FILES = sorted(p.name for p in BAD.glob("*.yaml"))

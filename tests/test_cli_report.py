@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
-from support import EXAMPLE
 
 from omnicert.cli import main
+from support import EXAMPLE
 
 
 def test_check_writes_both_reports_and_a_rerenderable_result(

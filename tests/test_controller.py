@@ -37,11 +37,13 @@ R_T1 = np.diag([200.0, 200.0, 30.0])
 def b_hand(phi: float) -> np.ndarray:
     """B(φ) of eq. (4) at δ = 30°, typed from the paper."""
     d = math.radians(30.0)
-    return (1.0 / R_W) * np.array([
-        [-math.sin(d + phi), -math.sin(d - phi), math.cos(phi)],
-        [math.cos(d + phi), -math.cos(d - phi), math.sin(phi)],
-        [L_W, L_W, L_W],
-    ])
+    return (1.0 / R_W) * np.array(
+        [
+            [-math.sin(d + phi), -math.sin(d - phi), math.cos(phi)],
+            [math.cos(d + phi), -math.cos(d - phi), math.sin(phi)],
+            [L_W, L_W, L_W],
+        ]
+    )
 
 
 def c_hand(a: float, v: np.ndarray) -> np.ndarray:
@@ -205,11 +207,13 @@ def test_laws_vectorise_over_leading_axes(paper_spec):
 
 
 def test_full_symmetric_gains_enter_as_matrices(spec_variant):
-    spec = spec_variant(gains={
-        "K1": [[200, 0, 50], [0, 200, 0], [50, 0, 200]],
-        "K2": [[200, 10, 0], [10, 200, 0], [0, 0, 100]],
-        "R": [200, 200, 30],
-    })
+    spec = spec_variant(
+        gains={
+            "K1": [[200, 0, 50], [0, 200, 0], [50, 0, 200]],
+            "K2": [[200, 10, 0], [10, 200, 0], [0, 0, 100]],
+            "R": [200, 200, 30],
+        }
+    )
     k1 = np.array([[200.0, 0, 50], [0, 200, 0], [50, 0, 200]])
     k2 = np.array([[200.0, 10, 0], [10, 200, 0], [0, 0, 100]])
     e1, e2 = Q0 - REF_POSE0, QD0 - REF_VEL0

@@ -65,16 +65,21 @@ def Cr(v):
 
 def B_printed():
     delta = sp.pi / 6
-    return sp.Matrix([
-        [-sp.sin(delta + phi), -sp.sin(delta - phi), sp.cos(phi)],
-        [sp.cos(delta + phi), -sp.cos(delta - phi), sp.sin(phi)],
-        [L, L, L],
-    ]) / r
+    return (
+        sp.Matrix(
+            [
+                [-sp.sin(delta + phi), -sp.sin(delta - phi), sp.cos(phi)],
+                [sp.cos(delta + phi), -sp.cos(delta - phi), sp.sin(phi)],
+                [L, L, L],
+            ]
+        )
+        / r
+    )
 
 
 K1, K2, R = sym_symmetric("k1"), sym_symmetric("k2"), sym_symmetric("r")
-q, qd = vec("q"), vec("qd")            # actual pose and rate
-p, v, acc = vec("p"), vec("v"), vec("acc")   # q_d, q̇_d, q̈_d
+q, qd = vec("q"), vec("qd")  # actual pose and rate
+p, v, acc = vec("p"), vec("v"), vec("acc")  # q_d, q̇_d, q̈_d
 e1, e2 = q - p, qd - v
 
 
@@ -165,8 +170,11 @@ def test_circle_feedforward_is_the_body_centripetal_force():
 # ---- the code against the symbolic expressions, full gains ---------------------------------
 
 ROBOT = RobotParameters(
-    mass=Fraction("9.58"), yaw_inertia=Fraction("0.17"), wheel_inertia=Fraction("0.52"),
-    wheel_radius=Fraction("0.03812"), wheel_distance=Fraction("0.1877"),
+    mass=Fraction("9.58"),
+    yaw_inertia=Fraction("0.17"),
+    wheel_inertia=Fraction("0.52"),
+    wheel_radius=Fraction("0.03812"),
+    wheel_distance=Fraction("0.1877"),
 )
 K1_N = [[200, 20, -15], [20, 180, 10], [-15, 10, 150]]
 K2_N = [[200, -5, 8], [-5, 190, 3], [8, 3, 100]]
@@ -179,8 +187,13 @@ GAINS = Gains(
 
 
 def numeric_subs():
-    out = {a: float(ROBOT.a), d1: float(ROBOT.d1), d3: float(ROBOT.d3),
-           r: float(ROBOT.wheel_radius), L: float(ROBOT.wheel_distance)}
+    out = {
+        a: float(ROBOT.a),
+        d1: float(ROBOT.d1),
+        d3: float(ROBOT.d3),
+        r: float(ROBOT.wheel_radius),
+        L: float(ROBOT.wheel_distance),
+    }
     for name, M in (("k1", K1_N), ("k2", K2_N), ("r", R_N)):
         for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)):
             out[sp.Symbol(f"{name}_{i + 1}{j + 1}")] = float(M[i][j])
@@ -203,13 +216,16 @@ def test_code_error_matrix_and_rhs_equal_the_symbolic_ones(lambdified):
     rng = np.random.default_rng(7)
     for _ in range(20):
         s = rng.normal(size=3)
-        np.testing.assert_allclose(error_matrix(ROBOT, GAINS, s), np.array(A_fn(s), float),
-                                   rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(
+            error_matrix(ROBOT, GAINS, s), np.array(A_fn(s), float), rtol=1e-12, atol=1e-14
+        )
         qv, qdv, pv = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
         e = np.concatenate([qv - pv, qdv - s])
         np.testing.assert_allclose(
-            error_rhs(ROBOT, GAINS, s, e), np.array(rhs_fn(qv, qdv, pv, s), float).ravel(),
-            rtol=1e-11, atol=1e-12,
+            error_rhs(ROBOT, GAINS, s, e),
+            np.array(rhs_fn(qv, qdv, pv, s), float).ravel(),
+            rtol=1e-11,
+            atol=1e-12,
         )
 
 
@@ -221,19 +237,24 @@ def test_code_laws_equal_the_symbolic_laws_with_the_printed_B(lambdified):
         qv, qdv, pv, vv, av = (rng.normal(size=3) for _ in range(5))
         B = np.array(B_fn(qv[2]), float)
         tau = np.linalg.solve(B, np.array(force_fn(qv, qdv, pv, vv, av), float).ravel())
-        np.testing.assert_allclose(passivity_torque(ROBOT, GAINS, qv, qdv, pv, vv, av), tau,
-                                   rtol=1e-10, atol=1e-12)
-        Cv = a_f * np.array([vv[1] * vv[2], -vv[0] * vv[2], 0.0])   # C(q̇_d)q̇_d
-        Cq = a_f * np.array([qdv[1] * qdv[2], -qdv[0] * qdv[2], 0.0])   # C(q̇)q̇
-        Crq = a_f * np.array([0.0, 0.0, vv[1] * qdv[0] - vv[0] * qdv[1]])   # C_r(q̇_d)q̇
+        np.testing.assert_allclose(
+            passivity_torque(ROBOT, GAINS, qv, qdv, pv, vv, av), tau, rtol=1e-10, atol=1e-12
+        )
+        Cv = a_f * np.array([vv[1] * vv[2], -vv[0] * vv[2], 0.0])  # C(q̇_d)q̇_d
+        Cq = a_f * np.array([qdv[1] * qdv[2], -qdv[0] * qdv[2], 0.0])  # C(q̇)q̇
+        Crq = a_f * np.array([0.0, 0.0, vv[1] * qdv[0] - vv[0] * qdv[1]])  # C_r(q̇_d)q̇
         kp, kd = 3.0, 2.5
         f6 = Dn @ av + Cv - kp * (qv - pv) - kd * (qdv - vv) + Crq
         np.testing.assert_allclose(
             corrected_computed_torque(ROBOT, kp, kd, qv, qdv, pv, vv, av),
-            np.linalg.solve(B, f6), rtol=1e-10, atol=1e-12,
+            np.linalg.solve(B, f6),
+            rtol=1e-10,
+            atol=1e-12,
         )
         fct = Dn @ (av - kp * (qv - pv) - kd * (qdv - vv)) + Cq
         np.testing.assert_allclose(
             classical_computed_torque(ROBOT, kp, kd, qv, qdv, pv, vv, av),
-            np.linalg.solve(B, fct), rtol=1e-10, atol=1e-12,
+            np.linalg.solve(B, fct),
+            rtol=1e-10,
+            atol=1e-12,
         )

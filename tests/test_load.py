@@ -15,10 +15,10 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from support import DROP, EXAMPLE, make_data, make_spec
 from omnicert.errors import InputError
 from omnicert.load import MAX_CSV_ROWS, input_schema, load_spec, spec_from_data
 from omnicert.trajectory import Circle, Lemniscate, Line, Waypoints
+from support import DROP, EXAMPLE, make_data, make_spec
 
 F = Fraction
 

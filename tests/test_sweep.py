@@ -343,8 +343,7 @@ def test_ten_random_points_equal_check(line_full: tuple[sweep.SweepPlan, Path]) 
     assert verdicts == {"certified", "not_certified", "refuted"}
     for i in random.Random(2024).sample(range(plan.size), 10):
         spec = sweep.point_spec(plan, i)
-        with sweep.deterministic_solves():  # as the sweep's workers solve (see its docstring)
-            result = check(spec, sweep.FULL_ANALYSES)
+        result = check(spec, sweep.FULL_ANALYSES)
         row = rows[i]
         assert (
             row["verdict"] == result.verdict.kind.value

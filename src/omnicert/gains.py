@@ -51,9 +51,7 @@ def definiteness_problem(m: Matrix3, required: Definiteness) -> str | None:
     if required is Definiteness.POSITIVE_DEFINITE:
         ok = all(_minor(m, tuple(range(k))) > 0 for k in (1, 2, 3))
     else:
-        ok = all(
-            _minor(m, idx) >= 0 for k in (1, 2, 3) for idx in combinations(range(3), k)
-        )
+        ok = all(_minor(m, idx) >= 0 for k in (1, 2, 3) for idx in combinations(range(3), k))
     if ok:
         return None
     smallest = float(np.linalg.eigvalsh(matrix_to_float(m))[0])

@@ -23,11 +23,11 @@ import hashlib
 import io
 import json
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import (
     BaseModel,
@@ -166,20 +166,31 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
         if count > MAX_NODES:
             line, col = pos(node)
             raise InputError(
-                file, line, col, _format_path(path),
+                file,
+                line,
+                col,
+                _format_path(path),
                 f"the document expands to more than {MAX_NODES} nodes (YAML aliases?)",
                 f"at most {MAX_NODES} nodes",
             )
         if depth > MAX_DEPTH:
             line, col = pos(node)
             raise InputError(
-                file, line, col, _format_path(path), "nesting is too deep",
+                file,
+                line,
+                col,
+                _format_path(path),
+                "nesting is too deep",
                 f"at most {MAX_DEPTH} levels",
             )
         if node.tag not in _YAML_TAGS:
             line, col = pos(node)
             raise InputError(
-                file, line, col, _format_path(path), f"the tag {node.tag!r} is not allowed",
+                file,
+                line,
+                col,
+                _format_path(path),
+                f"the tag {node.tag!r} is not allowed",
                 "plain YAML scalars, lists and mappings only",
             )
         values[path] = pos(node)
@@ -196,7 +207,10 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
                 if key in out:
                     line, col = pos(knode)
                     raise InputError(
-                        file, line, col, _format_path((*path, key)),
+                        file,
+                        line,
+                        col,
+                        _format_path((*path, key)),
                         f"duplicate key {key!r} (first given on line {first_at[key]})",
                         "each key once",
                     )
@@ -248,7 +262,8 @@ def _number(value: Any) -> Fraction:
     q = _parse_number(value)
     if abs(q) > MAX_MAGNITUDE:
         raise PydanticCustomError(
-            "magnitude", "is too large in size (allowed: |x| ≤ {m} in SI units)",
+            "magnitude",
+            "is too large in size (allowed: |x| ≤ {m} in SI units)",
             {"m": f"{float(MAX_MAGNITUDE):g}"},
         )
     return q
@@ -256,20 +271,28 @@ def _number(value: Any) -> Fraction:
 
 def _parse_number(value: Any) -> Fraction:
     if isinstance(value, bool):
-        raise PydanticCustomError("number", "must be a number, got {got}", {"got": str(value).lower()})
+        raise PydanticCustomError(
+            "number", "must be a number, got {got}", {"got": str(value).lower()}
+        )
     if isinstance(value, Fraction):
         return value
     if isinstance(value, int):
         return Fraction(value)
     if isinstance(value, float):
         if not math.isfinite(value):
-            raise PydanticCustomError("finite", "must be a finite number, got {got}", {"got": repr(value)})
+            raise PydanticCustomError(
+                "finite", "must be a finite number, got {got}", {"got": repr(value)}
+            )
         return Fraction(repr(value))
     if value is None:
         raise PydanticCustomError("number", "must be a number, got null", {})
     if isinstance(value, str):
-        raise PydanticCustomError("number", "must be a number, got the text {got}", {"got": repr(value[:40])})
-    raise PydanticCustomError("number", "must be a number, got a {got}", {"got": type(value).__name__})
+        raise PydanticCustomError(
+            "number", "must be a number, got the text {got}", {"got": repr(value[:40])}
+        )
+    raise PydanticCustomError(
+        "number", "must be a number, got a {got}", {"got": type(value).__name__}
+    )
 
 
 def _positive(value: Any) -> Fraction:
@@ -278,7 +301,8 @@ def _positive(value: Any) -> Fraction:
         raise PydanticCustomError("positive", "must be > 0, got {got}", {"got": f"{float(q):g}"})
     if q < MIN_POSITIVE:
         raise PydanticCustomError(
-            "positive", "is too small (allowed: ≥ {m} in SI units)",
+            "positive",
+            "is too small (allowed: ≥ {m} in SI units)",
             {"m": f"{float(MIN_POSITIVE):g}"},
         )
     return q
@@ -292,7 +316,9 @@ def _nonnegative(value: Any) -> Fraction:
 
 
 _NUMBER_SCHEMA = {
-    "type": "number", "minimum": -float(MAX_MAGNITUDE), "maximum": float(MAX_MAGNITUDE),
+    "type": "number",
+    "minimum": -float(MAX_MAGNITUDE),
+    "maximum": float(MAX_MAGNITUDE),
 }
 Real = Annotated[Fraction, PlainValidator(_number), WithJsonSchema(_NUMBER_SCHEMA)]
 Positive = Annotated[
@@ -305,25 +331,36 @@ NonNegative = Annotated[
 ]
 
 
-def _vector(n: int) -> Any:
+def _vector_validator(n: int) -> Callable[[Any], tuple[Fraction, ...]]:
     def check(value: Any) -> tuple[Fraction, ...]:
         if not isinstance(value, list) or len(value) != n:
             got = f"a list of {len(value)}" if isinstance(value, list) else _kind(value)
-            raise PydanticCustomError("vector", "must be a list of {n} numbers, got {got}", {"n": n, "got": got})
+            raise PydanticCustomError(
+                "vector", "must be a list of {n} numbers, got {got}", {"n": n, "got": got}
+            )
         out = []
         for i, v in enumerate(value):
             try:
                 out.append(_number(v))
             except PydanticCustomError as exc:
-                raise PydanticCustomError("entry", "{message}", {"message": exc.message(), "index": [i]}) from None
+                raise PydanticCustomError(
+                    "entry", "{message}", {"message": exc.message(), "index": [i]}
+                ) from None
         return tuple(out)
 
-    schema = {"type": "array", "items": _NUMBER_SCHEMA, "minItems": n, "maxItems": n}
-    return Annotated[tuple[Fraction, ...], PlainValidator(check), WithJsonSchema(schema)]
+    return check
 
 
-Vec2 = _vector(2)
-Vec3 = _vector(3)
+def _vector_schema(n: int) -> dict[str, Any]:
+    return {"type": "array", "items": _NUMBER_SCHEMA, "minItems": n, "maxItems": n}
+
+
+Vec2: TypeAlias = Annotated[
+    tuple[Fraction, ...], PlainValidator(_vector_validator(2)), WithJsonSchema(_vector_schema(2))
+]
+Vec3: TypeAlias = Annotated[
+    tuple[Fraction, ...], PlainValidator(_vector_validator(3)), WithJsonSchema(_vector_schema(3))
+]
 
 
 def _kind(value: Any) -> str:
@@ -343,21 +380,26 @@ def _kind(value: Any) -> str:
 def _gain(value: Any) -> Matrix3:
     allowed = "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists"
     if not isinstance(value, list) or len(value) != 3:
-        raise PydanticCustomError("gain", "must be {allowed}, got {got}", {"allowed": allowed, "got": _kind(value)})
+        raise PydanticCustomError(
+            "gain", "must be {allowed}, got {got}", {"allowed": allowed, "got": _kind(value)}
+        )
     if all(not isinstance(v, list) for v in value):
         diag = []
         for i, v in enumerate(value):
             try:
                 diag.append(_number(v))
             except PydanticCustomError as exc:
-                raise PydanticCustomError("entry", "{message}", {"message": exc.message(), "index": [i]}) from None
+                raise PydanticCustomError(
+                    "entry", "{message}", {"message": exc.message(), "index": [i]}
+                ) from None
         z = Fraction(0)
         return ((diag[0], z, z), (z, diag[1], z), (z, z, diag[2]))
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
     for i, row in enumerate(value):
         if not isinstance(row, list) or len(row) != 3:
             raise PydanticCustomError(
-                "entry", "row must be a list of 3 numbers, got {got} ({allowed})",
+                "entry",
+                "row must be a list of 3 numbers, got {got} ({allowed})",
                 {"got": _kind(row), "allowed": allowed, "index": [i]},
             )
         entries = []
@@ -365,15 +407,24 @@ def _gain(value: Any) -> Matrix3:
             try:
                 entries.append(_number(v))
             except PydanticCustomError as exc:
-                raise PydanticCustomError("entry", "{message}", {"message": exc.message(), "index": [i, j]}) from None
+                raise PydanticCustomError(
+                    "entry", "{message}", {"message": exc.message(), "index": [i, j]}
+                ) from None
         rows.append((entries[0], entries[1], entries[2]))
     for i in range(3):
         for j in range(i + 1, 3):
             if rows[i][j] != rows[j][i]:
                 raise PydanticCustomError(
                     "entry",
-                    "is not symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b} (a full gain must be symmetric)",
-                    {"i": i, "j": j, "a": f"{float(rows[i][j]):g}", "b": f"{float(rows[j][i]):g}", "index": [j, i]},
+                    "is not symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b} "
+                    "(a full gain must be symmetric)",
+                    {
+                        "i": i,
+                        "j": j,
+                        "a": f"{float(rows[i][j]):g}",
+                        "b": f"{float(rows[j][i]):g}",
+                        "index": [j, i],
+                    },
                 )
     return tuple(rows)
 
@@ -397,11 +448,15 @@ def _heading(value: Any) -> Heading:
     if value == "tangent":
         return "tangent"
     if isinstance(value, str):
-        raise PydanticCustomError("heading", "must be 'tangent' or a number [rad], got {got}", {"got": repr(value[:40])})
+        raise PydanticCustomError(
+            "heading", "must be 'tangent' or a number [rad], got {got}", {"got": repr(value[:40])}
+        )
     try:
         return _number(value)
     except PydanticCustomError as exc:
-        raise PydanticCustomError("heading", "{message} (or 'tangent')", {"message": exc.message()}) from None
+        raise PydanticCustomError(
+            "heading", "{message} (or 'tangent')", {"message": exc.message()}
+        ) from None
 
 
 HeadingField = Annotated[
@@ -456,7 +511,9 @@ class GainsIn(_Model):
             problem = definiteness_problem(getattr(self, name), required)
             if problem:
                 allowed = "K1 ⪰ 0" if name == "K1" else f"{name} ≻ 0"
-                raise PydanticCustomError(f"field:{name}", "{p} (allowed: {a})", {"p": problem, "a": allowed})
+                raise PydanticCustomError(
+                    f"field:{name}", "{p} (allowed: {a})", {"p": problem, "a": allowed}
+                )
         return self
 
 
@@ -556,9 +613,10 @@ def _name(value: Any) -> str:
 class SpecIn(_Model):
     """gains.yaml (DESIGN.md, "Input: gains.yaml")."""
 
-    name: Annotated[str, PlainValidator(_name), WithJsonSchema({"type": "string", "maxLength": 80})] | None = Field(
-        default=None, description="case name; defaults to the file's stem"
-    )
+    name: (
+        Annotated[str, PlainValidator(_name), WithJsonSchema({"type": "string", "maxLength": 80})]
+        | None
+    ) = Field(default=None, description="case name; defaults to the file's stem")
     robot: RobotIn
     gains: GainsIn
     trajectory: TrajectoryIn
@@ -628,7 +686,9 @@ def input_schema() -> dict[str, Any]:
 # -------------------------------------------------------------------------------------------
 
 
-def _error_to_input_error(err: Mapping[str, Any], data: Any, positions: _Positions, file: str) -> InputError:
+def _error_to_input_error(
+    err: Mapping[str, Any], data: Any, positions: _Positions, file: str
+) -> InputError:
     loc: list[str | int] = list(err["loc"])
     # Discriminated unions add the tag to the location: trajectory.circle.radius.
     if len(loc) >= 2 and loc[0] == "trajectory" and loc[1] in _TRAJECTORY_KEYS:
@@ -674,7 +734,11 @@ def _error_to_input_error(err: Mapping[str, Any], data: Any, positions: _Positio
         message = f"must be true or false, got {_kind(_lookup(data, path))}"
     elif etype in ("string_type",):
         message = f"must be text, got {_kind(_lookup(data, path))}"
-    if etype not in ("extra_forbidden", "missing", "union_tag_invalid", "union_tag_not_found") and message.endswith(")") and " (allowed: " in message:
+    if (
+        etype not in ("extra_forbidden", "missing", "union_tag_invalid", "union_tag_not_found")
+        and message.endswith(")")
+        and " (allowed: " in message
+    ):
         message, allowed = message.rsplit(" (", 1)
         allowed = allowed[:-1]
     where = positions.of(path, key=key_pos)
@@ -740,7 +804,9 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: _Positions) -> Waypoints:
+def _read_waypoints(
+    spec_in: WaypointsIn, base_dir: Path, file: str, positions: _Positions
+) -> Waypoints:
     line, col = positions.of(("trajectory", "file")) or (None, None)
 
     def fail(message: str, allowed: str = "") -> InputError:
@@ -748,7 +814,9 @@ def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: 
 
     raw = Path(spec_in.file)
     if raw.is_absolute():
-        raise fail(f"{spec_in.file!r} is an absolute path", "a path relative to the YAML file's folder")
+        raise fail(
+            f"{spec_in.file!r} is an absolute path", "a path relative to the YAML file's folder"
+        )
     base = base_dir.resolve()
     target = (base / raw).resolve()
     if not target.is_relative_to(base):
@@ -774,63 +842,112 @@ def _read_waypoints(spec_in: WaypointsIn, base_dir: Path, file: str, positions: 
         if not header_seen:
             header = [c.strip().lower() for c in row]
             if header != ["t", "x", "y", "phi"]:
-                raise InputError(csv_name, lineno, 1, "header", f"is {','.join(row)!r}", "exactly t,x,y,phi")
+                raise InputError(
+                    csv_name, lineno, 1, "header", f"is {','.join(row)!r}", "exactly t,x,y,phi"
+                )
             header_seen = True
             continue
         if len(row) != 4:
-            raise InputError(csv_name, lineno, 1, "row", f"has {len(row)} columns", "4 columns t,x,y,phi")
+            raise InputError(
+                csv_name, lineno, 1, "row", f"has {len(row)} columns", "4 columns t,x,y,phi"
+            )
         vals = []
         for j, cell in enumerate(row):
             name = ("t", "x", "y", "phi")[j]
             try:
                 v = float(cell)
             except ValueError:
-                raise InputError(csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not a number") from None
+                raise InputError(
+                    csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not a number"
+                ) from None
             if not math.isfinite(v):
-                raise InputError(csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not finite", "finite numbers")
+                raise InputError(
+                    csv_name,
+                    lineno,
+                    j + 1,
+                    name,
+                    f"{cell.strip()!r} is not finite",
+                    "finite numbers",
+                )
             if abs(v) > MAX_MAGNITUDE:
                 raise InputError(
-                    csv_name, lineno, j + 1, name, f"{cell.strip()!r} is too large in size",
+                    csv_name,
+                    lineno,
+                    j + 1,
+                    name,
+                    f"{cell.strip()!r} is too large in size",
                     f"|x| ≤ {float(MAX_MAGNITUDE):g} in SI units",
                 )
             vals.append(v)
         if rows and vals[0] <= rows[-1][0]:
-            raise InputError(csv_name, lineno, 1, "t", f"{vals[0]:g} does not increase", "strictly increasing times")
+            raise InputError(
+                csv_name,
+                lineno,
+                1,
+                "t",
+                f"{vals[0]:g} does not increase",
+                "strictly increasing times",
+            )
         rows.append(vals)
         last_line = lineno
         if len(rows) > MAX_CSV_ROWS:
-            raise InputError(csv_name, lineno, 1, "", f"has more than {MAX_CSV_ROWS} rows", f"at most {MAX_CSV_ROWS}")
+            raise InputError(
+                csv_name,
+                lineno,
+                1,
+                "",
+                f"has more than {MAX_CSV_ROWS} rows",
+                f"at most {MAX_CSV_ROWS}",
+            )
     if not header_seen:
-        raise InputError(csv_name, None, None, "", "is empty", "a header t,x,y,phi and at least 2 rows")
+        raise InputError(
+            csv_name, None, None, "", "is empty", "a header t,x,y,phi and at least 2 rows"
+        )
     need = 3 if spec_in.periodic else 2
     if len(rows) < need:
-        raise InputError(csv_name, None, None, "", f"has {len(rows)} rows", f"at least {need} waypoints")
+        raise InputError(
+            csv_name, None, None, "", f"has {len(rows)} rows", f"at least {need} waypoints"
+        )
     if spec_in.periodic and rows[0][1:] != rows[-1][1:]:
         raise InputError(
-            csv_name, last_line, 1, "", "is periodic but its last row does not repeat the first",
+            csv_name,
+            last_line,
+            1,
+            "",
+            "is periodic but its last row does not repeat the first",
             "with periodic: true the last x,y,phi equal the first",
         )
     cols = list(zip(*rows, strict=True))
     return Waypoints(
-        times=tuple(cols[0]), xs=tuple(cols[1]), ys=tuple(cols[2]), phis=tuple(cols[3]),
-        periodic=spec_in.periodic, source=raw.name,
+        times=tuple(cols[0]),
+        xs=tuple(cols[1]),
+        ys=tuple(cols[2]),
+        phis=tuple(cols[3]),
+        periodic=spec_in.periodic,
+        source=raw.name,
     )
 
 
 def _reference(traj: Any, base_dir: Path, file: str, positions: _Positions) -> Reference:
     if isinstance(traj, CircleIn):
         return Circle(
-            radius=traj.radius, angular_rate=traj.angular_rate,
-            center=(traj.center[0], traj.center[1]), phase=traj.phase, heading=traj.heading,
+            radius=traj.radius,
+            angular_rate=traj.angular_rate,
+            center=(traj.center[0], traj.center[1]),
+            phase=traj.phase,
+            heading=traj.heading,
         )
     if isinstance(traj, LemniscateIn):
         return Lemniscate(
-            size=traj.size, angular_rate=traj.angular_rate,
-            center=(traj.center[0], traj.center[1]), heading=traj.heading,
+            size=traj.size,
+            angular_rate=traj.angular_rate,
+            center=(traj.center[0], traj.center[1]),
+            heading=traj.heading,
         )
     if isinstance(traj, LineIn):
         return Line(
-            start=(traj.start[0], traj.start[1]), velocity=(traj.velocity[0], traj.velocity[1]),
+            start=(traj.start[0], traj.start[1]),
+            velocity=(traj.velocity[0], traj.velocity[1]),
             heading=traj.heading,
         )
     assert isinstance(traj, WaypointsIn)
@@ -871,7 +988,11 @@ def spec_from_data(
     if not isinstance(data, dict):
         line, col = positions.of(()) or (None, None)
         raise InputError(
-            file, line, col, "", f"the document must be a mapping, got {_kind(data)}",
+            file,
+            line,
+            col,
+            "",
+            f"the document must be a mapping, got {_kind(data)}",
             "a mapping with robot, gains, trajectory",
         )
     try:
@@ -889,15 +1010,20 @@ def spec_from_data(
         errors = [e for _, e in ranked]
         first = errors[0]
         if len(errors) > 1:
-            first.message += f" [and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''}]"
+            first.message += (
+                f" [and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''}]"
+            )
             first.args = (first.one_line(),)
         raise first from None
     base_dir = base_dir or Path.cwd()
     reference = _reference(model.trajectory, base_dir, file, positions)
     robot = RobotParameters(
-        mass=model.robot.mass, yaw_inertia=model.robot.yaw_inertia,
-        wheel_inertia=model.robot.wheel_inertia, wheel_radius=model.robot.wheel_radius,
-        wheel_distance=model.robot.wheel_distance, wheel_angle_deg=model.robot.wheel_angle_deg,
+        mass=model.robot.mass,
+        yaw_inertia=model.robot.yaw_inertia,
+        wheel_inertia=model.robot.wheel_inertia,
+        wheel_radius=model.robot.wheel_radius,
+        wheel_distance=model.robot.wheel_distance,
+        wheel_angle_deg=model.robot.wheel_angle_deg,
     )
     gains = Gains(K1=model.gains.K1, K2=model.gains.K2, R=model.gains.R)
     init = None
@@ -909,9 +1035,16 @@ def spec_from_data(
     name = model.name or (Path(file).stem if file and not file.startswith("<") else "unnamed")
     document = json.dumps(_jsonable(model), sort_keys=True)
     return Spec(
-        name=name[:80], robot=robot, gains=gains, trajectory=reference, initial_state=init,
-        limits=limits, requirements=requirements, source=Source(file, sha256),
-        document=document, warnings=tuple(_warnings(model)),
+        name=name[:80],
+        robot=robot,
+        gains=gains,
+        trajectory=reference,
+        initial_state=init,
+        limits=limits,
+        requirements=requirements,
+        source=Source(file, sha256),
+        document=document,
+        warnings=tuple(_warnings(model)),
     )
 
 
@@ -933,7 +1066,10 @@ def _numbers_from_text(value: Any, key: str = "") -> Any:
 
 
 def spec_from_document(
-    document: str | Mapping[str, Any], *, file: str = "<document>", sha256: str = "",
+    document: str | Mapping[str, Any],
+    *,
+    file: str = "<document>",
+    sha256: str = "",
     base_dir: Path | None = None,
 ) -> Spec:
     """Rebuild a :class:`Spec` from its stored document (``Spec.document``), exactly.
@@ -961,11 +1097,15 @@ def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:
     except FileNotFoundError:
         raise InputError(file, None, None, "", "no such file", "the path of a gains.yaml") from None
     except IsADirectoryError:
-        raise InputError(file, None, None, "", "is a directory", "the path of a gains.yaml") from None
+        raise InputError(
+            file, None, None, "", "is a directory", "the path of a gains.yaml"
+        ) from None
     except OSError as exc:
         raise InputError(file, None, None, "", f"cannot be read: {exc.strerror}") from None
     if len(raw) > MAX_FILE_BYTES:
-        raise InputError(file, None, None, "", f"is larger than {MAX_FILE_BYTES} bytes", "at most 1 MiB")
+        raise InputError(
+            file, None, None, "", f"is larger than {MAX_FILE_BYTES} bytes", "at most 1 MiB"
+        )
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -978,7 +1118,9 @@ def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:
         raise InputError(file, None, None, "", "contains a NUL character", "UTF-8 text")
     root = _compose(text, file)
     if root is None:
-        raise InputError(file, None, None, "", "is empty", "a mapping with robot, gains, trajectory")
+        raise InputError(
+            file, None, None, "", "is empty", "a mapping with robot, gains, trajectory"
+        )
     data, positions = _convert(root, file)
     return data, positions, file, raw
 

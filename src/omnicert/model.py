@@ -63,7 +63,7 @@ class RobotParameters:
 
     @property
     def a(self) -> Fraction:
-        """a = 3 I_φ / (2 r²) [kg] (eq. (4); math-audit item 1), exact."""
+        """A = 3 I_φ / (2 r²) [kg] (eq. (4); math-audit item 1), exact."""
         return 3 * self.wheel_inertia / (2 * self.wheel_radius**2)
 
     @property
@@ -74,7 +74,10 @@ class RobotParameters:
     @property
     def d3(self) -> Fraction:
         """d3 = I_p + 3 I_φ L² / r² [kg m²] (eq. (4)), exact."""
-        return self.yaw_inertia + 3 * self.wheel_inertia * self.wheel_distance**2 / self.wheel_radius**2
+        return (
+            self.yaw_inertia
+            + 3 * self.wheel_inertia * self.wheel_distance**2 / self.wheel_radius**2
+        )
 
     @property
     def inertia_exact(self) -> Matrix3:

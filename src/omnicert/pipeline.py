@@ -367,6 +367,7 @@ def figure_data(
     out: dict[str, Any] = {"speed_factors": list(factors)}
     lin_rates: list[float | None] = []
     lmi_rates: list[float | None] = []
+
     def ran(name: str) -> bool:
         r = result.analysis(name)
         return r is not None and r.status is not Status.SKIPPED

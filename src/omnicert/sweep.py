@@ -88,7 +88,6 @@ __all__ = [
     "SweepPlan",
     "closed_form_columns",
     "dask_executor",
-    "deterministic_solves",
     "exact_text",
     "interrupt_on_sigterm",
     "linearised_rate_fast",
@@ -1169,44 +1168,11 @@ def _evaluate_point(
     return _finish_row(row, task.metric)
 
 
-@contextlib.contextmanager
-def deterministic_solves() -> Iterator[None]:
-    """Within the block, every cvxpy solve starts Clarabel afresh (``warm_start=False``).
-
-    cvxpy's ``Problem.solve`` defaults to ``warm_start=True``; with Clarabel that re-uses the
-    solver of the previous solve of the same compiled problem (``DefaultSolver.update``), and
-    the solution then depends in its last digits on what the process solved before: one point
-    of tests/test_sweep.py gets the region level 4.2821735e-15 after a fresh start and
-    4.2821726e-15 after another point.  A sweep's rows must not depend on which worker computed
-    which point before, so points are evaluated with warm starts off (measured: no cost on the
-    verdict metric, about 7 % more solver time on the full LMI search).
-
-    Notes
-    -----
-    A stopgap that imports cvxpy outside analyses/_sdp.py (DESIGN.md keeps cvxpy there): once
-    ``_sdp`` passes ``warm_start=False`` itself, ``check`` is history-independent too and this
-    is a no-op to delete.  Not re-entrant across threads: callers hold :data:`_EVAL_LOCK`.
-    """
-    import cvxpy as cp
-
-    original = cp.Problem.solve
-
-    def solve(self: Any, *args: Any, **kwargs: Any) -> Any:
-        kwargs["warm_start"] = False
-        return original(self, *args, **kwargs)
-
-    cp.Problem.solve = solve
-    try:
-        yield
-    finally:
-        cp.Problem.solve = original
-
-
 def evaluate_task(task: _Task) -> _TaskResult:
     """Evaluate a batch of points (the function workers run)."""
     rows = []
     for index, data, hint in task.points:
-        with _EVAL_LOCK, deterministic_solves():
+        with _EVAL_LOCK:
             rows.append(_evaluate_point(task, index, data, hint))
     return _TaskResult(__version__, tuple(rows))
 

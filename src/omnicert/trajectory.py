@@ -1,5 +1,4 @@
-"""Reference trajectories x1*(t), x2*(t) = ẋ1*(t), ẋ2*(t), with exact sup norms and rigorous
-enclosures.
+"""Reference trajectories x1*(t), x2*(t) = ẋ1*(t), ẋ2*(t): sup norms and rigorous enclosures.
 
 Only the reference velocity x2*(t) enters the tracking-error dynamics of (29) (DESIGN.md, "What a
 certificate claims"), so each reference provides, besides float samples for simulation and
@@ -526,7 +525,8 @@ class Circle(Reference):
 def _gerono_g(u: np.ndarray) -> np.ndarray:
     """g(u) = sin u (1 + 2cos²u) / (cos²u + cos²2u), so that φ̇* = −w g(w t) (tangent)."""
     c = np.cos(u)
-    return np.sin(u) * (1.0 + 2.0 * c * c) / (c * c + np.cos(2.0 * u) ** 2)
+    out: np.ndarray = np.sin(u) * (1.0 + 2.0 * c * c) / (c * c + np.cos(2.0 * u) ** 2)
+    return out
 
 
 def _gerono_g_prime(u: np.ndarray) -> np.ndarray:
@@ -536,7 +536,8 @@ def _gerono_g_prime(u: np.ndarray) -> np.ndarray:
     den = c * c + np.cos(2.0 * u) ** 2
     dnum = c * (6.0 * c * c - 3.0)
     dden = -np.sin(2.0 * u) - 2.0 * np.sin(4.0 * u)
-    return (dnum * den - num * dden) / (den * den)
+    out: np.ndarray = (dnum * den - num * dden) / (den * den)
+    return out
 
 
 def _gerono_tangent_angle(u: np.ndarray, w: float) -> np.ndarray:
@@ -552,7 +553,8 @@ def _gerono_tangent_angle(u: np.ndarray, w: float) -> np.ndarray:
     um = np.mod(u, _TWO_PI)
     lobe = (um > math.pi / 2.0) & (um < 1.5 * math.pi) & (principal > 0.0)
     psi = principal - _TWO_PI * lobe
-    return psi if w > 0 else psi - math.pi
+    out: np.ndarray = psi if w > 0 else psi - math.pi
+    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -630,7 +632,8 @@ class Lemniscate(Reference):
         def norm2(u: np.ndarray) -> np.ndarray:
             planar = (A * w) ** 2 * (np.cos(u) ** 2 + np.cos(2.0 * u) ** 2)
             yaw = (w * _gerono_g(u)) ** 2 if tangent else 0.0
-            return np.sqrt(planar + yaw)
+            out: np.ndarray = np.sqrt(planar + yaw)
+            return out
 
         return _maximize_1d(norm2, 0.0, math.pi)
 
@@ -682,8 +685,9 @@ class Lemniscate(Reference):
                 raise ValueError("tangent heading enclosure is only provided at points")
             tf = float(mid)
             phi_float = float(
-                _gerono_tangent_angle(np.array([float(self.angular_rate) * tf]),
-                                      float(self.angular_rate))[0]
+                _gerono_tangent_angle(
+                    np.array([float(self.angular_rate) * tf]), float(self.angular_rate)
+                )[0]
             )
             # The principal branch is known exactly; pick the continuous one by the float angle.
             principal = arb.atan2(
@@ -898,9 +902,7 @@ class Waypoints(Reference):
         )
         segments = []
         for i in range(t.size - 1):
-            coeffs = tuple(
-                tuple(Fraction(float(sp.c[k, i])) for k in range(4)) for sp in splines
-            )
+            coeffs = tuple(tuple(Fraction(float(sp.c[k, i])) for k in range(4)) for sp in splines)
             segments.append(
                 _Segment(Fraction(self.times[i]), Fraction(self.times[i + 1]), coeffs)  # type: ignore[arg-type]
             )
@@ -946,9 +948,7 @@ class Waypoints(Reference):
             h = seg.t1 - seg.t0
             for j in range(pieces):
                 lo, hi = h * j / pieces, h * (j + 1) / pieces
-                box = tuple(
-                    _poly_range((3 * c[0], 2 * c[1], c[2]), lo, hi) for c in seg.coeffs
-                )
+                box = tuple(_poly_range((3 * c[0], 2 * c[1], c[2]), lo, hi) for c in seg.coeffs)
                 boxes.append(box)  # type: ignore[arg-type]
         if not self.periodic:
             z = (Fraction(0), Fraction(0))
@@ -1209,7 +1209,9 @@ def _rational_direction(theta: float) -> tuple[Fraction, Fraction]:
     )
 
 
-def planar_velocity_polygon(reference: Reference, directions: int = 128) -> list[tuple[Fraction, Fraction]]:
+def planar_velocity_polygon(
+    reference: Reference, directions: int = 128
+) -> list[tuple[Fraction, Fraction]]:
     """Vertices of a polygon that provably contains every planar velocity (x21*, x22*).
 
     The polygon is the intersection of the half-planes n_jᵀv ≤ c_j with c_j a rigorous upper

@@ -14,7 +14,6 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from support import DROP, make_spec
 from omnicert.analyses.base import Status
 from omnicert.analyses.closed_form import (
     analyse_corrected,
@@ -22,6 +21,7 @@ from omnicert.analyses.closed_form import (
     pointwise_margin,
     v2_epsilon_limits,
 )
+from support import DROP, make_spec
 
 F = Fraction
 
@@ -311,8 +311,8 @@ def test_v2_certificate_just_outside_the_pointwise_limit(rel):
 
 @pytest.fixture(scope="module")
 def corrected_example():
-    from support import EXAMPLE
     from omnicert.load import load_spec
+    from support import EXAMPLE
 
     return analyse_corrected(load_spec(EXAMPLE))
 

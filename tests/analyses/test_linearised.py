@@ -85,8 +85,12 @@ def rate_of(Phi, period):
 
 
 def circle_data(w, *, radius="0.5", heading="tangent"):
-    return {"type": "circle", "radius": Fraction(radius), "angular_rate": Fraction(w),
-            "heading": heading}
+    return {
+        "type": "circle",
+        "radius": Fraction(radius),
+        "angular_rate": Fraction(w),
+        "heading": heading,
+    }
 
 
 # A full-symmetric-gain design with xy-φ coupling on a constant-heading circle of radius 1 m
@@ -95,7 +99,9 @@ def circle_data(w, *, radius="0.5", heading="tangent"):
 RESONANT_GAINS = {
     "K1": [[8, 0, Fraction("0.9")], [0, 190, 0], [Fraction("0.9"), 0, 37]],
     "K2": [
-        [Fraction("2.2"), 0, Fraction("1.3")], [0, 34, 0], [Fraction("1.3"), 0, Fraction("1.1")]
+        [Fraction("2.2"), 0, Fraction("1.3")],
+        [0, 34, 0],
+        [Fraction("1.3"), 0, Fraction("1.1")],
     ],
     "R": [[55, 0, Fraction("9.7")], [0, Fraction("5.6"), 0], [Fraction("9.7"), 0, 2]],
 }
@@ -138,17 +144,19 @@ def test_floquet_equals_the_exact_block_eigenvalues_on_the_circle(paper_spec, w)
         np.testing.assert_array_equal(A[np.ix_(ph, xy)], 0.0)
         np.testing.assert_allclose(A[np.ix_(xy, xy)], mats[0][np.ix_(xy, xy)], atol=1e-15)
         np.testing.assert_allclose(A[np.ix_(ph, ph)], mats[0][np.ix_(ph, ph)], atol=1e-15)
-    blocks = np.concatenate([
-        np.linalg.eigvals(mats[0][np.ix_(xy, xy)]), np.linalg.eigvals(mats[0][np.ix_(ph, ph)])
-    ])
+    blocks = np.concatenate(
+        [np.linalg.eigvals(mats[0][np.ix_(xy, xy)]), np.linalg.eigvals(mats[0][np.ix_(ph, ph)])]
+    )
     exact = -blocks.real.max()
     k = Fraction(w) / Fraction(1, 2)
     result = floquet(paper_spec.robot, paper_spec.gains, paper_spec.trajectory.scaled(k))
     assert result.decay_rate == pytest.approx(exact, rel=1e-9)
     period = 2 * math.pi / w
     np.testing.assert_allclose(
-        np.sort(np.abs(result.multipliers)), np.sort(np.exp(blocks.real * period)),
-        rtol=1e-7, atol=1e-12,
+        np.sort(np.abs(result.multipliers)),
+        np.sort(np.exp(blocks.real * period)),
+        rtol=1e-7,
+        atol=1e-12,
     )
 
 
@@ -203,8 +211,10 @@ def test_long_period_is_integrated_in_segments_and_stays_exact(paper_spec):
     result = floquet(paper_spec.robot, paper_spec.gains, paper_spec.trajectory.scaled(k))
     A = a_hand(circle_velocity(0.0, 0.5, 0.05), *T1_GAINS)
     xy, ph = [0, 1, 3, 4], [2, 5]
-    exact = -max(np.linalg.eigvals(A[np.ix_(xy, xy)]).real.max(),
-                 np.linalg.eigvals(A[np.ix_(ph, ph)]).real.max())
+    exact = -max(
+        np.linalg.eigvals(A[np.ix_(xy, xy)]).real.max(),
+        np.linalg.eigvals(A[np.ix_(ph, ph)]).real.max(),
+    )
     assert result.segments > 1
     assert result.decay_rate == pytest.approx(exact, rel=1e-8)
 
@@ -223,10 +233,14 @@ def test_rate_falls_as_speed_grows_but_stays_positive_up_to_10_rad_s(paper_spec)
 
 @pytest.fixture
 def lemniscate_spec(spec_variant):
-    return spec_variant(trajectory={
-        "type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7"),
-        "heading": "tangent",
-    })
+    return spec_variant(
+        trajectory={
+            "type": "lemniscate",
+            "size": Fraction("0.8"),
+            "angular_rate": Fraction("0.7"),
+            "heading": "tangent",
+        }
+    )
 
 
 def test_lemniscate_floquet_rate_matches_issue_6_and_an_independent_rk4(lemniscate_spec):
@@ -240,8 +254,9 @@ def test_lemniscate_floquet_rate_matches_issue_6_and_an_independent_rk4(lemnisca
 def test_lemniscate_shows_why_floquet_is_the_rate_used(lemniscate_spec):
     # Frozen-time poles: the slowest one over the period, from hand-built matrices.
     ts = np.linspace(0, 2 * math.pi / 0.7, 2001)
-    abscissae = [np.linalg.eigvals(a_hand(gerono_velocity(t, 0.8, 0.7), *T1_GAINS)).real.max()
-                 for t in ts]
+    abscissae = [
+        np.linalg.eigvals(a_hand(gerono_velocity(t, 0.8, 0.7), *T1_GAINS)).real.max() for t in ts
+    ]
     frozen_worst = -max(abscissae)
     frozen_best = -min(abscissae)
     # The true decay of the time-varying system, measured directly: one solution over eight
@@ -268,8 +283,12 @@ def test_lemniscate_shows_why_floquet_is_the_rate_used(lemniscate_spec):
 
 
 def test_requirement_between_frozen_and_true_rate_is_decided_by_floquet(spec_variant):
-    lem = {"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7"),
-           "heading": "tangent"}
+    lem = {
+        "type": "lemniscate",
+        "size": Fraction("0.8"),
+        "angular_rate": Fraction("0.7"),
+        "heading": "tangent",
+    }
     # 0.1 1/s: the slowest frozen pole (0.043) would refute it; the true rate 0.153 meets it.
     ok = analyse(spec_variant(trajectory=lem, requirements={"min_decay_rate": Fraction("0.1")}))
     assert ok.status is Status.CORROBORATES
@@ -287,8 +306,10 @@ def resonant_spec(spec_variant, w):
     return spec_variant(
         gains=RESONANT_GAINS,
         trajectory=circle_data(w, radius="1", heading=Fraction(0)),
-        initial_state={"pose": [Fraction(1), Fraction("0.05"), Fraction("0.02")],
-                       "velocity": [Fraction(0), Fraction(w), Fraction(0)]},
+        initial_state={
+            "pose": [Fraction(1), Fraction("0.05"), Fraction("0.02")],
+            "velocity": [Fraction(0), Fraction(w), Fraction(0)],
+        },
     )
 
 
@@ -302,14 +323,17 @@ def test_outside_the_band_the_rate_is_the_decoupled_y_mode(spec_variant, w):
 def test_instability_band_caught_at_the_declared_speed_while_frozen_poles_are_stable(spec_variant):
     spec = resonant_spec(spec_variant, "2")
     period = math.pi
-    Phi = rk4_monodromy(lambda t: circle_velocity(t, 1.0, 2.0, tangent=False), period,
-                        RESONANT_FLOAT, steps=4000)
+    Phi = rk4_monodromy(
+        lambda t: circle_velocity(t, 1.0, 2.0, tangent=False), period, RESONANT_FLOAT, steps=4000
+    )
     independent = rate_of(Phi, period)
     assert independent < -0.09  # a multiplier outside the unit circle
     # Every frozen-time matrix is stable (checked by hand-built eigenvalues).
     ts = np.linspace(0, period, 721)
-    worst = max(np.linalg.eigvals(a_hand(circle_velocity(t, 1.0, 2.0, False), *RESONANT_FLOAT))
-                .real.max() for t in ts)
+    worst = max(
+        np.linalg.eigvals(a_hand(circle_velocity(t, 1.0, 2.0, False), *RESONANT_FLOAT)).real.max()
+        for t in ts
+    )
     assert worst < -0.02
     result = analyse(spec, {})
     assert result.record["decay_rate"] == pytest.approx(independent, rel=1e-6)
@@ -337,10 +361,14 @@ def test_above_the_band_frozen_poles_are_unstable_but_the_system_decays(spec_var
 
 
 def test_line_uses_exact_eigenvalues(spec_variant):
-    spec = spec_variant(trajectory={
-        "type": "line", "start": [Fraction(0), Fraction(0)],
-        "velocity": [Fraction("0.3"), Fraction("-0.4")], "heading": Fraction(0),
-    })
+    spec = spec_variant(
+        trajectory={
+            "type": "line",
+            "start": [Fraction(0), Fraction(0)],
+            "velocity": [Fraction("0.3"), Fraction("-0.4")],
+            "heading": Fraction(0),
+        }
+    )
     result = analyse(spec, {})
     A = a_hand(np.array([0.3, -0.4, 0.0]), *T1_GAINS)
     assert result.record["method"] == "eigenvalues"
@@ -362,13 +390,22 @@ def test_aperiodic_waypoints_use_the_rest_state_rate_and_record_the_transient(tm
     from omnicert.load import spec_from_data
 
     rows = [
-        "t,x,y,phi", "0,0,0,0", "1,0.5,0.1,0.2", "2,1.2,0.5,0.6", "3,1.5,1.2,1.0", "4,1.6,2,1.2"
+        "t,x,y,phi",
+        "0,0,0,0",
+        "1,0.5,0.1,0.2",
+        "2,1.2,0.5,0.6",
+        "3,1.5,1.2,1.0",
+        "4,1.6,2,1.2",
     ]
     (tmp_path / "path.csv").write_text("\n".join(rows) + "\n")
     data = {
-        "robot": {"mass": Fraction("9.58"), "yaw_inertia": Fraction("0.17"),
-                  "wheel_inertia": Fraction("0.52"), "wheel_radius": Fraction("0.03812"),
-                  "wheel_distance": Fraction("0.1877")},
+        "robot": {
+            "mass": Fraction("9.58"),
+            "yaw_inertia": Fraction("0.17"),
+            "wheel_inertia": Fraction("0.52"),
+            "wheel_radius": Fraction("0.03812"),
+            "wheel_distance": Fraction("0.1877"),
+        },
         "gains": {"K1": [200, 200, 200], "K2": [200, 200, 100], "R": [200, 200, 30]},
         "trajectory": {"type": "waypoints", "file": "path.csv"},
     }
@@ -406,7 +443,11 @@ def test_unstable_linearisation_is_refuted_by_the_pipeline(spec_variant):
 
 def _fake_certificate(alpha):
     return AnalysisResult(
-        name="lmi", sound=True, status=Status.CERTIFIED, reason="test double", margin="",
+        name="lmi",
+        sound=True,
+        status=Status.CERTIFIED,
+        reason="test double",
+        margin="",
         record={"decay_rate": alpha, "local_decay_rate": alpha},
     )
 

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from flint import fmpq
 
-from support import DROP, make_spec
 from omnicert.analyses import _sdp, lmi
 from omnicert.analyses.base import Status
 from omnicert.model import matrix_G
+from support import DROP, make_spec
 
 # ---------------------------------------------------------------------------------------------
 # Independent truth: on the Table 1 circle with tangent heading the linearised error dynamics

@@ -31,8 +31,8 @@ A_HAND = 3 * I_R / (2 * R_W**2)
 D1 = M_P + A_HAND
 D3 = I_P + 3 * I_R * L_W**2 / R_W**2
 D_HAND = np.diag([D1, D1, D3])
-KP_29 = np.eye(3) + np.diag([200.0, 200, 200])   # I + K1
-KD_29 = np.diag([200.0, 200, 30]) + np.diag([200.0, 200, 100])   # R + K2
+KP_29 = np.eye(3) + np.diag([200.0, 200, 200])  # I + K1
+KD_29 = np.diag([200.0, 200, 30]) + np.diag([200.0, 200, 100])  # R + K2
 ALPHA_PAPER = 0.20700  # issue 4, Table 1 circle at w = 0.5
 
 # The paper's initial instant (see tests/test_controller.py for the derivation).
@@ -46,11 +46,13 @@ E2_0 = -REF_VEL0
 
 def b_hand(phi):
     d = math.radians(30.0)
-    return (1.0 / R_W) * np.array([
-        [-math.sin(d + phi), -math.sin(d - phi), math.cos(phi)],
-        [math.cos(d + phi), -math.cos(d - phi), math.sin(phi)],
-        [L_W, L_W, L_W],
-    ])
+    return (1.0 / R_W) * np.array(
+        [
+            [-math.sin(d + phi), -math.sin(d - phi), math.cos(phi)],
+            [math.cos(d + phi), -math.cos(d - phi), math.sin(phi)],
+            [L_W, L_W, L_W],
+        ]
+    )
 
 
 def circle_ref(t, rho=0.5, w=0.5):
@@ -94,7 +96,7 @@ def test_peak_torque_is_8_08_on_wheel_3_at_t0(paper_run):
 def test_torque_at_t0_equals_the_law_by_hand(paper_run):
     f = (
         D_HAND @ REF_ACC0
-        + np.array([A_HAND * 0.5 * 0.25, 0.0, 0.0])   # C(q̇_d)q̇_d = a φ̇_d (ẏ_d, −ẋ_d, 0)
+        + np.array([A_HAND * 0.5 * 0.25, 0.0, 0.0])  # C(q̇_d)q̇_d = a φ̇_d (ẏ_d, −ẋ_d, 0)
         - KP_29 @ E1_0
         - KD_29 @ E2_0
     )
@@ -105,13 +107,14 @@ def test_torque_at_t0_equals_the_law_by_hand(paper_run):
 
 def _rk4_error_dynamics(times, substeps=8):
     """The audit's closed-loop error dynamics (item 6), RK4 with a fixed step, by hand."""
+
     def G(s):
         return np.array([[0.0, -s[2], -s[1]], [s[2], 0.0, s[0]], [0.0, 0.0, 0.0]])
 
     def f(t, e):
         _, v = circle_ref(t)
         e1, e2 = e[:3], e[3:]
-        c = A_HAND * e2[2] * np.array([e2[1], -e2[0], 0.0])   # C(e2)e2
+        c = A_HAND * e2[2] * np.array([e2[1], -e2[0], 0.0])  # C(e2)e2
         force = -KP_29 @ e1 - (KD_29 - A_HAND * G(v)) @ e2 - c
         return np.concatenate([e2, force / np.diag(D_HAND)])
 
@@ -167,7 +170,7 @@ def test_computed_torque_comparison_matches_the_peak_and_reports_both_ises(paper
     target = max(paper_run.record["peak_wheel_torque"])
     assert max(cmp["peak_wheel_torque"]) == pytest.approx(target, rel=1e-6)
     # By hand: the classical law at t = 0 with this kp gives the same peak on wheel 3.
-    f = D_HAND @ (REF_ACC0 - kp * E1_0 - 2 * math.sqrt(kp) * E2_0)   # q̇(0) = 0: C(q̇)q̇ = 0
+    f = D_HAND @ (REF_ACC0 - kp * E1_0 - 2 * math.sqrt(kp) * E2_0)  # q̇(0) = 0: C(q̇)q̇ = 0
     tau0 = np.linalg.solve(b_hand(1.5), f)
     assert abs(tau0[2]) == pytest.approx(target, rel=1e-6)
     ise = cmp["ise_position"], cmp["ise_heading"]
@@ -234,13 +237,20 @@ def test_later_exceedance_is_timed_by_root_finding(spec_variant):
     # Start on a lemniscate's reference (x = A sin wt, y = (A/2) sin 2wt, tangent heading:
     # q_d(0) = (0, 0, π/4), q̇_d(0) = (Aw, Aw, 0)); the feed-forward torques then vary along
     # the path, and a limit between |τ(0)| and the peak is first crossed later.
-    lem = {"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7"),
-           "heading": "tangent"}
-    start = {"pose": [0, 0, Fraction(math.pi / 4)],
-             "velocity": [Fraction("0.56"), Fraction("0.56"), 0]}
+    lem = {
+        "type": "lemniscate",
+        "size": Fraction("0.8"),
+        "angular_rate": Fraction("0.7"),
+        "heading": "tangent",
+    }
+    start = {
+        "pose": [0, 0, Fraction(math.pi / 4)],
+        "velocity": [Fraction("0.56"), Fraction("0.56"), 0],
+    }
     # A large rate in the context keeps the horizon at one period (8.98 s) → 10 s floor.
-    free = analyse(spec_variant(trajectory=lem, initial_state=start),
-                   {"linearised_decay_rate": 1.0})
+    free = analyse(
+        spec_variant(trajectory=lem, initial_state=start), {"linearised_decay_rate": 1.0}
+    )
     t, tau = free.data["t"], np.abs(free.data["torque"])
     peak = max(free.record["peak_wheel_torque"])
     limit = 0.5 * (tau[0].max() + peak)
@@ -274,8 +284,12 @@ class _Unstable:
     def torque(self, q, qdot, pose_ref, vel_ref, acc_ref):
         e1, e2 = q - pose_ref, qdot - vel_ref
         f = acc_ref @ D_HAND.T - e1 @ KP_29.T + 5 * e2 @ KD_29.T
-        return np.linalg.solve(b_hand(float(q[2])), f) if np.ndim(q) == 1 else np.stack(
-            [np.linalg.solve(b_hand(float(qi[2])), fi) for qi, fi in zip(q, f, strict=True)]
+        return (
+            np.linalg.solve(b_hand(float(q[2])), f)
+            if np.ndim(q) == 1
+            else np.stack(
+                [np.linalg.solve(b_hand(float(qi[2])), fi) for qi, fi in zip(q, f, strict=True)]
+            )
         )
 
 
@@ -315,14 +329,24 @@ def test_integration_failure_is_a_result_not_an_exception(paper_spec, monkeypatc
 def test_without_initial_state_the_run_measures_the_feedforward(spec_variant):
     from omnicert.load import spec_from_data
 
-    spec = spec_from_data({
-        "robot": {"mass": Fraction("9.58"), "yaw_inertia": Fraction("0.17"),
-                  "wheel_inertia": Fraction("0.52"), "wheel_radius": Fraction("0.03812"),
-                  "wheel_distance": Fraction("0.1877")},
-        "gains": {"K1": [200, 200, 200], "K2": [200, 200, 100], "R": [200, 200, 30]},
-        "trajectory": {"type": "circle", "radius": Fraction("0.5"),
-                       "angular_rate": Fraction("0.5"), "heading": "tangent"},
-    })
+    spec = spec_from_data(
+        {
+            "robot": {
+                "mass": Fraction("9.58"),
+                "yaw_inertia": Fraction("0.17"),
+                "wheel_inertia": Fraction("0.52"),
+                "wheel_radius": Fraction("0.03812"),
+                "wheel_distance": Fraction("0.1877"),
+            },
+            "gains": {"K1": [200, 200, 200], "K2": [200, 200, 100], "R": [200, 200, 30]},
+            "trajectory": {
+                "type": "circle",
+                "radius": Fraction("0.5"),
+                "angular_rate": Fraction("0.5"),
+                "heading": "tangent",
+            },
+        }
+    )
     assert spec.initial_state is None
     result = analyse(spec, {"linearised_decay_rate": ALPHA_PAPER})
     rec = result.record
@@ -337,7 +361,9 @@ def test_without_initial_state_the_run_measures_the_feedforward(spec_variant):
     tau = np.abs(np.linalg.solve(b_hand(math.pi / 2), f))
     np.testing.assert_allclose(rec["peak_wheel_torque"], tau, rtol=1e-6, atol=1e-7)
     np.testing.assert_allclose(
-        np.abs(result.data["torque"]), np.tile(tau, (len(result.data["t"]), 1)), rtol=1e-5,
+        np.abs(result.data["torque"]),
+        np.tile(tau, (len(result.data["t"]), 1)),
+        rtol=1e-5,
         atol=1e-7,
     )
 
@@ -346,23 +372,26 @@ def test_horizon_rule(paper_spec, spec_variant):
     ref = paper_spec.trajectory
     assert simulation_horizon(ref, 0.2) == pytest.approx(2 * math.log(50) / 0.2)
     assert simulation_horizon(ref, None) == pytest.approx(60.0)
-    assert simulation_horizon(ref, 1e-4) == pytest.approx(300.0)   # capped
-    assert simulation_horizon(ref, 50.0) == pytest.approx(4 * math.pi)   # at least a period
+    assert simulation_horizon(ref, 1e-4) == pytest.approx(300.0)  # capped
+    assert simulation_horizon(ref, 50.0) == pytest.approx(4 * math.pi)  # at least a period
     # Unstable: twice the time to grow from ‖e(0)‖ to the blow-up bound.
     assert simulation_horizon(ref, -0.5, 0.01) == pytest.approx(2 * math.log(1e5) / 0.5)
     assert simulation_horizon(ref, -0.5, 2.0) == pytest.approx(2 * math.log(1e3) / 0.5)
-    line = spec_variant(trajectory={"type": "line", "start": [0, 0], "velocity": [1, 0],
-                                    "heading": 0}).trajectory
-    assert simulation_horizon(line, 5.0) == pytest.approx(10.0)   # the floor
+    line = spec_variant(
+        trajectory={"type": "line", "start": [0, 0], "velocity": [1, 0], "heading": 0}
+    ).trajectory
+    assert simulation_horizon(line, 5.0) == pytest.approx(10.0)  # the floor
     assert simulation_horizon(line, 0.3, 0.0) == pytest.approx(10.0)
 
 
 def test_inconclusive_run_is_informational(spec_variant):
     # Full gains with a strong x–φ coupling on a line at 1 m/s: the linearisation is unstable
     # and the error grows from 0.01, but the nonlinear loop stays bounded (no blow-up).
-    gains = {"K1": [[200, 0, 190], [0, 200, 0], [190, 0, 200]],
-             "K2": [[200, 0, 130], [0, 200, 0], [130, 0, 100]],
-             "R": [[200, 0, 70], [0, 200, 0], [70, 0, 30]]}
+    gains = {
+        "K1": [[200, 0, 190], [0, 200, 0], [190, 0, 200]],
+        "K2": [[200, 0, 130], [0, 200, 0], [130, 0, 100]],
+        "R": [[200, 0, 70], [0, 200, 0], [70, 0, 30]],
+    }
     spec = spec_variant(
         gains=gains,
         trajectory={"type": "line", "start": [0, 0], "velocity": [0, 1], "heading": 0},

@@ -31,8 +31,9 @@ def refuted_doc(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     The LMI and the linearised check are not run (they would add seconds of solving and
     25 speeds of curves); their figures say "not run".
     """
-    path = variant_file(tmp_path_factory.mktemp("refuted"), "torque-limit-5",
-                        "limits:\n  wheel_torque: 5\n")
+    path = variant_file(
+        tmp_path_factory.mktemp("refuted"), "torque-limit-5", "limits:\n  wheel_torque: 5\n"
+    )
     doc = run_case(path, ("closed_form", "simulation"))
     assert doc["verdict"] == "refuted"
     return doc
@@ -68,7 +69,8 @@ def example_figures(example_doc: dict[str, Any]) -> tuple[RenderedFigure, ...]:
 
 
 @pytest.fixture
-def fast_figures(monkeypatch: pytest.MonkeyPatch,
-                 example_figures: tuple[RenderedFigure, ...]) -> None:
+def fast_figures(
+    monkeypatch: pytest.MonkeyPatch, example_figures: tuple[RenderedFigure, ...]
+) -> None:
     """Reuse the example's figures (tests of file handling need not draw them again)."""
     monkeypatch.setattr("omnicert.report.figures.render_figures", lambda _doc: example_figures)

@@ -43,12 +43,32 @@ def test_committed_pdf_is_current(rendered):
 
 #: Numbers of the records that the report shows, per analysis.
 KEY_NUMBERS = {
-    "closed_form_paper": ("eq23_bound", "gamma1", "gamma2", "gamma3", "eq23_speed_margin",
-                          "gamma3_speed_margin"),
-    "closed_form_corrected": ("eq23_bound", "pointwise_margin", "epsilon", "decay_rate",
-                              "region_level", "speed_margin", "v2_gamma1", "v2_gamma2"),
-    "lmi": ("local_decay_rate", "decay_rate", "speed_margin", "region_level", "e23_bound",
-            "certified_peak_wheel_torque"),
+    "closed_form_paper": (
+        "eq23_bound",
+        "gamma1",
+        "gamma2",
+        "gamma3",
+        "eq23_speed_margin",
+        "gamma3_speed_margin",
+    ),
+    "closed_form_corrected": (
+        "eq23_bound",
+        "pointwise_margin",
+        "epsilon",
+        "decay_rate",
+        "region_level",
+        "speed_margin",
+        "v2_gamma1",
+        "v2_gamma2",
+    ),
+    "lmi": (
+        "local_decay_rate",
+        "decay_rate",
+        "speed_margin",
+        "region_level",
+        "e23_bound",
+        "certified_peak_wheel_torque",
+    ),
     "linearised": ("decay_rate",),
     "simulation": ("final_error", "peak_wheel_torque", "peak_wheel", "settling_time"),
 }
@@ -80,8 +100,10 @@ def _summary(doc: dict[str, Any]) -> Iterator[tuple[str, Any]]:
     yield "figure_data.simulation.samples", len(sim["t"])
     for name in ("t", "e1", "e2", "torque", "ct_torque"):
         yield f"figure_data.simulation.{name}[0,-1]", _round([sim[name][0], sim[name][-1]])
-    yield "figure_data.region", _round([fd["region"]["level"], fd["region"]["e23_bound"],
-                                        fd["region"]["initial_error"]])
+    yield (
+        "figure_data.region",
+        _round([fd["region"]["level"], fd["region"]["e23_bound"], fd["region"]["initial_error"]]),
+    )
 
 
 #: The speed curves are re-computed at 5 of the grid's 25 factors (each costs solves).
@@ -96,8 +118,11 @@ def test_the_sampled_factors_span_the_grid():
 @pytest.fixture(scope="module")
 def fresh_doc(monkeypatch_module: pytest.MonkeyPatch) -> dict[str, Any]:
     monkeypatch_module.chdir(ROOT)  # the committed result names its input relative to the root
-    doc = run_case(EXAMPLE.relative_to(ROOT), ("closed_form", "linearised", "lmi", "simulation"),
-                   SAMPLED_FACTORS)
+    doc = run_case(
+        EXAMPLE.relative_to(ROOT),
+        ("closed_form", "linearised", "lmi", "simulation"),
+        SAMPLED_FACTORS,
+    )
     # The grid itself must be the committed one.
     doc["figure_data"] = dict(doc["figure_data"], speed_factors=list(REPORT_SPEED_FACTORS))
     curves = doc["figure_data"]["speed_curves"]

@@ -66,7 +66,11 @@ def test_speed_meaning_of_a_line_has_no_angular_rate():
 def test_evidence_lists_every_analysis_with_the_paper_beside_the_corrected(example_doc):
     c = build_content(example_doc, "DATE")
     assert [r.key for r in c.evidence] == [
-        "closed_form_paper", "closed_form_corrected", "lmi", "linearised", "simulation",
+        "closed_form_paper",
+        "closed_form_corrected",
+        "lmi",
+        "linearised",
+        "simulation",
     ]
     paper = c.evidence[0]
     assert (paper.sound, paper.result) == ("no", "informational")
@@ -114,8 +118,11 @@ def test_a_slow_rate_refutation_bounds_the_requirement(example_doc):
     doc = _edited(
         example_doc,
         linearised={"status": "refuted", "reason": "rate 0.207 below the required 0.5"},
-        lmi={"status": "not_certified", "reason": "certified rate 0.1094 below 0.5",
-             "speed_margin": 0.0},
+        lmi={
+            "status": "not_certified",
+            "reason": "certified rate 0.1094 below 0.5",
+            "speed_margin": 0.0,
+        },
     )
     doc["verdict"], doc["exit_code"] = "refuted", 1
     spec = json.loads(doc["spec"])
@@ -132,10 +139,18 @@ def test_a_slow_rate_refutation_bounds_the_requirement(example_doc):
 def test_not_certified_names_the_closest_speed(example_doc):
     doc = _edited(
         example_doc,
-        closed_form_corrected={"status": "not_certified", "speed_margin": 0.17,
-                               "reason": "pointwise test fails"},
-        lmi={"status": "not_certified", "speed_margin": 0.0645, "decay_rate": None,
-             "local_decay_rate": 0.0027, "reason": "no region holds the initial error"},
+        closed_form_corrected={
+            "status": "not_certified",
+            "speed_margin": 0.17,
+            "reason": "pointwise test fails",
+        },
+        lmi={
+            "status": "not_certified",
+            "speed_margin": 0.0645,
+            "decay_rate": None,
+            "local_decay_rate": 0.0027,
+            "reason": "no region holds the initial error",
+        },
     )
     doc["verdict"], doc["exit_code"] = "not_certified", 3
     c = build_content(doc, "DATE")
@@ -162,14 +177,23 @@ def test_header_is_a_reproducibility_stamp(example_doc):
 def test_model_section_uses_the_exact_decimals_and_derived_constants(example_doc):
     c = build_content(example_doc, "DATE")
     values = {row[0]: row[2] for row in c.parameters.rows}
-    assert values == {"M_p": "9.58", "I_p": "0.17", "Iφ": "0.52", "r": "0.03812",
-                      "L": "0.1877", "δ": "30"}
+    assert values == {
+        "M_p": "9.58",
+        "I_p": "0.17",
+        "Iφ": "0.52",
+        "r": "0.03812",
+        "L": "0.1877",
+        "δ": "30",
+    }
     derived = {row[0]: row[1] for row in c.derived.rows}
     # math-audit, Task 6: a = 536.771 kg, d1 = 546.351 kg, d3 = 37.992 kg m².
     assert derived == {"a": "536.771", "d1": "546.351", "d3": "37.9922"}
     gains = {row[0]: row[1] for row in c.gains.rows}
-    assert gains == {"K1": "diag(200, 200, 200)", "K2": "diag(200, 200, 100)",
-                     "R": "diag(200, 200, 30)"}
+    assert gains == {
+        "K1": "diag(200, 200, 200)",
+        "K2": "diag(200, 200, 100)",
+        "R": "diag(200, 200, 30)",
+    }
     case = {row[0]: row[1] for row in c.case.rows}
     assert case["initial error e(0) = (e1, e2)"] == "(−0.5, 0, −0.0708, 0, −0.25, −0.5)"
     assert case["wheel torque limit"] == "none declared"
@@ -199,8 +223,10 @@ def test_limits_say_whether_a_torque_limit_is_certified(example_doc):
     bound = max(example_doc["analyses"]["lmi"]["certified_peak_wheel_torque"])
     peak = max(example_doc["analyses"]["simulation"]["peak_wheel_torque"])
     roomy = build_content(_with_limit(example_doc, str(round(2 * bound))), "DATE")
-    assert any(f"the LMI (common P) analysis bounds every |τ_i| over Ω by {bound:.4g} N m"
-               in r.condition for r in roomy.remedies)
+    assert any(
+        f"the LMI (common P) analysis bounds every |τ_i| over Ω by {bound:.4g} N m" in r.condition
+        for r in roomy.remedies
+    )
     # Between the simulated peak and the certified bound: nothing certifies the limit.
     tight = build_content(_with_limit(example_doc, str(round((peak + bound) / 2))), "DATE")
     line = next(r.condition for r in tight.remedies if "Wheel torque limit" in r.condition)

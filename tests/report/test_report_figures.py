@@ -109,8 +109,11 @@ def test_captions_state_the_recorded_numbers(example_doc, example_figures):
 def _without(doc: dict[str, Any], *analyses: str) -> dict[str, Any]:
     out = dict(doc)
     out["analyses"] = {
-        k: ({"sound": v.get("sound"), "status": "skipped", "reason": "not requested"}
-            if k in analyses else v)
+        k: (
+            {"sound": v.get("sound"), "status": "skipped", "reason": "not requested"}
+            if k in analyses
+            else v
+        )
         for k, v in doc["analyses"].items()
     }
     fd = dict(doc["figure_data"])
@@ -161,6 +164,5 @@ def test_drawing_leaves_no_global_matplotlib_state(example_doc):
         f"render_figures(read_result({str(COMMITTED)!r}))\n"
         "print('pyplot' if 'matplotlib.pyplot' in sys.modules else 'no-pyplot', rc() == before)\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
-                         text=True)
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     assert out.stdout.split() == ["no-pyplot", "True"]

@@ -73,7 +73,8 @@ def test_html_is_self_contained(rendered):
     urls = set(re.findall(r'(?:src|href)="(https?:[^"]*)"', raw))
     assert urls == set()
     assert set(re.findall(r"https?://[^\"' )]+", raw)) <= {
-        "http://www.w3.org/2000/svg", "http://www.w3.org/1999/xlink",
+        "http://www.w3.org/2000/svg",
+        "http://www.w3.org/1999/xlink",
     }
 
 
@@ -221,15 +222,16 @@ def test_failed_write_leaves_no_partial_file(example_doc, tmp_path, monkeypatch,
 def test_render_reports_writes_nothing_if_one_format_fails(
     example_doc, tmp_path, monkeypatch, fast_figures
 ):
-    monkeypatch.setattr("omnicert.report.pdf._source", lambda: b"#panic(\"no\")\n")
+    monkeypatch.setattr("omnicert.report.pdf._source", lambda: b'#panic("no")\n')
     with pytest.raises(Exception, match="no"):
         render_reports(example_doc, [tmp_path / "r.html", tmp_path / "r.pdf"])
     assert _leftovers(tmp_path) == []
 
 
 def test_render_reports_draws_both_formats(example_doc, tmp_path, fast_figures):
-    paths = render_reports(example_doc, [tmp_path / "r.html", tmp_path / "r.PDF"],
-                           generated=GENERATED)
+    paths = render_reports(
+        example_doc, [tmp_path / "r.html", tmp_path / "r.PDF"], generated=GENERATED
+    )
     assert [p.name for p in paths] == ["r.html", "r.PDF"]
     assert paths[1].read_bytes().startswith(b"%PDF-")
     assert paths[0].read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
@@ -302,6 +304,5 @@ def test_importing_the_report_package_is_light():
         "import sys, omnicert.report; "
         "print(sorted(m for m in ('matplotlib', 'jinja2', 'typst') if m in sys.modules))"
     )
-    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
-                         text=True)
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     assert out.stdout.strip() == "[]"

@@ -213,7 +213,9 @@ def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            problem.solve(solver=cp.CLARABEL)
+            # No warm start: cvxpy would reuse the previous solve's Clarabel object and the
+            # last digits of a solution would depend on what the process solved before.
+            problem.solve(solver=cp.CLARABEL, warm_start=False)
     except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
         return SolveOutcome(
             False,
@@ -390,7 +392,9 @@ def _solve_periodic(problem: Any, Ps: list[Any], lam: Any) -> PeriodicOutcome:
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            problem.solve(solver=cp.CLARABEL)
+            # No warm start: cvxpy would reuse the previous solve's Clarabel object and the
+            # last digits of a solution would depend on what the process solved before.
+            problem.solve(solver=cp.CLARABEL, warm_start=False)
     except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
         return PeriodicOutcome(
             False,

@@ -41,29 +41,45 @@ from omnicert.torque_bound import certified_torque_bound
 from omnicert.trajectory import planar_velocity_polygon
 
 __all__ = [
-    "PAPER_KEYS",
     "CORRECTED_KEYS",
+    "PAPER_KEYS",
     "GainEigenvalues",
     "V2Certificate",
     "analyse_corrected",
     "analyse_paper",
     "corrected_speed_bound_eq23",
     "epsilon_interval",
+    "gamma3_speed_bound",
     "gamma_coefficients_printed",
     "gamma_coefficients_v26",
-    "gamma3_speed_bound",
     "pointwise_margin",
     "speed_bound_eq23",
     "v2_epsilon_limits",
 ]
 
 PAPER_KEYS = (
-    "eq23_bound", "eq23_holds", "gamma1", "gamma2", "gamma2_half_restored", "gamma3",
-    "epsilon_interval", "eq23_speed_margin", "gamma3_speed_margin", "speed_margin",
+    "eq23_bound",
+    "eq23_holds",
+    "gamma1",
+    "gamma2",
+    "gamma2_half_restored",
+    "gamma3",
+    "epsilon_interval",
+    "eq23_speed_margin",
+    "gamma3_speed_margin",
+    "speed_margin",
 )
 CORRECTED_KEYS = (
-    "eq23_bound", "pointwise_margin", "epsilon", "epsilon_interval", "decay_rate",
-    "region_level", "initial_error_inside", "speed_margin", "speed_margin_capped", "verified",
+    "eq23_bound",
+    "pointwise_margin",
+    "epsilon",
+    "epsilon_interval",
+    "decay_rate",
+    "region_level",
+    "initial_error_inside",
+    "speed_margin",
+    "speed_margin_capped",
+    "verified",
 )
 
 #: Largest speed factor searched (DESIGN.md, "Speed margin").
@@ -97,8 +113,12 @@ class GainEigenvalues:
         """Eigenvalue extremes of the spec's gains."""
         vals = [np.linalg.eigvalsh(m) for m in spec.gains.as_float()]
         return cls(
-            float(vals[0][0]), float(vals[0][-1]), float(vals[1][0]), float(vals[1][-1]),
-            float(vals[2][0]), float(vals[2][-1]),
+            float(vals[0][0]),
+            float(vals[0][-1]),
+            float(vals[1][0]),
+            float(vals[1][-1]),
+            float(vals[2][0]),
+            float(vals[2][-1]),
         )
 
 
@@ -148,7 +168,11 @@ def gamma_coefficients_printed(
 
 
 def gamma_coefficients_v26(
-    g: GainEigenvalues, d_max: float, a: float, speed_norm: float, planar_speed: float,
+    g: GainEigenvalues,
+    d_max: float,
+    a: float,
+    speed_norm: float,
+    planar_speed: float,
     e1_norm: float,
 ) -> tuple[float, float, float]:
     """γ1c, γ2c, γ3c of det P for the paper's V (26) with the algebra corrected (audit Task 5).
@@ -159,7 +183,9 @@ def gamma_coefficients_v26(
     """
     one = 1.0 + g.k1_min
     g1 = one * (d_max + 0.5 * a * e1_norm) + 0.25 * (g.r_max + a * speed_norm) ** 2
-    g2 = one * (g.k2_min + g.r_min - 0.5 * a * planar_speed) - 0.5 * g.k1_max * (g.r_max + a * speed_norm)
+    g2 = one * (g.k2_min + g.r_min - 0.5 * a * planar_speed) - 0.5 * g.k1_max * (
+        g.r_max + a * speed_norm
+    )
     return g1, g2, -0.25 * g.k1_max**2
 
 
@@ -229,7 +255,9 @@ def analyse_paper(spec: Spec) -> AnalysisResult:
         "speed_margin_capped": cap23 and capg3,
         "e1_norm": e1,
         "v26_corrected": {
-            "gamma1": c1, "gamma2": c2, "gamma3": c3,
+            "gamma1": c1,
+            "gamma2": c2,
+            "gamma3": c3,
             "epsilon_interval": _as_list(v26_interval),
             "feasible": v26_interval is not None,
         },
@@ -239,10 +267,14 @@ def analyse_paper(spec: Spec) -> AnalysisResult:
         f"printed test of Proposition 8 {claim} (γ3 = {g3:.6g}), but it is not a valid "
         f"certificate: {AUDIT_COUNTEREXAMPLE}"
     )
-    margin = f"(23): ‖x2*‖ {n:.4g} vs {bound23:.4g}; γ3 = {g3:.4g}"
+    summary = f"(23): ‖x2*‖ {n:.4g} vs {bound23:.4g}; γ3 = {g3:.4g}"
     return AnalysisResult(
-        name="closed_form_paper", sound=False, status=Status.INFORMATIONAL, reason=reason,
-        margin=margin, record=record,
+        name="closed_form_paper",
+        sound=False,
+        status=Status.INFORMATIONAL,
+        reason=reason,
+        margin=summary,
+        record=record,
     )
 
 
@@ -392,11 +424,22 @@ def _problem(spec: Spec) -> _Problem:
     ref = spec.trajectory
     polygon = tuple(planar_velocity_polygon(ref, 128 if ref.planar_velocity_circle() else 64))
     return _Problem(
-        spec=spec, a=float(spec.robot.a), d_max=max(float(spec.robot.d1), float(spec.robot.d3)),
-        g=GainEigenvalues.of(spec), n_star=ref.sup_speed_norm, rho_star=ref.sup_planar_speed,
-        K1=K1, K2=K2, R=R, D=D, polygon=polygon,
+        spec=spec,
+        a=float(spec.robot.a),
+        d_max=max(float(spec.robot.d1), float(spec.robot.d3)),
+        g=GainEigenvalues.of(spec),
+        n_star=ref.sup_speed_norm,
+        rho_star=ref.sup_planar_speed,
+        K1=K1,
+        K2=K2,
+        R=R,
+        D=D,
+        polygon=polygon,
         polygon_float=np.array([[float(x), float(y), 0.0] for x, y in polygon]),
-        eps_grid=eps_grid, h2_min=lam[:, 0], h2_max=lam[:, -1], h2_grid=H,
+        eps_grid=eps_grid,
+        h2_min=lam[:, 0],
+        h2_max=lam[:, -1],
+        h2_grid=H,
     )
 
 
@@ -417,8 +460,13 @@ def _beta_float(p: _Problem, test: str, factors: Sequence[float]) -> float:
 
 
 def _rates(
-    p: _Problem, eps: np.ndarray, lam_min_h2: np.ndarray, lam_max_h2: np.ndarray,
-    beta: float, n_bar: float, e_bar: np.ndarray,
+    p: _Problem,
+    eps: np.ndarray,
+    lam_min_h2: np.ndarray,
+    lam_max_h2: np.ndarray,
+    beta: float,
+    n_bar: float,
+    e_bar: np.ndarray,
 ) -> np.ndarray:
     """α(ε) = λmin(P)/λmax(H2) with P of C2 (vectorised); −inf where P is not ≻ 0."""
     p11 = eps * (1.0 + p.g.k1_min)
@@ -431,9 +479,10 @@ def _rates(
 
 
 def _v2_values(p: _Problem, errors: Sequence[np.ndarray], H: np.ndarray) -> np.ndarray:
-    """max over the given initial errors of V2(e0) = ½e0ᵀH2e0, per ε of the stack H."""
+    """Max over the given initial errors of V2(e0) = ½e0ᵀH2e0, per ε of the stack H."""
     vals = [0.5 * np.einsum("i,nij,j->n", e, H, e) for e in errors]
-    return np.max(np.stack(vals), axis=0)
+    out: np.ndarray = np.max(np.stack(vals), axis=0)
+    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -457,7 +506,9 @@ def _best_choice(
     n_bar = max(factors) * p.n_star
     errors = [e for k in factors if (e := p.spec.initial_error(k)) is not None]
 
-    def evaluate(eps: np.ndarray, H: np.ndarray, lmin: np.ndarray, lmax: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(
+        eps: np.ndarray, H: np.ndarray, lmin: np.ndarray, lmax: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         if errors:
             v0 = _v2_values(p, errors, H)
             with np.errstate(invalid="ignore", divide="ignore"):
@@ -484,8 +535,11 @@ def _best_choice(
 
 
 def _default_region(p: _Problem, test: str, factors: tuple[float, ...]) -> _Choice | None:
-    """Without an initial state: the largest ē whose rate is ≥ max(half the local rate, the
-    required rate), searched on a log scale (the region omnicert reports by default)."""
+    """Without an initial state: the region omnicert reports by default.
+
+    The largest ē whose rate is ≥ max(half the local rate, the required rate), searched on a
+    log scale.
+    """
     local = _best_choice(p, test, factors, 0.0)
     if local is None:
         return None
@@ -558,9 +612,7 @@ def _fmpq(x: Fraction) -> fmpq:
     return fmpq(x.numerator, x.denominator)
 
 
-def _positive_definite_3(
-    m00: fmpq, m01: fmpq, m02: fmpq, m11: fmpq, m12: fmpq, m22: fmpq
-) -> bool:
+def _positive_definite_3(m00: fmpq, m01: fmpq, m02: fmpq, m11: fmpq, m12: fmpq, m22: fmpq) -> bool:
     """Decide [[m00, m01, m02], [·, m11, m12], [·, ·, m22]] ≻ 0 exactly (Sylvester's criterion)."""
     if not m00 > 0:
         return False
@@ -666,7 +718,7 @@ def _prove(
         half_a = _fmpq(a / 2)
         for k in factors:
             hk = half_a * _fmpq(k)
-            for vx, vy in (p.polygon if k != 0 else ((Fraction(0), Fraction(0)),)):
+            for vx, vy in p.polygon if k != 0 else ((Fraction(0), Fraction(0)),):
                 m02 = base[0][2] + hk * _fmpq(vy)
                 m12 = base[1][2] - hk * _fmpq(vx)
                 if not _positive_definite_3(
@@ -705,7 +757,11 @@ def _prove(
         return None, "C2: λmin(P) did not pass the exact test"
     rate = mu / h_up
     if rate <= 0 or rate < spec.requirements.min_decay_rate:
-        return None, f"rate {float(rate):.6g} 1/s is below the required {float(spec.requirements.min_decay_rate):g}"
+        return (
+            None,
+            f"rate {float(rate):.6g} 1/s is below the required "
+            f"{float(spec.requirements.min_decay_rate):g}",
+        )
     del region_given
     torque = None
     if spec.limits is not None:
@@ -724,7 +780,9 @@ def _prove(
     )
 
 
-def _certify_at(p: _Problem, test: str, k: float) -> tuple[_Choice | None, V2Certificate | None, str]:
+def _certify_at(
+    p: _Problem, test: str, k: float
+) -> tuple[_Choice | None, V2Certificate | None, str]:
     factors = _factors(k)
     if p.spec.initial_state is not None:
         choice = _best_choice(p, test, factors, None)
@@ -738,13 +796,24 @@ def _certify_at(p: _Problem, test: str, k: float) -> tuple[_Choice | None, V2Cer
     return choice, cert, why
 
 
+@dataclass(frozen=True, slots=True)
+class _TestOutcome:
+    """One C1 variant's outcome: its float choice, proof, failure and speed margin."""
+
+    choice: _Choice | None
+    cert: V2Certificate | None
+    why: str
+    margin: float
+    capped: bool
+
+
 def analyse_corrected(spec: Spec) -> AnalysisResult:
     """The corrected V2 certificate (sound, local), with both C1 variants and speed margins."""
     p = _problem(spec)
     a = p.a
     bound23 = corrected_speed_bound_eq23(p.g.r_min, p.g.k2_min, a)
     pw = pointwise_margin(spec)
-    tests: dict[str, dict[str, object]] = {}
+    tests: dict[str, _TestOutcome] = {}
     for test in ("eq23", "pointwise"):
         choice, cert, why = _certify_at(p, test, 1.0)
 
@@ -752,7 +821,9 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
             if spec.limits is not None:
                 # The torque bound is part of the claim: only the exact proof decides it.
                 return _certify_at(p, test, k)[1] is not None
-            return _meets(p, _best_choice(p, test, _factors(k), None if spec.initial_state else 0.0))
+            return _meets(
+                p, _best_choice(p, test, _factors(k), None if spec.initial_state else 0.0)
+            )
 
         margin, capped = _speed_margin(holds, cert is not None)
         # The margin is a claim too: prove it at the margin, stepping down the grid while the
@@ -763,21 +834,24 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
             if _certify_at(p, test, margin)[1] is not None:
                 break
             margin, capped = _speed_grid_below(margin), False
-        tests[test] = {"choice": choice, "cert": cert, "why": why, "margin": margin, "capped": capped}
-    sharpest = "pointwise" if tests["pointwise"]["cert"] is not None or tests["eq23"]["cert"] is None else "eq23"
+        tests[test] = _TestOutcome(choice, cert, why, margin, capped)
+    sharpest = (
+        "pointwise" if tests["pointwise"].cert is not None or tests["eq23"].cert is None else "eq23"
+    )
     best = tests[sharpest]
-    cert = best["cert"]
-    assert cert is None or isinstance(cert, V2Certificate)
-    choice = best["choice"]
-    assert choice is None or isinstance(choice, _Choice)
+    cert, choice = best.cert, best.choice
     eps_c0 = v2_epsilon_limits(spec)
     interval = None
     if choice is not None:
         # ε range where C0-C2 hold at the chosen region (k = 1).
         beta = _beta_float(p, sharpest, (1.0,))
-        c2 = (1.0 + p.g.k1_min) * beta / (
-            (1.0 + p.g.k1_min) * (p.d_max + 0.5 * a * choice.e_bar)
-            + 0.25 * (p.g.r_max + a * p.n_star) ** 2
+        c2 = (
+            (1.0 + p.g.k1_min)
+            * beta
+            / (
+                (1.0 + p.g.k1_min) * (p.d_max + 0.5 * a * choice.e_bar)
+                + 0.25 * (p.g.r_max + a * p.n_star) ** 2
+            )
         )
         hi = min(eps_c0, c2)
         interval = [0.0, hi] if hi > 0 else None
@@ -791,10 +865,10 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
     record = {
         "eq23_bound": bound23,
         "eq23_holds": p.rho_star < bound23,
-        "eq23_speed_margin": tests["eq23"]["margin"],
+        "eq23_speed_margin": tests["eq23"].margin,
         "pointwise_margin": pw,
         "pointwise_holds": pw > 0,
-        "pointwise_speed_margin": tests["pointwise"]["margin"],
+        "pointwise_speed_margin": tests["pointwise"].margin,
         "test": sharpest,
         "epsilon": float(cert.epsilon) if cert else (choice.epsilon if choice else None),
         "epsilon_interval": interval,
@@ -807,32 +881,40 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
         "region_level": float(cert.region_level) if cert else None,
         "decay_rate": finite_or_none(float(cert.decay_rate)) if cert else None,
         "initial_error_inside": cert.initial_error_inside if cert else None,
-        "speed_margin": best["margin"],
-        "speed_margin_capped": best["capped"],
+        "speed_margin": best.margin,
+        "speed_margin_capped": best.capped,
         "verified": "exact" if cert else "none",
         "local": True,
         "certified_peak_wheel_torque": (
-            [float(cert.torque_bound)] * 3 if cert is not None and cert.torque_bound is not None else None
+            [float(cert.torque_bound)] * 3
+            if cert is not None and cert.torque_bound is not None
+            else None
         ),
     }
     if cert is not None:
         status = Status.CERTIFIED
         region = (
-            "holding the initial error" if cert.initial_error_inside else f"‖e‖ ≤ {float(cert.region_radius):.3g}"
+            "holding the initial error"
+            if cert.initial_error_inside
+            else f"‖e‖ ≤ {float(cert.region_radius):.3g}"
         )
         reason = (
             f"V2 certificate ({'pointwise C1' if sharpest == 'pointwise' else 'corrected (23)'}), "
             f"proved exactly: local exponential stability at rate {float(cert.decay_rate):.3g} 1/s "
             f"on Ω = {{V2 ≤ {float(cert.region_level):.4g}}} ({region})"
         )
-        margin = f"α = {float(cert.decay_rate):.3g} 1/s, speed ×{float(best['margin']):.4g}"  # type: ignore[arg-type]
+        summary = f"α = {float(cert.decay_rate):.3g} 1/s, speed ×{best.margin:.4g}"
     else:
         status = Status.NOT_CERTIFIED
-        reason = f"V2 conditions not met: {best['why']}"
+        reason = f"V2 conditions not met: {best.why}"
         if pw <= 0:
             reason = f"V2 pointwise test fails: inf λmin(R + K2 + (a/2)F) = {pw:.4g} ≤ 0"
-        margin = f"pointwise margin {pw:.4g} N s/m; speed ×{float(best['margin']):.4g}"  # type: ignore[arg-type]
+        summary = f"pointwise margin {pw:.4g} N s/m; speed ×{best.margin:.4g}"
     return AnalysisResult(
-        name="closed_form_corrected", sound=True, status=status, reason=reason, margin=margin,
+        name="closed_form_corrected",
+        sound=True,
+        status=status,
+        reason=reason,
+        margin=summary,
         record=record,
     )

@@ -82,9 +82,22 @@ ComplexArray = npt.NDArray[np.complex128]
 
 #: Keys of ``analyses.linearised`` in the JSON output (DESIGN.md "Output" plus this module's).
 LINEARISED_KEYS = (
-    "decay_rate", "method", "error_estimate", "period", "multipliers", "floquet_exponents",
-    "poles", "segments", "slowest_frozen_pole", "slowest_frozen_time", "frozen",
-    "frozen_vs_true", "window", "transient_gain", "window_rate", "min_decay_rate",
+    "decay_rate",
+    "method",
+    "error_estimate",
+    "period",
+    "multipliers",
+    "floquet_exponents",
+    "poles",
+    "segments",
+    "slowest_frozen_pole",
+    "slowest_frozen_time",
+    "frozen",
+    "frozen_vs_true",
+    "window",
+    "transient_gain",
+    "window_rate",
+    "min_decay_rate",
 )
 
 #: Tolerances of the monodromy integration.  The rate's error is far below 1e-6 relative (the
@@ -248,8 +261,13 @@ def _transition(
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
             sol = solve_ivp(
-                rhs, (float(a), float(b)), np.eye(6).ravel(), method=method, rtol=rtol,
-                atol=atol, **extra,
+                rhs,
+                (float(a), float(b)),
+                np.eye(6).ravel(),
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                **extra,
             )
         nfev += int(sol.nfev)
         if sol.status != 0:
@@ -262,9 +280,7 @@ def _transition(
             raise SolverFailure("transition-matrix integration produced non-finite values")
         numerical = [w for w in caught if not issubclass(w.category, _NOT_NUMERICAL)]
         if numerical:
-            raise SolverFailure(
-                f"transition-matrix integration warned: {numerical[0].message}"
-            )
+            raise SolverFailure(f"transition-matrix integration warned: {numerical[0].message}")
         matrix = step @ matrix
         scale = float(np.abs(matrix).max())
         if scale == 0.0 or not math.isfinite(scale):
@@ -542,8 +558,13 @@ def _aperiodic_rate(affine: AffineErrorMatrix, reference: Reference) -> Linearis
         log_norm += tr.log_scale + math.log(nrm)
         peak_log = max(peak_log, log_norm)
     return LinearisedRate(
-        rate, "transition_matrix", err, poles=poles, window=(t0, t1),
-        transient_gain=math.exp(min(peak_log, 700.0)), window_rate=-log_norm / (t1 - t0),
+        rate,
+        "transition_matrix",
+        err,
+        poles=poles,
+        window=(t0, t1),
+        transient_gain=math.exp(min(peak_log, 700.0)),
+        window_rate=-log_norm / (t1 - t0),
     )
 
 
@@ -673,7 +694,9 @@ def frozen_time_poles(
                 return -float(_frozen_abscissae(affine, v)[0])
 
             res = minimize_scalar(
-                minus_abscissa, bounds=(t_best - dt, t_best + dt), method="bounded",
+                minus_abscissa,
+                bounds=(t_best - dt, t_best + dt),
+                method="bounded",
                 options={"xatol": 1e-9 * max(1.0, abs(t_best))},
             )
             if -float(res.fun) > pole_best.real:
@@ -797,8 +820,12 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
         record: dict[str, Any] = {k: None for k in LINEARISED_KEYS}
         record["min_decay_rate"] = required
         return AnalysisResult(
-            name="linearised", sound=False, status=Status.FAILED, reason=reason,
-            margin="failed", record=record,
+            name="linearised",
+            sound=False,
+            status=Status.FAILED,
+            reason=reason,
+            margin="failed",
+            record=record,
         )
     rate = lr.decay_rate
     err = lr.error_estimate or 0.0
@@ -843,8 +870,7 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
     frozen_note = ""
     if lr.method != "eigenvalues":
         frozen_note = (
-            f"; frozen-time poles give {frozen.rate_min:.6g} 1/s at worst: "
-            f"{_FROZEN_TEXT[relation]}"
+            f"; frozen-time poles give {frozen.rate_min:.6g} 1/s at worst: {_FROZEN_TEXT[relation]}"
         )
     if rate + err < 0.0 or (rate + err <= 0.0 and rate < 0.0):
         status = Status.REFUTED
@@ -865,6 +891,11 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
             f"≤ {err:.2g} 1/s){frozen_note}"
         )
     return AnalysisResult(
-        name="linearised", sound=False, status=status, reason=reason,
-        margin=f"α = {rate:.6g} 1/s ({lr.method})", record=record, data=data,
+        name="linearised",
+        sound=False,
+        status=status,
+        reason=reason,
+        margin=f"α = {rate:.6g} 1/s ({lr.method})",
+        record=record,
+        data=data,
     )

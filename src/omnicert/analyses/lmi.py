@@ -929,9 +929,11 @@ def certify_at(
     :data:`RATE_FLOOR`) and proves the result exactly, with the region holding the initial error
     when one is declared (e23 interval b = ``e23_bound``, default 5/4·|e0,23| + 1/100) and the
     torque bound checked against the limit when one is declared.  Returns the certificate or
-    the reason there is none.  It can only say "certified" when :func:`analyse` would too (same
-    conditions, same exact proof); it may say "not certified" where the full search, which also
-    moves b and α, succeeds.
+    the reason there is none.  Its certificates are proved like :func:`analyse`'s, by the same
+    exact conditions.  It may say "not certified" where the full search, which also moves b
+    and α, succeeds; and it may certify a requirement that lies just above the last point of
+    :func:`analyse`'s rate grid (within one step of 2⁻¹⁰ of α_ub), which solves at the grid's
+    rates only.
     """
     a = max(float(spec.requirements.min_decay_rate), RATE_FLOOR) if alpha is None else alpha
     search = _Search(spec, velocity_set(spec.trajectory))

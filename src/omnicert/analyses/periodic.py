@@ -481,7 +481,11 @@ def _solve_full(
     status, x, seconds = pr.solve()
     if x is None:
         return None, status, seconds
-    return (np.array([pr.value(x, v) for v in P]), np.array([pr.value(x, v) for v in Y])), status, seconds
+    return (
+        (np.array([pr.value(x, v) for v in P]), np.array([pr.value(x, v) for v in Y])),
+        status,
+        seconds,
+    )
 
 
 def _phi_lyapunov(spec: Spec, alpha: float) -> np.ndarray | None:
@@ -647,17 +651,18 @@ def _stage(
         if time.perf_counter() > deadline:
             break
         mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
+        sol: Any
         if cascade:
             sol, status, secs = _solve_reduced(spec, chord, mid, 0.0)
         else:
             sol, status, secs = _solve_full(spec, chord, mid, 0.0)
+            # An "AlmostSolved" answer must still satisfy the conditions it will be proved on.
+            if sol is not None and not _float_conditions_hold(
+                spec, chord, list(sol[0]), list(sol[1]), mid, 0.0
+            ):
+                sol, status = None, f"{status}, conditions violated"
         log.solves += 1
         log.solver_seconds += secs
-        if sol is not None and not cascade:
-            # An "AlmostSolved" answer must still satisfy the conditions it will be proved on.
-            P_f, Y_f = sol
-            if not _float_conditions_hold(spec, chord, list(P_f), list(Y_f), mid, 0.0):
-                sol, status = None, f"{status}, conditions violated"
         if sol is not None:
             lo, best_sol, best_alpha = mid, sol, mid
         else:
@@ -733,7 +738,11 @@ def search_local_rate(
             not improved
             or chord.n * 2 > max_intervals
             or time.perf_counter() > deadline
-            or (upper is not None and best is not None and float(best.alpha) >= target_fraction * upper)
+            or (
+                upper is not None
+                and best is not None
+                and float(best.alpha) >= target_fraction * upper
+            )
         ):
             break
         if cascade and sol is not None:

@@ -76,10 +76,23 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Keys of ``analyses.simulation`` in the JSON output (DESIGN.md "Output" plus this module's).
 SIMULATION_KEYS = (
-    "converged", "diverged", "final_error", "initial_error", "blowup_bound",
-    "peak_wheel_torque", "peak_wheel", "peak_time", "ise_position", "ise_heading",
-    "settling_time", "horizon", "wheel_torque_limit", "exceeds_limit", "first_exceedance",
-    "start_on_reference", "comparison",
+    "converged",
+    "diverged",
+    "final_error",
+    "initial_error",
+    "blowup_bound",
+    "peak_wheel_torque",
+    "peak_wheel",
+    "peak_time",
+    "ise_position",
+    "ise_heading",
+    "settling_time",
+    "horizon",
+    "wheel_torque_limit",
+    "exceeds_limit",
+    "first_exceedance",
+    "start_on_reference",
+    "comparison",
 )
 
 #: Longest simulated time [s] (DESIGN.md: the horizon is capped).
@@ -311,14 +324,27 @@ def simulate(
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
             sol = solve_ivp(
-                rhs, (t0, t0 + duration), y0, method="DOP853", rtol=rtol, atol=atol,
-                dense_output=True, events=events or None,
+                rhs,
+                (t0, t0 + duration),
+                y0,
+                method="DOP853",
+                rtol=rtol,
+                atol=atol,
+                dense_output=True,
+                events=events or None,
             )
     except (_AbortError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         empty = np.zeros((8, 0))
         return Run(
-            np.zeros(0), empty, None, False, f"{type(exc).__name__}: {exc}", False,
-            t0 + duration, reference, law,
+            np.zeros(0),
+            empty,
+            None,
+            False,
+            f"{type(exc).__name__}: {exc}",
+            False,
+            t0 + duration,
+            reference,
+            law,
         )
     diverged = sol.status == 1
     finite = bool(np.all(np.isfinite(sol.y)))
@@ -330,8 +356,15 @@ def simulate(
     if not finite:
         message = "the state became non-finite"
     return Run(
-        np.asarray(sol.t, float), np.asarray(sol.y, float), sol.sol, success, message,
-        diverged, t0 + duration, reference, law,
+        np.asarray(sol.t, float),
+        np.asarray(sol.y, float),
+        sol.sol,
+        success,
+        message,
+        diverged,
+        t0 + duration,
+        reference,
+        law,
     )
 
 
@@ -387,7 +420,9 @@ def _refine_max(
     if hi <= lo:
         return best, lo
     res = minimize_scalar(
-        lambda t: -f(t), bounds=(lo, hi), method="bounded",
+        lambda t: -f(t),
+        bounds=(lo, hi),
+        method="bounded",
         options={"xatol": 1e-10 * max(1.0, abs(hi))},
     )
     return -float(res.fun), float(res.x)
@@ -562,8 +597,15 @@ def compare_computed_torque(
             law = ComputedTorqueLaw.critically_damped(robot, kp)
             tol = (RTOL, ATOL) if full else (_SEARCH_RTOL, _SEARCH_ATOL)
             run = simulate(
-                robot, reference, law, q0a, qd0a, duration, blowup_bound=blowup_bound,
-                rtol=tol[0], atol=tol[1],
+                robot,
+                reference,
+                law,
+                q0a,
+                qd0a,
+                duration,
+                blowup_bound=blowup_bound,
+                rtol=tol[0],
+                atol=tol[1],
             )
             ok = run.success and not run.diverged
             cache[kp] = (run, run_metrics(run) if ok else None, full)
@@ -605,7 +647,9 @@ def compare_computed_torque(
     hi = math.exp(
         brentq(
             lambda u: torque0(math.exp(u)) - target_peak,
-            math.log(grid[j - 1]), math.log(grid[j]), xtol=1e-12,
+            math.log(grid[j - 1]),
+            math.log(grid[j]),
+            xtol=1e-12,
         )
     )
     # Full accuracy at once: when the computed-torque peak is at t = 0 this is the answer.
@@ -647,8 +691,12 @@ def compare_computed_torque(
     del f_upper
     try:
         u = brentq(
-            lambda u: peak(math.exp(u)) - target_peak, math.log(lo), math.log(upper),
-            xtol=1e-8, rtol=_MATCH_RTOL, maxiter=_MATCH_MAXITER,
+            lambda u: peak(math.exp(u)) - target_peak,
+            math.log(lo),
+            math.log(upper),
+            xtol=1e-8,
+            rtol=_MATCH_RTOL,
+            maxiter=_MATCH_MAXITER,
         )
     except (RuntimeError, ValueError) as exc:
         return done(None, f"the peak-torque match did not converge ({exc})")
@@ -748,7 +796,9 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
 
     if not run.success:
         return AnalysisResult(
-            name="simulation", sound=False, status=Status.REFUTED,
+            name="simulation",
+            sound=False,
+            status=Status.REFUTED,
             reason=(
                 f"the integration of model (4) under (29) failed at t = "
                 f"{(float(run.t[-1]) - t0) if run.t.size else 0.0:.6g} s: {run.message}"
@@ -759,7 +809,9 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
     if run.diverged:
         t_div = float(run.t[-1]) - t0
         return AnalysisResult(
-            name="simulation", sound=False, status=Status.REFUTED,
+            name="simulation",
+            sound=False,
+            status=Status.REFUTED,
             reason=(
                 f"the tracking error diverges: ‖e‖ reached the blow-up bound {bound:.6g} "
                 f"(10³·max(1, ‖e(0)‖)) at t = {t_div:.6g} s"
@@ -770,9 +822,7 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
         )
 
     m = run_metrics(run)
-    converged = m.final_error <= (
-        SETTLE_FRACTION * e0_norm if e0_norm > 0.0 else _ZERO_ERROR_TOL
-    )
+    converged = m.final_error <= (SETTLE_FRACTION * e0_norm if e0_norm > 0.0 else _ZERO_ERROR_TOL)
     exceed = _first_exceedance(run, m.grid, limit) if limit is not None else None
     data: dict[str, Any] = dict(_series(run, _SERIES_POINTS))
 
@@ -814,13 +864,17 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
             f"t = {m.peak_time:.6g} s"
         )
         return AnalysisResult(
-            name="simulation", sound=False, status=Status.REFUTED, reason=reason,
-            margin=margin, record=record, data=data,
+            name="simulation",
+            sound=False,
+            status=Status.REFUTED,
+            reason=reason,
+            margin=margin,
+            record=record,
+            data=data,
         )
     if converged:
         how = (
-            f"converges: ‖e‖ falls from {e0_norm:.4g} to {m.final_error:.3g} in "
-            f"{duration:.4g} s"
+            f"converges: ‖e‖ falls from {e0_norm:.4g} to {m.final_error:.3g} in {duration:.4g} s"
             if e0_norm > 0.0
             else f"stays on the reference for {duration:.4g} s (‖e‖ ≤ {m.final_error:.3g})"
         )
@@ -834,9 +888,13 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
     if limit is not None:
         reason += f", within the limit {limit:.6g} N m"
     return AnalysisResult(
-        name="simulation", sound=False,
+        name="simulation",
+        sound=False,
         status=Status.CORROBORATES if converged else Status.INFORMATIONAL,
-        reason=reason, margin=margin, record=record, data=data,
+        reason=reason,
+        margin=margin,
+        record=record,
+        data=data,
     )
 
 
@@ -851,7 +909,8 @@ def _comparison_record(cmp: Comparison, passive: RunMetrics) -> dict[str, Any]:
         "reason": cmp.reason,
         "smallest_peak": (
             {"kp": cmp.smallest_peak[0], "peak_wheel_torque": finite_or_none(cmp.smallest_peak[1])}
-            if cmp.smallest_peak is not None else None
+            if cmp.smallest_peak is not None
+            else None
         ),
         "passive_better": None,
     }
@@ -860,26 +919,28 @@ def _comparison_record(cmp: Comparison, passive: RunMetrics) -> dict[str, Any]:
     ct = cmp.metrics
     better_pos = passive.ise_position < ct.ise_position
     better_head = passive.ise_heading < ct.ise_heading
-    out.update({
-        "kp": cmp.kp,
-        "kd": 2.0 * math.sqrt(cmp.kp),
-        "peak_wheel_torque": [finite_or_none(x) for x in ct.peak_wheel_torque],
-        "peak_wheel": ct.peak_wheel,
-        "peak_time": finite_or_none(ct.peak_time),
-        "ise_position": {
-            "passive": finite_or_none(passive.ise_position),
-            "computed_torque": finite_or_none(ct.ise_position),
-        },
-        "ise_heading": {
-            "passive": finite_or_none(passive.ise_heading),
-            "computed_torque": finite_or_none(ct.ise_heading),
-        },
-        "settling_time": {
-            "passive": finite_or_none(passive.settling_time),
-            "computed_torque": finite_or_none(ct.settling_time),
-        },
-        "passive_better_position": better_pos,
-        "passive_better_heading": better_head,
-        "passive_better": better_pos and better_head,
-    })
+    out.update(
+        {
+            "kp": cmp.kp,
+            "kd": 2.0 * math.sqrt(cmp.kp),
+            "peak_wheel_torque": [finite_or_none(x) for x in ct.peak_wheel_torque],
+            "peak_wheel": ct.peak_wheel,
+            "peak_time": finite_or_none(ct.peak_time),
+            "ise_position": {
+                "passive": finite_or_none(passive.ise_position),
+                "computed_torque": finite_or_none(ct.ise_position),
+            },
+            "ise_heading": {
+                "passive": finite_or_none(passive.ise_heading),
+                "computed_torque": finite_or_none(ct.ise_heading),
+            },
+            "settling_time": {
+                "passive": finite_or_none(passive.settling_time),
+                "computed_torque": finite_or_none(ct.settling_time),
+            },
+            "passive_better_position": better_pos,
+            "passive_better_heading": better_head,
+            "passive_better": better_pos and better_head,
+        }
+    )
     return out

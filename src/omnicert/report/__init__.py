@@ -58,7 +58,11 @@ def report_format(path: str | Path) -> str:
     suffix = Path(path).suffix.lower()
     if suffix not in FORMATS:
         raise InputError(
-            str(path), None, None, "", f"unknown report format {suffix or '(no suffix)'!r}",
+            str(path),
+            None,
+            None,
+            "",
+            f"unknown report format {suffix or '(no suffix)'!r}",
             "allowed: .html, .pdf",
         )
     return FORMATS[suffix]
@@ -68,15 +72,33 @@ def _check_document(document: Any, file: str = "<result>") -> Mapping[str, Any]:
     from omnicert.pipeline import SCHEMA_VERSION
 
     if not isinstance(document, Mapping):
-        raise InputError(file, None, None, "", "a result must be a JSON object",
-                         "the output of omnicert check --format json")
+        raise InputError(
+            file,
+            None,
+            None,
+            "",
+            "a result must be a JSON object",
+            "the output of omnicert check --format json",
+        )
     version = document.get("schema_version")
     if version != SCHEMA_VERSION:
-        raise InputError(file, None, None, "schema_version", f"unsupported value {version!r}",
-                         f"allowed: {SCHEMA_VERSION}")
+        raise InputError(
+            file,
+            None,
+            None,
+            "schema_version",
+            f"unsupported value {version!r}",
+            f"allowed: {SCHEMA_VERSION}",
+        )
     if document.get("verdict") not in _VERDICTS:
-        raise InputError(file, None, None, "verdict", f"unknown value {document.get('verdict')!r}",
-                         "allowed: " + ", ".join(_VERDICTS))
+        raise InputError(
+            file,
+            None,
+            None,
+            "verdict",
+            f"unknown value {document.get('verdict')!r}",
+            "allowed: " + ", ".join(_VERDICTS),
+        )
     if not isinstance(document.get("analyses"), Mapping):
         raise InputError(file, None, None, "analyses", "missing or not an object")
     fd = document.get("figure_data")
@@ -97,8 +119,9 @@ def read_result(path: str | Path) -> dict[str, Any]:
     try:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(file, None, None, "", f"cannot read the result ({exc.__class__.__name__}: "
-                         f"{exc})") from exc
+        raise InputError(
+            file, None, None, "", f"cannot read the result ({exc.__class__.__name__}: {exc})"
+        ) from exc
     try:
         document = json.loads(text)
     except json.JSONDecodeError as exc:

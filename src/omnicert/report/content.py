@@ -357,44 +357,67 @@ def _comparison(document: Mapping[str, Any]) -> Table:
 
     paper_ran, corr_ran = _ran(p), _ran(c)
     rows: list[tuple[str, ...]] = []
-    rows.append((
-        "Speed condition (23)",
-        f"‖x2*‖ < (λm(K2) + λm(R))/a = {fmt(p.get('eq23_bound'))} m/s; n* = {fmt(n_star)}: "
-        f"{holds(p.get('eq23_holds'))}" if paper_ran else NOT_RUN,
-        f"ρ* < 2(λm(K2) + λm(R))/a = {fmt(c.get('eq23_bound'))} m/s; ρ* = {fmt(rho)}: "
-        f"{holds(c.get('eq23_holds'))}" if corr_ran else NOT_RUN,
-    ))
-    rows.append((
-        "Stability test",
-        f"γ3 > 0 (Prop. 8): γ3 = {fmt(p.get('gamma3'))}: {holds(p.get('gamma3_holds'))}"
-        if paper_ran else NOT_RUN,
-        "inf_t λmin(R + K2 + (a/2)F(x2*(t))) = "
-        f"{fmt(c.get('pointwise_margin'))} > 0: {holds(c.get('pointwise_holds'))}"
-        if corr_ran else NOT_RUN,
-    ))
+    rows.append(
+        (
+            "Speed condition (23)",
+            f"‖x2*‖ < (λm(K2) + λm(R))/a = {fmt(p.get('eq23_bound'))} m/s; n* = {fmt(n_star)}: "
+            f"{holds(p.get('eq23_holds'))}"
+            if paper_ran
+            else NOT_RUN,
+            f"ρ* < 2(λm(K2) + λm(R))/a = {fmt(c.get('eq23_bound'))} m/s; ρ* = {fmt(rho)}: "
+            f"{holds(c.get('eq23_holds'))}"
+            if corr_ran
+            else NOT_RUN,
+        )
+    )
+    rows.append(
+        (
+            "Stability test",
+            f"γ3 > 0 (Prop. 8): γ3 = {fmt(p.get('gamma3'))}: {holds(p.get('gamma3_holds'))}"
+            if paper_ran
+            else NOT_RUN,
+            "inf_t λmin(R + K2 + (a/2)F(x2*(t))) = "
+            f"{fmt(c.get('pointwise_margin'))} > 0: {holds(c.get('pointwise_holds'))}"
+            if corr_ran
+            else NOT_RUN,
+        )
+    )
     v26 = p.get("v26_corrected") or {}
-    rows.append((
-        "Admissible ε",
-        f"printed (28): {_interval(p.get('epsilon_interval'))}; V(26) derived correctly: "
-        f"{_interval(v26.get('epsilon_interval'))} (γ3c = {fmt(v26.get('gamma3'))})"
-        if paper_ran else NOT_RUN,
-        f"V2: {_interval(c.get('epsilon_interval'))}"
-        + (f"; chosen ε = {fmt(c['epsilon'])}" if c.get("epsilon") is not None else "")
-        if corr_ran else NOT_RUN,
-    ))
-    rows.append((
-        "Largest speed factor",
-        f"(23): {_factor(p, 'eq23_speed_margin')}; γ3 > 0: {_factor(p, 'gamma3_speed_margin')}"
-        if paper_ran else NOT_RUN,
-        f"(23): {_factor(c, 'eq23_speed_margin')}; pointwise: "
-        f"{_factor(c, 'pointwise_speed_margin')}" if corr_ran else NOT_RUN,
-    ))
-    rows.append((
-        "What it may conclude",
-        "nothing: not a valid certificate (math-audit §5)",
-        f"a local certificate ({_VERIFIED.get(str(c.get('verified')), 'not re-verified')}): "
-        f"{_STATUS_LABELS.get(str(c.get('status')), NOT_RUN)}" if corr_ran else NOT_RUN,
-    ))
+    rows.append(
+        (
+            "Admissible ε",
+            f"printed (28): {_interval(p.get('epsilon_interval'))}; V(26) derived correctly: "
+            f"{_interval(v26.get('epsilon_interval'))} (γ3c = {fmt(v26.get('gamma3'))})"
+            if paper_ran
+            else NOT_RUN,
+            f"V2: {_interval(c.get('epsilon_interval'))}"
+            + (f"; chosen ε = {fmt(c['epsilon'])}" if c.get("epsilon") is not None else "")
+            if corr_ran
+            else NOT_RUN,
+        )
+    )
+    rows.append(
+        (
+            "Largest speed factor",
+            f"(23): {_factor(p, 'eq23_speed_margin')}; γ3 > 0: {_factor(p, 'gamma3_speed_margin')}"
+            if paper_ran
+            else NOT_RUN,
+            f"(23): {_factor(c, 'eq23_speed_margin')}; pointwise: "
+            f"{_factor(c, 'pointwise_speed_margin')}"
+            if corr_ran
+            else NOT_RUN,
+        )
+    )
+    rows.append(
+        (
+            "What it may conclude",
+            "nothing: not a valid certificate (math-audit §5)",
+            f"a local certificate ({_VERIFIED.get(str(c.get('verified')), 'not re-verified')}): "
+            f"{_STATUS_LABELS.get(str(c.get('status')), NOT_RUN)}"
+            if corr_ran
+            else NOT_RUN,
+        )
+    )
     return Table(header, tuple(rows))
 
 
@@ -425,7 +448,8 @@ def _audit_note(document: Mapping[str, Any]) -> str:
 
 def _certifying(document: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
     return [
-        (k, r) for k, r in _analyses(document).items()
+        (k, r)
+        for k, r in _analyses(document).items()
         if r.get("sound") and r.get("status") == "certified"
     ]
 
@@ -462,9 +486,9 @@ def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
         key, r = max(certs, key=lambda kr: (kr[1].get("decay_rate") or 0.0, kr[0] == "lmi"))
         inside = r.get("initial_error_inside")
         where = (
-            "; Ω holds the declared initial error" if inside
-            else ("; no initial state is declared, so the claim is local" if inside is None
-                  else "")
+            "; Ω holds the declared initial error"
+            if inside
+            else ("; no initial state is declared, so the claim is local" if inside is None else "")
         )
         how = _VERIFIED.get(str(r.get("verified")), "not re-verified")
         claim = (
@@ -482,8 +506,9 @@ def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
         )
         return claim, margin
     sound = [
-        (k, r) for k, r in _analyses(document).items() if r.get("sound") and _ran(r)
-        and r.get("speed_margin") is not None
+        (k, r)
+        for k, r in _analyses(document).items()
+        if r.get("sound") and _ran(r) and r.get("speed_margin") is not None
     ]
     if verdict == "refuted":
         claim = (
@@ -533,7 +558,8 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
     certs = _certifying(document)
     if limit is not None and certs:
         bounds = [
-            (k, max(r["certified_peak_wheel_torque"])) for k, r in certs
+            (k, max(r["certified_peak_wheel_torque"]))
+            for k, r in certs
             if r.get("certified_peak_wheel_torque")
         ]
         within = [(k, b) for k, b in bounds if b <= limit]
@@ -549,8 +575,7 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
             out.append(
                 f"Wheel torque limit {fmt(limit)} N m: no certifying analysis bounds the torque "
                 "within it over Ω; only the simulation checks it"
-                + (f" (peak {fmt(max(peak))} N m from the declared initial state)" if peak
-                   else "")
+                + (f" (peak {fmt(max(peak))} N m from the declared initial state)" if peak else "")
                 + ", and a simulation cannot certify."
             )
     lin = _analyses(document).get("linearised") or {}
@@ -592,8 +617,13 @@ def _derived(document: Mapping[str, Any]) -> Table:
     rows = (
         ("a", fmt(model.get("a"), 6), "kg", "3Iφ/(2r²)", "paper, after eq. (4); math-audit Task 1"),
         ("d1", fmt(model.get("d1"), 6), "kg", "M_p + a", "paper, after eq. (4)"),
-        ("d3", fmt(model.get("d3"), 6), "kg m²", "I_p + 3IφL²/r² = I_p + 2aL²",
-         "paper, after eq. (4); math-audit Task 1"),
+        (
+            "d3",
+            fmt(model.get("d3"), 6),
+            "kg m²",
+            "I_p + 3IφL²/r² = I_p + 2aL²",
+            "paper, after eq. (4); math-audit Task 1",
+        ),
     )
     return Table(("symbol", "value", "unit", "formula", "source"), rows)
 
@@ -639,16 +669,22 @@ def _case(document: Mapping[str, Any]) -> Table:
         pose = init.get("pose") or []
         vel = init.get("velocity") or []
         rows.append(("initial pose q(0)", "(" + ", ".join(map(_decimal, pose)) + ")", "m, m, rad"))
-        rows.append(("initial velocity q̇(0)", "(" + ", ".join(map(_decimal, vel)) + ")",
-                     "m/s, m/s, rad/s"))
+        rows.append(
+            ("initial velocity q̇(0)", "(" + ", ".join(map(_decimal, vel)) + ")", "m/s, m/s, rad/s")
+        )
         e0 = _initial_error(document)
         if e0 is not None:
             rows.append(("initial error e(0) = (e1, e2)", _vector(e0), "SI"))
     else:
         rows.append(("initial state", "not declared (region claims are local)", ""))
     limit = _wheel_limit(document)
-    rows.append(("wheel torque limit", fmt(limit) if limit is not None else "none declared",
-                 "N m" if limit is not None else ""))
+    rows.append(
+        (
+            "wheel torque limit",
+            fmt(limit) if limit is not None else "none declared",
+            "N m" if limit is not None else "",
+        )
+    )
     rows.append(("required decay rate", fmt(_min_rate(document)), "1/s"))
     return Table(("item", "value", "unit"), tuple(rows))
 
@@ -689,7 +725,7 @@ _FORMULAS = (
     Formula(
         "Corrected speed condition",
         "β = λm(K2) + λm(R) − (a/2) ρ* > 0",
-        "math-audit Task 5, \"Proposition 6 and (23)\" (‖F(x2*)‖ = ρ*)",
+        'math-audit Task 5, "Proposition 6 and (23)" (‖F(x2*)‖ = ρ*)',
     ),
     Formula(
         "Printed Proposition 8 test",
@@ -700,7 +736,7 @@ _FORMULAS = (
         "Corrected Lyapunov function",
         "V2 = ½ e2ᵀDe2 + ½ e1ᵀ(I + K1)e1 + ε e1ᵀDe2 + ½ ε e1ᵀK2e1;  det P = −γ1′ε² + γ2′ε, "
         "γ1′ = (1 + λm(K1))(λM(D) + (a/2)ē) + ¼(λM(R) + a n*)²,  γ2′ = (1 + λm(K1)) β",
-        "math-audit Task 5, \"Corrected certificate with V2\" (conditions C0–C2)",
+        'math-audit Task 5, "Corrected certificate with V2" (conditions C0–C2)',
     ),
     Formula(
         "Pointwise test",
@@ -711,7 +747,7 @@ _FORMULAS = (
         "LMI certificate",
         "V = eᵀPe,  A(s)ᵀP + P A(s) + 2αP ⪯ −mI for every vertex s of S ⊕ [−b, b]ê3, "
         "Ω = {eᵀPe ≤ c} ⊂ {|e23| ≤ b}; re-proved in exact rationals",
-        "DESIGN.md, \"lmi\" and \"The nonlinear term\"",
+        'DESIGN.md, "lmi" and "The nonlinear term"',
     ),
 )
 
@@ -737,23 +773,33 @@ def _remedies(document: Mapping[str, Any]) -> tuple[str, str, tuple[Remedy, ...]
         reason = str(r.get("reason") or "")
         label = ANALYSIS_LABELS.get(key, key)
         if status == "refuted":
-            out.append(Remedy(f"{label}: {reason}", _refuted_change(key, r, limit, min_rate, lmi),
-                              refutes=True))
+            out.append(
+                Remedy(
+                    f"{label}: {reason}",
+                    _refuted_change(key, r, limit, min_rate, lmi),
+                    refutes=True,
+                )
+            )
         elif r.get("sound") and status == "not_certified":
             out.append(Remedy(f"{label}: {reason}", _sound_change(document, r, limit, min_rate)))
         elif r.get("sound") and status == "failed":
             out.append(Remedy(f"{label}: {reason}", "Fix the failure above and check again."))
     out.sort(key=lambda rem: not rem.refutes)
     if not out:
-        out.append(Remedy(
-            "No sound analysis ran." if verdict != "internal_error" else "Internal contradiction.",
-            "Run the closed-form and LMI analyses (omnicert check without --analyses)."
-            if verdict != "internal_error" else "Report the input file and this report as a bug.",
-        ))
+        out.append(
+            Remedy(
+                "No sound analysis ran."
+                if verdict != "internal_error"
+                else "Internal contradiction.",
+                "Run the closed-form and LMI analyses (omnicert check without --analyses)."
+                if verdict != "internal_error"
+                else "Report the input file and this report as a bug.",
+            )
+        )
     intro = (
         "Refuted: the declared case fails. The binding conditions, and what to change:"
-        if verdict == "refuted" else
-        "Not certified: nothing refutes the case, but no sound certificate covers it. The "
+        if verdict == "refuted"
+        else "Not certified: nothing refutes the case, but no sound certificate covers it. The "
         "binding conditions, and what to change:"
     )
     return "What would make it pass", intro, tuple(out)

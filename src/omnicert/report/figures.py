@@ -35,7 +35,13 @@ _WIDTH = 6.6
 
 #: Colour-blind-safe colours (Paul Tol's "bright" scheme).
 _BLUE, _RED, _GREEN, _YELLOW, _CYAN, _PURPLE, _GREY = (
-    "#4477AA", "#EE6677", "#228833", "#CCBB44", "#66CCEE", "#AA3377", "#BBBBBB",
+    "#4477AA",
+    "#EE6677",
+    "#228833",
+    "#CCBB44",
+    "#66CCEE",
+    "#AA3377",
+    "#BBBBBB",
 )
 _WHEELS = (_BLUE, _RED, _GREEN)
 _COMPONENTS = ((_BLUE, "-"), (_RED, "--"), (_GREEN, "-."))
@@ -151,8 +157,17 @@ def _declared_speed(ax: Axes) -> None:
 
 def _note(ax: Axes, text: str) -> None:
     """Mark a panel that has no data, saying why in it."""
-    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, wrap=True,
-            fontsize=7.5, color="#555555")
+    ax.text(
+        0.5,
+        0.5,
+        text,
+        ha="center",
+        va="center",
+        transform=ax.transAxes,
+        wrap=True,
+        fontsize=7.5,
+        color="#555555",
+    )
     ax.set_xticks([])
     ax.set_yticks([])
     ax.grid(False)
@@ -165,18 +180,43 @@ def _fig_path(document: Mapping[str, Any], fig: Figure) -> str:
     sim = _simulation(document)
     ax = fig.subplots()
     ref = sim["pose_ref"]
-    ax.plot(_column(ref, 0), _column(ref, 1), color=_GREY, linewidth=4.0, alpha=0.8,
-            solid_capstyle="butt", label="reference q*", zorder=1)
+    ax.plot(
+        _column(ref, 0),
+        _column(ref, 1),
+        color=_GREY,
+        linewidth=4.0,
+        alpha=0.8,
+        solid_capstyle="butt",
+        label="reference q*",
+        zorder=1,
+    )
     ax.plot(_column(sim["pose"], 0), _column(sim["pose"], 1), color=_BLUE, label="passive law (29)")
     comp = _record(document, "simulation").get("comparison") or {}
     ct_drawn = bool(sim.get("ct_pose"))
     if ct_drawn:
-        ax.plot(_column(sim["ct_pose"], 0), _column(sim["ct_pose"], 1), color=_RED,
-                linestyle="-.", label=f"computed torque, kp = {fmt(comp.get('kp'))}")
-    ax.plot([sim["pose"][0][0]], [sim["pose"][0][1]], marker="o", color=_BLUE, linestyle="none",
-            label="robot at t = 0")
-    ax.plot([ref[0][0]], [ref[0][1]], marker="s", color="black", linestyle="none",
-            label="reference at t = 0")
+        ax.plot(
+            _column(sim["ct_pose"], 0),
+            _column(sim["ct_pose"], 1),
+            color=_RED,
+            linestyle="-.",
+            label=f"computed torque, kp = {fmt(comp.get('kp'))}",
+        )
+    ax.plot(
+        [sim["pose"][0][0]],
+        [sim["pose"][0][1]],
+        marker="o",
+        color=_BLUE,
+        linestyle="none",
+        label="robot at t = 0",
+    )
+    ax.plot(
+        [ref[0][0]],
+        [ref[0][1]],
+        marker="s",
+        color="black",
+        linestyle="none",
+        label="reference at t = 0",
+    )
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -196,15 +236,22 @@ def _fig_path(document: Mapping[str, Any], fig: Figure) -> str:
     return caption + "."
 
 
-def _torque_panel(ax: Axes, t: Sequence[float], tau: Sequence[Sequence[float]],
-                  limit: float | None, title: str) -> None:
+def _torque_panel(
+    ax: Axes, t: Sequence[float], tau: Sequence[Sequence[float]], limit: float | None, title: str
+) -> None:
     for j in range(3):
-        ax.plot(t, _column(tau, j), color=_WHEELS[j], linestyle=_COMPONENTS[j][1],
-                label=f"τ{j + 1}")
+        ax.plot(
+            t, _column(tau, j), color=_WHEELS[j], linestyle=_COMPONENTS[j][1], label=f"τ{j + 1}"
+        )
     if limit is not None:
         for sign in (1, -1):
-            ax.axhline(sign * limit, color="black", linewidth=0.9, linestyle=(0, (4, 2)),
-                       label="limit ±" + fmt(limit) + " N m" if sign > 0 else None)
+            ax.axhline(
+                sign * limit,
+                color="black",
+                linewidth=0.9,
+                linestyle=(0, (4, 2)),
+                label="limit ±" + fmt(limit) + " N m" if sign > 0 else None,
+            )
     ax.set_title(title)
     ax.set_xlabel("t [s]")
 
@@ -217,8 +264,7 @@ def _fig_torques(document: Mapping[str, Any], fig: Figure) -> str:
     left.set_ylabel("wheel torque [N m]")
     comp = _record(document, "simulation").get("comparison") or {}
     if sim.get("ct_torque"):
-        _torque_panel(right, sim["ct_t"], sim["ct_torque"], limit,
-                      "computed torque (paper Fig. 4)")
+        _torque_panel(right, sim["ct_t"], sim["ct_torque"], limit, "computed torque (paper Fig. 4)")
         right.tick_params(labelleft=True)
     else:
         _note(right, f"computed torque {NOT_RUN}:\n{comp.get('reason') or 'no initial state'}")
@@ -245,8 +291,7 @@ def _fig_errors(document: Mapping[str, Any], fig: Figure) -> str:
     ):
         for j in range(3):
             colour, style = _COMPONENTS[j]
-            ax.plot(sim["t"], _column(sim[key], j), color=colour, linestyle=style,
-                    label=names[j])
+            ax.plot(sim["t"], _column(sim[key], j), color=colour, linestyle=style, label=names[j])
         ax.axhline(0.0, color="black", linewidth=0.5)
         ax.set_title(title)
         ax.set_xlabel("t [s]")
@@ -279,8 +324,11 @@ def _fig_detp(document: Mapping[str, Any], fig: Figure) -> str:
         raise _NotRunError(f"{NOT_RUN}: the closed-form analyses were not run")
     v26 = paper.get("v26_corrected") or {}
     ends = [0.12]
-    for iv in (paper.get("epsilon_interval"), corr.get("epsilon_interval"),
-               v26.get("epsilon_interval")):
+    for iv in (
+        paper.get("epsilon_interval"),
+        corr.get("epsilon_interval"),
+        v26.get("epsilon_interval"),
+    ):
         if iv is not None:
             ends.append(1.4 * float(iv[1]))
     if corr.get("epsilon") is not None:
@@ -289,14 +337,37 @@ def _fig_detp(document: Mapping[str, Any], fig: Figure) -> str:
     eps = [top * i / 200 for i in range(201)]
     left, right = fig.subplots(1, 2)
     if paper.get("gamma1") is not None:
-        _quadratic(left, eps, paper["gamma1"], paper["gamma2"], paper["gamma3"], color=_RED,
-                   label="printed (28): −γ1ε² + γ2ε + γ3")
+        _quadratic(
+            left,
+            eps,
+            paper["gamma1"],
+            paper["gamma2"],
+            paper["gamma3"],
+            color=_RED,
+            label="printed (28): −γ1ε² + γ2ε + γ3",
+        )
         if paper.get("gamma2_half_restored") is not None:
-            _quadratic(left, eps, paper["gamma1"], paper["gamma2_half_restored"], paper["gamma3"],
-                       color=_RED, linestyle=":", label="printed, γ2 with its ½ restored")
+            _quadratic(
+                left,
+                eps,
+                paper["gamma1"],
+                paper["gamma2_half_restored"],
+                paper["gamma3"],
+                color=_RED,
+                linestyle=":",
+                label="printed, γ2 with its ½ restored",
+            )
         if v26.get("gamma1") is not None:
-            _quadratic(left, eps, v26["gamma1"], v26["gamma2"], v26["gamma3"], color=_PURPLE,
-                       linestyle="--", label="V(26) derived correctly (audit §5)")
+            _quadratic(
+                left,
+                eps,
+                v26["gamma1"],
+                v26["gamma2"],
+                v26["gamma3"],
+                color=_PURPLE,
+                linestyle="--",
+                label="V(26) derived correctly (audit §5)",
+            )
         _shade(left, paper.get("epsilon_interval"), _RED, "admissible ε, printed")
         _shade(left, v26.get("epsilon_interval"), _PURPLE, "admissible ε, V(26)")
         left.axhline(0.0, color="black", linewidth=0.6)
@@ -305,12 +376,24 @@ def _fig_detp(document: Mapping[str, Any], fig: Figure) -> str:
     else:
         _note(left, f"paper's closed form {NOT_RUN}")
     if corr.get("v2_gamma1") is not None:
-        _quadratic(right, eps, corr["v2_gamma1"], corr["v2_gamma2"], 0.0, color=_BLUE,
-                   label="corrected V2: −γ1′ε² + γ2′ε")
+        _quadratic(
+            right,
+            eps,
+            corr["v2_gamma1"],
+            corr["v2_gamma2"],
+            0.0,
+            color=_BLUE,
+            label="corrected V2: −γ1′ε² + γ2′ε",
+        )
         _shade(right, corr.get("epsilon_interval"), _BLUE, "admissible ε (det P > 0)")
         if corr.get("epsilon") is not None:
-            right.axvline(corr["epsilon"], color=_BLUE, linestyle=":", linewidth=0.9,
-                          label=f"chosen ε = {fmt(corr['epsilon'])}")
+            right.axvline(
+                corr["epsilon"],
+                color=_BLUE,
+                linestyle=":",
+                linewidth=0.9,
+                label=f"chosen ε = {fmt(corr['epsilon'])}",
+            )
         right.axhline(0.0, color="black", linewidth=0.6)
         right.set_title("corrected V2 (math-audit §5)")
         right.legend(loc="lower left")
@@ -390,12 +473,23 @@ def _fig_speed_margins(document: Mapping[str, Any], fig: Figure) -> str:
             ax.text(lo * 1.05, y, NOT_RUN, va="center", fontsize=7, color="#555555")
             continue
         if k <= 0:
-            text = ("unstable at the declared speed" if kind == "truth"
-                    else "0: fails at the declared speed and every slower one tried")
+            text = (
+                "unstable at the declared speed"
+                if kind == "truth"
+                else "0: fails at the declared speed and every slower one tried"
+            )
             ax.text(lo * 1.05, y, text, va="center", fontsize=7, color="#555555")
             continue
-        ax.barh(y, k - lo, left=lo, height=0.6, color=colours[kind],
-                hatch="///" if kind == "unsound" else None, edgecolor="white", linewidth=0)
+        ax.barh(
+            y,
+            k - lo,
+            left=lo,
+            height=0.6,
+            color=colours[kind],
+            hatch="///" if kind == "unsound" else None,
+            edgecolor="white",
+            linewidth=0,
+        )
         text = ("≥ " if open_ended else "") + f"×{fmt(k)}"
         if rho:
             text += f"  ({fmt(k * rho)} m/s)"
@@ -406,8 +500,10 @@ def _fig_speed_margins(document: Mapping[str, Any], fig: Figure) -> str:
     _declared_speed(ax)
     ax.text(1.0, len(rows) - 0.5, " declared speed (k = 1)", fontsize=7, va="bottom")
     ax.set_ylim(-0.6, len(rows) - 0.1)
-    ax.set_xlabel(f"largest speed factor k (the declared trajectory run k times faster"
-                  f"{_speed_note(document)})")
+    ax.set_xlabel(
+        f"largest speed factor k (the declared trajectory run k times faster"
+        f"{_speed_note(document)})"
+    )
     return (
         "Largest speed for which each bound holds, as a factor k of the declared speed, with "
         "the planar speed it means. Grey hatched bars are the paper's printed tests (unsound, "
@@ -431,28 +527,59 @@ def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
         return [math.nan if v is None else float(v) for v in values]
 
     if lin is not None:
-        ax.plot(factors, series(lin), color=_GREEN, linewidth=3.0, alpha=0.55,
-                label="linearised truth (Floquet / eigenvalues)")
+        ax.plot(
+            factors,
+            series(lin),
+            color=_GREEN,
+            linewidth=3.0,
+            alpha=0.55,
+            label="linearised truth (Floquet / eigenvalues)",
+        )
     if lmi is not None:
-        ax.plot(factors, series(lmi), color=_BLUE, linestyle="--", marker=".", markersize=4,
-                label="LMI, certified local rate (proved)")
+        ax.plot(
+            factors,
+            series(lmi),
+            color=_BLUE,
+            linestyle="--",
+            marker=".",
+            markersize=4,
+            label="LMI, certified local rate (proved)",
+        )
     lmi_rec = _record(document, "lmi")
     corr = _record(document, "closed_form_corrected")
     if lmi_rec.get("decay_rate") is not None:
-        ax.plot([1.0], [lmi_rec["decay_rate"]], marker="D", color=_BLUE, linestyle="none",
-                label=f"LMI on Ω at the declared speed: {fmt(lmi_rec['decay_rate'])} 1/s")
+        ax.plot(
+            [1.0],
+            [lmi_rec["decay_rate"]],
+            marker="D",
+            color=_BLUE,
+            linestyle="none",
+            label=f"LMI on Ω at the declared speed: {fmt(lmi_rec['decay_rate'])} 1/s",
+        )
     if corr.get("decay_rate") is not None:
-        ax.plot([1.0], [corr["decay_rate"]], marker="^", color=_PURPLE, linestyle="none",
-                label=f"V2 on Ω at the declared speed: {fmt(corr['decay_rate'])} 1/s")
+        ax.plot(
+            [1.0],
+            [corr["decay_rate"]],
+            marker="^",
+            color=_PURPLE,
+            linestyle="none",
+            label=f"V2 on Ω at the declared speed: {fmt(corr['decay_rate'])} 1/s",
+        )
     req = (spec_of(document).get("requirements") or {}).get("min_decay_rate")
     if req is not None and float(req) > 0:
-        ax.axhline(float(req), color=_RED, linestyle=(0, (4, 2)), linewidth=0.9,
-                   label=f"required min_decay_rate {fmt(float(req))} 1/s")
+        ax.axhline(
+            float(req),
+            color=_RED,
+            linestyle=(0, (4, 2)),
+            linewidth=0.9,
+            label=f"required min_decay_rate {fmt(float(req))} 1/s",
+        )
     ax.axhline(0.0, color="black", linewidth=0.5)
     _declared_speed(ax)
     _factor_axis(ax, min(factors) / 1.15, max(factors) * 1.15)
-    ax.set_xlabel(f"speed factor k (the declared trajectory run k times faster"
-                  f"{_speed_note(document)})")
+    ax.set_xlabel(
+        f"speed factor k (the declared trajectory run k times faster{_speed_note(document)})"
+    )
     ax.set_ylabel("decay rate α [1/s]")
     ax.legend(loc="upper right")
     caption = (
@@ -465,28 +592,32 @@ def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
     if gap is not None:
         caption += (
             f" Where both exist, the proved local rate is within {fmt(100 * gap, 2)} % of the "
-            "truth (the curves overlap)." if gap < 0.02 else
-            f" The proved local rate falls up to {fmt(100 * gap, 2)} % below the truth."
+            "truth (the curves overlap)."
+            if gap < 0.02
+            else f" The proved local rate falls up to {fmt(100 * gap, 2)} % below the truth."
         )
     if lmi is not None and any(v is None for v in lmi):
         caption += " Gaps in the LMI curve: no certificate found at that speed."
     return caption
 
 
-def _worst_gap(lin: Sequence[float | None] | None,
-               lmi: Sequence[float | None] | None) -> float | None:
+def _worst_gap(
+    lin: Sequence[float | None] | None, lmi: Sequence[float | None] | None
+) -> float | None:
     """Largest relative shortfall of the proved rate below the true rate over the grid."""
     if lin is None or lmi is None:
         return None
     gaps = [
-        (t - p) / t for t, p in zip(lin, lmi, strict=False)
+        (t - p) / t
+        for t, p in zip(lin, lmi, strict=False)
         if t is not None and p is not None and t > 0
     ]
     return max(gaps) if gaps else None
 
 
-def region_ellipse(P: Sequence[Sequence[float]], level: float, i: int, j: int,
-                   points: int = 181) -> tuple[list[float], list[float]]:
+def region_ellipse(
+    P: Sequence[Sequence[float]], level: float, i: int, j: int, points: int = 181
+) -> tuple[list[float], list[float]]:
     """Boundary of the projection of Ω = {eᵀPe ≤ c} onto the coordinates (e_i, e_j).
 
     The projection of an ellipsoid {eᵀPe ≤ c} onto a coordinate plane is the ellipse
@@ -499,8 +630,9 @@ def region_ellipse(P: Sequence[Sequence[float]], level: float, i: int, j: int,
     return _ellipse_from_shape(M, level, points)
 
 
-def region_section(P: Sequence[Sequence[float]], level: float, i: int, j: int,
-                   points: int = 181) -> tuple[list[float], list[float]]:
+def region_section(
+    P: Sequence[Sequence[float]], level: float, i: int, j: int, points: int = 181
+) -> tuple[list[float], list[float]]:
     """Boundary of the section of Ω with every coordinate but (e_i, e_j) zero: zᵀP_ij z = c."""
     import numpy as np
 
@@ -533,26 +665,51 @@ def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
     panels = fig.subplots(1, 2)
     b = region.get("e23_bound")
     for ax, (i, j), (xl, yl) in zip(
-        panels, ((0, 1), (2, 5)), (("e1x [m]", "e1y [m]"), ("e1φ [rad]", "e2φ [rad/s]")),
+        panels,
+        ((0, 1), (2, 5)),
+        (("e1x [m]", "e1y [m]"), ("e1φ [rad]", "e2φ [rad/s]")),
         strict=True,
     ):
         xs, ys = region_ellipse(P, level, i, j)
         ax.fill(xs, ys, color=_BLUE, alpha=0.15, linewidth=0)
         ax.plot(xs, ys, color=_BLUE, label="projection (shadow) of Ω")
         xs, ys = region_section(P, level, i, j)
-        ax.plot(xs, ys, color=_BLUE, linestyle="--", linewidth=0.9,
-                label="section of Ω (other errors 0)")
+        ax.plot(
+            xs,
+            ys,
+            color=_BLUE,
+            linestyle="--",
+            linewidth=0.9,
+            label="section of Ω (other errors 0)",
+        )
         if sim is not None:
             traj = [list(a) + list(b_) for a, b_ in zip(sim["e1"], sim["e2"], strict=False)]
-            ax.plot(_column(traj, i), _column(traj, j), color=_RED, linewidth=0.8,
-                    label="simulated e(t)")
+            ax.plot(
+                _column(traj, i),
+                _column(traj, j),
+                color=_RED,
+                linewidth=0.8,
+                label="simulated e(t)",
+            )
         if e0 is not None:
-            ax.plot([e0[i]], [e0[j]], marker="*", markersize=9, color="black", linestyle="none",
-                    label="initial error e(0)")
+            ax.plot(
+                [e0[i]],
+                [e0[j]],
+                marker="*",
+                markersize=9,
+                color="black",
+                linestyle="none",
+                label="initial error e(0)",
+            )
         if (i, j) == (2, 5) and b is not None:
             for sign in (1, -1):
-                ax.axhline(sign * float(b), color=_PURPLE, linestyle=":", linewidth=0.9,
-                           label=f"|e23| ≤ b = {fmt(float(b))}" if sign > 0 else None)
+                ax.axhline(
+                    sign * float(b),
+                    color=_PURPLE,
+                    linestyle=":",
+                    linewidth=0.9,
+                    label=f"|e23| ≤ b = {fmt(float(b))}" if sign > 0 else None,
+                )
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.ticklabel_format(style="sci", scilimits=(-3, 4))
@@ -618,8 +775,9 @@ def _clean_svg(svg: str, prefix: str) -> str:
 
 def _to_svg(fig: Figure, prefix: str) -> str:
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None, "Format": None,
-                                             "Type": None})
+    fig.savefig(
+        buf, format="svg", metadata={"Date": None, "Creator": None, "Format": None, "Type": None}
+    )
     return _clean_svg(buf.getvalue(), prefix)
 
 
@@ -646,6 +804,7 @@ def render_figures(document: Mapping[str, Any]) -> tuple[RenderedFigure, ...]:
             except _NotRunError as exc:
                 out.append(RenderedFigure(key, number, title, "", None, str(exc)))
                 continue
-            out.append(RenderedFigure(key, number, title, caption, _to_svg(fig, f"f{number}"),
-                                      None))
+            out.append(
+                RenderedFigure(key, number, title, caption, _to_svg(fig, f"f{number}"), None)
+            )
     return tuple(out)
