@@ -9,14 +9,15 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from flint import arb, fmpq_mat
+import numpy as np
+from flint import arb, fmpq, fmpq_mat
 
-from omnicert.exact import rational_matrix
+from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.numbers import arb_bounds, arb_from_fraction
 from omnicert.spec import Spec
 from omnicert.trajectory import rigorous_sup
 
-__all__ = ["certified_torque_bound", "feedforward_sup"]
+__all__ = ["certified_torque_bound", "feedforward_sup", "feedforward_torque", "torque_scaling"]
 
 
 def feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
@@ -89,6 +90,53 @@ def certified_torque_bound(
     xz = (q[0][2] * q[0][2] + q[1][2] * q[1][2]).nonnegative_part().sqrt()
     u_xy, u_z = 2 * r / 3, r / (3 * L)
     quad = u_xy * u_xy * lam_xy + 2 * u_xy * u_z * xz + u_z * u_z * q[2][2]
+    # A second bound: uᵀQu = (ĉ, 1)ᵀ W (ĉ, 1) ≤ 2λmax(W) with W = S Q S, S the row scaling; the
+    # smaller of the two holds (this one is what the LMI's torque budget controls).
+    lam_w = _lambda_max_upper(Q, spec)
+    if lam_w is not None:
+        quad = quad.min(arb_from_fraction(2 * lam_w))
     ff = k2 * (u_xy * arb_from_fraction(ff_xy) + u_z * arb_from_fraction(ff_z))
     total = ff + (arb_from_fraction(level) * quad).nonnegative_part().sqrt()
     return arb_bounds(total)[1]
+
+
+def _lambda_max_upper(Q: fmpq_mat, spec: Spec) -> Fraction | None:
+    """A proved rational upper bound of λmax(S Q S), S = diag(2r/3, 2r/3, r/(3L)), or None."""
+    r, L = spec.robot.wheel_radius, spec.robot.wheel_distance
+    s = [2 * r / 3, 2 * r / 3, r / (3 * L)]
+    W = [[s[i] * to_frac(Q[i, j]) * s[j] for j in range(3)] for i in range(3)]
+    lam = float(np.linalg.eigvalsh(np.array([[float(x) for x in row] for row in W]))[-1])
+    up = -rational_lower_bound(-lam)
+    shifted = [[(up if i == j else 0) - W[i][j] for j in range(3)] for i in range(3)]
+    return up if prove_positive_definite(rational_matrix(shifted)).positive_definite else None
+
+
+def to_frac(x: fmpq) -> Fraction:
+    """A FLINT rational as a Fraction."""
+    return Fraction(int(x.p), int(x.q))
+
+
+def torque_scaling(spec: Spec) -> np.ndarray:
+    """S·M (3×6) of the LMI torque budget, as floats.
+
+    With S = diag(2r/3, 2r/3, r/(3L)) and M = [I + K1, R + K2], the feedback torque of any wheel
+    over Ω = {eᵀPe ≤ c} is at most √(2c·λmax(S M P⁻¹ Mᵀ S)) (:func:`certified_torque_bound`), so
+    the LMI S M P⁻¹ Mᵀ S ⪯ τ²I keeps it within √(2c)·τ.
+    """
+    r = float(spec.robot.wheel_radius)
+    L = float(spec.robot.wheel_distance)
+    K1, K2, R = spec.gains.as_float()
+    M = np.hstack([np.eye(3) + K1, R + K2])
+    S = np.diag([2 * r / 3, 2 * r / 3, r / (3 * L)])
+    out: np.ndarray = S @ M
+    return out
+
+
+def feedforward_torque(
+    spec: Spec, factor: Fraction, feedforward: tuple[Fraction, Fraction]
+) -> float:
+    """Upper bound of the feed-forward part of any wheel torque at speed factor k [N m]."""
+    r = float(spec.robot.wheel_radius)
+    L = float(spec.robot.wheel_distance)
+    ff_xy, ff_z = feedforward
+    return float(factor) ** 2 * (2 * r / 3 * float(ff_xy) + r / (3 * L) * float(ff_z))

@@ -297,3 +297,23 @@ def test_smaller_velocity_set_or_region_tampering_fails(local_cert: tuple[object
     assert not _verify(spec, own, level=own.level * (1 + Fraction(1, 10**6))).ok
     # b a little smaller with the same c: Ω leaves the interval.
     assert not _verify(spec, own, e23_bound=own.e23_bound * (1 - Fraction(1, 10**6))).ok
+
+
+# ---------------------------------------------------------------------------------------------
+# Torque limits: a certified bound over Ω, searched for inside the LMI
+# ---------------------------------------------------------------------------------------------
+
+
+def test_torque_limit_above_the_true_peak_is_certified_with_a_bound_below_it() -> None:
+    # The simulated peak from the paper's initial state is 8.08 N m at t = 0 (issue 4).  Ω holds
+    # e(0), so any sound bound over Ω is at least that; a 10 N m limit leaves room for one.
+    r = lmi.analyse(make_spec(limits={"wheel_torque": Fraction(10)}))
+    assert r.status is Status.CERTIFIED
+    bound = r.record["certified_peak_wheel_torque"][0]
+    assert 8.07 <= bound <= 10.0
+
+
+def test_torque_limit_below_the_true_peak_is_never_certified() -> None:
+    r = lmi.analyse(make_spec(limits={"wheel_torque": Fraction(8)}))
+    assert r.status is Status.NOT_CERTIFIED
+    assert r.record["speed_margin"] < 1

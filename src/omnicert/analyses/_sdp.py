@@ -179,7 +179,7 @@ def _rate_problem(n_points: int, n_discs: int) -> tuple[Any, ...]:
 
 
 @lru_cache(maxsize=64)
-def _region_problem(n_points: int, n_discs: int, n_errors: int) -> tuple[Any, ...]:
+def _region_problem(n_points: int, n_discs: int, n_errors: int, torque: bool) -> tuple[Any, ...]:
     import cvxpy as cp
 
     P = cp.Variable((6, 6), symmetric=True)
@@ -192,7 +192,14 @@ def _region_problem(n_points: int, n_discs: int, n_errors: int) -> tuple[Any, ..
     # (P⁻¹)₆₆ ≤ b² by the Schur complement: Ω = {eᵀPe ≤ 1} ⊂ {|e23| ≤ b}.
     cons.append(cp.bmat([[P, _E6], [_E6.T, b2]]) >> 0)
     cons += [cp.trace(Ei @ P) <= t for Ei in E]
-    return cp.Problem(cp.Minimize(t), cons), P, lam, alpha, A_pts, A_dsc, r2, B, b2, E
+    SM = cp.Parameter((3, 6))
+    tau2 = cp.Parameter(nonneg=True)
+    if torque:
+        # Wheel torques over Ω: S M P⁻¹ Mᵀ S ⪯ τ²I by the Schur complement (see
+        # omnicert.torque_bound): the torque feedback stays within the limit's budget.
+        cons.append(cp.bmat([[P, SM.T], [SM, tau2 * np.eye(3)]]) >> 0)
+    problem = cp.Problem(cp.Minimize(t), cons)
+    return problem, P, lam, alpha, A_pts, A_dsc, r2, B, b2, E, SM, tau2
 
 
 def _assign(pieces: Pieces, A_pts: list[Any], A_dsc: list[Any], r2: list[Any], B: Any) -> None:
@@ -256,15 +263,23 @@ def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
 
 
 def solve_region(
-    pieces: Pieces, alpha: float, e23_bound: float, errors: Sequence[np.ndarray]
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    torque: tuple[np.ndarray, float] | None = None,
 ) -> SolveOutcome:
     """Solve the ``region`` problem (module docstring).
 
     The pieces are built with the e23 interval ±b; Ω must hold every initial error given.
+    With ``torque = (S M, τ²)`` Ω must also keep S M P⁻¹ Mᵀ S ⪯ τ²I (a torque budget).
     """
-    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B, b2, E = _region_problem(
-        *pieces.shape, len(errors)
+    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B, b2, E, SM, tau2 = _region_problem(
+        *pieces.shape, len(errors), torque is not None
     )
+    if torque is not None:
+        SM.value = np.asarray(torque[0], dtype=float)
+        tau2.value = float(torque[1])
     _assign(pieces, A_pts, A_dsc, r2, B)
     alpha_p.value = float(alpha)
     b2.value = np.array([[float(e23_bound) ** 2]])

@@ -47,7 +47,12 @@ from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import polytope_vertices, prove_positive_definite, rational_matrix, to_fraction
 from omnicert.numbers import arb_bounds, arb_from_fraction
 from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound, feedforward_sup
+from omnicert.torque_bound import (
+    certified_torque_bound,
+    feedforward_sup,
+    feedforward_torque,
+    torque_scaling,
+)
 from omnicert.trajectory import Reference
 
 __all__ = [
@@ -415,6 +420,7 @@ class _Search:
     wall_seconds: float = 0.0
     last_failure: str = ""
     cache: dict[tuple[Any, ...], _sdp.SolveOutcome] = field(default_factory=dict)
+    feedforward: tuple[Fraction, Fraction] | None = None
 
     def pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
         points, discs = self.S.pieces(factors, b)
@@ -443,9 +449,28 @@ class _Search:
         if key not in self.cache:
             errors = _errors(self.spec, factors)
             self.cache[key] = self._count(
-                _sdp.solve_region(self.pieces(factors, b), alpha, float(b), errors)
+                _sdp.solve_region(
+                    self.pieces(factors, b), alpha, float(b), errors, self._torque(factors)
+                )
             )
         return self.cache[key]
+
+    def _torque(self, factors: Sequence[Fraction]) -> tuple[np.ndarray, float] | None:
+        """The region problem's torque budget when a limit is declared (torque_bound).
+
+        On Ω = {eᵀPe ≤ 1} the feedback torque is at most √2·τ when S M P⁻¹ Mᵀ S ⪯ τ²I, so
+        τ = (limit − feed-forward at the fastest factor)/√2, with 0.1 % kept for the proof.
+        """
+        limits = self.spec.limits
+        if limits is None:
+            return None
+        if self.feedforward is None:
+            self.feedforward = feedforward_sup(self.spec)
+        room = float(limits.wheel_torque) - feedforward_torque(
+            self.spec, max(factors), self.feedforward
+        )
+        tau = max(room, 0.0) * 0.999 / math.sqrt(2.0)
+        return torque_scaling(self.spec), tau * tau
 
     def _count(self, out: _sdp.SolveOutcome) -> _sdp.SolveOutcome:
         self.solves += 1
