@@ -157,14 +157,7 @@ def _verify_periodic(doc: Mapping[str, Any], spec: Spec, checks: list[str]) -> V
     def fail(reason: str) -> VerifyResult:
         return VerifyResult(False, reason, tuple(checks))
 
-    claim = _get(doc, "claim", dict)
-    alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
-    b = _frac(claim.get("e23_bound"), "claim.e23_bound")
-    level = (
-        None
-        if claim.get("region_level") is None
-        else _frac(claim["region_level"], "claim.region_level")
-    )
+    claim, alpha, b, level = _claim_numbers(doc)
     grid = _get(doc, "grid", dict)
     phases = [_frac(x, "grid.phases") for x in _get(grid, "phases", list, "grid.")]
     if (
@@ -199,12 +192,42 @@ def _verify_periodic(doc: Mapping[str, Any], spec: Spec, checks: list[str]) -> V
         checks.append("Ω(t) lies inside the e23 interval at every grid point")
         if spec.initial_state is not None:
             checks.append("the initial error lies in Ω(t0)")
-    if claim.get("initial_error_inside") and (spec.initial_state is None or level is None):
-        return fail(
-            "the claim says the initial error is inside Ω, but there is no region or initial state"
-        )
+    return _requirements(claim, spec, alpha, level, checks)
+
+
+_INSIDE_MISMATCH = (
+    "the claim says the initial error is inside Ω, but there is no region or initial state"
+)
+
+
+def _claim_numbers(
+    doc: Mapping[str, Any],
+) -> tuple[Mapping[str, Any], Fraction, Fraction, Fraction | None]:
+    """The claim and its rate α, e23 bound b and level c (None when local)."""
+    claim = _get(doc, "claim", dict)
+    alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
+    b = _frac(claim.get("e23_bound"), "claim.e23_bound")
+    raw = claim.get("region_level")
+    level = None if raw is None else _frac(raw, "claim.region_level")
+    return claim, alpha, b, level
+
+
+def _inconsistent_inside(claim: Mapping[str, Any], spec: Spec, level: Fraction | None) -> bool:
+    return bool(claim.get("initial_error_inside")) and (spec.initial_state is None or level is None)
+
+
+def _requirements(
+    claim: Mapping[str, Any], spec: Spec, alpha: Fraction, level: Fraction | None, checks: list[str]
+) -> VerifyResult:
+    """The checks every method ends with: the claim is consistent and meets the spec."""
+    if _inconsistent_inside(claim, spec, level):
+        return VerifyResult(False, _INSIDE_MISMATCH, tuple(checks))
     if alpha < spec.requirements.min_decay_rate:
-        return fail(f"the rate {float(alpha):.6g} 1/s is below requirements.min_decay_rate")
+        return VerifyResult(
+            False,
+            f"the rate {float(alpha):.6g} 1/s is below requirements.min_decay_rate",
+            tuple(checks),
+        )
     checks.append(f"rate {float(alpha):.6g} 1/s meets the requirement")
     return VerifyResult(True, "valid", tuple(checks))
 
@@ -377,19 +400,12 @@ def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) ->
         checks.append("spec rebuilt from the certificate")
     if method == "periodic":
         return _verify_periodic(doc, spec, checks)
-    claim = _get(doc, "claim", dict)
+    claim, alpha, b, level = _claim_numbers(doc)
     factors = tuple(
         _frac(k, "claim.speed_factors") for k in _get(claim, "speed_factors", list, "claim.")
     )
     if not factors or any(k < 0 for k in factors):
         raise _Malformed("claim.speed_factors: must be non-negative rationals")
-    alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
-    b = _frac(claim.get("e23_bound"), "claim.e23_bound")
-    level = (
-        None
-        if claim.get("region_level") is None
-        else _frac(claim["region_level"], "claim.region_level")
-    )
     S = _velocity_set_from(_get(doc, "velocity_set", dict))
     why = _velocity_set_holds_reference(spec, S)
     if why:
@@ -410,10 +426,8 @@ def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) ->
         checks.append("Ω lies inside the e23 interval")
         if spec.initial_state is not None:
             checks.append("the initial error lies in Ω at every covered speed factor")
-    if claim.get("initial_error_inside") and (spec.initial_state is None or level is None):
-        return fail(
-            "the claim says the initial error is inside Ω, but there is no region or initial state"
-        )
+    if _inconsistent_inside(claim, spec, level):
+        return fail(_INSIDE_MISMATCH)
     torque = claim.get("torque_bound")
     if torque is not None:
         stated = _frac(torque, "claim.torque_bound")
@@ -428,10 +442,7 @@ def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) ->
         checks.append(f"every wheel torque ≤ {float(stated):.6g} N m over Ω")
         if spec.limits is not None and stated > spec.limits.wheel_torque:
             return fail("the torque bound exceeds limits.wheel_torque")
-    if alpha < spec.requirements.min_decay_rate:
-        return fail(f"the rate {float(alpha):.6g} 1/s is below requirements.min_decay_rate")
-    checks.append(f"rate {float(alpha):.6g} 1/s meets the requirement")
-    return VerifyResult(True, "valid", tuple(checks))
+    return _requirements(claim, spec, alpha, level, checks)
 
 
 def read_certificate(path: str | Path) -> dict[str, Any]:

@@ -53,6 +53,7 @@ __all__ = [
     "corrected_computed_torque",
     "feedforward_torque",
     "passivity_torque",
+    "wheel_torques",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -71,6 +72,11 @@ class TorqueLaw(Protocol):
     ) -> FloatArray:
         """Wheel torques (τ1, τ2, τ3) [N m], shape (..., 3)."""
         ...
+
+
+def wheel_torques(robot: RobotParameters, q: FloatArray, force: FloatArray) -> FloatArray:
+    """τ = B⁻¹(φ)·f: the wheel torques [N m] that produce the generalised force f (eq. 4)."""
+    return _matvec(input_matrix_inverse(robot, np.asarray(q)[..., 2]), force)
 
 
 def _matvec(m: FloatArray, v: FloatArray) -> FloatArray:
@@ -171,8 +177,7 @@ class PassivityLaw:
         acc_ref: FloatArray,
     ) -> FloatArray:
         """τ = B⁻¹(φ) [D q̈_d + C(q̇_d)q̇_d − (I+K1)e1 − (R+K2)e2] of eq. (29) [N m]."""
-        f = self.force(q, qdot, pose_ref, vel_ref, acc_ref)
-        return _matvec(input_matrix_inverse(self.robot, np.asarray(q)[..., 2]), f)
+        return wheel_torques(self.robot, q, self.force(q, qdot, pose_ref, vel_ref, acc_ref))
 
 
 @dataclass(frozen=True, slots=True)
@@ -267,8 +272,7 @@ class ComputedTorqueLaw:
         acc_ref: FloatArray,
     ) -> FloatArray:
         """τ = B⁻¹(φ) · :meth:`force` [N m]."""
-        f = self.force(q, qdot, pose_ref, vel_ref, acc_ref)
-        return _matvec(input_matrix_inverse(self.robot, np.asarray(q)[..., 2]), f)
+        return wheel_torques(self.robot, q, self.force(q, qdot, pose_ref, vel_ref, acc_ref))
 
 
 def _gain_matrix(k: npt.ArrayLike) -> FloatArray:

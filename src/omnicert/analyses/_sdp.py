@@ -51,11 +51,14 @@ import numpy as np
 __all__ = [
     "KAPPA",
     "MARGIN",
+    "ConicLmiProblem",
     "Pieces",
     "SolveOutcome",
+    "smat",
     "solve_rate",
     "solve_region",
     "solver_versions",
+    "svec",
 ]
 
 #: Upper end of the normalisation I ⪯ P ⪯ κI (DESIGN.md, "LMI scale").
@@ -287,179 +290,6 @@ def solve_region(
         v = np.asarray(e, dtype=float)
         param.value = np.outer(v, v)
     return _solve(problem, P, lam)
-
-
-# -------------------------------------------------------------------------------------------
-# Periodic P(t) (issue 6)
-# -------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class PeriodicPieces:
-    """Data of the periodic LMI on a grid of N intervals, two discs per interval.
-
-    Attributes
-    ----------
-    inv_h
-        1/h_k of each interval [1/s], shape (N,).
-    centres
-        A(c) at each interval's two disc centres (yaw rate low and high end), (N, 2, 6, 6).
-    radii2
-        r² of those discs, shape (N, 2).
-    coupling
-        B of the disc S-procedure, shape (6, 2).
-    """
-
-    inv_h: np.ndarray
-    centres: np.ndarray
-    radii2: np.ndarray
-    coupling: np.ndarray
-
-    @property
-    def n(self) -> int:
-        """Number of intervals."""
-        return int(self.inv_h.shape[0])
-
-
-@dataclass(frozen=True, slots=True)
-class PeriodicOutcome:
-    """Result of a periodic solve: the P_k and the multipliers λ[k, disc, end] when ok."""
-
-    ok: bool
-    status: str
-    message: str
-    P: np.ndarray | None
-    multipliers: np.ndarray | None
-    value: float | None
-    solve_seconds: float
-    wall_seconds: float
-
-
-def _periodic_constraints(n: int, alpha: Any, Ps: list[Any]) -> tuple[list[Any], dict[str, Any]]:
-    import cvxpy as cp
-
-    eye = np.eye(6)
-    inv_h = cp.Parameter(n, nonneg=True)
-    A = [[cp.Parameter((6, 6)) for _ in range(2)] for _ in range(n)]
-    r2 = cp.Parameter((n, 2), nonneg=True)
-    B = cp.Parameter((6, 2))
-    lam = cp.Variable((n, 4), nonneg=True)
-    cons = []
-    for k in range(n):
-        P0, P1 = Ps[k], Ps[(k + 1) % n]
-        dP = inv_h[k] * (P1 - P0)  # Ṗ on the interval, P(t) = (1 − θ)P_k + θP_{k+1}
-        for d in range(2):
-            for end, Pe in enumerate((P0, P1)):
-                j = 2 * d + end
-                top = dP + A[k][d].T @ Pe + Pe @ A[k][d] + 2 * alpha * Pe + MARGIN * eye
-                top = top + (lam[k, j] * r2[k, d]) * _C_TC
-                PB = Pe @ B
-                cons.append(-cp.bmat([[top, PB], [PB.T, -lam[k, j] * np.eye(2)]]) >> 0)
-    return cons, {"inv_h": inv_h, "A": A, "r2": r2, "B": B, "lam": lam}
-
-
-@lru_cache(maxsize=16)
-def _periodic_rate_problem(n: int) -> tuple[Any, ...]:
-    import cvxpy as cp
-
-    Ps = [cp.Variable((6, 6), symmetric=True) for _ in range(n)]
-    alpha = cp.Parameter(nonneg=True)
-    cons, par = _periodic_constraints(n, alpha, Ps)
-    eye = np.eye(6)
-    for P in Ps:
-        cons += [P >> eye, P << KAPPA * eye]
-    objective = cp.Minimize(sum(cp.trace(P) for P in Ps) / n)
-    return cp.Problem(objective, cons), Ps, alpha, par
-
-
-@lru_cache(maxsize=16)
-def _periodic_region_problem(n: int, n_errors: int) -> tuple[Any, ...]:
-    import cvxpy as cp
-
-    Ps = [cp.Variable((6, 6), symmetric=True) for _ in range(n)]
-    alpha = cp.Parameter(nonneg=True)
-    cons, par = _periodic_constraints(n, alpha, Ps)
-    b2 = cp.Parameter((1, 1), nonneg=True)
-    t = cp.Variable()
-    # Ω(t) = {eᵀP(t)e ≤ 1} ⊂ {|e23| ≤ b} for all t: the Schur form is affine in P, so the grid
-    # points suffice.
-    cons += [cp.bmat([[P, _E6], [_E6.T, b2]]) >> 0 for P in Ps]
-    E = [cp.Parameter((6, 6)) for _ in range(n_errors)]
-    cons += [cp.trace(Ei @ Ps[0]) <= t for Ei in E]  # the initial error against P(0)
-    par.update(b2=b2, E=E)
-    return cp.Problem(cp.Minimize(t), cons), Ps, alpha, par
-
-
-def _assign_periodic(pieces: PeriodicPieces, par: dict[str, Any]) -> None:
-    par["inv_h"].value = pieces.inv_h
-    for k in range(pieces.n):
-        for d in range(2):
-            par["A"][k][d].value = pieces.centres[k, d]
-    par["r2"].value = pieces.radii2
-    par["B"].value = pieces.coupling
-
-
-def _solve_periodic(problem: Any, Ps: list[Any], lam: Any) -> PeriodicOutcome:
-    import cvxpy as cp
-
-    t0 = time.perf_counter()
-    caught: list[warnings.WarningMessage] = []
-    try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            # No warm start: cvxpy would reuse the previous solve's Clarabel object and the
-            # last digits of a solution would depend on what the process solved before.
-            problem.solve(solver=cp.CLARABEL, warm_start=False)
-    except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
-        return PeriodicOutcome(
-            False,
-            type(exc).__name__,
-            " ".join(str(exc).split())[:300],
-            None,
-            None,
-            None,
-            0.0,
-            time.perf_counter() - t0,
-        )
-    wall = time.perf_counter() - t0
-    stats = problem.solver_stats
-    solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
-    status = str(problem.status)
-    if caught:
-        text = " ".join(str(caught[0].message).split())[:300]
-        return PeriodicOutcome(
-            False, status, f"solver warning: {text}", None, None, None, solve_time, wall
-        )
-    if status != cp.OPTIMAL or any(P.value is None for P in Ps):
-        return PeriodicOutcome(
-            False, status, f"solver status {status}", None, None, None, solve_time, wall
-        )
-    stack = np.array([0.5 * (P.value + P.value.T) for P in Ps])
-    return PeriodicOutcome(
-        True, status, "", stack, np.asarray(lam.value), float(problem.value), solve_time, wall
-    )
-
-
-def solve_periodic_rate(pieces: PeriodicPieces, alpha: float) -> PeriodicOutcome:
-    """Periodic ``rate`` problem: P_k normalised I ⪯ P_k ⪯ κI, rate α on every interval."""
-    problem, Ps, alpha_p, par = _periodic_rate_problem(pieces.n)
-    _assign_periodic(pieces, par)
-    alpha_p.value = float(alpha)
-    return _solve_periodic(problem, Ps, par["lam"])
-
-
-def solve_periodic_region(
-    pieces: PeriodicPieces, alpha: float, e23_bound: float, errors: Sequence[np.ndarray]
-) -> PeriodicOutcome:
-    """Periodic ``region`` problem: Ω(t) in |e23| ≤ b, minimising max e0ᵀP(0)e0."""
-    problem, Ps, alpha_p, par = _periodic_region_problem(pieces.n, len(errors))
-    _assign_periodic(pieces, par)
-    alpha_p.value = float(alpha)
-    par["b2"].value = np.array([[float(e23_bound) ** 2]])
-    for param, e in zip(par["E"], errors, strict=True):
-        v = np.asarray(e, dtype=float)
-        param.value = np.outer(v, v)
-    return _solve_periodic(problem, Ps, par["lam"])
 
 
 # -------------------------------------------------------------------------------------------

@@ -18,11 +18,12 @@ from omnicert.report.figures import RenderedFigure
 if TYPE_CHECKING:
     import jinja2
 
-__all__ = ["render_html"]
+__all__ = ["jinja_environment", "render_html"]
 
 
 @functools.cache
-def _environment() -> jinja2.Environment:
+def jinja_environment() -> jinja2.Environment:
+    """The report package's Jinja2 environment: package templates, autoescape on."""
     import jinja2
 
     return jinja2.Environment(
@@ -51,7 +52,7 @@ def render_html(content: ReportContent, figures: Sequence[RenderedFigure]) -> st
     """
     import markupsafe
 
-    template = _environment().get_template("report.html.j2")
+    template = jinja_environment().get_template("report.html.j2")
     context: dict[str, Any] = {
         "c": content,
         "css": markupsafe.Markup(_css()),

@@ -15,7 +15,6 @@ instead of maps.  Matplotlib and Jinja2 are imported inside the functions.
 
 from __future__ import annotations
 
-import functools
 import io
 import itertools
 import math
@@ -27,9 +26,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 from omnicert.files import write_atomic
+from omnicert.report.html import jinja_environment
 
 if TYPE_CHECKING:
-    import jinja2
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -500,20 +499,6 @@ def _line_figure(meta: Mapping[str, Any], rows: Sequence[Mapping[str, Any]], col
     return fig
 
 
-@functools.cache
-def _environment() -> jinja2.Environment:
-    import jinja2
-
-    return jinja2.Environment(
-        loader=jinja2.PackageLoader("omnicert.report", "templates"),
-        autoescape=True,
-        undefined=jinja2.StrictUndefined,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        keep_trailing_newline=True,
-    )
-
-
 _ID = re.compile(r'\bid="([^"]+)"')
 
 
@@ -716,7 +701,7 @@ def render_sweep_html(meta: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]
         ],
         "problems_total": len(problems),
     }
-    return _environment().get_template("sweep.html.j2").render(context)
+    return jinja_environment().get_template("sweep.html.j2").render(context)
 
 
 def write_sweep_report(
