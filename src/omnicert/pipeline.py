@@ -169,9 +169,11 @@ def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, A
     ref = spec.trajectory
     if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
         return False
-    # Its certificates are local (no region holding a declared initial error, no torque bound
-    # yet): with either declared it could not change the verdict, and it costs seconds.
-    if spec.initial_state is not None or spec.limits is not None:
+    # It proves no torque bound yet, so with a declared limit it could not change the verdict;
+    # with a declared initial state it needs the cascade path (periodic.search_region_rate).
+    if spec.limits is not None:
+        return False
+    if spec.initial_state is not None and not _cascade(spec):
         return False
     truth = context.get("linearised_decay_rate")
     if truth is not None and truth < float(spec.requirements.min_decay_rate):
@@ -182,65 +184,92 @@ def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, A
     return truth is not None and local is not None and local < PERIODIC_TRIGGER * truth
 
 
+def _cascade(spec: Spec) -> bool:
+    """Whether the gains leave the φ row uncoupled (the periodic method's cascade path)."""
+    return all(
+        m[i][2] == 0 and m[2][i] == 0
+        for m in (spec.gains.K1, spec.gains.K2, spec.gains.R)
+        for i in (0, 1)
+    )
+
+
 def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult) -> AnalysisResult:
     """The ``lmi`` entry with the best sound method that succeeds (DESIGN.md, issue 6).
 
-    The common-P result stands when it certifies; otherwise a periodic certificate certifies
-    when it meets what it can show (a local rate ≥ the requirement, no initial state to hold,
-    no torque limit: its region and torque bounds are local).  Both methods' local rates are
-    reported, with the periodic grid size.
+    Both methods' local rates are reported, with the periodic grid size.  The periodic
+    certificate replaces the common one when it certifies what the spec asks (a rate ≥ the
+    requirement on a region holding the declared initial error, no torque limit: it proves no
+    torque bound) at a better rate than the common one's.
     """
     rec = dict(common.record)
     c_rate = rec.get("local_decay_rate")
     p_rate = periodic.record.get("local_decay_rate")
-    rec["common_local_decay_rate"] = c_rate
-    rec["periodic_local_decay_rate"] = p_rate
-    rec["grid_intervals"] = periodic.record.get("grid_intervals")
-    rec["periodic_stages"] = periodic.record.get("stages")
-    rec["periodic_seconds"] = periodic.record.get("seconds")
+    rec.update(
+        common_local_decay_rate=c_rate,
+        periodic_local_decay_rate=p_rate,
+        grid_intervals=periodic.record.get("grid_intervals"),
+        periodic_stages=periodic.record.get("stages"),
+        periodic_seconds=periodic.record.get("seconds"),
+        periodic_decay_rate=periodic.record.get("decay_rate"),
+    )
     data = dict(common.data)
     data["periodic_certificate"] = periodic.data.get("certificate")
-    better = p_rate is not None and (c_rate is None or p_rate > c_rate)
-    if better:
+    if p_rate is not None and (c_rate is None or p_rate > c_rate):
         rec["method"] = "periodic"
         rec["local_decay_rate"] = p_rate
     status, reason, margin = common.status, common.reason, common.margin
-    if periodic.status is Status.CERTIFIED and better:
-        needs = []
-        if spec.initial_state is not None:
-            needs.append("a region holding the declared initial error")
-        if spec.limits is not None:
-            needs.append("a certified torque bound")
-        assert p_rate is not None
-        if p_rate < float(spec.requirements.min_decay_rate):
-            needs.append(f"a rate ≥ {float(spec.requirements.min_decay_rate):g} 1/s")
-        if needs:
-            reason = (
-                f"{common.reason}; the periodic method proves a local rate {p_rate:.4g} 1/s "
-                f"(N = {rec['grid_intervals']}) but not {', '.join(needs)}"
-            )
-            if common.status is Status.CERTIFIED:
-                margin = f"{common.margin}; periodic local α = {p_rate:.4g}"
-        else:
-            status = Status.CERTIFIED
-            reason = periodic.reason + (
-                f"; the common P certifies {c_rate:.4g} 1/s" if c_rate is not None else ""
-            )
-            rec.update(
-                decay_rate=p_rate,
-                region_level=periodic.record.get("region_level"),
-                e23_bound=periodic.record.get("e23_bound"),
-                verified="exact",
-                min_pivot=periodic.record.get("min_pivot"),
-            )
-            if common.status is not Status.CERTIFIED:
-                # The periodic certificate holds at the declared speed; faster speeds are not
-                # searched by that method (its P(t) is tied to the period), so the margin it
-                # proves is exactly 1.
-                rec["speed_margin"] = 1.0
-                rec["speed_margin_capped"] = False
-                rec["speed_margin_method"] = "periodic (declared speed only)"
-            margin = periodic.margin
+    if periodic.status is not Status.CERTIFIED or p_rate is None:
+        return _lmi_result(rec, data, status, reason, margin, common, periodic)
+    # The rate the periodic certificate proves on its region (local without an initial state).
+    proved = periodic.record.get("decay_rate") if spec.initial_state is not None else p_rate
+    needs = []
+    if spec.initial_state is not None and not periodic.record.get("initial_error_inside"):
+        needs.append("a region holding the declared initial error")
+    if spec.limits is not None:
+        needs.append("a certified torque bound")
+    if proved is not None and proved < float(spec.requirements.min_decay_rate):
+        needs.append(f"a rate ≥ {float(spec.requirements.min_decay_rate):g} 1/s")
+    common_rate = rec.get("decay_rate") if common.status is Status.CERTIFIED else None
+    if needs or proved is None or (common_rate is not None and proved <= common_rate):
+        what = f" but not {', '.join(needs)}" if needs else ""
+        reason = (
+            f"{common.reason}; the periodic method proves a local rate {p_rate:.4g} 1/s "
+            f"(N = {rec['grid_intervals']}){what}"
+        )
+        margin = f"{common.margin}; periodic local α = {p_rate:.4g}"
+        return _lmi_result(rec, data, status, reason, margin, common, periodic)
+    rec.update(
+        method="periodic",
+        decay_rate=proved,
+        initial_error_inside=periodic.record.get("initial_error_inside"),
+        region_level=periodic.record.get("region_level"),
+        e23_bound=periodic.record.get("e23_bound"),
+        verified="exact",
+        min_pivot=periodic.record.get("min_pivot"),
+    )
+    if common.status is not Status.CERTIFIED:
+        # The periodic certificate holds at the declared speed; faster speeds are not searched
+        # by that method (its P(t) is tied to the period), so the margin it proves is exactly 1.
+        rec.update(
+            speed_margin=1.0,
+            speed_margin_capped=False,
+            speed_margin_method="periodic (declared speed only)",
+        )
+    tail = f"; the common P certifies {c_rate:.4g} 1/s locally" if c_rate is not None else ""
+    return _lmi_result(
+        rec, data, Status.CERTIFIED, periodic.reason + tail, periodic.margin, common, periodic
+    )
+
+
+def _lmi_result(
+    rec: dict[str, Any],
+    data: dict[str, Any],
+    status: Status,
+    reason: str,
+    margin: str,
+    common: AnalysisResult,
+    periodic: AnalysisResult,
+) -> AnalysisResult:
     return AnalysisResult(
         name="lmi",
         sound=True,

@@ -166,3 +166,29 @@ def test_coupled_case_has_no_common_P_but_is_stable_and_periodically_certified()
     assert result.valid, result.reason
     alpha = float(Fraction(doc["claim"]["decay_rate"]))
     assert 0.5 * floquet < alpha < floquet
+
+
+def test_periodic_region_holds_the_initial_error_on_a_small_grid() -> None:
+    spec = make_spec(
+        trajectory={"type": "lemniscate", "size": Fraction("0.8"), "angular_rate": Fraction("0.7")},
+        initial_state={
+            "pose": [Fraction(0), Fraction(0), Fraction("0.785")],
+            "velocity": [Fraction("0.5"), Fraction("0.5"), Fraction("-0.6")],
+        },
+    )
+    phases = tuple(Fraction(k, 32) for k in range(33))
+    cert, why = periodic.search_region_rate(spec, phases, 0.11)
+    assert cert is not None, why
+    assert cert.initial_error_inside is True and cert.level is not None
+    assert 0 < float(cert.alpha) < FLOQUET
+    # The exact proof again, from scratch (the search already ran it).
+    check_ = periodic.verify_periodic(
+        spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
+    )
+    assert check_.ok
+    # Ω(t0) holds e(0): recomputed here in floats from P(t0).
+    e0 = spec.initial_error()
+    P0 = np.array(
+        [[float(Fraction(int(x.p), int(x.q))) for x in row] for row in cert.P[0].tolist()]
+    )
+    assert e0 @ P0 @ e0 <= float(cert.level)

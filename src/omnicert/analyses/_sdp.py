@@ -377,6 +377,12 @@ class ConicLmiProblem:
             if i == j:
                 self.q[self.offsets[var] + k] += weight
 
+    def minimise_inner(self, var: int, C: np.ndarray) -> None:
+        """Add ⟨C, X_var⟩ = tr(C X_var) to the objective (C symmetric)."""
+        n = self.sizes[var]
+        for k, B in enumerate(_basis(n)):
+            self.q[self.offsets[var] + k] += float(np.sum(C * B))
+
     def lmi(self, const: np.ndarray, terms: Sequence[tuple[int, np.ndarray, np.ndarray]]) -> None:
         """Add  const + Σ (UᵀXW + WᵀXU) ⪰ 0  (const symmetric m×m; U, W of shape n×m)."""
         m = const.shape[0]

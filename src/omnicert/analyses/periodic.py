@@ -755,6 +755,136 @@ def search_local_rate(
     return best, log, "" if best is not None else failure
 
 
+# -------------------------------------------------------------------------------------------
+# Regions holding a declared initial error (cascade path)
+# -------------------------------------------------------------------------------------------
+
+
+def _phi_region(spec: Spec, alpha: float, e0_phi: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """P_φ at rate α whose ellipse through e0_φ reaches least far in e23, and that reach b_φ.
+
+    The φ error (e13, e23) is autonomous on the cascade path, so |e23(t)| ≤ b_φ =
+    √(e0_φᵀP_φe0_φ · (P_φ⁻¹)₂₂) for all t: minimise e0_φᵀP e0_φ subject to (P⁻¹)₂₂ ≤ 1 (a Schur
+    complement) and A_φᵀP + PA_φ + 2αP ⪯ −mI, a 2×2 SDP.
+    """
+    A = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
+    pr = ConicLmiProblem.empty()
+    X = pr.matrix(2)
+    I2 = np.eye(2)
+    E3 = np.hstack([I2, np.zeros((2, 1))])  # embeds X in the top-left of a 3×3 block
+    corner = np.zeros((3, 3))
+    corner[2, 2] = 1.0
+    corner[1, 2] = corner[2, 1] = 1.0  # [[P, ê2], [ê2ᵀ, 1]] ⪰ 0
+    pr.lmi(corner, [(X, 0.5 * E3, E3)])
+    pr.lmi(-MARGIN * I2, [(X, -(A + alpha * I2), I2)])
+    e = np.asarray(e0_phi, dtype=float)
+    if float(np.linalg.norm(e)) > 0:
+        pr.minimise_inner(X, np.outer(e, e))
+    else:
+        pr.minimise_trace(X, 1.0)
+    _, x, _ = pr.solve()
+    if x is None:
+        return None
+    P = pr.value(x, X)
+    reach = float(np.sqrt(max(e @ P @ e, 0.0) * np.linalg.inv(P)[1, 1]))
+    return P, reach
+
+
+def _assemble_region(
+    spec: Spec,
+    chord: ChordData,
+    sol: _ReducedSolution,
+    P_phi: np.ndarray,
+    b: float,
+    e0: np.ndarray,
+) -> tuple[list[np.ndarray], list[np.ndarray], float] | None:
+    """The cascade assembly (:func:`_assemble`) with a region.
+
+    p is also made large enough that Ω(t) stays in |e23| ≤ b; returns (P_k, Y_k, c) with
+    c = e0ᵀP(t0)e0.
+    """
+    asm = _assemble(spec, chord, sol, P_phi, b)
+    if asm is None:
+        return None
+    P_full, Y_full = asm
+    Ephi = _embed(PHI)
+    Pphi6 = Ephi.T @ P_phi @ Ephi
+    e_xy, e_phi = e0[list(XY)], e0[list(PHI)]
+    xy_part = float(e_xy @ sol.P[0] @ e_xy)
+    phi_part = float(e_phi @ P_phi @ e_phi)
+    inv22 = float(np.linalg.inv(P_phi)[1, 1])
+    # c·(P(t)⁻¹)₆₆ = (xy/p + φ)·(P_φ⁻¹)₂₂ ≤ b²  ⇐  p ≥ xy·(P_φ⁻¹)₂₂ / (b² − φ·(P_φ⁻¹)₂₂).
+    room = b * b - phi_part * inv22
+    if room <= 0:
+        return None
+    p_old = float(np.max(np.diag(P_full[0])[list(PHI)] / np.diag(P_phi)))
+    p_need = 1.5 * xy_part * inv22 / room
+    if p_need > p_old:
+        P_full = [M + (p_need - p_old) * Pphi6 for M in P_full]
+    p = max(p_old, p_need)
+    c = (xy_part + p * phi_part) * (1.0 + 1e-9)
+    return P_full, Y_full, c
+
+
+def search_region_rate(
+    spec: Spec, phases: Sequence[Fraction], upper: float, *, time_budget: float = TIME_BUDGET
+) -> tuple[PeriodicCertificate | None, str]:
+    """The largest rate (≤ ``upper``) of a periodic certificate whose Ω(t0) holds e0.
+
+    Cascade path: for a rate α, b is the reach in e23 of the φ system's best ellipse through
+    e0 (:func:`_phi_region`) plus 1 %, the (x, y) problem is solved with the yaw-rate interval
+    widened by ±b, and the assembly makes Ω(t) lie in |e23| ≤ b.  α is bisected on the local
+    grid's phases; the best is proved exactly (backing off when the proof fails).
+    """
+    t_end = time.perf_counter() + time_budget
+    e0 = spec.initial_error()
+    if e0 is None or not decoupled(spec):
+        return None, "regions are searched on the cascade path with a declared initial state"
+    chord = chord_data(spec.trajectory, phases)
+    e_phi = e0[list(PHI)]
+
+    def attempt(alpha: float) -> tuple[list[np.ndarray], list[np.ndarray], float, float] | None:
+        phi = _phi_region(spec, alpha, e_phi)
+        if phi is None:
+            return None
+        P_phi, reach = phi
+        b = max(reach * 1.01, 1e-6)
+        sol, _, _ = _solve_reduced(spec, chord, alpha, b)
+        if sol is None:
+            return None
+        asm = _assemble_region(spec, chord, sol, P_phi, b, e0)
+        return None if asm is None else (asm[0], asm[1], asm[2], b)
+
+    lo, hi = 0.0, upper
+    best: tuple[float, tuple[list[np.ndarray], list[np.ndarray], float, float]] | None = None
+    for _ in range(8):
+        if time.perf_counter() > t_end:
+            break
+        mid = 0.5 * (lo + hi)
+        got = attempt(mid)
+        if got is not None:
+            lo, best = mid, (mid, got)
+        else:
+            hi = mid
+    if best is None:
+        return None, "no periodic region holds the initial error"
+    failure = ""
+    for scale in (1.0, 0.95, 0.9, 0.8):
+        alpha = best[0] * scale
+        got = best[1] if scale == 1.0 else attempt(alpha)
+        if got is None:
+            continue
+        P_full, Y_full, c, b = got
+        level = Fraction(c).limit_denominator(1 << 40) * Fraction(1 + 10**-9)
+        cert = _prove_assembled(
+            spec, chord, P_full, Y_full, alpha, Fraction(b).limit_denominator(1 << 30), level
+        )
+        if isinstance(cert, PeriodicCertificate):
+            return cert, ""
+        failure = cert
+    return None, f"exact verification of the periodic region failed: {failure}"
+
+
 def _float_conditions_hold(
     spec: Spec,
     chord: ChordData,
@@ -874,15 +1004,34 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
             margin="no periodic certificate",
             record=record,
         )
-    region = region_of_local(spec, cert) if spec.initial_state is None else None
+    if spec.initial_state is None:
+        region = region_of_local(spec, cert)
+    else:
+        # The region's rate is bounded by the e23 interval it needs, not by the grid: a grid of
+        # at most 128 intervals (every other point of a finer one) keeps the search cheap.
+        phases = cert.chord.phases
+        while len(phases) - 1 > 128:
+            phases = phases[::2]
+        region, why_region = search_region_rate(
+            spec, phases, float(cert.alpha), time_budget=TIME_BUDGET / 2
+        )
+        record["region_failure"] = why_region or None
     record.update(
         region_level=float(region.level) if region and region.level is not None else None,
         e23_bound=float(region.e23_bound) if region else None,
+        decay_rate=float(region.alpha) if region else None,
+        initial_error_inside=region.initial_error_inside if region else None,
+        seconds=time.perf_counter() - t0,
     )
     reason = (
         f"periodic P(t) on {cert.chord.n} intervals proved exactly: local rate "
         f"{float(cert.alpha):.4g} 1/s"
     )
+    if region is not None and region.initial_error_inside:
+        reason += (
+            f"; rate {float(region.alpha):.4g} 1/s on Ω(t) = {{eᵀP(t)e ≤ c}} holding the initial "
+            f"error (|e23| ≤ {float(region.e23_bound):.3g})"
+        )
     return AnalysisResult(
         name="periodic",
         sound=True,
