@@ -983,7 +983,13 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
             margin="not run",
             record={"method": "periodic"},
         )
-    cert, log, why = search_local_rate(spec, ctx.get("linearised_decay_rate"))
+    # With an initial state the region's grid has at most 128 intervals (below), and so does
+    # the local search: a finer local grid would not raise the region's rate.
+    cert, log, why = search_local_rate(
+        spec,
+        ctx.get("linearised_decay_rate"),
+        max_intervals=128 if spec.initial_state is not None else MAX_INTERVALS,
+    )
     record: dict[str, Any] = {
         "method": "periodic",
         "local_decay_rate": float(cert.alpha) if cert else None,
