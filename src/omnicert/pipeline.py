@@ -246,6 +246,7 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         e23_bound=periodic.record.get("e23_bound"),
         verified="exact",
         min_pivot=periodic.record.get("min_pivot"),
+        lyapunov_matrix=periodic.record.get("lyapunov_matrix"),
     )
     if common.status is not Status.CERTIFIED:
         # The periodic certificate holds at the declared speed; faster speeds are not searched

@@ -1028,6 +1028,10 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         decay_rate=float(region.alpha) if region else None,
         initial_error_inside=region.initial_error_inside if region else None,
         seconds=time.perf_counter() - t0,
+        # P(t0): the region Ω(t0) = {eᵀP(t0)e ≤ c} the report draws with the initial error.
+        lyapunov_matrix=[
+            [float(to_fraction(x)) for x in row] for row in (region or cert).P[0].tolist()
+        ],
     )
     reason = (
         f"periodic P(t) on {cert.chord.n} intervals proved exactly: local rate "

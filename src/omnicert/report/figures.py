@@ -565,6 +565,31 @@ def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
             linestyle="none",
             label=f"V2 on Ω at the declared speed: {fmt(corr['decay_rate'])} 1/s",
         )
+    # Issue 6: the certified rate of each LMI method beside the Floquet truth, when the periodic
+    # P(t) ran.
+    periodic_rate = lmi_rec.get("periodic_local_decay_rate")
+    if periodic_rate is not None:
+        ax.plot(
+            [1.0],
+            [periodic_rate],
+            marker="s",
+            color=_CYAN,
+            linestyle="none",
+            label=(
+                f"periodic P(t), local (N = {lmi_rec.get('grid_intervals')}): "
+                f"{fmt(periodic_rate)} 1/s"
+            ),
+        )
+        common_rate = lmi_rec.get("common_local_decay_rate")
+        if common_rate is not None:
+            ax.plot(
+                [1.0],
+                [common_rate],
+                marker="v",
+                color=_YELLOW,
+                linestyle="none",
+                label=f"common P, local: {fmt(common_rate)} 1/s",
+            )
     req = (spec_of(document).get("requirements") or {}).get("min_decay_rate")
     if req is not None and float(req) > 0:
         ax.axhline(
