@@ -347,8 +347,21 @@ def check(
         results.append(result)
         if group == "linearised" and result.status is not Status.FAILED:
             context["linearised_decay_rate"] = result.record.get("decay_rate")
-    verdict = decide(results)
+    verdict = decide(results, unmet_preconditions(spec))
     return CheckResult(spec, tuple(results), verdict, time.perf_counter() - t0)
+
+
+def unmet_preconditions(spec: Spec) -> list[str]:
+    """What every certificate assumes of the case and this case does not give."""
+    jump = spec.trajectory.velocity_jump()
+    if jump is None:
+        return []
+    when, size = jump
+    return [
+        f"the reference velocity jumps by {size:.4g} (SI) at t = {when:g} s, where the aperiodic "
+        "waypoint spline stops: the certificates cover the error dynamics while x2* is "
+        "continuous, not the jump of e2 there (end the waypoints at rest to certify)"
+    ]
 
 
 #: Speed factors of the report's curves: 0.1 to 10 on a log grid of 25 points, plus 1.

@@ -1039,7 +1039,9 @@ def _evaluate_verdict(spec: Spec, pointwise_hint: bool | None) -> dict[str, Any]
                         {},
                     )
                 )
-    verdict = decide(results)
+    from omnicert.pipeline import unmet_preconditions
+
+    verdict = decide(results, unmet_preconditions(spec))
     by = {r.name: r for r in results}
     lmi_r, cfc = by["lmi"], by["closed_form_corrected"]
     row.update(

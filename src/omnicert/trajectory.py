@@ -268,6 +268,14 @@ class Reference(ABC):
         """Return (ρ, φ̇*) when x2* runs on a planar circle of radius ρ at constant yaw rate."""
         return None
 
+    def velocity_jump(self) -> tuple[float, float] | None:
+        """(time [s], size ‖Δx2*‖) of a jump of the reference velocity, or None if continuous.
+
+        Certificates are about the error dynamics ė = A(x2*)e, which hold while x2* is
+        continuous; a jump of x2* is a jump of e2 that no certificate here covers.
+        """
+        return None
+
     def constant_velocity(self) -> tuple[Fraction, Fraction, Fraction] | None:
         """Return x2* when it is constant (exact), else None."""
         return None
@@ -917,6 +925,16 @@ class Waypoints(Reference):
     def end_time(self) -> float:
         """Last waypoint time [s]; afterwards the reference holds still (aperiodic case)."""
         return self.times[-1]
+
+    def velocity_jump(self) -> tuple[float, float] | None:
+        """The spline's velocity at the last row, where an aperiodic reference stops dead."""
+        if self.periodic:
+            return None
+        t_end = self.times[-1]
+        v = np.array([float(sp(t_end, 1)) for sp in self._splines])  # type: ignore[operator]
+        size = float(np.linalg.norm(v))
+        # Below 1e-9 (SI) the spline's own rounding, not a jump.
+        return (t_end, size) if size > 1e-9 else None
 
     def _local_time(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         t0, t1 = self.times[0], self.times[-1]

@@ -72,8 +72,13 @@ def _contradictions(results: Sequence[AnalysisResult]) -> list[str]:
     return out
 
 
-def decide(results: Sequence[AnalysisResult]) -> Verdict:
-    """The verdict of a check from its analyses' results."""
+def decide(results: Sequence[AnalysisResult], unmet: Sequence[str] = ()) -> Verdict:
+    """The verdict of a check from its analyses' results.
+
+    ``unmet`` lists preconditions every certificate relies on that the case does not meet (for
+    example a jump of the reference velocity): then nothing certifies, whatever the analyses
+    proved about the error dynamics themselves.
+    """
     contradictions = _contradictions(results)
     if contradictions:
         return Verdict(VerdictKind.INTERNAL_ERROR, tuple(contradictions))
@@ -81,6 +86,8 @@ def decide(results: Sequence[AnalysisResult]) -> Verdict:
     if refuting:
         return Verdict(VerdictKind.REFUTED, tuple(f"{r.name}: {r.reason}" for r in refuting))
     certifying = [r for r in results if r.sound and r.status is Status.CERTIFIED]
+    if certifying and unmet:
+        return Verdict(VerdictKind.NOT_CERTIFIED, tuple(unmet))
     if certifying:
         reasons = [f"{r.name}: {r.reason}" for r in certifying]
         return Verdict(VerdictKind.CERTIFIED, tuple(reasons))
