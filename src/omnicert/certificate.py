@@ -24,7 +24,12 @@ from flint import fmpq, fmpq_mat
 
 from omnicert import __version__
 from omnicert.analyses.lmi import CommonCertificate, VelocitySet, verify_common
-from omnicert.analyses.periodic import PeriodicCertificate, chord_data, verify_periodic
+from omnicert.analyses.periodic import (
+    PeriodicCertificate,
+    chord_data,
+    scale_chord,
+    verify_periodic,
+)
 from omnicert.errors import InputError
 from omnicert.exact import polytope_vertices
 from omnicert.files import write_atomic
@@ -134,7 +139,7 @@ def periodic_certificate_document(
                 "decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic on the "
                 "grid; without a level the claim is local (c → 0)"
             ),
-            "speed_factors": ["1"],
+            "speed_factors": [_q(k) for k in cert.factors],
             "decay_rate": _q(cert.alpha),
             "e23_bound": _q(cert.e23_bound),
             "region_level": _q(cert.level) if cert.level is not None else None,
@@ -181,9 +186,29 @@ def _verify_periodic(doc: Mapping[str, Any], spec: Spec, checks: list[str]) -> V
     checks.append(f"chord points and remainders rebuilt rigorously on the {n}-interval grid")
     if alpha < 0 or b < 0 or (level is not None and level < 0):
         return fail("the claim's rate, e23 bound or level is negative")
+    factors = [
+        _frac(k, "claim.speed_factors") for k in _get(claim, "speed_factors", list, "claim.")
+    ]
+    if (
+        not factors
+        or factors[0] != 1
+        or any(k < 1 for k in factors)
+        or (len(factors) > 1 and level is not None)
+    ):
+        raise _Malformed("claim.speed_factors: [1] or [1, K] with K ≥ 1 (a local claim)")
     result = verify_periodic(spec, chord, P, Y, alpha, b, level)
     if not result.ok:
         return fail(result.reason)
+    for k in factors[1:]:
+        # The same P_k at k times the speed: chord data scaled by k and Y by k (periodic.py,
+        # search_speed_margin); both ends proved cover [1, K].
+        kq = fmpq(k.numerator, k.denominator)
+        at_k = verify_periodic(spec, scale_chord(chord, k), P, [M * kq for M in Y], alpha, b, None)
+        if not at_k.ok:
+            return fail(f"at speed factor {float(k):g}: {at_k.reason}")
+        checks.append(
+            f"the same P(t) proved at speed factor {float(k):.6g}, so on [1, {float(k):.6g}]"
+        )
     checks.append(
         "every P_k ≻ 0 and every interval's decrease condition proved by exact LDLᵀ "
         f"(smallest pivot {float(result.min_pivot or 0):.3e})"

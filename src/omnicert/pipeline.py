@@ -248,13 +248,18 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         min_pivot=periodic.record.get("min_pivot"),
         lyapunov_matrix=periodic.record.get("lyapunov_matrix"),
     )
-    if common.status is not Status.CERTIFIED:
-        # The periodic certificate holds at the declared speed; faster speeds are not searched
-        # by that method (its P(t) is tied to the period), so the margin it proves is exactly 1.
+    # The speed margin of the best method: each proves the claim on its own range of factors,
+    # so the larger one holds.  Without its own margin search (an initial state is declared)
+    # the periodic certificate proves exactly the declared speed.
+    p_margin = periodic.record.get("speed_margin")
+    c_margin = rec.get("speed_margin") if common.status is Status.CERTIFIED else None
+    if p_margin is None:
+        p_margin = 1.0
+    if c_margin is None or p_margin > c_margin:
         rec.update(
-            speed_margin=1.0,
-            speed_margin_capped=False,
-            speed_margin_method="periodic (declared speed only)",
+            speed_margin=p_margin,
+            speed_margin_capped=bool(periodic.record.get("speed_margin_capped")),
+            speed_margin_method="periodic",
         )
     tail = f"; the common P certifies {c_rate:.4g} 1/s locally" if c_rate is not None else ""
     return _lmi_result(

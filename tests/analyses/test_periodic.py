@@ -192,3 +192,22 @@ def test_periodic_region_holds_the_initial_error_on_a_small_grid() -> None:
         [[float(Fraction(int(x.p), int(x.q))) for x in row] for row in cert.P[0].tolist()]
     )
     assert e0 @ P0 @ e0 <= float(cert.level)
+
+
+def test_periodic_speed_margin_covers_the_interval_and_verifies() -> None:
+    from omnicert.certificate import periodic_certificate_document
+
+    spec = lemniscate_spec()
+    phases = tuple(Fraction(k, 16) for k in range(17))
+    margin, capped, cert = periodic.search_speed_margin(spec, phases, 0.01, time_budget=120)
+    assert cert is not None and not capped
+    assert margin > 1 and cert.factors == (Fraction(1), margin)
+    doc = periodic_certificate_document(spec, cert, {})
+    assert verify(doc).valid
+    # Twice the proved factor is not covered by the same P(t).
+    doc["claim"]["speed_factors"] = ["1", str(2 * margin)]
+    assert not verify(doc).valid
+    # Independently: the true linearised rate at the margin is above the certified 0.01 1/s.
+    from omnicert.analyses.linearised import decay_rate
+
+    assert decay_rate(spec, margin) > 0.01

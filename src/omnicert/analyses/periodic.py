@@ -209,6 +209,9 @@ class PeriodicCertificate:
         Smallest exact pivot of all conditions.
     initial_error_inside
         Proved e0ᵀP(t0)e0 ≤ c, or None.
+    factors
+        The speed factors proved, (1,) or (1, K): the same P_k hold at every speed in [1, K]
+        with Y scaled by the speed (:func:`search_speed_margin`).
     """
 
     chord: ChordData
@@ -219,6 +222,7 @@ class PeriodicCertificate:
     level: Fraction | None
     min_pivot: Fraction
     initial_error_inside: bool | None
+    factors: tuple[Fraction, ...] = (Fraction(1),)
 
 
 @dataclass(frozen=True, slots=True)
@@ -367,9 +371,18 @@ class _ReducedSolution:
 
 
 def _solve_reduced(
-    spec: Spec, chord: ChordData, alpha: float, b: float
+    spec: Spec,
+    chord: ChordData,
+    alpha: float,
+    b: float,
+    speeds: Sequence[tuple[float, ChordData]] = (),
 ) -> tuple[_ReducedSolution | None, str, float]:
-    """The periodic LMI of the (x, y) subsystem (cascade path), solved with Clarabel."""
+    """The periodic LMI of the (x, y) subsystem (cascade path), solved with Clarabel.
+
+    ``speeds`` adds the decrease conditions at other speed factors s (chord data of the
+    reference run s times faster), with the same P_k and Y scaled by s: see
+    :func:`search_speed_margin` for why both ends of a speed interval cover it.
+    """
     n = chord.n
     pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
     full = error_matrix(spec.robot, spec.gains, pts)
@@ -379,6 +392,10 @@ def _solve_reduced(
         error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0]))
         - error_matrix(spec.robot, spec.gains, np.zeros(3))
     )[ix]
+    ends = [(1.0, chord, A_pts)]
+    for factor, c in speeds:
+        pts_c = np.array([[float(x) for x in c.point(k)] for k in range(n + 1)])
+        ends.append((factor, c, error_matrix(spec.robot, spec.gains, pts_c)[:, ix[0], ix[1]]))
     pr = ConicLmiProblem.empty()
     P = [pr.matrix(4) for _ in range(n)]
     Y = [pr.matrix(4) for _ in range(n)]
@@ -392,20 +409,21 @@ def _solve_reduced(
         pr.lmi(-MARGIN * I4, [(Y[k], half, I4)])  # Y ⪰ mI
         # Y + ΔAᵀΔP + ΔPΔA ⪰ mI, ΔP = P_{k+1} − P_k.
         pr.lmi(-MARGIN * I4, [(Y[k], half, I4), (P[k1], dA, I4), (P[k], -dA, I4)])
-        inv_h = float(chord.inv_h[k])
-        r3 = float(chord.remainders[k][2]) + b
-        for end, Pe in ((0, P[k]), (1, P[k1])):
-            Ae = A_pts[k + end]
-            for sign in (-1.0, 1.0):
-                Ar = Ae + sign * r3 * A3
-                # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼Y) − mI ⪰ 0
-                terms = [
-                    (P[k1], -0.5 * inv_h * I4, I4),
-                    (P[k], 0.5 * inv_h * I4, I4),
-                    (Y[k], -0.125 * I4, I4),
-                ]
-                terms.append((Pe, -(Ar + alpha * I4), I4))
-                pr.lmi(-MARGIN * I4, terms)
+        for factor, c, A_c in ends:
+            inv_h = float(c.inv_h[k])
+            r3 = float(c.remainders[k][2]) + b
+            for end, Pe in ((0, P[k]), (1, P[k1])):
+                Ae = A_c[k + end]
+                for sign in (-1.0, 1.0):
+                    Ar = Ae + sign * r3 * A3
+                    # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼sY) − mI ⪰ 0
+                    terms = [
+                        (P[k1], -0.5 * inv_h * I4, I4),
+                        (P[k], 0.5 * inv_h * I4, I4),
+                        (Y[k], -0.125 * factor * I4, I4),
+                    ]
+                    terms.append((Pe, -(Ar + alpha * I4), I4))
+                    pr.lmi(-MARGIN * I4, terms)
     status, x, seconds = pr.solve()
     if x is None:
         return None, status, seconds
@@ -512,19 +530,35 @@ def _round(M: np.ndarray) -> fmpq_mat:
 
 
 def _assemble(
-    spec: Spec, chord: ChordData, sol: _ReducedSolution, P_phi: np.ndarray, b: float
+    spec: Spec,
+    chord: ChordData,
+    sol: _ReducedSolution,
+    P_phi: np.ndarray,
+    b: float,
+    speeds: Sequence[tuple[float, ChordData]] = (),
 ) -> tuple[list[np.ndarray], list[np.ndarray]] | None:
-    """Full P_k = diag(P_xy, p·P_φ), Y_k = diag(Y_xy, q·I) with p, q from Schur complements."""
+    """Full P_k = diag(P_xy, p·P_φ), Y_k = diag(Y_xy, q·I) with p, q from Schur complements.
+
+    ``speeds`` adds speed factors s with their chord data (of the reference run s times
+    faster): at speed s the same P_k certify with Y scaled by s (:func:`search_speed_margin`),
+    and p must dominate the cross terms there too.  q needs no such care: at speed s both Y and
+    F2 scale by s.
+    """
     n = chord.n
     Exy, Ephi = _embed(XY), _embed(PHI)
-    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
-    A_pts = error_matrix(spec.robot, spec.gains, pts)
     A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
     P_xy = [Exy.T @ sol.P[k] @ Exy for k in range(n)]
     Y_xy = [Exy.T @ sol.Y[k] @ Exy for k in range(n)]
     Pphi6 = Ephi.T @ P_phi @ Ephi
     Iphi6 = Ephi.T @ Ephi
     xy, ph = list(XY), list(PHI)
+
+    def points(c: ChordData) -> np.ndarray:
+        pts = np.array([[float(x) for x in c.point(k)] for k in range(n + 1)])
+        out: np.ndarray = error_matrix(spec.robot, spec.gains, pts)
+        return out
+
+    A_pts = points(chord)
     # q: Y + F2 ≻ 0 with the φ block qI dominating the cross terms of F2.
     q = 0.0
     for k in range(n):
@@ -545,30 +579,33 @@ def _assemble(
         return None
     W_isqrt = np.linalg.inv(np.linalg.cholesky(W))
     p = 0.0
-    for k in range(n):
-        dP = P_xy[(k + 1) % n] - P_xy[k]
-        delta = [float(x) for x in chord.remainders[k]]
-        r3 = delta[2] + b
-        inv_h = float(chord.inv_h[k])
-        for end, Pe in ((0, P_xy[k]), (1, P_xy[(k + 1) % n])):
-            Ae = A_pts[k + end]
-            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                Ar = (
-                    Ae
-                    + error_matrix(
-                        spec.robot, spec.gains, np.array([s1 * delta[0], s2 * delta[1], s3 * r3])
+    for factor, c in ((1.0, chord), *speeds):
+        A_c = A_pts if c is chord else points(c)
+        for k in range(n):
+            dP = P_xy[(k + 1) % n] - P_xy[k]
+            delta = [float(x) for x in c.remainders[k]]
+            r3 = delta[2] + b
+            inv_h = float(c.inv_h[k])
+            for end, Pe in ((0, P_xy[k]), (1, P_xy[(k + 1) % n])):
+                Ae = A_c[k + end]
+                for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
+                    r = np.array([s1 * delta[0], s2 * delta[1], s3 * r3])
+                    Ar = Ae + error_matrix(spec.robot, spec.gains, r) - A0
+                    # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
+                    M0 = -(
+                        inv_h * dP
+                        + Ar.T @ Pe
+                        + Pe @ Ar
+                        + 2 * sol.alpha * Pe
+                        + 0.25 * factor * Y_full[k]
                     )
-                    - A0
-                )
-                # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
-                M0 = -(inv_h * dP + Ar.T @ Pe + Pe @ Ar + 2 * sol.alpha * Pe + 0.25 * Y_full[k])
-                Mxy = M0[np.ix_(xy, xy)]
-                H = M0[np.ix_(xy, ph)]
-                if np.linalg.eigvalsh(Mxy)[0] <= 0:
-                    return None
-                need_mat = H.T @ np.linalg.solve(Mxy, H) - M0[np.ix_(ph, ph)]
-                need = np.linalg.eigvalsh(W_isqrt @ need_mat @ W_isqrt.T)[-1]
-                p = max(p, float(need))
+                    Mxy = M0[np.ix_(xy, xy)]
+                    H = M0[np.ix_(xy, ph)]
+                    if np.linalg.eigvalsh(Mxy)[0] <= 0:
+                        return None
+                    need_mat = H.T @ np.linalg.solve(Mxy, H) - M0[np.ix_(ph, ph)]
+                    need = np.linalg.eigvalsh(W_isqrt @ need_mat @ W_isqrt.T)[-1]
+                    p = max(p, float(need))
     p = 4.0 * p + 1.0
     return [P_xy[k] + p * Pphi6 for k in range(n)], Y_full
 
@@ -885,6 +922,100 @@ def search_region_rate(
     return None, f"exact verification of the periodic region failed: {failure}"
 
 
+# -------------------------------------------------------------------------------------------
+# Speed margin (cascade path, local claim)
+# -------------------------------------------------------------------------------------------
+
+#: Speed factors are searched on the log grid 100^(i/2¹⁰), as the common method's.
+SPEED_CAP = 100
+SPEED_GRID = 1 << 10
+
+
+def scale_chord(chord: ChordData, factor: Fraction) -> ChordData:
+    """Chord data of the reference run k times faster, from the declared one's, exactly.
+
+    With x2*_k(t) = k·x2*(kt) on the same phase grid: the chord points and remainders scale by
+    k (|x2*_k − k·chord| = k·|x2* − chord| ≤ k·δ) and so does 1/h (the intervals shrink by k).
+    """
+    k = Fraction(factor)
+    return ChordData(
+        chord.phases,
+        tuple((k * p[0], k * p[1], k * p[2]) for p in chord.points),
+        tuple((k * r[0], k * r[1], k * r[2]) for r in chord.remainders),
+        tuple(k * x for x in chord.inv_h),
+        tuple(k * x for x in chord.inv_h_err),
+    )
+
+
+def _speed_factor(i: int) -> Fraction:
+    if i >= SPEED_GRID:
+        return Fraction(SPEED_CAP)
+    return Fraction(SPEED_CAP ** (i / SPEED_GRID)).limit_denominator(1 << 20)
+
+
+def search_speed_margin(
+    spec: Spec, phases: Sequence[Fraction], alpha: float, *, time_budget: float = TIME_BUDGET
+) -> tuple[Fraction, bool, PeriodicCertificate | None]:
+    """Largest grid factor K whose periodic certificate at rate α covers every speed in [1, K].
+
+    One set of P_k serves every speed s on the same phase grid, with Y scaled by s.  At speed s
+    the chord data are the declared ones scaled by s (:func:`scale_chord`) and A(s·v) =
+    A(0) + s·A_lin(v), so each decrease condition of :func:`verify_periodic` is
+    s·X + Z ⪯ −(margin) with X, Z independent of s, and Y_s + F2_s = s(Y + F2): affine in s.
+    Proving the conditions exactly at s = 1 and s = K therefore proves them on [1, K].
+    Cascade path, local claim (no initial state).  Returns (K, capped, the certificate at K).
+    """
+    t_end = time.perf_counter() + time_budget
+    chord = chord_data(spec.trajectory, phases)
+    P_phi = _phi_lyapunov(spec, alpha)
+    if P_phi is None or not decoupled(spec):
+        return Fraction(1), False, None
+    proofs: dict[int, PeriodicCertificate | None] = {}
+
+    def proved(i: int) -> PeriodicCertificate | None:
+        if i in proofs:
+            return proofs[i]
+        if time.perf_counter() > t_end:
+            return None
+        K = _speed_factor(i)
+        fast = scale_chord(chord, K)
+        sol, _, _ = _solve_reduced(spec, chord, alpha, 0.0, speeds=[(float(K), fast)])
+        cert = None
+        asm = None if sol is None else _assemble(spec, chord, sol, P_phi, 0.0, [(float(K), fast)])
+        if asm is not None:
+            at_one = _prove_assembled(spec, chord, asm[0], asm[1], alpha, Fraction(0), None)
+            if isinstance(at_one, PeriodicCertificate):
+                scaled_Y = tuple(M * fmpq(K.numerator, K.denominator) for M in at_one.Y)
+                check = verify_periodic(
+                    spec, fast, at_one.P, scaled_Y, at_one.alpha, Fraction(0), None
+                )
+                if check.ok:
+                    cert = PeriodicCertificate(
+                        chord,
+                        at_one.P,
+                        at_one.Y,
+                        at_one.alpha,
+                        Fraction(0),
+                        None,
+                        min(at_one.min_pivot, check.min_pivot or at_one.min_pivot),
+                        None,
+                        (Fraction(1), K),
+                    )
+        proofs[i] = cert
+        return cert
+
+    if proved(SPEED_GRID) is not None:
+        return Fraction(SPEED_CAP), True, proofs[SPEED_GRID]
+    lo, hi = 0, SPEED_GRID
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if proved(mid) is not None:
+            lo = mid
+        else:
+            hi = mid
+    return _speed_factor(lo), False, proofs.get(lo)
+
+
 def _float_conditions_hold(
     spec: Spec,
     chord: ChordData,
@@ -1012,6 +1143,18 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         )
     if spec.initial_state is None:
         region = region_of_local(spec, cert)
+        # The speed margin of the local claim with the requirement, on a grid of at most 64
+        # intervals (speed is what the search moves, not the rate).
+        phases = cert.chord.phases
+        while len(phases) - 1 > 64:
+            phases = phases[::2]
+        alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
+        margin, capped, margin_cert = search_speed_margin(
+            spec, phases, alpha_req, time_budget=TIME_BUDGET / 2
+        )
+        record.update(speed_margin=float(margin), speed_margin_capped=capped)
+        if margin_cert is not None:
+            record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     else:
         # The region's rate is bounded by the e23 interval it needs, not by the grid: a grid of
         # at most 128 intervals (every other point of a finer one) keeps the search cheap.
