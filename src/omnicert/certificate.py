@@ -135,9 +135,10 @@ def periodic_certificate_document(
         "claim": {
             "statement": (
                 "every tracking error starting in Ω(t0) = {eᵀP(t0)e ≤ c} stays in Ω(t) and its "
-                "norm "
-                "decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic on the "
-                "grid; without a level the claim is local (c → 0)"
+                "norm decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic "
+                "on the grid of phases, and the same P(phase) holds for the declared trajectory "
+                "run at any speed factor in the covered range; without a level the claim is "
+                "local (c → 0)"
             ),
             "speed_factors": [_q(k) for k in cert.factors],
             "decay_rate": _q(cert.alpha),
