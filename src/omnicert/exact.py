@@ -11,6 +11,7 @@ exact rationals of the user's decimals (DESIGN.md, "Exact inputs").
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -21,10 +22,13 @@ from flint import fmpq, fmpq_mat
 __all__ = [
     "DefinitenessProof",
     "QMatrix",
+    "dyadic_floor",
+    "float_matrix",
     "polytope_vertices",
     "prove_positive_definite",
     "rational_lower_bound",
     "rational_matrix",
+    "round_dyadic",
     "round_symmetric",
     "to_fraction",
 ]
@@ -35,6 +39,11 @@ QMatrix = fmpq_mat
 def to_fraction(q: fmpq) -> Fraction:
     """Convert a FLINT rational to a :class:`fractions.Fraction`."""
     return Fraction(int(q.p), int(q.q))
+
+
+def float_matrix(matrix: QMatrix) -> np.ndarray:
+    """A rational matrix as floats (nearest doubles), for float pre-checks and reports."""
+    return np.array([[float(x) for x in row] for row in matrix.tolist()], dtype=float)
 
 
 def _q(x: Fraction | int | fmpq) -> fmpq:
@@ -51,25 +60,29 @@ def rational_matrix(rows: Sequence[Sequence[Fraction | int | fmpq]]) -> QMatrix:
     return fmpq_mat(n, m, [_q(x) for row in rows for x in row])
 
 
-def round_symmetric(matrix: np.ndarray, max_denominator: int | None = None) -> QMatrix:
-    """Round a float matrix to an exactly symmetric rational one.
+def round_symmetric(matrix: np.ndarray, bits: int = 48) -> QMatrix:
+    """Round a float matrix to an exactly symmetric dyadic rational one.
 
-    Each entry is taken as the exact rational of its double (or, with ``max_denominator``, its
-    best approximation with a bounded denominator) and the result is symmetrised exactly,
-    (M + Mᵀ)/2, so that the verified matrix is the one stored in a certificate.
+    Each entry of (M + Mᵀ)/2 is rounded to the nearest multiple of 2⁻ᵇⁱᵗˢ: short rationals keep
+    the exact LDLᵀ cheap, and the verified matrix is the one stored in a certificate.
     """
     n = matrix.shape[0]
     out = fmpq_mat(n, n)
     for i in range(n):
         for j in range(i, n):
-            x = 0.5 * (float(matrix[i, j]) + float(matrix[j, i]))
-            f = (
-                Fraction(x)
-                if max_denominator is None
-                else Fraction(x).limit_denominator(max_denominator)
-            )
-            out[i, j] = out[j, i] = fmpq(f.numerator, f.denominator)
+            x = round_dyadic(0.5 * (float(matrix[i, j]) + float(matrix[j, i])), bits)
+            out[i, j] = out[j, i] = fmpq(x.numerator, x.denominator)
     return out
+
+
+def round_dyadic(x: float, bits: int = 48) -> Fraction:
+    """The nearest multiple of 2⁻ᵇⁱᵗˢ to x."""
+    return Fraction(round(x * (1 << bits)), 1 << bits)
+
+
+def dyadic_floor(x: float, bits: int = 40) -> Fraction:
+    """The largest multiple of 2⁻ᵇⁱᵗˢ not above x: a short rational a proof may claim."""
+    return Fraction(math.floor(x * (1 << bits)), 1 << bits)
 
 
 @dataclass(frozen=True, slots=True)

@@ -81,6 +81,14 @@ class Gains:
         """Whether all three gains are diagonal (the paper's setting)."""
         return is_diagonal(self.K1) and is_diagonal(self.K2) and is_diagonal(self.R)
 
+    @property
+    def phi_decoupled(self) -> bool:
+        """Whether no gain couples the (x, y) rows to the φ row (the cascade of DESIGN.md).
+
+        The gains are symmetric, so the entries [0][2] and [1][2] settle it.
+        """
+        return all(m[i][2] == 0 for m in (self.K1, self.K2, self.R) for i in (0, 1))
+
     def as_float(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return (K1, K2, R) as float arrays."""
         return matrix_to_float(self.K1), matrix_to_float(self.K2), matrix_to_float(self.R)

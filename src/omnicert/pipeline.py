@@ -173,7 +173,7 @@ def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, A
     # with a declared initial state it needs the cascade path (periodic.search_region_rate).
     if spec.limits is not None:
         return False
-    if spec.initial_state is not None and not _cascade(spec):
+    if spec.initial_state is not None and not spec.gains.phi_decoupled:
         return False
     truth = context.get("linearised_decay_rate")
     if truth is not None and truth < float(spec.requirements.min_decay_rate):
@@ -182,15 +182,6 @@ def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, A
         return True
     local = common.record.get("local_decay_rate")
     return truth is not None and local is not None and local < PERIODIC_TRIGGER * truth
-
-
-def _cascade(spec: Spec) -> bool:
-    """Whether the gains leave the φ row uncoupled (the periodic method's cascade path)."""
-    return all(
-        m[i][2] == 0 and m[2][i] == 0
-        for m in (spec.gains.K1, spec.gains.K2, spec.gains.R)
-        for i in (0, 1)
-    )
 
 
 def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult) -> AnalysisResult:

@@ -68,6 +68,7 @@ from typing import Any, Protocol, TextIO
 import numpy as np
 
 from omnicert import __version__
+from omnicert.analyses.base import SPEED_CAP
 from omnicert.errors import InputError, OmnicertError
 from omnicert.files import write_atomic, write_atomic_with
 from omnicert.load import read_document, spec_from_data
@@ -121,8 +122,6 @@ TIMING_COLUMNS = ("seconds", "cpu_seconds", "lmi_seconds", "solver_seconds")
 #: Largest grid accepted [points]: each point is validated one by one before the sweep starts
 #: (about 0.6 ms each), so a million points already take ten minutes of validation alone.
 MAX_POINTS = 1_000_000
-#: Speed factors are capped here in every analysis (DESIGN.md, "Speed margin").
-SPEED_CAP = 100.0
 
 _VALUES_HELP = "PATH=lo:hi:n, PATH=lo:hi:n:log or PATH=a,b,c"
 
@@ -871,11 +870,6 @@ def plan_sweep(
 # -------------------------------------------------------------------------------------------
 
 
-def _gains_decoupled(spec: Spec) -> bool:
-    """No x–φ or y–φ coupling in K1, K2, R (entries [0][2] and [1][2] exactly zero)."""
-    return all(m[0][2] == 0 and m[1][2] == 0 for m in (spec.gains.K1, spec.gains.K2, spec.gains.R))
-
-
 def linearised_rate_fast(spec: Spec) -> tuple[float, float | None, str]:
     """The true linearised decay rate by the cheapest exact method: (α [1/s], error, method).
 
@@ -900,7 +894,7 @@ def linearised_rate_fast(spec: Spec) -> tuple[float, float | None, str]:
 
     ref = spec.trajectory
     circle = ref.planar_velocity_circle()
-    if circle is not None and ref.constant_velocity() is None and _gains_decoupled(spec):
+    if circle is not None and ref.constant_velocity() is None and spec.gains.phi_decoupled:
         A = error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, float(circle[1])]))
         rate, err, _ = linearised.eigenvalue_rate(A)
         return rate, err, "block_eigenvalues"

@@ -6,10 +6,33 @@ import enum
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from fractions import Fraction
 from types import MappingProxyType
 from typing import Any
 
-__all__ = ["AnalysisResult", "Status", "finite_or_none", "skipped"]
+__all__ = [
+    "SPEED_CAP",
+    "SPEED_GRID",
+    "AnalysisResult",
+    "Status",
+    "finite_or_none",
+    "skipped",
+    "speed_factor",
+]
+
+#: Largest speed factor any analysis searches (DESIGN.md, "Speed margin"): a margin that
+#: reaches it is reported as 100 with ``speed_margin_capped``.
+SPEED_CAP = 100.0
+#: The LMI methods search speed factors k ≥ 1 on the log grid 100^(i/2¹⁰) (steps of 0.45 %),
+#: so that a result depends on the problem, never on the bracket a bisection started from.
+SPEED_GRID = 1 << 10
+
+
+def speed_factor(i: int) -> Fraction:
+    """Grid point i ≥ 0 of the LMI speed-factor search, SPEED_CAP^(i/SPEED_GRID), short."""
+    if i >= SPEED_GRID:
+        return Fraction(int(SPEED_CAP))
+    return Fraction(SPEED_CAP ** (i / SPEED_GRID)).limit_denominator(1 << 20)
 
 
 class Status(enum.StrEnum):

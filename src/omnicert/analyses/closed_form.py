@@ -30,7 +30,7 @@ from fractions import Fraction
 import numpy as np
 from flint import arb, fmpq
 
-from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.base import SPEED_CAP, AnalysisResult, Status, finite_or_none
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.gains import is_diagonal
 from omnicert.model import matrix_F
@@ -82,8 +82,6 @@ CORRECTED_KEYS = (
     "verified",
 )
 
-#: Largest speed factor searched (DESIGN.md, "Speed margin").
-SPEED_CAP = 100.0
 #: Resolution of the speed-factor grid on which bisections end: 2⁻¹⁶ of the search span, so
 #: that a result does not depend on the bracket a search started from (issue 7).
 _SPEED_GRID_BITS = 16

@@ -42,9 +42,24 @@ import numpy as np
 from flint import arb, fmpq, fmpq_mat
 
 from omnicert.analyses import _sdp
-from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.base import (
+    SPEED_GRID,
+    AnalysisResult,
+    Status,
+    finite_or_none,
+    speed_factor,
+)
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
-from omnicert.exact import polytope_vertices, prove_positive_definite, rational_matrix, to_fraction
+from omnicert.exact import (
+    dyadic_floor,
+    float_matrix,
+    polytope_vertices,
+    prove_positive_definite,
+    rational_matrix,
+    round_dyadic,
+    round_symmetric,
+    to_fraction,
+)
 from omnicert.numbers import arb_bounds, arb_from_fraction
 from omnicert.spec import Spec
 from omnicert.torque_bound import (
@@ -65,17 +80,14 @@ __all__ = [
     "verify_common",
 ]
 
-#: Largest speed factor searched (DESIGN.md, "Speed margin").
-SPEED_CAP = 100.0
 #: Bisections on α end on the grid α_j = α_ub·j/2¹⁰ (α_ub the slowest frozen piece's rate, an
 #: upper bound of any common-P rate): the result depends on the problem, never on the bracket.
 #: 2⁻¹⁰ of α_ub is 0.1 % of the rate, well inside what a user reads.
 RATE_GRID = 1 << 10
 #: The coarser grid of the rate on a region that holds the initial error (see _rate_with_region).
 REGION_RATE_GRID = 1 << 7
-#: Speed factors k ≥ 1 are searched on the log grid 100^(i/2¹⁰) (steps of 0.45 %), factors
+#: Speed factors k ≥ 1 are searched on the log grid of :func:`base.speed_factor`, factors
 #: below 1 on i/2¹⁰.
-SPEED_GRID = 1 << 10
 #: Region radii b are searched on b_ref·2^(i/4).
 _B_STEPS_PER_OCTAVE = 4
 #: Smallest rate counted as a rate [1/s]: α ≥ this, so that "α > 0" of DESIGN.md is strict.
@@ -257,7 +269,7 @@ class CommonCertificate:
 
     def P_float(self) -> np.ndarray:
         """P as floats."""
-        return np.array([[float(to_fraction(self.P[i, j])) for j in range(6)] for i in range(6)])
+        return float_matrix(self.P)
 
 
 @dataclass(frozen=True, slots=True)
@@ -383,19 +395,6 @@ def verify_common(
 # -------------------------------------------------------------------------------------------
 # Search
 # -------------------------------------------------------------------------------------------
-
-
-def _round_dyadic(x: float) -> fmpq:
-    scale = 1 << _ROUND_BITS
-    return fmpq(round(x * scale), scale)
-
-
-def _round_P(P: np.ndarray) -> fmpq_mat:
-    out = fmpq_mat(6, 6)
-    for i in range(6):
-        for j in range(i, 6):
-            out[i, j] = out[j, i] = _round_dyadic(0.5 * (P[i, j] + P[j, i]))
-    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -694,9 +693,9 @@ def _prove(
 ) -> CommonCertificate | str:
     """Round a float solution and prove it exactly; the certificate, or the failing condition."""
     spec = search.spec
-    P = _round_P(found.P)
-    multipliers = tuple(to_fraction(_round_dyadic(float(x))) for x in found.multipliers)
-    alpha = Fraction(math.floor(found.alpha * (1 << 40)), 1 << 40)
+    P = round_symmetric(found.P, _ROUND_BITS)
+    multipliers = tuple(round_dyadic(float(x), _ROUND_BITS) for x in found.multipliers)
+    alpha = dyadic_floor(found.alpha)
     level: Fraction | None = None
     if found.level is not None:
         # The largest level whose Ω lies in |e23| ≤ b, computed exactly from the rounded P
@@ -719,9 +718,7 @@ def _speed_factor(i: int, below: bool) -> Fraction:
     """Grid point i of the speed-factor search (see SPEED_GRID), as a short rational."""
     if below:
         return Fraction(i, SPEED_GRID)
-    if i >= SPEED_GRID:
-        return Fraction(int(SPEED_CAP))
-    return Fraction(SPEED_CAP ** (i / SPEED_GRID)).limit_denominator(1 << 20)
+    return speed_factor(i)
 
 
 def _claim_holds(

@@ -56,10 +56,17 @@ import numpy as np
 from flint import arb, fmpq, fmpq_mat
 
 from omnicert.analyses._sdp import ConicLmiProblem
-from omnicert.analyses.base import AnalysisResult, Status
+from omnicert.analyses.base import SPEED_GRID, AnalysisResult, Status, speed_factor
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
-from omnicert.exact import prove_positive_definite, rational_matrix, to_fraction
-from omnicert.numbers import arb_bounds, arb_from_fraction
+from omnicert.exact import (
+    dyadic_floor,
+    float_matrix,
+    prove_positive_definite,
+    rational_matrix,
+    round_symmetric,
+    to_fraction,
+)
+from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper
 from omnicert.spec import Spec
 from omnicert.trajectory import Reference
 
@@ -69,7 +76,6 @@ __all__ = [
     "PeriodicVerification",
     "analyse",
     "chord_data",
-    "decoupled",
     "region_of_local",
     "search_local_rate",
     "verify_periodic",
@@ -243,7 +249,7 @@ def _frobenius_upper(M: fmpq_mat) -> Fraction:
     for i in range(M.nrows()):
         for j in range(M.ncols()):
             s += to_fraction(M[i, j]) ** 2
-    return arb_bounds(arb_from_fraction(s).sqrt())[1] if s > 0 else Fraction(0)
+    return sqrt_upper(s)
 
 
 def _a_lin_basis(spec: Spec) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
@@ -254,6 +260,20 @@ def _a_lin_basis(spec: Spec) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
         e = [Fraction(int(i == j)) for j in range(3)]
         out.append(rational_matrix(error_matrix_exact(spec.robot, spec.gains, e)) - zero)
     return out[0], out[1], out[2]
+
+
+def _chord_matrices(spec: Spec, chord: ChordData) -> np.ndarray:
+    """A(ṽ_k) at the chord points k = 0..N (ṽ_N = ṽ_0) in floats, shape (N + 1, 6, 6)."""
+    pts = np.array([[float(x) for x in chord.point(k)] for k in range(chord.n + 1)])
+    out: np.ndarray = error_matrix(spec.robot, spec.gains, pts)
+    return out
+
+
+def _a_lin_float(spec: Spec) -> tuple[np.ndarray, np.ndarray]:
+    """A(0) and A_lin(ê_i) = A(ê_i) − A(0) for i = 1..3 in floats (:func:`_a_lin_basis`)."""
+    A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
+    basis: np.ndarray = error_matrix(spec.robot, spec.gains, np.eye(3)) - A0
+    return A0, basis
 
 
 def verify_periodic(
@@ -345,15 +365,6 @@ def verify_periodic(
 # -------------------------------------------------------------------------------------------
 
 
-def decoupled(spec: Spec) -> bool:
-    """Whether K1, K2 and R leave the φ row uncoupled from the (x, y) rows (cascade)."""
-    return all(
-        m[i][2] == 0 and m[2][i] == 0
-        for m in (spec.gains.K1, spec.gains.K2, spec.gains.R)
-        for i in (0, 1)
-    )
-
-
 def _embed(indices: Sequence[int]) -> np.ndarray:
     """E (len(indices)×6) with Eᵀ X E placing X at the given indices of a 6×6 matrix."""
     E = np.zeros((len(indices), 6))
@@ -384,18 +395,13 @@ def _solve_reduced(
     :func:`search_speed_margin` for why both ends of a speed interval cover it.
     """
     n = chord.n
-    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
-    full = error_matrix(spec.robot, spec.gains, pts)
     ix = np.ix_(XY, XY)
-    A_pts = full[:, ix[0], ix[1]]
-    A3 = (
-        error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0]))
-        - error_matrix(spec.robot, spec.gains, np.zeros(3))
-    )[ix]
-    ends = [(1.0, chord, A_pts)]
-    for factor, c in speeds:
-        pts_c = np.array([[float(x) for x in c.point(k)] for k in range(n + 1)])
-        ends.append((factor, c, error_matrix(spec.robot, spec.gains, pts_c)[:, ix[0], ix[1]]))
+    A3 = _a_lin_float(spec)[1][2][ix]
+    ends = [
+        (factor, c, _chord_matrices(spec, c)[:, ix[0], ix[1]])
+        for factor, c in ((1.0, chord), *speeds)
+    ]
+    A_pts = ends[0][2]
     pr = ConicLmiProblem.empty()
     P = [pr.matrix(4) for _ in range(n)]
     Y = [pr.matrix(4) for _ in range(n)]
@@ -444,10 +450,8 @@ def _solve_full(
     that :func:`verify_periodic` proves follow from these.
     """
     n = chord.n
-    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
-    A_pts = error_matrix(spec.robot, spec.gains, pts)
-    A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
-    A3 = error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0])) - A0
+    A_pts = _chord_matrices(spec, chord)
+    A3 = _a_lin_float(spec)[1][2]
     g = float(spec.robot.a / spec.robot.d1)
     B = np.zeros((6, 2))
     B[4, 0] = g
@@ -519,16 +523,6 @@ def _phi_lyapunov(spec: Spec, alpha: float) -> np.ndarray | None:
     return out
 
 
-def _round(M: np.ndarray) -> fmpq_mat:
-    scale = 1 << _ROUND_BITS
-    n = M.shape[0]
-    out = fmpq_mat(n, n)
-    for i in range(n):
-        for j in range(i, n):
-            out[i, j] = out[j, i] = fmpq(round(0.5 * (M[i, j] + M[j, i]) * scale), scale)
-    return out
-
-
 def _assemble(
     spec: Spec,
     chord: ChordData,
@@ -546,19 +540,13 @@ def _assemble(
     """
     n = chord.n
     Exy, Ephi = _embed(XY), _embed(PHI)
-    A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
+    A0, basis = _a_lin_float(spec)
     P_xy = [Exy.T @ sol.P[k] @ Exy for k in range(n)]
     Y_xy = [Exy.T @ sol.Y[k] @ Exy for k in range(n)]
     Pphi6 = Ephi.T @ P_phi @ Ephi
     Iphi6 = Ephi.T @ Ephi
     xy, ph = list(XY), list(PHI)
-
-    def points(c: ChordData) -> np.ndarray:
-        pts = np.array([[float(x) for x in c.point(k)] for k in range(n + 1)])
-        out: np.ndarray = error_matrix(spec.robot, spec.gains, pts)
-        return out
-
-    A_pts = points(chord)
+    A_pts = _chord_matrices(spec, chord)
     # q: Y + F2 ≻ 0 with the φ block qI dominating the cross terms of F2.
     q = 0.0
     for k in range(n):
@@ -580,7 +568,7 @@ def _assemble(
     W_isqrt = np.linalg.inv(np.linalg.cholesky(W))
     p = 0.0
     for factor, c in ((1.0, chord), *speeds):
-        A_c = A_pts if c is chord else points(c)
+        A_c = A_pts if c is chord else _chord_matrices(spec, c)
         for k in range(n):
             dP = P_xy[(k + 1) % n] - P_xy[k]
             delta = [float(x) for x in c.remainders[k]]
@@ -590,7 +578,7 @@ def _assemble(
                 Ae = A_c[k + end]
                 for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
                     r = np.array([s1 * delta[0], s2 * delta[1], s3 * r3])
-                    Ar = Ae + error_matrix(spec.robot, spec.gains, r) - A0
+                    Ar = Ae + np.tensordot(r, basis, axes=1)
                     # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
                     M0 = -(
                         inv_h * dP
@@ -619,9 +607,9 @@ def _prove_assembled(
     b: Fraction,
     level: Fraction | None,
 ) -> PeriodicCertificate | str:
-    Pq = tuple(_round(M) for M in P)
-    Yq = tuple(_round(M) for M in Y)
-    aq = Fraction(math.floor(alpha * (1 << 40)), 1 << 40)
+    Pq = tuple(round_symmetric(M, _ROUND_BITS) for M in P)
+    Yq = tuple(round_symmetric(M, _ROUND_BITS) for M in Y)
+    aq = dyadic_floor(alpha)
     check = verify_periodic(spec, chord, Pq, Yq, aq, b, level)
     if not check.ok:
         return check.reason
@@ -654,12 +642,8 @@ def _tightness(
     """Intervals whose reduced conditions, with this solution, fail at the rate ``target``."""
     n = chord.n
     ix = np.ix_(XY, XY)
-    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
-    A_pts = error_matrix(spec.robot, spec.gains, pts)[:, ix[0], ix[1]]
-    A3 = (
-        error_matrix(spec.robot, spec.gains, np.array([0.0, 0.0, 1.0]))
-        - error_matrix(spec.robot, spec.gains, np.zeros(3))
-    )[ix]
+    A_pts = _chord_matrices(spec, chord)[:, ix[0], ix[1]]
+    A3 = _a_lin_float(spec)[1][2][ix]
     out = []
     for k in range(n):
         k1 = (k + 1) % n
@@ -680,7 +664,7 @@ def _stage(
     spec: Spec, chord: ChordData, lo: float, hi: float, steps: int, log: SearchLog, deadline: float
 ) -> tuple[PeriodicCertificate | None, Any, float, str]:
     """Bisect α on one grid and prove the best solution; (certificate, solution, α, failure)."""
-    cascade = decoupled(spec)
+    cascade = spec.gains.phi_decoupled
     best_sol: Any = None
     best_alpha = lo
     failure = "no feasible rate"
@@ -743,7 +727,7 @@ def search_local_rate(
     deadline = t_start + time_budget
     log = SearchLog([])
     ref = spec.trajectory
-    cascade = decoupled(spec)
+    cascade = spec.gains.phi_decoupled
     hi = upper if upper is not None and upper > 0 else 10.0
     if cascade:
         phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
@@ -875,7 +859,7 @@ def search_region_rate(
     """
     t_end = time.perf_counter() + time_budget
     e0 = spec.initial_error()
-    if e0 is None or not decoupled(spec):
+    if e0 is None or not spec.gains.phi_decoupled:
         return None, "regions are searched on the cascade path with a declared initial state"
     chord = chord_data(spec.trajectory, phases)
     e_phi = e0[list(PHI)]
@@ -926,10 +910,6 @@ def search_region_rate(
 # Speed margin (cascade path, local claim)
 # -------------------------------------------------------------------------------------------
 
-#: Speed factors are searched on the log grid 100^(i/2¹⁰), as the common method's.
-SPEED_CAP = 100
-SPEED_GRID = 1 << 10
-
 
 def scale_chord(chord: ChordData, factor: Fraction) -> ChordData:
     """Chord data of the reference run k times faster, from the declared one's, exactly.
@@ -947,12 +927,6 @@ def scale_chord(chord: ChordData, factor: Fraction) -> ChordData:
     )
 
 
-def _speed_factor(i: int) -> Fraction:
-    if i >= SPEED_GRID:
-        return Fraction(SPEED_CAP)
-    return Fraction(SPEED_CAP ** (i / SPEED_GRID)).limit_denominator(1 << 20)
-
-
 def search_speed_margin(
     spec: Spec, phases: Sequence[Fraction], alpha: float, *, time_budget: float = TIME_BUDGET
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
@@ -968,7 +942,7 @@ def search_speed_margin(
     t_end = time.perf_counter() + time_budget
     chord = chord_data(spec.trajectory, phases)
     P_phi = _phi_lyapunov(spec, alpha)
-    if P_phi is None or not decoupled(spec):
+    if P_phi is None or not spec.gains.phi_decoupled:
         return Fraction(1), False, None
     proofs: dict[int, PeriodicCertificate | None] = {}
 
@@ -977,7 +951,7 @@ def search_speed_margin(
             return proofs[i]
         if time.perf_counter() > t_end:
             return None
-        K = _speed_factor(i)
+        K = speed_factor(i)
         fast = scale_chord(chord, K)
         sol, _, _ = _solve_reduced(spec, chord, alpha, 0.0, speeds=[(float(K), fast)])
         cert = None
@@ -1005,7 +979,7 @@ def search_speed_margin(
         return cert
 
     if proved(SPEED_GRID) is not None:
-        return Fraction(SPEED_CAP), True, proofs[SPEED_GRID]
+        return speed_factor(SPEED_GRID), True, proofs[SPEED_GRID]
     lo, hi = 0, SPEED_GRID
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -1013,7 +987,7 @@ def search_speed_margin(
             lo = mid
         else:
             hi = mid
-    return _speed_factor(lo), False, proofs.get(lo)
+    return speed_factor(lo), False, proofs.get(lo)
 
 
 def _float_conditions_hold(
@@ -1029,10 +1003,8 @@ def _float_conditions_hold(
     A fast pre-check; only the exact proof counts.
     """
     n = chord.n
-    pts = np.array([[float(x) for x in chord.point(k)] for k in range(n + 1)])
-    A_pts = error_matrix(spec.robot, spec.gains, pts)
-    A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
-    basis = [error_matrix(spec.robot, spec.gains, np.eye(3)[i]) - A0 for i in range(3)]
+    A_pts = _chord_matrices(spec, chord)
+    basis = _a_lin_float(spec)[1]
     for k in range(n):
         P0, P1 = P[k], P[(k + 1) % n]
         dP = P1 - P0
@@ -1066,14 +1038,8 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
     proved exactly, with c = b² / max_k (P_k⁻¹)₆₆ so that Ω(t) lies in |e23| ≤ b at every grid
     point (hence, by affinity, at every t).
     """
-    Pf = [
-        np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)])
-        for M in local.P
-    ]
-    Yf = [
-        np.array([[float(to_fraction(M[i, j])) for j in range(6)] for i in range(6)])
-        for M in local.Y
-    ]
+    Pf = [float_matrix(M) for M in local.P]
+    Yf = [float_matrix(M) for M in local.Y]
     alpha = float(local.alpha)
 
     def b_of(i: int) -> float:
@@ -1172,9 +1138,7 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         initial_error_inside=region.initial_error_inside if region else None,
         seconds=time.perf_counter() - t0,
         # P(t0): the region Ω(t0) = {eᵀP(t0)e ≤ c} the report draws with the initial error.
-        lyapunov_matrix=[
-            [float(to_fraction(x)) for x in row] for row in (region or cert).P[0].tolist()
-        ],
+        lyapunov_matrix=float_matrix((region or cert).P[0]).tolist(),
     )
     reason = (
         f"periodic P(t) on {cert.chord.n} intervals proved exactly: local rate "
