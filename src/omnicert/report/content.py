@@ -27,8 +27,10 @@ __all__ = [
     "Table",
     "build_content",
     "fmt",
+    "min_rate",
     "report_date",
     "speed_meaning",
+    "wheel_limit",
 ]
 
 #: Display names of the analyses of DESIGN.md, in the report's order.
@@ -225,13 +227,15 @@ def spec_of(document: Mapping[str, Any]) -> dict[str, Any]:
     return dict(text) if isinstance(text, Mapping) else {}
 
 
-def _wheel_limit(document: Mapping[str, Any]) -> float | None:
+def wheel_limit(document: Mapping[str, Any]) -> float | None:
+    """The declared wheel-torque limit [N m], or None."""
     limits = spec_of(document).get("limits") or {}
     value = limits.get("wheel_torque") if isinstance(limits, Mapping) else None
     return float(value) if value is not None else None
 
 
-def _min_rate(document: Mapping[str, Any]) -> float:
+def min_rate(document: Mapping[str, Any]) -> float:
+    """The required decay rate [1/s] (0 when none is declared)."""
     req = spec_of(document).get("requirements") or {}
     value = req.get("min_decay_rate") if isinstance(req, Mapping) else None
     return float(value) if value is not None else 0.0
@@ -306,7 +310,7 @@ def _margin_text(key: str, r: Mapping[str, Any], document: Mapping[str, Any]) ->
         if not peak:
             return "no peak"
         text = f"peak |τ| {fmt(max(peak))} N m (wheel {r.get('peak_wheel', '?')})"
-        limit = _wheel_limit(document)
+        limit = wheel_limit(document)
         if limit is not None:
             text += f"; limit {fmt(limit)} N m"
         return text
@@ -554,7 +558,7 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
         "The linearised check and the simulation can refute or corroborate, never certify; "
         "the paper's test is shown but never counts.",
     ]
-    limit = _wheel_limit(document)
+    limit = wheel_limit(document)
     certs = _certifying(document)
     if limit is not None and certs:
         bounds = [
@@ -677,7 +681,7 @@ def _case(document: Mapping[str, Any]) -> Table:
             rows.append(("initial error e(0) = (e1, e2)", _vector(e0), "SI"))
     else:
         rows.append(("initial state", "not declared (region claims are local)", ""))
-    limit = _wheel_limit(document)
+    limit = wheel_limit(document)
     rows.append(
         (
             "wheel torque limit",
@@ -685,7 +689,7 @@ def _case(document: Mapping[str, Any]) -> Table:
             "N m" if limit is not None else "",
         )
     )
-    rows.append(("required decay rate", fmt(_min_rate(document)), "1/s"))
+    rows.append(("required decay rate", fmt(min_rate(document)), "1/s"))
     return Table(("item", "value", "unit"), tuple(rows))
 
 
@@ -765,8 +769,8 @@ def _remedies(document: Mapping[str, Any]) -> tuple[str, str, tuple[Remedy, ...]
             tuple(Remedy(text, "") for text in _limits(document)),
         )
     out: list[Remedy] = []
-    limit = _wheel_limit(document)
-    min_rate = _min_rate(document)
+    limit = wheel_limit(document)
+    required = min_rate(document)
     lmi = analyses.get("lmi") or {}
     for key, r in analyses.items():
         status = r.get("status")
@@ -776,12 +780,12 @@ def _remedies(document: Mapping[str, Any]) -> tuple[str, str, tuple[Remedy, ...]
             out.append(
                 Remedy(
                     f"{label}: {reason}",
-                    _refuted_change(key, r, limit, min_rate, lmi),
+                    _refuted_change(key, r, limit, required, lmi),
                     refutes=True,
                 )
             )
         elif r.get("sound") and status == "not_certified":
-            out.append(Remedy(f"{label}: {reason}", _sound_change(document, r, limit, min_rate)))
+            out.append(Remedy(f"{label}: {reason}", _sound_change(document, r, limit, required)))
         elif r.get("sound") and status == "failed":
             out.append(Remedy(f"{label}: {reason}", "Fix the failure above and check again."))
     out.sort(key=lambda rem: not rem.refutes)

@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
-from omnicert.report.content import NOT_RUN, fmt, spec_of
+from omnicert.report.content import NOT_RUN, fmt, min_rate, wheel_limit
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -33,15 +33,18 @@ FIGURE_KEYS = ("path", "torques", "errors", "detp", "speed_margins", "decay_rate
 #: Text width of the PDF page is 6.7 in; every figure is drawn at this width.
 _WIDTH = 6.6
 
-#: Colour-blind-safe colours (Paul Tol's "bright" scheme).
+#: Colour-blind-safe colours (Paul Tol's "bright" scheme), shared with the sweep maps.
+TOL_BRIGHT: Mapping[str, str] = {
+    "blue": "#4477AA",
+    "red": "#EE6677",
+    "green": "#228833",
+    "yellow": "#CCBB44",
+    "cyan": "#66CCEE",
+    "purple": "#AA3377",
+    "grey": "#BBBBBB",
+}
 _BLUE, _RED, _GREEN, _YELLOW, _CYAN, _PURPLE, _GREY = (
-    "#4477AA",
-    "#EE6677",
-    "#228833",
-    "#CCBB44",
-    "#66CCEE",
-    "#AA3377",
-    "#BBBBBB",
+    TOL_BRIGHT[c] for c in ("blue", "red", "green", "yellow", "cyan", "purple", "grey")
 )
 _WHEELS = (_BLUE, _RED, _GREEN)
 _COMPONENTS = ((_BLUE, "-"), (_RED, "--"), (_GREEN, "-."))
@@ -125,12 +128,6 @@ def _simulation(document: Mapping[str, Any]) -> Mapping[str, Any]:
 
 def _column(rows: Sequence[Sequence[float | None]], j: int) -> list[float]:
     return [math.nan if r[j] is None else float(r[j]) for r in rows]  # type: ignore[arg-type]
-
-
-def _wheel_limit(document: Mapping[str, Any]) -> float | None:
-    limits = spec_of(document).get("limits") or {}
-    value = limits.get("wheel_torque") if isinstance(limits, Mapping) else None
-    return float(value) if value is not None else None
 
 
 def _factor_axis(ax: Axes, lo: float, hi: float) -> None:
@@ -258,7 +255,7 @@ def _torque_panel(
 
 def _fig_torques(document: Mapping[str, Any], fig: Figure) -> str:
     sim = _simulation(document)
-    limit = _wheel_limit(document)
+    limit = wheel_limit(document)
     left, right = fig.subplots(1, 2, sharey=True)
     _torque_panel(left, sim["t"], sim["torque"], limit, "passive law (29) (paper Fig. 3)")
     left.set_ylabel("wheel torque [N m]")
@@ -590,10 +587,10 @@ def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
                 linestyle="none",
                 label=f"common P, local: {fmt(common_rate)} 1/s",
             )
-    req = (spec_of(document).get("requirements") or {}).get("min_decay_rate")
-    if req is not None and float(req) > 0:
+    req = min_rate(document)
+    if req > 0:
         ax.axhline(
-            float(req),
+            req,
             color=_RED,
             linestyle=(0, (4, 2)),
             linewidth=0.9,
@@ -798,7 +795,8 @@ def _clean_svg(svg: str, prefix: str) -> str:
     return svg.strip() + "\n"
 
 
-def _to_svg(fig: Figure, prefix: str) -> str:
+def svg_of(fig: Figure, prefix: str) -> str:
+    """Inline-ready SVG of a figure, its ids prefixed with ``prefix`` (:func:`_clean_svg`)."""
     buf = io.StringIO()
     fig.savefig(
         buf, format="svg", metadata={"Date": None, "Creator": None, "Format": None, "Type": None}
@@ -829,7 +827,5 @@ def render_figures(document: Mapping[str, Any]) -> tuple[RenderedFigure, ...]:
             except _NotRunError as exc:
                 out.append(RenderedFigure(key, number, title, "", None, str(exc)))
                 continue
-            out.append(
-                RenderedFigure(key, number, title, caption, _to_svg(fig, f"f{number}"), None)
-            )
+            out.append(RenderedFigure(key, number, title, caption, svg_of(fig, f"f{number}"), None))
     return tuple(out)

@@ -15,7 +15,6 @@ instead of maps.  Matplotlib and Jinja2 are imported inside the functions.
 
 from __future__ import annotations
 
-import io
 import itertools
 import math
 import re
@@ -26,6 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 from omnicert.files import write_atomic
+from omnicert.report.figures import TOL_BRIGHT, svg_of
 from omnicert.report.html import jinja_environment
 
 if TYPE_CHECKING:
@@ -47,16 +47,12 @@ MAX_PANELS = 16
 #: Largest number of axis pairs drawn (each pair is one section of maps).
 MAX_PAIRS = 6
 
-#: Colour-blind-safe colours (Paul Tol's "bright" scheme), as in the check report.
-_GREEN, _YELLOW, _RED, _PURPLE, _GREY, _BLUE, _CYAN = (
-    "#228833",
-    "#CCBB44",
-    "#EE6677",
-    "#AA3377",
-    "#DDDDDD",
-    "#4477AA",
-    "#66CCEE",
+#: The check report's colours (Paul Tol's "bright" scheme); points not computed yet are drawn
+#: in a lighter grey than Tol's, so that they recede behind the computed ones.
+_GREEN, _YELLOW, _RED, _PURPLE, _BLUE, _CYAN = (
+    TOL_BRIGHT[c] for c in ("green", "yellow", "red", "purple", "blue", "cyan")
 )
+_GREY = "#DDDDDD"
 #: Verdicts in map order, with colour and label; "missing" marks points not computed yet.
 VERDICT_STYLE: tuple[tuple[str, str, str], ...] = (
     ("certified", _GREEN, "certified"),
@@ -499,26 +495,6 @@ def _line_figure(meta: Mapping[str, Any], rows: Sequence[Mapping[str, Any]], col
     return fig
 
 
-_ID = re.compile(r'\bid="([^"]+)"')
-
-
-def _to_svg(fig: Figure, prefix: str) -> str:
-    """Inline-ready SVG of a figure: no prolog or metadata; ids unique across the page."""
-    buf = io.StringIO()
-    fig.savefig(
-        buf, format="svg", metadata={"Date": None, "Creator": None, "Format": None, "Type": None}
-    )
-    svg = buf.getvalue()
-    svg = svg[svg.find("<svg") :]
-    svg = re.sub(r"<metadata>.*?</metadata>\s*", "", svg, flags=re.S)
-    ids = set(_ID.findall(svg))
-    if ids:
-        names = "|".join(re.escape(i) for i in sorted(ids, key=len, reverse=True))
-        pattern = re.compile(r'(\bid="|href="#|url\(#)(' + names + r')(["\)])')
-        svg = pattern.sub(lambda m: f"{m.group(1)}{prefix}-{m.group(2)}{m.group(3)}", svg)
-    return svg.strip() + "\n"
-
-
 def _caption(meta: Mapping[str, Any], quantity: Quantity) -> str:
     if quantity.column == "verdict":
         return (
@@ -574,7 +550,7 @@ def render_sweep_figures(
                         key,
                         q.title,
                         _caption(meta, q),
-                        _to_svg(_line_figure(meta, rows, q.column), key),
+                        svg_of(_line_figure(meta, rows, q.column), key),
                         None,
                     )
                 )
@@ -589,7 +565,7 @@ def render_sweep_figures(
                     figs.append(SweepFigure(key, q.title, "", None, _full_only_note()))
                     continue
                 fig = map_figure(meta, rows, x, y, q.column)
-                figs.append(SweepFigure(key, q.title, _caption(meta, q), _to_svg(fig, key), None))
+                figs.append(SweepFigure(key, q.title, _caption(meta, q), svg_of(fig, key), None))
             title = f"{axes[x]['path']} × {axes[y]['path']}"
             sections.append(_Section(title, n == 0, tuple(figs)))
     return sections
