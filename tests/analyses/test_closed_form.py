@@ -404,6 +404,28 @@ def test_example_speed_margin_is_certified_and_the_limit_is_not(corrected_exampl
     assert beyond.status is Status.NOT_CERTIFIED
 
 
+def test_speed_margin_is_never_more_than_the_exact_proof_covers(monkeypatch):
+    # Make the exact proof refuse every factor above the declared speed, as if it disagreed
+    # with the float search everywhere: the claimed margin must fall back to k = 1, the one the
+    # proof still covers, never stay at a grid factor the float search chose.
+    from omnicert.analyses import closed_form
+    from omnicert.load import load_spec
+    from support import EXAMPLE
+
+    real = closed_form._certify_at
+
+    def refuse_above_one(p, test, k):
+        if k > 1.0:
+            return None, None, "refused by the test"
+        return real(p, test, k)
+
+    monkeypatch.setattr(closed_form, "_certify_at", refuse_above_one)
+    rec = analyse_corrected(load_spec(EXAMPLE)).record
+    assert rec["speed_margin"] == 1.0
+    assert rec["speed_margin_capped"] is False
+    assert rec["pointwise_speed_margin"] == 1.0
+
+
 @pytest.mark.parametrize("required,certified", [("0.01", True), ("1", False)])
 def test_min_decay_rate_requirement(required, certified):
     res = analyse_corrected(make_spec(requirements={"min_decay_rate": F(required)}))

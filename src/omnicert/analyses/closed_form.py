@@ -794,6 +794,32 @@ def _certify_at(
     return choice, cert, why
 
 
+#: Grid steps the exact proof of a speed margin may back off from the float search's margin
+#: before the claim falls back to the declared speed (the two rarely disagree by more than one).
+_MARGIN_BACKOFF_STEPS = 8
+
+
+def _proved_margin(
+    p: _Problem, test: str, margin: float, capped: bool, at_one: V2Certificate | None
+) -> tuple[float, bool]:
+    """The float search's speed margin as a claim: the largest factor proved exactly.
+
+    Steps down the grid while the exact proof disagrees with the float search; the factor
+    reported is the proved one (its rational, never the float above it).  When no step is
+    proved, the claim is k = 1 if the declared speed is certified (``at_one``), else none.
+    """
+    for _ in range(_MARGIN_BACKOFF_STEPS):
+        if margin == 0.0:
+            return 0.0, False
+        if margin == 1.0 and at_one is not None:
+            return float(at_one.factor_hi), False
+        proved = _certify_at(p, test, margin)[1]
+        if proved is not None:
+            return float(proved.factor_hi), capped
+        margin, capped = _speed_grid_below(margin), False
+    return (1.0, False) if at_one is not None else (0.0, False)
+
+
 @dataclass(frozen=True, slots=True)
 class _TestOutcome:
     """One C1 variant's outcome: its float choice, proof, failure and speed margin."""
@@ -823,15 +849,7 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
                 p, _best_choice(p, test, _factors(k), None if spec.initial_state else 0.0)
             )
 
-        margin, capped = _speed_margin(holds, cert is not None)
-        # The margin is a claim too: prove it at the margin, stepping down the grid while the
-        # exact test disagrees with the float search (it never claims more than it proves).
-        for _ in range(8):
-            if margin == 0.0 or (margin == 1.0 and cert is not None):
-                break
-            if _certify_at(p, test, margin)[1] is not None:
-                break
-            margin, capped = _speed_grid_below(margin), False
+        margin, capped = _proved_margin(p, test, *_speed_margin(holds, cert is not None), cert)
         tests[test] = _TestOutcome(choice, cert, why, margin, capped)
     sharpest = (
         "pointwise" if tests["pointwise"].cert is not None or tests["eq23"].cert is None else "eq23"
