@@ -109,6 +109,11 @@ class Reference(ABC):
         return 0.0
 
     @property
+    def moving_end(self) -> float | None:
+        """Time after which an aperiodic reference holds still [s]; None if it never does."""
+        return None
+
+    @property
     @abstractmethod
     def sup_speed_norm(self) -> float:
         """n* = sup_t ‖x2*(t)‖ [SI, m/s and rad/s mixed as in the paper]."""
@@ -926,6 +931,10 @@ class Waypoints(Reference):
         """Last waypoint time [s]; afterwards the reference holds still (aperiodic case)."""
         return self.times[-1]
 
+    @property
+    def moving_end(self) -> float | None:  # noqa: D102
+        return None if self.periodic else self.end_time
+
     def velocity_jump(self) -> tuple[float, float] | None:
         """The spline's velocity at the last row, where an aperiodic reference stops dead."""
         if self.periodic:
@@ -1155,6 +1164,11 @@ class TimeScaled(Reference):
     @property
     def start_time(self) -> float:  # noqa: D102
         return self.base.start_time / float(self.factor)
+
+    @property
+    def moving_end(self) -> float | None:  # noqa: D102
+        end = self.base.moving_end
+        return None if end is None else end / float(self.factor)
 
     @property
     def sup_speed_norm(self) -> float:  # noqa: D102

@@ -481,14 +481,10 @@ class LinearisedRate:
 
 
 def _aperiodic_window(reference: Reference) -> tuple[float, float]:
-    """(start, end) of the part of an aperiodic reference that moves [s].
-
-    ``time_cover`` holds every time the reference visits (for waypoints, also one instant of
-    the rest state after the last row), so its largest end bounds the moving part.
-    """
+    """(start, end) of the part of an aperiodic reference that moves [s]."""
     t0 = reference.start_time
-    t1 = max(float(hi) for _, hi in reference.time_cover())
-    return t0, max(t0, t1)
+    end = reference.moving_end
+    return t0, t0 if end is None else max(t0, end)
 
 
 def linearised_rate(

@@ -142,10 +142,8 @@ _MATCH_MAXITER = 40
 
 def _moving_window(reference: Reference) -> float:
     """Length of an aperiodic reference's moving part [s] (0 for periodic or constant ones)."""
-    if reference.period is not None or reference.constant_velocity() is not None:
-        return 0.0
-    t1 = max(float(hi) for _, hi in reference.time_cover())
-    return max(0.0, t1 - reference.start_time)
+    end = reference.moving_end
+    return 0.0 if end is None else max(0.0, end - reference.start_time)
 
 
 def simulation_horizon(
