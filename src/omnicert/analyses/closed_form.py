@@ -37,7 +37,7 @@ from omnicert.model import matrix_F
 from omnicert.numbers import Matrix3, arb_from_fraction, matrix_to_float
 from omnicert.paper import AUDIT_COUNTEREXAMPLE
 from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound
+from omnicert.torque_bound import certified_torque_bound, feedforward_sup
 from omnicert.trajectory import planar_velocity_polygon
 
 __all__ = [
@@ -409,6 +409,9 @@ class _Problem:
     h2_min: np.ndarray
     h2_max: np.ndarray
     h2_grid: np.ndarray
+    #: feedforward_sup of the spec when a torque limit is declared (a rigorous branch and
+    #: bound: computed once here, not in every proof of the margin searches).
+    feedforward: tuple[Fraction, Fraction] | None
 
 
 def _problem(spec: Spec) -> _Problem:
@@ -438,6 +441,7 @@ def _problem(spec: Spec) -> _Problem:
         h2_min=lam[:, 0],
         h2_max=lam[:, -1],
         h2_grid=H,
+        feedforward=feedforward_sup(spec) if spec.limits is not None else None,
     )
 
 
@@ -766,7 +770,7 @@ def _prove(
         # Ω = {V2 ≤ c} = {eᵀ(H2/2)e ≤ c}: the same certified bound as the LMI's (DESIGN.md,
         # "Verdict": a declared limit needs a certified torque bound over Ω).
         half = rational_matrix([[x / 2 for x in row] for row in H])
-        torque = certified_torque_bound(spec, half, level, k_hi)
+        torque = certified_torque_bound(spec, half, level, k_hi, p.feedforward)
         if torque > spec.limits.wheel_torque:
             return None, (
                 f"the certified torque bound {float(torque):.4g} N m over Ω exceeds the limit "

@@ -454,6 +454,12 @@ class _Search:
             )
         return self.cache[key]
 
+    def feedforward_bounds(self) -> tuple[Fraction, Fraction]:
+        """:func:`feedforward_sup` of the spec, computed once per search (a branch and bound)."""
+        if self.feedforward is None:
+            self.feedforward = feedforward_sup(self.spec)
+        return self.feedforward
+
     def _torque(self, factors: Sequence[Fraction]) -> tuple[np.ndarray, float] | None:
         """The region problem's torque budget when a limit is declared (torque_bound).
 
@@ -463,10 +469,8 @@ class _Search:
         limits = self.spec.limits
         if limits is None:
             return None
-        if self.feedforward is None:
-            self.feedforward = feedforward_sup(self.spec)
         room = float(limits.wheel_torque) - feedforward_torque(
-            self.spec, max(factors), self.feedforward
+            self.spec, max(factors), self.feedforward_bounds()
         )
         tau = max(room, 0.0) * 0.999 / math.sqrt(2.0)
         return torque_scaling(self.spec), tau * tau
@@ -809,7 +813,7 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
     min_rate = float(spec.requirements.min_decay_rate)
     alpha_req = max(min_rate, RATE_FLOOR)
     limit = spec.limits.wheel_torque if spec.limits is not None else None
-    ff = feedforward_sup(spec) if limit is not None else None
+    ff = search.feedforward_bounds() if limit is not None else None
 
     def torque_ok(cert: CommonCertificate) -> bool:
         if limit is None:
@@ -989,7 +993,7 @@ def certify_at(
             return proved
         cert = proved
     if spec.limits is not None:
-        cert = _with_torque(spec, cert, feedforward_sup(spec))
+        cert = _with_torque(spec, cert, search.feedforward_bounds())
         assert cert.torque_bound is not None
         if cert.torque_bound > spec.limits.wheel_torque:
             return f"certified torque bound {float(cert.torque_bound):.4g} N m exceeds the limit"
