@@ -6,7 +6,7 @@ and a one-line message without a traceback (DESIGN.md, "Verdict").
 
 from __future__ import annotations
 
-__all__ = ["InputError", "InternalError", "OmnicertError", "SolverFailure"]
+__all__ = ["InputError", "OmnicertError", "SolverFailure"]
 
 
 class OmnicertError(Exception):
@@ -64,7 +64,3 @@ class InputError(OmnicertError):
 
 class SolverFailure(OmnicertError):
     """A numerical solve that did not reach a usable optimum (status, warning or exception)."""
-
-
-class InternalError(OmnicertError):
-    """A bug: an internal contradiction between analyses, or an impossible state."""

@@ -19,6 +19,8 @@ from fractions import Fraction
 import numpy as np
 from flint import fmpq, fmpq_mat
 
+from omnicert.numbers import to_fmpq, to_fraction
+
 __all__ = [
     "DefinitenessProof",
     "QMatrix",
@@ -36,11 +38,6 @@ __all__ = [
 QMatrix = fmpq_mat
 
 
-def to_fraction(q: fmpq) -> Fraction:
-    """Convert a FLINT rational to a :class:`fractions.Fraction`."""
-    return Fraction(int(q.p), int(q.q))
-
-
 def float_matrix(matrix: QMatrix) -> np.ndarray:
     """A rational matrix as floats (nearest doubles), for float pre-checks and reports."""
     return np.array([[float(x) for x in row] for row in matrix.tolist()], dtype=float)
@@ -49,9 +46,7 @@ def float_matrix(matrix: QMatrix) -> np.ndarray:
 def _q(x: Fraction | int | fmpq) -> fmpq:
     if isinstance(x, fmpq):
         return x
-    if isinstance(x, int):
-        return fmpq(x)
-    return fmpq(x.numerator, x.denominator)
+    return to_fmpq(x)
 
 
 def rational_matrix(rows: Sequence[Sequence[Fraction | int | fmpq]]) -> QMatrix:

@@ -22,9 +22,10 @@ __all__ = [
     "arb_bounds",
     "arb_from_fraction",
     "diag3",
-    "fraction_from_float",
     "matrix_to_float",
     "sqrt_upper",
+    "to_fmpq",
+    "to_fraction",
 ]
 
 #: Working precision of ball arithmetic [bits].  Far above what any bound here needs; the
@@ -48,9 +49,15 @@ def matrix_to_float(matrix: Iterable[Iterable[Fraction]]) -> np.ndarray:
     return np.array([[float(x) for x in row] for row in matrix], dtype=float)
 
 
-def fraction_from_float(x: float) -> Fraction:
-    """Return the exact rational value of a double (no rounding)."""
-    return Fraction(x)
+def to_fmpq(x: Fraction | int) -> fmpq:
+    """A rational as a FLINT rational, exactly."""
+    x = Fraction(x)
+    return fmpq(x.numerator, x.denominator)
+
+
+def to_fraction(q: fmpq) -> Fraction:
+    """A FLINT rational as a :class:`fractions.Fraction`, exactly."""
+    return Fraction(int(q.p), int(q.q))
 
 
 def arb_from_fraction(q: Fraction) -> arb:

@@ -10,10 +10,10 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
-from flint import arb, fmpq, fmpq_mat
+from flint import arb, fmpq_mat
 
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
-from omnicert.numbers import arb_bounds, arb_from_fraction
+from omnicert.numbers import arb_bounds, arb_from_fraction, to_fraction
 from omnicert.spec import Spec
 from omnicert.trajectory import rigorous_sup
 
@@ -104,16 +104,11 @@ def _lambda_max_upper(Q: fmpq_mat, spec: Spec) -> Fraction | None:
     """A proved rational upper bound of λmax(S Q S), S = diag(2r/3, 2r/3, r/(3L)), or None."""
     r, L = spec.robot.wheel_radius, spec.robot.wheel_distance
     s = [2 * r / 3, 2 * r / 3, r / (3 * L)]
-    W = [[s[i] * to_frac(Q[i, j]) * s[j] for j in range(3)] for i in range(3)]
+    W = [[s[i] * to_fraction(Q[i, j]) * s[j] for j in range(3)] for i in range(3)]
     lam = float(np.linalg.eigvalsh(np.array([[float(x) for x in row] for row in W]))[-1])
     up = -rational_lower_bound(-lam)
     shifted = [[(up if i == j else 0) - W[i][j] for j in range(3)] for i in range(3)]
     return up if prove_positive_definite(rational_matrix(shifted)).positive_definite else None
-
-
-def to_frac(x: fmpq) -> Fraction:
-    """A FLINT rational as a Fraction."""
-    return Fraction(int(x.p), int(x.q))
 
 
 def torque_scaling(spec: Spec) -> np.ndarray:

@@ -28,7 +28,14 @@ from typing import Literal
 import numpy as np
 from flint import arb, fmpq
 
-from omnicert.numbers import Interval, arb_bounds, arb_from_fraction, sqrt_upper
+from omnicert.numbers import (
+    Interval,
+    arb_bounds,
+    arb_from_fraction,
+    sqrt_upper,
+    to_fmpq,
+    to_fraction,
+)
 
 __all__ = [
     "Circle",
@@ -841,14 +848,6 @@ def _poly_range(coeffs: Sequence[Fraction], lo: Fraction, hi: Fraction) -> Inter
     return min(cands), max(cands)
 
 
-def _fmpq(x: Fraction) -> fmpq:
-    return fmpq(x.numerator, x.denominator)
-
-
-def _fraction(x: fmpq) -> Fraction:
-    return Fraction(int(x.p), int(x.q))
-
-
 def _quadratic_range_q(c0: fmpq, c1: fmpq, c2: fmpq, lo: fmpq, hi: fmpq) -> tuple[fmpq, fmpq]:
     """Exact range of c0 s² + c1 s + c2 on s ∈ [lo, hi] (:func:`_poly_range` in FLINT rationals).
 
@@ -992,8 +991,11 @@ class Waypoints(Reference):
             self._velocity_q.append(
                 [
                     (
-                        _fmpq(seg.t1 - seg.t0),
-                        tuple((_fmpq(3 * c[0]), _fmpq(2 * c[1]), _fmpq(c[2])) for c in seg.coeffs),
+                        to_fmpq(seg.t1 - seg.t0),
+                        tuple(
+                            (to_fmpq(3 * c[0]), to_fmpq(2 * c[1]), to_fmpq(c[2]))
+                            for c in seg.coeffs
+                        ),
                     )
                     for seg in self._segments
                 ]
@@ -1017,7 +1019,7 @@ class Waypoints(Reference):
                         yaw = max(yaw, abs(a), abs(b))
                 norm2 = max(norm2, sq[0] + sq[1] + sq[2])
                 planar2 = max(planar2, sq[0] + sq[1])
-        return sqrt_upper(_fraction(norm2)), sqrt_upper(_fraction(planar2)), _fraction(yaw)
+        return sqrt_upper(to_fraction(norm2)), sqrt_upper(to_fraction(planar2)), to_fraction(yaw)
 
     @property
     def sup_speed_norm(self) -> float:
@@ -1118,7 +1120,7 @@ class Waypoints(Reference):
 
     def support_upper(self, normal: Sequence[Fraction]) -> Fraction:
         """Exact: nᵀx2* is a quadratic on each segment; the rest state contributes 0."""
-        n0, n1, n2 = (_fmpq(Fraction(c)) for c in normal)
+        n0, n1, n2 = (to_fmpq(Fraction(c)) for c in normal)
         zero = fmpq(0)
         best: fmpq | None = None if self.periodic else zero
         for h, (px, py, pphi) in self._velocity_polys():
@@ -1126,7 +1128,7 @@ class Waypoints(Reference):
             _, hi = _quadratic_range_q(q[0], q[1], q[2], zero, h)
             best = hi if best is None or hi > best else best
         assert best is not None
-        return _fraction(best)
+        return to_fraction(best)
 
 
 # -------------------------------------------------------------------------------------------

@@ -34,7 +34,7 @@ from omnicert.analyses.base import SPEED_CAP, AnalysisResult, Status, finite_or_
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.gains import is_diagonal
 from omnicert.model import matrix_F
-from omnicert.numbers import Matrix3, arb_from_fraction, matrix_to_float
+from omnicert.numbers import Matrix3, arb_from_fraction, matrix_to_float, to_fmpq
 from omnicert.paper import AUDIT_COUNTEREXAMPLE
 from omnicert.spec import Spec
 from omnicert.torque_bound import certified_torque_bound, feedforward_sup
@@ -610,10 +610,6 @@ def _speed_margin(holds: Callable[[float], bool], holds_at_one: bool) -> tuple[f
 # ---- exact verification --------------------------------------------------------------------
 
 
-def _fmpq(x: Fraction) -> fmpq:
-    return fmpq(x.numerator, x.denominator)
-
-
 def _positive_definite_3(m00: fmpq, m01: fmpq, m02: fmpq, m11: fmpq, m12: fmpq, m22: fmpq) -> bool:
     """Decide [[m00, m01, m02], [·, m11, m12], [·, ·, m22]] ≻ 0 exactly (Sylvester's criterion)."""
     if not m00 > 0:
@@ -714,15 +710,15 @@ def _prove(
         # (FLINT's fmpq: this loop over 128 vertices per factor dominated the check's time
         # with Fraction matrices).  F(v) only changes the (0, 2) and (1, 2) entries.
         base = [
-            [_fmpq(R[i][j] + K2[i][j] - (beta if i == j else 0)) for j in range(3)]
+            [to_fmpq(R[i][j] + K2[i][j] - (beta if i == j else 0)) for j in range(3)]
             for i in range(3)
         ]
-        half_a = _fmpq(a / 2)
+        half_a = to_fmpq(a / 2)
         for k in factors:
-            hk = half_a * _fmpq(k)
+            hk = half_a * to_fmpq(k)
             for vx, vy in p.polygon if k != 0 else ((Fraction(0), Fraction(0)),):
-                m02 = base[0][2] + hk * _fmpq(vy)
-                m12 = base[1][2] - hk * _fmpq(vx)
+                m02 = base[0][2] + hk * to_fmpq(vy)
+                m12 = base[1][2] - hk * to_fmpq(vx)
                 if not _positive_definite_3(
                     base[0][0], base[0][1], m02, base[1][1], m12, base[2][2]
                 ):

@@ -39,7 +39,7 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import arb, fmpq, fmpq_mat
+from flint import arb, fmpq_mat
 
 from omnicert.analyses import _sdp
 from omnicert.analyses.base import (
@@ -60,7 +60,7 @@ from omnicert.exact import (
     round_symmetric,
     to_fraction,
 )
-from omnicert.numbers import arb_bounds, arb_from_fraction
+from omnicert.numbers import arb_bounds, arb_from_fraction, to_fmpq
 from omnicert.spec import Spec
 from omnicert.torque_bound import (
     certified_torque_bound,
@@ -291,16 +291,12 @@ def _quad_upper(P: fmpq_mat, box: Sequence[tuple[Fraction, Fraction]]) -> Fracti
     return arb_bounds(total)[1]
 
 
-def _q(x: Fraction) -> fmpq:
-    return fmpq(x.numerator, x.denominator)
-
-
 def _coupling_exact(spec: Spec) -> fmpq_mat:
     """B = (a/d1)[ê5, −ê4] of the disc S-procedure (:mod:`omnicert.analyses._sdp`), exact."""
     g = spec.robot.a / spec.robot.d1
     B = fmpq_mat(6, 2)
-    B[4, 0] = _q(g)
-    B[3, 1] = _q(-g)
+    B[4, 0] = to_fmpq(g)
+    B[3, 1] = to_fmpq(-g)
     return B
 
 
@@ -344,7 +340,7 @@ def verify_common(
     if not proof.positive_definite:
         return Verification(False, f"P is not positive definite (pivot {proof.failing_index})")
     min_pivot = proof.min_pivot
-    a2 = _q(2 * alpha)
+    a2 = to_fmpq(2 * alpha)
     points, discs = velocities.pieces(factors, e23_bound)
     if len(multipliers) != len(discs):
         return Verification(False, f"{len(multipliers)} multipliers for {len(discs)} discs")
@@ -362,7 +358,7 @@ def verify_common(
             return Verification(False, "a disc multiplier λ is not positive")
         A = rational_matrix(error_matrix_exact(spec.robot, spec.gains, centre))
         top = A.transpose() * P + P * A + a2 * P
-        top[5, 5] += _q(lam * radius * radius)
+        top[5, 5] += to_fmpq(lam * radius * radius)
         block = fmpq_mat(8, 8)
         for i in range(6):
             for j in range(6):
@@ -370,7 +366,7 @@ def verify_common(
             for j in range(2):
                 block[i, 6 + j] = -PB[i, j]
                 block[6 + j, i] = -PB[i, j]
-        block[6, 6] = block[7, 7] = _q(lam)
+        block[6, 6] = block[7, 7] = to_fmpq(lam)
         pr = prove_positive_definite(block)
         if not pr.positive_definite:
             return Verification(

@@ -66,7 +66,7 @@ from omnicert.exact import (
     round_symmetric,
     to_fraction,
 )
-from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper
+from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
 from omnicert.spec import Spec
 from omnicert.trajectory import Reference
 
@@ -240,10 +240,6 @@ class PeriodicVerification:
     min_pivot: Fraction | None = None
 
 
-def _q(x: Fraction) -> fmpq:
-    return fmpq(x.numerator, x.denominator)
-
-
 def _frobenius_upper(M: fmpq_mat) -> Fraction:
     s = Fraction(0)
     for i in range(M.nrows()):
@@ -289,7 +285,7 @@ def verify_periodic(
     n = chord.n
     if len(P) != n or len(Y) != n:
         return PeriodicVerification(False, "the grid and the number of P_k or Y_k differ")
-    a2 = _q(2 * alpha)
+    a2 = to_fmpq(2 * alpha)
     quarter = fmpq(1, 4)
     min_pivot: Fraction | None = None
 
@@ -325,18 +321,18 @@ def verify_periodic(
             return PeriodicVerification(False, why)
         delta = chord.remainders[k]
         r3 = delta[2] + e23_bound
-        shift = _q(chord.inv_h_err[k] * _frobenius_upper(dP))
+        shift = to_fmpq(chord.inv_h_err[k] * _frobenius_upper(dP))
         eye = fmpq_mat(6, 6)
         for i in range(6):
             eye[i, i] = shift
-        dP_h = dP * _q(chord.inv_h[k])
+        dP_h = dP * to_fmpq(chord.inv_h[k])
         for end, (Pe, Ae) in enumerate(((P0, A0), (P1, A1))):
             base = dP_h + Ae.transpose() * Pe + Pe * Ae + a2 * Pe + quarter * Y[k]
             for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
                 L = (
-                    basis[0] * _q(s1 * delta[0])
-                    + basis[1] * _q(s2 * delta[1])
-                    + basis[2] * _q(s3 * r3)
+                    basis[0] * to_fmpq(s1 * delta[0])
+                    + basis[1] * to_fmpq(s2 * delta[1])
+                    + basis[2] * to_fmpq(s3 * r3)
                 )
                 M = -(base + L.transpose() * Pe + Pe * L) - eye
                 if (
