@@ -111,7 +111,7 @@ class CheckResult:
             "omnicert_version": __version__,
             "name": spec.name,
             "input": {"path": spec.source.path, "sha256": spec.source.sha256},
-            "verdict": self.verdict.kind.value if self.verdict.exit_code != 4 else "internal_error",
+            "verdict": self.verdict.kind.value,
             "exit_code": self.verdict.exit_code,
             "reasons": list(self.verdict.reasons),
             "warnings": list(spec.warnings),

@@ -139,10 +139,6 @@ class Reference(ABC):
     def describe(self) -> str:
         """One phrase naming the shape and its speed, for summaries and reports."""
 
-    @abstractmethod
-    def speed_parameter(self) -> tuple[str, float, str] | None:
-        """Return (name, value, unit) of the parameter that sets the speed, if any."""
-
     # ---- rigorous enclosures ----------------------------------------------------------------
     @abstractmethod
     def velocity_ball(self, t: arb) -> Ball3:
@@ -470,9 +466,6 @@ class Circle(Reference):
             f"{_heading_text(self.heading)}"
         )
 
-    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
-        return ("angular_rate", float(self.angular_rate), "rad/s")
-
     def _u(self, t: arb) -> arb:
         return arb_from_fraction(self.phase) + arb_from_fraction(self.angular_rate) * t
 
@@ -663,9 +656,6 @@ class Lemniscate(Reference):
             f"{float(self.angular_rate):g} rad/s, {_heading_text(self.heading)}"
         )
 
-    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
-        return ("angular_rate", float(self.angular_rate), "rad/s")
-
     def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
         w = arb_from_fraction(self.angular_rate)
         aw = arb_from_fraction(self.size * self.angular_rate)
@@ -788,9 +778,6 @@ class Line(Reference):
             f"line at velocity ({float(self.velocity[0]):g}, {float(self.velocity[1]):g}) m/s, "
             f"{_heading_text(self.heading)}"
         )
-
-    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
-        return ("speed", self.sup_planar_speed, "m/s")
 
     def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
         return (arb_from_fraction(self.velocity[0]), arb_from_fraction(self.velocity[1]), arb(0))
@@ -967,20 +954,6 @@ class Waypoints(Reference):
     def period(self) -> float | None:  # noqa: D102
         return self.times[-1] - self.times[0] if self.periodic else None
 
-    def _velocity_ranges(self, pieces: int = 8) -> list[Box3]:
-        """Exact ranges of x2* on ``pieces`` sub-intervals of every segment (and at rest)."""
-        boxes: list[Box3] = []
-        for seg in self._segments:
-            h = seg.t1 - seg.t0
-            for j in range(pieces):
-                lo, hi = h * j / pieces, h * (j + 1) / pieces
-                box = tuple(_poly_range((3 * c[0], 2 * c[1], c[2]), lo, hi) for c in seg.coeffs)
-                boxes.append(box)  # type: ignore[arg-type]
-        if not self.periodic:
-            z = (Fraction(0), Fraction(0))
-            boxes.append((z, z, z))
-        return boxes
-
     def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:  # noqa: D102
         if not self._sup_cache:
             self._sup_cache.append(self._sup_bounds())
@@ -1037,9 +1010,6 @@ class Waypoints(Reference):
     def describe(self) -> str:  # noqa: D102
         shape = "periodic " if self.periodic else ""
         return f"{shape}waypoint spline {self.source} ({len(self.times)} rows)"
-
-    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
-        return None
 
     def _segment_of(self, t: Fraction) -> _Segment:
         for seg in self._segments:
@@ -1186,10 +1156,6 @@ class TimeScaled(Reference):
 
     def describe(self) -> str:  # noqa: D102
         return f"{self.base.describe()}, run {float(self.factor):g}× faster"
-
-    def speed_parameter(self) -> tuple[str, float, str] | None:  # noqa: D102
-        p = self.base.speed_parameter()
-        return None if p is None else (p[0], p[1] * float(self.factor), p[2])
 
     def _k(self) -> arb:
         return arb_from_fraction(self.factor)

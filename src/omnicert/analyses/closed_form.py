@@ -670,7 +670,7 @@ def _quadratic_upper(H: list[list[Fraction]], e: Sequence[tuple[Fraction, Fracti
 
 
 def _prove(
-    p: _Problem, test: str, factors: tuple[Fraction, ...], choice: _Choice, region_given: bool
+    p: _Problem, test: str, factors: tuple[Fraction, ...], choice: _Choice
 ) -> tuple[V2Certificate | None, str]:
     """Re-prove a float V2 choice exactly; returns (certificate, '') or (None, why not)."""
     spec = p.spec
@@ -760,7 +760,6 @@ def _prove(
             f"rate {float(rate):.6g} 1/s is below the required "
             f"{float(spec.requirements.min_decay_rate):g}",
         )
-    del region_given
     torque = None
     if spec.limits is not None:
         # Ω = {V2 ≤ c} = {eᵀ(H2/2)e ≤ c}: the same certified bound as the LMI's (DESIGN.md,
@@ -790,7 +789,7 @@ def _certify_at(
         return choice, None, "no ε meets the conditions and requirements"
     assert choice is not None
     fq = tuple(Fraction(f"{f:.12g}") for f in factors)
-    cert, why = _prove(p, test, fq, choice, p.spec.initial_state is None)
+    cert, why = _prove(p, test, fq, choice)
     return choice, cert, why
 
 

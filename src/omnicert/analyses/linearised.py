@@ -74,7 +74,6 @@ __all__ = [
     "floquet",
     "frozen_time_poles",
     "linearised_rate",
-    "transition_matrix",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -179,48 +178,6 @@ class _Transition:
     log_scale: float
     nfev: int
     method: str
-
-
-def transition_matrix(
-    affine: AffineErrorMatrix,
-    reference: Reference,
-    t0: float,
-    t1: float,
-    *,
-    segments: int = 1,
-    rtol: float = FLOQUET_RTOL,
-    atol: float = FLOQUET_ATOL,
-    stiff: bool = False,
-) -> tuple[FloatArray, float, int]:
-    """Transition matrix Φ(t1, t0) of ė = A(x2*(t)) e, as (scaled matrix, log scale, nfev).
-
-    Φ(t1, t0) = exp(log_scale) · matrix, with ‖matrix‖_max = 1.  The interval is cut into
-    ``segments`` pieces, each integrated from the identity (Φ' = A(x2*(t))Φ, the 36 entries in
-    one ``solve_ivp`` call whose right-hand side is one 6x6 matrix product) and multiplied in
-    order, renormalising after each product.
-
-    Parameters
-    ----------
-    affine
-        A(s) of the error dynamics.
-    reference
-        The reference whose velocity x2*(t) enters A.
-    t0, t1
-        Interval [s], t1 ≥ t0.
-    segments
-        Number of pieces (≥ 1).
-    rtol, atol
-        Tolerances of ``solve_ivp`` (relative, and absolute on entries of an identity start).
-    stiff
-        Use the implicit Radau method (with the exact Jacobian A ⊗ I) instead of DOP853.
-
-    Raises
-    ------
-    SolverFailure
-        When the integrator stops early or produces non-finite values.
-    """
-    result = _transition(affine, reference, t0, t1, segments, rtol, atol, stiff)
-    return result.matrix, result.log_scale, result.nfev
 
 
 def _transition(

@@ -173,20 +173,6 @@ class VelocitySet:
         return f"polytope with {len(self.vertices)} vertices"
 
 
-def _polygon_directions(sides: int) -> list[Point]:
-    out = []
-    for j in range(sides):
-        th = 2.0 * math.pi * j / sides
-        out.append(
-            (
-                Fraction(math.cos(th)).limit_denominator(1024),
-                Fraction(math.sin(th)).limit_denominator(1024),
-                Fraction(0),
-            )
-        )
-    return out
-
-
 def polytope_directions(reference: Reference) -> list[Point]:
     """The rational directions n_j of a polytope S for a reference."""
     if reference.constant_velocity() is not None:
@@ -600,8 +586,8 @@ def _local_rate(
     """Largest α on its grid with a proved common P at b = 0: (α_ub, grid index, certificate).
 
     The tightest grid point's solution is the worst conditioned; when its exact proof fails the
-    search backs off a few grid steps (each one costs 2⁻¹² of α_ub).  Returns the reason when
-    there is none.
+    search backs off a few grid steps (each one costs 2⁻¹⁰ of α_ub, see RATE_GRID).  Returns
+    the reason when there is none.
     """
     ub = _rate_upper_bound(search, factors)
     if ub <= RATE_FLOOR:

@@ -659,7 +659,7 @@ def compare_computed_torque(
     # Lower end: scan down by factors of 2.  The peak is not monotone in kp (small gains leave
     # large errors, and a large torque to correct them late), so the scan also stops once the
     # peak has risen twice in a row: past its minimum, no smaller kp can match either.
-    upper, f_upper = hi, f_hi
+    upper = hi
     best_kp, best_peak = hi, f_hi + target_peak
     lo: float | None = None
     previous = f_hi
@@ -677,7 +677,7 @@ def compare_computed_torque(
         if rising >= 2:
             break
         previous = f_kp
-        upper, f_upper = kp, f_kp
+        upper = kp
     if lo is None:
         return done(
             None,
@@ -686,7 +686,6 @@ def compare_computed_torque(
             f"kp = {best_kp:.4g} 1/s²",
             best=(best_kp, best_peak),
         )
-    del f_upper
     try:
         u = brentq(
             lambda u: peak(math.exp(u)) - target_peak,
