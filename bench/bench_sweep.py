@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import random
 import shutil
 import statistics
@@ -39,13 +38,6 @@ EXAMPLE = ROOT / "certificates" / "paper-table1" / "gains.yaml"
 AXES = ["gains.K2*=0.25:2:15", "trajectory.angular_rate=0.1:3:20"]
 FULL_SUBGRID = ["gains.K2*=0.25:2:3", "trajectory.angular_rate=0.1:3:5"]
 WORKERS = 2
-
-
-def _load() -> str:
-    one, five, fifteen = os.getloadavg()
-    return (
-        f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} (1/5/15 min), {os.cpu_count()} cores"
-    )
 
 
 def _timed_sweep(
@@ -101,32 +93,22 @@ def _closed_form_rates(plan: Any) -> tuple[float, float]:
 
     n = plan.size
     # Rebuild the kernel's inputs from the plan's points (as plan_sweep does), then time it.
-    K = np.empty((3, n, 3, 3))
-    scal = np.empty((n, 8))
-    for i in range(n):
-        spec = sweep.point_spec(plan, i)
-        K[0, i], K[1, i], K[2, i] = spec.gains.as_float()
-        scal[i] = (
-            float(spec.robot.a),
-            max(float(spec.robot.d1), float(spec.robot.d3)),
-            *sweep._reference_inputs(spec),
-        )
+    small = sweep.closed_form_inputs(((sweep.point_spec(plan, i), i) for i in range(n)), n)
 
     def inputs(reps: int) -> Any:
         return sweep.ClosedFormInputs(
-            K1=np.tile(K[0], (reps, 1, 1)),
-            K2=np.tile(K[1], (reps, 1, 1)),
-            R=np.tile(K[2], (reps, 1, 1)),
-            a=np.tile(scal[:, 0], reps),
-            d_max=np.tile(scal[:, 1], reps),
-            speed_norm=np.tile(scal[:, 2], reps),
-            planar_speed=np.tile(scal[:, 3], reps),
-            e1_norm=np.tile(scal[:, 4], reps),
-            circle_speed=np.tile(scal[:, 5], reps),
-            line_velocity=np.tile(scal[:, 6:8], (reps, 1)),
+            K1=np.tile(small.K1, (reps, 1, 1)),
+            K2=np.tile(small.K2, (reps, 1, 1)),
+            R=np.tile(small.R, (reps, 1, 1)),
+            a=np.tile(small.a, reps),
+            d_max=np.tile(small.d_max, reps),
+            speed_norm=np.tile(small.speed_norm, reps),
+            planar_speed=np.tile(small.planar_speed, reps),
+            e1_norm=np.tile(small.e1_norm, reps),
+            circle_speed=np.tile(small.circle_speed, reps),
+            line_velocity=np.tile(small.line_velocity, (reps, 1)),
         )
 
-    small = inputs(1)
     reps = 200
     t0 = time.perf_counter()
     for _ in range(reps):
@@ -171,7 +153,7 @@ def main() -> None:
     out: Path = args.out
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
-    print(f"machine before: {_load()}")
+    print(f"machine before: {sweep._load_note()}")
 
     t0 = time.perf_counter()
     plan = sweep.plan_sweep(EXAMPLE, AXES)
@@ -197,7 +179,7 @@ def main() -> None:
     v_cpu = statistics.mean(r["cpu_seconds"] for r in vrows)
     exact = sum(1 for r in vrows if r["verdict"] == "certified")
     v2 = sum(1 for r in vrows if r["closed_form_corrected_status"] == "certified")
-    load_after_verdict = _load()
+    load_after_verdict = sweep._load_note()
 
     sample = _instrumented_sample(60)
 
@@ -265,7 +247,7 @@ def main() -> None:
         ("closed forms only (300 points)", f"{cf_small:,.0f} points/s"),
         ("closed forms only (10^6 points)", f"{cf_big:,.0f} points/s"),
         ("machine after the verdict run", load_after_verdict),
-        ("machine at the end", _load()),
+        ("machine at the end", sweep._load_note()),
     ]
     width = max(len(k) for k, _ in rows)
     print()

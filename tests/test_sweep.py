@@ -259,14 +259,12 @@ def test_pointwise_closed_form_is_tight_at_the_audit_bound(tmp_path: Path) -> No
     assert list(plan.closed_forms["pointwise_holds"]) == [1.0, 0.0]
 
 
-def test_closed_form_kernel_is_vectorised() -> None:
-    """10⁵ points in one call, no per-point Python loop (bench/bench_sweep.py measures it)."""
-    n = 100_000
+def _random_inputs(n: int) -> sweep.ClosedFormInputs:
     rng = np.random.default_rng(0)
     diag = np.zeros((n, 3, 3))
     idx = np.arange(3)
     diag[:, idx, idx] = rng.uniform(10, 400, (n, 3))
-    x = sweep.ClosedFormInputs(
+    return sweep.ClosedFormInputs(
         K1=diag,
         K2=diag * 0.5,
         R=diag * 0.25,
@@ -278,10 +276,34 @@ def test_closed_form_kernel_is_vectorised() -> None:
         circle_speed=rng.uniform(0, 2, n),
         line_velocity=np.full((n, 2), np.nan),
     )
-    t0 = time.perf_counter()
-    cf = sweep.closed_form_columns(x)
-    assert time.perf_counter() - t0 < 5.0
-    assert all(v.shape == (n,) for v in cf.values())
+
+
+def test_closed_form_kernel_is_vectorised() -> None:
+    """No per-point Python work: the kernel makes exactly as many function calls (Python and C,
+    counted by a profile hook) for 10⁵ points as for 10, so a loop over points (calling a scalar
+    closed form, eigvalsh or sqrt per point) fails here, on any machine; bench/bench_sweep.py
+    measures the speed."""
+    calls = 0
+
+    def count(frame: Any, event: str, arg: Any) -> None:
+        nonlocal calls
+        if event in ("call", "c_call"):
+            calls += 1
+
+    sweep.closed_form_columns(_random_inputs(10))  # first call: lazy imports and caches
+    counts = []
+    for n in (10, 100_000):
+        x = _random_inputs(n)
+        calls = 0
+        previous = sys.getprofile()
+        sys.setprofile(count)
+        try:
+            cf = sweep.closed_form_columns(x)
+        finally:
+            sys.setprofile(previous)
+        counts.append(calls)
+        assert all(v.shape == (n,) for v in cf.values())
+    assert counts[0] == counts[1] > 0, counts
 
 
 # ---- the linearised rate ----------------------------------------------------------------
@@ -294,6 +316,8 @@ def test_block_triangular_rate_equals_floquet(w: str) -> None:
     rate, err, method = sweep.linearised_rate_fast(spec)
     assert method == "block_eigenvalues" and err is not None and err < 1e-12
     floquet = linearised.decay_rate(spec)
+    # The Floquet rate integrates the monodromy at rtol 1e-10 and the block rate is exact: 1e-8
+    # (the rtol of check's looser error-estimate run) leaves room for the integration error.
     assert rate == pytest.approx(floquet, rel=1e-8)
 
 
@@ -335,8 +359,10 @@ _COMPARED = {
 
 
 def test_ten_random_points_equal_check(line_full: tuple[sweep.SweepPlan, Path]) -> None:
-    """Must show: 10 random points of a --metric full sweep against ``pipeline.check`` of the same
-    point (the same analyses): same verdict, exit code and numbers."""
+    """The column mapping of --metric full: its rows are ``pipeline.check`` of each point (the
+    same analyses), so this tests that each row column holds the check JSON key it names (and
+    that the point's spec is the one a worker built), on 10 random points; not an independent
+    check of the numbers."""
     plan, out = line_full
     rows = {r["point"]: r for r in _rows(out)}
     verdicts = {r["verdict"] for r in rows.values()}
@@ -380,9 +406,13 @@ def test_verdict_metric_is_consistent_with_check(
             assert required - f["lmi_local_decay_rate"] <= f["linearised_decay_rate"] / 1024
             assert r["lmi_status"] == "certified"
         if r["lmi_status"] == "certified":
+            # The proof claims α rounded down to a multiple of 2⁻⁴⁰ (exact.dyadic_floor): below
+            # by at most 9.1e-13, i.e. < 1e-6 relative for α ≥ the rate floor 1e-6.
             assert r["lmi_decay_rate"] == pytest.approx(
                 max(r["requirements.min_decay_rate"], 1e-6), rel=1e-6
             )
+        # Both are the exact eigenvalues of the line's constant matrix (error estimate ~1e-15),
+        # computed in different processes: 1e-9 allows round-off, not a different method.
         assert r["linearised_decay_rate"] == pytest.approx(f["linearised_decay_rate"], rel=1e-9)
         assert r["solves"] == (0 if r["verdict"] == "refuted" else 1)
 

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from omnicert import __version__
-from omnicert.errors import InputError, OmnicertError
+from omnicert.errors import InputError
 
 __all__ = ["main"]
 
@@ -231,7 +231,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
     if args.certificate:
         _write_certificate(result, args.certificate, document)
     full = document
-    if args.report or args.figure_data:
+    # Figure data costs a Floquet run and LMI solves per speed factor: only for a consumer.
+    if args.report or (args.figure_data and args.output):
         from omnicert.pipeline import figure_data
 
         full = dict(document)
@@ -397,7 +398,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
-    except (OmnicertError, Exception) as exc:
+    except Exception as exc:
         if os.environ.get("OMNICERT_DEBUG"):
             traceback.print_exc()
         summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]

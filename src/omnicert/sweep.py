@@ -59,7 +59,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -88,6 +88,7 @@ __all__ = [
     "SweepOutcome",
     "SweepPlan",
     "closed_form_columns",
+    "closed_form_inputs",
     "dask_executor",
     "exact_text",
     "interrupt_on_sigterm",
@@ -669,10 +670,6 @@ def closed_form_columns(x: ClosedFormInputs) -> dict[str, np.ndarray]:
     }
 
 
-#: Closed-form columns that hold booleans (1.0/0.0/NaN in :func:`closed_form_columns`).
-_BOOL_CLOSED_FORMS = ("paper_eq23_holds", "corrected_eq23_holds", "pointwise_holds")
-
-
 @dataclass(frozen=True, slots=True)
 class SweepPlan:
     """A validated sweep: the base document, its axes and the closed forms of every point.
@@ -716,17 +713,11 @@ class SweepPlan:
 
     def point_data(self, index: int) -> dict[str, Any]:
         """The plain data of point ``index``: a deep copy of the file's with the axes applied."""
-        data = copy.deepcopy(dict(self.data))
-        for axis, value in zip(self.axes, self.coordinates(index), strict=True):
-            apply_axis(data, axis, value)
-        return data
+        return _point_data(self.data, self.axes, self.coordinates(index))
 
     def label(self, index: int) -> str:
         """``gains.K2*=0.25, trajectory.angular_rate=0.1``: the point's coordinates as text."""
-        return ", ".join(
-            f"{a.path}={exact_text(v)}"
-            for a, v in zip(self.axes, self.coordinates(index), strict=True)
-        )
+        return _label(self.axes, self.coordinates(index))
 
     def identity(self) -> dict[str, Any]:
         """What makes two sweeps the same (``--resume`` refuses a folder of another sweep)."""
@@ -738,6 +729,19 @@ class SweepPlan:
             ],
             "omnicert_version": __version__,
         }
+
+
+def _point_data(
+    data: Mapping[str, Any], axes: Sequence[Axis], coordinates: Sequence[Fraction]
+) -> dict[str, Any]:
+    out = copy.deepcopy(dict(data))
+    for axis, value in zip(axes, coordinates, strict=True):
+        apply_axis(out, axis, value)
+    return out
+
+
+def _label(axes: Sequence[Axis], coordinates: Sequence[Fraction]) -> str:
+    return ", ".join(f"{a.path}={exact_text(v)}" for a, v in zip(axes, coordinates, strict=True))
 
 
 def point_spec(plan: SweepPlan, index: int) -> Spec:
@@ -756,6 +760,44 @@ def _reference_inputs(spec: Spec) -> tuple[float, float, float, float, float, fl
     rho_c = float(circle[0]) if circle is not None and constant is None else nan
     vx, vy = (float(constant[0]), float(constant[1])) if constant is not None else (nan, nan)
     return ref.sup_speed_norm, ref.sup_planar_speed, spec.initial_position_error_norm, rho_c, vx, vy
+
+
+def closed_form_inputs(points: Iterable[tuple[Spec, Hashable]], size: int) -> ClosedFormInputs:
+    """The inputs of :func:`closed_form_columns` for ``size`` points, read from their specs.
+
+    Parameters
+    ----------
+    points
+        ``(spec, key)`` for each point, in point order; points with equal keys must have equal
+        references and initial states: their n*, ρ*, ‖e1(0)‖, circle ρ and constant velocity
+        are computed once per key (a key per point computes them every time).
+    size
+        The number of points.
+    """
+    K = np.empty((3, size, 3, 3))
+    scal = np.empty((size, 8))
+    cache: dict[Hashable, tuple[float, ...]] = {}
+    for i, (spec, key) in enumerate(points):
+        K[0, i], K[1, i], K[2, i] = spec.gains.as_float()
+        if key not in cache:
+            cache[key] = _reference_inputs(spec)
+        scal[i] = (
+            float(spec.robot.a),
+            max(float(spec.robot.d1), float(spec.robot.d3)),
+            *cache[key],
+        )
+    return ClosedFormInputs(
+        K1=K[0],
+        K2=K[1],
+        R=K[2],
+        a=scal[:, 0],
+        d_max=scal[:, 1],
+        speed_norm=scal[:, 2],
+        planar_speed=scal[:, 3],
+        e1_norm=scal[:, 4],
+        circle_speed=scal[:, 5],
+        line_velocity=scal[:, 6:8],
+    )
 
 
 def plan_sweep(
@@ -808,58 +850,35 @@ def plan_sweep(
         raise _vary_error(
             ", ".join(a.path for a in axes), f"the grid has {size} points", f"at most {MAX_POINTS}"
         )
-    plan = SweepPlan(file, sha256, str(base_dir), data, tuple(axes), metric, {})
-    K = np.empty((3, size, 3, 3))
-    scal = np.empty((size, 8))
-    cache: dict[str, tuple[float, ...]] = {}
-    for i in range(size):
-        point = plan.point_data(i)
-        try:
-            spec = spec_from_data(
-                point, file=file, sha256=sha256, base_dir=base_dir, positions=positions
+
+    def validated() -> Iterator[tuple[Spec, str]]:
+        # Row-major over the axes, as SweepPlan.coordinates: the last axis varies fastest.
+        grid = itertools.product(*(a.values for a in axes))
+        for i, coordinates in enumerate(grid):
+            point = _point_data(data, axes, coordinates)
+            try:
+                spec = spec_from_data(
+                    point, file=file, sha256=sha256, base_dir=base_dir, positions=positions
+                )
+            except InputError as exc:
+                raise InputError(
+                    exc.file,
+                    exc.line,
+                    exc.column,
+                    exc.field,
+                    f"{exc.message} at sweep point {i} ({_label(axes, coordinates)})",
+                    exc.allowed,
+                ) from None
+            key = json.dumps(
+                [point.get("robot"), point.get("trajectory"), point.get("initial_state")],
+                sort_keys=True,
+                default=str,
             )
-        except InputError as exc:
-            raise InputError(
-                exc.file,
-                exc.line,
-                exc.column,
-                exc.field,
-                f"{exc.message} at sweep point {i} ({plan.label(i)})",
-                exc.allowed,
-            ) from None
-        K[0, i], K[1, i], K[2, i] = spec.gains.as_float()
-        key = json.dumps(
-            [point.get("robot"), point.get("trajectory"), point.get("initial_state")],
-            sort_keys=True,
-            default=str,
-        )
-        if key not in cache:
-            cache[key] = _reference_inputs(spec)
-        n_star, rho, e1, rho_c, vx, vy = cache[key]
-        scal[i] = (
-            float(spec.robot.a),
-            max(float(spec.robot.d1), float(spec.robot.d3)),
-            n_star,
-            rho,
-            e1,
-            rho_c,
-            vx,
-            vy,
-        )
-        if progress is not None and (i % 256 == 255 or i == size - 1):
-            progress(i + 1, size)
-    inputs = ClosedFormInputs(
-        K1=K[0],
-        K2=K[1],
-        R=K[2],
-        a=scal[:, 0],
-        d_max=scal[:, 1],
-        speed_norm=scal[:, 2],
-        planar_speed=scal[:, 3],
-        e1_norm=scal[:, 4],
-        circle_speed=scal[:, 5],
-        line_velocity=scal[:, 6:8],
-    )
+            yield spec, key
+            if progress is not None and (i % 256 == 255 or i == size - 1):
+                progress(i + 1, size)
+
+    inputs = closed_form_inputs(validated(), size)
     return SweepPlan(
         file, sha256, str(base_dir), data, tuple(axes), metric, closed_form_columns(inputs)
     )
@@ -958,7 +977,7 @@ def _linearised_result(spec: Spec) -> Any:
 def _evaluate_verdict(spec: Spec, pointwise_hint: bool | None) -> dict[str, Any]:
     """The verdict metric of one point (module docstring); returns the row's result columns."""
     from omnicert.analyses import lmi
-    from omnicert.analyses.base import AnalysisResult, Status
+    from omnicert.analyses.base import AnalysisResult, Status, skipped
     from omnicert.analyses.closed_form import analyse_corrected
     from omnicert.verdict import decide
 
@@ -973,8 +992,8 @@ def _evaluate_verdict(spec: Spec, pointwise_hint: bool | None) -> dict[str, Any]
     results = [lin]
     if lin.status is Status.REFUTED:
         why = "not run: the linearised check refutes the point"
-        results.append(AnalysisResult("lmi", True, Status.SKIPPED, why, "", {}))
-        results.append(AnalysisResult("closed_form_corrected", True, Status.SKIPPED, why, "", {}))
+        results.append(skipped("lmi", True, why, ()))
+        results.append(skipped("closed_form_corrected", True, why, ()))
     else:
         t0 = time.perf_counter()
         try:
@@ -998,16 +1017,7 @@ def _evaluate_verdict(spec: Spec, pointwise_hint: bool | None) -> dict[str, Any]
             reason = f"no certificate at the required rate from one solve: {cert}"
         results.append(AnalysisResult("lmi", True, status, reason, "", rec))
         if status is Status.CERTIFIED:
-            results.append(
-                AnalysisResult(
-                    "closed_form_corrected",
-                    True,
-                    Status.SKIPPED,
-                    "not run: the LMI certifies",
-                    "",
-                    {},
-                )
-            )
+            results.append(skipped("closed_form_corrected", True, "not run: the LMI certifies", ()))
         elif pointwise_hint is False:
             results.append(
                 AnalysisResult(
@@ -1112,8 +1122,10 @@ def _finish_row(row: dict[str, Any], metric: str) -> dict[str, Any]:
     ]
     row["speed_margin"] = max(margins) if margins else None
     lin = row.get("linearised_decay_rate")
-    ratio_ok = metric == "full" and best is not None and lin is not None and lin > 0
-    row["rate_ratio"] = best / float(lin) if ratio_ok and best is not None and lin else None
+    if metric == "full" and best is not None and lin is not None and lin > 0:
+        row["rate_ratio"] = best / float(lin)
+    else:
+        row["rate_ratio"] = None
     return row
 
 

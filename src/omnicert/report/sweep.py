@@ -263,6 +263,11 @@ def map_figure(
     scale; on verdict maps, the boundaries where the closed-form tests stop holding.  Call
     within :func:`_rc` for the report's style.
     """
+    return _map_figure(_Grid.of(meta, rows), x, y, column)
+
+
+def _map_figure(grid: _Grid, x: int, y: int, column: str) -> Figure:
+    """:func:`map_figure` on a grid already built (the report builds it once for every map)."""
     import numpy as np
     from matplotlib.collections import LineCollection
     from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize
@@ -270,7 +275,6 @@ def map_figure(
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    grid = _Grid.of(meta, rows)
     quantity = next(q for q in QUANTITIES if q.column == column)
     panels, total = _panels(grid, x, y)
     ncols = min(4, len(panels))
@@ -281,13 +285,14 @@ def map_figure(
     axs = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
     xe, ye = _edges(grid.values[x], grid.log[x]), _edges(grid.values[y], grid.log[y])
     verdict = column == "verdict"
+    arrays = [grid.array(column, x, y, f) for f in panels]
     if verdict:
         codes = {name: float(i) for i, (name, _, _) in enumerate(VERDICT_STYLE)}
         cmap = ListedColormap([c for _, c, _ in VERDICT_STYLE])
         norm: Any = BoundaryNorm(np.arange(len(VERDICT_STYLE) + 1) - 0.5, cmap.N)
     else:
         cmap = _colormap()
-        finite = [v for f in panels for v in _finite(grid.array(column, x, y, f))]
+        finite = [v for values in arrays for v in _finite(values)]
         positive = [v for v in finite if v > 0]
         if quantity.log and positive:
             norm = LogNorm(vmin=min(positive), vmax=max(max(positive), min(positive) * 1.0001))
@@ -299,9 +304,8 @@ def map_figure(
     # White cell edges only where cells are large enough to read them (> 8 pt).
     cell_pt = 72.0 * 0.8 * min(width / ncols / len(xe), panel_h / len(ye))
     edge = 0.3 if cell_pt > 8.0 else 0.0
-    for n, fixed in enumerate(panels):
+    for n, (fixed, values) in enumerate(zip(panels, arrays, strict=True)):
         ax = axs[n // ncols][n % ncols]
-        values = grid.array(column, x, y, fixed)
         if verdict:
             z = np.array(
                 [
@@ -449,12 +453,11 @@ def _colormap() -> Any:
     return colormaps["viridis"]
 
 
-def _line_figure(meta: Mapping[str, Any], rows: Sequence[Mapping[str, Any]], column: str) -> Figure:
+def _line_figure(grid: _Grid, column: str) -> Figure:
     """One axis: the quantity against the axis (verdicts as coloured markers)."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
-    grid = _Grid.of(meta, rows)
     quantity = next(q for q in QUANTITIES if q.column == column)
     xs = grid.values[0]
     ys = [grid.index.get((i,), {}).get(column) for i in range(len(xs))]
@@ -495,7 +498,7 @@ def _line_figure(meta: Mapping[str, Any], rows: Sequence[Mapping[str, Any]], col
     return fig
 
 
-def _caption(meta: Mapping[str, Any], quantity: Quantity) -> str:
+def _caption(quantity: Quantity) -> str:
     if quantity.column == "verdict":
         return (
             "Each cell is one point of the grid.  Lines mark where the closed-form tests stop "
@@ -532,6 +535,8 @@ def render_sweep_figures(
 
     axes = meta["axes"]
     full = meta.get("metric") == "full"
+    # Every map reads the same grid: index the rows (and parse the axis values) once.
+    grid = _Grid.of(meta, rows)
     sections = []
     with matplotlib.rc_context(cast(Any, dict(_RC))):
         if len(axes) == 1:
@@ -549,8 +554,8 @@ def render_sweep_figures(
                     SweepFigure(
                         key,
                         q.title,
-                        _caption(meta, q),
-                        svg_of(_line_figure(meta, rows, q.column), key),
+                        _caption(q),
+                        svg_of(_line_figure(grid, q.column), key),
                         None,
                     )
                 )
@@ -564,8 +569,8 @@ def render_sweep_figures(
                 if q.full_only and not full:
                     figs.append(SweepFigure(key, q.title, "", None, _full_only_note()))
                     continue
-                fig = map_figure(meta, rows, x, y, q.column)
-                figs.append(SweepFigure(key, q.title, _caption(meta, q), svg_of(fig, key), None))
+                fig = _map_figure(grid, x, y, q.column)
+                figs.append(SweepFigure(key, q.title, _caption(q), svg_of(fig, key), None))
             title = f"{axes[x]['path']} × {axes[y]['path']}"
             sections.append(_Section(title, n == 0, tuple(figs)))
     return sections
