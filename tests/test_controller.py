@@ -98,7 +98,8 @@ def test_peak_torque_at_t0_is_8_08_on_wheel_3(paper_spec):
         paper_spec.robot, paper_spec.gains, Q0, QD0, REF_POSE0, REF_VEL0, REF_ACC0
     )
     assert int(np.argmax(np.abs(tau))) == 2
-    assert abs(tau[2]) == pytest.approx(8.08, rel=0.02)
+    # 8.08 is printed to 3 digits (hand value 8.07709…, test above): half a unit of the last.
+    assert abs(tau[2]) == pytest.approx(8.08, abs=0.005)
 
 
 def test_coriolis_correction_layout_and_annihilates_the_reference_velocity():

@@ -102,10 +102,15 @@ def test_example_initial_error_enclosure_is_rigorous_and_tight(paper_spec):
         assert lo <= hi
         assert float(lo) <= x + 1e-15 and x - 1e-15 <= float(hi)
         assert hi - lo < F(1, 10**20)
-    # The heading error encloses the true 1.5 − π/2: π's enclosure must straddle the float.
+    # The heading error encloses the true 1.5 − π/2.  π to 50 digits brackets it within 5e-51,
+    # far below the float's gap (π − float(π) ≈ 1.2e-16): with no slack, the enclosure must meet
+    # the bracket, and must exclude the value built on float(π) (6e-17 away, width < 1e-20).
+    pi_lo = F(314159265358979323846264338327950288419716939937510, 10**50)
+    pi_hi = pi_lo + F(1, 10**50)
     lo, hi = boxes[2]
-    assert lo < F(3, 2) - F(math.pi) / 2 + F(1, 10**12)
-    assert hi > F(3, 2) - F(314159265358979, 10**14) / 2 - F(1, 10**12)
+    assert lo < F(3, 2) - pi_lo / 2
+    assert hi > F(3, 2) - pi_hi / 2
+    assert not lo <= F(3, 2) - F(math.pi) / 2 <= hi
 
 
 def test_no_initial_state():

@@ -67,9 +67,17 @@ def test_table1_parameters_are_exact_rationals_of_the_decimals():
     assert TABLE1.d3 == ip + 2 * a * L * L
     # Audit: d3 = 37.822 + I_p.
     assert float(TABLE1.d3 - ip) == pytest.approx(37.822, abs=5e-4)
-    assert TABLE1.inertia_exact == ((TABLE1.d1, 0, 0), (0, TABLE1.d1, 0), (0, 0, TABLE1.d3))
+    # D = diag(d1, d1, d3) by hand from Table 1's raw decimals, d3 in the paper's printed form
+    # I_p + 3 I_r L²/r² (not the 2aL² form above), and against the audit's printed numbers.
+    d1_hand = m + 3 * iphi / (2 * r * r)
+    d3_hand = ip + 3 * iphi * L * L / (r * r)
+    assert TABLE1.inertia_exact == ((d1_hand, 0, 0), (0, d1_hand, 0), (0, 0, d3_hand))
     np.testing.assert_allclose(
-        TABLE1.inertia, np.diag([float(TABLE1.d1), float(TABLE1.d1), float(TABLE1.d3)]), rtol=0
+        TABLE1.inertia, np.diag([float(d1_hand), float(d1_hand), float(d3_hand)]), rtol=0
+    )
+    # Audit Task 1 "Numbers": d1 = 546.351 kg, d3 = 37.992 kg m² (half a unit of the last digit).
+    np.testing.assert_allclose(
+        np.diag(TABLE1.inertia), [546.351, 546.351, 37.992], rtol=0, atol=5e-4
     )
 
 

@@ -334,7 +334,13 @@ def test_waypoints_rigorous_sup_bounds(cubic_waypoints):
     # A rigorous bound, not a wild one: the boxes cost a little on the corners.
     assert n <= np.linalg.norm(v, axis=1).max() * 1.02
     assert y <= 2.772 * 1.02
-    assert ref.sup_speed_norm == pytest.approx(n, rel=1e-15)
+    # The properties against the hand values at t = 3.2, where all three channels peak together
+    # (each is increasing there), so the corner of the last box is attained and the bound is
+    # exact up to the float rounding of the CSV rows (~1e-15 relative; 1e-12 leaves room).
+    n_hand = math.sqrt(28.72**2 + 3.2**2 + 2.772**2)  # 29.0303700286…
+    assert ref.sup_speed_norm == pytest.approx(n_hand, rel=1e-12)
+    assert ref.sup_planar_speed == pytest.approx(math.hypot(28.72, 3.2), rel=1e-12)
+    assert ref.sup_yaw_rate == pytest.approx(2.772, rel=1e-12)
 
 
 def test_waypoints_support_upper_bounds_the_samples(cubic_waypoints):
@@ -409,10 +415,20 @@ def test_velocity_box_contains_the_samples(ref):
     lo, hi = F(1), F(3, 2)
     box = ref.velocity_box(lo, hi)
     t = np.linspace(1.0, 1.5, 2001)
-    v = ref.sample(t).velocity
+    s = ref.sample(t)
+    v = s.velocity
+    # Tightness: the default box is the mean-value form on 4 pieces of h = 1/8 s, so each side
+    # overshoots the true range by at most (h/2)·sup|ẍ2*| on the piece; h·max|sampled ẍ2*|
+    # allows a factor 2 for the interval overestimate of ẍ2*([t]).  A box of ±∞ (or the
+    # whole-period range) fails this.
+    h = 1 / 8
     for i in range(3):
-        assert float(box[i][0]) <= v[:, i].min() + 1e-15
-        assert float(box[i][1]) >= v[:, i].max() - 1e-15
+        lo, hi = float(box[i][0]), float(box[i][1])
+        assert lo <= v[:, i].min() + 1e-15
+        assert hi >= v[:, i].max() - 1e-15
+        slack = h * np.abs(s.acceleration[:, i]).max() + 1e-12
+        assert lo >= v[:, i].min() - slack
+        assert hi <= v[:, i].max() + slack
 
 
 @pytest.mark.parametrize(

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.interpolate import CubicSpline
+from scipy.linalg import expm
 
 from omnicert.analyses.base import AnalysisResult, Status
 from omnicert.analyses.linearised import (
@@ -183,9 +185,23 @@ def test_paper_case_record(paper_result):
     assert rec["decay_rate"] == pytest.approx(0.20700, rel=1e-4)
     assert 0.0 <= rec["error_estimate"] < 1e-9
     assert len(rec["multipliers"]) == 6
-    # The largest multiplier is exp(−αT).
-    top = max(math.hypot(*m) for m in rec["multipliers"])
-    assert top == pytest.approx(math.exp(-rec["decay_rate"] * 4 * math.pi), rel=1e-9)
+    # Independent monodromy: A(t) is block triangular with constant diagonal blocks on this
+    # circle (see the test above), so the multipliers are the eigenvalues of scipy's
+    # expm(A_block·T) of the hand-built blocks, and max ln|μ|/T = max Re λ(blocks).
+    period = 4 * math.pi
+    A = a_hand(circle_velocity(0.0, 0.5, 0.5), *T1_GAINS)
+    xy, ph = [0, 1, 3, 4], [2, 5]
+    blocks = [A[np.ix_(b, b)] for b in (xy, ph)]
+    mu_hand = np.concatenate([np.linalg.eigvals(expm(B * period)) for B in blocks])
+    mu_rec = np.array([complex(*m) for m in rec["multipliers"]])
+    for mu in mu_hand:  # each hand multiplier is one of the recorded ones (rtol as above)
+        assert np.abs(mu_rec - mu).min() <= 1e-7 * abs(mu) + 1e-12
+    np.testing.assert_allclose(
+        np.sort(np.abs(mu_rec)), np.sort(np.abs(mu_hand)), rtol=1e-7, atol=1e-12
+    )
+    top_log = max(math.log(abs(m)) for m in mu_rec) / period
+    hand_abscissa = max(np.linalg.eigvals(B).real.max() for B in blocks)
+    assert top_log == pytest.approx(hand_abscissa, rel=1e-9)
     # Here the frozen matrices have constant blocks, so frozen-time poles give the true rate.
     assert rec["frozen_vs_true"] == "agree"
     assert rec["frozen"]["rate_min"] == pytest.approx(rec["decay_rate"], rel=1e-9)
@@ -198,10 +214,17 @@ def test_frozen_poles_damping_and_natural_frequency_by_hand(paper_result):
     poles = paper_result.data["frozen_poles"][0]
     wn_phi = math.sqrt(201 / D3)
     zeta_phi = 130 / (2 * math.sqrt(201 * D3))
-    assert np.min(np.abs(np.abs(poles) - wn_phi)) < 1e-9
+    phi_pole = poles[np.argmin(np.abs(np.abs(poles) - wn_phi))]
+    assert abs(phi_pole) == pytest.approx(wn_phi, rel=1e-9)
+    assert -phi_pole.real / abs(phi_pole) == pytest.approx(zeta_phi, rel=1e-9)
+    # The summary against the hand-built A of this circle (its poles are the same at every t):
+    # the fastest pole is the φ one, the least damped is the xy pair (ζ ≈ 0.54 < ζ_φ ≈ 0.74).
+    hand = np.linalg.eigvals(a_hand(circle_velocity(0.0, 0.5, 0.5), *T1_GAINS))
     rec = paper_result.record["frozen"]
-    assert rec["natural_frequency_max"] >= wn_phi - 1e-9
-    assert rec["min_damping_ratio"] <= zeta_phi + 1e-9
+    assert rec["natural_frequency_max"] == pytest.approx(wn_phi, rel=1e-9)
+    assert rec["natural_frequency_max"] == pytest.approx(np.abs(hand).max(), rel=1e-9)
+    assert rec["min_damping_ratio"] == pytest.approx((-hand.real / np.abs(hand)).min(), rel=1e-9)
+    assert rec["min_damping_ratio"] < zeta_phi
     assert rec["unstable"] is False
 
 
@@ -248,7 +271,10 @@ def test_lemniscate_floquet_rate_matches_issue_6_and_an_independent_rk4(lemnisca
     result = floquet(lemniscate_spec.robot, lemniscate_spec.gains, lemniscate_spec.trajectory)
     assert result.decay_rate == pytest.approx(0.15328, rel=1e-4)
     Phi = rk4_monodromy(lambda t: gerono_velocity(t, 0.8, 0.7), period, T1_GAINS)
-    assert result.decay_rate == pytest.approx(rate_of(Phi, period), rel=1e-7)
+    # Error budget: RK4 with 4000 steps is off by ~6e-13 relative (halving the steps moves the
+    # rate by 8.5e-12, /15 for 4th order); the module integrates at rtol 1e-10, which moves
+    # ln|μ| by ~1e-10 against |ln μ| ≈ 1.4.  rel=1e-8 leaves a factor ~100 over both.
+    assert result.decay_rate == pytest.approx(rate_of(Phi, period), rel=1e-8)
 
 
 def test_lemniscate_shows_why_floquet_is_the_rate_used(lemniscate_spec):
@@ -415,9 +441,37 @@ def test_aperiodic_waypoints_use_the_rest_state_rate_and_record_the_transient(tm
     assert rec["method"] == "transition_matrix"
     # After the last row the reference holds still: the uniform rate is the standstill one.
     assert rec["decay_rate"] == pytest.approx(400 / (2 * D1), rel=1e-12)
-    assert rec["window"][0] == 0.0 and rec["window"][1] >= 4.0
-    assert rec["transient_gain"] >= 1.0
-    assert math.isfinite(rec["window_rate"])
+    # The moving window is [first row, last row] = [0, 4] s (DESIGN.md: the reference holds
+    # still after the last time), not the marker instant of the rest state after it.
+    assert rec["window"] == [0.0, 4.0]
+    # Independent transition matrix: DESIGN.md's not-a-knot spline built here with scipy, the
+    # hand-built A(t), fixed-step RK4 (40 steps per 1/16 s, ~1e-12 truncation) and ‖Φ(t, 0)‖₂
+    # at the 65 ends of 64 equal pieces, where the module samples its transient gain.
+    times = [0.0, 1.0, 2.0, 3.0, 4.0]
+    splines = [
+        CubicSpline(times, col, bc_type="not-a-knot")
+        for col in ([0, 0.5, 1.2, 1.5, 1.6], [0, 0.1, 0.5, 1.2, 2], [0, 0.2, 0.6, 1.0, 1.2])
+    ]
+
+    def velocity(t):
+        return np.array([float(sp(t, 1)) for sp in splines])
+
+    Phi, norms, sub = np.eye(6), [1.0], 40
+    for a in np.linspace(0.0, 4.0, 65)[:-1]:
+        h = (4.0 / 64) / sub
+        for k in range(sub):
+            t = a + k * h
+            A1, Am, A4 = (a_hand(velocity(x), *T1_GAINS) for x in (t, t + h / 2, t + h))
+            k1 = A1 @ Phi
+            k2 = Am @ (Phi + h / 2 * k1)
+            k3 = Am @ (Phi + h / 2 * k2)
+            k4 = A4 @ (Phi + h * k3)
+            Phi = Phi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        norms.append(np.linalg.norm(Phi, 2))
+    # rel=1e-6: the module's rtol 1e-10 and RK4's ~1e-12, with room for the sampled maximum.
+    assert rec["transient_gain"] == pytest.approx(max(norms), rel=1e-6)
+    assert rec["transient_gain"] > 1.2  # the path does excite a transient (≈ 1.25)
+    assert rec["window_rate"] == pytest.approx(-math.log(norms[-1]) / 4.0, rel=1e-6)
     assert result.status is Status.CORROBORATES
 
 

@@ -310,7 +310,9 @@ def test_torque_limit_above_the_true_peak_is_certified_with_a_bound_below_it() -
     r = lmi.analyse(make_spec(limits={"wheel_torque": Fraction(10)}))
     assert r.status is Status.CERTIFIED
     bound = r.record["certified_peak_wheel_torque"][0]
-    assert 8.07 <= bound <= 10.0
+    # Soundness: e(0) ∈ Ω, so the bound is at least the peak at t = 0, 8.0770922… N m by hand
+    # (tests/test_controller.py); 8.07709 is that value truncated, a strict lower bound.
+    assert 8.07709 <= bound <= 10.0
 
 
 def test_torque_limit_below_the_true_peak_is_never_certified() -> None:

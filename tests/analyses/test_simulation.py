@@ -90,7 +90,8 @@ def test_peak_torque_is_8_08_on_wheel_3_at_t0(paper_run):
     rec = paper_run.record
     assert rec["peak_wheel"] == 3
     assert rec["peak_time"] == pytest.approx(0.0, abs=1e-9)
-    assert rec["peak_wheel_torque"][2] == pytest.approx(8.08, rel=0.02)
+    # Issue 4 prints 8.08 N m (hand value 8.07709…, next test): half a unit of the last digit.
+    assert rec["peak_wheel_torque"][2] == pytest.approx(8.08, abs=0.005)
 
 
 def test_torque_at_t0_equals_the_law_by_hand(paper_run):
@@ -138,6 +139,9 @@ def test_robot_simulation_follows_the_audits_error_dynamics(paper_run):
     # ≤ 1.6e-11 along nonlinear simulations).
     t = paper_run.data["t"]
     ref = _rk4_error_dynamics(t)
+    # Error budget: RK4 at h ≈ 2.4 ms is within ~2e-12 (16 substeps move it by 1.7e-12); the
+    # robot run (DOP853, rtol 1e-9 on |e| ≤ 0.6) differs by ~2.4e-9.  atol=1e-7 is a factor
+    # 40 above that and 2e-7 of ‖e(0)‖, far below any modelling error.
     np.testing.assert_allclose(paper_run.data["e1"], ref[:, :3], atol=1e-7)
     np.testing.assert_allclose(paper_run.data["e2"], ref[:, 3:], atol=1e-7)
     # ISE by Simpson's rule on the independent solution.
@@ -149,12 +153,27 @@ def test_robot_simulation_follows_the_audits_error_dynamics(paper_run):
     assert paper_run.record["ise_heading"] == pytest.approx(ise_phi, rel=1e-6)
 
 
+def _rk4_norm_e1(times):
+    return np.linalg.norm(_rk4_error_dynamics(times)[:, :3], axis=1)
+
+
 def test_settling_time_is_the_last_exit_from_the_2_percent_band(paper_run):
-    t, e1 = paper_run.data["t"], paper_run.data["e1"]
-    n = np.linalg.norm(e1, axis=1)
-    outside = t[n > 0.02 * n[0]]
-    dt = t[1] - t[0]
-    assert paper_run.record["settling_time"] == pytest.approx(outside[-1], abs=dt)
+    # Independent: the hand RK4 solution, its last exit from 2% of ‖e1(0)‖ (‖e1(0)‖ by hand),
+    # located on the run's grid and then on 64 sub-steps of that grid interval, by linear
+    # interpolation (error ~(dt/64)² ≈ 1e-7 s·|n''|/|n'|).
+    t = paper_run.data["t"]
+    n = _rk4_norm_e1(t)
+    threshold = 0.02 * float(np.linalg.norm(E1_0))
+    assert n[0] == pytest.approx(np.linalg.norm(E1_0), rel=1e-15)
+    j = int(np.nonzero(n > threshold)[0][-1])
+    assert j < t.size - 1
+    fine = np.linspace(t[j], t[j + 1], 65)
+    nf = _rk4_norm_e1(np.concatenate([t[:j], fine]))[j:]
+    k = int(np.nonzero(nf > threshold)[0][-1])
+    crossing = fine[k] + (nf[k] - threshold) / (nf[k] - nf[k + 1]) * (fine[k + 1] - fine[k])
+    # Budget: the run's e1 differs from RK4 by ≤ 1e-7 (test above) and ‖e1‖ falls at ~2e-3 m/s
+    # here, so the crossing moves by ≤ 5e-5 s; abs=1e-4 s (the grid step is 1.9e-2 s).
+    assert paper_run.record["settling_time"] == pytest.approx(crossing, abs=1e-4)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -175,10 +194,15 @@ def test_computed_torque_comparison_matches_the_peak_and_reports_both_ises(paper
     assert abs(tau0[2]) == pytest.approx(target, rel=1e-6)
     ise = cmp["ise_position"], cmp["ise_heading"]
     assert ise[0]["passive"] == paper_run.record["ise_position"]
-    assert cmp["passive_better_position"] == (ise[0]["passive"] < ise[0]["computed_torque"])
-    assert cmp["passive_better_heading"] == (ise[1]["passive"] < ise[1]["computed_torque"])
-    both = cmp["passive_better_position"] and cmp["passive_better_heading"]
-    assert cmp["passive_better"] == both
+    # The verdicts from independent ISEs: the passive one by Simpson on the hand RK4 solution,
+    # the computed-torque one in closed form (next test).  Passive 0.435 vs CT 0.412 m² s in
+    # position (5% apart), 0.016 vs 0.176 rad² s in heading.
+    passive_xy, passive_phi = _rk4_passive_ise(paper_run.data["t"])
+    ct_xy, ct_phi = _ct_closed_form_ise(kp)
+    assert passive_xy > ct_xy and passive_phi < ct_phi
+    assert cmp["passive_better_position"] is False
+    assert cmp["passive_better_heading"] is True
+    assert cmp["passive_better"] is False
 
 
 def test_computed_torque_run_is_the_critically_damped_closed_form(paper_run):
@@ -191,13 +215,44 @@ def test_computed_torque_run_is_the_critically_damped_closed_form(paper_run):
     A, B = E1_0, E2_0 + w * E1_0
     closed = (A[None, :] + B[None, :] * t[:, None]) * np.exp(-w * t)[:, None]
     np.testing.assert_allclose(paper_run.data["ct_e1"], closed, atol=1e-8)
+    ise_xy, ise_phi = _ct_closed_form_ise(cmp["kp"])
+    assert cmp["ise_position"]["computed_torque"] == pytest.approx(ise_xy, rel=1e-7)
+    assert cmp["ise_heading"]["computed_torque"] == pytest.approx(ise_phi, rel=1e-7)
+
+
+def _ct_closed_form_ise(kp):
+    """(ISE_xy, ISE_φ) of e1 = (A + Bt)e^(−ωt), ω = √kp (previous test's closed form)."""
+    w = math.sqrt(kp)
+    A, B = E1_0, E2_0 + w * E1_0
 
     def ise(a, b):
         return a * a / (2 * w) + 2 * a * b / (2 * w) ** 2 + 2 * b * b / (2 * w) ** 3
 
-    ise_xy = ise(A[0], B[0]) + ise(A[1], B[1])
-    assert cmp["ise_position"]["computed_torque"] == pytest.approx(ise_xy, rel=1e-7)
-    assert cmp["ise_heading"]["computed_torque"] == pytest.approx(ise(A[2], B[2]), rel=1e-7)
+    return ise(A[0], B[0]) + ise(A[1], B[1]), ise(A[2], B[2])
+
+
+def _rk4_passive_ise(t):
+    """(ISE_xy, ISE_φ) of the passive run by Simpson's rule on the hand RK4 solution."""
+    from scipy.integrate import simpson
+
+    ref = _rk4_error_dynamics(t)
+    return simpson(ref[:, 0] ** 2 + ref[:, 1] ** 2, x=t), simpson(ref[:, 2] ** 2, x=t)
+
+
+def _hand_matched_kp():
+    """kp for which the classical law's |τ3(0)| equals the passive peak, both by hand.
+
+    Both peaks are at t = 0 on wheel 3 (tests above).  τ3(0) = c2 s² + c1 s + c0 with s = √kp
+    (from f = D(q̈_d − s² e1 − 2s e2)); the positive root of τ3 = 8.07709… is s ≈ 0.8162.
+    """
+    f = D_HAND @ REF_ACC0 + np.array([A_HAND * 0.5 * 0.25, 0.0, 0.0]) - KP_29 @ E1_0 - KD_29 @ E2_0
+    peak = abs(np.linalg.solve(b_hand(1.5), f)[2])
+    row = np.linalg.solve(b_hand(1.5).T, np.eye(3)[2]) @ D_HAND  # row 3 of B⁻¹D
+    c0, c1, c2 = row @ REF_ACC0, -2 * row @ E2_0, -row @ E1_0
+    roots = np.roots([c2, c1, c0 - peak])
+    s = roots[(roots.real > 0) & (abs(roots.imag) < 1e-12)].real
+    assert s.size == 1
+    return float(s[0]) ** 2
 
 
 def test_comparison_is_data_in_the_json(paper_spec):
@@ -207,6 +262,14 @@ def test_comparison_is_data_in_the_json(paper_spec):
     for key in ("kp", "ise_position", "ise_heading", "passive_better"):
         assert key in cmp
     assert isinstance(cmp["passive_better"], bool)
+    # The values survive the JSON: kp solved by hand (the peak match is to 1e-7 relative, so
+    # kp to ~1e-6), the closed-form CT ISE, and the verdict of the ISEs (previous tests).
+    kp = _hand_matched_kp()
+    assert cmp["kp"] == pytest.approx(kp, rel=1e-5)
+    ct_xy, ct_phi = _ct_closed_form_ise(cmp["kp"])
+    assert cmp["ise_position"]["computed_torque"] == pytest.approx(ct_xy, rel=1e-7)
+    assert cmp["ise_heading"]["computed_torque"] == pytest.approx(ct_phi, rel=1e-7)
+    assert cmp["passive_better"] is False
 
 
 # ---------------------------------------------------------------------------------------------
