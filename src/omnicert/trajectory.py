@@ -17,6 +17,7 @@ Time scaling: running a reference k times faster maps x2* to k·x2*(k t) (DESIGN
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import math
 from abc import ABC, abstractmethod
@@ -1012,10 +1013,9 @@ class Waypoints(Reference):
         return f"{shape}waypoint spline {self.source} ({len(self.times)} rows)"
 
     def _segment_of(self, t: Fraction) -> _Segment:
-        for seg in self._segments:
-            if t <= seg.t1:
-                return seg
-        return self._segments[-1]
+        """The first segment whose end is ≥ t (the last one beyond the end): a bisection."""
+        j = bisect.bisect_left(self.times, t, 1, len(self.times))
+        return self._segments[min(j, len(self._segments)) - 1]
 
     def _ball_from_poly(self, t: arb, derivative: int) -> Ball3:
         lo, hi = arb_bounds(t)
@@ -1047,7 +1047,11 @@ class Waypoints(Reference):
 
     def _poly_box(self, lo: Fraction, hi: Fraction, derivative: int) -> Box3:
         ranges: list[list[Fraction]] = [[], [], []]
-        for seg in self._segments:
+        # Only the segments meeting [lo, hi], found by bisection on the (sorted) row times:
+        # segment i spans [times[i], times[i + 1]].  (Fraction-float comparisons are exact.)
+        first = bisect.bisect_left(self.times, lo, 1, len(self.times)) - 1
+        last = min(bisect.bisect_right(self.times, hi), len(self._segments))
+        for seg in self._segments[first:last]:
             a, b = max(lo, seg.t0), min(hi, seg.t1)
             if a > b:
                 continue
