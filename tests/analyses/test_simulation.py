@@ -384,6 +384,15 @@ def test_integration_failure_is_a_result_not_an_exception(paper_spec, monkeypatc
     assert "integration" in result.reason
 
 
+def test_work_budget_is_no_conclusion_not_a_refutation(paper_spec, monkeypatch):
+    # The paper's case converges (tests above); a run cut short by the tool's own work budget
+    # says nothing about the gains, so it must not refute them.
+    monkeypatch.setattr(sim, "_MAX_EVALUATIONS", 50)
+    result = analyse(paper_spec, {"linearised_decay_rate": ALPHA_PAPER})
+    assert result.status is Status.FAILED
+    assert "work budget" in result.reason and "50 right-hand-side evaluations" in result.reason
+
+
 # ---------------------------------------------------------------------------------------------
 # Without an initial state; horizon rule
 # ---------------------------------------------------------------------------------------------

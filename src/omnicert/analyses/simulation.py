@@ -119,8 +119,9 @@ _SERIES_POINTS = 2001
 #: Warning categories that say nothing about the numbers (library deprecations): ignored; any
 #: other warning during an integration makes the run a failure (DESIGN.md, "Solver noise").
 _NOT_NUMERICAL = (DeprecationWarning, PendingDeprecationWarning, FutureWarning)
-#: Right-hand-side evaluations after which a run is abandoned as an integration failure
-#: (about 100 s of work; a 300 s horizon of the paper's case needs about 3·10⁴).
+#: Right-hand-side evaluations after which a run is abandoned (about 100 s of work; a 300 s
+#: horizon of the paper's case needs about 3·10⁴).  A limit of this tool, not an integration
+#: failure: the analysis then fails with no conclusion, it does not refute.
 _MAX_EVALUATIONS = 1_000_000
 #: Relative tolerance of the peak-torque match of the computed-torque comparison (brentq's; the
 #: reported run, at the full tolerance, matches to about the search runs' accuracy, 1e-6).
@@ -199,6 +200,9 @@ class Run:
         The integrator's message, or the exception's text.
     diverged
         Whether the blow-up event ended the run.
+    exhausted
+        Whether the run was abandoned at its work budget (``_MAX_EVALUATIONS``): a limit of
+        this tool, not a failure of the integration, so it proves nothing either way.
     t_end
         Requested end time [s].
     reference
@@ -216,6 +220,7 @@ class Run:
     t_end: float
     reference: Reference
     law: TorqueLaw
+    exhausted: bool = False
 
     def states(self, times: FloatArray) -> FloatArray:
         """State at ``times`` (within the run) from the dense output, shape (8, n)."""
@@ -238,6 +243,10 @@ class Run:
 
 class _AbortError(Exception):
     """Raised inside the right-hand side to stop a hopeless integration."""
+
+
+class _BudgetError(_AbortError):
+    """Raised inside the right-hand side when the run has spent its work budget."""
 
 
 def simulate(
@@ -288,7 +297,7 @@ def simulate(
         nonlocal evaluations
         evaluations += 1
         if evaluations > _MAX_EVALUATIONS:
-            raise _AbortError(f"more than {_MAX_EVALUATIONS} right-hand-side evaluations")
+            raise _BudgetError(f"more than {_MAX_EVALUATIONS} right-hand-side evaluations")
         ref = reference.sample(np.array([t]))
         q, qd = y[:3], y[3:6]
         pose = ref.pose[0]
@@ -338,11 +347,12 @@ def simulate(
             empty,
             None,
             False,
-            f"{type(exc).__name__}: {exc}",
+            str(exc) if isinstance(exc, _BudgetError) else f"{type(exc).__name__}: {exc}",
             False,
             t0 + duration,
             reference,
             law,
+            isinstance(exc, _BudgetError),
         )
     diverged = sol.status == 1
     finite = bool(np.all(np.isfinite(sol.y)))
@@ -791,6 +801,18 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
         "start_on_reference": on_reference,
     }
 
+    if not run.success and run.exhausted:
+        return AnalysisResult(
+            name="simulation",
+            sound=False,
+            status=Status.FAILED,
+            reason=(
+                f"the simulation of model (4) under (29) was abandoned at its work budget "
+                f"({run.message} over the {duration:.6g} s horizon): no conclusion"
+            ),
+            margin="work budget spent",
+            record=_failed_record({**base, "converged": False, "diverged": False}),
+        )
     if not run.success:
         return AnalysisResult(
             name="simulation",
