@@ -116,8 +116,44 @@ def coriolis_correction(a: float, vel_ref: npt.ArrayLike) -> FloatArray:
     return out
 
 
+def _feedforward_force(
+    inertia: FloatArray, a: float, vel_ref: FloatArray, acc_ref: FloatArray
+) -> FloatArray:
+    """D q̈_d + C(q̇_d)q̇_d: the generalised force that keeps model (4) on the reference."""
+    return inertia * acc_ref + _matvec(coriolis(a, vel_ref), vel_ref)
+
+
+class _WheelTorques:
+    """τ = B⁻¹(φ)·force of a law with ``robot`` and ``force`` (eq. (4): D q̈ + C q̇ = B τ)."""
+
+    __slots__ = ()
+    robot: RobotParameters
+
+    def force(
+        self,
+        q: FloatArray,
+        qdot: FloatArray,
+        pose_ref: FloatArray,
+        vel_ref: FloatArray,
+        acc_ref: FloatArray,
+    ) -> FloatArray:
+        """Generalised force B(φ)τ of the law [N, N, N m]."""
+        raise NotImplementedError
+
+    def torque(
+        self,
+        q: FloatArray,
+        qdot: FloatArray,
+        pose_ref: FloatArray,
+        vel_ref: FloatArray,
+        acc_ref: FloatArray,
+    ) -> FloatArray:
+        """τ = B⁻¹(φ) · :meth:`force` [N m]."""
+        return wheel_torques(self.robot, q, self.force(q, qdot, pose_ref, vel_ref, acc_ref))
+
+
 @dataclass(frozen=True, slots=True)
-class PassivityLaw:
+class PassivityLaw(_WheelTorques):
     """ETEDPOF controller (29) with its constants as floats (math-audit item 4).
 
     Attributes
@@ -165,23 +201,12 @@ class PassivityLaw:
         e2 = np.asarray(qdot, dtype=float) - vel_ref
         # v* − x1 − R x2 − K1 e1 − K2 e2 with v* = D q̈_d + C(q̇_d)q̇_d + q_d + R q̇_d
         # (math-audit Task 4, "Feed-forward from Assumption 3") collapses to this PD form.
-        feedforward = self.inertia * acc_ref + _matvec(coriolis(self.a, vel_ref), vel_ref)
+        feedforward = _feedforward_force(self.inertia, self.a, vel_ref, acc_ref)
         return feedforward - e1 @ self.position_gain.T - e2 @ self.velocity_gain.T
-
-    def torque(
-        self,
-        q: FloatArray,
-        qdot: FloatArray,
-        pose_ref: FloatArray,
-        vel_ref: FloatArray,
-        acc_ref: FloatArray,
-    ) -> FloatArray:
-        """τ = B⁻¹(φ) [D q̈_d + C(q̇_d)q̇_d − (I+K1)e1 − (R+K2)e2] of eq. (29) [N m]."""
-        return wheel_torques(self.robot, q, self.force(q, qdot, pose_ref, vel_ref, acc_ref))
 
 
 @dataclass(frozen=True, slots=True)
-class ComputedTorqueLaw:
+class ComputedTorqueLaw(_WheelTorques):
     """Computed-torque laws with gains K_p, K_d as floats: classical or corrected (6).
 
     Attributes
@@ -257,22 +282,10 @@ class ComputedTorqueLaw:
         # Law (6) corrected: D q̈_d + C(q̇_d)q̇_d − K_p e1 − K_d e2 + C_r(q̇_d)q̇
         # (math-audit Task 3; the printed D q̇_d, C(q_d), C_r(q_d) are typos).
         return (
-            self.inertia * acc_ref
-            + _matvec(coriolis(self.a, vel_ref), vel_ref)
+            _feedforward_force(self.inertia, self.a, vel_ref, acc_ref)
             - pd
             + _matvec(coriolis_correction(self.a, vel_ref), qdot)
         )
-
-    def torque(
-        self,
-        q: FloatArray,
-        qdot: FloatArray,
-        pose_ref: FloatArray,
-        vel_ref: FloatArray,
-        acc_ref: FloatArray,
-    ) -> FloatArray:
-        """τ = B⁻¹(φ) · :meth:`force` [N m]."""
-        return wheel_torques(self.robot, q, self.force(q, qdot, pose_ref, vel_ref, acc_ref))
 
 
 def _gain_matrix(k: npt.ArrayLike) -> FloatArray:
@@ -340,9 +353,11 @@ def feedforward_torque(
     The torque every law above applies on the reference (zero error); ``q`` supplies φ.
     """
     qa = np.asarray(q, dtype=float)
-    v = np.asarray(vel_ref, dtype=float)
-    f = np.diag(robot.inertia) * np.asarray(acc_ref, dtype=float) + _matvec(
-        coriolis(float(robot.a), v), v
+    f = _feedforward_force(
+        np.diag(robot.inertia),
+        float(robot.a),
+        np.asarray(vel_ref, dtype=float),
+        np.asarray(acc_ref, dtype=float),
     )
     return _matvec(input_matrix_inverse(robot, qa[..., 2]), f)
 
