@@ -412,6 +412,8 @@ class _Problem:
     #: feedforward_sup of the spec when a torque limit is declared (a rigorous branch and
     #: bound: computed once here, not in every proof of the margin searches).
     feedforward: tuple[Fraction, Fraction] | None
+    #: The C0 limit of ε (:func:`v2_epsilon_limits`).
+    eps_max: float
 
 
 def _problem(spec: Spec) -> _Problem:
@@ -442,6 +444,7 @@ def _problem(spec: Spec) -> _Problem:
         h2_max=lam[:, -1],
         h2_grid=H,
         feedforward=feedforward_sup(spec) if spec.limits is not None else None,
+        eps_max=eps_max,
     )
 
 
@@ -855,28 +858,19 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
     )
     best = tests[sharpest]
     cert, choice = best.cert, best.choice
-    eps_c0 = v2_epsilon_limits(spec)
+    eps_c0 = p.eps_max
     interval = None
-    if choice is not None:
-        # ε range where C0-C2 hold at the chosen region (k = 1).
-        beta = _beta_float(p, sharpest, (1.0,))
-        c2 = (
-            (1.0 + p.g.k1_min)
-            * beta
-            / (
-                (1.0 + p.g.k1_min) * (p.d_max + 0.5 * a * choice.e_bar)
-                + 0.25 * (p.g.r_max + a * p.n_star) ** 2
-            )
-        )
-        hi = min(eps_c0, c2)
-        interval = [0.0, hi] if hi > 0 else None
     v2_gammas = None
     if choice is not None:
+        # det P = −γ1′ε² + γ2′ε of C2 at the chosen region (k = 1); C0-C2 hold for ε in
+        # (0, min(C0 limit, γ2′/γ1′)).
         one = 1.0 + p.g.k1_min
         v2_gammas = (
             one * (p.d_max + 0.5 * a * choice.e_bar) + 0.25 * (p.g.r_max + a * p.n_star) ** 2,
             one * _beta_float(p, sharpest, (1.0,)),
         )
+        hi = min(eps_c0, v2_gammas[1] / v2_gammas[0])
+        interval = [0.0, hi] if hi > 0 else None
     record = {
         "eq23_bound": bound23,
         "eq23_holds": p.rho_star < bound23,
