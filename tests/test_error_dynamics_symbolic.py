@@ -25,7 +25,7 @@ from omnicert.controller import (
     corrected_computed_torque,
     passivity_torque,
 )
-from omnicert.error_dynamics import error_matrix, error_rhs
+from omnicert.error_dynamics import error_matrix, error_matrix_exact, error_rhs
 from omnicert.gains import Gains
 from omnicert.model import RobotParameters
 
@@ -227,6 +227,25 @@ def test_code_error_matrix_and_rhs_equal_the_symbolic_ones(lambdified):
             rtol=1e-11,
             atol=1e-12,
         )
+
+
+def test_exact_error_matrix_equals_the_symbolic_one_exactly():
+    # error_matrix_exact builds A(s) for every exact proof (LMI, periodic): with full gains and
+    # rational s it must equal the symbolic A of the derivation above, entry for entry.
+    subs = {
+        a: sp.Rational(str(ROBOT.a)),
+        d1: sp.Rational(str(ROBOT.d1)),
+        d3: sp.Rational(str(ROBOT.d3)),
+    }
+    for name, M in (("k1", K1_N), ("k2", K2_N), ("r", R_N)):
+        for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)):
+            subs[sp.Symbol(f"{name}_{i + 1}{j + 1}")] = sp.Integer(M[i][j])
+    for s in [(0, 0, 0), (Fraction(3, 7), Fraction(-5, 11), Fraction(13, 17)), (1, 2, -3)]:
+        exact = error_matrix_exact(ROBOT, GAINS, [Fraction(x) for x in s])
+        sym = A_of(sp.Matrix([sp.Rational(str(Fraction(x))) for x in s])).subs(subs)
+        for i in range(6):
+            for j in range(6):
+                assert sp.Rational(str(exact[i][j])) == sp.simplify(sym[i, j]), (s, i, j)
 
 
 def test_code_laws_equal_the_symbolic_laws_with_the_printed_B(lambdified):
