@@ -76,3 +76,15 @@ def make_spec(**changes: Any) -> Spec:
 
 
 DROP = _DROP
+
+
+def rate_context(rate: float | None) -> Any:
+    """A check context whose shared linearised decay rate is ``rate`` [1/s] (for one analysis).
+
+    Lets a test fix the horizon or the periodic bracket without running the Floquet check.
+    """
+    from types import SimpleNamespace
+
+    from omnicert.analyses.context import Context
+
+    return Context(linearised_provider=lambda: SimpleNamespace(decay_rate=rate, error_estimate=0.0))

@@ -36,16 +36,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _analyses_arg(text: str) -> list[str]:
-    from omnicert.pipeline import ANALYSES  # light: no heavy imports at module level
+    from omnicert.analyses.registry import resolve_names  # light: no heavy imports
 
     names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise argparse.ArgumentTypeError(f"no analysis named (allowed: {', '.join(ANALYSES)})")
-    for n in names:
-        if n not in ANALYSES:
-            raise argparse.ArgumentTypeError(
-                f"unknown analysis {n!r} (allowed: {', '.join(ANALYSES)})"
-            )
+    try:
+        resolve_names(names or [""])
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc).replace("''", "nothing")) from None
     return names
 
 

@@ -1,9 +1,20 @@
 """check(spec) → CheckResult: run the analyses, combine them into a verdict.  No I/O.
 
-Analyses run in a fixed order so that the linearised decay rate can set the simulation's horizon
-(DESIGN.md, "Simulation metrics": passed in by the pipeline so that siblings stay independent).
-Each analysis module is imported only when it is asked for, which keeps cvxpy and python-control
-off the start-up path of ``--analyses closed_form``.
+One evaluation path (docs/verdicts.md#one-answer-per-input): ``omnicert check``, both sweep
+metrics, ``verify``'s spec checks and the Python API all call :func:`check`.  The analyses come
+from the registry (:mod:`omnicert.analyses.registry`) and share one
+:class:`~omnicert.analyses.context.Context` per check: its plan, and facts such as the true
+linearised rate, computed on first use from the spec alone.  So an analysis' result never
+depends on which other analyses were requested, and nothing in it depends on time.
+
+Plans:
+
+- :attr:`Plan.FULL` runs every requested analysis in registry order and reports every number.
+- :attr:`Plan.VERDICT` (``sweep --metric verdict``) reaches the same verdict with less work:
+  the linearised check runs first, and a refutation ends the check; then the sound analyses,
+  cheapest first, until one certifies; the simulation runs only while nothing certifies (it
+  can refute, but against a certificate it could only reveal an internal contradiction).
+  Analyses it did not need are reported as skipped, with the reason.
 """
 
 from __future__ import annotations
@@ -17,13 +28,9 @@ from types import MappingProxyType
 from typing import Any
 
 from omnicert import __version__
-from omnicert.analyses.base import AnalysisResult, Status, finite_or_none, skipped
-from omnicert.analyses.closed_form import (
-    CORRECTED_KEYS,
-    PAPER_KEYS,
-    analyse_corrected,
-    analyse_paper,
-)
+from omnicert.analyses.base import AnalysisResult, Status, failed_result, finite_or_none, skipped
+from omnicert.analyses.context import Context, Plan
+from omnicert.analyses.registry import GROUPS, REGISTRY, AnalysisEntry, resolve_names
 from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
 from omnicert.verdict import Verdict, decide
@@ -33,46 +40,21 @@ __all__ = [
     "REPORT_SPEED_FACTORS",
     "SCHEMA_VERSION",
     "CheckResult",
+    "Plan",
     "check",
     "figure_data",
-    "merge_periodic",
     "versions",
 ]
 
-#: Version of the JSON output contract (README, "JSON output").
+#: Version of the JSON output contract (docs/verdicts.md#json-output).
 SCHEMA_VERSION = 1
 
 #: Analysis groups of ``--analyses``, in the order they run.
-ANALYSES = ("closed_form", "linearised", "lmi", "simulation")
+ANALYSES = GROUPS
 
-LMI_KEYS = (
-    "method",
-    "local_decay_rate",
-    "decay_rate",
-    "speed_margin",
-    "speed_margin_capped",
-    "region_level",
-    "initial_error_inside",
-    "certified_peak_wheel_torque",
-    "verified",
-    "min_pivot",
-    "certificate",
-)
-LINEARISED_KEYS = ("decay_rate", "method")
-SIMULATION_KEYS = (
-    "converged",
-    "final_error",
-    "peak_wheel_torque",
-    "peak_wheel",
-    "peak_time",
-    "comparison",
-)
-
-_MODULES = {
-    "lmi": ("omnicert.analyses.lmi", True, LMI_KEYS),
-    "linearised": ("omnicert.analyses.linearised", False, LINEARISED_KEYS),
-    "simulation": ("omnicert.analyses.simulation", False, SIMULATION_KEYS),
-}
+#: Order of the verdict plan: the refuting Floquet check first, then the sound analyses from
+#: the cheapest, then what may only refute.
+_VERDICT_ORDER = ("linearised", "closed_form_paper", "lmi", "closed_form_corrected", "simulation")
 
 Progress = Callable[[str], None]
 
@@ -97,13 +79,19 @@ class CheckResult:
     verdict: Verdict
     seconds: float
     versions: Mapping[str, str] = field(default_factory=lambda: MappingProxyType(versions()))
+    plan: Plan = Plan.FULL
 
     def analysis(self, name: str) -> AnalysisResult | None:
         """The result of the analysis with JSON key ``name``, if it is there."""
         return next((a for a in self.analyses if a.name == name), None)
 
+    @property
+    def exit_code(self) -> int:
+        """The exit code of ``omnicert check`` for this result."""
+        return self.verdict.exit_code
+
     def to_json(self) -> dict[str, Any]:
-        """The JSON object of DESIGN.md's output contract (``--format json``)."""
+        """The JSON object of the output contract (docs/verdicts.md#json-output)."""
         spec = self.spec
         ref = spec.trajectory
         return {
@@ -111,6 +99,7 @@ class CheckResult:
             "omnicert_version": __version__,
             "name": spec.name,
             "input": {"path": spec.source.path, "sha256": spec.source.sha256},
+            "plan": self.plan.value,
             "verdict": self.verdict.kind.value,
             "exit_code": self.verdict.exit_code,
             "reasons": list(self.verdict.reasons),
@@ -134,155 +123,58 @@ class CheckResult:
         }
 
 
-def _timed(fn: Callable[[], AnalysisResult]) -> AnalysisResult:
+def _linearised_provider(spec: Spec) -> Callable[[], Any]:
+    def compute() -> Any:
+        from omnicert.analyses.linearised import spec_rate
+
+        return spec_rate(spec)
+
+    return compute
+
+
+#: Exceptions an analysis may raise on bad numbers (a NaN from a solver, a singular matrix):
+#: they end that analysis as ``failed`` with the reason, and the others still run.  Anything
+#: else is a bug, and ends the check as an internal error.
+_ANALYSIS_ERRORS: tuple[type[Exception], ...] = (OmnicertError, ArithmeticError, ValueError)
+
+
+def _run(e: AnalysisEntry, spec: Spec, ctx: Context) -> AnalysisResult:
     t0 = time.perf_counter()
-    result = fn()
+    try:
+        fn = e.load()
+    except ModuleNotFoundError as exc:
+        if exc.name != e.module:
+            raise
+        return skipped(e.name, e.sound, "not built in this version", e.keys)
+    try:
+        result: AnalysisResult = fn(spec, ctx)
+    except _ANALYSIS_ERRORS as exc:
+        result = failed_result(e.name, e.sound, exc)
+    if result.status is Status.FAILED and not result.record:
+        result = AnalysisResult(
+            e.name, e.sound, result.status, result.reason, result.margin, dict.fromkeys(e.keys)
+        )
+    # Wall time is measured and reported, never used to decide anything.
     object.__setattr__(result, "seconds", time.perf_counter() - t0)
     return result
 
 
-def _failed(name: str, sound: bool, keys: Sequence[str], exc: Exception) -> AnalysisResult:
-    """An analysis that raised: recorded as failed with the exception's one-line summary."""
-    summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
-    return AnalysisResult(
-        name=name,
-        sound=sound,
-        status=Status.FAILED,
-        reason=f"analysis failed ({summary})",
-        margin="failed",
-        record={k: None for k in keys},
-    )
-
-
-#: The periodic method runs when the common P's local rate is below this fraction of the
-#: linearised truth (or fails, or misses the requirement) on a periodic reference.
-PERIODIC_TRIGGER = 0.9
-
-
-def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, Any]) -> bool:
-    """Issue 6: common P first (cheaper); the periodic P(t) when it falls short.
-
-    It runs on periodic references whose common-P certificate fails, misses the requirement, or
-    certifies less than :data:`PERIODIC_TRIGGER` of the linearised truth, when no initial state
-    and no torque limit are declared; never when the requirement exceeds the truth.
-    """
-    ref = spec.trajectory
-    if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
-        return False
-    # It proves no torque bound yet, so with a declared limit it could not change the verdict;
-    # with a declared initial state it needs the cascade path (periodic.search_region_rate).
-    if spec.limits is not None:
-        return False
-    if spec.initial_state is not None and not spec.gains.phi_decoupled:
-        return False
-    truth = context.get("linearised_decay_rate")
-    if truth is not None and truth < float(spec.requirements.min_decay_rate):
-        return False  # no certificate can beat the true rate: the requirement is out of reach
-    if common.status is not Status.CERTIFIED:
-        return True
-    local = common.record.get("local_decay_rate")
-    return truth is not None and local is not None and local < PERIODIC_TRIGGER * truth
-
-
-def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult) -> AnalysisResult:
-    """The ``lmi`` entry with the best sound method that succeeds (DESIGN.md, issue 6).
-
-    Both methods' local rates are reported, with the periodic grid size.  The periodic
-    certificate replaces the common one when it certifies what the spec asks (a rate ≥ the
-    requirement on a region holding the declared initial error, no torque limit: it proves no
-    torque bound) at a better rate than the common one's.
-    """
-    rec = dict(common.record)
-    c_rate = rec.get("local_decay_rate")
-    p_rate = periodic.record.get("local_decay_rate")
-    rec.update(
-        common_local_decay_rate=c_rate,
-        periodic_local_decay_rate=p_rate,
-        grid_intervals=periodic.record.get("grid_intervals"),
-        periodic_stages=periodic.record.get("stages"),
-        periodic_seconds=periodic.record.get("seconds"),
-        periodic_decay_rate=periodic.record.get("decay_rate"),
-    )
-    data = dict(common.data)
-    data["periodic_certificate"] = periodic.data.get("certificate")
-    if p_rate is not None and (c_rate is None or p_rate > c_rate):
-        rec["method"] = "periodic"
-        rec["local_decay_rate"] = p_rate
-    status, reason, margin = common.status, common.reason, common.margin
-    if periodic.status is not Status.CERTIFIED or p_rate is None:
-        return _lmi_result(rec, data, status, reason, margin, common, periodic)
-    # The rate the periodic certificate proves on its region (local without an initial state).
-    proved = periodic.record.get("decay_rate") if spec.initial_state is not None else p_rate
-    needs = []
-    if spec.initial_state is not None and not periodic.record.get("initial_error_inside"):
-        needs.append("a region holding the declared initial error")
-    if spec.limits is not None:
-        needs.append("a certified torque bound")
-    if proved is not None and proved < float(spec.requirements.min_decay_rate):
-        needs.append(f"a rate ≥ {float(spec.requirements.min_decay_rate):g} 1/s")
-    common_rate = rec.get("decay_rate") if common.status is Status.CERTIFIED else None
-    if needs or proved is None or (common_rate is not None and proved <= common_rate):
-        what = f" but not {', '.join(needs)}" if needs else ""
-        reason = (
-            f"{common.reason}; the periodic method proves a local rate {p_rate:.4g} 1/s "
-            f"(N = {rec['grid_intervals']}){what}"
-        )
-        margin = f"{common.margin}; periodic local α = {p_rate:.4g}"
-        return _lmi_result(rec, data, status, reason, margin, common, periodic)
-    rec.update(
-        method="periodic",
-        decay_rate=proved,
-        initial_error_inside=periodic.record.get("initial_error_inside"),
-        region_level=periodic.record.get("region_level"),
-        e23_bound=periodic.record.get("e23_bound"),
-        verified="exact",
-        min_pivot=periodic.record.get("min_pivot"),
-        lyapunov_matrix=periodic.record.get("lyapunov_matrix"),
-    )
-    # The speed margin of the best method: each proves the claim on its own range of factors,
-    # so the larger one holds.  Without its own margin search (an initial state is declared)
-    # the periodic certificate proves exactly the declared speed.
-    p_margin = periodic.record.get("speed_margin")
-    c_margin = rec.get("speed_margin") if common.status is Status.CERTIFIED else None
-    if p_margin is None:
-        p_margin = 1.0
-    if c_margin is None or p_margin > c_margin:
-        rec.update(
-            speed_margin=p_margin,
-            speed_margin_capped=bool(periodic.record.get("speed_margin_capped")),
-            speed_margin_method="periodic",
-        )
-    tail = f"; the common P certifies {c_rate:.4g} 1/s locally" if c_rate is not None else ""
-    return _lmi_result(
-        rec, data, Status.CERTIFIED, periodic.reason + tail, periodic.margin, common, periodic
-    )
-
-
-def _lmi_result(
-    rec: dict[str, Any],
-    data: dict[str, Any],
-    status: Status,
-    reason: str,
-    margin: str,
-    common: AnalysisResult,
-    periodic: AnalysisResult,
-) -> AnalysisResult:
-    return AnalysisResult(
-        name="lmi",
-        sound=True,
-        status=status,
-        reason=reason,
-        margin=margin,
-        record=rec,
-        data=data,
-        seconds=common.seconds + periodic.seconds,
-    )
+def _verdict_skip(results: Mapping[str, AnalysisResult], e: AnalysisEntry) -> str | None:
+    """Why the verdict plan does not need ``e`` given what ran before it, or None."""
+    lin = results.get("linearised")
+    if lin is not None and lin.status is Status.REFUTED:
+        return "not needed for the verdict: the linearised check refutes the case"
+    certifying = [r.name for r in results.values() if r.sound and r.status is Status.CERTIFIED]
+    if certifying and (e.sound or e.may_refute):
+        return f"not needed for the verdict: {certifying[0]} certifies the case"
+    return None
 
 
 def check(
     spec: Spec,
-    analyses: Sequence[str] = ANALYSES,
+    analyses: Sequence[str] | str = ANALYSES,
     *,
+    plan: Plan | str = Plan.FULL,
     progress: Progress | None = None,
     options: Mapping[str, Any] | None = None,
 ) -> CheckResult:
@@ -293,58 +185,48 @@ def check(
     spec
         A validated spec.
     analyses
-        Names from :data:`ANALYSES`; the others are reported as skipped.
+        Group or analysis names (:data:`ANALYSES`, or JSON keys such as
+        ``closed_form_paper``); the others are reported as skipped.
+    plan
+        :class:`Plan` (the module docstring): the verdict is the same under every plan.
     progress
         Called with a short message before each analysis (for a progress display).
     options
-        Extra keyword options passed to analyses that accept them (e.g. report curves).
+        Extra keyword options for analyses that accept them (e.g. report curves).
+
+    Raises
+    ------
+    ValueError
+        For an unknown analysis name.
     """
     t0 = time.perf_counter()
-    wanted = set(analyses)
+    plan = Plan(plan)
+    wanted = resolve_names(analyses)
     say = progress or (lambda _msg: None)
-    results: list[AnalysisResult] = []
-    context: dict[str, Any] = dict(options or {})
-    for group in ANALYSES:
-        if group == "closed_form":
-            if group in wanted:
-                say("closed-form analyses")
-                results.append(_timed(lambda: analyse_paper(spec)))
-                results.append(_timed(lambda: analyse_corrected(spec)))
-            else:
-                results.append(skipped("closed_form_paper", False, "not requested", PAPER_KEYS))
-                results.append(
-                    skipped("closed_form_corrected", True, "not requested", CORRECTED_KEYS)
-                )
+    ctx = Context(
+        plan=plan,
+        linearised_provider=_linearised_provider(spec),
+        options=MappingProxyType(dict(options or {})),
+    )
+    order = (
+        [e for e in REGISTRY]
+        if plan is Plan.FULL
+        else [next(e for e in REGISTRY if e.name == n) for n in _VERDICT_ORDER]
+    )
+    done: dict[str, AnalysisResult] = {}
+    for e in order:
+        if e.name not in wanted:
+            done[e.name] = skipped(e.name, e.sound, "not requested", e.keys)
             continue
-        module_name, sound, keys = _MODULES[group]
-        if group not in wanted:
-            results.append(skipped(group, sound, "not requested", keys))
+        why = _verdict_skip(done, e) if plan is Plan.VERDICT else None
+        if why is not None:
+            done[e.name] = skipped(e.name, e.sound, why, e.keys)
             continue
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name != module_name:
-                raise
-            results.append(skipped(group, sound, "not built in this version", keys))
-            continue
-        say(f"{group} analysis")
-        try:
-            result = _timed(lambda m=module: m.analyse(spec, context))  # type: ignore[misc]
-        except OmnicertError as exc:
-            result = _failed(group, sound, keys, exc)
-        if group == "lmi" and _periodic_wanted(spec, result, context):
-            say("periodic LMI analysis")
-            periodic = importlib.import_module("omnicert.analyses.periodic")
-            try:
-                extra = _timed(lambda m=periodic: m.analyse(spec, context))  # type: ignore[misc]
-            except OmnicertError as exc:
-                extra = _failed("periodic", True, keys, exc)
-            result = merge_periodic(spec, result, extra)
-        results.append(result)
-        if group == "linearised" and result.status is not Status.FAILED:
-            context["linearised_decay_rate"] = result.record.get("decay_rate")
+        say(f"{e.label}")
+        done[e.name] = _run(e, spec, ctx)
+    results = tuple(done[e.name] for e in REGISTRY)
     verdict = decide(results, unmet_preconditions(spec))
-    return CheckResult(spec, tuple(results), verdict, time.perf_counter() - t0)
+    return CheckResult(spec, results, verdict, time.perf_counter() - t0, plan=plan)
 
 
 def unmet_preconditions(spec: Spec) -> list[str]:

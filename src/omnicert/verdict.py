@@ -5,7 +5,8 @@
   analysis refutes it.
 - **refuted** (exit 1): an analysis shows the declared case fails.
 - **not certified** (exit 3): nothing refutes, nothing certifies.
-- **internal error** (exit 4): a sound certificate contradicted by the linearised check, a bug.
+- **internal error** (exit 4): a sound certificate contradicted by the linearised check (a
+  certified rate above the true one) or refuted by any analysis, a bug.
 """
 
 from __future__ import annotations
@@ -83,9 +84,21 @@ def decide(results: Sequence[AnalysisResult], unmet: Sequence[str] = ()) -> Verd
     if contradictions:
         return Verdict(VerdictKind.INTERNAL_ERROR, tuple(contradictions))
     refuting = [r for r in results if r.status is Status.REFUTED]
+    certifying = [r for r in results if r.sound and r.status is Status.CERTIFIED]
+    if refuting and certifying and not unmet:
+        # A sound certificate covers the declared run (its Ω holds the initial error, its
+        # torque bound the limit): a refutation of that run means one of them is wrong.
+        return Verdict(
+            VerdictKind.INTERNAL_ERROR,
+            tuple(
+                f"internal_contradiction: {c.name} certifies the case but {r.name} refutes it "
+                f"({r.reason}); a bug, please report it"
+                for c in certifying
+                for r in refuting
+            ),
+        )
     if refuting:
         return Verdict(VerdictKind.REFUTED, tuple(f"{r.name}: {r.reason}" for r in refuting))
-    certifying = [r for r in results if r.sound and r.status is Status.CERTIFIED]
     if certifying and unmet:
         return Verdict(VerdictKind.NOT_CERTIFIED, tuple(unmet))
     if certifying:

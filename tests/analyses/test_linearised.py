@@ -180,7 +180,7 @@ def test_paper_case_record(paper_result):
     assert r.status is Status.CORROBORATES
     rec = r.record
     assert set(LINEARISED_KEYS) <= set(rec)
-    assert rec["method"] == "floquet"
+    assert rec["method"] == "block_eigenvalues"  # exact on this circle (below)
     assert rec["period"] == pytest.approx(4 * math.pi)
     assert rec["decay_rate"] == pytest.approx(0.20700, rel=1e-4)
     assert 0.0 <= rec["error_estimate"] < 1e-9

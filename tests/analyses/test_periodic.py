@@ -199,7 +199,7 @@ def test_periodic_speed_margin_covers_the_interval_and_verifies() -> None:
 
     spec = lemniscate_spec()
     phases = tuple(Fraction(k, 16) for k in range(17))
-    margin, capped, cert = periodic.search_speed_margin(spec, phases, 0.01, time_budget=120)
+    margin, capped, cert = periodic.search_speed_margin(spec, phases, 0.01)
     assert cert is not None and not capped
     assert margin > 1 and cert.factors == (Fraction(1), margin)
     doc = periodic_certificate_document(spec, cert, {})

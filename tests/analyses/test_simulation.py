@@ -25,6 +25,7 @@ from omnicert.analyses.simulation import (
     simulation_horizon,
 )
 from omnicert.pipeline import check
+from support import rate_context
 
 M_P, I_P, I_R, R_W, L_W = 9.58, 0.17, 0.52, 0.03812, 0.1877
 A_HAND = 3 * I_R / (2 * R_W**2)
@@ -65,7 +66,7 @@ def circle_ref(t, rho=0.5, w=0.5):
 
 @pytest.fixture(scope="module")
 def paper_run(paper_spec):
-    return analyse(paper_spec, {"linearised_decay_rate": ALPHA_PAPER})
+    return analyse(paper_spec, rate_context(ALPHA_PAPER))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -290,7 +291,7 @@ def test_torque_limit_below_the_peak_is_refuted_naming_wheel_and_time(spec_varia
 
 def test_torque_limit_above_the_peak_is_not_refuted(spec_variant):
     spec = spec_variant(limits={"wheel_torque": Fraction(9)})
-    s = analyse(spec, {"linearised_decay_rate": ALPHA_PAPER})
+    s = analyse(spec, rate_context(ALPHA_PAPER))
     assert s.status is Status.CORROBORATES
     assert s.record["exceeds_limit"] is False
     assert "within the limit 9 N m" in s.reason
@@ -311,16 +312,14 @@ def test_later_exceedance_is_timed_by_root_finding(spec_variant):
         "velocity": [Fraction("0.56"), Fraction("0.56"), 0],
     }
     # A large rate in the context keeps the horizon at one period (8.98 s) → 10 s floor.
-    free = analyse(
-        spec_variant(trajectory=lem, initial_state=start), {"linearised_decay_rate": 1.0}
-    )
+    free = analyse(spec_variant(trajectory=lem, initial_state=start), rate_context(1.0))
     t, tau = free.data["t"], np.abs(free.data["torque"])
     peak = max(free.record["peak_wheel_torque"])
     limit = 0.5 * (tau[0].max() + peak)
     assert tau[0].max() < limit < peak
     capped = analyse(
         spec_variant(trajectory=lem, initial_state=start, limits={"wheel_torque": Fraction(limit)}),
-        {"linearised_decay_rate": 1.0},
+        rate_context(1.0),
     )
     first = capped.record["first_exceedance"]
     wheel = first["wheel"] - 1
@@ -360,7 +359,7 @@ def test_blowup_bound_ends_the_run_and_refutes(paper_spec, monkeypatch):
     monkeypatch.setattr(
         sim.PassivityLaw, "from_gains", classmethod(lambda cls, robot, gains: _Unstable())
     )
-    result = analyse(paper_spec, {"linearised_decay_rate": ALPHA_PAPER})
+    result = analyse(paper_spec, rate_context(ALPHA_PAPER))
     assert result.status is Status.REFUTED
     assert "diverges" in result.reason and "blow-up bound 1000" in result.reason
     assert result.record["diverged"] is True and result.record["converged"] is False
@@ -379,7 +378,7 @@ def test_integration_failure_is_a_result_not_an_exception(paper_spec, monkeypatc
     monkeypatch.setattr(
         sim.PassivityLaw, "from_gains", classmethod(lambda cls, robot, gains: _NaNLaw())
     )
-    result = analyse(paper_spec, {"linearised_decay_rate": ALPHA_PAPER})
+    result = analyse(paper_spec, rate_context(ALPHA_PAPER))
     assert result.status is Status.REFUTED
     assert "integration" in result.reason
 
@@ -388,7 +387,7 @@ def test_work_budget_is_no_conclusion_not_a_refutation(paper_spec, monkeypatch):
     # The paper's case converges (tests above); a run cut short by the tool's own work budget
     # says nothing about the gains, so it must not refute them.
     monkeypatch.setattr(sim, "_MAX_EVALUATIONS", 50)
-    result = analyse(paper_spec, {"linearised_decay_rate": ALPHA_PAPER})
+    result = analyse(paper_spec, rate_context(ALPHA_PAPER))
     assert result.status is Status.FAILED
     assert "work budget" in result.reason and "50 right-hand-side evaluations" in result.reason
 
@@ -420,7 +419,7 @@ def test_without_initial_state_the_run_measures_the_feedforward(spec_variant):
         }
     )
     assert spec.initial_state is None
-    result = analyse(spec, {"linearised_decay_rate": ALPHA_PAPER})
+    result = analyse(spec, rate_context(ALPHA_PAPER))
     rec = result.record
     assert rec["start_on_reference"] is True and rec["comparison"] is None
     assert rec["converged"] is True and rec["final_error"] < 1e-6
@@ -470,7 +469,7 @@ def test_inconclusive_run_is_informational(spec_variant):
         initial_state={"pose": [Fraction("0.01"), 0, 0], "velocity": [0, 1, 0]},
     )
     # A 10 s horizon (the floor) keeps the test fast; the error is then near 4 m.
-    result = analyse(spec, {"linearised_decay_rate": 1.0})
+    result = analyse(spec, rate_context(1.0))
     assert result.record["horizon"] == pytest.approx(10.0)
     assert result.status is Status.INFORMATIONAL
     assert "inconclusive" in result.reason

@@ -15,6 +15,7 @@ __all__ = [
     "SPEED_GRID",
     "AnalysisResult",
     "Status",
+    "failed_result",
     "finite_or_none",
     "skipped",
     "speed_factor",
@@ -111,4 +112,17 @@ def skipped(name: str, sound: bool, reason: str, keys: tuple[str, ...]) -> Analy
         reason=reason,
         margin="not run",
         record={k: None for k in keys},
+    )
+
+
+def failed_result(name: str, sound: bool, exc: BaseException) -> AnalysisResult:
+    """An analysis that raised: ``failed``, with the exception's one-line summary as reason."""
+    summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+    return AnalysisResult(
+        name=name,
+        sound=sound,
+        status=Status.FAILED,
+        reason=f"analysis failed ({summary})",
+        margin="failed",
+        record={},
     )

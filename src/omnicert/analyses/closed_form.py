@@ -31,6 +31,7 @@ import numpy as np
 from flint import arb, fmpq
 
 from omnicert.analyses.base import SPEED_CAP, AnalysisResult, Status, finite_or_none
+from omnicert.analyses.context import Context
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.gains import is_diagonal
 from omnicert.model import matrix_F
@@ -220,8 +221,9 @@ def _margin_from_bound(limit: float | None, value: float) -> tuple[float, bool]:
     return limit / value, False
 
 
-def analyse_paper(spec: Spec) -> AnalysisResult:
+def analyse_paper(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     """The paper's eq. (23) and eq. (28), as printed: informational, never a certificate."""
+    del ctx  # closed forms need no shared facts, and every plan computes them whole
     a = float(spec.robot.a)
     d_max = max(float(spec.robot.d1), float(spec.robot.d3))
     g = GainEigenvalues.of(spec)
@@ -833,8 +835,9 @@ class _TestOutcome:
     capped: bool
 
 
-def analyse_corrected(spec: Spec) -> AnalysisResult:
+def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     """The corrected V2 certificate (sound, local), with both C1 variants and speed margins."""
+    del ctx  # cheap (no SDP): every plan computes it whole
     p = _problem(spec)
     a = p.a
     bound23 = corrected_speed_bound_eq23(p.g.r_min, p.g.k2_min, a)

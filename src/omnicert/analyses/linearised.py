@@ -15,6 +15,13 @@ A(s) = A₀ + s₁A₁ + s₂A₂ + s₃A₃ (:class:`AffineErrorMatrix`).  What
   max|μᵢ|^(t/T), so the true rate is α = −ln(max|μᵢ|)/T (method ``"floquet"``).  Negative means
   unstable.  Φ(T) is integrated with ``solve_ivp`` (DOP853) at two tolerances; their difference
   is the ``error_estimate`` the verdict adds to its contradiction tolerance.
+- **Circle at a constant yaw rate w, gains without x–φ or y–φ coupling** (circles with
+  tangent or constant heading): the (e13, e23) rows do not see x2* (row 3 of G is zero), the
+  (x, y) rows see the yaw rate w only, and x21*, x22* enter only the column of e23.  After a
+  permutation A(t) is block upper-triangular with constant diagonal blocks, so the monodromy
+  is block-triangular with blocks exp(T·Aᵢ) and the Floquet multipliers are exactly e^(λT)
+  for the eigenvalues λ of A(0, 0, w): the rate is −max Re λ(A(0, 0, w)), with no integration
+  (method ``"block_eigenvalues"``; docs/methods/floquet.md#block-triangular-circles).
 - **Aperiodic reference** (a waypoint spline that holds still after its last row): the
   transition matrix over the spline's window gives the transient gain sup‖Φ(t, t0)‖ and the
   average rate over the window, but the *uniform* exponential rate (the largest α with
@@ -43,7 +50,7 @@ from __future__ import annotations
 import itertools
 import math
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -52,6 +59,7 @@ import numpy as np
 import numpy.typing as npt
 
 from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.context import Context, Plan
 from omnicert.error_dynamics import error_matrix
 from omnicert.errors import SolverFailure
 from omnicert.gains import Gains
@@ -473,6 +481,11 @@ def linearised_rate(
     if constant is not None:
         rate, eig_err, poles = eigenvalue_rate(affine.at([float(x) for x in constant]))
         return LinearisedRate(rate, "eigenvalues", eig_err, poles=poles)
+    circle = reference.planar_velocity_circle()
+    if circle is not None and reference.period is not None and gains.phi_decoupled:
+        # Block-triangular monodromy (module docstring): the rate is exact, no integration.
+        rate, eig_err, poles = eigenvalue_rate(affine.at([0.0, 0.0, float(circle[1])]))
+        return LinearisedRate(rate, "block_eigenvalues", eig_err, poles=poles)
     if reference.period is not None:
         fl = floquet(robot, gains, reference)
         err: float | None = None
@@ -664,6 +677,14 @@ def frozen_time_poles(
 # -------------------------------------------------------------------------------------------
 
 
+def spec_rate(spec: Spec) -> LinearisedRate:
+    """The true linearised rate of the declared case, with its error estimate.
+
+    The fact the pipeline shares between analyses (:class:`~omnicert.analyses.context.Context`).
+    """
+    return linearised_rate(spec.robot, spec.gains, spec.trajectory)
+
+
 def decay_rate(spec: Spec, factor: float | Fraction = 1.0) -> float:
     """Return the true linearised rate α(k) [1/s] of the declared reference run k times faster.
 
@@ -724,15 +745,16 @@ _FROZEN_TEXT = {
 }
 
 
-def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisResult:
+def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     """Run the ``linearised`` analysis: true rate, Floquet multipliers, frozen-time poles.
 
     Parameters
     ----------
     spec
         The validated spec (its declared trajectory at the declared speed).
-    context
-        Pipeline context (unused; accepted for the pipeline's uniform call).
+    ctx
+        The check's context: the rate is its shared fact (computed once per check); under
+        the verdict plan the frozen-time poles (insight only, python-control) are skipped.
 
     Returns
     -------
@@ -762,12 +784,16 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
 
     ``data`` holds the frozen-time samples (times, poles, ζ, ωₙ) for plots.
     """
-    del context
+    ctx = ctx or Context(linearised_provider=lambda: spec_rate(spec))
     ref = spec.trajectory
     required = float(spec.requirements.min_decay_rate)
     try:
-        lr = linearised_rate(spec.robot, spec.gains, ref)
-        frozen = frozen_time_poles(spec.robot, spec.gains, ref)
+        lr = ctx.linearised_rate()
+        if lr is None:
+            lr = spec_rate(spec)
+        if isinstance(lr, Exception):
+            raise lr
+        frozen = frozen_time_poles(spec.robot, spec.gains, ref) if ctx.plan is Plan.FULL else None
     except (SolverFailure, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         reason = " ".join(f"linearised check could not be computed: {exc}".split())[:300]
         record: dict[str, Any] = {k: None for k in LINEARISED_KEYS}
@@ -783,7 +809,12 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
     rate = lr.decay_rate
     err = lr.error_estimate or 0.0
     tol = max(1e-6 * abs(rate), err)
-    relation = _compare_frozen(rate, tol, frozen) if lr.method != "eigenvalues" else "agree"
+    if frozen is None:
+        relation = None
+    elif lr.method in ("eigenvalues", "block_eigenvalues"):
+        relation = "agree"  # frozen poles are the true ones (constant diagonal blocks)
+    else:
+        relation = _compare_frozen(rate, tol, frozen)
     fl = lr.floquet
     record = {
         "decay_rate": finite_or_none(rate),
@@ -794,9 +825,11 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
         "floquet_exponents": None,
         "poles": _pairs(lr.poles),
         "segments": fl.segments if fl is not None else None,
-        "slowest_frozen_pole": [frozen.slowest_pole.real, frozen.slowest_pole.imag],
-        "slowest_frozen_time": finite_or_none(frozen.slowest_time),
-        "frozen": frozen.summary(),
+        "slowest_frozen_pole": [frozen.slowest_pole.real, frozen.slowest_pole.imag]
+        if frozen is not None
+        else None,
+        "slowest_frozen_time": finite_or_none(frozen.slowest_time) if frozen else None,
+        "frozen": frozen.summary() if frozen is not None else None,
         "frozen_vs_true": relation,
         "window": list(lr.window) if lr.window is not None else None,
         "transient_gain": finite_or_none(lr.transient_gain),
@@ -807,21 +840,39 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
         order = np.argsort(-fl.log_multipliers.real)
         record["multipliers"] = _pairs(fl.multipliers[order])
         record["floquet_exponents"] = [finite_or_none(float(x)) for x in fl.exponents]
-    data = {
-        "frozen_times": frozen.times,
-        "frozen_poles": frozen.poles,
-        "frozen_damping_ratios": frozen.damping_ratios,
-        "frozen_natural_frequencies": frozen.natural_frequencies,
-    }
+    elif lr.method == "block_eigenvalues" and lr.poles is not None and ref.period is not None:
+        # The exact multipliers e^(λT) of the block-triangular monodromy (module docstring).
+        poles = np.asarray(lr.poles)[np.argsort(-np.asarray(lr.poles).real)]
+        record["multipliers"] = _pairs(np.exp(poles * float(ref.period)))
+        record["floquet_exponents"] = [finite_or_none(float(x)) for x in poles.real]
+    data = (
+        {
+            "frozen_times": frozen.times,
+            "frozen_poles": frozen.poles,
+            "frozen_damping_ratios": frozen.damping_ratios,
+            "frozen_natural_frequencies": frozen.natural_frequencies,
+        }
+        if frozen is not None
+        else {}
+    )
     how = {
         "floquet": f"Floquet multipliers over the period {ref.period or 0.0:.6g} s",
+        "block_eigenvalues": "exact Floquet multipliers of the block-triangular monodromy",
         "eigenvalues": "exact eigenvalues (constant reference velocity)",
         "transition_matrix": "eigenvalues of the rest state after the moving window",
     }[lr.method]
     if fl is not None:
         how += f", largest |μ| = {math.exp(float(fl.log_multipliers.real.max())):.6g}"
     frozen_note = ""
-    if lr.method != "eigenvalues":
+    if (
+        frozen is not None
+        and relation is not None
+        and lr.method
+        not in (
+            "eigenvalues",
+            "block_eigenvalues",
+        )
+    ):
         frozen_note = (
             f"; frozen-time poles give {frozen.rate_min:.6g} 1/s at worst: {_FROZEN_TEXT[relation]}"
         )

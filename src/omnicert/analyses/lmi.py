@@ -49,6 +49,7 @@ from omnicert.analyses.base import (
     finite_or_none,
     speed_factor,
 )
+from omnicert.analyses.context import Context, Plan
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import (
     dyadic_floor,
@@ -785,9 +786,42 @@ def _e1_radius(cert: CommonCertificate) -> float | None:
     return finite_or_none(math.sqrt(float(cert.level) / lam))
 
 
-def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult:
-    """The common-P LMI analysis (DESIGN.md "lmi"); every solver failure becomes a reason."""
-    del context
+def _requirements_unmet(spec: Spec, cert: CommonCertificate) -> str:
+    """Why ``cert`` does not meet the spec's requirements, or "" when it does."""
+    min_rate = spec.requirements.min_decay_rate
+    if cert.alpha < min_rate:
+        return (
+            f"certified rate {float(cert.alpha):.6g} 1/s is below the required "
+            f"{float(min_rate):g} 1/s"
+        )
+    limit = spec.limits.wheel_torque if spec.limits is not None else None
+    if limit is not None and (cert.torque_bound is None or cert.torque_bound > limit):
+        bound = "none" if cert.torque_bound is None else f"{float(cert.torque_bound):.4g} N m"
+        return f"certified torque bound {bound} over Ω exceeds the limit {float(limit):g} N m"
+    return ""
+
+
+def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
+    """The common-P LMI analysis (docs/methods/common-lmi.md); solver failures become reasons.
+
+    The status is decided by two searches, in this order under the verdict plan and the other
+    way round under the full plan, so both plans reach the same status
+    (docs/verdicts.md#one-answer-per-input):
+
+    1. one solve at the required rate (:func:`certify_at`), proved exactly;
+    2. the largest rate on its grid, with a region holding the initial error and the torque
+       bound, proved exactly.
+
+    The case is certified when either proves the requirements.  The full plan then reports
+    the best proved numbers and the speed margin; the verdict plan stops at the first proof
+    and reports only what it proved (``proved_rate``), never a maximised rate.
+    """
+    ctx = ctx or Context()
+    quick: CommonCertificate | str | None = None
+    if ctx.plan is Plan.VERDICT:
+        quick = certify_at(spec)
+        if isinstance(quick, CommonCertificate):
+            return _verdict_result(spec, quick)
     t0 = time.perf_counter()
     S = velocity_set(spec.trajectory)
     search = _Search(spec, S)
@@ -845,56 +879,46 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
             reason = failure
     holds = False
     if cert is not None:
-        record.update(
-            decay_rate=float(cert.alpha),
-            region_level=float(cert.level) if cert.level is not None else None,
-            e23_bound=float(cert.e23_bound),
-            region_e1_radius=_e1_radius(cert),
-            initial_error_inside=cert.initial_error_inside,
-            certified_peak_wheel_torque=[float(cert.torque_bound)] * 3
-            if cert.torque_bound is not None
-            else None,
-            verified="exact",
-            min_pivot=float(cert.min_pivot),
-            lyapunov_matrix=cert.P_float().tolist(),
-        )
-        holds = True
-        if cert.alpha < spec.requirements.min_decay_rate:
-            holds = False
-            reason = (
-                f"certified rate {float(cert.alpha):.6g} 1/s is below the required {min_rate:g} 1/s"
-            )
-        elif limit is not None and cert.torque_bound is not None and cert.torque_bound > limit:
-            holds = False
-            reason = (
-                f"certified torque bound {float(cert.torque_bound):.4g} N m over Ω exceeds the "
-                f"limit {float(limit):g} N m"
-            )
+        record.update(_certificate_record(cert))
+        unmet = _requirements_unmet(spec, cert)
+        holds = not unmet
+        reason = unmet or reason
+    if not holds:
+        # The verdict plan's first search (the docstring): the requirement itself.
+        if quick is None:
+            quick = certify_at(spec)
+            search.solves += 1
+        if isinstance(quick, CommonCertificate):
+            cert, holds = quick, True
+            record.update(_certificate_record(cert), proved_rate=float(cert.alpha))
     hint = cert.e23_bound if cert is not None and cert.e23_bound > 0 else None
-    margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, torque_ok, hint)
+    margin_cert: CommonCertificate | None = None
+    if ctx.plan is Plan.FULL:
+        margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, torque_ok, hint)
+        record.update(speed_margin=float(margin), speed_margin_capped=capped)
     record.update(
-        speed_margin=float(margin),
-        speed_margin_capped=capped,
         solves=search.solves,
         solver_seconds=search.solver_seconds,
         cvxpy_seconds=search.wall_seconds,
         seconds=time.perf_counter() - t0,
     )
+    speed = (
+        f"speed margin ×{record['speed_margin']:.4g}"
+        if record["speed_margin"] is not None
+        else "speed margin not searched (verdict plan)"
+    )
     if holds and cert is not None:
         status = Status.CERTIFIED
-        where = "holding the initial error" if cert.initial_error_inside else "local"
-        reason = (
-            f"common P proved exactly: rate {float(cert.alpha):.4g} 1/s on Ω = {{eᵀPe ≤ "
-            f"{float(cert.level or 0):.4g}}} ({where}, |e23| ≤ {float(cert.e23_bound):.3g}), "
-            f"speed margin ×{float(margin):.4g}"
+        reason = f"common P proved exactly: {_claim_text(cert)}, {speed}"
+        local = record["local_decay_rate"]
+        summary = f"α = {float(cert.alpha):.4g} 1/s" + (
+            f" (local {local:.4g})" if local is not None else ""
         )
-        summary = (
-            f"α = {float(cert.alpha):.4g} 1/s (local {record['local_decay_rate']:.4g}), "
-            f"speed ×{float(margin):.4g}"
-        )
+        if record["speed_margin"] is not None:
+            summary += f", speed ×{record['speed_margin']:.4g}"
     else:
         status = Status.NOT_CERTIFIED
-        summary = f"speed ×{float(margin):.4g}"
+        summary = f"speed ×{record['speed_margin']:.4g}" if record["speed_margin"] else "none"
         if record["local_decay_rate"] is not None:
             summary = f"local α = {record['local_decay_rate']:.4g} 1/s; " + summary
     return AnalysisResult(
@@ -906,6 +930,78 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         record=record,
         data={"certificate": cert, "speed_certificate": margin_cert},
     )
+
+
+def _claim_text(cert: CommonCertificate) -> str:
+    where = "holding the initial error" if cert.initial_error_inside else "local"
+    return (
+        f"rate {float(cert.alpha):.4g} 1/s on Ω = {{eᵀPe ≤ {float(cert.level or 0):.4g}}} "
+        f"({where}, |e23| ≤ {float(cert.e23_bound):.3g})"
+    )
+
+
+def _certificate_record(cert: CommonCertificate) -> dict[str, Any]:
+    """The record keys that describe one proved certificate."""
+    return {
+        "decay_rate": float(cert.alpha),
+        "region_level": float(cert.level) if cert.level is not None else None,
+        "e23_bound": float(cert.e23_bound),
+        "region_e1_radius": _e1_radius(cert),
+        "initial_error_inside": cert.initial_error_inside,
+        "certified_peak_wheel_torque": [float(cert.torque_bound)] * 3
+        if cert.torque_bound is not None
+        else None,
+        "verified": "exact",
+        "min_pivot": float(cert.min_pivot),
+        "lyapunov_matrix": cert.P_float().tolist(),
+    }
+
+
+def _verdict_result(spec: Spec, cert: CommonCertificate) -> AnalysisResult:
+    """The verdict plan's result when the solve at the requirement proves it.
+
+    It reports what was proved (``proved_rate``: the required rate, or the rate floor) and the
+    certificate's region and torque bound, never a maximised rate: ``decay_rate``,
+    ``local_decay_rate`` and ``speed_margin`` are the full plan's numbers, null here.
+    """
+    record: dict[str, Any] = {key: None for key in _RECORD_KEYS}
+    record.update(_certificate_record(cert))
+    record.update(
+        method="common",
+        decay_rate=None,
+        proved_rate=float(cert.alpha),
+        speed_margin_capped=False,
+        velocity_set=cert.velocities.describe(),
+        kappa=_sdp.KAPPA,
+        margin=_sdp.MARGIN,
+        solves=1,
+    )
+    return AnalysisResult(
+        name="lmi",
+        sound=True,
+        status=Status.CERTIFIED,
+        reason=f"common P proved exactly at the required rate: {_claim_text(cert)}",
+        margin=f"α ≥ {float(cert.alpha):.4g} 1/s (verdict plan)",
+        record=record,
+        data={"certificate": cert, "speed_certificate": None},
+    )
+
+
+_RECORD_KEYS = (
+    "method",
+    "local_decay_rate",
+    "decay_rate",
+    "speed_margin",
+    "speed_margin_capped",
+    "region_level",
+    "e23_bound",
+    "region_e1_radius",
+    "initial_error_inside",
+    "certified_peak_wheel_torque",
+    "verified",
+    "min_pivot",
+    "certificate",
+)
 
 
 def local_decay_rate(spec: Spec, factor: Fraction = Fraction(1)) -> float | None:

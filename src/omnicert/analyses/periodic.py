@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -57,6 +56,7 @@ from flint import arb, fmpq, fmpq_mat
 
 from omnicert.analyses._sdp import ConicLmiProblem
 from omnicert.analyses.base import SPEED_GRID, AnalysisResult, Status, speed_factor
+from omnicert.analyses.context import Context, Plan
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import (
     dyadic_floor,
@@ -92,9 +92,16 @@ MARGIN = 1e-5
 _ROUND_BITS = 48
 #: Pieces of each interval's acceleration enclosure (their union is the interval's range).
 _ACC_PIECES = 8
-#: Default size budget and wall-time budget of the adaptive search.
+#: Default size budget of the adaptive search [intervals].
 MAX_INTERVALS = 512
-TIME_BUDGET = 25.0
+#: Work budgets of the adaptive search, in interval-solves (the sum over its SDP solves of the
+#: grid's number of intervals, which the cost of a solve grows with).  Work, never seconds,
+#: bounds the search, so its result is a function of the input alone
+#: (docs/verdicts.md#one-answer-per-input).  The cascade path's 4-dimensional solves are cheap:
+#: 4096 allows the stages 32, 64, 128, 256 and 512.  The 6-dimensional path costs about ten
+#: times more per interval: 224 is its first stage (32 intervals, 7 bisection steps).
+CASCADE_WORK_BUDGET = 4096
+FULL_WORK_BUDGET = 224
 
 
 # -------------------------------------------------------------------------------------------
@@ -620,6 +627,7 @@ class SearchLog:
 
     stages: list[dict[str, Any]]
     solves: int = 0
+    work: int = 0
     solver_seconds: float = 0.0
 
 
@@ -657,15 +665,19 @@ def _tightness(
 
 
 def _stage(
-    spec: Spec, chord: ChordData, lo: float, hi: float, steps: int, log: SearchLog, deadline: float
+    spec: Spec, chord: ChordData, lo: float, hi: float, steps: int, log: SearchLog, budget: int
 ) -> tuple[PeriodicCertificate | None, Any, float, str]:
-    """Bisect α on one grid and prove the best solution; (certificate, solution, α, failure)."""
+    """Bisect α on one grid and prove the best solution; (certificate, solution, α, failure).
+
+    Each solve costs ``chord.n`` units of work; no solve starts that would pass ``budget``.
+    """
     cascade = spec.gains.phi_decoupled
     best_sol: Any = None
     best_alpha = lo
     failure = "no feasible rate"
     for _ in range(steps):
-        if time.perf_counter() > deadline:
+        if log.work + chord.n > budget:
+            failure = f"work budget of {budget} interval-solves spent"
             break
         mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
         sol: Any
@@ -679,6 +691,7 @@ def _stage(
             ):
                 sol, status = None, f"{status}, conditions violated"
         log.solves += 1
+        log.work += chord.n
         log.solver_seconds += secs
         if sol is not None:
             lo, best_sol, best_alpha = mid, sol, mid
@@ -707,7 +720,7 @@ def search_local_rate(
     *,
     start_intervals: int = 32,
     max_intervals: int = MAX_INTERVALS,
-    time_budget: float = TIME_BUDGET,
+    work_budget: int | None = None,
     target_fraction: float = 0.97,
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """Adaptive search for the largest local periodic rate, proved exactly.
@@ -716,14 +729,15 @@ def search_local_rate(
     known), then refines the intervals whose conditions are tight at a higher rate, keeping the
     proved rate as the next lower bracket (a certificate on a grid stays one on its refinement:
     every interval's data only shrinks).  Stops when the rate improves by less than 0.5 %,
-    reaches ``target_fraction`` of ``upper``, or the size or time budget is spent.  Uses the
-    cascade path when the gains allow it (module docstring), else the full 6-dimensional LMI.
+    reaches ``target_fraction`` of ``upper``, or the size or work budget is spent (default
+    :data:`CASCADE_WORK_BUDGET` or :data:`FULL_WORK_BUDGET`).  Uses the cascade path when the
+    gains allow it (module docstring), else the full 6-dimensional LMI.
     """
-    t_start = time.perf_counter()
-    deadline = t_start + time_budget
     log = SearchLog([])
     ref = spec.trajectory
     cascade = spec.gains.phi_decoupled
+    if work_budget is None:
+        work_budget = CASCADE_WORK_BUDGET if cascade else FULL_WORK_BUDGET
     hi = upper if upper is not None and upper > 0 else 10.0
     if cascade:
         phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
@@ -735,14 +749,14 @@ def search_local_rate(
     while True:
         chord = chord_data(ref, phases)
         proved, sol, stage_alpha, why = _stage(
-            spec, chord, lo, hi, 7 if best is None else 5, log, deadline
+            spec, chord, lo, hi, 7 if best is None else 5, log, work_budget
         )
         failure = why or failure
         log.stages.append(
             {
                 "intervals": chord.n,
                 "rate": float(proved.alpha) if proved else None,
-                "seconds": time.perf_counter() - t_start,
+                "solves": log.solves,
             }
         )
         improved = proved is not None and (
@@ -754,7 +768,7 @@ def search_local_rate(
         if (
             not improved
             or chord.n * 2 > max_intervals
-            or time.perf_counter() > deadline
+            or log.work + 2 * chord.n > work_budget
             or (
                 upper is not None
                 and best is not None
@@ -844,16 +858,16 @@ def _assemble_region(
 
 
 def search_region_rate(
-    spec: Spec, phases: Sequence[Fraction], upper: float, *, time_budget: float = TIME_BUDGET
+    spec: Spec, phases: Sequence[Fraction], upper: float
 ) -> tuple[PeriodicCertificate | None, str]:
     """The largest rate (≤ ``upper``) of a periodic certificate whose Ω(t0) holds e0.
 
     Cascade path: for a rate α, b is the reach in e23 of the φ system's best ellipse through
     e0 (:func:`_phi_region`) plus 1 %, the (x, y) problem is solved with the yaw-rate interval
     widened by ±b, and the assembly makes Ω(t) lie in |e23| ≤ b.  α is bisected on the local
-    grid's phases; the best is proved exactly (backing off when the proof fails).
+    grid's phases; the best is proved exactly (backing off when the proof fails).  Its work is
+    fixed: 8 bisection steps and at most 3 back-offs.
     """
-    t_end = time.perf_counter() + time_budget
     e0 = spec.initial_error()
     if e0 is None or not spec.gains.phi_decoupled:
         return None, "regions are searched on the cascade path with a declared initial state"
@@ -875,8 +889,6 @@ def search_region_rate(
     lo, hi = 0.0, upper
     best: tuple[float, tuple[list[np.ndarray], list[np.ndarray], float, float]] | None = None
     for _ in range(8):
-        if time.perf_counter() > t_end:
-            break
         mid = 0.5 * (lo + hi)
         got = attempt(mid)
         if got is not None:
@@ -924,7 +936,7 @@ def scale_chord(chord: ChordData, factor: Fraction) -> ChordData:
 
 
 def search_speed_margin(
-    spec: Spec, phases: Sequence[Fraction], alpha: float, *, time_budget: float = TIME_BUDGET
+    spec: Spec, phases: Sequence[Fraction], alpha: float
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
     """Largest grid factor K whose periodic certificate at rate α covers every speed in [1, K].
 
@@ -934,8 +946,8 @@ def search_speed_margin(
     s·X + Z ⪯ −(margin) with X, Z independent of s, and Y_s + F2_s = s(Y + F2): affine in s.
     Proving the conditions exactly at s = 1 and s = K therefore proves them on [1, K].
     Cascade path, local claim (no initial state).  Returns (K, capped, the certificate at K).
+    Its work is fixed: a bisection on the speed grid (at most 12 solves).
     """
-    t_end = time.perf_counter() + time_budget
     chord = chord_data(spec.trajectory, phases)
     P_phi = _phi_lyapunov(spec, alpha)
     if P_phi is None or not spec.gains.phi_decoupled:
@@ -945,8 +957,6 @@ def search_speed_margin(
     def proved(i: int) -> PeriodicCertificate | None:
         if i in proofs:
             return proofs[i]
-        if time.perf_counter() > t_end:
-            return None
         K = speed_factor(i)
         fast = scale_chord(chord, K)
         sol, _, _ = _solve_reduced(spec, chord, alpha, 0.0, speeds=[(float(K), fast)])
@@ -1063,10 +1073,14 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
     return None
 
 
-def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult:
-    """The periodic method for the pipeline: the local rate (cascade path), proved exactly."""
-    t0 = time.perf_counter()
-    ctx = context or {}
+def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
+    """The periodic method: the local rate, a region and (full plan) a speed margin, proved.
+
+    The adaptive search is bracketed by the linearised rate, a shared fact of the check
+    (:class:`~omnicert.analyses.context.Context`).  Under the verdict plan the speed-margin
+    search is skipped: it does not change the status.
+    """
+    ctx = ctx or Context()
     if spec.trajectory.period is None:
         return AnalysisResult(
             name="periodic",
@@ -1080,7 +1094,7 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
     # the local search: a finer local grid would not raise the region's rate.
     cert, log, why = search_local_rate(
         spec,
-        ctx.get("linearised_decay_rate"),
+        ctx.linearised_decay_rate(),
         max_intervals=128 if spec.initial_state is not None else MAX_INTERVALS,
     )
     record: dict[str, Any] = {
@@ -1089,8 +1103,8 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         "grid_intervals": cert.chord.n if cert else None,
         "stages": log.stages,
         "solves": log.solves,
+        "work": log.work,
         "solver_seconds": log.solver_seconds,
-        "seconds": time.perf_counter() - t0,
         "verified": "exact" if cert else "none",
         "min_pivot": float(cert.min_pivot) if cert else None,
     }
@@ -1105,34 +1119,30 @@ def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult
         )
     if spec.initial_state is None:
         region = region_of_local(spec, cert)
+    if spec.initial_state is None and ctx.plan is Plan.FULL:
         # The speed margin of the local claim with the requirement, on a grid of at most 64
         # intervals (speed is what the search moves, not the rate).
         phases = cert.chord.phases
         while len(phases) - 1 > 64:
             phases = phases[::2]
         alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
-        margin, capped, margin_cert = search_speed_margin(
-            spec, phases, alpha_req, time_budget=TIME_BUDGET / 2
-        )
+        margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
         record.update(speed_margin=float(margin), speed_margin_capped=capped)
         if margin_cert is not None:
             record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
-    else:
+    elif spec.initial_state is not None:
         # The region's rate is bounded by the e23 interval it needs, not by the grid: a grid of
         # at most 128 intervals (every other point of a finer one) keeps the search cheap.
         phases = cert.chord.phases
         while len(phases) - 1 > 128:
             phases = phases[::2]
-        region, why_region = search_region_rate(
-            spec, phases, float(cert.alpha), time_budget=TIME_BUDGET / 2
-        )
+        region, why_region = search_region_rate(spec, phases, float(cert.alpha))
         record["region_failure"] = why_region or None
     record.update(
         region_level=float(region.level) if region and region.level is not None else None,
         e23_bound=float(region.e23_bound) if region else None,
         decay_rate=float(region.alpha) if region else None,
         initial_error_inside=region.initial_error_inside if region else None,
-        seconds=time.perf_counter() - t0,
         # P(t0): the region Ω(t0) = {eᵀP(t0)e ≤ c} the report draws with the initial error.
         lyapunov_matrix=float_matrix((region or cert).P[0]).tolist(),
     )

@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -55,6 +55,7 @@ import numpy as np
 import numpy.typing as npt
 
 from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.context import Context
 from omnicert.controller import ComputedTorqueLaw, PassivityLaw, TorqueLaw
 from omnicert.model import RobotParameters, coriolis, input_matrix
 from omnicert.spec import Spec
@@ -737,15 +738,16 @@ def _failed_record(base: dict[str, Any]) -> dict[str, Any]:
     return record
 
 
-def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisResult:
+def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     """Run the ``simulation`` analysis: model (4) under (29), metrics, CT comparison.
 
     Parameters
     ----------
     spec
         The validated spec.
-    context
-        Pipeline context; ``linearised_decay_rate`` [1/s] (float or None) sets the horizon.
+    ctx
+        The check's context: its shared linearised decay rate [1/s] (None when unknown) sets
+        the horizon, so the horizon never depends on which analyses were requested.
 
     Returns
     -------
@@ -774,9 +776,7 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
       ``smallest_peak`` {kp, peak_wheel_torque} when no kp matches; null without an initial
       state.
     """
-    ctx = context or {}
-    alpha = ctx.get("linearised_decay_rate")
-    rate = float(alpha) if isinstance(alpha, int | float) else None
+    rate = (ctx or Context()).linearised_decay_rate()
     robot, ref = spec.robot, spec.trajectory
     t0 = ref.start_time
     start = ref.sample(np.array([t0]))

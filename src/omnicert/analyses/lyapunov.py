@@ -1,0 +1,175 @@
+"""The ``lmi`` analysis: a common quadratic V first, a periodic V(t) when the data ask for it.
+
+Two sound Lyapunov methods share one JSON entry (docs/methods/common-lmi.md,
+docs/methods/periodic.md):
+
+1. the common P of :mod:`omnicert.analyses.lmi` (cheap: one P for every reference velocity);
+2. the periodic P(t) of :mod:`omnicert.analyses.periodic`, which can reach the Floquet rate
+   where the yaw rate varies along the path, or where no common P exists at all.
+
+The policy that picks between them lives here, and only here: the periodic method is tried
+on periodic references whenever the common P fails, misses a requirement, or proves less than
+:data:`PERIODIC_TRIGGER` of the true linearised (Floquet) rate.  That rate is a shared fact of
+the check (:meth:`omnicert.analyses.context.Context.linearised_rate`), computed on first use
+whether or not the ``linearised`` analysis was requested, so the answer never depends on which
+other analyses ran.  Under :attr:`~omnicert.analyses.context.Plan.VERDICT` a common P that
+already certifies ends the analysis: the periodic method could only raise the numbers.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from omnicert.analyses import lmi, periodic
+from omnicert.analyses.base import AnalysisResult, Status, failed_result
+from omnicert.analyses.context import Context, Plan
+from omnicert.errors import OmnicertError
+from omnicert.spec import Spec
+
+__all__ = ["PERIODIC_TRIGGER", "analyse", "merge_periodic", "periodic_wanted"]
+
+#: The periodic method runs when the common P's local rate is below this fraction of the
+#: linearised truth (or fails, or misses the requirement) on a periodic reference.
+PERIODIC_TRIGGER = 0.9
+
+
+def periodic_wanted(spec: Spec, common: AnalysisResult, truth: float | None) -> bool:
+    """Whether the periodic P(t) is tried after the common P gave ``common``.
+
+    It runs on periodic references whose common-P certificate fails, misses the requirement, or
+    certifies less than :data:`PERIODIC_TRIGGER` of the linearised truth, when no torque limit
+    is declared (it proves no torque bound yet) and, with a declared initial state, on the
+    cascade path (the only one with regions); never when the requirement exceeds the truth.
+    """
+    ref = spec.trajectory
+    if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
+        return False
+    if spec.limits is not None:
+        return False
+    if spec.initial_state is not None and not spec.gains.phi_decoupled:
+        return False
+    if truth is not None and truth < float(spec.requirements.min_decay_rate):
+        return False  # no certificate can beat the true rate: the requirement is out of reach
+    if common.status is not Status.CERTIFIED:
+        return True
+    local = common.record.get("local_decay_rate")
+    return truth is not None and local is not None and local < PERIODIC_TRIGGER * truth
+
+
+def _run(name: str, fn: Any, spec: Spec, ctx: Context) -> AnalysisResult:
+    try:
+        result: AnalysisResult = fn(spec, ctx)
+    except (OmnicertError, ArithmeticError, ValueError) as exc:
+        return failed_result(name, True, exc)
+    return result
+
+
+def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
+    """The ``lmi`` entry: common P, then the periodic P(t) when :func:`periodic_wanted`."""
+    ctx = ctx or Context()
+    common = _run("lmi", lmi.analyse, spec, ctx)
+    if ctx.plan is Plan.VERDICT and common.status is Status.CERTIFIED:
+        return common
+    if not periodic_wanted(spec, common, ctx.linearised_decay_rate()):
+        return common
+    extra = _run("periodic", periodic.analyse, spec, ctx)
+    return merge_periodic(spec, common, extra)
+
+
+def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult) -> AnalysisResult:
+    """The ``lmi`` entry with the best sound method that succeeds.
+
+    Both methods' local rates are reported, with the periodic grid size.  The periodic
+    certificate replaces the common one when it certifies what the spec asks (a rate ≥ the
+    requirement on a region holding the declared initial error, no torque limit: it proves no
+    torque bound) at a better rate than the common one's.  A common P that certifies stays
+    certified: the periodic method can only add.
+    """
+    rec = dict(common.record)
+    c_rate = rec.get("local_decay_rate")
+    p_rate = periodic.record.get("local_decay_rate")
+    rec.update(
+        common_local_decay_rate=c_rate,
+        periodic_local_decay_rate=p_rate,
+        grid_intervals=periodic.record.get("grid_intervals"),
+        periodic_stages=periodic.record.get("stages"),
+        periodic_solves=periodic.record.get("solves"),
+        periodic_decay_rate=periodic.record.get("decay_rate"),
+    )
+    rec["solves"] = (rec.get("solves") or 0) + (periodic.record.get("solves") or 0)
+    data = dict(common.data)
+    data["periodic_certificate"] = periodic.data.get("certificate")
+    if p_rate is not None and (c_rate is None or p_rate > c_rate):
+        rec["method"] = "periodic"
+        rec["local_decay_rate"] = p_rate
+    status, reason, margin = common.status, common.reason, common.margin
+    if periodic.status is not Status.CERTIFIED or p_rate is None:
+        if periodic.status is Status.FAILED:
+            reason = f"{reason}; {periodic.reason}"
+        return _lmi_result(rec, data, status, reason, margin, common, periodic)
+    # The rate the periodic certificate proves on its region (local without an initial state).
+    proved = periodic.record.get("decay_rate") if spec.initial_state is not None else p_rate
+    needs = []
+    if spec.initial_state is not None and not periodic.record.get("initial_error_inside"):
+        needs.append("a region holding the declared initial error")
+    if spec.limits is not None:
+        needs.append("a certified torque bound")
+    if proved is not None and proved < float(spec.requirements.min_decay_rate):
+        needs.append(f"a rate ≥ {float(spec.requirements.min_decay_rate):g} 1/s")
+    common_rate = rec.get("decay_rate") if common.status is Status.CERTIFIED else None
+    if needs or proved is None or (common_rate is not None and proved <= common_rate):
+        what = f" but not {', '.join(needs)}" if needs else ""
+        reason = (
+            f"{common.reason}; the periodic method proves a local rate {p_rate:.4g} 1/s "
+            f"(N = {rec['grid_intervals']}){what}"
+        )
+        margin = f"{common.margin}; periodic local α = {p_rate:.4g}"
+        return _lmi_result(rec, data, status, reason, margin, common, periodic)
+    rec.update(
+        method="periodic",
+        decay_rate=proved,
+        initial_error_inside=periodic.record.get("initial_error_inside"),
+        region_level=periodic.record.get("region_level"),
+        e23_bound=periodic.record.get("e23_bound"),
+        verified="exact",
+        min_pivot=periodic.record.get("min_pivot"),
+        lyapunov_matrix=periodic.record.get("lyapunov_matrix"),
+    )
+    # The speed margin of the best method: each proves the claim on its own range of factors,
+    # so the larger one holds.  Without its own margin search (an initial state is declared)
+    # the periodic certificate proves exactly the declared speed.
+    p_margin = periodic.record.get("speed_margin")
+    c_margin = rec.get("speed_margin") if common.status is Status.CERTIFIED else None
+    if p_margin is None and rec.get("speed_margin") is not None:
+        p_margin = 1.0
+    if p_margin is not None and (c_margin is None or p_margin > c_margin):
+        rec.update(
+            speed_margin=p_margin,
+            speed_margin_capped=bool(periodic.record.get("speed_margin_capped")),
+            speed_margin_method="periodic",
+        )
+    tail = f"; the common P certifies {c_rate:.4g} 1/s locally" if c_rate is not None else ""
+    return _lmi_result(
+        rec, data, Status.CERTIFIED, periodic.reason + tail, periodic.margin, common, periodic
+    )
+
+
+def _lmi_result(
+    rec: dict[str, Any],
+    data: dict[str, Any],
+    status: Status,
+    reason: str,
+    margin: str,
+    common: AnalysisResult,
+    periodic: AnalysisResult,
+) -> AnalysisResult:
+    return AnalysisResult(
+        name="lmi",
+        sound=True,
+        status=status,
+        reason=reason,
+        margin=margin,
+        record=rec,
+        data=data,
+        seconds=common.seconds + periodic.seconds,
+    )

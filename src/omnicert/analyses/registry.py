@@ -1,0 +1,197 @@
+"""The analysis registry: every analysis omnicert runs, declared once.
+
+The pipeline, the JSON output, the ``--analyses`` option, the report and the sweep iterate
+over :data:`REGISTRY` instead of branching on names.  To add an analysis: write one module with
+``analyse(spec, ctx) -> AnalysisResult`` (:mod:`omnicert.analyses.context`) and add one
+:class:`AnalysisEntry` here (docs/api.md#adding-an-analysis).
+
+Entries are listed in the order the full plan runs them.  The module is imported only when
+the analysis runs, which keeps cvxpy and python-control off the start-up path of
+``--analyses closed_form``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["GROUPS", "REGISTRY", "AnalysisEntry", "entry", "resolve_names"]
+
+
+@dataclass(frozen=True, slots=True)
+class AnalysisEntry:
+    """One analysis.
+
+    Attributes
+    ----------
+    name
+        Its JSON key under ``analyses`` (and an accepted ``--analyses`` name).
+    group
+        The ``--analyses`` group that selects it with its siblings (``closed_form`` selects
+        both closed forms).
+    module, function
+        Where its ``analyse(spec, ctx)`` lives (imported lazily).
+    sound
+        Whether it may certify (docs/verdicts.md#analyses).
+    label
+        Its name in the terminal table and the reports.
+    keys
+        The keys of its JSON record (docs/verdicts.md#json-output), null when it is skipped.
+    sweep_columns
+        Record keys copied into sweep rows, as ``<name>_<key>``.
+    may_refute
+        Whether its result can refute the case (the verdict plan runs it while nothing
+        certifies).
+    """
+
+    name: str
+    group: str
+    module: str
+    function: str
+    sound: bool
+    label: str
+    keys: tuple[str, ...]
+    sweep_columns: tuple[str, ...] = ()
+    may_refute: bool = False
+
+    def load(self) -> Callable[..., Any]:
+        """The analysis function (imports its module)."""
+        return getattr(importlib.import_module(self.module), self.function)  # type: ignore[no-any-return]
+
+
+REGISTRY: tuple[AnalysisEntry, ...] = (
+    AnalysisEntry(
+        name="closed_form_paper",
+        group="closed_form",
+        module="omnicert.analyses.closed_form",
+        function="analyse_paper",
+        sound=False,
+        label="Paper (23)/(28), as printed",
+        keys=(
+            "eq23_bound",
+            "eq23_holds",
+            "gamma1",
+            "gamma2",
+            "gamma2_half_restored",
+            "gamma3",
+            "epsilon_interval",
+            "eq23_speed_margin",
+            "gamma3_speed_margin",
+            "speed_margin",
+        ),
+    ),
+    AnalysisEntry(
+        name="closed_form_corrected",
+        group="closed_form",
+        module="omnicert.analyses.closed_form",
+        function="analyse_corrected",
+        sound=True,
+        label="Corrected V2 / (23)",
+        keys=(
+            "eq23_bound",
+            "pointwise_margin",
+            "epsilon",
+            "epsilon_interval",
+            "decay_rate",
+            "region_level",
+            "initial_error_inside",
+            "speed_margin",
+            "speed_margin_capped",
+            "verified",
+        ),
+        sweep_columns=("decay_rate", "speed_margin", "pointwise_margin"),
+    ),
+    AnalysisEntry(
+        name="linearised",
+        group="linearised",
+        module="omnicert.analyses.linearised",
+        function="analyse",
+        sound=False,
+        label="Linearised (Floquet)",
+        keys=("decay_rate", "method"),
+        sweep_columns=("decay_rate", "method", "error_estimate"),
+        may_refute=True,
+    ),
+    AnalysisEntry(
+        name="lmi",
+        group="lmi",
+        module="omnicert.analyses.lyapunov",
+        function="analyse",
+        sound=True,
+        label="LMI (common / periodic P)",
+        keys=(
+            "method",
+            "local_decay_rate",
+            "decay_rate",
+            "speed_margin",
+            "speed_margin_capped",
+            "region_level",
+            "initial_error_inside",
+            "certified_peak_wheel_torque",
+            "verified",
+            "min_pivot",
+            "certificate",
+        ),
+        sweep_columns=(
+            "method",
+            "decay_rate",
+            "local_decay_rate",
+            "speed_margin",
+            "speed_margin_capped",
+            "region_level",
+            "e23_bound",
+            "solves",
+        ),
+    ),
+    AnalysisEntry(
+        name="simulation",
+        group="simulation",
+        module="omnicert.analyses.simulation",
+        function="analyse",
+        sound=False,
+        label="Simulation (model 4)",
+        keys=(
+            "converged",
+            "final_error",
+            "peak_wheel_torque",
+            "peak_wheel",
+            "peak_time",
+            "comparison",
+        ),
+        sweep_columns=("final_error",),
+        may_refute=True,
+    ),
+)
+
+#: ``--analyses`` groups, in run order.
+GROUPS: tuple[str, ...] = tuple(dict.fromkeys(e.group for e in REGISTRY))
+
+
+def entry(name: str) -> AnalysisEntry:
+    """The entry with JSON key ``name``."""
+    for e in REGISTRY:
+        if e.name == name:
+            return e
+    raise KeyError(name)
+
+
+def resolve_names(names: str | Sequence[str]) -> frozenset[str]:
+    """The analyses (JSON keys) that a list of group or analysis names selects.
+
+    Raises
+    ------
+    ValueError
+        For a name that is neither a group nor an analysis, with the allowed names.
+    """
+    items = [names] if isinstance(names, str) else list(names)
+    out: set[str] = set()
+    for raw in items:
+        n = raw.strip()
+        chosen = {e.name for e in REGISTRY if n in (e.name, e.group)}
+        if not chosen:
+            allowed = ", ".join(dict.fromkeys([*GROUPS, *(e.name for e in REGISTRY)]))
+            raise ValueError(f"unknown analysis {n!r} (allowed: {allowed})")
+        out |= chosen
+    return frozenset(out)
