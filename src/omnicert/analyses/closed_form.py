@@ -24,8 +24,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 from flint import arb, fmpq
@@ -96,29 +97,34 @@ _REGION_SLACK = 1e-7
 # -------------------------------------------------------------------------------------------
 
 
+#: A float, or a float array of any shape: the paper's closed forms below are plain arithmetic
+#: and take either, as pvlib's functions do, so that ``check`` (one spec) and sweeps (a whole
+#: grid at once, :func:`paper_columns`) evaluate the very same functions.
+Real = Any
+
+
 @dataclass(frozen=True, slots=True)
 class GainEigenvalues:
-    """λm and λM of K1, K2, R (floats) [SI gain units]."""
+    """λm and λM of K1, K2, R [SI gain units]: floats, or arrays over a grid of gains."""
 
-    k1_min: float
-    k1_max: float
-    k2_min: float
-    k2_max: float
-    r_min: float
-    r_max: float
+    k1_min: Real
+    k1_max: Real
+    k2_min: Real
+    k2_max: Real
+    r_min: Real
+    r_max: Real
 
     @classmethod
     def of(cls, spec: Spec) -> GainEigenvalues:
-        """Eigenvalue extremes of the spec's gains."""
-        vals = [np.linalg.eigvalsh(m) for m in spec.gains.as_float()]
-        return cls(
-            float(vals[0][0]),
-            float(vals[0][-1]),
-            float(vals[1][0]),
-            float(vals[1][-1]),
-            float(vals[2][0]),
-            float(vals[2][-1]),
-        )
+        """Eigenvalue extremes of the spec's gains (floats)."""
+        g = cls.of_matrices(*(m[None] for m in spec.gains.as_float()))
+        return cls(*(float(getattr(g, f.name)[0]) for f in fields(cls)))
+
+    @classmethod
+    def of_matrices(cls, K1: np.ndarray, K2: np.ndarray, R: np.ndarray) -> GainEigenvalues:
+        """Eigenvalue extremes of stacks of gains, each of shape (n, 3, 3) (arrays (n,))."""
+        v1, v2, vr = (np.linalg.eigvalsh(m) for m in (K1, K2, R))
+        return cls(v1[:, 0], v1[:, -1], v2[:, 0], v2[:, -1], vr[:, 0], vr[:, -1])
 
 
 # -------------------------------------------------------------------------------------------
@@ -126,7 +132,7 @@ class GainEigenvalues:
 # -------------------------------------------------------------------------------------------
 
 
-def speed_bound_eq23(r_min: float, k2_min: float, a: float) -> float:
+def speed_bound_eq23(r_min: Real, k2_min: Real, a: Real) -> Real:
     """Bound on ‖x2*‖ of eq. (23) as printed: (λm(R) + λm(K2))/a [m/s, rad/s mixed].
 
     Notes
@@ -138,14 +144,14 @@ def speed_bound_eq23(r_min: float, k2_min: float, a: float) -> float:
     return (r_min + k2_min) / a
 
 
-def corrected_speed_bound_eq23(r_min: float, k2_min: float, a: float) -> float:
+def corrected_speed_bound_eq23(r_min: Real, k2_min: Real, a: Real) -> Real:
     """Corrected (23): ρ* < (λm(R) + λm(K2))/(a/2) [m/s] (math-audit Task 5, item 7 C1)."""
     return 2.0 * (r_min + k2_min) / a
 
 
 def gamma_coefficients_printed(
-    g: GainEigenvalues, d_max: float, a: float, speed_norm: float, e1_norm: float
-) -> tuple[float, float, float, float]:
+    g: GainEigenvalues, d_max: Real, a: Real, speed_norm: Real, e1_norm: Real
+) -> tuple[Real, Real, Real, Real]:
     """γ1, γ2, γ3 of eq. (28) exactly as printed, and γ2 with its missing ½ restored.
 
     λm(R22) and λM(R22) are read as λm(R), λM(R), the audit's reading (Task 5, "Reading R22").
@@ -168,12 +174,12 @@ def gamma_coefficients_printed(
 
 def gamma_coefficients_v26(
     g: GainEigenvalues,
-    d_max: float,
-    a: float,
-    speed_norm: float,
-    planar_speed: float,
-    e1_norm: float,
-) -> tuple[float, float, float]:
+    d_max: Real,
+    a: Real,
+    speed_norm: Real,
+    planar_speed: Real,
+    e1_norm: Real,
+) -> tuple[Real, Real, Real]:
     """γ1c, γ2c, γ3c of det P for the paper's V (26) with the algebra corrected (audit Task 5).
 
     γ1c = (1 + λm(K1))(λM(D) + (a/2)‖e1‖) + ¼(λM(R) + a n*)²
@@ -188,37 +194,90 @@ def gamma_coefficients_v26(
     return g1, g2, -0.25 * g.k1_max**2
 
 
+def epsilon_interval_arrays(g1: Real, g2: Real, g3: Real) -> tuple[np.ndarray, np.ndarray]:
+    """{ε > 0 : −γ1ε² + γ2ε + γ3 > 0} = (lo, hi) elementwise; NaN where it is empty."""
+    g1, g2, g3 = (np.asarray(x, dtype=float) for x in (g1, g2, g3))
+    disc = g2 * g2 + 4.0 * g1 * g3
+    ok = (g1 > 0) & (disc > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        root = np.sqrt(np.where(ok, disc, np.nan))
+        lo = np.maximum((g2 - root) / (2.0 * g1), 0.0)
+        hi = (g2 + root) / (2.0 * g1)
+    ok &= hi > lo
+    return np.where(ok, lo, np.nan), np.where(ok, hi, np.nan)
+
+
 def epsilon_interval(g1: float, g2: float, g3: float) -> tuple[float, float] | None:
     """{ε > 0 : −γ1ε² + γ2ε + γ3 > 0} as an open interval (lo, hi), or None when empty."""
-    if g1 <= 0:
-        return None
-    disc = g2 * g2 + 4.0 * g1 * g3
-    if disc <= 0:
-        return None
-    root = math.sqrt(disc)
-    lo, hi = (g2 - root) / (2.0 * g1), (g2 + root) / (2.0 * g1)
-    lo = max(lo, 0.0)
-    return (lo, hi) if hi > lo else None
+    lo, hi = epsilon_interval_arrays(g1, g2, g3)
+    return None if math.isnan(float(lo)) else (float(lo), float(hi))
+
+
+def gamma3_speed_bound_arrays(g: GainEigenvalues, a: Real) -> np.ndarray:
+    """Largest ‖x2d‖ with printed γ3 > 0: (λm(K2) + λm(R) − λM(K1)²/(4λm(K1)))/a; NaN if none.
+
+    There is none when no speed gives γ3 > 0 (λm(K1) = 0, or the bound is not positive).
+    """
+    k1_min = np.asarray(g.k1_min, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        bound = (g.k2_min + g.r_min - g.k1_max**2 / (4.0 * k1_min)) / a
+    return np.where((k1_min > 0) & (bound > 0), bound, np.nan)
 
 
 def gamma3_speed_bound(g: GainEigenvalues, a: float) -> float | None:
-    """Largest ‖x2d‖ with printed γ3 > 0: (λm(K2) + λm(R) − λM(K1)²/(4λm(K1)))/a, or None.
+    """:func:`gamma3_speed_bound_arrays` of one gain set: a float, or None when there is none."""
+    bound = float(gamma3_speed_bound_arrays(g, a))
+    return None if math.isnan(bound) else bound
 
-    None when no speed gives γ3 > 0 (λm(K1) = 0, or the bound is not positive).
+
+def margin_from_bound(limit: Real, value: Real) -> tuple[np.ndarray, np.ndarray]:
+    """Speed margin of a test 'value·k < limit' (value scales with k), elementwise.
+
+    limit/value, capped at 100 (reported as capped), and 0 where there is no positive limit
+    (a NaN limit is none).  Returns the margins and whether each is capped.
     """
-    if g.k1_min <= 0:
-        return None
-    bound = (g.k2_min + g.r_min - g.k1_max**2 / (4.0 * g.k1_min)) / a
-    return bound if bound > 0 else None
+    limit, value = np.asarray(limit, dtype=float), np.asarray(value, dtype=float)
+    no_limit = ~(limit > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = limit / value
+    capped = ~no_limit & ((value <= 0) | (ratio >= SPEED_CAP))
+    return np.where(no_limit, 0.0, np.where(capped, SPEED_CAP, ratio)), capped
 
 
 def _margin_from_bound(limit: float | None, value: float) -> tuple[float, bool]:
-    """Speed margin of a test 'value·k < limit': limit/value, capped (value scales with k)."""
-    if limit is None or limit <= 0:
-        return 0.0, False
-    if value <= 0 or limit / value >= SPEED_CAP:
-        return SPEED_CAP, True
-    return limit / value, False
+    """:func:`margin_from_bound` of one test; a None limit is none."""
+    margin, capped = margin_from_bound(math.nan if limit is None else limit, value)
+    return float(margin), bool(capped)
+
+
+def paper_columns(
+    g: GainEigenvalues, a: Real, d_max: Real, speed_norm: Real, e1_norm: Real
+) -> dict[str, np.ndarray]:
+    """The paper's printed quantities of a whole grid at once (sweep columns).
+
+    The same functions as :func:`analyse_paper` (eq. 23, γ1–γ3 of eq. 28, the ε interval and
+    the two speed margins), applied to arrays, so each point's numbers are ``check``'s to the
+    last bit.  Informational: the printed test is unsound (docs/paper-errata.md#proposition-8).
+    """
+    n = np.asarray(speed_norm, dtype=float)
+    bound23 = speed_bound_eq23(g.r_min, g.k2_min, a)
+    g1, g2, g3, g2h = gamma_coefficients_printed(g, d_max, a, n, e1_norm)
+    lo, hi = epsilon_interval_arrays(g1, g2, g3)
+    m23, _ = margin_from_bound(bound23, n)
+    mg3, _ = margin_from_bound(gamma3_speed_bound_arrays(g, a), n)
+    return {
+        "paper_eq23_bound": bound23,
+        "paper_eq23_holds": (n < bound23).astype(float),
+        "paper_gamma1": g1,
+        "paper_gamma2": g2,
+        "paper_gamma2_half_restored": g2h,
+        "paper_gamma3": g3,
+        "paper_epsilon_lo": lo,
+        "paper_epsilon_hi": hi,
+        "paper_eq23_speed_margin": m23,
+        "paper_gamma3_speed_margin": mg3,
+        "paper_speed_margin": np.minimum(m23, mg3),
+    }
 
 
 def analyse_paper(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
@@ -454,7 +513,7 @@ def _beta_float(p: _Problem, test: str, factors: Sequence[float]) -> float:
     """β of C1 over the given speed factors (the worst of them), float."""
     k_max = max(factors)
     if test == "eq23":
-        return p.g.k2_min + p.g.r_min - 0.5 * p.a * k_max * p.rho_star
+        return float(p.g.k2_min + p.g.r_min - 0.5 * p.a * k_max * p.rho_star)
     M = p.R + p.K2
     worst = math.inf
     for k in factors:
