@@ -55,6 +55,8 @@ def _instrumented_sample(n: int) -> dict[str, float]:
     cvxpy's wall time per solve (bench-only instrumentation of analyses/_sdp.py)."""
     from omnicert import sweep
     from omnicert.analyses import _sdp
+    from omnicert.sweep import evaluate as sweep_evaluate
+    from omnicert.sweep import run as sweep_run
 
     plan = sweep.plan_sweep(EXAMPLE, AXES)
     acc = {"clarabel": 0.0, "cvxpy": 0.0, "solves": 0.0}
@@ -68,13 +70,13 @@ def _instrumented_sample(n: int) -> dict[str, float]:
         return out
 
     idx = sorted(random.Random(1).sample(range(plan.size), n))
-    tasks = sweep._batches(plan, idx[:1], 1)
-    sweep.evaluate_task(tasks[0])  # compile in this process first
+    tasks = sweep_run._batches(plan, idx[:1], 1)
+    sweep_evaluate.evaluate_task(tasks[0])  # compile in this process first
     _sdp._solve = timed
     try:
-        tasks = sweep._batches(plan, idx, 1)
+        tasks = sweep_run._batches(plan, idx, 1)
         t0 = time.perf_counter()
-        rows = [r for t in tasks for r in sweep.evaluate_task(t).rows]
+        rows = [r for t in tasks for r in sweep_evaluate.evaluate_task(t).rows]
         total = time.perf_counter() - t0
     finally:
         _sdp._solve = original
@@ -141,6 +143,7 @@ def _pngs(folder: Path, out: Path, tag: str, columns: list[str]) -> list[Path]:
 
 def main() -> None:
     from omnicert import sweep
+    from omnicert.sweep import run as sweep_run
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -153,7 +156,7 @@ def main() -> None:
     out: Path = args.out
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
-    print(f"machine before: {sweep._load_note()}")
+    print(f"machine before: {sweep_run._load_note()}")
 
     t0 = time.perf_counter()
     plan = sweep.plan_sweep(EXAMPLE, AXES)
@@ -179,7 +182,7 @@ def main() -> None:
     v_cpu = statistics.mean(r["cpu_seconds"] for r in vrows)
     exact = sum(1 for r in vrows if r["verdict"] == "certified")
     v2 = sum(1 for r in vrows if r["closed_form_corrected_status"] == "certified")
-    load_after_verdict = sweep._load_note()
+    load_after_verdict = sweep_run._load_note()
 
     sample = _instrumented_sample(60)
 
@@ -247,7 +250,7 @@ def main() -> None:
         ("closed forms only (300 points)", f"{cf_small:,.0f} points/s"),
         ("closed forms only (10^6 points)", f"{cf_big:,.0f} points/s"),
         ("machine after the verdict run", load_after_verdict),
-        ("machine at the end", sweep._load_note()),
+        ("machine at the end", sweep_run._load_note()),
     ]
     width = max(len(k) for k, _ in rows)
     print()

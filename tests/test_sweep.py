@@ -28,6 +28,7 @@ from omnicert.analyses import closed_form, linearised
 from omnicert.cli import main
 from omnicert.errors import InputError
 from omnicert.pipeline import check
+from omnicert.sweep.axes import parse_values
 from support import EXAMPLE, ROOT
 
 ENV = {**os.environ, "PYTHONWARNINGS": "error"}
@@ -94,7 +95,7 @@ def _without_timing(folder: Path) -> Any:
 
 
 def test_linear_axis_is_exact_rationals() -> None:
-    values, log = sweep.parse_values("0.1:3:20", "x")
+    values, log = parse_values("0.1:3:20", "x")
     assert not log and len(values) == 20
     assert values[0] == Fraction("0.1") and values[-1] == 3
     assert all(v == Fraction(1, 10) + i * Fraction(29, 190) for i, v in enumerate(values))
@@ -103,14 +104,14 @@ def test_linear_axis_is_exact_rationals() -> None:
 
 
 def test_log_axis_has_exact_ends_and_short_decimals() -> None:
-    values, log = sweep.parse_values("0.01:100:5:log", "x")
+    values, log = parse_values("0.01:100:5:log", "x")
     assert log and values == tuple(Fraction(t) for t in ("0.01", "0.1", "1", "10", "100"))
-    dense, _ = sweep.parse_values("1:1.001:50:log", "x")
+    dense, _ = parse_values("1:1.001:50:log", "x")
     assert len(set(dense)) == 50 and dense[0] == 1 and dense[-1] == Fraction("1.001")
 
 
 def test_list_axis_sorted_exact() -> None:
-    values, _ = sweep.parse_values("2, 0.5,1e-3", "x")
+    values, _ = parse_values("2, 0.5,1e-3", "x")
     assert values == (Fraction(1, 1000), Fraction(1, 2), Fraction(2))
 
 

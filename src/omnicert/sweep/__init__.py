@@ -1,0 +1,99 @@
+"""Design-space sweeps (issue 7): a cartesian grid of gains.yaml variants, checked point by point.
+
+A sweep takes one gains.yaml and a few axes ``--vary PATH=VALUES``, builds every point of the
+cartesian grid by editing the file's plain data (:func:`omnicert.load.read_document`), and
+validates each point with :func:`omnicert.load.spec_from_data` *before any work starts*, so
+every point gets exactly ``omnicert check``'s validation and an invalid one stops the sweep with
+its coordinates (exit 2).  Values are exact: a linear axis ``lo:hi:n`` has the rationals
+lo + i(hi − lo)/(n − 1), a log axis short decimals, a list the decimals as written; the spec of a
+point is the spec ``check`` builds from the same data, number for number.
+
+Two metrics:
+
+``verdict`` (default; a CI-style gate: is every point certified at its declared requirement?)
+    1. closed forms of the whole grid at once, vectorised with numpy (:func:`closed_form_columns`):
+       the paper's printed (23), γ1–γ3 and ε interval (informational, unsound), the corrected
+       (23) and, where it has a closed form, the exact pointwise test;
+    2. the linearised rate by the cheapest exact method (:func:`linearised_rate_fast`); a point
+       it refutes needs no LMI;
+    3. ONE LMI feasibility solve at α = max(min_decay_rate, 10⁻⁶) with the stated e23 rule
+       (:func:`omnicert.analyses.lmi.certify_at`), proved in exact arithmetic;
+    4. only when the LMI did not certify and the closed-form pointwise test does not exclude it:
+       the corrected V2 analysis (exact).
+    A point certified here holds a certificate proved exactly at its requirement, as ``check``'s
+    would be.  ``check`` may certify more (it also searches the e23 interval and, for periodic
+    references, a periodic P(t)), and, rarely, less: its rates end on the grid α_ub·j/2¹⁰, so
+    a requirement within one grid step above its best grid rate is met here, not there.
+``full``
+    ``pipeline.check`` with the analyses closed_form, linearised and lmi (no simulation) at every
+    point, so rows hold ``check``'s own numbers: certified rate, local rate, speed margins.
+
+Outputs in the folder (:data:`FILES`): rows journalled as JSON lines while running (appended and
+flushed per batch, so an interrupt loses nothing that finished), consolidated into Parquet and
+CSV sorted by point at the end or on resume; ``sweep.json`` with the inputs, versions and
+summary; ``report.html`` with maps.  ``--resume`` recomputes nothing the journal holds.  The
+table does not depend on the number of workers or the backend: every point is computed alone
+from its own data, and rows are sorted by point index (the grid's lexicographic order of the
+axes' ascending values); only the timing columns (:data:`TIMING_COLUMNS`) differ between runs.
+
+Work is spread over local processes with joblib (loky reuses its workers across batches, so the
+cvxpy problems each worker compiles once are re-solved for every later point) or over a Dask
+cluster (``dask.distributed``, the optional extra ``omnicert[cluster]``).
+
+Modules: :mod:`~omnicert.sweep.axes` (``--vary`` axes), :mod:`~omnicert.sweep.plan` (the
+validated grid and its closed forms), :mod:`~omnicert.sweep.evaluate` (one point),
+:mod:`~omnicert.sweep.executors` (joblib, Dask), :mod:`~omnicert.sweep.table` (columns,
+journal, Parquet and CSV) and :mod:`~omnicert.sweep.run` (running into a folder).
+"""
+
+from __future__ import annotations
+
+from omnicert.sweep.axes import Axis, exact_text, parse_vary
+from omnicert.sweep.evaluate import FULL_ANALYSES, linearised_rate_fast
+from omnicert.sweep.executors import DaskExecutor, Executor, JoblibExecutor, dask_executor
+from omnicert.sweep.plan import (
+    METRICS,
+    ClosedFormInputs,
+    SweepPlan,
+    closed_form_columns,
+    closed_form_inputs,
+    plan_sweep,
+    point_spec,
+)
+from omnicert.sweep.run import (
+    SweepInterrupted,
+    SweepOutcome,
+    interrupt_on_sigterm,
+    progress_display,
+    run_sweep,
+    sweep_exit_code,
+)
+from omnicert.sweep.table import FILES, TIMING_COLUMNS, read_table
+
+__all__ = [
+    "FILES",
+    "FULL_ANALYSES",
+    "METRICS",
+    "TIMING_COLUMNS",
+    "Axis",
+    "ClosedFormInputs",
+    "DaskExecutor",
+    "Executor",
+    "JoblibExecutor",
+    "SweepInterrupted",
+    "SweepOutcome",
+    "SweepPlan",
+    "closed_form_columns",
+    "closed_form_inputs",
+    "dask_executor",
+    "exact_text",
+    "interrupt_on_sigterm",
+    "linearised_rate_fast",
+    "parse_vary",
+    "plan_sweep",
+    "point_spec",
+    "progress_display",
+    "read_table",
+    "run_sweep",
+    "sweep_exit_code",
+]
