@@ -28,6 +28,7 @@ from omnicert.analyses import closed_form, linearised
 from omnicert.cli import main
 from omnicert.errors import InputError
 from omnicert.pipeline import check
+from omnicert.sweep import run as sweep_run
 from omnicert.sweep.axes import parse_values
 from support import EXAMPLE, ROOT
 
@@ -492,6 +493,8 @@ def test_interrupt_at_a_given_row_and_resume_in_process(line_file: Path, tmp_pat
             plan, tmp_path, executor=sweep.JoblibExecutor(1), progress=stop_after_five, report=False
         )
     assert exc.value.done >= 5 and exc.value.total == 18
+    lock = tmp_path / sweep.FILES["lock"]
+    assert not lock.exists()  # an interrupted run removes its lock file too
     lines = (tmp_path / sweep.FILES["journal"]).read_text().splitlines()
     assert len(lines) == exc.value.done
     with pytest.raises(InputError, match="already holds a sweep"):
@@ -500,6 +503,7 @@ def test_interrupt_at_a_given_row_and_resume_in_process(line_file: Path, tmp_pat
         plan, tmp_path, executor=sweep.JoblibExecutor(1), resume=True, report=False
     )
     assert outcome.computed == 18 - len(lines) and outcome.exit_code == 1
+    assert not lock.exists()
     again = sweep.run_sweep(
         plan, tmp_path, executor=sweep.JoblibExecutor(1), resume=True, report=False
     )
@@ -509,6 +513,24 @@ def test_interrupt_at_a_given_row_and_resume_in_process(line_file: Path, tmp_pat
         sweep.run_sweep(
             other, tmp_path, executor=sweep.JoblibExecutor(1), resume=True, report=False
         )
+
+
+def test_the_folder_lock_excludes_a_second_sweep_and_leaves_no_file(
+    line_file: Path, tmp_path: Path
+) -> None:
+    plan = sweep.plan_sweep(line_file, ["gains.K2*=1"])
+    lock = tmp_path / sweep.FILES["lock"]
+    with sweep_run._folder_lock(tmp_path):
+        assert lock.exists()
+        with pytest.raises(InputError, match="in use by another running sweep"):
+            sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
+    assert not lock.exists() and not (tmp_path / sweep.FILES["meta"]).exists()
+    lock.write_text("")  # left by a killed run: its lock died with it
+    sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
+    assert not lock.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        sweep.FILES[k] for k in ("journal", "parquet", "csv", "meta")
+    )
 
 
 # ---- workers and backends -----------------------------------------------------------------

@@ -147,18 +147,42 @@ def _summary_of(rows: Sequence[Mapping[str, Any]], total: int) -> dict[str, Any]
 
 @contextlib.contextmanager
 def _folder_lock(folder: Path) -> Iterator[None]:
+    """Hold the folder's lock file for the block, and remove it when the block ends.
+
+    The lock is an exclusive ``flock`` on ``FILES["lock"]``; a second sweep into the same folder
+    fails at once.  The file is unlinked while the lock is still held, so a run that ends
+    (normally, by an exception or an interrupt) leaves no lock file behind.  A process that
+    opened the file just before it was unlinked may then lock an orphaned inode: it sees that
+    the path no longer names what it locked and tries again on a fresh file.  Only a killed
+    process leaves the file; the kernel has released its lock, so the next run takes it over.
+    """
     folder.mkdir(parents=True, exist_ok=True)
-    with (folder / FILES["lock"]).open("a") as fh:
+    path = folder / FILES["lock"]
+    for _ in range(100):
+        fh = path.open("a")
         try:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
+            fh.close()
             raise InputError(
                 str(folder), None, None, "", "is in use by another running sweep"
             ) from None
         try:
-            yield
-        finally:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+            current = os.stat(path).st_ino
+        except FileNotFoundError:
+            current = None
+        if current == os.fstat(fh.fileno()).st_ino:
+            break
+        fh.close()  # the previous holder removed the file after we opened it: retry
+    else:  # pragma: no cover - a hundred holders in a row removed the file under us
+        raise InputError(str(folder), None, None, "", "is in use by another running sweep")
+    try:
+        yield
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+        fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+        fh.close()
 
 
 def run_sweep(
