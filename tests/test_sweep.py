@@ -28,6 +28,8 @@ from omnicert.analyses import closed_form, linearised
 from omnicert.cli import main
 from omnicert.errors import InputError
 from omnicert.pipeline import check
+from omnicert.sweep import run as sweep_run
+from omnicert.sweep.axes import parse_values
 from support import EXAMPLE, ROOT
 
 ENV = {**os.environ, "PYTHONWARNINGS": "error"}
@@ -94,7 +96,7 @@ def _without_timing(folder: Path) -> Any:
 
 
 def test_linear_axis_is_exact_rationals() -> None:
-    values, log = sweep.parse_values("0.1:3:20", "x")
+    values, log = parse_values("0.1:3:20", "x")
     assert not log and len(values) == 20
     assert values[0] == Fraction("0.1") and values[-1] == 3
     assert all(v == Fraction(1, 10) + i * Fraction(29, 190) for i, v in enumerate(values))
@@ -103,14 +105,14 @@ def test_linear_axis_is_exact_rationals() -> None:
 
 
 def test_log_axis_has_exact_ends_and_short_decimals() -> None:
-    values, log = sweep.parse_values("0.01:100:5:log", "x")
+    values, log = parse_values("0.01:100:5:log", "x")
     assert log and values == tuple(Fraction(t) for t in ("0.01", "0.1", "1", "10", "100"))
-    dense, _ = sweep.parse_values("1:1.001:50:log", "x")
+    dense, _ = parse_values("1:1.001:50:log", "x")
     assert len(set(dense)) == 50 and dense[0] == 1 and dense[-1] == Fraction("1.001")
 
 
 def test_list_axis_sorted_exact() -> None:
-    values, _ = sweep.parse_values("2, 0.5,1e-3", "x")
+    values, _ = parse_values("2, 0.5,1e-3", "x")
     assert values == (Fraction(1, 1000), Fraction(1, 2), Fraction(2))
 
 
@@ -491,6 +493,8 @@ def test_interrupt_at_a_given_row_and_resume_in_process(line_file: Path, tmp_pat
             plan, tmp_path, executor=sweep.JoblibExecutor(1), progress=stop_after_five, report=False
         )
     assert exc.value.done >= 5 and exc.value.total == 18
+    lock = tmp_path / sweep.FILES["lock"]
+    assert not lock.exists()  # an interrupted run removes its lock file too
     lines = (tmp_path / sweep.FILES["journal"]).read_text().splitlines()
     assert len(lines) == exc.value.done
     with pytest.raises(InputError, match="already holds a sweep"):
@@ -499,6 +503,7 @@ def test_interrupt_at_a_given_row_and_resume_in_process(line_file: Path, tmp_pat
         plan, tmp_path, executor=sweep.JoblibExecutor(1), resume=True, report=False
     )
     assert outcome.computed == 18 - len(lines) and outcome.exit_code == 1
+    assert not lock.exists()
     again = sweep.run_sweep(
         plan, tmp_path, executor=sweep.JoblibExecutor(1), resume=True, report=False
     )
@@ -508,6 +513,24 @@ def test_interrupt_at_a_given_row_and_resume_in_process(line_file: Path, tmp_pat
         sweep.run_sweep(
             other, tmp_path, executor=sweep.JoblibExecutor(1), resume=True, report=False
         )
+
+
+def test_the_folder_lock_excludes_a_second_sweep_and_leaves_no_file(
+    line_file: Path, tmp_path: Path
+) -> None:
+    plan = sweep.plan_sweep(line_file, ["gains.K2*=1"])
+    lock = tmp_path / sweep.FILES["lock"]
+    with sweep_run._folder_lock(tmp_path):
+        assert lock.exists()
+        with pytest.raises(InputError, match="in use by another running sweep"):
+            sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
+    assert not lock.exists() and not (tmp_path / sweep.FILES["meta"]).exists()
+    lock.write_text("")  # left by a killed run: its lock died with it
+    sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
+    assert not lock.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        sweep.FILES[k] for k in ("journal", "parquet", "csv", "meta")
+    )
 
 
 # ---- workers and backends -----------------------------------------------------------------
