@@ -94,8 +94,9 @@ def test_a_jumping_clock_changes_nothing(paper_json: dict[str, Any], jumping_clo
 def test_ten_times_slower_solves_change_nothing(
     paper_json: dict[str, Any], slow_solver: None
 ) -> None:
-    assert strip_timing(check(load_spec(EXAMPLE), ["lmi"]).to_json())["analyses"]["lmi"] == (
-        paper_json["analyses"]["lmi"]
+    assert (
+        strip_timing(check(load_spec(EXAMPLE), ["lmi"]).to_json())["analyses"]["lmi"]
+        == (paper_json["analyses"]["lmi"])
     )
 
 

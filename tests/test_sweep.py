@@ -315,9 +315,10 @@ def test_closed_form_kernel_is_vectorised() -> None:
 def test_block_triangular_rate_equals_floquet(w: str) -> None:
     plan = sweep.plan_sweep(EXAMPLE, [f"trajectory.angular_rate={w}"])
     spec = sweep.point_spec(plan, 0)
-    rate, err, method = sweep.linearised_rate_fast(spec)
+    lr = linearised.linearised_rate(spec.robot, spec.gains, spec.trajectory)
+    rate, err, method = lr.decay_rate, lr.error_estimate, lr.method
     assert method == "block_eigenvalues" and err is not None and err < 1e-12
-    floquet = linearised.decay_rate(spec)
+    floquet = linearised.floquet(spec.robot, spec.gains, spec.trajectory).decay_rate
     # The Floquet rate integrates the monodromy at rtol 1e-10 and the block rate is exact: 1e-8
     # (the rtol of check's looser error-estimate run) leaves room for the integration error.
     assert rate == pytest.approx(floquet, rel=1e-8)
@@ -325,8 +326,8 @@ def test_block_triangular_rate_equals_floquet(w: str) -> None:
 
 def test_coupled_gains_use_floquet() -> None:
     plan = sweep.plan_sweep(EXAMPLE, ["gains.K2[0][2]=10"])
-    _, _, method = sweep.linearised_rate_fast(sweep.point_spec(plan, 0))
-    assert method == "floquet"
+    spec = sweep.point_spec(plan, 0)
+    assert linearised.linearised_rate(spec.robot, spec.gains, spec.trajectory).method == "floquet"
 
 
 # ---- agreement with check -----------------------------------------------------------------
@@ -336,9 +337,8 @@ def test_coupled_gains_use_floquet() -> None:
 _COMPARED = {
     **{
         f"closed_form_corrected_{k}": ("closed_form_corrected", k)
-        for k in ("status", "decay_rate", "speed_margin")
+        for k in ("status", "decay_rate", "speed_margin", "pointwise_margin")
     },
-    "pointwise_margin": ("closed_form_corrected", "pointwise_margin"),
     **{
         f"linearised_{k}": ("linearised", k)
         for k in ("status", "decay_rate", "method", "error_estimate")
@@ -368,10 +368,10 @@ def test_ten_random_points_equal_check(line_full: tuple[sweep.SweepPlan, Path]) 
     plan, out = line_full
     rows = {r["point"]: r for r in _rows(out)}
     verdicts = {r["verdict"] for r in rows.values()}
-    assert verdicts == {"certified", "not_certified", "refuted"}
+    assert {"certified", "refuted"} <= verdicts
     for i in random.Random(2024).sample(range(plan.size), 10):
         spec = sweep.point_spec(plan, i)
-        result = check(spec, sweep.FULL_ANALYSES)
+        result = check(spec)
         row = rows[i]
         assert (
             row["verdict"] == result.verdict.kind.value
@@ -391,32 +391,23 @@ def test_ten_random_points_equal_check(line_full: tuple[sweep.SweepPlan, Path]) 
 def test_verdict_metric_is_consistent_with_check(
     line_file: Path, line_full: tuple[sweep.SweepPlan, Path], tmp_path: Path
 ) -> None:
-    """The verdict metric refutes exactly where check refutes, and certifies where check
-    certifies, except within one step of check's rate grid (its one solve is at the requirement
-    itself); check may certify more (it also searches the region)."""
+    """The verdict metric gives check's verdict and exit code at every point (issue 10); its
+    LMI proof, when the one solve at the requirement suffices, is at the requirement itself."""
     plan = sweep.plan_sweep(line_file, LINE_AXES, "verdict")
     sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
     full = {r["point"]: r for r in _rows(line_full[1])}
     for r in _rows(tmp_path):
         f = full[r["point"]]
-        assert (r["verdict"] == "refuted") == (f["verdict"] == "refuted")
-        if r["verdict"] == "certified" and f["verdict"] != "certified":
-            # check's rates end on the grid α_ub·j/2¹⁰ (α_ub ≥ the true rate); one exactly
-            # verified solve at the requirement itself can beat the grid point below it.
-            required = r["requirements.min_decay_rate"]
-            assert f["lmi_local_decay_rate"] < required <= f["linearised_decay_rate"]
-            assert required - f["lmi_local_decay_rate"] <= f["linearised_decay_rate"] / 1024
-            assert r["lmi_status"] == "certified"
-        if r["lmi_status"] == "certified":
+        assert (r["verdict"], r["exit_code"]) == (f["verdict"], f["exit_code"])
+        if r["lmi_status"] == "certified" and r["lmi_proved_rate"] is not None:
             # The proof claims α rounded down to a multiple of 2⁻⁴⁰ (exact.dyadic_floor): below
             # by at most 9.1e-13, i.e. < 1e-6 relative for α ≥ the rate floor 1e-6.
-            assert r["lmi_decay_rate"] == pytest.approx(
+            assert r["lmi_proved_rate"] == pytest.approx(
                 max(r["requirements.min_decay_rate"], 1e-6), rel=1e-6
             )
-        # Both are the exact eigenvalues of the line's constant matrix (error estimate ~1e-15),
-        # computed in different processes: 1e-9 allows round-off, not a different method.
-        assert r["linearised_decay_rate"] == pytest.approx(f["linearised_decay_rate"], rel=1e-9)
-        assert r["solves"] == (0 if r["verdict"] == "refuted" else 1)
+            assert r["solves"] == 1
+        # Both are the exact eigenvalues of the line's constant matrix, by the same function.
+        assert r["linearised_decay_rate"] == f["linearised_decay_rate"]
 
 
 # ---- interrupt and resume -----------------------------------------------------------------

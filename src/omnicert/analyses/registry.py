@@ -40,7 +40,8 @@ class AnalysisEntry:
     keys
         The keys of its JSON record (docs/verdicts.md#json-output), null when it is skipped.
     sweep_columns
-        Record keys copied into sweep rows, as ``<name>_<key>``.
+        Record keys copied into sweep rows as ``<name>_<key>``, with their column type
+        (``float``, ``int``, ``bool``, ``str``; ``max``: the largest entry of a list, a float).
     may_refute
         Whether its result can refute the case (the verdict plan runs it while nothing
         certifies).
@@ -53,7 +54,7 @@ class AnalysisEntry:
     sound: bool
     label: str
     keys: tuple[str, ...]
-    sweep_columns: tuple[str, ...] = ()
+    sweep_columns: tuple[tuple[str, str], ...] = ()
     may_refute: bool = False
 
     def load(self) -> Callable[..., Any]:
@@ -101,7 +102,11 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
             "speed_margin_capped",
             "verified",
         ),
-        sweep_columns=("decay_rate", "speed_margin", "pointwise_margin"),
+        sweep_columns=(
+            ("decay_rate", "float"),
+            ("speed_margin", "float"),
+            ("pointwise_margin", "float"),
+        ),
     ),
     AnalysisEntry(
         name="linearised",
@@ -111,7 +116,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         sound=False,
         label="Linearised (Floquet)",
         keys=("decay_rate", "method"),
-        sweep_columns=("decay_rate", "method", "error_estimate"),
+        sweep_columns=(("decay_rate", "float"), ("method", "str"), ("error_estimate", "float")),
         may_refute=True,
     ),
     AnalysisEntry(
@@ -135,14 +140,15 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
             "certificate",
         ),
         sweep_columns=(
-            "method",
-            "decay_rate",
-            "local_decay_rate",
-            "speed_margin",
-            "speed_margin_capped",
-            "region_level",
-            "e23_bound",
-            "solves",
+            ("method", "str"),
+            ("decay_rate", "float"),
+            ("proved_rate", "float"),
+            ("local_decay_rate", "float"),
+            ("speed_margin", "float"),
+            ("speed_margin_capped", "bool"),
+            ("region_level", "float"),
+            ("e23_bound", "float"),
+            ("solves", "int"),
         ),
     ),
     AnalysisEntry(
@@ -160,7 +166,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
             "peak_time",
             "comparison",
         ),
-        sweep_columns=("final_error",),
+        sweep_columns=(("final_error", "float"), ("peak_wheel_torque", "max")),
         may_refute=True,
     ),
 )

@@ -8,25 +8,20 @@ its coordinates (exit 2).  Values are exact: a linear axis ``lo:hi:n`` has the r
 lo + i(hi − lo)/(n − 1), a log axis short decimals, a list the decimals as written; the spec of a
 point is the spec ``check`` builds from the same data, number for number.
 
-Two metrics:
+Two metrics, both through the one pipeline that ``omnicert check`` uses
+(:func:`omnicert.pipeline.check`, docs/verdicts.md#one-answer-per-input):
 
 ``verdict`` (default; a CI-style gate: is every point certified at its declared requirement?)
-    1. closed forms of the whole grid at once, vectorised with numpy (:func:`closed_form_columns`):
-       the paper's printed (23), γ1–γ3 and ε interval (informational, unsound), the corrected
-       (23) and, where it has a closed form, the exact pointwise test;
-    2. the linearised rate by the cheapest exact method (:func:`linearised_rate_fast`); a point
-       it refutes needs no LMI;
-    3. ONE LMI feasibility solve at α = max(min_decay_rate, 10⁻⁶) with the stated e23 rule
-       (:func:`omnicert.analyses.lmi.certify_at`), proved in exact arithmetic;
-    4. only when the LMI did not certify and the closed-form pointwise test does not exclude it:
-       the corrected V2 analysis (exact).
-    A point certified here holds a certificate proved exactly at its requirement, as ``check``'s
-    would be.  ``check`` may certify more (it also searches the e23 interval and, for periodic
-    references, a periodic P(t)), and, rarely, less: its rates end on the grid α_ub·j/2¹⁰, so
-    a requirement within one grid step above its best grid rate is met here, not there.
+    The verdict plan: the Floquet check first (a refutation ends the point), then the sound
+    analyses from the cheapest until one certifies (one LMI solve at the required rate, proved
+    exactly, is usually enough), the simulation only while nothing certifies.  A point's
+    verdict and exit code are ``check``'s; only the work differs.
 ``full``
-    ``pipeline.check`` with the analyses closed_form, linearised and lmi (no simulation) at every
-    point, so rows hold ``check``'s own numbers: certified rate, local rate, speed margins.
+    The full plan: every number ``check`` reports (certified rate, local rate, speed margins),
+    identical to ``check``'s.
+
+The paper's closed forms of the whole grid are computed at once by the same functions as
+``check``'s (:func:`omnicert.analyses.closed_form.paper_columns`), as map overlays.
 
 Outputs in the folder (:data:`FILES`): rows journalled as JSON lines while running (appended and
 flushed per batch, so an interrupt loses nothing that finished), consolidated into Parquet and
@@ -49,7 +44,7 @@ journal, Parquet and CSV) and :mod:`~omnicert.sweep.run` (running into a folder)
 from __future__ import annotations
 
 from omnicert.sweep.axes import Axis, exact_text, parse_vary
-from omnicert.sweep.evaluate import FULL_ANALYSES, linearised_rate_fast
+from omnicert.sweep.evaluate import evaluate_spec
 from omnicert.sweep.executors import DaskExecutor, Executor, JoblibExecutor, dask_executor
 from omnicert.sweep.plan import (
     METRICS,
@@ -72,7 +67,6 @@ from omnicert.sweep.table import FILES, TIMING_COLUMNS, read_table
 
 __all__ = [
     "FILES",
-    "FULL_ANALYSES",
     "METRICS",
     "TIMING_COLUMNS",
     "Axis",
@@ -86,9 +80,9 @@ __all__ = [
     "closed_form_columns",
     "closed_form_inputs",
     "dask_executor",
+    "evaluate_spec",
     "exact_text",
     "interrupt_on_sigterm",
-    "linearised_rate_fast",
     "parse_vary",
     "plan_sweep",
     "point_spec",

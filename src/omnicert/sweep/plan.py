@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from omnicert import __version__
-from omnicert.analyses.base import SPEED_CAP
+from omnicert.analyses import closed_form
 from omnicert.errors import InputError
 from omnicert.load import read_document, spec_from_data
 from omnicert.spec import Spec
@@ -79,28 +79,14 @@ class ClosedFormInputs:
         return int(self.a.shape[0])
 
 
-def _margin_from_bound(limit: np.ndarray, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Speed margin of the tests 'value·k < limit', vectorised.
-
-    As ``closed_form._margin_from_bound``: limit/value, capped at 100, and 0 where there is no
-    positive limit (a NaN limit is none).  Returns the margins and whether each is capped.
-    """
-    no_limit = ~(limit > 0)  # NaN or ≤ 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = limit / value
-    capped = ~no_limit & ((value <= 0) | (ratio >= SPEED_CAP))
-    margin = np.where(no_limit, 0.0, np.where(capped, SPEED_CAP, ratio))
-    return margin, capped
-
-
 def closed_form_columns(x: ClosedFormInputs) -> dict[str, np.ndarray]:
     """The closed-form quantities of every point at once (numpy, no per-point loop).
 
-    The paper's printed quantities are those of
-    :func:`omnicert.analyses.closed_form.analyse_paper` (eq. 23, γ1–γ3 of eq. 28 with λm(R22)
-    read as λm(R), the ε interval, the two speed margins) in the same floating-point operations,
-    so the numbers are equal to the last bit; they are informational: the printed test is
-    unsound (math-audit §5).  The corrected bounds are
+    The paper's printed quantities come from the very functions of
+    :func:`omnicert.analyses.closed_form.analyse_paper`, applied to arrays
+    (:func:`omnicert.analyses.closed_form.paper_columns`); they are informational: the printed
+    test is unsound (docs/paper-errata.md#proposition-8).  The corrected bounds, drawn on the
+    maps as boundaries, are
 
     - corrected (23) on ρ*: ρ* < 2(λm(R) + λm(K2))/a (math-audit Task 5, C1);
     - the exact pointwise test λmin(M + (a/2)F(v)) > 0 with M = R + K2 (math-audit Task 6), in
@@ -121,36 +107,12 @@ def closed_form_columns(x: ClosedFormInputs) -> dict[str, np.ndarray]:
         Arrays of shape (n,) by column name; NaN where a value does not exist (an empty ε
         interval, no γ3 bound, no closed form); boolean "holds" columns as 1.0/0.0/NaN.
     """
-    eig = [np.linalg.eigvalsh(m) for m in (x.K1, x.K2, x.R)]
-    k1_min, k1_max = eig[0][:, 0], eig[0][:, -1]
-    k2_min = eig[1][:, 0]
-    r_min, r_max = eig[2][:, 0], eig[2][:, -1]
-    a, d_max, n, rho, e1 = x.a, x.d_max, x.speed_norm, x.planar_speed, x.e1_norm
-
-    # Paper, as printed (closed_form.speed_bound_eq23 and gamma_coefficients_printed).
-    bound23 = (r_min + k2_min) / a
-    gamma1 = d_max + a * e1 + 0.25 * (r_max + a * n) ** 2
-    head = k2_min + r_min - a * n - k1_min * (d_max + a * e1)
-    tail = k1_max * (r_max + a * n)
-    gamma3 = k1_min * (k2_min + r_min - a * n) - 0.25 * k1_max**2
-    gamma2 = head - tail
-    # ε interval of −γ1ε² + γ2ε + γ3 > 0 on ε > 0 (closed_form.epsilon_interval).
-    disc = gamma2 * gamma2 + 4.0 * gamma1 * gamma3
-    ok = (gamma1 > 0) & (disc > 0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        root = np.sqrt(np.where(ok, disc, np.nan))
-        lo = np.maximum((gamma2 - root) / (2.0 * gamma1), 0.0)
-        hi = (gamma2 + root) / (2.0 * gamma1)
-    ok &= hi > lo
-    eps_lo, eps_hi = np.where(ok, lo, np.nan), np.where(ok, hi, np.nan)
-    m23, _ = _margin_from_bound(bound23, n)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        g3b = (k2_min + r_min - k1_max**2 / (4.0 * k1_min)) / a
-    g3_bound = np.where((k1_min > 0) & (g3b > 0), g3b, np.nan)
-    mg3, _ = _margin_from_bound(g3_bound, n)
+    g = closed_form.GainEigenvalues.of_matrices(x.K1, x.K2, x.R)
+    a, rho = x.a, x.planar_speed
+    paper = closed_form.paper_columns(g, a, x.d_max, x.speed_norm, x.e1_norm)
 
     # Corrected bounds.
-    corrected23 = 2.0 * (r_min + k2_min) / a
+    corrected23 = closed_form.corrected_speed_bound_eq23(g.r_min, g.k2_min, a)
     M = x.R + x.K2
     m00, m01, m11 = M[:, 0, 0], M[:, 0, 1], M[:, 1, 1]
     m02, m12, m22 = M[:, 0, 2], M[:, 1, 2], M[:, 2, 2]
@@ -173,19 +135,9 @@ def closed_form_columns(x: ClosedFormInputs) -> dict[str, np.ndarray]:
     pointwise = np.where(circle, circle_holds, np.where(line, line_holds, np.nan)).astype(float)
     pointwise = np.where(circle | line, pointwise, np.nan)
     return {
-        "max_speed_norm": n,
+        "max_speed_norm": x.speed_norm,
         "max_planar_speed": rho,
-        "paper_eq23_bound": bound23,
-        "paper_eq23_holds": (n < bound23).astype(float),
-        "paper_gamma1": gamma1,
-        "paper_gamma2": gamma2,
-        "paper_gamma2_half_restored": head - 0.5 * tail,
-        "paper_gamma3": gamma3,
-        "paper_epsilon_lo": eps_lo,
-        "paper_epsilon_hi": eps_hi,
-        "paper_eq23_speed_margin": m23,
-        "paper_gamma3_speed_margin": mg3,
-        "paper_speed_margin": np.minimum(m23, mg3),
+        **paper,
         "corrected_eq23_bound": corrected23,
         "corrected_eq23_holds": (rho < corrected23).astype(float),
         "pointwise_speed_bound": pw_bound,

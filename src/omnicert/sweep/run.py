@@ -21,9 +21,10 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from omnicert import __version__
+from omnicert.analyses.registry import REGISTRY
 from omnicert.errors import InputError, OmnicertError
 from omnicert.files import write_atomic, write_atomic_with
-from omnicert.sweep.evaluate import FULL_ANALYSES, _Task, evaluate_task
+from omnicert.sweep.evaluate import _Task, evaluate_task
 from omnicert.sweep.executors import Executor, JoblibExecutor
 from omnicert.sweep.plan import SweepPlan
 from omnicert.sweep.table import (
@@ -102,15 +103,11 @@ def _batches(plan: SweepPlan, pending: Sequence[int], workers: int) -> list[_Tas
     and the load balances.
     """
     size = max(1, min(16, math.ceil(len(pending) / max(1, 8 * workers))))
-    hints = plan.closed_forms.get("pointwise_holds")
     tasks = []
     for start in range(0, len(pending), size):
         chunk = pending[start : start + size]
-        points = []
-        for i in chunk:
-            h = None if hints is None or math.isnan(float(hints[i])) else bool(hints[i])
-            points.append((i, plan.point_data(i), h))
-        tasks.append(_Task(plan.metric, plan.file, plan.sha256, plan.base_dir, tuple(points)))
+        points = tuple((i, plan.point_data(i)) for i in chunk)
+        tasks.append(_Task(plan.metric, plan.file, plan.sha256, plan.base_dir, points))
     return tasks
 
 
@@ -279,9 +276,8 @@ def _run_locked(
         "name": str(plan.data.get("name") or Path(plan.file).stem),
         "input": {"path": plan.file, "sha256": plan.sha256},
         "metric": plan.metric,
-        "analyses": list(FULL_ANALYSES)
-        if plan.metric == "full"
-        else ["closed_form", "linearised", "lmi"],
+        "analyses": [e.name for e in REGISTRY],
+        "plan": "verdict" if plan.metric == "verdict" else "full",
         "axes": [a.describe() for a in plan.axes],
         "points": plan.size,
         "columns": [{"name": n, "type": k} for n, k in columns_of(plan)],

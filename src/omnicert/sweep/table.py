@@ -12,6 +12,7 @@ from typing import Any
 
 from omnicert.errors import InputError
 from omnicert.sweep.axes import exact_text
+from omnicert.sweep.evaluate import analysis_columns
 from omnicert.sweep.plan import SweepPlan
 
 #: Files of a sweep folder.
@@ -41,23 +42,6 @@ RESULT_COLUMNS: tuple[tuple[str, str], ...] = (
     ("certified_decay_rate", "float"),
     ("speed_margin", "float"),
     ("rate_ratio", "float"),
-    ("linearised_status", "str"),
-    ("linearised_decay_rate", "float"),
-    ("linearised_method", "str"),
-    ("linearised_error_estimate", "float"),
-    ("lmi_status", "str"),
-    ("lmi_method", "str"),
-    ("lmi_decay_rate", "float"),
-    ("lmi_local_decay_rate", "float"),
-    ("lmi_speed_margin", "float"),
-    ("lmi_speed_margin_capped", "bool"),
-    ("lmi_region_level", "float"),
-    ("lmi_e23_bound", "float"),
-    ("closed_form_corrected_status", "str"),
-    ("closed_form_corrected_decay_rate", "float"),
-    ("closed_form_corrected_speed_margin", "float"),
-    ("pointwise_margin", "float"),
-    ("closed_form_paper_status", "str"),
     ("max_speed_norm", "float"),
     ("max_planar_speed", "float"),
     ("paper_eq23_bound", "float"),
@@ -76,6 +60,7 @@ RESULT_COLUMNS: tuple[tuple[str, str], ...] = (
     ("pointwise_speed_bound", "float"),
     ("pointwise_holds", "bool"),
     ("solves", "int"),
+    *analysis_columns(),
     ("seconds", "float"),
     ("cpu_seconds", "float"),
     ("lmi_seconds", "float"),
