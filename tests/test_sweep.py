@@ -590,6 +590,31 @@ def test_a_failing_point_is_a_row(
     assert outcome.exit_code == 4
 
 
+@pytest.mark.parametrize("metric", ["verdict", "full"])
+def test_solver_chatter_never_reaches_a_reason_column(
+    monkeypatch: pytest.MonkeyPatch, line_file: Path, tmp_path: Path, metric: str
+) -> None:
+    import cvxpy as cp
+
+    def failing(self: object, *_: object, **__: object) -> None:
+        # cvxpy's own text (cvxpy/problems/problem.py), advice to a terminal user included.
+        raise cp.error.SolverError(
+            "Solver 'CLARABEL' failed. Try another solver, or solve with verbose=True for "
+            "more information."
+        )
+
+    monkeypatch.setattr(cp.Problem, "solve", failing)
+    # At this rate the corrected closed form does not certify either, so the LMI's reason is
+    # part of the row's.
+    plan = sweep.plan_sweep(line_file, ["requirements.min_decay_rate=0.2745"], metric)
+    sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
+    (row,) = sweep.read_table(tmp_path).to_pylist()
+    assert row["verdict"] == "not_certified"
+    assert row["lmi_status"] == "not_certified" and row["failure"] is None
+    assert "solver failed: Solver 'CLARABEL' failed" in row["reason"]
+    assert "verbose" not in row["reason"] and "Try another solver" not in row["reason"]
+
+
 def test_exit_codes_of_a_sweep() -> None:
     assert sweep.sweep_exit_code(["certified"] * 3) == 0
     assert sweep.sweep_exit_code(["certified", "refuted", "not_certified"]) == 1

@@ -153,6 +153,16 @@ def test_lemniscate_common_rate_is_a_fraction_of_floquet() -> None:
 # ---------------------------------------------------------------------------------------------
 
 
+# cvxpy's own texts (cvxpy/problems/problem.py, unpack_results), advice included.
+_CVXPY_FAILED = (
+    "Solver 'CLARABEL' failed. Try another solver, or solve with verbose=True for more information."
+)
+_CVXPY_INACCURATE = (
+    "Solution may be inaccurate. Try another solver, adjusting the solver settings, or solve "
+    "with verbose=True for more information."
+)
+
+
 class _FakeProblem:
     def __init__(self, status: str, raise_error: bool = False, warn: bool = False) -> None:
         self.status = status
@@ -165,27 +175,58 @@ class _FakeProblem:
         import cvxpy as cp
 
         if self._raise:
-            raise cp.error.SolverError("Solver 'CLARABEL' failed.")
+            raise cp.error.SolverError(_CVXPY_FAILED)
         if self._warn:
-            warnings.warn("Solution may be inaccurate.", UserWarning, stacklevel=1)
+            warnings.warn(_CVXPY_INACCURATE, UserWarning, stacklevel=1)
 
 
 @pytest.mark.parametrize(
-    ("status", "raise_error", "warn"),
+    ("status", "raise_error", "warn", "message"),
     [
-        ("optimal_inaccurate", False, False),
-        ("infeasible", False, False),
-        ("optimal", True, False),
-        ("optimal", False, True),
+        ("optimal_inaccurate", False, True, "solver status: optimal_inaccurate"),
+        ("infeasible", False, False, "solver status: infeasible"),
+        ("optimal", True, False, "solver failed: Solver 'CLARABEL' failed"),
+        ("optimal", False, True, "solver warning: Solution may be inaccurate"),
     ],
 )
 def test_solve_maps_non_optimal_outcomes_to_failure(
-    status: str, raise_error: bool, warn: bool
+    status: str, raise_error: bool, warn: bool, message: str
 ) -> None:
     P = SimpleNamespace(value=np.eye(6))
     out = _sdp._solve(_FakeProblem(status, raise_error, warn), P, None)  # type: ignore[attr-defined]
     assert not out.ok
-    assert out.message
+    assert out.message == message  # one clean sentence: cvxpy's advice never reaches a reason
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        (_CVXPY_FAILED, "Solver 'CLARABEL' failed"),
+        (_CVXPY_INACCURATE, "Solution may be inaccurate"),
+        (
+            "\n    The problem is either infeasible or unbounded, but the solver\n    cannot tell "
+            "which. Disable any solver-specific presolve methods",
+            "The problem is either infeasible or unbounded, but the solver",
+        ),
+        ("Try another solver, or solve with verbose=True.", ""),
+        ("", ""),
+    ],
+)
+def test_solver_words_keep_the_first_line_without_advice(text: str, words: str) -> None:
+    assert _sdp.solver_words(text) == words
+
+
+def test_solver_chatter_never_reaches_the_lmi_reason(monkeypatch: pytest.MonkeyPatch) -> None:
+    import cvxpy as cp
+
+    def failing(self: object, *_: object, **__: object) -> None:
+        raise cp.error.SolverError(_CVXPY_FAILED)
+
+    monkeypatch.setattr(cp.Problem, "solve", failing)
+    r = lmi.analyse(make_spec())
+    assert r.status is Status.NOT_CERTIFIED
+    assert "solver failed: Solver 'CLARABEL' failed" in r.reason
+    assert "verbose" not in r.reason and "Try another solver" not in r.reason
 
 
 @pytest.mark.parametrize("status", ["optimal_inaccurate", "infeasible", "SolverError"])
@@ -194,7 +235,7 @@ def test_analysis_with_failing_solver_is_not_certified(
 ) -> None:
     def failing(*_: object, **__: object) -> _sdp.SolveOutcome:
         return _sdp.SolveOutcome(
-            False, status, f"solver status {status}", None, None, None, 0.0, 0.0
+            False, status, f"solver status: {status}", None, None, None, 0.0, 0.0
         )
 
     monkeypatch.setattr(_sdp, "solve_rate", failing)

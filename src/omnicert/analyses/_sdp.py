@@ -39,6 +39,7 @@ solver's words; nothing raises to the caller.
 
 from __future__ import annotations
 
+import re
 import time
 import warnings
 from collections.abc import Sequence
@@ -58,6 +59,7 @@ __all__ = [
     "solve_rate",
     "solve_region",
     "solver_versions",
+    "solver_words",
     "svec",
 ]
 
@@ -112,7 +114,9 @@ class SolveOutcome:
     status
         The solver's status, or the exception's name.
     message
-        The solver's words when not ok (status, warning text or exception text).
+        When not ok, one short sentence for a reason: ``solver status: <status>``,
+        ``solver failed: <first line of the error>`` or ``solver warning: <first line>``, the
+        solver's advice to its user cut off (:func:`solver_words`).
     P
         The Lyapunov matrix (float, symmetric) when ok.
     multipliers
@@ -215,6 +219,34 @@ def _assign(pieces: Pieces, A_pts: list[Any], A_dsc: list[Any], r2: list[Any], B
     B.value = pieces.coupling
 
 
+#: Sentences of a solver's text that advise a user at a terminal ("Try another solver, or solve
+#: with verbose=True for more information."): they say nothing about the point and are cut from
+#: every message that reaches a reason.
+_ADVICE = re.compile(
+    r"try another solver|verbose\s*=\s*true|for more information|adjusting the solver"
+    r"|re-?solve|disable any solver|reoptimize",
+    re.IGNORECASE,
+)
+
+
+def solver_words(text: str) -> str:
+    """The informative part of a solver's text: its first line, without cvxpy's advice.
+
+    ``"Solver 'CLARABEL' failed. Try another solver, or solve with verbose=True for more
+    information."`` becomes ``"Solver 'CLARABEL' failed"``; the result is one short sentence
+    without a final full stop (empty when nothing informative is left).
+    """
+    lines = [ln.strip() for ln in str(text).splitlines() if ln.strip()]
+    if not lines:
+        return ""
+    kept = []
+    for sentence in re.split(r"(?<=[.!?])\s+", " ".join(lines[0].split())):
+        if _ADVICE.search(sentence):
+            break
+        kept.append(sentence)
+    return " ".join(kept).rstrip(" .")[:200]
+
+
 def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
     import cvxpy as cp
 
@@ -227,10 +259,11 @@ def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
             # last digits of a solution would depend on what the process solved before.
             problem.solve(solver=cp.CLARABEL, warm_start=False)
     except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+        words = solver_words(str(exc)) or type(exc).__name__
         return SolveOutcome(
             False,
             type(exc).__name__,
-            " ".join(str(exc).split())[:300],
+            f"solver failed: {words}",
             None,
             None,
             None,
@@ -241,14 +274,16 @@ def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
     stats = problem.solver_stats
     solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
     status = str(problem.status)
-    if caught:
-        text = " ".join(str(caught[0].message).split())[:300]
-        return SolveOutcome(
-            False, status, f"solver warning: {text}", None, None, None, solve_time, wall
-        )
+    # A non-optimal status says more than the warning cvxpy gives with it ("Solution may be
+    # inaccurate" for optimal_inaccurate), so it is the message when there is one.
     if status != cp.OPTIMAL or P.value is None:
         return SolveOutcome(
-            False, status, f"solver status {status}", None, None, None, solve_time, wall
+            False, status, f"solver status: {status}", None, None, None, solve_time, wall
+        )
+    if caught:
+        words = solver_words(str(caught[0].message)) or type(caught[0].message).__name__
+        return SolveOutcome(
+            False, status, f"solver warning: {words}", None, None, None, solve_time, wall
         )
     Pv = np.asarray(P.value, dtype=float)
     mult = np.asarray(lam.value, dtype=float) if lam is not None else np.zeros(0)

@@ -684,7 +684,7 @@ def _stage(
             lo, best_sol, best_alpha = mid, sol, mid
         else:
             hi = mid
-            failure = f"solver status {status}"
+            failure = f"solver status: {status}"
     if best_sol is None:
         return None, None, lo, failure
     if cascade:
