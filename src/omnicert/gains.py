@@ -85,7 +85,7 @@ class Gains:
     def phi_decoupled(self) -> bool:
         """Whether no gain couples the (x, y) rows to the φ row (the cascade of DESIGN.md).
 
-        The gains are symmetric, so the entries [0][2] and [1][2] settle it.
+        The gains are symmetric, so the entries ``[0][2]`` and ``[1][2]`` settle it.
         """
         return all(m[i][2] == 0 for m in (self.K1, self.K2, self.R) for i in (0, 1))
 
