@@ -341,11 +341,23 @@ def input_reference() -> str:
         "",
         "## Conventions {#conventions}",
         "",
+        "### Units and frames {#frames-and-units}",
+        "",
         "- All units are SI. Angles are in radians, except where a key ends in `_deg`. "
         "An angle above 2π in size draws a warning (radians were probably meant as degrees).",
+        "- `initial_state.velocity` is the world-frame q̇ = (ẋ, ẏ, φ̇), not body-frame velocities.",
+        "- The heading error e13 = φ − φ* is never wrapped: a heading of 2π + 0.1 is 2π away from "
+        "0.1.",
+        "",
+        "### Exact inputs {#exact-inputs}",
+        "",
+        "Every number is kept as the exact rational of the decimal you wrote (`0.03812` is "
+        "1906/50000, not the nearest float). Exact verification starts from these rationals, so "
+        "a certificate is about the numbers in your file.",
+        "",
+        "### File format {#file-format}",
+        "",
         "- Unknown keys are errors; omnicert suggests the closest known key.",
-        "- Every number is kept as the exact rational of the decimal you wrote "
-        "(`0.03812` is 1906/50000), and exact verification starts from it.",
         f"- A file may be at most {load.MAX_FILE_BYTES} bytes (1 MiB). It is read as YAML 1.2 "
         "without constructing objects: tags other than plain scalars, lists and mappings are "
         f"rejected, as are duplicate keys; it may expand to at most {load.MAX_NODES} nodes "
@@ -400,6 +412,15 @@ def input_reference() -> str:
         out += [f"### `{kind}` {{#trajectory-{kind}}}", "", shapes[kind], ""]
         out += _table(defs[ref], "trajectory.")
         out.append("")
+    out += [
+        "### Heading `tangent` {#heading-tangent}",
+        "",
+        "`heading: tangent` is the continuous angle of the reference velocity, "
+        "atan2(ẏ*, ẋ*), starting at its principal value at t = 0 and unwrapped from there (a "
+        "circle gets θ0 + w t + sign(w)·π/2). It needs a path with a direction, so it is an "
+        "input error with `angular_rate: 0`; a `line` takes a number only.",
+        "",
+    ]
     out += [
         "### A waypoint path that ends in motion {#waypoints-ending-in-motion}",
         "",
