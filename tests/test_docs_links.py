@@ -106,7 +106,7 @@ def outside_citations(text: str) -> list[str]:
 def _source_files() -> list[Path]:
     files = [p for p in (ROOT / "src").rglob("*") if p.is_file() and p.suffix != ".pyc"]
     files = [p for p in files if "egg-info" not in p.as_posix()]
-    return sorted(files) + [ROOT / "README.md", ROOT / "mkdocs.yml", ROOT / "pyproject.toml"]
+    return [*sorted(files), ROOT / "README.md", ROOT / "mkdocs.yml", ROOT / "pyproject.toml"]
 
 
 def _rel(p: Path) -> str:
@@ -169,9 +169,7 @@ def _report_text(path: Path) -> str:
     return path.read_text(encoding="utf-8")
 
 
-@pytest.mark.parametrize(
-    "path", sorted((ROOT / "reports").glob("*.*")), ids=lambda p: p.name
-)
+@pytest.mark.parametrize("path", sorted((ROOT / "reports").glob("*.*")), ids=lambda p: p.name)
 def test_committed_reports_cite_only_the_docs(path: Path) -> None:
     text = _report_text(path)
     problems = outside_citations(text) + broken_docs_links(text)
