@@ -25,7 +25,10 @@ DOCS = ROOT / "docs"
 #: Citations of files outside the repository.
 OUTSIDE = re.compile(r"shared/|math-audit|DESIGN\.md|DESIGN's|\bseed/", re.IGNORECASE)
 #: A citation of a docs page, with an optional anchor.
-DOCS_LINK = re.compile(r"docs/((?:[A-Za-z0-9_-]+/)*[A-Za-z0-9_-]+\.md)(?:#([A-Za-z0-9_.:-]+))?")
+#: Anchors may hold dots (API objects) but never end with one: "docs/x.md#a." cites "#a".
+DOCS_LINK = re.compile(
+    r"docs/((?:[A-Za-z0-9_-]+/)*[A-Za-z0-9_-]+\.md)(?:#([A-Za-z0-9_-]+(?:[.:][A-Za-z0-9_-]+)*))?"
+)
 
 _FENCE = re.compile(r"^\s*(```|~~~)")
 _HEADING = re.compile(r"^(#{1,6})\s+(.*?)\s*$")
@@ -124,7 +127,7 @@ def test_slugify_matches_python_markdown() -> None:
 
 def test_scanners_find_what_they_must() -> None:
     text = (
-        "see docs/paper-errata.md#proposition-8 and docs/verdicts.md\n"
+        "see docs/paper-errata.md#proposition-8. and docs/verdicts.md\n"
         "but not docs/paper-errata.md#no-such-anchor nor docs/nowhere.md\n"
         "nor math-audit §5\n"
     )
