@@ -46,7 +46,7 @@ __all__ = [
     "versions",
 ]
 
-#: Version of the JSON output contract (docs/verdicts.md#json-output).
+#: Version of the JSON output contract (docs/verdicts.md#json).
 SCHEMA_VERSION = 1
 
 #: Analysis groups of ``--analyses``, in the order they run.
@@ -91,7 +91,7 @@ class CheckResult:
         return self.verdict.exit_code
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON object of the output contract (docs/verdicts.md#json-output)."""
+        """The JSON object of the output contract (docs/verdicts.md#json)."""
         spec = self.spec
         ref = spec.trajectory
         return {

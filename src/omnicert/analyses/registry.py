@@ -38,7 +38,7 @@ class AnalysisEntry:
     label
         Its name in the terminal table and the reports.
     keys
-        The keys of its JSON record (docs/verdicts.md#json-output), null when it is skipped.
+        The keys of its JSON record (docs/verdicts.md#json), null when it is skipped.
     sweep_columns
         Record keys copied into sweep rows as ``<name>_<key>``, with their column type
         (``float``, ``int``, ``bool``, ``str``; ``max``: the largest entry of a list, a float).

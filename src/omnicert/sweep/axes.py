@@ -209,7 +209,7 @@ def parse_values(text: str, where: str) -> tuple[tuple[Fraction, ...], bool]:
 
 
 # Optional fields a sweep may create when the file leaves them to their defaults
-# (DESIGN.md, "Fields"): path → default value (None: no default, the axis sets it).
+# (docs/input.md#top-level): path → default value (None: no default, the axis sets it).
 _CREATABLE: Mapping[tuple[Key, ...], Any] = {
     ("requirements", "min_decay_rate"): Fraction(0),
     ("limits", "wheel_torque"): None,

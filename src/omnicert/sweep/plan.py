@@ -88,8 +88,8 @@ def closed_form_columns(x: ClosedFormInputs) -> dict[str, np.ndarray]:
     test is unsound (docs/paper-errata.md#proposition-8).  The corrected bounds, drawn on the
     maps as boundaries, are
 
-    - corrected (23) on ρ*: ρ* < 2(λm(R) + λm(K2))/a (math-audit Task 5, C1);
-    - the exact pointwise test λmin(M + (a/2)F(v)) > 0 with M = R + K2 (math-audit Task 6), in
+    - corrected (23) on ρ*: ρ* < 2(λm(R) + λm(K2))/a (docs/paper-errata.md#corrected-23);
+    - the exact pointwise test λmin(M + (a/2)F(v)) > 0 with M = R + K2 (docs/paper-errata.md#pointwise-test), in
       closed form where it has one.  For a planar velocity on a circle of radius ρ and gains
       without x–φ or y–φ coupling (M02 = M12 = 0) the Schur complement gives
       M ≻ 0 on the circle ⇔ M_xy ≻ 0 and M22 − (aρ/2)²/λmin(M_xy) > 0, so the speed bound is

@@ -81,7 +81,7 @@ class SweepOutcome:
 
 
 def sweep_exit_code(verdicts: Iterable[str]) -> int:
-    """Exit code of a sweep (DESIGN.md, "Verdict").
+    """Exit code of a sweep (docs/verdicts.md#exit-codes).
 
     4 if a point is an internal error, else 1 if a point is refuted, else 0 if every point is
     certified, else 3.
