@@ -59,7 +59,7 @@ MAX_CERTIFICATE_BYTES = 16 << 20
 
 _FACTORISATION = (
     "ė = A(x2*(t) + e23·ê3)·e: C(e2)e2 = a·e23·(e22, −e21, 0) is factorised in e23 "
-    "(DESIGN.md, 'The nonlinear term'); Ω = {eᵀPe ≤ c} ⊂ {|e23| ≤ b}"
+    "(docs/methods/common-lmi.md#nonlinear-term); Ω = {eᵀPe ≤ c} ⊂ {|e23| ≤ b}"
 )
 
 

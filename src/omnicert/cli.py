@@ -1,6 +1,6 @@
 """The ``omnicert`` command: argument parsing, exit codes and printing; nothing else.
 
-Exit codes (DESIGN.md, "Verdict"): 0 certified / valid / done, 1 refuted / invalid,
+Exit codes (docs/verdicts.md#exit-codes): 0 certified / valid / done, 1 refuted / invalid,
 2 input error, 3 not certified, 4 internal error.  Every exception is caught here: an input
 problem is one line on stderr with exit 2, anything unexpected is one line with exit 4, and
 no traceback reaches the user (set OMNICERT_DEBUG=1 to see it).

@@ -4,19 +4,19 @@ Three laws, each giving the wheel torques τ [N m] from the pose q = (x, y, φ),
 (world frame) and the reference q_d, q̇_d, q̈_d (all arrays of shape (..., 3), vectorised over
 the leading axes):
 
-- :func:`passivity_torque`: the ETEDPOF controller (29) in the audit's form (math-audit, "What
-  an implementation must use", item 4)
+- :func:`passivity_torque`: the ETEDPOF controller (29) in the corrected form
+  (docs/paper-errata.md#controller-29)
 
       τ = B⁻¹(φ) [D q̈_d + C(q̇_d) q̇_d − (I + K1) e1 − (R + K2) e2],
 
   with e1 = q − q_d, e2 = q̇ − q̇_d;
-- :func:`corrected_computed_torque`: the computed-torque law (6) with the audit's four
-  corrections (math-audit Task 3 and item 5)
+- :func:`corrected_computed_torque`: the computed-torque law (6) with its four
+  corrections (docs/paper-errata.md#law-6)
 
       τ = B⁻¹(φ) [D q̈_d + C(q̇_d) q̇_d − K_p e1 − K_d e2 + C_r(q̇_d) q̇];
 
-- :func:`classical_computed_torque`: the textbook computed torque of DESIGN.md
-  ("Computed-torque comparison"; math-audit Task 3, last bullets)
+- :func:`classical_computed_torque`: the textbook computed torque
+  (docs/methods/simulation.md#computed-torque)
 
       τ = B⁻¹(φ) [D (q̈_d − K_p e1 − K_d e2) + C(q̇) q̇],
 
@@ -24,13 +24,13 @@ the leading axes):
 
 For loops that call a law many times (simulation), :class:`PassivityLaw` and
 :class:`ComputedTorqueLaw` hold the constants as floats once; the functions build them and call
-them.  The heading enters e1 unwrapped (math-audit item 4, implementation remark): a wrapped
+them.  The heading enters e1 unwrapped (docs/paper-errata.md#controller-29): a wrapped
 measurement must be unwrapped before it reaches these functions.
 
 References
 ----------
 [1] The paper, eqs. (4), (6), (29).
-[2] math-audit.md, Task 3 and "What an implementation must use", items 2-5.
+[2] docs/paper-errata.md, sections #model, #law-6 and #controller-29.
 """
 
 from __future__ import annotations
@@ -106,7 +106,7 @@ def coriolis_correction(a: float, vel_ref: npt.ArrayLike) -> FloatArray:
     Notes
     -----
     The paper prints C_r(q_d) = (a/2)[[0, 0, 0], [0, 0, 0], [2y_d, −2x_d, 0]] with positions;
-    the audit (Task 3) shows velocities are meant.  C_r(q̇_d) q̇_d = 0, so C_r(q̇_d) q̇ =
+    docs/paper-errata.md#law-6 shows velocities are meant.  C_r(q̇_d) q̇_d = 0, so C_r(q̇_d) q̇ =
     C_r(q̇_d) e2: it cancels the non-skew part of the Coriolis linearisation.
     """
     v = np.asarray(vel_ref, dtype=float)
@@ -154,12 +154,12 @@ class _WheelTorques:
 
 @dataclass(frozen=True, slots=True)
 class PassivityLaw(_WheelTorques):
-    """ETEDPOF controller (29) with its constants as floats (math-audit item 4).
+    """ETEDPOF controller (29) with its constants as floats (docs/paper-errata.md#controller-29).
 
     Attributes
     ----------
     robot
-        The robot, for B⁻¹(φ) (math-audit item 2, closed form).
+        The robot, for B⁻¹(φ) (docs/paper-errata.md#model, closed form).
     inertia
         Diagonal (d1, d1, d3) of D [kg, kg, kg m²].
     a
@@ -200,7 +200,7 @@ class PassivityLaw(_WheelTorques):
         e1 = np.asarray(q, dtype=float) - pose_ref
         e2 = np.asarray(qdot, dtype=float) - vel_ref
         # v* − x1 − R x2 − K1 e1 − K2 e2 with v* = D q̈_d + C(q̇_d)q̇_d + q_d + R q̇_d
-        # (math-audit Task 4, "Feed-forward from Assumption 3") collapses to this PD form.
+        # (docs/paper-errata.md#controller-29) collapses to this PD form.
         feedforward = _feedforward_force(self.inertia, self.a, vel_ref, acc_ref)
         return feedforward - e1 @ self.position_gain.T - e2 @ self.velocity_gain.T
 
@@ -223,8 +223,9 @@ class ComputedTorqueLaw(_WheelTorques):
     kd
         K_d, shape (3, 3): [1/s] for the classical law, [N s/m; N m s/rad] for law (6).
     classical
-        True: τ = B⁻¹[D(q̈_d − K_p e1 − K_d e2) + C(q̇)q̇] (DESIGN.md, "Computed-torque
-        comparison"); False: law (6) corrected (math-audit item 5).
+        True: τ = B⁻¹[D(q̈_d − K_p e1 − K_d e2) + C(q̇)q̇]
+        (docs/methods/simulation.md#computed-torque);
+        False: law (6) corrected (docs/paper-errata.md#law-6).
     """
 
     robot: RobotParameters
@@ -255,10 +256,10 @@ class ComputedTorqueLaw(_WheelTorques):
 
     @classmethod
     def critically_damped(cls, robot: RobotParameters, kp: float) -> ComputedTorqueLaw:
-        """Classical law with K_p = kp·I [1/s²] and K_d = 2√kp·I [1/s] (DESIGN.md).
+        """Classical law with K_p = kp·I [1/s²] and K_d = 2√kp·I [1/s].
 
-        The closed loop ë1 + 2√kp ė1 + kp e1 = 0 is critically damped in every channel, with
-        the double pole −√kp [1/s].
+        See docs/methods/simulation.md#computed-torque.  The closed loop ë1 + 2√kp ė1 + kp e1 = 0
+        is critically damped in every channel, with the double pole −√kp [1/s].
         """
         return cls.from_gains(robot, kp, 2.0 * np.sqrt(kp), classical=True)
 
@@ -277,10 +278,10 @@ class ComputedTorqueLaw(_WheelTorques):
         e2 = qdot - vel_ref
         pd = e1 @ self.kp.T + e2 @ self.kd.T
         if self.classical:
-            # D(q̈_d − K_p e1 − K_d e2) + C(q̇)q̇ (DESIGN.md, "Computed-torque comparison").
+            # D(q̈_d − K_p e1 − K_d e2) + C(q̇)q̇ (docs/methods/simulation.md#computed-torque).
             return self.inertia * (acc_ref - pd) + _matvec(coriolis(self.a, qdot), qdot)
         # Law (6) corrected: D q̈_d + C(q̇_d)q̇_d − K_p e1 − K_d e2 + C_r(q̇_d)q̇
-        # (math-audit Task 3; the printed D q̇_d, C(q_d), C_r(q_d) are typos).
+        # (docs/paper-errata.md#law-6; the printed D q̇_d, C(q_d), C_r(q_d) are typos).
         return (
             _feedforward_force(self.inertia, self.a, vel_ref, acc_ref)
             - pd
@@ -336,7 +337,8 @@ def passivity_torque(
     -----
     The paper writes (29) as τ = B⁻¹[−x1 − R x2 + v* − K1 e1 − K2 e2]; with the feed-forward
     v* = D q̈_d + C(q̇_d)q̇_d + q_d + R q̇_d it is the PD-plus-feed-forward form above
-    (math-audit Task 4 and item 4).  The paper's "B_a⁻¹" is B⁻¹ (Task 7).
+    (docs/paper-errata.md#controller-29).  The paper's "B_a⁻¹" is B⁻¹
+    (docs/paper-errata.md#notation).
     """
     law = PassivityLaw.from_gains(robot, gains)
     return law.torque(*_arrays(q, qdot, pose_ref, vel_ref, acc_ref))
@@ -348,7 +350,7 @@ def feedforward_torque(
     vel_ref: npt.ArrayLike,
     acc_ref: npt.ArrayLike,
 ) -> FloatArray:
-    """Open-loop torque τ* = B⁻¹(φ) [D q̈_d + C(q̇_d) q̇_d] (math-audit Task 4) [N m].
+    """Open-loop torque τ* = B⁻¹(φ) [D q̈_d + C(q̇_d) q̇_d] (docs/paper-errata.md#controller-29) [N m].
 
     The torque every law above applies on the reference (zero error); ``q`` supplies φ.
     """
@@ -372,7 +374,7 @@ def corrected_computed_torque(
     vel_ref: npt.ArrayLike,
     acc_ref: npt.ArrayLike,
 ) -> FloatArray:
-    """Wheel torques of the computed-torque law (6), corrected (math-audit Task 3) [N m].
+    """Wheel torques of the computed-torque law (6), corrected (docs/paper-errata.md#law-6) [N m].
 
     τ = B⁻¹(φ) [D q̈_d + C(q̇_d) q̇_d − K_p e1 − K_d e2 + C_r(q̇_d) q̇].
 
@@ -393,11 +395,11 @@ def corrected_computed_torque(
 
     Notes
     -----
-    Four slips of the printed (6) are corrected (math-audit Task 3): D q̇_d → D q̈_d,
+    Four slips of the printed (6) are corrected (docs/paper-errata.md#law-6): D q̇_d → D q̈_d,
     C(q_d) → C(q̇_d), C_r(q_d) → C_r(q̇_d) with velocities.  The closed loop is then
     D ë1 + [2C_a(q̇_d) + C_a(e2)] e2 + K_d e2 + K_p e1 = 0 with a skew bracket, so
     V_CT = ½e2ᵀDe2 + ½e1ᵀK_p e1 has V̇_CT = −e2ᵀK_d e2.  With K_p = I + K1 and K_d = R + K2
-    it is (29) plus B⁻¹C_r(q̇_d)q̇ (math-audit key finding 5).
+    it is (29) plus B⁻¹C_r(q̇_d)q̇ (docs/paper-errata.md#controller-29).
     """
     law = ComputedTorqueLaw.from_gains(robot, kp, kd, classical=False)
     return law.torque(*_arrays(q, qdot, pose_ref, vel_ref, acc_ref))
@@ -413,9 +415,9 @@ def classical_computed_torque(
     vel_ref: npt.ArrayLike,
     acc_ref: npt.ArrayLike,
 ) -> FloatArray:
-    """Wheel torques of the classical computed-torque law (DESIGN.md) [N m].
+    """Wheel torques of the classical computed-torque law [N m].
 
-    τ = B⁻¹(φ) [D (q̈_d − K_p e1 − K_d e2) + C(q̇) q̇].
+    τ = B⁻¹(φ) [D (q̈_d − K_p e1 − K_d e2) + C(q̇) q̇] (docs/methods/simulation.md#computed-torque).
 
     Parameters
     ----------
@@ -435,7 +437,7 @@ def classical_computed_torque(
     Notes
     -----
     Exact feedback linearisation of model (4): with it, D q̈ + C(q̇)q̇ = B(φ)τ gives
-    ë1 = −K_p e1 − K_d e2 for any reference (math-audit Task 3, "Classical computed torque").
+    ë1 = −K_p e1 − K_d e2 for any reference (docs/methods/simulation.md#computed-torque).
     """
     law = ComputedTorqueLaw.from_gains(robot, kp, kd, classical=True)
     return law.torque(*_arrays(q, qdot, pose_ref, vel_ref, acc_ref))

@@ -1,4 +1,4 @@
-"""Tracking-error dynamics of controller (29), corrected (math-audit item 6; DESIGN.md).
+"""Tracking-error dynamics of controller (29), corrected (docs/paper-errata.md#error-dynamics).
 
     ė1 = e2
     D ė2 = −(I + K1) e1 − (R + K2 − a G(x2*)) e2 − C(e2) e2
@@ -11,7 +11,7 @@ only multiplies (−e22, e21, 0) in G), so the whole nonlinear system is
 
 affine in s: the nonlinearity is the linear system evaluated at the *actual* yaw rate
 x23 = x23* + e23.  This factorisation is what lets a Lyapunov search cover C(e2)e2 with an
-interval |e23| ≤ b (DESIGN.md, "The nonlinear term").
+interval |e23| ≤ b (docs/methods/common-lmi.md#nonlinear-term).
 """
 
 from __future__ import annotations

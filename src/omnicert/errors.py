@@ -1,7 +1,7 @@
 """Exception types of omnicert (standard library only).
 
 Every failure that reaches a user is one of these, so that the CLI can map it to an exit code
-and a one-line message without a traceback (DESIGN.md, "Verdict").
+and a one-line message without a traceback (docs/verdicts.md#exit-codes).
 """
 
 from __future__ import annotations

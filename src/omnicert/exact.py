@@ -6,7 +6,7 @@ pivots are computed with FLINT rationals (``fmpq``), so the answer is a proof, n
 floating-point estimate; the smallest pivot is reported as the certificate's exact margin.
 
 Float results of solvers enter here only after rounding to rationals; problem data enters as the
-exact rationals of the user's decimals (DESIGN.md, "Exact inputs").
+exact rationals of the user's decimals (docs/input.md#exact-inputs).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Controller gains K1, K2, R of eq. (29), exact and validated.
 
 Each gain is a symmetric 3x3 matrix of exact rationals; a list of three numbers in the input is
-its diagonal.  DESIGN.md "Precise definitions": K1 ⪰ 0 (K1 = 0 is the paper's Proposition 6),
+its diagonal.  docs/input.md#gains: K1 ⪰ 0 (K1 = 0 is the paper's Proposition 6),
 K2 ≻ 0 and R ≻ 0; every analysis needs only I + K1 ≻ 0 and R + K2 ≻ 0.
 """
 
@@ -35,7 +35,7 @@ def _minor(m: Matrix3, idx: tuple[int, ...]) -> Fraction:
 
 
 class Definiteness(enum.Enum):
-    """Definiteness a gain must have (DESIGN.md, "Gains")."""
+    """Definiteness a gain must have (docs/input.md#gains)."""
 
     POSITIVE_DEFINITE = "positive definite"
     POSITIVE_SEMIDEFINITE = "positive semidefinite"
@@ -83,7 +83,7 @@ class Gains:
 
     @property
     def phi_decoupled(self) -> bool:
-        """Whether no gain couples the (x, y) rows to the φ row (the cascade of DESIGN.md).
+        """Whether no gain couples the (x, y) rows to the φ row (docs/methods/periodic.md#cascade).
 
         The gains are symmetric, so the entries ``[0][2]`` and ``[1][2]`` settle it.
         """

@@ -9,7 +9,7 @@ Reading is in three steps, each of which may stop with a one-line
    expansion are limited (a "billion laughs" anchor bomb stops at the node limit).
 2. **Convert** nodes to plain data, keeping every node's line and column, rejecting duplicate
    keys, non-string keys and unknown tags.  Numbers become the exact rational of their decimal
-   text (DESIGN.md, "Exact inputs").
+   text (docs/input.md#exact-inputs).
 3. **Validate** with pydantic models whose errors are mapped back to the nodes' positions.
 
 ``input_schema()`` returns the JSON Schema of the same models (``omnicert schema``).
@@ -58,7 +58,7 @@ __all__ = [
     "spec_from_document",
 ]
 
-#: Largest gains.yaml accepted [bytes] (DESIGN.md, "Fields").
+#: Largest gains.yaml accepted [bytes] (docs/input.md#number-limits).
 MAX_FILE_BYTES = 1 << 20
 #: Largest magnitude of any number in the input [SI].  Far beyond any robot, and small enough
 #: that squares and products of inputs (a = 3I_φ/(2r²), (a·n*)², speed factors up to 100) stay
@@ -67,7 +67,7 @@ MAX_FILE_BYTES = 1 << 20
 MAX_MAGNITUDE = Fraction(10**9)
 #: Smallest value of a quantity that must be positive [SI] (1/MAX_MAGNITUDE, same reason).
 MIN_POSITIVE = Fraction(1, 10**9)
-#: Largest waypoints CSV accepted [rows] (DESIGN.md, "Fields").
+#: Largest waypoints CSV accepted [rows] (docs/input.md#number-limits).
 MAX_CSV_ROWS = 100_000
 #: Largest number of nodes after alias expansion; a real gains file has well under 200.
 MAX_NODES = 10_000
@@ -487,8 +487,8 @@ class RobotIn(_Model):
         if self.wheel_angle_deg != 30:
             raise PydanticCustomError(
                 "field:wheel_angle_deg",
-                "is {got}, but the model (4) has a constant D only at δ = 30° (math-audit Task 1) "
-                "(allowed: 30)",
+                "is {got}, but the model (4) has a constant D only at δ = 30° "
+                "(docs/paper-errata.md#model) (allowed: 30)",
                 {"got": f"{float(self.wheel_angle_deg):g}"},
             )
         return self
@@ -611,7 +611,7 @@ def _name(value: Any) -> str:
 
 
 class SpecIn(_Model):
-    """gains.yaml (DESIGN.md, "Input: gains.yaml")."""
+    """gains.yaml (docs/input.md)."""
 
     name: (
         Annotated[str, PlainValidator(_name), WithJsonSchema({"type": "string", "maxLength": 80})]

@@ -1,12 +1,12 @@
-"""Robot model (4) of the (3,0) omnidirectional robot, with the audit's corrections.
+"""Robot model (4) of the (3,0) omnidirectional robot, with the corrections of docs/paper-errata.md.
 
-All formulas follow math-audit.md, "What an implementation must use" (items 1-3); the paper's
+All formulas follow docs/paper-errata.md (#model, #property-1, #section-3-1); the paper's
 typos are noted where the code departs from the printed text.  Pure functions; no I/O.
 
 References
 ----------
 [1] The paper, Section 2.1, eq. (4) and Properties 1-2.
-[2] math-audit.md, Tasks 1, 2 and 4.
+[2] docs/paper-errata.md, sections #model, #property-1 and #section-3-1.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ class RobotParameters:
     wheel_distance
         L, the distance from the centre to each wheel [m].
     wheel_angle_deg
-        δ [deg]; the model's D is constant only at 30° (math-audit Task 1), the only value
+        δ [deg]; the model's D is constant only at 30° (docs/paper-errata.md#model), the only value
         accepted.
     """
 
@@ -63,7 +63,7 @@ class RobotParameters:
 
     @property
     def a(self) -> Fraction:
-        """A = 3 I_φ / (2 r²) [kg] (eq. (4); math-audit item 1), exact."""
+        """A = 3 I_φ / (2 r²) [kg] (eq. (4); docs/paper-errata.md#model), exact."""
         return 3 * self.wheel_inertia / (2 * self.wheel_radius**2)
 
     @property
@@ -95,7 +95,7 @@ def coriolis(a: float, qdot: np.ndarray) -> np.ndarray:
 
     Notes
     -----
-    The paper prints C(q) with φ; the audit (Task 1) shows φ̇ is meant.
+    The paper prints C(q) with φ; docs/paper-errata.md#model shows φ̇ is meant.
     """
     qdot = np.asarray(qdot, dtype=float)
     out = np.zeros((*qdot.shape[:-1], 3, 3))
@@ -109,8 +109,9 @@ def coriolis_alt(a: float, v: np.ndarray) -> np.ndarray:
 
     Notes
     -----
-    The paper prints 'y' in the (1, 3) entry; the audit (Task 2) shows ẏ is meant.  C_a(v) v =
-    C(v) v, but C_a(v) w ≠ C_a(w) v: evaluate it with the same vector in both slots.
+    The paper prints 'y' in the (1, 3) entry; docs/paper-errata.md#property-1 shows ẏ is
+    meant.  C_a(v) v = C(v) v, but C_a(v) w ≠ C_a(w) v: evaluate it with the same vector in both
+    slots.
     """
     v = np.asarray(v, dtype=float)
     h = a / 2.0
@@ -125,9 +126,10 @@ def coriolis_alt(a: float, v: np.ndarray) -> np.ndarray:
 
 
 def matrix_F(s: np.ndarray) -> np.ndarray:
-    """F(s) = [[0, 0, s2], [0, 0, −s1], [s2, −s1, 0]] (Section 3.3; math-audit item 3).
+    """F(s) = [[0, 0, s2], [0, 0, −s1], [s2, −s1, 0]] (the paper's Section 3.3).
 
-    ‖F(s)‖₂ = √(s1² + s2²), the planar speed.  R22* = R + (a/2) F(x2*) (math-audit Task 4).
+    ‖F(s)‖₂ = √(s1² + s2²), the planar speed.  R22* = R + (a/2) F(x2*)
+    (docs/paper-errata.md#section-3-1).
     """
     s = np.asarray(s, dtype=float)
     out = np.zeros((*s.shape[:-1], 3, 3))
@@ -139,9 +141,9 @@ def matrix_F(s: np.ndarray) -> np.ndarray:
 
 
 def matrix_G(s: np.ndarray) -> np.ndarray:
-    """G(s) = [[0, −s3, −s2], [s3, 0, s1], [0, 0, 0]] (Section 3.3; math-audit item 3).
+    """G(s) = [[0, −s3, −s2], [s3, 0, s1], [0, 0, 0]] (the paper's Section 3.3).
 
-    ‖G(s)‖₂ = ‖s‖, and sym(G) = −F/2.
+    ‖G(s)‖₂ = ‖s‖, and sym(G) = −F/2 (docs/paper-errata.md#section-3-1).
     """
     s = np.asarray(s, dtype=float)
     out = np.zeros((*s.shape[:-1], 3, 3))
@@ -173,7 +175,7 @@ def input_matrix(params: RobotParameters, phi: np.ndarray | float) -> np.ndarray
 
 
 def input_matrix_inverse(params: RobotParameters, phi: np.ndarray | float) -> np.ndarray:
-    """B⁻¹(φ) = r J1 R(φ) diag(2/3, 2/3, 1/(3L²)) in closed form (math-audit item 2) [m].
+    """B⁻¹(φ) = r J1 R(φ) diag(2/3, 2/3, 1/(3L²)) in closed form (docs/paper-errata.md#model) [m].
 
     J1 = [[−½, √3/2, L], [−½, −√3/2, L], [1, 0, L]] and R(φ) the rotation of eq. (1).
     """

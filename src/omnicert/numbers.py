@@ -1,7 +1,7 @@
 """Exact numbers: decimal inputs as rationals, rational matrices, rigorous arb enclosures.
 
 The spec keeps every number the user wrote as the exact rational of its decimal text
-(``0.03812`` is ``1906/50000``, DESIGN.md "Exact inputs"), so that verification rebuilds the
+(``0.03812`` is ``1906/50000``, docs/input.md#exact-inputs), so that verification rebuilds the
 problem data exactly instead of trusting the floats a solver saw.  Transcendental values (π,
 sin, cos, atan2, square roots) enter verification only as rigorous enclosures computed with
 FLINT's ball arithmetic (``flint.arb``), converted here to rational bounds.

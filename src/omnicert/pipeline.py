@@ -1,7 +1,7 @@
 """check(spec) → CheckResult: run the analyses, combine them into a verdict.  No I/O.
 
 Analyses run in a fixed order so that the linearised decay rate can set the simulation's horizon
-(DESIGN.md, "Simulation metrics": passed in by the pipeline so that siblings stay independent).
+(docs/methods/simulation.md#horizon: passed in by the pipeline so that siblings stay independent).
 Each analysis module is imported only when it is asked for, which keeps cvxpy and python-control
 off the start-up path of ``--analyses closed_form``.
 """
@@ -103,7 +103,7 @@ class CheckResult:
         return next((a for a in self.analyses if a.name == name), None)
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON object of DESIGN.md's output contract (``--format json``)."""
+        """The JSON object of the output contract, docs/verdicts.md#json (``--format json``)."""
         spec = self.spec
         ref = spec.trajectory
         return {
@@ -185,7 +185,7 @@ def _periodic_wanted(spec: Spec, common: AnalysisResult, context: Mapping[str, A
 
 
 def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult) -> AnalysisResult:
-    """The ``lmi`` entry with the best sound method that succeeds (DESIGN.md, issue 6).
+    """The ``lmi`` entry with the best sound method that succeeds (docs/methods/periodic.md#when).
 
     Both methods' local rates are reported, with the periodic grid size.  The periodic
     certificate replaces the common one when it certifies what the spec asks (a rate ≥ the

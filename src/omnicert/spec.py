@@ -1,8 +1,8 @@
 """The validated input of one check: robot, gains, reference, initial state, limits, requirements.
 
 A :class:`Spec` is built only by :mod:`omnicert.load` (the one YAML reader) and is immutable.
-Every number in it is the exact rational of the decimal the user wrote (DESIGN.md, "Exact
-inputs"), so analyses use floats and verification rebuilds the same data exactly.
+Every number in it is the exact rational of the decimal the user wrote (docs/input.md#exact-inputs),
+so analyses use floats and verification rebuilds the same data exactly.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ class InitialState:
     pose
         q(0) = (x, y, φ) [m, m, rad].
     velocity
-        q̇(0) in the world frame [m/s, m/s, rad/s] (DESIGN.md, "Frames and units").
+        q̇(0) in the world frame [m/s, m/s, rad/s] (docs/input.md#frames-and-units).
     """
 
     pose: Vector3
@@ -60,7 +60,7 @@ class Requirements:
     ----------
     min_decay_rate
         Smallest acceptable certified exponential rate of the error norm [1/s]; met when the
-        certified α ≥ it and α > 0 (DESIGN.md, "Rates").
+        certified α ≥ it and α > 0 (docs/verdicts.md#rates).
     """
 
     min_decay_rate: Fraction = Fraction(0)
@@ -96,7 +96,7 @@ class Spec:
     def initial_error(self, factor: float = 1.0) -> np.ndarray | None:
         """e(0) = (x1(0) − x1*(t0), x2(0) − k·x2*(t0)) for speed factor k, or None [SI].
 
-        The heading error is not wrapped (DESIGN.md, "Frames and units").
+        The heading error is not wrapped (docs/input.md#frames-and-units).
         """
         if self.initial_state is None:
             return None

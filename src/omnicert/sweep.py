@@ -318,7 +318,7 @@ def parse_values(text: str, where: str) -> tuple[tuple[Fraction, ...], bool]:
 
 
 # Optional fields a sweep may create when the file leaves them to their defaults
-# (DESIGN.md, "Fields"): path → default value (None: no default, the axis sets it).
+# (docs/input.md#top-level): path → default value (None: no default, the axis sets it).
 _CREATABLE: Mapping[tuple[Key, ...], Any] = {
     ("requirements", "min_decay_rate"): Fraction(0),
     ("limits", "wheel_torque"): None,
@@ -577,10 +577,11 @@ def closed_form_columns(x: ClosedFormInputs) -> dict[str, np.ndarray]:
     :func:`omnicert.analyses.closed_form.analyse_paper` (eq. 23, γ1–γ3 of eq. 28 with λm(R22)
     read as λm(R), the ε interval, the two speed margins) in the same floating-point operations,
     so the numbers are equal to the last bit; they are informational: the printed test is
-    unsound (math-audit §5).  The corrected bounds are
+    unsound (docs/paper-errata.md#proposition-8).  The corrected bounds are
 
-    - corrected (23) on ρ*: ρ* < 2(λm(R) + λm(K2))/a (math-audit Task 5, C1);
-    - the exact pointwise test λmin(M + (a/2)F(v)) > 0 with M = R + K2 (math-audit Task 6), in
+    - corrected (23) on ρ*: ρ* < 2(λm(R) + λm(K2))/a (docs/paper-errata.md#corrected-23);
+    - the exact pointwise test λmin(M + (a/2)F(v)) > 0 with M = R + K2
+      (docs/paper-errata.md#pointwise-test), in
       closed form where it has one.  For a planar velocity on a circle of radius ρ and gains
       without x–φ or y–φ coupling (M02 = M12 = 0) the Schur complement gives
       M ≻ 0 on the circle ⇔ M_xy ≻ 0 and M22 − (aρ/2)²/λmin(M_xy) > 0, so the speed bound is
@@ -1554,7 +1555,7 @@ class SweepOutcome:
 
 
 def sweep_exit_code(verdicts: Iterable[str]) -> int:
-    """Exit code of a sweep (DESIGN.md, "Verdict").
+    """Exit code of a sweep (docs/verdicts.md#exit-codes).
 
     4 if a point is an internal error, else 1 if a point is refuted, else 0 if every point is
     certified, else 3.

@@ -2,7 +2,7 @@
 
 Shared by the sound analyses (the LMI certificates and the corrected closed form) and by
 ``omnicert verify``: where a torque limit is declared, a certificate must also bound every
-wheel torque over its region Ω (DESIGN.md, "Verdict"); a simulated peak can only refute.
+wheel torque over its region Ω (docs/verdicts.md#certified); a simulated peak can only refute.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ __all__ = ["certified_torque_bound", "feedforward_sup", "feedforward_torque", "t
 def feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
     """Rigorous upper bounds of sup_t ‖(D q̈_d + C(q̇_d)q̇_d)_xy‖ [N] and sup_t |d3 φ̈_d| [N m].
 
-    The feed-forward of (29) (math-audit item 4) is D q̈_d + C(q̇_d)q̇_d, with
+    The feed-forward of (29) (docs/paper-errata.md#controller-29) is D q̈_d + C(q̇_d)q̇_d, with
     C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0).
     """
     ref = spec.trajectory
@@ -58,9 +58,9 @@ def certified_torque_bound(
 ) -> Fraction:
     """Rigorous bound of every |τ_i| while the error stays in Ω = {eᵀPe ≤ c} [N m].
 
-    τ = B⁻¹(φ)[ff(t) − M e] with M = [I + K1, R + K2] (math-audit item 4).  Row i of
-    B⁻¹(φ) = r J1 R(φ) diag(2/3, 2/3, 1/(3L²)) is u_i(φ) = r((2/3)ĉ_i(φ), 1/(3L)) with ĉ_i a
-    unit vector turning with φ, whatever the wheel.  Hence, for any heading,
+    τ = B⁻¹(φ)[ff(t) − M e] with M = [I + K1, R + K2] (docs/paper-errata.md#controller-29).
+    Row i of B⁻¹(φ) = r J1 R(φ) diag(2/3, 2/3, 1/(3L²)) is u_i(φ) = r((2/3)ĉ_i(φ), 1/(3L)) with
+    ĉ_i a unit vector turning with φ, whatever the wheel.  Hence, for any heading,
 
         |u_i·ff| ≤ (2r/3)‖ff_xy‖ + (r/(3L))|ff_z|,
         max_Ω |u_i·M e| = √c·√(u_iᵀQu_i) ≤ √c·√((2r/3)²λM(Q_xy) + 2(2r/3)(r/3L)‖Q_xz‖ + (r/3L)²Q_zz)

@@ -1,7 +1,7 @@
 """Reference trajectories x1*(t), x2*(t) = ẋ1*(t), ẋ2*(t): sup norms and rigorous enclosures.
 
-Only the reference velocity x2*(t) enters the tracking-error dynamics of (29) (DESIGN.md, "What a
-certificate claims"), so each reference provides, besides float samples for simulation and
+Only the reference velocity x2*(t) enters the tracking-error dynamics of (29)
+(docs/verdicts.md#claim), so each reference provides, besides float samples for simulation and
 plots:
 
 - the sup norms n* = sup‖x2*‖, ρ* = sup‖(x21*, x22*)‖ and sup|φ̇*| (closed form for the
@@ -11,8 +11,8 @@ plots:
   (:meth:`Reference.support_upper`) and that a box holds x2* on a time interval
   (:meth:`Reference.velocity_box`).
 
-Time scaling: running a reference k times faster maps x2* to k·x2*(k t) (DESIGN.md,
-"Speed margin"); :meth:`Reference.scaled` returns that reference.
+Time scaling: running a reference k times faster maps x2* to k·x2*(k t)
+(docs/verdicts.md#speed-margin); :meth:`Reference.scaled` returns that reference.
 """
 
 from __future__ import annotations
@@ -410,7 +410,7 @@ class Circle(Reference):
     phase
         θ0 [rad].
     heading
-        ``"tangent"``: φ*(t) = θ0 + w t + sign(w)·π/2 (DESIGN.md, "Heading tangent"); or a
+        ``"tangent"``: φ*(t) = θ0 + w t + sign(w)·π/2 (docs/input.md#heading-tangent); or a
         constant [rad].
     """
 
@@ -740,7 +740,7 @@ class Line(Reference):
     velocity
         (vx, vy) [m/s].
     heading
-        φ* [rad], a number (DESIGN.md: ``line`` takes a number only).
+        φ* [rad], a number (docs/input.md#trajectory-line: a number only).
     """
 
     start: tuple[Fraction, Fraction]
@@ -855,7 +855,7 @@ def _quadratic_range_q(c0: fmpq, c1: fmpq, c2: fmpq, lo: fmpq, hi: fmpq) -> tupl
 
 @dataclass(frozen=True, slots=True)
 class Waypoints(Reference):
-    """Not-a-knot cubic spline through (t, x, y, φ) rows (DESIGN.md, "Waypoints").
+    """Not-a-knot cubic spline through (t, x, y, φ) rows (docs/input.md#trajectory-waypoints).
 
     Periodic only with ``periodic=True`` (then the last row repeats the first and the spline is
     periodic).  After the last time the reference holds still (x2* = 0), and that rest state is
@@ -1119,7 +1119,7 @@ class TimeScaled(Reference):
     base
         The declared reference.
     factor
-        k > 0, the speed factor of DESIGN.md "Speed margin".
+        k > 0, the speed factor of docs/verdicts.md#speed-margin.
     """
 
     base: Reference

@@ -1,4 +1,4 @@
-"""Combine analysis results into a verdict with reasons (DESIGN.md, "Verdict").
+"""Combine analysis results into a verdict with reasons (docs/verdicts.md#check).
 
 - **certified** (exit 0): a sound analysis certifies the declared case (it has checked the
   requirements, the region, any torque limit and its exact re-verification itself), and no
@@ -19,7 +19,7 @@ from omnicert.analyses.base import AnalysisResult, Status
 __all__ = ["CONTRADICTION_RTOL", "Verdict", "VerdictKind", "decide"]
 
 #: Relative tolerance on "certified α above the linearised rate" before it counts as a
-#: contradiction (DESIGN.md: 1e-6 relative plus the Floquet error estimate).
+#: contradiction (docs/verdicts.md#internal-error: 1e-6 relative plus the Floquet error estimate).
 CONTRADICTION_RTOL = 1e-6
 
 
@@ -33,7 +33,7 @@ class VerdictKind(enum.StrEnum):
 
     @property
     def exit_code(self) -> int:
-        """Exit code of DESIGN.md's table."""
+        """Exit code of the table in docs/verdicts.md#exit-codes."""
         return {"certified": 0, "refuted": 1, "not_certified": 3, "internal_error": 4}[self.value]
 
 

@@ -1,4 +1,4 @@
-"""The analyses of DESIGN.md: pure functions from a validated spec to a result record.
+"""The analyses (docs/verdicts.md#analyses): pure functions from a validated spec to a record.
 
 Sibling analyses never import each other; they share only :mod:`omnicert.analyses.base`
 (result records and the speed-factor grid) and, for the LMI methods,

@@ -1,7 +1,7 @@
 """The one module that imports cvxpy: parametrised Lyapunov LMIs solved with Clarabel.
 
 Problems are compiled once per structure (kind and numbers of pieces) with cvxpy Parameters
-(DPP), so that bisections re-solve them without rebuilding; DESIGN.md measured a rebuild at
+(DPP), so that bisections re-solve them without rebuilding; a rebuild was measured at
 4.4× the cost of a re-solve.
 
 The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a set of *pieces*:
@@ -61,7 +61,7 @@ __all__ = [
     "svec",
 ]
 
-#: Upper end of the normalisation I ⪯ P ⪯ κI (DESIGN.md, "LMI scale").
+#: Upper end of the normalisation I ⪯ P ⪯ κI (docs/methods/common-lmi.md#scale).
 KAPPA = 1e6
 #: Margin m of the decrease conditions, in the units of P (I ⪯ P for ``rate``; Ω = {eᵀPe ≤ 1}
 #: for ``region``).  About 100× the solver's feasibility tolerance on these problems, so that

@@ -20,7 +20,7 @@ __all__ = [
     "speed_factor",
 ]
 
-#: Largest speed factor any analysis searches (DESIGN.md, "Speed margin"): a margin that
+#: Largest speed factor any analysis searches (docs/verdicts.md#speed-margin): a margin that
 #: reaches it is reported as 100 with ``speed_margin_capped``.
 SPEED_CAP = 100.0
 #: The LMI methods search speed factors k ≥ 1 on the log grid 100^(i/2¹⁰) (steps of 0.45 %),
@@ -36,7 +36,7 @@ def speed_factor(i: int) -> Fraction:
 
 
 class Status(enum.StrEnum):
-    """What an analysis concluded (DESIGN.md, "Output")."""
+    """What an analysis concluded (docs/verdicts.md#status)."""
 
     CERTIFIED = "certified"
     NOT_CERTIFIED = "not_certified"
@@ -48,7 +48,7 @@ class Status(enum.StrEnum):
 
 
 def finite_or_none(x: float | None) -> float | None:
-    """JSON has no inf or NaN: a missing or non-finite result is null (DESIGN.md, "Rates")."""
+    """JSON has no inf or NaN: a missing or non-finite result is null (docs/verdicts.md#rates)."""
     if x is None:
         return None
     x = float(x)
@@ -64,7 +64,7 @@ class AnalysisResult:
     name
         The JSON key (``closed_form_paper``, ``lmi``, ...).
     sound
-        Whether the analysis may certify (DESIGN.md, "The analyses").
+        Whether the analysis may certify (docs/verdicts.md#analyses).
     status
         Its conclusion.
     reason
@@ -72,8 +72,8 @@ class AnalysisResult:
     margin
         A short human summary of its margin, for the text table.
     record
-        The JSON object of DESIGN.md's contract for this analysis (``sound`` and ``status``
-        included), read-only.
+        The JSON object of the contract (docs/verdicts.md#json-analyses) for this analysis
+        (``sound`` and ``status`` included), read-only.
     data
         Bulky data only reports need (time series); not part of the JSON contract.
     seconds

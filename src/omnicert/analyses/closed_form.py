@@ -1,13 +1,12 @@
-"""Closed-form analyses: the paper's printed test (unsound) and the audit's corrected V2 test.
+"""Closed-form analyses: the paper's printed test (unsound) and the corrected V2 test.
 
 ``closed_form_paper`` reproduces eq. (23) and the γ's of eq. (28) exactly as printed, labelled
-for what they are: the audit (Task 5) shows that with the paper's own Lyapunov function (26)
-det P → −λM(K1)²/4 < 0 as ε → 0, so "γ3 > 0" (Proposition 8) certifies nothing.  It never
-certifies.
+for what they are: docs/paper-errata.md#proposition-8 shows that with the paper's own Lyapunov
+function (26) det P → −λM(K1)²/4 < 0 as ε → 0, so "γ3 > 0" (Proposition 8) certifies
+nothing.  It never certifies.
 
-``closed_form_corrected`` is the audit's minimal fix, V2 = ½e2ᵀDe2 + ½e1ᵀ(I+K1)e1 + εe1ᵀDe2 +
-½εe1ᵀK2e1 (math-audit Task 5, "Corrected certificate with V2", and item 7 of "What an
-implementation must use"), with its conditions
+``closed_form_corrected`` is the minimal fix, V2 = ½e2ᵀDe2 + ½e1ᵀ(I+K1)e1 + εe1ᵀDe2 +
+½εe1ᵀK2e1 (docs/paper-errata.md#v2), with its conditions
 
 - C0: H2 = [[I + K1 + εK2, εD], [εD, D]] ≻ 0 (V2 > 0);
 - C1: β > 0, with β either the corrected (23), λm(K2) + λm(R) − (a/2)ρ*, or the sharper
@@ -15,7 +14,7 @@ implementation must use"), with its conditions
 - C2: P = [[ε(1+λm(K1)), −(ε/2)(λM(R) + a n*)], [·, β − ε(λM(D) + (a/2)ē)]] ≻ 0;
 
 under which every error in Ω = {V2 ≤ ½λmin(H2)ē²} (so ‖e1‖ ≤ ē) decays with the norm rate
-α = λmin(P)/λmax(H2) (DESIGN.md, "closed_form_corrected").  The result is local.  Before it may
+α = λmin(P)/λmax(H2) (docs/methods/closed-forms.md#corrected).  The result is local.  Before it may
 say "certified", every condition is re-proved in exact rational arithmetic (LDLᵀ pivots) from
 the decimal inputs, with rigorous enclosures for π and square roots.
 """
@@ -130,15 +129,15 @@ def speed_bound_eq23(r_min: float, k2_min: float, a: float) -> float:
 
     Notes
     -----
-    The audit (Task 5) shows (23) is sufficient for Proposition 6 but at least twice as
-    conservative as needed (the true factor is a/2, and on ρ*, see
+    docs/paper-errata.md#corrected-23 shows (23) is sufficient for Proposition 6 but at least twice
+    as conservative as needed (the true factor is a/2, and on ρ*, see
     :func:`corrected_speed_bound_eq23`).
     """
     return (r_min + k2_min) / a
 
 
 def corrected_speed_bound_eq23(r_min: float, k2_min: float, a: float) -> float:
-    """Corrected (23): ρ* < (λm(R) + λm(K2))/(a/2) [m/s] (math-audit Task 5, item 7 C1)."""
+    """Corrected (23): ρ* < (λm(R) + λm(K2))/(a/2) [m/s] (docs/paper-errata.md#corrected-23)."""
     return 2.0 * (r_min + k2_min) / a
 
 
@@ -147,7 +146,7 @@ def gamma_coefficients_printed(
 ) -> tuple[float, float, float, float]:
     """γ1, γ2, γ3 of eq. (28) exactly as printed, and γ2 with its missing ½ restored.
 
-    λm(R22) and λM(R22) are read as λm(R), λM(R), the audit's reading (Task 5, "Reading R22").
+    λm(R22) and λM(R22) are read as λm(R), λM(R), as in docs/paper-errata.md#reading-r22.
 
     γ1 = λM(D) + a‖e1‖ + ¼[λM(R) + a‖x2d‖]²
     γ2 = λm(K2) + λm(R) − a‖x2d‖ − λm(K1)[λM(D) + a‖e1‖] − λM(K1)[λM(R) + a‖x2d‖]
@@ -173,7 +172,9 @@ def gamma_coefficients_v26(
     planar_speed: float,
     e1_norm: float,
 ) -> tuple[float, float, float]:
-    """γ1c, γ2c, γ3c of det P for the paper's V (26) with the algebra corrected (audit Task 5).
+    """γ1c, γ2c, γ3c of det P for the paper's V (26) with the algebra corrected.
+
+    See docs/paper-errata.md#proposition-8.
 
     γ1c = (1 + λm(K1))(λM(D) + (a/2)‖e1‖) + ¼(λM(R) + a n*)²
     γ2c = (1 + λm(K1))(λm(K2) + λm(R) − (a/2)ρ*) − ½λM(K1)(λM(R) + a n*)
@@ -288,8 +289,8 @@ def _as_list(x: tuple[float, float] | None) -> list[float] | None:
 def v2_epsilon_limits(spec: Spec) -> float:
     """Largest ε with H2(ε) ≻ 0 (C0), for any symmetric gains (float).
 
-    For diagonal gains this is min_i (k2i + √(k2i² + 4 d_i (1 + k1i)))/(2 d_i) (audit Task 5,
-    "V2 > 0 ⇔ 1 + k1i + εk2i − ε²d_i > 0"); in general it is found by bisection on λmin(H2).
+    For diagonal gains this is min_i (k2i + √(k2i² + 4 d_i (1 + k1i)))/(2 d_i)
+    (docs/paper-errata.md#v2-conditions, C0); in general it is found by bisection on λmin(H2).
     """
     K1, K2, _ = spec.gains.as_float()
     D = spec.robot.inertia
@@ -322,8 +323,8 @@ def _h2(K1: np.ndarray, K2: np.ndarray, D: np.ndarray, eps: np.ndarray) -> np.nd
 def pointwise_margin(spec: Spec, factor: float = 1.0, samples: int = 4096) -> float:
     """inf_t λmin(R + K2 + (a/2)F(k·x2*(t))) over the trajectory [N s/m] (float).
 
-    The audit's exact pointwise test (Task 6, "exact pointwise λmin(R22* + K2) > 0") is that this
-    is positive.  Sampled densely over one period (or the waypoints' span), then refined.
+    The exact pointwise test (docs/paper-errata.md#pointwise-test) is that this is positive.
+    Sampled densely over one period (or the waypoints' span), then refined.
     """
     ref = spec.trajectory
     _, K2, R = spec.gains.as_float()
@@ -591,7 +592,7 @@ def _speed_grid_below(k: float) -> float:
 
 
 def _speed_margin(holds: Callable[[float], bool], holds_at_one: bool) -> tuple[float, bool]:
-    """Largest grid factor where ``holds`` (monotone on the grid), DESIGN.md "Speed margin"."""
+    """Largest grid factor where ``holds`` (monotone on the grid), docs/verdicts.md#speed-margin."""
     steps = 1 << _SPEED_GRID_BITS
     below = not holds_at_one
     lo, hi = 0, steps  # invariant: holds(lo) (or lo is the trivial end), not holds(hi)
@@ -765,8 +766,8 @@ def _prove(
         )
     torque = None
     if spec.limits is not None:
-        # Ω = {V2 ≤ c} = {eᵀ(H2/2)e ≤ c}: the same certified bound as the LMI's (DESIGN.md,
-        # "Verdict": a declared limit needs a certified torque bound over Ω).
+        # Ω = {V2 ≤ c} = {eᵀ(H2/2)e ≤ c}: the same certified bound as the LMI's
+        # (docs/verdicts.md#certified: a declared limit needs a certified torque bound over Ω).
         half = rational_matrix([[x / 2 for x in row] for row in H])
         torque = certified_torque_bound(spec, half, level, k_hi, p.feedforward)
         if torque > spec.limits.wheel_torque:
@@ -882,8 +883,8 @@ def analyse_corrected(spec: Spec) -> AnalysisResult:
         "epsilon": float(cert.epsilon) if cert else (choice.epsilon if choice else None),
         "epsilon_interval": interval,
         "epsilon_c0_limit": eps_c0,
-        # det P = −γ1′ε² + γ2′ε of C2 at the chosen region (math-audit Task 5, "Corrected
-        # certificate with V2"), for the report's figure of det P against ε.
+        # det P = −γ1′ε² + γ2′ε of C2 at the chosen region (docs/paper-errata.md#v2-conditions), for
+        # the report's figure of det P against ε.
         "v2_gamma1": v2_gammas[0] if v2_gammas else None,
         "v2_gamma2": v2_gammas[1] if v2_gammas else None,
         "region_radius": float(cert.region_radius) if cert else None,

@@ -1,7 +1,7 @@
 """Linearised cross-check: frozen-time poles (python-control) and Floquet multipliers (scipy).
 
 The tracking-error dynamics of (29), linearised along the reference, are the linear
-time-varying system (DESIGN.md; math-audit item 6, with the quadratic term C(e2)e2 dropped)
+time-varying system (docs/paper-errata.md#error-dynamics, with the quadratic term C(e2)e2 dropped)
 
     ė = A(x2*(t)) e,   A(s) = [[0, I], [−D⁻¹(I + K1), −D⁻¹(R + K2 − a G(s))]],
 
@@ -34,8 +34,8 @@ Floquet (or exact) one; the frozen-time poles, damping ratios and natural freque
 
 Status: ``refuted`` when the rate is negative (unstable linearisation) or below
 ``requirements.min_decay_rate``, each beyond its error estimate; ``corroborates`` otherwise; never
-``certified`` (DESIGN.md, "The analyses").  python-control is imported lazily, inside the
-frozen-time function only (DESIGN.md, "Dependency choices"): :func:`decay_rate` never loads it.
+``certified`` (docs/verdicts.md#analyses).  python-control is imported lazily, inside the
+frozen-time function only (docs/api.md#dependencies): :func:`decay_rate` never loads it.
 """
 
 from __future__ import annotations
@@ -79,7 +79,8 @@ __all__ = [
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
 
-#: Keys of ``analyses.linearised`` in the JSON output (DESIGN.md "Output" plus this module's).
+#: Keys of ``analyses.linearised`` in the JSON output (docs/verdicts.md#json-analyses plus this
+#: module's).
 LINEARISED_KEYS = (
     "decay_rate",
     "method",
@@ -127,7 +128,7 @@ _WINDOW_PIECES = 64
 
 @dataclass(frozen=True, slots=True)
 class AffineErrorMatrix:
-    """A(s) = A₀ + Σᵢ sᵢ Aᵢ of the linearised error dynamics (DESIGN.md; math-audit item 6).
+    """A(s) = A₀ + Σᵢ sᵢ Aᵢ of the linearised error dynamics (docs/paper-errata.md#error-dynamics).
 
     Attributes
     ----------
@@ -667,8 +668,8 @@ def frozen_time_poles(
 def decay_rate(spec: Spec, factor: float | Fraction = 1.0) -> float:
     """Return the true linearised rate α(k) [1/s] of the declared reference run k times faster.
 
-    The rate that a certificate's α may never exceed (DESIGN.md, "Verdict"): the Floquet rate
-    for periodic references, the exact eigenvalue rate for constant ones, the rest state's
+    The rate that a certificate's α may never exceed (docs/verdicts.md#internal-error): the Floquet
+    rate for periodic references, the exact eigenvalue rate for constant ones, the rest state's
     rate for aperiodic ones (module docstring).  Negative means unstable.  Does not import
     python-control; one tolerance only (no error estimate), for plots of α against speed.
 

@@ -21,8 +21,8 @@ the planar velocity runs on a circle at a constant yaw rate (circles, constant-h
 S is instead that disc at that yaw rate, handled exactly by the S-procedure LMI of
 :mod:`omnicert.analyses._sdp` (the e23 interval then gives two discs).  Running the trajectory k
 times faster multiplies x2* by k, and conv(S ∪ kS) holds k'x2* for every k' in [1, k]
-(DESIGN.md, "Speed margin"); as every condition is affine in s, holding on the pieces of S and
-of kS is holding on their convex hull.
+(docs/methods/common-lmi.md#speed-margin); as every condition is affine in s, holding on the
+pieces of S and of kS is holding on their convex hull.
 
 Everything the solver returns is re-proved from the decimal inputs in exact rational arithmetic
 (:func:`verify_common`) before this analysis may say "certified".
@@ -90,7 +90,8 @@ REGION_RATE_GRID = 1 << 7
 #: below 1 on i/2¹⁰.
 #: Region radii b are searched on b_ref·2^(i/4).
 _B_STEPS_PER_OCTAVE = 4
-#: Smallest rate counted as a rate [1/s]: α ≥ this, so that "α > 0" of DESIGN.md is strict.
+#: Smallest rate counted as a rate [1/s]: α ≥ this, so that "α > 0" of docs/verdicts.md#rates is
+#: strict.
 RATE_FLOOR = 1e-6
 #: P is rounded to this dyadic grid before the exact test (keeps the rationals short).
 _ROUND_BITS = 48
@@ -786,7 +787,7 @@ def _e1_radius(cert: CommonCertificate) -> float | None:
 
 
 def analyse(spec: Spec, context: dict[str, Any] | None = None) -> AnalysisResult:
-    """The common-P LMI analysis (DESIGN.md "lmi"); every solver failure becomes a reason."""
+    """The common-P LMI analysis (docs/methods/common-lmi.md); solver failures become reasons."""
     del context
     t0 = time.perf_counter()
     S = velocity_set(spec.trajectory)

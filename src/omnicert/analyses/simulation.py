@@ -1,13 +1,13 @@
 """Simulation of the robot model (4) under law (29), with the computed-torque comparison.
 
 What is integrated is the robot itself, D q̈ + C(q̇) q̇ = B(φ) τ (paper eq. (4), with the
-audit's corrections: math-audit "What an implementation must use", item 2), with the wheel
+corrections of docs/paper-errata.md#model), with the wheel
 torques τ of :class:`omnicert.controller.PassivityLaw` (eq. (29), item 4) recomputed from the
 state at every evaluation: not the error equation, so that the simulation checks the model, the
 law and the error dynamics together.  State (q, q̇) plus two quadrature states for the ISE
 integrals; ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-9, atol 1e-11).
 
-Metrics (DESIGN.md, "Simulation metrics"), with e = (e1, e2) = (q − q_d, q̇ − q̇_d):
+Metrics (docs/methods/simulation.md#metrics), with e = (e1, e2) = (q − q_d, q̇ − q̇_d):
 
 - final error ‖e(T_end)‖ [SI, mixed units as in the paper];
 - ISE ∫‖e1,xy‖² dt [m² s] and ∫e13² dt [rad² s];
@@ -31,16 +31,16 @@ Status: ``refuted`` when the integration fails, the error passes the blow-up bou
 wheel torque exceeds ``limits.wheel_torque`` (the reason names the wheel and the time);
 ``corroborates`` when the error falls below 2% of ‖e(0)‖ by the end (or, from zero error, stays
 below 1e-6); ``informational`` when it does neither (inconclusive: not settled within the
-capped horizon, or bounded but not decaying).  Never ``certified`` (DESIGN.md, "The analyses").
+capped horizon, or bounded but not decaying).  Never ``certified`` (docs/verdicts.md#analyses).
 
-Computed-torque comparison (DESIGN.md, "Computed-torque comparison"; the paper's Section 4):
+Computed-torque comparison (docs/methods/simulation.md#computed-torque; the paper's Section 4):
 the classical law τ = B⁻¹(φ)[D(q̈* − K_p e1 − K_d e2) + C(q̇)q̇] with K_p = kp·I [1/s²],
 K_d = 2√kp·I [1/s], from the same initial state over the same horizon, with kp found by
 bracketed root-finding (``scipy.optimize.brentq`` on ln kp) so that its peak wheel torque
 equals that of (29).  The bracket's upper end comes from the torque at t = 0, which the peak
 cannot be below.  Both ISEs are reported with kp, and whether the passive law is better (the
 paper's claim), whatever it shows.  Skipped without an initial state (zero error: nothing to
-compare, DESIGN.md "No initial_state").
+compare, docs/input.md#initial-state).
 """
 
 from __future__ import annotations
@@ -74,7 +74,8 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Keys of ``analyses.simulation`` in the JSON output (DESIGN.md "Output" plus this module's).
+#: Keys of ``analyses.simulation`` in the JSON output (docs/verdicts.md#json-analyses plus this
+#: module's).
 SIMULATION_KEYS = (
     "converged",
     "diverged",
@@ -95,13 +96,14 @@ SIMULATION_KEYS = (
     "comparison",
 )
 
-#: Longest simulated time [s] (DESIGN.md: the horizon is capped).
+#: Longest simulated time [s] (docs/methods/simulation.md#horizon: the horizon is capped).
 HORIZON_CAP = 300.0
 #: Shortest simulated time [s].
 HORIZON_MIN = 10.0
-#: Time allowed to settle when the linearised rate is unknown [s] (the audit's 60 s runs).
+#: Time allowed to settle when the linearised rate is unknown [s] (one minute: the paper's
+#: Section 4 case settles well within it).
 HORIZON_UNKNOWN_RATE = 60.0
-#: ‖e‖ > BLOWUP_FACTOR·max(1, ‖e(0)‖) means divergence (DESIGN.md, "Simulation metrics").
+#: ‖e‖ > BLOWUP_FACTOR·max(1, ‖e(0)‖) means divergence (docs/methods/simulation.md#metrics).
 BLOWUP_FACTOR = 1.0e3
 #: Settling band: 2% of ‖e1(0)‖.
 SETTLE_FRACTION = 0.02
@@ -117,7 +119,7 @@ ATOL = 1e-11
 _DENSE_POINTS = 4001
 _SERIES_POINTS = 2001
 #: Warning categories that say nothing about the numbers (library deprecations): ignored; any
-#: other warning during an integration makes the run a failure (DESIGN.md, "Solver noise").
+#: other warning during an integration makes the run a failure (docs/verdicts.md#solver-warnings).
 _NOT_NUMERICAL = (DeprecationWarning, PendingDeprecationWarning, FutureWarning)
 #: Right-hand-side evaluations after which a run is abandoned (about 100 s of work; a 300 s
 #: horizon of the paper's case needs about 3·10⁴).  A limit of this tool, not an integration
@@ -383,7 +385,7 @@ def simulate(
 
 @dataclass(frozen=True, slots=True)
 class RunMetrics:
-    """Metrics of one finished run (module docstring; DESIGN.md "Simulation metrics").
+    """Metrics of one finished run (module docstring; docs/methods/simulation.md#metrics).
 
     Attributes
     ----------
@@ -918,7 +920,7 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
 
 
 def _comparison_record(cmp: Comparison, passive: RunMetrics) -> dict[str, Any]:
-    """JSON of the computed-torque comparison (DESIGN.md, "Computed-torque comparison")."""
+    """JSON of the computed-torque comparison (docs/methods/simulation.md#computed-torque)."""
     out: dict[str, Any] = {
         "law": "classical computed torque, Kp = kp I, Kd = 2 sqrt(kp) I",
         "matched_peak_wheel_torque": finite_or_none(max(passive.peak_wheel_torque)),

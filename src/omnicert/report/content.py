@@ -1,6 +1,6 @@
 """What a stability report says, computed from a saved result document alone (no analysis runs).
 
-The document is the JSON object of ``omnicert check --format json`` (DESIGN.md, "Output"),
+The document is the JSON object of ``omnicert check --format json`` (docs/verdicts.md#json),
 optionally with the ``figure_data`` of :func:`omnicert.pipeline.figure_data`.  Everything here
 is plain text: user strings (the case name, the file path, reasons) stay data, and each output
 format escapes them its own way (Jinja2 autoescape for HTML; Typst reads them as JSON strings
@@ -33,7 +33,7 @@ __all__ = [
     "wheel_limit",
 ]
 
-#: Display names of the analyses of DESIGN.md, in the report's order.
+#: Display names of the analyses of docs/verdicts.md#analyses, in the report's order.
 ANALYSIS_LABELS: Mapping[str, str] = {
     "closed_form_paper": "Paper's test, as printed",
     "closed_form_corrected": "Corrected closed form (V2)",
@@ -45,7 +45,7 @@ ANALYSIS_LABELS: Mapping[str, str] = {
 #: What each analysis is, one phrase (shown under its name in the evidence table).
 ANALYSIS_METHODS: Mapping[str, str] = {
     "closed_form_paper": "eq. (23), γ1–γ3 of (28), Prop. 8",
-    "closed_form_corrected": "corrected (23), pointwise test; math-audit §5",
+    "closed_form_corrected": "corrected (23), pointwise test; docs/paper-errata.md#v2",
     "lmi": "V = eᵀPe over all reference velocities, re-proved exactly",
     "linearised": "error dynamics linearised along the reference",
     "simulation": "model (4) under (29), and computed torque",
@@ -244,7 +244,7 @@ def min_rate(document: Mapping[str, Any]) -> float:
 def speed_meaning(document: Mapping[str, Any], k: float | None) -> str:
     """Say what running the declared trajectory k times faster means physically.
 
-    The speed factor multiplies x2* (DESIGN.md, "Speed margin"): the planar speed ρ* [m/s],
+    The speed factor multiplies x2* (docs/verdicts.md#speed-margin): the planar speed ρ* [m/s],
     the yaw rate sup|φ̇*| [rad/s] and, for a circle or a lemniscate, the angular rate w [rad/s].
     """
     if k is None:
@@ -352,7 +352,7 @@ def _comparison(document: Mapping[str, Any]) -> Table:
     c = analyses.get("closed_form_corrected") or {}
     ref = document.get("reference") or {}
     n_star, rho = ref.get("max_speed_norm"), ref.get("max_planar_speed")
-    header = ("", "Paper, as printed", "Corrected (math-audit)")
+    header = ("", "Paper, as printed", "Corrected (docs/paper-errata.md)")
     if not _ran(p) and not _ran(c):
         return Table(header, (("closed-form analyses", NOT_RUN, NOT_RUN),))
 
@@ -415,7 +415,7 @@ def _comparison(document: Mapping[str, Any]) -> Table:
     rows.append(
         (
             "What it may conclude",
-            "nothing: not a valid certificate (math-audit §5)",
+            "nothing: not a valid certificate (docs/paper-errata.md#proposition-8)",
             f"a local certificate ({_VERIFIED.get(str(c.get('verified')), 'not re-verified')}): "
             f"{_STATUS_LABELS.get(str(c.get('status')), NOT_RUN)}"
             if corr_ran
@@ -431,9 +431,9 @@ def _audit_note(document: Mapping[str, Any]) -> str:
     gamma3c = v26.get("gamma3")
     text = (
         "The paper's Proposition 8 test, γ3 > 0 with ε small, is not a valid certificate "
-        "(math-audit §5). The printed bound after (27) is wrong (ε multiplies the K1 cross "
-        "term, the ‖e1‖² coefficient should be ε(1 + λm(K1)), γ2 lacks a factor ½), and it fails "
-        "on an explicit counterexample: at ε = 0.05, x2* = 0, e1 = (1, 0, 0), "
+        "(docs/paper-errata.md#proposition-8). The printed bound after (27) is wrong (ε multiplies "
+        "the K1 cross term, the ‖e1‖² coefficient should be ε(1 + λm(K1)), γ2 lacks a factor ½), "
+        "and it fails on an explicit counterexample: at ε = 0.05, x2* = 0, e1 = (1, 0, 0), "
         "e2 = (−0.28, 0, 0) the true V̇ of (26) is +19.53 while the printed bound claims "
         "V̇ ≤ −147.2 with γ3 = 16000 > 0. Derived correctly, det P of V(26) tends to "
         "−λM(K1)²/4 as ε → 0"
@@ -619,14 +619,20 @@ def _parameters(spec: Mapping[str, Any]) -> Table:
 def _derived(document: Mapping[str, Any]) -> Table:
     model = document.get("model") or {}
     rows = (
-        ("a", fmt(model.get("a"), 6), "kg", "3Iφ/(2r²)", "paper, after eq. (4); math-audit Task 1"),
+        (
+            "a",
+            fmt(model.get("a"), 6),
+            "kg",
+            "3Iφ/(2r²)",
+            "eq. (4); docs/paper-errata.md#model",
+        ),
         ("d1", fmt(model.get("d1"), 6), "kg", "M_p + a", "paper, after eq. (4)"),
         (
             "d3",
             fmt(model.get("d3"), 6),
             "kg m²",
             "I_p + 3IφL²/r² = I_p + 2aL²",
-            "paper, after eq. (4); math-audit Task 1",
+            "eq. (4); docs/paper-errata.md#model",
         ),
     )
     return Table(("symbol", "value", "unit", "formula", "source"), rows)
@@ -709,49 +715,51 @@ _FORMULAS = (
         "Model",
         "D q̈ + C(q̇) q̇ = B(φ) τ,  D = diag(d1, d1, d3),  C(q̇) = a [[0, φ̇, 0], [−φ̇, 0, 0], "
         "[0, 0, 0]]",
-        "paper eq. (4); math-audit Task 1 (C takes φ̇, not φ; D constant only at δ = 30°)",
+        "paper eq. (4); docs/paper-errata.md#model (C takes φ̇, not φ; D constant only at δ = 30°)",
     ),
     Formula(
         "Controller",
         "τ = B⁻¹(φ) [D q̈* + C(q̇*) q̇* − (I + K1) e1 − (R + K2) e2],  e1 = q − q*, e2 = q̇ − q̇*",
-        "paper eq. (29), simplified as in math-audit key finding 5",
+        "paper eq. (29), simplified as in docs/paper-errata.md#controller-29",
     ),
     Formula(
         "Error dynamics",
         "ė1 = e2,  D ė2 = −(I + K1) e1 − (R + K2 − a G(x2*)) e2 − C(e2) e2",
-        "paper eq. (25) with the corrected J22*, R22* (math-audit Task 4: factor a/2, sign)",
+        "paper eq. (25) with the corrected J22*, R22* "
+        "(docs/paper-errata.md#section-3-1: factor a/2, sign)",
     ),
     Formula(
         "Printed speed condition",
         "λm(K2) + λm(R) − a ‖x2*‖ > 0",
-        "paper eq. (23); sufficient but twice too conservative (math-audit Task 5)",
+        "paper eq. (23); sufficient but twice too conservative (docs/paper-errata.md#corrected-23)",
     ),
     Formula(
         "Corrected speed condition",
         "β = λm(K2) + λm(R) − (a/2) ρ* > 0",
-        'math-audit Task 5, "Proposition 6 and (23)" (‖F(x2*)‖ = ρ*)',
+        "docs/paper-errata.md#corrected-23 (‖F(x2*)‖ = ρ*)",
     ),
     Formula(
         "Printed Proposition 8 test",
         "det P = −γ1 ε² + γ2 ε + γ3 > 0, claimed to reduce to γ3 > 0 as ε → 0",
-        "paper eq. (28); not a valid certificate (math-audit §5); γ2 printed without its ½",
+        "paper eq. (28); not a valid certificate (docs/paper-errata.md#proposition-8); "
+        "γ2 printed without its ½",
     ),
     Formula(
         "Corrected Lyapunov function",
         "V2 = ½ e2ᵀDe2 + ½ e1ᵀ(I + K1)e1 + ε e1ᵀDe2 + ½ ε e1ᵀK2e1;  det P = −γ1′ε² + γ2′ε, "
         "γ1′ = (1 + λm(K1))(λM(D) + (a/2)ē) + ¼(λM(R) + a n*)²,  γ2′ = (1 + λm(K1)) β",
-        'math-audit Task 5, "Corrected certificate with V2" (conditions C0–C2)',
+        "docs/paper-errata.md#v2-conditions (conditions C0–C2)",
     ),
     Formula(
         "Pointwise test",
         "inf over t of λmin(R + K2 + (a/2) F(x2*(t))) > 0",
-        "math-audit Task 6 (not in the paper); replaces β in C1 when sharper",
+        "docs/paper-errata.md#pointwise-test (not in the paper); replaces β in C1 when sharper",
     ),
     Formula(
         "LMI certificate",
         "V = eᵀPe,  A(s)ᵀP + P A(s) + 2αP ⪯ −mI for every vertex s of S ⊕ [−b, b]ê3, "
         "Ω = {eᵀPe ≤ c} ⊂ {|e23| ≤ b}; re-proved in exact rationals",
-        'DESIGN.md, "lmi" and "The nonlinear term"',
+        "docs/methods/common-lmi.md#nonlinear-term",
     ),
 )
 

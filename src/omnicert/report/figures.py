@@ -1,7 +1,7 @@
 """The report's figures, drawn from a result document and its ``figure_data`` only.
 
-Nothing here runs an analysis: every curve is a number the analyses recorded (DESIGN.md,
-"Output") or a series of :func:`omnicert.pipeline.figure_data`.  Figures are built with the
+Nothing here runs an analysis: every curve is a number the analyses recorded (docs/verdicts.md#json)
+or a series of :func:`omnicert.pipeline.figure_data`.  Figures are built with the
 object-oriented matplotlib API (``matplotlib.figure.Figure``, no pyplot, so no global state)
 inside an ``rc_context`` and written as SVG with a fixed ``svg.hashsalt`` and no date, so the
 same document gives the same bytes.  Text is drawn as glyph paths, so that the HTML and the
@@ -363,7 +363,7 @@ def _fig_detp(document: Mapping[str, Any], fig: Figure) -> str:
                 v26["gamma3"],
                 color=_PURPLE,
                 linestyle="--",
-                label="V(26) derived correctly (audit §5)",
+                label="V(26) derived correctly",
             )
         _shade(left, paper.get("epsilon_interval"), _RED, "admissible ε, printed")
         _shade(left, v26.get("epsilon_interval"), _PURPLE, "admissible ε, V(26)")
@@ -392,7 +392,7 @@ def _fig_detp(document: Mapping[str, Any], fig: Figure) -> str:
                 label=f"chosen ε = {fmt(corr['epsilon'])}",
             )
         right.axhline(0.0, color="black", linewidth=0.6)
-        right.set_title("corrected V2 (math-audit §5)")
+        right.set_title("corrected V2 (docs/paper-errata.md#v2)")
         right.legend(loc="lower left")
     else:
         _note(right, f"corrected V2 coefficients {NOT_RUN}:\n{corr.get('reason') or ''}")

@@ -502,7 +502,8 @@ def _caption(quantity: Quantity) -> str:
     if quantity.column == "verdict":
         return (
             "Each cell is one point of the grid.  Lines mark where the closed-form tests stop "
-            "holding: the paper's printed (23), which is not a valid certificate (math-audit §5), "
+            "holding: the paper's printed (23), which is not a valid certificate "
+            "(docs/paper-errata.md#proposition-8), "
             "the corrected (23) and the exact pointwise test of the V2 analysis."
         )
     if quantity.column == "linearised_decay_rate":

@@ -164,5 +164,5 @@
 #line(length: 100%, stroke: 0.5pt + rule)
 #text(7.4pt, fill: muted)[Rendered by omnicert from a saved result, without solving again. Sound
 analyses may certify; the linearised check and the simulation may only refute or corroborate; the
-paper's test is shown for comparison only. Equation numbers are the paper's; "math-audit" is
-shared/math-audit.md.]
+paper's test is shown for comparison only. Equation numbers are the paper's; its errata are in
+docs/paper-errata.md.]
