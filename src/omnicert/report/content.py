@@ -624,7 +624,7 @@ def _derived(document: Mapping[str, Any]) -> Table:
             fmt(model.get("a"), 6),
             "kg",
             "3Iφ/(2r²)",
-            "paper, after eq. (4); docs/paper-errata.md#model",
+            "eq. (4); docs/paper-errata.md#model",
         ),
         ("d1", fmt(model.get("d1"), 6), "kg", "M_p + a", "paper, after eq. (4)"),
         (
@@ -632,7 +632,7 @@ def _derived(document: Mapping[str, Any]) -> Table:
             fmt(model.get("d3"), 6),
             "kg m²",
             "I_p + 3IφL²/r² = I_p + 2aL²",
-            "paper, after eq. (4); docs/paper-errata.md#model",
+            "eq. (4); docs/paper-errata.md#model",
         ),
     )
     return Table(("symbol", "value", "unit", "formula", "source"), rows)
