@@ -23,6 +23,7 @@ import hashlib
 import io
 import json
 import math
+import sys
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
@@ -42,6 +43,7 @@ from pydantic.functional_validators import PlainValidator
 from pydantic_core import PydanticCustomError
 
 from omnicert.errors import InputError
+from omnicert.files import callable_module
 from omnicert.gains import Definiteness, Gains, definiteness_problem
 from omnicert.model import RobotParameters
 from omnicert.numbers import Matrix3
@@ -1141,3 +1143,7 @@ def load_spec(path: str | Path) -> Spec:
         base_dir=Path(path).parent,
         positions=positions,
     )
+
+
+# ``omnicert.load(...)`` is the API function omnicert.api.load (docs/api.md#python-api).
+sys.modules[__name__].__class__ = callable_module("load")

@@ -24,13 +24,14 @@ import importlib.metadata
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
 from omnicert import __version__
 from omnicert.analyses.base import AnalysisResult, Status, failed_result, finite_or_none, skipped
 from omnicert.analyses.context import Context, Plan
-from omnicert.analyses.registry import GROUPS, REGISTRY, AnalysisEntry, resolve_names
+from omnicert.analyses.registry import GROUPS, REGISTRY, AnalysisEntry, entry, resolve_names
 from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
 from omnicert.verdict import Verdict, decide
@@ -90,6 +91,44 @@ class CheckResult:
         """The exit code of ``omnicert check`` for this result."""
         return self.verdict.exit_code
 
+    def report(self, path: str | Path | Sequence[str | Path]) -> None:
+        """Write the stability report(s): ``.html`` or ``.pdf`` by the suffix.
+
+        Computes the figure data the report draws (speed curves, time series), then renders;
+        the same as ``omnicert check FILE --report PATH``.
+        """
+        from omnicert.report import render_reports
+
+        outs = [str(path)] if isinstance(path, str | Path) else [str(p) for p in path]
+        document = dict(self.to_json())
+        document["figure_data"] = figure_data(self)
+        render_reports(document, outs)
+
+    def _repr_html_(self) -> str:
+        """The verdict card a notebook shows: verdict, reasons, one row per analysis."""
+        from html import escape
+
+        colour = {
+            "certified": "#1a7f37",
+            "refuted": "#cf222e",
+            "not_certified": "#9a6700",
+            "internal_error": "#8250df",
+        }[self.verdict.kind.value]
+        rows = "".join(
+            f"<tr><td>{escape(entry_label(a.name))}</td><td>{'sound' if a.sound else '–'}</td>"
+            f"<td>{escape(a.status.value)}</td><td>{escape(a.margin)}</td></tr>"
+            for a in self.analyses
+        )
+        reasons = "".join(f"<li>{escape(r)}</li>" for r in self.verdict.reasons)
+        return (
+            f'<div style="border-left:6px solid {colour};padding:0.4em 0.8em">'
+            f"<b>{escape(self.spec.name)}</b>: "
+            f'<b style="color:{colour}">{escape(self.verdict.kind.value.upper())}</b> '
+            f"(exit {self.exit_code})<ul>{reasons}</ul>"
+            "<table><tr><th>analysis</th><th>sound</th><th>status</th><th>margin</th></tr>"
+            f"{rows}</table></div>"
+        )
+
     def to_json(self) -> dict[str, Any]:
         """The JSON object of the output contract (docs/verdicts.md#json)."""
         spec = self.spec
@@ -121,6 +160,14 @@ class CheckResult:
             "versions": dict(self.versions),
             "spec": spec.document,
         }
+
+
+def entry_label(name: str) -> str:
+    """The display label of the analysis with JSON key ``name``."""
+    try:
+        return entry(name).label
+    except KeyError:
+        return name
 
 
 def _linearised_provider(spec: Spec) -> Callable[[], Any]:

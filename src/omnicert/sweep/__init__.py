@@ -43,6 +43,9 @@ journal, Parquet and CSV) and :mod:`~omnicert.sweep.run` (running into a folder)
 
 from __future__ import annotations
 
+import sys as _sys
+
+from omnicert.files import callable_module
 from omnicert.sweep.axes import Axis, exact_text, parse_vary
 from omnicert.sweep.evaluate import evaluate_spec
 from omnicert.sweep.executors import DaskExecutor, Executor, JoblibExecutor, dask_executor
@@ -91,3 +94,6 @@ __all__ = [
     "run_sweep",
     "sweep_exit_code",
 ]
+
+
+_sys.modules[__name__].__class__ = callable_module("sweep")
