@@ -91,7 +91,8 @@ def closed_form_columns(x: ClosedFormInputs) -> dict[str, np.ndarray]:
     - corrected (23) on ρ*: ρ* < 2(λm(R) + λm(K2))/a (docs/paper-errata.md#corrected-23);
     - the exact pointwise test λmin(M + (a/2)F(v)) > 0 with M = R + K2
       (docs/paper-errata.md#pointwise-test), in closed form where it has one.  For a planar
-      velocity on a circle of radius ρ and gains without x–φ or y–φ coupling (M02 = M12 = 0) the Schur complement gives
+      velocity on a circle of radius ρ and gains without x–φ or y–φ coupling (M02 = M12 = 0)
+      the Schur complement gives
       M ≻ 0 on the circle ⇔ M_xy ≻ 0 and M22 − (aρ/2)²/λmin(M_xy) > 0, so the speed bound is
       ρ < 2√(λmin(M_xy)·M22)/a (0.849655 m/s for Table 1).  For a constant velocity v it is
       M22 − cᵀM_xy⁻¹c > 0 with c = (M02 + (a/2)v2, M12 − (a/2)v1).  Elsewhere: NaN (unknown).
