@@ -249,13 +249,16 @@ def test_errors_name_position_and_field(tmp_path):
     assert err.one_line() == expected
 
 
-def test_several_problems_are_counted(tmp_path):
+def test_every_problem_is_reported(tmp_path):
     err = load_error(
         tmp_path,
         "robot: {mass: -1}\n" + GAINS + "trajectory: {type: circle, radius: 1, angular_rate: 1}\n",
     )
-    assert "more problem" in err.message
-    assert "\n" not in err.one_line()
+    # mass ≤ 0 and the four missing robot fields: five problems, each one line.
+    fields = [p.field for p in err.problems]
+    assert fields[0] == "robot.mass" and len(fields) == 5
+    assert {"robot.yaw_inertia", "robot.wheel_inertia", "robot.wheel_radius"} <= set(fields)
+    assert all("\n" not in p.one_line() for p in err.problems)
 
 
 def test_unknown_key_wins_over_the_missing_key_it_causes(tmp_path):

@@ -9,6 +9,7 @@ no traceback reaches the user (set OMNICERT_DEBUG=1 to see it).
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import sys
@@ -60,25 +61,87 @@ def _check_output_path(path: str, what: str) -> None:
         raise InputError(path, None, None, "", f"the folder of the {what} is not writable")
 
 
+_EXAMPLES = {
+    "omnicert": """examples:
+  omnicert check certificates/paper-table1/gains.yaml
+  omnicert check certificates/*/gains.yaml            # one line per file, the worst exit code
+  omnicert check gains.yaml --format json --report review.pdf --certificate cert.json
+  omnicert verify cert.json --spec gains.yaml
+  omnicert sweep gains.yaml --vary trajectory.angular_rate=0.1:3:20 -o results/
+
+documentation: docs/getting-started.md (exit codes: docs/verdicts.md#exit-codes)""",
+    "check": """examples:
+  omnicert check gains.yaml                          # the verdict and a table of analyses
+  omnicert check a.yaml b.yaml                       # several files: one line each, a summary
+  cat gains.yaml | omnicert check -                  # '-' reads the file from stdin
+  omnicert check gains.yaml --analyses closed_form   # cheap: closed forms only
+  omnicert check gains.yaml --format json -o result.json --report report.html
+
+exit: 0 certified, 1 refuted, 2 input error, 3 not certified, 4 internal error
+(several files: the worst of them, in the order 4, 2, 1, 3, 0)""",
+    "verify": """examples:
+  omnicert verify certificates/paper-table1/certificate.json
+  omnicert verify cert.json --spec gains.yaml        # VALID also means: every requirement proved
+
+exit: 0 valid, 1 invalid (the failing element named), 2 unreadable file, 4 internal error""",
+    "report": """examples:
+  omnicert check gains.yaml --output r.json --figure-data
+  omnicert report r.json -o report.pdf -o report.html""",
+    "sweep": """examples:
+  omnicert sweep gains.yaml --vary 'gains.K2*=0.25:2:15' --vary trajectory.angular_rate=0.1:3:20 \\
+      -o results/
+  omnicert sweep gains.yaml --vary robot.mass=5:15:11 --metric full -o mass/ --jobs 2""",
+    "schema": """examples:
+  omnicert schema > gains.schema.json                # the JSON Schema of gains.yaml
+  omnicert schema --output result                    # the JSON Schema of check's JSON output""",
+}
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: omnicert's version and those of the solver stack (no heavy imports)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any, **kwargs: Any) -> NoReturn:
+        from omnicert.pipeline import versions
+
+        stack = versions()
+        others = ", ".join(f"{k} {v}" for k, v in stack.items() if k != "omnicert")
+        sys.stdout.write(f"omnicert {stack['omnicert']} ({others})\n")
+        raise SystemExit(0)
+
+
 def _build_parser() -> argparse.ArgumentParser:
+    raw = argparse.RawDescriptionHelpFormatter
     parser = _Parser(
         prog="omnicert",
         description=(
             "Stability certificates for the passivity-based (ETEDPOF, eq. 29) tracking "
             "controller of a (3,0) omnidirectional robot."
         ),
+        epilog=_EXAMPLES["omnicert"],
+        formatter_class=raw,
     )
-    parser.add_argument("--version", action="version", version=f"omnicert {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser.add_argument(
+        "--version", action=_VersionAction, nargs=0, help="versions of omnicert and its solvers"
+    )
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
 
-    p = sub.add_parser("check", help="certify, refute or fail to certify a gains.yaml")
-    p.add_argument("file", help="the gains.yaml to check")
+    p = sub.add_parser(
+        "check",
+        help="certify, refute or fail to certify gains.yaml files",
+        epilog=_EXAMPLES["check"],
+        formatter_class=raw,
+    )
+    p.add_argument("file", nargs="+", help="the gains.yaml files to check ('-': stdin)")
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument(
         "--analyses",
         type=_analyses_arg,
         default=None,
-        help="comma-separated: closed_form, linearised, lmi, simulation (default: all)",
+        help="comma-separated groups or analyses: closed_form (closed_form_paper, "
+        "closed_form_corrected), linearised, lmi, simulation (default: all)",
+    )
+    p.add_argument(
+        "--verbose", "-v", action="store_true", help="every reason in full, with the paper's note"
     )
     p.add_argument("--output", "-o", help="write the JSON result to this file as well")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress messages")
@@ -98,7 +161,12 @@ def _build_parser() -> argparse.ArgumentParser:
         help="compute the report's figure data and include it in --output (for omnicert report)",
     )
 
-    r = sub.add_parser("report", help="re-render a saved result as HTML or PDF, without solving")
+    r = sub.add_parser(
+        "report",
+        help="re-render a saved result as HTML or PDF, without solving",
+        epilog=_EXAMPLES["report"],
+        formatter_class=raw,
+    )
     r.add_argument(
         "result", help="a result written by `omnicert check --output R.json --report ...`"
     )
@@ -111,7 +179,12 @@ def _build_parser() -> argparse.ArgumentParser:
         help="the report to write (.html or .pdf; may be repeated)",
     )
 
-    v = sub.add_parser("verify", help="re-prove a certificate file in exact arithmetic")
+    v = sub.add_parser(
+        "verify",
+        help="re-prove a certificate file in exact arithmetic",
+        epilog=_EXAMPLES["verify"],
+        formatter_class=raw,
+    )
     v.add_argument("certificate", help="a certificate written by `omnicert check --certificate`")
     v.add_argument("--spec", help="the gains.yaml it must be about (default: the one it stores)")
     v.add_argument("--format", choices=("text", "json"), default="text")
@@ -130,6 +203,8 @@ def _build_parser() -> argparse.ArgumentParser:
             "Exit: 0 every point certified, 1 some point refuted, 2 input error, 3 otherwise, "
             "4 internal error; 130 when interrupted (continue with --resume)."
         ),
+        epilog=_EXAMPLES["sweep"],
+        formatter_class=raw,
     )
     w.add_argument("file", help="the gains.yaml to vary")
     w.add_argument(
@@ -144,8 +219,8 @@ def _build_parser() -> argparse.ArgumentParser:
         "--metric",
         choices=("verdict", "full"),
         default="verdict",
-        help="verdict: one exactly verified LMI solve at the required rate per point "
-        "(default); full: omnicert check's certified rate and speed margin",
+        help="verdict: check's verdict with the least work (default); full: every number "
+        "omnicert check reports (certified rate, speed margin)",
     )
     w.add_argument(
         "--jobs", "-j", type=int, default=None, help="local worker processes (default: all cores)"
@@ -164,7 +239,27 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     w.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
-    sub.add_parser("schema", help="print the JSON Schema of gains.yaml")
+    sc = sub.add_parser(
+        "schema",
+        help="print the JSON Schema of gains.yaml (or of check's output, or of input errors)",
+        epilog=_EXAMPLES["schema"],
+        formatter_class=raw,
+    )
+    sc.add_argument(
+        "--output",
+        dest="which",
+        action="store_const",
+        const="output",
+        default="input",
+        help="the JSON Schema of `check --format json` instead (docs/verdicts.md#json)",
+    )
+    sc.add_argument(
+        "--errors",
+        dest="which",
+        action="store_const",
+        const="errors",
+        help="the JSON Schema of input errors under --format json",
+    )
     return parser
 
 
@@ -179,7 +274,26 @@ def _progress(enabled: bool, stream: TextIO) -> Any:
     return say
 
 
-def _text_report(result: Any) -> str:
+_COLOURS = {"certified": "green", "refuted": "red", "not_certified": "yellow"}
+
+
+def _colour_ok(stream: TextIO) -> bool:
+    """Colour only on a terminal, and never when NO_COLOR is set (no-color.org)."""
+    return stream.isatty() and not os.environ.get("NO_COLOR")
+
+
+def _verdict_line(kind: str, exit_code: int, stream: TextIO) -> str:
+    text = f"VERDICT: {kind.replace('_', ' ').upper()} (exit {exit_code})"
+    if not _colour_ok(stream):
+        return text
+    from rich.console import Console  # lazy: only on a terminal
+
+    console = Console(file=io.StringIO(), force_terminal=True, color_system="standard")
+    console.print(text, style=f"bold {_COLOURS.get(kind, 'magenta')}", end="")
+    return console.file.getvalue()  # type: ignore[no-any-return]
+
+
+def _text_report(result: Any, verbose: bool = False, stream: TextIO | None = None) -> str:
     spec = result.spec
     ref = spec.trajectory
     lines = [
@@ -196,32 +310,108 @@ def _text_report(result: Any) -> str:
         lines.append("  ".join(r[i].ljust(widths[i]) for i in range(3)) + "  " + r[3])
     lines.append("")
     for a in result.analyses:
-        if a.status.value != "skipped":
+        if a.status.value != "skipped" or verbose:
             lines.append(f"- {a.name}: {a.reason}")
-    for w in spec.warnings:
-        lines.append(f"warning: {w}")
+            note = a.record.get("why_unsound") if verbose else None
+            if note:
+                lines.append(f"  {note}")
+        for q in a.record.get("qualifiers") or ():
+            lines.append(f"  {a.name} is {q}")
     v = result.verdict
-    lines += ["", f"VERDICT: {v.kind.value.replace('_', ' ').upper()} (exit {v.exit_code})"]
+    lines += ["", _verdict_line(v.kind.value, v.exit_code, stream or sys.stdout)]
     lines += [f"  {r}" for r in v.reasons]
     return "\n".join(lines) + "\n"
 
 
+#: Severity of exit codes when several files are checked: the worst one is the exit code.
+_SEVERITY = {4: 4, 2: 3, 1: 2, 3: 1, 0: 0}
+
+
+def _worst(codes: Sequence[int]) -> int:
+    return max(codes, key=lambda c: _SEVERITY.get(c, 5)) if codes else 0
+
+
+def _error_json(exc: InputError) -> dict[str, Any]:
+    """The JSON error object of ``--format json`` (``omnicert schema --errors``)."""
+    return {
+        "schema_version": 1,
+        "error": "input_error",
+        "exit_code": EXIT_INPUT,
+        "problems": [p.to_json() for p in exc.problems],
+    }
+
+
+def _report_input_error(exc: InputError) -> None:
+    for problem in exc.problems:
+        sys.stderr.write(problem.one_line() + "\n")
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
+    if len(args.file) == 1:
+        return _check_one(args, args.file[0])
+    for flag in ("output", "certificate"):
+        if getattr(args, flag):
+            raise InputError(
+                f"--{flag}", None, None, "", "names one file", "one gains.yaml with --" + flag
+            )
+    if args.report:
+        raise InputError("--report", None, None, "", "names one file", "one gains.yaml")
+    from omnicert.load import load_spec
+    from omnicert.pipeline import ANALYSES, check
+
+    codes: list[int] = []
+    documents: list[dict[str, Any]] = []
+    for path in args.file:
+        try:
+            spec = load_spec(path)
+        except InputError as exc:
+            _report_input_error(exc)
+            codes.append(EXIT_INPUT)
+            documents.append({"input": {"path": path}, **_error_json(exc)})
+            if args.format != "json":
+                sys.stdout.write(f"{path}: INPUT ERROR (exit 2): {exc.one_line()}\n")
+            continue
+        result = check(spec, args.analyses or ANALYSES)
+        codes.append(result.verdict.exit_code)
+        documents.append(result.to_json())
+        for w in spec.warnings:
+            sys.stderr.write(f"{path}: warning: {w}\n")
+        if args.format != "json":
+            v = result.verdict
+            line = _verdict_line(v.kind.value, v.exit_code, sys.stdout).replace("VERDICT: ", "")
+            sys.stdout.write(f"{path}: {line}: {v.reasons[0] if v.reasons else ''}\n")
+    worst = _worst(codes)
+    if args.format == "json":
+        out = {"schema_version": 1, "exit_code": worst, "results": documents}
+        sys.stdout.write(json.dumps(out, indent=2, allow_nan=False) + "\n")
+    else:
+        counts: dict[int, int] = {}
+        for c in codes:
+            counts[c] = counts.get(c, 0) + 1
+        names = {0: "certified", 1: "refuted", 2: "input error", 3: "not certified", 4: "internal"}
+        summary = ", ".join(f"{n} {names[c]}" for c, n in sorted(counts.items()))
+        sys.stdout.write(f"{len(codes)} files: {summary}; exit {worst}\n")
+    return worst
+
+
+def _check_one(args: argparse.Namespace, path: str) -> int:
     from omnicert.files import write_atomic
     from omnicert.load import load_spec
     from omnicert.pipeline import ANALYSES, check
 
-    for path, what in [(args.output, "--output"), (args.certificate, "--certificate")] + [
+    for out, what in [(args.output, "--output"), (args.certificate, "--certificate")] + [
         (out, "--report") for out in args.report
     ]:
-        if path:
-            _check_output_path(path, what)
+        if out:
+            _check_output_path(out, what)
     if args.report:
         from omnicert.report import report_format
 
         for out in args.report:
             report_format(out)  # a bad suffix fails before any solving
-    spec = load_spec(args.file)
+    spec = load_spec(path)
+    for w in spec.warnings:
+        sys.stderr.write(f"{path}: warning: {w}\n")
     say = _progress(not args.quiet, sys.stderr)
     result = check(spec, args.analyses or ANALYSES, progress=say)
     document = result.to_json()
@@ -253,7 +443,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     if args.format == "json":
         sys.stdout.write(payload)
     else:
-        sys.stdout.write(_text_report(result))
+        sys.stdout.write(_text_report(result, args.verbose))
     return int(result.verdict.exit_code)
 
 
@@ -326,9 +516,15 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from omnicert.load import input_schema
+    if args.which == "input":
+        from omnicert.load import input_schema
 
-    sys.stdout.write(json.dumps(input_schema(), indent=2) + "\n")
+        schema = input_schema()
+    else:
+        from omnicert.schemas import error_schema, output_schema
+
+        schema = output_schema() if args.which == "output" else error_schema()
+    sys.stdout.write(json.dumps(schema, indent=2) + "\n")
     return 0
 
 
@@ -385,10 +581,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return int(exc.code) if isinstance(exc.code, int) else EXIT_INPUT
+    if args.command is None:  # bare `omnicert`: help, as ruff and pytest do
+        parser.print_help()
+        return 0
     try:
         return _COMMANDS[args.command](args)
     except InputError as exc:
-        sys.stderr.write(exc.one_line() + "\n")
+        _report_input_error(exc)
+        if getattr(args, "format", "text") == "json":
+            sys.stdout.write(json.dumps(_error_json(exc), indent=2) + "\n")
         return EXIT_INPUT
     except KeyboardInterrupt:
         sys.stderr.write("omnicert: interrupted\n")

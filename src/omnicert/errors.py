@@ -45,7 +45,34 @@ class InputError(OmnicertError):
         self.field = field
         self.message = message
         self.allowed = allowed
+        #: Further problems found in the same input, in file order (all are reported).
+        self.others: tuple[InputError, ...] = ()
         super().__init__(self.one_line())
+
+    @property
+    def problems(self) -> tuple[InputError, ...]:
+        """Every problem found in the same input, this one first."""
+        return (self, *self.others)
+
+    @property
+    def suggestion(self) -> str | None:
+        """The "did you mean" suggestion of the message, if any."""
+        _, sep, tail = self.message.partition("did you mean ")
+        if not sep:
+            return None
+        return tail.rstrip("?").strip().strip("'\"") or None
+
+    def to_json(self) -> dict[str, object]:
+        """One problem as a JSON object (docs/verdicts.md#input-errors)."""
+        return {
+            "file": self.file,
+            "line": self.line,
+            "column": self.column,
+            "field": self.field,
+            "message": self.message,
+            "allowed": self.allowed or None,
+            "suggestion": self.suggestion,
+        }
 
     def one_line(self) -> str:
         """Return the single line shown to the user."""

@@ -1011,11 +1011,7 @@ def spec_from_data(
         )
         errors = [e for _, e in ranked]
         first = errors[0]
-        if len(errors) > 1:
-            first.message += (
-                f" [and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''}]"
-            )
-            first.args = (first.one_line(),)
+        first.others = tuple(errors[1:])  # every problem is reported (InputError.problems)
         raise first from None
     base_dir = base_dir or Path.cwd()
     reference = _reference(model.trajectory, base_dir, file, positions)
@@ -1094,8 +1090,12 @@ def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:
     file = str(path)
     p = Path(path)
     try:
-        with p.open("rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
+        if file == "-":  # standard input (a pre-commit hook or a pipe); paths are relative to .
+            file = "<stdin>"
+            raw = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)
+        else:
+            with p.open("rb") as fh:
+                raw = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
         raise InputError(file, None, None, "", "no such file", "the path of a gains.yaml") from None
     except IsADirectoryError:
@@ -1140,7 +1140,7 @@ def load_spec(path: str | Path) -> Spec:
         data,
         file=file,
         sha256=hashlib.sha256(raw).hexdigest(),
-        base_dir=Path(path).parent,
+        base_dir=Path.cwd() if str(path) == "-" else Path(path).parent,
         positions=positions,
     )
 

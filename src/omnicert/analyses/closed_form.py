@@ -325,8 +325,9 @@ def analyse_paper(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     claim = "holds" if g3 > 0 and interval is not None else "fails"
     reason = (
         f"printed test of Proposition 8 {claim} (γ3 = {g3:.6g}), but it is not a valid "
-        f"certificate: {AUDIT_COUNTEREXAMPLE}"
+        "certificate (docs/paper-errata.md#proposition-8)"
     )
+    record["why_unsound"] = AUDIT_COUNTEREXAMPLE
     summary = f"(23): ‖x2*‖ {n:.4g} vs {bound23:.4g}; γ3 = {g3:.4g}"
     return AnalysisResult(
         name="closed_form_paper",
