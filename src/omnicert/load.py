@@ -600,6 +600,11 @@ class RequirementsIn(_Model):
     """What a certificate must also show."""
 
     min_decay_rate: NonNegative = Field(default=Fraction(0), description="[1/s]")
+    min_region: Positive | None = Field(
+        default=None,
+        description="[m] radius of the ball of position errors e1 (with e2 = 0) that the "
+        "certified region must hold; unset: any region (docs/verdicts.md#qualifiers)",
+    )
 
 
 def _name(value: Any) -> str:
@@ -1029,7 +1034,7 @@ def spec_from_data(
         p, v = model.initial_state.pose, model.initial_state.velocity
         init = InitialState(pose=(p[0], p[1], p[2]), velocity=(v[0], v[1], v[2]))
     limits = Limits(model.limits.wheel_torque) if model.limits is not None else None
-    requirements = Requirements(model.requirements.min_decay_rate)
+    requirements = Requirements(model.requirements.min_decay_rate, model.requirements.min_region)
     name = model.name or (Path(file).stem if file and not file.startswith("<") else "unnamed")
     document = json.dumps(_jsonable(model), sort_keys=True)
     return Spec(

@@ -34,6 +34,7 @@ from omnicert.analyses.context import Context, Plan
 from omnicert.analyses.registry import GROUPS, REGISTRY, AnalysisEntry, entry, resolve_names
 from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
+from omnicert.strength import qualifiers
 from omnicert.verdict import Verdict, decide
 
 __all__ = [
@@ -142,6 +143,9 @@ class CheckResult:
             "verdict": self.verdict.kind.value,
             "exit_code": self.verdict.exit_code,
             "reasons": list(self.verdict.reasons),
+            "qualifiers": [
+                f"{a.name}: {q}" for a in self.analyses for q in a.record.get("qualifiers") or ()
+            ],
             "warnings": list(spec.warnings),
             "model": {
                 "a": float(spec.robot.a),
@@ -200,6 +204,18 @@ def _run(e: AnalysisEntry, spec: Spec, ctx: Context) -> AnalysisResult:
     if result.status is Status.FAILED and not result.record:
         result = AnalysisResult(
             e.name, e.sound, result.status, result.reason, result.margin, dict.fromkeys(e.keys)
+        )
+    if e.sound and result.status is Status.CERTIFIED:
+        # How strong the proof is: informs, never changes the status (docs/verdicts.md#qualifiers).
+        weak = qualifiers(result.record)
+        result = AnalysisResult(
+            result.name,
+            result.sound,
+            result.status,
+            result.reason,
+            result.margin + "".join(f" [{q}]" for q in weak),
+            {**result.record, "qualifiers": weak},
+            result.data,
         )
     # Wall time is measured and reported, never used to decide anything.
     object.__setattr__(result, "seconds", time.perf_counter() - t0)

@@ -69,6 +69,7 @@ class CheckOutput(BaseModel):
     verdict: Literal["certified", "not_certified", "refuted", "internal_error"]
     exit_code: Literal[0, 1, 3, 4]
     reasons: list[str]
+    qualifiers: list[str] = Field(description="weak: … notes on certified claims too small to use")
     warnings: list[str]
     model: ModelInfo
     reference: ReferenceInfo

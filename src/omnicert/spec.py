@@ -61,9 +61,13 @@ class Requirements:
     min_decay_rate
         Smallest acceptable certified exponential rate of the error norm [1/s]; met when the
         certified α ≥ it and α > 0 (docs/verdicts.md#rates).
+    min_region
+        Radius of the ball of position errors e1 (with e2 = 0) that the certified region Ω
+        must hold [m], or None (docs/verdicts.md#qualifiers).
     """
 
     min_decay_rate: Fraction = Fraction(0)
+    min_region: Fraction | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -38,6 +38,7 @@ from omnicert.model import matrix_F
 from omnicert.numbers import Matrix3, arb_from_fraction, matrix_to_float, to_fmpq
 from omnicert.paper import AUDIT_COUNTEREXAMPLE
 from omnicert.spec import Spec
+from omnicert.strength import ball_inside
 from omnicert.torque_bound import certified_torque_bound, feedforward_sup
 from omnicert.trajectory import planar_velocity_polygon
 
@@ -922,6 +923,20 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     )
     best = tests[sharpest]
     cert, choice = best.cert, best.choice
+    radius = spec.requirements.min_region
+    if cert is not None and radius is not None:
+        # On e2 = 0, V2 = ½e1ᵀ(I + K1 + εK2)e1 (docs/paper-errata.md#v2).
+        H = _h2_exact(spec, cert.epsilon)
+        half = [[H[i][j] / 2 for j in range(3)] for i in range(3)]
+        if not ball_inside(half, cert.region_level, radius):
+            best = _TestOutcome(
+                choice,
+                None,
+                f"Ω does not hold the ball ‖e1‖ ≤ {float(radius):g} m of requirements.min_region",
+                best.margin,
+                best.capped,
+            )
+            cert = None
     eps_c0 = p.eps_max
     interval = None
     v2_gammas = None

@@ -63,6 +63,7 @@ from omnicert.exact import (
 )
 from omnicert.numbers import arb_bounds, arb_from_fraction, to_fmpq
 from omnicert.spec import Spec
+from omnicert.strength import ball_inside
 from omnicert.torque_bound import (
     certified_torque_bound,
     feedforward_sup,
@@ -799,6 +800,11 @@ def _requirements_unmet(spec: Spec, cert: CommonCertificate) -> str:
     if limit is not None and (cert.torque_bound is None or cert.torque_bound > limit):
         bound = "none" if cert.torque_bound is None else f"{float(cert.torque_bound):.4g} N m"
         return f"certified torque bound {bound} over Ω exceeds the limit {float(limit):g} N m"
+    radius = spec.requirements.min_region
+    if radius is not None:
+        P11 = [[to_fraction(cert.P[i, j]) for j in range(3)] for i in range(3)]
+        if cert.level is None or not ball_inside(P11, cert.level, radius):
+            return f"Ω does not hold the ball ‖e1‖ ≤ {float(radius):g} m of requirements.min_region"
     return ""
 
 
@@ -1040,7 +1046,13 @@ def certify_at(
     :func:`analyse`'s rate grid (within one step of 2⁻¹⁰ of α_ub), which solves at the grid's
     rates only.
     """
-    a = max(float(spec.requirements.min_decay_rate), RATE_FLOOR) if alpha is None else alpha
+    # The proof claims α rounded down to a multiple of 2⁻⁴⁰ (exact.dyadic_floor): solving 2⁻³⁹
+    # above the requirement keeps the proved rate at or above it.
+    a = (
+        max(float(spec.requirements.min_decay_rate), RATE_FLOOR) + 2.0**-39
+        if alpha is None
+        else alpha
+    )
     search = _Search(spec, velocity_set(spec.trajectory))
     one = (Fraction(1),)
     if spec.initial_state is None:
@@ -1073,7 +1085,5 @@ def certify_at(
         cert = proved
     if spec.limits is not None:
         cert = _with_torque(spec, cert, search.feedforward_bounds())
-        assert cert.torque_bound is not None
-        if cert.torque_bound > spec.limits.wheel_torque:
-            return f"certified torque bound {float(cert.torque_bound):.4g} N m exceeds the limit"
-    return cert
+    unmet = _requirements_unmet(spec, cert)
+    return unmet if unmet else cert

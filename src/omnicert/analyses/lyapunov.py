@@ -114,6 +114,8 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         needs.append("a region holding the declared initial error")
     if spec.limits is not None:
         needs.append("a certified torque bound")
+    if spec.requirements.min_region is not None:
+        needs.append("a proved requirements.min_region ball")
     if proved is not None and proved < float(spec.requirements.min_decay_rate):
         needs.append(f"a rate ≥ {float(spec.requirements.min_decay_rate):g} 1/s")
     common_rate = rec.get("decay_rate") if common.status is Status.CERTIFIED else None

@@ -184,14 +184,14 @@ def entry(name: str) -> AnalysisEntry:
 
 
 def resolve_names(names: str | Sequence[str]) -> frozenset[str]:
-    """The analyses (JSON keys) that a list of group or analysis names selects.
+    """The analyses (JSON keys) that group or analysis names select (comma-separated or a list).
 
     Raises
     ------
     ValueError
         For a name that is neither a group nor an analysis, with the allowed names.
     """
-    items = [names] if isinstance(names, str) else list(names)
+    items = [n for part in ([names] if isinstance(names, str) else names) for n in part.split(",")]
     out: set[str] = set()
     for raw in items:
         n = raw.strip()
