@@ -3,24 +3,34 @@
 ``reports/paper-table1.{html,pdf}`` are rendered from ``reports/paper-table1.json``; the tests
 re-render that JSON and compare normalised text (whitespace collapsed, date and renderer
 versions blanked), not bytes.  A second test checks that the committed JSON is still what
-``check`` and ``figure_data`` produce from ``certificates/paper-table1/gains.yaml`` today, for
-its verdict and key numbers (to 3 significant digits), so that neither goes stale silently.
+``check`` and ``figure_data`` produce from ``certificates/paper-table1/gains.yaml`` today, and
+that the committed certificate of that case claims what ``check`` certifies today: verdicts,
+statuses and words exactly, numbers at the precision that has meaning for them
+(``tests/compare.py``), timings and versions aside; a failure lists what changed.
 
-When either fails after an intended change: ``python tests/report/regenerate.py``.
+When either fails after an intended change: ``python tools/regenerate.py``.
 """
 
 from __future__ import annotations
 
-import math
+import copy
+import json
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
 from report_support import EXAMPLE, ROOT, normalise, parse_html, pdf_text, run_case
 
+from compare import (
+    ACROSS_RELEASES_IGNORED,
+    RESULT_RULES,
+    assert_same,
+    certificate_claim,
+    differences,
+)
 from omnicert.pipeline import REPORT_SPEED_FACTORS
 
-REGENERATE = "stale: run `python tests/report/regenerate.py` and commit reports/"
+REGENERATE = "stale: run `python tools/regenerate.py` and commit reports/"
 HTML = ROOT / "reports" / "paper-table1.html"
 PDF = ROOT / "reports" / "paper-table1.pdf"
 
@@ -41,73 +51,19 @@ def test_committed_pdf_is_current(rendered):
 
 # ---- the committed JSON against a fresh check ----------------------------------------------
 
-#: Numbers of the records that the report shows, per analysis.
-KEY_NUMBERS = {
-    "closed_form_paper": (
-        "eq23_bound",
-        "gamma1",
-        "gamma2",
-        "gamma3",
-        "eq23_speed_margin",
-        "gamma3_speed_margin",
-    ),
-    "closed_form_corrected": (
-        "eq23_bound",
-        "pointwise_margin",
-        "epsilon",
-        "decay_rate",
-        "region_level",
-        "speed_margin",
-        "v2_gamma1",
-        "v2_gamma2",
-    ),
-    "lmi": (
-        "local_decay_rate",
-        "decay_rate",
-        "speed_margin",
-        "region_level",
-        "e23_bound",
-        "certified_peak_wheel_torque",
-    ),
-    "linearised": ("decay_rate",),
-    "simulation": ("final_error", "peak_wheel_torque", "peak_wheel", "settling_time"),
-}
-
-
-def _round(x: Any, sig: int = 3) -> Any:
-    if isinstance(x, list):
-        return [_round(v, sig) for v in x]
-    if isinstance(x, bool) or not isinstance(x, int | float) or x == 0 or not math.isfinite(x):
-        return x
-    return round(x, sig - 1 - math.floor(math.log10(abs(x))))
-
-
-def _summary(doc: dict[str, Any]) -> Iterator[tuple[str, Any]]:
-    yield "verdict", (doc["verdict"], doc["exit_code"])
-    yield "input", doc["input"]
-    yield "model", _round(list(doc["model"].values()), 6)
-    yield "reference", _round([v for k, v in doc["reference"].items() if k != "description"])
-    for key, names in KEY_NUMBERS.items():
-        record = doc["analyses"][key]
-        yield f"{key}.status", record["status"]
-        for name in names:
-            yield f"{key}.{name}", _round(record.get(name))
-    fd = doc["figure_data"]
-    at = [fd["speed_factors"].index(k) for k in SAMPLED_FACTORS]
-    for name, curve in fd["speed_curves"].items():
-        yield f"figure_data.{name}", _round([curve[i] for i in at])
-    sim = fd["simulation"]
-    yield "figure_data.simulation.samples", len(sim["t"])
-    for name in ("t", "e1", "e2", "torque", "ct_torque"):
-        yield f"figure_data.simulation.{name}[0,-1]", _round([sim[name][0], sim[name][-1]])
-    yield (
-        "figure_data.region",
-        _round([fd["region"]["level"], fd["region"]["e23_bound"], fd["region"]["initial_error"]]),
-    )
-
-
 #: The speed curves are re-computed at 5 of the grid's 25 factors (each costs solves).
 SAMPLED_FACTORS = REPORT_SPEED_FACTORS[::6]
+CERTIFICATE = ROOT / "certificates" / "paper-table1" / "certificate.json"
+
+
+def _sampled(doc: dict[str, Any]) -> dict[str, Any]:
+    """The document with its speed curves at :data:`SAMPLED_FACTORS` only."""
+    out = copy.deepcopy(doc)
+    fd = out["figure_data"]
+    at = [fd["speed_factors"].index(k) for k in SAMPLED_FACTORS]
+    fd["speed_factors"] = [fd["speed_factors"][i] for i in at]
+    fd["speed_curves"] = {n: [c[i] for i in at] for n, c in fd["speed_curves"].items()}
+    return out
 
 
 def test_the_sampled_factors_span_the_grid():
@@ -123,15 +79,8 @@ def fresh_doc(monkeypatch_module: pytest.MonkeyPatch) -> dict[str, Any]:
         ("closed_form", "linearised", "lmi", "simulation"),
         SAMPLED_FACTORS,
     )
-    # The grid itself must be the committed one.
-    doc["figure_data"] = dict(doc["figure_data"], speed_factors=list(REPORT_SPEED_FACTORS))
-    curves = doc["figure_data"]["speed_curves"]
-    for name, curve in curves.items():
-        full: list[float | None] = [None] * len(REPORT_SPEED_FACTORS)
-        for k, v in zip(SAMPLED_FACTORS, curve, strict=True):
-            full[REPORT_SPEED_FACTORS.index(k)] = v
-        curves[name] = full
-    return doc
+    # JSON as written and read back (tuples become lists), as the committed document was.
+    return json.loads(json.dumps(doc))
 
 
 @pytest.fixture(scope="module")
@@ -142,6 +91,48 @@ def monkeypatch_module() -> Iterator[pytest.MonkeyPatch]:
 
 def test_committed_json_is_what_check_gives_now(example_doc, fresh_doc):
     assert example_doc["figure_data"]["speed_factors"] == list(REPORT_SPEED_FACTORS), REGENERATE
-    committed, fresh = dict(_summary(example_doc)), dict(_summary(fresh_doc))
-    stale = {k: (committed[k], fresh[k]) for k in committed if committed[k] != fresh[k]}
-    assert stale == {}, REGENERATE
+    assert_same(
+        _sampled(example_doc),
+        fresh_doc,
+        what="reports/paper-table1.json",
+        rules=RESULT_RULES,
+        ignore=ACROSS_RELEASES_IGNORED,
+    )
+
+
+def test_committed_certificate_claims_what_check_certifies_now(fresh_doc):
+    """The certificate's exact rationals differ between solver releases, so they are not
+    compared; it must still prove (tests/test_certificate.py) and claim what ``check``
+    certifies today, within tolerance."""
+    claim = certificate_claim(json.loads(CERTIFICATE.read_text(encoding="utf-8")))
+    lmi = fresh_doc["analyses"]["lmi"]
+    now = {
+        "method": lmi["method"],
+        "input": fresh_doc["input"],
+        "decay_rate": lmi["decay_rate"],
+        "e23_bound": lmi["e23_bound"],
+        "region_level": lmi["region_level"],
+        "initial_error_inside": lmi["initial_error_inside"],
+        # The claim's bound on |τ| holds for every wheel; the record states it per wheel.
+        "torque_bound": max(lmi["certified_peak_wheel_torque"]),
+    }
+    assert_same({k: claim[k] for k in now}, now, what=str(CERTIFICATE.relative_to(ROOT)))
+
+
+def test_the_comparison_names_what_changed(example_doc):
+    """The guard's words, on a changed copy of the committed document."""
+    doc = copy.deepcopy(example_doc)
+    lmi = doc["analyses"]["lmi"]
+    rate = lmi["decay_rate"]
+    lmi["decay_rate"] = rate * 0.98  # 2 % less: beyond tolerance
+    lmi["speed_margin"] *= 1.001  # 0.1 %: a solver's wobble
+    lmi["status"] = "not_certified"
+    doc["timings"] = {"lmi": 1e6}  # never compared
+    doc["analyses"]["lmi"]["solver_seconds"] = -1.0
+    assert differences(example_doc, doc) == [
+        f"analyses.lmi.decay_rate: {rate:.6g} → {rate * 0.98:.6g} (rel 2 % > 1 %)",
+        "analyses.lmi.status: 'certified' → 'not_certified'",
+    ]
+    noise = copy.deepcopy(example_doc)
+    noise["figure_data"]["simulation"]["ct_torque"][-1][2] = 3.55e-15
+    assert differences(example_doc, noise, rules=RESULT_RULES) == []

@@ -1,0 +1,193 @@
+"""Regenerate every committed artefact, or check that they are current.
+
+``python tools/regenerate.py`` writes, from the repository's own inputs:
+
+- ``certificates/NAME/certificate.json`` for every ``certificates/NAME/gains.yaml``: what
+  ``omnicert check certificates/NAME/gains.yaml --certificate certificates/NAME/certificate.json``
+  writes (the LMI certificate, exact; the case must certify);
+- ``reports/paper-table1.json``: the result of ``check`` on ``certificates/paper-table1`` with
+  the figure data (what ``omnicert check FILE --format json --output F`` writes once a report is
+  asked for), and ``reports/paper-table1.html`` and ``.pdf`` rendered from that JSON as read
+  back, so that ``tests/report/test_report_committed.py`` re-renders exactly the same text.
+
+``python tools/regenerate.py --check`` computes the same into a temporary folder and writes
+nothing: it lists, in words, every committed artefact that is no longer what the code computes
+(``tests/compare.py``: verdicts, statuses and words exactly, numbers within the tolerances that
+have meaning for them, timings and versions aside), checks that every committed certificate
+still verifies, and exits 1 when anything is stale.
+
+Run it from anywhere, in an environment installed from the lock (``requirements/ci.lock``, see
+README "Committed artefacts"): the tool says when the installed versions differ from it.  Paths
+in the artefacts are relative to the repository root.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+LOCK = Path("requirements/ci.lock")
+CERTIFICATES = Path("certificates")
+REPORTS = Path("reports")
+REPORT_CASE = "paper-table1"
+
+sys.path.insert(0, str(ROOT / "tests"))  # tests/compare.py: the comparison the guards use
+
+
+def cases() -> list[str]:
+    """The committed cases: every folder of certificates/ with a gains.yaml, sorted."""
+    return sorted(p.parent.name for p in (ROOT / CERTIFICATES).glob("*/gains.yaml"))
+
+
+def lock_mismatches() -> list[str]:
+    """Installed distributions whose version differs from the lock's pin."""
+    out = []
+    for line in (ROOT / LOCK).read_text(encoding="utf-8").splitlines():
+        m = re.match(r"([A-Za-z0-9_.\-]+)==([^\s\\;]+)", line)
+        if not m:
+            continue
+        name, pinned = m.groups()
+        try:
+            have = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            have = "not installed"
+        if have != pinned:
+            out.append(f"{name} {have} (lock: {pinned})")
+    return out
+
+
+def write_certificate(case: str, target: Path) -> None:
+    """``omnicert check`` of a case with ``--certificate target`` (the case must certify)."""
+    gains = CERTIFICATES / case / "gains.yaml"
+    proc = subprocess.run(
+        [sys.executable, "-m", "omnicert", "check", str(gains), "--certificate", str(target)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if proc.returncode != 0 or not (ROOT / target).exists():
+        raise SystemExit(
+            f"regenerate: {gains} did not certify (exit {proc.returncode}), so it has no "
+            f"certificate:\n{proc.stdout}{proc.stderr}"
+        )
+
+
+def write_report(folder: Path) -> list[Path]:
+    """The example's result JSON with figure data, and its HTML and PDF, into ``folder``."""
+    from omnicert.files import write_atomic
+    from omnicert.load import load_spec
+    from omnicert.pipeline import check, figure_data
+    from omnicert.report import dump_result, read_result, render_reports
+
+    result = check(load_spec(CERTIFICATES / REPORT_CASE / "gains.yaml"))
+    document = result.to_json() | {"figure_data": figure_data(result)}
+    json_path = folder / f"{REPORT_CASE}.json"
+    write_atomic(json_path, dump_result(document))
+    saved = read_result(json_path)
+    written = render_reports(saved, [folder / f"{REPORT_CASE}.html", folder / f"{REPORT_CASE}.pdf"])
+    return [json_path, *written]
+
+
+def regenerate() -> list[Path]:
+    """Write every committed artefact in place; returns the paths written."""
+    written = []
+    for case in cases():
+        target = CERTIFICATES / case / "certificate.json"
+        write_certificate(case, target)
+        written.append(target)
+    return written + write_report(REPORTS)
+
+
+def _verifies(path: Path, case: str) -> str | None:
+    """None when ``omnicert verify`` proves the certificate against its gains.yaml, else why."""
+    gains = CERTIFICATES / case / "gains.yaml"
+    proc = subprocess.run(
+        [sys.executable, "-m", "omnicert", "verify", str(path), "--spec", str(gains)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    return None if proc.returncode == 0 else (proc.stdout + proc.stderr).strip()
+
+
+def stale() -> list[str]:
+    """What is no longer current, one line each (empty when every artefact is current)."""
+    from compare import ACROSS_RELEASES_IGNORED, RESULT_RULES, certificate_claim, differences
+
+    def read(path: Path) -> Any:
+        return json.loads((ROOT / path).read_text(encoding="utf-8"))
+
+    problems = []
+    with tempfile.TemporaryDirectory(prefix="omnicert-regenerate-") as tmp:
+        # The fresh certificates must name their input as the committed ones do: the input's
+        # path relative to the root, so they are written from the root into an absolute folder.
+        for case in cases():
+            committed = CERTIFICATES / case / "certificate.json"
+            why = _verifies(committed, case)
+            if why is not None:
+                problems.append(f"{committed}: no longer verifies: {why}")
+            fresh = Path(tmp) / f"{case}.json"
+            write_certificate(case, fresh)
+            problems += [
+                f"{committed}: claim.{line}"
+                for line in differences(
+                    certificate_claim(read(committed)), certificate_claim(read(fresh))
+                )
+            ]
+        committed_report = REPORTS / f"{REPORT_CASE}.json"
+        fresh_report = write_report(Path(tmp))[0]
+        problems += [
+            f"{committed_report}: {line}"
+            for line in differences(
+                read(committed_report),
+                read(fresh_report),
+                rules=RESULT_RULES,
+                ignore=ACROSS_RELEASES_IGNORED,
+            )
+        ]
+    return problems
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line: regenerate (default) or ``--check``."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "--check", action="store_true", help="write nothing; list what is stale, exit 1 if any"
+    )
+    args = parser.parse_args(argv)
+    os.chdir(ROOT)
+    mismatched = lock_mismatches()
+    if mismatched:
+        sys.stderr.write(
+            f"regenerate: warning: the installed versions are not those of {LOCK} "
+            f"(pip install -r {LOCK}): " + ", ".join(mismatched) + "\n"
+        )
+    if args.check:
+        problems = stale()
+        for line in problems:
+            sys.stdout.write(f"stale: {line}\n")
+        sys.stdout.write(
+            f"{len(problems)} differences; run `python tools/regenerate.py` if intended\n"
+            if problems
+            else "every committed artefact is current\n"
+        )
+        return 1 if problems else 0
+    for path in regenerate():
+        sys.stdout.write(f"wrote {path}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
