@@ -45,6 +45,7 @@ from omnicert.errors import InputError
 from omnicert.gains import Definiteness, Gains, definiteness_problem
 from omnicert.model import RobotParameters
 from omnicert.numbers import Matrix3
+from omnicert.plant import PLANT_PARAMETERS, ParameterBox
 from omnicert.spec import InitialState, Limits, Requirements, Source, Spec, angle_warning
 from omnicert.trajectory import Circle, Heading, Lemniscate, Line, Reference, Waypoints
 
@@ -598,6 +599,112 @@ class RequirementsIn(_Model):
     """What a certificate must also show."""
 
     min_decay_rate: NonNegative = Field(default=Fraction(0), description="[1/s]")
+    max_tracking_error: Positive | None = Field(
+        default=None, description="steady-state position error ||(e11, e12)|| [m] (plant:)"
+    )
+    max_heading_error_deg: Positive | None = Field(
+        default=None, description="steady-state heading error |e13| [deg] (plant:)"
+    )
+
+
+_RANGE_ALLOWED = "a list [lo, hi] with 0 < lo ≤ hi, or a mapping {rel: p} with 0 ≤ p < 1"
+
+
+def _parameter_range(value: Any) -> tuple[Fraction, Fraction] | RelativeRangeIn:
+    """One ``plant:`` entry: ``[lo, hi]`` or ``{nominal: x, rel: p}`` (nominal optional)."""
+    if isinstance(value, list):
+        if len(value) != 2:
+            raise PydanticCustomError(
+                "range",
+                "must be a list of 2 numbers, got a list of {n} (allowed: {a})",
+                {"n": len(value), "a": _RANGE_ALLOWED},
+            )
+        bounds = []
+        for i, v in enumerate(value):
+            try:
+                bounds.append(_positive(v))
+            except PydanticCustomError as exc:
+                raise PydanticCustomError(
+                    "entry", "{message}", {"message": exc.message(), "index": [i]}
+                ) from None
+        if bounds[0] > bounds[1]:
+            raise PydanticCustomError("range", "has lo > hi (allowed: {a})", {"a": _RANGE_ALLOWED})
+        return bounds[0], bounds[1]
+    if isinstance(value, dict):
+        for key in value:
+            if key not in ("nominal", "rel"):
+                raise PydanticCustomError(
+                    "range",
+                    "unknown key '{k}' (allowed: nominal, rel)",
+                    {"k": str(key), "index": [str(key)]},
+                )
+        if "rel" not in value:
+            raise PydanticCustomError("range", "needs rel (allowed: {a})", {"a": _RANGE_ALLOWED})
+        try:
+            rel = _nonnegative(value["rel"])
+        except PydanticCustomError as exc:
+            raise PydanticCustomError(
+                "entry", "{message}", {"message": exc.message(), "index": ["rel"]}
+            ) from None
+        if rel >= 1:
+            raise PydanticCustomError(
+                "range",
+                "rel must be < 1, got {got} (allowed: 0 ≤ rel < 1)",
+                {"got": f"{float(rel):g}", "index": ["rel"]},
+            )
+        nominal = None
+        if "nominal" in value:
+            try:
+                nominal = _positive(value["nominal"])
+            except PydanticCustomError as exc:
+                raise PydanticCustomError(
+                    "entry", "{message}", {"message": exc.message(), "index": ["nominal"]}
+                ) from None
+        return RelativeRangeIn.model_construct(nominal=nominal, rel=rel)
+    raise PydanticCustomError(
+        "range",
+        "must be a list or a mapping, got {got} (allowed: {a})",
+        {"got": _kind(value), "a": _RANGE_ALLOWED},
+    )
+
+
+class RelativeRangeIn(_Model):
+    """{nominal: x, rel: p}: the interval [x(1 − p), x(1 + p)]; x defaults to robot:'s value."""
+
+    nominal: Fraction | None = None
+    rel: Fraction
+
+
+ParameterRange: TypeAlias = Annotated[
+    tuple[Fraction, ...] | RelativeRangeIn,
+    PlainValidator(_parameter_range),
+    WithJsonSchema(
+        {
+            "oneOf": [
+                {**_vector_schema(2), "items": {**_NUMBER_SCHEMA, "minimum": float(MIN_POSITIVE)}},
+                {
+                    "type": "object",
+                    "properties": {
+                        "nominal": {**_NUMBER_SCHEMA, "minimum": float(MIN_POSITIVE)},
+                        "rel": {"type": "number", "minimum": 0, "exclusiveMaximum": 1},
+                    },
+                    "required": ["rel"],
+                    "additionalProperties": False,
+                },
+            ]
+        }
+    ),
+]
+
+
+class PlantIn(_Model):
+    """plant: the real robot's parameters as intervals; a parameter left out is exact."""
+
+    mass: ParameterRange | None = Field(default=None, description="M_p [kg]")
+    yaw_inertia: ParameterRange | None = Field(default=None, description="I_p [kg m^2]")
+    wheel_inertia: ParameterRange | None = Field(default=None, description="I_phi [kg m^2]")
+    wheel_radius: ParameterRange | None = Field(default=None, description="r [m]")
+    wheel_distance: ParameterRange | None = Field(default=None, description="L [m]")
 
 
 def _name(value: Any) -> str:
@@ -623,6 +730,56 @@ class SpecIn(_Model):
     initial_state: InitialStateIn | None = None
     limits: LimitsIn | None = None
     requirements: RequirementsIn = Field(default_factory=RequirementsIn)
+    plant: PlantIn | None = Field(
+        default=None, description="the real robot's parameter intervals (robust analysis)"
+    )
+
+    @model_validator(mode="after")
+    def _plant_holds_model(self) -> SpecIn:
+        if self.plant is not None:
+            _parameter_box(self.plant, self.robot)
+        return self
+
+
+def _parameter_box(plant: PlantIn, robot: RobotIn) -> tuple[tuple[str, Fraction, Fraction], ...]:
+    """The (name, lo, hi) of each plant: entry; each interval must hold robot:'s value."""
+    out = []
+    for name in PLANT_PARAMETERS:
+        entry = getattr(plant, name)
+        if entry is None:
+            continue
+        value: Fraction = getattr(robot, name)
+        if isinstance(entry, RelativeRangeIn):
+            if entry.nominal is not None and entry.nominal != value:
+                raise PydanticCustomError(
+                    "field:plant",
+                    "nominal {n} differs from robot.{f} = {v}, the controller's model "
+                    "(allowed: the robot's value, or leave nominal out)",
+                    {
+                        "n": f"{float(entry.nominal):g}",
+                        "f": name,
+                        "v": f"{float(value):g}",
+                        "index": [name, "nominal"],
+                    },
+                )
+            lo, hi = value * (1 - entry.rel), value * (1 + entry.rel)
+        else:
+            lo, hi = entry[0], entry[1]
+        if not lo <= value <= hi:
+            raise PydanticCustomError(
+                "field:plant",
+                "[{lo}, {hi}] does not hold robot.{f} = {v} (allowed: an interval that holds "
+                "the controller's model value)",
+                {
+                    "lo": f"{float(lo):g}",
+                    "hi": f"{float(hi):g}",
+                    "f": name,
+                    "v": f"{float(value):g}",
+                    "index": [name],
+                },
+            )
+        out.append((name, lo, hi))
+    return tuple(out)
 
 
 _SECTION_KEYS: dict[Path_, tuple[str, ...]] = {
@@ -632,6 +789,7 @@ _SECTION_KEYS: dict[Path_, tuple[str, ...]] = {
     ("initial_state",): tuple(InitialStateIn.model_fields),
     ("limits",): tuple(LimitsIn.model_fields),
     ("requirements",): tuple(RequirementsIn.model_fields),
+    ("plant",): tuple(PlantIn.model_fields),
 }
 _TRAJECTORY_KEYS: dict[str, tuple[str, ...]] = {
     "circle": tuple(CircleIn.model_fields),
@@ -1031,7 +1189,16 @@ def spec_from_data(
         p, v = model.initial_state.pose, model.initial_state.velocity
         init = InitialState(pose=(p[0], p[1], p[2]), velocity=(v[0], v[1], v[2]))
     limits = Limits(model.limits.wheel_torque) if model.limits is not None else None
-    requirements = Requirements(model.requirements.min_decay_rate)
+    requirements = Requirements(
+        model.requirements.min_decay_rate,
+        model.requirements.max_tracking_error,
+        model.requirements.max_heading_error_deg,
+    )
+    plant = (
+        ParameterBox(robot, _parameter_box(model.plant, model.robot))
+        if model.plant is not None
+        else None
+    )
     name = model.name or (Path(file).stem if file and not file.startswith("<") else "unnamed")
     document = json.dumps(_jsonable(model), sort_keys=True)
     return Spec(
@@ -1045,6 +1212,7 @@ def spec_from_data(
         source=Source(file, sha256),
         document=document,
         warnings=tuple(_warnings(model)),
+        plant=plant,
     )
 
 

@@ -43,7 +43,7 @@ __all__ = [
 SCHEMA_VERSION = 1
 
 #: Analysis groups of ``--analyses``, in the order they run.
-ANALYSES = ("closed_form", "linearised", "lmi", "simulation")
+ANALYSES = ("closed_form", "linearised", "lmi", "simulation", "robust")
 
 LMI_KEYS = (
     "method",
@@ -72,6 +72,7 @@ _MODULES = {
     "lmi": ("omnicert.analyses.lmi", True, LMI_KEYS),
     "linearised": ("omnicert.analyses.linearised", False, LINEARISED_KEYS),
     "simulation": ("omnicert.analyses.simulation", False, SIMULATION_KEYS),
+    "robust": ("omnicert.analyses.robust", True, ("robust_stability", "ultimate_bound")),
 }
 
 Progress = Callable[[str], None]
@@ -317,6 +318,8 @@ def check(
                 )
             continue
         module_name, sound, keys = _MODULES[group]
+        if group == "robust" and spec.plant is None and tuple(analyses) == ANALYSES:
+            continue  # optional: only with a plant: section or when asked for by name
         if group not in wanted:
             results.append(skipped(group, sound, "not requested", keys))
             continue
@@ -343,7 +346,12 @@ def check(
         results.append(result)
         if group == "linearised" and result.status is not Status.FAILED:
             context["linearised_decay_rate"] = result.record.get("decay_rate")
-    verdict = decide(results, unmet_preconditions(spec))
+    unmet = unmet_preconditions(spec)
+    robust = next((r for r in results if r.name == "robust"), None)
+    if spec.plant is not None and (robust is None or robust.status is not Status.CERTIFIED):
+        # The nominal certificates are about the model, not about the robots of plant: .
+        unmet.append("plant: the robust analysis does not certify the declared parameter box")
+    verdict = decide(results, unmet)
     return CheckResult(spec, tuple(results), verdict, time.perf_counter() - t0)
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from omnicert.gains import Gains
 from omnicert.model import RobotParameters
 from omnicert.numbers import Interval, arb_bounds, arb_from_fraction
+from omnicert.plant import ParameterBox
 from omnicert.trajectory import Reference
 
 __all__ = ["InitialState", "Limits", "Requirements", "Source", "Spec", "angle_warning"]
@@ -61,9 +62,16 @@ class Requirements:
     min_decay_rate
         Smallest acceptable certified exponential rate of the error norm [1/s]; met when the
         certified α ≥ it and α > 0 (DESIGN.md, "Rates").
+    max_tracking_error
+        Largest acceptable steady-state position error ‖(e11, e12)‖ [m], or None; checked by
+        the robust analysis (docs/methods/robust.md).
+    max_heading_error_deg
+        Largest acceptable steady-state heading error |e13| [deg], or None.
     """
 
     min_decay_rate: Fraction = Fraction(0)
+    max_tracking_error: Fraction | None = None
+    max_heading_error_deg: Fraction | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,6 +100,8 @@ class Spec:
     source: Source
     document: str = field(compare=False)
     warnings: tuple[str, ...] = ()
+    #: The real robot's parameter box (``plant:``), or None: the plant is the model.
+    plant: ParameterBox | None = None
 
     def initial_error(self, factor: float = 1.0) -> np.ndarray | None:
         """e(0) = (x1(0) − x1*(t0), x2(0) − k·x2*(t0)) for speed factor k, or None [SI].
