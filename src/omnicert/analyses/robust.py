@@ -71,6 +71,7 @@ from omnicert.analyses.base import AnalysisResult, Status, finite_or_none, skipp
 from omnicert.analyses.lmi import Point, VelocitySet, velocity_set
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import (
+    dyadic_floor,
     float_matrix,
     prove_positive_definite,
     rational_lower_bound,
@@ -646,7 +647,8 @@ def robust_rate(problem: _Problem) -> tuple[Fraction, Fraction, int] | str:
         disc_order = [k for k, p in enumerate(reorder) if p.radius is not None]
         lam_by_piece = dict(zip(disc_order, o.multipliers, strict=True))
         lam = tuple(round_dyadic(float(lam_by_piece[k]), _ROUND_BITS) for k in disc_order)
-        alpha = 2 * Fraction(alpha_of(j)).limit_denominator(1 << 30)
+        # The proved rate is the 40-bit dyadic below the grid rate, as lmi.py's _prove claims.
+        alpha = 2 * dyadic_floor(alpha_of(j))
         cert = _Decrease(round_symmetric(o.P, _ROUND_BITS), alpha, (), lam, (), Fraction(0))
         ok, _, pivot = verify_decrease(problem, cert)
         if ok and len(lam) == n_disc:

@@ -1,0 +1,260 @@
+"""The robust analysis (issue 14): parameter boxes, robust rate, ultimate bound, cross-checks.
+
+Independent sources: the full model (4) under law (29) simulated by
+:func:`omnicert.analyses.simulation.simulate` with the real robot as the plant (not the error
+equation the analysis integrates); the Floquet rate of :func:`omnicert.analyses.linearised.floquet`
+(scipy, not the RK4 screen); the common-P local rate of :mod:`omnicert.analyses.lmi` for a
+zero-width box; hand formulas for the disturbance of a circle.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from omnicert.analyses import lmi
+from omnicert.analyses import robust as R  # noqa: N812
+from omnicert.analyses.base import Status
+from omnicert.analyses.linearised import floquet
+from omnicert.analyses.simulation import simulate
+from omnicert.controller import PassivityLaw
+from omnicert.errors import InputError
+from omnicert.load import spec_from_data
+from omnicert.plant import ParameterBox, effective_parameters
+from omnicert.spec import Spec
+from support import make_data
+
+F = Fraction
+
+
+def paper(plant=None, **changes) -> Spec:
+    """The paper's Section 4 case (Table 1 gains, circle r = 0.5 at 0.5 rad/s, paper e0)."""
+    data = make_data(**changes)
+    if plant is not None:
+        data["plant"] = plant
+    return spec_from_data(data)
+
+
+@pytest.fixture(scope="module")
+def payload_result():
+    spec = paper({"mass": [F("9.58"), F("14.58")]})
+    return spec, R.analyse(spec)
+
+
+# ---------------------------------------------------------------------------------------------
+# Input
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("plant", "field", "words"),
+    [
+        ({"mass": [F(10), F(14)]}, "plant.mass", "does not hold robot.mass"),
+        ({"mass": [F(0), F(14)]}, "plant.mass[0]", "must be > 0"),
+        ({"mass": [F(14), F(10)]}, "plant.mass", "lo > hi"),
+        ({"wheel_inertia": {"rel": F("1.2")}}, "plant.wheel_inertia.rel", "< 1"),
+        (
+            {"wheel_inertia": {"nominal": F("0.5"), "rel": F("0.1")}},
+            "plant.wheel_inertia",
+            "differs",
+        ),
+        ({"wheel_angle_deg": [F(29), F(31)]}, "plant.wheel_angle_deg", "unknown key"),
+        ({"mass": F(3)}, "plant.mass", "a list or a mapping"),
+    ],
+)
+def test_bad_plant_entries_name_the_field(plant, field, words):
+    with pytest.raises(InputError) as err:
+        paper(plant)
+    assert err.value.field.startswith(field)
+    assert words in str(err.value)
+
+
+def test_relative_interval_and_omitted_parameters_are_exact():
+    spec = paper({"wheel_inertia": {"rel": F("0.15")}})
+    assert spec.plant is not None
+    assert spec.plant.bounds("wheel_inertia") == (F("0.442"), F("0.598"))
+    assert spec.plant.bounds("mass") == (F("9.58"), F("9.58"))
+    assert len(spec.plant.corners()) == 2
+
+
+def test_effective_polytope_holds_every_robot_of_the_box():
+    """(p1, g) in the quadrilateral of the corners, p3 in its interval, for random robots."""
+    spec = paper(
+        {
+            "mass": [F("9.58"), F("14.58")],
+            "wheel_inertia": {"rel": F("0.2")},
+            "wheel_radius": [F("0.036"), F("0.04")],
+            "wheel_distance": [F("0.18"), F("0.19")],
+            "yaw_inertia": [F("0.1"), F("0.3")],
+        }
+    )
+    box = spec.plant
+    assert box is not None
+    (m_lo, m_hi), (a_lo, a_hi), (d_lo, d_hi) = box.effective_box()
+    for robot in box.samples(200, 3) + box.corners():
+        eff = effective_parameters(robot, spec.robot)
+        p1, g, p3 = eff.coordinates
+        # The quadrilateral's four half-planes (ParameterBox.effective_vertices).
+        assert a_lo * p1 <= g <= a_hi * p1
+        assert 1 - m_hi * p1 <= g <= 1 - m_lo * p1
+        assert 1 / d_hi <= p3 <= 1 / d_lo
+
+
+# ---------------------------------------------------------------------------------------------
+# The error equation the analysis integrates is model (4) under law (29)
+# ---------------------------------------------------------------------------------------------
+
+
+def test_mismatch_integrator_matches_the_full_model_with_other_wheels():
+    """A real robot with a heavier body, other wheels (r, L, I_φ) than the controller's model."""
+    spec = paper()
+    plant = ParameterBox(spec.robot, ()).robot(
+        {
+            "mass": F("13.1"),
+            "wheel_inertia": F("0.6"),
+            "wheel_radius": F("0.04"),
+            "wheel_distance": F("0.18"),
+            "yaw_inertia": F("0.25"),
+        }
+    )
+    law = PassivityLaw.from_gains(spec.robot, spec.gains)
+    q0 = np.array([float(x) for x in spec.initial_state.pose])
+    v0 = np.array([float(x) for x in spec.initial_state.velocity])
+    run = simulate(plant, spec.trajectory, law, q0, v0, 30.0, rtol=1e-10, atol=1e-12)
+    times, errors = R.simulate_mismatch(spec, [plant], 30.0, spec.initial_error())
+    e1, e2 = run.errors(times[1:])
+    full = np.concatenate([e1, e2], axis=1)
+    assert np.max(np.abs(full - errors[1:, 0])) < 1e-6
+    # The steady state differs from the nominal one: the mismatch is visible.
+    assert np.linalg.norm(full[-1, :2]) > 1e-4
+
+
+# ---------------------------------------------------------------------------------------------
+# The paper case with a payload of up to 5 kg
+# ---------------------------------------------------------------------------------------------
+
+
+def test_payload_disturbance_bound_is_the_hand_value(payload_result):
+    # Circle: ‖ẍ*_xy‖ = ρω² = 0.125 m/s², the mass enters d only: δ_xy = (1 − d̂1/d1,max)·ρω².
+    spec, result = payload_result
+    d1_hat = float(spec.robot.d1)
+    hand = (1 - d1_hat / (d1_hat + 5)) * 0.5 * 0.25
+    dxy, dz = result.record["disturbance_bound"]
+    assert dz == 0.0
+    assert hand <= dxy <= hand * 1.01
+
+
+def test_payload_case_is_certified_with_a_bound_above_every_simulation(payload_result):
+    spec, result = payload_result
+    assert result.status is Status.CERTIFIED
+    ub = result.record["ultimate_bound"]
+    rs = result.record["robust_stability"]
+    assert ub["certified"] and ub["verified"] == "exact" and ub["initial_error_inside"] is True
+    assert rs["certified"] and rs["verified"] == "exact"
+    # The robust rate is below the nominal Floquet rate 0.207003 (math-audit numbers; the heavy
+    # corner is slower) and positive.
+    assert 0.15 < rs["decay_rate"] < 0.207003
+    cc = result.record["cross_check"]
+    # Independent lower bound: the full model (4) at the heavy corner, steady state.
+    heavy = spec.plant.corners()[-1]
+    law = PassivityLaw.from_gains(spec.robot, spec.gains)
+    run = simulate(
+        heavy,
+        spec.trajectory,
+        law,
+        [float(x) for x in spec.initial_state.pose],
+        [float(x) for x in spec.initial_state.velocity],
+        90.0,
+    )
+    tail = np.linspace(90.0 - 4 * math.pi, 90.0, 801)
+    e1, _ = run.errors(tail)
+    observed = float(np.max(np.linalg.norm(e1[:, :2], axis=1)))
+    assert cc["worst_simulated_position_error"] == pytest.approx(observed, rel=1e-3)
+    assert ub["position_error"] >= observed
+    assert ub["position_error_mm"] == pytest.approx(1e3 * ub["position_error"])
+    # Conservatism: the goal of the issue is a ratio ≤ 3.
+    assert cc["conservatism_ratio"] <= 3.0
+    assert cc["min_floquet_rate"] > 0 and cc["unstable_robot"] is None
+
+
+def test_requirements_decide_certified_not_certified_and_refuted(payload_result):
+    _, result = payload_result
+    bound = result.record["ultimate_bound"]["position_error"]
+    seen = result.record["cross_check"]["worst_simulated_position_error"]
+    plant = {"mass": [F("9.58"), F("14.58")]}
+    between = F(seen + bound) / 2
+    r_mid = R.analyse(paper(plant, requirements={"max_tracking_error": between}))
+    assert r_mid.status is Status.NOT_CERTIFIED
+    assert "exceeds the required" in r_mid.reason
+    r_low = R.analyse(paper(plant, requirements={"max_tracking_error": F(seen) / 2}))
+    assert r_low.status is Status.REFUTED
+    r_ok = R.analyse(paper(plant, requirements={"max_tracking_error": F(bound) * 2}))
+    assert r_ok.status is Status.CERTIFIED
+
+
+# ---------------------------------------------------------------------------------------------
+# A zero-width box is the nominal case; a wide box is refuted
+# ---------------------------------------------------------------------------------------------
+
+
+def test_zero_width_box_gives_the_nominal_rate_and_a_zero_bound():
+    spec = paper({"mass": [F("9.58"), F("9.58")]})
+    result = R.analyse(spec)
+    assert result.status is Status.CERTIFIED
+    assert result.record["disturbance_bound"] == [0.0, 0.0]
+    assert result.record["ultimate_bound"]["position_error"] == 0.0
+    assert result.record["ultimate_bound"]["heading_error"] == 0.0
+    nominal = lmi.local_decay_rate(paper())
+    assert result.record["robust_stability"]["decay_rate"] == nominal
+
+
+def test_a_box_with_an_unstable_corner_is_refuted_by_floquet_there():
+    # Full symmetric gains on a constant-heading circle of radius 1 m at 1.5 rad/s: stable with
+    # the model (its Floquet rate is the y-mode's), inside a parametric-resonance band for a
+    # heavier wheel (tests/analyses/test_linearised.py has the band at 2 rad/s).
+    gains = {
+        "K1": [[8, 0, F("0.9")], [0, 190, 0], [F("0.9"), 0, 37]],
+        "K2": [[F("2.2"), 0, F("1.3")], [0, 34, 0], [F("1.3"), 0, F("1.1")]],
+        "R": [[55, 0, F("9.7")], [0, F("5.6"), 0], [F("9.7"), 0, 2]],
+    }
+    data = make_data(
+        gains=gains,
+        trajectory={"type": "circle", "radius": F(1), "angular_rate": F("1.5"), "heading": F(0)},
+        initial_state={"pose": [F(1), F("0.05"), F("0.02")], "velocity": [F(0), F("1.5"), F(0)]},
+    )
+    nominal = spec_from_data(data)
+    assert floquet(nominal.robot, nominal.gains, nominal.trajectory).decay_rate > 0.03
+    data["plant"] = {"wheel_inertia": [F("0.3"), F("0.9")]}
+    spec = spec_from_data(data)
+    result = R.analyse(spec)
+    assert result.status is Status.REFUTED
+    assert result.record["cross_check"]["unstable_robot"] == {"wheel_inertia": 0.9}
+    heavy = effective_parameters(spec.plant.corners()[-1], spec.robot).robot(spec.robot)
+    assert floquet(heavy, spec.gains, spec.trajectory).decay_rate < -0.03
+    assert result.record["robust_stability"]["certified"] is False
+
+
+# ---------------------------------------------------------------------------------------------
+# Exact verification rejects what it must
+# ---------------------------------------------------------------------------------------------
+
+
+def test_exact_verification_rejects_tampered_certificates():
+    spec = paper({"mass": [F("9.58"), F("14.58")]})
+    problem = R._problem(spec, spec.plant)
+    delta = R.disturbance_bounds(spec, problem.thetas)
+    res = R._stage2(problem, delta, 0.2, F(1, 100), max(delta), None)
+    assert not isinstance(res, str)
+    cert = res[0]
+    ok, _, _ = R.verify_decrease(problem, cert)
+    assert ok
+    from dataclasses import replace
+
+    # A faster rate, a smaller disturbance multiplier, a flipped sign, a lost disc multiplier.
+    assert not R.verify_decrease(problem, replace(cert, alpha=cert.alpha * 3))[0]
+    assert not R.verify_decrease(problem, replace(cert, mu=tuple(m / 100 for m in cert.mu)))[0]
+    assert not R.verify_decrease(problem, replace(cert, P=-cert.P))[0]
+    assert not R.verify_decrease(problem, replace(cert, lam=cert.lam[:-1]))[0]
