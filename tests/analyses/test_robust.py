@@ -25,7 +25,7 @@ from omnicert.errors import InputError
 from omnicert.load import spec_from_data
 from omnicert.plant import ParameterBox, effective_parameters
 from omnicert.spec import Spec
-from support import make_data
+from support import DROP, make_data
 
 F = Fraction
 
@@ -258,3 +258,37 @@ def test_exact_verification_rejects_tampered_certificates():
     assert not R.verify_decrease(problem, replace(cert, mu=tuple(m / 100 for m in cert.mu)))[0]
     assert not R.verify_decrease(problem, replace(cert, P=-cert.P))[0]
     assert not R.verify_decrease(problem, replace(cert, lam=cert.lam[:-1]))[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# The heading cascade (decoupled heading channel), on the Table 1 lemniscate
+# ---------------------------------------------------------------------------------------------
+
+
+def test_heading_cascade_bounds_hold_above_the_simulated_errors():
+    lem = {"type": "lemniscate", "size": F("0.8"), "angular_rate": F("0.7"), "heading": "tangent"}
+    data = make_data(trajectory=lem, initial_state=DROP)
+    data["plant"] = {"wheel_inertia": {"rel": F("0.15")}}
+    spec = spec_from_data(data)
+    assert R.heading_decoupled(spec)
+    problem = R._problem(spec, spec.plant)
+    delta = R.disturbance_bounds(spec, problem.thetas)
+    # d_z = (p3 d̂3 − 1)φ̈*: the hand factor at the light corner times a sampled sup of |φ̈*|.
+    t = np.linspace(0, 2 * math.pi / 0.7, 20001)
+    phi_dd = float(np.max(np.abs(spec.trajectory.sample(t).acceleration[:, 2])))
+    d3_light = float(spec.plant.effective_box()[2][0])
+    assert float(delta[1]) >= (float(spec.robot.d3) / d3_light - 1) * phi_dd
+    heading = R.heading_stage(problem, delta[1])
+    assert heading is not None
+    res = R._stage2_cascade(problem, delta, 0.03, heading, max(delta))
+    assert not isinstance(res, str)
+    _, _, t_xy, _ = res
+    position = float(max(delta)) * math.sqrt(float(t_xy))
+    times, errors = R.simulate_mismatch(spec, spec.plant.corners(), 120.0)
+    tail = times > 120.0 - 2 * math.pi / 0.7
+    seen_pos = np.linalg.norm(errors[tail][:, :, :2], axis=2).max()
+    seen_head = np.abs(errors[tail][:, :, 2]).max()
+    seen_rate = np.abs(errors[tail][:, :, 5]).max()
+    assert float(heading.e13) >= seen_head
+    assert float(heading.e23) >= seen_rate
+    assert position >= seen_pos

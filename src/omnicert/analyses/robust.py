@@ -407,6 +407,8 @@ class _Decrease:
     lam: tuple[Fraction, ...]  # one per disc piece, in piece order
     E: tuple[tuple[int, Fraction, int], ...]  # (state row, coefficient, group) per column
     b: Fraction
+    tau: Fraction = Fraction(0)  # S-procedure multiplier of the heading set (cascade)
+    Pz: fmpq_mat | None = None  # its matrix, embedded 6×6 in the coordinates of P
 
 
 def _E_columns(
@@ -435,7 +437,7 @@ def verify_decrease(problem: _Problem, cert: _Decrease) -> tuple[bool, str, Frac
     proof = prove_positive_definite(P)
     if not proof.positive_definite:
         return False, "P is not positive definite", proof.min_pivot
-    if any(m <= 0 for m in cert.mu) or any(lam <= 0 for lam in cert.lam):
+    if any(m <= 0 for m in cert.mu) or any(lam <= 0 for lam in cert.lam) or cert.tau < 0:
         return False, "a multiplier is not positive", Fraction(0)
     pieces = problem.pieces(cert.b)
     n_disc = sum(1 for p in pieces if p.radius is not None)
@@ -449,6 +451,8 @@ def verify_decrease(problem: _Problem, cert: _Decrease) -> tuple[bool, str, Frac
     for piece in pieces:
         A = piece.A_exact
         top = A.transpose() * P + P * A + alpha * P
+        if cert.Pz is not None:
+            top -= to_fmpq(cert.tau) * cert.Pz
         extra = 0 if piece.radius is None else 2
         n = 6 + extra + nd
         block = fmpq_mat(n, n)
@@ -519,8 +523,13 @@ def _add_decrease(
     alpha: float,
     E: Sequence[tuple[int, Fraction, int]],
     coupling: float,
+    tau: tuple[int, FloatArray] | None = None,
 ) -> list[int]:
-    """Add every piece's decrease LMI (module docstring); returns the discs' λ variables."""
+    """Add every piece's decrease LMI (module docstring); returns the discs' λ variables.
+
+    ``tau`` = (variable, L) adds +τ·LLᵀ to the negated top-left block (−τP_z of the cascade,
+    P_z = LLᵀ embedded 6×6).
+    """
     lams = []
     nd = len(E)
     for piece in pieces:
@@ -550,6 +559,11 @@ def _add_decrease(
         for c, (_, _, group) in enumerate(E):
             col = 6 + extra + c
             terms.append((mus[group], _unit(n, col, 0.5), _unit(n, col)))
+        if tau is not None:
+            for k in range(tau[1].shape[1]):
+                row = np.zeros((1, n))
+                row[0, :6] = tau[1][:, k]
+                terms.append((tau[0], 0.5 * row, row))
         prob.lmi(const, terms)
     for lam in lams:
         prob.lmi(np.zeros((1, 1)), [(lam, np.array([[0.5]]), np.array([[1.0]]))])
@@ -803,6 +817,168 @@ def _stage2(
     return cert, c2, rho2 * t_xy, rho2 * to_fraction(Pinv[2, 2]), pivot
 
 
+def heading_decoupled(spec: Spec) -> bool:
+    """Whether rows and columns 3 of K1, K2 and R are diagonal.
+
+    Then the heading channel is linear and autonomous, d3′ë13 + (r3 + k2,3)ė13 + (1 + k1,3)e13 =
+    w3, since G(s)'s row 3 is 0.
+    """
+    return all(
+        M[2][j] == 0 and M[j][2] == 0
+        for M in (spec.gains.K1, spec.gains.K2, spec.gains.R)
+        for j in (0, 1)
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Heading:
+    """Z∞ = {zᵀP_z z ≤ ρ_z′}, z = (e13, e23): entered in finite time, invariant afterwards."""
+
+    Pz: fmpq_mat
+    level: Fraction  # ρ_z′ > ρ_z
+    e13: Fraction  # bound of |e13| on Z∞ [rad]
+    e23: Fraction  # bound of |e23| on Z∞ [rad/s]
+    alpha: Fraction
+    min_pivot: Fraction
+
+
+def heading_stage(problem: _Problem, delta_z: Fraction) -> _Heading | None:
+    """Invariant ellipsoid of the decoupled heading channel at every p3 vertex, proved exactly.
+
+    ż = A_z(p3)z + (0, d_z), A_z = [[0, 1], [−p3(1 + k1,3), −p3(r3 + k2,3)]], |d_z| ≤ δ_z:
+    −[[A_zᵀP_z + P_zA_z + αP_z, P_z e2 δ_z], [·, −μ]] ≻ 0 at each vertex and ρ_z = μ/α; V_z then
+    decays to [0, ρ_z] from any start (the channel is linear).  α and the shape are chosen to
+    minimise the e23 extent √(ρ_z (P_z⁻¹)₂₂), which is what the planar stage needs.
+    """
+    d3s = sorted({t.d3 for t in problem.thetas})
+    gains = problem.spec.gains
+    k1, k2, r = gains.K1[2][2], gains.K2[2][2], gains.R[2][2]
+    mats = [((Fraction(0), Fraction(1)), (-(1 + k1) / d3, -(r + k2) / d3)) for d3 in d3s]
+    rate = min(-float(np.max(np.linalg.eigvals(np.array(m, dtype=float)).real)) for m in mats)
+    best: _Heading | None = None
+    for fa in (1.8, 1.4, 1.0, 0.6):
+        alpha = fa * rate
+        prob = _sdp.ConicLmiProblem.empty()
+        Pz = prob.matrix(2)
+        mu = prob.matrix(1)
+        t = prob.matrix(1)
+        for m in mats:
+            Af = np.array(m, dtype=float)
+            U = np.zeros((2, 3))
+            U[:, :2] = Af + 0.5 * alpha * np.eye(2)
+            U[1, 2] = float(delta_z)
+            W = np.zeros((2, 3))
+            W[:, :2] = np.eye(2)
+            const = np.zeros((3, 3))
+            const[:2, :2] = -MARGIN * np.eye(2)
+            prob.lmi(const, [(Pz, -U, W), (mu, _unit(3, 2, 0.5), _unit(3, 2))])
+        prob.lmi(np.array([[alpha * (1 - 1e-6)]]), [(mu, np.array([[-0.5]]), np.array([[1.0]]))])
+        const = np.zeros((3, 3))
+        const[1, 2] = const[2, 1] = 1.0
+        W = np.zeros((2, 3))
+        W[:, :2] = np.eye(2)
+        prob.lmi(const, [(Pz, 0.5 * W, W), (t, _unit(3, 2, 0.5), _unit(3, 2))])
+        prob.minimise_trace(t, 1.0)
+        x = _solve(prob)
+        if x is None:
+            continue
+        P = round_symmetric(prob.value(x, Pz), _ROUND_BITS)
+        muq = round_dyadic(float(prob.value(x, mu)[0, 0]) * _MU_BUMP + 1e-12, _ROUND_BITS)
+        aq = dyadic_floor(alpha)
+        ok = prove_positive_definite(P)
+        pivot = ok.min_pivot
+        if not ok.positive_definite or muq <= 0:
+            continue
+        for m in mats:
+            A = rational_matrix([list(row) for row in m])
+            top = A.transpose() * P + P * A + to_fmpq(aq) * P
+            block = fmpq_mat(3, 3)
+            for i in range(2):
+                for j in range(2):
+                    block[i, j] = -top[i, j]
+                block[i, 2] = block[2, i] = -to_fmpq(delta_z) * P[i, 1]
+            block[2, 2] = to_fmpq(muq)
+            pr = prove_positive_definite(block)
+            if not pr.positive_definite:
+                break
+            pivot = min(pivot, pr.min_pivot)
+        else:
+            level = (muq / aq) * (1 + Fraction(1, 10**6))
+            inv = P.inv()
+            e13 = sqrt_upper(level * to_fraction(inv[0, 0]))
+            e23 = sqrt_upper(level * to_fraction(inv[1, 1]))
+            if best is None or e23 < best.e23:
+                best = _Heading(P, level, e13, e23, aq, pivot)
+    return best
+
+
+def _stage2_cascade(
+    problem: _Problem,
+    delta: tuple[Fraction, Fraction],
+    alpha: float,
+    heading: _Heading,
+    scale: Fraction,
+) -> tuple[_Decrease, Fraction, Fraction, Fraction] | str:
+    """The planar steady state given z ∈ Z∞ (S-procedure term τ(ρ_z′ − V_z), module docstring).
+
+    V̇ + α(V − ρ2) + τ(ρ_z′ − V_z) + Σμ(1 − ‖d̃‖²) ≤ 0 for all e, d, with ρ2 = (Σμ + τρ_z′)/α:
+    once z ∈ Z∞ (|e23| ≤ b2 = the heading bound, which is what the pieces assume), V̇ ≤ −α(V − ρ2)
+    for every e, so V → [0, ρ2] from anywhere.  Returns (cert, ρ2, t_xy, pivot) or why not.
+    """
+    E = tuple(c for c in _E_columns(delta, scale) if c[0] != 5)
+    prob = _sdp.ConicLmiProblem.empty()
+    P = prob.matrix(6)
+    mus = [prob.matrix(1) for _ in sorted({g for _, _, g in E})]
+    tau = prob.matrix(1)
+    # P_z in ẽ = e/σ coordinates: σ²·P_z on (e13, e23), embedded.
+    s2 = float(scale) ** 2
+    Pz = float_matrix(heading.Pz) * s2
+    L2 = np.linalg.cholesky(Pz)
+    L6 = np.zeros((6, 2))
+    L6[2, :] = L2[0, :]
+    L6[5, :] = L2[1, :]
+    pieces = problem.pieces(heading.e23)
+    lams = _add_decrease(prob, P, mus, pieces, alpha, E, float(problem.coupling), (tau, L6))
+    prob.lmi(np.zeros((1, 1)), [(tau, np.array([[0.5]]), np.array([[1.0]]))])
+    rho_z = float(heading.level)
+    prob.lmi(
+        np.array([[alpha * (1 - 1e-6)]]),
+        [(m, np.array([[-0.5]]), np.array([[1.0]])) for m in mus]
+        + [(tau, np.array([[-0.5 * rho_z]]), np.array([[1.0]]))],
+    )
+    t = prob.matrix(1)
+    const = np.zeros((8, 8))
+    const[6, 0] = const[0, 6] = const[7, 1] = const[1, 7] = 1.0
+    W = np.zeros((6, 8))
+    W[:, :6] = np.eye(6)
+    prob.lmi(
+        const,
+        [(P, 0.5 * W, W), (t, _unit(8, 6, 0.5), _unit(8, 6)), (t, _unit(8, 7, 0.5), _unit(8, 7))],
+    )
+    prob.minimise_trace(t, 1.0)
+    x = _solve(prob)
+    if x is None:
+        return "the planar steady-state LMI has no solution"
+    base = _round_decrease(prob, x, P, mus, lams, alpha, E, heading.e23)
+    tau_q = round_dyadic(max(float(prob.value(x, tau)[0, 0]), 0.0), _ROUND_BITS)
+    emb = fmpq_mat(6, 6)
+    s2q = to_fmpq(scale * scale)
+    for i, a in enumerate((2, 5)):
+        for j, b in enumerate((2, 5)):
+            emb[a, b] = s2q * heading.Pz[i, j]
+    cert = _Decrease(base.P, base.alpha, base.mu, base.lam, base.E, base.b, tau_q, emb)
+    ok, why, pivot = verify_decrease(problem, cert)
+    if not ok:
+        return f"exact re-verification failed: {why}"
+    rho2 = (sum(cert.mu, Fraction(0)) + tau_q * heading.level) / cert.alpha
+    Pinv = cert.P.inv()
+    sub = fmpq_mat(2, 2, [Pinv[0, 0], Pinv[0, 1], Pinv[1, 0], Pinv[1, 1]])
+    t_xy = _lambda_max_upper(sub)
+    if t_xy is None:
+        return "the position bound could not be proved"
+    return cert, rho2, rho2 * t_xy, pivot
+
+
 def ultimate_bound(
     problem: _Problem, delta: tuple[Fraction, Fraction], rate: float
 ) -> tuple[_Ultimate | None, str, int]:
@@ -856,6 +1032,37 @@ def ultimate_bound(
     scale = max(delta)
     best: _Ultimate | None = None
     why = "no steady-state certificate"
+    if delta[1] > 0 and heading_decoupled(spec):
+        # The cascade (heading channel first) needs no region: it is global (module docstring).
+        heading = heading_stage(problem, delta[1])
+        solves += 4
+        if heading is None:
+            return None, "no invariant ellipsoid of the heading channel", solves
+        for fa in _STAGE2_RATES:
+            solves += 1
+            res = _stage2_cascade(problem, delta, fa * rate, heading, scale)
+            if isinstance(res, str):
+                why = res
+                continue
+            cert, rho2, t_xy, pivot = res
+            pos = scale * sqrt_upper(t_xy)
+            if best is None or pos < best.position:
+                mp = min(pivot, heading.min_pivot)
+                if min_pivot is not None:
+                    mp = min(mp, min_pivot)
+                best = _Ultimate(
+                    pos,
+                    heading.e13,
+                    b1,
+                    heading.e23,
+                    outer[1] if outer else None,
+                    rho2,
+                    outer[0] if outer else None,
+                    cert.P,
+                    scale,
+                    mp,
+                )
+        return (best, "", solves) if best is not None else (None, why, solves)
     b_start = Fraction(1, 1000)
     if outer is not None:
         # The e23 extent of {V1 ≤ ρ1} is √(ρ1 (Q⁻¹)₆₆): Ω2 must reach past it.
