@@ -561,9 +561,9 @@ def _add_decrease(
             terms.append((mus[group], _unit(n, col, 0.5), _unit(n, col)))
         if tau is not None:
             for k in range(tau[1].shape[1]):
-                row = np.zeros((1, n))
-                row[0, :6] = tau[1][:, k]
-                terms.append((tau[0], 0.5 * row, row))
+                vec = np.zeros((1, n))
+                vec[0, :6] = tau[1][:, k]
+                terms.append((tau[0], 0.5 * vec, vec))
         prob.lmi(const, terms)
     for lam in lams:
         prob.lmi(np.zeros((1, 1)), [(lam, np.array([[0.5]]), np.array([[1.0]]))])
@@ -1040,11 +1040,11 @@ def ultimate_bound(
             return None, "no invariant ellipsoid of the heading channel", solves
         for fa in _STAGE2_RATES:
             solves += 1
-            res = _stage2_cascade(problem, delta, fa * rate, heading, scale)
-            if isinstance(res, str):
-                why = res
+            cres = _stage2_cascade(problem, delta, fa * rate, heading, scale)
+            if isinstance(cres, str):
+                why = cres
                 continue
-            cert, rho2, t_xy, pivot = res
+            cert, rho2, t_xy, pivot = cres
             pos = scale * sqrt_upper(t_xy)
             if best is None or pos < best.position:
                 mp = min(pivot, heading.min_pivot)
