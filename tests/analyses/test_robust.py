@@ -292,3 +292,25 @@ def test_heading_cascade_bounds_hold_above_the_simulated_errors():
     assert float(heading.e13) >= seen_head
     assert float(heading.e23) >= seen_rate
     assert position >= seen_pos
+
+
+def test_the_two_stages_chain_float_check(payload_result):
+    """{eᵀQe ≤ ρ1} ⊂ Ω2 = {eᵀ(P/σ²)e ≤ c2} ⊂ {|e23| ≤ b2} and e0 ∈ Ω1, rechecked in floats."""
+    spec, result = payload_result
+    problem = R._problem(spec, spec.plant)
+    delta = R.disturbance_bounds(spec, problem.thetas)
+    rate = result.record["robust_stability"]["decay_rate"]
+    ult, why, _ = R.ultimate_bound(problem, delta, rate)
+    assert ult is not None, why
+    Q = R.float_matrix(ult.Q)
+    P = R.float_matrix(ult.P) / float(ult.scale) ** 2
+    rho1, c2 = float(ult.level1), float(ult.level2)
+    # max over {eᵀQe ≤ ρ1} of eᵀPe = ρ1 λmax(Q⁻¹P).
+    assert rho1 * np.max(np.linalg.eigvals(np.linalg.solve(Q, P)).real) <= c2
+    assert math.sqrt(c2 * np.linalg.inv(P)[5, 5]) <= float(ult.b2)
+    e0 = spec.initial_error()
+    assert e0 @ Q @ e0 <= 1.0
+    assert math.sqrt(np.linalg.inv(Q)[5, 5]) <= float(ult.b1)
+    # The position bound is the largest ‖e1,xy‖ on Ω∞ = {eᵀPe ≤ ρ2 ≤ c2}.
+    xy = np.linalg.inv(P)[:2, :2]
+    assert math.sqrt(np.linalg.eigvalsh(xy)[-1]) <= float(ult.position) * (1 + 1e-9)

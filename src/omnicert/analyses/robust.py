@@ -755,7 +755,7 @@ def _stage2(
 
     t_xy and t_z bound ‖ẽ_xy‖² and ẽ13² over Ω∞; Ω2 = {ẽᵀPẽ ≤ c2}, c2 ≥ ρ2.
 
-    ``outer`` = (Q, ρ1) of stage 1: then c2 is the least level with c2·Q − ρ1σ²P ≻ 0.
+    ``outer`` = (Q, ρ1) of stage 1: then c2 is the least level with c2σ²·Q − ρ1·P ≻ 0.
     """
     E = _E_columns(delta, scale)
     prob = _sdp.ConicLmiProblem.empty()
@@ -795,15 +795,15 @@ def _stage2(
     if not ok:
         return f"exact re-verification failed: {why}"
     Pinv = cert.P.inv()
-    # Ω2 = {ẽᵀPẽ ≤ c2} must hold {V1 ≤ ρ1(1+ε)}: c2·Q − ρ1σ²P ≻ 0 (ẽ = e/σ), and c2 ≥ 1.
+    # Ω2 = {ẽᵀPẽ ≤ c2} = {eᵀ(P/σ²)e ≤ c2} must hold {eᵀQe ≤ ρ1(1+ε)}: ρ1·P ≺ c2σ²·Q.
     c2 = rho2
     if outer is not None:
         Q, rho1 = outer
         s2 = scale * scale
         Qf, Pf = float_matrix(Q), float_matrix(cert.P)
         lam = float(np.max(np.linalg.eigvals(np.linalg.solve(Qf, Pf)).real))
-        c2 = max(rho2, Fraction(float(rho1 * s2) * lam * (1 + 1e-6)).limit_denominator(1 << 40))
-        M = to_fmpq(c2) * Q - to_fmpq(rho1 * s2) * cert.P
+        c2 = max(rho2, Fraction(float(rho1 / s2) * lam * (1 + 1e-6)).limit_denominator(1 << 40))
+        M = to_fmpq(c2 * s2) * Q - to_fmpq(rho1) * cert.P
         pr = prove_positive_definite(M)
         if not pr.positive_definite:
             return "Ω2 does not hold the end of stage 1"
@@ -925,7 +925,8 @@ def _stage2_cascade(
     once z ∈ Z∞ (|e23| ≤ b2 = the heading bound, which is what the pieces assume), V̇ ≤ −α(V − ρ2)
     for every e, so V → [0, ρ2] from anywhere.  Returns (cert, ρ2, t_xy, pivot) or why not.
     """
-    E = tuple(c for c in _E_columns(delta, scale) if c[0] != 5)
+    # d_z drives ė23, a state of this V too: its column stays (only Z∞ bounds e23 here).
+    E = _E_columns(delta, scale)
     prob = _sdp.ConicLmiProblem.empty()
     P = prob.matrix(6)
     mus = [prob.matrix(1) for _ in sorted({g for _, _, g in E})]
