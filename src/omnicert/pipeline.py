@@ -350,7 +350,8 @@ def check(
     robust = next((r for r in results if r.name == "robust"), None)
     if spec.plant is not None and (robust is None or robust.status is not Status.CERTIFIED):
         # The nominal certificates are about the model, not about the robots of plant: .
-        unmet.append("plant: the robust analysis does not certify the declared parameter box")
+        why = f" ({robust.reason})" if robust is not None else " (robust was not run)"
+        unmet.append(f"plant: the robust analysis does not certify the parameter box{why}")
     verdict = decide(results, unmet)
     return CheckResult(spec, tuple(results), verdict, time.perf_counter() - t0)
 

@@ -314,3 +314,22 @@ def test_the_two_stages_chain_float_check(payload_result):
     # The position bound is the largest ‖e1,xy‖ on Ω∞ = {eᵀPe ≤ ρ2 ≤ c2}.
     xy = np.linalg.inv(P)[:2, :2]
     assert math.sqrt(np.linalg.eigvalsh(xy)[-1]) <= float(ult.position) * (1 + 1e-9)
+
+
+def test_with_a_plant_only_the_robust_analysis_can_certify():
+    from omnicert.pipeline import check
+    from omnicert.verdict import VerdictKind
+
+    plant = {"mass": [F("9.58"), F("14.58")]}
+    # The corrected closed form certifies the nominal model; a requirement the robust bound
+    # misses (3 mm; the bound is 5 mm) leaves the case not certified, with the robust reason.
+    result = check(
+        paper(plant, requirements={"max_tracking_error": F("0.003")}), ["closed_form", "robust"]
+    )
+    assert result.analysis("closed_form_corrected").status is Status.CERTIFIED
+    assert result.verdict.kind is VerdictKind.NOT_CERTIFIED
+    assert "exceeds the required 3 mm" in " ".join(result.verdict.reasons)
+    # Without the robust analysis nothing covers the box.
+    assert check(paper(plant), ["closed_form"]).verdict.kind is VerdictKind.NOT_CERTIFIED
+    # No plant: robust is optional and absent from the default run, skipped when asked for.
+    assert check(paper(), ["closed_form", "robust"]).analysis("robust").status is Status.SKIPPED
