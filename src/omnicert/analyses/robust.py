@@ -126,6 +126,8 @@ RATE_FLOOR = 1e-6
 _STAGE1_RATES = (0.5, 0.25, 0.1)
 _STAGE1_B = (Fraction(5, 4), Fraction(3, 2), Fraction(2))
 _STAGE2_RATES = (1.0, 0.8, 0.6, 0.4)
+#: Rates of the cascade's planar stage (its problems are the largest: 2 suffice on the lemniscate).
+_CASCADE_RATES = (1.0, 0.7)
 #: Solves per rate of the steady-state stage (e23 interval doublings, level updates).
 _STAGE2_TRIES = 6
 #: A Floquet rate below −this [1/s] on the RK4 screen is confirmed at full tolerance.
@@ -1039,7 +1041,7 @@ def ultimate_bound(
         solves += 4
         if heading is None:
             return None, "no invariant ellipsoid of the heading channel", solves
-        for fa in _STAGE2_RATES:
+        for fa in _CASCADE_RATES:
             solves += 1
             cres = _stage2_cascade(problem, delta, fa * rate, heading, scale)
             if isinstance(cres, str):
