@@ -601,7 +601,8 @@ def _round_decrease(
 # -------------------------------------------------------------------------------------------
 
 
-def _rate_pieces(problem: _Problem) -> tuple[_sdp.Pieces, list[_Piece]]:
+def _rate_pieces(problem: _Problem) -> _sdp.Pieces:
+    """The b = 0 pieces in :mod:`omnicert.analyses._sdp`'s form (discs in piece order)."""
     pieces = problem.pieces(Fraction(0))
     pts = [p for p in pieces if p.radius is None]
     dsc = [p for p in pieces if p.radius is not None]
@@ -609,14 +610,11 @@ def _rate_pieces(problem: _Problem) -> tuple[_sdp.Pieces, list[_Piece]]:
     B = np.zeros((6, 2))
     B[4, 0] = g
     B[3, 1] = -g
-    return (
-        _sdp.Pieces(
-            points=np.array([p.A for p in pts]).reshape(-1, 6, 6),
-            discs=np.array([p.A for p in dsc]).reshape(-1, 6, 6),
-            radii2=np.array([float(p.radius) ** 2 for p in dsc if p.radius is not None]),
-            coupling=B,
-        ),
-        pts + dsc,
+    return _sdp.Pieces(
+        points=np.array([p.A for p in pts]).reshape(-1, 6, 6),
+        discs=np.array([p.A for p in dsc]).reshape(-1, 6, 6),
+        radii2=np.array([float(p.radius) ** 2 for p in dsc if p.radius is not None]),
+        coupling=B,
     )
 
 
@@ -627,7 +625,7 @@ def robust_rate(problem: _Problem) -> tuple[Fraction, Fraction, int] | str:
     slowest vertex matrix's rate, bisection, a few back-off steps when the exact proof fails)
     over the box's vertices as well, so a zero-width box gives the nominal local rate.
     """
-    sdp_pieces, ordered = _rate_pieces(problem)
+    sdp_pieces = _rate_pieces(problem)
     mats = np.concatenate([sdp_pieces.points, sdp_pieces.discs])
     ub = float(min(-np.max(np.linalg.eigvals(A).real) for A in mats))
     if ub <= RATE_FLOOR:
@@ -651,25 +649,20 @@ def robust_rate(problem: _Problem) -> tuple[Fraction, Fraction, int] | str:
     while hi - lo > 1:
         mid = (lo + hi) // 2
         lo, hi = (mid, hi) if out(mid).ok else (lo, mid)
-    reorder = [p for p in problem.pieces(Fraction(0))]
-    n_disc = sum(1 for p in reorder if p.radius is not None)
     # Back off as lmi.py does (5 steps), then geometrically: near α_ub the solution is badly
     # conditioned (its exact proof failed for a dozen steps, 1 % of α_ub, on the lemniscate).
     for j in sorted({max(lo - d, 0) for d in (0, 1, 2, 3, 4, 5, 8, 16, 32, 64)}, reverse=True):
         o = out(j)
         if not o.ok or o.P is None or o.multipliers is None:
             continue
-        # _sdp orders discs after points; verify_decrease walks the pieces in their own order.
-        disc_order = [k for k, p in enumerate(reorder) if p.radius is not None]
-        lam_by_piece = dict(zip(disc_order, o.multipliers, strict=True))
-        lam = tuple(round_dyadic(float(lam_by_piece[k]), _ROUND_BITS) for k in disc_order)
+        # The discs' λ come in piece order, the order verify_decrease walks them in.
+        lam = tuple(round_dyadic(float(m), _ROUND_BITS) for m in o.multipliers)
         # The proved rate is the 40-bit dyadic below the grid rate, as lmi.py's _prove claims.
         alpha = 2 * dyadic_floor(alpha_of(j))
         cert = _Decrease(round_symmetric(o.P, _ROUND_BITS), alpha, (), lam, (), Fraction(0))
         ok, _, pivot = verify_decrease(problem, cert)
-        if ok and len(lam) == n_disc:
+        if ok:
             return alpha / 2, pivot, solves
-    del ordered
     return "exact re-verification failed at every grid rate tried"
 
 
@@ -732,16 +725,11 @@ def _stage1(
     Qinv66 = to_fraction(cert.P.inv()[5, 5])
     if Qinv66 > b * b or _quad_upper(cert.P, box0, Fraction(1)) > 1:
         return None
-    rho = sum((m * d * d for m, d in zip(cert.mu, _group_deltas(E), strict=True)), Fraction(0))
-    rho = rho / cert.alpha
+    # E's columns carry δ, so each group's ‖d̃‖ ≤ 1 and ρ1 = Σμ/α.
+    rho = sum(cert.mu, Fraction(0)) / cert.alpha
     if rho >= 1:
         return None
     return cert, rho, pivot
-
-
-def _group_deltas(E: Sequence[tuple[int, Fraction, int]]) -> list[Fraction]:
-    """1 per multiplier group: E's columns already carry δ, so ‖d̃‖ ≤ 1 per group."""
-    return [Fraction(1)] * len({g for _, _, g in E})
 
 
 def _stage2(
