@@ -333,3 +333,29 @@ def test_with_a_plant_only_the_robust_analysis_can_certify():
     assert check(paper(plant), ["closed_form"]).verdict.kind is VerdictKind.NOT_CERTIFIED
     # No plant: robust is optional and absent from the default run, skipped when asked for.
     assert check(paper(), ["closed_form", "robust"]).analysis("robust").status is Status.SKIPPED
+
+
+def test_torque_bound_over_the_region_holds_the_simulated_torques_of_the_box():
+    plant = {"mass": [F("9.58"), F("14.58")]}
+    spec = paper(plant, limits={"wheel_torque": F(30)})
+    result = R.analyse(spec)
+    assert result.status is Status.CERTIFIED
+    bound = result.record["ultimate_bound"]["certified_peak_wheel_torque"][0]
+    law = PassivityLaw.from_gains(spec.robot, spec.gains)
+    peak = 0.0
+    for robot in spec.plant.corners():
+        run = simulate(
+            robot,
+            spec.trajectory,
+            law,
+            [float(x) for x in spec.initial_state.pose],
+            [float(x) for x in spec.initial_state.velocity],
+            40.0,
+        )
+        peak = max(peak, float(np.abs(run.torques(np.linspace(0.0, 40.0, 4001))).max()))
+    # The law's peak on the paper case is 8.07709 N m (tests/analyses/test_simulation.py).
+    assert peak > 8.0
+    assert peak <= bound <= 30
+    # A limit just below a torque the box's robots really reach can never be certified.
+    below = R.analyse(paper(plant, limits={"wheel_torque": F(peak) * F(99, 100)}))
+    assert below.status is not Status.CERTIFIED

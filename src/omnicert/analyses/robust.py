@@ -83,7 +83,12 @@ from omnicert.model import RobotParameters, matrix_G
 from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq, to_fraction
 from omnicert.plant import EffectiveParameters, ParameterBox, effective_parameters
 from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound
+from omnicert.torque_bound import (
+    certified_torque_bound,
+    feedforward_sup,
+    feedforward_torque,
+    torque_scaling,
+)
 from omnicert.trajectory import rigorous_sup
 
 __all__ = [
@@ -685,6 +690,21 @@ class _Ultimate:
     min_pivot: Fraction
 
 
+def _torque_budget(spec: Spec) -> tuple[FloatArray, float] | None:
+    """(S M, τ²) with τ = (limit − feed-forward)/√2 less 0.1 %, or None without a limit.
+
+    The law's torque does not depend on the real robot (it is computed from the nominal model
+    and the measured state), so the nominal budget of :mod:`omnicert.torque_bound` applies.
+    """
+    if spec.limits is None:
+        return None
+    room = float(spec.limits.wheel_torque) - feedforward_torque(
+        spec, Fraction(1), feedforward_sup(spec)
+    )
+    tau = max(room, 0.0) * 0.999 / math.sqrt(2.0)
+    return torque_scaling(spec), tau * tau
+
+
 def _stage1(
     problem: _Problem,
     delta: tuple[Fraction, Fraction],
@@ -715,6 +735,18 @@ def _stage1(
     W = np.zeros((6, 7))
     W[:, :6] = np.eye(6)
     prob.lmi(const, [(Q, 0.5 * W, W)])
+    budget = _torque_budget(problem.spec)
+    if budget is not None:
+        # Wheel torques over Ω1: S M Q⁻¹ Mᵀ S ⪯ τ²I (the budget of omnicert.torque_bound); the
+        # bound itself is proved afterwards by certified_torque_bound.
+        SM, tau2 = budget
+        const = np.zeros((9, 9))
+        const[6:, :6] = SM
+        const[:6, 6:] = SM.T
+        const[6:, 6:] = tau2 * np.eye(3)
+        W9 = np.zeros((6, 9))
+        W9[:, :6] = np.eye(6)
+        prob.lmi(const, [(Q, 0.5 * W9, W9)])
     x = _solve(prob)
     if x is None:
         return None
