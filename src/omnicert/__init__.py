@@ -13,25 +13,24 @@ all importable from here (docs/api.md#python-api).  They are imported on first u
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+import importlib
+from typing import Any
 
 __version__ = "0.1.0"
+#: Version of the JSON output contract (docs/verdicts.md#json).
+SCHEMA_VERSION = 1
 
-__all__ = ["__version__", "check", "load", "sweep", "verify"]
-
-if TYPE_CHECKING:
-    from omnicert.api import check, verify
+__all__ = ["SCHEMA_VERSION", "__version__", "check", "load", "sweep", "verify"]
 
 
 def __getattr__(name: str) -> Any:
+    # By name, not by import statement: every module imports this package for __version__, and
+    # the API sits at the top of the import layers (docs/api.md#layers).  Typed imports:
+    # ``from omnicert.api import check``.
     if name in ("check", "verify"):
-        from omnicert import api
-
-        return getattr(api, name)
+        return getattr(importlib.import_module("omnicert.api"), name)
     if name in ("load", "sweep"):
         # The module omnicert.load (omnicert.sweep), which is also callable as the API
         # function: omnicert.load(path) is omnicert.api.load(path).
-        import importlib
-
         return importlib.import_module(f"omnicert.{name}")
     raise AttributeError(f"module 'omnicert' has no attribute {name!r}")

@@ -56,11 +56,10 @@ def callable_module(function: str) -> type:
     functions ``omnicert.api.load`` and ``omnicert.api.sweep`` (docs/api.md#python-api): the
     module sets ``sys.modules[__name__].__class__`` to this class.
     """
+    import importlib
     import types
 
     def call(self: types.ModuleType, *args: Any, **kwargs: Any) -> Any:
-        from omnicert import api
-
-        return getattr(api, function)(*args, **kwargs)
+        return getattr(importlib.import_module("omnicert.api"), function)(*args, **kwargs)
 
     return type(f"Callable_{function}", (types.ModuleType,), {"__call__": call})

@@ -28,7 +28,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from omnicert import __version__
+from omnicert import SCHEMA_VERSION, __version__
 from omnicert.analyses.base import AnalysisResult, Status, failed_result, finite_or_none, skipped
 from omnicert.analyses.context import Context, Plan
 from omnicert.analyses.registry import GROUPS, REGISTRY, AnalysisEntry, entry, resolve_names
@@ -48,15 +48,20 @@ __all__ = [
     "versions",
 ]
 
-#: Version of the JSON output contract (docs/verdicts.md#json).
-SCHEMA_VERSION = 1
 
 #: Analysis groups of ``--analyses``, in the order they run.
 ANALYSES = GROUPS
 
 #: Order of the verdict plan: the refuting Floquet check first, then the sound analyses from
 #: the cheapest, then what may only refute.
-_VERDICT_ORDER = ("linearised", "closed_form_paper", "lmi", "closed_form_corrected", "simulation")
+_VERDICT_ORDER = (
+    "linearised",
+    "closed_form_paper",
+    "robust",
+    "lmi",
+    "closed_form_corrected",
+    "simulation",
+)
 
 Progress = Callable[[str], None]
 
@@ -222,12 +227,23 @@ def _run(e: AnalysisEntry, spec: Spec, ctx: Context) -> AnalysisResult:
     return result
 
 
-def _verdict_skip(results: Mapping[str, AnalysisResult], e: AnalysisEntry) -> str | None:
+def _counts(spec: Spec, r: AnalysisResult) -> bool:
+    """Whether ``r`` certifies the case.
+
+    With a ``plant:`` box only the robust analysis can: the nominal certificates are about the
+    model, not about the robots of the box.
+    """
+    return r.sound and r.status is Status.CERTIFIED and (spec.plant is None or r.name == "robust")
+
+
+def _verdict_skip(
+    spec: Spec, results: Mapping[str, AnalysisResult], e: AnalysisEntry
+) -> str | None:
     """Why the verdict plan does not need ``e`` given what ran before it, or None."""
     lin = results.get("linearised")
     if lin is not None and lin.status is Status.REFUTED:
         return "not needed for the verdict: the linearised check refutes the case"
-    certifying = [r.name for r in results.values() if r.sound and r.status is Status.CERTIFIED]
+    certifying = [r.name for r in results.values() if _counts(spec, r)]
     if certifying and (e.sound or e.may_refute):
         return f"not needed for the verdict: {certifying[0]} certifies the case"
     return None
@@ -281,14 +297,20 @@ def check(
         if e.name not in wanted:
             done[e.name] = skipped(e.name, e.sound, "not requested", e.keys)
             continue
-        why = _verdict_skip(done, e) if plan is Plan.VERDICT else None
+        why = _verdict_skip(spec, done, e) if plan is Plan.VERDICT else None
         if why is not None:
             done[e.name] = skipped(e.name, e.sound, why, e.keys)
             continue
         say(f"{e.label}")
         done[e.name] = _run(e, spec, ctx)
     results = tuple(done[e.name] for e in REGISTRY)
-    verdict = decide(results, unmet_preconditions(spec))
+    unmet = unmet_preconditions(spec)
+    robust = done.get("robust")
+    if spec.plant is not None and (robust is None or robust.status is not Status.CERTIFIED):
+        # The nominal certificates are about the model, not about the robots of plant: .
+        why = f" ({robust.reason})" if robust is not None else ""
+        unmet.append(f"plant: the robust analysis does not certify the parameter box{why}")
+    verdict = decide(results, unmet)
     return CheckResult(spec, results, verdict, time.perf_counter() - t0, plan=plan)
 
 

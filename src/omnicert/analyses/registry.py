@@ -152,6 +152,16 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         ),
     ),
     AnalysisEntry(
+        name="robust",
+        group="robust",
+        module="omnicert.analyses.robust",
+        function="analyse",
+        sound=True,
+        label="Robust (plant: box)",
+        keys=("robust_stability", "ultimate_bound"),
+        may_refute=True,
+    ),
+    AnalysisEntry(
         name="simulation",
         group="simulation",
         module="omnicert.analyses.simulation",

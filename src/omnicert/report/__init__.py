@@ -69,7 +69,7 @@ def report_format(path: str | Path) -> str:
 
 
 def _check_document(document: Any, file: str = "<result>") -> Mapping[str, Any]:
-    from omnicert.pipeline import SCHEMA_VERSION
+    from omnicert import SCHEMA_VERSION
 
     if not isinstance(document, Mapping):
         raise InputError(
