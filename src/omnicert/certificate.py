@@ -3,11 +3,18 @@
 A certificate file holds everything its claim rests on, as exact rationals written as text
 ("p/q"): the spec (the validated input), the velocity set S, the Lyapunov matrix P and the
 discs' multipliers, the rate α, the region (level c and e23 interval b), the speed factors
-covered, the torque bound, and the versions that produced it.  ``verify`` trusts none of the
-stored derived data: it rebuilds the spec, proves that S (rebuilt from the spec) holds every
-reference velocity, re-derives S's vertices, rebuilds every vertex matrix from the decimal
-inputs and proves every matrix inequality by exact LDLᵀ, proves that Ω lies in the e23
-interval and holds the initial error, and recomputes the torque bound.
+covered, the torque bound, and the versions that produced it.
+
+``verify`` recomputes, never trusts (``docs/threat-model.md``).  It rebuilds the spec and
+compares it with ``--spec``; proves that S is bounded, re-enumerates its vertices from the
+H-description and compares them and the pieces with the file's, and proves that S holds every
+reference velocity (:mod:`omnicert.proofs.velocity_set`); rebuilds every matrix from the decimal
+inputs and proves every matrix inequality by exact LDLᵀ, that Ω lies in the e23 interval and
+holds the initial error (:mod:`omnicert.proofs.common`, :mod:`omnicert.proofs.periodic`, with the
+chord data rebuilt from the spec); recomputes the torque bound; and checks that the proved
+claim meets every requirement the spec declares (:mod:`omnicert.proofs.requirements`).  A field
+it does not know, or a declared value it cannot re-derive, makes the certificate INVALID with
+the field named.
 """
 
 from __future__ import annotations
@@ -23,22 +30,29 @@ from typing import Any
 from flint import fmpq, fmpq_mat
 
 from omnicert import __version__
-from omnicert.analyses.lmi import CommonCertificate, VelocitySet, verify_common
-from omnicert.analyses.periodic import (
-    PeriodicCertificate,
-    chord_data,
-    scale_chord,
-    verify_periodic,
-)
 from omnicert.errors import InputError
 from omnicert.exact import polytope_vertices
 from omnicert.files import write_atomic
+from omnicert.numbers import parse_rational
+from omnicert.proofs.common import CommonCertificate, verify_common
+from omnicert.proofs.periodic import (
+    PeriodicCertificate,
+    chord_data,
+    scale_chord,
+    verify_chord_enclosure,
+    verify_periodic,
+    with_declared_chords,
+)
+from omnicert.proofs.requirements import ProvedClaim, unmet_requirements
+from omnicert.proofs.velocity_set import MAX_NORMALS, Point, VelocitySet, verify_velocity_set
 from omnicert.spec import Spec
 from omnicert.torque_bound import certified_torque_bound
 
 __all__ = [
     "CERTIFICATE_KIND",
     "CERTIFICATE_SCHEMA_VERSION",
+    "COMMON_STATEMENT",
+    "PERIODIC_STATEMENT",
     "SpecBuilder",
     "VerifyResult",
     "certificate_document",
@@ -57,7 +71,26 @@ CERTIFICATE_SCHEMA_VERSION = 1
 #: Largest certificate file read [bytes]; a periodic certificate with 512 intervals is < 2 MiB.
 MAX_CERTIFICATE_BYTES = 16 << 20
 
+#: The claim of each method, in words; ``verify`` accepts no other text for it.
+COMMON_STATEMENT = (
+    "every tracking error starting in Ω = {eᵀPe ≤ c} stays in Ω and its norm decays "
+    "at least as fast as e^(−α t), for the declared trajectory run at any speed "
+    "factor in the covered range"
+)
+PERIODIC_STATEMENT = (
+    "every tracking error starting in Ω(t0) = {eᵀP(t0)e ≤ c} stays in Ω(t) and its "
+    "norm decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic "
+    "on the grid of phases, and the same P(phase) holds for the declared trajectory "
+    "run at any speed factor in the covered range; without a level the claim is "
+    "local (c → 0)"
+)
+
 _FACTORISATION = (
+    "ė = A(x2*(t) + e23·ê3)·e: C(e2)e2 = a·e23·(e22, −e21, 0) is factorised in e23 "
+    "(docs/methods/common-lmi.md, 'The nonlinear term'); Ω = {eᵀPe ≤ c} ⊂ {|e23| ≤ b}"
+)
+#: The same text as written by earlier builds (the committed certificates), also accepted.
+_FACTORISATION_EARLIER = (
     "ė = A(x2*(t) + e23·ê3)·e: C(e2)e2 = a·e23·(e22, −e21, 0) is factorised in e23 "
     "(DESIGN.md, 'The nonlinear term'); Ω = {eᵀPe ≤ c} ⊂ {|e23| ≤ b}"
 )
@@ -95,11 +128,7 @@ def certificate_document(
         "input": {"path": spec.source.path, "sha256": spec.source.sha256},
         "spec": json.loads(spec.document),
         "claim": {
-            "statement": (
-                "every tracking error starting in Ω = {eᵀPe ≤ c} stays in Ω and its norm decays "
-                "at least as fast as e^(−α t), for the declared trajectory run at any speed "
-                "factor in the covered range"
-            ),
+            "statement": COMMON_STATEMENT,
             "speed_factors": [_q(k) for k in cert.factors],
             "decay_rate": _q(cert.alpha),
             "e23_bound": _q(cert.e23_bound),
@@ -133,13 +162,7 @@ def periodic_certificate_document(
         "input": {"path": spec.source.path, "sha256": spec.source.sha256},
         "spec": json.loads(spec.document),
         "claim": {
-            "statement": (
-                "every tracking error starting in Ω(t0) = {eᵀP(t0)e ≤ c} stays in Ω(t) and its "
-                "norm decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic "
-                "on the grid of phases, and the same P(phase) holds for the declared trajectory "
-                "run at any speed factor in the covered range; without a level the claim is "
-                "local (c → 0)"
-            ),
+            "statement": PERIODIC_STATEMENT,
             "speed_factors": [_q(k) for k in cert.factors],
             "decay_rate": _q(cert.alpha),
             "e23_bound": _q(cert.e23_bound),
@@ -157,105 +180,6 @@ def periodic_certificate_document(
         "margins": {"min_pivot": _q(cert.min_pivot)},
         "versions": dict(versions),
     }
-
-
-def _verify_periodic(doc: Mapping[str, Any], spec: Spec, checks: list[str]) -> VerifyResult:
-    def fail(reason: str) -> VerifyResult:
-        return VerifyResult(False, reason, tuple(checks))
-
-    claim, alpha, b, level = _claim_numbers(doc)
-    grid = _get(doc, "grid", dict)
-    phases = [_frac(x, "grid.phases") for x in _get(grid, "phases", list, "grid.")]
-    if (
-        len(phases) < 2
-        or phases[0] != 0
-        or phases[-1] != 1
-        or any(a >= c for a, c in itertools.pairwise(phases))
-    ):
-        return fail("the grid's phases must increase strictly from 0 to 1")
-    if spec.trajectory.period is None:
-        return fail("a periodic certificate needs a periodic reference")
-    P_raw = _get(doc, "P", list)
-    Y_raw = _get(doc, "Y", list)
-    n = len(phases) - 1
-    if len(P_raw) != n or len(Y_raw) != n:
-        raise _Malformed("P and Y need one 6x6 matrix per grid interval")
-    P = [_matrix(M, 6, "P") for M in P_raw]
-    Y = [_matrix(M, 6, "Y") for M in Y_raw]
-    # The chord data is rebuilt from the spec, never read from the file.
-    chord = chord_data(spec.trajectory, phases)
-    checks.append(f"chord points and remainders rebuilt rigorously on the {n}-interval grid")
-    if alpha < 0 or b < 0 or (level is not None and level < 0):
-        return fail("the claim's rate, e23 bound or level is negative")
-    factors = [
-        _frac(k, "claim.speed_factors") for k in _get(claim, "speed_factors", list, "claim.")
-    ]
-    if (
-        not factors
-        or factors[0] != 1
-        or any(k < 1 for k in factors)
-        or (len(factors) > 1 and level is not None)
-    ):
-        raise _Malformed("claim.speed_factors: [1] or [1, K] with K ≥ 1 (a local claim)")
-    result = verify_periodic(spec, chord, P, Y, alpha, b, level)
-    if not result.ok:
-        return fail(result.reason)
-    for k in factors[1:]:
-        # The same P_k at k times the speed: chord data scaled by k and Y by k (periodic.py,
-        # search_speed_margin); both ends proved cover [1, K].
-        kq = fmpq(k.numerator, k.denominator)
-        at_k = verify_periodic(spec, scale_chord(chord, k), P, [M * kq for M in Y], alpha, b, None)
-        if not at_k.ok:
-            return fail(f"at speed factor {float(k):g}: {at_k.reason}")
-        checks.append(
-            f"the same P(t) proved at speed factor {float(k):.6g}, so on [1, {float(k):.6g}]"
-        )
-    checks.append(
-        "every P_k ≻ 0 and every interval's decrease condition proved by exact LDLᵀ "
-        f"(smallest pivot {float(result.min_pivot or 0):.3e})"
-    )
-    if level is not None:
-        checks.append("Ω(t) lies inside the e23 interval at every grid point")
-        if spec.initial_state is not None:
-            checks.append("the initial error lies in Ω(t0)")
-    return _requirements(claim, spec, alpha, level, checks)
-
-
-_INSIDE_MISMATCH = (
-    "the claim says the initial error is inside Ω, but there is no region or initial state"
-)
-
-
-def _claim_numbers(
-    doc: Mapping[str, Any],
-) -> tuple[Mapping[str, Any], Fraction, Fraction, Fraction | None]:
-    """The claim and its rate α, e23 bound b and level c (None when local)."""
-    claim = _get(doc, "claim", dict)
-    alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
-    b = _frac(claim.get("e23_bound"), "claim.e23_bound")
-    raw = claim.get("region_level")
-    level = None if raw is None else _frac(raw, "claim.region_level")
-    return claim, alpha, b, level
-
-
-def _inconsistent_inside(claim: Mapping[str, Any], spec: Spec, level: Fraction | None) -> bool:
-    return bool(claim.get("initial_error_inside")) and (spec.initial_state is None or level is None)
-
-
-def _requirements(
-    claim: Mapping[str, Any], spec: Spec, alpha: Fraction, level: Fraction | None, checks: list[str]
-) -> VerifyResult:
-    """The checks every method ends with: the claim is consistent and meets the spec."""
-    if _inconsistent_inside(claim, spec, level):
-        return VerifyResult(False, _INSIDE_MISMATCH, tuple(checks))
-    if alpha < spec.requirements.min_decay_rate:
-        return VerifyResult(
-            False,
-            f"the rate {float(alpha):.6g} 1/s is below requirements.min_decay_rate",
-            tuple(checks),
-        )
-    checks.append(f"rate {float(alpha):.6g} 1/s meets the requirement")
-    return VerifyResult(True, "valid", tuple(checks))
 
 
 def write_certificate(path: str | Path, document: Mapping[str, Any]) -> None:
@@ -276,13 +200,76 @@ class _Malformed(Exception):
     pass
 
 
+class _Rejected(Exception):
+    """A declared element that is not proved: the certificate is INVALID for the reason."""
+
+
+#: The fields of a certificate of each method, and of its claim.  A field outside these is
+#: something ``verify`` cannot re-derive, so the certificate is rejected (docs/threat-model.md).
+_FIELDS = {
+    "common": {
+        "kind",
+        "schema_version",
+        "omnicert_version",
+        "method",
+        "input",
+        "spec",
+        "claim",
+        "error_dynamics",
+        "velocity_set",
+        "pieces",
+        "P",
+        "multipliers",
+        "margins",
+        "versions",
+    },
+    "periodic": {
+        "kind",
+        "schema_version",
+        "omnicert_version",
+        "method",
+        "input",
+        "spec",
+        "claim",
+        "error_dynamics",
+        "grid",
+        "P",
+        "Y",
+        "margins",
+        "versions",
+    },
+}
+_CLAIM_FIELDS = {
+    "statement",
+    "speed_factors",
+    "decay_rate",
+    "e23_bound",
+    "region_level",
+    "initial_error_inside",
+    "torque_bound",
+}
+#: The statements verify accepts for each method: this version's, and the periodic one of
+#: earlier builds (the committed certificates/coupled-circle), which claims less.
+_STATEMENTS = {
+    "common": (COMMON_STATEMENT,),
+    "periodic": (
+        PERIODIC_STATEMENT,
+        "every tracking error starting in Ω(t0) = {eᵀP(t0)e ≤ c} stays in Ω(t) and its norm "
+        "decays at least as fast as e^(−α t); P(t) is piecewise linear and periodic on the "
+        "grid; without a level the claim is local (c → 0)",
+    ),
+}
+#: Most grid intervals of a periodic certificate read (the search stops at 512).
+MAX_GRID_INTERVALS = 4096
+
+
 def _frac(x: Any, where: str) -> Fraction:
     if not isinstance(x, str | int) or isinstance(x, bool):
         raise _Malformed(f"{where}: expected an exact rational as text")
     try:
-        return Fraction(x)
-    except (ValueError, ZeroDivisionError):
-        raise _Malformed(f"{where}: {x!r} is not a rational") from None
+        return parse_rational(x) if isinstance(x, str) else Fraction(x)
+    except ValueError as exc:
+        raise _Malformed(f"{where}: {str(x)[:40]!r} {exc}") from None
 
 
 def _get(doc: Mapping[str, Any], key: str, kind: type | tuple[type, ...], where: str = "") -> Any:
@@ -294,60 +281,56 @@ def _get(doc: Mapping[str, Any], key: str, kind: type | tuple[type, ...], where:
     return value
 
 
-def _velocity_set_from(doc: Mapping[str, Any]) -> VelocitySet:
+def _point(raw: Any, where: str) -> Point:
+    if not isinstance(raw, list) or len(raw) != 3:
+        raise _Malformed(f"{where}: each must be 3 rationals")
+    return (_frac(raw[0], where), _frac(raw[1], where), _frac(raw[2], where))
+
+
+def _velocity_set_from(doc: Mapping[str, Any]) -> tuple[VelocitySet, list[Point] | None]:
+    """S from its H-description (vertices enumerated here), and the vertices the file lists."""
     kind = _get(doc, "kind", str, "velocity_set.")
     if kind == "disc":
+        if set(doc) - {"kind", "radius", "yaw"}:
+            raise _Rejected("velocity_set: a disc has only a radius and a yaw rate")
         return VelocitySet(
             "disc",
             radius=_frac(doc.get("radius"), "velocity_set.radius"),
             yaw=_frac(doc.get("yaw"), "velocity_set.yaw"),
-        )
+        ), None
     if kind != "polytope":
         raise _Malformed("velocity_set.kind: must be disc or polytope")
+    if set(doc) - {"kind", "normals", "offsets", "vertices"}:
+        raise _Rejected("velocity_set: a polytope has only normals, offsets and vertices")
     normals_raw = _get(doc, "normals", list, "velocity_set.")
     offsets_raw = _get(doc, "offsets", list, "velocity_set.")
     if len(normals_raw) != len(offsets_raw) or not normals_raw:
         raise _Malformed("velocity_set: normals and offsets differ in number")
-    normals = []
-    for n in normals_raw:
-        if not isinstance(n, list) or len(n) != 3:
-            raise _Malformed("velocity_set.normals: each must be 3 rationals")
-        normals.append((_frac(n[0], "normal"), _frac(n[1], "normal"), _frac(n[2], "normal")))
+    if len(normals_raw) > MAX_NORMALS:
+        raise _Rejected(f"velocity_set.normals: {len(normals_raw)} planes (at most {MAX_NORMALS})")
+    normals = [_point(n, "velocity_set.normals") for n in normals_raw]
     offsets = [_frac(c, "velocity_set.offsets") for c in offsets_raw]
-    # The verifier derives the vertices itself: stored vertices are never trusted.
+    declared = None
+    if "vertices" in doc:
+        raw = _get(doc, "vertices", list, "velocity_set.")
+        declared = [_point(v, "velocity_set.vertices") for v in raw]
+    # The verifier derives the vertices itself; the listed ones are only compared with them.
     vertices = polytope_vertices(normals, offsets)
-    return VelocitySet(
+    S = VelocitySet(
         "polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices)
     )
+    return S, declared
 
 
-def _velocity_set_holds_reference(spec: Spec, S: VelocitySet) -> str | None:
-    """Prove that S holds every reference velocity of the spec; None, or why not."""
-    ref = spec.trajectory
-    if S.kind == "disc":
-        circle = ref.planar_velocity_circle()
-        if circle is None or ref.constant_velocity() is not None:
-            return "the velocity set is a disc but the reference's planar velocity is not a circle"
-        rho, yaw = circle
-        if rho > S.radius:
-            return (
-                f"the reference's planar speed {float(rho):g} exceeds the disc radius "
-                f"{float(S.radius):g}"
-            )
-        if yaw != S.yaw:
-            return "the reference's yaw rate differs from the disc's"
-        return None
-    if not S.vertices:
-        return "the velocity polytope is empty"
-    for n, c in zip(S.normals, S.offsets, strict=True):
-        bound = ref.support_upper(n)
-        if bound > c:
-            return (
-                f"the reference leaves the velocity polytope: sup nᵀx2* ≤ {float(bound):.9g} is "
-                f"not below the offset {float(c):.9g} for n = "
-                f"({', '.join(f'{float(x):g}' for x in n)})"
-            )
-    return None
+def _declared_pieces(doc: Mapping[str, Any]) -> tuple[list[Point], list[tuple[Point, Fraction]]]:
+    pieces = _get(doc, "pieces", dict)
+    points = [_point(p, "pieces.points") for p in _get(pieces, "points", list, "pieces.")]
+    discs = []
+    for d in _get(pieces, "discs", list, "pieces."):
+        if not isinstance(d, dict):
+            raise _Malformed("pieces.discs: each must be {centre, radius}")
+        discs.append((_point(d.get("centre"), "pieces.discs"), _frac(d.get("radius"), "radius")))
+    return points, discs
 
 
 def _matrix(rows: Any, n: int, where: str) -> fmpq_mat:
@@ -384,91 +367,254 @@ def verify_document(
     file
         The certificate's name, for error messages.
 
+    Returns
+    -------
+    VerifyResult
+        Valid only when every element is proved and the claim meets every requirement the
+        spec declares; else the first failing element, named.
+
     Raises
     ------
     InputError
         When the document is not a well-formed certificate (exit 2 in the CLI).
     """
+    checks: list[str] = []
     try:
-        return _verify(document, rebuild, spec)
+        _verify(document, rebuild, spec, checks)
     except _Malformed as exc:
         raise InputError(file, None, None, "", f"malformed certificate: {exc}") from None
+    except _Rejected as exc:
+        return VerifyResult(False, str(exc), tuple(checks))
+    return VerifyResult(True, "valid", tuple(checks))
 
 
-def _verify(doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None) -> VerifyResult:
-    checks: list[str] = []
-
-    def fail(reason: str) -> VerifyResult:
-        return VerifyResult(False, reason, tuple(checks))
-
+def _verify(
+    doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None, checks: list[str]
+) -> None:
+    """Prove every element of ``doc`` or raise :class:`_Rejected` naming the first that fails."""
     if doc.get("kind") != CERTIFICATE_KIND:
         raise _Malformed(f"kind: expected {CERTIFICATE_KIND!r}")
     if doc.get("schema_version") != CERTIFICATE_SCHEMA_VERSION:
         raise _Malformed(f"schema_version: expected {CERTIFICATE_SCHEMA_VERSION}")
     method = _get(doc, "method", str)
-    if method not in ("common", "periodic"):
+    if method not in _FIELDS:
         raise _Malformed(f"method: {method!r} is not supported by this version")
+    unknown = sorted(set(doc) - _FIELDS[method])
+    if unknown:
+        raise _Rejected(
+            f"{unknown[0]}: not a field of a {method} certificate; verify cannot re-derive it"
+        )
+    spec = _spec_of(doc, rebuild, given, checks)
+    claim = _get(doc, "claim", dict)
+    extra = sorted(set(claim) - _CLAIM_FIELDS)
+    if extra:
+        raise _Rejected(f"claim.{extra[0]}: not a field of the claim; verify cannot re-derive it")
+    if claim.get("statement") not in _STATEMENTS[method]:
+        raise _Rejected(f"claim.statement: not the statement of a {method} certificate")
+    if doc.get("error_dynamics") not in (_FACTORISATION, _FACTORISATION_EARLIER):
+        raise _Rejected("error_dynamics: not the factorisation this version proves with")
+    proved, min_pivot = (
+        _verify_common(doc, claim, spec, checks)
+        if method == "common"
+        else _verify_periodic(doc, claim, spec, checks)
+    )
+    stated_pivot = _frac(_get(_get(doc, "margins", dict), "min_pivot", (str, int), "margins."), "")
+    if stated_pivot > min_pivot:
+        raise _Rejected(
+            f"margins.min_pivot: the file states {float(stated_pivot):.6g}, the smallest pivot "
+            f"proved is {float(min_pivot):.6g}"
+        )
+    stated_inside = claim.get("initial_error_inside")
+    derived_inside = True if proved.initial_error_inside else None
+    if stated_inside != derived_inside:
+        raise _Rejected(
+            f"claim.initial_error_inside: the file says {json.dumps(stated_inside)}, the proof "
+            f"gives {json.dumps(derived_inside)}"
+        )
+    unmet = unmet_requirements(spec, proved)
+    if unmet:
+        raise _Rejected("; ".join(unmet))
+    checks.append(f"rate {float(proved.decay_rate):.6g} 1/s meets the requirement")
+    if spec.initial_state is not None:
+        checks.append("the spec's initial state is inside the proved region")
+    if spec.limits is not None and proved.torque_bound is not None:
+        checks.append(
+            f"the proved torque bound {float(proved.torque_bound):.6g} N m is within "
+            f"limits.wheel_torque = {float(spec.limits.wheel_torque):g} N m"
+        )
+
+
+def _spec_of(
+    doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None, checks: list[str]
+) -> Spec:
+    """The spec the claim is about: ``--spec`` when given (hash and content compared)."""
     stored_spec = _get(doc, "spec", dict)
     input_info = _get(doc, "input", dict)
     try:
         stored = rebuild(stored_spec)
     except InputError as exc:
         raise _Malformed(f"spec: {exc.message}") from None
-    if given is not None:
-        if given.source.sha256 != input_info.get("sha256"):
-            return fail("the spec's SHA-256 differs from the certificate's input hash")
-        if json.loads(given.document) != stored_spec:
-            return fail("the spec's content differs from the spec stored in the certificate")
-        spec = given
-        checks.append("spec hash and content match")
-    else:
-        spec = stored
-        checks.append("spec rebuilt from the certificate")
-    if method == "periodic":
-        return _verify_periodic(doc, spec, checks)
-    claim, alpha, b, level = _claim_numbers(doc)
-    factors = tuple(
-        _frac(k, "claim.speed_factors") for k in _get(claim, "speed_factors", list, "claim.")
-    )
-    if not factors or any(k < 0 for k in factors):
-        raise _Malformed("claim.speed_factors: must be non-negative rationals")
-    S = _velocity_set_from(_get(doc, "velocity_set", dict))
-    why = _velocity_set_holds_reference(spec, S)
+    if given is None:
+        checks.append(
+            "spec rebuilt from the certificate (no --spec: its name and input hash are not "
+            "checked against any file)"
+        )
+        return stored
+    if given.source.sha256 != input_info.get("sha256"):
+        raise _Rejected("input.sha256: the spec's SHA-256 differs from the certificate's")
+    if json.loads(given.document) != stored_spec:
+        raise _Rejected("spec: the spec's content differs from the spec stored in the certificate")
+    checks.append("spec hash and content match")
+    return given
+
+
+def _claim_numbers(claim: Mapping[str, Any]) -> tuple[Fraction, Fraction, Fraction | None]:
+    """The claim's rate α [1/s], e23 bound b [rad/s] and level c (None when local), ≥ 0."""
+    alpha = _frac(claim.get("decay_rate"), "claim.decay_rate")
+    b = _frac(claim.get("e23_bound"), "claim.e23_bound")
+    raw = claim.get("region_level")
+    level = None if raw is None else _frac(raw, "claim.region_level")
+    if alpha < 0:
+        raise _Rejected("claim.decay_rate: negative")
+    if b < 0:
+        raise _Rejected("claim.e23_bound: negative")
+    if level is not None and level <= 0:
+        raise _Rejected("claim.region_level: not positive")
+    return alpha, b, level
+
+
+def _factors(claim: Mapping[str, Any]) -> tuple[Fraction, ...]:
+    raw = _get(claim, "speed_factors", list, "claim.")
+    factors = tuple(_frac(k, "claim.speed_factors") for k in raw)
+    if not factors or len(factors) > 2 or any(k < 0 for k in factors):
+        raise _Malformed("claim.speed_factors: one or two non-negative rationals")
+    return factors
+
+
+def _verify_common(
+    doc: Mapping[str, Any], claim: Mapping[str, Any], spec: Spec, checks: list[str]
+) -> tuple[ProvedClaim, Fraction]:
+    alpha, b, level = _claim_numbers(claim)
+    factors = _factors(claim)
+    S, declared_vertices = _velocity_set_from(_get(doc, "velocity_set", dict))
+    why = verify_velocity_set(spec, S, declared_vertices)
     if why:
-        return fail(why)
-    checks.append(f"S holds every reference velocity ({S.describe()})")
-    if alpha < 0 or b < 0 or (level is not None and level < 0):
-        return fail("the claim's rate, e23 bound or level is negative")
+        raise _Rejected(why)
+    bounded = "" if S.kind == "disc" else ", bounded (empty recession cone), vertices re-enumerated"
+    checks.append(f"S holds every reference velocity ({S.describe()}{bounded})")
+    points, discs = S.pieces(factors, b)
+    stated_points, stated_discs = _declared_pieces(doc)
+    if sorted(stated_points) != points:
+        raise _Rejected("pieces.points: not the pieces of S ⊕ [−b, b]ê3 at the speed factors")
+    if sorted(stated_discs) != discs:
+        raise _Rejected("pieces.discs: not the disc pieces of S ⊕ [−b, b]ê3 at the speed factors")
     P = _matrix(doc.get("P"), 6, "P")
     multipliers = [_frac(x, "multipliers") for x in _get(doc, "multipliers", list)]
     result = verify_common(spec, P, multipliers, alpha, S, factors, b, level)
     if not result.ok:
-        return fail(result.reason)
+        raise _Rejected(result.reason)
+    assert result.min_pivot is not None
     checks.append(
         "P ≻ 0 and every decrease condition proved by exact LDLᵀ "
-        f"(smallest pivot {float(result.min_pivot or 0):.3e})"
+        f"(smallest pivot {float(result.min_pivot):.3e})"
     )
+    inside = level is not None and spec.initial_state is not None
     if level is not None:
         checks.append("Ω lies inside the e23 interval")
-        if spec.initial_state is not None:
+        if inside:
             checks.append("the initial error lies in Ω at every covered speed factor")
-    if _inconsistent_inside(claim, spec, level):
-        return fail(_INSIDE_MISMATCH)
     torque = claim.get("torque_bound")
+    proved_torque = None
     if torque is not None:
         stated = _frac(torque, "claim.torque_bound")
         bound = certified_torque_bound(
             spec, P, level if level is not None else Fraction(0), max(factors)
         )
         if bound > stated:
-            return fail(
-                f"the torque bound {float(stated):.6g} N m is not proved "
-                f"(recomputed {float(bound):.6g})"
+            raise _Rejected(
+                f"claim.torque_bound: {float(stated):.6g} N m is not proved (recomputed from "
+                f"the spec, P, the level and the speed factors: {float(bound):.6g} N m)"
             )
-        checks.append(f"every wheel torque ≤ {float(stated):.6g} N m over Ω")
-        if spec.limits is not None and stated > spec.limits.wheel_torque:
-            return fail("the torque bound exceeds limits.wheel_torque")
-    return _requirements(claim, spec, alpha, level, checks)
+        proved_torque = stated
+        checks.append(f"every wheel torque ≤ {float(stated):.6g} N m over Ω (recomputed)")
+    return ProvedClaim(alpha, factors, level, inside, proved_torque), result.min_pivot
+
+
+def _verify_periodic(
+    doc: Mapping[str, Any], claim: Mapping[str, Any], spec: Spec, checks: list[str]
+) -> tuple[ProvedClaim, Fraction]:
+    alpha, b, level = _claim_numbers(claim)
+    if claim.get("torque_bound") is not None:
+        raise _Rejected(
+            "claim.torque_bound: a periodic certificate proves no torque bound (verify has no "
+            "proof of one for P(t) to re-derive)"
+        )
+    grid = _get(doc, "grid", dict)
+    if set(grid) - {"phases", "chord_points", "remainders"}:
+        raise _Rejected("grid: only phases, chord_points and remainders are read")
+    phases_raw = _get(grid, "phases", list, "grid.")
+    if len(phases_raw) > MAX_GRID_INTERVALS + 1:
+        raise _Rejected(f"grid.phases: more than {MAX_GRID_INTERVALS} intervals")
+    phases = [_frac(x, "grid.phases") for x in phases_raw]
+    if (
+        len(phases) < 2
+        or phases[0] != 0
+        or phases[-1] != 1
+        or any(a >= c for a, c in itertools.pairwise(phases))
+    ):
+        raise _Rejected(
+            "grid.phases: the phases must increase strictly from 0 to 1 (a cover of [0, T])"
+        )
+    if spec.trajectory.period is None:
+        raise _Rejected("method: a periodic certificate needs a periodic reference")
+    n = len(phases) - 1
+    P_raw = _get(doc, "P", list)
+    Y_raw = _get(doc, "Y", list)
+    if len(P_raw) != n or len(Y_raw) != n:
+        raise _Malformed("P and Y need one 6x6 matrix per grid interval")
+    P = [_matrix(M, 6, "P") for M in P_raw]
+    Y = [_matrix(M, 6, "Y") for M in Y_raw]
+    points = [_point(p, "grid.chord_points") for p in _get(grid, "chord_points", list, "grid.")]
+    remainders = [_point(r, "grid.remainders") for r in _get(grid, "remainders", list, "grid.")]
+    # The chord data is rebuilt from the spec; the file's are used only once proved to enclose.
+    rebuilt = chord_data(spec.trajectory, phases)
+    why = verify_chord_enclosure(rebuilt, points, remainders)
+    if why:
+        raise _Rejected(why)
+    chord = with_declared_chords(rebuilt, points, remainders)
+    checks.append(
+        f"the grid covers [0, T]; its chord points and remainders enclose the reference "
+        f"(rebuilt rigorously from the spec on the {n}-interval grid)"
+    )
+    factors = _factors(claim)
+    if factors[0] != 1 or any(k < 1 for k in factors) or (len(factors) > 1 and level is not None):
+        raise _Malformed("claim.speed_factors: [1] or [1, K] with K ≥ 1 (a local claim)")
+    result = verify_periodic(spec, chord, P, Y, alpha, b, level)
+    if not result.ok:
+        raise _Rejected(result.reason)
+    assert result.min_pivot is not None
+    min_pivot = result.min_pivot
+    for k in factors[1:]:
+        # The same P_k at k times the speed: chord data scaled by k and Y by k (periodic.py,
+        # search_speed_margin); both ends proved cover [1, K].
+        kq = fmpq(k.numerator, k.denominator)
+        at_k = verify_periodic(spec, scale_chord(chord, k), P, [M * kq for M in Y], alpha, b, None)
+        if not at_k.ok:
+            raise _Rejected(f"claim.speed_factors: at speed factor {float(k):g}: {at_k.reason}")
+        min_pivot = min(min_pivot, at_k.min_pivot or min_pivot)
+        checks.append(
+            f"the same P(t) proved at speed factor {float(k):.6g}, so on [1, {float(k):.6g}]"
+        )
+    checks.append(
+        "every P_k ≻ 0 and every interval's decrease condition proved by exact LDLᵀ "
+        f"(smallest pivot {float(result.min_pivot):.3e})"
+    )
+    inside = level is not None and spec.initial_state is not None
+    if level is not None:
+        checks.append("Ω(t) lies inside the e23 interval at every grid point")
+        if inside:
+            checks.append("the initial error lies in Ω(t0)")
+    return ProvedClaim(alpha, factors, level, inside, None), min_pivot
 
 
 def read_certificate(path: str | Path) -> dict[str, Any]:

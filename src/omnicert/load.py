@@ -44,7 +44,7 @@ from pydantic_core import PydanticCustomError
 from omnicert.errors import InputError
 from omnicert.gains import Definiteness, Gains, definiteness_problem
 from omnicert.model import RobotParameters
-from omnicert.numbers import Matrix3
+from omnicert.numbers import MAX_SIGNIFICANT_DIGITS, Matrix3, parse_decimal, parse_rational
 from omnicert.spec import InitialState, Limits, Requirements, Source, Spec, angle_warning
 from omnicert.trajectory import Circle, Heading, Lemniscate, Line, Reference, Waypoints
 
@@ -126,29 +126,45 @@ def _scalar_value(node: Any, file: str, path: Path_) -> Any:
         return None
     if tag == "tag:yaml.org,2002:bool":
         return text.lower() == "true"
-    if tag == "tag:yaml.org,2002:int":
-        t = text.replace("_", "")
-        sign = -1 if t.startswith("-") else 1
-        body = t.lstrip("+-")
-        if body.startswith(("0x", "0X")):
-            return Fraction(sign * int(body[2:], 16))
-        if body.startswith(("0o", "0O")):
-            return Fraction(sign * int(body[2:], 8))
-        return Fraction(sign * int(body))
-    if tag == "tag:yaml.org,2002:float":
+    if tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float"):
         t = text.replace("_", "").lower()
         if t.lstrip("+-") in (".inf", "inf"):
             return -math.inf if t.startswith("-") else math.inf
         if t in (".nan", "nan"):
             return math.nan
         try:
-            return Fraction(t)
-        except (ValueError, ZeroDivisionError):
+            return _number_text(t)
+        except ValueError as exc:
             line, col = node.start_mark.line + 1, node.start_mark.column + 1
+            shown = text if len(text) <= 40 else text[:37] + "..."
             raise InputError(
-                file, line, col, _format_path(path), f"cannot read the number {text!r}"
+                file, line, col, _format_path(path), f"the number {shown!r} {exc}"
             ) from None
     return str(text)
+
+
+#: Radix prefixes of YAML integers that are read (as exact integers); binary is YAML 1.1 only.
+_RADIX = {"0x": 16, "0o": 8}
+
+
+def _number_text(t: str) -> Fraction:
+    """The exact rational of a YAML number's text, bounded (docs/input-limits.md)."""
+    sign = -1 if t.startswith("-") else 1
+    body = t.lstrip("+-")
+    base = _RADIX.get(body[:2])
+    if base is not None:
+        digits = body[2:]
+        # A hexadecimal digit is worth 1.2 decimal digits: the same bound on the value's size.
+        if not digits or len(digits) > MAX_SIGNIFICANT_DIGITS * 5 // 6:
+            raise ValueError(
+                f"is not a {'hexadecimal' if base == 16 else 'octal'} integer of at most "
+                f"{MAX_SIGNIFICANT_DIGITS * 5 // 6} digits"
+            )
+        try:
+            return Fraction(sign * int(digits, base))
+        except ValueError:
+            raise ValueError("is not a number (allowed: e.g. 9.58, -0.5, 1e-3)") from None
+    return parse_decimal(t)
 
 
 def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
@@ -1058,9 +1074,11 @@ def _numbers_from_text(value: Any, key: str = "") -> Any:
     if isinstance(value, list):
         return [_numbers_from_text(v, key) for v in value]
     if isinstance(value, str) and key not in _TEXT_KEYS and value != "tangent":
+        # Bounded like a YAML number (docs/input-limits.md): a stored document is as hostile
+        # as a gains.yaml (it travels inside certificate files).
         try:
-            return Fraction(value)
-        except (ValueError, ZeroDivisionError):
+            return parse_rational(value) if "/" in value else parse_decimal(value)
+        except ValueError:
             return value
     return value
 

@@ -9,6 +9,7 @@ FLINT's ball arithmetic (``flint.arb``), converted here to rational bounds.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Sequence
 from fractions import Fraction
 
@@ -17,12 +18,17 @@ from flint import arb, ctx, fmpq, fmpz
 
 __all__ = [
     "ARB_PRECISION_BITS",
+    "MAX_EXPONENT",
+    "MAX_RATIONAL_DIGITS",
+    "MAX_SIGNIFICANT_DIGITS",
     "Interval",
     "Matrix3",
     "arb_bounds",
     "arb_from_fraction",
     "diag3",
     "matrix_to_float",
+    "parse_decimal",
+    "parse_rational",
     "sqrt_upper",
     "to_fmpq",
     "to_fraction",
@@ -92,3 +98,90 @@ def sqrt_upper(q: Fraction) -> Fraction:
     if q == 0:
         return Fraction(0)
     return arb_bounds(arb_from_fraction(q).sqrt())[1]
+
+
+# -------------------------------------------------------------------------------------------
+# Bounded parsing of number text (docs/input-limits.md)
+# -------------------------------------------------------------------------------------------
+
+#: Most significant digits of a decimal number in an input file.  A double carries 17; 100
+#: leaves room for any exact constant a user may paste, and keeps every exact rational of the
+#: problem data small.
+MAX_SIGNIFICANT_DIGITS = 100
+#: Largest |decimal exponent| of a number in an input file, as written and of its leading digit
+#: (1e300 is the largest power of ten below the double range).  Without it ``1e99999999`` (20
+#: bytes) asked for the exact integer 10^99999999 and hung.
+MAX_EXPONENT = 300
+#: Most digits of the numerator or denominator of a "p/q" rational in a certificate file.  The
+#: committed certificates use at most 354; Python refuses to convert integers beyond 4300
+#: digits.
+MAX_RATIONAL_DIGITS = 4000
+
+_DECIMAL = re.compile(r"([+-]?)(\d*)(?:\.(\d*))?(?:[eE]([+-]?\d+))?", re.ASCII)
+_RATIONAL = re.compile(r"\s*([+-]?\d+)\s*(?:/\s*(\d+)\s*)?", re.ASCII)
+
+
+def parse_decimal(
+    text: str,
+    max_digits: int = MAX_SIGNIFICANT_DIGITS,
+    max_exponent: int = MAX_EXPONENT,
+) -> Fraction:
+    """The exact rational of a decimal text such as ``-9.58``, ``1e-3`` or ``.5``, bounded.
+
+    The digit count and the exponent are checked on the text, before any big number is built,
+    so that no input can make the conversion slow.
+
+    Raises
+    ------
+    ValueError
+        When the text is not a decimal number, or exceeds ``max_digits`` significant digits, or
+        its exponent (as written, or of its leading digit) exceeds ``max_exponent`` in size; the
+        message says which and what is allowed.
+    """
+    m = _DECIMAL.fullmatch(text.strip())
+    if m is None or not (m.group(2) or m.group(3)):
+        raise ValueError("is not a decimal number (allowed: e.g. 9.58, -0.5, 1e-3)")
+    sign, whole, frac, exp_text = m.group(1), m.group(2) or "", m.group(3) or "", m.group(4)
+    if exp_text is not None and len(exp_text.lstrip("+-").lstrip("0")) > len(str(max_exponent)):
+        raise ValueError(
+            f"has an exponent beyond ±{max_exponent} (allowed: |exponent| ≤ {max_exponent})"
+        )
+    exponent = int(exp_text) if exp_text is not None else 0
+    if abs(exponent) > max_exponent:
+        raise ValueError(
+            f"has an exponent beyond ±{max_exponent} (allowed: |exponent| ≤ {max_exponent})"
+        )
+    digits = (whole + frac).lstrip("0")
+    if len(digits) > max_digits:
+        raise ValueError(f"has {len(digits)} significant digits (allowed: at most {max_digits})")
+    if not digits:
+        return Fraction(0)
+    # value = int(digits) · 10^(exponent − len(frac)); its leading digit sits at 10^lead.
+    scale = exponent - len(frac)
+    lead = scale + len(digits) - 1
+    if abs(lead) > max_exponent:
+        raise ValueError(
+            f"is of magnitude 1e{lead} (allowed: magnitudes between 1e-{max_exponent} and "
+            f"1e{max_exponent})"
+        )
+    mantissa = int(digits) * (-1 if sign == "-" else 1)
+    return Fraction(mantissa * 10**scale) if scale >= 0 else Fraction(mantissa, 10**-scale)
+
+
+def parse_rational(text: str, max_digits: int = MAX_RATIONAL_DIGITS) -> Fraction:
+    """The rational of a text ``p/q`` or ``p`` (integers), with at most ``max_digits`` digits each.
+
+    Raises
+    ------
+    ValueError
+        When the text is not of that form, has too many digits, or q is 0.
+    """
+    m = _RATIONAL.fullmatch(text)
+    if m is None:
+        raise ValueError("is not a rational p/q")
+    p, q = m.group(1), m.group(2)
+    if len(p.lstrip("+-")) > max_digits or (q is not None and len(q) > max_digits):
+        raise ValueError(f"has more than {max_digits} digits in p or q")
+    if q is not None and int(q) == 0:
+        raise ValueError("has the denominator 0")
+    return Fraction(int(p), int(q) if q is not None else 1)

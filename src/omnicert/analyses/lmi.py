@@ -25,7 +25,8 @@ times faster multiplies x2* by k, and conv(S ∪ kS) holds k'x2* for every k' in
 of kS is holding on their convex hull.
 
 Everything the solver returns is re-proved from the decimal inputs in exact rational arithmetic
-(:func:`verify_common`) before this analysis may say "certified".
+(:func:`omnicert.proofs.common.verify_common`, re-exported here) before this analysis may say
+"certified".
 """
 
 from __future__ import annotations
@@ -39,7 +40,6 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import arb, fmpq_mat
 
 from omnicert.analyses import _sdp
 from omnicert.analyses.base import (
@@ -49,18 +49,16 @@ from omnicert.analyses.base import (
     finite_or_none,
     speed_factor,
 )
-from omnicert.error_dynamics import error_matrix, error_matrix_exact
+from omnicert.error_dynamics import error_matrix
 from omnicert.exact import (
     dyadic_floor,
-    float_matrix,
     polytope_vertices,
-    prove_positive_definite,
-    rational_matrix,
     round_dyadic,
     round_symmetric,
     to_fraction,
 )
-from omnicert.numbers import arb_bounds, arb_from_fraction, to_fmpq
+from omnicert.proofs.common import CommonCertificate, verify_common
+from omnicert.proofs.velocity_set import Point, VelocitySet
 from omnicert.spec import Spec
 from omnicert.torque_bound import (
     certified_torque_bound,
@@ -107,72 +105,6 @@ _BACKOFF = 6
 # -------------------------------------------------------------------------------------------
 
 
-Point = tuple[Fraction, Fraction, Fraction]
-
-
-@dataclass(frozen=True, slots=True)
-class VelocitySet:
-    """S, proved to hold every x2*(t): a planar disc at a yaw rate, or an H-polytope.
-
-    Attributes
-    ----------
-    kind
-        ``"disc"`` (‖(x21*, x22*)‖ ≤ radius, x23* = yaw) or ``"polytope"``.
-    radius, yaw
-        The disc's radius [m/s] and yaw rate [rad/s] (``kind == "disc"``).
-    normals, offsets
-        S = {v : n_jᵀv ≤ c_j} (``kind == "polytope"``), c_j rigorous upper bounds of
-        sup_t n_jᵀx2*(t).
-    vertices
-        The polytope's exact vertices (empty for a disc).
-    """
-
-    kind: str
-    radius: Fraction = Fraction(0)
-    yaw: Fraction = Fraction(0)
-    normals: tuple[Point, ...] = ()
-    offsets: tuple[Fraction, ...] = ()
-    vertices: tuple[Point, ...] = ()
-
-    def pieces(
-        self, factors: Sequence[Fraction], b: Fraction
-    ) -> tuple[list[Point], list[tuple[Point, Fraction]]]:
-        """Points and discs whose hull holds k·x2*(t) + e23·ê3 (module docstring).
-
-        k ranges over the factors' range and |e23| ≤ b.
-        """
-        points: set[Point] = set()
-        discs: set[tuple[Point, Fraction]] = set()
-        shifts = (-b, b) if b > 0 else (Fraction(0),)
-        for k in factors:
-            if self.kind == "disc":
-                for e in shifts:
-                    centre = (Fraction(0), Fraction(0), k * self.yaw + e)
-                    if k * self.radius == 0:
-                        points.add(centre)
-                    else:
-                        discs.add((centre, k * self.radius))
-                continue
-            base = (
-                [(Fraction(0),) * 3]
-                if k == 0
-                else [(k * v[0], k * v[1], k * v[2]) for v in self.vertices]
-            )
-            for v in base:
-                for e in shifts:
-                    points.add((v[0], v[1], v[2] + e))
-        return sorted(points), sorted(discs)
-
-    def describe(self) -> str:
-        """One phrase for reasons and reports."""
-        if self.kind == "disc":
-            return (
-                f"disc of planar speed ≤ {float(self.radius):.6g} m/s at yaw rate "
-                f"{float(self.yaw):.6g} rad/s"
-            )
-        return f"polytope with {len(self.vertices)} vertices"
-
-
 def polytope_directions(reference: Reference) -> list[Point]:
     """The rational directions n_j of a polytope S for a reference."""
     if reference.constant_velocity() is not None:
@@ -209,169 +141,13 @@ def velocity_set(reference: Reference) -> VelocitySet:
     )
 
 
-# -------------------------------------------------------------------------------------------
-# Exact verification
-# -------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class CommonCertificate:
-    """A common-P certificate, every number exact.
-
-    Attributes
-    ----------
-    P
-        The Lyapunov matrix (exact rationals).
-    multipliers
-        λ of each disc piece, in the order of :meth:`VelocitySet.pieces` (exact, > 0).
-    alpha
-        The certified rate [1/s].
-    e23_bound
-        b: Ω lies in |e23| ≤ b (0 for the local certificate).
-    level
-        c: Ω = {eᵀPe ≤ c} (None for the local certificate).
-    factors
-        Speed factors the pieces cover, e.g. (1,), (1, k) or (0, k).
-    velocities
-        S.
-    min_pivot
-        The smallest exact LDLᵀ pivot over P and every piece's condition.
-    initial_error_inside
-        Proved e0ᵀPe0 ≤ c for every initial error of the factors; None without one.
-    torque_bound
-        Certified bound on each |τ_i| over Ω [N m], or None.
-    """
-
-    P: fmpq_mat
-    multipliers: tuple[Fraction, ...]
-    alpha: Fraction
-    e23_bound: Fraction
-    level: Fraction | None
-    factors: tuple[Fraction, ...]
-    velocities: VelocitySet
-    min_pivot: Fraction
-    initial_error_inside: bool | None
-    torque_bound: Fraction | None = None
-
-    def P_float(self) -> np.ndarray:
-        """P as floats."""
-        return float_matrix(self.P)
-
-
-@dataclass(frozen=True, slots=True)
-class Verification:
-    """Outcome of :func:`verify_common`: ok, or the first failing condition."""
-
-    ok: bool
-    reason: str
-    min_pivot: Fraction | None = None
-
-
-def _quad_upper(P: fmpq_mat, box: Sequence[tuple[Fraction, Fraction]]) -> Fraction:
-    """Rigorous upper bound of eᵀPe over a box of rational intervals (ball arithmetic)."""
-    balls = [arb_from_fraction(lo).union(arb_from_fraction(hi)) for lo, hi in box]
-    total = arb(0)
-    for i in range(6):
-        for j in range(6):
-            total += arb(P[i, j]) * balls[i] * balls[j]
-    return arb_bounds(total)[1]
-
-
-def _coupling_exact(spec: Spec) -> fmpq_mat:
-    """B = (a/d1)[ê5, −ê4] of the disc S-procedure (:mod:`omnicert.analyses._sdp`), exact."""
-    g = spec.robot.a / spec.robot.d1
-    B = fmpq_mat(6, 2)
-    B[4, 0] = to_fmpq(g)
-    B[3, 1] = to_fmpq(-g)
-    return B
-
-
 def _coupling(spec: Spec) -> np.ndarray:
+    """B = (a/d1)[ê5, −ê4] of the disc S-procedure (:mod:`omnicert.analyses._sdp`), floats."""
     g = float(spec.robot.a / spec.robot.d1)
     B = np.zeros((6, 2))
     B[4, 0] = g
     B[3, 1] = -g
     return B
-
-
-def _fmt(s: Sequence[Fraction]) -> str:
-    return "(" + ", ".join(f"{float(x):.6g}" for x in s) + ")"
-
-
-def verify_common(
-    spec: Spec,
-    P: fmpq_mat,
-    multipliers: Sequence[Fraction],
-    alpha: Fraction,
-    velocities: VelocitySet,
-    factors: Sequence[Fraction],
-    e23_bound: Fraction,
-    level: Fraction | None,
-) -> Verification:
-    """Prove a common-P certificate in exact arithmetic, from the spec's decimals.
-
-    Checks that P is symmetric and P ≻ 0; that −(A(s)ᵀP + PA(s) + 2αP) ≻ 0 at every point
-    piece and that the disc pieces' 8×8 S-procedure matrices are negative definite with λ > 0
-    (:mod:`omnicert.analyses._sdp`), every A rebuilt exactly (never from solver floats); if a
-    level c is given, that c·(P⁻¹)₆₆ ≤ b² (Ω inside the e23 interval) and, when the spec declares
-    an initial state, that e0ᵀPe0 ≤ c for the initial error at every factor (π and the
-    reference's trigonometric values by rigorous enclosures).  That S holds the reference is
-    proved where S is built (:func:`velocity_set`) and again by ``omnicert verify``.
-    """
-    for i in range(6):
-        for j in range(i + 1, 6):
-            if P[i, j] != P[j, i]:
-                return Verification(False, "P is not symmetric")
-    proof = prove_positive_definite(P)
-    if not proof.positive_definite:
-        return Verification(False, f"P is not positive definite (pivot {proof.failing_index})")
-    min_pivot = proof.min_pivot
-    a2 = to_fmpq(2 * alpha)
-    points, discs = velocities.pieces(factors, e23_bound)
-    if len(multipliers) != len(discs):
-        return Verification(False, f"{len(multipliers)} multipliers for {len(discs)} discs")
-    for s in points:
-        A = rational_matrix(error_matrix_exact(spec.robot, spec.gains, s))
-        pr = prove_positive_definite(-(A.transpose() * P + P * A + a2 * P))
-        if not pr.positive_definite:
-            return Verification(False, f"decrease condition fails at s = {_fmt(s)}")
-        min_pivot = min(min_pivot, pr.min_pivot)
-    if discs:
-        B = _coupling_exact(spec)
-        PB = P * B
-    for (centre, radius), lam in zip(discs, multipliers, strict=True):
-        if lam <= 0:
-            return Verification(False, "a disc multiplier λ is not positive")
-        A = rational_matrix(error_matrix_exact(spec.robot, spec.gains, centre))
-        top = A.transpose() * P + P * A + a2 * P
-        top[5, 5] += to_fmpq(lam * radius * radius)
-        block = fmpq_mat(8, 8)
-        for i in range(6):
-            for j in range(6):
-                block[i, j] = -top[i, j]
-            for j in range(2):
-                block[i, 6 + j] = -PB[i, j]
-                block[6 + j, i] = -PB[i, j]
-        block[6, 6] = block[7, 7] = to_fmpq(lam)
-        pr = prove_positive_definite(block)
-        if not pr.positive_definite:
-            return Verification(
-                False,
-                f"decrease condition fails on the disc of radius {float(radius):.6g} "
-                f"at s = {_fmt(centre)}",
-            )
-        min_pivot = min(min_pivot, pr.min_pivot)
-    if level is not None:
-        pinv66 = to_fraction(P.inv()[5, 5])
-        if level * pinv66 > e23_bound**2:
-            return Verification(False, "Ω is not inside the e23 interval (c·(P⁻¹)₆₆ > b²)")
-        for k in factors:
-            box = spec.initial_error_enclosure(k)
-            if box is not None and _quad_upper(P, box) > level:
-                return Verification(
-                    False, f"the initial error at speed factor {float(k):g} is not inside Ω"
-                )
-    return Verification(True, "", min_pivot)
 
 
 # -------------------------------------------------------------------------------------------

@@ -38,8 +38,9 @@ P(t) = diag(P_xy(t), p·P_φ), Y = diag(Y_xy, q·I) with scalars p, q large enou
 terms c(t) are dominated (Schur complements).  The assembled certificate is then proved with
 the general conditions above; the fast path only makes the search cheap.
 
-Exact verification (:func:`verify_periodic`) rebuilds every matrix from the decimal inputs and
-the rigorous chord data, and proves every condition by exact LDLᵀ.
+Exact verification (:func:`omnicert.proofs.periodic.verify_periodic`, re-exported here) rebuilds
+every matrix from the decimal inputs and the rigorous chord data, and proves every condition by
+exact LDLᵀ.
 """
 
 from __future__ import annotations
@@ -53,22 +54,26 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import arb, fmpq, fmpq_mat
+from flint import fmpq
 
 from omnicert.analyses._sdp import ConicLmiProblem
 from omnicert.analyses.base import SPEED_GRID, AnalysisResult, Status, speed_factor
-from omnicert.error_dynamics import error_matrix, error_matrix_exact
+from omnicert.error_dynamics import error_matrix
 from omnicert.exact import (
     dyadic_floor,
     float_matrix,
-    prove_positive_definite,
-    rational_matrix,
     round_symmetric,
     to_fraction,
 )
-from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
+from omnicert.proofs.periodic import (
+    ChordData,
+    PeriodicCertificate,
+    PeriodicVerification,
+    chord_data,
+    scale_chord,
+    verify_periodic,
+)
 from omnicert.spec import Spec
-from omnicert.trajectory import Reference
 
 __all__ = [
     "ChordData",
@@ -77,6 +82,7 @@ __all__ = [
     "analyse",
     "chord_data",
     "region_of_local",
+    "scale_chord",
     "search_local_rate",
     "verify_periodic",
 ]
@@ -90,172 +96,14 @@ PHI = (2, 5)
 MARGIN = 1e-5
 #: Rounding of solver floats to dyadic rationals before the exact proof.
 _ROUND_BITS = 48
-#: Pieces of each interval's acceleration enclosure (their union is the interval's range).
-_ACC_PIECES = 8
 #: Default size budget and wall-time budget of the adaptive search.
 MAX_INTERVALS = 512
 TIME_BUDGET = 25.0
 
 
 # -------------------------------------------------------------------------------------------
-# Rigorous chord data
+# Float twins of the exact conditions (the proofs are in omnicert.proofs.periodic)
 # -------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class ChordData:
-    """Chord points and remainders of a grid (module docstring), every number rational.
-
-    Attributes
-    ----------
-    phases
-        θ_0 = 0 < … < θ_N = 1.
-    points
-        ṽ_k for k = 0..N−1 (ṽ_N = ṽ_0: x2* is periodic).
-    remainders
-        (δ1, δ2, δ3) of each interval: |x2*(t) − chord| ≤ δ componentwise.
-    inv_h, inv_h_err
-        m_h and ε_h with |1/h_k − m_h| ≤ ε_h [1/s].
-    """
-
-    phases: tuple[Fraction, ...]
-    points: tuple[Point, ...]
-    remainders: tuple[Point, ...]
-    inv_h: tuple[Fraction, ...]
-    inv_h_err: tuple[Fraction, ...]
-
-    @property
-    def n(self) -> int:
-        """Number of intervals."""
-        return len(self.phases) - 1
-
-    def point(self, k: int) -> Point:
-        """ṽ_k, with ṽ_N = ṽ_0."""
-        return self.points[k % self.n]
-
-
-def _mid_and_radius(x: arb) -> tuple[Fraction, Fraction]:
-    lo, hi = arb_bounds(x)
-    mid_f = float((lo + hi) / 2)
-    scale = 1 << 40
-    mid = Fraction(round(mid_f * scale), scale)
-    return mid, max(hi - mid, mid - lo)
-
-
-def chord_data(reference: Reference, phases: Sequence[Fraction]) -> ChordData:
-    """Rigorous chord points, remainders and interval lengths for a periodic reference."""
-    T = reference.period_ball()
-    if T is None:
-        raise ValueError("the periodic method needs a periodic reference")
-    n = len(phases) - 1
-    t0 = arb_from_fraction(Fraction(reference.start_time))
-    pts: list[Point] = []
-    errs: list[Point] = []
-    for k in range(n):
-        tk = t0 + arb_from_fraction(phases[k]) * T
-        v = reference.velocity_ball(tk)
-        mr = [_mid_and_radius(c) for c in v]
-        pts.append((mr[0][0], mr[1][0], mr[2][0]))
-        errs.append((mr[0][1], mr[1][1], mr[2][1]))
-    rems: list[Point] = []
-    inv_h: list[Fraction] = []
-    inv_h_err: list[Fraction] = []
-    for k in range(n):
-        lo, hi = reference.phase_times(phases[k], phases[k + 1])
-        h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
-        h_hi = arb_bounds(h_ball)[1]
-        step = (hi - lo) / _ACC_PIECES
-        ranges: list[list[Fraction]] = [[], [], []]
-        for q in range(_ACC_PIECES):
-            a, b = lo + q * step, lo + (q + 1) * step
-            acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
-            for i in range(3):
-                ranges[i].extend(arb_bounds(acc[i]))
-        widths = [max(r) - min(r) for r in ranges]
-        e0, e1 = errs[k], errs[(k + 1) % n]
-        rems.append(_round_up_point([h_hi / 4 * widths[i] + max(e0[i], e1[i]) for i in range(3)]))
-        m, err = _mid_and_radius(1 / h_ball)
-        inv_h.append(m)
-        inv_h_err.append(_round_up(err))
-    return ChordData(tuple(phases), tuple(pts), tuple(rems), tuple(inv_h), tuple(inv_h_err))
-
-
-def _round_up(x: Fraction) -> Fraction:
-    """A short rational ≥ x (keeps verification arithmetic small)."""
-    scale = 1 << 60
-    return Fraction(math.ceil(x * scale), scale)
-
-
-def _round_up_point(p: Sequence[Fraction]) -> Point:
-    return (_round_up(p[0]), _round_up(p[1]), _round_up(p[2]))
-
-
-# -------------------------------------------------------------------------------------------
-# The certificate and its exact verification
-# -------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class PeriodicCertificate:
-    """A periodic certificate, every number exact.
-
-    Attributes
-    ----------
-    chord
-        The grid and its chord data.
-    P, Y
-        P_k and Y_k for k = 0..N−1 (6×6 rationals).
-    alpha
-        Certified rate [1/s].
-    e23_bound
-        b: Ω(t) ⊂ {|e23| ≤ b} (0 for the local certificate).
-    level
-        c of Ω(t) = {eᵀP(t)e ≤ c}, or None (local).
-    min_pivot
-        Smallest exact pivot of all conditions.
-    initial_error_inside
-        Proved e0ᵀP(t0)e0 ≤ c, or None.
-    factors
-        The speed factors proved, (1,) or (1, K): the same P_k hold at every speed in [1, K]
-        with Y scaled by the speed (:func:`search_speed_margin`).
-    """
-
-    chord: ChordData
-    P: tuple[fmpq_mat, ...]
-    Y: tuple[fmpq_mat, ...]
-    alpha: Fraction
-    e23_bound: Fraction
-    level: Fraction | None
-    min_pivot: Fraction
-    initial_error_inside: bool | None
-    factors: tuple[Fraction, ...] = (Fraction(1),)
-
-
-@dataclass(frozen=True, slots=True)
-class PeriodicVerification:
-    """Outcome of :func:`verify_periodic`."""
-
-    ok: bool
-    reason: str
-    min_pivot: Fraction | None = None
-
-
-def _frobenius_upper(M: fmpq_mat) -> Fraction:
-    s = Fraction(0)
-    for i in range(M.nrows()):
-        for j in range(M.ncols()):
-            s += to_fraction(M[i, j]) ** 2
-    return sqrt_upper(s)
-
-
-def _a_lin_basis(spec: Spec) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
-    """A_lin(ê_i) = A(ê_i) − A(0), exactly, so that A_lin(r) = Σ r_i A_lin(ê_i) (A is affine)."""
-    zero = rational_matrix(error_matrix_exact(spec.robot, spec.gains, (Fraction(0),) * 3))
-    out = []
-    for i in range(3):
-        e = [Fraction(int(i == j)) for j in range(3)]
-        out.append(rational_matrix(error_matrix_exact(spec.robot, spec.gains, e)) - zero)
-    return out[0], out[1], out[2]
 
 
 def _chord_matrices(spec: Spec, chord: ChordData) -> np.ndarray:
@@ -270,90 +118,6 @@ def _a_lin_float(spec: Spec) -> tuple[np.ndarray, np.ndarray]:
     A0 = error_matrix(spec.robot, spec.gains, np.zeros(3))
     basis: np.ndarray = error_matrix(spec.robot, spec.gains, np.eye(3)) - A0
     return A0, basis
-
-
-def verify_periodic(
-    spec: Spec,
-    chord: ChordData,
-    P: Sequence[fmpq_mat],
-    Y: Sequence[fmpq_mat],
-    alpha: Fraction,
-    e23_bound: Fraction,
-    level: Fraction | None,
-) -> PeriodicVerification:
-    """Prove a periodic certificate in exact arithmetic (module docstring, every condition)."""
-    n = chord.n
-    if len(P) != n or len(Y) != n:
-        return PeriodicVerification(False, "the grid and the number of P_k or Y_k differ")
-    a2 = to_fmpq(2 * alpha)
-    quarter = fmpq(1, 4)
-    min_pivot: Fraction | None = None
-
-    def check(M: fmpq_mat, what: str) -> str | None:
-        nonlocal min_pivot
-        for i in range(M.nrows()):
-            for j in range(i + 1, M.ncols()):
-                if M[i, j] != M[j, i]:
-                    return f"{what} is not symmetric"
-        pr = prove_positive_definite(M)
-        if not pr.positive_definite:
-            return f"{what} fails"
-        min_pivot = pr.min_pivot if min_pivot is None else min(min_pivot, pr.min_pivot)
-        return None
-
-    for k in range(n):
-        if (why := check(P[k], f"P_{k} ≻ 0")) is not None:
-            return PeriodicVerification(False, why)
-    A_at = [
-        rational_matrix(error_matrix_exact(spec.robot, spec.gains, chord.point(k)))
-        for k in range(n)
-    ]
-    basis = _a_lin_basis(spec)
-    for k in range(n):
-        P0, P1 = P[k], P[(k + 1) % n]
-        dP = P1 - P0
-        A0, A1 = A_at[k], A_at[(k + 1) % n]
-        dA = A1 - A0
-        F2 = dA.transpose() * dP + dP * dA
-        if (why := check(Y[k], f"Y_{k} ≻ 0")) is not None:
-            return PeriodicVerification(False, why)
-        if (why := check(Y[k] + F2, f"Y_{k} + F2_{k} ≻ 0 (interval {k})")) is not None:
-            return PeriodicVerification(False, why)
-        delta = chord.remainders[k]
-        r3 = delta[2] + e23_bound
-        shift = to_fmpq(chord.inv_h_err[k] * _frobenius_upper(dP))
-        eye = fmpq_mat(6, 6)
-        for i in range(6):
-            eye[i, i] = shift
-        dP_h = dP * to_fmpq(chord.inv_h[k])
-        for end, (Pe, Ae) in enumerate(((P0, A0), (P1, A1))):
-            base = dP_h + Ae.transpose() * Pe + Pe * Ae + a2 * Pe + quarter * Y[k]
-            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                L = (
-                    basis[0] * to_fmpq(s1 * delta[0])
-                    + basis[1] * to_fmpq(s2 * delta[1])
-                    + basis[2] * to_fmpq(s3 * r3)
-                )
-                M = -(base + L.transpose() * Pe + Pe * L) - eye
-                if (
-                    why := check(M, f"decrease condition on interval {k} at end {end}")
-                ) is not None:
-                    return PeriodicVerification(False, why)
-    if level is not None:
-        for k in range(n):
-            pinv66 = to_fraction(P[k].inv()[5, 5])
-            if level * pinv66 > e23_bound**2:
-                return PeriodicVerification(False, f"Ω(t_{k}) is not inside the e23 interval")
-        box = spec.initial_error_enclosure()
-        if box is not None:
-            balls = [arb_from_fraction(lo).union(arb_from_fraction(hi)) for lo, hi in box]
-            total = arb(0)
-            for i in range(6):
-                for j in range(6):
-                    total += arb(P[0][i, j]) * balls[i] * balls[j]
-            if arb_bounds(total)[1] > level:
-                return PeriodicVerification(False, "the initial error is not inside Ω(t0)")
-    return PeriodicVerification(True, "", min_pivot)
 
 
 # -------------------------------------------------------------------------------------------
@@ -905,22 +669,6 @@ def search_region_rate(
 # -------------------------------------------------------------------------------------------
 # Speed margin (cascade path, local claim)
 # -------------------------------------------------------------------------------------------
-
-
-def scale_chord(chord: ChordData, factor: Fraction) -> ChordData:
-    """Chord data of the reference run k times faster, from the declared one's, exactly.
-
-    With x2*_k(t) = k·x2*(kt) on the same phase grid: the chord points and remainders scale by
-    k (|x2*_k − k·chord| = k·|x2* − chord| ≤ k·δ) and so does 1/h (the intervals shrink by k).
-    """
-    k = Fraction(factor)
-    return ChordData(
-        chord.phases,
-        tuple((k * p[0], k * p[1], k * p[2]) for p in chord.points),
-        tuple((k * r[0], k * r[1], k * r[2]) for r in chord.remainders),
-        tuple(k * x for x in chord.inv_h),
-        tuple(k * x for x in chord.inv_h_err),
-    )
 
 
 def search_speed_margin(

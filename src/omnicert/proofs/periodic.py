@@ -1,0 +1,359 @@
+"""The exact proof of a periodic certificate V(t, e) = eᵀP(t)e, and its rigorous chord data.
+
+P(t) is piecewise linear on a grid 0 = θ_0 < … < θ_N = 1 of the period's phase
+(t_k = t0 + θ_k T), with P(θ_N) = P(θ_0); the conditions and why they suffice are derived in
+``docs/methods/periodic.md`` and in :mod:`omnicert.analyses.periodic`.  In short, on interval k
+(local time θ ∈ [0, 1], length h) the reference velocity is a chord plus a remainder,
+x2*(t) = ṽ_k + θΔṽ + r(t) with |r_i| ≤ δ_i (:func:`chord_data`, rigorous), and
+
+    Q_j + L_j(r) + ¼Y_k ⪯ −mI  at both ends j and every vertex r of the remainder box,
+    Y_k ≻ 0,  Y_k + F2_k ≻ 0  (F2 = ΔAᵀΔP + ΔPΔA),
+
+imply V̇ ≤ −2αV along every solution that stays in |e23| ≤ b; Ω(t) = {eᵀP(t)e ≤ c} lies in
+|e23| ≤ b when c·(P_k⁻¹)₆₆ ≤ b² at every grid point.  1/h enters as a rational m_h with
+|1/h − m_h| ≤ ε_h, and the condition is proved with the extra −ε_h‖ΔP‖_F·I.
+
+:func:`verify_periodic` rebuilds every matrix from the spec's decimals and proves every condition
+by exact LDLᵀ.  :func:`verify_chord_enclosure` proves that chord data a certificate file carries
+encloses the reference, by comparison with the data rebuilt here from the spec.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+
+from flint import arb, fmpq, fmpq_mat
+
+from omnicert.error_dynamics import error_matrix_exact
+from omnicert.exact import prove_positive_definite, rational_matrix, to_fraction
+from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
+from omnicert.proofs.common import quad_upper
+from omnicert.spec import Spec
+from omnicert.trajectory import Reference
+
+__all__ = [
+    "ChordData",
+    "PeriodicCertificate",
+    "PeriodicVerification",
+    "chord_data",
+    "scale_chord",
+    "verify_chord_enclosure",
+    "verify_periodic",
+    "with_declared_chords",
+]
+
+Point = tuple[Fraction, Fraction, Fraction]
+
+#: Pieces of each interval's acceleration enclosure (their union is the interval's range).
+_ACC_PIECES = 8
+
+
+# -------------------------------------------------------------------------------------------
+# Rigorous chord data
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class ChordData:
+    """Chord points and remainders of a grid (module docstring), every number rational.
+
+    Attributes
+    ----------
+    phases
+        θ_0 = 0 < … < θ_N = 1.
+    points
+        ṽ_k for k = 0..N−1 (ṽ_N = ṽ_0: x2* is periodic).
+    remainders
+        (δ1, δ2, δ3) of each interval: |x2*(t) − chord| ≤ δ componentwise.
+    inv_h, inv_h_err
+        m_h and ε_h with |1/h_k − m_h| ≤ ε_h [1/s].
+    """
+
+    phases: tuple[Fraction, ...]
+    points: tuple[Point, ...]
+    remainders: tuple[Point, ...]
+    inv_h: tuple[Fraction, ...]
+    inv_h_err: tuple[Fraction, ...]
+
+    @property
+    def n(self) -> int:
+        """Number of intervals."""
+        return len(self.phases) - 1
+
+    def point(self, k: int) -> Point:
+        """ṽ_k, with ṽ_N = ṽ_0."""
+        return self.points[k % self.n]
+
+
+def _mid_and_radius(x: arb) -> tuple[Fraction, Fraction]:
+    lo, hi = arb_bounds(x)
+    mid_f = float((lo + hi) / 2)
+    scale = 1 << 40
+    mid = Fraction(round(mid_f * scale), scale)
+    return mid, max(hi - mid, mid - lo)
+
+
+def chord_data(reference: Reference, phases: Sequence[Fraction]) -> ChordData:
+    """Rigorous chord points, remainders and interval lengths for a periodic reference."""
+    T = reference.period_ball()
+    if T is None:
+        raise ValueError("the periodic method needs a periodic reference")
+    n = len(phases) - 1
+    t0 = arb_from_fraction(Fraction(reference.start_time))
+    pts: list[Point] = []
+    errs: list[Point] = []
+    for k in range(n):
+        tk = t0 + arb_from_fraction(phases[k]) * T
+        v = reference.velocity_ball(tk)
+        mr = [_mid_and_radius(c) for c in v]
+        pts.append((mr[0][0], mr[1][0], mr[2][0]))
+        errs.append((mr[0][1], mr[1][1], mr[2][1]))
+    rems: list[Point] = []
+    inv_h: list[Fraction] = []
+    inv_h_err: list[Fraction] = []
+    for k in range(n):
+        lo, hi = reference.phase_times(phases[k], phases[k + 1])
+        h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
+        h_hi = arb_bounds(h_ball)[1]
+        step = (hi - lo) / _ACC_PIECES
+        ranges: list[list[Fraction]] = [[], [], []]
+        for q in range(_ACC_PIECES):
+            a, b = lo + q * step, lo + (q + 1) * step
+            acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
+            for i in range(3):
+                ranges[i].extend(arb_bounds(acc[i]))
+        widths = [max(r) - min(r) for r in ranges]
+        e0, e1 = errs[k], errs[(k + 1) % n]
+        rems.append(_round_up_point([h_hi / 4 * widths[i] + max(e0[i], e1[i]) for i in range(3)]))
+        m, err = _mid_and_radius(1 / h_ball)
+        inv_h.append(m)
+        inv_h_err.append(_round_up(err))
+    return ChordData(tuple(phases), tuple(pts), tuple(rems), tuple(inv_h), tuple(inv_h_err))
+
+
+def _round_up(x: Fraction) -> Fraction:
+    """A short rational ≥ x (keeps verification arithmetic small)."""
+    scale = 1 << 60
+    return Fraction(math.ceil(x * scale), scale)
+
+
+def _round_up_point(p: Sequence[Fraction]) -> Point:
+    return (_round_up(p[0]), _round_up(p[1]), _round_up(p[2]))
+
+
+# -------------------------------------------------------------------------------------------
+# The certificate and its exact verification
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicCertificate:
+    """A periodic certificate, every number exact.
+
+    Attributes
+    ----------
+    chord
+        The grid and its chord data.
+    P, Y
+        P_k and Y_k for k = 0..N−1 (6×6 rationals).
+    alpha
+        Certified rate [1/s].
+    e23_bound
+        b: Ω(t) ⊂ {|e23| ≤ b} (0 for the local certificate).
+    level
+        c of Ω(t) = {eᵀP(t)e ≤ c}, or None (local).
+    min_pivot
+        Smallest exact pivot of all conditions.
+    initial_error_inside
+        Proved e0ᵀP(t0)e0 ≤ c, or None.
+    factors
+        The speed factors proved, (1,) or (1, K): the same P_k hold at every speed in [1, K]
+        with Y scaled by the speed (:func:`search_speed_margin`).
+    """
+
+    chord: ChordData
+    P: tuple[fmpq_mat, ...]
+    Y: tuple[fmpq_mat, ...]
+    alpha: Fraction
+    e23_bound: Fraction
+    level: Fraction | None
+    min_pivot: Fraction
+    initial_error_inside: bool | None
+    factors: tuple[Fraction, ...] = (Fraction(1),)
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicVerification:
+    """Outcome of :func:`verify_periodic`."""
+
+    ok: bool
+    reason: str
+    min_pivot: Fraction | None = None
+
+
+def _frobenius_upper(M: fmpq_mat) -> Fraction:
+    s = Fraction(0)
+    for i in range(M.nrows()):
+        for j in range(M.ncols()):
+            s += to_fraction(M[i, j]) ** 2
+    return sqrt_upper(s)
+
+
+def _a_lin_basis(spec: Spec) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
+    """A_lin(ê_i) = A(ê_i) − A(0), exactly, so that A_lin(r) = Σ r_i A_lin(ê_i) (A is affine)."""
+    zero = rational_matrix(error_matrix_exact(spec.robot, spec.gains, (Fraction(0),) * 3))
+    out = []
+    for i in range(3):
+        e = [Fraction(int(i == j)) for j in range(3)]
+        out.append(rational_matrix(error_matrix_exact(spec.robot, spec.gains, e)) - zero)
+    return out[0], out[1], out[2]
+
+
+def verify_periodic(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[fmpq_mat],
+    Y: Sequence[fmpq_mat],
+    alpha: Fraction,
+    e23_bound: Fraction,
+    level: Fraction | None,
+) -> PeriodicVerification:
+    """Prove a periodic certificate in exact arithmetic (module docstring, every condition)."""
+    n = chord.n
+    if len(P) != n or len(Y) != n:
+        return PeriodicVerification(False, "P, Y: the grid and the number of P_k or Y_k differ")
+    a2 = to_fmpq(2 * alpha)
+    quarter = fmpq(1, 4)
+    min_pivot: Fraction | None = None
+
+    def check(M: fmpq_mat, what: str) -> str | None:
+        nonlocal min_pivot
+        for i in range(M.nrows()):
+            for j in range(i + 1, M.ncols()):
+                if M[i, j] != M[j, i]:
+                    return f"{what} is not symmetric"
+        pr = prove_positive_definite(M)
+        if not pr.positive_definite:
+            return f"{what} fails"
+        min_pivot = pr.min_pivot if min_pivot is None else min(min_pivot, pr.min_pivot)
+        return None
+
+    for k in range(n):
+        if (why := check(P[k], f"P[{k}]: P_{k} ≻ 0")) is not None:
+            return PeriodicVerification(False, why)
+    A_at = [
+        rational_matrix(error_matrix_exact(spec.robot, spec.gains, chord.point(k)))
+        for k in range(n)
+    ]
+    basis = _a_lin_basis(spec)
+    for k in range(n):
+        P0, P1 = P[k], P[(k + 1) % n]
+        dP = P1 - P0
+        A0, A1 = A_at[k], A_at[(k + 1) % n]
+        dA = A1 - A0
+        F2 = dA.transpose() * dP + dP * dA
+        if (why := check(Y[k], f"Y[{k}]: Y_{k} ≻ 0")) is not None:
+            return PeriodicVerification(False, why)
+        if (why := check(Y[k] + F2, f"Y[{k}]: Y_{k} + F2_{k} ≻ 0 (interval {k})")) is not None:
+            return PeriodicVerification(False, why)
+        delta = chord.remainders[k]
+        r3 = delta[2] + e23_bound
+        shift = to_fmpq(chord.inv_h_err[k] * _frobenius_upper(dP))
+        eye = fmpq_mat(6, 6)
+        for i in range(6):
+            eye[i, i] = shift
+        dP_h = dP * to_fmpq(chord.inv_h[k])
+        for end, (Pe, Ae) in enumerate(((P0, A0), (P1, A1))):
+            base = dP_h + Ae.transpose() * Pe + Pe * Ae + a2 * Pe + quarter * Y[k]
+            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
+                L = (
+                    basis[0] * to_fmpq(s1 * delta[0])
+                    + basis[1] * to_fmpq(s2 * delta[1])
+                    + basis[2] * to_fmpq(s3 * r3)
+                )
+                M = -(base + L.transpose() * Pe + Pe * L) - eye
+                what = f"P, Y, claim.decay_rate: decrease condition on interval {k} at end {end}"
+                if (why := check(M, what)) is not None:
+                    return PeriodicVerification(False, why)
+    if level is not None:
+        for k in range(n):
+            pinv66 = to_fraction(P[k].inv()[5, 5])
+            if level * pinv66 > e23_bound**2:
+                return PeriodicVerification(
+                    False,
+                    f"claim.region_level, claim.e23_bound: Ω(t_{k}) is not inside the e23 "
+                    "interval |e23| ≤ b",
+                )
+        box = spec.initial_error_enclosure()
+        if box is not None and quad_upper(P[0], box) > level:
+            return PeriodicVerification(
+                False, "claim.initial_error_inside: the initial error is not inside Ω(t0)"
+            )
+    return PeriodicVerification(True, "", min_pivot)
+
+
+def scale_chord(chord: ChordData, factor: Fraction) -> ChordData:
+    """Chord data of the reference run k times faster, from the declared one's, exactly.
+
+    With x2*_k(t) = k·x2*(kt) on the same phase grid: the chord points and remainders scale by
+    k (|x2*_k − k·chord| = k·|x2* − chord| ≤ k·δ) and so does 1/h (the intervals shrink by k).
+    """
+    k = Fraction(factor)
+    return ChordData(
+        chord.phases,
+        tuple((k * p[0], k * p[1], k * p[2]) for p in chord.points),
+        tuple((k * r[0], k * r[1], k * r[2]) for r in chord.remainders),
+        tuple(k * x for x in chord.inv_h),
+        tuple(k * x for x in chord.inv_h_err),
+    )
+
+
+def verify_chord_enclosure(
+    rebuilt: ChordData, points: Sequence[Point], remainders: Sequence[Point]
+) -> str | None:
+    """Prove that declared chord data enclose the reference; None, or why not.
+
+    ``rebuilt`` is :func:`chord_data` of the spec on the declared phases: x2*(t) lies within
+    δ_k (componentwise) of its chord ℓ_k(θ) = (1−θ)ṽ_k + θṽ_{k+1}.  A declared chord with points
+    w_k differs from ℓ_k by at most max(|w_k − ṽ_k|, |w_{k+1} − ṽ_{k+1}|) (the difference of two
+    chords is itself a chord), so the declared remainders d_k enclose the reference when
+
+        d_k ≥ δ_k + max(|w_k − ṽ_k|, |w_{k+1} − ṽ_{k+1}|)   componentwise, on every interval.
+
+    With equal points (the usual case) this is d_k ≥ δ_k; declared data that a different build
+    of the rigorous enclosures produced still verify as long as they enclose.
+    """
+    n = rebuilt.n
+    if len(points) != n:
+        return f"grid.chord_points: {len(points)} points for {n} intervals"
+    if len(remainders) != n:
+        return f"grid.remainders: {len(remainders)} remainders for {n} intervals"
+    for k in range(n):
+        k1 = (k + 1) % n
+        for i in range(3):
+            moved = max(
+                abs(points[k][i] - rebuilt.points[k][i]),
+                abs(points[k1][i] - rebuilt.points[k1][i]),
+            )
+            if remainders[k][i] < rebuilt.remainders[k][i] + moved:
+                what = "grid.remainders" if moved == 0 else "grid.chord_points, grid.remainders"
+                return (
+                    f"{what}: on interval {k} the declared chord and remainder do not enclose "
+                    f"the reference velocity (component {i + 1}: remainder "
+                    f"{float(remainders[k][i]):.6g} < rigorous "
+                    f"{float(rebuilt.remainders[k][i]):.6g} + chord offset {float(moved):.3g})"
+                )
+    return None
+
+
+def with_declared_chords(
+    rebuilt: ChordData, points: Sequence[Point], remainders: Sequence[Point]
+) -> ChordData:
+    """The rebuilt chord data with the declared points and remainders (after the proof above)."""
+    return ChordData(
+        rebuilt.phases, tuple(points), tuple(remainders), rebuilt.inv_h, rebuilt.inv_h_err
+    )
