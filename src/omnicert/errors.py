@@ -64,3 +64,11 @@ class InputError(OmnicertError):
 
 class SolverFailure(OmnicertError):
     """A numerical solve that did not reach a usable optimum (status, warning or exception)."""
+
+
+class NonFiniteValue(OmnicertError, ValueError):
+    """A NaN or infinite float where an exact rational was to be made of it (a solver's lie).
+
+    Raised by the float-to-rational roundings of :mod:`omnicert.exact`; the pipeline records
+    it as the failure of the analysis that met it, keeping the other analyses' results.
+    """

@@ -19,6 +19,7 @@ from fractions import Fraction
 import numpy as np
 from flint import fmpq, fmpq_mat
 
+from omnicert.errors import NonFiniteValue
 from omnicert.numbers import to_fmpq, to_fraction
 
 __all__ = [
@@ -62,6 +63,8 @@ def round_symmetric(matrix: np.ndarray, bits: int = 48) -> QMatrix:
     the exact LDLᵀ cheap, and the verified matrix is the one stored in a certificate.
     """
     n = matrix.shape[0]
+    if not np.all(np.isfinite(matrix)):
+        raise NonFiniteValue("a matrix to round to rationals has NaN or infinite entries")
     out = fmpq_mat(n, n)
     for i in range(n):
         for j in range(i, n):
@@ -71,12 +74,28 @@ def round_symmetric(matrix: np.ndarray, bits: int = 48) -> QMatrix:
 
 
 def round_dyadic(x: float, bits: int = 48) -> Fraction:
-    """The nearest multiple of 2⁻ᵇⁱᵗˢ to x."""
+    """The nearest multiple of 2⁻ᵇⁱᵗˢ to x.
+
+    Raises
+    ------
+    NonFiniteValue
+        When x is NaN or infinite (no rational is near it).
+    """
+    if not math.isfinite(x):
+        raise NonFiniteValue(f"cannot round {x!r} to a rational")
     return Fraction(round(x * (1 << bits)), 1 << bits)
 
 
 def dyadic_floor(x: float, bits: int = 40) -> Fraction:
-    """The largest multiple of 2⁻ᵇⁱᵗˢ not above x: a short rational a proof may claim."""
+    """The largest multiple of 2⁻ᵇⁱᵗˢ not above x: a short rational a proof may claim.
+
+    Raises
+    ------
+    NonFiniteValue
+        When x is NaN or infinite.
+    """
+    if not math.isfinite(x):
+        raise NonFiniteValue(f"cannot round {x!r} down to a rational")
     return Fraction(math.floor(x * (1 << bits)), 1 << bits)
 
 

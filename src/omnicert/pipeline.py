@@ -308,8 +308,14 @@ def check(
         if group == "closed_form":
             if group in wanted:
                 say("closed-form analyses")
-                results.append(_timed(lambda: analyse_paper(spec)))
-                results.append(_timed(lambda: analyse_corrected(spec)))
+                for fn, name, sound, cf_keys in (
+                    (analyse_paper, "closed_form_paper", False, PAPER_KEYS),
+                    (analyse_corrected, "closed_form_corrected", True, CORRECTED_KEYS),
+                ):
+                    try:
+                        results.append(_timed(lambda fn=fn: fn(spec)))  # type: ignore[misc]
+                    except Exception as exc:
+                        results.append(_failed(name, sound, cf_keys, exc))
             else:
                 results.append(skipped("closed_form_paper", False, "not requested", PAPER_KEYS))
                 results.append(
@@ -330,14 +336,16 @@ def check(
         say(f"{group} analysis")
         try:
             result = _timed(lambda m=module: m.analyse(spec, context))  # type: ignore[misc]
-        except OmnicertError as exc:
+        except Exception as exc:
+            # Whatever one analysis raises (an OmnicertError, or a bug such as a solver's NaN
+            # reaching arithmetic) is that analysis's `failed`; the others keep their results.
             result = _failed(group, sound, keys, exc)
         if group == "lmi" and _periodic_wanted(spec, result, context):
             say("periodic LMI analysis")
             periodic = importlib.import_module("omnicert.analyses.periodic")
             try:
                 extra = _timed(lambda m=periodic: m.analyse(spec, context))  # type: ignore[misc]
-            except OmnicertError as exc:
+            except Exception as exc:
                 extra = _failed("periodic", True, keys, exc)
             result = merge_periodic(spec, result, extra)
         results.append(result)

@@ -34,7 +34,9 @@ Two problem kinds:
 Strict inequalities do not exist numerically: every one carries the explicit margin m, and no
 solver status other than "optimal" is accepted ("optimal_inaccurate" is a failure).  A solver
 warning, exception or non-optimal status is a :class:`SolveOutcome` with ``ok=False`` and the
-solver's words; nothing raises to the caller.
+solver's words; nothing raises to the caller.  A solution with a NaN or inf entry is a
+failure too, whatever the status.  The fault-injection hook of :mod:`omnicert.testing` sits
+here, at the two solver calls.
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
+
+from omnicert import testing
 
 __all__ = [
     "KAPPA",
@@ -220,13 +224,18 @@ def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
 
     t0 = time.perf_counter()
     caught: list[warnings.WarningMessage] = []
+    fault = testing.active_fault()
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             # No warm start: cvxpy would reuse the previous solve's Clarabel object and the
             # last digits of a solution would depend on what the process solved before.
             problem.solve(solver=cp.CLARABEL, warm_start=False)
-    except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
+            if fault is testing.SolverFault.EXCEPTION:
+                raise testing.InjectedSolverError("injected solver exception")
+    except Exception as exc:
+        # Any exception of the solver (cvxpy's SolverError, a ValueError of the canonicaliser,
+        # an error of the native library) is this solve's failure, never the analysis's crash.
         return SolveOutcome(
             False,
             type(exc).__name__,
@@ -241,6 +250,8 @@ def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
     stats = problem.solver_stats
     solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
     status = str(problem.status)
+    if fault is testing.SolverFault.TIMEOUT:
+        status = cp.USER_LIMIT  # what cvxpy reports for Clarabel's MaxIterations / MaxTime
     if caught:
         text = " ".join(str(caught[0].message).split())[:300]
         return SolveOutcome(
@@ -252,9 +263,25 @@ def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
         )
     Pv = np.asarray(P.value, dtype=float)
     mult = np.asarray(lam.value, dtype=float) if lam is not None else np.zeros(0)
-    return SolveOutcome(
-        True, status, "", 0.5 * (Pv + Pv.T), mult, float(problem.value), solve_time, wall
-    )
+    if fault is not None:
+        Pv = testing.lie_matrix(Pv, fault)
+        if fault is not testing.SolverFault.PERTURBED:
+            mult = testing.lie_vector(mult, fault)
+    value = float(problem.value)
+    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(mult)) and np.isfinite(value)):
+        # "optimal" with NaN or inf entries is no solution: nothing non-finite reaches the
+        # rounding to rationals (exact.round_symmetric).
+        return SolveOutcome(
+            False,
+            status,
+            f"solver status {status} but non-finite values in the solution",
+            None,
+            None,
+            None,
+            solve_time,
+            wall,
+        )
+    return SolveOutcome(True, status, "", 0.5 * (Pv + Pv.T), mult, value, solve_time, wall)
 
 
 def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
@@ -421,13 +448,22 @@ class ConicLmiProblem:
         cones = [clarabel.PSDTriangleConeT(m) for m in self.cones]
         P = sparse.csc_matrix((n_x, n_x))
         t0 = time.perf_counter()
+        fault = testing.active_fault()
         try:
             solver = clarabel.DefaultSolver(P, np.array(self.q), A, b, cones, settings)
             sol = solver.solve()
+            if fault is testing.SolverFault.EXCEPTION:
+                raise testing.InjectedSolverError("injected solver exception")
         except Exception as exc:
             return f"error: {' '.join(str(exc).split())[:200]}", None, time.perf_counter() - t0
         status = str(sol.status)
+        if fault is testing.SolverFault.TIMEOUT:
+            status = "MaxIterations"
         x = np.array(sol.x) if status in ("Solved", "AlmostSolved") else None
+        if x is not None and fault is not None:
+            x = testing.lie_vector(x, fault)
+        if x is not None and not np.all(np.isfinite(x)):
+            status, x = f"{status} but non-finite values in the solution", None
         return status, x, float(getattr(sol, "solve_time", time.perf_counter() - t0))
 
     def value(self, x: np.ndarray, var: int) -> np.ndarray:
