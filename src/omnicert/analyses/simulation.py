@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -495,16 +495,48 @@ def run_metrics(run: Run) -> RunMetrics:
     )
 
 
-def _first_exceedance(run: Run, grid: FloatArray, limit: float) -> tuple[int, float] | None:
-    """(wheel 1-3, time from start [s]) where some |τᵢ| first exceeds ``limit``, or None."""
+def _first_exceedance(
+    run: Run, grid: FloatArray, limit: float, peaks: Sequence[float] | None = None
+) -> tuple[int, float] | None:
+    """(wheel 1-3, time from start [s]) where some |τᵢ| first exceeds ``limit``, or None.
+
+    ``peaks`` are the refined peaks of :func:`run_metrics`: the decision is the same as the
+    reported peak's (a refined peak above the limit between two grid points is an exceedance;
+    deciding on the grid alone printed "peak 16.8989 N m, within the limit 16.882 N m").
+    """
     tau = np.abs(run.torques(grid))
     over = tau > limit
     rows = np.nonzero(over.any(axis=1))[0]
+    t0 = float(run.t[0])
     if rows.size == 0:
-        return None
+        if peaks is None or max(peaks) <= limit:
+            return None
+        # Every grid sample is within the limit but a refined peak is not: the first crossing
+        # lies before that peak, after the grid point that precedes it.
+        first: tuple[int, float] | None = None
+        for i in range(3):
+            if peaks[i] <= limit:
+                continue
+            j = int(np.argmax(tau[:, i]))
+            lo, hi = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, grid.size - 1)])
+
+            def mag(t: float, i: int = i) -> float:
+                return float(abs(run.torques(np.array([t]))[0, i]))
+
+            value, when = _refine_max(mag, lo, hi, float(tau[j, i]))
+            if value <= limit:
+                when = float(grid[j])
+
+            def below_i(t: float, i: int = i) -> float:
+                return limit - mag(t, i)
+
+            before = float(grid[max(int(np.searchsorted(grid, when)) - 1, 0)])
+            at = _crossing(below_i, before, when) - t0 if below_i(when) <= 0.0 else when - t0
+            if first is None or at < first[1]:
+                first = (i + 1, at)
+        return first
     j = int(rows[0])
     wheel = int(np.argmax(tau[j] - limit))
-    t0 = float(run.t[0])
     if j == 0:
         return wheel + 1, 0.0
 
@@ -842,7 +874,9 @@ def analyse(spec: Spec, context: Mapping[str, Any] | None = None) -> AnalysisRes
 
     m = run_metrics(run)
     converged = m.final_error <= (SETTLE_FRACTION * e0_norm if e0_norm > 0.0 else _ZERO_ERROR_TOL)
-    exceed = _first_exceedance(run, m.grid, limit) if limit is not None else None
+    exceed = (
+        _first_exceedance(run, m.grid, limit, m.peak_wheel_torque) if limit is not None else None
+    )
     data: dict[str, Any] = dict(_series(run, _SERIES_POINTS))
 
     comparison: dict[str, Any] | None = None
