@@ -43,7 +43,7 @@ from omnicert.proofs.periodic import (
     verify_periodic,
     with_declared_chords,
 )
-from omnicert.proofs.requirements import ProvedClaim, unmet_requirements
+from omnicert.proofs.requirements import ProvedClaim, missing_torque_bound, unmet_requirements
 from omnicert.proofs.velocity_set import MAX_NORMALS, Point, VelocitySet, verify_velocity_set
 from omnicert.spec import Spec
 from omnicert.torque_bound import certified_torque_bound
@@ -549,6 +549,8 @@ def _verify_periodic(
             "claim.torque_bound: a periodic certificate proves no torque bound (verify has no "
             "proof of one for P(t) to re-derive)"
         )
+    if spec.limits is not None:
+        raise _Rejected(missing_torque_bound(spec))  # decided before the (long) proof
     grid = _get(doc, "grid", dict)
     if set(grid) - {"phases", "chord_points", "remainders"}:
         raise _Rejected("grid: only phases, chord_points and remainders are read")

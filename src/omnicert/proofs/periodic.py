@@ -245,6 +245,21 @@ def verify_periodic(
     for k in range(n):
         if (why := check(P[k], f"P[{k}]: P_{k} ≻ 0")) is not None:
             return PeriodicVerification(False, why)
+    # The region's conditions are cheap: proved before the decrease conditions.
+    if level is not None:
+        for k in range(n):
+            pinv66 = to_fraction(P[k].inv()[5, 5])
+            if level * pinv66 > e23_bound**2:
+                return PeriodicVerification(
+                    False,
+                    f"claim.region_level, claim.e23_bound: Ω(t_{k}) is not inside the e23 "
+                    "interval |e23| ≤ b",
+                )
+        box = spec.initial_error_enclosure()
+        if box is not None and quad_upper(P[0], box) > level:
+            return PeriodicVerification(
+                False, "claim.initial_error_inside: the initial error is not inside Ω(t0)"
+            )
     A_at = [
         rational_matrix(error_matrix_exact(spec.robot, spec.gains, chord.point(k)))
         for k in range(n)
@@ -279,20 +294,6 @@ def verify_periodic(
                 what = f"P, Y, claim.decay_rate: decrease condition on interval {k} at end {end}"
                 if (why := check(M, what)) is not None:
                     return PeriodicVerification(False, why)
-    if level is not None:
-        for k in range(n):
-            pinv66 = to_fraction(P[k].inv()[5, 5])
-            if level * pinv66 > e23_bound**2:
-                return PeriodicVerification(
-                    False,
-                    f"claim.region_level, claim.e23_bound: Ω(t_{k}) is not inside the e23 "
-                    "interval |e23| ≤ b",
-                )
-        box = spec.initial_error_enclosure()
-        if box is not None and quad_upper(P[0], box) > level:
-            return PeriodicVerification(
-                False, "claim.initial_error_inside: the initial error is not inside Ω(t0)"
-            )
     return PeriodicVerification(True, "", min_pivot)
 
 

@@ -15,7 +15,7 @@ from fractions import Fraction
 
 from omnicert.spec import Spec
 
-__all__ = ["ProvedClaim", "unmet_requirements"]
+__all__ = ["ProvedClaim", "missing_torque_bound", "unmet_requirements"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,13 +67,19 @@ def unmet_requirements(spec: Spec, claim: ProvedClaim) -> list[str]:
     if spec.limits is not None:
         limit = spec.limits.wheel_torque
         if claim.torque_bound is None:
-            out.append(
-                f"the spec declares limits.wheel_torque = {float(limit):g} N m; the certificate "
-                "proves no torque bound"
-            )
+            out.append(missing_torque_bound(spec))
         elif claim.torque_bound > limit:
             out.append(
                 f"claim.torque_bound: the proved bound {float(claim.torque_bound):.6g} N m "
                 f"exceeds limits.wheel_torque = {float(limit):g} N m"
             )
     return out
+
+
+def missing_torque_bound(spec: Spec) -> str:
+    """The reason for a claim without a torque bound against a spec that declares a limit."""
+    assert spec.limits is not None
+    return (
+        f"the spec declares limits.wheel_torque = {float(spec.limits.wheel_torque):g} N m; the "
+        "certificate proves no torque bound"
+    )
