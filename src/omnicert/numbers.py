@@ -142,15 +142,13 @@ def parse_decimal(
     if m is None or not (m.group(2) or m.group(3)):
         raise ValueError("is not a decimal number (allowed: e.g. 9.58, -0.5, 1e-3)")
     sign, whole, frac, exp_text = m.group(1), m.group(2) or "", m.group(3) or "", m.group(4)
+    allowed = f"(allowed: |exponent| ≤ {max_exponent})"
+    too = "too small in size" if exp_text is not None and exp_text.startswith("-") else "too large"
     if exp_text is not None and len(exp_text.lstrip("+-").lstrip("0")) > len(str(max_exponent)):
-        raise ValueError(
-            f"has an exponent beyond ±{max_exponent} (allowed: |exponent| ≤ {max_exponent})"
-        )
+        raise ValueError(f"is {too}: its exponent is beyond ±{max_exponent} {allowed}")
     exponent = int(exp_text) if exp_text is not None else 0
     if abs(exponent) > max_exponent:
-        raise ValueError(
-            f"has an exponent beyond ±{max_exponent} (allowed: |exponent| ≤ {max_exponent})"
-        )
+        raise ValueError(f"is {too}: its exponent is beyond ±{max_exponent} {allowed}")
     digits = (whole + frac).lstrip("0")
     if len(digits) > max_digits:
         raise ValueError(f"has {len(digits)} significant digits (allowed: at most {max_digits})")
@@ -160,9 +158,10 @@ def parse_decimal(
     scale = exponent - len(frac)
     lead = scale + len(digits) - 1
     if abs(lead) > max_exponent:
+        size = "too large" if lead > 0 else "too small in size"
         raise ValueError(
-            f"is of magnitude 1e{lead} (allowed: magnitudes between 1e-{max_exponent} and "
-            f"1e{max_exponent})"
+            f"is {size}: of magnitude 1e{lead} (allowed: magnitudes between 1e-{max_exponent} "
+            f"and 1e{max_exponent})"
         )
     mantissa = int(digits) * (-1 if sign == "-" else 1)
     return Fraction(mantissa * 10**scale) if scale >= 0 else Fraction(mantissa, 10**-scale)

@@ -215,8 +215,8 @@ def verify_velocity_set(
         return "velocity_set.vertices: not the vertices of the H-description"
     if declared_vertices is not None and sorted(declared_vertices) != list(rebuilt):
         return (
-            f"velocity_set.vertices: the file lists {len(declared_vertices)} vertices, the "
-            f"H-description has {len(rebuilt)} (or others)"
+            f"velocity_set.vertices: the file lists {len(declared_vertices)} vertices, not the "
+            f"{len(rebuilt)} vertices of the H-description"
         )
     if not rebuilt:
         return "velocity_set: the polytope is empty"
