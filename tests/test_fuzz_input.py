@@ -265,3 +265,10 @@ def test_the_fuzzers_first_findings_are_input_errors(value: str, allowed: str) -
     assert code == 2, err
     assert "robot.mass" in err and allowed in err and err.count("\n") == 1
     assert seconds < HANG_SECONDS
+
+
+def test_a_reused_anchor_is_an_input_error() -> None:
+    # Found by the long fuzzing run: ruamel warns on a reused anchor name and goes on (under
+    # pytest's warnings-as-errors it became an internal error, exit 4).
+    code, _, err, _ = _run("&a [&a name: fuzz\n" + BASE)
+    assert code == 2 and "duplicate anchor" in err and err.count("\n") == 1, err

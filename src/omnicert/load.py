@@ -23,6 +23,7 @@ import hashlib
 import io
 import json
 import math
+import warnings
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
@@ -247,12 +248,21 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
 
 def _compose(text: str, file: str) -> Any:
     from ruamel.yaml import YAML
-    from ruamel.yaml.error import MarkedYAMLError, YAMLError
+    from ruamel.yaml.error import MarkedYAMLError, YAMLError, YAMLWarning
 
     yaml = YAML(typ="safe", pure=True)
     yaml.version = (1, 2)
     try:
-        return yaml.compose(io.StringIO(text))
+        with warnings.catch_warnings():
+            # ruamel warns (and goes on) on a reused anchor name: an ambiguous file, rejected.
+            warnings.simplefilter("error", YAMLWarning)
+            return yaml.compose(io.StringIO(text))
+    except YAMLWarning as exc:
+        lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+        first = " ".join((lines[0] if lines else type(exc).__name__).split())[:200]
+        raise InputError(
+            file, None, None, "", f"YAML error: {first}", "each anchor name defined once"
+        ) from None
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
