@@ -27,11 +27,19 @@ MODES = [m.value for m in testing.SolverFault]
 
 @pytest.fixture
 def cheap_case(tmp_path: Path) -> Path:
-    """The paper's case without an initial state on a slow circle: one of the cheapest LMIs."""
+    """The paper's gains on a fast circle (2.5 rad/s) without an initial state.
+
+    One of the cheapest LMIs (a disc S), which honestly certifies (test below), while the closed
+    form does not (its pointwise test fails at this speed): any CERTIFIED here would be the LMI's.
+    """
     text = GAINS.read_text().split("initial_state:")[0] + "requirements:\n  min_decay_rate: 0.0\n"
     path = tmp_path / "gains.yaml"
-    path.write_text(text.replace("angular_rate: 0.5", "angular_rate: 0.3"))
+    path.write_text(text.replace("angular_rate: 0.5 ", "angular_rate: 2.5 "))
     return path
+
+
+def test_the_case_certifies_with_an_honest_solver(cheap_case: Path) -> None:
+    assert main(["check", str(cheap_case), "--analyses", "closed_form,lmi"]) == 0
 
 
 def test_off_by_default() -> None:
@@ -79,7 +87,7 @@ def test_a_nan_solution_keeps_the_other_analyses(
                 str(out),
             ]
         )
-    assert code in (0, 3), capsys.readouterr().err
+    assert code == 3, capsys.readouterr().err
     doc = json.loads(out.read_text())
     assert "non-finite" in doc["analyses"]["lmi"]["reason"]
     assert doc["analyses"]["lmi"]["status"] == "not_certified"
@@ -97,7 +105,7 @@ def test_sweep_with_a_lying_solver_certifies_nothing_by_lmi(
                 "sweep",
                 str(cheap_case),
                 "--vary",
-                "trajectory.angular_rate=0.25,0.3",
+                "trajectory.angular_rate=2.4,2.5",
                 "-o",
                 str(folder),
                 "--jobs",
@@ -109,11 +117,10 @@ def test_sweep_with_a_lying_solver_certifies_nothing_by_lmi(
     with (folder / "rows.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == 2
+    assert code == 3
     for row in rows:
         assert row["lmi_status"] != "certified", row
-        assert row["verdict"] != "internal_error", row
-        if row["verdict"] == "certified":
-            assert row["reason"].startswith("closed_form_corrected"), row
+        assert row["verdict"] == "not_certified", row
 
 
 @pytest.mark.parametrize("x", [float("nan"), float("inf"), -float("inf")])
