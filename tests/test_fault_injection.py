@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -133,3 +134,32 @@ def test_rounding_a_non_finite_float_is_a_clear_error(x: float) -> None:
     M[2, 3] = M[3, 2] = x
     with pytest.raises(NonFiniteValue):
         round_symmetric(M)
+
+
+def _tiny_conic() -> tuple[Any, int]:
+    from omnicert.analyses._sdp import ConicLmiProblem
+
+    pr = ConicLmiProblem.empty()
+    X = pr.matrix(2)
+    pr.minimise_trace(X, 1.0)
+    pr.lmi(-np.eye(2), [(X, 0.5 * np.eye(2), np.eye(2))])  # X ⪰ I
+    return pr, X
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_the_periodic_solver_call_lies_too(mode: str) -> None:
+    # The second solver call site (direct Clarabel, periodic certificates): every lie is either
+    # no solution (status says why) or a wrong one, which the exact proof then rejects.
+    pr, X = _tiny_conic()
+    status, x, _ = pr.solve()
+    assert status == "Solved" and x is not None
+    assert np.allclose(pr.value(x, X), np.eye(2), atol=1e-6)
+    with testing.solver_fault(mode):
+        status, x, _ = pr.solve()
+    if mode in ("nan", "exception", "timeout"):
+        assert x is None
+        assert {"nan": "non-finite", "exception": "injected", "timeout": "MaxIterations"}[mode] in (
+            status
+        )
+    else:
+        assert x is not None and not np.allclose(pr.value(x, X), np.eye(2), atol=1e-3)
