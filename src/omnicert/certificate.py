@@ -324,6 +324,8 @@ def _velocity_set_from(doc: Mapping[str, Any]) -> tuple[VelocitySet, list[Point]
 
 def _declared_pieces(doc: Mapping[str, Any]) -> tuple[list[Point], list[tuple[Point, Fraction]]]:
     pieces = _get(doc, "pieces", dict)
+    if set(pieces) - {"points", "discs"}:
+        raise _Rejected("pieces: only points and discs are read; verify cannot re-derive others")
     points = [_point(p, "pieces.points") for p in _get(pieces, "points", list, "pieces.")]
     discs = []
     for d in _get(pieces, "discs", list, "pieces."):
@@ -404,6 +406,11 @@ def _verify(
         raise _Rejected(
             f"{unknown[0]}: not a field of a {method} certificate; verify cannot re-derive it"
         )
+    for key, allowed in (("input", {"path", "sha256"}), ("margins", {"min_pivot"})):
+        section = _get(doc, key, dict)
+        if set(section) - allowed:
+            extra_key = sorted(set(section) - allowed)[0]
+            raise _Rejected(f"{key}.{extra_key}: not a field of {key}; verify cannot re-derive it")
     spec = _spec_of(doc, rebuild, given, checks)
     claim = _get(doc, "claim", dict)
     extra = sorted(set(claim) - _CLAIM_FIELDS)
