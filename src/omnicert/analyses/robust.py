@@ -68,7 +68,7 @@ from flint import arb, fmpq_mat
 
 from omnicert.analyses import _sdp
 from omnicert.analyses.base import AnalysisResult, Status, finite_or_none, skipped
-from omnicert.analyses.lmi import Point, VelocitySet, velocity_set
+from omnicert.analyses.lmi import velocity_set
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import (
     dyadic_floor,
@@ -82,6 +82,7 @@ from omnicert.exact import (
 from omnicert.model import RobotParameters, matrix_G
 from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq, to_fraction
 from omnicert.plant import EffectiveParameters, ParameterBox, effective_parameters
+from omnicert.proofs.velocity_set import Point, VelocitySet
 from omnicert.spec import Spec
 from omnicert.torque_bound import (
     certified_torque_bound,
