@@ -289,6 +289,31 @@ class Reference(ABC):
         """Return x2* when it is constant (exact), else None."""
         return None
 
+    # ---- fast float evaluation for integrators ----------------------------------------------
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """A function t ↦ (x1*(t), x2*(t), ẋ2*(t)), each shape (3,), for one time t [s].
+
+        The same values as :meth:`sample` (to rounding), without its per-call array set-up:
+        an integrator's right-hand side calls it at every evaluation.  Subclasses with a
+        cheap scalar form override it.
+        """
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            s = self.sample(np.array([t]))
+            return s.pose[0], s.velocity[0], s.acceleration[0]
+
+        return one
+
+    def breakpoints(self, t0: float, t1: float) -> np.ndarray:
+        """Times in the open interval (t0, t1) where x2* is not smooth [s], sorted.
+
+        Inside the pieces between them every derivative of x2* is continuous, which a
+        high-order integrator's error control assumes; it is restarted at each of them.  Empty
+        for the analytic shapes; a waypoint spline's knots and its stop.
+        """
+        del t0, t1
+        return np.zeros(0)
+
 
 # -------------------------------------------------------------------------------------------
 # Branch and bound
@@ -443,6 +468,27 @@ class Circle(Reference):
             vel[:, 2] = 0.0
         acc[:, 2] = 0.0
         return ReferenceSample(t, pose, vel, acc)
+
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`sample` at one time, with the parameters converted to floats once."""
+        rho, w = float(self.radius), float(self.angular_rate)
+        cx, cy, u0 = float(self.center[0]), float(self.center[1]), float(self.phase)
+        tangent = self.heading == "tangent"
+        offset = math.copysign(math.pi / 2.0, w) if tangent else float(self.heading)
+        yaw_rate = w if tangent else 0.0
+        array = np.array
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            u = u0 + w * t
+            c, s = math.cos(u), math.sin(u)
+            heading = u + offset if tangent else offset
+            return (
+                array((cx + rho * c, cy + rho * s, heading)),
+                array((-rho * w * s, rho * w * c, yaw_rate)),
+                array((-rho * w * w * c, -rho * w * w * s, 0.0)),
+            )
+
+        return one
 
     @property
     def period(self) -> float | None:  # noqa: D102
@@ -881,6 +927,19 @@ class Waypoints(Reference):
     kind: str = field(default="waypoints", init=False)
     _segments: tuple[_Segment, ...] = field(default=(), init=False, repr=False, compare=False)
     _splines: tuple[object, ...] = field(default=(), init=False, repr=False, compare=False)
+    # The spline's float coefficients, shape (segments, 4, 3): value = Σ_k c[i, k] s^(3−k) with
+    # s = t − times[i], for the channels x, y, φ (the same numbers as the splines' own).
+    _coef: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, 4, 3)), init=False, repr=False, compare=False
+    )
+    _knots: np.ndarray = field(
+        default_factory=lambda: np.zeros(0), init=False, repr=False, compare=False
+    )
+    # Per segment its exact acceleration polynomials (6c0, 2c1) of x, y, φ as FLINT rationals,
+    # and the row times as FLINT rationals, built on first use (see _velocity_q).
+    _exact: list[tuple[tuple[fmpq, ...], list[tuple[tuple[fmpq, fmpq], ...]]]] = field(
+        default_factory=list, init=False, repr=False, compare=False
+    )
     # Per segment, its length h and the exact velocity polynomials (3c0, 2c1, c2) of x, y, φ as
     # FLINT rationals, built on first use (a one-element list: the dataclass is frozen).
     _velocity_q: list[list[tuple[fmpq, tuple[tuple[fmpq, fmpq, fmpq], ...]]]] = field(
@@ -908,6 +967,9 @@ class Waypoints(Reference):
             )
         object.__setattr__(self, "_splines", splines)
         object.__setattr__(self, "_segments", tuple(segments))
+        coef = np.stack([np.asarray(sp.c, dtype=float).T for sp in splines], axis=-1)
+        object.__setattr__(self, "_coef", np.ascontiguousarray(coef))
+        object.__setattr__(self, "_knots", t)
 
     @property
     def start_time(self) -> float:  # noqa: D102
@@ -939,17 +1001,86 @@ class Waypoints(Reference):
         hold = t > t1
         return np.clip(t, t0, t1), hold
 
-    def sample(self, t: np.ndarray) -> ReferenceSample:  # noqa: D102
-        t = np.asarray(t, dtype=float)
+    def sample(self, t: np.ndarray) -> ReferenceSample:
+        """Evaluate the spline and its first two derivatives at ``t`` (vectorised).
+
+        One bisection of the row times and Horner's rule on the spline's own coefficients, for
+        the three channels at once (the same polynomials as the splines, to rounding).
+        """
+        t = np.asarray(t, dtype=float).reshape(-1)
         tl, hold = self._local_time(t)
-        pose = np.empty((t.size, 3))
-        vel = np.empty((t.size, 3))
-        acc = np.empty((t.size, 3))
-        for i, sp in enumerate(self._splines):
-            pose[:, i] = sp(tl)  # type: ignore[operator]
-            vel[:, i] = np.where(hold, 0.0, sp(tl, 1))  # type: ignore[operator]
-            acc[:, i] = np.where(hold, 0.0, sp(tl, 2))  # type: ignore[operator]
+        knots = self._knots
+        i = np.clip(np.searchsorted(knots, tl, side="right") - 1, 0, knots.size - 2)
+        s = (tl - knots[i])[:, None]
+        c = self._coef[i]
+        c0, c1, c2, c3 = c[:, 0], c[:, 1], c[:, 2], c[:, 3]
+        pose = ((c0 * s + c1) * s + c2) * s + c3
+        vel = (3.0 * c0 * s + 2.0 * c1) * s + c2
+        acc = 6.0 * c0 * s + 2.0 * c1
+        if hold.any():
+            vel[hold] = 0.0
+            acc[hold] = 0.0
         return ReferenceSample(t, pose, vel, acc)
+
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`sample` at one time: a bisection of the row times, Horner's rule in floats."""
+        times = list(self.times)
+        first, last = times[0], times[-1]
+        period = last - first
+        segments = len(times) - 2
+        # Per segment (cx0..cx3, cy0..cy3, cφ0..cφ3) as Python floats: plain float arithmetic
+        # on 12 numbers is cheaper than numpy's per-call overhead on arrays of 3.
+        rows = [tuple(float(x) for x in c.T.ravel()) for c in self._coef]
+        periodic = self.periodic
+        find = bisect.bisect_right
+        array = np.array
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            hold = False
+            if periodic:
+                tl = first + float(np.mod(t - first, period))
+            elif t > last:
+                tl, hold = last, True
+            else:
+                tl = first if t < first else t
+            i = min(max(find(times, tl) - 1, 0), segments)
+            s = tl - times[i]
+            x0, x1, x2, x3, y0, y1, y2, y3, p0, p1, p2, p3 = rows[i]
+            pose = array(
+                (
+                    ((x0 * s + x1) * s + x2) * s + x3,
+                    ((y0 * s + y1) * s + y2) * s + y3,
+                    ((p0 * s + p1) * s + p2) * s + p3,
+                )
+            )
+            if hold:
+                return pose, np.zeros(3), np.zeros(3)
+            vel = array(
+                (
+                    (3.0 * x0 * s + 2.0 * x1) * s + x2,
+                    (3.0 * y0 * s + 2.0 * y1) * s + y2,
+                    (3.0 * p0 * s + 2.0 * p1) * s + p2,
+                )
+            )
+            acc = array((6.0 * x0 * s + 2.0 * x1, 6.0 * y0 * s + 2.0 * y1, 6.0 * p0 * s + 2.0 * p1))
+            return pose, vel, acc
+
+        return one
+
+    def breakpoints(self, t0: float, t1: float) -> np.ndarray:
+        """The row times (and, periodic, their repeats) in (t0, t1): the spline's knots [s].
+
+        Each knot is a jump of the spline's third derivative, so a kink of ẋ2*; the last row of
+        an aperiodic spline is where it stops dead (x2* → 0).
+        """
+        knots = self._knots
+        if self.periodic:
+            period = knots[-1] - knots[0]
+            k0 = math.floor((t0 - knots[0]) / period)
+            k1 = math.ceil((t1 - knots[0]) / period)
+            knots = np.concatenate([knots[:-1] + k * period for k in range(k0, k1 + 1)])
+        out: np.ndarray = knots[(knots > t0) & (knots < t1)]
+        return out
 
     @property
     def period(self) -> float | None:  # noqa: D102
@@ -1131,6 +1262,21 @@ class TimeScaled(Reference):
         t = np.asarray(t, dtype=float)
         s = self.base.sample(k * t)
         return ReferenceSample(t, s.pose, k * s.velocity, k * k * s.acceleration)
+
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:  # noqa: D102
+        k = float(self.factor)
+        base = self.base.sampler()
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            pose, vel, acc = base(k * t)
+            return pose, k * vel, (k * k) * acc
+
+        return one
+
+    def breakpoints(self, t0: float, t1: float) -> np.ndarray:  # noqa: D102
+        k = float(self.factor)
+        out: np.ndarray = self.base.breakpoints(k * t0, k * t1) / k
+        return out[(out > t0) & (out < t1)]
 
     @property
     def period(self) -> float | None:  # noqa: D102

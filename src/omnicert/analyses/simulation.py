@@ -45,6 +45,7 @@ compare, DESIGN.md "No initial_state").
 
 from __future__ import annotations
 
+import itertools
 import math
 import warnings
 from collections.abc import Callable, Mapping
@@ -56,7 +57,7 @@ import numpy.typing as npt
 
 from omnicert.analyses.base import AnalysisResult, Status, finite_or_none
 from omnicert.controller import ComputedTorqueLaw, PassivityLaw, TorqueLaw
-from omnicert.model import RobotParameters, coriolis, input_matrix
+from omnicert.model import RobotParameters, input_matrix
 from omnicert.spec import Spec
 from omnicert.trajectory import Reference
 
@@ -115,6 +116,11 @@ ATOL = 1e-11
 #: Dense-output samples on which peaks, settling and exceedances are located (then refined),
 #: and samples kept in ``data`` for the report's figures.
 _DENSE_POINTS = 4001
+#: Samples per period of a periodic reference on that grid, and the most grid samples: the
+#: steps of the error coordinates are long where the error is small, so the grid no longer
+#: relies on them to resolve the reference's feed-forward torques.
+_PER_PERIOD = 64
+_MAX_GRID = 200_001
 _SERIES_POINTS = 2001
 #: Warning categories that say nothing about the numbers (library deprecations): ignored; any
 #: other warning during an integration makes the run a failure (DESIGN.md, "Solver noise").
@@ -193,22 +199,28 @@ class Run:
         States at the steps, shape (8, n): q [m, m, rad], q̇ [m/s, m/s, rad/s], then the ISE
         integrals ∫‖e1,xy‖² dt [m² s] and ∫e13² dt [rad² s].
     dense
-        Dense output y(t) for t within [t[0], t[-1]] (vectorised).
+        Dense output of the integrated state (e1, e2, ISEs) for t within [t[0], t[-1]]
+        (vectorised), shape (8, n): the error coordinates, from which :meth:`states` adds
+        the reference back.
     success
         Whether the integrator reached the requested end or the blow-up event.
     message
         The integrator's message, or the exception's text.
     diverged
         Whether the blow-up event ended the run.
-    exhausted
-        Whether the run was abandoned at its work budget (``_MAX_EVALUATIONS``): a limit of
-        this tool, not a failure of the integration, so it proves nothing either way.
     t_end
         Requested end time [s].
     reference
         The reference of the run.
     law
         The control law of the run.
+    exhausted
+        Whether the run was abandoned at its work budget (``_MAX_EVALUATIONS``): a limit of
+        this tool, not a failure of the integration, so it proves nothing either way.
+    evaluations
+        Right-hand-side evaluations spent [-].
+    pieces
+        Smooth pieces the horizon was integrated in (restarts at the reference's breakpoints).
     """
 
     t: FloatArray
@@ -221,24 +233,36 @@ class Run:
     reference: Reference
     law: TorqueLaw
     exhausted: bool = False
+    evaluations: int = 0
+    pieces: int = 0
 
-    def states(self, times: FloatArray) -> FloatArray:
-        """State at ``times`` (within the run) from the dense output, shape (8, n)."""
+    def error_states(self, times: FloatArray) -> FloatArray:
+        """(e1, e2, ISEs) at ``times`` (within the run) from the dense output, shape (8, n)."""
         if self.dense is None:
             raise ValueError("the run has no dense output")
         return self.dense(np.asarray(times, dtype=float))
 
+    def states(self, times: FloatArray) -> FloatArray:
+        """State (q, q̇, ISEs) at ``times`` (within the run), shape (8, n)."""
+        times = np.asarray(times, dtype=float)
+        y = self.error_states(times).copy()
+        ref = self.reference.sample(times)
+        y[:3] += ref.pose.T
+        y[3:6] += ref.velocity.T
+        return y
+
     def errors(self, times: FloatArray) -> tuple[FloatArray, FloatArray]:
         """e1, e2 at ``times``, each shape (n, 3)."""
-        y = self.states(times)
-        ref = self.reference.sample(times)
-        return y[:3].T - ref.pose, y[3:6].T - ref.velocity
+        y = self.error_states(times)
+        return y[:3].T.copy(), y[3:6].T.copy()
 
     def torques(self, times: FloatArray) -> FloatArray:
         """Wheel torques of the law at ``times`` [N m], shape (n, 3)."""
-        y = self.states(times)
+        times = np.asarray(times, dtype=float)
+        y = self.error_states(times)
         ref = self.reference.sample(times)
-        return self.law.torque(y[:3].T, y[3:6].T, ref.pose, ref.velocity, ref.acceleration)
+        q, qdot = y[:3].T + ref.pose, y[3:6].T + ref.velocity
+        return self.law.torque(q, qdot, ref.pose, ref.velocity, ref.acceleration)
 
 
 class _AbortError(Exception):
@@ -247,6 +271,75 @@ class _AbortError(Exception):
 
 class _BudgetError(_AbortError):
     """Raised inside the right-hand side when the run has spent its work budget."""
+
+
+Force = Callable[[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray], FloatArray]
+
+
+def _generalised_force(robot: RobotParameters, law: TorqueLaw) -> Force:
+    """B(φ)τ of ``law`` as a function of (q, q̇, q_d, q̇_d, q̈_d) [N, N, N m].
+
+    The two laws of :mod:`omnicert.controller` state their generalised force, of which their
+    torque is τ = B⁻¹(φ)·force (eq. (4); B⁻¹ in the closed form of the paper-errata page,
+    tested against B(φ) in tests/test_model.py), so B(φ)τ is that force; any other law goes
+    through its torques and B(φ) of eq. (4).
+    """
+    if isinstance(law, PassivityLaw | ComputedTorqueLaw):
+        return law.force
+
+    def through_torques(
+        q: FloatArray, qd: FloatArray, pose: FloatArray, vel: FloatArray, acc: FloatArray
+    ) -> FloatArray:
+        out: FloatArray = input_matrix(robot, q[2]) @ law.torque(q, qd, pose, vel, acc)
+        return out
+
+    return through_torques
+
+
+class _Stitched:
+    """Dense output of consecutive solver steps, possibly of several solver instances.
+
+    ``ts`` are the step ends (increasing) and ``interpolants[i]`` is valid on
+    [ts[i], ts[i + 1]]; times outside [ts[0], ts[-1]] use the first or last one.
+    """
+
+    __slots__ = ("interpolants", "ts")
+
+    def __init__(self, ts: FloatArray, interpolants: list[Callable[[FloatArray], FloatArray]]):
+        self.ts = ts
+        self.interpolants = interpolants
+
+    def __call__(self, t: FloatArray) -> FloatArray:
+        t = np.asarray(t, dtype=float)
+        scalar = t.ndim == 0
+        tv = np.atleast_1d(t)
+        seg = np.clip(np.searchsorted(self.ts, tv, side="left") - 1, 0, len(self.interpolants) - 1)
+        out = np.empty((8, tv.size))
+        # Group the times by segment: one vectorised interpolant call per segment met.
+        order = np.argsort(seg, kind="stable")
+        bounds = np.flatnonzero(np.diff(seg[order])) + 1
+        for chunk in np.split(order, bounds):
+            if chunk.size:
+                out[:, chunk] = self.interpolants[int(seg[chunk[0]])](tv[chunk])
+        return out[:, 0] if scalar else out
+
+
+def _rebase(
+    y: FloatArray, sample: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]], t: float
+) -> FloatArray:
+    """Error coordinates just after a breakpoint t, from those just before it.
+
+    The robot's q and q̇ are continuous; where the reference jumps (an aperiodic spline
+    stopping dead at its last row: x2* jumps to 0), e = (q − q_d, q̇ − q̇_d) jumps by the
+    reference's jump: e(t⁺) = e(t⁻) + (q_d, q̇_d)(t⁻) − (q_d, q̇_d)(t⁺).  At a knot (a C²
+    spline) the two sides agree and e is unchanged to rounding.
+    """
+    pose_l, vel_l, _ = sample(t)
+    pose_r, vel_r, _ = sample(math.nextafter(t, math.inf))
+    out = y.copy()
+    out[:3] += pose_l - pose_r
+    out[3:6] += vel_l - vel_r
+    return out
 
 
 def simulate(
@@ -278,18 +371,42 @@ def simulate(
     blowup_bound
         Terminal event when ‖e‖ reaches it [SI]; None: no event.
     rtol, atol
-        ``solve_ivp`` tolerances.
+        DOP853 tolerances, on the error coordinates (e1, e2) and the ISE integrals.
 
     Returns
     -------
     Run
         Never raises for numerical trouble: a failure is ``success=False`` with the message.
+
+    Notes
+    -----
+    The state integrated is y = (e1, e2, ∫‖e1,xy‖², ∫e13²) with e1 = q − q_d(t),
+    e2 = q̇ − q̇_d(t): at each evaluation the robot's state q = q_d + e1, q̇ = q̇_d + e2 is
+    rebuilt, the law gives B(φ)τ, model (4) gives q̈ = D⁻¹(B(φ)τ − C(q̇)q̇), and
+    ė2 = q̈ − q̈_d.  This is model (4) under the law in other coordinates (the error dynamics
+    of the paper-errata page are not used), with two gains: the tolerances bound the error of
+    e itself, what every metric measures, instead of rtol·|q| (at 10 rad/s the heading grows
+    to 3000 rad in 300 s, so rtol·|q| was an absolute error of 3e-6 rad); and the reference's
+    own time dependence cancels from ė2 except through terms multiplied by e, so the
+    integrator does not have to resolve the reference where the error is small.
+
+    The horizon is integrated piece by piece between the reference's breakpoints
+    (:meth:`Reference.breakpoints`: a waypoint spline's knots, where its third derivative
+    jumps), restarting DOP853 at each with the last step size, so that no step straddles a
+    kink of ẋ2*; the pieces' dense outputs are stitched into one.  The blow-up event is
+    detected at step ends and located by ``brentq`` on the step's dense output, as
+    ``solve_ivp`` does.
     """
-    from scipy.integrate import solve_ivp
+    from scipy.integrate import DOP853
+    from scipy.optimize import brentq
 
     inertia = np.diag(robot.inertia).copy()
     a = float(robot.a)
     t0 = reference.start_time
+    t_end = t0 + duration
+    sample = reference.sampler()
+    force = _generalised_force(robot, law)
+    finite = np.isfinite
 
     evaluations = 0
 
@@ -298,81 +415,144 @@ def simulate(
         evaluations += 1
         if evaluations > _MAX_EVALUATIONS:
             raise _BudgetError(f"more than {_MAX_EVALUATIONS} right-hand-side evaluations")
-        ref = reference.sample(np.array([t]))
-        q, qd = y[:3], y[3:6]
-        pose = ref.pose[0]
-        tau = law.torque(q, qd, pose, ref.velocity[0], ref.acceleration[0])
+        pose, vel, acc = sample(t)
+        e1 = y[:3]
+        e2 = y[3:6]
+        q = pose + e1
+        qd = vel + e2
+        f = force(q, qd, pose, vel, acc)
         out = np.empty(8)
-        out[:3] = qd
-        # Model (4): q̈ = D⁻¹ (B(φ) τ − C(q̇) q̇).
-        out[3:6] = (input_matrix(robot, q[2]) @ tau - coriolis(a, qd) @ qd) / inertia
-        out[6] = (q[0] - pose[0]) ** 2 + (q[1] - pose[1]) ** 2
-        out[7] = (q[2] - pose[2]) ** 2
-        if not np.all(np.isfinite(out)):
+        out[:3] = e2
+        # Model (4): q̈ = D⁻¹ (B(φ) τ − C(q̇) q̇), with C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0); ė2 = q̈ − q̈_d.
+        spin = a * qd[2]
+        out[3] = (f[0] - spin * qd[1]) / inertia[0] - acc[0]
+        out[4] = (f[1] + spin * qd[0]) / inertia[1] - acc[1]
+        out[5] = f[2] / inertia[2] - acc[2]
+        out[6] = e1[0] * e1[0] + e1[1] * e1[1]
+        out[7] = e1[2] * e1[2]
+        if not finite(out).all():
             # A NaN derivative would make the step-size control loop forever: stop here.
             raise _AbortError(f"non-finite state derivative at t = {t:.6g} s")
         return out
 
-    events: list[Callable[[float, FloatArray], float]] = []
-    if blowup_bound is not None:
-        bound = float(blowup_bound)
+    bound = None if blowup_bound is None else float(blowup_bound)
 
-        def blowup(t: float, y: FloatArray) -> float:
-            ref = reference.sample(np.array([t]))
-            e = np.concatenate([y[:3] - ref.pose[0], y[3:6] - ref.velocity[0]])
-            return float(np.linalg.norm(e)) - bound
+    def excess(y: FloatArray) -> float:
+        return float(np.sqrt(y[0:6] @ y[0:6])) - (bound or 0.0)
 
-        blowup.terminal = True  # type: ignore[attr-defined]
-        blowup.direction = 1.0  # type: ignore[attr-defined]
-        events.append(blowup)
+    start = sample(t0)
+    y = np.concatenate(
+        [np.asarray(q0, float) - start[0], np.asarray(qdot0, float) - start[1], [0.0, 0.0]]
+    )
+    edges = np.concatenate([[t0], reference.breakpoints(t0, t_end), [t_end]])
+    ts: list[float] = [t0]
+    ys: list[FloatArray] = [y.copy()]
+    interpolants: list[Callable[[FloatArray], FloatArray]] = []
+    diverged = False
+    message = "The solver successfully reached the end of the integration interval."
+    failed = False
+    h_natural: float | None = None
+    g_old = excess(y) if bound is not None else -1.0
+    pieces = 0
 
-    y0 = np.concatenate([np.asarray(q0, float), np.asarray(qdot0, float), [0.0, 0.0]])
+    def abandoned(exc: Exception) -> Run:
+        budget = isinstance(exc, _BudgetError)
+        return Run(
+            np.zeros(0),
+            np.zeros((8, 0)),
+            None,
+            False,
+            str(exc) if budget else f"{type(exc).__name__}: {exc}",
+            False,
+            t_end,
+            reference,
+            law,
+            budget,
+            evaluations,
+            pieces,
+        )
+
     try:
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
-            sol = solve_ivp(
-                rhs,
-                (t0, t0 + duration),
-                y0,
-                method="DOP853",
-                rtol=rtol,
-                atol=atol,
-                dense_output=True,
-                events=events or None,
-            )
+            for a_piece, b_piece in itertools.pairwise(edges):
+                if not b_piece > a_piece:
+                    continue
+                pieces += 1
+                first = None if h_natural is None else min(h_natural, b_piece - a_piece)
+                solver = DOP853(
+                    rhs,
+                    float(a_piece),
+                    y,
+                    float(b_piece),
+                    rtol=rtol,
+                    atol=atol,
+                    first_step=first,
+                )
+                while solver.status == "running":
+                    t_before = solver.t
+                    solver.step()
+                    if solver.status == "failed":
+                        failed = True
+                        message = f"at t = {t_before:.6g} s: {solver.status}"
+                        break
+                    interp = solver.dense_output()
+                    if solver.t < b_piece:
+                        h_natural = float(solver.h_abs)
+                    elif h_natural is None:
+                        h_natural = float(solver.step_size or (b_piece - a_piece))
+                    if bound is not None:
+                        g_new = excess(solver.y)
+                        if g_old <= 0.0 <= g_new:
+                            t_hit = float(
+                                brentq(
+                                    lambda s, f=interp: excess(f(s)),
+                                    t_before,
+                                    solver.t,
+                                    xtol=4 * np.finfo(float).eps,
+                                )
+                            )
+                            ts.append(t_hit)
+                            ys.append(np.asarray(interp(t_hit), float))
+                            interpolants.append(interp)
+                            diverged = True
+                            message = "A termination event occurred."
+                            break
+                        g_old = g_new
+                    ts.append(float(solver.t))
+                    ys.append(solver.y.copy())
+                    interpolants.append(interp)
+                if failed or diverged:
+                    break
+                y = _rebase(solver.y, sample, float(b_piece))
     except (_AbortError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        empty = np.zeros((8, 0))
-        return Run(
-            np.zeros(0),
-            empty,
-            None,
-            False,
-            str(exc) if isinstance(exc, _BudgetError) else f"{type(exc).__name__}: {exc}",
-            False,
-            t0 + duration,
-            reference,
-            law,
-            isinstance(exc, _BudgetError),
-        )
-    diverged = sol.status == 1
-    finite = bool(np.all(np.isfinite(sol.y)))
-    message = str(sol.message)
+        return abandoned(exc)
+    t_arr = np.asarray(ts, float)
+    y_err = np.stack(ys, axis=1)
+    ok_values = bool(np.all(np.isfinite(y_err)))
     numerical = [w for w in caught if not issubclass(w.category, _NOT_NUMERICAL)]
-    if numerical and sol.status == 0:
+    if numerical and not failed and not diverged:
         message = f"{message} (warning: {numerical[0].message})"
-    success = sol.status in (0, 1) and finite and not (numerical and not diverged)
-    if not finite:
+    success = not failed and ok_values and not (numerical and not diverged)
+    if not ok_values:
         message = "the state became non-finite"
+    ref = reference.sample(t_arr)
+    y_q = y_err.copy()
+    y_q[:3] += ref.pose.T
+    y_q[3:6] += ref.velocity.T
     return Run(
-        np.asarray(sol.t, float),
-        np.asarray(sol.y, float),
-        sol.sol,
+        t_arr,
+        y_q,
+        _Stitched(t_arr, interpolants) if interpolants else None,
         success,
         message,
         diverged,
-        t0 + duration,
+        t_end,
         reference,
         law,
+        False,
+        evaluations,
+        pieces,
     )
 
 
@@ -414,8 +594,18 @@ class RunMetrics:
 
 
 def _grid(run: Run) -> FloatArray:
+    """Sample times of the metrics [s].
+
+    The steps and their quarters, a uniform grid, and at least ``_PER_PERIOD`` samples per
+    period of a periodic reference (up to ``_MAX_GRID``).
+    """
     t0, t1 = float(run.t[0]), float(run.t[-1])
-    out: FloatArray = np.unique(np.concatenate([run.t, np.linspace(t0, t1, _DENSE_POINTS)]))
+    quarters = (run.t[:-1, None] + np.diff(run.t)[:, None] * np.array([0.25, 0.5, 0.75])).ravel()
+    n = _DENSE_POINTS
+    period = run.reference.period
+    if period is not None and period > 0.0:
+        n = max(n, min(_MAX_GRID, math.ceil((t1 - t0) / period * _PER_PERIOD) + 1))
+    out: FloatArray = np.unique(np.concatenate([run.t, quarters, np.linspace(t0, t1, n)]))
     return out
 
 
