@@ -22,7 +22,7 @@ torque and ISEs, compared between the two trees.
 
 Usage::
 
-    python bench/bench_simulation.py [--before REV] [--cases wp2000,fast8] [--analyses all]
+    python bench/bench_simulation.py [--before REV] [--after REV] [--cases wp2000,fast8]
 
 ``--analyses`` is passed to ``check`` (default: every analysis for the waypoint cases, and
 ``linearised,simulation`` for the fast circles, whose LMI analyses are timed elsewhere).
@@ -104,8 +104,7 @@ def write_waypoints(folder: Path, rows: int, span: float) -> Path:
         t = span * i / (rows - 1)
         th = waypoint_angle(t, span)
         lines.append(
-            f"{t:.10g},{0.5 * math.cos(th):.15g},{0.5 * math.sin(th):.15g},"
-            f"{th + math.pi / 2:.15g}"
+            f"{t:.10g},{0.5 * math.cos(th):.15g},{0.5 * math.sin(th):.15g},{th + math.pi / 2:.15g}"
         )
     (folder / f"path{rows}.csv").write_text("\n".join(lines) + "\n")
     yaml = folder / f"wp{rows}.yaml"
@@ -210,6 +209,7 @@ def fmt(x: Any, spec: str = ".4g") -> str:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--before", help="git revision to time first (e.g. HEAD~3)")
+    parser.add_argument("--after", help="git revision to time second (default: the working tree)")
     parser.add_argument("--cases", default=",".join(CASES))
     parser.add_argument("--analyses", help="passed to check (default: per case)")
     args = parser.parse_args()
@@ -220,7 +220,11 @@ def main() -> None:
         if args.before:
             (tmpdir / "before").mkdir()
             trees["before"] = extract(args.before, tmpdir / "before")
-        trees["after"] = ROOT / "src"
+        if args.after:
+            (tmpdir / "after").mkdir()
+            trees["after"] = extract(args.after, tmpdir / "after")
+        else:
+            trees["after"] = ROOT / "src"
         rows = []
         for name in args.cases.split(","):
             make, analyses = CASES[name]

@@ -867,23 +867,21 @@ class _Segment:
     coeffs: tuple[tuple[Fraction, Fraction, Fraction, Fraction], ...]  # per channel x, y, φ
 
 
-def _poly_range(coeffs: Sequence[Fraction], lo: Fraction, hi: Fraction) -> Interval:
-    """Exact range of the quadratic c0 s² + c1 s + c2 on s ∈ [lo, hi]."""
-    c0, c1, c2 = coeffs
+def _arb_bounds_q(x: arb) -> tuple[fmpq, fmpq]:
+    """:func:`omnicert.numbers.arb_bounds` as FLINT rationals (exact ends of the ball)."""
+    if not x.is_finite():
+        raise ValueError("ball is not finite")
 
-    def val(s: Fraction) -> Fraction:
-        return (c0 * s + c1) * s + c2
+    def exact(end: arb) -> fmpq:
+        man, exp = end.man_exp()
+        m, e = int(man), int(exp)
+        return fmpq(m * 2**e) if e >= 0 else fmpq(m, 2 ** (-e))
 
-    cands = [val(lo), val(hi)]
-    if c0 != 0:
-        s_star = -c1 / (2 * c0)
-        if lo < s_star < hi:
-            cands.append(val(s_star))
-    return min(cands), max(cands)
+    return exact(x.lower()), exact(x.upper())
 
 
 def _quadratic_range_q(c0: fmpq, c1: fmpq, c2: fmpq, lo: fmpq, hi: fmpq) -> tuple[fmpq, fmpq]:
-    """Exact range of c0 s² + c1 s + c2 on s ∈ [lo, hi] (:func:`_poly_range` in FLINT rationals).
+    """Exact range of c0 s² + c1 s + c2 on s ∈ [lo, hi], in FLINT rationals.
 
     FLINT's fmpq is about ten times faster than Fraction here, where waypoints with thousands
     of rows made the rigorous bounds take minutes.
@@ -1148,52 +1146,78 @@ class Waypoints(Reference):
         j = bisect.bisect_left(self.times, t, 1, len(self.times))
         return self._segments[min(j, len(self._segments)) - 1]
 
+    def _exact_tables(
+        self,
+    ) -> tuple[tuple[fmpq, ...], list[tuple[tuple[fmpq, fmpq], ...]]]:
+        """Row times and per-segment acceleration polynomials (6c0, 2c1), as FLINT rationals."""
+        if not self._exact:
+            times = tuple(to_fmpq(Fraction(t)) for t in self.times)
+            acc = [
+                tuple((to_fmpq(6 * c[0]), to_fmpq(2 * c[1])) for c in seg.coeffs)
+                for seg in self._segments
+            ]
+            self._exact.append((times, acc))
+        return self._exact[0]
+
     def _ball_from_poly(self, t: arb, derivative: int) -> Ball3:
-        lo, hi = arb_bounds(t)
-        t0, t1 = Fraction(self.times[0]), Fraction(self.times[-1])
+        """The exact range of x2* (derivative 1) or ẋ2* (2) over the ball t, as balls.
+
+        Exact rational work in FLINT rationals (fmpq): the segments meeting the interval are
+        found by bisection on the float row times (widened by one segment each side, then
+        tested exactly), and on each the quadratic or linear polynomial's exact range is taken.
+        """
+        times, _ = self._exact_tables()
+        lo, hi = _arb_bounds_q(t)
+        t0, t1 = times[0], times[-1]
         if self.periodic:
             period = t1 - t0
             if hi - lo >= period:
                 lo, hi = t0, t1
             else:
-                shift = ((lo - t0) // period) * period
+                shift = ((lo - t0) / period).floor() * period
                 lo, hi = lo - shift, hi - shift
-        pieces: list[Box3] = []
+        ranges: list[list[fmpq]] = [[], [], []]
         if not self.periodic and hi > t1:
-            z = (Fraction(0), Fraction(0))
-            pieces.append((z, z, z))
+            for r in ranges:
+                r.append(fmpq(0))
             hi = t1
         if self.periodic and hi > t1:
-            pieces.append(self._poly_box(t0, hi - (t1 - t0), derivative))
+            self._poly_ranges(t0, hi - period, derivative, ranges)
             hi = t1
-        lo = max(lo, t0)
+        if lo < t0:
+            lo = t0
         if lo <= hi:
-            pieces.append(self._poly_box(lo, hi, derivative))
+            self._poly_ranges(lo, hi, derivative, ranges)
         out = []
-        for i in range(3):
-            a = min(p[i][0] for p in pieces)
-            b = max(p[i][1] for p in pieces)
-            out.append(arb_interval(a, b))
+        for r in ranges:
+            out.append(arb(min(r)).union(arb(max(r))))
         return out[0], out[1], out[2]
 
-    def _poly_box(self, lo: Fraction, hi: Fraction, derivative: int) -> Box3:
-        ranges: list[list[Fraction]] = [[], [], []]
-        # Only the segments meeting [lo, hi], found by bisection on the (sorted) row times:
-        # segment i spans [times[i], times[i + 1]].  (Fraction-float comparisons are exact.)
-        first = bisect.bisect_left(self.times, lo, 1, len(self.times)) - 1
-        last = min(bisect.bisect_right(self.times, hi), len(self._segments))
-        for seg in self._segments[first:last]:
-            a, b = max(lo, seg.t0), min(hi, seg.t1)
+    def _poly_ranges(self, lo: fmpq, hi: fmpq, derivative: int, ranges: list[list[fmpq]]) -> None:
+        """Append to ``ranges[i]`` the exact range ends of channel i over [lo, hi] ⊂ the rows."""
+        times, acc = self._exact_tables()
+        velocity = self._velocity_polys()
+        n = len(self._segments)
+        # Segment i spans [times[i], times[i + 1]]; the float bisection may be off by one at
+        # a rounding boundary, so one more segment on each side is tested exactly.
+        first = max(bisect.bisect_left(self.times, float(lo), 1, len(self.times)) - 2, 0)
+        last = min(bisect.bisect_right(self.times, float(hi)) + 1, n)
+        for k in range(first, last):
+            s0, s1 = times[k], times[k + 1]
+            a = lo if lo > s0 else s0
+            b = hi if hi < s1 else s1
             if a > b:
                 continue
-            for i, c in enumerate(seg.coeffs):
-                if derivative == 1:
-                    q = (3 * c[0], 2 * c[1], c[2])
-                else:
-                    q = (Fraction(0), 6 * c[0], 2 * c[1])
-                r = _poly_range(q, a - seg.t0, b - seg.t0)
-                ranges[i].extend(r)
-        return tuple((min(r), max(r)) for r in ranges)  # type: ignore[return-value]
+            a, b = a - s0, b - s0
+            if derivative == 1:
+                for i, (c0, c1, c2) in enumerate(velocity[k][1]):
+                    low, high = _quadratic_range_q(c0, c1, c2, a, b)
+                    ranges[i].append(low)
+                    ranges[i].append(high)
+            else:
+                for i, (c1, c2) in enumerate(acc[k]):
+                    ranges[i].append(c1 * a + c2)
+                    ranges[i].append(c1 * b + c2)
 
     def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
         return self._ball_from_poly(t, 1)

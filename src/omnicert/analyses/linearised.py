@@ -118,6 +118,10 @@ _NOT_NUMERICAL = (DeprecationWarning, PendingDeprecationWarning, FutureWarning)
 FROZEN_SAMPLES = 128
 #: Pieces of an aperiodic window at whose ends the transient gain ‖Φ(t, t0)‖₂ is sampled.
 _WINDOW_PIECES = 64
+#: Largest h·‖A‖ of a Magnus step of the aperiodic window's transition matrix (the local error
+#: is O((h‖A‖)⁵) times the relative change of A over the step, small on a spline); the
+#: window's transient gain and rate agree with DOP853 runs at rtol 1e-10 to ~1e-9 relative.
+_MAGNUS_THETA = 0.25
 
 
 # -------------------------------------------------------------------------------------------
@@ -483,6 +487,34 @@ def linearised_rate(
     return _aperiodic_rate(affine, reference)
 
 
+def _magnus_steps(affine: AffineErrorMatrix, reference: Reference, edges: FloatArray) -> FloatArray:
+    """exp(Ω_k) of fourth-order Magnus steps covering [edges[0], edges[-1]], shape (n, 6, 6).
+
+    Each interval between consecutive ``edges`` (which hold every breakpoint of x2*, so A(t)
+    is smooth inside) is cut into steps of length h with h·‖A‖ ≤ ``_MAGNUS_THETA``; on each,
+    with A± = A(x2*(t + (1/2 ± √3/6) h)) at the two Gauss points,
+
+        Ω = (h/2)(A₊ + A₋) + (√3/12) h² [A₊, A₋]
+
+    (Blanes, Casas, Oteo & Ros, Phys. Rep. 470 (2009), the order-4 Magnus integrator:
+    Φ(t + h, t) = exp(Ω) + O(h⁵)).  The exponentials are computed in one batched call.
+    """
+    lengths = np.diff(edges)
+    counts = _magnus_counts(affine, reference, edges)
+    starts = np.repeat(edges[:-1], counts)
+    h = np.repeat(lengths / counts, counts)
+    starts = starts + h * (np.arange(h.size) - np.repeat(np.cumsum(counts) - counts, counts))
+    root = math.sqrt(3.0) / 6.0
+    v = reference.sample(np.concatenate([starts + (0.5 - root) * h, starts + (0.5 + root) * h]))
+    a_lo = affine.at(v.velocity[: h.size])
+    a_hi = affine.at(v.velocity[h.size :])
+    hh = h[:, None, None]
+    omega = 0.5 * hh * (a_lo + a_hi) + (math.sqrt(3.0) / 12.0) * hh * hh * (
+        a_hi @ a_lo - a_lo @ a_hi
+    )
+    return _expm_small(omega)
+
+
 def _aperiodic_rate(affine: AffineErrorMatrix, reference: Reference) -> LinearisedRate:
     t0, t1 = _aperiodic_window(reference)
     tail = reference.sample(np.array([t1 + 1.0, t1 + 2.0, 2.0 * t1 + 10.0])).velocity
@@ -493,23 +525,34 @@ def _aperiodic_rate(affine: AffineErrorMatrix, reference: Reference) -> Linearis
     rate, err, poles = eigenvalue_rate(affine.at(tail[0]))
     if t1 <= t0:
         return LinearisedRate(rate, "eigenvalues", err, poles=poles)
-    # Φ(t, t0) over the moving window, kept as e^L·M with ‖M‖₂ = 1 so that long windows
-    # cannot overflow; its norm is sampled at the ends of 64 equal pieces.
-    edges = np.linspace(t0, t1, _WINDOW_PIECES + 1)
+    # Φ(t, t0) over the moving window by Magnus steps between the reference's breakpoints,
+    # kept as e^L·M with ‖M‖₂ = 1 so that long windows cannot overflow; its norm is sampled at
+    # the ends of 64 equal pieces (their ends are among the steps' edges).
+    pieces = np.linspace(t0, t1, _WINDOW_PIECES + 1)
+    edges = np.unique(np.concatenate([pieces, reference.breakpoints(t0, t1)]))
+    steps = _magnus_steps(affine, reference, edges)
+    if not np.all(np.isfinite(steps)):
+        raise SolverFailure("the window's transition matrix overflowed")
+    ends = np.cumsum(
+        _magnus_counts(affine, reference, edges)
+    )  # index (exclusive) of the last step of each interval
+    sample_at = set(np.searchsorted(edges, pieces[1:]).tolist())
     matrix = np.eye(6)
     log_norm = 0.0
     peak_log = 0.0
-    for a, b in itertools.pairwise(edges):
-        tr = _transition(
-            affine, reference, float(a), float(b), 1, FLOQUET_RTOL, FLOQUET_ATOL, False
-        )
-        matrix = tr.matrix @ matrix
-        nrm = float(np.linalg.norm(matrix, 2))
-        if nrm == 0.0 or not math.isfinite(nrm):
+    k = 0
+    for j, end in enumerate(ends.tolist(), start=1):
+        for step in steps[k:end]:
+            matrix = step @ matrix
+        k = end
+        scale = float(np.abs(matrix).max())
+        if scale == 0.0 or not math.isfinite(scale):
             raise SolverFailure("the window's transition matrix underflowed or overflowed")
-        matrix = matrix / nrm
-        log_norm += tr.log_scale + math.log(nrm)
-        peak_log = max(peak_log, log_norm)
+        matrix = matrix / scale
+        log_norm += math.log(scale)
+        if j in sample_at:
+            peak_log = max(peak_log, log_norm + math.log(float(np.linalg.norm(matrix, 2))))
+    final_log = log_norm + math.log(float(np.linalg.norm(matrix, 2)))
     return LinearisedRate(
         rate,
         "transition_matrix",
@@ -517,8 +560,40 @@ def _aperiodic_rate(affine: AffineErrorMatrix, reference: Reference) -> Linearis
         poles=poles,
         window=(t0, t1),
         transient_gain=math.exp(min(peak_log, 700.0)),
-        window_rate=-log_norm / (t1 - t0),
+        window_rate=-final_log / (t1 - t0),
     )
+
+
+def _magnus_counts(
+    affine: AffineErrorMatrix, reference: Reference, edges: FloatArray
+) -> FloatArray:
+    """Magnus steps per interval of ``edges``, so that h·‖A‖₂ ≤ ``_MAGNUS_THETA`` on each.
+
+    ‖A(s)‖₂ ≤ ‖A₀‖₂ + Σᵢ|sᵢ|·‖Aᵢ‖₂, with |sᵢ| taken at the intervals' ends and midpoints
+    (an accuracy setting, not a proof: the steps only have to be short enough).
+    """
+    mids = 0.5 * (edges[:-1] + edges[1:])
+    v = np.abs(reference.sample(np.concatenate([edges[:-1], mids, edges[1:]])).velocity)
+    n = edges.size - 1
+    s_max = np.maximum(np.maximum(v[:n], v[n : 2 * n]), v[2 * n :])
+    norms = np.array([np.linalg.norm(m, 2) for m in affine.slopes])
+    bound = float(np.linalg.norm(affine.constant, 2)) + s_max @ norms
+    out: FloatArray = np.maximum(1, np.ceil(np.diff(edges) * bound / _MAGNUS_THETA)).astype(int)
+    return out
+
+
+def _expm_small(omega: FloatArray) -> FloatArray:
+    """exp(Ω) for a stack of matrices with ‖Ω‖₂ ≤ ~0.3, by its Taylor series to degree 14.
+
+    The truncation is below 0.3¹⁵/15! ≈ 1e-20 of the identity; one batched product per degree
+    (scipy's expm loops over a stack in Python, one Padé solve per matrix).
+    """
+    out = np.broadcast_to(np.eye(omega.shape[-1]), omega.shape).copy()
+    term = out.copy()
+    for k in range(1, 15):
+        term = term @ omega / k
+        out += term
+    return out
 
 
 # -------------------------------------------------------------------------------------------
