@@ -566,7 +566,7 @@ def _aperiodic_rate(affine: AffineErrorMatrix, reference: Reference) -> Linearis
 
 def _magnus_counts(
     affine: AffineErrorMatrix, reference: Reference, edges: FloatArray
-) -> FloatArray:
+) -> npt.NDArray[np.int64]:
     """Magnus steps per interval of ``edges``, so that h·‖A‖₂ ≤ ``_MAGNUS_THETA`` on each.
 
     ‖A(s)‖₂ ≤ ‖A₀‖₂ + Σᵢ|sᵢ|·‖Aᵢ‖₂, with |sᵢ| taken at the intervals' ends and midpoints
@@ -578,7 +578,9 @@ def _magnus_counts(
     s_max = np.maximum(np.maximum(v[:n], v[n : 2 * n]), v[2 * n :])
     norms = np.array([np.linalg.norm(m, 2) for m in affine.slopes])
     bound = float(np.linalg.norm(affine.constant, 2)) + s_max @ norms
-    out: FloatArray = np.maximum(1, np.ceil(np.diff(edges) * bound / _MAGNUS_THETA)).astype(int)
+    out: npt.NDArray[np.int64] = np.maximum(
+        1, np.ceil(np.diff(edges) * bound / _MAGNUS_THETA)
+    ).astype(np.int64)
     return out
 
 
