@@ -460,3 +460,59 @@ def test_planar_velocity_polygon_contains_every_velocity(ref):
         assert radii.min() >= rho * (1 - 1e-12)
         # Rational directions near (cos, sin) cost a hair beyond the exact 1/cos(π/N).
         assert radii.max() <= rho / math.cos(math.pi / directions) * (1 + 1e-5)
+
+
+# ---- fast evaluation for integrators -------------------------------------------------------------
+
+
+def test_waypoint_sample_and_sampler_are_scipys_spline(tmp_path):
+    # Independent: scipy's not-a-knot CubicSpline through the same rows (DESIGN's rule), still
+    # after the last row; sampled at random times, knots and the end itself.
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(7)
+    times = np.cumsum(rng.uniform(0.05, 0.4, 40))
+    table = np.c_[times, rng.normal(size=(40, 3))]
+    ref = write_waypoints(tmp_path, [tuple(r) for r in table])
+    splines = [CubicSpline(times, table[:, k], bc_type="not-a-knot") for k in (1, 2, 3)]
+    t = np.concatenate([rng.uniform(times[0], times[-1] + 2, 500), times])
+    moving = t <= times[-1]
+    tl = np.minimum(t, times[-1])
+    want = [
+        np.stack([sp(tl, d) * (moving if d else 1) for sp in splines], axis=1) for d in (0, 1, 2)
+    ]
+    s = ref.sample(t)
+    one = ref.sampler()
+    for got, exp in zip((s.pose, s.velocity, s.acceleration), want, strict=True):
+        np.testing.assert_allclose(got, exp, rtol=1e-12, atol=1e-12)
+    for k, tk in enumerate(t):
+        for got, exp in zip(one(float(tk)), want, strict=True):
+            np.testing.assert_allclose(got, exp[k], rtol=1e-12, atol=1e-12)
+    # Breakpoints: the knots inside the interval (the last row is where the spline stops).
+    np.testing.assert_array_equal(ref.breakpoints(times[3], times[-1] + 1), times[4:])
+    assert ref.breakpoints(times[-1], times[-1] + 5).size == 0
+
+
+def test_samplers_agree_with_sample_for_every_shape(paper_spec, spec_variant):
+    refs = [
+        paper_spec.trajectory,
+        paper_spec.trajectory.scaled(Fraction(3, 2)),
+        spec_variant(
+            trajectory={
+                "type": "lemniscate",
+                "size": Fraction("0.8"),
+                "angular_rate": Fraction("0.7"),
+                "heading": "tangent",
+            }
+        ).trajectory,
+        spec_variant(
+            trajectory={"type": "line", "start": [0, 0], "velocity": [1, 0], "heading": 0}
+        ).trajectory,
+    ]
+    t = np.linspace(-1.0, 30.0, 97)
+    for ref in refs:
+        s, one = ref.sample(t), ref.sampler()
+        for k, tk in enumerate(t):
+            for got, exp in zip(one(float(tk)), (s.pose, s.velocity, s.acceleration), strict=True):
+                np.testing.assert_allclose(got, exp[k], rtol=1e-13, atol=1e-13)
+        assert ref.breakpoints(0.0, 30.0).size == 0

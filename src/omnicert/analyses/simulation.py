@@ -4,8 +4,11 @@ What is integrated is the robot itself, D q̈ + C(q̇) q̇ = B(φ) τ (paper eq.
 audit's corrections: math-audit "What an implementation must use", item 2), with the wheel
 torques τ of :class:`omnicert.controller.PassivityLaw` (eq. (29), item 4) recomputed from the
 state at every evaluation: not the error equation, so that the simulation checks the model, the
-law and the error dynamics together.  State (q, q̇) plus two quadrature states for the ISE
-integrals; ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-9, atol 1e-11).
+law and the error dynamics together.  The state integrated is the robot's in error coordinates,
+(e1, e2) = (q − q_d(t), q̇ − q̇_d(t)), plus two quadrature states for the ISE integrals: each
+evaluation rebuilds q and q̇ from them (:func:`simulate`, Notes).  scipy's DOP853 at rtol 1e-9,
+atol 1e-11 on those coordinates, restarted at every breakpoint of the reference (a waypoint
+spline's knots), with the pieces' dense outputs stitched together.
 
 Metrics (DESIGN.md, "Simulation metrics"), with e = (e1, e2) = (q − q_d, q̇ − q̇_d):
 
@@ -26,6 +29,17 @@ reach the blow-up bound when α < 0, and 60 s when α is unknown; P is the perio
 an aperiodic reference's moving window.  Without an initial state the robot starts on the
 reference and T = t0 + min(300 s, max(P, W + 10 s, 10 s)): the run then measures the
 feed-forward torques.
+
+Cost, and why a run is never stopped early: the run always reaches T (or the blow-up event), so
+every metric is the one defined above at T and nothing can be missed after an early stop.  The
+tolerance acts on e itself, the quantity every metric measures, and the reference's own time
+dependence enters ė2 only through terms multiplied by e; so the steps are set by how fast e
+changes, not by how fast the reference moves, and grow once ‖e‖ is below the absolute tolerance
+(the rest of a converged run then costs a few long steps).  An early stop would need a proof
+that the rest of the trajectory can neither reach the blow-up bound nor a torque limit; this
+analysis is not sound and has none, so it does not stop: it may only refute or corroborate, and
+stays as able to refute as a run over the whole horizon.  The work budget (right-hand-side
+evaluations, never seconds) ends a run as ``failed``, with no conclusion.
 
 Status: ``refuted`` when the integration fails, the error passes the blow-up bound, or a peak
 wheel torque exceeds ``limits.wheel_torque`` (the reason names the wheel and the time);
@@ -125,9 +139,11 @@ _SERIES_POINTS = 2001
 #: Warning categories that say nothing about the numbers (library deprecations): ignored; any
 #: other warning during an integration makes the run a failure (DESIGN.md, "Solver noise").
 _NOT_NUMERICAL = (DeprecationWarning, PendingDeprecationWarning, FutureWarning)
-#: Right-hand-side evaluations after which a run is abandoned (about 100 s of work; a 300 s
-#: horizon of the paper's case needs about 3·10⁴).  A limit of this tool, not an integration
-#: failure: the analysis then fails with no conclusion, it does not refute.
+#: Right-hand-side evaluations after which a run is abandoned.  A 300 s horizon of the paper's
+#: case needs about 3·10³, the circle at 10 rad/s 1.5·10⁴, a waypoint spline 16 per knot met
+#: (one restarted DOP853 step with its dense output: 10⁵ for 6 000 knots).  A limit of this
+#: tool, not an integration failure: the analysis then fails with no conclusion, it does not
+#: refute.
 _MAX_EVALUATIONS = 1_000_000
 #: Relative tolerance of the peak-torque match of the computed-torque comparison (brentq's; the
 #: reported run, at the full tolerance, matches to about the search runs' accuracy, 1e-6).
