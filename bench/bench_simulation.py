@@ -16,7 +16,8 @@ Each case is one fresh ``python -m omnicert check FILE --format json`` process, 
 ``PYTHONPATH`` set to the source tree under test, so that ``--before REV`` (a git revision of
 this repository, extracted with ``git archive`` into a temporary folder) and the working tree
 run one after the other on the same machine.  Reported per case: wall time of the process,
-the ``timings`` of the JSON (linearised and simulation analyses separately), the peak RSS of
+the process's CPU time (user + system, less sensitive to a shared machine's load), the
+``timings`` of the JSON (linearised and simulation analyses separately, wall), the peak RSS of
 the process (``os.wait4``), the verdict, and the simulation's status, final error, peak
 torque and ISEs, compared between the two trees.
 
@@ -159,7 +160,13 @@ def run_check(src: Path, yaml: Path, analyses: str) -> dict[str, Any]:
     except json.JSONDecodeError:
         doc = {"error": errors.strip().splitlines()[-1:] or ["no output"]}
     # ru_maxrss is in KiB on Linux.
-    return {"wall": wall, "rss": usage.ru_maxrss / 1024.0, "exit": proc.returncode, "doc": doc}
+    return {
+        "wall": wall,
+        "cpu": usage.ru_utime + usage.ru_stime,
+        "rss": usage.ru_maxrss / 1024.0,
+        "exit": proc.returncode,
+        "doc": doc,
+    }
 
 
 def summary(res: dict[str, Any]) -> dict[str, Any]:
@@ -171,6 +178,7 @@ def summary(res: dict[str, Any]) -> dict[str, Any]:
     peak = sim.get("peak_wheel_torque")
     return {
         "wall": res["wall"],
+        "cpu": res["cpu"],
         "rss": res["rss"],
         "exit": res["exit"],
         "verdict": doc.get("verdict"),
@@ -233,7 +241,7 @@ def main() -> None:
             for label, src in trees.items():
                 res = summary(run_check(src, yaml, args.analyses or analyses))
                 results[label] = res
-                keys = ("wall", "sim_s", "lin_s", "rss", "exit", "verdict", "sim_status")
+                keys = ("wall", "cpu", "sim_s", "lin_s", "rss", "exit", "verdict", "sim_status")
                 print(
                     f"{name:>8} {label:>6}: "
                     + " ".join(f"{k}={fmt(res[k])}" for k in keys)
@@ -246,19 +254,25 @@ def main() -> None:
                 )
             rows.append((name, results))
         print()
-        print("| case | tree | check [s] | simulation [s] | linearised [s] | RSS [MiB] | verdict |")
-        print("|---|---|---|---|---|---|---|")
+        print(
+            "| case | tree | check wall [s] | check CPU [s] | simulation [s] | linearised [s] "
+            "| RSS [MiB] | verdict |"
+        )
+        print("|---|---|---|---|---|---|---|---|")
         for name, results in rows:
             for label, r in results.items():
                 print(
-                    f"| {name} | {label} | {fmt(r['wall'], '.1f')} | {fmt(r['sim_s'], '.1f')} | "
+                    f"| {name} | {label} | {fmt(r['wall'], '.1f')} | {fmt(r['cpu'], '.1f')} | "
+                    f"{fmt(r['sim_s'], '.1f')} | "
                     f"{fmt(r['lin_s'], '.2f')} | {fmt(r['rss'], '.0f')} | {r['verdict']} "
                     f"({r['sim_status']}) |"
                 )
             if "before" in results:
                 b, a = results["before"], results["after"]
                 ratio = b["wall"] / a["wall"] if a["wall"] else math.nan
-                print(f"| {name} | ratio | {ratio:.1f}× | | | | |")
+                cpu = b["cpu"] / a["cpu"] if a["cpu"] else math.nan
+                sim = (b["sim_s"] or math.nan) / (a["sim_s"] or math.nan)
+                print(f"| {name} | ratio | {ratio:.1f}× | {cpu:.1f}× | {sim:.1f}× | | | |")
 
 
 if __name__ == "__main__":
