@@ -516,3 +516,44 @@ def test_samplers_agree_with_sample_for_every_shape(paper_spec, spec_variant):
             for got, exp in zip(one(float(tk)), (s.pose, s.velocity, s.acceleration), strict=True):
                 np.testing.assert_allclose(got, exp[k], rtol=1e-13, atol=1e-13)
         assert ref.breakpoints(0.0, 30.0).size == 0
+
+
+def test_waypoint_sup_bounds_are_the_exact_maximum_over_every_piece(tmp_path):
+    # Independent brute force in Fractions: the exact range of each velocity quadratic of
+    # scipy's spline on 16 pieces of every segment, squared and summed (the rule the bounds
+    # state); the module does exact work only where floats cannot rule a piece out, and
+    # must give the same rationals.  Ties (a constant yaw rate on many segments) included.
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(11)
+    times = np.cumsum(rng.uniform(0.1, 0.3, 30))
+    table = np.c_[times, rng.normal(size=(30, 2)), 0.7 * times]
+    ref = write_waypoints(tmp_path, [tuple(r) for r in table])
+    splines = [CubicSpline(times, table[:, k], bc_type="not-a-knot") for k in (1, 2, 3)]
+
+    def qrange(c0, c1, c2, lo, hi):
+        vals = [(c0 * s + c1) * s + c2 for s in (lo, hi)]
+        if c0 != 0 and lo < -c1 / (2 * c0) < hi:
+            s = -c1 / (2 * c0)
+            vals.append((c0 * s + c1) * s + c2)
+        return min(vals), max(vals)
+
+    norm2 = planar2 = yaw = Fraction(0)
+    for i in range(times.size - 1):
+        h = Fraction(float(times[i + 1])) - Fraction(float(times[i]))
+        polys = [
+            tuple(Fraction(float(x)) * k for x, k in zip(sp.c[:3, i], (3, 2, 1), strict=True))
+            for sp in splines
+        ]
+        for j in range(16):
+            sq = []
+            for ch, p in enumerate(polys):
+                a, b = qrange(*p, h * j / 16, h * (j + 1) / 16)
+                sq.append(max(a * a, b * b))
+                if ch == 2:
+                    yaw = max(yaw, abs(a), abs(b))
+            norm2, planar2 = max(norm2, sum(sq)), max(planar2, sq[0] + sq[1])
+    n, p, y = ref.sup_bounds()
+    assert y == yaw
+    assert n >= 0 and n * n >= norm2 and (n * (1 - Fraction(1, 10**25))) ** 2 < norm2
+    assert p * p >= planar2 and (p * (1 - Fraction(1, 10**25))) ** 2 < planar2

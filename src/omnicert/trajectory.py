@@ -880,6 +880,65 @@ def _arb_bounds_q(x: arb) -> tuple[fmpq, fmpq]:
     return exact(x.lower()), exact(x.upper())
 
 
+def _float_quadratic_range(
+    c: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Float range (min, max) of c0 s² + c1 s + c2 on [lo, hi], and a magnitude bound.
+
+    ``c`` has shape (..., 3); the magnitude |c0|·m² + |c1|·m + |c2| with m = max(|lo|, |hi|)
+    bounds every value and every term, so float rounding is far below 1e-12 of it.
+    """
+    c0, c1, c2 = c[..., 0], c[..., 1], c[..., 2]
+    a = (c0 * lo + c1) * lo + c2
+    b = (c0 * hi + c1) * hi + c2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(c0 != 0.0, -c1 / (2.0 * c0), lo)
+    inside = (lo < s) & (s < hi)
+    v = np.where(inside, (c0 * s + c1) * s + c2, a)
+    low = np.minimum(np.minimum(a, b), v)
+    high = np.maximum(np.maximum(a, b), v)
+    m = np.maximum(np.abs(lo), np.abs(hi))
+    return low, high, (np.abs(c0) * m + np.abs(c1)) * m + np.abs(c2)
+
+
+#: Relative margin of the float evaluations that rule sub-intervals out of an exact supremum:
+#: about 10⁴ times their rounding error (a few units of 1e-16 of the magnitude bound).
+_FLOAT_MARGIN = 1e-12
+
+
+def _sup_candidates(
+    coef: np.ndarray, lengths: np.ndarray, pieces: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the exact maxima of ‖x2*‖², ‖x2*_xy‖² and |φ̇*| may be (the rest are below).
+
+    Returned: the sub-intervals (index segment·pieces + j) that may hold the maximum of
+    ‖x2*‖², those for ‖x2*_xy‖², and the segments that may hold the maximum of |φ̇*|.
+    ``coef`` holds the spline's float coefficients (segments, 4, 3).  For each quantity the
+    float value f_p of every candidate p carries a margin δ_p far above its rounding, so that
+    the exact value lies in [f_p − δ_p, f_p + δ_p]; L = max_p (f_p − δ_p) is then below the
+    exact maximum, and a p with f_p + δ_p < L cannot attain it.
+    """
+    vel = np.stack([3.0 * coef[:, 0], 2.0 * coef[:, 1], coef[:, 2]], axis=-1)  # (n, ch, 3)
+    j = np.arange(pieces)
+    lo = (lengths[:, None] * j / pieces)[:, :, None]  # (n, pieces, 1): same for channels
+    hi = (lengths[:, None] * (j + 1) / pieces)[:, :, None]
+    low, high, mag = _float_quadratic_range(vel[:, None, :, :], lo, hi)
+    sq = np.maximum(low * low, high * high)  # (n, pieces, ch)
+    sq_mag = mag * mag
+
+    def keep(value: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
+        margin = _FLOAT_MARGIN * magnitude + 1e-300
+        floor = float(np.max(value - margin))
+        out: np.ndarray = np.flatnonzero(value + margin >= floor)
+        return out
+
+    norm = keep(sq.sum(axis=-1).ravel(), sq_mag.sum(axis=-1).ravel())
+    planar = keep(sq[..., :2].sum(axis=-1).ravel(), sq_mag[..., :2].sum(axis=-1).ravel())
+    ylow, yhigh, ymag = _float_quadratic_range(vel[:, 2, :], np.zeros_like(lengths), lengths)
+    yaw = keep(np.maximum(np.abs(ylow), np.abs(yhigh)), ymag)
+    return norm, planar, yaw
+
+
 def _quadratic_range_q(c0: fmpq, c1: fmpq, c2: fmpq, lo: fmpq, hi: fmpq) -> tuple[fmpq, fmpq]:
     """Exact range of c0 s² + c1 s + c2 on s ∈ [lo, hi], in FLINT rationals.
 
@@ -1108,20 +1167,30 @@ class Waypoints(Reference):
     def _sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:
         # The exact ranges of x2* on 16 sub-intervals of every segment; their corners bound the
         # norms.  The rest state after the last row (x2* = 0) adds nothing to a supremum ≥ 0.
+        # The exact work is done only where the maximum can be: a float evaluation of every
+        # sub-interval, with an error margin far above its rounding, rules out those whose
+        # value is provably below another's, so the result is the exact maximum over all.
         pieces = 16
         zero = fmpq(0)
+        polys = self._velocity_polys()
+        norm_c, planar_c, yaw_c = _sup_candidates(self._coef, np.diff(self._knots), pieces)
         norm2 = planar2 = yaw = zero
-        for h, polys in self._velocity_polys():
-            for j in range(pieces):
-                lo, hi = h * j / pieces, h * (j + 1) / pieces
-                sq = []
-                for i, (c0, c1, c2) in enumerate(polys):
-                    a, b = _quadratic_range_q(c0, c1, c2, lo, hi)
-                    sq.append(max(a * a, b * b))
-                    if i == 2:
-                        yaw = max(yaw, abs(a), abs(b))
-                norm2 = max(norm2, sq[0] + sq[1] + sq[2])
-                planar2 = max(planar2, sq[0] + sq[1])
+        for k in sorted(set(norm_c.tolist()) | set(planar_c.tolist())):
+            seg, j = divmod(k, pieces)
+            h, channels = polys[seg]
+            lo, hi = h * j / pieces, h * (j + 1) / pieces
+            sq = []
+            for c0, c1, c2 in channels:
+                a, b = _quadratic_range_q(c0, c1, c2, lo, hi)
+                sq.append(max(a * a, b * b))
+            norm2 = max(norm2, sq[0] + sq[1] + sq[2])
+            planar2 = max(planar2, sq[0] + sq[1])
+        # |φ̇*| over the 16 pieces of a segment is its range over the whole segment.
+        for seg in yaw_c.tolist():
+            h, channels = polys[seg]
+            c0, c1, c2 = channels[2]
+            a, b = _quadratic_range_q(c0, c1, c2, zero, h)
+            yaw = max(yaw, abs(a), abs(b))
         return sqrt_upper(to_fraction(norm2)), sqrt_upper(to_fraction(planar2)), to_fraction(yaw)
 
     @property
