@@ -541,6 +541,12 @@ def simulate(
                 if failed or diverged:
                     break
                 y = _rebase(solver.y, sample, float(b_piece))
+                if bound is not None:
+                    g_old = excess(y)
+                    if g_old >= 0.0:  # the reference's jump alone puts ‖e‖ past the bound
+                        diverged = True
+                        message = "A termination event occurred."
+                        break
     except (_AbortError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         return abandoned(exc)
     t_arr = np.asarray(ts, float)
