@@ -289,6 +289,31 @@ class Reference(ABC):
         """Return x2* when it is constant (exact), else None."""
         return None
 
+    # ---- fast float evaluation for integrators ----------------------------------------------
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """A function t ↦ (x1*(t), x2*(t), ẋ2*(t)), each shape (3,), for one time t [s].
+
+        The same values as :meth:`sample` (to rounding), without its per-call array set-up:
+        an integrator's right-hand side calls it at every evaluation.  Subclasses with a
+        cheap scalar form override it.
+        """
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            s = self.sample(np.array([t]))
+            return s.pose[0], s.velocity[0], s.acceleration[0]
+
+        return one
+
+    def breakpoints(self, t0: float, t1: float) -> np.ndarray:
+        """Times in the open interval (t0, t1) where x2* is not smooth [s], sorted.
+
+        Inside the pieces between them every derivative of x2* is continuous, which a
+        high-order integrator's error control assumes; it is restarted at each of them.  Empty
+        for the analytic shapes; a waypoint spline's knots and its stop.
+        """
+        del t0, t1
+        return np.zeros(0)
+
 
 # -------------------------------------------------------------------------------------------
 # Branch and bound
@@ -443,6 +468,27 @@ class Circle(Reference):
             vel[:, 2] = 0.0
         acc[:, 2] = 0.0
         return ReferenceSample(t, pose, vel, acc)
+
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`sample` at one time, with the parameters converted to floats once."""
+        rho, w = float(self.radius), float(self.angular_rate)
+        cx, cy, u0 = float(self.center[0]), float(self.center[1]), float(self.phase)
+        tangent = self.heading == "tangent"
+        offset = math.copysign(math.pi / 2.0, w) if tangent else float(self.heading)
+        yaw_rate = w if tangent else 0.0
+        array = np.array
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            u = u0 + w * t
+            c, s = math.cos(u), math.sin(u)
+            heading = u + offset if tangent else offset
+            return (
+                array((cx + rho * c, cy + rho * s, heading)),
+                array((-rho * w * s, rho * w * c, yaw_rate)),
+                array((-rho * w * w * c, -rho * w * w * s, 0.0)),
+            )
+
+        return one
 
     @property
     def period(self) -> float | None:  # noqa: D102
@@ -821,23 +867,80 @@ class _Segment:
     coeffs: tuple[tuple[Fraction, Fraction, Fraction, Fraction], ...]  # per channel x, y, φ
 
 
-def _poly_range(coeffs: Sequence[Fraction], lo: Fraction, hi: Fraction) -> Interval:
-    """Exact range of the quadratic c0 s² + c1 s + c2 on s ∈ [lo, hi]."""
-    c0, c1, c2 = coeffs
+def _arb_bounds_q(x: arb) -> tuple[fmpq, fmpq]:
+    """:func:`omnicert.numbers.arb_bounds` as FLINT rationals (exact ends of the ball)."""
+    if not x.is_finite():
+        raise ValueError("ball is not finite")
 
-    def val(s: Fraction) -> Fraction:
-        return (c0 * s + c1) * s + c2
+    def exact(end: arb) -> fmpq:
+        man, exp = end.man_exp()
+        m, e = int(man), int(exp)
+        return fmpq(m * 2**e) if e >= 0 else fmpq(m, 2 ** (-e))
 
-    cands = [val(lo), val(hi)]
-    if c0 != 0:
-        s_star = -c1 / (2 * c0)
-        if lo < s_star < hi:
-            cands.append(val(s_star))
-    return min(cands), max(cands)
+    return exact(x.lower()), exact(x.upper())
+
+
+def _float_quadratic_range(
+    c: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Float range (min, max) of c0 s² + c1 s + c2 on [lo, hi], and a magnitude bound.
+
+    ``c`` has shape (..., 3); the magnitude |c0|·m² + |c1|·m + |c2| with m = max(|lo|, |hi|)
+    bounds every value and every term, so float rounding is far below 1e-12 of it.
+    """
+    c0, c1, c2 = c[..., 0], c[..., 1], c[..., 2]
+    a = (c0 * lo + c1) * lo + c2
+    b = (c0 * hi + c1) * hi + c2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(c0 != 0.0, -c1 / (2.0 * c0), lo)
+    inside = (lo < s) & (s < hi)
+    v = np.where(inside, (c0 * s + c1) * s + c2, a)
+    low = np.minimum(np.minimum(a, b), v)
+    high = np.maximum(np.maximum(a, b), v)
+    m = np.maximum(np.abs(lo), np.abs(hi))
+    return low, high, (np.abs(c0) * m + np.abs(c1)) * m + np.abs(c2)
+
+
+#: Relative margin of the float evaluations that rule sub-intervals out of an exact supremum:
+#: about 10⁴ times their rounding error (a few units of 1e-16 of the magnitude bound).
+_FLOAT_MARGIN = 1e-12
+
+
+def _sup_candidates(
+    coef: np.ndarray, lengths: np.ndarray, pieces: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the exact maxima of ‖x2*‖², ‖x2*_xy‖² and |φ̇*| may be (the rest are below).
+
+    Returned: the sub-intervals (index segment·pieces + j) that may hold the maximum of
+    ‖x2*‖², those for ‖x2*_xy‖², and the segments that may hold the maximum of |φ̇*|.
+    ``coef`` holds the spline's float coefficients (segments, 4, 3).  For each quantity the
+    float value f_p of every candidate p carries a margin δ_p far above its rounding, so that
+    the exact value lies in [f_p − δ_p, f_p + δ_p]; L = max_p (f_p − δ_p) is then below the
+    exact maximum, and a p with f_p + δ_p < L cannot attain it.
+    """
+    vel = np.stack([3.0 * coef[:, 0], 2.0 * coef[:, 1], coef[:, 2]], axis=-1)  # (n, ch, 3)
+    j = np.arange(pieces)
+    lo = (lengths[:, None] * j / pieces)[:, :, None]  # (n, pieces, 1): same for channels
+    hi = (lengths[:, None] * (j + 1) / pieces)[:, :, None]
+    low, high, mag = _float_quadratic_range(vel[:, None, :, :], lo, hi)
+    sq = np.maximum(low * low, high * high)  # (n, pieces, ch)
+    sq_mag = mag * mag
+
+    def keep(value: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
+        margin = _FLOAT_MARGIN * magnitude + 1e-300
+        floor = float(np.max(value - margin))
+        out: np.ndarray = np.flatnonzero(value + margin >= floor)
+        return out
+
+    norm = keep(sq.sum(axis=-1).ravel(), sq_mag.sum(axis=-1).ravel())
+    planar = keep(sq[..., :2].sum(axis=-1).ravel(), sq_mag[..., :2].sum(axis=-1).ravel())
+    ylow, yhigh, ymag = _float_quadratic_range(vel[:, 2, :], np.zeros_like(lengths), lengths)
+    yaw = keep(np.maximum(np.abs(ylow), np.abs(yhigh)), ymag)
+    return norm, planar, yaw
 
 
 def _quadratic_range_q(c0: fmpq, c1: fmpq, c2: fmpq, lo: fmpq, hi: fmpq) -> tuple[fmpq, fmpq]:
-    """Exact range of c0 s² + c1 s + c2 on s ∈ [lo, hi] (:func:`_poly_range` in FLINT rationals).
+    """Exact range of c0 s² + c1 s + c2 on s ∈ [lo, hi], in FLINT rationals.
 
     FLINT's fmpq is about ten times faster than Fraction here, where waypoints with thousands
     of rows made the rigorous bounds take minutes.
@@ -881,6 +984,19 @@ class Waypoints(Reference):
     kind: str = field(default="waypoints", init=False)
     _segments: tuple[_Segment, ...] = field(default=(), init=False, repr=False, compare=False)
     _splines: tuple[object, ...] = field(default=(), init=False, repr=False, compare=False)
+    # The spline's float coefficients, shape (segments, 4, 3): value = Σ_k c[i, k] s^(3−k) with
+    # s = t − times[i], for the channels x, y, φ (the same numbers as the splines' own).
+    _coef: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, 4, 3)), init=False, repr=False, compare=False
+    )
+    _knots: np.ndarray = field(
+        default_factory=lambda: np.zeros(0), init=False, repr=False, compare=False
+    )
+    # Per segment its exact acceleration polynomials (6c0, 2c1) of x, y, φ as FLINT rationals,
+    # and the row times as FLINT rationals, built on first use (see _velocity_q).
+    _exact: list[tuple[tuple[fmpq, ...], list[tuple[tuple[fmpq, fmpq], ...]]]] = field(
+        default_factory=list, init=False, repr=False, compare=False
+    )
     # Per segment, its length h and the exact velocity polynomials (3c0, 2c1, c2) of x, y, φ as
     # FLINT rationals, built on first use (a one-element list: the dataclass is frozen).
     _velocity_q: list[list[tuple[fmpq, tuple[tuple[fmpq, fmpq, fmpq], ...]]]] = field(
@@ -908,6 +1024,9 @@ class Waypoints(Reference):
             )
         object.__setattr__(self, "_splines", splines)
         object.__setattr__(self, "_segments", tuple(segments))
+        coef = np.stack([np.asarray(sp.c, dtype=float).T for sp in splines], axis=-1)
+        object.__setattr__(self, "_coef", np.ascontiguousarray(coef))
+        object.__setattr__(self, "_knots", t)
 
     @property
     def start_time(self) -> float:  # noqa: D102
@@ -939,17 +1058,86 @@ class Waypoints(Reference):
         hold = t > t1
         return np.clip(t, t0, t1), hold
 
-    def sample(self, t: np.ndarray) -> ReferenceSample:  # noqa: D102
-        t = np.asarray(t, dtype=float)
+    def sample(self, t: np.ndarray) -> ReferenceSample:
+        """Evaluate the spline and its first two derivatives at ``t`` (vectorised).
+
+        One bisection of the row times and Horner's rule on the spline's own coefficients, for
+        the three channels at once (the same polynomials as the splines, to rounding).
+        """
+        t = np.asarray(t, dtype=float).reshape(-1)
         tl, hold = self._local_time(t)
-        pose = np.empty((t.size, 3))
-        vel = np.empty((t.size, 3))
-        acc = np.empty((t.size, 3))
-        for i, sp in enumerate(self._splines):
-            pose[:, i] = sp(tl)  # type: ignore[operator]
-            vel[:, i] = np.where(hold, 0.0, sp(tl, 1))  # type: ignore[operator]
-            acc[:, i] = np.where(hold, 0.0, sp(tl, 2))  # type: ignore[operator]
+        knots = self._knots
+        i = np.clip(np.searchsorted(knots, tl, side="right") - 1, 0, knots.size - 2)
+        s = (tl - knots[i])[:, None]
+        c = self._coef[i]
+        c0, c1, c2, c3 = c[:, 0], c[:, 1], c[:, 2], c[:, 3]
+        pose = ((c0 * s + c1) * s + c2) * s + c3
+        vel = (3.0 * c0 * s + 2.0 * c1) * s + c2
+        acc = 6.0 * c0 * s + 2.0 * c1
+        if hold.any():
+            vel[hold] = 0.0
+            acc[hold] = 0.0
         return ReferenceSample(t, pose, vel, acc)
+
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`sample` at one time: a bisection of the row times, Horner's rule in floats."""
+        times = list(self.times)
+        first, last = times[0], times[-1]
+        period = last - first
+        segments = len(times) - 2
+        # Per segment (cx0..cx3, cy0..cy3, cφ0..cφ3) as Python floats: plain float arithmetic
+        # on 12 numbers is cheaper than numpy's per-call overhead on arrays of 3.
+        rows = [tuple(float(x) for x in c.T.ravel()) for c in self._coef]
+        periodic = self.periodic
+        find = bisect.bisect_right
+        array = np.array
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            hold = False
+            if periodic:
+                tl = first + float(np.mod(t - first, period))
+            elif t > last:
+                tl, hold = last, True
+            else:
+                tl = first if t < first else t
+            i = min(max(find(times, tl) - 1, 0), segments)
+            s = tl - times[i]
+            x0, x1, x2, x3, y0, y1, y2, y3, p0, p1, p2, p3 = rows[i]
+            pose = array(
+                (
+                    ((x0 * s + x1) * s + x2) * s + x3,
+                    ((y0 * s + y1) * s + y2) * s + y3,
+                    ((p0 * s + p1) * s + p2) * s + p3,
+                )
+            )
+            if hold:
+                return pose, np.zeros(3), np.zeros(3)
+            vel = array(
+                (
+                    (3.0 * x0 * s + 2.0 * x1) * s + x2,
+                    (3.0 * y0 * s + 2.0 * y1) * s + y2,
+                    (3.0 * p0 * s + 2.0 * p1) * s + p2,
+                )
+            )
+            acc = array((6.0 * x0 * s + 2.0 * x1, 6.0 * y0 * s + 2.0 * y1, 6.0 * p0 * s + 2.0 * p1))
+            return pose, vel, acc
+
+        return one
+
+    def breakpoints(self, t0: float, t1: float) -> np.ndarray:
+        """The row times (and, periodic, their repeats) in (t0, t1): the spline's knots [s].
+
+        Each knot is a jump of the spline's third derivative, so a kink of ẋ2*; the last row of
+        an aperiodic spline is where it stops dead (x2* → 0).
+        """
+        knots = self._knots
+        if self.periodic:
+            period = knots[-1] - knots[0]
+            k0 = math.floor((t0 - knots[0]) / period)
+            k1 = math.ceil((t1 - knots[0]) / period)
+            knots = np.concatenate([knots[:-1] + k * period for k in range(k0, k1 + 1)])
+        out: np.ndarray = knots[(knots > t0) & (knots < t1)]
+        return out
 
     @property
     def period(self) -> float | None:  # noqa: D102
@@ -979,20 +1167,30 @@ class Waypoints(Reference):
     def _sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:
         # The exact ranges of x2* on 16 sub-intervals of every segment; their corners bound the
         # norms.  The rest state after the last row (x2* = 0) adds nothing to a supremum ≥ 0.
+        # The exact work is done only where the maximum can be: a float evaluation of every
+        # sub-interval, with an error margin far above its rounding, rules out those whose
+        # value is provably below another's, so the result is the exact maximum over all.
         pieces = 16
         zero = fmpq(0)
+        polys = self._velocity_polys()
+        norm_c, planar_c, yaw_c = _sup_candidates(self._coef, np.diff(self._knots), pieces)
         norm2 = planar2 = yaw = zero
-        for h, polys in self._velocity_polys():
-            for j in range(pieces):
-                lo, hi = h * j / pieces, h * (j + 1) / pieces
-                sq = []
-                for i, (c0, c1, c2) in enumerate(polys):
-                    a, b = _quadratic_range_q(c0, c1, c2, lo, hi)
-                    sq.append(max(a * a, b * b))
-                    if i == 2:
-                        yaw = max(yaw, abs(a), abs(b))
-                norm2 = max(norm2, sq[0] + sq[1] + sq[2])
-                planar2 = max(planar2, sq[0] + sq[1])
+        for k in sorted(set(norm_c.tolist()) | set(planar_c.tolist())):
+            seg, j = divmod(k, pieces)
+            h, channels = polys[seg]
+            lo, hi = h * j / pieces, h * (j + 1) / pieces
+            sq = []
+            for c0, c1, c2 in channels:
+                a, b = _quadratic_range_q(c0, c1, c2, lo, hi)
+                sq.append(max(a * a, b * b))
+            norm2 = max(norm2, sq[0] + sq[1] + sq[2])
+            planar2 = max(planar2, sq[0] + sq[1])
+        # |φ̇*| over the 16 pieces of a segment is its range over the whole segment.
+        for seg in yaw_c.tolist():
+            h, channels = polys[seg]
+            c0, c1, c2 = channels[2]
+            a, b = _quadratic_range_q(c0, c1, c2, zero, h)
+            yaw = max(yaw, abs(a), abs(b))
         return sqrt_upper(to_fraction(norm2)), sqrt_upper(to_fraction(planar2)), to_fraction(yaw)
 
     @property
@@ -1017,52 +1215,78 @@ class Waypoints(Reference):
         j = bisect.bisect_left(self.times, t, 1, len(self.times))
         return self._segments[min(j, len(self._segments)) - 1]
 
+    def _exact_tables(
+        self,
+    ) -> tuple[tuple[fmpq, ...], list[tuple[tuple[fmpq, fmpq], ...]]]:
+        """Row times and per-segment acceleration polynomials (6c0, 2c1), as FLINT rationals."""
+        if not self._exact:
+            times = tuple(to_fmpq(Fraction(t)) for t in self.times)
+            acc = [
+                tuple((to_fmpq(6 * c[0]), to_fmpq(2 * c[1])) for c in seg.coeffs)
+                for seg in self._segments
+            ]
+            self._exact.append((times, acc))
+        return self._exact[0]
+
     def _ball_from_poly(self, t: arb, derivative: int) -> Ball3:
-        lo, hi = arb_bounds(t)
-        t0, t1 = Fraction(self.times[0]), Fraction(self.times[-1])
+        """The exact range of x2* (derivative 1) or ẋ2* (2) over the ball t, as balls.
+
+        Exact rational work in FLINT rationals (fmpq): the segments meeting the interval are
+        found by bisection on the float row times (widened by one segment each side, then
+        tested exactly), and on each the quadratic or linear polynomial's exact range is taken.
+        """
+        times, _ = self._exact_tables()
+        lo, hi = _arb_bounds_q(t)
+        t0, t1 = times[0], times[-1]
         if self.periodic:
             period = t1 - t0
             if hi - lo >= period:
                 lo, hi = t0, t1
             else:
-                shift = ((lo - t0) // period) * period
+                shift = ((lo - t0) / period).floor() * period
                 lo, hi = lo - shift, hi - shift
-        pieces: list[Box3] = []
+        ranges: list[list[fmpq]] = [[], [], []]
         if not self.periodic and hi > t1:
-            z = (Fraction(0), Fraction(0))
-            pieces.append((z, z, z))
+            for r in ranges:
+                r.append(fmpq(0))
             hi = t1
         if self.periodic and hi > t1:
-            pieces.append(self._poly_box(t0, hi - (t1 - t0), derivative))
+            self._poly_ranges(t0, hi - period, derivative, ranges)
             hi = t1
-        lo = max(lo, t0)
+        if lo < t0:
+            lo = t0
         if lo <= hi:
-            pieces.append(self._poly_box(lo, hi, derivative))
+            self._poly_ranges(lo, hi, derivative, ranges)
         out = []
-        for i in range(3):
-            a = min(p[i][0] for p in pieces)
-            b = max(p[i][1] for p in pieces)
-            out.append(arb_interval(a, b))
+        for r in ranges:
+            out.append(arb(min(r)).union(arb(max(r))))
         return out[0], out[1], out[2]
 
-    def _poly_box(self, lo: Fraction, hi: Fraction, derivative: int) -> Box3:
-        ranges: list[list[Fraction]] = [[], [], []]
-        # Only the segments meeting [lo, hi], found by bisection on the (sorted) row times:
-        # segment i spans [times[i], times[i + 1]].  (Fraction-float comparisons are exact.)
-        first = bisect.bisect_left(self.times, lo, 1, len(self.times)) - 1
-        last = min(bisect.bisect_right(self.times, hi), len(self._segments))
-        for seg in self._segments[first:last]:
-            a, b = max(lo, seg.t0), min(hi, seg.t1)
+    def _poly_ranges(self, lo: fmpq, hi: fmpq, derivative: int, ranges: list[list[fmpq]]) -> None:
+        """Append to ``ranges[i]`` the exact range ends of channel i over [lo, hi] ⊂ the rows."""
+        times, acc = self._exact_tables()
+        velocity = self._velocity_polys()
+        n = len(self._segments)
+        # Segment i spans [times[i], times[i + 1]]; the float bisection may be off by one at
+        # a rounding boundary, so one more segment on each side is tested exactly.
+        first = max(bisect.bisect_left(self.times, float(lo), 1, len(self.times)) - 2, 0)
+        last = min(bisect.bisect_right(self.times, float(hi)) + 1, n)
+        for k in range(first, last):
+            s0, s1 = times[k], times[k + 1]
+            a = lo if lo > s0 else s0
+            b = hi if hi < s1 else s1
             if a > b:
                 continue
-            for i, c in enumerate(seg.coeffs):
-                if derivative == 1:
-                    q = (3 * c[0], 2 * c[1], c[2])
-                else:
-                    q = (Fraction(0), 6 * c[0], 2 * c[1])
-                r = _poly_range(q, a - seg.t0, b - seg.t0)
-                ranges[i].extend(r)
-        return tuple((min(r), max(r)) for r in ranges)  # type: ignore[return-value]
+            a, b = a - s0, b - s0
+            if derivative == 1:
+                for i, (c0, c1, c2) in enumerate(velocity[k][1]):
+                    low, high = _quadratic_range_q(c0, c1, c2, a, b)
+                    ranges[i].append(low)
+                    ranges[i].append(high)
+            else:
+                for i, (c1, c2) in enumerate(acc[k]):
+                    ranges[i].append(c1 * a + c2)
+                    ranges[i].append(c1 * b + c2)
 
     def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
         return self._ball_from_poly(t, 1)
@@ -1131,6 +1355,21 @@ class TimeScaled(Reference):
         t = np.asarray(t, dtype=float)
         s = self.base.sample(k * t)
         return ReferenceSample(t, s.pose, k * s.velocity, k * k * s.acceleration)
+
+    def sampler(self) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:  # noqa: D102
+        k = float(self.factor)
+        base = self.base.sampler()
+
+        def one(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            pose, vel, acc = base(k * t)
+            return pose, k * vel, (k * k) * acc
+
+        return one
+
+    def breakpoints(self, t0: float, t1: float) -> np.ndarray:  # noqa: D102
+        k = float(self.factor)
+        out: np.ndarray = self.base.breakpoints(k * t0, k * t1) / k
+        return out[(out > t0) & (out < t1)]
 
     @property
     def period(self) -> float | None:  # noqa: D102
