@@ -52,10 +52,13 @@ def assert_one_line_input_error(code: int, out: str, err: str, prefix: str, text
     assert "Traceback" not in err
     assert out == ""
     assert err.endswith("\n")
+    # Every problem is listed (issue 12), one line each, the first being the expected one.
     lines = err.splitlines()
-    assert len(lines) == 1, err
+    assert lines and all(line.strip() for line in lines), err
     assert lines[0].startswith(prefix), lines[0]
     assert text in lines[0], lines[0]
+    file = prefix.split(":", 1)[0]
+    assert all(line.startswith(file) for line in lines), err
 
 
 # ---- the JSON contract of DESIGN.md "Output" ---------------------------------------------------
