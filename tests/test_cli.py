@@ -50,7 +50,10 @@ def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
 def assert_one_line_input_error(code: int, out: str, err: str, prefix: str, text: str) -> None:
     assert code == 2, err
     assert "Traceback" not in err
-    assert out == ""
+    if out:  # --format json: the error object lists the same problems (issue 12)
+        doc = json.loads(out)
+        assert doc["error"] == "input_error" and doc["exit_code"] == 2
+        assert len(doc["problems"]) == len(err.splitlines())
     assert err.endswith("\n")
     # Every problem is listed (issue 12), one line each, the first being the expected one.
     lines = err.splitlines()

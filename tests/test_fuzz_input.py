@@ -245,7 +245,9 @@ def test_every_mutated_file_ends_cleanly(text: str) -> None:
     assert not crashed, (code, err[:500], text[:500])
     assert seconds < HANG_SECONDS, (seconds, text[:500])
     if code == 2:
-        assert err.count("\n") == 1 and err.startswith(tempfile.gettempdir()), err[:500]
+        # Every problem is listed, one line each (issue 12), each naming the file.
+        lines = err.splitlines()
+        assert lines and all(x.startswith(tempfile.gettempdir()) for x in lines), err[:500]
 
 
 @pytest.mark.parametrize(

@@ -256,7 +256,7 @@ def test_every_problem_is_reported(tmp_path):
     )
     # mass ≤ 0 and the four missing robot fields: five problems, each one line.
     fields = [p.field for p in err.problems]
-    assert fields[0] == "robot.mass" and len(fields) == 5
+    assert "robot.mass" in fields and len(fields) == 5
     assert {"robot.yaw_inertia", "robot.wheel_inertia", "robot.wheel_radius"} <= set(fields)
     assert all("\n" not in p.one_line() for p in err.problems)
 

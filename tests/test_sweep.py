@@ -402,9 +402,10 @@ def test_verdict_metric_is_consistent_with_check(
         if r["lmi_status"] == "certified" and r["lmi_proved_rate"] is not None:
             # The proof claims α rounded down to a multiple of 2⁻⁴⁰ (exact.dyadic_floor): below
             # by at most 9.1e-13, i.e. < 1e-6 relative for α ≥ the rate floor 1e-6.
-            assert r["lmi_proved_rate"] == pytest.approx(
-                max(r["requirements.min_decay_rate"], 1e-6), rel=1e-6
-            )
+            # The solve is 2⁻³⁹ above the requirement (or the rate floor) so that the proved
+            # rate, rounded down to a multiple of 2⁻⁴⁰ (exact.dyadic_floor), still meets it.
+            required = max(r["requirements.min_decay_rate"], 1e-6)
+            assert required <= r["lmi_proved_rate"] <= required + 2.0**-39
             assert r["solves"] == 1
         # Both are the exact eigenvalues of the line's constant matrix, by the same function.
         assert r["linearised_decay_rate"] == f["linearised_decay_rate"]

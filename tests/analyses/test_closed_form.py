@@ -155,7 +155,8 @@ def test_paper_analysis_is_informational_and_unsound(paper_at_rest):
     assert paper_at_rest.sound is False
     assert paper_at_rest.status is Status.INFORMATIONAL
     # It cites the audit's counterexample: V̇ = +19.53 where the bound claims −147.2.
-    assert "19.53" in paper_at_rest.reason
+    assert "19.53" in paper_at_rest.record["why_unsound"]
+    assert "docs/paper-errata.md#proposition-8" in paper_at_rest.reason
     assert "not a valid certificate" in paper_at_rest.reason
 
 

@@ -36,7 +36,7 @@ from omnicert.analyses.base import Status
 from omnicert.analyses.linearised import linearised_rate
 from omnicert.analyses.simulation import analyse
 from omnicert.load import load_spec
-from support import make_spec
+from support import make_spec, rate_context
 
 M_P, I_P, I_R, R_W, L_W = 9.58, 0.17, 0.52, 0.03812, 0.1877
 A_HAND = 3 * I_R / (2 * R_W**2)
@@ -218,7 +218,7 @@ def test_waypoints_ending_at_rest_match_the_per_knot_reference(tmp_module):
     spec, table = waypoint_case(folder)
     assert spec.trajectory.velocity_jump() is None
     # A large rate keeps the horizon short: the rest state's standstill rate is ≈ 0.366 1/s.
-    result = analyse(spec, {"linearised_decay_rate": 0.5})
+    result = analyse(spec, rate_context(0.5))
     assert result.status is Status.CORROBORATES and result.record["converged"] is True
     ref, knots = spline_reference(table)
     compare(result, ref, knots)
@@ -239,7 +239,7 @@ def test_waypoints_stopping_dead_rebase_the_error_at_the_jump(tmp_module, monkey
         "compare_computed_torque",
         lambda *a, **k: sim.Comparison(None, None, None, 0, "skipped"),
     )
-    result = analyse(spec, {"linearised_decay_rate": 0.5})
+    result = analyse(spec, rate_context(0.5))
     ref, knots = spline_reference(table)
     # compare() samples e after the jump too, where e2 has jumped by x2*(10 s⁻).
     compare(result, ref, knots)
@@ -256,7 +256,7 @@ def test_fast_circle_matches_the_reference_and_runs_in_few_steps():
             "heading": "tangent",
         }
     )
-    result = analyse(spec, {"linearised_decay_rate": 0.2})
+    result = analyse(spec, rate_context(0.2))
     assert result.record["horizon"] == pytest.approx(2 * math.log(50) / 0.2)
     assert result.status is Status.CORROBORATES
     compare(result, circle_reference(8.0), [])

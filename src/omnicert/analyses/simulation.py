@@ -295,6 +295,13 @@ class _BudgetError(_AbortError):
 Force = Callable[[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray], FloatArray]
 
 
+def _same_wheels(model: RobotParameters, robot: RobotParameters) -> bool:
+    """Whether B(φ) of the law's model and of the simulated robot are the same matrix."""
+    return bool(
+        model.wheel_radius == robot.wheel_radius and model.wheel_distance == robot.wheel_distance
+    )
+
+
 def _generalised_force(robot: RobotParameters, law: TorqueLaw) -> Force:
     """B(φ)τ of ``law`` as a function of (q, q̇, q_d, q̇_d, q̈_d) [N, N, N m].
 
@@ -303,7 +310,9 @@ def _generalised_force(robot: RobotParameters, law: TorqueLaw) -> Force:
     tested against B(φ) in tests/test_model.py), so B(φ)τ is that force; any other law goes
     through its torques and B(φ) of eq. (4).
     """
-    if isinstance(law, PassivityLaw | ComputedTorqueLaw):
+    if isinstance(law, PassivityLaw | ComputedTorqueLaw) and _same_wheels(law.robot, robot):
+        # B(φ)τ = B(φ)B̂⁻¹(φ)·force = force only when the law's wheel geometry is the robot's:
+        # a plant with other wheels (r, L) scales it (docs/methods/robust.md).
         return law.force
 
     def through_torques(

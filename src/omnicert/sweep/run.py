@@ -318,7 +318,7 @@ def _run_locked(
                         lines.append(json.dumps(row, allow_nan=False) + "\n")
                     fh.write("".join(lines))
                     fh.flush()
-                    if time.monotonic() - last_sync > 1.0:
+                    if time.monotonic() - last_sync > 1.0:  # clock-ok: fsync pacing, I/O only
                         os.fsync(fh.fileno())
                         last_sync = time.monotonic()
                     computed += len(lines)
