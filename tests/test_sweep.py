@@ -644,7 +644,7 @@ def test_outputs_agree_and_the_report_is_self_contained(
     html = (out / sweep.FILES["report"]).read_text()
     assert "<script" not in html and "http://" not in html.replace('"http://www.w3.org/', "")
     assert html.count("<svg") == 3 * len(sweep_quantities())  # three pairs of axes, every map
-    assert html.count("<details") == 3 and "line-table1" in html
+    assert html.count('<details id="section-') == 3 and "line-table1" in html
     import re
     import xml.etree.ElementTree as ET
 

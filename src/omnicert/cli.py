@@ -427,9 +427,9 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
     if say is not None:
         sys.stderr.write("\r\033[K")
     if args.report:
-        from omnicert.report import render_reports
+        from omnicert.report import ReportOrigin, made_by, render_reports
 
-        render_reports(full, args.report)
+        render_reports(made_by(full, ReportOrigin.CHECK), args.report)
         for out in args.report:
             sys.stderr.write(f"omnicert: wrote {out}\n")
     payload = json.dumps(document, indent=2, sort_keys=False, allow_nan=False) + "\n"
@@ -498,7 +498,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from omnicert.report import read_result, render_reports, report_format
+    from omnicert.report import ReportOrigin, made_by, read_result, render_reports, report_format
 
     document = read_result(args.result)
     for out in args.output:
@@ -509,7 +509,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
             f"omnicert: {args.result} has no figure data: only the det P and speed-margin "
             "figures are drawn (write it with omnicert check --output R.json --figure-data)\n"
         )
-    render_reports(document, args.output)
+    render_reports(made_by(document, ReportOrigin.SAVED_RESULT), args.output)
     for out in args.output:
         sys.stderr.write(f"omnicert: wrote {out}\n")
     return 0

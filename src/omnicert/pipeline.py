@@ -97,12 +97,12 @@ class CheckResult:
         Computes the figure data the report draws (speed curves, time series), then renders;
         the same as ``omnicert check FILE --report PATH``.
         """
-        from omnicert.report import render_reports
+        from omnicert.report import ReportOrigin, made_by, render_reports
 
         outs = [str(path)] if isinstance(path, str | Path) else [str(p) for p in path]
         document = dict(self.to_json())
         document["figure_data"] = figure_data(self)
-        render_reports(document, outs)
+        render_reports(made_by(document, ReportOrigin.CHECK), outs)
 
     def _repr_html_(self) -> str:
         """The verdict card a notebook shows: verdict, reasons, one row per analysis."""

@@ -15,13 +15,14 @@ from typing import Any
 import pytest
 from report_support import COMMITTED, GENERATED, HOSTILE_NAME, run_case, variant_file
 
-from omnicert.report import read_result, render_bytes
+from omnicert.report import ReportOrigin, made_by, read_result, render_bytes
 from omnicert.report.figures import RenderedFigure, render_figures
 
 
 @pytest.fixture(scope="session")
 def example_doc() -> dict[str, Any]:
-    return read_result(COMMITTED)
+    """The committed result, marked as ``omnicert report`` (and regenerate.py) renders it."""
+    return made_by(read_result(COMMITTED), ReportOrigin.SAVED_RESULT)
 
 
 @pytest.fixture(scope="session")

@@ -28,10 +28,14 @@ from pathlib import Path
 from typing import Any
 
 from omnicert.errors import InputError
+from omnicert.report.content import ORIGIN_KEY, ReportOrigin
 
 __all__ = [
     "FORMATS",
+    "ORIGIN_KEY",
+    "ReportOrigin",
     "dump_result",
+    "made_by",
     "read_result",
     "render_bytes",
     "render_report",
@@ -105,6 +109,16 @@ def _check_document(document: Any, file: str = "<result>") -> Mapping[str, Any]:
     if fd is not None and not isinstance(fd, Mapping):
         raise InputError(file, None, None, "figure_data", "not an object")
     return document
+
+
+def made_by(document: Mapping[str, Any], origin: ReportOrigin) -> dict[str, Any]:
+    """A copy of ``document`` that says how its report is made (its footer says so).
+
+    ``omnicert check --report`` and ``CheckResult.report`` render with
+    :attr:`ReportOrigin.CHECK`, ``omnicert report`` with :attr:`ReportOrigin.SAVED_RESULT`.
+    The key is for rendering only; a saved result (``--output``) does not carry it.
+    """
+    return {**document, ORIGIN_KEY: origin.value}
 
 
 def read_result(path: str | Path) -> dict[str, Any]:

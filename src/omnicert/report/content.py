@@ -11,6 +11,7 @@ and never parses them as markup).  Numbers are rounded for display (4 significan
 from __future__ import annotations
 
 import datetime as _dt
+import enum
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -20,10 +21,12 @@ from typing import Any
 __all__ = [
     "ANALYSIS_LABELS",
     "ANALYSIS_METHODS",
+    "ORIGIN_KEY",
     "EvidenceRow",
     "Formula",
     "Remedy",
     "ReportContent",
+    "ReportOrigin",
     "Table",
     "build_content",
     "fmt",
@@ -74,6 +77,30 @@ _VERDICT_LABELS: Mapping[str, str] = {
 }
 
 NOT_RUN = "not run"
+
+
+class ReportOrigin(enum.StrEnum):
+    """How a report was made, stored in the rendered document under :data:`ORIGIN_KEY`.
+
+    ``CHECK``: by ``omnicert check --report`` or ``CheckResult.report``, right after the
+    analyses ran; ``SAVED_RESULT``: by ``omnicert report``, from a result saved earlier, without
+    solving again.  A document without the key says neither (rendering itself never solves).
+    """
+
+    CHECK = "check"
+    SAVED_RESULT = "saved_result"
+
+
+#: The document key that says how the report was made (a :class:`ReportOrigin` value).
+ORIGIN_KEY = "rendered_from"
+
+_ORIGIN_NOTES: Mapping[str, str] = {
+    ReportOrigin.CHECK: "Made by omnicert check: the analyses ran, and this report was "
+    "rendered from the result they had just computed.",
+    ReportOrigin.SAVED_RESULT: "Re-rendered by omnicert report from a saved result, without "
+    "solving again.",
+}
+_ORIGIN_UNKNOWN = "Rendered by omnicert from a result document (rendering runs no analysis)."
 
 
 # ---- number formatting ---------------------------------------------------------------------
@@ -197,6 +224,7 @@ class ReportContent:
     remedy_intro: str
     remedies: tuple[Remedy, ...]
     warnings: tuple[str, ...]
+    origin: str
 
     def to_data(self) -> dict[str, Any]:
         """Plain JSON-ready data (for the Typst template)."""
@@ -941,4 +969,5 @@ def build_content(document: Mapping[str, Any], date: str, renderer: str = "") ->
         remedy_intro=remedy_intro,
         remedies=remedies,
         warnings=tuple(str(w) for w in document.get("warnings") or ()),
+        origin=_ORIGIN_NOTES.get(str(document.get(ORIGIN_KEY)), _ORIGIN_UNKNOWN),
     )

@@ -25,7 +25,15 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["FIGURE_KEYS", "RenderedFigure", "region_ellipse", "region_section", "render_figures"]
+__all__ = [
+    "FIGURE_KEYS",
+    "ZOOM_RATIO",
+    "RenderedFigure",
+    "region_ellipse",
+    "region_section",
+    "region_view",
+    "render_figures",
+]
 
 #: Figure keys in the report's order.
 FIGURE_KEYS = ("path", "torques", "errors", "detp", "speed_margins", "decay_rate", "region")
@@ -672,6 +680,79 @@ def _ellipse_from_shape(M: Any, level: float, points: int) -> tuple[list[float],
     return pts[0].tolist(), pts[1].tolist()
 
 
+#: A panel of Fig. 7 is zoomed to the errors it shows when Ω's shadow is more than this many
+#: times wider (in either coordinate) than the simulated error and e(0): the whole ellipse would
+#: shrink the path to a dot.
+ZOOM_RATIO = 10.0
+
+
+def region_view(
+    data: Sequence[tuple[Sequence[float], Sequence[float]]],
+    shadow: tuple[Sequence[float], Sequence[float]],
+    ratio: float = ZOOM_RATIO,
+    margin: float = 0.15,
+) -> tuple[tuple[float, float], tuple[float, float]] | None:
+    """The axis limits of a region panel zoomed to its data, or None to show all of Ω.
+
+    Parameters
+    ----------
+    data
+        (x, y) series that must stay visible: the simulated error, e(0), the origin.
+    shadow
+        The boundary of Ω's projection (:func:`region_ellipse`).
+    ratio
+        Zoom when the shadow's larger extent (x or y) exceeds ``ratio`` times the data's.
+    margin
+        The margin around the data, as a fraction of its extent on each side.
+
+    Returns
+    -------
+    ((x0, x1), (y0, y1)) or None
+        Limits around the data (each side padded by ``margin`` of the data's larger extent), or
+        None when the whole shadow can be shown without hiding the data.
+    """
+    xs = [float(v) for series in data for v in series[0] if math.isfinite(float(v))]
+    ys = [float(v) for series in data for v in series[1] if math.isfinite(float(v))]
+    if not xs or not ys:
+        return None
+    span = max(max(xs) - min(xs), max(ys) - min(ys))
+    extent = max(max(shadow[0]) - min(shadow[0]), max(shadow[1]) - min(shadow[1]))
+    if span <= 0.0 or extent <= ratio * span:
+        return None
+    pad = margin * span
+    return (min(xs) - pad, max(xs) + pad), (min(ys) - pad, max(ys) + pad)
+
+
+def _fit_box(
+    ax: Axes, fig: Figure, view: tuple[tuple[float, float], tuple[float, float]]
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Widen ``view`` about its centre to the panel's shape: 1 m is as long on both axes."""
+    pos = ax.get_position()
+    width, height = fig.get_size_inches()
+    shape = (pos.height * height) / (pos.width * width)
+    (x0, x1), (y0, y1) = view
+    sx, sy = x1 - x0, y1 - y0
+    sx, sy = max(sx, sy / shape), max(sy, sx * shape)
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    return (cx - sx / 2, cx + sx / 2), (cy - sy / 2, cy + sy / 2)
+
+
+def _outside_note(
+    ax: Axes, shadow: tuple[Sequence[float], Sequence[float]], names: Sequence[tuple[str, str]]
+) -> str:
+    """Say above a zoomed panel that Ω's boundary lies outside it; return the shadow's extent."""
+    extent = ", ".join(
+        f"|{name}| ≤ {fmt(max(abs(v) for v in shadow[k]), 3)} {unit}"
+        for k, (name, unit) in enumerate(names)
+    )
+    ax.set_title(
+        f"zoomed: Ω's boundary lies outside this view\n(its shadow reaches {extent})",
+        fontsize=6.5,
+        color="#333333",
+    )
+    return extent
+
+
 def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
     region = _figure_data(document).get("region")
     lmi = _record(document, "lmi")
@@ -686,15 +767,22 @@ def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
         sim = None
     panels = fig.subplots(1, 2)
     b = region.get("e23_bound")
-    for ax, (i, j), (xl, yl) in zip(
+    traj = (
+        [list(a) + list(b_) for a, b_ in zip(sim["e1"], sim["e2"], strict=False)]
+        if sim is not None
+        else []
+    )
+    zoomed: list[str] = []
+    views: list[tuple[tuple[float, float], tuple[float, float]] | None] = []
+    for ax, (i, j), names in zip(
         panels,
         ((0, 1), (2, 5)),
-        (("e1x [m]", "e1y [m]"), ("e1φ [rad]", "e2φ [rad/s]")),
+        ((("e1x", "m"), ("e1y", "m")), (("e1φ", "rad"), ("e2φ", "rad/s"))),
         strict=True,
     ):
-        xs, ys = region_ellipse(P, level, i, j)
-        ax.fill(xs, ys, color=_BLUE, alpha=0.15, linewidth=0)
-        ax.plot(xs, ys, color=_BLUE, label="projection (shadow) of Ω")
+        shadow = region_ellipse(P, level, i, j)
+        ax.fill(*shadow, color=_BLUE, alpha=0.15, linewidth=0)
+        ax.plot(*shadow, color=_BLUE, label="projection (shadow) of Ω")
         xs, ys = region_section(P, level, i, j)
         ax.plot(
             xs,
@@ -704,16 +792,12 @@ def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
             linewidth=0.9,
             label="section of Ω (other errors 0)",
         )
-        if sim is not None:
-            traj = [list(a) + list(b_) for a, b_ in zip(sim["e1"], sim["e2"], strict=False)]
-            ax.plot(
-                _column(traj, i),
-                _column(traj, j),
-                color=_RED,
-                linewidth=0.8,
-                label="simulated e(t)",
-            )
+        shown: list[tuple[Sequence[float], Sequence[float]]] = [([0.0], [0.0])]
+        if traj:
+            shown.append((_column(traj, i), _column(traj, j)))
+            ax.plot(*shown[-1], color=_RED, linewidth=0.8, label="simulated e(t)")
         if e0 is not None:
+            shown.append(([e0[i]], [e0[j]]))
             ax.plot(
                 [e0[i]],
                 [e0[j]],
@@ -732,10 +816,24 @@ def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
                     linewidth=0.9,
                     label=f"|e23| ≤ b = {fmt(float(b))}" if sign > 0 else None,
                 )
-        ax.set_xlabel(xl)
-        ax.set_ylabel(yl)
+        ax.set_xlabel(f"{names[0][0]} [{names[0][1]}]")
+        ax.set_ylabel(f"{names[1][0]} [{names[1][1]}]")
         ax.ticklabel_format(style="sci", scilimits=(-3, 4))
-    panels[0].set_aspect("equal", adjustable="datalim")
+        view = region_view(shown, shadow) if len(shown) > 1 else None
+        views.append(view)
+        if view is not None:
+            extent = _outside_note(ax, shadow, names)
+            zoomed.append(f"({names[0][0]}, {names[1][0]}): the shadow reaches {extent}")
+    if zoomed:
+        fig.subplots_adjust(top=0.86)  # room for the two-line note above a zoomed panel
+    for n, (ax, view) in enumerate(zip(panels, views, strict=True)):
+        if view is not None:
+            # (e1x, e1y) keeps equal scales: widen the view to the panel's shape, since fixed
+            # limits and an equal aspect on "datalim" would conflict.
+            ax.set_xlim(*(_fit_box(ax, fig, view)[0] if n == 0 else view[0]))
+            ax.set_ylim(*(_fit_box(ax, fig, view)[1] if n == 0 else view[1]))
+    if views[0] is None:
+        panels[0].set_aspect("equal", adjustable="datalim")
     handles, labels = panels[1].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncols=3, bbox_to_anchor=(0.5, 0.0))
     caption = (
@@ -747,10 +845,17 @@ def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
         caption += ", with the initial error" + (" (inside Ω)" if inside else "")
     if sim is not None:
         caption += " and the simulated error, which stays inside (Ω is invariant)"
-    return caption + (
+    caption += (
         ". The shaded shadow holds every point of Ω; the dashed section is Ω with the other "
         "four errors zero, so a point inside the shadow but outside the section need not be in Ω."
     )
+    if zoomed:
+        what = "the simulated error" if traj else "the initial error"
+        caption += (
+            f" Zoomed to {what} where Ω is far larger, so that it can be seen; Ω's boundary "
+            "then lies outside the view (" + "; ".join(zoomed) + ")."
+        )
+    return caption
 
 
 #: Fixed margins (fractions of the figure): constrained layout cost a second per report.

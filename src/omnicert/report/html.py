@@ -8,6 +8,7 @@ numbers and fixed labels, are inserted as markup.
 from __future__ import annotations
 
 import functools
+import re
 from collections.abc import Sequence
 from importlib import resources
 from typing import TYPE_CHECKING, Any
@@ -17,16 +18,33 @@ from omnicert.report.figures import RenderedFigure
 
 if TYPE_CHECKING:
     import jinja2
+    import markupsafe
 
-__all__ = ["jinja_environment", "render_html"]
+__all__ = ["jinja_environment", "keep_together", "render_html"]
+
+
+#: An absolute value or norm written with bars, ``|e23|`` or ``|τ|``: a line may break after
+#: a ``|`` (Unicode line breaking, class BA), which would split ``|μ|`` as "|" / "μ|".
+_BARS = re.compile(r"\|[^|\s]{1,24}\|")
+
+
+def keep_together(text: Any) -> markupsafe.Markup:
+    """The ``keep`` filter: escape ``text``, and keep every ``|x|`` on one line."""
+    import markupsafe
+
+    escaped = str(markupsafe.escape(text))
+    return markupsafe.Markup(_BARS.sub(lambda m: f'<span class="nw">{m.group(0)}</span>', escaped))
 
 
 @functools.cache
 def jinja_environment() -> jinja2.Environment:
-    """The report package's Jinja2 environment: package templates, autoescape on."""
+    """The report package's Jinja2 environment: package templates, autoescape on.
+
+    Its filter ``keep`` (:func:`keep_together`) escapes a text and keeps ``|x|`` unbroken.
+    """
     import jinja2
 
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.PackageLoader("omnicert.report", "templates"),
         autoescape=True,
         undefined=jinja2.StrictUndefined,
@@ -34,6 +52,8 @@ def jinja_environment() -> jinja2.Environment:
         lstrip_blocks=True,
         keep_trailing_newline=True,
     )
+    env.filters["keep"] = keep_together
+    return env
 
 
 def _css() -> str:

@@ -33,9 +33,11 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = [
+    "MAX_HOVER_CELLS",
     "MAX_PANELS",
     "QUANTITIES",
     "SweepFigure",
+    "ValueTable",
     "map_figure",
     "render_sweep_figures",
     "render_sweep_html",
@@ -46,6 +48,9 @@ __all__ = [
 MAX_PANELS = 16
 #: Largest number of axis pairs drawn (each pair is one section of maps).
 MAX_PAIRS = 6
+#: Largest number of cells of one map that show their value on hover (an SVG ``<title>`` each,
+#: a few hundred bytes per cell); the table of values under every map holds them all.
+MAX_HOVER_CELLS = 1600
 
 #: The check report's colours (Paul Tol's "bright" scheme); points not computed yet are drawn
 #: in a lighter grey than Tol's, so that they recede behind the computed ones.
@@ -140,6 +145,29 @@ _RC: Mapping[str, Any] = {
 
 
 @dataclass(frozen=True, slots=True)
+class ValueTable:
+    """The values of one map panel as a table (the report's text view of the map).
+
+    Attributes
+    ----------
+    caption
+        The other axes' fixed values of the panel ("" for a map of two axes).
+    corner
+        The header of the row labels: the vertical axis, then the horizontal one.
+    columns
+        The horizontal axis' values, as text.
+    rows
+        (value of the vertical axis, cells left to right), top to bottom as in the map (the
+        largest value of the vertical axis first).
+    """
+
+    caption: str
+    corner: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, tuple[str, ...]], ...]
+
+
+@dataclass(frozen=True, slots=True)
 class SweepFigure:
     """One drawn figure of the sweep report.
 
@@ -150,9 +178,12 @@ class SweepFigure:
     title, caption
         Plain text.
     svg
-        Inline SVG (no prolog; ids prefixed by the key), or None when not drawn.
+        Inline SVG (no prolog; ids prefixed by the key; a ``<title>`` per map cell, shown on
+        hover), or None when not drawn.
     missing
         Why it was not drawn, or None.
+    tables
+        The drawn values as tables, one per panel.
     """
 
     key: str
@@ -160,6 +191,7 @@ class SweepFigure:
     caption: str
     svg: str | None
     missing: str | None
+    tables: tuple[ValueTable, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -263,17 +295,91 @@ def map_figure(
     scale; on verdict maps, the boundaries where the closed-form tests stop holding.  Call
     within :func:`_rc` for the report's style.
     """
-    return _map_figure(_Grid.of(meta, rows), x, y, column)
+    return _map_figure(_Grid.of(meta, rows), x, y, column)[0]
 
 
-def _map_figure(grid: _Grid, x: int, y: int, column: str) -> Figure:
-    """:func:`map_figure` on a grid already built (the report builds it once for every map)."""
+def _unit(quantity: Quantity) -> str:
+    """The unit of a quantity's label (``α [1/s]`` → ``1/s``; none for ``[-]``)."""
+    found = re.search(r"\[([^\]]+)\]$", quantity.label)
+    return "" if found is None or found.group(1) == "-" else found.group(1)
+
+
+def _cell_text(quantity: Quantity, value: Any) -> str:
+    """A map cell's value as text: the verdict's label, or the number to 4 digits."""
+    if quantity.column == "verdict":
+        labels = {name: label for name, _, label in VERDICT_STYLE}
+        return labels["missing"] if value is None else labels.get(str(value), str(value))
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return "–" if value is None else str(value)
+    return f"{value:.4g}" if math.isfinite(value) else str(value)
+
+
+def _value(v: float) -> str:
+    return f"{v:.4g}"
+
+
+def _cell_title(
+    grid: _Grid, x: int, y: int, i: int, j: int, fixed: Mapping[int, int], text: str, q: Quantity
+) -> str:
+    """What hovering a cell shows: its coordinates and its value."""
+    where = [f"{grid.paths[x]} = {_value(grid.values[x][i])}"]
+    where.append(f"{grid.paths[y]} = {_value(grid.values[y][j])}")
+    where += [f"{grid.paths[k]} = {_value(grid.values[k][v])}" for k, v in sorted(fixed.items())]
+    unit = _unit(q) if text not in ("–", "") else ""
+    return f"{', '.join(where)}: {q.title.lower()} {text}{' ' + unit if unit else ''}"
+
+
+def _value_table(
+    grid: _Grid,
+    x: int,
+    y: int,
+    fixed: Mapping[int, int],
+    values: Sequence[Sequence[Any]],
+    q: Quantity,
+) -> ValueTable:
+    return ValueTable(
+        caption=_panel_title(grid, fixed) if fixed else "",
+        corner=f"{grid.paths[y]} ↓ {grid.paths[x]} →",
+        columns=tuple(_value(v) for v in grid.values[x]),
+        rows=tuple(
+            (_value(grid.values[y][j]), tuple(_cell_text(q, v) for v in values[j]))
+            for j in reversed(range(len(values)))
+        ),
+    )
+
+
+_CELL_GROUP = re.compile(r'<g id="([^"]*?-cell(\d+))">')
+
+
+def _with_titles(svg: str, titles: Sequence[str]) -> str:
+    """Give each cell group of a map's SVG its ``<title>`` (a tooltip) and make it hoverable.
+
+    The cells are transparent rectangles over the colour mesh (:func:`_map_figure`), drawn
+    with ``fill: none``; ``pointer-events="all"`` makes them respond to the pointer anyway.
+    """
+    import html
+
+    def title(m: re.Match[str]) -> str:
+        text = html.escape(titles[int(m.group(2))], quote=False)
+        return f'<g id="{m.group(1)}" pointer-events="all"><title>{text}</title>'
+
+    return _CELL_GROUP.sub(title, svg)
+
+
+def _map_figure(
+    grid: _Grid, x: int, y: int, column: str
+) -> tuple[Figure, list[str], list[ValueTable]]:
+    """:func:`map_figure` on a grid already built (the report builds it once for every map).
+
+    Returns the figure, the hover text of each cell drawn as a ``-cell<n>`` group (none when
+    the map has more than :data:`MAX_HOVER_CELLS` cells) and the values as tables.
+    """
     import numpy as np
     from matplotlib.collections import LineCollection
     from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
+    from matplotlib.patches import Patch, Rectangle
 
     quantity = next(q for q in QUANTITIES if q.column == column)
     panels, total = _panels(grid, x, y)
@@ -301,6 +407,9 @@ def _map_figure(grid: _Grid, x: int, y: int, column: str) -> Figure:
             norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
     mesh = None
     drawn_boundaries: set[str] = set()
+    titles: list[str] = []
+    tables = [_value_table(grid, x, y, f, v, quantity) for f, v in zip(panels, arrays, strict=True)]
+    hover = len(panels) * (len(xe) - 1) * (len(ye) - 1) <= MAX_HOVER_CELLS
     # White cell edges only where cells are large enough to read them (> 8 pt).
     cell_pt = 72.0 * 0.8 * min(width / ncols / len(xe), panel_h / len(ye))
     edge = 0.3 if cell_pt > 8.0 else 0.0
@@ -349,6 +458,23 @@ def _map_figure(grid: _Grid, x: int, y: int, column: str) -> Figure:
                         LineCollection(segments, colors="black", linewidths=1.0, linestyles=[style])
                     )
                     drawn_boundaries.add(col)
+        if hover:
+            for j, line in enumerate(values):
+                for i, v in enumerate(line):
+                    ax.add_patch(
+                        Rectangle(
+                            (xe[i], ye[j]),
+                            xe[i + 1] - xe[i],
+                            ye[j + 1] - ye[j],
+                            facecolor="none",
+                            edgecolor="none",
+                            linewidth=0,
+                            zorder=3,
+                            gid=f"cell{len(titles)}",
+                        )
+                    )
+                    text = _cell_text(quantity, v)
+                    titles.append(_cell_title(grid, x, y, i, j, fixed, text, quantity))
         if grid.log[x]:
             ax.set_xscale("log")
         if grid.log[y]:
@@ -408,7 +534,7 @@ def _map_figure(grid: _Grid, x: int, y: int, column: str) -> Figure:
             ha="right",
             fontsize=6.5,
         )
-    return fig
+    return fig, titles, tables
 
 
 def _boundary_segments(
@@ -498,6 +624,16 @@ def _line_figure(grid: _Grid, column: str) -> Figure:
     return fig
 
 
+def _line_table(grid: _Grid, q: Quantity) -> ValueTable:
+    """The values along the one axis of a line sweep, as a one-row table."""
+    cells = tuple(
+        _cell_text(q, grid.index.get((i,), {}).get(q.column)) for i in range(len(grid.values[0]))
+    )
+    return ValueTable(
+        "", grid.paths[0], tuple(_value(v) for v in grid.values[0]), ((q.title, cells),)
+    )
+
+
 def _caption(quantity: Quantity) -> str:
     if quantity.column == "verdict":
         return (
@@ -558,6 +694,7 @@ def render_sweep_figures(
                         _caption(q),
                         svg_of(_line_figure(grid, q.column), key),
                         None,
+                        (_line_table(grid, q),),
                     )
                 )
             sections.append(_Section(f"Along {axes[0]['path']}", True, tuple(figs)))
@@ -570,8 +707,9 @@ def render_sweep_figures(
                 if q.full_only and not full:
                     figs.append(SweepFigure(key, q.title, "", None, _full_only_note()))
                     continue
-                fig = _map_figure(grid, x, y, q.column)
-                figs.append(SweepFigure(key, q.title, _caption(q), svg_of(fig, key), None))
+                fig, titles, tables = _map_figure(grid, x, y, q.column)
+                svg = _with_titles(svg_of(fig, key), titles)
+                figs.append(SweepFigure(key, q.title, _caption(q), svg, None, tuple(tables)))
             title = f"{axes[x]['path']} × {axes[y]['path']}"
             sections.append(_Section(title, n == 0, tuple(figs)))
     return sections
@@ -666,6 +804,7 @@ def render_sweep_html(meta: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]
                         "caption": f.caption,
                         "missing": f.missing,
                         "svg": markupsafe.Markup(f.svg) if f.svg else None,
+                        "tables": f.tables,
                     }
                     for f in s.figures
                 ],

@@ -148,21 +148,28 @@
   )).flatten(),
 )
 
-// ---- what would make it pass ----------------------------------------------------------------
-= 4. #c.remedy_title
-#c.remedy_intro
-#list(..c.remedies.map(r => [
-  #r.condition
-  #if r.change != "" [ \ #text(weight: "bold")[Change:] #r.change]
-]))
-#if c.warnings.len() > 0 [
-  == Warnings about the input
-  #list(..c.warnings.map(w => [#w]))
-]
+// ---- what would make it pass, and the closing note ------------------------------------------
+// The section and the closing note are kept on one page when they fit on one, so that the note
+// never sits alone on a last page; a section longer than a page breaks as usual.
+#let closing = [
+  = 4. #c.remedy_title
+  #c.remedy_intro
+  #list(..c.remedies.map(r => [
+    #r.condition
+    #if r.change != "" [ \ #text(weight: "bold")[Change:] #r.change]
+  ]))
+  #if c.warnings.len() > 0 [
+    == Warnings about the input
+    #list(..c.warnings.map(w => [#w]))
+  ]
 
-#v(1.2em)
-#line(length: 100%, stroke: 0.5pt + rule)
-#text(7.4pt, fill: muted)[Rendered by omnicert from a saved result, without solving again. Sound
-analyses may certify; the linearised check and the simulation may only refute or corroborate; the
-paper's test is shown for comparison only. Equation numbers are the paper's; its errata are in
-docs/paper-errata.md.]
+  #v(1.2em)
+  #line(length: 100%, stroke: 0.5pt + rule)
+  #text(7.4pt, fill: muted)[#c.origin Sound analyses may certify; the linearised check and the
+  simulation may only refute or corroborate; the paper's test is shown for comparison only.
+  Equation numbers are the paper's; its errata are in docs/paper-errata.md.]
+]
+#layout(size => {
+  let height = measure(block(width: size.width, closing)).height
+  block(width: 100%, breakable: height > 0.95 * size.height, closing)
+})
