@@ -33,6 +33,7 @@ hooks:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Tutorial: tutorial.md
   - Input (gains.yaml): input.md
   - Verdicts and JSON: verdicts.md
   - What the paper gets wrong: paper-errata.md
