@@ -1,4 +1,4 @@
-"""The command line's habits (docs/verdicts.md#input-errors, docs/howto/pre-commit.md).
+"""The command line's habits (docs/verdicts.md#input-error, docs/howto/pre-commit.md).
 
 Machine-readable input errors under ``--format json`` (every problem, validated against the
 published schema), several files and ``-`` for stdin, the pre-commit hook run the way
