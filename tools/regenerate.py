@@ -88,13 +88,13 @@ def write_report(folder: Path) -> list[Path]:
     from omnicert.files import write_atomic
     from omnicert.load import load_spec
     from omnicert.pipeline import check, figure_data
-    from omnicert.report import dump_result, read_result, render_reports
+    from omnicert.report import ReportOrigin, dump_result, made_by, read_result, render_reports
 
     result = check(load_spec(CERTIFICATES / REPORT_CASE / "gains.yaml"))
     document = result.to_json() | {"figure_data": figure_data(result)}
     json_path = folder / f"{REPORT_CASE}.json"
     write_atomic(json_path, dump_result(document))
-    saved = read_result(json_path)
+    saved = made_by(read_result(json_path), ReportOrigin.SAVED_RESULT)  # as omnicert report does
     written = render_reports(saved, [folder / f"{REPORT_CASE}.html", folder / f"{REPORT_CASE}.pdf"])
     return [json_path, *written]
 
