@@ -62,7 +62,8 @@ SOLVER_REL = 1e-2
 NOISE_ABS = 1e-9
 #: Keys left out of every comparison, at any depth: wall-clock measurements and the software
 #: versions (a fresh install has other versions by design).  Keys ending in ``_seconds`` too.
-IGNORED_KEYS = frozenset({"timings", "seconds", "versions"})
+#: ``rendered_from`` says how a report was made (its footer), not what was computed.
+IGNORED_KEYS = frozenset({"timings", "seconds", "versions", "rendered_from"})
 #: Also left out when a committed artefact is compared with a fresh run, which may use other
 #: releases of the solver: the number of solves (a bisection that meets other float answers
 #: takes another path: 95 solves with cvxpy 1.9.3, 108 with 1.9.4, same certified rate) and

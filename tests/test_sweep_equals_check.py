@@ -53,7 +53,7 @@ CASES = [
     (
         "lemniscate",
         LEMNISCATE,
-        ["trajectory.angular_rate=0.3,0.7,1.5,3", "requirements.min_decay_rate=0,0.3"],
+        ["trajectory.angular_rate=0.3,0.7,1.5,3", "requirements.min_decay_rate=0,5"],
     ),
     # 2 × 3 = 6: coupled gains, requirements around the true rate.
     ("coupled", COUPLED, ["trajectory.velocity[0]=0.3,2", "requirements.min_decay_rate=0,0.01,5"]),

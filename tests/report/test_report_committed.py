@@ -14,7 +14,9 @@ When either fails after an intended change: ``python tools/regenerate.py``.
 from __future__ import annotations
 
 import copy
+import datetime as dt
 import json
+import re
 from collections.abc import Iterator
 from typing import Any
 
@@ -28,7 +30,8 @@ from compare import (
     certificate_claim,
     differences,
 )
-from omnicert.pipeline import REPORT_SPEED_FACTORS
+from omnicert.pipeline import ANALYSES, REPORT_SPEED_FACTORS
+from omnicert.report import render_bytes
 
 REGENERATE = "stale: run `python tools/regenerate.py` and commit reports/"
 HTML = ROOT / "reports" / "paper-table1.html"
@@ -42,9 +45,14 @@ def test_committed_html_is_current(rendered):
     assert fresh_tags.count("svg") == committed_tags.count("svg") == 7, REGENERATE
 
 
-def test_committed_pdf_is_current(rendered):
+def test_committed_pdf_is_current(example_doc):
     committed, committed_pages = pdf_text(PDF.read_bytes())
-    fresh, fresh_pages = pdf_text(rendered("example", "pdf"))
+    # Rendered with the committed PDF's own date: the font subset (and so the characters the
+    # text extraction gives for a combining dot, q̇ → "qA" or "q@") depends on the page's text.
+    stamp = re.search(r"date (\d{4}-\d{2}-\d{2} \d{2}:\d{2}) UTC", committed)
+    assert stamp is not None, REGENERATE
+    when = dt.datetime.strptime(stamp.group(1), "%Y-%m-%d %H:%M").replace(tzinfo=dt.UTC)
+    fresh, fresh_pages = pdf_text(render_bytes(example_doc, "pdf", generated=when))
     assert fresh_pages == committed_pages, REGENERATE
     assert normalise(fresh) == normalise(committed), REGENERATE
 
@@ -76,7 +84,7 @@ def fresh_doc(monkeypatch_module: pytest.MonkeyPatch) -> dict[str, Any]:
     monkeypatch_module.chdir(ROOT)  # the committed result names its input relative to the root
     doc = run_case(
         EXAMPLE.relative_to(ROOT),
-        ("closed_form", "linearised", "lmi", "simulation"),
+        ANALYSES,
         SAMPLED_FACTORS,
     )
     # JSON as written and read back (tuples become lists), as the committed document was.

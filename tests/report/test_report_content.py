@@ -71,6 +71,7 @@ def test_evidence_lists_every_analysis_with_the_paper_beside_the_corrected(examp
         "lmi",
         "linearised",
         "simulation",
+        "robust",  # skipped without a plant: box, and says so
     ]
     paper = c.evidence[0]
     assert (paper.sound, paper.result) == ("no", "informational")
