@@ -43,6 +43,7 @@ nav:
       - Periodic P(t): methods/periodic.md
       - Floquet cross-check: methods/floquet.md
       - Simulation: methods/simulation.md
+      - Robust accuracy: methods/robust.md
   - How-to guides:
       - Gate gain files in CI: howto/ci.md
       - pre-commit hook: howto/pre-commit.md
