@@ -239,6 +239,41 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     w.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
+    t = sub.add_parser(
+        "tune",
+        help="search gains with the largest certified speed margin or decay rate, proved exactly",
+        description=(
+            "Tune the gains of FILE within bounds; its robot, trajectory, limits and "
+            "requirements are the constraints (docs/howto/tune.md). Writes gains.yaml, "
+            "certificate.json, report.html, convergence.svg and tune.json into DIR. The result "
+            "is re-loaded from disk and checked from scratch before tune reports success. "
+            "Exit: 0 tuned and certified, 2 input error, 3 no certified improvement, "
+            "130 interrupted (the best proved point is kept; continue with --resume)."
+        ),
+        epilog="example:\n  omnicert tune gains.yaml --maximize speed_margin --budget 40 -o tuned/",
+        formatter_class=raw,
+    )
+    t.add_argument("file", help="the gains.yaml to tune")
+    t.add_argument(
+        "--maximize",
+        choices=("speed_margin", "decay_rate", "tracking_accuracy"),
+        default="speed_margin",
+        help="the certified objective (tracking_accuracy needs the robust analysis: not built)",
+    )
+    t.add_argument("--structure", choices=("diagonal", "symmetric"), default="diagonal")
+    t.add_argument("--bounds", metavar="FILE", help="per-gain [lo, hi] ranges (YAML)")
+    t.add_argument("--budget", type=int, default=60, help="search evaluations (pipeline calls)")
+    t.add_argument("--seed", type=int, default=0, help="seed of the search (reproducible)")
+    t.add_argument(
+        "--method",
+        choices=("cma", "random"),
+        default="cma",
+        help="cma: CMA-ES over log-gains (default); random: the random-search baseline",
+    )
+    t.add_argument("--resume", action="store_true", help="continue from DIR/tune.json")
+    t.add_argument("--output", "-o", required=True, metavar="DIR", help="the output folder")
+    t.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+
     sc = sub.add_parser(
         "schema",
         help="print the JSON Schema of gains.yaml (or of check's output, or of input errors)",
@@ -565,12 +600,35 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return outcome.exit_code
 
 
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from omnicert import tune
+
+    options = tune.TuneOptions(
+        file=args.file,
+        output=args.output,
+        objective=tune.Objective(args.maximize),
+        structure=tune.Structure(args.structure),
+        bounds=args.bounds,
+        budget=args.budget,
+        seed=args.seed,
+        resume=args.resume,
+        method=tune.Method(args.method),
+        progress=not args.quiet,
+    )
+    outcome = tune.tune(options, _write_certificate)
+    sys.stdout.write(f"omnicert {__version__}: tune {args.file}: {outcome.message}\n")
+    if outcome.exit_code == 130:
+        sys.stderr.write(f"omnicert: tune interrupted; continue with --resume -o {args.output}\n")
+    return outcome.exit_code
+
+
 _COMMANDS = {
     "check": _cmd_check,
     "verify": _cmd_verify,
     "report": _cmd_report,
     "schema": _cmd_schema,
     "sweep": _cmd_sweep,
+    "tune": _cmd_tune,
 }
 
 

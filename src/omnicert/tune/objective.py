@@ -1,0 +1,201 @@
+"""What ``omnicert tune`` maximises, read off the pipeline's results.
+
+The objectives (docs/howto/tune.md#objectives):
+
+- ``speed_margin``: the certified speed margin at the declared requirements (rate, torque
+  limit, region), the larger of the sound analyses' ``speed_margin``
+  (``lmi`` and ``closed_form_corrected``) of the full plan;
+- ``decay_rate``: the best certified ``decay_rate`` [1/s] at the declared speed over the sound
+  analyses that certify the case;
+- ``tracking_accuracy`` is accepted as a name and refused with an input error: it needs a
+  ``plant:`` section and the robust analysis, which this version does not have.
+
+Scores come from two kinds of call (:class:`Scoring`), both exact proofs:
+
+- the **search score** of a candidate: ``pipeline.check(spec, ("closed_form", "lmi"),
+  plan="full")`` (no Floquet run, no simulation), or, on references where the ``lmi`` entry
+  would try the expensive periodic P(t), the common-P part of that entry alone
+  (:func:`omnicert.analyses.lmi.analyse`, the same function the pipeline's ``lmi`` runs
+  first) with the corrected closed form: a lower bound of the full check's number, because the
+  periodic method can only add (docs/methods/periodic.md);
+- the **result**: the full ``pipeline.check`` of the tuned file re-loaded from disk.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from omnicert.analyses.base import AnalysisResult, Status
+from omnicert.errors import InputError
+from omnicert.spec import Spec
+
+__all__ = [
+    "SOUND",
+    "Objective",
+    "Score",
+    "Scoring",
+    "choose_scoring",
+    "score_of",
+    "score_spec",
+    "true_rate",
+]
+
+#: The sound analyses whose numbers may be an objective (docs/verdicts.md#analyses).
+SOUND = ("lmi", "closed_form_corrected")
+
+#: Search score of a candidate that is not certified: below every certified one.
+_NOT_CERTIFIED = -1.0
+
+
+class Objective(enum.StrEnum):
+    """``--maximize``."""
+
+    SPEED_MARGIN = "speed_margin"
+    DECAY_RATE = "decay_rate"
+    TRACKING_ACCURACY = "tracking_accuracy"
+
+    @property
+    def unit(self) -> str:
+        """Unit of the objective."""
+        return {"speed_margin": "×", "decay_rate": "1/s", "tracking_accuracy": "m"}[self.value]
+
+
+def refuse_unbuilt(objective: Objective, file: str) -> None:
+    """Refuse ``tracking_accuracy``: it needs a plant box and the robust analysis.
+
+    Raises
+    ------
+    InputError
+        For ``tracking_accuracy`` (exit 2).
+    """
+    if objective is Objective.TRACKING_ACCURACY:
+        raise InputError(
+            file,
+            None,
+            None,
+            "--maximize",
+            "tracking_accuracy needs a plant: section and the robust analysis, which this "
+            "version does not have",
+            "speed_margin or decay_rate",
+        )
+
+
+class Scoring(enum.StrEnum):
+    """Which exact call scores a search step (the module docstring)."""
+
+    PIPELINE = "pipeline"  # check(spec, ("closed_form", "lmi"), plan="full")
+    COMMON = "common"  # the lmi entry's common P alone, and the corrected closed form
+    FULL = "full"  # the full check (the result)
+
+
+def choose_scoring(spec: Spec) -> Scoring:
+    """The search scoring of a case: common P where the periodic P(t) would run.
+
+    The ``lmi`` entry tries the periodic P(t) on periodic references whose velocity is not
+    constant when no torque limit is declared (:func:`omnicert.analyses.lyapunov.periodic_wanted`);
+    it costs minutes per candidate, so search steps score the common P there.
+    """
+    ref = spec.trajectory
+    if ref.period is not None and ref.constant_velocity() is None and spec.limits is None:
+        return Scoring.COMMON
+    return Scoring.PIPELINE
+
+
+@dataclass(frozen=True, slots=True)
+class Score:
+    """The objective of one candidate.
+
+    Attributes
+    ----------
+    value
+        The certified objective [× or 1/s], or None when nothing certifies it.
+    certified
+        Whether a sound analysis certifies the case at its declared requirements.
+    score
+        What the search maximises: ``value`` when certified, else a number below every
+        certified value (the speed margin below 1 still ranks slower-only candidates).
+    source
+        The analysis the value comes from.
+    """
+
+    value: float | None
+    certified: bool
+    score: float
+    source: str | None
+
+
+def score_of(objective: Objective, analyses: Mapping[str, AnalysisResult]) -> Score:
+    """The objective of a set of analysis results (each a pipeline ``AnalysisResult``)."""
+    best: tuple[float, str] | None = None
+    certified = any(analyses[n].status is Status.CERTIFIED for n in SOUND if n in analyses)
+    for name in SOUND:
+        r = analyses.get(name)
+        if r is None or r.status is Status.SKIPPED:
+            continue
+        if objective is Objective.SPEED_MARGIN:
+            v = r.record.get("speed_margin")
+        else:
+            v = r.record.get("decay_rate") if r.status is Status.CERTIFIED else None
+        if v is not None and (best is None or float(v) > best[0]):
+            best = (float(v), name)
+    if best is None:
+        return Score(None, certified, _NOT_CERTIFIED * 2, None)
+    value, source = best
+    if objective is Objective.SPEED_MARGIN:
+        # k < 1 is certified only at a slower speed: ranked, but not a certified result.
+        ok = certified and value >= 1.0
+        return Score(value if ok else None, ok, value if ok else value - 1.0, source)
+    return Score(value if certified else None, certified, value if certified else -1.0, source)
+
+
+def _common_analyses(spec: Spec) -> dict[str, AnalysisResult]:
+    from omnicert.analyses import closed_form, lmi
+    from omnicert.analyses.base import failed_result
+    from omnicert.analyses.context import Context, Plan
+    from omnicert.errors import OmnicertError
+
+    out: dict[str, AnalysisResult] = {}
+    for name, fn in (
+        ("lmi", lmi.analyse),
+        ("closed_form_corrected", closed_form.analyse_corrected),
+    ):
+        try:
+            out[name] = fn(spec, Context(plan=Plan.FULL))
+        except (OmnicertError, ArithmeticError, ValueError) as exc:
+            out[name] = failed_result(name, True, exc)
+    return out
+
+
+def score_spec(spec: Spec, objective: Objective, scoring: Scoring) -> tuple[Score, Any]:
+    """Score ``spec`` by ``scoring``: its :class:`Score`, and the pipeline's result.
+
+    The result is a ``CheckResult``, or the analyses of the common-P scoring by name.
+    """
+    if scoring is Scoring.COMMON:
+        analyses = _common_analyses(spec)
+        return score_of(objective, analyses), analyses
+    from omnicert.pipeline import ANALYSES, Plan, check
+
+    if scoring is Scoring.PIPELINE:
+        result = check(spec, ("closed_form", "lmi"), plan=Plan.FULL)
+    else:
+        result = check(spec, ANALYSES, plan=Plan.FULL)
+    by_name = {a.name: a for a in result.analyses}
+    score = score_of(objective, by_name)
+    if scoring is Scoring.FULL and result.verdict.kind.value != "certified":
+        score = Score(None, False, min(score.score, _NOT_CERTIFIED), score.source)
+    return score, result
+
+
+def true_rate(spec: Spec) -> float:
+    """The true linearised (Floquet or eigenvalue) decay rate [1/s]: the upper bound's objective.
+
+    Not a certificate: used only to measure how much of the best true rate the certified
+    search reaches (docs/howto/tune.md#upper-bound).
+    """
+    from omnicert.analyses.linearised import spec_rate
+
+    return float(spec_rate(spec).decay_rate)
