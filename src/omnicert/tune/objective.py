@@ -94,12 +94,18 @@ class Scoring(enum.StrEnum):
 def choose_scoring(spec: Spec) -> Scoring:
     """The search scoring of a case: common P where the periodic P(t) would run.
 
-    The ``lmi`` entry tries the periodic P(t) on periodic references whose velocity is not
-    constant when no torque limit is declared (:func:`omnicert.analyses.lyapunov.periodic_wanted`);
-    it costs minutes per candidate, so search steps score the common P there.
+    The ``lmi`` entry may try the periodic P(t) on periodic references whose velocity is not
+    constant when no torque limit is declared (:func:`omnicert.analyses.lyapunov.periodic_wanted`).
+    Where the planar velocity also leaves a circle at a constant yaw rate (a lemniscate with
+    tangent heading) the common P falls well short of the Floquet rate, the periodic search
+    runs and costs minutes per candidate: search steps score the common P there.  On circles
+    the common P's velocity set is exact (docs/methods/common-lmi.md) and the pipeline scores.
     """
     ref = spec.trajectory
-    if ref.period is not None and ref.constant_velocity() is None and spec.limits is None:
+    periodic_possible = (
+        ref.period is not None and ref.constant_velocity() is None and spec.limits is None
+    )
+    if periodic_possible and ref.planar_velocity_circle() is None:
         return Scoring.COMMON
     return Scoring.PIPELINE
 
