@@ -47,6 +47,7 @@ nav:
       - pre-commit hook: howto/pre-commit.md
       - Design-space sweeps: howto/sweeps.md
       - From a notebook: howto/notebook.md
+      - Tune gains: howto/tune.md
   - Trust:
       - Threat model: threat-model.md
       - Input limits: input-limits.md
