@@ -214,6 +214,24 @@ def test_search_is_a_function_of_the_seed_and_resume_replays(method: Method) -> 
     assert calls[0] == 8  # only the evaluations the first run had not done
 
 
+def test_ctrl_c_keeps_every_candidate_scored_so_far() -> None:
+    space = _space()
+    x0 = space.from_gains(TABLE1)
+    _, bowl = _bowl(50.0)
+    calls = [0]
+
+    def interrupted(gains):  # type: ignore[no-untyped-def]
+        calls[0] += 1
+        if calls[0] == 5:
+            raise KeyboardInterrupt
+        return bowl(gains)  # type: ignore[operator]
+
+    out = run_search(Method.CMA, space, x0, 16, 0, interrupted)
+    assert out.interrupted
+    assert len(out.history) == 4
+    assert out.best() is not None
+
+
 # --- the tuned file -------------------------------------------------------------------------
 
 
