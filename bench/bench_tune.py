@@ -60,8 +60,10 @@ requirements:
 """,
     },
     "lemniscate": {
-        "objective": "speed_margin",
-        "budget": 24,
+        # The full check's speed margin is capped (×100, periodic P(t)) at Table 1 already, so
+        # the objective here is the decay rate; search steps score the common P only.
+        "objective": "decay_rate",
+        "budget": 20,
         "yaml": "# Table 1 gains on the Gerono lemniscate (size 0.8 m, 0.7 rad/s, tangent).\n"
         "name: lemniscate-table1\n"
         + ROBOT
