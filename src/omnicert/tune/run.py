@@ -282,8 +282,13 @@ def _finish(
     rejected: list[dict[str, Any]] = []
     accepted: tuple[Evaluation, Any, Score] | None = None
     for cand in outcome.ranked()[:FINAL_TRIES]:
+        # The pipeline scoring is the full check's number for the sound analyses: a candidate
+        # at or below the start cannot beat it.  The common-P scoring is only a lower bound
+        # (the periodic P(t) can only add), so its candidates are all tried.
+        lower_bound_only = scoring is Scoring.COMMON
         if start_score.value is not None and cand.score <= start_score.value:
-            break  # ranked: no later candidate can beat the start either
+            if not lower_bound_only:
+                break  # ranked: no later candidate can beat the start either
         write_atomic(target, tuned_yaml(original, cand.gains))
         reloaded = load_spec(target)
         if _gains_text_of(reloaded) != cand.gains:
