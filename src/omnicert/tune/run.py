@@ -286,9 +286,9 @@ def _finish(
         # at or below the start cannot beat it.  The common-P scoring is only a lower bound
         # (the periodic P(t) can only add), so its candidates are all tried.
         lower_bound_only = scoring is Scoring.COMMON
-        if start_score.value is not None and cand.score <= start_score.value:
-            if not lower_bound_only:
-                break  # ranked: no later candidate can beat the start either
+        at_or_below = start_score.value is not None and cand.score <= start_score.value
+        if at_or_below and not lower_bound_only:
+            break  # ranked: no later candidate can beat the start either
         write_atomic(target, tuned_yaml(original, cand.gains))
         reloaded = load_spec(target)
         if _gains_text_of(reloaded) != cand.gains:
