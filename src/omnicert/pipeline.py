@@ -19,6 +19,7 @@ Plans:
 
 from __future__ import annotations
 
+import functools
 import importlib
 import importlib.metadata
 import time
@@ -58,8 +59,9 @@ _VERDICT_ORDER = (
     "linearised",
     "closed_form_paper",
     "robust",
-    "lmi",
+    "lmi:quick",
     "closed_form_corrected",
+    "lmi",
     "simulation",
 )
 
@@ -68,13 +70,19 @@ Progress = Callable[[str], None]
 
 def versions() -> dict[str, str]:
     """Versions of omnicert and of the libraries that produce its numbers (no imports)."""
+    return dict(_versions())
+
+
+@functools.cache
+def _versions() -> tuple[tuple[str, str], ...]:
+    # Read once per process: package metadata costs ~5 ms a read, a sweep point ~25 ms.
     out = {"omnicert": __version__}
     for dist in ("numpy", "scipy", "cvxpy", "clarabel", "control", "python-flint"):
         try:
             out[dist] = importlib.metadata.version(dist)
         except importlib.metadata.PackageNotFoundError:
             out[dist] = "not installed"
-    return out
+    return tuple(out.items())
 
 
 @dataclass(frozen=True, slots=True)
@@ -194,18 +202,20 @@ def _linearised_provider(spec: Spec) -> Callable[[], Any]:
 _ANALYSIS_ERRORS: tuple[type[Exception], ...] = (OmnicertError, ArithmeticError, ValueError)
 
 
-def _run(e: AnalysisEntry, spec: Spec, ctx: Context) -> AnalysisResult:
+def _run(e: AnalysisEntry, spec: Spec, ctx: Context, function: str | None = None) -> AnalysisResult:
     t0 = time.perf_counter()
     try:
-        fn = e.load()
+        fn = e.load(function)
     except ModuleNotFoundError as exc:
         if exc.name != e.module:
             raise
         return skipped(e.name, e.sound, "not built in this version", e.keys)
     try:
-        result: AnalysisResult = fn(spec, ctx)
+        result: AnalysisResult | None = fn(spec, ctx)
     except _ANALYSIS_ERRORS as exc:
         result = failed_result(e.name, e.sound, exc)
+    if result is None:  # a quick test that proved nothing
+        return skipped(e.name, e.sound, "quick test inconclusive", e.keys)
     if result.status is Status.FAILED and not result.record:
         result = AnalysisResult(
             e.name, e.sound, result.status, result.reason, result.margin, dict.fromkeys(e.keys)
@@ -287,13 +297,22 @@ def check(
         linearised_provider=_linearised_provider(spec),
         options=MappingProxyType(dict(options or {})),
     )
-    order = (
-        [e for e in REGISTRY]
-        if plan is Plan.FULL
-        else [next(e for e in REGISTRY if e.name == n) for n in _VERDICT_ORDER]
-    )
+    steps = [e.name for e in REGISTRY] if plan is Plan.FULL else list(_VERDICT_ORDER)
     done: dict[str, AnalysisResult] = {}
-    for e in order:
+    for step in steps:
+        name, _, phase = step.partition(":")
+        e = entry(name)
+        if name in done:
+            continue  # its quick test certified
+        if phase == "quick":
+            if e.quick is not None and name in wanted and _verdict_skip(spec, done, e) is None:
+                say(f"{e.label}: quick test")
+                quick = _run(e, spec, ctx, e.quick)
+                if quick.status is Status.CERTIFIED:
+                    done[name] = quick
+                else:
+                    ctx.quick_failed.add(name)
+            continue
         if e.name not in wanted:
             done[e.name] = skipped(e.name, e.sound, "not requested", e.keys)
             continue

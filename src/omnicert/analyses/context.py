@@ -59,6 +59,8 @@ class Context:
     plan: Plan = Plan.FULL
     linearised_provider: Callable[[], Any] | None = None
     options: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    #: Analyses whose quick test (``AnalysisEntry.quick``) the verdict plan tried, and failed.
+    quick_failed: set[str] = field(default_factory=set)
     _linearised: Any = field(default=_UNSET, repr=False)
 
     def linearised_rate(self) -> Any:

@@ -602,9 +602,12 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     ctx = ctx or Context()
     quick: CommonCertificate | str | None = None
     if ctx.plan is Plan.VERDICT:
-        quick = certify_at(spec)
-        if isinstance(quick, CommonCertificate):
-            return _verdict_result(spec, quick)
+        if "lmi" in ctx.quick_failed:  # the pipeline tried it already (quick_test)
+            quick = "the solve at the required rate did not prove it"
+        else:
+            quick = certify_at(spec)
+            if isinstance(quick, CommonCertificate):
+                return _verdict_result(spec, quick)
     t0 = time.perf_counter()
     S = velocity_set(spec.trajectory)
     search = _Search(spec, S)
@@ -613,6 +616,13 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     alpha_req = max(min_rate, RATE_FLOOR)
     limit = spec.limits.wheel_torque if spec.limits is not None else None
     ff = search.feedforward_bounds() if limit is not None else None
+
+    def torqued(cert: CommonCertificate) -> CommonCertificate:
+        # The torque bound is a claim only with a declared limit; without one the full plan
+        # still reports it, the verdict plan skips it (it cannot change the status).
+        if limit is None and ctx.plan is Plan.VERDICT:
+            return cert
+        return _with_torque(spec, cert, ff)
 
     def torque_ok(cert: CommonCertificate) -> bool:
         if limit is None:
@@ -651,13 +661,13 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             for region in _rate_with_region(search, one, ub, local_j):
                 proved = _prove(search, one, region)
                 if isinstance(proved, CommonCertificate):
-                    cert = _with_torque(spec, proved, ff)
+                    cert = torqued(proved)
                     break
                 failure = f"exact re-verification of the region failed: {proved}"
         else:
             failure = "the local certificate proves no region of positive size"
             own = _region_of_local(search, local_cert)
-            cert = _with_torque(spec, own, ff) if own is not None else None
+            cert = torqued(own) if own is not None else None
         if cert is None:
             reason = failure
     holds = False
@@ -713,6 +723,18 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         record=record,
         data={"certificate": cert, "speed_certificate": margin_cert},
     )
+
+
+def quick_test(spec: Spec, ctx: Context | None = None) -> AnalysisResult | None:
+    """The verdict plan's cheap sufficient test: one solve at the requirement, proved exactly.
+
+    The certified result of :func:`analyse` under the verdict plan when it proves the
+    requirements, else None (the pipeline then tries the cheaper analyses before the full
+    search, docs/verdicts.md#one-answer-per-input).
+    """
+    del ctx
+    cert = certify_at(spec)
+    return _verdict_result(spec, cert) if isinstance(cert, CommonCertificate) else None
 
 
 def _claim_text(cert: CommonCertificate) -> str:

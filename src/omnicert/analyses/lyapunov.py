@@ -26,7 +26,10 @@ from omnicert.analyses.context import Context, Plan
 from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
 
-__all__ = ["PERIODIC_TRIGGER", "analyse", "merge_periodic", "periodic_wanted"]
+__all__ = ["PERIODIC_TRIGGER", "analyse", "merge_periodic", "periodic_wanted", "quick_test"]
+
+#: The verdict plan's cheap sufficient test of the common P (lmi.quick_test).
+quick_test = lmi.quick_test
 
 #: The periodic method runs when the common P's local rate is below this fraction of the
 #: linearised truth (or fails, or misses the requirement) on a periodic reference.

@@ -45,6 +45,10 @@ class AnalysisEntry:
     may_refute
         Whether its result can refute the case (the verdict plan runs it while nothing
         certifies).
+    quick
+        A cheap sufficient test in the same module, ``quick(spec, ctx) -> AnalysisResult |
+        None``: the verdict plan tries it before the cheaper analyses and the full analysis
+        after them.  It certifies only what the full analysis would (docs/verdicts.md).
     """
 
     name: str
@@ -56,10 +60,12 @@ class AnalysisEntry:
     keys: tuple[str, ...]
     sweep_columns: tuple[tuple[str, str], ...] = ()
     may_refute: bool = False
+    quick: str | None = None
 
-    def load(self) -> Callable[..., Any]:
-        """The analysis function (imports its module)."""
-        return getattr(importlib.import_module(self.module), self.function)  # type: ignore[no-any-return]
+    def load(self, function: str | None = None) -> Callable[..., Any]:
+        """The analysis function, or another function of its module (imports the module)."""
+        module = importlib.import_module(self.module)
+        return getattr(module, function or self.function)  # type: ignore[no-any-return]
 
 
 REGISTRY: tuple[AnalysisEntry, ...] = (
@@ -124,6 +130,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         group="lmi",
         module="omnicert.analyses.lyapunov",
         function="analyse",
+        quick="quick_test",
         sound=True,
         label="LMI (common / periodic P)",
         keys=(
