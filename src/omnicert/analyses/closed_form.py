@@ -43,15 +43,17 @@ from omnicert.torque_bound import certified_torque_bound, feedforward_sup
 from omnicert.trajectory import planar_velocity_polygon
 
 __all__ = [
-    "CORRECTED_KEYS",
-    "PAPER_KEYS",
     "GainEigenvalues",
     "V2Certificate",
     "analyse_corrected",
     "analyse_paper",
     "corrected_speed_bound_eq23",
     "epsilon_interval",
+    "epsilon_interval_arrays",
     "gamma3_speed_bound",
+    "gamma3_speed_bound_arrays",
+    "margin_from_bound",
+    "paper_columns",
     "gamma_coefficients_printed",
     "gamma_coefficients_v26",
     "pointwise_margin",
@@ -59,30 +61,7 @@ __all__ = [
     "v2_epsilon_limits",
 ]
 
-PAPER_KEYS = (
-    "eq23_bound",
-    "eq23_holds",
-    "gamma1",
-    "gamma2",
-    "gamma2_half_restored",
-    "gamma3",
-    "epsilon_interval",
-    "eq23_speed_margin",
-    "gamma3_speed_margin",
-    "speed_margin",
-)
-CORRECTED_KEYS = (
-    "eq23_bound",
-    "pointwise_margin",
-    "epsilon",
-    "epsilon_interval",
-    "decay_rate",
-    "region_level",
-    "initial_error_inside",
-    "speed_margin",
-    "speed_margin_capped",
-    "verified",
-)
+#: Record keys of both analyses: declared once, in omnicert.analyses.registry.
 
 #: Resolution of the speed-factor grid on which bisections end: 2⁻¹⁶ of the search span, so
 #: that a result does not depend on the bracket a search started from (issue 7).
