@@ -52,16 +52,16 @@ __all__ = [
     "epsilon_interval_arrays",
     "gamma3_speed_bound",
     "gamma3_speed_bound_arrays",
-    "margin_from_bound",
-    "paper_columns",
     "gamma_coefficients_printed",
     "gamma_coefficients_v26",
+    "margin_from_bound",
+    "paper_columns",
     "pointwise_margin",
     "speed_bound_eq23",
     "v2_epsilon_limits",
 ]
 
-#: Record keys of both analyses: declared once, in omnicert.analyses.registry.
+# Record keys of both analyses: declared once, in omnicert.analyses.registry.
 
 #: Resolution of the speed-factor grid on which bisections end: 2⁻¹⁶ of the search span, so
 #: that a result does not depend on the bracket a search started from (issue 7).
