@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from omnicert import __version__
-from omnicert.errors import InputError
+from omnicert.errors import InputError, exception_summary
 
 __all__ = ["main"]
 
@@ -657,6 +657,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:
         if os.environ.get("OMNICERT_DEBUG"):
             traceback.print_exc()
-        summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
+        summary = exception_summary(exc, 500)
         sys.stderr.write(f"omnicert: internal error: {summary}\n")
         return EXIT_INTERNAL

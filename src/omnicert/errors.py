@@ -6,7 +6,12 @@ and a one-line message without a traceback (docs/verdicts.md#exit-codes).
 
 from __future__ import annotations
 
-__all__ = ["InputError", "OmnicertError", "SolverFailure"]
+__all__ = ["InputError", "OmnicertError", "SolverFailure", "exception_summary"]
+
+
+def exception_summary(exc: BaseException, limit: int = 300) -> str:
+    """``Type: message`` of an exception on one line, at most ``limit`` characters."""
+    return " ".join(f"{type(exc).__name__}: {exc}".split())[:limit]
 
 
 class OmnicertError(Exception):

@@ -30,7 +30,14 @@ from types import MappingProxyType
 from typing import Any
 
 from omnicert import SCHEMA_VERSION, __version__
-from omnicert.analyses.base import AnalysisResult, Status, failed_result, finite_or_none, skipped
+from omnicert.analyses.base import (
+    ANALYSIS_ERRORS,
+    AnalysisResult,
+    Status,
+    failed_result,
+    finite_or_none,
+    skipped,
+)
 from omnicert.analyses.context import Context, Plan
 from omnicert.analyses.registry import GROUPS, REGISTRY, AnalysisEntry, entry, resolve_names
 from omnicert.errors import OmnicertError
@@ -196,12 +203,6 @@ def _linearised_provider(spec: Spec) -> Callable[[], Any]:
     return compute
 
 
-#: Exceptions an analysis may raise on bad numbers (a NaN from a solver, a singular matrix):
-#: they end that analysis as ``failed`` with the reason, and the others still run.  Anything
-#: else is a bug, and ends the check as an internal error.
-_ANALYSIS_ERRORS: tuple[type[Exception], ...] = (OmnicertError, ArithmeticError, ValueError)
-
-
 def _run(e: AnalysisEntry, spec: Spec, ctx: Context, function: str | None = None) -> AnalysisResult:
     t0 = time.perf_counter()
     try:
@@ -212,7 +213,7 @@ def _run(e: AnalysisEntry, spec: Spec, ctx: Context, function: str | None = None
         return skipped(e.name, e.sound, "not built in this version", e.keys)
     try:
         result: AnalysisResult | None = fn(spec, ctx)
-    except _ANALYSIS_ERRORS as exc:
+    except ANALYSIS_ERRORS as exc:
         result = failed_result(e.name, e.sound, exc)
     if result is None:  # a quick test that proved nothing
         return skipped(e.name, e.sound, "quick test inconclusive", e.keys)

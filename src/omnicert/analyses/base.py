@@ -10,7 +10,10 @@ from fractions import Fraction
 from types import MappingProxyType
 from typing import Any
 
+from omnicert.errors import OmnicertError, exception_summary
+
 __all__ = [
+    "ANALYSIS_ERRORS",
     "SPEED_CAP",
     "SPEED_GRID",
     "AnalysisResult",
@@ -20,6 +23,11 @@ __all__ = [
     "skipped",
     "speed_factor",
 ]
+
+#: Exceptions an analysis may raise on bad numbers (a NaN from a solver, a singular matrix):
+#: they end that analysis as ``failed`` with the reason, and the others still run.  Anything
+#: else is a bug, and ends the check as an internal error (docs/verdicts.md#internal-error).
+ANALYSIS_ERRORS: tuple[type[Exception], ...] = (OmnicertError, ArithmeticError, ValueError)
 
 #: Largest speed factor any analysis searches (docs/verdicts.md#speed-margin): a margin that
 #: reaches it is reported as 100 with ``speed_margin_capped``.
@@ -117,7 +125,7 @@ def skipped(name: str, sound: bool, reason: str, keys: tuple[str, ...]) -> Analy
 
 def failed_result(name: str, sound: bool, exc: BaseException) -> AnalysisResult:
     """An analysis that raised: ``failed``, with the exception's one-line summary as reason."""
-    summary = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+    summary = exception_summary(exc)
     return AnalysisResult(
         name=name,
         sound=sound,

@@ -21,9 +21,8 @@ from __future__ import annotations
 from typing import Any
 
 from omnicert.analyses import lmi, periodic
-from omnicert.analyses.base import AnalysisResult, Status, failed_result
+from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status, failed_result
 from omnicert.analyses.context import Context, Plan
-from omnicert.errors import OmnicertError
 from omnicert.spec import Spec
 
 __all__ = ["PERIODIC_TRIGGER", "analyse", "merge_periodic", "periodic_wanted", "quick_test"]
@@ -62,7 +61,7 @@ def periodic_wanted(spec: Spec, common: AnalysisResult, truth: float | None) -> 
 def _run(name: str, fn: Any, spec: Spec, ctx: Context) -> AnalysisResult:
     try:
         result: AnalysisResult = fn(spec, ctx)
-    except (OmnicertError, ArithmeticError, ValueError) as exc:
+    except ANALYSIS_ERRORS as exc:
         return failed_result(name, True, exc)
     return result
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from omnicert import __version__
+from omnicert.errors import exception_summary
 from omnicert.load import spec_from_data
 from omnicert.spec import Spec
 
@@ -59,10 +60,6 @@ def evaluate_spec(spec: Spec, metric: str) -> dict[str, Any]:
     row["solver_seconds"] = lmi.record.get("solver_seconds") if lmi is not None else None
     row["lmi_seconds"] = lmi.seconds if lmi is not None else None
     return row
-
-
-def _summary(exc: BaseException) -> str:
-    return " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
 
 
 def _finish_row(row: dict[str, Any], metric: str) -> dict[str, Any]:
@@ -129,8 +126,8 @@ def _evaluate_point(task: _Task, index: int, data: dict[str, Any]) -> dict[str, 
         row = {
             "verdict": "internal_error",
             "exit_code": 4,
-            "reason": f"the point could not be evaluated: {_summary(exc)}",
-            "failure": _summary(exc),
+            "reason": f"the point could not be evaluated: {exception_summary(exc)}",
+            "failure": exception_summary(exc),
         }
     row["point"] = index
     row["seconds"] = time.perf_counter() - t0

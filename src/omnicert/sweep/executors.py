@@ -8,8 +8,8 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-from omnicert.errors import InputError
-from omnicert.sweep.evaluate import _summary, _Task, _TaskResult
+from omnicert.errors import InputError, exception_summary
+from omnicert.sweep.evaluate import _Task, _TaskResult
 
 # -------------------------------------------------------------------------------------------
 # Executors
@@ -144,6 +144,10 @@ def dask_executor(address: str, workers: int) -> DaskExecutor:
         client = Client(address, timeout=30)
     except (OSError, TimeoutError) as exc:
         raise InputError(
-            "--dask", None, None, "", f"cannot reach the scheduler {address}: {_summary(exc)}"
+            "--dask",
+            None,
+            None,
+            "",
+            f"cannot reach the scheduler {address}: {exception_summary(exc)}",
         ) from None
     return DaskExecutor(client)

@@ -28,7 +28,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from omnicert.analyses.base import AnalysisResult, Status
+from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status
 from omnicert.errors import InputError
 from omnicert.spec import Spec
 
@@ -161,7 +161,6 @@ def _common_analyses(spec: Spec) -> dict[str, AnalysisResult]:
     from omnicert.analyses import closed_form, lmi
     from omnicert.analyses.base import failed_result
     from omnicert.analyses.context import Context, Plan
-    from omnicert.errors import OmnicertError
 
     out: dict[str, AnalysisResult] = {}
     for name, fn in (
@@ -170,7 +169,7 @@ def _common_analyses(spec: Spec) -> dict[str, AnalysisResult]:
     ):
         try:
             out[name] = fn(spec, Context(plan=Plan.FULL))
-        except (OmnicertError, ArithmeticError, ValueError) as exc:
+        except ANALYSIS_ERRORS as exc:
             out[name] = failed_result(name, True, exc)
     return out
 
