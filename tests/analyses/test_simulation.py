@@ -12,6 +12,7 @@ import itertools
 import json
 import math
 from fractions import Fraction
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -453,6 +454,17 @@ def test_horizon_rule(paper_spec, spec_variant):
     ).trajectory
     assert simulation_horizon(line, 5.0) == pytest.approx(10.0)  # the floor
     assert simulation_horizon(line, 0.3, 0.0) == pytest.approx(10.0)
+
+
+def test_horizon_covers_the_whole_declared_path():
+    # A 900 s aperiodic path (a long waypoint file): the 300 s cap bounds the settling allowance
+    # only, so the run reaches the path's end and what follows it (a late torque exceedance is
+    # seen), with or without an initial error.
+    path = SimpleNamespace(period=None, moving_end=950.0, start_time=50.0)
+    assert simulation_horizon(path, 0.2) == pytest.approx(900.0 + 2 * math.log(50) / 0.2)
+    assert simulation_horizon(path, 1e-4) == pytest.approx(900.0 + 300.0)
+    assert simulation_horizon(path, None) == pytest.approx(900.0 + 60.0)
+    assert simulation_horizon(path, 0.3, 0.0) == pytest.approx(910.0)
 
 
 def test_inconclusive_run_is_informational(spec_variant):

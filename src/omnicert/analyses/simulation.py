@@ -22,13 +22,14 @@ Metrics (docs/methods/simulation.md#metrics), with e = (e1, e2) = (q − q_d, q�
   eq. (4)); refined between samples of the dense output.
 
 Horizon (passed in by the pipeline as ``context["linearised_decay_rate"]`` = α, so that the
-sibling analyses stay independent): with an initial error, T = t0 + min(300 s, max(T_α + W,
-P, 10 s)), where T_α = 2 ln(50)/α (twice the time e^(−αt) takes to fall to 2%, to cover the
+sibling analyses stay independent): with an initial error, T = t0 + max(W + min(T_α, 300 s),
+P, 10 s), where T_α = 2 ln(50)/α (twice the time e^(−αt) takes to fall to 2%, to cover the
 transient constant and the nonlinearity) when α > 0, twice the time e^(|α|t)‖e(0)‖ takes to
 reach the blow-up bound when α < 0, and 60 s when α is unknown; P is the period (one at least) and W
 an aperiodic reference's moving window.  Without an initial state the robot starts on the
-reference and T = t0 + min(300 s, max(P, W + 10 s, 10 s)): the run then measures the
-feed-forward torques.
+reference and T = t0 + max(P, W + 10 s, 10 s): the run then measures the feed-forward torques.
+The 300 s cap bounds the settling allowance only, never the declared path: a waypoint file of
+900 s is simulated to its end, so that a torque limit exceeded late on the path is seen.
 
 Cost, and why a run is never stopped early: the run always reaches T (or the blow-up event), so
 every metric is the one defined above at T and nothing can be missed after an early stop.  The
@@ -112,7 +113,8 @@ SIMULATION_KEYS = (
     "comparison",
 )
 
-#: Longest simulated time [s] (docs/methods/simulation.md#horizon: the horizon is capped).
+#: Longest settling allowance [s] beyond the reference's moving window (docs/methods/simulation.md
+#: #horizon: the allowance is capped, the declared path never is).
 HORIZON_CAP = 300.0
 #: Shortest simulated time [s].
 HORIZON_MIN = 10.0
@@ -189,7 +191,7 @@ def simulation_horizon(
     period = reference.period or 0.0
     window = _moving_window(reference)
     if initial_error_norm <= 0.0:
-        return min(HORIZON_CAP, max(period, window + HORIZON_MIN, HORIZON_MIN))
+        return max(period, window + HORIZON_MIN, HORIZON_MIN)
     if decay_rate is None or not math.isfinite(decay_rate) or decay_rate == 0.0:
         settle = HORIZON_UNKNOWN_RATE
     elif decay_rate > 0.0:
@@ -198,7 +200,7 @@ def simulation_horizon(
         # Twice the time e^(|α|t)‖e(0)‖ takes to reach the blow-up bound.
         growth = BLOWUP_FACTOR * max(1.0, initial_error_norm) / initial_error_norm
         settle = 2.0 * math.log(growth) / abs(decay_rate)
-    return min(HORIZON_CAP, max(settle + window, period, HORIZON_MIN))
+    return max(window + min(settle, HORIZON_CAP), period, HORIZON_MIN)
 
 
 # -------------------------------------------------------------------------------------------
