@@ -557,3 +557,44 @@ def test_waypoint_sup_bounds_are_the_exact_maximum_over_every_piece(tmp_path):
     assert y == yaw
     assert n >= 0 and n * n >= norm2 and (n * (1 - Fraction(1, 10**25))) ** 2 < norm2
     assert p * p >= planar2 and (p * (1 - Fraction(1, 10**25))) ** 2 < planar2
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_waypoint_support_upper_is_the_exact_maximum_over_every_segment(tmp_path, periodic):
+    # Independent brute force in Fractions over every segment of scipy's spline (the module
+    # screens the segments with floats first and must give the same rational), in directions
+    # that include exact ties (n = (0, 0, 1) on a constant yaw rate) and the rest state's 0.
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(5)
+    times = np.cumsum(rng.uniform(0.1, 0.3, 40))
+    table = np.c_[times, rng.normal(size=(40, 2)), 0.7 * times]
+    if periodic:
+        table[-1, 1:3] = table[0, 1:3]
+        table[:, 3] = 0.0
+    ref = write_waypoints(tmp_path, [tuple(r) for r in table], periodic=periodic)
+    bc = "periodic" if periodic else "not-a-knot"
+    splines = [CubicSpline(times, table[:, k], bc_type=bc) for k in (1, 2, 3)]
+
+    def qmax(c0, c1, c2, h):
+        vals = [c2, (c0 * h + c1) * h + c2]
+        if c0 != 0 and 0 < -c1 / (2 * c0) < h:
+            s = -c1 / (2 * c0)
+            vals.append((c0 * s + c1) * s + c2)
+        return max(vals)
+
+    normals = [(1, 0, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+    normals += [tuple(Fraction(int(k), 7) for k in rng.integers(-9, 10, 3)) for _ in range(6)]
+    for normal in normals:
+        n = [Fraction(c) for c in normal]
+        best = None if periodic else Fraction(0)
+        for i in range(times.size - 1):
+            h = Fraction(float(times[i + 1])) - Fraction(float(times[i]))
+            polys = [
+                [Fraction(float(x)) * k for x, k in zip(sp.c[:3, i], (3, 2, 1), strict=True)]
+                for sp in splines
+            ]
+            q = [sum(n[c] * polys[c][j] for c in range(3)) for j in range(3)]
+            value = qmax(*q, h)
+            best = value if best is None or value > best else best
+        assert ref.support_upper(n) == best, normal

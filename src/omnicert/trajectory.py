@@ -1317,16 +1317,44 @@ class Waypoints(Reference):
         return cover
 
     def support_upper(self, normal: Sequence[Fraction]) -> Fraction:
-        """Exact: nᵀx2* is a quadratic on each segment; the rest state contributes 0."""
+        """Exact: nᵀx2* is a quadratic on each segment; the rest state contributes 0.
+
+        The exact maximum is taken over the segments that may hold it only: a float evaluation
+        of every segment's range, with a margin far above its rounding (as in
+        :func:`_sup_candidates`), rules out those provably below another's, so the result is
+        the exact maximum over all segments at a few segments' exact cost.
+        """
         n0, n1, n2 = (to_fmpq(Fraction(c)) for c in normal)
         zero = fmpq(0)
         best: fmpq | None = None if self.periodic else zero
-        for h, (px, py, pphi) in self._velocity_polys():
-            q = [n0 * px[k] + n1 * py[k] + n2 * pphi[k] for k in range(3)]
+        polys = self._velocity_polys()
+        for k in self._support_candidates(normal):
+            h, (px, py, pphi) = polys[k]
+            q = [n0 * px[j] + n1 * py[j] + n2 * pphi[j] for j in range(3)]
             _, hi = _quadratic_range_q(q[0], q[1], q[2], zero, h)
             best = hi if best is None or hi > best else best
         assert best is not None
         return to_fraction(best)
+
+    def _support_candidates(self, normal: Sequence[Fraction]) -> np.ndarray:
+        """Segments whose maximum of nᵀx2* may be the largest (float screen with margins)."""
+        coef = self._coef
+        vel = np.stack([3.0 * coef[:, 0], 2.0 * coef[:, 1], coef[:, 2]], axis=-1)  # (n, ch, 3)
+        nf = np.array([float(c) for c in normal])
+        q = np.einsum("c,nck->nk", nf, vel)
+        q_abs = np.einsum("c,nck->nk", np.abs(nf), np.abs(vel))
+        lengths = np.diff(self._knots)
+        _, high, _ = _float_quadratic_range(q, np.zeros_like(lengths), lengths)
+        # |value| ≤ Σ|n_c|(|a|h² + |b|h + |c|) bounds every term; the float error of the
+        # combination, of the rounded normal and of the float lengths is a few units of 1e-16
+        # of it, far below the margin.
+        mag = (q_abs[:, 0] * lengths + q_abs[:, 1]) * lengths + q_abs[:, 2]
+        margin = _FLOAT_MARGIN * mag + 1e-300
+        floor = float(np.max(high - margin))
+        if not self.periodic:
+            floor = max(floor, 0.0)  # the rest state's 0 is a value of the supremum too
+        out: np.ndarray = np.flatnonzero(high + margin >= floor)
+        return out
 
 
 # -------------------------------------------------------------------------------------------
