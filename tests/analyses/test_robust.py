@@ -17,11 +17,13 @@ import pytest
 
 from omnicert.analyses import lmi
 from omnicert.analyses import robust as R  # noqa: N812
+from omnicert.analyses.robust import search as S  # noqa: N812
 from omnicert.analyses.base import Status
 from omnicert.analyses.linearised import floquet
 from omnicert.analyses.simulation import simulate
 from omnicert.controller import PassivityLaw
 from omnicert.errors import InputError
+from omnicert.exact import float_matrix
 from omnicert.load import spec_from_data
 from omnicert.plant import ParameterBox, effective_parameters
 from omnicert.spec import Spec
@@ -244,9 +246,9 @@ def test_a_box_with_an_unstable_corner_is_refuted_by_floquet_there():
 
 def test_exact_verification_rejects_tampered_certificates():
     spec = paper({"mass": [F("9.58"), F("14.58")]})
-    problem = R._problem(spec, spec.plant)
+    problem = R.problem_of(spec, spec.plant)
     delta = R.disturbance_bounds(spec, problem.thetas)
-    res = R._stage2(problem, delta, 0.2, F(1, 100), max(delta), None)
+    res = S._stage2(problem, delta, 0.2, F(1, 100), max(delta), None)
     assert not isinstance(res, str)
     cert = res[0]
     ok, _, _ = R.verify_decrease(problem, cert)
@@ -271,7 +273,7 @@ def test_heading_cascade_bounds_hold_above_the_simulated_errors():
     data["plant"] = {"wheel_inertia": {"rel": F("0.15")}}
     spec = spec_from_data(data)
     assert R.heading_decoupled(spec)
-    problem = R._problem(spec, spec.plant)
+    problem = R.problem_of(spec, spec.plant)
     delta = R.disturbance_bounds(spec, problem.thetas)
     # d_z = (p3 d̂3 − 1)φ̈*: the hand factor at the light corner times a sampled sup of |φ̈*|.
     t = np.linspace(0, 2 * math.pi / 0.7, 20001)
@@ -280,7 +282,7 @@ def test_heading_cascade_bounds_hold_above_the_simulated_errors():
     assert float(delta[1]) >= (float(spec.robot.d3) / d3_light - 1) * phi_dd
     heading = R.heading_stage(problem, delta[1])
     assert heading is not None
-    res = R._stage2_cascade(problem, delta, 0.03, heading, max(delta))
+    res = S._stage2_cascade(problem, delta, 0.03, heading, max(delta))
     assert not isinstance(res, str)
     _, _, t_xy, _ = res
     position = float(max(delta)) * math.sqrt(float(t_xy))
@@ -297,13 +299,13 @@ def test_heading_cascade_bounds_hold_above_the_simulated_errors():
 def test_the_two_stages_chain_float_check(payload_result):
     """{eᵀQe ≤ ρ1} ⊂ Ω2 = {eᵀ(P/σ²)e ≤ c2} ⊂ {|e23| ≤ b2} and e0 ∈ Ω1, rechecked in floats."""
     spec, result = payload_result
-    problem = R._problem(spec, spec.plant)
+    problem = R.problem_of(spec, spec.plant)
     delta = R.disturbance_bounds(spec, problem.thetas)
     rate = result.record["robust_stability"]["decay_rate"]
     ult, why, _ = R.ultimate_bound(problem, delta, rate)
     assert ult is not None, why
-    Q = R.float_matrix(ult.Q)
-    P = R.float_matrix(ult.P) / float(ult.scale) ** 2
+    Q = float_matrix(ult.Q)
+    P = float_matrix(ult.P) / float(ult.scale) ** 2
     rho1, c2 = float(ult.level1), float(ult.level2)
     # max over {eᵀQe ≤ ρ1} of eᵀPe = ρ1 λmax(Q⁻¹P).
     assert rho1 * np.max(np.linalg.eigvals(np.linalg.solve(Q, P)).real) <= c2

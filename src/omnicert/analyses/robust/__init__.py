@@ -1,0 +1,403 @@
+"""Robust analysis: certified tracking accuracy when the robot is not the model (``plant:``).
+
+The controller (29) uses the nominal D̂, Ĉ, B̂; the real robot's parameters lie in the box of
+``plant:`` (:mod:`omnicert.plant`).  For a real robot with effective parameters θ (D′ = Λ⁻¹D,
+a′ = (r/r̂)a, Λ = B B̂⁻¹ constant; derived in docs/methods/robust.md and checked entry for entry
+in tests/test_mismatch_symbolic.py) the error dynamics are
+
+    ė = A(θ, x2*(t) + e23ê3) e + E d(t),   E = [0; I],
+    A(θ, s) = [[0, I], [−D′⁻¹(I + K1), −D′⁻¹(R + K2 − a′G(s))]],
+    d = D′⁻¹w = ((p1 d̂1 − 1)ẍ*_xy + (p1 â − g)φ̇*(ẏ*, −ẋ*), (p3 d̂3 − 1)φ̈*),
+
+with (p1, g, p3) = (1/d1′, a′/d1′, 1/d3′).  A is affine in (p1, g, p3) for fixed s and affine in
+s for fixed θ, so a quadratic form eᵀ(AᵀP + PA)e is bi-affine; over the product of the
+θ-polytope (vertices :meth:`~omnicert.plant.ParameterBox.effective_vertices`) and the velocity
+set S ⊕ [−b, b]ê3 its maximum is reached at a pair of vertices (fix one factor: an affine
+function of the other is maximal at a vertex).  So the vertex pairs suffice, for every LMI
+below (they are affine in A for fixed P and multipliers; the disc S-procedure of
+:mod:`omnicert.analyses._sdp` is jointly affine in θ and its multiplier, so a convex combination
+of the vertices' multipliers serves in between).
+
+The package: :mod:`~omnicert.analyses.robust.search` (the LMIs), :mod:`omnicert.proofs.robust`
+(every exact proof, shared with ``omnicert verify``), :mod:`~omnicert.analyses.robust.crosscheck`
+(Floquet screens and simulations) and this module (the analysis and its record).  Claims, each
+proved in exact rational arithmetic (:func:`omnicert.proofs.robust.prove_robust`) before it is
+called certified:
+
+``robust_stability``
+    One P with A(θ, s)ᵀP + PA(θ, s) + 2αP ≺ 0 at every vertex pair (b = 0): the linear part is
+    exponentially stable at rate ≥ α for every robot of the box and every reference velocity
+    in S (the common-P argument of :mod:`omnicert.analyses.lmi`, with the box's vertices).
+``ultimate_bound``
+    Invariant ellipsoids for a peak-bounded disturbance (Boyd, El Ghaoui, Feron,
+    Balakrishnan, *LMIs in System and Control Theory*, SIAM 1994, §6.1.3): with
+    M = diag(μ_xy, μ_xy, μ_z) and ‖d_xy‖ ≤ δ_xy, |d_z| ≤ δ_z,
+
+        [[AᵀP + PA + αP, PE], [EᵀP, −M]] ≺ 0  ⇒  V̇ ≤ −αV + dᵀMd ≤ −α(V − ρ),
+        ρ = (μ_xyδ_xy² + μ_zδ_z²)/α,
+
+    so {V ≤ c} is invariant for every c ≥ ρ on which |e23| ≤ b holds, and V(t) − ρ decays like
+    e^(−αt).  Two stages: Ω1 = {eᵀQe ≤ 1} holds e0 (the region, |e23| ≤ b1) with level ρ1 < 1;
+    then P (|e23| ≤ b2, b2 small) with ρ2 = 1, Ω2 = {eᵀPe ≤ c2} ⊂ {|e23| ≤ b2}, c2 ≥ 1 and
+    c2·Q − ρ1·P ≻ 0, i.e. {V1 ≤ ρ1(1 + ε)} ⊂ Ω2 for some ε > 0: every trajectory stays in Ω1,
+    enters Ω2 in finite time, stays there and V2 → [0, 1]: Ω∞ = {eᵀPe ≤ 1}.  The steady-state
+    bounds are max over Ω∞ of ‖(e11, e12)‖ = √λmax((P⁻¹)_xy) and of |e13| = √((P⁻¹)₃₃).
+
+δ_xy, δ_z are rigorous: ‖d_xy(t, θ)‖² is convex in θ (a square of an affine function), so its
+maximum over the θ-polytope is at a vertex, where it is bounded by ball-arithmetic branch and
+bound over the reference's time cover (:func:`omnicert.trajectory.rigorous_sup`).
+
+Cross-checks (never certify, :mod:`~omnicert.analyses.robust.crosscheck`): Floquet at the box's
+corners and seeded samples refutes ``robust_stability``; simulations there give the worst
+steady-state error observed, a lower bound of the truth beside the certified upper bound, and
+their ratio (the conservatism).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from omnicert.analyses.base import AnalysisResult, Status, finite_or_none, skipped
+from omnicert.analyses.lmi import velocity_set
+from omnicert.analyses.robust.crosscheck import (
+    SAMPLES,
+    SEED,
+    CrossCheck,
+    Envelope,
+    cross_check,
+    floquet_screen,
+    simulate_mismatch,
+)
+from omnicert.analyses.robust.search import (
+    Heading,
+    heading_stage,
+    robust_rate,
+    ultimate_bound,
+)
+from omnicert.numbers import to_fmpq
+from omnicert.plant import ParameterBox
+from omnicert.proofs.robust import (
+    RobustCertificate,
+    RobustFacts,
+    RobustProblem,
+    RobustRejected,
+    disturbance_bounds,
+    heading_decoupled,
+    heading_deg_upper,
+    prove_robust,
+    robust_problem,
+    verify_decrease,
+)
+from omnicert.spec import Spec
+from omnicert.torque_bound import certified_torque_bound
+
+__all__ = [
+    "ROBUST_KEYS",
+    "SAMPLES",
+    "SEED",
+    "CrossCheck",
+    "Envelope",
+    "Heading",
+    "RobustRecord",
+    "analyse",
+    "cross_check",
+    "disturbance_bounds",
+    "floquet_screen",
+    "heading_decoupled",
+    "heading_stage",
+    "problem_of",
+    "robust_rate",
+    "simulate_mismatch",
+    "ultimate_bound",
+    "verify_decrease",
+]
+
+#: Keys of ``analyses.robust`` in the JSON output.
+ROBUST_KEYS = (
+    "box",
+    "vertices",
+    "robust_stability",
+    "ultimate_bound",
+    "cross_check",
+)
+
+# -------------------------------------------------------------------------------------------
+# Records
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class RobustRecord:
+    """The numbers of ``analyses.robust`` (converted to the JSON object by :meth:`to_json`).
+
+    Attributes
+    ----------
+    box
+        (name, lo, hi) of each ``plant:`` interval [SI].
+    vertices
+        Number of vertices of the effective-parameter polytope.
+    disturbance
+        (δ_xy [m/s²], δ_z [rad/s²]) rigorous bounds of D′⁻¹w.
+    robust_rate
+        Certified rate of the linear part over the box [1/s], or None.
+    robust_rate_min_pivot
+        Smallest exact LDLᵀ pivot of its proof, or None.
+    position_bound
+        Certified steady-state ‖(e11, e12)‖ bound [m], or None.
+    heading_bound
+        Certified steady-state |e13| bound [rad], or None.
+    region_b1, region_b2
+        The e23 intervals of Ω1 and Ω2 [rad/s].
+    level1
+        ρ1: trajectories end in {eᵀQe ≤ ρ1} ⊂ Ω1 = {eᵀQe ≤ 1}.
+    level2
+        c2: Ω2 = {ẽᵀPẽ ≤ c2}, ẽ = e/σ; Ω∞ = {ẽᵀPẽ ≤ ρ2}, ρ2 = Σμ/α ≈ 1 ≤ c2.
+    initial_error_inside
+        e0 ∈ Ω1 proved (None without an initial state).
+    torque_bound
+        Certified |τ_i| bound over Ω1 (with an initial state) or Ω2 [N m], or None.
+    ultimate_min_pivot
+        Smallest exact pivot of the ultimate-bound proof, or None.
+    cross_check
+        The simulations and Floquet screens.
+    solves
+        SDP solves spent.
+    """
+
+    box: tuple[tuple[str, float, float], ...]
+    vertices: int
+    disturbance: tuple[float, float]
+    robust_rate: float | None
+    robust_rate_min_pivot: float | None
+    position_bound: float | None
+    heading_bound: float | None
+    region_b1: float | None
+    region_b2: float | None
+    level1: float | None
+    level2: float | None
+    initial_error_inside: bool | None
+    torque_bound: float | None
+    ultimate_min_pivot: float | None
+    cross_check: CrossCheck | None
+    solves: int
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object of ``analyses.robust`` (SI; the bounds also in mm and degrees)."""
+        cc = self.cross_check
+        ratio = None
+        if cc is not None and self.position_bound is not None and cc.worst_position_error > 0:
+            ratio = finite_or_none(self.position_bound / cc.worst_position_error)
+        return {
+            "box": [{"parameter": n, "lo": lo, "hi": hi} for n, lo, hi in self.box],
+            "vertices": self.vertices,
+            "disturbance_bound": list(self.disturbance),
+            "robust_stability": {
+                "certified": self.robust_rate is not None,
+                "decay_rate": self.robust_rate,
+                "verified": "exact" if self.robust_rate is not None else "none",
+                "min_pivot": self.robust_rate_min_pivot,
+            },
+            "ultimate_bound": {
+                "certified": self.position_bound is not None,
+                "position_error": self.position_bound,
+                "position_error_mm": None
+                if self.position_bound is None
+                else 1e3 * self.position_bound,
+                "heading_error": self.heading_bound,
+                "heading_error_deg": None
+                if self.heading_bound is None
+                else math.degrees(self.heading_bound),
+                "e23_bound_region": self.region_b1,
+                "e23_bound_steady": self.region_b2,
+                "level_region": self.level1,
+                "level_steady": self.level2,
+                "initial_error_inside": self.initial_error_inside,
+                "certified_peak_wheel_torque": None
+                if self.torque_bound is None
+                else [self.torque_bound] * 3,
+                "verified": "exact" if self.position_bound is not None else "none",
+                "min_pivot": self.ultimate_min_pivot,
+            },
+            "cross_check": None
+            if cc is None
+            else {
+                "robots": cc.robots,
+                "worst_simulated_position_error": cc.worst_position_error,
+                "worst_simulated_position_error_mm": 1e3 * cc.worst_position_error,
+                "worst_simulated_heading_error_deg": math.degrees(cc.worst_heading_error),
+                "worst_robot": cc.worst_robot,
+                "conservatism_ratio": ratio,
+                "min_floquet_rate": cc.min_floquet_rate,
+                "unstable_robot": cc.unstable_robot,
+                "diverged": cc.diverged,
+                "horizon": cc.horizon,
+                "steady_window": cc.window,
+            },
+            "solves": self.solves,
+        }
+
+
+# -------------------------------------------------------------------------------------------
+# The analysis
+# -------------------------------------------------------------------------------------------
+
+
+def problem_of(spec: Spec, box: ParameterBox) -> RobustProblem:
+    """``box``'s vertex data, S of :func:`~omnicert.analyses.lmi.velocity_set`."""
+    return robust_problem(spec, box, velocity_set(spec.trajectory))
+
+
+def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
+    """The robust analysis (module docstring); skipped without ``plant:``."""
+    del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
+    box = spec.plant
+    if box is None:
+        return skipped(
+            "robust", True, "the spec has no plant: section (the robot is the model)", ROBUST_KEYS
+        )
+    t0 = time.perf_counter()
+    problem = problem_of(spec, box)
+    delta = disturbance_bounds(spec, problem.thetas)
+    rate = robust_rate(problem)
+    solves = 0
+    reasons: list[str] = []
+    ult = None
+    rate_cert = None
+    rate_value: Fraction | None = None
+    rate_pivot: Fraction | None = None
+    if isinstance(rate, str):
+        reasons.append(f"robust stability not proved: {rate}")
+    else:
+        rate_cert, rate_pivot, solves = rate
+        rate_value = rate_cert.alpha / 2
+        ult, why, n = ultimate_bound(problem, delta, float(rate_value))
+        solves += n
+        if ult is None:
+            reasons.append(f"ultimate bound not proved: {why}")
+    torque: Fraction | None = None
+    if ult is not None and spec.limits is not None:
+        if ult.Q is not None and spec.initial_state is not None:
+            torque = certified_torque_bound(spec, ult.Q, Fraction(1))
+        else:
+            s2 = ult.scale * ult.scale
+            torque = certified_torque_bound(spec, ult.P * to_fmpq(1 / s2), ult.level2)
+    certificate: tuple[RobustCertificate, RobustFacts] | None = None
+    if ult is not None and rate_cert is not None:
+        # The whole certificate, proved once more from the spec as ``omnicert verify`` does
+        # (proofs.robust.prove_robust): what the analysis reports is what a file can re-prove.
+        cert = RobustCertificate(
+            problem.S,
+            delta,
+            rate_cert,
+            ult.region,
+            ult.heading_set,
+            ult.steady,
+            ult.scale,
+            ult.level2,
+            ult.position,
+            ult.heading,
+            torque,
+        )
+        try:
+            certificate = (cert, prove_robust(spec, cert))
+        except RobustRejected as exc:
+            reasons.append(f"the assembled robust certificate is not proved: {exc}")
+            ult = None
+    cc = cross_check(spec, box)
+    record = RobustRecord(
+        box=tuple((n, float(lo), float(hi)) for n, lo, hi in box.intervals),
+        vertices=len(problem.thetas),
+        disturbance=(float(delta[0]), float(delta[1])),
+        robust_rate=None if rate_value is None else float(rate_value),
+        robust_rate_min_pivot=None if rate_pivot is None else float(rate_pivot),
+        position_bound=None if ult is None else float(ult.position),
+        heading_bound=None if ult is None else float(ult.heading),
+        region_b1=None if ult is None or ult.b1 is None else float(ult.b1),
+        region_b2=None if ult is None else float(ult.b2),
+        level1=None if ult is None or ult.level1 is None else float(ult.level1),
+        level2=None if ult is None else float(ult.level2),
+        initial_error_inside=None if ult is None or spec.initial_state is None else True,
+        torque_bound=None if torque is None else float(torque),
+        ultimate_min_pivot=None if ult is None else float(ult.min_pivot),
+        cross_check=cc,
+        solves=solves,
+    )
+    req = spec.requirements
+    refuted: list[str] = []
+    if cc.unstable_robot is not None:
+        refuted.append(f"the linearisation of the robot {cc.unstable_robot} is unstable (Floquet)")
+    if cc.diverged:
+        refuted.append("a simulated robot of the box diverges")
+    if req.max_tracking_error is not None and cc.worst_position_error > float(
+        req.max_tracking_error
+    ):
+        refuted.append(
+            f"a simulated robot's steady-state position error "
+            f"{1e3 * cc.worst_position_error:.4g} mm "
+            f"exceeds requirements.max_tracking_error {1e3 * float(req.max_tracking_error):g} mm"
+        )
+    if req.max_heading_error_deg is not None and math.degrees(cc.worst_heading_error) > float(
+        req.max_heading_error_deg
+    ):
+        refuted.append(
+            f"a simulated robot's steady-state heading error "
+            f"{math.degrees(cc.worst_heading_error):.4g}° "
+            f"exceeds requirements.max_heading_error_deg {float(req.max_heading_error_deg):g}°"
+        )
+    if ult is not None:
+        if req.max_tracking_error is not None and ult.position > req.max_tracking_error:
+            reasons.append(
+                f"certified position bound {1e3 * float(ult.position):.4g} mm exceeds the required "
+                f"{1e3 * float(req.max_tracking_error):g} mm"
+            )
+        if (
+            req.max_heading_error_deg is not None
+            and heading_deg_upper(ult.heading) > req.max_heading_error_deg
+        ):
+            reasons.append(
+                f"certified heading bound {math.degrees(float(ult.heading)):.4g}° exceeds the "
+                f"required {float(req.max_heading_error_deg):g}°"
+            )
+        if spec.limits is not None and (torque is None or torque > spec.limits.wheel_torque):
+            reasons.append("the certified torque bound exceeds the wheel-torque limit")
+        if rate_value is not None and rate_value < req.min_decay_rate:
+            reasons.append("the robust rate is below requirements.min_decay_rate")
+    json = record.to_json()
+    json["seconds"] = time.perf_counter() - t0
+    if refuted:
+        status, reason = Status.REFUTED, "; ".join(refuted)
+    elif reasons or ult is None or rate_value is None:
+        status, reason = Status.NOT_CERTIFIED, "; ".join(reasons) or "not proved"
+    else:
+        status = Status.CERTIFIED
+        reason = (
+            f"for every robot of the box: linear part exponentially stable at ≥ "
+            f"{float(rate_value):.4g} 1/s, steady-state ‖e1,xy‖ ≤ "
+            f"{1e3 * float(ult.position):.4g} mm "
+            f"and |e13| ≤ {math.degrees(float(ult.heading)):.4g}° (proved exactly)"
+        )
+    if ult is not None:
+        ratio = json["cross_check"]["conservatism_ratio"]
+        margin = (
+            f"‖e1,xy‖∞ ≤ {1e3 * float(ult.position):.4g} mm (simulated "
+            f"{1e3 * cc.worst_position_error:.4g} mm, ratio {ratio:.3g})"
+            if ratio is not None
+            else f"‖e1,xy‖∞ ≤ {1e3 * float(ult.position):.4g} mm"
+        )
+    elif rate_value is not None:
+        margin = f"robust α = {float(rate_value):.4g} 1/s; no ultimate bound"
+    else:
+        margin = "not proved"
+    return AnalysisResult(
+        name="robust",
+        sound=True,
+        status=status,
+        reason=reason,
+        margin=margin,
+        record=json,
+        data={"record": record, "certificate": certificate},
+    )
