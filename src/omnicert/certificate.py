@@ -217,6 +217,7 @@ _FIELDS = {
         "multipliers",
         "margins",
         "versions",
+        "robust",
     },
     "periodic": {
         "kind",
@@ -232,6 +233,7 @@ _FIELDS = {
         "Y",
         "margins",
         "versions",
+        "robust",
     },
 }
 _CLAIM_FIELDS = {
@@ -444,6 +446,17 @@ def _verify(
             f"the proved torque bound {float(proved.torque_bound):.6g} N m is within "
             f"limits.wheel_torque = {float(spec.limits.wheel_torque):g} N m"
         )
+    checks.extend(_verify_robust(spec, doc))
+
+
+def _verify_robust(spec: Spec, doc: Mapping[str, Any]) -> list[str]:
+    """The ``robust`` section (``plant:``), re-proved by :mod:`omnicert.proofs.robust`."""
+    from omnicert.proofs.robust import RobustRejected, verify_robust_section
+
+    try:
+        return verify_robust_section(spec, doc)
+    except RobustRejected as exc:
+        raise _Rejected(str(exc)) from None
 
 
 def _spec_of(

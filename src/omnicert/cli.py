@@ -503,6 +503,11 @@ def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None
             f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n"
         )
         return
+    robust = result.analysis("robust")
+    if robust is not None and robust.data.get("certificate") is not None:
+        from omnicert.proofs.robust import robust_document
+
+        doc["robust"] = robust_document(result.spec, *robust.data["certificate"])
     write_certificate(path, doc)
     document["analyses"]["lmi"]["certificate"] = path
 

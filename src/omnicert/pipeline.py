@@ -428,4 +428,8 @@ def figure_data(
         )
     else:
         out["region"] = None
+    rob = result.analysis("robust")
+    if rob is not None and rob.data.get("record") is not None:
+        envelope = importlib.import_module("omnicert.analyses.robust.envelope")
+        out["robust"] = _plain(envelope.figure_series(spec, dict(rob.data)))
     return out

@@ -17,9 +17,9 @@ import pytest
 
 from omnicert.analyses import lmi
 from omnicert.analyses import robust as R  # noqa: N812
-from omnicert.analyses.robust import search as S  # noqa: N812
 from omnicert.analyses.base import Status
 from omnicert.analyses.linearised import floquet
+from omnicert.analyses.robust import search as S  # noqa: N812
 from omnicert.analyses.simulation import simulate
 from omnicert.controller import PassivityLaw
 from omnicert.errors import InputError

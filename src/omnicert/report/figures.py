@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FIGURE_KEYS",
+    "OPTIONAL_FIGURE_KEYS",
     "ZOOM_RATIO",
     "RenderedFigure",
     "region_ellipse",
@@ -37,6 +38,9 @@ __all__ = [
 
 #: Figure keys in the report's order.
 FIGURE_KEYS = ("path", "torques", "errors", "detp", "speed_margins", "decay_rate", "region")
+#: Figures drawn only when their analysis ran (after those of :data:`FIGURE_KEYS`): the robust
+#: envelope, for a spec with ``plant:``.
+OPTIONAL_FIGURE_KEYS = ("robust",)
 
 #: Text width of the PDF page is 6.7 in; every figure is drawn at this width.
 _WIDTH = 6.6
@@ -859,6 +863,81 @@ def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
 
 
 #: Fixed margins (fractions of the figure): constrained layout cost a second per report.
+def _robust_series(document: Mapping[str, Any]) -> Mapping[str, Any]:
+    series = _figure_data(document).get("robust")
+    if not isinstance(series, Mapping) or not series.get("t"):
+        why = _record(document, "robust").get("reason") or "the robust analysis was not run"
+        raise _NotRunError(f"{NOT_RUN}: {why}")
+    return series
+
+
+def _fig_robust(document: Mapping[str, Any], fig: Figure) -> str:
+    """Certified ‖e1,xy‖ envelope over the simulated ones at the box's corners and samples."""
+    series = _robust_series(document)
+    ax = fig.subplots()
+    t = series["t"]
+    floor = 1e-3 * max(series.get("ultimate") or 0.0, series.get("simulated_worst") or 0.0, 1e-9)
+
+    def mm(values: Sequence[float | None]) -> list[float]:
+        return [1e3 * max(float(v), floor) if v is not None else math.nan for v in values]
+
+    for i, corner in enumerate(series["corners"]):
+        ax.plot(
+            t,
+            mm(corner),
+            color=_BLUE,
+            linewidth=0.7,
+            alpha=0.8,
+            label="simulated, box corners" if i == 0 else None,
+        )
+    if series.get("samples_max"):
+        ax.plot(
+            t,
+            mm(series["samples_max"]),
+            color=_GREY,
+            linewidth=0.7,
+            label="simulated, max over samples",
+        )
+    if series.get("certified"):
+        ax.plot(
+            series.get("t_certified") or t,
+            mm(series["certified"]),
+            color=_RED,
+            linewidth=1.6,
+            label="certified envelope",
+        )
+    if series.get("ultimate") is not None:
+        ax.axhline(
+            1e3 * series["ultimate"],
+            color=_RED,
+            linestyle="--",
+            linewidth=0.9,
+            label="certified ultimate bound",
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("‖e1,xy‖ [mm]")
+    ax.legend(loc="lower left", ncol=2)
+    rec = _record(document, "robust")
+    cc = rec.get("cross_check") or {}
+    ub = rec.get("ultimate_bound") or {}
+    caption = (
+        f"Position error ‖(e11, e12)‖ of {series.get('robots')} simulated robots of the plant: box "
+        "(every corner, and seeded samples)"
+    )
+    if ub.get("position_error_mm") is not None:
+        caption += (
+            f", under the certified envelope (proved invariant ellipsoids); steady state: "
+            f"certified {fmt(ub['position_error_mm'])} mm, worst simulated "
+            f"{fmt(cc.get('worst_simulated_position_error_mm'))} mm"
+        )
+        if cc.get("conservatism_ratio") is not None:
+            caption += f", ratio {fmt(cc['conservatism_ratio'], 3)}"
+    else:
+        caption += "; no ultimate bound is certified"
+    return caption + "."
+
+
 _MARGINS: Mapping[str, Mapping[str, float]] = {
     "path": {"left": 0.09, "right": 0.62, "bottom": 0.15, "top": 0.97},
     "torques": {"left": 0.08, "right": 0.99, "bottom": 0.16, "top": 0.91, "wspace": 0.12},
@@ -867,6 +946,7 @@ _MARGINS: Mapping[str, Mapping[str, float]] = {
     "speed_margins": {"left": 0.25, "right": 0.97, "bottom": 0.17, "top": 0.97},
     "decay_rate": {"left": 0.08, "right": 0.98, "bottom": 0.15, "top": 0.97},
     "region": {"left": 0.09, "right": 0.99, "bottom": 0.3, "top": 0.93, "wspace": 0.25},
+    "robust": {"left": 0.09, "right": 0.98, "bottom": 0.15, "top": 0.97},
 }
 
 _Builder = Callable[[Mapping[str, Any], "Figure"], str]
@@ -879,6 +959,11 @@ _BUILDERS: Mapping[str, tuple[str, tuple[float, float], _Builder]] = {
     "speed_margins": ("Speed margin of each bound", (_WIDTH, 2.6), _fig_speed_margins),
     "decay_rate": ("Decay rate against speed", (_WIDTH, 2.8), _fig_decay_rate),
     "region": ("Region Ω and the initial error", (_WIDTH, 3.3), _fig_region),
+    "robust": (
+        "Certified and simulated tracking error over the plant: box",
+        (_WIDTH, 2.8),
+        _fig_robust,
+    ),
 }
 
 
@@ -912,8 +997,9 @@ def svg_of(fig: Figure, prefix: str) -> str:
 def render_figures(document: Mapping[str, Any]) -> tuple[RenderedFigure, ...]:
     """Draw every figure of the report that the document has data for.
 
-    Returns one :class:`RenderedFigure` per key of :data:`FIGURE_KEYS`, in order; a figure
-    whose data is missing has ``svg=None`` and says why in ``missing``.
+    Returns one :class:`RenderedFigure` per key of :data:`FIGURE_KEYS`, in order, then one per
+    key of :data:`OPTIONAL_FIGURE_KEYS` whose analysis ran; a figure whose data is missing has
+    ``svg=None`` and says why in ``missing``.
     """
     import matplotlib
     from matplotlib.backends.backend_svg import FigureCanvasSVG
@@ -922,7 +1008,12 @@ def render_figures(document: Mapping[str, Any]) -> tuple[RenderedFigure, ...]:
     out = []
     # rc_context's stub types the keys as a Literal of every rcParam: pass the dict as Any.
     with matplotlib.rc_context(cast(Any, dict(_RC))):
-        for number, key in enumerate(FIGURE_KEYS, start=1):
+        optional = tuple(
+            k
+            for k in OPTIONAL_FIGURE_KEYS
+            if _record(document, k).get("status") not in (None, "skipped")
+        )
+        for number, key in enumerate(FIGURE_KEYS + optional, start=1):
             title, size, build = _BUILDERS[key]
             fig = Figure(figsize=size)
             FigureCanvasSVG(fig)  # the SVG backend, explicitly; pyplot is never imported
