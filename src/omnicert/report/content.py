@@ -43,6 +43,7 @@ ANALYSIS_LABELS: Mapping[str, str] = {
     "lmi": "LMI (common P)",
     "linearised": "Linearised (Floquet)",
     "simulation": "Simulation",
+    "robust": "Robust (plant: box)",
 }
 
 #: What each analysis is, one phrase (shown under its name in the evidence table).
@@ -52,6 +53,7 @@ ANALYSIS_METHODS: Mapping[str, str] = {
     "lmi": "V = eᵀPe over all reference velocities, re-proved exactly",
     "linearised": "error dynamics linearised along the reference",
     "simulation": "model (4) under (29), and computed torque",
+    "robust": "invariant ellipsoids over the box's vertices, re-proved exactly",
 }
 
 _VERIFIED: Mapping[str, str] = {
@@ -225,6 +227,7 @@ class ReportContent:
     remedies: tuple[Remedy, ...]
     warnings: tuple[str, ...]
     origin: str
+    robust: Table | None = None
 
     def to_data(self) -> dict[str, Any]:
         """Plain JSON-ready data (for the Typst template)."""
@@ -586,6 +589,13 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
         "The linearised check and the simulation can refute or corroborate, never certify; "
         "the paper's test is shown but never counts.",
     ]
+    if _robust(document) is not None:
+        out[0] = (
+            "The nominal claims are about model (4) with exactly the parameters of section 3; "
+            "the robust claims (table 'Plant box') cover every robot of the plant: box, "
+            "driven by the controller built from those parameters. Both are local: errors "
+            "that start outside their regions are not covered."
+        )
     limit = wheel_limit(document)
     certs = _certifying(document)
     if limit is not None and certs:
@@ -724,6 +734,75 @@ def _case(document: Mapping[str, Any]) -> Table:
         )
     )
     rows.append(("required decay rate", fmt(min_rate(document)), "1/s"))
+    return Table(("item", "value", "unit"), tuple(rows))
+
+
+def _robust(document: Mapping[str, Any]) -> Table | None:
+    """The robust analysis' numbers (docs/methods/robust.md), or None when it did not run."""
+    r = _analyses(document).get("robust") or {}
+    if not _ran(r) or not r.get("box"):
+        return None
+    rows: list[tuple[str, str, str]] = []
+    for item in r["box"]:
+        rows.append(
+            (
+                f"plant: {item.get('parameter')}",
+                f"[{fmt(item.get('lo'), 6)}, {fmt(item.get('hi'), 6)}]",
+                "SI",
+            )
+        )
+    rows.append(("effective-parameter vertices", str(r.get("vertices")), ""))
+    dxy, dz = [*(r.get("disturbance_bound") or []), None, None][:2]
+    rows.append(
+        ("disturbance bound ‖D′⁻¹w‖ (xy, heading)", f"{fmt(dxy)}, {fmt(dz)}", "m/s², rad/s²")
+    )
+    rs = r.get("robust_stability") or {}
+    rows.append(
+        (
+            "robust rate (every robot of the box)",
+            fmt(rs.get("decay_rate")) if rs.get("certified") else "not certified",
+            "1/s" if rs.get("certified") else "",
+        )
+    )
+    ub = r.get("ultimate_bound") or {}
+    if ub.get("certified"):
+        rows.append(("certified steady-state ‖(e11, e12)‖", fmt(ub.get("position_error_mm")), "mm"))
+        rows.append(("certified steady-state |e13|", fmt(ub.get("heading_error_deg")), "deg"))
+        inside = ub.get("initial_error_inside")
+        rows.append(
+            (
+                "initial error inside the region",
+                "proved" if inside else "no initial state declared" if inside is None else "no",
+                "",
+            )
+        )
+        torque = ub.get("certified_peak_wheel_torque")
+        rows.append(
+            (
+                "certified wheel torque over the region",
+                fmt(max(torque)) if torque else "not asked (no limit declared)",
+                "N m" if torque else "",
+            )
+        )
+    else:
+        rows.append(("certified ultimate bound", "not certified", ""))
+    cc = r.get("cross_check") or {}
+    if cc:
+        rows.append(
+            (
+                f"worst simulated steady-state ‖(e11, e12)‖ ({cc.get('robots')} robots)",
+                fmt(cc.get("worst_simulated_position_error_mm")),
+                "mm",
+            )
+        )
+        rows.append(
+            (
+                "ratio certified / simulated (conservatism)",
+                fmt(cc.get("conservatism_ratio"), 3),
+                "",
+            )
+        )
+        rows.append(("smallest Floquet rate of the robots", fmt(cc.get("min_floquet_rate")), "1/s"))
     return Table(("item", "value", "unit"), tuple(rows))
 
 
@@ -970,4 +1049,5 @@ def build_content(document: Mapping[str, Any], date: str, renderer: str = "") ->
         remedies=remedies,
         warnings=tuple(str(w) for w in document.get("warnings") or ()),
         origin=_ORIGIN_NOTES.get(str(document.get(ORIGIN_KEY)), _ORIGIN_UNKNOWN),
+        robust=_robust(document),
     )

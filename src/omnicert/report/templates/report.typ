@@ -137,6 +137,10 @@
 #grid-table(c.reference, columns: (45mm, 1fr, 40mm))
 == Case
 #grid-table(c.case, columns: (45mm, 1fr, 40mm))
+#if c.robust != none [
+  == Plant box (robust analysis, docs/methods/robust.md)
+  #grid-table(c.robust, columns: (70mm, 1fr, 30mm))
+]
 == Formulas used
 #table(
   columns: (28mm, 1fr),
