@@ -11,6 +11,7 @@ from fractions import Fraction
 from typing import Any
 
 from omnicert.errors import InputError
+from omnicert.plant import PLANT_PARAMETERS
 
 #: Largest grid accepted [points]: each point is validated one by one before the sweep starts
 #: (about 0.6 ms each), so a million points already take ten minutes of validation alone.
@@ -222,6 +223,46 @@ _CREATABLE_TYPES: Mapping[tuple[Key, ...], tuple[str, ...]] = {
 }
 
 
+#: The interval widths a sweep may set on ``plant:`` (docs/howto/sweeps.md#plant-widths):
+#: ``plant.P.lo`` / ``plant.P.hi`` set one end of P's interval [SI], ``plant.P.rel`` sets the
+#: relative half-width {rel: p} around robot:'s value; the entry (or ``plant:``) is created when
+#: the file has none, from the exact interval [robot.P, robot.P].
+_PLANT_BOUNDS = ("lo", "hi", "rel")
+
+
+def _plant_bound(keys: Sequence[Key]) -> bool:
+    """Whether an axis path is ``plant.P.lo|hi|rel`` (P a :data:`PLANT_PARAMETERS` name)."""
+    return (
+        len(keys) == 3
+        and keys[0] == "plant"
+        and keys[1] in PLANT_PARAMETERS
+        and keys[2] in _PLANT_BOUNDS
+    )
+
+
+def _apply_plant(data: dict[str, Any], name: str, bound: str, value: Fraction) -> None:
+    """Set one end (or the relative width) of ``plant.name`` in place (see :data:`_PLANT_BOUNDS`).
+
+    An entry {rel: p} becomes [v(1 − p), v(1 + p)] before one of its ends is set, v = robot.name.
+    """
+    plant = data.get("plant")
+    if not isinstance(plant, dict):
+        plant = data["plant"] = {}
+    if bound == "rel":
+        plant[name] = {"rel": value}
+        return
+    nominal = Fraction(data["robot"][name])
+    entry = plant.get(name)
+    if isinstance(entry, list) and len(entry) == 2:
+        lo, hi = Fraction(entry[0]), Fraction(entry[1])
+    elif isinstance(entry, dict) and "rel" in entry:
+        rel = Fraction(entry["rel"])
+        lo, hi = nominal * (1 - rel), nominal * (1 + rel)
+    else:
+        lo = hi = nominal
+    plant[name] = [value, hi] if bound == "lo" else [lo, value]
+
+
 def _is_number(x: Any) -> bool:
     return isinstance(x, Fraction | int) and not isinstance(x, bool)
 
@@ -255,6 +296,7 @@ def allowed_paths(data: Mapping[str, Any]) -> list[str]:
             out.append(_format_keys(keys))
 
     walk(data, ())
+    out.append("plant.P.lo, plant.P.hi, plant.P.rel (P: " + ", ".join(PLANT_PARAMETERS) + ")")
     traj_type = (
         data.get("trajectory", {}).get("type") if isinstance(data.get("trajectory"), dict) else None
     )
@@ -288,6 +330,16 @@ def _resolve(data: Mapping[str, Any], keys: tuple[Key, ...], scale: bool, where:
             "allowed: " + ", ".join(allowed_paths(data)) + "; add * to scale a whole gain or list",
         )
 
+    if _plant_bound(keys):
+        if scale:
+            raise unknown(f"{_format_keys(keys)} is one number; scale (*) does not apply")
+        if _lookup(data, ("robot", keys[1])) is None:
+            raise unknown(f"robot.{keys[1]} is not in the file")
+        return
+    if keys[:1] == ("plant",) and len(keys) >= 2 and keys[1] in PLANT_PARAMETERS:
+        raise unknown(
+            f"{_format_keys(keys)}: vary a plant: interval as plant.{keys[1]}.lo, .hi or .rel"
+        )
     gain = len(keys) >= 2 and keys[0] == "gains" and keys[1] in _GAIN_NAMES
     if gain and len(keys) == 4 and all(isinstance(k, int) for k in keys[2:]):
         i, j = keys[2], keys[3]
@@ -371,10 +423,16 @@ def apply_axis(data: dict[str, Any], axis: Axis, value: Fraction) -> None:
     """Set (or scale) the axis' field of ``data`` to ``value``, in place.
 
     ``gains.X[i][j]`` sets both symmetric entries, turning a diagonal gain into its full
-    symmetric form first (the same matrix); a missing optional field is created from its
-    default (:data:`_CREATABLE`).
+    symmetric form first (the same matrix); ``plant.P.lo|hi|rel`` sets one end or the relative
+    width of a ``plant:`` interval (:func:`_apply_plant`); a missing optional field is created
+    from its default (:data:`_CREATABLE`).
     """
     keys = axis.keys
+    if _plant_bound(keys):
+        name, bound = keys[1], keys[2]
+        assert isinstance(name, str) and isinstance(bound, str)
+        _apply_plant(data, name, bound, value)
+        return
     if len(keys) == 4 and keys[0] == "gains" and all(isinstance(k, int) for k in keys[2:]):
         gains = data["gains"]
         name = keys[1]

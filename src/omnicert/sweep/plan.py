@@ -317,7 +317,11 @@ def plan_sweep(
     axes = [parse_vary(v, data) for v in vary]
     for a, b in itertools.combinations(axes, 2):
         short, long_ = sorted((a.keys, b.keys), key=len)
-        if long_[: len(short)] == short:
+        same_plant = a.keys[:2] == b.keys[:2] == ("plant", a.keys[1]) and "rel" in (
+            a.keys[-1],
+            b.keys[-1],
+        )
+        if long_[: len(short)] == short or same_plant:
             raise _vary_error(
                 f"{a.path} / {b.path}", "two axes vary the same field", "each field on one axis"
             )
