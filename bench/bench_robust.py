@@ -1,10 +1,16 @@
 """Robust analysis (issue 14): timings and the certified-vs-simulated table of the two cases.
 
-Run: python bench/bench_robust.py [--samples 50]
+Run: python bench/bench_robust.py [--samples 50] [--limits]
 
 For each case: the time of the nominal ``check`` and of the same check with the ``plant:``
 section (the robust analysis' own time beside it), the certified steady-state bounds, the worst
-steady-state error simulated over the box's corners plus N seeded samples, and their ratio.
+steady-state error simulated over the box's corners plus N seeded samples, their ratio, and the
+time ``verify`` takes to re-prove the robust section of the certificate file.
+
+``--limits`` adds what limits the lemniscate's bound (docs/methods/robust.md): the peak-to-peak
+floor of any peak-bounded-disturbance method (the L1 norm of the planar channel's impulse
+response times δ_xy), and the cascade's planar bound with heading sets 2, 5 and 20 times tighter
+than the proved one (not proofs: sensitivities).
 """
 
 from __future__ import annotations
@@ -13,14 +19,21 @@ import argparse
 import math
 import sys
 import time
+from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.linalg import expm
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from omnicert.analyses import robust
+from omnicert.analyses.robust import search
 from omnicert.load import spec_from_data
 from omnicert.pipeline import check
+from omnicert.proofs.robust import robust_document, verify_robust_section
 from support import DROP, make_data
 
 F = Fraction
@@ -44,6 +57,7 @@ CASES = {
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--samples", type=int, default=50)
+    parser.add_argument("--limits", action="store_true")
     args = parser.parse_args()
     for name, (data, plant) in CASES.items():
         nominal = spec_from_data(data)
@@ -81,6 +95,55 @@ def main() -> None:
         print(f"  simulated worst |e13|        {math.degrees(cc.worst_heading_error):.4g} deg")
         print(f"  ratio certified/simulated    {ratio:.3g}" if ratio else "  ratio  n/a")
         print(f"  min Floquet rate             {cc.min_floquet_rate:.6g} 1/s")
+        pair = rob.data.get("certificate")
+        if pair is not None:
+            section = {"robust": robust_document(spec, *pair)}
+            t0 = time.perf_counter()
+            verify_robust_section(spec, section)
+            print(f"  verify of the robust section {time.perf_counter() - t0:.2f} s")
+        if args.limits and spec.trajectory.period is not None:
+            limits(spec)
+
+
+def limits(spec: Any) -> None:
+    """What limits the bound: the peak-to-peak floor and the heading set's share."""
+    assert spec.plant is not None
+    problem = robust.problem_of(spec, spec.plant)
+    delta = robust.disturbance_bounds(spec, problem.thetas)
+    d1 = float(spec.robot.d1)
+    k = 1 + float(spec.gains.K1[0][0])
+    c = float(spec.gains.R[0][0] + spec.gains.K2[0][0])
+    # L1 norm of the impulse response of d1 ë + c ė + k e = d1 d (x channel) [s²].
+    A = np.array([[0.0, 1.0], [-k / d1, -c / d1]])
+    dt, horizon = 1e-3, 40.0 * d1 / c
+    step = expm(A * dt)
+    x, l1 = np.array([0.0, 1.0]), 0.0
+    for _ in range(int(horizon / dt)):
+        l1 += abs(x[0]) * dt
+        x = step @ x
+    print(
+        f"  L1 gain of the planar channel {l1:.4g} s²: "
+        f"floor L1·δ_xy = {1e3 * l1 * float(delta[0]):.4g} mm"
+    )
+    if not robust.heading_decoupled(spec) or delta[1] == 0:
+        return
+    heading = search.heading_stage(problem, delta[1])
+    rate = robust.robust_rate(problem)
+    if heading is None or isinstance(rate, str):
+        return
+    alpha = float(rate[0].alpha / 2)
+    for shrink in (1, 2, 5, 20):
+        s = Fraction(1, shrink)
+        hs = replace(heading, level=heading.level * s * s, e23=heading.e23 * s, e13=heading.e13 * s)
+        best = None
+        for fa in search._CASCADE_RATES:
+            res = search._stage2_cascade(problem, delta, fa * alpha, hs, max(delta))
+            if not isinstance(res, str):
+                pos = float(max(delta)) * math.sqrt(float(res[2]))
+                best = pos if best is None else min(best, pos)
+        where = "proved" if shrink == 1 else f"{shrink}x tighter, not proved"
+        shown = "none" if best is None else f"{1e3 * best:.4g} mm"
+        print(f"  heading set {where}: b2 = {float(hs.e23):.4g} rad/s, planar bound {shown}")
 
 
 if __name__ == "__main__":

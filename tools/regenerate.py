@@ -8,7 +8,9 @@
 - ``reports/paper-table1.json``: the result of ``check`` on ``certificates/paper-table1`` with
   the figure data (what ``omnicert check FILE --format json --output F`` writes once a report is
   asked for), and ``reports/paper-table1.html`` and ``.pdf`` rendered from that JSON as read
-  back, so that ``tests/report/test_report_committed.py`` re-renders exactly the same text.
+  back, so that ``tests/report/test_report_committed.py`` re-renders exactly the same text;
+  the same for ``certificates/paper-payload`` (``reports/paper-payload.*``: the report of a spec
+  with ``plant:``, with its robust figure and table).
 
 ``python tools/regenerate.py --check`` computes the same into a temporary folder and writes
 nothing: it lists, in words, every committed artefact that is no longer what the code computes
@@ -40,6 +42,8 @@ LOCK = Path("requirements/ci.lock")
 CERTIFICATES = Path("certificates")
 REPORTS = Path("reports")
 REPORT_CASE = "paper-table1"
+#: Every case with a committed example report (the first is the one the report tests re-render).
+REPORT_CASES = (REPORT_CASE, "paper-payload")
 
 sys.path.insert(0, str(ROOT / "tests"))  # tests/compare.py: the comparison the guards use
 
@@ -83,19 +87,19 @@ def write_certificate(case: str, target: Path) -> None:
         )
 
 
-def write_report(folder: Path) -> list[Path]:
-    """The example's result JSON with figure data, and its HTML and PDF, into ``folder``."""
+def write_report(folder: Path, case: str = REPORT_CASE) -> list[Path]:
+    """A case's result JSON with figure data, and its HTML and PDF, into ``folder``."""
     from omnicert.files import write_atomic
     from omnicert.load import load_spec
     from omnicert.pipeline import check, figure_data
     from omnicert.report import ReportOrigin, dump_result, made_by, read_result, render_reports
 
-    result = check(load_spec(CERTIFICATES / REPORT_CASE / "gains.yaml"))
+    result = check(load_spec(CERTIFICATES / case / "gains.yaml"))
     document = result.to_json() | {"figure_data": figure_data(result)}
-    json_path = folder / f"{REPORT_CASE}.json"
+    json_path = folder / f"{case}.json"
     write_atomic(json_path, dump_result(document))
     saved = made_by(read_result(json_path), ReportOrigin.SAVED_RESULT)  # as omnicert report does
-    written = render_reports(saved, [folder / f"{REPORT_CASE}.html", folder / f"{REPORT_CASE}.pdf"])
+    written = render_reports(saved, [folder / f"{case}.html", folder / f"{case}.pdf"])
     return [json_path, *written]
 
 
@@ -106,7 +110,9 @@ def regenerate() -> list[Path]:
         target = CERTIFICATES / case / "certificate.json"
         write_certificate(case, target)
         written.append(target)
-    return written + write_report(REPORTS)
+    for case in REPORT_CASES:
+        written += write_report(REPORTS, case)
+    return written
 
 
 def _verifies(path: Path, case: str) -> str | None:
@@ -146,17 +152,18 @@ def stale() -> list[str]:
                     certificate_claim(read(committed)), certificate_claim(read(fresh))
                 )
             ]
-        committed_report = REPORTS / f"{REPORT_CASE}.json"
-        fresh_report = write_report(Path(tmp))[0]
-        problems += [
-            f"{committed_report}: {line}"
-            for line in differences(
-                read(committed_report),
-                read(fresh_report),
-                rules=RESULT_RULES,
-                ignore=ACROSS_RELEASES_IGNORED,
-            )
-        ]
+        for case in REPORT_CASES:
+            committed_report = REPORTS / f"{case}.json"
+            fresh_report = write_report(Path(tmp), case)[0]
+            problems += [
+                f"{committed_report}: {line}"
+                for line in differences(
+                    read(committed_report),
+                    read(fresh_report),
+                    rules=RESULT_RULES,
+                    ignore=ACROSS_RELEASES_IGNORED,
+                )
+            ]
     return problems
 
 

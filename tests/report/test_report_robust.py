@@ -1,0 +1,57 @@
+"""The robust section of a report (``plant:``): the committed example reports/paper-payload.
+
+The committed HTML is what its committed JSON renders to today, it holds the robust figure (the
+certified envelope over the simulated ones) and the "Plant box" table, and the envelope lies
+above every simulated ‖e1,xy‖ and decays to the certified bound.  A report of a spec without
+``plant:`` has no robust figure (the seven figures of every report).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+from report_support import ROOT, normalise, parse_html
+
+from omnicert.report import ReportOrigin, made_by, read_result, render_bytes
+from omnicert.report.figures import FIGURE_KEYS, render_figures
+
+JSON = ROOT / "reports" / "paper-payload.json"
+HTML = ROOT / "reports" / "paper-payload.html"
+GENERATED_NOTE = "stale: run `python tools/regenerate.py` and commit reports/"
+
+
+def _doc() -> dict:
+    return made_by(read_result(JSON), ReportOrigin.SAVED_RESULT)
+
+
+def test_the_committed_payload_report_is_current_and_has_the_robust_section() -> None:
+    committed, tags = parse_html(HTML.read_text(encoding="utf-8"))
+    fresh, fresh_tags = parse_html(render_bytes(_doc(), "html").decode("utf-8"))
+    assert normalise(fresh) == normalise(committed), GENERATED_NOTE
+    assert tags.count("svg") == fresh_tags.count("svg") == len(FIGURE_KEYS) + 1
+    assert "Certified and simulated tracking error over the plant: box" in committed
+    assert "Plant box (robust analysis" in committed
+    assert "[9.58, 14.58]" in committed
+
+
+def test_the_certified_envelope_lies_above_every_simulated_error() -> None:
+    series = json.loads(JSON.read_text(encoding="utf-8"))["figure_data"]["robust"]
+    t_sim, t_cert, cert = series["t"], series["t_certified"], series["certified"]
+    ultimate = series["ultimate"]
+    # The certified envelope is non-increasing and ends within 5 % of the ultimate bound.
+    assert all(b <= a * (1 + 1e-6) for a, b in itertools.pairwise(cert))
+    assert ultimate <= cert[-1] <= 1.05 * ultimate
+    # Above every simulated robot at every simulated time: the envelope is non-increasing, so
+    # its value at the last grid time ≤ t is at least its value at t.
+    for corner in [*series["corners"], series["samples_max"]]:
+        for t, e in zip(t_sim, corner, strict=True):
+            j = max(i for i, s in enumerate(t_cert) if s <= t + 1e-9) if t >= t_cert[0] else 0
+            upper = cert[j]
+            assert e <= upper * (1 + 1e-6), (t, e, upper)
+
+
+def test_a_report_without_plant_has_no_robust_figure(example_doc: dict) -> None:
+    keys = [f.key for f in render_figures(example_doc)]
+    assert keys == list(FIGURE_KEYS)
+    assert "robust" not in keys
