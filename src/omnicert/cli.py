@@ -508,6 +508,11 @@ def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None
         from omnicert.proofs.robust import robust_document
 
         doc["robust"] = robust_document(result.spec, *robust.data["certificate"])
+    elif result.spec.plant is not None:
+        sys.stderr.write(
+            f"omnicert: {path} has no robust section (the robust analysis did not certify): "
+            "verify rejects it for this spec, whose plant: box it does not cover\n"
+        )
     write_certificate(path, doc)
     document["analyses"]["lmi"]["certificate"] = path
 
