@@ -14,7 +14,7 @@ import json
 from report_support import ROOT, normalise, parse_html
 
 from omnicert.report import ReportOrigin, made_by, read_result, render_bytes
-from omnicert.report.figures import FIGURE_KEYS, render_figures
+from omnicert.report.figures import FIGURE_KEYS
 
 JSON = ROOT / "reports" / "paper-payload.json"
 HTML = ROOT / "reports" / "paper-payload.html"
@@ -51,7 +51,7 @@ def test_the_certified_envelope_lies_above_every_simulated_error() -> None:
             assert e <= upper * (1 + 1e-6), (t, e, upper)
 
 
-def test_a_report_without_plant_has_no_robust_figure(example_doc: dict) -> None:
-    keys = [f.key for f in render_figures(example_doc)]
+def test_a_report_without_plant_has_no_robust_figure(example_figures: tuple) -> None:
+    keys = [f.key for f in example_figures]
     assert keys == list(FIGURE_KEYS)
     assert "robust" not in keys
