@@ -503,6 +503,16 @@ def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None
             f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n"
         )
         return
+    robust = result.analysis("robust")
+    if robust is not None and robust.data.get("certificate") is not None:
+        from omnicert.proofs.robust import robust_document
+
+        doc["robust"] = robust_document(result.spec, *robust.data["certificate"])
+    elif result.spec.plant is not None:
+        sys.stderr.write(
+            f"omnicert: {path} has no robust section (the robust analysis did not certify): "
+            "verify rejects it for this spec, whose plant: box it does not cover\n"
+        )
     write_certificate(path, doc)
     document["analyses"]["lmi"]["certificate"] = path
 
