@@ -586,16 +586,16 @@ def test_a_failing_point_is_a_row(
 def test_solver_chatter_never_reaches_a_reason_column(
     monkeypatch: pytest.MonkeyPatch, line_file: Path, tmp_path: Path, metric: str
 ) -> None:
-    import cvxpy as cp
+    from omnicert.analyses import _sdp
 
-    def failing(self: object, *_: object, **__: object) -> None:
-        # cvxpy's own text (cvxpy/problems/problem.py), advice to a terminal user included.
-        raise cp.error.SolverError(
+    def failing(*_: object, **__: object) -> None:
+        # A solver error whose text carries advice to a terminal user (cvxpy's words).
+        raise RuntimeError(
             "Solver 'CLARABEL' failed. Try another solver, or solve with verbose=True for "
             "more information."
         )
 
-    monkeypatch.setattr(cp.Problem, "solve", failing)
+    monkeypatch.setattr(_sdp, "_clarabel_solve", failing)
     # At this rate the corrected closed form does not certify either, so the LMI's reason is
     # part of the row's.
     plan = sweep.plan_sweep(line_file, ["requirements.min_decay_rate=0.2745"], metric)

@@ -1,7 +1,7 @@
 """Test hooks: make the SDP solver lie (fault injection).  Off by default, free when off.
 
-The one place solves happen (:mod:`omnicert.analyses._sdp`: the cvxpy/Clarabel call of the
-common-P problems and the direct Clarabel call of the periodic ones) asks :func:`active_fault`
+The one place solves happen (:mod:`omnicert.analyses._sdp`: the Clarabel calls of the
+common-P problems and of the periodic ones) asks :func:`active_fault`
 after each solve; with no fault set that is one global read.  A fault is set for a block of
 code with :func:`solver_fault`, or for a whole process with the environment variable
 ``OMNICERT_FAULT=<mode>`` (read once, when this module is imported).  Modes

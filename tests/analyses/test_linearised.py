@@ -23,6 +23,7 @@ from scipy.linalg import expm
 from omnicert.analyses.base import AnalysisResult, Status
 from omnicert.analyses.linearised import (
     LINEARISED_KEYS,
+    AffineErrorMatrix,
     analyse,
     decay_rate,
     floquet,
@@ -537,3 +538,34 @@ def test_frozen_time_poles_of_a_constant_reference_are_one_sample(spec_variant):
     frozen = frozen_time_poles(spec.robot, spec.gains, spec.trajectory)
     assert frozen.times.size == 1
     assert frozen.rate_min == pytest.approx(400 / (2 * D1), rel=1e-12)
+
+
+def test_frozen_time_poles_are_python_controls_damp(paper_spec):
+    # The analysis computes python-control's damp with numpy, to keep its 1.5 s of import off
+    # the check; python-control itself is the independent source here.
+    control = pytest.importorskip("control")
+    frozen = frozen_time_poles(paper_spec.robot, paper_spec.gains, paper_spec.trajectory)
+    affine = AffineErrorMatrix.from_spec(paper_spec.robot, paper_spec.gains)
+    mats = affine.at(paper_spec.trajectory.sample(frozen.times).velocity)
+    b_in = np.vstack([np.zeros((3, 3)), np.diag(1.0 / affine.inertia)])
+    c_out = np.hstack([np.eye(3), np.zeros((3, 3))])
+    for k, a_mat in enumerate(mats):
+        wn, zeta, poles = control.damp(
+            control.ss(a_mat, b_in, c_out, np.zeros((3, 3))), doprint=False
+        )
+        np.testing.assert_array_equal(frozen.poles[k], poles)
+        np.testing.assert_array_equal(frozen.natural_frequencies[k], wn)
+        np.testing.assert_array_equal(frozen.damping_ratios[k], zeta)
+
+
+def test_frozen_time_poles_do_not_import_python_control():
+    code = (
+        "import sys\n"
+        "from omnicert.load import load_spec\n"
+        "from omnicert.analyses.linearised import frozen_time_poles\n"
+        "s = load_spec('certificates/paper-table1/gains.yaml')\n"
+        "frozen_time_poles(s.robot, s.gains, s.trajectory)\n"
+        "assert 'control' not in sys.modules, 'python-control was imported'\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=root)

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from fractions import Fraction
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -153,7 +153,9 @@ def test_lemniscate_common_rate_is_a_fraction_of_floquet() -> None:
 # ---------------------------------------------------------------------------------------------
 
 
-# cvxpy's own texts (cvxpy/problems/problem.py, unpack_results), advice included.
+# cvxpy's texts (cvxpy/problems/problem.py, unpack_results), advice included: the wording
+# solver failures had when the problems went through cvxpy, and the kind of chatter a solver's
+# exception may carry.
 _CVXPY_FAILED = (
     "Solver 'CLARABEL' failed. Try another solver, or solve with verbose=True for more information."
 )
@@ -163,39 +165,61 @@ _CVXPY_INACCURATE = (
 )
 
 
-class _FakeProblem:
-    def __init__(self, status: str, raise_error: bool = False, warn: bool = False) -> None:
-        self.status = status
-        self.value = 1.0
-        self._raise = raise_error
-        self._warn = warn
-        self.solver_stats = SimpleNamespace(solve_time=0.001)
+def _fake_clarabel(
+    status: str, raise_error: bool = False, warn: bool = False
+) -> Callable[..., tuple[str, np.ndarray | None, float]]:
+    """A stand-in for ``_sdp._clarabel_solve`` (the one Clarabel call) with a given outcome."""
 
-    def solve(self, **_: object) -> None:
-        import cvxpy as cp
-
-        if self._raise:
-            raise cp.error.SolverError(_CVXPY_FAILED)
-        if self._warn:
+    def solve(q: np.ndarray, *_: object) -> tuple[str, np.ndarray | None, float]:
+        if raise_error:
+            raise RuntimeError(_CVXPY_FAILED)
+        if warn:
             warnings.warn(_CVXPY_INACCURATE, UserWarning, stacklevel=1)
+        x = np.zeros(q.shape[0])
+        # P = I (its diagonal entries are the unknowns whose basis matrix sums to 1): finite,
+        # so only the status decides.
+        x[:21] = (_sdp._entry_basis().sum(axis=(1, 2)) == 1).astype(float)
+        return status, x, 0.001
+
+    return solve
 
 
 @pytest.mark.parametrize(
     ("status", "raise_error", "warn", "message"),
     [
-        ("optimal_inaccurate", False, True, "solver status: optimal_inaccurate"),
-        ("infeasible", False, False, "solver status: infeasible"),
-        ("optimal", True, False, "solver failed: Solver 'CLARABEL' failed"),
-        ("optimal", False, True, "solver warning: Solution may be inaccurate"),
+        ("AlmostSolved", False, True, "solver status: optimal_inaccurate"),
+        ("PrimalInfeasible", False, False, "solver status: infeasible"),
+        ("MaxIterations", False, False, "solver status: user_limit"),
+        (
+            "NumericalError",
+            False,
+            False,
+            "solver failed: Solver 'CLARABEL' failed with status NumericalError",
+        ),
+        ("Solved", True, False, "solver failed: Solver 'CLARABEL' failed"),
+        ("Solved", False, True, "solver warning: Solution may be inaccurate"),
     ],
 )
 def test_solve_maps_non_optimal_outcomes_to_failure(
-    status: str, raise_error: bool, warn: bool, message: str
+    monkeypatch: pytest.MonkeyPatch, status: str, raise_error: bool, warn: bool, message: str
 ) -> None:
-    P = SimpleNamespace(value=np.eye(6))
-    out = _sdp._solve(_FakeProblem(status, raise_error, warn), P, None)  # type: ignore[attr-defined]
+    monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel(status, raise_error, warn))
+    pieces = lmi._Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
+        (Fraction(1),), Fraction(0)
+    )
+    out = _sdp.solve_rate(pieces, 0.1)
     assert not out.ok
-    assert out.message == message  # one clean sentence: cvxpy's advice never reaches a reason
+    assert out.message == message  # one clean sentence: a solver's advice never reaches a reason
+
+
+def test_solve_accepts_an_optimal_status(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("Solved"))
+    pieces = lmi._Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
+        (Fraction(1),), Fraction(0)
+    )
+    out = _sdp.solve_rate(pieces, 0.1)
+    assert out.ok and out.P is not None
+    np.testing.assert_array_equal(out.P, np.eye(6))
 
 
 @pytest.mark.parametrize(
@@ -217,12 +241,7 @@ def test_solver_words_keep_the_first_line_without_advice(text: str, words: str) 
 
 
 def test_solver_chatter_never_reaches_the_lmi_reason(monkeypatch: pytest.MonkeyPatch) -> None:
-    import cvxpy as cp
-
-    def failing(self: object, *_: object, **__: object) -> None:
-        raise cp.error.SolverError(_CVXPY_FAILED)
-
-    monkeypatch.setattr(cp.Problem, "solve", failing)
+    monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("Solved", raise_error=True))
     r = lmi.analyse(make_spec())
     assert r.status is Status.NOT_CERTIFIED
     assert "solver failed: Solver 'CLARABEL' failed" in r.reason
@@ -360,3 +379,49 @@ def test_torque_limit_below_the_true_peak_is_never_certified() -> None:
     r = lmi.analyse(make_spec(limits={"wheel_torque": Fraction(8)}))
     assert r.status is Status.NOT_CERTIFIED
     assert r.record["speed_margin"] < 1
+
+
+def _cvxpy_pieces_problem(
+    pieces: _sdp.Pieces, alpha: float, region: tuple[float, np.ndarray] | None
+):
+    """The module docstring's problems written in cvxpy (an independent modelling of them)."""
+    import cvxpy as cp
+
+    P = cp.Variable((6, 6), symmetric=True)
+    eye = np.eye(6)
+    cons = []
+    for A in pieces.points:
+        cons.append(-(A.T @ P + P @ A + 2 * alpha * P) - _sdp.MARGIN * eye >> 0)
+    lam = cp.Variable(len(pieces.discs), nonneg=True)
+    C = np.zeros((6, 6))
+    C[5, 5] = 1.0
+    for j, A in enumerate(pieces.discs):
+        top = A.T @ P + P @ A + 2 * alpha * P + _sdp.MARGIN * eye + lam[j] * pieces.radii2[j] * C
+        PB = P @ pieces.coupling
+        cons.append(-cp.bmat([[top, PB], [PB.T, -lam[j] * np.eye(2)]]) >> 0)
+    if region is None:
+        cons += [P >> eye, P << _sdp.KAPPA * eye]
+        return cp.Problem(cp.Minimize(cp.trace(P)), cons)
+    b, e0 = region
+    e6 = np.zeros((6, 1))
+    e6[5, 0] = 1.0
+    cons.append(cp.bmat([[P, e6], [e6.T, np.array([[b * b]])]]) >> 0)
+    return cp.Problem(cp.Minimize(cp.quad_form(e0, P)), cons)
+
+
+@pytest.mark.parametrize("alpha", [0.02, 0.1])
+def test_direct_clarabel_assembly_matches_a_cvxpy_model(alpha: float) -> None:
+    # The rate and region problems are assembled by hand in Clarabel's conic form; the same
+    # problems written in cvxpy (which canonicalises them itself) have the same optimum.
+    spec = circle_spec(0.5)
+    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))
+    pieces = search.pieces((Fraction(1),), Fraction(1, 2))
+    ours = _sdp.solve_rate(pieces, alpha)
+    theirs = _cvxpy_pieces_problem(pieces, alpha, None)
+    theirs.solve(solver="CLARABEL")
+    assert ours.ok and ours.value == pytest.approx(theirs.value, rel=1e-6)
+    e0 = np.array([0.1, -0.05, 0.2, 0.0, 0.1, 0.3])
+    ours = _sdp.solve_region(pieces, alpha, 0.5, [e0])
+    theirs = _cvxpy_pieces_problem(pieces, alpha, (0.5, e0))
+    theirs.solve(solver="CLARABEL")
+    assert ours.ok and ours.value == pytest.approx(theirs.value, rel=1e-6)

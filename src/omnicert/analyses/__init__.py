@@ -2,5 +2,5 @@
 
 Sibling analyses never import each other; they share only :mod:`omnicert.analyses.base`
 (result records and the speed-factor grid) and, for the LMI methods,
-:mod:`omnicert.analyses._sdp` (the only cvxpy importer).
+:mod:`omnicert.analyses._sdp` (the LMI problems in Clarabel's conic form).
 """

@@ -1,8 +1,8 @@
-"""The one module that imports cvxpy: parametrised Lyapunov LMIs solved with Clarabel.
+"""Lyapunov LMIs assembled directly in Clarabel's conic form and solved with Clarabel.
 
-Problems are compiled once per structure (kind and numbers of pieces) with cvxpy Parameters
-(DPP), so that bisections re-solve them without rebuilding; a rebuild was measured at
-4.4× the cost of a re-solve.
+Every problem here has a fixed structure, so it is written straight into Clarabel's form
+minimise qᵀx s.t. b − Ax ∈ K (no modelling layer: cvxpy's canonicalisation cost more than the
+solve itself on these small problems, and its import about 0.7 s on the first one).
 
 The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a set of *pieces*:
 
@@ -36,7 +36,8 @@ solver status other than "optimal" is accepted ("optimal_inaccurate" is a failur
 warning, exception or non-optimal status is a :class:`SolveOutcome` with ``ok=False`` and the
 solver's words; nothing raises to the caller.  A solution with a NaN or inf entry is a
 failure too, whatever the status.  The fault-injection hook of :mod:`omnicert.testing` sits
-here, at the two solver calls.
+here, at the two solver calls.  Clarabel's statuses are reported in cvxpy's words
+(``optimal``, ``infeasible``, ``user_limit``, ...), the vocabulary of the messages.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ import re
 import time
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
@@ -144,83 +145,347 @@ class SolveOutcome:
 
 
 def solver_versions() -> dict[str, str]:
-    """Versions of cvxpy and Clarabel (imports cvxpy)."""
+    """Version of Clarabel (read from the installed metadata; imports nothing)."""
     import importlib.metadata
 
-    import cvxpy as cp
-
-    return {"cvxpy": cp.__version__, "clarabel": importlib.metadata.version("clarabel")}
+    return {"clarabel": importlib.metadata.version("clarabel")}
 
 
-def _piece_constraints(
-    P: Any, alpha: Any, n_points: int, n_discs: int
-) -> tuple[list[Any], list[Any], list[Any], list[Any], Any, Any]:
-    import cvxpy as cp
+# The ``rate`` and ``region`` problems are assembled directly in Clarabel's form
+# minimise qᵀx  s.t.  s = b − A x ∈ K, as the periodic problems are (ConicLmiProblem below):
+# they have a fixed structure, and cvxpy's canonicalisation cost more than Clarabel's own solve
+# on them (a wall/solver ratio of 1.42, plus about 0.7 s of cvxpy import on the first solve).
+# The unknowns are x = (svec P, λ_1 … λ_nd[, t]); every PSD block M(x) = C + Σ_k x_k M_k enters
+# as svec(C) − A x with column k of A equal to −svec(M_k), in Clarabel's svec convention
+# (upper triangle by columns, off-diagonal entries × √2: :func:`svec`).
 
-    eye = np.eye(6)
-    A_pts = [cp.Parameter((6, 6)) for _ in range(n_points)]
-    A_dsc = [cp.Parameter((6, 6)) for _ in range(n_discs)]
-    r2 = [cp.Parameter(nonneg=True) for _ in range(n_discs)]
-    B = cp.Parameter((6, 2))
-    lam = cp.Variable(n_discs, nonneg=True) if n_discs else None
-    cons = []
-    # Point pieces: A(s)ᵀP + PA(s) + 2αP ⪯ −mI.
-    for A in A_pts:
-        cons.append(-(A.T @ P + P @ A + 2 * alpha * P) - MARGIN * eye >> 0)
-    # Disc pieces (module docstring): the Schur complement of the S-procedure bound.
-    for j, A in enumerate(A_dsc):
-        assert lam is not None
-        top = A.T @ P + P @ A + 2 * alpha * P + MARGIN * eye + (lam[j] * r2[j]) * _C_TC
-        PB = P @ B
-        block = cp.bmat([[top, PB], [PB.T, -lam[j] * np.eye(2)]])
-        cons.append(-block >> 0)
-    return cons, A_pts, A_dsc, r2, B, lam
+_N = 6
+_NP = _N * (_N + 1) // 2  # 21 entries of P's lower triangle
 
 
-@lru_cache(maxsize=64)
-def _rate_problem(n_points: int, n_discs: int) -> tuple[Any, ...]:
-    import cvxpy as cp
+@lru_cache(maxsize=1)
+def _entry_basis() -> np.ndarray:
+    """E_k (shape (21, 6, 6)): P = Σ p_k E_k for the entries p of P's lower triangle by columns.
 
-    P = cp.Variable((6, 6), symmetric=True)
-    alpha = cp.Parameter(nonneg=True)
-    cons, A_pts, A_dsc, r2, B, lam = _piece_constraints(P, alpha, n_points, n_discs)
-    eye = np.eye(6)
-    cons += [P >> eye, P << KAPPA * eye]
-    return cp.Problem(cp.Minimize(cp.trace(P)), cons), P, lam, alpha, A_pts, A_dsc, r2, B
+    The unknowns are P's entries themselves (not svec P), in the order cvxpy gave them: with
+    this scaling and order Clarabel's iterates are those it had under cvxpy (solutions agree to
+    about 1e-10), and it tells infeasible problems from hard ones as reliably.
+    """
+    out = np.zeros((_NP, _N, _N))
+    k = 0
+    for j in range(_N):
+        for i in range(j, _N):
+            out[k, i, j] = out[k, j, i] = 1.0
+            k += 1
+    return out
 
 
-@lru_cache(maxsize=64)
-def _region_problem(n_points: int, n_discs: int, n_errors: int, torque: bool) -> tuple[Any, ...]:
-    import cvxpy as cp
+def _entries_to_matrix(p: np.ndarray) -> np.ndarray:
+    out: np.ndarray = np.einsum("k,kij->ij", p, _entry_basis())
+    return out
 
-    P = cp.Variable((6, 6), symmetric=True)
-    t = cp.Variable()
-    alpha = cp.Parameter(nonneg=True)
-    b2 = cp.Parameter((1, 1), nonneg=True)
-    cons, A_pts, A_dsc, r2, B, lam = _piece_constraints(P, alpha, n_points, n_discs)
-    # e0 e0ᵀ as a matrix parameter: e0ᵀPe0 = tr(E P) is parameter × variable (DPP).
-    E = [cp.Parameter((6, 6)) for _ in range(n_errors)]
-    # (P⁻¹)₆₆ ≤ b² by the Schur complement: Ω = {eᵀPe ≤ 1} ⊂ {|e23| ≤ b}.
-    cons.append(cp.bmat([[P, _E6], [_E6.T, b2]]) >> 0)
-    cons += [cp.trace(Ei @ P) <= t for Ei in E]
-    SM = cp.Parameter((3, 6))
-    tau2 = cp.Parameter(nonneg=True)
-    if torque:
+
+@lru_cache(maxsize=16)
+def _svec_rows(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Row and column indices and √2 scales that take an m×m matrix to its svec."""
+    idx = _svec_index(m)
+    i = np.array([a for a, _ in idx])
+    j = np.array([b for _, b in idx])
+    return i, j, np.where(i == j, 1.0, np.sqrt(2.0))
+
+
+def _svec_many(M: np.ndarray) -> np.ndarray:
+    """Svec over the last two axes of a stack of symmetric matrices."""
+    i, j, scale = _svec_rows(M.shape[-1])
+    out: np.ndarray = M[..., i, j] * scale
+    return out
+
+
+def _embed(M: np.ndarray, m: int) -> np.ndarray:
+    """Stack of n×n matrices placed in the top-left corner of m×m zeros."""
+    n = M.shape[-1]
+    out = np.zeros((*M.shape[:-2], m, m))
+    out[..., :n, :n] = M
+    return out
+
+
+@dataclass
+class _Conic:
+    """Blocks of a conic problem being assembled: one list entry per cone."""
+
+    n_x: int
+    rows: list[np.ndarray] = field(default_factory=list)  # −A rows, shape (dim, n_x)
+    b: list[np.ndarray] = field(default_factory=list)
+    nonneg: int = 0
+    psd: list[int] = field(default_factory=list)
+
+    def add_nonneg(self, minus_a: np.ndarray, b: np.ndarray) -> None:
+        """Rows of s = b + minus_a·x ≥ 0 (added before every PSD block)."""
+        assert not self.psd
+        self.rows.append(minus_a)
+        self.b.append(b)
+        self.nonneg += minus_a.shape[0]
+
+    def add_psd(self, const: np.ndarray, terms: Sequence[tuple[slice | int, np.ndarray]]) -> None:
+        """C + Σ x_k M_k ⪰ 0 with ``terms`` (columns of x, stack of M_k) for the unknowns."""
+        m = const.shape[0]
+        minus_a = np.zeros((m * (m + 1) // 2, self.n_x))
+        for cols, mats in terms:
+            minus_a[:, cols] = _svec_many(mats).T
+        self.rows.append(minus_a)
+        self.b.append(svec(const))
+        self.psd.append(m)
+
+
+def _piece_blocks(conic: _Conic, pieces: Pieces, alpha: float) -> None:
+    """The decrease conditions of every piece (module docstring), as PSD blocks."""
+    Bk = _entry_basis()
+    eye = np.eye(_N)
+    n_p, n_d = pieces.shape
+    if n_p:
+        A = pieces.points
+        # −(AᵀB_k + B_kA + 2αB_k) for every point and basis matrix: shape (n_p, 21, 6, 6).
+        AtB = np.einsum("pji,kjl->pkil", A, Bk)
+        images = -(AtB + np.swapaxes(AtB, -1, -2) + 2.0 * alpha * Bk)
+        for img in images:
+            conic.add_psd(-MARGIN * eye, [(slice(0, _NP), img)])
+    if n_d:
+        A = pieces.discs
+        AtB = np.einsum("pji,kjl->pkil", A, Bk)
+        top = AtB + np.swapaxes(AtB, -1, -2) + 2.0 * alpha * Bk
+        BkB = Bk @ pieces.coupling  # (21, 6, 2)
+        const = np.zeros((_N + 2, _N + 2))
+        const[:_N, :_N] = -MARGIN * eye
+        for j in range(n_d):
+            img = np.zeros((_NP, _N + 2, _N + 2))
+            img[:, :_N, :_N] = -top[j]
+            img[:, :_N, _N:] = -BkB
+            img[:, _N:, :_N] = -np.swapaxes(BkB, -1, -2)
+            lam = np.zeros((1, _N + 2, _N + 2))
+            lam[0, :_N, :_N] = -float(pieces.radii2[j]) * _C_TC
+            lam[0, _N:, _N:] = np.eye(2)
+            conic.add_psd(const, [(slice(0, _NP), img), (slice(_NP + j, _NP + j + 1), lam)])
+
+
+def _lam_nonneg(conic: _Conic, n_d: int) -> None:
+    minus_a = np.zeros((n_d, conic.n_x))
+    minus_a[:, _NP : _NP + n_d] = np.eye(n_d)
+    conic.add_nonneg(minus_a, np.zeros(n_d))
+
+
+def _clarabel_solve(
+    q: np.ndarray, A: Any, b: np.ndarray, cones: list[Any]
+) -> tuple[str, np.ndarray | None, float]:
+    """One Clarabel solve with default settings: (status text, x, Clarabel's solve time [s]).
+
+    A new solver object every time (no warm start), so that the last digits of a solution never
+    depend on what the process solved before.
+    """
+    import clarabel
+    from scipy import sparse
+
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    n_x = q.shape[0]
+    solver = clarabel.DefaultSolver(sparse.csc_matrix((n_x, n_x)), q, A, b, cones, settings)
+    sol = solver.solve()
+    x = np.array(sol.x, dtype=float) if sol.x is not None else None
+    return str(sol.status), x, float(sol.solve_time)
+
+
+#: Clarabel's statuses in cvxpy's words (cvxpy's Clarabel interface), which the messages and
+#: the search's "infeasible is final" rule use; any other status is a solver failure.
+_STATUS = {
+    "Solved": "optimal",
+    "PrimalInfeasible": "infeasible",
+    "DualInfeasible": "unbounded",
+    "AlmostSolved": "optimal_inaccurate",
+    "AlmostPrimalInfeasible": "infeasible_inaccurate",
+    "AlmostDualInfeasible": "unbounded_inaccurate",
+    "MaxIterations": "user_limit",
+    "MaxTime": "user_limit",
+}
+_OPTIMAL = "optimal"
+
+
+def _csc(minus_a: np.ndarray, pattern: np.ndarray) -> Any:
+    """A = −minus_a as a CSC matrix that stores every entry of ``pattern``, zeros included.
+
+    The pattern is the structure for generic data (every entry that a piece's numbers can
+    make non-zero), the same for every solve of one structure: Clarabel orders its
+    factorisation by the stored pattern, so a value that happens to be zero must not change it.
+    """
+    from scipy import sparse
+
+    assert not np.any(minus_a[~pattern]), "an entry outside the structure"
+    cols, rows = np.nonzero(pattern.T)  # column-major order, rows sorted within a column
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=pattern.shape[1]))])
+    return sparse.csc_matrix((-minus_a[rows, cols], rows, indptr), shape=pattern.shape)
+
+
+def _solve(conic: _Conic, pattern: np.ndarray, q: np.ndarray, n_d: int) -> SolveOutcome:
+    """Solve an assembled problem; every failure is a :class:`SolveOutcome` with ok=False."""
+    import clarabel
+
+    t0 = time.perf_counter()
+    caught: list[warnings.WarningMessage] = []
+    fault = testing.active_fault()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            A = _csc(np.concatenate(conic.rows), pattern)
+            b = np.concatenate(conic.b)
+            cones: list[Any] = []
+            if conic.nonneg:
+                cones.append(clarabel.NonnegativeConeT(conic.nonneg))
+            cones += [clarabel.PSDTriangleConeT(m) for m in conic.psd]
+            raw, x, solve_time = _clarabel_solve(q, A, b, cones)
+            if fault is testing.SolverFault.EXCEPTION:
+                raise testing.InjectedSolverError("injected solver exception")
+            if raw not in _STATUS:
+                raise RuntimeError(f"Solver 'CLARABEL' failed with status {raw}")
+    except Exception as exc:
+        # Any exception of the solver (an error of the native library, a status that is no
+        # answer) is this solve's failure, never the analysis's crash.
+        words = solver_words(str(exc)) or type(exc).__name__
+        name = "SolverError" if isinstance(exc, RuntimeError) else type(exc).__name__
+        if isinstance(exc, testing.InjectedSolverError):
+            name = type(exc).__name__
+        return SolveOutcome(
+            False, name, f"solver failed: {words}", None, None, None, 0.0, time.perf_counter() - t0
+        )
+    wall = time.perf_counter() - t0
+    status = _STATUS[raw]
+    if fault is testing.SolverFault.TIMEOUT:
+        status = "user_limit"  # Clarabel's MaxIterations / MaxTime
+    if status != _OPTIMAL or x is None:
+        return SolveOutcome(
+            False, status, f"solver status: {status}", None, None, None, solve_time, wall
+        )
+    if caught:
+        words = solver_words(str(caught[0].message)) or type(caught[0].message).__name__
+        return SolveOutcome(
+            False, status, f"solver warning: {words}", None, None, None, solve_time, wall
+        )
+    Pv = _entries_to_matrix(x[:_NP])
+    mult = x[_NP : _NP + n_d].copy()
+    if fault is not None:
+        Pv = testing.lie_matrix(Pv, fault)
+        if fault is not testing.SolverFault.PERTURBED:
+            mult = testing.lie_vector(mult, fault)
+    value = float(q @ x)
+    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(mult)) and np.isfinite(value)):
+        # "optimal" with NaN or inf entries is no solution: nothing non-finite reaches the
+        # rounding to rationals (exact.round_symmetric).
+        return SolveOutcome(
+            False,
+            status,
+            f"solver status {status} but non-finite values in the solution",
+            None,
+            None,
+            None,
+            solve_time,
+            wall,
+        )
+    return SolveOutcome(True, status, "", 0.5 * (Pv + Pv.T), mult, value, solve_time, wall)
+
+
+def _rate_conic(pieces: Pieces, alpha: float) -> tuple[_Conic, np.ndarray]:
+    n_d = pieces.shape[1]
+    conic = _Conic(_NP + n_d)
+    _lam_nonneg(conic, n_d)
+    Bk = _entry_basis()
+    eye = np.eye(_N)
+    _piece_blocks(conic, pieces, float(alpha))
+    conic.add_psd(-eye, [(slice(0, _NP), Bk)])  # P − I ⪰ 0
+    conic.add_psd(KAPPA * eye, [(slice(0, _NP), -Bk)])  # κI − P ⪰ 0
+    q = np.zeros(conic.n_x)
+    q[:_NP] = np.einsum("kii->k", Bk)  # tr P
+    return conic, q
+
+
+def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
+    """Solve the ``rate`` problem (module docstring) for the pieces and α [1/s]."""
+    conic, q = _rate_conic(pieces, alpha)
+    pattern = _pattern("rate", *pieces.shape, 0, False)
+    return _solve(conic, pattern, q, pieces.shape[1])
+
+
+def _region_conic(
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    torque: tuple[np.ndarray, float] | None,
+) -> tuple[_Conic, np.ndarray]:
+    n_d = pieces.shape[1]
+    conic = _Conic(_NP + n_d + 1)
+    t_col = _NP + n_d
+    Bk = _entry_basis()
+    # λ ≥ 0, and e0ᵀPe0 = tr(e0e0ᵀP) ≤ t for every initial error: s = t − Σ_k p_k e0ᵀB_ke0.
+    minus_a = np.zeros((n_d + len(errors), conic.n_x))
+    minus_a[:n_d, _NP:t_col] = np.eye(n_d)
+    for i, e in enumerate(errors):
+        v = np.asarray(e, dtype=float)
+        minus_a[n_d + i, :_NP] = -np.einsum("i,kij,j->k", v, Bk, v)
+        minus_a[n_d + i, t_col] = 1.0
+    conic.add_nonneg(minus_a, np.zeros(n_d + len(errors)))
+    _piece_blocks(conic, pieces, float(alpha))
+    # (P⁻¹)₆₆ ≤ b² by the Schur complement [[P, ê6], [ê6ᵀ, b²]] ⪰ 0: Ω ⊂ {|e23| ≤ b}.
+    const = np.zeros((_N + 1, _N + 1))
+    const[:_N, _N] = const[_N, :_N] = _E6[:, 0]
+    const[_N, _N] = float(e23_bound) ** 2
+    conic.add_psd(const, [(slice(0, _NP), _embed(Bk, _N + 1))])
+    if torque is not None:
         # Wheel torques over Ω: S M P⁻¹ Mᵀ S ⪯ τ²I by the Schur complement (see
         # omnicert.torque_bound): the torque feedback stays within the limit's budget.
-        cons.append(cp.bmat([[P, SM.T], [SM, tau2 * np.eye(3)]]) >> 0)
-    problem = cp.Problem(cp.Minimize(t), cons)
-    return problem, P, lam, alpha, A_pts, A_dsc, r2, B, b2, E, SM, tau2
+        SM = np.asarray(torque[0], dtype=float)
+        const = np.zeros((_N + 3, _N + 3))
+        const[:_N, _N:] = SM.T
+        const[_N:, :_N] = SM
+        const[_N:, _N:] = float(torque[1]) * np.eye(3)
+        conic.add_psd(const, [(slice(0, _NP), _embed(Bk, _N + 3))])
+    q = np.zeros(conic.n_x)
+    q[t_col] = 1.0
+    return conic, q
 
 
-def _assign(pieces: Pieces, A_pts: list[Any], A_dsc: list[Any], r2: list[Any], B: Any) -> None:
-    for param, value in zip(A_pts, pieces.points, strict=True):
-        param.value = value
-    for param, value in zip(A_dsc, pieces.discs, strict=True):
-        param.value = value
-    for param, value in zip(r2, pieces.radii2, strict=True):
-        param.value = float(value)
-    B.value = pieces.coupling
+@lru_cache(maxsize=64)
+def _pattern(kind: str, n_points: int, n_discs: int, n_errors: int, torque: bool) -> np.ndarray:
+    """The stored pattern of A for one structure: the non-zeros for generic (random) data."""
+    rng = np.random.default_rng(0)
+    pieces = Pieces(
+        points=rng.uniform(1.0, 2.0, (n_points, _N, _N)),
+        discs=rng.uniform(1.0, 2.0, (n_discs, _N, _N)),
+        radii2=rng.uniform(1.0, 2.0, n_discs),
+        coupling=rng.uniform(1.0, 2.0, (_N, 2)),
+    )
+    alpha = float(rng.uniform(1.0, 2.0))
+    if kind == "rate":
+        conic, _ = _rate_conic(pieces, alpha)
+    else:
+        errors = list(rng.uniform(1.0, 2.0, (n_errors, _N)))
+        tq = (rng.uniform(1.0, 2.0, (3, _N)), 1.0) if torque else None
+        conic, _ = _region_conic(pieces, alpha, 1.0, errors, tq)
+    mask: np.ndarray = np.concatenate(conic.rows) != 0
+    return mask
+
+
+def solve_region(
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    torque: tuple[np.ndarray, float] | None = None,
+) -> SolveOutcome:
+    """Solve the ``region`` problem (module docstring).
+
+    The pieces are built with the e23 interval ±b; Ω must hold every initial error given.
+    With ``torque = (S M, τ²)`` Ω must also keep S M P⁻¹ Mᵀ S ⪯ τ²I (a torque budget).
+    """
+    conic, q = _region_conic(pieces, alpha, e23_bound, errors, torque)
+    pattern = _pattern("region", *pieces.shape, len(errors), torque is not None)
+    return _solve(conic, pattern, q, pieces.shape[1])
 
 
 #: Sentences of a solver's text that advise a user at a terminal ("Try another solver, or solve
@@ -249,109 +514,6 @@ def solver_words(text: str) -> str:
             break
         kept.append(sentence)
     return " ".join(kept).rstrip(" .")[:200]
-
-
-def _solve(problem: Any, P: Any, lam: Any) -> SolveOutcome:
-    import cvxpy as cp
-
-    t0 = time.perf_counter()
-    caught: list[warnings.WarningMessage] = []
-    fault = testing.active_fault()
-    try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            # No warm start: cvxpy would reuse the previous solve's Clarabel object and the
-            # last digits of a solution would depend on what the process solved before.
-            problem.solve(solver=cp.CLARABEL, warm_start=False)
-            if fault is testing.SolverFault.EXCEPTION:
-                raise testing.InjectedSolverError("injected solver exception")
-    except Exception as exc:
-        # Any exception of the solver (cvxpy's SolverError, a ValueError of the canonicaliser,
-        # an error of the native library) is this solve's failure, never the analysis's crash.
-        words = solver_words(str(exc)) or type(exc).__name__
-        return SolveOutcome(
-            False,
-            type(exc).__name__,
-            f"solver failed: {words}",
-            None,
-            None,
-            None,
-            0.0,
-            time.perf_counter() - t0,
-        )
-    wall = time.perf_counter() - t0
-    stats = problem.solver_stats
-    solve_time = float(stats.solve_time) if stats is not None and stats.solve_time else 0.0
-    status = str(problem.status)
-    if fault is testing.SolverFault.TIMEOUT:
-        status = cp.USER_LIMIT  # what cvxpy reports for Clarabel's MaxIterations / MaxTime
-    # A non-optimal status says more than the warning cvxpy gives with it ("Solution may be
-    # inaccurate" for optimal_inaccurate), so it is the message when there is one.
-    if status != cp.OPTIMAL or P.value is None:
-        return SolveOutcome(
-            False, status, f"solver status: {status}", None, None, None, solve_time, wall
-        )
-    if caught:
-        words = solver_words(str(caught[0].message)) or type(caught[0].message).__name__
-        return SolveOutcome(
-            False, status, f"solver warning: {words}", None, None, None, solve_time, wall
-        )
-    Pv = np.asarray(P.value, dtype=float)
-    mult = np.asarray(lam.value, dtype=float) if lam is not None else np.zeros(0)
-    if fault is not None:
-        Pv = testing.lie_matrix(Pv, fault)
-        if fault is not testing.SolverFault.PERTURBED:
-            mult = testing.lie_vector(mult, fault)
-    value = float(problem.value)
-    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(mult)) and np.isfinite(value)):
-        # "optimal" with NaN or inf entries is no solution: nothing non-finite reaches the
-        # rounding to rationals (exact.round_symmetric).
-        return SolveOutcome(
-            False,
-            status,
-            f"solver status {status} but non-finite values in the solution",
-            None,
-            None,
-            None,
-            solve_time,
-            wall,
-        )
-    return SolveOutcome(True, status, "", 0.5 * (Pv + Pv.T), mult, value, solve_time, wall)
-
-
-def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
-    """Solve the ``rate`` problem (module docstring) for the pieces and α [1/s]."""
-    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B = _rate_problem(*pieces.shape)
-    _assign(pieces, A_pts, A_dsc, r2, B)
-    alpha_p.value = float(alpha)
-    return _solve(problem, P, lam)
-
-
-def solve_region(
-    pieces: Pieces,
-    alpha: float,
-    e23_bound: float,
-    errors: Sequence[np.ndarray],
-    torque: tuple[np.ndarray, float] | None = None,
-) -> SolveOutcome:
-    """Solve the ``region`` problem (module docstring).
-
-    The pieces are built with the e23 interval ±b; Ω must hold every initial error given.
-    With ``torque = (S M, τ²)`` Ω must also keep S M P⁻¹ Mᵀ S ⪯ τ²I (a torque budget).
-    """
-    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B, b2, E, SM, tau2 = _region_problem(
-        *pieces.shape, len(errors), torque is not None
-    )
-    if torque is not None:
-        SM.value = np.asarray(torque[0], dtype=float)
-        tau2.value = float(torque[1])
-    _assign(pieces, A_pts, A_dsc, r2, B)
-    alpha_p.value = float(alpha)
-    b2.value = np.array([[float(e23_bound) ** 2]])
-    for param, e in zip(E, errors, strict=True):
-        v = np.asarray(e, dtype=float)
-        param.value = np.outer(v, v)
-    return _solve(problem, P, lam)
 
 
 # -------------------------------------------------------------------------------------------

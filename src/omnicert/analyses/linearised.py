@@ -1,4 +1,4 @@
-"""Linearised cross-check: frozen-time poles (python-control) and Floquet multipliers (scipy).
+"""Linearised cross-check: frozen-time poles (numpy) and Floquet multipliers (scipy).
 
 The tracking-error dynamics of (29), linearised along the reference, are the linear
 time-varying system (docs/paper-errata.md#error-dynamics, with the quadratic term C(e2)e2 dropped)
@@ -37,12 +37,12 @@ system decays slowly or even grows (parametric resonance), and they can be unsta
 while the true system decays well (the Table 1 gains on a Gerono lemniscate: the slowest frozen
 pole gives 0.043 1/s, the Floquet rate is 0.153 1/s).  So the rate that refutes is always the
 Floquet (or exact) one; the frozen-time poles, damping ratios and natural frequencies
-(``control.damp``) are reported for insight only.
+(python-control's ``damp``, computed here with numpy) are reported for insight only.
 
 Status: ``refuted`` when the rate is negative (unstable linearisation) or below
 ``requirements.min_decay_rate``, each beyond its error estimate; ``corroborates`` otherwise; never
-``certified`` (docs/verdicts.md#analyses).  python-control is imported lazily, inside the
-frozen-time function only (docs/api.md#dependencies): :func:`decay_rate` never loads it.
+``certified`` (docs/verdicts.md#analyses).  python-control is not imported: its ``damp`` is
+three numpy lines (:func:`frozen_time_poles`), and a test checks them against it.
 """
 
 from __future__ import annotations
@@ -630,7 +630,7 @@ class FrozenTimePoles:
     poles
         Poles at each time [1/s], shape (n, 6).
     natural_frequencies
-        ωₙ = |λ| [rad/s], shape (n, 6) (``control.damp``).
+        ωₙ = |λ| [rad/s], shape (n, 6) (as ``control.damp``).
     damping_ratios
         ζ = −Re λ/|λ| [-], shape (n, 6).
     slowest_pole
@@ -688,7 +688,7 @@ def frozen_time_poles(
     *,
     samples: int = FROZEN_SAMPLES,
 ) -> FrozenTimePoles:
-    """Frozen-time ``control.ss`` systems along the reference: poles, ωₙ, ζ, slowest pole.
+    """Frozen-time systems along the reference: poles, ωₙ, ζ, slowest pole (``control.damp``).
 
     Parameters
     ----------
@@ -707,20 +707,19 @@ def frozen_time_poles(
     slowest pole is refined between the neighbours of the worst sample by a bounded scalar
     search on the spectral abscissa.
     """
-    import control
     from scipy.optimize import minimize_scalar
 
     affine = AffineErrorMatrix.from_spec(robot, gains)
     times = _frozen_times(reference, samples)
     mats = affine.at(reference.sample(times).velocity)
-    b_in = np.vstack([np.zeros((3, 3)), np.diag(1.0 / affine.inertia)])
-    c_out = np.hstack([np.eye(3), np.zeros((3, 3))])
-    d_ff = np.zeros((3, 3))
 
     def damp(a_mat: FloatArray) -> tuple[FloatArray, FloatArray, ComplexArray]:
-        sys = control.ss(a_mat, b_in, c_out, d_ff)
-        wn, zeta, poles = control.damp(sys, doprint=False)
-        return np.asarray(wn, float), np.asarray(zeta, float), np.asarray(poles, complex)
+        # python-control's damp of ss(A, B, C, D), written out: its poles are
+        # numpy.linalg.eigvals(A), ωₙ = |λ| and ζ = −Re λ/ωₙ (tests/analyses/test_linearised.py
+        # checks the three against control.damp, which costs 1.5 s of import here).
+        poles = np.linalg.eigvals(a_mat).astype(complex)
+        wn = np.abs(poles)
+        return wn, -poles.real / wn, poles
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

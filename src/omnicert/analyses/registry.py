@@ -6,7 +6,7 @@ over :data:`REGISTRY` instead of branching on names.  To add an analysis: write 
 :class:`AnalysisEntry` here (docs/api.md#adding-an-analysis).
 
 Entries are listed in the order the full plan runs them.  The module is imported only when
-the analysis runs, which keeps cvxpy and python-control off the start-up path of
+the analysis runs, which keeps the solver and scipy's integrators off the start-up path of
 ``--analyses closed_form``.
 """
 

@@ -31,8 +31,8 @@ table does not depend on the number of workers or the backend: every point is co
 from its own data, and rows are sorted by point index (the grid's lexicographic order of the
 axes' ascending values); only the timing columns (:data:`TIMING_COLUMNS`) differ between runs.
 
-Work is spread over local processes with joblib (loky reuses its workers across batches, so the
-cvxpy problems each worker compiles once are re-solved for every later point) or over a Dask
+Work is spread over local processes with joblib (loky reuses its workers across batches, so each
+worker pays its imports once) or over a Dask
 cluster (``dask.distributed``, the optional extra ``omnicert[cluster]``).
 
 Modules: :mod:`~omnicert.sweep.axes` (``--vary`` axes), :mod:`~omnicert.sweep.plan` (the

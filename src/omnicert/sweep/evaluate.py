@@ -90,9 +90,8 @@ def _finish_row(row: dict[str, Any], metric: str) -> dict[str, Any]:
     return row
 
 
-#: Serialises point evaluations within one process: the compiled cvxpy problems are shared
-#: (lru_cache in analyses/_sdp.py) and their Parameters are set before each solve, so two
-#: threads of one process (a threaded Dask worker) must not solve at the same time.
+#: Serialises point evaluations within one process (a threaded Dask worker): the analyses'
+#: caches (lru_cache in analyses/_sdp.py and elsewhere) are shared by its threads.
 _EVAL_LOCK = threading.Lock()
 
 
