@@ -1,0 +1,55 @@
+"""Issue 16: the speed work changes no answer.
+
+The benchmarked cases (cheap versions, tests/speed_cases.py) were computed with the code
+before the change (tests/data/speed_before.json, recorded from commit ac2c7fb with
+``PYTHONPATH=<that tree>/src python tests/speed_cases.py --record ...``) and are recomputed
+here with the current code.  They must agree by tests/compare.py's rules:
+
+- verdicts, exit codes, statuses, methods, qualifiers and every other string or integer
+  exactly (numbers printed inside reasons within the tolerance below);
+- every float within 1 % relative (``SOLVER_REL``: about ten steps of the LMI's 2⁻¹⁰ rate
+  grid) with the 1e-9 noise floor; the closed forms, Floquet rates and simulations agree to
+  far better, the LMI's grid results are equal;
+- not compared: timings, versions, the number of solves, and the float Lyapunov matrices
+  (``ACROSS_RELEASES_IGNORED``).  Clarabel called without cvxpy meets the same problems with
+  the last bits of its data different: the solutions agree to about 1e-9 relative, and a
+  problem at the edge of infeasibility may be reported ``infeasible`` where it was
+  ``infeasible_inaccurate`` (both a failed solve), which changes how many solves a search
+  takes, never which grid point it ends on.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from compare import ACROSS_RELEASES_IGNORED, differences
+from speed_cases import cases
+
+BEFORE = Path(__file__).parent / "data" / "speed_before.json"
+IGNORED = ACROSS_RELEASES_IGNORED | {"lmi_solves"}
+
+
+@pytest.fixture(scope="module")
+def before() -> dict[str, Any]:
+    doc: dict[str, Any] = json.loads(BEFORE.read_text())
+    return doc
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["paper_full", "paper_closed_form", "waypoints", "fast_circle", "sweep_verdict", "sweep_full"],
+)
+def test_benchmarked_case_gives_the_answer_it_gave_before(
+    name: str, before: dict[str, Any], tmp_path: Path
+) -> None:
+    now = json.loads(json.dumps(cases(tmp_path)[name](), default=str))
+    diff = differences(before[name], now, ignore=IGNORED)
+    assert not diff, f"{name} changed:\n" + "\n".join(diff)
+
+
+def test_the_record_comes_from_the_code_before_the_change(before: dict[str, Any]) -> None:
+    assert before["recorded_from"]["commit"].startswith("ac2c7fb")
