@@ -42,7 +42,8 @@ SEED = 14
 #: A Floquet rate below −this [1/s] on the RK4 screen is confirmed at full tolerance.
 _SCREEN_TOL = 1e-3
 #: Simulated steady state: the last period (or 10 s) of a horizon that lets the slowest
-#: linearised mode fall by 10⁻⁶ (capped at 400 s).
+#: linearised mode fall by 10⁻⁶ (that allowance capped at 400 s; an aperiodic reference's moving
+#: part is always simulated whole, as in docs/methods/simulation.md#horizon).
 _SETTLE_DECADES = 6.0
 _HORIZON_CAP = 400.0
 #: Points of the stored ‖e1,xy‖ envelopes (the report's figure).
@@ -276,7 +277,7 @@ def _horizon(spec: Spec, rate: float | None) -> tuple[float, float]:
     window = ref.period if ref.period is not None else 10.0
     settle = _SETTLE_DECADES * math.log(10.0) / rate if rate and rate > 0 else 120.0
     extra = 0.0 if ref.moving_end is None else max(0.0, ref.moving_end - ref.start_time)
-    horizon = min(_HORIZON_CAP, max(settle + window, 3 * window) + extra)
+    horizon = min(_HORIZON_CAP, max(settle + window, 3 * window)) + extra
     return horizon, window
 
 
