@@ -413,6 +413,19 @@ def figure_data(
         "linearised_decay_rate": lin_rates if want_lin else None,
         "lmi_local_decay_rate": lmi_rates if want_lmi else None,
     }
+    # python-control's own damp on the frozen-time systems, against the check's numpy values
+    # (docs/methods/floquet.md#frozen-time-poles): a report can afford its import.
+    out["python_control"] = None
+    if lin_mod is not None:
+        from numpy.linalg import LinAlgError
+
+        say("report: frozen-time poles cross-checked with python-control")
+        try:
+            out["python_control"] = lin_mod.python_control_crosscheck(
+                spec.robot, spec.gains, spec.trajectory
+            )
+        except (ImportError, ArithmeticError, ValueError, LinAlgError):
+            out["python_control"] = None
     sim = result.analysis("simulation")
     out["simulation"] = _plain(dict(sim.data)) if sim is not None and sim.data else None
     lmi = result.analysis("lmi")

@@ -569,3 +569,14 @@ def test_frozen_time_poles_do_not_import_python_control():
     )
     root = Path(__file__).resolve().parents[2]
     subprocess.run([sys.executable, "-c", code], check=True, cwd=root)
+
+
+def test_python_control_crosscheck_agrees_on_the_paper_case(paper_spec):
+    # The report's cross-check runs python-control itself on the frozen-time systems; with the
+    # numpy values written out as python-control's damp, they agree to rounding.
+    from omnicert.analyses.linearised import python_control_crosscheck
+
+    out = python_control_crosscheck(paper_spec.robot, paper_spec.gains, paper_spec.trajectory)
+    assert out["agrees"] is True
+    assert out["samples"] >= 1
+    assert out["max_relative_deviation"] <= 1e-12

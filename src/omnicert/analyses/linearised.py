@@ -82,6 +82,7 @@ __all__ = [
     "floquet",
     "frozen_time_poles",
     "linearised_rate",
+    "python_control_crosscheck",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -747,6 +748,58 @@ def frozen_time_poles(
                 p = damp(affine.at(reference.sample(np.array([t_best])).velocity[0]))[2]
                 pole_best = complex(p[np.argmax(p.real)])
     return FrozenTimePoles(times, poles, wn, zeta, pole_best, t_best)
+
+
+def python_control_crosscheck(
+    robot: RobotParameters,
+    gains: Gains,
+    reference: Reference,
+    *,
+    samples: int = FROZEN_SAMPLES,
+) -> dict[str, Any]:
+    """The frozen-time poles recomputed by python-control, against :func:`frozen_time_poles`.
+
+    The check computes the poles, ωₙ and ζ of each frozen system with numpy (python-control's
+    ``damp`` written out, without its import cost); a report, which can afford the import, asks
+    python-control itself: ``control.damp(control.ss(A, B, C, 0))`` for the same A(x2*(t_k)),
+    B = [0; D⁻¹], C = [I 0] (docs/methods/floquet.md#frozen-time-poles).
+
+    Returns
+    -------
+    dict
+        ``samples``; ``max_relative_deviation`` of the poles, ωₙ and ζ (each set sorted, the
+        pole deviation relative to max(1, |λ|max)); ``agrees`` (deviation ≤ 1e-9);
+        ``version`` of python-control.
+    """
+    import control
+
+    frozen = frozen_time_poles(robot, gains, reference, samples=samples)
+    affine = AffineErrorMatrix.from_spec(robot, gains)
+    mats = affine.at(reference.sample(frozen.times).velocity)
+    b_in = np.vstack([np.zeros((3, 3)), np.diag(1.0 / affine.inertia)])
+    c_out = np.hstack([np.eye(3), np.zeros((3, 3))])
+    worst = 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for k, a_mat in enumerate(mats):
+            wn, zeta, poles = control.damp(
+                control.ss(a_mat, b_in, c_out, np.zeros((3, 3))), doprint=False
+            )
+            ours = np.sort_complex(frozen.poles[k])
+            theirs = np.sort_complex(np.asarray(poles, dtype=complex))
+            scale = max(1.0, float(np.max(np.abs(theirs))))
+            worst = max(
+                worst,
+                float(np.max(np.abs(ours - theirs))) / scale,
+                float(np.max(np.abs(np.sort(frozen.natural_frequencies[k]) - np.sort(wn)))) / scale,
+                float(np.nanmax(np.abs(np.sort(frozen.damping_ratios[k]) - np.sort(zeta)))),
+            )
+    return {
+        "samples": len(mats),
+        "max_relative_deviation": worst,
+        "agrees": bool(worst <= 1e-9),
+        "version": str(control.__version__),
+    }
 
 
 # -------------------------------------------------------------------------------------------

@@ -335,7 +335,15 @@ def _margin_text(key: str, r: Mapping[str, Any], document: Mapping[str, Any]) ->
         return text
     if key == "linearised":
         rate = r.get("decay_rate")
-        return f"true rate {fmt(rate)} 1/s" if rate is not None else "no rate"
+        text = f"true rate {fmt(rate)} 1/s" if rate is not None else "no rate"
+        pc = (document.get("figure_data") or {}).get("python_control")
+        if pc:
+            word = "agree" if pc.get("agrees") else "DISAGREE"
+            text += (
+                f"; frozen-time poles at {pc.get('samples')} times: python-control's damp and "
+                f"the check's {word} (deviation {fmt(pc.get('max_relative_deviation'), 2)})"
+            )
+        return text
     if key == "simulation":
         peak = r.get("peak_wheel_torque")
         if not peak:
