@@ -3,7 +3,10 @@
 A certificate file holds everything its claim rests on, as exact rationals written as text
 ("p/q"): the spec (the validated input), the velocity set S, the Lyapunov matrix P and the
 discs' multipliers, the rate α, the region (level c and e23 interval b), the speed factors
-covered, the torque bound, and the versions that produced it.
+covered, the torque bound, and the versions that produced it.  Schema version 2 holds the main
+proof (the claim the spec's requirements are checked against) and ``further_proofs``: the best
+local rate's and the speed margins' certificates, each a whole proof (docs/threat-model.md#format).
+Version 1 files (one proof) are still read and verified.
 
 ``verify`` recomputes, never trusts (``docs/threat-model.md``).  It rebuilds the spec and
 compares it with ``--spec``; proves that S is bounded, re-enumerates its vertices from the
@@ -14,14 +17,16 @@ holds the initial error (:mod:`omnicert.proofs.common`, :mod:`omnicert.proofs.pe
 chord data rebuilt from the spec); recomputes the torque bound; and checks that the proved
 claim meets every requirement the spec declares (:mod:`omnicert.proofs.requirements`).  A field
 it does not know, or a declared value it cannot re-derive, makes the certificate INVALID with
-the field named.
+the field named.  Every proof of a file is re-proved; ``VerifyResult.covered`` says which
+claims (rate, region, speed margin, torque) each one covered.
 """
 
 from __future__ import annotations
 
+import enum
 import itertools
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -44,6 +49,7 @@ from omnicert.proofs.periodic import (
     with_declared_chords,
 )
 from omnicert.proofs.requirements import ProvedClaim, missing_torque_bound, unmet_requirements
+from omnicert.proofs.torque import periodic_torque_bound
 from omnicert.proofs.velocity_set import MAX_NORMALS, Point, VelocitySet, verify_velocity_set
 from omnicert.spec import Spec
 from omnicert.torque_bound import certified_torque_bound
@@ -53,9 +59,14 @@ __all__ = [
     "CERTIFICATE_SCHEMA_VERSION",
     "COMMON_STATEMENT",
     "PERIODIC_STATEMENT",
+    "ClaimKind",
+    "CoveredClaim",
+    "FurtherProof",
+    "ProofRole",
     "SpecBuilder",
     "VerifyResult",
     "certificate_document",
+    "lmi_certificate_document",
     "periodic_certificate_document",
     "read_certificate",
     "verify_document",
@@ -67,7 +78,10 @@ __all__ = [
 SpecBuilder = Callable[[Mapping[str, Any]], Spec]
 
 CERTIFICATE_KIND = "omnicert-lyapunov-certificate"
-CERTIFICATE_SCHEMA_VERSION = 1
+#: 2: the main proof and its ``further_proofs`` (docs/threat-model.md#format).  Files of
+#: schema version 1 (one proof, no ``further_proofs``) are still read and verified.
+CERTIFICATE_SCHEMA_VERSION = 2
+_READABLE_VERSIONS = (1, 2)
 #: Largest certificate file read [bytes]; a periodic certificate with 512 intervals is < 2 MiB.
 MAX_CERTIFICATE_BYTES = 16 << 20
 
@@ -110,18 +124,45 @@ def _velocity_set_json(S: VelocitySet) -> dict[str, Any]:
     }
 
 
-def certificate_document(
-    spec: Spec, cert: CommonCertificate, versions: Mapping[str, str]
-) -> dict[str, Any]:
-    """The JSON document of a common-P certificate (exact numbers as "p/q" text)."""
-    points, discs = cert.velocities.pieces(cert.factors, cert.e23_bound)
+class ProofRole(enum.Enum):
+    """What a further proof of a certificate file stands for (docs/threat-model.md#format)."""
+
+    #: The best local rate (b = 0, c → 0), when the main claim's region proves less.
+    LOCAL_RATE = "local_rate"
+    #: The claim on a range of speed factors [1, K] (or [0, K]) at the required rate.
+    SPEED_MARGIN = "speed_margin"
+
+
+class ClaimKind(enum.Enum):
+    """The kinds of claim a certificate file can prove (``VerifyResult.covered``)."""
+
+    RATE = "rate"
+    REGION = "region"
+    SPEED_MARGIN = "speed_margin"
+    TORQUE = "torque"
+
+
+#: A further proof to write: its role and its certificate (with the periodic torque bound, if
+#: one was proved over its Ω(t); a common certificate carries its own).
+FurtherProof = tuple[ProofRole, "CommonCertificate | PeriodicCertificate", Fraction | None]
+
+
+def _header(spec: Spec, versions: Mapping[str, str]) -> dict[str, Any]:
     return {
         "kind": CERTIFICATE_KIND,
         "schema_version": CERTIFICATE_SCHEMA_VERSION,
         "omnicert_version": __version__,
-        "method": "common",
         "input": {"path": spec.source.path, "sha256": spec.source.sha256},
         "spec": json.loads(spec.document),
+        "error_dynamics": _FACTORISATION,
+    }
+
+
+def _common_proof(cert: CommonCertificate) -> dict[str, Any]:
+    """The proof part of a common-P certificate: method, claim and witnesses."""
+    points, discs = cert.velocities.pieces(cert.factors, cert.e23_bound)
+    return {
+        "method": "common",
         "claim": {
             "statement": COMMON_STATEMENT,
             "speed_factors": [_q(k) for k in cert.factors],
@@ -131,7 +172,6 @@ def certificate_document(
             "initial_error_inside": cert.initial_error_inside,
             "torque_bound": _q(cert.torque_bound) if cert.torque_bound is not None else None,
         },
-        "error_dynamics": _FACTORISATION,
         "velocity_set": _velocity_set_json(cert.velocities),
         "pieces": {
             "points": [[_q(x) for x in p] for p in points],
@@ -140,22 +180,14 @@ def certificate_document(
         "P": [[_fmpq_text(cert.P[i, j]) for j in range(6)] for i in range(6)],
         "multipliers": [_q(x) for x in cert.multipliers],
         "margins": {"min_pivot": _q(cert.min_pivot)},
-        "versions": dict(versions),
     }
 
 
-def periodic_certificate_document(
-    spec: Spec, cert: PeriodicCertificate, versions: Mapping[str, str]
-) -> dict[str, Any]:
-    """The JSON document of a periodic certificate: the grid, every P_k and Y_k, exact."""
+def _periodic_proof(cert: PeriodicCertificate, torque_bound: Fraction | None) -> dict[str, Any]:
+    """The proof part of a periodic certificate: the grid, every P_k and Y_k, exact."""
     chord = cert.chord
     return {
-        "kind": CERTIFICATE_KIND,
-        "schema_version": CERTIFICATE_SCHEMA_VERSION,
-        "omnicert_version": __version__,
         "method": "periodic",
-        "input": {"path": spec.source.path, "sha256": spec.source.sha256},
-        "spec": json.loads(spec.document),
         "claim": {
             "statement": PERIODIC_STATEMENT,
             "speed_factors": [_q(k) for k in cert.factors],
@@ -163,8 +195,8 @@ def periodic_certificate_document(
             "e23_bound": _q(cert.e23_bound),
             "region_level": _q(cert.level) if cert.level is not None else None,
             "initial_error_inside": cert.initial_error_inside,
+            "torque_bound": _q(torque_bound) if torque_bound is not None else None,
         },
-        "error_dynamics": _FACTORISATION,
         "grid": {
             "phases": [_q(x) for x in chord.phases],
             "chord_points": [[_q(x) for x in p] for p in chord.points],
@@ -173,8 +205,94 @@ def periodic_certificate_document(
         "P": [[[_fmpq_text(M[i, j]) for j in range(6)] for i in range(6)] for M in cert.P],
         "Y": [[[_fmpq_text(M[i, j]) for j in range(6)] for i in range(6)] for M in cert.Y],
         "margins": {"min_pivot": _q(cert.min_pivot)},
-        "versions": dict(versions),
     }
+
+
+def _document(
+    spec: Spec,
+    main: dict[str, Any],
+    versions: Mapping[str, str],
+    further: Sequence[FurtherProof],
+) -> dict[str, Any]:
+    doc = _header(spec, versions)
+    doc.update(main)
+    doc["further_proofs"] = [
+        {
+            "role": role.value,
+            **(
+                _common_proof(cert)
+                if isinstance(cert, CommonCertificate)
+                else _periodic_proof(cert, torque)
+            ),
+        }
+        for role, cert, torque in further
+    ]
+    doc["versions"] = dict(versions)
+    return doc
+
+
+def certificate_document(
+    spec: Spec,
+    cert: CommonCertificate,
+    versions: Mapping[str, str],
+    further: Sequence[FurtherProof] = (),
+) -> dict[str, Any]:
+    """The JSON document of a common-P certificate (exact numbers as "p/q" text).
+
+    ``cert`` is the main claim (the one the spec's requirements are checked against); each of
+    ``further`` is written as its own proof, which ``verify`` re-proves from scratch too.
+    """
+    return _document(spec, _common_proof(cert), versions, further)
+
+
+def periodic_certificate_document(
+    spec: Spec,
+    cert: PeriodicCertificate,
+    versions: Mapping[str, str],
+    torque_bound: Fraction | None = None,
+    further: Sequence[FurtherProof] = (),
+) -> dict[str, Any]:
+    """The JSON document of a periodic certificate, with its torque bound over Ω(t) if proved.
+
+    As :func:`certificate_document`: ``cert`` is the main claim, ``further`` the other proofs.
+    """
+    return _document(spec, _periodic_proof(cert, torque_bound), versions, further)
+
+
+def lmi_certificate_document(
+    spec: Spec, method: str | None, data: Mapping[str, Any], versions: Mapping[str, str]
+) -> dict[str, Any] | None:
+    """The certificate file of the ``lmi`` entry's result: every proof it made, or None.
+
+    The main proof is the certificate the entry reports (``method``: common or periodic);
+    the further proofs are the local rate's certificate when it proves a faster rate than the
+    main one, and every speed-margin certificate that covers a factor above 1
+    (docs/threat-model.md#format).  ``data`` is the entry's ``AnalysisResult.data``.
+    """
+    periodic = data.get("periodic_certificate")
+    common = data.get("certificate")
+    further: list[FurtherProof] = []
+    main: CommonCertificate | PeriodicCertificate
+    if method == "periodic" and isinstance(periodic, PeriodicCertificate):
+        main = periodic
+        local = data.get("periodic_local_certificate")
+    elif isinstance(common, CommonCertificate):
+        main = common
+        local = data.get("local_certificate")
+    else:
+        return None
+    if isinstance(local, CommonCertificate | PeriodicCertificate) and local.alpha > main.alpha:
+        further.append((ProofRole.LOCAL_RATE, local, None))
+    for key in ("speed_certificate", "periodic_speed_certificate"):
+        margin = data.get(key)
+        if isinstance(margin, CommonCertificate | PeriodicCertificate) and max(margin.factors) > 1:
+            further.append((ProofRole.SPEED_MARGIN, margin, None))
+    if isinstance(main, PeriodicCertificate):
+        torque = data.get("periodic_torque_bound")
+        return periodic_certificate_document(
+            spec, main, versions, torque if isinstance(torque, Fraction) else None, further
+        )
+    return certificate_document(spec, main, versions, further)
 
 
 def write_certificate(path: str | Path, document: Mapping[str, Any]) -> None:
@@ -183,12 +301,47 @@ def write_certificate(path: str | Path, document: Mapping[str, Any]) -> None:
 
 
 @dataclass(frozen=True, slots=True)
+class CoveredClaim:
+    """One claim a verified file proves: its kind, which proof proves it, and in words.
+
+    Attributes
+    ----------
+    kind
+        Rate, region, speed margin or torque bound.
+    proof
+        ``"claim"`` (the main proof) or ``"further_proofs[i]"``.
+    method
+        ``"common"`` or ``"periodic"``.
+    text
+        What is proved, with its numbers.
+    """
+
+    kind: ClaimKind
+    proof: str
+    method: str
+    text: str
+
+    def to_json(self) -> dict[str, str]:
+        """The JSON object of ``omnicert verify --format json`` (``covered``)."""
+        return {
+            "claim": self.kind.value,
+            "proof": self.proof,
+            "method": self.method,
+            "text": self.text,
+        }
+
+
+@dataclass(frozen=True, slots=True)
 class VerifyResult:
-    """Outcome of ``omnicert verify``: valid, or the first failing condition."""
+    """Outcome of ``omnicert verify``: valid, or the first failing condition.
+
+    ``covered`` lists the claims proved (empty unless valid).
+    """
 
     valid: bool
     reason: str
     checks: tuple[str, ...]
+    covered: tuple[CoveredClaim, ...] = ()
 
 
 class _Malformed(Exception):
@@ -233,6 +386,12 @@ _FIELDS = {
         "margins",
         "versions",
     },
+}
+#: The fields of a further proof of each method (schema version 2): its role, method, claim
+#: and witnesses; the spec, input and versions are the file's.
+_PROOF_FIELDS = {
+    "common": {"role", "method", "claim", "velocity_set", "pieces", "P", "multipliers", "margins"},
+    "periodic": {"role", "method", "claim", "grid", "P", "Y", "margins"},
 }
 _CLAIM_FIELDS = {
     "statement",
@@ -376,63 +535,50 @@ def verify_document(
         When the document is not a well-formed certificate (exit 2 in the CLI).
     """
     checks: list[str] = []
+    covered: list[CoveredClaim] = []
     try:
-        _verify(document, rebuild, spec, checks)
+        _verify(document, rebuild, spec, checks, covered)
     except _Malformed as exc:
         raise InputError(file, None, None, "", f"malformed certificate: {exc}") from None
     except _Rejected as exc:
         return VerifyResult(False, str(exc), tuple(checks))
-    return VerifyResult(True, "valid", tuple(checks))
+    return VerifyResult(True, "valid", tuple(checks), tuple(covered))
 
 
 def _verify(
-    doc: Mapping[str, Any], rebuild: SpecBuilder, given: Spec | None, checks: list[str]
+    doc: Mapping[str, Any],
+    rebuild: SpecBuilder,
+    given: Spec | None,
+    checks: list[str],
+    covered: list[CoveredClaim],
 ) -> None:
     """Prove every element of ``doc`` or raise :class:`_Rejected` naming the first that fails."""
     if doc.get("kind") != CERTIFICATE_KIND:
         raise _Malformed(f"kind: expected {CERTIFICATE_KIND!r}")
-    if doc.get("schema_version") != CERTIFICATE_SCHEMA_VERSION:
-        raise _Malformed(f"schema_version: expected {CERTIFICATE_SCHEMA_VERSION}")
+    version = doc.get("schema_version")
+    if version not in _READABLE_VERSIONS or isinstance(version, bool):
+        raise _Malformed(
+            f"schema_version: expected one of {', '.join(map(str, _READABLE_VERSIONS))} "
+            f"(this build writes {CERTIFICATE_SCHEMA_VERSION})"
+        )
     method = _get(doc, "method", str)
     if method not in _FIELDS:
         raise _Malformed(f"method: {method!r} is not supported by this version")
-    unknown = sorted(set(doc) - _FIELDS[method])
+    fields = _FIELDS[method] | ({"further_proofs"} if version >= 2 else set())
+    unknown = sorted(set(doc) - fields)
     if unknown:
         raise _Rejected(
-            f"{unknown[0]}: not a field of a {method} certificate; verify cannot re-derive it"
+            f"{unknown[0]}: not a field of a {method} certificate of schema version {version}; "
+            "verify cannot re-derive it"
         )
-    for key, allowed in (("input", {"path", "sha256"}), ("margins", {"min_pivot"})):
-        section = _get(doc, key, dict)
-        if set(section) - allowed:
-            extra_key = sorted(set(section) - allowed)[0]
-            raise _Rejected(f"{key}.{extra_key}: not a field of {key}; verify cannot re-derive it")
+    section = _get(doc, "input", dict)
+    if set(section) - {"path", "sha256"}:
+        extra_key = sorted(set(section) - {"path", "sha256"})[0]
+        raise _Rejected(f"input.{extra_key}: not a field of input; verify cannot re-derive it")
     spec = _spec_of(doc, rebuild, given, checks)
-    claim = _get(doc, "claim", dict)
-    extra = sorted(set(claim) - _CLAIM_FIELDS)
-    if extra:
-        raise _Rejected(f"claim.{extra[0]}: not a field of the claim; verify cannot re-derive it")
-    if claim.get("statement") not in _STATEMENTS[method]:
-        raise _Rejected(f"claim.statement: not the statement of a {method} certificate")
     if doc.get("error_dynamics") != _FACTORISATION:
         raise _Rejected("error_dynamics: not the factorisation this version proves with")
-    proved, min_pivot = (
-        _verify_common(doc, claim, spec, checks)
-        if method == "common"
-        else _verify_periodic(doc, claim, spec, checks)
-    )
-    stated_pivot = _frac(_get(_get(doc, "margins", dict), "min_pivot", (str, int), "margins."), "")
-    if stated_pivot > min_pivot:
-        raise _Rejected(
-            f"margins.min_pivot: the file states {float(stated_pivot):.6g}, the smallest pivot "
-            f"proved is {float(min_pivot):.6g}"
-        )
-    stated_inside = claim.get("initial_error_inside")
-    derived_inside = True if proved.initial_error_inside else None
-    if stated_inside != derived_inside:
-        raise _Rejected(
-            f"claim.initial_error_inside: the file says {json.dumps(stated_inside)}, the proof "
-            f"gives {json.dumps(derived_inside)}"
-        )
+    proved = _verify_proof(doc, method, spec, checks, "", main=True)
     unmet = unmet_requirements(spec, proved)
     if unmet:
         raise _Rejected("; ".join(unmet))
@@ -444,6 +590,153 @@ def _verify(
             f"the proved torque bound {float(proved.torque_bound):.6g} N m is within "
             f"limits.wheel_torque = {float(spec.limits.wheel_torque):g} N m"
         )
+    covered.extend(_covered(proved, "claim", method))
+    further = doc.get("further_proofs", [])
+    if not isinstance(further, list):
+        raise _Malformed("further_proofs: expected a list of proofs")
+    if len(further) > MAX_FURTHER_PROOFS:
+        raise _Rejected(f"further_proofs: more than {MAX_FURTHER_PROOFS} proofs")
+    for i, proof in enumerate(further):
+        where = f"further_proofs[{i}]."
+        if not isinstance(proof, dict):
+            raise _Malformed(f"{where[:-1]}: expected an object")
+        sub = _get(proof, "method", str, where)
+        if sub not in _PROOF_FIELDS:
+            raise _Malformed(f"{where}method: {sub!r} is not supported by this version")
+        extra = sorted(set(proof) - _PROOF_FIELDS[sub])
+        if extra:
+            raise _Rejected(
+                f"{where}{extra[0]}: not a field of a {sub} proof; verify cannot re-derive it"
+            )
+        role_raw = _get(proof, "role", str, where)
+        try:
+            role = ProofRole(role_raw)
+        except ValueError:
+            allowed = ", ".join(r.value for r in ProofRole)
+            raise _Malformed(f"{where}role: {role_raw[:40]!r} (allowed: {allowed})") from None
+        got = _verify_proof(proof, sub, spec, checks, where, main=False)
+        _check_role(role, got, spec, where)
+        covered.extend(_covered(got, where[:-1], sub, role))
+
+
+#: Most further proofs read (a build writes at most two).
+MAX_FURTHER_PROOFS = 8
+
+
+def _verify_proof(
+    proof: Mapping[str, Any], method: str, spec: Spec, checks: list[str], where: str, main: bool
+) -> ProvedClaim:
+    """Prove one proof (the file's main one, or a further one) from scratch; its claim."""
+    section = _get(proof, "margins", dict, where)
+    if set(section) - {"min_pivot"}:
+        extra_key = sorted(set(section) - {"min_pivot"})[0]
+        raise _Rejected(
+            f"{where}margins.{extra_key}: not a field of margins; verify cannot re-derive it"
+        )
+    claim = _get(proof, "claim", dict, where)
+    extra = sorted(set(claim) - _CLAIM_FIELDS)
+    if extra:
+        raise _Rejected(
+            f"{where}claim.{extra[0]}: not a field of the claim; verify cannot re-derive it"
+        )
+    if claim.get("statement") not in _STATEMENTS[method]:
+        raise _Rejected(f"{where}claim.statement: not the statement of a {method} certificate")
+    before = len(checks)
+    try:
+        proved, min_pivot = (
+            _verify_common(proof, claim, spec, checks)
+            if method == "common"
+            else _verify_periodic(proof, claim, spec, checks, main)
+        )
+    except _Rejected as exc:
+        raise _Rejected(f"{where}{exc}") from None
+    if where:
+        checks[before:] = [f"{where[:-1]}: {c}" for c in checks[before:]]
+    margins = _get(proof, "margins", dict, where)
+    stated_pivot = _frac(_get(margins, "min_pivot", (str, int), f"{where}margins."), "")
+    if stated_pivot > min_pivot:
+        raise _Rejected(
+            f"{where}margins.min_pivot: the file states {float(stated_pivot):.6g}, the smallest "
+            f"pivot proved is {float(min_pivot):.6g}"
+        )
+    stated_inside = claim.get("initial_error_inside")
+    derived_inside = True if proved.initial_error_inside else None
+    if stated_inside != derived_inside:
+        raise _Rejected(
+            f"{where}claim.initial_error_inside: the file says {json.dumps(stated_inside)}, the "
+            f"proof gives {json.dumps(derived_inside)}"
+        )
+    return proved
+
+
+def _check_role(role: ProofRole, proved: ProvedClaim, spec: Spec, where: str) -> None:
+    """A further proof must prove what its role says (its requirements are its own)."""
+    if role is ProofRole.LOCAL_RATE and proved.region_level is not None:
+        raise _Rejected(f"{where}role: a local_rate proof is local (region_level null)")
+    if role is ProofRole.SPEED_MARGIN:
+        if len(proved.factors) != 2 or not min(proved.factors) <= 1 < max(proved.factors):
+            raise _Rejected(
+                f"{where}claim.speed_factors: a speed_margin proof covers [1, K] or [0, K] "
+                "with K > 1"
+            )
+        if proved.decay_rate < spec.requirements.min_decay_rate or proved.decay_rate <= 0:
+            raise _Rejected(
+                f"{where}claim.decay_rate: a speed margin is proved at the required rate "
+                f"(requirements.min_decay_rate = {float(spec.requirements.min_decay_rate):g})"
+            )
+
+
+def _covered(
+    proved: ProvedClaim, proof: str, method: str, role: ProofRole | None = None
+) -> list[CoveredClaim]:
+    """The claims one verified proof covers (docs/threat-model.md#format)."""
+    out: list[CoveredClaim] = []
+    alpha = f"{float(proved.decay_rate):.6g} 1/s"
+    lo, hi = min(proved.factors), max(proved.factors)
+    if role is ProofRole.SPEED_MARGIN or hi > 1 or lo < 1:
+        where = " on a region holding the initial error" if proved.initial_error_inside else ""
+        out.append(
+            CoveredClaim(
+                ClaimKind.SPEED_MARGIN,
+                proof,
+                method,
+                f"rate {alpha}{where} at every speed factor in [{float(lo):g}, {float(hi):.6g}]",
+            )
+        )
+        if role is ProofRole.SPEED_MARGIN:
+            return out
+    local = proved.region_level is None
+    omega = "Ω(t)" if method == "periodic" else "Ω"
+    out.append(
+        CoveredClaim(
+            ClaimKind.RATE,
+            proof,
+            method,
+            f"rate {alpha}" + (" (local)" if local else f" on {omega}"),
+        )
+    )
+    if not local:
+        assert proved.region_level is not None
+        held = ", holding the initial error" if proved.initial_error_inside else ""
+        out.append(
+            CoveredClaim(
+                ClaimKind.REGION,
+                proof,
+                method,
+                f"{omega} = {{eᵀP{'(t)' if method == 'periodic' else ''}e ≤ "
+                f"{float(proved.region_level):.6g}}} invariant{held}",
+            )
+        )
+    if proved.torque_bound is not None:
+        out.append(
+            CoveredClaim(
+                ClaimKind.TORQUE,
+                proof,
+                method,
+                f"every wheel torque ≤ {float(proved.torque_bound):.6g} N m over {omega}",
+            )
+        )
+    return out
 
 
 def _spec_of(
@@ -543,15 +836,11 @@ def _verify_common(
 
 
 def _verify_periodic(
-    doc: Mapping[str, Any], claim: Mapping[str, Any], spec: Spec, checks: list[str]
+    doc: Mapping[str, Any], claim: Mapping[str, Any], spec: Spec, checks: list[str], main: bool
 ) -> tuple[ProvedClaim, Fraction]:
     alpha, b, level = _claim_numbers(claim)
-    if claim.get("torque_bound") is not None:
-        raise _Rejected(
-            "claim.torque_bound: a periodic certificate proves no torque bound (verify has no "
-            "proof of one for P(t) to re-derive)"
-        )
-    if spec.limits is not None:
+    torque = claim.get("torque_bound")
+    if main and spec.limits is not None and torque is None:
         raise _Rejected(missing_torque_bound(spec))  # decided before the (long) proof
     grid = _get(doc, "grid", dict)
     if set(grid) - {"phases", "chord_points", "remainders"}:
@@ -593,6 +882,17 @@ def _verify_periodic(
     factors = _factors(claim)
     if factors[0] != 1 or any(k < 1 for k in factors) or (len(factors) > 1 and level is not None):
         raise _Malformed("claim.speed_factors: [1] or [1, K] with K ≥ 1 (a local claim)")
+    proved_torque = None
+    if torque is not None:
+        # Before the decrease conditions (cheap): the bound needs only P_k ≻ 0, proved below.
+        stated = _frac(torque, "claim.torque_bound")
+        bound = periodic_torque_bound(spec, P, level, max(factors))
+        if bound > stated:
+            raise _Rejected(
+                f"claim.torque_bound: {float(stated):.6g} N m is not proved (recomputed from "
+                f"the spec, every P_k, the level and the speed factors: {float(bound):.6g} N m)"
+            )
+        proved_torque = stated
     result = verify_periodic(spec, chord, P, Y, alpha, b, level)
     if not result.ok:
         raise _Rejected(result.reason)
@@ -618,7 +918,12 @@ def _verify_periodic(
         checks.append("Ω(t) lies inside the e23 interval at every grid point")
         if inside:
             checks.append("the initial error lies in Ω(t0)")
-    return ProvedClaim(alpha, factors, level, inside, None), min_pivot
+    if proved_torque is not None:
+        checks.append(
+            f"every wheel torque ≤ {float(proved_torque):.6g} N m over Ω(t) for all t "
+            "(recomputed at every grid point; the inverse is operator convex)"
+        )
+    return ProvedClaim(alpha, factors, level, inside, proved_torque), min_pivot
 
 
 def read_certificate(path: str | Path) -> dict[str, Any]:

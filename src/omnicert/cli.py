@@ -483,22 +483,13 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
 
 
 def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None:
-    from omnicert.certificate import (
-        certificate_document,
-        periodic_certificate_document,
-        write_certificate,
-    )
+    from omnicert.certificate import lmi_certificate_document, write_certificate
 
     lmi = result.analysis("lmi")
     if lmi is None:
         return
-    periodic = lmi.data.get("periodic_certificate")
-    common = lmi.data.get("certificate")
-    if lmi.record.get("method") == "periodic" and periodic is not None:
-        doc = periodic_certificate_document(result.spec, periodic, result.versions)
-    elif common is not None:
-        doc = certificate_document(result.spec, common, result.versions)
-    else:
+    doc = lmi_certificate_document(result.spec, lmi.record.get("method"), lmi.data, result.versions)
+    if doc is None:
         sys.stderr.write(
             f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n"
         )
@@ -520,11 +511,18 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         file=args.certificate,
     )
     if args.format == "json":
-        out = {"valid": result.valid, "reason": result.reason, "checks": list(result.checks)}
+        out = {
+            "valid": result.valid,
+            "reason": result.reason,
+            "checks": list(result.checks),
+            "covered": [c.to_json() for c in result.covered],
+        }
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     else:
         for c in result.checks:
             sys.stdout.write(f"ok: {c}\n")
+        for cov in result.covered:
+            sys.stdout.write(f"covered: {cov.kind.value}: {cov.text} ({cov.proof}, {cov.method})\n")
         if result.valid:
             sys.stdout.write(f"VALID: {args.certificate}\n")
         else:

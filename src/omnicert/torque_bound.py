@@ -17,7 +17,13 @@ from omnicert.numbers import arb_bounds, arb_from_fraction, to_fraction
 from omnicert.spec import Spec
 from omnicert.trajectory import rigorous_sup
 
-__all__ = ["certified_torque_bound", "feedforward_sup", "feedforward_torque", "torque_scaling"]
+__all__ = [
+    "certified_torque_bound",
+    "circle_sup_upper",
+    "feedforward_sup",
+    "feedforward_torque",
+    "torque_scaling",
+]
 
 
 def feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
@@ -90,21 +96,69 @@ def certified_torque_bound(
     xz = (q[0][2] * q[0][2] + q[1][2] * q[1][2]).nonnegative_part().sqrt()
     u_xy, u_z = 2 * r / 3, r / (3 * L)
     quad = u_xy * u_xy * lam_xy + 2 * u_xy * u_z * xz + u_z * u_z * q[2][2]
-    # A second bound: uᵀQu = (ĉ, 1)ᵀ W (ĉ, 1) ≤ 2λmax(W) with W = S Q S, S the row scaling; the
-    # smaller of the two holds (this one is what the LMI's torque budget controls).
+    # A second bound: uᵀQu = (ĉ, 1)ᵀ W (ĉ, 1) ≤ 2λmax(W) with W = S Q S, S the row scaling;
+    # a third, the tightest: the S-procedure bound of (ĉ, 1)ᵀ W (ĉ, 1) over the unit circle of
+    # ĉ (what the LMI's torque budget controls, :func:`circle_sup_upper`).  All of them hold.
     lam_w = _lambda_max_upper(Q, spec)
     if lam_w is not None:
         quad = quad.min(arb_from_fraction(2 * lam_w))
+    circle = circle_sup_upper(_scaled(Q, spec))
+    if circle is not None:
+        quad = quad.min(arb_from_fraction(circle))
     ff = k2 * (u_xy * arb_from_fraction(ff_xy) + u_z * arb_from_fraction(ff_z))
     total = ff + (arb_from_fraction(level) * quad).nonnegative_part().sqrt()
     return arb_bounds(total)[1]
 
 
-def _lambda_max_upper(Q: fmpq_mat, spec: Spec) -> Fraction | None:
-    """A proved rational upper bound of λmax(S Q S), S = diag(2r/3, 2r/3, r/(3L)), or None."""
+def _scaled(Q: fmpq_mat, spec: Spec) -> list[list[Fraction]]:
+    """W = S Q S with S = diag(2r/3, 2r/3, r/(3L)) (the rows of B⁻¹(φ), exactly)."""
     r, L = spec.robot.wheel_radius, spec.robot.wheel_distance
     s = [2 * r / 3, 2 * r / 3, r / (3 * L)]
-    W = [[s[i] * to_fraction(Q[i, j]) * s[j] for j in range(3)] for i in range(3)]
+    return [[s[i] * to_fraction(Q[i, j]) * s[j] for j in range(3)] for i in range(3)]
+
+
+def circle_sup_upper(W: list[list[Fraction]]) -> Fraction | None:
+    """A proved upper bound γ of max over unit ĉ ∈ R² of (ĉ, 1)ᵀ W (ĉ, 1), or None.
+
+    The S-procedure for the one constraint ‖ĉ‖² = 1: if D = diag(μ, μ, γ − μ) ⪰ W then
+    (ĉ, 1)ᵀ W (ĉ, 1) ≤ (ĉ, 1)ᵀ D (ĉ, 1) = μ‖ĉ‖² + γ − μ = γ.  With W = [[W_xy, w], [wᵀ, w_zz]],
+    D − W ⪰ 0 holds when μI − W_xy ≻ 0 and γ ≥ μ + w_zz + wᵀ(μI − W_xy)⁻¹w (Schur complement);
+    so μ is chosen in floats (the minimiser of that right-hand side, in (λmax(W_xy),
+    λmax(W_xy) + ‖w‖]) and rounded up, μI − W_xy ≻ 0 is decided exactly, and γ is the exact value
+    of the right-hand side.  For one quadratic constraint the S-procedure is lossless, so γ is
+    the maximum up to the rounding of μ.
+    """
+    Wxy = np.array([[float(W[i][j]) for j in range(2)] for i in range(2)])
+    w = np.array([float(W[0][2]), float(W[1][2])])
+    lam, vec = np.linalg.eigh(Wxy)
+    wt = vec.T @ w
+    norm = float(np.hypot(w[0], w[1]))
+
+    def slope(mu: float) -> float:
+        return float(1.0 - sum(wt[i] ** 2 / (mu - lam[i]) ** 2 for i in range(2)))
+
+    lo, hi = float(lam[-1]), float(lam[-1]) + norm
+    if norm > 0:
+        for _ in range(100):  # bisection on the derivative of the convex right-hand side
+            mid = 0.5 * (lo + hi)
+            if mid <= lam[-1] or slope(mid) < 0:
+                lo = mid
+            else:
+                hi = mid
+    scale = max(abs(float(lam[-1])), norm, 1e-300)
+    mu = -rational_lower_bound(-(hi + 1e-9 * scale))
+    a, b, d = mu - W[0][0], -W[0][1], mu - W[1][1]
+    det = a * d - b * b
+    if a <= 0 or det <= 0:
+        return None
+    # (μI − W_xy)⁻¹ = [[d, −b], [−b, a]] / det, exactly.
+    x, y = W[0][2], W[1][2]
+    return mu + W[2][2] + (d * x * x - 2 * b * x * y + a * y * y) / det
+
+
+def _lambda_max_upper(Q: fmpq_mat, spec: Spec) -> Fraction | None:
+    """A proved rational upper bound of λmax(S Q S), S = diag(2r/3, 2r/3, r/(3L)), or None."""
+    W = _scaled(Q, spec)
     lam = float(np.linalg.eigvalsh(np.array([[float(x) for x in row] for row in W]))[-1])
     up = -rational_lower_bound(-lam)
     shifted = [[(up if i == j else 0) - W[i][j] for j in range(3)] for i in range(3)]
@@ -115,8 +169,9 @@ def torque_scaling(spec: Spec) -> np.ndarray:
     """S·M (3×6) of the LMI torque budget, as floats.
 
     With S = diag(2r/3, 2r/3, r/(3L)) and M = [I + K1, R + K2], the feedback torque of any wheel
-    over Ω = {eᵀPe ≤ c} is at most √(2c·λmax(S M P⁻¹ Mᵀ S)) (:func:`certified_torque_bound`), so
-    the LMI S M P⁻¹ Mᵀ S ⪯ τ²I keeps it within √(2c)·τ.
+    over Ω = {eᵀPe ≤ c} is at most √(c·γ) when S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ)
+    (:func:`circle_sup_upper`, the S-procedure over the heading), so that LMI with γ = τ² keeps
+    it within √c·τ.
     """
     r = float(spec.robot.wheel_radius)
     L = float(spec.robot.wheel_distance)

@@ -18,7 +18,7 @@ The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a se
   block Δ this is also necessary (Petersen's lemma), so a disc costs one 8×8 LMI instead of
   the many vertices of a polygon around it, and nothing is lost to a polygon's corners.
 
-Two problem kinds:
+Three problem kinds:
 
 ``rate`` (normalised; a rate α)
     minimise tr P  s.t.  I ⪯ P ⪯ κI  and every piece's condition.  The normalisation fixes the
@@ -30,6 +30,11 @@ Two problem kinds:
     The first constraint is (P⁻¹)₆₆ ≤ b², i.e. Ω = {eᵀPe ≤ 1} lies inside |e23| ≤ b; e0 ∈ Ω iff
     the optimum is ≤ 1.  The margin forces P ≻ 0 (a singular direction x would give
     xᵀ(AᵀP + PA)x = 0 < m|x|²).
+
+``torque`` (homogeneous; the region of least wheel torque at a rate α)
+    the ``region`` constraints with e0ᵀPe0 ≤ 1 − 10⁻⁵ imposed, minimising γ with
+    S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ): the S-procedure bound of every wheel's feedback torque
+    over Ω = {eᵀPe ≤ 1}, √γ (:func:`omnicert.torque_bound.circle_sup_upper`).
 
 Strict inequalities do not exist numerically: every one carries the explicit margin m, and no
 solver status other than "optimal" is accepted ("optimal_inaccurate" is a failure).  A solver
@@ -62,6 +67,7 @@ __all__ = [
     "smat",
     "solve_rate",
     "solve_region",
+    "solve_torque",
     "solver_versions",
     "solver_words",
     "svec",
@@ -206,11 +212,43 @@ def _region_problem(n_points: int, n_discs: int, n_errors: int, torque: bool) ->
     SM = cp.Parameter((3, 6))
     tau2 = cp.Parameter(nonneg=True)
     if torque:
-        # Wheel torques over Ω: S M P⁻¹ Mᵀ S ⪯ τ²I by the Schur complement (see
-        # omnicert.torque_bound): the torque feedback stays within the limit's budget.
-        cons.append(cp.bmat([[P, SM.T], [SM, tau2 * np.eye(3)]]) >> 0)
+        # Wheel torques over Ω: S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, τ² − μ) by the Schur complement
+        # (omnicert.torque_bound.circle_sup_upper): the torque feedback stays within the budget.
+        cons.append(_torque_block(P, SM, tau2) >> 0)
     problem = cp.Problem(cp.Minimize(t), cons)
     return problem, P, lam, alpha, A_pts, A_dsc, r2, B, b2, E, SM, tau2
+
+
+def _torque_block(P: Any, SM: Any, gamma: Any) -> Any:
+    """[[P, (SM)ᵀ], [SM, diag(μ, μ, γ − μ)]] with a new variable μ (the S-procedure's)."""
+    import cvxpy as cp
+
+    mu = cp.Variable()
+    D = cp.diag(cp.hstack([mu, mu, gamma - mu]))
+    return cp.bmat([[P, SM.T], [SM, D]])
+
+
+#: The torque problem's bound on e0ᵀPe0 (Ω = {eᵀPe ≤ 1} holds e0 with this relative room, so
+#: that the exact test of "inside" has room for the rounding of P).
+TORQUE_INSIDE = 1.0 - 1e-5
+
+
+@lru_cache(maxsize=64)
+def _torque_problem(n_points: int, n_discs: int, n_errors: int) -> tuple[Any, ...]:
+    import cvxpy as cp
+
+    P = cp.Variable((6, 6), symmetric=True)
+    gamma = cp.Variable()
+    alpha = cp.Parameter(nonneg=True)
+    b2 = cp.Parameter((1, 1), nonneg=True)
+    cons, A_pts, A_dsc, r2, B, lam = _piece_constraints(P, alpha, n_points, n_discs)
+    E = [cp.Parameter((6, 6)) for _ in range(n_errors)]
+    cons.append(cp.bmat([[P, _E6], [_E6.T, b2]]) >> 0)
+    cons += [cp.trace(Ei @ P) <= TORQUE_INSIDE for Ei in E]
+    SM = cp.Parameter((3, 6))
+    cons.append(_torque_block(P, SM, gamma) >> 0)
+    problem = cp.Problem(cp.Minimize(gamma), cons)
+    return problem, P, lam, alpha, A_pts, A_dsc, r2, B, b2, E, SM
 
 
 def _assign(pieces: Pieces, A_pts: list[Any], A_dsc: list[Any], r2: list[Any], B: Any) -> None:
@@ -345,6 +383,32 @@ def solve_region(
     if torque is not None:
         SM.value = np.asarray(torque[0], dtype=float)
         tau2.value = float(torque[1])
+    _assign(pieces, A_pts, A_dsc, r2, B)
+    alpha_p.value = float(alpha)
+    b2.value = np.array([[float(e23_bound) ** 2]])
+    for param, e in zip(E, errors, strict=True):
+        v = np.asarray(e, dtype=float)
+        param.value = np.outer(v, v)
+    return _solve(problem, P, lam)
+
+
+def solve_torque(
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    scaling: np.ndarray,
+) -> SolveOutcome:
+    """The ``torque`` problem: the region of least torque at a rate α (docs/methods/common-lmi.md).
+
+    minimise γ  s.t.  every piece's condition at α, (P⁻¹)₆₆ ≤ b², e0ᵀPe0 ≤ 1 − 10⁻⁵ for every
+    initial error and S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ) (``scaling`` = S M, 3×6): over
+    Ω = {eᵀPe ≤ 1} every wheel's feedback torque is then at most √γ.  ``value`` is γ.
+    """
+    problem, P, lam, alpha_p, A_pts, A_dsc, r2, B, b2, E, SM = _torque_problem(
+        *pieces.shape, len(errors)
+    )
+    SM.value = np.asarray(scaling, dtype=float)
     _assign(pieces, A_pts, A_dsc, r2, B)
     alpha_p.value = float(alpha)
     b2.value = np.array([[float(e23_bound) ** 2]])

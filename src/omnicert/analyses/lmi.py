@@ -233,8 +233,14 @@ class _Search:
         room = float(limits.wheel_torque) - feedforward_torque(
             self.spec, max(factors), self.feedforward_bounds()
         )
-        tau = max(room, 0.0) * 0.999 / math.sqrt(2.0)
+        # Ω = {eᵀPe ≤ 1}: the feedback torque is at most τ (torque_scaling), 0.1 % kept for the
+        # rounding of P.
+        tau = max(room, 0.0) * 0.999
         return torque_scaling(self.spec), tau * tau
+
+    def count(self, out: _sdp.SolveOutcome) -> _sdp.SolveOutcome:
+        """Count one solve of this search (its time and its failure, if any)."""
+        return self._count(out)
 
     def _count(self, out: _sdp.SolveOutcome) -> _sdp.SolveOutcome:
         self.solves += 1
@@ -556,6 +562,41 @@ def _with_torque(
     )
 
 
+def _least_torque(
+    search: _Search, cert: CommonCertificate, ff: tuple[Fraction, Fraction]
+) -> CommonCertificate:
+    """The region certificate of least torque bound at ``cert``'s rate, b and speed factors.
+
+    ``cert`` holds the initial error and carries its torque bound.  One more solve (the
+    ``torque`` problem of :mod:`omnicert.analyses._sdp`: minimise the S-procedure bound of the
+    feedback torque over Ω at the proved rate and e23 interval, with Ω still holding e0), proved
+    exactly like every certificate (docs/methods/common-lmi.md#torque-bound).  The new
+    certificate replaces ``cert`` only when its proved bound is smaller and it still meets
+    every requirement; otherwise ``cert`` is returned.
+    """
+    spec = search.spec
+    factors = cert.factors
+    out = search.count(
+        _sdp.solve_torque(
+            search.pieces(factors, cert.e23_bound),
+            float(cert.alpha),
+            float(cert.e23_bound),
+            _errors(spec, factors),
+            torque_scaling(spec),
+        )
+    )
+    if not out.ok:
+        return cert
+    proved = _prove(search, factors, search.found(out, float(cert.alpha), cert.e23_bound, 1.0))
+    if isinstance(proved, str) or not proved.initial_error_inside:
+        return cert
+    tight = _with_torque(spec, proved, ff)
+    assert tight.torque_bound is not None and cert.torque_bound is not None
+    if tight.torque_bound >= cert.torque_bound or _requirements_unmet(spec, tight):
+        return cert
+    return tight
+
+
 def _e1_radius(cert: CommonCertificate) -> float | None:
     """Radius of the largest ball of e1 (e2 = 0) inside Ω: √(c / λmax(P11)) [SI]."""
     if cert.level is None:
@@ -651,6 +692,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     reason = ""
     cert: CommonCertificate | None = None
     local = _local_rate(search, one)
+    local_proof = None if isinstance(local, str) else local[2]
     if isinstance(local, str):
         reason = f"no common quadratic Lyapunov function proved at any positive rate: {local}"
     else:
@@ -670,6 +712,14 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             cert = torqued(own) if own is not None else None
         if cert is None:
             reason = failure
+    if (
+        cert is not None
+        and cert.torque_bound is not None
+        and cert.initial_error_inside
+        and (limit is not None or ctx.plan is Plan.FULL)
+    ):
+        # The torque bound is then a claim (or a reported number): make it the least one.
+        cert = _least_torque(search, cert, search.feedforward_bounds())
     holds = False
     if cert is not None:
         record.update(_certificate_record(cert))
@@ -721,7 +771,11 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         reason=reason,
         margin=summary,
         record=record,
-        data={"certificate": cert, "speed_certificate": margin_cert},
+        data={
+            "certificate": cert,
+            "speed_certificate": margin_cert,
+            "local_certificate": local_proof,
+        },
     )
 
 

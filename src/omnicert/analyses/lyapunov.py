@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from omnicert.analyses import lmi, periodic
+from omnicert.analyses import lmi, periodic, periodic_torque
 from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status, failed_result
 from omnicert.analyses.context import Context, Plan
 from omnicert.spec import Spec
@@ -39,14 +39,13 @@ def periodic_wanted(spec: Spec, common: AnalysisResult, truth: float | None) -> 
     """Whether the periodic P(t) is tried after the common P gave ``common``.
 
     It runs on periodic references whose common-P certificate fails, misses the requirement, or
-    certifies less than :data:`PERIODIC_TRIGGER` of the linearised truth, when no torque limit
-    is declared (it proves no torque bound yet) and, with a declared initial state, on the
-    cascade path (the only one with regions); never when the requirement exceeds the truth.
+    certifies less than :data:`PERIODIC_TRIGGER` of the linearised truth, with a declared
+    initial state on the cascade path (the only one with regions); never when the requirement
+    exceeds the truth.  A declared torque limit is met by its own certified bound
+    (:mod:`omnicert.analyses.periodic_torque`).
     """
     ref = spec.trajectory
     if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
-        return False
-    if spec.limits is not None:
         return False
     if spec.initial_state is not None and not spec.gains.phi_decoupled:
         return False
@@ -75,6 +74,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     if not periodic_wanted(spec, common, ctx.linearised_decay_rate()):
         return common
     extra = _run("periodic", periodic.analyse, spec, ctx)
+    extra = periodic_torque.with_torque_bound(spec, extra, ctx)
     return merge_periodic(spec, common, extra)
 
 
@@ -83,9 +83,9 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
 
     Both methods' local rates are reported, with the periodic grid size.  The periodic
     certificate replaces the common one when it certifies what the spec asks (a rate ≥ the
-    requirement on a region holding the declared initial error, no torque limit: it proves no
-    torque bound) at a better rate than the common one's.  A common P that certifies stays
-    certified: the periodic method can only add.
+    requirement on a region holding the declared initial error, with its certified torque
+    bound within a declared limit) at a better rate than the common one's.  A common P that
+    certifies stays certified: the periodic method can only add.
     """
     rec = dict(common.record)
     c_rate = rec.get("local_decay_rate")
@@ -101,6 +101,10 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
     rec["solves"] = (rec.get("solves") or 0) + (periodic.record.get("solves") or 0)
     data = dict(common.data)
     data["periodic_certificate"] = periodic.data.get("certificate")
+    # The further proofs a certificate file holds (omnicert.certificate): the local rate's and
+    # the speed margin's certificates, and the exact torque bound over the periodic Ω(t).
+    for key in ("local_certificate", "speed_certificate", periodic_torque.TORQUE_KEY):
+        data[f"periodic_{key}"] = periodic.data.get(key)
     if p_rate is not None and (c_rate is None or p_rate > c_rate):
         rec["method"] = "periodic"
         rec["local_decay_rate"] = p_rate
@@ -115,7 +119,9 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
     if spec.initial_state is not None and not periodic.record.get("initial_error_inside"):
         needs.append("a region holding the declared initial error")
     if spec.limits is not None:
-        needs.append("a certified torque bound")
+        bound = periodic.data.get(periodic_torque.TORQUE_KEY)
+        if bound is None or bound > spec.limits.wheel_torque:
+            needs.append(f"a certified torque bound ≤ {float(spec.limits.wheel_torque):g} N m")
     if spec.requirements.min_region is not None:
         needs.append("a proved requirements.min_region ball")
     if proved is not None and proved < float(spec.requirements.min_decay_rate):
@@ -138,6 +144,7 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         verified="exact",
         min_pivot=periodic.record.get("min_pivot"),
         lyapunov_matrix=periodic.record.get("lyapunov_matrix"),
+        certified_peak_wheel_torque=periodic.record.get("certified_peak_wheel_torque"),
     )
     # The speed margin of the best method: each proves the claim on its own range of factors,
     # so the larger one holds.  Without its own margin search (an initial state is declared)

@@ -865,6 +865,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             margin="no periodic certificate",
             record=record,
         )
+    margin_cert: PeriodicCertificate | None = None
     if spec.initial_state is None:
         region = region_of_local(spec, cert)
     if spec.initial_state is None and ctx.plan is Plan.FULL:
@@ -910,5 +911,9 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         reason=reason,
         margin=f"local α = {float(cert.alpha):.4g} 1/s (N = {cert.chord.n})",
         record=record,
-        data={"certificate": region or cert},
+        data={
+            "certificate": region or cert,
+            "local_certificate": cert,
+            "speed_certificate": margin_cert,
+        },
     )
