@@ -230,8 +230,9 @@ def dropped_torque_bound(folder: Path) -> tuple[dict[str, Any], Spec]:
 def periodic_against_limit(
     folder: Path, name: str = "coupled-circle"
 ) -> tuple[dict[str, Any], Spec]:
-    """A committed periodic certificate against its spec plus a 0.001 N m torque limit."""
+    """A committed periodic certificate, its torque bound dropped, against a 0.001 N m limit."""
     doc, _ = honest(name)
+    doc["claim"]["torque_bound"] = None
     text = (CERTS / name / "gains.yaml").read_text() + "limits:\n  wheel_torque: 0.001\n"
     spec, _ = write_spec(folder, text, "limited.yaml")
     rehash(doc, spec)
@@ -389,12 +390,13 @@ def _e23(folder: Path) -> tuple[dict[str, Any], Spec]:
 
 
 def _torque_inputs(folder: Path) -> tuple[dict[str, Any], Spec]:
-    # A spec with a limit of 40 N m; the certificate states a bound of 30 N m over Ω, which
-    # its inputs (spec, P, level, speed factors) do not give (recomputed: 54.6 N m).
+    # A spec with a limit of 40 N m; the certificate states a bound of 5 N m over Ω, which
+    # its inputs (spec, P, level, speed factors) do not give (recomputed: 10.7 N m), and which
+    # is false: e0 ∈ Ω, and its feedback torque alone reaches 8.97 N m at some heading.
     doc, _ = honest("paper-table1")
     spec, _ = write_spec(folder, paper_text("limits:\n  wheel_torque: 40\n"))
     rehash(doc, spec)
-    doc["claim"]["torque_bound"] = "30"
+    doc["claim"]["torque_bound"] = "5"
     return doc, spec
 
 
@@ -510,7 +512,7 @@ FORGERIES = [
     Forgery("e23 bound", "b halved, pieces rebuilt, level kept", _e23, "claim.e23_bound"),
     Forgery(
         "torque inputs",
-        "a bound of 30 N m stated, 54.6 recomputed",
+        "a bound of 5 N m stated, 10.7 recomputed",
         _torque_inputs,
         "claim.torque_bound",
     ),

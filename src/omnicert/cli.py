@@ -146,7 +146,10 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--output", "-o", help="write the JSON result to this file as well")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress messages")
     p.add_argument(
-        "--certificate", metavar="FILE", help="write the LMI certificate (exact rationals) here"
+        "--certificate",
+        metavar="FILE",
+        help="write the LMI certificate file here: every proof made (rate, region, speed "
+        "margins, torque bound), in exact rationals",
     )
     p.add_argument(
         "--report",
@@ -488,7 +491,9 @@ def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None
     lmi = result.analysis("lmi")
     if lmi is None:
         return
-    doc = lmi_certificate_document(result.spec, lmi.record.get("method"), lmi.data, result.versions)
+    # The main proof is the certificate the verdict rests on (analyses.lyapunov).
+    method = lmi.data.get("certificate_method", "common")
+    doc = lmi_certificate_document(result.spec, method, lmi.data, result.versions)
     if doc is None:
         sys.stderr.write(
             f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n"

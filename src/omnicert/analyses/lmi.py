@@ -568,33 +568,46 @@ def _least_torque(
     """The region certificate of least torque bound at ``cert``'s rate, b and speed factors.
 
     ``cert`` holds the initial error and carries its torque bound.  One more solve (the
-    ``torque`` problem of :mod:`omnicert.analyses._sdp`: minimise the S-procedure bound of the
+    ``torque`` problem of :mod:`omnicert.analyses._sdp`: minimise the S-procedure bound γ of the
     feedback torque over Ω at the proved rate and e23 interval, with Ω still holding e0), proved
-    exactly like every certificate (docs/methods/common-lmi.md#torque-bound).  The new
-    certificate replaces ``cert`` only when its proved bound is smaller and it still meets
-    every requirement; otherwise ``cert`` is returned.
+    exactly like every certificate (docs/methods/common-lmi.md#torque-bound).  The optimum sits
+    on the boundary of the decrease conditions; when its exact proof fails, the region problem
+    is solved with the budget γ·(1 + δ) for δ in :data:`_TORQUE_BACKOFF` (its solutions are
+    centred by minimising e0ᵀPe0) and the first one proved is taken.  The new certificate
+    replaces ``cert`` only when its proved bound is smaller and it still meets every
+    requirement; otherwise ``cert`` is returned.
     """
     spec = search.spec
-    factors = cert.factors
-    out = search.count(
-        _sdp.solve_torque(
-            search.pieces(factors, cert.e23_bound),
-            float(cert.alpha),
-            float(cert.e23_bound),
-            _errors(spec, factors),
-            torque_scaling(spec),
-        )
-    )
-    if not out.ok:
+    factors, b, alpha = cert.factors, cert.e23_bound, float(cert.alpha)
+    pieces = search.pieces(factors, b)
+    errors = _errors(spec, factors)
+    out = search.count(_sdp.solve_torque(pieces, alpha, float(b), errors, torque_scaling(spec)))
+    if not out.ok or out.value is None:
         return cert
-    proved = _prove(search, factors, search.found(out, float(cert.alpha), cert.e23_bound, 1.0))
-    if isinstance(proved, str) or not proved.initial_error_inside:
-        return cert
-    tight = _with_torque(spec, proved, ff)
-    assert tight.torque_bound is not None and cert.torque_bound is not None
-    if tight.torque_bound >= cert.torque_bound or _requirements_unmet(spec, tight):
-        return cert
-    return tight
+    gamma = out.value
+
+    def tries() -> Iterator[_sdp.SolveOutcome]:
+        yield out
+        for g in _TORQUE_BACKOFF:  # solved only when the earlier ones' proofs fail
+            budget = (torque_scaling(spec), gamma * g)
+            yield search.count(_sdp.solve_region(pieces, alpha, float(b), errors, budget))
+
+    for attempt in tries():
+        if not attempt.ok or attempt.value is None or attempt.value > 1.0 - _INSIDE_SLACK:
+            continue
+        proved = _prove(search, factors, search.found(attempt, alpha, b, 1.0))
+        if isinstance(proved, str) or not proved.initial_error_inside:
+            continue
+        tight = _with_torque(spec, proved, ff)
+        assert tight.torque_bound is not None and cert.torque_bound is not None
+        if tight.torque_bound >= cert.torque_bound or _requirements_unmet(spec, tight):
+            return cert
+        return tight
+    return cert
+
+
+#: Relative torque budgets above the least one tried when the least one's proof fails.
+_TORQUE_BACKOFF = (1.02, 1.1, 1.3)
 
 
 def _e1_radius(cert: CommonCertificate) -> float | None:
@@ -712,13 +725,10 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             cert = torqued(own) if own is not None else None
         if cert is None:
             reason = failure
-    if (
-        cert is not None
-        and cert.torque_bound is not None
-        and cert.initial_error_inside
-        and (limit is not None or ctx.plan is Plan.FULL)
-    ):
-        # The torque bound is then a claim (or a reported number): make it the least one.
+    if cert is not None and limit is not None and cert.initial_error_inside:
+        # The torque bound is then a claim: make it the least one at the proved rate.  Without
+        # a limit the region stays the one the search shaped for the initial error (the larger
+        # Ω, a stronger claim of attraction); its torque bound is only reported.
         cert = _least_torque(search, cert, search.feedforward_bounds())
     holds = False
     if cert is not None:

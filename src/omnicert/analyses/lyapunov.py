@@ -25,10 +25,21 @@ from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status, fail
 from omnicert.analyses.context import Context, Plan
 from omnicert.spec import Spec
 
-__all__ = ["PERIODIC_TRIGGER", "analyse", "merge_periodic", "periodic_wanted", "quick_test"]
+__all__ = [
+    "CERTIFICATE_METHOD",
+    "PERIODIC_TRIGGER",
+    "analyse",
+    "merge_periodic",
+    "periodic_wanted",
+    "quick_test",
+]
 
 #: The verdict plan's cheap sufficient test of the common P (lmi.quick_test).
 quick_test = lmi.quick_test
+
+#: Key of ``data`` naming the method whose certificate the verdict rests on, when it is the
+#: periodic one (absent: the common one); what ``--certificate`` writes as the main proof.
+CERTIFICATE_METHOD = "certificate_method"
 
 #: The periodic method runs when the common P's local rate is below this fraction of the
 #: linearised truth (or fails, or misses the requirement) on a periodic reference.
@@ -160,6 +171,9 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
             speed_margin_method="periodic",
         )
     tail = f"; the common P certifies {c_rate:.4g} 1/s locally" if c_rate is not None else ""
+    # The certificate the verdict rests on (``method`` names the best local rate's method even
+    # when the common certificate is the one that meets the case): the file's main proof.
+    data[CERTIFICATE_METHOD] = "periodic"
     return _lmi_result(
         rec, data, Status.CERTIFIED, periodic.reason + tail, periodic.margin, common, periodic
     )

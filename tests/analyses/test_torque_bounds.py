@@ -1,0 +1,169 @@
+"""Certified wheel-torque bounds (issue 13): the periodic bound over Ω(t), the S-procedure bound
+over the heading, and the common LMI's bound of least torque.
+
+Every bound is checked against an independent source: the torque of law (29) computed by the
+controller code (:class:`omnicert.controller.PassivityLaw`) at sampled errors and times, a dense
+sampling of the heading, the operator convexity of the matrix inverse on random matrices, and
+the nonlinear simulation's peak.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from omnicert.analyses import lmi, simulation
+from omnicert.analyses.base import AnalysisResult, Status
+from omnicert.analyses.lyapunov import periodic_wanted
+from omnicert.controller import PassivityLaw
+from omnicert.exact import round_symmetric
+from omnicert.proofs.torque import periodic_torque_bound
+from omnicert.torque_bound import circle_sup_upper
+from support import DROP, make_spec
+
+F = Fraction
+
+
+def _random_pd(rng: np.random.Generator, n: int, spread: float) -> np.ndarray:
+    A = rng.normal(size=(n, n))
+    return np.asarray(A @ A.T + spread * np.eye(n))
+
+
+# -------------------------------------------------------------------------------------------
+# The two facts the periodic bound rests on
+# -------------------------------------------------------------------------------------------
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31 - 1), theta=st.floats(0, 1))
+def test_the_inverse_of_a_chord_lies_below_the_chord_of_the_inverses(
+    seed: int, theta: float
+) -> None:
+    # Operator convexity of X ↦ X⁻¹: every direction's extent of Ω(θ) is at most the larger of
+    # the two ends' (docs/methods/periodic.md#torque-bound).
+    rng = np.random.default_rng(seed)
+    P0, P1 = _random_pd(rng, 6, 0.1), _random_pd(rng, 6, 0.1)
+    mid = np.linalg.inv((1 - theta) * P0 + theta * P1)
+    chord = (1 - theta) * np.linalg.inv(P0) + theta * np.linalg.inv(P1)
+    assert np.linalg.eigvalsh(chord - mid)[0] >= -1e-9 * np.abs(chord).max()
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31 - 1), skew=st.floats(1e-3, 1e3))
+def test_circle_bound_is_the_maximum_over_the_heading(seed: int, skew: float) -> None:
+    rng = np.random.default_rng(seed)
+    W = _random_pd(rng, 3, 0.0) * np.array([1.0, 1.0, skew])[:, None] * np.array([1, 1, skew])
+    Wq = [[F(x) for x in row] for row in 0.5 * (W + W.T)]
+    gamma = circle_sup_upper(Wq)
+    assert gamma is not None
+    psi = np.linspace(0, 2 * np.pi, 200001)
+    v = np.stack([np.cos(psi), np.sin(psi), np.ones_like(psi)])
+    Wf = np.array([[float(x) for x in row] for row in Wq])
+    sampled = float(np.max(np.einsum("in,ij,jn->n", v, Wf, v)))
+    assert float(gamma) >= sampled * (1 - 1e-12)  # an upper bound of the true maximum
+    assert float(gamma) <= sampled * (1 + 1e-6) + 1e-12 * np.abs(Wf).max()  # and tight
+
+
+# -------------------------------------------------------------------------------------------
+# The periodic bound against the controller's torque
+# -------------------------------------------------------------------------------------------
+
+
+def test_periodic_bound_holds_the_controller_torque_between_grid_points() -> None:
+    # A lemniscate (the yaw rate and the feed-forward vary) and P_k on a 4-interval grid with
+    # Ω(t) = {eᵀP(t)e ≤ c} large enough that the feedback part matters.
+    spec = make_spec(
+        trajectory={"type": "lemniscate", "size": F("0.8"), "angular_rate": F("0.7")},
+        initial_state=DROP,
+    )
+    rng = np.random.default_rng(7)
+    n = 4
+    P = [round_symmetric(_random_pd(rng, 6, 1.0) * 50, 40) for _ in range(n)]
+    level = F(1, 4)
+    bound = float(periodic_torque_bound(spec, P, level))
+    law = PassivityLaw.from_gains(spec.robot, spec.gains)
+    ref = spec.trajectory
+    T = float(ref.period)  # type: ignore[arg-type]
+    Pf = [
+        np.array([[float(M[i, j].p) / float(M[i, j].q) for j in range(6)] for i in range(6)])
+        for M in P
+    ]
+    worst = 0.0
+    for _ in range(400):
+        phase = rng.uniform(0, 1)
+        k = min(int(phase * n), n - 1)
+        theta = phase * n - k
+        Pt = (1 - theta) * Pf[k] + theta * Pf[(k + 1) % n]
+        # A point of ∂Ω(t): e = √c·L⁻ᵀ·u for a random unit u, L the Cholesky factor of P(t).
+        u = rng.normal(size=6)
+        u /= np.linalg.norm(u)
+        e = math.sqrt(float(level)) * np.linalg.solve(np.linalg.cholesky(Pt).T, u)
+        s = ref.sample(np.array([ref.start_time + phase * T]))
+        tau = law.torque(s.pose + e[:3], s.velocity + e[3:], s.pose, s.velocity, s.acceleration)
+        worst = max(worst, float(np.max(np.abs(tau))))
+    assert worst <= bound
+    assert worst >= 0.3 * bound  # the bound is of the torque's size, not arbitrarily loose
+
+
+def test_periodic_method_is_wanted_with_a_torque_limit() -> None:
+    spec = make_spec(
+        trajectory={
+            "type": "lemniscate",
+            "size": F("0.8"),
+            "angular_rate": F("0.7"),
+            "heading": "tangent",
+        },
+        initial_state=DROP,
+        limits={"wheel_torque": F(20)},
+    )
+    common = AnalysisResult("lmi", True, Status.CERTIFIED, "", "", {"local_decay_rate": 0.043})
+    # The common P proves 0.28 of the Floquet rate 0.15328 (tests/analyses/test_periodic.py).
+    assert periodic_wanted(spec, common, 0.15328)
+
+
+# -------------------------------------------------------------------------------------------
+# The common LMI's bound of least torque, against the simulated peak
+# -------------------------------------------------------------------------------------------
+
+
+def _other_case(**changes: Any) -> Any:
+    # Table 1 gains on a circle of radius 1 m at 0.3 rad/s, tangent heading, from a pose off
+    # the reference by (0.2, −0.1) m and 0.4 rad, at rest.
+    return make_spec(
+        trajectory={
+            "type": "circle",
+            "radius": F(1),
+            "center": [F(0), F(0)],
+            "angular_rate": F("0.3"),
+            "heading": "tangent",
+        },
+        initial_state={
+            "pose": [F("1.2"), F("-0.1"), F("1.9707963")],
+            "velocity": [F(0), F(0), F(0)],
+        },
+        **changes,
+    )
+
+
+def test_least_torque_bound_on_the_paper_case() -> None:
+    r = lmi.analyse(make_spec(limits={"wheel_torque": F(20)}))
+    assert r.status is Status.CERTIFIED
+    bound = r.record["certified_peak_wheel_torque"][0]
+    # Sound: e(0) ∈ Ω, so at least the peak at t = 0, 8.0770922… N m by hand
+    # (tests/test_controller.py).  Tight: well below the 16.8 N m the budget alone gave.
+    assert 8.07709 <= bound <= 11.0
+
+
+def test_least_torque_bound_covers_the_simulated_peak_on_another_case() -> None:
+    spec = _other_case(limits={"wheel_torque": F(20)})
+    r = lmi.analyse(spec)
+    assert r.status is Status.CERTIFIED
+    bound = r.record["certified_peak_wheel_torque"][0]
+    sim = simulation.analyse(spec)
+    peak = max(sim.record["peak_wheel_torque"])
+    assert 5.0 <= peak <= bound <= 20
