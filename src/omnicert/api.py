@@ -124,7 +124,8 @@ def verify(certificate: str | Path | Mapping[str, Any], spec: Source | None = No
     Returns
     -------
     VerifyResult
-        ``.valid``, ``.reason`` and the checks made.
+        ``.valid``, ``.reason``, the checks made and ``.covered``: the claims (rate, region,
+        speed margin, torque bound) each proof of the file covered (docs/threat-model.md#format).
     """
     from omnicert.certificate import read_certificate, verify_document
     from omnicert.load import spec_from_document
