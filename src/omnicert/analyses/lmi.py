@@ -593,7 +593,12 @@ def _least_torque(
             yield search.count(_sdp.solve_region(pieces, alpha, float(b), errors, budget))
 
     for attempt in tries():
-        if not attempt.ok or attempt.value is None or attempt.value > 1.0 - _INSIDE_SLACK:
+        # The torque problem imposes e0ᵀPe0 ≤ 1 − 10⁻⁵ (its value is γ); a region solve's
+        # value is max e0ᵀPe0.
+        inside = attempt is out or (
+            attempt.value is not None and attempt.value <= 1.0 - _INSIDE_SLACK
+        )
+        if not attempt.ok or not inside:
             continue
         proved = _prove(search, factors, search.found(attempt, alpha, b, 1.0))
         if isinstance(proved, str) or not proved.initial_error_inside:
