@@ -18,7 +18,7 @@ The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a se
   block Δ this is also necessary (Petersen's lemma), so a disc costs one 8×8 LMI instead of
   the many vertices of a polygon around it, and nothing is lost to a polygon's corners.
 
-Two problem kinds:
+Three problem kinds:
 
 ``rate`` (normalised; a rate α)
     minimise tr P  s.t.  I ⪯ P ⪯ κI  and every piece's condition.  The normalisation fixes the
@@ -30,6 +30,11 @@ Two problem kinds:
     The first constraint is (P⁻¹)₆₆ ≤ b², i.e. Ω = {eᵀPe ≤ 1} lies inside |e23| ≤ b; e0 ∈ Ω iff
     the optimum is ≤ 1.  The margin forces P ≻ 0 (a singular direction x would give
     xᵀ(AᵀP + PA)x = 0 < m|x|²).
+
+``torque`` (homogeneous; the region of least wheel torque at a rate α)
+    the ``region`` constraints with e0ᵀPe0 ≤ 1 − 10⁻⁵ imposed, minimising γ with
+    S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ): the S-procedure bound of every wheel's feedback torque
+    over Ω = {eᵀPe ≤ 1}, √γ (:func:`omnicert.torque_bound.circle_sup_upper`).
 
 Strict inequalities do not exist numerically: every one carries the explicit margin m, and no
 solver status other than "optimal" is accepted ("optimal_inaccurate" is a failure).  A solver
@@ -63,6 +68,7 @@ __all__ = [
     "smat",
     "solve_rate",
     "solve_region",
+    "solve_torque",
     "solver_versions",
     "solver_words",
     "svec",
@@ -419,8 +425,9 @@ def _region_conic(
     torque: tuple[np.ndarray, float] | None,
 ) -> tuple[_Conic, np.ndarray]:
     n_d = pieces.shape[1]
-    conic = _Conic(_NP + n_d + 1)
+    conic = _Conic(_NP + n_d + (2 if torque is not None else 1))
     t_col = _NP + n_d
+    mu_col = t_col + 1
     Bk = _entry_basis()
     # λ ≥ 0, and e0ᵀPe0 = tr(e0e0ᵀP) ≤ t for every initial error: s = t − Σ_k p_k e0ᵀB_ke0.
     minus_a = np.zeros((n_d + len(errors), conic.n_x))
@@ -437,17 +444,95 @@ def _region_conic(
     const[_N, _N] = float(e23_bound) ** 2
     conic.add_psd(const, [(slice(0, _NP), _embed(Bk, _N + 1))])
     if torque is not None:
-        # Wheel torques over Ω: S M P⁻¹ Mᵀ S ⪯ τ²I by the Schur complement (see
-        # omnicert.torque_bound): the torque feedback stays within the limit's budget.
-        SM = np.asarray(torque[0], dtype=float)
-        const = np.zeros((_N + 3, _N + 3))
-        const[:_N, _N:] = SM.T
-        const[_N:, :_N] = SM
-        const[_N:, _N:] = float(torque[1]) * np.eye(3)
-        conic.add_psd(const, [(slice(0, _NP), _embed(Bk, _N + 3))])
+        # Wheel torques over Ω: S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, τ² − μ) by the Schur complement
+        # (omnicert.torque_bound.circle_sup_upper): the torque feedback stays within the budget.
+        _torque_block(conic, np.asarray(torque[0], dtype=float), float(torque[1]), None, mu_col)
     q = np.zeros(conic.n_x)
     q[t_col] = 1.0
     return conic, q
+
+
+def _torque_block(
+    conic: _Conic, SM: np.ndarray, gamma: float, gamma_col: int | None, mu_col: int
+) -> None:
+    """[[P, (SM)ᵀ], [SM, diag(μ, μ, γ − μ)]] ⪰ 0, μ a column of its own (the S-procedure's).
+
+    γ is the constant ``gamma`` when ``gamma_col`` is None, else the unknown in that column
+    (then ``gamma`` is ignored).
+    """
+    Bk = _entry_basis()
+    const = np.zeros((_N + 3, _N + 3))
+    const[:_N, _N:] = SM.T
+    const[_N:, :_N] = SM
+    if gamma_col is None:
+        const[_N + 2, _N + 2] = gamma
+    mu = np.zeros((1, _N + 3, _N + 3))
+    mu[0, _N, _N] = mu[0, _N + 1, _N + 1] = 1.0
+    mu[0, _N + 2, _N + 2] = -1.0
+    terms: list[tuple[slice | int, np.ndarray]] = [
+        (slice(0, _NP), _embed(Bk, _N + 3)),
+        (slice(mu_col, mu_col + 1), mu),
+    ]
+    if gamma_col is not None:
+        g = np.zeros((1, _N + 3, _N + 3))
+        g[0, _N + 2, _N + 2] = 1.0
+        terms.append((slice(gamma_col, gamma_col + 1), g))
+    conic.add_psd(const, terms)
+
+
+#: The torque problem's bound on e0ᵀPe0 (Ω = {eᵀPe ≤ 1} holds e0 with this relative room, so
+#: that the exact test of "inside" has room for the rounding of P).
+TORQUE_INSIDE = 1.0 - 1e-5
+
+
+def _torque_conic(
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    scaling: np.ndarray,
+) -> tuple[_Conic, np.ndarray]:
+    """The ``torque`` problem: unknowns (P's entries, λ, γ, μ); minimise γ."""
+    n_d = pieces.shape[1]
+    conic = _Conic(_NP + n_d + 2)
+    g_col, mu_col = _NP + n_d, _NP + n_d + 1
+    Bk = _entry_basis()
+    # λ ≥ 0, and 1 − 10⁻⁵ − e0ᵀPe0 ≥ 0 for every initial error.
+    minus_a = np.zeros((n_d + len(errors), conic.n_x))
+    minus_a[:n_d, _NP:g_col] = np.eye(n_d)
+    b = np.zeros(n_d + len(errors))
+    for i, e in enumerate(errors):
+        v = np.asarray(e, dtype=float)
+        minus_a[n_d + i, :_NP] = -np.einsum("i,kij,j->k", v, Bk, v)
+        b[n_d + i] = TORQUE_INSIDE
+    conic.add_nonneg(minus_a, b)
+    _piece_blocks(conic, pieces, float(alpha))
+    const = np.zeros((_N + 1, _N + 1))
+    const[:_N, _N] = const[_N, :_N] = _E6[:, 0]
+    const[_N, _N] = float(e23_bound) ** 2
+    conic.add_psd(const, [(slice(0, _NP), _embed(Bk, _N + 1))])
+    _torque_block(conic, np.asarray(scaling, dtype=float), 0.0, g_col, mu_col)
+    q = np.zeros(conic.n_x)
+    q[g_col] = 1.0
+    return conic, q
+
+
+def solve_torque(
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    scaling: np.ndarray,
+) -> SolveOutcome:
+    """The ``torque`` problem: the region of least torque at a rate α (docs/methods/common-lmi.md).
+
+    minimise γ  s.t.  every piece's condition at α, (P⁻¹)₆₆ ≤ b², e0ᵀPe0 ≤ 1 − 10⁻⁵ for every
+    initial error and S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ) (``scaling`` = S M, 3×6): over
+    Ω = {eᵀPe ≤ 1} every wheel's feedback torque is then at most √γ.  ``value`` is γ.
+    """
+    conic, q = _torque_conic(pieces, alpha, e23_bound, errors, scaling)
+    pattern = _pattern("torque", *pieces.shape, len(errors), True)
+    return _solve(conic, pattern, q, pieces.shape[1])
 
 
 @lru_cache(maxsize=64)
@@ -463,6 +548,9 @@ def _pattern(kind: str, n_points: int, n_discs: int, n_errors: int, torque: bool
     alpha = float(rng.uniform(1.0, 2.0))
     if kind == "rate":
         conic, _ = _rate_conic(pieces, alpha)
+    elif kind == "torque":
+        errors = list(rng.uniform(1.0, 2.0, (n_errors, _N)))
+        conic, _ = _torque_conic(pieces, alpha, 1.0, errors, rng.uniform(1.0, 2.0, (3, _N)))
     else:
         errors = list(rng.uniform(1.0, 2.0, (n_errors, _N)))
         tq = (rng.uniform(1.0, 2.0, (3, _N)), 1.0) if torque else None

@@ -233,8 +233,14 @@ class _Search:
         room = float(limits.wheel_torque) - feedforward_torque(
             self.spec, max(factors), self.feedforward_bounds()
         )
-        tau = max(room, 0.0) * 0.999 / math.sqrt(2.0)
+        # Ω = {eᵀPe ≤ 1}: the feedback torque is at most τ (torque_scaling), 0.1 % kept for the
+        # rounding of P.
+        tau = max(room, 0.0) * 0.999
         return torque_scaling(self.spec), tau * tau
+
+    def count(self, out: _sdp.SolveOutcome) -> _sdp.SolveOutcome:
+        """Count one solve of this search (its time and its failure, if any)."""
+        return self._count(out)
 
     def _count(self, out: _sdp.SolveOutcome) -> _sdp.SolveOutcome:
         self.solves += 1
@@ -556,6 +562,59 @@ def _with_torque(
     )
 
 
+def _least_torque(
+    search: _Search, cert: CommonCertificate, ff: tuple[Fraction, Fraction]
+) -> CommonCertificate:
+    """The region certificate of least torque bound at ``cert``'s rate, b and speed factors.
+
+    ``cert`` holds the initial error and carries its torque bound.  One more solve (the
+    ``torque`` problem of :mod:`omnicert.analyses._sdp`: minimise the S-procedure bound γ of the
+    feedback torque over Ω at the proved rate and e23 interval, with Ω still holding e0), proved
+    exactly like every certificate (docs/methods/common-lmi.md#torque-bound).  The optimum sits
+    on the boundary of the decrease conditions; when its exact proof fails, the region problem
+    is solved with the budget γ·(1 + δ) for δ in :data:`_TORQUE_BACKOFF` (its solutions are
+    centred by minimising e0ᵀPe0) and the first one proved is taken.  The new certificate
+    replaces ``cert`` only when its proved bound is smaller and it still meets every
+    requirement; otherwise ``cert`` is returned.
+    """
+    spec = search.spec
+    factors, b, alpha = cert.factors, cert.e23_bound, float(cert.alpha)
+    pieces = search.pieces(factors, b)
+    errors = _errors(spec, factors)
+    out = search.count(_sdp.solve_torque(pieces, alpha, float(b), errors, torque_scaling(spec)))
+    if not out.ok or out.value is None:
+        return cert
+    gamma = out.value
+
+    def tries() -> Iterator[_sdp.SolveOutcome]:
+        yield out
+        for g in _TORQUE_BACKOFF:  # solved only when the earlier ones' proofs fail
+            budget = (torque_scaling(spec), gamma * g)
+            yield search.count(_sdp.solve_region(pieces, alpha, float(b), errors, budget))
+
+    for attempt in tries():
+        # The torque problem imposes e0ᵀPe0 ≤ 1 − 10⁻⁵ (its value is γ); a region solve's
+        # value is max e0ᵀPe0.
+        inside = attempt is out or (
+            attempt.value is not None and attempt.value <= 1.0 - _INSIDE_SLACK
+        )
+        if not attempt.ok or not inside:
+            continue
+        proved = _prove(search, factors, search.found(attempt, alpha, b, 1.0))
+        if isinstance(proved, str) or not proved.initial_error_inside:
+            continue
+        tight = _with_torque(spec, proved, ff)
+        assert tight.torque_bound is not None and cert.torque_bound is not None
+        if tight.torque_bound >= cert.torque_bound or _requirements_unmet(spec, tight):
+            return cert
+        return tight
+    return cert
+
+
+#: Relative torque budgets above the least one tried when the least one's proof fails.
+_TORQUE_BACKOFF = (1.02, 1.1, 1.3)
+
+
 def _e1_radius(cert: CommonCertificate) -> float | None:
     """Radius of the largest ball of e1 (e2 = 0) inside Ω: √(c / λmax(P11)) [SI]."""
     if cert.level is None:
@@ -651,6 +710,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     reason = ""
     cert: CommonCertificate | None = None
     local = _local_rate(search, one)
+    local_proof = None if isinstance(local, str) else local[2]
     if isinstance(local, str):
         reason = f"no common quadratic Lyapunov function proved at any positive rate: {local}"
     else:
@@ -670,6 +730,11 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             cert = torqued(own) if own is not None else None
         if cert is None:
             reason = failure
+    if cert is not None and limit is not None and cert.initial_error_inside:
+        # The torque bound is then a claim: make it the least one at the proved rate.  Without
+        # a limit the region stays the one the search shaped for the initial error (the larger
+        # Ω, a stronger claim of attraction); its torque bound is only reported.
+        cert = _least_torque(search, cert, search.feedforward_bounds())
     holds = False
     if cert is not None:
         record.update(_certificate_record(cert))
@@ -721,7 +786,11 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         reason=reason,
         margin=summary,
         record=record,
-        data={"certificate": cert, "speed_certificate": margin_cert},
+        data={
+            "certificate": cert,
+            "speed_certificate": margin_cert,
+            "local_certificate": local_proof,
+        },
     )
 
 

@@ -1049,8 +1049,12 @@ def robust_unmet(spec: Spec, facts: RobustFacts) -> list[str]:
     return out
 
 
-def verify_robust_section(spec: Spec, doc: Mapping[str, Any]) -> list[str]:
-    """What ``omnicert verify`` runs on a certificate file: the checks made, or RobustRejected.
+def verify_robust_section(
+    spec: Spec, doc: Mapping[str, Any]
+) -> tuple[list[str], RobustFacts | None]:
+    """What ``omnicert verify`` runs on a certificate file: its checks and proved facts.
+
+    The facts are None without a robust section; a failing proof raises RobustRejected.
 
     A spec with ``plant:`` needs the ``robust`` section (the nominal claim is about one robot
     of the box only); a spec without it must not have one.
@@ -1061,7 +1065,7 @@ def verify_robust_section(spec: Spec, doc: Mapping[str, Any]) -> list[str]:
                 "robust: the spec declares plant:; the certificate proves nothing for the box "
                 "(no robust section)"
             )
-        return []
+        return [], None
     cert, vertices, claim = robust_from_document(spec, doc["robust"])
     facts = prove_robust(spec, cert, vertices)
     stated_inside = claim.get("initial_error_inside")
@@ -1075,4 +1079,7 @@ def verify_robust_section(spec: Spec, doc: Mapping[str, Any]) -> list[str]:
     unmet = robust_unmet(spec, facts)
     if unmet:
         raise RobustRejected("; ".join(unmet))
-    return [*facts.checks, "robust: the proved bounds meet every requirement the spec declares"]
+    return [
+        *facts.checks,
+        "robust: the proved bounds meet every requirement the spec declares",
+    ], facts
