@@ -506,6 +506,11 @@ def search_local_rate(
     if cascade:
         phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
         hi = min(hi, -0.999 * float(np.max(np.linalg.eigvals(phi).real)))
+    if not cascade and upper is not None and upper > 0:
+        seeded, seed_log, seed_why = search_seeded_rate(spec, upper)
+        if seeded is not None:
+            return seeded, seed_log, ""
+        log = seed_log
     phases = tuple(Fraction(k, start_intervals) for k in range(start_intervals + 1))
     best: PeriodicCertificate | None = None
     lo = 0.0
@@ -548,6 +553,234 @@ def search_local_rate(
             tight = [True] * chord.n
         phases = _refine(phases, tight)
     return best, log, "" if best is not None else failure
+
+
+# -------------------------------------------------------------------------------------------
+# Search: the 6-dimensional path, seeded by the periodic Lyapunov differential equation
+# -------------------------------------------------------------------------------------------
+
+#: Rate of the periodic Lyapunov equation that seeds the 6-D search, as a fraction of the
+#: Floquet rate, and the rate every interval must reach before the search stops refining it.
+#: Measured on the coupled-gain cases (bench/bench_periodic.py): 0.97 / 0.955 reach 0.955 of the
+#: Floquet rate on about 500 intervals; a seed closer to the Floquet rate needs more intervals
+#: (P(t) grows ill-conditioned), a lower one caps the rate.
+SEED_FRACTION = 0.97
+TARGET_FRACTION = 0.955
+#: Work budget of the seeded 6-D search, in interval evaluations (each costs one set of float
+#: conditions; the exact proof of the final grid is not counted).
+SEED_WORK_BUDGET = 4096
+#: Seeded search: first grid [intervals] and largest grid [intervals].
+SEED_START = 128
+SEED_MAX_INTERVALS = 1024
+
+
+@dataclass(frozen=True, slots=True)
+class LyapunovSeed:
+    """The periodic solution of −Ṗ = (A + α_sI)ᵀP + P(A + α_sI) + I (docs/methods/periodic.md).
+
+    For an exponentially stable periodic A(t) with Floquet rate λ > α_s the equation has a
+    unique periodic solution P(t) = ∫_t^∞ Φ_sᵀ(τ, t)Φ_s(τ, t) dτ ≻ 0 (Φ_s the transition matrix
+    of A + α_sI).  It satisfies the decrease condition pointwise with margin I at rate α_s, so
+    its samples P(t_k) on a fine enough grid satisfy the interval conditions of
+    :func:`verify_periodic` (the chord errors are O(h)).  Only the exact proof counts.
+
+    Attributes
+    ----------
+    alpha
+        α_s [1/s].
+    solution
+        The dense output of the backward integration over one period (phase → P).
+    """
+
+    alpha: float
+    solution: Any
+    t0: float
+    period: float
+
+    def at(self, theta: float) -> np.ndarray:
+        """P at the phase θ ∈ [0, 1], symmetrised."""
+        M = np.asarray(self.solution(self.t0 + theta * self.period), dtype=float).reshape(6, 6)
+        out: np.ndarray = 0.5 * (M + M.T)
+        return out
+
+
+def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
+    """The periodic Lyapunov solution at rate α (:class:`LyapunovSeed`), or None.
+
+    P(t0) solves the discrete Lyapunov equation X = MᵀXM + W with M = Φ_s(t0 + T, t0) and
+    W = ∫ Φ_sᵀΦ_s over one period (both integrated forward at rtol 1e-10); P(t) is then
+    integrated backward from P(t0 + T) = P(t0).  None when α is not below the Floquet rate
+    (P(t0) is not positive definite) or an integration fails.
+    """
+    from scipy.integrate import solve_ivp
+    from scipy.linalg import solve_discrete_lyapunov
+
+    ref = spec.trajectory
+    T = ref.period
+    if T is None:
+        return None
+    t0 = float(ref.start_time)
+    A0, basis = _a_lin_float(spec)
+    shift = alpha * np.eye(6)
+
+    def A_s(t: float) -> np.ndarray:
+        v = ref.sample(np.array([t])).velocity[0]
+        out: np.ndarray = A0 + np.tensordot(v, basis, axes=1) + shift
+        return out
+
+    def forward(t: float, y: np.ndarray) -> np.ndarray:
+        Phi = y[:36].reshape(6, 6)
+        return np.concatenate([(A_s(t) @ Phi).ravel(), (Phi.T @ Phi).ravel()])
+
+    def backward(t: float, y: np.ndarray) -> np.ndarray:
+        P = y.reshape(6, 6)
+        A = A_s(t)
+        out: np.ndarray = (-(A.T @ P + P @ A + np.eye(6))).ravel()
+        return out
+
+    y0 = np.concatenate([np.eye(6).ravel(), np.zeros(36)])
+    fw = solve_ivp(forward, (t0, t0 + T), y0, method="DOP853", rtol=1e-10, atol=1e-12)
+    if fw.status != 0 or not np.all(np.isfinite(fw.y[:, -1])):
+        return None
+    M = fw.y[:36, -1].reshape(6, 6)
+    W = fw.y[36:, -1].reshape(6, 6)
+    if float(np.max(np.abs(np.linalg.eigvals(M)))) >= 1.0:
+        return None
+    P0 = np.asarray(solve_discrete_lyapunov(M.T, 0.5 * (W + W.T)), dtype=float)
+    P0 = 0.5 * (P0 + P0.T)
+    if np.linalg.eigvalsh(P0)[0] <= 0:
+        return None
+    bw = solve_ivp(
+        backward,
+        (t0 + T, t0),
+        P0.ravel(),
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-12 * float(np.abs(P0).max()),
+        dense_output=True,
+    )
+    if bw.status != 0:
+        return None
+    return LyapunovSeed(alpha, bw.sol, t0, float(T))
+
+
+def _interval_rates(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    b: float,
+    speeds: Sequence[tuple[float, ChordData]] = (),
+) -> tuple[list[float], list[np.ndarray]]:
+    """Per interval, the largest rate whose float decrease conditions hold, and the Y_k used.
+
+    Y_k = (−F2_k)₊ + εI is the least Y with Y ⪰ 0 and Y + F2 ⪰ 0 (ε = 1e-9 tr P_k).  For fixed
+    P and Y each condition B + 2αP_e ⪯ −m (:func:`verify_periodic`) holds exactly for α below
+    the least generalised eigenvalue of (−B − mI, 2P_e).  ``speeds`` adds speed factors s with
+    their chord data: Y is then scaled by s there (:func:`search_speed_margin`).  A float
+    estimate: only the exact proof counts.
+    """
+    n = chord.n
+    A0, basis = _a_lin_float(spec)
+    ends = [(1.0, chord, _chord_matrices(spec, chord))]
+    ends += [(f, c, _chord_matrices(spec, c)) for f, c in speeds]
+    A_pts = ends[0][2]
+    rates: list[float] = []
+    Ys: list[np.ndarray] = []
+    chols = [np.linalg.inv(np.linalg.cholesky(M)) for M in P]
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    for k in range(n):
+        k1 = (k + 1) % n
+        P0, P1 = P[k], P[k1]
+        dP = P1 - P0
+        dA = A_pts[k + 1] - A_pts[k]
+        F2 = dA.T @ dP + dP @ dA
+        w, V = np.linalg.eigh(F2)
+        Yk = (V * np.maximum(-w, 0.0)) @ V.T + 1e-9 * float(np.trace(P0)) * np.eye(6)
+        Ys.append(Yk)
+        worst = math.inf
+        for factor, c, A_c in ends:
+            d = np.array([float(x) for x in c.remainders[k]])
+            d[2] += b
+            inv_h = float(c.inv_h[k])
+            # The exact proof's −ε_h‖ΔP‖_F·I for the rational 1/h, and the margin.
+            pad = (float(c.inv_h_err[k]) * float(np.linalg.norm(dP)) + MARGIN) * np.eye(6)
+            for end, Pe, Li in ((0, P0, chols[k]), (1, P1, chols[k1])):
+                base = inv_h * dP + A_c[k + end].T @ Pe + Pe @ A_c[k + end] + 0.25 * factor * Yk
+                Ls = np.tensordot(signs * d, basis, axes=1)  # (8, 6, 6)
+                B = base + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls + pad
+                G = Li @ (-B) @ Li.T
+                worst = min(worst, 0.5 * float(np.linalg.eigvalsh(G)[:, 0].min()))
+        rates.append(worst)
+    return rates, Ys
+
+
+@dataclass(frozen=True, slots=True)
+class _SeededGrid:
+    chord: ChordData
+    P: list[np.ndarray]
+    Y: list[np.ndarray]
+    rates: list[float]
+
+    @property
+    def alpha(self) -> float:
+        return min(self.rates)
+
+
+def _seeded_grid(
+    spec: Spec, seed: LyapunovSeed, target: float, log: SearchLog, budget: int
+) -> _SeededGrid | None:
+    """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``."""
+    n0 = SEED_START
+    phases: tuple[Fraction, ...] = tuple(Fraction(k, n0) for k in range(n0 + 1))
+    best: _SeededGrid | None = None
+    while True:
+        chord = chord_data(spec.trajectory, phases)
+        P = [seed.at(float(th)) for th in phases[:-1]]
+        rates, Y = _interval_rates(spec, chord, P, 0.0)
+        log.work += chord.n
+        grid = _SeededGrid(chord, P, Y, rates)
+        log.stages.append({"intervals": chord.n, "rate": grid.alpha, "solves": log.solves})
+        if best is None or grid.alpha > best.alpha:
+            best = grid
+        bad = [r < target for r in rates]
+        grown = chord.n + sum(bad)
+        if not any(bad) or grown > SEED_MAX_INTERVALS or log.work + grown > budget:
+            return best
+        phases = _refine(phases, bad)
+
+
+def search_seeded_rate(
+    spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET
+) -> tuple[PeriodicCertificate | None, SearchLog, str]:
+    """The 6-D path: the periodic Lyapunov solution sampled on an adaptive grid, proved exactly.
+
+    No SDP: P_k = P(t_k) of the seed at rate :data:`SEED_FRACTION`·``upper`` (the Floquet rate),
+    Y_k the least Y that the conditions allow, and the rate the float conditions give on the
+    whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved until none
+    does or the work budget is spent (counted in interval evaluations, never seconds).  The
+    best grid is proved exactly, backing off the rate when the proof fails.  Measured on the
+    coupled-gain cases: an SDP solve on 32 intervals of the 6-D LMI takes about 2 s, while a
+    seeded grid of 500 intervals takes about 0.5 s to evaluate (bench/bench_periodic.py).
+    """
+    log = SearchLog([])
+    if upper <= 0:
+        return None, log, "the linearised rate is not positive"
+    seed = lyapunov_seed(spec, SEED_FRACTION * upper)
+    log.solves += 1
+    if seed is None:
+        return None, log, "no periodic Lyapunov solution at the seed rate"
+    grid = _seeded_grid(spec, seed, TARGET_FRACTION * upper, log, work_budget)
+    if grid is None or grid.alpha <= 0:
+        return None, log, "the seeded grid proves no positive rate"
+    failure = ""
+    for back in (1e-6, 1e-3, 1e-2):
+        cert = _prove_assembled(
+            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), Fraction(0), None
+        )
+        if isinstance(cert, PeriodicCertificate):
+            return cert, log, ""
+        failure = cert
+    return None, log, f"exact verification failed: {failure}"
 
 
 # -------------------------------------------------------------------------------------------
