@@ -1,71 +1,96 @@
-"""Benchmark of the periodic certificate (issue 6) on the Table 1 lemniscate.
+"""Benchmark of the periodic certificate (issues 6 and 13): tightness and full `check` time.
 
-Certified local rate and wall time against the grid size N (a single uniform grid per row, α
-bisected from scratch), then the adaptive search as `omnicert check` runs it.
-Run: python bench/bench_periodic.py [--max-n 256]
+For every case: the Floquet rate (stated here, computed by the linearised analysis at its
+tight tolerance), then a full `omnicert check` of the file, run as a subprocess with the
+source tree given by ``--src`` (default: this checkout's), timed by the wall clock.  The table
+shows the ``lmi`` entry's method and local rate, the fraction of the Floquet rate it certifies,
+the periodic grid, and the share of the check spent in the exact proof of the periodic
+certificate (when the source records it).  ``--before SRC`` runs a second source tree in the
+same invocation (e.g. a checkout of an older commit) and prints both tables.
+
+Run: nice -n 10 python bench/bench_periodic.py [--before /path/to/old/src] [--cases a,b]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SPEC = ROOT / "certificates" / "lemniscate-table1" / "gains.yaml"
-FLOQUET = 0.15328
+CASES_DIR = ROOT / "tests" / "analyses" / "periodic_cases"
+#: (name, file, Floquet rate [1/s]); the rates are tests/analyses/test_periodic_tight.py's.
+CASES = [
+    ("coupled-circle", ROOT / "certificates" / "coupled-circle" / "gains.yaml", 0.0627262),
+    ("coupled-circle-tangent", CASES_DIR / "coupled-circle-tangent.yaml", 0.1252469),
+    ("coupled-circle-fast", CASES_DIR / "coupled-circle-fast.yaml", 0.0910511),
+    ("anisotropic-lemniscate", CASES_DIR / "anisotropic-lemniscate.yaml", 0.0781427),
+    ("coupled-lemniscate", CASES_DIR / "coupled-lemniscate.yaml", 0.0416306),
+    ("lemniscate-table1", ROOT / "certificates" / "lemniscate-table1" / "gains.yaml", 0.15328),
+    ("paper-table1", ROOT / "certificates" / "paper-table1" / "gains.yaml", None),
+    ("coupled-resonance", CASES_DIR / "coupled-resonance.yaml", -0.0543402),
+]
+
+
+def run_case(src: Path, path: Path) -> tuple[float, dict[str, object]]:
+    """Wall time [s] and the JSON result of `omnicert check` with the given source tree."""
+    env = dict(os.environ, PYTHONPATH=str(src))
+    cmd = [sys.executable, "-m", "omnicert", "check", str(path), "--format", "json", "-q"]
+    t0 = time.perf_counter()
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    wall = time.perf_counter() - t0
+    try:
+        doc: dict[str, object] = json.loads(out.stdout)
+    except json.JSONDecodeError:
+        doc = {"verdict": f"error: {out.stderr.strip()[-200:]}"}
+    doc["exit"] = out.returncode
+    return wall, doc
+
+
+def table(src: Path, names: set[str] | None) -> None:
+    print(f"source {src}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    head = ("case", "verdict", "exit", "method", "rate", "/Floquet", "N", "check [s]", "exact")
+    print("{:<24} {:<14} {:>4} {:<9} {:>9} {:>9} {:>5} {:>9} {:>6}".format(*head))
+    for name, path, floquet in CASES:
+        if names and name not in names:
+            continue
+        wall, doc = run_case(src, path)
+        lmi: dict[str, object] = dict(doc.get("analyses", {}).get("lmi", {}))  # type: ignore[union-attr]
+        rate = lmi.get("local_decay_rate")
+        frac = "-" if not isinstance(rate, float) or not floquet else f"{rate / floquet:.3f}"
+        shown = "-" if not isinstance(rate, float) else f"{rate:.5f}"
+        verify = lmi.get("periodic_verify_seconds")
+        share = f"{float(verify) / wall:.0%}" if isinstance(verify, float) else "n/a"
+        row = (
+            name,
+            str(doc.get("verdict")),
+            doc.get("exit"),
+            str(lmi.get("method")),
+            shown,
+            frac,
+            str(lmi.get("grid_intervals") or "-"),
+            f"{wall:.1f}",
+            share,
+        )
+        print("{:<24} {:<14} {:>4} {:<9} {:>9} {:>9} {:>5} {:>9} {:>6}".format(*row), flush=True)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--max-n", type=int, default=256)
+    parser.add_argument("--before", type=Path, help="a second source tree, run first")
+    parser.add_argument("--src", type=Path, default=ROOT / "src")
+    parser.add_argument("--cases", help="comma-separated case names (default: all)")
     args = parser.parse_args()
-    from omnicert.analyses import lmi, periodic
-    from omnicert.load import load_spec
-
-    spec = load_spec(SPEC)
-    print(f"Table 1 gains, Gerono lemniscate 0.8 m at 0.7 rad/s; Floquet rate {FLOQUET} 1/s")
-    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    t0 = time.perf_counter()
-    common = lmi.local_decay_rate(spec) or float("nan")
-    took = time.perf_counter() - t0
-    print(f"common P: {common:.5f} 1/s ({common / FLOQUET:.3f} of Floquet) in {took:.2f} s")
-    header = ("N", "rate [1/s]", "/Floquet", "wall [s]", "solves", "solver [s]")
-    print("{:>5} {:>11} {:>9} {:>9} {:>7} {:>11}".format(*header))
-    n = 16
-    while n <= args.max_n:
-        t0 = time.perf_counter()
-        cert, log, _ = periodic.search_local_rate(
-            spec, FLOQUET, start_intervals=n, max_intervals=n, time_budget=600.0
-        )
-        wall = time.perf_counter() - t0
-        rate = float(cert.alpha) if cert else float("nan")
-        row = (n, rate, rate / FLOQUET, wall, log.solves, log.solver_seconds)
-        print("{:>5} {:>11.5f} {:>9.3f} {:>9.2f} {:>7} {:>11.2f}".format(*row))
-        n *= 2
-    t0 = time.perf_counter()
-    cert, log, _ = periodic.search_local_rate(spec, FLOQUET)
-    wall = time.perf_counter() - t0
-    print("adaptive search (check's defaults: 32 intervals, refine, budget 25 s):")
-    for stage in log.stages:
-        rate = stage["rate"]
-        shown = "none" if rate is None else f"{rate:.5f}"
-        print(f"  N = {stage['intervals']:>4}: rate {shown} at {stage['seconds']:.1f} s")
-    if cert is None:
-        return
-    alpha = float(cert.alpha)
-    print(
-        f"  result {alpha:.5f} 1/s = {alpha / FLOQUET:.3f} of Floquet, N = {cert.chord.n}, "
-        f"{wall:.1f} s, {log.solves} solves"
-    )
-    t0 = time.perf_counter()
-    check = periodic.verify_periodic(
-        spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
-    )
-    took = time.perf_counter() - t0
-    state = "ok" if check.ok else check.reason
-    print(f"  exact verification of the N = {cert.chord.n} certificate: {took:.2f} s ({state})")
+    names = set(args.cases.split(",")) if args.cases else None
+    if args.before is not None:
+        print("BEFORE")
+        table(args.before, names)
+        print("AFTER")
+    table(args.src, names)
 
 
 if __name__ == "__main__":

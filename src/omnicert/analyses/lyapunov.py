@@ -40,15 +40,13 @@ def periodic_wanted(spec: Spec, common: AnalysisResult, truth: float | None) -> 
 
     It runs on periodic references whose common-P certificate fails, misses the requirement, or
     certifies less than :data:`PERIODIC_TRIGGER` of the linearised truth, when no torque limit
-    is declared (it proves no torque bound yet) and, with a declared initial state, on the
-    cascade path (the only one with regions); never when the requirement exceeds the truth.
+    is declared (it proves no torque bound yet); never when the requirement exceeds the truth.
+    Both paths (cascade and 6-D) search regions that hold a declared initial error.
     """
     ref = spec.trajectory
     if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:
         return False
     if spec.limits is not None:
-        return False
-    if spec.initial_state is not None and not spec.gains.phi_decoupled:
         return False
     if truth is not None and truth < float(spec.requirements.min_decay_rate):
         return False  # no certificate can beat the true rate: the requirement is out of reach
@@ -96,6 +94,7 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         grid_intervals=periodic.record.get("grid_intervals"),
         periodic_stages=periodic.record.get("stages"),
         periodic_solves=periodic.record.get("solves"),
+        periodic_verify_seconds=periodic.record.get("verify_seconds"),
         periodic_decay_rate=periodic.record.get("decay_rate"),
     )
     rec["solves"] = (rec.get("solves") or 0) + (periodic.record.get("solves") or 0)

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -80,10 +81,14 @@ __all__ = [
     "PeriodicCertificate",
     "PeriodicVerification",
     "analyse",
+    "certificate_speed_margin",
     "chord_data",
+    "lyapunov_seed",
     "region_of_local",
     "scale_chord",
     "search_local_rate",
+    "search_seeded_rate",
+    "search_seeded_region",
     "verify_periodic",
 ]
 
@@ -393,6 +398,7 @@ class SearchLog:
     solves: int = 0
     work: int = 0
     solver_seconds: float = 0.0
+    verify_seconds: float = 0.0
 
 
 def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction, ...]:
@@ -507,10 +513,14 @@ def search_local_rate(
         phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
         hi = min(hi, -0.999 * float(np.max(np.linalg.eigvals(phi).real)))
     if not cascade and upper is not None and upper > 0:
-        seeded, seed_log, seed_why = search_seeded_rate(spec, upper)
+        seeded, seed_log, _ = search_seeded_rate(spec, upper)
         if seeded is not None:
             return seeded, seed_log, ""
-        log = seed_log
+        # The SDP of the 6-D LMI, with its own budget, when the seeded grid proves nothing.
+        log.stages.extend(seed_log.stages)
+        log.solves += seed_log.solves
+        work_budget += seed_log.work
+        log.work = seed_log.work
     phases = tuple(Fraction(k, start_intervals) for k in range(start_intervals + 1))
     best: PeriodicCertificate | None = None
     lo = 0.0
@@ -564,8 +574,8 @@ def search_local_rate(
 #: Measured on the coupled-gain cases (bench/bench_periodic.py): 0.97 / 0.955 reach 0.955 of the
 #: Floquet rate on about 500 intervals; a seed closer to the Floquet rate needs more intervals
 #: (P(t) grows ill-conditioned), a lower one caps the rate.
-SEED_FRACTION = 0.97
-TARGET_FRACTION = 0.955
+SEED_FRACTION = 0.96
+TARGET_FRACTION = 0.951
 #: Work budget of the seeded 6-D search, in interval evaluations (each costs one set of float
 #: conditions; the exact proof of the final grid is not counted).
 SEED_WORK_BUDGET = 4096
@@ -680,7 +690,7 @@ def _interval_rates(
     estimate: only the exact proof counts.
     """
     n = chord.n
-    A0, basis = _a_lin_float(spec)
+    basis = _a_lin_float(spec)[1]
     ends = [(1.0, chord, _chord_matrices(spec, chord))]
     ends += [(f, c, _chord_matrices(spec, c)) for f, c in speeds]
     A_pts = ends[0][2]
@@ -774,9 +784,11 @@ def search_seeded_rate(
         return None, log, "the seeded grid proves no positive rate"
     failure = ""
     for back in (1e-6, 1e-3, 1e-2):
+        t0 = time.perf_counter()  # reported only: no decision depends on it
         cert = _prove_assembled(
             spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), Fraction(0), None
         )
+        log.verify_seconds += time.perf_counter() - t0
         if isinstance(cert, PeriodicCertificate):
             return cert, log, ""
         failure = cert
@@ -1017,6 +1029,147 @@ def _float_conditions_hold(
     return True
 
 
+def _conditions_rate(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    b: float,
+) -> float:
+    """The largest rate at which the float decrease conditions hold with these P_k and Y_k.
+
+    As :func:`_interval_rates`, with Y given (−inf when Y ⪰ 0 or Y + F2 ⪰ 0 fails).  A float
+    pre-check: only the exact proof counts.
+    """
+    n = chord.n
+    A_pts = _chord_matrices(spec, chord)
+    basis = _a_lin_float(spec)[1]
+    chols = [np.linalg.inv(np.linalg.cholesky(M)) for M in P]
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    worst = math.inf
+    for k in range(n):
+        k1 = (k + 1) % n
+        dP = P[k1] - P[k]
+        dA = A_pts[k + 1] - A_pts[k]
+        if min(np.linalg.eigvalsh(Y[k])[0], np.linalg.eigvalsh(Y[k] + dA.T @ dP + dP @ dA)[0]) <= 0:
+            return -math.inf
+        d = np.array([float(x) for x in chord.remainders[k]])
+        d[2] += b
+        pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + MARGIN) * np.eye(6)
+        Ls = np.tensordot(signs * d, basis, axes=1)
+        for end, Pe, Li in ((0, P[k], chols[k]), (1, P[k1], chols[k1])):
+            Ae = A_pts[k + end]
+            base = float(chord.inv_h[k]) * dP + Ae.T @ Pe + Pe @ Ae + 0.25 * Y[k] + pad
+            B = base + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls
+            G = Li @ (-B) @ Li.T
+            worst = min(worst, 0.5 * float(np.linalg.eigvalsh(G)[:, 0].min()))
+    return worst
+
+
+def certificate_speed_margin(
+    spec: Spec, cert: PeriodicCertificate, alpha: float
+) -> tuple[Fraction, bool, PeriodicCertificate | None]:
+    """Largest grid factor K at which ``cert``'s own P_k (Y scaled by K) prove rate α on [1, K].
+
+    Either path, local or region claim (the e23 bound b and the level c are the certificate's):
+    at speed s the decrease conditions are s·X + Z ⪯ −(margin) with X, Z independent of s
+    (:func:`search_speed_margin`; the e23 interval adds the same ±b at every speed, and Ω(t)
+    and e0 ∈ Ω(t0) do not depend on s), so the exact proofs at s = 1 (``cert`` itself, at a rate
+    ≥ α) and at s = K prove every s in [1, K].  K is bisected on the speed grid with the float
+    conditions; the exact proof at K backs off down the grid when it fails.  Returns
+    (K, capped, the certificate with factors (1, K)); K = 1 and None when nothing is proved
+    beyond the declared speed.
+    """
+    if float(cert.alpha) < alpha:
+        return Fraction(1), False, None
+    Pf = [float_matrix(M) for M in cert.P]
+    Yf = [float_matrix(M) for M in cert.Y]
+    b = float(cert.e23_bound)
+
+    def holds(i: int) -> bool:
+        K = speed_factor(i)
+        fast = scale_chord(cert.chord, K)
+        return _conditions_rate(spec, fast, Pf, [float(K) * M for M in Yf], b) > alpha
+
+    lo, hi = 0, SPEED_GRID
+    if holds(hi):
+        lo = hi
+    else:
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if holds(mid):
+                lo = mid
+            else:
+                hi = mid
+    aq = dyadic_floor(alpha)
+    for i in (lo, lo * 15 // 16, lo * 3 // 4, lo // 2):
+        if i <= 0:
+            break
+        K = speed_factor(i)
+        scaled_Y = tuple(M * fmpq(K.numerator, K.denominator) for M in cert.Y)
+        fast = scale_chord(cert.chord, K)
+        check = verify_periodic(spec, fast, cert.P, scaled_Y, aq, cert.e23_bound, cert.level)
+        if check.ok:
+            proved = PeriodicCertificate(
+                cert.chord,
+                cert.P,
+                cert.Y,
+                cert.alpha,
+                cert.e23_bound,
+                cert.level,
+                min(cert.min_pivot, check.min_pivot or cert.min_pivot),
+                cert.initial_error_inside,
+                (Fraction(1), K),
+            )
+            return K, i >= SPEED_GRID, proved
+    return Fraction(1), False, None
+
+
+def search_seeded_region(
+    spec: Spec, local: PeriodicCertificate, upper: float
+) -> tuple[PeriodicCertificate | None, str]:
+    """A periodic region Ω(t) holding the declared initial error on the 6-D path, proved.
+
+    For a seed P(t) (:func:`lyapunov_seed`) sampled on the local certificate's grid, the level
+    is c = e0ᵀP(t0)e0 (the initial error on Ω(t0)'s boundary) and the e23 bound the least b with
+    c·(P_k⁻¹)₆₆ ≤ b² at every grid point (Ω(t) ⊂ |e23| ≤ b); the rate is the one the float
+    conditions give with the e23 interval ±b.  Seeds at 0.96, 0.8, 0.6, 0.4 and 0.2 of the
+    Floquet rate ``upper`` are tried (a lower seed rate gives a better conditioned P(t), hence a
+    smaller b); the best is proved exactly.  Its work is fixed: five seeds on one grid.
+    """
+    e0 = spec.initial_error()
+    if e0 is None:
+        return None, "no initial state is declared"
+    chord = local.chord
+    best: tuple[float, list[np.ndarray], list[np.ndarray], Fraction, Fraction] | None = None
+    for frac in (SEED_FRACTION, 0.8, 0.6, 0.4, 0.2):
+        seed = lyapunov_seed(spec, frac * upper)
+        if seed is None:
+            continue
+        P = [seed.at(float(th)) for th in chord.phases[:-1]]
+        # The rounded P(t0) the proof will see, so that the level holds e0 exactly.
+        P0q = float_matrix(round_symmetric(P[0], _ROUND_BITS))
+        level = Fraction(float(e0 @ P0q @ e0) * (1 + 1e-6) + 1e-300)
+        worst = max(float(np.linalg.inv(M)[5, 5]) for M in P)
+        b = Fraction(math.sqrt(float(level) * worst) * (1 + 1e-6)).limit_denominator(1 << 40)
+        if b * b < level * Fraction(worst):
+            b = b * Fraction(1 + 10**-6)
+        rates, Y = _interval_rates(spec, chord, P, float(b))
+        alpha = min(rates)
+        if alpha > 0 and (best is None or alpha > best[0]):
+            best = (alpha, P, Y, b, level)
+    if best is None:
+        return None, "no seeded region holding the initial error decays"
+    alpha, P, Y, b, level = best
+    failure = ""
+    for back in (1e-6, 1e-3, 1e-2):
+        cert = _prove_assembled(spec, chord, P, Y, alpha * (1 - back), b, level)
+        if isinstance(cert, PeriodicCertificate):
+            return cert, ""
+        failure = cert
+    return None, f"exact verification of the seeded region failed: {failure}"
+
+
 def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertificate | None:
     """The region the local certificate's own P(t) proves (no initial state declared).
 
@@ -1086,6 +1239,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         "solves": log.solves,
         "work": log.work,
         "solver_seconds": log.solver_seconds,
+        "verify_seconds": log.verify_seconds,
         "verified": "exact" if cert else "none",
         "min_pivot": float(cert.min_pivot) if cert else None,
     }
@@ -1098,27 +1252,44 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             margin="no periodic certificate",
             record=record,
         )
+    region: PeriodicCertificate | None = None
+    alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
+    upper = ctx.linearised_decay_rate()
     if spec.initial_state is None:
         region = region_of_local(spec, cert)
     if spec.initial_state is None and ctx.plan is Plan.FULL:
-        # The speed margin of the local claim with the requirement, on a grid of at most 64
-        # intervals (speed is what the search moves, not the rate).
-        phases = cert.chord.phases
-        while len(phases) - 1 > 64:
-            phases = phases[::2]
-        alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
-        margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
+        if spec.gains.phi_decoupled:
+            # The speed margin of the local claim with the requirement, on a grid of at most 64
+            # intervals (speed is what the search moves, not the rate).
+            phases = cert.chord.phases
+            while len(phases) - 1 > 64:
+                phases = phases[::2]
+            margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
+        else:
+            # The 6-D path: the local certificate's own P_k, proved at the fastest speed.
+            margin, capped, margin_cert = certificate_speed_margin(spec, cert, alpha_req)
         record.update(speed_margin=float(margin), speed_margin_capped=capped)
         if margin_cert is not None:
             record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     elif spec.initial_state is not None:
-        # The region's rate is bounded by the e23 interval it needs, not by the grid: a grid of
-        # at most 128 intervals (every other point of a finer one) keeps the search cheap.
-        phases = cert.chord.phases
-        while len(phases) - 1 > 128:
-            phases = phases[::2]
-        region, why_region = search_region_rate(spec, phases, float(cert.alpha))
+        if spec.gains.phi_decoupled:
+            # The region's rate is bounded by the e23 interval it needs, not by the grid: a
+            # grid of at most 128 intervals (every other point of a finer one) keeps it cheap.
+            phases = cert.chord.phases
+            while len(phases) - 1 > 128:
+                phases = phases[::2]
+            region, why_region = search_region_rate(spec, phases, float(cert.alpha))
+        elif upper is not None and upper > 0:
+            region, why_region = search_seeded_region(spec, cert, upper)
+        else:
+            region, why_region = None, "the 6-D region needs the linearised rate"
         record["region_failure"] = why_region or None
+        if region is not None and region.initial_error_inside and ctx.plan is Plan.FULL:
+            # The speed margin of the region claim: the region's own P_k, b and c.
+            margin, capped, margin_cert = certificate_speed_margin(spec, region, alpha_req)
+            record.update(speed_margin=float(margin), speed_margin_capped=capped)
+            if margin_cert is not None:
+                record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     record.update(
         region_level=float(region.level) if region and region.level is not None else None,
         e23_bound=float(region.e23_bound) if region else None,
