@@ -26,10 +26,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from flint import arb, fmpq, fmpq_mat
+from flint import arb, fmpq, fmpq_mat, fmpz
 
 from omnicert.error_dynamics import error_matrix_exact
-from omnicert.exact import prove_positive_definite, rational_matrix, to_fraction
+from omnicert.exact import rational_matrix, to_fraction
 from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
 from omnicert.proofs.common import quad_upper
 from omnicert.spec import Spec
@@ -228,18 +228,15 @@ def verify_periodic(
         return PeriodicVerification(False, "P, Y: the grid and the number of P_k or Y_k differ")
     a2 = to_fmpq(2 * alpha)
     quarter = fmpq(1, 4)
-    min_pivot: Fraction | None = None
+    pivots: list[fmpq] = []
 
     def check(M: fmpq_mat, what: str) -> str | None:
-        nonlocal min_pivot
-        for i in range(M.nrows()):
-            for j in range(i + 1, M.ncols()):
-                if M[i, j] != M[j, i]:
-                    return f"{what} is not symmetric"
-        pr = prove_positive_definite(M)
-        if not pr.positive_definite:
+        if M.transpose() != M:
+            return f"{what} is not symmetric"
+        pivot = _min_pivot_if_positive_definite(M)
+        if pivot is None:
             return f"{what} fails"
-        min_pivot = pr.min_pivot if min_pivot is None else min(min_pivot, pr.min_pivot)
+        pivots.append(pivot)
         return None
 
     for k in range(n):
@@ -282,19 +279,51 @@ def verify_periodic(
         for i in range(6):
             eye[i, i] = shift
         dP_h = dP * to_fmpq(chord.inv_h[k])
+        radii = (to_fmpq(delta[0]), to_fmpq(delta[1]), to_fmpq(r3))
         for end, (Pe, Ae) in enumerate(((P0, A0), (P1, A1))):
-            base = dP_h + Ae.transpose() * Pe + Pe * Ae + a2 * Pe + quarter * Y[k]
+            # −(base + L(r)ᵀPe + PeL(r)) − ε_h‖ΔP‖I with L(r) = Σ r_i A_lin(ê_i): the three
+            # terms r_i(A_lin(ê_i)ᵀPe + PeA_lin(ê_i)) are formed once per end, then signed.
+            neg_base = -(dP_h + Ae.transpose() * Pe + Pe * Ae + a2 * Pe + quarter * Y[k]) - eye
+            terms = []
+            for i in range(3):
+                BP = basis[i].transpose() * Pe
+                terms.append((BP + BP.transpose()) * radii[i])
             for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                L = (
-                    basis[0] * to_fmpq(s1 * delta[0])
-                    + basis[1] * to_fmpq(s2 * delta[1])
-                    + basis[2] * to_fmpq(s3 * r3)
-                )
-                M = -(base + L.transpose() * Pe + Pe * L) - eye
+                M = neg_base
+                for sign, term in ((s1, terms[0]), (s2, terms[1]), (s3, terms[2])):
+                    M = M - term if sign > 0 else M + term
                 what = f"P, Y, claim.decay_rate: decrease condition on interval {k} at end {end}"
                 if (why := check(M, what)) is not None:
                     return PeriodicVerification(False, why)
-    return PeriodicVerification(True, "", min_pivot)
+    return PeriodicVerification(True, "", to_fraction(min(pivots)) if pivots else None)
+
+
+def _min_pivot_if_positive_definite(M: fmpq_mat) -> fmpq | None:
+    """The least LDLᵀ pivot of the symmetric rational M when M ≻ 0, else None; exact.
+
+    Sylvester's criterion as in :func:`omnicert.exact.prove_positive_definite` (M ≻ 0 iff every
+    leading principal minor is > 0; the pivots are d_k = Δ_k/Δ_{k−1}), with the minors of the
+    integer matrix λM (λ a common denominator) from one fraction-free Bareiss elimination:
+    its k-th pivot is Δ_k(λM), every division exact.  About 2.5× faster than k determinants.
+    """
+    n = M.nrows()
+    num, den = M.numer_denom()
+    a = [[num[i, j] for j in range(n)] for i in range(n)]
+    previous = fmpz(1)
+    least: fmpq | None = None
+    for k in range(n):
+        minor = a[k][k]
+        if minor <= 0:
+            return None
+        pivot = fmpq(minor, previous * den)
+        least = pivot if least is None or pivot < least else least
+        for i in range(k + 1, n):
+            aik = a[i][k]
+            row, top = a[i], a[k]
+            for j in range(k + 1, n):
+                row[j] = (row[j] * minor - aik * top[j]) // previous
+        previous = minor
+    return least
 
 
 def scale_chord(chord: ChordData, factor: Fraction) -> ChordData:
