@@ -89,6 +89,7 @@ __all__ = [
     "search_local_rate",
     "search_seeded_rate",
     "search_seeded_region",
+    "seeded_speed_margin",
     "verify_periodic",
 ]
 
@@ -1125,6 +1126,41 @@ def certificate_speed_margin(
     return Fraction(1), False, None
 
 
+#: The 6-D speed margin's certificate: its grid [intervals] and seed rate (fraction of the
+#: Floquet rate).  The margin is proved at the requirement, usually far below the Floquet
+#: rate, so a coarse grid and a well-conditioned seed serve (bench/bench_periodic.py).
+MARGIN_INTERVALS = 128
+MARGIN_SEED_FRACTION = 0.5
+
+
+def seeded_speed_margin(
+    spec: Spec, upper: float, alpha: float
+) -> tuple[Fraction, bool, PeriodicCertificate | None]:
+    """The 6-D path's speed margin of the local claim at rate α, from a certificate of its own.
+
+    The seed at :data:`MARGIN_SEED_FRACTION`·``upper`` on a uniform grid of
+    :data:`MARGIN_INTERVALS` intervals gives P_k and Y_k; when its float conditions reach α,
+    it is proved exactly at s = 1 and :func:`certificate_speed_margin` moves the speed.  Fixed
+    work: one seed, one grid.  Returns (K, capped, the certificate with factors (1, K)).
+    """
+    if upper <= alpha:
+        return Fraction(1), False, None
+    seed = lyapunov_seed(spec, max(MARGIN_SEED_FRACTION * upper, alpha))
+    if seed is None:
+        return Fraction(1), False, None
+    n = MARGIN_INTERVALS
+    phases = tuple(Fraction(k, n) for k in range(n + 1))
+    chord = chord_data(spec.trajectory, phases)
+    P = [seed.at(float(th)) for th in phases[:-1]]
+    rates, Y = _interval_rates(spec, chord, P, 0.0)
+    if min(rates) <= alpha:
+        return Fraction(1), False, None
+    cert = _prove_assembled(spec, chord, P, Y, min(rates) * (1 - 1e-6), Fraction(0), None)
+    if isinstance(cert, str):
+        return Fraction(1), False, None
+    return certificate_speed_margin(spec, cert, alpha)
+
+
 def search_seeded_region(
     spec: Spec, local: PeriodicCertificate, upper: float
 ) -> tuple[PeriodicCertificate | None, str]:
@@ -1266,8 +1302,12 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
                 phases = phases[::2]
             margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
         else:
-            # The 6-D path: the local certificate's own P_k, proved at the fastest speed.
-            margin, capped, margin_cert = certificate_speed_margin(spec, cert, alpha_req)
+            # The 6-D path: a coarser certificate of its own at the requirement.
+            margin, capped, margin_cert = (
+                seeded_speed_margin(spec, upper, alpha_req)
+                if upper is not None
+                else (Fraction(1), False, None)
+            )
         record.update(speed_margin=float(margin), speed_margin_capped=capped)
         if margin_cert is not None:
             record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
