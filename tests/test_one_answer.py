@@ -26,7 +26,10 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "omnicert"
 
 #: Keys that measure time (reported, never compared).
-TIMING_KEYS = frozenset({"timings", "seconds", "solver_seconds", "cvxpy_seconds", "versions"})
+TIMING_KEYS = frozenset(
+    {"timings", "seconds", "solver_seconds", "cvxpy_seconds", "verify_seconds", "versions"}
+    | {"periodic_verify_seconds"}  # the exact proof's share, for bench/bench_periodic.py
+)
 
 
 def strip_timing(x: Any) -> Any:
