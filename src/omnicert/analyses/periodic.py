@@ -492,7 +492,7 @@ def search_local_rate(
     start_intervals: int = 32,
     max_intervals: int = MAX_INTERVALS,
     work_budget: int | None = None,
-    target_fraction: float = 0.97,
+    target_fraction: float = 0.952,
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """Adaptive search for the largest local periodic rate, proved exactly.
 
@@ -528,8 +528,12 @@ def search_local_rate(
     failure = "no feasible rate"
     while True:
         chord = chord_data(ref, phases)
+        # A refined grid closes a part of the gap to the upper bracket, not all of it: its
+        # bisection searches the lower three quarters of [proved rate, upper] (measured on the
+        # Table 1 lemniscate: each doubling closes about 55 % of the gap).
+        top = hi if best is None else lo + 0.75 * (hi - lo)
         proved, sol, stage_alpha, why = _stage(
-            spec, chord, lo, hi, 7 if best is None else 5, log, work_budget
+            spec, chord, lo, top, 7 if best is None else 5, log, work_budget
         )
         failure = why or failure
         log.stages.append(
@@ -1000,34 +1004,12 @@ def _float_conditions_hold(
 ) -> bool:
     """Check the decrease conditions of :func:`verify_periodic` at e23 bound b, in floats.
 
-    A fast pre-check; only the exact proof counts.
+    A fast pre-check (:func:`_conditions_rate`, with the margin); only the exact proof counts.
     """
-    n = chord.n
-    A_pts = _chord_matrices(spec, chord)
-    basis = _a_lin_float(spec)[1]
-    for k in range(n):
-        P0, P1 = P[k], P[(k + 1) % n]
-        dP = P1 - P0
-        dA = A_pts[k + 1] - A_pts[k]
-        if np.linalg.eigvalsh(P0)[0] <= 0 or np.linalg.eigvalsh(Y[k])[0] <= 0:
-            return False
-        if np.linalg.eigvalsh(Y[k] + dA.T @ dP + dP @ dA)[0] <= 0:
-            return False
-        d = [float(x) for x in chord.remainders[k]]
-        r3 = d[2] + b
-        for end, Pe in ((0, P0), (1, P1)):
-            base = (
-                float(chord.inv_h[k]) * dP
-                + A_pts[k + end].T @ Pe
-                + Pe @ A_pts[k + end]
-                + 2 * alpha * Pe
-                + 0.25 * Y[k]
-            )
-            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                L = s1 * d[0] * basis[0] + s2 * d[1] * basis[1] + s3 * r3 * basis[2]
-                if np.linalg.eigvalsh(base + L.T @ Pe + Pe @ L)[-1] >= -1e-12:
-                    return False
-    return True
+    try:
+        return _conditions_rate(spec, chord, P, Y, b, margin=1e-12) > alpha
+    except np.linalg.LinAlgError:  # a P_k that is not positive definite
+        return False
 
 
 def _conditions_rate(
@@ -1036,11 +1018,12 @@ def _conditions_rate(
     P: Sequence[np.ndarray],
     Y: Sequence[np.ndarray],
     b: float,
+    margin: float = MARGIN,
 ) -> float:
     """The largest rate at which the float decrease conditions hold with these P_k and Y_k.
 
-    As :func:`_interval_rates`, with Y given (−inf when Y ⪰ 0 or Y + F2 ⪰ 0 fails).  A float
-    pre-check: only the exact proof counts.
+    As :func:`_interval_rates`, with Y given (−inf when Y ⪰ 0 or Y + F2 ⪰ 0 fails) and the
+    given margin.  A float pre-check: only the exact proof counts.
     """
     n = chord.n
     A_pts = _chord_matrices(spec, chord)
@@ -1056,7 +1039,7 @@ def _conditions_rate(
             return -math.inf
         d = np.array([float(x) for x in chord.remainders[k]])
         d[2] += b
-        pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + MARGIN) * np.eye(6)
+        pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + margin) * np.eye(6)
         Ls = np.tensordot(signs * d, basis, axes=1)
         for end, Pe, Li in ((0, P[k], chols[k]), (1, P[k1], chols[k1])):
             Ae = A_pts[k + end]
