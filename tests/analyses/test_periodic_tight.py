@@ -167,3 +167,32 @@ def test_region_and_speed_margin_on_a_coupled_case() -> None:
 class _Rate:
     def __init__(self, rate: float) -> None:
         self.decay_rate = rate
+
+
+def _rotating_frame_matrix(spec: Any, t: float, radius: float, w: float) -> np.ndarray:
+    """TᵀA(t)T − TᵀṪ for T = diag(R(wt), 1, R(wt), 1): the error dynamics in the rotating frame."""
+    c, s = np.cos(w * t), np.sin(w * t)
+    R = np.array([[c, -s], [s, c]])
+    dR = w * np.array([[-s, -c], [c, -s]])
+    T = np.zeros((6, 6))
+    dT = np.zeros((6, 6))
+    for o in (0, 3):
+        T[o : o + 2, o : o + 2] = R
+        T[o + 2, o + 2] = 1.0
+        dT[o : o + 2, o : o + 2] = dR
+    A = _hand_matrix(spec, _circle(radius, w, True)(t))
+    out: np.ndarray = T.T @ A @ T - T.T @ dT
+    return out
+
+
+def test_the_rotating_frame_is_time_invariant_only_for_isotropic_decoupled_gains() -> None:
+    # The issue's claim (a circle with tangent heading is time-invariant in the rotating frame)
+    # holds for gains whose xy blocks are isotropic and that do not couple x, y to φ, and fails
+    # for the full symmetric gains of the coupled cases: their periodic P(t) is not constant.
+    coupled = load_spec(CASES / "coupled-circle-tangent.yaml")
+    iso = load_spec(ROOT / "certificates" / "lemniscate-table1" / "gains.yaml")  # K = diag(a, a, b)
+    times = (0.0, 1.3, 4.0)
+    iso_mats = [_rotating_frame_matrix(iso, t, 2.0, 0.3) for t in times]
+    assert all(np.allclose(M, iso_mats[0], atol=1e-9) for M in iso_mats)
+    coupled_mats = [_rotating_frame_matrix(coupled, t, 2.0, 0.3) for t in times]
+    assert max(np.abs(M - coupled_mats[0]).max() for M in coupled_mats) > 1.0
