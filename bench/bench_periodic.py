@@ -5,7 +5,8 @@ tight tolerance), then a full `omnicert check` of the file, run as a subprocess 
 source tree given by ``--src`` (default: this checkout's), timed by the wall clock.  The table
 shows the ``lmi`` entry's method and local rate, the fraction of the Floquet rate it certifies,
 the periodic grid, and the share of the check spent in the exact proof of the periodic
-certificate (when the source records it).  ``--before SRC`` runs a second source tree in the
+certificate (when the source records it: the 6-D path's local certificate; the region and
+speed-margin proofs are not in it).  ``--before SRC`` runs a second source tree in the
 same invocation (e.g. a checkout of an older commit) and prints both tables.
 
 Run: nice -n 10 python bench/bench_periodic.py [--before /path/to/old/src] [--cases a,b]
@@ -64,7 +65,7 @@ def table(src: Path, names: set[str] | None) -> None:
         frac = "-" if not isinstance(rate, float) or not floquet else f"{rate / floquet:.3f}"
         shown = "-" if not isinstance(rate, float) else f"{rate:.5f}"
         verify = lmi.get("periodic_verify_seconds")
-        share = f"{float(verify) / wall:.0%}" if isinstance(verify, float) else "n/a"
+        share = f"{verify / wall:.0%}" if isinstance(verify, float) and verify > 0 else "n/a"
         row = (
             name,
             str(doc.get("verdict")),
