@@ -21,6 +21,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES_DIR = ROOT / "tests" / "analyses" / "periodic_cases"
@@ -60,7 +61,8 @@ def table(src: Path, names: set[str] | None) -> None:
         if names and name not in names:
             continue
         wall, doc = run_case(src, path)
-        lmi: dict[str, object] = dict(doc.get("analyses", {}).get("lmi", {}))  # type: ignore[union-attr]
+        analyses: Any = doc.get("analyses") or {}
+        lmi: dict[str, Any] = dict(analyses.get("lmi") or {})
         rate = lmi.get("local_decay_rate")
         frac = "-" if not isinstance(rate, float) or not floquet else f"{rate / floquet:.3f}"
         shown = "-" if not isinstance(rate, float) else f"{rate:.5f}"
