@@ -581,12 +581,17 @@ def search_local_rate(
 #: (P(t) grows ill-conditioned), a lower one caps the rate.
 SEED_FRACTION = 0.96
 TARGET_FRACTION = 0.951
+#: (seed, target) fractions of the Floquet rate tried in turn while the previous ones fall short
+#: of their target: a lower seed is better conditioned, so it needs fewer intervals for a lower
+#: rate (full symmetric gains on a lemniscate: 0.96 proves nothing on 1024 intervals, 0.8 proves
+#: 0.70 of the Floquet rate on about 1100).
+SEED_LADDER = ((SEED_FRACTION, TARGET_FRACTION), (0.8, 0.7), (0.5, 0.45))
 #: Work budget of the seeded 6-D search, in interval evaluations (each costs one set of float
 #: conditions; the exact proof of the final grid is not counted).
-SEED_WORK_BUDGET = 4096
+SEED_WORK_BUDGET = 8192
 #: Seeded search: first grid [intervals] and largest grid [intervals].
 SEED_START = 128
-SEED_MAX_INTERVALS = 1024
+SEED_MAX_INTERVALS = 1536
 
 
 @dataclass(frozen=True, slots=True)
@@ -772,21 +777,30 @@ def search_seeded_rate(
     No SDP: P_k = P(t_k) of the seed at rate :data:`SEED_FRACTION`·``upper`` (the Floquet rate),
     Y_k the least Y that the conditions allow, and the rate the float conditions give on the
     whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved until none
-    does or the work budget is spent (counted in interval evaluations, never seconds).  The
-    best grid is proved exactly, backing off the rate when the proof fails.  Measured on the
+    does or the work budget is spent (counted in interval evaluations, never seconds).  When
+    the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The best grid is
+    proved exactly, backing off the rate when the proof fails.  Measured on the
     coupled-gain cases: an SDP solve on 32 intervals of the 6-D LMI takes about 2 s, while a
     seeded grid of 500 intervals takes about 0.5 s to evaluate (bench/bench_periodic.py).
     """
     log = SearchLog([])
     if upper <= 0:
         return None, log, "the linearised rate is not positive"
-    seed = lyapunov_seed(spec, SEED_FRACTION * upper)
-    log.solves += 1
-    if seed is None:
-        return None, log, "no periodic Lyapunov solution at the seed rate"
-    grid = _seeded_grid(spec, seed, TARGET_FRACTION * upper, log, work_budget)
-    if grid is None or grid.alpha <= 0:
-        return None, log, "the seeded grid proves no positive rate"
+    grid: _SeededGrid | None = None
+    for seed_fraction, target_fraction in SEED_LADDER:
+        if log.work >= work_budget:
+            break
+        seed = lyapunov_seed(spec, seed_fraction * upper)
+        log.solves += 1
+        if seed is None:
+            continue
+        got = _seeded_grid(spec, seed, target_fraction * upper, log, work_budget)
+        if got is not None and got.alpha > 0 and (grid is None or got.alpha > grid.alpha):
+            grid = got
+        if grid is not None and grid.alpha >= 0.99 * target_fraction * upper:
+            break
+    if grid is None:
+        return None, log, "the seeded grids prove no positive rate"
     failure = ""
     for back in (1e-6, 1e-3, 1e-2):
         t0 = time.perf_counter()  # reported only: no decision depends on it
