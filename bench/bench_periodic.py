@@ -2,12 +2,14 @@
 
 For every case: the Floquet rate (stated here, computed by the linearised analysis at its
 tight tolerance), then a full `omnicert check` of the file, run as a subprocess with the
-source tree given by ``--src`` (default: this checkout's), timed by the wall clock.  The table
-shows the ``lmi`` entry's method and local rate, the fraction of the Floquet rate it certifies,
-the periodic grid, and the share of the check spent in the exact proof of the periodic
-certificate (when the source records it: the 6-D path's local certificate; the region and
-speed-margin proofs are not in it).  ``--before SRC`` runs a second source tree in the
-same invocation (e.g. a checkout of an older commit) and prints both tables.
+source tree given by ``--src`` (default: this checkout's).  The table shows the ``lmi``
+entry's method and local rate, the fraction of the Floquet rate it certifies, the periodic
+grid, the wall and CPU time of the check (CPU: user + system of the child, which a loaded
+machine distorts least), and the share of the CPU time spent in the exact proof of the
+periodic certificate (when the source records it: the 6-D path's local certificate; the
+region and speed-margin proofs are not in it).  ``--before SRC`` also runs a second source
+tree (e.g. a checkout of an older commit), case by case right before this one's, so that both
+rows of a case see the same load.
 
 Run: nice -n 10 python bench/bench_periodic.py [--before /path/to/old/src] [--cases a,b]
 """
@@ -17,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -38,48 +41,51 @@ CASES = [
 ]
 
 
-def run_case(src: Path, path: Path) -> tuple[float, dict[str, object]]:
-    """Wall time [s] and the JSON result of `omnicert check` with the given source tree."""
+def run_case(src: Path, path: Path) -> tuple[float, float, dict[str, object]]:
+    """Wall and CPU time [s] and the JSON result of `omnicert check` with the given source.
+
+    The CPU time (user + system of the child) is what a loaded machine distorts least.
+    """
     env = dict(os.environ, PYTHONPATH=str(src))
     cmd = [sys.executable, "-m", "omnicert", "check", str(path), "--format", "json", "-q"]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
     wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
     try:
         doc: dict[str, object] = json.loads(out.stdout)
     except json.JSONDecodeError:
         doc = {"verdict": f"error: {out.stderr.strip()[-200:]}"}
     doc["exit"] = out.returncode
-    return wall, doc
+    return wall, cpu, doc
 
 
-def table(src: Path, names: set[str] | None) -> None:
-    print(f"source {src}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    head = ("case", "verdict", "exit", "method", "rate", "/Floquet", "N", "check [s]", "exact")
-    print("{:<24} {:<14} {:>4} {:<9} {:>9} {:>9} {:>5} {:>9} {:>6}".format(*head))
+def table(sources: list[tuple[str, Path]], names: set[str] | None) -> None:
+    """Print one row per case and source tree."""
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    head = ("case", "source", "verdict", "exit", "method", "rate", "/Floquet", "N", "wall [s]")
+    head += ("cpu [s]", "exact")
+    line = "{:<24} {:<7} {:<14} {:>4} {:<9} {:>9} {:>9} {:>5} {:>9} {:>8} {:>6}"
+    print(line.format(*head))
     for name, path, floquet in CASES:
         if names and name not in names:
             continue
-        wall, doc = run_case(src, path)
-        analyses: Any = doc.get("analyses") or {}
-        lmi: dict[str, Any] = dict(analyses.get("lmi") or {})
-        rate = lmi.get("local_decay_rate")
-        frac = "-" if not isinstance(rate, float) or not floquet else f"{rate / floquet:.3f}"
-        shown = "-" if not isinstance(rate, float) else f"{rate:.5f}"
-        verify = lmi.get("periodic_verify_seconds")
-        share = f"{verify / wall:.0%}" if isinstance(verify, float) and verify > 0 else "n/a"
-        row = (
-            name,
-            str(doc.get("verdict")),
-            doc.get("exit"),
-            str(lmi.get("method")),
-            shown,
-            frac,
-            str(lmi.get("grid_intervals") or "-"),
-            f"{wall:.1f}",
-            share,
-        )
-        print("{:<24} {:<14} {:>4} {:<9} {:>9} {:>9} {:>5} {:>9} {:>6}".format(*row), flush=True)
+        for label, src in sources:
+            wall, cpu, doc = run_case(src, path)
+            analyses: Any = doc.get("analyses") or {}
+            lmi: dict[str, Any] = dict(analyses.get("lmi") or {})
+            rate = lmi.get("local_decay_rate")
+            frac = "-" if not isinstance(rate, float) or not floquet else f"{rate / floquet:.3f}"
+            shown = "-" if not isinstance(rate, float) else f"{rate:.5f}"
+            verify = lmi.get("periodic_verify_seconds")
+            share = f"{verify / cpu:.0%}" if isinstance(verify, float) and verify > 0 else "n/a"
+            row = (name, label, str(doc.get("verdict")), doc.get("exit"), str(lmi.get("method")))
+            row += (shown, frac, str(lmi.get("grid_intervals") or "-"), f"{wall:.1f}")
+            row += (f"{cpu:.1f}", share)
+            print(line.format(*row), flush=True)
+    print(f"load average {os.getloadavg()[0]:.1f} at the end")
 
 
 def main() -> None:
@@ -89,11 +95,8 @@ def main() -> None:
     parser.add_argument("--cases", help="comma-separated case names (default: all)")
     args = parser.parse_args()
     names = set(args.cases.split(",")) if args.cases else None
-    if args.before is not None:
-        print("BEFORE")
-        table(args.before, names)
-        print("AFTER")
-    table(args.src, names)
+    sources = [("before", args.before)] if args.before is not None else []
+    table([*sources, ("after", args.src)], names)
 
 
 if __name__ == "__main__":
