@@ -65,8 +65,8 @@ def run_case(src: Path, path: Path) -> tuple[float, float, dict[str, object]]:
 def table(sources: list[tuple[str, Path]], names: set[str] | None) -> None:
     """Print one row per case and source tree."""
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    head = ("case", "source", "verdict", "exit", "method", "rate", "/Floquet", "N", "wall [s]")
-    head += ("cpu [s]", "exact")
+    head: list[object] = ["case", "source", "verdict", "exit", "method", "rate", "/Floquet"]
+    head += ["N", "wall [s]", "cpu [s]", "exact"]
     line = "{:<24} {:<7} {:<14} {:>4} {:<9} {:>9} {:>9} {:>5} {:>9} {:>8} {:>6}"
     print(line.format(*head))
     for name, path, floquet in CASES:
@@ -81,9 +81,9 @@ def table(sources: list[tuple[str, Path]], names: set[str] | None) -> None:
             shown = "-" if not isinstance(rate, float) else f"{rate:.5f}"
             verify = lmi.get("periodic_verify_seconds")
             share = f"{verify / cpu:.0%}" if isinstance(verify, float) and verify > 0 else "n/a"
-            row = (name, label, str(doc.get("verdict")), doc.get("exit"), str(lmi.get("method")))
-            row += (shown, frac, str(lmi.get("grid_intervals") or "-"), f"{wall:.1f}")
-            row += (f"{cpu:.1f}", share)
+            row: list[object] = [name, label, str(doc.get("verdict")), doc.get("exit")]
+            row += [str(lmi.get("method")), shown, frac, str(lmi.get("grid_intervals") or "-")]
+            row += [f"{wall:.1f}", f"{cpu:.1f}", share]
             print(line.format(*row), flush=True)
     print(f"load average {os.getloadavg()[0]:.1f} at the end")
 
