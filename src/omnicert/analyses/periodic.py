@@ -803,11 +803,11 @@ def search_seeded_rate(
         return None, log, "the seeded grids prove no positive rate"
     failure = ""
     for back in (1e-6, 1e-3, 1e-2):
-        t0 = time.perf_counter()  # reported only: no decision depends on it
+        t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
         cert = _prove_assembled(
             spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), Fraction(0), None
         )
-        log.verify_seconds += time.perf_counter() - t0
+        log.verify_seconds += time.process_time() - t0
         if isinstance(cert, PeriodicCertificate):
             return cert, log, ""
         failure = cert
