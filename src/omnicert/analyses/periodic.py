@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -80,10 +81,15 @@ __all__ = [
     "PeriodicCertificate",
     "PeriodicVerification",
     "analyse",
+    "certificate_speed_margin",
     "chord_data",
+    "lyapunov_seed",
     "region_of_local",
     "scale_chord",
     "search_local_rate",
+    "search_seeded_rate",
+    "search_seeded_region",
+    "seeded_speed_margin",
     "verify_periodic",
 ]
 
@@ -393,6 +399,7 @@ class SearchLog:
     solves: int = 0
     work: int = 0
     solver_seconds: float = 0.0
+    verify_seconds: float = 0.0
 
 
 def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction, ...]:
@@ -485,7 +492,7 @@ def search_local_rate(
     start_intervals: int = 32,
     max_intervals: int = MAX_INTERVALS,
     work_budget: int | None = None,
-    target_fraction: float = 0.97,
+    target_fraction: float = 0.952,
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """Adaptive search for the largest local periodic rate, proved exactly.
 
@@ -506,14 +513,27 @@ def search_local_rate(
     if cascade:
         phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
         hi = min(hi, -0.999 * float(np.max(np.linalg.eigvals(phi).real)))
+    if not cascade and upper is not None and upper > 0:
+        seeded, seed_log, _ = search_seeded_rate(spec, upper)
+        if seeded is not None:
+            return seeded, seed_log, ""
+        # The SDP of the 6-D LMI, with its own budget, when the seeded grid proves nothing.
+        log.stages.extend(seed_log.stages)
+        log.solves += seed_log.solves
+        work_budget += seed_log.work
+        log.work = seed_log.work
     phases = tuple(Fraction(k, start_intervals) for k in range(start_intervals + 1))
     best: PeriodicCertificate | None = None
     lo = 0.0
     failure = "no feasible rate"
     while True:
         chord = chord_data(ref, phases)
+        # A refined grid closes a part of the gap to the upper bracket, not all of it: its
+        # bisection searches the lower three quarters of [proved rate, upper] (measured on the
+        # Table 1 lemniscate: each doubling closes about 55 % of the gap).
+        top = hi if best is None else lo + 0.75 * (hi - lo)
         proved, sol, stage_alpha, why = _stage(
-            spec, chord, lo, hi, 7 if best is None else 5, log, work_budget
+            spec, chord, lo, top, 7 if best is None else 5, log, work_budget
         )
         failure = why or failure
         log.stages.append(
@@ -548,6 +568,250 @@ def search_local_rate(
             tight = [True] * chord.n
         phases = _refine(phases, tight)
     return best, log, "" if best is not None else failure
+
+
+# -------------------------------------------------------------------------------------------
+# Search: the 6-dimensional path, seeded by the periodic Lyapunov differential equation
+# -------------------------------------------------------------------------------------------
+
+#: Rate of the periodic Lyapunov equation that seeds the 6-D search, as a fraction of the
+#: Floquet rate, and the rate every interval must reach before the search stops refining it.
+#: Measured on the coupled-gain cases (bench/bench_periodic.py): 0.97 / 0.955 reach 0.955 of the
+#: Floquet rate on about 500 intervals; a seed closer to the Floquet rate needs more intervals
+#: (P(t) grows ill-conditioned), a lower one caps the rate.
+SEED_FRACTION = 0.96
+TARGET_FRACTION = 0.951
+#: (seed, target) fractions of the Floquet rate tried in turn while the previous ones fall short
+#: of their target: a lower seed is better conditioned, so it needs fewer intervals for a lower
+#: rate (full symmetric gains on a lemniscate: 0.96 proves nothing on 1024 intervals, 0.8 proves
+#: 0.70 of the Floquet rate on about 1100).
+SEED_LADDER = ((SEED_FRACTION, TARGET_FRACTION), (0.8, 0.7), (0.5, 0.45))
+#: Work budget of the seeded 6-D search, in interval evaluations (each costs one set of float
+#: conditions; the exact proof of the final grid is not counted).
+SEED_WORK_BUDGET = 8192
+#: Seeded search: first grid [intervals] and largest grid [intervals].
+SEED_START = 128
+SEED_MAX_INTERVALS = 1536
+
+
+@dataclass(frozen=True, slots=True)
+class LyapunovSeed:
+    """The periodic solution of −Ṗ = (A + α_sI)ᵀP + P(A + α_sI) + I (docs/methods/periodic.md).
+
+    For an exponentially stable periodic A(t) with Floquet rate λ > α_s the equation has a
+    unique periodic solution P(t) = ∫_t^∞ Φ_sᵀ(τ, t)Φ_s(τ, t) dτ ≻ 0 (Φ_s the transition matrix
+    of A + α_sI).  It satisfies the decrease condition pointwise with margin I at rate α_s, so
+    its samples P(t_k) on a fine enough grid satisfy the interval conditions of
+    :func:`verify_periodic` (the chord errors are O(h)).  Only the exact proof counts.
+
+    Attributes
+    ----------
+    alpha
+        α_s [1/s].
+    solution
+        The dense output of the backward integration over one period (phase → P).
+    """
+
+    alpha: float
+    solution: Any
+    t0: float
+    period: float
+
+    def at(self, theta: float) -> np.ndarray:
+        """P at the phase θ ∈ [0, 1], symmetrised."""
+        M = np.asarray(self.solution(self.t0 + theta * self.period), dtype=float).reshape(6, 6)
+        out: np.ndarray = 0.5 * (M + M.T)
+        return out
+
+
+def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
+    """The periodic Lyapunov solution at rate α (:class:`LyapunovSeed`), or None.
+
+    P(t0) solves the discrete Lyapunov equation X = MᵀXM + W with M = Φ_s(t0 + T, t0) and
+    W = ∫ Φ_sᵀΦ_s over one period (both integrated forward at rtol 1e-10); P(t) is then
+    integrated backward from P(t0 + T) = P(t0).  None when α is not below the Floquet rate
+    (P(t0) is not positive definite) or an integration fails.
+    """
+    from scipy.integrate import solve_ivp
+    from scipy.linalg import solve_discrete_lyapunov
+
+    ref = spec.trajectory
+    T = ref.period
+    if T is None:
+        return None
+    t0 = float(ref.start_time)
+    A0, basis = _a_lin_float(spec)
+    shift = alpha * np.eye(6)
+
+    def A_s(t: float) -> np.ndarray:
+        v = ref.sample(np.array([t])).velocity[0]
+        out: np.ndarray = A0 + np.tensordot(v, basis, axes=1) + shift
+        return out
+
+    def forward(t: float, y: np.ndarray) -> np.ndarray:
+        Phi = y[:36].reshape(6, 6)
+        return np.concatenate([(A_s(t) @ Phi).ravel(), (Phi.T @ Phi).ravel()])
+
+    def backward(t: float, y: np.ndarray) -> np.ndarray:
+        P = y.reshape(6, 6)
+        A = A_s(t)
+        out: np.ndarray = (-(A.T @ P + P @ A + np.eye(6))).ravel()
+        return out
+
+    y0 = np.concatenate([np.eye(6).ravel(), np.zeros(36)])
+    fw = solve_ivp(forward, (t0, t0 + T), y0, method="DOP853", rtol=1e-10, atol=1e-12)
+    if fw.status != 0 or not np.all(np.isfinite(fw.y[:, -1])):
+        return None
+    M = fw.y[:36, -1].reshape(6, 6)
+    W = fw.y[36:, -1].reshape(6, 6)
+    if float(np.max(np.abs(np.linalg.eigvals(M)))) >= 1.0:
+        return None
+    P0 = np.asarray(solve_discrete_lyapunov(M.T, 0.5 * (W + W.T)), dtype=float)
+    P0 = 0.5 * (P0 + P0.T)
+    if np.linalg.eigvalsh(P0)[0] <= 0:
+        return None
+    bw = solve_ivp(
+        backward,
+        (t0 + T, t0),
+        P0.ravel(),
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-12 * float(np.abs(P0).max()),
+        dense_output=True,
+    )
+    if bw.status != 0:
+        return None
+    return LyapunovSeed(alpha, bw.sol, t0, float(T))
+
+
+def _interval_rates(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    b: float,
+    speeds: Sequence[tuple[float, ChordData]] = (),
+) -> tuple[list[float], list[np.ndarray]]:
+    """Per interval, the largest rate whose float decrease conditions hold, and the Y_k used.
+
+    Y_k = (−F2_k)₊ + εI is the least Y with Y ⪰ 0 and Y + F2 ⪰ 0 (ε = 1e-9 tr P_k).  For fixed
+    P and Y each condition B + 2αP_e ⪯ −m (:func:`verify_periodic`) holds exactly for α below
+    the least generalised eigenvalue of (−B − mI, 2P_e).  ``speeds`` adds speed factors s with
+    their chord data: Y is then scaled by s there (:func:`search_speed_margin`).  A float
+    estimate: only the exact proof counts.
+    """
+    n = chord.n
+    basis = _a_lin_float(spec)[1]
+    ends = [(1.0, chord, _chord_matrices(spec, chord))]
+    ends += [(f, c, _chord_matrices(spec, c)) for f, c in speeds]
+    A_pts = ends[0][2]
+    rates: list[float] = []
+    Ys: list[np.ndarray] = []
+    chols = [np.linalg.inv(np.linalg.cholesky(M)) for M in P]
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    for k in range(n):
+        k1 = (k + 1) % n
+        P0, P1 = P[k], P[k1]
+        dP = P1 - P0
+        dA = A_pts[k + 1] - A_pts[k]
+        F2 = dA.T @ dP + dP @ dA
+        w, V = np.linalg.eigh(F2)
+        Yk = (V * np.maximum(-w, 0.0)) @ V.T + 1e-9 * float(np.trace(P0)) * np.eye(6)
+        Ys.append(Yk)
+        worst = math.inf
+        for factor, c, A_c in ends:
+            d = np.array([float(x) for x in c.remainders[k]])
+            d[2] += b
+            inv_h = float(c.inv_h[k])
+            # The exact proof's −ε_h‖ΔP‖_F·I for the rational 1/h, and the margin.
+            pad = (float(c.inv_h_err[k]) * float(np.linalg.norm(dP)) + MARGIN) * np.eye(6)
+            for end, Pe, Li in ((0, P0, chols[k]), (1, P1, chols[k1])):
+                base = inv_h * dP + A_c[k + end].T @ Pe + Pe @ A_c[k + end] + 0.25 * factor * Yk
+                Ls = np.tensordot(signs * d, basis, axes=1)  # (8, 6, 6)
+                B = base + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls + pad
+                G = Li @ (-B) @ Li.T
+                worst = min(worst, 0.5 * float(np.linalg.eigvalsh(G)[:, 0].min()))
+        rates.append(worst)
+    return rates, Ys
+
+
+@dataclass(frozen=True, slots=True)
+class _SeededGrid:
+    chord: ChordData
+    P: list[np.ndarray]
+    Y: list[np.ndarray]
+    rates: list[float]
+
+    @property
+    def alpha(self) -> float:
+        return min(self.rates)
+
+
+def _seeded_grid(
+    spec: Spec, seed: LyapunovSeed, target: float, log: SearchLog, budget: int
+) -> _SeededGrid | None:
+    """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``."""
+    n0 = SEED_START
+    phases: tuple[Fraction, ...] = tuple(Fraction(k, n0) for k in range(n0 + 1))
+    best: _SeededGrid | None = None
+    while True:
+        chord = chord_data(spec.trajectory, phases)
+        P = [seed.at(float(th)) for th in phases[:-1]]
+        rates, Y = _interval_rates(spec, chord, P, 0.0)
+        log.work += chord.n
+        grid = _SeededGrid(chord, P, Y, rates)
+        log.stages.append({"intervals": chord.n, "rate": grid.alpha, "solves": log.solves})
+        if best is None or grid.alpha > best.alpha:
+            best = grid
+        bad = [r < target for r in rates]
+        grown = chord.n + sum(bad)
+        if not any(bad) or grown > SEED_MAX_INTERVALS or log.work + grown > budget:
+            return best
+        phases = _refine(phases, bad)
+
+
+def search_seeded_rate(
+    spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET
+) -> tuple[PeriodicCertificate | None, SearchLog, str]:
+    """The 6-D path: the periodic Lyapunov solution sampled on an adaptive grid, proved exactly.
+
+    No SDP: P_k = P(t_k) of the seed at rate :data:`SEED_FRACTION`·``upper`` (the Floquet rate),
+    Y_k the least Y that the conditions allow, and the rate the float conditions give on the
+    whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved until none
+    does or the work budget is spent (counted in interval evaluations, never seconds).  When
+    the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The best grid is
+    proved exactly, backing off the rate when the proof fails.  Measured on the
+    coupled-gain cases: an SDP solve on 32 intervals of the 6-D LMI takes about 2 s, while a
+    seeded grid of 500 intervals takes about 0.5 s to evaluate (bench/bench_periodic.py).
+    """
+    log = SearchLog([])
+    if upper <= 0:
+        return None, log, "the linearised rate is not positive"
+    grid: _SeededGrid | None = None
+    for seed_fraction, target_fraction in SEED_LADDER:
+        if log.work >= work_budget:
+            break
+        seed = lyapunov_seed(spec, seed_fraction * upper)
+        log.solves += 1
+        if seed is None:
+            continue
+        got = _seeded_grid(spec, seed, target_fraction * upper, log, work_budget)
+        if got is not None and got.alpha > 0 and (grid is None or got.alpha > grid.alpha):
+            grid = got
+        if grid is not None and grid.alpha >= 0.99 * target_fraction * upper:
+            break
+    if grid is None:
+        return None, log, "the seeded grids prove no positive rate"
+    failure = ""
+    for back in (1e-6, 1e-3, 1e-2):
+        t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
+        cert = _prove_assembled(
+            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), Fraction(0), None
+        )
+        log.verify_seconds += time.process_time() - t0
+        if isinstance(cert, PeriodicCertificate):
+            return cert, log, ""
+        failure = cert
+    return None, log, f"exact verification failed: {failure}"
 
 
 # -------------------------------------------------------------------------------------------
@@ -754,34 +1018,189 @@ def _float_conditions_hold(
 ) -> bool:
     """Check the decrease conditions of :func:`verify_periodic` at e23 bound b, in floats.
 
-    A fast pre-check; only the exact proof counts.
+    A fast pre-check (:func:`_conditions_rate`, with the margin); only the exact proof counts.
+    """
+    try:
+        return _conditions_rate(spec, chord, P, Y, b, margin=1e-12) > alpha
+    except np.linalg.LinAlgError:  # a P_k that is not positive definite
+        return False
+
+
+def _conditions_rate(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    b: float,
+    margin: float = MARGIN,
+) -> float:
+    """The largest rate at which the float decrease conditions hold with these P_k and Y_k.
+
+    As :func:`_interval_rates`, with Y given (−inf when Y ⪰ 0 or Y + F2 ⪰ 0 fails) and the
+    given margin.  A float pre-check: only the exact proof counts.
     """
     n = chord.n
     A_pts = _chord_matrices(spec, chord)
     basis = _a_lin_float(spec)[1]
+    chols = [np.linalg.inv(np.linalg.cholesky(M)) for M in P]
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    worst = math.inf
     for k in range(n):
-        P0, P1 = P[k], P[(k + 1) % n]
-        dP = P1 - P0
+        k1 = (k + 1) % n
+        dP = P[k1] - P[k]
         dA = A_pts[k + 1] - A_pts[k]
-        if np.linalg.eigvalsh(P0)[0] <= 0 or np.linalg.eigvalsh(Y[k])[0] <= 0:
-            return False
-        if np.linalg.eigvalsh(Y[k] + dA.T @ dP + dP @ dA)[0] <= 0:
-            return False
-        d = [float(x) for x in chord.remainders[k]]
-        r3 = d[2] + b
-        for end, Pe in ((0, P0), (1, P1)):
-            base = (
-                float(chord.inv_h[k]) * dP
-                + A_pts[k + end].T @ Pe
-                + Pe @ A_pts[k + end]
-                + 2 * alpha * Pe
-                + 0.25 * Y[k]
+        if min(np.linalg.eigvalsh(Y[k])[0], np.linalg.eigvalsh(Y[k] + dA.T @ dP + dP @ dA)[0]) <= 0:
+            return -math.inf
+        d = np.array([float(x) for x in chord.remainders[k]])
+        d[2] += b
+        pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + margin) * np.eye(6)
+        Ls = np.tensordot(signs * d, basis, axes=1)
+        for end, Pe, Li in ((0, P[k], chols[k]), (1, P[k1], chols[k1])):
+            Ae = A_pts[k + end]
+            base = float(chord.inv_h[k]) * dP + Ae.T @ Pe + Pe @ Ae + 0.25 * Y[k] + pad
+            B = base + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls
+            G = Li @ (-B) @ Li.T
+            worst = min(worst, 0.5 * float(np.linalg.eigvalsh(G)[:, 0].min()))
+    return worst
+
+
+def certificate_speed_margin(
+    spec: Spec, cert: PeriodicCertificate, alpha: float
+) -> tuple[Fraction, bool, PeriodicCertificate | None]:
+    """Largest grid factor K at which ``cert``'s own P_k (Y scaled by K) prove rate α on [1, K].
+
+    Either path, local or region claim (the e23 bound b and the level c are the certificate's):
+    at speed s the decrease conditions are s·X + Z ⪯ −(margin) with X, Z independent of s
+    (:func:`search_speed_margin`; the e23 interval adds the same ±b at every speed, and Ω(t)
+    and e0 ∈ Ω(t0) do not depend on s), so the exact proofs at s = 1 (``cert`` itself, at a rate
+    ≥ α) and at s = K prove every s in [1, K].  K is bisected on the speed grid with the float
+    conditions; the exact proof at K backs off down the grid when it fails.  Returns
+    (K, capped, the certificate with factors (1, K)); K = 1 and None when nothing is proved
+    beyond the declared speed.
+    """
+    if float(cert.alpha) < alpha:
+        return Fraction(1), False, None
+    Pf = [float_matrix(M) for M in cert.P]
+    Yf = [float_matrix(M) for M in cert.Y]
+    b = float(cert.e23_bound)
+
+    def holds(i: int) -> bool:
+        K = speed_factor(i)
+        fast = scale_chord(cert.chord, K)
+        return _conditions_rate(spec, fast, Pf, [float(K) * M for M in Yf], b) > alpha
+
+    lo, hi = 0, SPEED_GRID
+    if holds(hi):
+        lo = hi
+    else:
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if holds(mid):
+                lo = mid
+            else:
+                hi = mid
+    aq = dyadic_floor(alpha)
+    for i in (lo, lo * 15 // 16, lo * 3 // 4, lo // 2):
+        if i <= 0:
+            break
+        K = speed_factor(i)
+        scaled_Y = tuple(M * fmpq(K.numerator, K.denominator) for M in cert.Y)
+        fast = scale_chord(cert.chord, K)
+        check = verify_periodic(spec, fast, cert.P, scaled_Y, aq, cert.e23_bound, cert.level)
+        if check.ok:
+            proved = PeriodicCertificate(
+                cert.chord,
+                cert.P,
+                cert.Y,
+                cert.alpha,
+                cert.e23_bound,
+                cert.level,
+                min(cert.min_pivot, check.min_pivot or cert.min_pivot),
+                cert.initial_error_inside,
+                (Fraction(1), K),
             )
-            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                L = s1 * d[0] * basis[0] + s2 * d[1] * basis[1] + s3 * r3 * basis[2]
-                if np.linalg.eigvalsh(base + L.T @ Pe + Pe @ L)[-1] >= -1e-12:
-                    return False
-    return True
+            return K, i >= SPEED_GRID, proved
+    return Fraction(1), False, None
+
+
+#: The 6-D speed margin's certificate: its grid [intervals] and seed rate (fraction of the
+#: Floquet rate).  The margin is proved at the requirement, usually far below the Floquet
+#: rate, so a coarse grid and a well-conditioned seed serve (bench/bench_periodic.py).
+MARGIN_INTERVALS = 128
+MARGIN_SEED_FRACTION = 0.5
+
+
+def seeded_speed_margin(
+    spec: Spec, upper: float, alpha: float
+) -> tuple[Fraction, bool, PeriodicCertificate | None]:
+    """The 6-D path's speed margin of the local claim at rate α, from a certificate of its own.
+
+    The seed at :data:`MARGIN_SEED_FRACTION`·``upper`` on a uniform grid of
+    :data:`MARGIN_INTERVALS` intervals gives P_k and Y_k; when its float conditions reach α,
+    it is proved exactly at s = 1 and :func:`certificate_speed_margin` moves the speed.  Fixed
+    work: one seed, one grid.  Returns (K, capped, the certificate with factors (1, K)).
+    """
+    if upper <= alpha:
+        return Fraction(1), False, None
+    seed = lyapunov_seed(spec, max(MARGIN_SEED_FRACTION * upper, alpha))
+    if seed is None:
+        return Fraction(1), False, None
+    n = MARGIN_INTERVALS
+    phases = tuple(Fraction(k, n) for k in range(n + 1))
+    chord = chord_data(spec.trajectory, phases)
+    P = [seed.at(float(th)) for th in phases[:-1]]
+    rates, Y = _interval_rates(spec, chord, P, 0.0)
+    if min(rates) <= alpha:
+        return Fraction(1), False, None
+    cert = _prove_assembled(spec, chord, P, Y, min(rates) * (1 - 1e-6), Fraction(0), None)
+    if isinstance(cert, str):
+        return Fraction(1), False, None
+    return certificate_speed_margin(spec, cert, alpha)
+
+
+def search_seeded_region(
+    spec: Spec, local: PeriodicCertificate, upper: float
+) -> tuple[PeriodicCertificate | None, str]:
+    """A periodic region Ω(t) holding the declared initial error on the 6-D path, proved.
+
+    For a seed P(t) (:func:`lyapunov_seed`) sampled on the local certificate's grid, the level
+    is c = e0ᵀP(t0)e0 (the initial error on Ω(t0)'s boundary) and the e23 bound the least b with
+    c·(P_k⁻¹)₆₆ ≤ b² at every grid point (Ω(t) ⊂ |e23| ≤ b); the rate is the one the float
+    conditions give with the e23 interval ±b.  Seeds at 0.96, 0.8, 0.6, 0.4 and 0.2 of the
+    Floquet rate ``upper`` are tried (a lower seed rate gives a better conditioned P(t), hence a
+    smaller b); the best is proved exactly.  Its work is fixed: five seeds on one grid.
+    """
+    e0 = spec.initial_error()
+    if e0 is None:
+        return None, "no initial state is declared"
+    chord = local.chord
+    best: tuple[float, list[np.ndarray], list[np.ndarray], Fraction, Fraction] | None = None
+    for frac in (SEED_FRACTION, 0.8, 0.6, 0.4, 0.2):
+        seed = lyapunov_seed(spec, frac * upper)
+        if seed is None:
+            continue
+        P = [seed.at(float(th)) for th in chord.phases[:-1]]
+        # The rounded P(t0) the proof will see, so that the level holds e0 exactly.
+        P0q = float_matrix(round_symmetric(P[0], _ROUND_BITS))
+        level = Fraction(float(e0 @ P0q @ e0) * (1 + 1e-6) + 1e-300)
+        worst = max(float(np.linalg.inv(M)[5, 5]) for M in P)
+        b = Fraction(math.sqrt(float(level) * worst) * (1 + 1e-6)).limit_denominator(1 << 40)
+        if b * b < level * Fraction(worst):
+            b = b * Fraction(1 + 10**-6)
+        rates, Y = _interval_rates(spec, chord, P, float(b))
+        alpha = min(rates)
+        if alpha > 0 and (best is None or alpha > best[0]):
+            best = (alpha, P, Y, b, level)
+    if best is None:
+        return None, "no seeded region holding the initial error decays"
+    alpha, P, Y, b, level = best
+    failure = ""
+    for back in (1e-6, 1e-3, 1e-2):
+        cert = _prove_assembled(spec, chord, P, Y, alpha * (1 - back), b, level)
+        if isinstance(cert, PeriodicCertificate):
+            return cert, ""
+        failure = cert
+    return None, f"exact verification of the seeded region failed: {failure}"
 
 
 def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertificate | None:
@@ -853,6 +1272,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         "solves": log.solves,
         "work": log.work,
         "solver_seconds": log.solver_seconds,
+        "verify_seconds": log.verify_seconds,
         "verified": "exact" if cert else "none",
         "min_pivot": float(cert.min_pivot) if cert else None,
     }
@@ -866,27 +1286,48 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             record=record,
         )
     margin_cert: PeriodicCertificate | None = None
+    region: PeriodicCertificate | None = None
+    alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
+    upper = ctx.linearised_decay_rate()
     if spec.initial_state is None:
         region = region_of_local(spec, cert)
     if spec.initial_state is None and ctx.plan is Plan.FULL:
-        # The speed margin of the local claim with the requirement, on a grid of at most 64
-        # intervals (speed is what the search moves, not the rate).
-        phases = cert.chord.phases
-        while len(phases) - 1 > 64:
-            phases = phases[::2]
-        alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
-        margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
+        if spec.gains.phi_decoupled:
+            # The speed margin of the local claim with the requirement, on a grid of at most 64
+            # intervals (speed is what the search moves, not the rate).
+            phases = cert.chord.phases
+            while len(phases) - 1 > 64:
+                phases = phases[::2]
+            margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
+        else:
+            # The 6-D path: a coarser certificate of its own at the requirement.
+            margin, capped, margin_cert = (
+                seeded_speed_margin(spec, upper, alpha_req)
+                if upper is not None
+                else (Fraction(1), False, None)
+            )
         record.update(speed_margin=float(margin), speed_margin_capped=capped)
         if margin_cert is not None:
             record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     elif spec.initial_state is not None:
-        # The region's rate is bounded by the e23 interval it needs, not by the grid: a grid of
-        # at most 128 intervals (every other point of a finer one) keeps the search cheap.
-        phases = cert.chord.phases
-        while len(phases) - 1 > 128:
-            phases = phases[::2]
-        region, why_region = search_region_rate(spec, phases, float(cert.alpha))
+        if spec.gains.phi_decoupled:
+            # The region's rate is bounded by the e23 interval it needs, not by the grid: a
+            # grid of at most 128 intervals (every other point of a finer one) keeps it cheap.
+            phases = cert.chord.phases
+            while len(phases) - 1 > 128:
+                phases = phases[::2]
+            region, why_region = search_region_rate(spec, phases, float(cert.alpha))
+        elif upper is not None and upper > 0:
+            region, why_region = search_seeded_region(spec, cert, upper)
+        else:
+            region, why_region = None, "the 6-D region needs the linearised rate"
         record["region_failure"] = why_region or None
+        if region is not None and region.initial_error_inside and ctx.plan is Plan.FULL:
+            # The speed margin of the region claim: the region's own P_k, b and c.
+            margin, capped, margin_cert = certificate_speed_margin(spec, region, alpha_req)
+            record.update(speed_margin=float(margin), speed_margin_capped=capped)
+            if margin_cert is not None:
+                record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     record.update(
         region_level=float(region.level) if region and region.level is not None else None,
         e23_bound=float(region.e23_bound) if region else None,
