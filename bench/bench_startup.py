@@ -1,4 +1,5 @@
-"""Start-up cost of the command line, as whole processes (DESIGN.md: closed form well under 0.5 s).
+"""Start-up cost of the command line, as whole processes (closed form well under 0.5 s:
+docs/methods/closed-forms.md#start-up).
 
 Times, each as a fresh ``python -m omnicert`` process:
 

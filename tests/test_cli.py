@@ -64,7 +64,7 @@ def assert_one_line_input_error(code: int, out: str, err: str, prefix: str, text
     assert all(line.startswith(file) for line in lines), err
 
 
-# ---- the JSON contract of DESIGN.md "Output" ---------------------------------------------------
+# ---- the JSON contract of docs/verdicts.md#json ----------------------------------------------
 
 TOP_KEYS = {
     "schema_version", "omnicert_version", "input", "verdict", "exit_code", "reasons", "model",
@@ -126,7 +126,7 @@ def assert_contract(doc: dict, exit_code: int) -> None:
 
 
 def assert_example_values(doc: dict) -> None:
-    # Hand values (math-audit Task 1, Task 6): a = 536.771, d1 = 546.351, d3 = 37.992 kg m²;
+    # Hand values (docs/paper-errata.md#table-1): a = 536.771, d1 = 546.351, d3 = 37.992 kg m²;
     # the circle ρ = 0.5 m, w = 0.5 rad/s: n* = 0.5√1.25, ρ* = 0.25 m/s, sup|φ̇*| = 0.5 rad/s.
     assert doc["model"]["a"] == pytest.approx(536.771, rel=1e-6)
     assert doc["model"]["d1"] == pytest.approx(546.351, rel=1e-6)
@@ -202,14 +202,15 @@ def test_example_through_main(capsys, tmp_path):
 
 
 def test_json_is_strict_json(example_json_run):
-    # No NaN or Infinity: every missing value is null (DESIGN.md "Rates").
+    # No NaN or Infinity: every missing value is null (docs/verdicts.md#json-conventions).
     json.loads(
         example_json_run.stdout, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}")
     )
 
 
 def test_not_certified_exit_code(tmp_path, capsys):
-    # A circle at 3 rad/s is beyond the exact pointwise limit w < 1.69931 (audit Task 6).
+    # A circle at 3 rad/s is beyond the exact pointwise limit w < 1.69931
+    # (docs/paper-errata.md#table-1).
     text = EXAMPLE.read_text().replace("angular_rate: 0.5 ", "angular_rate: 3 ")
     assert "angular_rate: 3 " in text
     path = tmp_path / "fast.yaml"
@@ -267,7 +268,7 @@ def test_bad_inputs_through_subprocesses(tmp_path):
 
 
 def test_oversized_file(tmp_path, capsys):
-    # Over 1 MiB (DESIGN.md "Fields"), even when the YAML itself would be valid.
+    # Over 1 MiB (docs/input.md#file-format), even when the YAML itself would be valid.
     path = tmp_path / "big.yaml"
     path.write_text(EXAMPLE.read_text() + "#" + "x" * (1 << 20) + "\n")
     code = main(

@@ -47,12 +47,15 @@ def b_hand(phi: float) -> np.ndarray:
 
 
 def c_hand(a: float, v: np.ndarray) -> np.ndarray:
-    """C(q̇) = a[[0, φ̇, 0], [−φ̇, 0, 0], [0, 0, 0]] (math-audit item 2)."""
+    """C(q̇) = a[[0, φ̇, 0], [−φ̇, 0, 0], [0, 0, 0]] (docs/paper-errata.md#model)."""
     return a * np.array([[0.0, v[2], 0.0], [-v[2], 0.0, 0.0], [0.0, 0.0, 0.0]])
 
 
 def ca_hand(a: float, v: np.ndarray) -> np.ndarray:
-    """C_a(v) = (a/2)[[0, v3, v2], [−v3, 0, −v1], [−v2, v1, 0]] (math-audit item 3)."""
+    """C_a(v) = (a/2)[[0, v3, v2], [−v3, 0, −v1], [−v2, v1, 0]].
+
+    As in docs/paper-errata.md#property-1.
+    """
     return 0.5 * a * np.array([[0.0, v[2], v[1]], [-v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
@@ -116,7 +119,7 @@ vec3 = st.tuples(finite, finite, finite).map(np.array)
 @settings(max_examples=60, deadline=None)
 @given(q=vec3, qd=vec3, p=vec3, v=vec3, acc=vec3)
 def test_closed_loop_of_29_is_the_audits_error_dynamics(paper_spec, q, qd, p, v, acc):
-    # math-audit item 6: D ė2 = −(I+K1)e1 − (R + K2 − aG(q̇_d))e2 − C(e2)e2.
+    # docs/paper-errata.md#error-dynamics: D ė2 = −(I+K1)e1 − (R + K2 − aG(q̇_d))e2 − C(e2)e2.
     tau = passivity_torque(paper_spec.robot, paper_spec.gains, q, qd, p, v, acc)
     e1, e2 = q - p, qd - v
     lhs = D_HAND @ (model_acceleration(q, qd, tau) - acc)
@@ -131,7 +134,7 @@ def test_closed_loop_of_29_is_the_audits_error_dynamics(paper_spec, q, qd, p, v,
 @settings(max_examples=60, deadline=None)
 @given(q=vec3, qd=vec3, p=vec3, v=vec3, acc=vec3)
 def test_corrected_law_6_closed_loop_is_skew_and_dissipative(paper_spec, q, qd, p, v, acc):
-    # math-audit Task 3: D ë1 + [2C_a(q̇_d) + C_a(e2)] e2 + K_d e2 + K_p e1 = 0, hence
+    # docs/paper-errata.md#law-6: D ë1 + [2C_a(q̇_d) + C_a(e2)] e2 + K_d e2 + K_p e1 = 0, hence
     # V̇_CT = e2ᵀ D ë1 + e1ᵀ K_p e2 = −e2ᵀ K_d e2.
     kp = np.array([[30.0, 2.0, 0.0], [2.0, 20.0, 1.0], [0.0, 1.0, 5.0]])
     kd = np.diag([40.0, 35.0, 6.0])
@@ -149,7 +152,7 @@ def test_corrected_law_6_closed_loop_is_skew_and_dissipative(paper_spec, q, qd, 
 @settings(max_examples=60, deadline=None)
 @given(q=vec3, qd=vec3, p=vec3, v=vec3, acc=vec3, kp=st.floats(0.01, 100.0))
 def test_classical_computed_torque_linearises_model_4_exactly(paper_spec, q, qd, p, v, acc, kp):
-    # DESIGN.md "Computed-torque comparison": ë1 = −K_p e1 − K_d e2.
+    # docs/methods/simulation.md#computed-torque: ë1 = −K_p e1 − K_d e2.
     kd = 2 * math.sqrt(kp)
     tau = classical_computed_torque(paper_spec.robot, kp, kd, q, qd, p, v, acc)
     e1, e2 = q - p, qd - v
@@ -165,8 +168,9 @@ def test_critically_damped_law_has_kd_two_sqrt_kp(paper_spec):
 
 
 def test_law_6_with_audit_gains_is_29_plus_the_cr_term_and_equal_at_rest(paper_spec):
-    # DESIGN.md: law (6) corrected with K_p = I + K1, K_d = R + K2 equals (29) at t = 0 (the
-    # robot starts at rest, q̇ = 0, so C_r(q̇_d)q̇ = 0): no comparison.
+    # docs/methods/simulation.md#computed-torque: law (6) corrected with K_p = I + K1,
+    # K_d = R + K2 equals (29) at t = 0 (the robot starts at rest, q̇ = 0, so C_r(q̇_d)q̇ = 0):
+    # no comparison.
     robot, gains = paper_spec.robot, paper_spec.gains
     kp, kd = np.eye(3) + K1_T1, R_T1 + K2_T1
     at_rest = corrected_computed_torque(robot, kp, kd, Q0, QD0, REF_POSE0, REF_VEL0, REF_ACC0)

@@ -13,6 +13,7 @@ Pure text scanning: well under a second, PDF text extraction included.
 from __future__ import annotations
 
 import re
+import subprocess
 import unicodedata
 from functools import cache
 from pathlib import Path
@@ -22,8 +23,19 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 
+#: The names of files outside the repository (the private notes this project was built from),
+#: assembled from pieces so that this file, which spells out what it looks for, does not cite
+#: them itself.
+_OUTSIDE_NAMES = (
+    "shared" + "/",
+    "math" + "[-_]audit",
+    "DESIGN" + r"\.md",
+    "DESIGN" + "'s",
+    "STYLE" + r"\.md",
+    r"\bseed" + "/",
+)
 #: Citations of files outside the repository.
-OUTSIDE = re.compile(r"shared/|math-audit|DESIGN\.md|DESIGN's|\bseed/", re.IGNORECASE)
+OUTSIDE = re.compile("|".join(_OUTSIDE_NAMES), re.IGNORECASE)
 #: A citation of a docs page, with an optional anchor.
 #: Anchors may hold dots (API objects) but never end with one: "docs/x.md#a." cites "#a".
 DOCS_LINK = re.compile(
@@ -112,6 +124,22 @@ def _source_files() -> list[Path]:
     return [*sorted(files), ROOT / "README.md", ROOT / "mkdocs.yml", ROOT / "pyproject.toml"]
 
 
+#: The audit's file name, built here so that this file does not contain it.
+_AUDIT = "math" + "-audit"
+
+
+def _tracked_text_files() -> list[Path]:
+    """Every file git tracks, except PDFs (binary; the committed reports are read below)."""
+    try:
+        out = subprocess.run(
+            ["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True, timeout=60
+        ).stdout
+    except (OSError, subprocess.SubprocessError):
+        return []
+    names = [n for n in out.decode("utf-8").split("\0") if n]
+    return [ROOT / n for n in names if not n.lower().endswith(".pdf") and (ROOT / n).is_file()]
+
+
 def _rel(p: Path) -> str:
     return p.relative_to(ROOT).as_posix()
 
@@ -129,13 +157,22 @@ def test_scanners_find_what_they_must() -> None:
     text = (
         "see docs/paper-errata.md#proposition-8. and docs/verdicts.md\n"
         "but not docs/paper-errata.md#no-such-anchor nor docs/nowhere.md\n"
-        "nor math-audit §5\n"
+        f"nor {_AUDIT} §5\n"
     )
     assert broken_docs_links(text) == [
         "docs/paper-errata.md#no-such-anchor (no such anchor)",
         "docs/nowhere.md (no such page)",
     ]
-    assert outside_citations(text) == ["line 3: nor math-audit §5"]
+    assert outside_citations(text) == [f"line 3: nor {_AUDIT} §5"]
+    for name in (
+        _AUDIT,
+        "math" + "_audit.py",
+        "DESIGN" + ".md",
+        "STYLE" + ".md",
+        "/work/" + "shared" + "/x",
+    ):
+        assert outside_citations(f"see {name} here") == [f"line 1: see {name} here"], name
+    assert outside_citations("docs/paper-errata.md#table-1, a design, a style sheet") == []
     assert page_anchors("## A b {#x}\n```\n## not a heading\n```\n### C d\n") == {"x", "c-d"}
 
 
@@ -180,3 +217,38 @@ def test_committed_reports_cite_only_the_docs(path: Path) -> None:
         f"{_rel(path)} cites what a user does not have (regenerate the reports):\n"
         + "\n".join(problems[:20])
     )
+
+
+def test_no_tracked_file_cites_outside_files() -> None:
+    # The repository stands alone: no tracked text file (source, tests, bench, tools, docs,
+    # certificates, data, CI files) cites the private notes it was built from; cite the docs
+    # pages (docs/paper-errata.md#table-1, ...) instead.
+    files = _tracked_text_files()
+    if not files:
+        pytest.skip("not a git checkout")
+    assert ROOT / "tests" / "test_docs_links.py" in files
+    problems = []
+    for path in files:
+        data = path.read_bytes()
+        if b"\0" in data:
+            continue  # binary
+        text = data.decode("utf-8", errors="replace")
+        problems += [f"{_rel(path)}: {p}" for p in outside_citations(text)]
+    assert not problems, "cite docs/ pages instead:\n" + "\n".join(problems)
+
+
+def test_every_tracked_file_cites_existing_docs_anchors() -> None:
+    # Tests' comments, bench scripts and certificates cite docs/PAGE.md#anchor for the facts
+    # they rely on: each citation must resolve (this file cites broken ones on purpose).
+    me = ROOT / "tests" / "test_docs_links.py"
+    files = [p for p in _tracked_text_files() if p != me]
+    if not files:
+        pytest.skip("not a git checkout")
+    problems = []
+    for path in files:
+        data = path.read_bytes()
+        if b"\0" in data:
+            continue  # binary
+        text = data.decode("utf-8", errors="replace")
+        problems += [f"{_rel(path)}: {p}" for p in broken_docs_links(text)]
+    assert not problems, "\n".join(problems)

@@ -1,15 +1,17 @@
-"""The error dynamics of DESIGN.md follow symbolically from model (4) under law (29).
+"""The error dynamics (docs/paper-errata.md#error-dynamics) follow from model (4) under (29).
 
-With full symmetric gains (DESIGN.md "Gains"), the exact closed loop is
+With full symmetric gains (docs/input.md#gains), the exact closed loop is
 
-    ė1 = e2,   D ė2 = −(I+K1)e1 − (R + K2 − aG(x2*))e2 − C(e2)e2      (math-audit item 6)
+    ė1 = e2,   D ė2 = −(I+K1)e1 − (R + K2 − aG(x2*))e2 − C(e2)e2
+
+(docs/paper-errata.md#error-dynamics)
 
 and it equals ė = A(x2* + e23·ê3) e (the factorisation of omnicert.error_dynamics), whose
 Jacobian at e = 0 is A(x2*), the matrix the linearised analysis integrates.  The code's
 matrices and laws are then checked against these symbolic expressions at random points; the
 laws are evaluated with B(φ) as printed in the paper and inverted numerically, independently of
-the closed-form B⁻¹ the code uses.  The computed-torque closed loops of math-audit Task 3 are
-derived the same way.
+the closed-form B⁻¹ the code uses.  The computed-torque closed loops of
+docs/paper-errata.md#law-6 are derived the same way.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ EYE = sp.eye(3)
 
 
 def sym_symmetric(name):
-    """A full symmetric 3x3 matrix of symbols (DESIGN.md: gains may be full symmetric)."""
+    """A full symmetric 3x3 matrix of symbols (docs/input.md#gains: gains may be full symmetric)."""
     s = sp.symbols(f"{name}_11 {name}_12 {name}_13 {name}_22 {name}_23 {name}_33")
     return sp.Matrix([[s[0], s[1], s[2]], [s[1], s[3], s[4]], [s[2], s[4], s[5]]])
 
@@ -45,12 +47,15 @@ def vec(name):
 
 
 def C(v):
-    """C(q̇) = a[[0, φ̇, 0], [−φ̇, 0, 0], [0, 0, 0]] (math-audit item 2)."""
+    """C(q̇) = a[[0, φ̇, 0], [−φ̇, 0, 0], [0, 0, 0]] (docs/paper-errata.md#model)."""
     return sp.Matrix([[0, a * v[2], 0], [-a * v[2], 0, 0], [0, 0, 0]])
 
 
 def Ca(v):
-    """C_a(v) = (a/2)[[0, v3, v2], [−v3, 0, −v1], [−v2, v1, 0]] (math-audit item 3)."""
+    """C_a(v) = (a/2)[[0, v3, v2], [−v3, 0, −v1], [−v2, v1, 0]].
+
+    As in docs/paper-errata.md#property-1.
+    """
     return a / 2 * sp.Matrix([[0, v[2], v[1]], [-v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
 
@@ -59,7 +64,7 @@ def G(s):
 
 
 def Cr(v):
-    """C_r(q̇_d) = a[[0, 0, 0], [0, 0, 0], [ẏ_d, −ẋ_d, 0]] (math-audit Task 3)."""
+    """C_r(q̇_d) = a[[0, 0, 0], [0, 0, 0], [ẏ_d, −ẋ_d, 0]] (docs/paper-errata.md#law-6)."""
     return sp.Matrix([[0, 0, 0], [0, 0, 0], [a * v[1], -a * v[0], 0]])
 
 
@@ -84,7 +89,10 @@ e1, e2 = q - p, qd - v
 
 
 def law_29_force():
-    """B(φ)τ of law (29), audit item 4: D q̈_d + C(q̇_d)q̇_d − (I+K1)e1 − (R+K2)e2."""
+    """B(φ)τ of law (29): D q̈_d + C(q̇_d)q̇_d − (I+K1)e1 − (R+K2)e2.
+
+    As in docs/paper-errata.md#controller-29.
+    """
     return D * acc + C(v) * v - (EYE + K1) * e1 - (R + K2) * e2
 
 
@@ -122,7 +130,7 @@ def test_quadratic_term_is_the_linear_system_at_the_actual_yaw_rate():
     shifted = v + sp.Matrix([0, 0, e2[2]])
     exact = sp.Matrix.vstack(e2, sp.diag(1 / d1, 1 / d1, 1 / d3) * design_rhs())
     assert sp.expand(A_of(shifted) * e - exact) == sp.zeros(6, 1)
-    # C(e2)e2 depends on e23 alone in the sense of DESIGN.md "The nonlinear term".
+    # C(e2)e2 depends on e23 alone in the sense of docs/methods/common-lmi.md#nonlinear-term.
     assert sp.expand(C(e2) * e2 - a * e2[2] * sp.Matrix([e2[1], -e2[0], 0])) == sp.zeros(3, 1)
 
 
@@ -137,7 +145,7 @@ def test_linearisation_at_zero_error_is_A_of_the_reference_velocity():
 
 
 def test_corrected_law_6_closed_loop_is_skew_and_dissipative():
-    # math-audit Task 3: D ë1 + [2C_a(q̇_d) + C_a(e2)]e2 + K_d e2 + K_p e1 = 0, with a skew
+    # docs/paper-errata.md#law-6: D ë1 + [2C_a(q̇_d) + C_a(e2)]e2 + K_d e2 + K_p e1 = 0, with a skew
     # bracket, so V̇_CT = e2ᵀ D ë1 + e1ᵀ K_p e2 = −e2ᵀ K_d e2.
     Kp, Kd = sym_symmetric("kp"), sym_symmetric("kd")
     force = D * acc + C(v) * v - Kp * e1 - Kd * e2 + Cr(v) * qd

@@ -48,7 +48,7 @@ def load_error(tmp_path, text) -> InputError:
 def test_example_loads_exactly(paper_spec):
     s = paper_spec
     assert s.name == "paper-table1"
-    # Exact rationals of the decimals (DESIGN.md "Exact inputs"): 0.03812 = 1906/50000.
+    # Exact rationals of the decimals (docs/input.md#exact-inputs): 0.03812 = 1906/50000.
     assert s.robot.wheel_radius == F(1906, 50000)
     assert s.robot.mass == F(958, 100)
     assert s.robot.yaw_inertia == F(17, 100)

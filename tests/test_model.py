@@ -1,7 +1,7 @@
-"""Robot model (4) with the audit's corrections: Table 1 numbers, structural identities, B(φ).
+"""Robot model (4) with the paper's errata fixed: Table 1 numbers, structural identities, B(φ).
 
-References are the math audit (``shared/math-audit.md``: Task 1, Task 2, Task 4 and "What an
-implementation must use") and hand-derived closed forms; never the code's own output.
+References are docs/paper-errata.md (#model, #model-numbers, #property-1, #section-3-1,
+#error-dynamics, #table-1) and hand-derived closed forms; never the code's own output.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from omnicert.model import (
     matrix_G,
 )
 
-#: Table 1 robot with I_p = 0.17 (the audit's choice; the paper omits I_p).
+#: Table 1 robot with I_p = 0.17 (docs/paper-errata.md#not-given; the paper omits I_p).
 TABLE1 = RobotParameters(
     mass=Fraction("9.58"),
     yaw_inertia=Fraction("0.17"),
@@ -47,12 +47,12 @@ vec3 = st.tuples(coord, coord, coord).map(np.array)
 angle = st.floats(min_value=-20.0, max_value=20.0, allow_nan=False, allow_infinity=False)
 
 
-# ---- Table 1 numbers (math-audit Task 1 "Numbers", Task 6) ---------------------------------
+# ---- Table 1 numbers (docs/paper-errata.md#table-1) -----------------------------------------
 
 
 def test_table1_a_d1_d3_match_the_audit():
-    # The audit prints 6 significant figures; a and d1 agree to 1e-6 relative at that
-    # precision, d3 = 37.992 only to its printed last digit (±5e-4).
+    # docs/paper-errata.md#table-1 prints 6 significant figures; a and d1 agree to 1e-6
+    # relative at that precision, d3 = 37.992 only to its printed last digit (±5e-4).
     assert float(TABLE1.a) == pytest.approx(536.771, rel=1e-6)
     assert float(TABLE1.d1) == pytest.approx(546.351, rel=1e-6)
     assert float(TABLE1.d3) == pytest.approx(37.992, abs=5e-4)
@@ -63,30 +63,32 @@ def test_table1_parameters_are_exact_rationals_of_the_decimals():
     a = 3 * iphi / (2 * r * r)
     assert TABLE1.a == a
     assert TABLE1.d1 == m + a
-    # Audit Task 1: d3 = I_p + 2 a L², the printed 3 I_r L²/r² rewritten.
+    # docs/paper-errata.md#model-numbers: d3 = I_p + 2 a L², the printed 3 I_r L²/r² rewritten.
     assert TABLE1.d3 == ip + 2 * a * L * L
-    # Audit: d3 = 37.822 + I_p.
+    # docs/paper-errata.md#model-numbers: d3 = 37.822 + I_p.
     assert float(TABLE1.d3 - ip) == pytest.approx(37.822, abs=5e-4)
     # D = diag(d1, d1, d3) by hand from Table 1's raw decimals, d3 in the paper's printed form
-    # I_p + 3 I_r L²/r² (not the 2aL² form above), and against the audit's printed numbers.
+    # I_p + 3 I_r L²/r² (not the 2aL² form above), and against the printed numbers of
+    # docs/paper-errata.md#table-1.
     d1_hand = m + 3 * iphi / (2 * r * r)
     d3_hand = ip + 3 * iphi * L * L / (r * r)
     assert TABLE1.inertia_exact == ((d1_hand, 0, 0), (0, d1_hand, 0), (0, 0, d3_hand))
     np.testing.assert_allclose(
         TABLE1.inertia, np.diag([float(d1_hand), float(d1_hand), float(d3_hand)]), rtol=0
     )
-    # Audit Task 1 "Numbers": d1 = 546.351 kg, d3 = 37.992 kg m² (half a unit of the last digit).
+    # docs/paper-errata.md#table-1: d1 = 546.351 kg, d3 = 37.992 kg m² (half a unit of the
+    # last digit).
     np.testing.assert_allclose(
         np.diag(TABLE1.inertia), [546.351, 546.351, 37.992], rtol=0, atol=5e-4
     )
 
 
 def test_wheel_inertia_dominates_the_mass():
-    # Audit Task 1: a / M_p ≈ 56.
+    # docs/paper-errata.md#model-numbers: a / M_p ≈ 56.
     assert float(TABLE1.a / TABLE1.mass) == pytest.approx(56, abs=0.5)
 
 
-# ---- Coriolis terms (audit Task 1, Task 2) ---------------------------------------------------
+# ---- Coriolis terms (docs/paper-errata.md#model, #property-1) --------------------------------
 
 
 def test_coriolis_layout_uses_the_yaw_rate():
@@ -123,7 +125,7 @@ def test_coriolis_alt_times_v_equals_coriolis_times_v(v):
 
 @given(vec3)
 def test_coriolis_alt_norm_is_half_a_times_norm(v):
-    # Audit Task 2: ‖C_a(q̇)‖₂ = (a/2)‖q̇‖ with equality; Frobenius (a/√2)‖q̇‖.
+    # docs/paper-errata.md#property-1: ‖C_a(q̇)‖₂ = (a/2)‖q̇‖ with equality; Frobenius (a/√2)‖q̇‖.
     Ca = coriolis_alt(A, v)
     n = float(np.linalg.norm(v))
     assert np.linalg.norm(Ca, 2) == pytest.approx(A / 2 * n, rel=1e-9, abs=1e-9)
@@ -131,7 +133,7 @@ def test_coriolis_alt_norm_is_half_a_times_norm(v):
 
 
 def test_coriolis_alt_argument_order_matters():
-    # Audit Task 2, implementation note: C_a(v)w ≠ C_a(w)v (row 3 differs).
+    # docs/paper-errata.md#property-1: C_a(v)w ≠ C_a(w)v (row 3 differs).
     v, w = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
     assert not np.allclose(coriolis_alt(1.0, v) @ w, coriolis_alt(1.0, w) @ v)
 
@@ -143,7 +145,7 @@ def test_coriolis_vectorises_over_leading_axes():
     np.testing.assert_array_equal(out[1, 0], coriolis_alt(A, vs[1, 0]))
 
 
-# ---- F and G (audit Task 4, item 3) -----------------------------------------------------------
+# ---- F and G (docs/paper-errata.md#section-3-1) -----------------------------------------------
 
 
 def test_F_and_G_layout():
@@ -183,7 +185,7 @@ def test_symmetric_part_of_G_is_minus_half_F(s):
 @given(vec3, vec3)
 def test_coriolis_linearisation_is_a_G(qd, e2):
     # D ė2 of (29): the Coriolis difference −C(q̇)q̇ + C(q̇d)q̇d with q̇ = q̇d + e2 equals
-    # aG(q̇d)e2 − C(e2)e2 (math-audit, "Exact closed-loop error dynamics of (29)").
+    # aG(q̇d)e2 − C(e2)e2 (docs/paper-errata.md#error-dynamics).
     qdot = qd + e2
     lhs = -coriolis(A, qdot) @ qdot + coriolis(A, qd) @ qd
     rhs = A * matrix_G(qd) @ e2 - coriolis(A, e2) @ e2
@@ -191,7 +193,7 @@ def test_coriolis_linearisation_is_a_G(qd, e2):
     np.testing.assert_allclose(lhs, rhs, atol=1e-12 * scale)
 
 
-# ---- B(φ) and its inverse (audit Task 1, item 2) ---------------------------------------------
+# ---- B(φ) and its inverse (docs/paper-errata.md#model-numbers) -------------------------------
 
 
 @given(angle)
@@ -203,7 +205,8 @@ def test_B_times_closed_form_inverse_is_identity(phi):
 
 @given(angle)
 def test_B_is_Rt_J1t_over_r(phi):
-    # Audit Task 1: B = Rᵀ(φ)Eᵀ = (1/r) Rᵀ(φ) J1ᵀ, J1 = [[−½, √3/2, L], [−½, −√3/2, L], [1, 0, L]].
+    # docs/paper-errata.md#model-numbers: B = Rᵀ(φ)Eᵀ = (1/r) Rᵀ(φ) J1ᵀ,
+    # J1 = [[−½, √3/2, L], [−½, −√3/2, L], [1, 0, L]].
     c, s = math.cos(phi), math.sin(phi)
     R = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
     J1 = np.array(
@@ -216,7 +219,7 @@ def test_B_is_Rt_J1t_over_r(phi):
 
 @given(angle)
 def test_B_Bt_is_constant(phi):
-    # Audit Task 1: BBᵀ = diag(3/2, 3/2, 3L²)/r², independent of φ.
+    # docs/paper-errata.md#model-numbers: BBᵀ = diag(3/2, 3/2, 3L²)/r², independent of φ.
     B = input_matrix(TABLE1, phi)
     expected = np.diag([1.5, 1.5, 3 * L_WHEEL**2]) / R_WHEEL**2
     np.testing.assert_allclose(B @ B.T, expected, rtol=1e-12, atol=1e-8)
@@ -224,7 +227,8 @@ def test_B_Bt_is_constant(phi):
 
 @given(angle)
 def test_condition_number_of_B_is_one_over_sqrt2_L(phi):
-    # Audit Task 1: cond₂(B) = 1/(√2 L) = 3.767218 for every φ; singular values √6/(2r) (×2), √3L/r.
+    # docs/paper-errata.md#model-numbers: cond₂(B) = 1/(√2 L) = 3.767218 for every φ;
+    # singular values √6/(2r) (×2), √3L/r.
     B = input_matrix(TABLE1, phi)
     assert np.linalg.cond(B, 2) == pytest.approx(1 / (math.sqrt(2) * L_WHEEL), rel=1e-10)
     sv = np.linalg.svd(B, compute_uv=False)
@@ -251,7 +255,8 @@ def test_B_vectorises_over_angles():
     np.testing.assert_allclose(Bs @ Binv, np.broadcast_to(np.eye(3), (7, 3, 3)), atol=1e-12)
 
 
-# ---- Symbolic: the error dynamics of DESIGN.md follow from model (4) under law (29) ----------
+# ---- Symbolic: the error dynamics follow from model (4) under law (29) -----------------------
+# (docs/paper-errata.md#error-dynamics)
 
 
 def _sym_coriolis(a, v):
@@ -299,7 +304,8 @@ def test_error_dynamics_follow_from_model_4_under_law_29_symbolically():
     assert BB_inv == eye
 
     e1, e2 = q - qr, qdot - qr_dot
-    # Law (29), audit item 4: τ = B⁻¹ u with u = D q̈d + C(q̇d)q̇d − (I+K1)e1 − (R+K2)e2.
+    # Law (29), docs/paper-errata.md#controller-29: τ = B⁻¹ u with
+    # u = D q̈d + C(q̇d)q̇d − (I+K1)e1 − (R+K2)e2.
     u = D * qr_ddot + _sym_coriolis(a, qr_dot) * qr_dot - (eye + k1) * e1 - (Rg + k2) * e2
     # Model (4): D q̈ + C(q̇)q̇ = B(φ)τ, so D ė2 = Bτ − C(q̇)q̇ − D q̈d, and Bτ = (BB⁻¹)u.
     b_tau = BB_inv * u

@@ -1,4 +1,7 @@
-"""The closed-form path stays light: no cvxpy, python-control or matplotlib (DESIGN.md)."""
+"""The closed-form path stays light: no cvxpy, python-control or matplotlib.
+
+See docs/methods/closed-forms.md#start-up.
+"""
 
 from __future__ import annotations
 

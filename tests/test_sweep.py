@@ -1,7 +1,7 @@
 """Design-space sweeps (issue 7): axes, exact grids, vectorised closed forms, agreement with
 ``check``, interrupt and resume, joblib against Dask, failed points, the report.
 
-Independent references: the audit's Table 1 numbers (math-audit Task 6) for the closed forms;
+Independent references: the Table 1 numbers (docs/paper-errata.md#table-1) for the closed forms;
 ``pipeline.check`` and the analyses' own functions for the per-point numbers; an uninterrupted
 run for the resumed one.
 """
@@ -256,7 +256,10 @@ def test_closed_forms_equal_the_scalar_functions_and_the_audit() -> None:
 
 
 def test_pointwise_closed_form_is_tight_at_the_audit_bound(tmp_path: Path) -> None:
-    """ρ* < 0.849655 m/s, i.e. w < 1.69931 rad/s on the 0.5 m circle (math-audit Task 6)."""
+    """ρ* < 0.849655 m/s, i.e. w < 1.69931 rad/s on the 0.5 m circle.
+
+    docs/paper-errata.md#table-1.
+    """
     plan = sweep.plan_sweep(EXAMPLE, ["trajectory.angular_rate=1.6993,1.6994"])
     assert list(plan.closed_forms["pointwise_holds"]) == [1.0, 0.0]
 

@@ -1,6 +1,6 @@
 """Reference trajectories: samples against hand formulas, sup norms, rigorous bounds, splines.
 
-Independent references: the shapes' formulas of DESIGN.md ("Trajectory types"), finite
+Independent references: the shapes' formulas of docs/input.md#trajectory, finite
 differences, dense sampling, and the fact that a not-a-knot cubic spline reproduces any cubic
 polynomial exactly.
 """
@@ -98,7 +98,7 @@ def test_tangent_heading_is_the_angle_of_the_velocity(w):
     angle = np.arctan2(s.velocity[:, 1], s.velocity[:, 0])
     turns = (s.pose[:, 2] - angle) / (2 * math.pi)
     np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
-    # Starts at the principal value (DESIGN.md "Heading tangent"): θ0 + sign(w)·π/2.
+    # Starts at the principal value (docs/input.md#heading-tangent): θ0 + sign(w)·π/2.
     assert s.pose[0, 2] == pytest.approx(math.copysign(math.pi / 2, float(w)), abs=1e-15)
     assert np.all(np.abs(np.diff(s.pose[:, 2])) < 2 * abs(float(w)) * (t[1] - t[0]))
 
@@ -137,7 +137,8 @@ def test_circle_sup_norms_against_dense_sampling():
     norms = np.linalg.norm(s.velocity, axis=1)
     assert norms.max() == pytest.approx(ref.sup_speed_norm, rel=1e-12)
     assert np.hypot(s.velocity[:, 0], s.velocity[:, 1]).max() == pytest.approx(0.25, rel=1e-12)
-    # The paper's case: n* = 0.5·√1.25 = 0.559017 (math-audit Task 6: ‖x2*‖ = 1.118034·w).
+    # The paper's case: n* = 0.5·√1.25 = 0.559017
+    # (docs/paper-errata.md#table-1: ‖x2*‖ = 1.118034·w).
     assert ref.sup_speed_norm == pytest.approx(1.118034 * 0.5, rel=1e-6)
 
 
@@ -466,8 +467,8 @@ def test_planar_velocity_polygon_contains_every_velocity(ref):
 
 
 def test_waypoint_sample_and_sampler_are_scipys_spline(tmp_path):
-    # Independent: scipy's not-a-knot CubicSpline through the same rows (DESIGN's rule), still
-    # after the last row; sampled at random times, knots and the end itself.
+    # Independent: scipy's not-a-knot CubicSpline through the same rows, still after the last row
+    # (docs/input.md#trajectory-waypoints); sampled at random times, knots and the end itself.
     from scipy.interpolate import CubicSpline
 
     rng = np.random.default_rng(7)

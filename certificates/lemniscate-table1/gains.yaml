@@ -4,7 +4,7 @@
 name: lemniscate-table1
 robot:
   mass: 9.58
-  yaw_inertia: 0.17       # not given in the paper (math-audit uses 0.17)
+  yaw_inertia: 0.17       # not given in the paper; docs/paper-errata.md#table-1 uses 0.17
   wheel_inertia: 0.52
   wheel_radius: 0.03812
   wheel_distance: 0.1877

@@ -446,7 +446,7 @@ def test_fast_circle_is_not_certified():
     assert 0 < res.record["speed_margin"] < W_POINTWISE / 3
 
 
-# ---- contract keys (DESIGN.md "Output") ------------------------------------------------------
+# ---- contract keys (docs/verdicts.md#json-analyses) -------------------------------------------
 
 PAPER_CONTRACT = (
     "eq23_bound", "eq23_holds", "gamma1", "gamma2", "gamma2_half_restored", "gamma3",
@@ -468,7 +468,7 @@ def test_records_hold_the_contract_keys(paper_spec, corrected_example):
 
 
 def _simulate_error(e0, x2_ref, t_end, dt=2e-3):
-    """RK4 of the error dynamics of DESIGN.md, written out here independently of the package.
+    """RK4 of the error dynamics (docs/paper-errata.md#error-dynamics), written out independently.
 
     ė1 = e2,  D ė2 = −(I+K1)e1 − (R + K2 − aG(x2*))e2 − C(e2)e2,
     with C(e2)e2 = a·e23·(e22, −e21, 0).

@@ -41,7 +41,10 @@ T1_GAINS = (np.diag([200.0, 200, 200]), np.diag([200.0, 200, 100]), np.diag([200
 
 
 def a_hand(s, K1, K2, R):
-    """A(s) = [[0, I], [−D⁻¹(I+K1), −D⁻¹(R + K2 − aG(s))]] (DESIGN.md), typed by hand."""
+    """A(s) = [[0, I], [−D⁻¹(I+K1), −D⁻¹(R + K2 − aG(s))]], typed by hand.
+
+    As in docs/methods/floquet.md#what.
+    """
     G = np.array([[0.0, -s[2], -s[1]], [s[2], 0.0, s[0]], [0.0, 0.0, 0.0]])
     Dinv = np.diag([1 / D1, 1 / D1, 1 / D3])
     A = np.zeros((6, 6))
@@ -168,7 +171,7 @@ def test_floquet_equals_the_exact_block_eigenvalues_on_the_circle(paper_spec, w)
     [("0.2", 9.8e-5, 0.05e-5), ("1", 0.469, 5e-4), ("3", 0.946, 5e-4), ("10", 0.998, 5e-4)],
 )
 def test_largest_multipliers_match_the_audit(paper_spec, w, mu, half_digit):
-    # math-audit Task 5, "What is actually true": the largest Floquet multipliers on the
+    # docs/paper-errata.md#floquet-numbers: the largest Floquet multipliers on the
     # circle, printed to 2-3 digits (tolerance: half a unit of the last printed digit).
     k = Fraction(w) / Fraction("0.5")
     result = floquet(paper_spec.robot, paper_spec.gains, paper_spec.trajectory.scaled(k))
@@ -210,7 +213,8 @@ def test_paper_case_record(paper_result):
 
 
 def test_frozen_poles_damping_and_natural_frequency_by_hand(paper_result):
-    # The φ channel is decoupled: d3 λ² + (r3 + k23) λ + (1 + k13) = 0 (math-audit Task 4), so
+    # The φ channel is decoupled: d3 λ² + (r3 + k23) λ + (1 + k13) = 0
+    # (docs/paper-errata.md#error-dynamics), so
     # its ωₙ = √(201/d3) and ζ = 130/(2√(201 d3)) are poles of every frozen system.
     poles = paper_result.data["frozen_poles"][0]
     wn_phi = math.sqrt(201 / D3)
@@ -244,7 +248,7 @@ def test_long_period_is_integrated_in_segments_and_stays_exact(paper_spec):
 
 
 def test_rate_falls_as_speed_grows_but_stays_positive_up_to_10_rad_s(paper_spec):
-    # DESIGN.md "Numbers to know": Floquet multipliers below 1 at least to 10 rad/s.
+    # docs/paper-errata.md#floquet-numbers: Floquet multipliers below 1 at least to 10 rad/s.
     rates = [decay_rate(paper_spec, k) for k in (1, 2, 4, 10, 20)]
     assert all(r > 0 for r in rates)
     assert rates == sorted(rates, reverse=True)
@@ -442,10 +446,12 @@ def test_aperiodic_waypoints_use_the_rest_state_rate_and_record_the_transient(tm
     assert rec["method"] == "transition_matrix"
     # After the last row the reference holds still: the uniform rate is the standstill one.
     assert rec["decay_rate"] == pytest.approx(400 / (2 * D1), rel=1e-12)
-    # The moving window is [first row, last row] = [0, 4] s (DESIGN.md: the reference holds
-    # still after the last time), not the marker instant of the rest state after it.
+    # The moving window is [first row, last row] = [0, 4] s (docs/input.md#trajectory-waypoints:
+    # the reference holds still after the last row), not the marker instant of the rest state
+    # after it.
     assert rec["window"] == [0.0, 4.0]
-    # Independent transition matrix: DESIGN.md's not-a-knot spline built here with scipy, the
+    # Independent transition matrix: the not-a-knot spline of docs/input.md#trajectory-waypoints
+    # built here with scipy, the
     # hand-built A(t), fixed-step RK4 (40 steps per 1/16 s, ~1e-12 truncation) and ‖Φ(t, 0)‖₂
     # at the 65 ends of 64 equal pieces, where the module samples its transient gain.
     times = [0.0, 1.0, 2.0, 3.0, 4.0]

@@ -156,8 +156,8 @@ def test_payload_case_is_certified_with_a_bound_above_every_simulation(payload_r
     rs = result.record["robust_stability"]
     assert ub["certified"] and ub["verified"] == "exact" and ub["initial_error_inside"] is True
     assert rs["certified"] and rs["verified"] == "exact"
-    # The robust rate is below the nominal Floquet rate 0.207003 (math-audit numbers; the heavy
-    # corner is slower) and positive.
+    # The robust rate is below the nominal Floquet rate 0.207003
+    # (docs/paper-errata.md#floquet-numbers; the heavy corner is slower) and positive.
     assert 0.15 < rs["decay_rate"] < 0.207003
     cc = result.record["cross_check"]
     # Independent lower bound: the full model (4) at the heavy corner, steady state.

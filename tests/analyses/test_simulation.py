@@ -137,8 +137,8 @@ def _rk4_error_dynamics(times, substeps=8):
 
 
 def test_robot_simulation_follows_the_audits_error_dynamics(paper_run):
-    # The robot is simulated, not the error equation; the two must agree (math-audit: residual
-    # ≤ 1.6e-11 along nonlinear simulations).
+    # The robot is simulated, not the error equation; the two must agree (residual ≤ 1.6e-11
+    # along nonlinear simulations: docs/paper-errata.md#error-dynamics-residual).
     t = paper_run.data["t"]
     ref = _rk4_error_dynamics(t)
     # Error budget: RK4 at h ≈ 2.4 ms is within ~2e-12 (16 substeps move it by 1.7e-12); the

@@ -3,9 +3,10 @@
 The simulation integrates model (4) in error coordinates, restarted at a waypoint spline's
 knots; the linearised window's transition matrix is built from Magnus steps.  Each is compared
 with an independent reference computed here: the robot in its own coordinates (q, q̇), with the
-law (29) typed in by hand, the reference spline built with scipy's ``CubicSpline`` as DESIGN's
-waypoint rule says (not-a-knot, rest after the last row), integrated by ``solve_ivp`` at
-rtol 1e-12 and restarted at every knot (so that no step straddles a kink of the spline).
+law (29) typed in by hand, the reference spline built with scipy's ``CubicSpline`` as the
+waypoint rule of docs/input.md#trajectory-waypoints says (not-a-knot, rest after the last
+row), integrated by ``solve_ivp`` at rtol 1e-12 and restarted at every knot (so that no step
+straddles a kink of the spline).
 
 Small versions of the benchmarked cases (bench/bench_simulation.py), for CI: a 200-row waypoint
 file over 10 s that ends at rest, the same path stopping dead (a velocity jump), and the Table 1
@@ -111,7 +112,10 @@ def waypoint_case(tmp_path, rows=200, span=10.0, stop_at_rest=True):
 
 
 def spline_reference(table):
-    """x_d(t), ẋ_d, ẍ_d of DESIGN's waypoint rule, by scipy: not-a-knot, still after the end."""
+    """x_d(t), ẋ_d, ẍ_d by scipy: not-a-knot, still after the end.
+
+    The waypoint rule of docs/input.md#trajectory-waypoints.
+    """
     splines = [CubicSpline(table[:, 0], table[:, k], bc_type="not-a-knot") for k in (1, 2, 3)]
     t_end = table[-1, 0]
 

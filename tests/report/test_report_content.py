@@ -102,7 +102,7 @@ def test_a_torque_refutation_says_what_to_change(refuted_doc):
     assert first.refutes and first.condition.startswith("Simulation: wheel 3 exceeds")
     assert "at least 8.077 N m" in first.change
     assert "at t = 0" in first.change  # the peak is the gains acting on the initial error
-    # A declared limit needs a certified torque bound over Ω (DESIGN.md, "Verdict"); the V2
+    # A declared limit needs a certified torque bound over Ω (docs/verdicts.md#certified); the V2
     # region's bound exceeds 5 N m, so no sound analysis holds at any speed.
     assert c.margin.startswith("Speed margin: none")
     lmi_row = next(r for r in c.evidence if r.key == "lmi")
@@ -188,7 +188,7 @@ def test_model_section_uses_the_exact_decimals_and_derived_constants(example_doc
         "δ": "30",
     }
     derived = {row[0]: row[1] for row in c.derived.rows}
-    # math-audit, Task 6: a = 536.771 kg, d1 = 546.351 kg, d3 = 37.992 kg m².
+    # docs/paper-errata.md#table-1: a = 536.771 kg, d1 = 546.351 kg, d3 = 37.992 kg m².
     assert derived == {"a": "536.771", "d1": "546.351", "d3": "37.9922"}
     gains = {row[0]: row[1] for row in c.gains.rows}
     assert gains == {
