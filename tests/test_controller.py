@@ -1,7 +1,7 @@
 """Control laws (29), (6) corrected, and classical computed torque.
 
 Expected values come from hand evaluations of the printed formulas (the paper's B(φ), the
-audit's corrected laws and closed loops), never from the code under test.
+corrected laws and closed loops of docs/paper-errata.md), never from the code under test.
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ from omnicert.controller import (
     passivity_torque,
 )
 
-# Table 1 robot, written out (the paper's Section 4 values; I_p = 0.17 as in the audit).
+# Table 1 robot, written out (the paper's Section 4 values; I_p = 0.17 as in
+# docs/paper-errata.md#table-1).
 M_P, I_P, I_R, R_W, L_W = 9.58, 0.17, 0.52, 0.03812, 0.1877
 A_HAND = 3 * I_R / (2 * R_W**2)
 D1_HAND = M_P + A_HAND

@@ -247,7 +247,8 @@ def test_closed_forms_equal_the_scalar_functions_and_the_audit() -> None:
             g.r_min, g.k2_min, a
         )
         assert bool(cf["pointwise_holds"][i]) == (closed_form.pointwise_margin(spec) > 0)
-    # Table 1 (K1 × 1, K2[2] = 100): the audit's bounds, which do not depend on the speed.
+    # Table 1 (K1 × 1, K2[2] = 100): the bounds of docs/paper-errata.md#table-1, which do not depend
+    # on the speed.
     i = (2 * 3 + 1) * 4 + 1
     assert plan.label(i) == "gains.K1*=1, gains.K2[2]=100, trajectory.angular_rate=0.2"
     assert cf["paper_eq23_bound"][i] == pytest.approx(0.242189, abs=1e-6)

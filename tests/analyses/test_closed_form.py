@@ -1,9 +1,9 @@
-"""Closed-form analyses against the math audit (Task 5, Task 6, "What an implementation must use").
+"""Closed-form analyses against docs/paper-errata.md (#proposition-8, #v2, #table-1).
 
-Every expected number comes from the audit's tables or is re-derived here by hand from its
-formulas (with numpy for the 6x6 eigenvalues), never from the code under test.  Where the audit
-prints fewer digits than 1e-6 relative, the test uses the audit's precision and, beside it, the
-exact closed form.
+Every expected number comes from the Table 1 numbers of docs/paper-errata.md#table-1 or is
+re-derived here by hand from the formulas of that page (with numpy for the 6x6 eigenvalues),
+never from the code under test.  Where the page prints fewer digits than 1e-6 relative, the
+test uses its precision and, beside it, the exact closed form.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from support import DROP, make_spec
 
 F = Fraction
 
-# ---- Table 1 by hand (audit Task 1 "Numbers", Task 6) -----------------------------------------
+# ---- Table 1 by hand (docs/paper-errata.md#table-1) ------------------------------------------
 MP, IP, IPHI, RW, LW = (F(x) for x in ("9.58", "0.17", "0.52", "0.03812", "0.1877"))
 A_EXACT = 3 * IPHI / (2 * RW**2)
 A = float(A_EXACT)
@@ -35,11 +35,11 @@ K1 = np.diag([200.0, 200.0, 200.0])
 K2 = np.diag([200.0, 200.0, 100.0])
 RG = np.diag([200.0, 200.0, 30.0])
 DM = np.diag([D1, D1, D3])
-# λm(K1) = λM(K1) = 200, λm(K2) = 100, λm(R) = 30, λM(R) = 200 (audit Task 6).
+# λm(K1) = λM(K1) = 200, λm(K2) = 100, λm(R) = 30, λM(R) = 200 (docs/paper-errata.md#table-1).
 K1_MIN = K1_MAX = 200.0
 K2_MIN, R_MIN, R_MAX = 100.0, 30.0, 200.0
 
-#: The exact pointwise limit ρ* < 2√(400·130)/a (audit Task 6): on the 2x2 block
+#: The exact pointwise limit ρ* < 2√(400·130)/a (docs/paper-errata.md#table-1): on the block
 #: [[400, (a/2)ρ], [(a/2)ρ, 130]] of R + K2 + (a/2)F, λmin = 265 − √(135² + (aρ/2)²).
 RHO_POINTWISE = 2 * math.sqrt(400 * 130) / A
 W_POINTWISE = RHO_POINTWISE / 0.5  # circle of radius 0.5
@@ -64,7 +64,7 @@ def pointwise_by_hand(rho):
 
 
 def h2(eps):
-    """H2 = [[I + K1 + εK2, εD], [εD, D]] (audit Task 5, region of validity)."""
+    """H2 = [[I + K1 + εK2, εD], [εD, D]] (docs/paper-errata.md#v2-region)."""
     return np.block([[np.eye(3) + K1 + eps * K2, eps * DM], [eps * DM, DM]])
 
 
@@ -76,7 +76,7 @@ def paper_initial_error(w=0.5):
 
 
 def v2_rate(eps, e_bar, beta, n_star):
-    """λmin(P)/λmax(H2) of the V2 certificate (audit Task 5, item 7), −inf unless P ≻ 0."""
+    """λmin(P)/λmax(H2) of V2 (docs/methods/closed-forms.md#corrected), −inf unless P ≻ 0."""
     p11 = eps * (1 + K1_MIN)
     p12 = -eps / 2 * (R_MAX + A * n_star)
     p22 = beta - eps * (D1 + A / 2 * e_bar)
@@ -84,7 +84,7 @@ def v2_rate(eps, e_bar, beta, n_star):
     return mu / np.linalg.eigvalsh(h2(eps))[-1] if mu > 0 else -math.inf
 
 
-# ---- the paper's formulas as printed (audit Task 6, "Printed formulas") -----------------------
+# ---- the paper's formulas as printed (docs/paper-errata.md#table-1) ---------------------------
 
 
 @pytest.fixture(scope="module")
@@ -105,7 +105,8 @@ def test_printed_gamma3_at_zero_speed_is_16000(paper_at_rest):
 
 
 def test_printed_gamma3_speed_limit(paper_at_rest):
-    # 80/a = 0.14903943: the audit's six figures fix it to ±5e-7 (3e-6 relative).
+    # 80/a = 0.14903943: the six figures of docs/paper-errata.md#table-1 fix it to ±5e-7 (3e-6
+    # relative).
     assert paper_at_rest.record["gamma3_bound"] == pytest.approx(0.149039, abs=5e-7)
     assert paper_at_rest.record["gamma3_bound"] == pytest.approx(80 / A, rel=1e-12)
 
@@ -124,7 +125,8 @@ def _positive_root(g1, g2, g3):
 
 
 def test_printed_epsilon_interval(paper_at_rest):
-    # Audit Task 6: printed (28) gives ε ∈ (0, 0.10648); with γ2's ½ restored (0, 0.12267).
+    # docs/paper-errata.md#table-1: printed (28) gives ε ∈ (0, 0.10648); with γ2's ½ restored
+    # (0, 0.12267).
     rec = paper_at_rest.record
     lo, hi = rec["epsilon_interval"]
     assert lo == 0.0
@@ -138,8 +140,8 @@ def test_printed_epsilon_interval(paper_at_rest):
 
 
 def test_paper_v26_corrected_is_never_feasible(paper_at_rest):
-    # Audit Task 5: γ1c = 119 816.5, γ2c = 6130, γ3c = −10 000 at n* = 0, ‖e1‖ = 0, and the
-    # discriminant −4.755e9 < 0: no ε works, even at standstill.
+    # docs/paper-errata.md#proposition-8: γ1c = 119 816.5, γ2c = 6130, γ3c = −10 000 at n* = 0,
+    # ‖e1‖ = 0, and the discriminant −4.755e9 < 0: no ε works, even at standstill.
     v26 = paper_at_rest.record["v26_corrected"]
     assert v26["gamma1"] == pytest.approx(119816.5, abs=0.05)
     assert v26["gamma2"] == pytest.approx(6130, rel=1e-12)
@@ -154,7 +156,8 @@ def test_paper_v26_corrected_is_never_feasible(paper_at_rest):
 def test_paper_analysis_is_informational_and_unsound(paper_at_rest):
     assert paper_at_rest.sound is False
     assert paper_at_rest.status is Status.INFORMATIONAL
-    # It cites the audit's counterexample: V̇ = +19.53 where the bound claims −147.2.
+    # It cites the counterexample (docs/paper-errata.md#counterexample): V̇ = +19.53 where the bound
+    # claims −147.2.
     assert "19.53" in paper_at_rest.record["why_unsound"]
     assert "docs/paper-errata.md#proposition-8" in paper_at_rest.reason
     assert "not a valid certificate" in paper_at_rest.reason
@@ -173,9 +176,9 @@ def test_paper_analysis_on_the_example(paper_spec):
     assert rec["gamma1"] == pytest.approx(gamma1, rel=1e-12)
     assert rec["gamma2"] == pytest.approx(head - K1_MAX * (R_MAX + A * n), rel=1e-12)
     assert rec["gamma3"] == pytest.approx(gamma3, rel=1e-12)
-    # Speed margins: audit w < 0.21662 (eq. 23) and w < 0.13331 (γ3 > 0) at w = 0.5.  The
-    # exact value of the second is (80/a)/√1.25 = 0.1333048, which the audit rounds up in its
-    # last digit; the test allows that digit.
+    # Speed margins: docs/paper-errata.md#table-1 gives w < 0.21662 (eq. 23) and w < 0.13331
+    # (γ3 > 0) at w = 0.5.  The exact value of the second is (80/a)/√1.25 = 0.1333048, which
+    # that page rounds up in its last digit; the test allows that digit.
     assert rec["eq23_speed_margin"] * 0.5 == pytest.approx(0.21662, abs=5e-6)
     assert rec["eq23_speed_margin"] == pytest.approx((130 / A) / n, rel=1e-12)
     assert rec["gamma3_speed_margin"] * 0.5 == pytest.approx(0.13331, abs=1e-5)
@@ -225,8 +228,8 @@ def test_corrected_eq23_is_tight(side, holds):
 
 
 def test_v2_epsilon_limits_at_rest():
-    # Audit Task 6: V2 PD ε < 0.81659; V2 det at n* = 0 ε < 0.218083 = 201·130/γ1′ with
-    # γ1′ = 201·d1 + ¼·200².  With e(0) = 0 the region shrinks to a point, so the interval
+    # docs/paper-errata.md#table-1: V2 PD ε < 0.81659; V2 det at n* = 0 ε < 0.218083 = 201·130/γ1′
+    # with γ1′ = 201·d1 + ¼·200².  With e(0) = 0 the region shrinks to a point, so the interval
     # reported is the one at ‖e1‖ = 0.
     spec = make_spec(trajectory=rest(), initial_state={"pose": [F(0)] * 3, "velocity": [F(0)] * 3})
     c0 = (200 + math.sqrt(200**2 + 4 * D1 * 201)) / (2 * D1)
@@ -237,7 +240,7 @@ def test_v2_epsilon_limits_at_rest():
     assert rec["epsilon_c0_limit"] == pytest.approx(c0, rel=1e-12)
     lo, hi = rec["epsilon_interval"]
     assert lo == 0.0
-    assert hi == pytest.approx(0.218083, abs=5e-7)  # the audit's six figures
+    assert hi == pytest.approx(0.218083, abs=5e-7)  # the page's six figures
     assert hi == pytest.approx(201 * 130 / (201 * D1 + 0.25 * 200**2), rel=1e-9)
     assert rec["pointwise_margin"] == pytest.approx(130, rel=1e-12)
     assert res.status is Status.CERTIFIED
@@ -268,7 +271,7 @@ def test_pointwise_margin_hand_formula(rho):
 
 
 def test_pointwise_limit_matches_the_audit():
-    # Checks the hand formula used below against the audit's printed limits.
+    # Checks the hand formula used below against the printed limits of docs/paper-errata.md#table-1.
     assert pytest.approx(0.849655, rel=1e-6) == RHO_POINTWISE
     assert pytest.approx(1.69931, rel=1e-6) == W_POINTWISE
 
@@ -340,7 +343,8 @@ def test_example_region_and_rate_are_consistent(corrected_example):
     e0 = paper_initial_error()
     assert 0.5 * e0 @ H @ e0 <= level * (1 + 1e-9)
     # The certified rate cannot beat the best λmin(P)/λmax(H2) over ε with the smallest region
-    # that holds e(0) and the exact pointwise β (a dense scan of the audit's formulas).
+    # that holds e(0) and the exact pointwise β (a dense scan of the formulas of
+    # docs/paper-errata.md#v2).
     n_star = 0.5 * math.sqrt(1.25)
     beta = pointwise_by_hand(0.25)
     best = -math.inf
@@ -357,7 +361,7 @@ def test_example_region_and_rate_are_consistent(corrected_example):
 
 
 def test_paper_case_epsilon_002_region_2():
-    # Audit / issue 2: at ε = 0.02 and ē = 2 the paper's initial error lies inside the V2 level
+    # Issue 2: at ε = 0.02 and ē = 2 the paper's initial error lies inside the V2 level
     # set, with a small positive rate, even with the conservative β of the corrected (23).
     eps, e_bar = 0.02, 2.0
     n_star, rho_star = 0.5 * math.sqrt(1.25), 0.25
@@ -388,7 +392,7 @@ def test_paper_case_epsilon_002_region_2():
 def test_example_speed_margins_stay_inside_the_limits(corrected_example):
     rec = corrected_example.record
     # The declared speed is k = 1; the pointwise limit is k < 1.69931/0.5 and the corrected
-    # (23) limit is ρ*·k < 0.484378, i.e. k < 0.96876/0.5 (audit Task 6).
+    # (23) limit is ρ*·k < 0.484378, i.e. k < 0.96876/0.5 (docs/paper-errata.md#table-1).
     assert 1.0 < rec["speed_margin"] < W_POINTWISE / 0.5
     assert rec["speed_margin"] == rec["pointwise_speed_margin"]
     assert rec["speed_margin_capped"] is False

@@ -1,9 +1,10 @@
 """Linearised cross-check: Floquet rates against independent references.
 
-Independent sources: the issue's and the audit's numbers, exact block eigenvalues of hand-built
-matrices (the circle's linearisation is block triangular with constant diagonal blocks), a
-fixed-step RK4 monodromy of a hand-built A(t) with hand-derived reference velocities, and
-hand formulas for decoupled channels.  Never numbers the code produced earlier.
+Independent sources: the issue's numbers and docs/paper-errata.md#floquet-numbers, exact block
+eigenvalues of hand-built matrices (the circle's linearisation is block triangular with
+constant diagonal blocks), a fixed-step RK4 monodromy of a hand-built A(t) with hand-derived
+reference velocities, and hand formulas for decoupled channels.  Never numbers the code
+produced earlier.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from omnicert.analyses.linearised import (
 from omnicert.pipeline import check
 from omnicert.verdict import VerdictKind, decide
 
-# Table 1 robot, written out (paper Section 4; I_p = 0.17 as in the audit).
+# Table 1 robot, written out (paper Section 4; I_p = 0.17 as in docs/paper-errata.md#table-1).
 M_P, I_P, I_R, R_W, L_W = 9.58, 0.17, 0.52, 0.03812, 0.1877
 A_HAND = 3 * I_R / (2 * R_W**2)
 D1 = M_P + A_HAND

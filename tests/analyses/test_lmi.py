@@ -22,7 +22,8 @@ from support import DROP, make_spec
 # are block-triangular with constant diagonal blocks (the planar velocity enters only the column
 # coupling e23 into the xy rows; the yaw rate w enters the xy block as a constant gyroscopic
 # term), so the exact decay rate is −max Re λ of the frozen matrix at any instant.  Computed here
-# from the audit's formulas with numpy, not with omnicert's error_dynamics.
+# from the formulas of docs/paper-errata.md#error-dynamics with numpy, not with omnicert's
+# error_dynamics.
 # ---------------------------------------------------------------------------------------------
 
 MP, IP, IPHI, R_WHEEL, L = 9.58, 0.17, 0.52, 0.03812, 0.1877

@@ -121,7 +121,7 @@ COUPLED = ROOT / "certificates" / "coupled-circle"
 
 
 def _hand_matrix(spec: Any, s: np.ndarray) -> np.ndarray:
-    """A(s) from the audit's item 6, built here with numpy (not omnicert's error_dynamics)."""
+    """A(s) of docs/methods/floquet.md#what, by numpy (not omnicert's error_dynamics)."""
     K1, K2, R = (np.array(m, dtype=float) for m in spec.gains.as_float())
     a = float(spec.robot.a)
     D = np.diag([float(spec.robot.d1), float(spec.robot.d1), float(spec.robot.d3)])

@@ -1,9 +1,9 @@
 """Simulation of model (4) under (29), and the computed-torque comparison.
 
 Independent sources: hand evaluations of the laws at t = 0 (the paper's B(φ) typed in), a
-fixed-step RK4 of the audit's error dynamics, the closed-form critically damped solution of
-the computed-torque loop and its ISE integral, and the hand identity that the circle's
-feed-forward force is the body's centripetal force.
+fixed-step RK4 of the error dynamics (docs/paper-errata.md#error-dynamics), the closed-form
+critically damped solution of the computed-torque loop and its ISE integral, and the hand
+identity that the circle's feed-forward force is the body's centripetal force.
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ def test_torque_at_t0_equals_the_law_by_hand(paper_run):
 
 
 def _rk4_error_dynamics(times, substeps=8):
-    """The audit's closed-loop error dynamics (item 6), RK4 with a fixed step, by hand."""
+    """The error dynamics of docs/paper-errata.md#error-dynamics, fixed-step RK4, by hand."""
 
     def G(s):
         return np.array([[0.0, -s[2], -s[1]], [s[2], 0.0, s[0]], [0.0, 0.0, 0.0]])

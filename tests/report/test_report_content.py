@@ -81,7 +81,7 @@ def test_evidence_lists_every_analysis_with_the_paper_beside_the_corrected(examp
     assert rows["Speed condition (23)"][2].endswith("ρ* = 0.25: holds")
     assert "γ3 = −44013: fails" in rows["Stability test"][1]
     assert rows["What it may conclude"][1].startswith("nothing: not a valid certificate")
-    # The audit's counterexample, plainly.
+    # The counterexample of docs/paper-errata.md#counterexample, plainly.
     assert "+19.53" in c.audit_note and "−147.2" in c.audit_note
     assert "docs/paper-errata.md#proposition-8" in c.audit_note
     assert "(−10000 here)" in c.audit_note

@@ -42,7 +42,7 @@ def test_example_pdf_opens_with_its_pages_verdict_and_name(rendered):
     assert pages == EXAMPLE_PAGES
     assert "CERTIFIED" in text
     assert "paper-table1" in text
-    assert "not a valid certificate" in text  # the audit's finding, stated plainly
+    assert "not a valid certificate" in text  # docs/paper-errata.md#proposition-8, plainly
     assert "Figure 7." in text
 
 
