@@ -4,7 +4,7 @@
 name: paper-table1
 robot:
   mass: 9.58              # M_p [kg]
-  yaw_inertia: 0.17       # I_p [kg m^2]; NOT given in the paper; docs/paper-errata.md#table-1 uses 0.17
+  yaw_inertia: 0.17       # I_p [kg m^2]; NOT in the paper; docs/paper-errata.md#table-1 uses 0.17
   wheel_inertia: 0.52     # I_phi [kg m^2], the paper's I_r
   wheel_radius: 0.03812   # r [m]
   wheel_distance: 0.1877  # L [m], centre to wheel
