@@ -9,7 +9,11 @@ here with the current code.  They must agree by tests/compare.py's rules:
   exactly (numbers printed inside reasons within the tolerance below);
 - every float within 1 % relative (``SOLVER_REL``: about ten steps of the LMI's 2⁻¹⁰ rate
   grid) with the 1e-9 noise floor; the closed forms, Floquet rates and simulations agree to
-  far better, the LMI's grid results are equal;
+  far better;
+- speed margins (and the numbers printed in reasons, which include them) within 2 %: the
+  speed-factor grid is 100^(i/2¹⁰), 0.45 % a step, so 1 % is only two steps, and the
+  bisection on it ends a few steps apart when a solve at the edge of feasibility answers
+  differently (the 1.5 rad/s point of ``sweep_full``: ×5.598 before, ×5.674 after, three steps);
 - not compared: timings, versions, the number of solves, and the float Lyapunov matrices
   (``ACROSS_RELEASES_IGNORED``).  Clarabel called without cvxpy meets the same problems with
   the last bits of its data different: the solutions agree to about 1e-9 relative, and a
@@ -26,11 +30,13 @@ from typing import Any
 
 import pytest
 
-from compare import ACROSS_RELEASES_IGNORED, differences
+from compare import ACROSS_RELEASES_IGNORED, SOLVER_REL, Tolerance, differences
 from speed_cases import cases
 
 BEFORE = Path(__file__).parent / "data" / "speed_before.json"
 IGNORED = ACROSS_RELEASES_IGNORED | {"lmi_solves"}
+#: Speed margins: a few steps of the speed-factor grid (module docstring).
+RULES = {pattern: Tolerance(rel=2 * SOLVER_REL) for pattern in ("*speed_margin", "*reason*")}
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +53,7 @@ def test_benchmarked_case_gives_the_answer_it_gave_before(
     name: str, before: dict[str, Any], tmp_path: Path
 ) -> None:
     now = json.loads(json.dumps(cases(tmp_path)[name](), default=str))
-    diff = differences(before[name], now, ignore=IGNORED)
+    diff = differences(before[name], now, rules=RULES, ignore=IGNORED)
     assert not diff, f"{name} changed:\n" + "\n".join(diff)
 
 

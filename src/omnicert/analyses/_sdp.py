@@ -228,43 +228,58 @@ class _Conic:
 
     def add_psd(self, const: np.ndarray, terms: Sequence[tuple[slice | int, np.ndarray]]) -> None:
         """C + Σ x_k M_k ⪰ 0 with ``terms`` (columns of x, stack of M_k) for the unknowns."""
+        self.add_psd_svec(const, [(cols, _svec_many(mats)) for cols, mats in terms])
+
+    def add_psd_svec(
+        self, const: np.ndarray, terms: Sequence[tuple[slice | int, np.ndarray]]
+    ) -> None:
+        """As :meth:`add_psd` with the M_k given as their svecs (shape (k, m(m+1)/2))."""
         m = const.shape[0]
         minus_a = np.zeros((m * (m + 1) // 2, self.n_x))
-        for cols, mats in terms:
-            minus_a[:, cols] = _svec_many(mats).T
+        for cols, vecs in terms:
+            minus_a[:, cols] = vecs.T
         self.rows.append(minus_a)
         self.b.append(svec(const))
         self.psd.append(m)
 
 
 def _piece_blocks(conic: _Conic, pieces: Pieces, alpha: float) -> None:
-    """The decrease conditions of every piece (module docstring), as PSD blocks."""
+    """The decrease conditions of every piece (module docstring), as PSD blocks.
+
+    Each coefficient is summed from its terms after their svec scaling, svec(−AᵀE_k) +
+    svec(−E_kA) + svec(−2αE_k), in that order: the rounding cvxpy's canonicalisation gave the
+    same numbers, so that Clarabel meets the data it met under cvxpy bit for bit and its
+    answers at the edge of feasibility (optimal or inaccurate) stay what they were.
+    """
     Bk = _entry_basis()
     eye = np.eye(_N)
     n_p, n_d = pieces.shape
+    alpha_term = _svec_many(-(2.0 * alpha) * Bk)
     if n_p:
-        A = pieces.points
-        # −(AᵀB_k + B_kA + 2αB_k) for every point and basis matrix: shape (n_p, 21, 6, 6).
-        AtB = np.einsum("pji,kjl->pkil", A, Bk)
-        images = -(AtB + np.swapaxes(AtB, -1, -2) + 2.0 * alpha * Bk)
-        for img in images:
-            conic.add_psd(-MARGIN * eye, [(slice(0, _NP), img)])
+        # AᵀE_k for every point and basis matrix: shape (n_p, 21, 6, 6).
+        AtB = np.einsum("pji,kjl->pkil", pieces.points, Bk)
+        vecs = _svec_many(-AtB) + _svec_many(-np.swapaxes(AtB, -1, -2)) + alpha_term
+        for v in vecs:
+            conic.add_psd_svec(-MARGIN * eye, [(slice(0, _NP), v)])
     if n_d:
-        A = pieces.discs
-        AtB = np.einsum("pji,kjl->pkil", A, Bk)
-        top = AtB + np.swapaxes(AtB, -1, -2) + 2.0 * alpha * Bk
+        AtB = np.einsum("pji,kjl->pkil", pieces.discs, Bk)
         BkB = Bk @ pieces.coupling  # (21, 6, 2)
         const = np.zeros((_N + 2, _N + 2))
         const[:_N, :_N] = -MARGIN * eye
+        coupling = np.zeros((_NP, _N + 2, _N + 2))
+        coupling[:, :_N, _N:] = -BkB
+        coupling[:, _N:, :_N] = -np.swapaxes(BkB, -1, -2)
+        coupling_vec = _svec_many(coupling)
         for j in range(n_d):
-            img = np.zeros((_NP, _N + 2, _N + 2))
-            img[:, :_N, :_N] = -top[j]
-            img[:, :_N, _N:] = -BkB
-            img[:, _N:, :_N] = -np.swapaxes(BkB, -1, -2)
+            terms = [-AtB[j], -np.swapaxes(AtB[j], -1, -2)]
+            vec = sum((_svec_many(_embed(t, _N + 2)) for t in terms), np.zeros_like(coupling_vec))
+            vec = vec + _svec_many(_embed(-(2.0 * alpha) * Bk, _N + 2)) + coupling_vec
             lam = np.zeros((1, _N + 2, _N + 2))
             lam[0, :_N, :_N] = -float(pieces.radii2[j]) * _C_TC
             lam[0, _N:, _N:] = np.eye(2)
-            conic.add_psd(const, [(slice(0, _NP), img), (slice(_NP + j, _NP + j + 1), lam)])
+            conic.add_psd_svec(
+                const, [(slice(0, _NP), vec), (slice(_NP + j, _NP + j + 1), _svec_many(lam))]
+            )
 
 
 def _lam_nonneg(conic: _Conic, n_d: int) -> None:
@@ -323,8 +338,22 @@ def _csc(minus_a: np.ndarray, pattern: np.ndarray) -> Any:
     return sparse.csc_matrix((-minus_a[rows, cols], rows, indptr), shape=pattern.shape)
 
 
-def _solve(conic: _Conic, pattern: np.ndarray, q: np.ndarray, n_d: int) -> SolveOutcome:
-    """Solve an assembled problem; every failure is a :class:`SolveOutcome` with ok=False."""
+def _solve(
+    conic: _Conic,
+    pattern: np.ndarray,
+    q: np.ndarray,
+    n_d: int,
+    order: np.ndarray | None = None,
+    t_col: int | None = None,
+) -> SolveOutcome:
+    """Solve an assembled problem; every failure is a :class:`SolveOutcome` with ok=False.
+
+    ``order`` lists the unknowns (columns of this module's layout, the entries of P, then λ,
+    then t) in the order Clarabel receives them (default: that layout).  The value is the
+    objective evaluated at the solution as cvxpy evaluated it, tr P (``t_col`` None) or t:
+    the searches compare values, and a recomputed qᵀx or Clarabel's own objective differ from
+    it in the last bits.
+    """
     import clarabel
 
     t0 = time.perf_counter()
@@ -333,13 +362,18 @@ def _solve(conic: _Conic, pattern: np.ndarray, q: np.ndarray, n_d: int) -> Solve
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            A = _csc(np.concatenate(conic.rows), pattern)
+            cols = np.arange(conic.n_x) if order is None else order
+            A = _csc(np.concatenate(conic.rows)[:, cols], pattern[:, cols])
             b = np.concatenate(conic.b)
             cones: list[Any] = []
             if conic.nonneg:
                 cones.append(clarabel.NonnegativeConeT(conic.nonneg))
             cones += [clarabel.PSDTriangleConeT(m) for m in conic.psd]
-            raw, x, solve_time = _clarabel_solve(q, A, b, cones)
+            raw, x_solver, solve_time = _clarabel_solve(q[cols], A, b, cones)
+            x = None
+            if x_solver is not None:
+                x = np.empty(conic.n_x)
+                x[cols] = x_solver
             if fault is testing.SolverFault.EXCEPTION:
                 raise testing.InjectedSolverError("injected solver exception")
             if raw not in _STATUS:
@@ -373,7 +407,7 @@ def _solve(conic: _Conic, pattern: np.ndarray, q: np.ndarray, n_d: int) -> Solve
         Pv = testing.lie_matrix(Pv, fault)
         if fault is not testing.SolverFault.PERTURBED:
             mult = testing.lie_vector(mult, fault)
-    value = float(q @ x)
+    value = float(np.trace(Pv)) if t_col is None else float(x[t_col])
     if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(mult)) and np.isfinite(value)):
         # "optimal" with NaN or inf entries is no solution: nothing non-finite reaches the
         # rounding to rationals (exact.round_symmetric).
@@ -485,7 +519,12 @@ def solve_region(
     """
     conic, q = _region_conic(pieces, alpha, e23_bound, errors, torque)
     pattern = _pattern("region", *pieces.shape, len(errors), torque is not None)
-    return _solve(conic, pattern, q, pieces.shape[1])
+    n_p, n_d = pieces.shape
+    # The order cvxpy gave the unknowns: the objective's t, then by first appearance in the
+    # constraints (the points' LMIs hold P alone; a disc's LMI lists λ before P).
+    P_cols, lam_cols, t_col = np.arange(_NP), _NP + np.arange(n_d), np.array([_NP + n_d])
+    parts = (t_col, P_cols, lam_cols) if n_p else (t_col, lam_cols, P_cols)
+    return _solve(conic, pattern, q, n_d, np.concatenate(parts), _NP + n_d)
 
 
 #: Sentences of a solver's text that advise a user at a terminal ("Try another solver, or solve
