@@ -383,9 +383,16 @@ def test_torque_limit_below_the_true_peak_is_never_certified() -> None:
 
 
 def _cvxpy_pieces_problem(
-    pieces: _sdp.Pieces, alpha: float, region: tuple[float, np.ndarray] | None
+    pieces: _sdp.Pieces,
+    alpha: float,
+    region: tuple[float, np.ndarray] | None,
+    torque: tuple[np.ndarray, float | None] | None = None,
 ):
-    """The module docstring's problems written in cvxpy (an independent modelling of them)."""
+    """The module docstring's problems written in cvxpy (an independent modelling of them).
+
+    ``torque = (S M, τ²)``: the region problem with the torque budget; ``(S M, None)``: the
+    torque problem (least γ, with e0ᵀPe0 ≤ 1 − 10⁻⁵).
+    """
     import cvxpy as cp
 
     P = cp.Variable((6, 6), symmetric=True)
@@ -407,6 +414,15 @@ def _cvxpy_pieces_problem(
     e6 = np.zeros((6, 1))
     e6[5, 0] = 1.0
     cons.append(cp.bmat([[P, e6], [e6.T, np.array([[b * b]])]]) >> 0)
+    if torque is None:
+        return cp.Problem(cp.Minimize(cp.quad_form(e0, P)), cons)
+    SM, tau2 = torque
+    mu = cp.Variable()
+    gamma = cp.Variable() if tau2 is None else tau2
+    cons.append(cp.bmat([[P, SM.T], [SM, cp.diag(cp.hstack([mu, mu, gamma - mu]))]]) >> 0)
+    if tau2 is None:
+        cons.append(cp.quad_form(e0, P) <= _sdp.TORQUE_INSIDE)
+        return cp.Problem(cp.Minimize(gamma), cons)
     return cp.Problem(cp.Minimize(cp.quad_form(e0, P)), cons)
 
 
@@ -426,3 +442,20 @@ def test_direct_clarabel_assembly_matches_a_cvxpy_model(alpha: float) -> None:
     theirs = _cvxpy_pieces_problem(pieces, alpha, (0.5, e0))
     theirs.solve(solver="CLARABEL")
     assert ours.ok and ours.value == pytest.approx(theirs.value, rel=1e-6)
+    # The torque budget (its S-procedure variable μ) and the least-torque problem.
+    SM = np.array(
+        [
+            [1.0, 0.2, 0.0, 0.5, 0.0, 0.1],
+            [0.0, 1.0, 0.3, 0.0, 0.5, 0.0],
+            [0.2, 0.0, 1.0, 0.1, 0.0, 0.5],
+        ]
+    )
+    tau2 = 4.0 * float(SM[0] @ np.linalg.solve(ours.P, SM[0]))  # a budget the region's P meets
+    budget = _sdp.solve_region(pieces, alpha, 0.5, [e0], torque=(SM, tau2))
+    theirs = _cvxpy_pieces_problem(pieces, alpha, (0.5, e0), (SM, tau2))
+    theirs.solve(solver="CLARABEL")
+    assert budget.ok and budget.value == pytest.approx(theirs.value, rel=1e-6)
+    least = _sdp.solve_torque(pieces, alpha, 0.5, [e0], SM)
+    theirs = _cvxpy_pieces_problem(pieces, alpha, (0.5, e0), (SM, None))
+    theirs.solve(solver="CLARABEL")
+    assert least.ok and least.value == pytest.approx(theirs.value, rel=1e-6)

@@ -566,7 +566,8 @@ def solve_torque(
     """
     conic, q = _torque_conic(pieces, alpha, e23_bound, errors, scaling)
     pattern = _pattern("torque", *pieces.shape, len(errors), True)
-    return _solve(conic, pattern, q, pieces.shape[1])
+    n_d = pieces.shape[1]
+    return _solve(conic, pattern, q, n_d, None, _NP + n_d)  # the value is γ
 
 
 @lru_cache(maxsize=64)
@@ -611,8 +612,12 @@ def solve_region(
     # The order cvxpy gave the unknowns: the objective's t, then by first appearance in the
     # constraints (the points' LMIs hold P alone; a disc's LMI lists λ before P).
     P_cols, lam_cols, t_col = np.arange(_NP), _NP + np.arange(n_d), np.array([_NP + n_d])
-    parts = (t_col, P_cols, lam_cols) if n_p else (t_col, lam_cols, P_cols)
-    return _solve(conic, pattern, q, n_d, np.concatenate(parts), _NP + n_d)
+    parts: tuple[np.ndarray, ...] = (t_col, P_cols, lam_cols) if n_p else (t_col, lam_cols, P_cols)
+    if torque is not None:
+        parts += (np.array([_NP + n_d + 1]),)  # the torque block's μ, last to appear
+    order = np.concatenate(parts)
+    assert sorted(order.tolist()) == list(range(conic.n_x)), "every unknown once"
+    return _solve(conic, pattern, q, n_d, order, _NP + n_d)
 
 
 #: Sentences of a solver's text that advise a user at a terminal ("Try another solver, or solve
