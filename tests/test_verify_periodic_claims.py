@@ -243,3 +243,23 @@ def test_a_further_proof_is_proved_not_read() -> None:
     assert not result.valid
     assert result.reason.startswith("further_proofs[0].")
     assert "claim.decay_rate" in result.reason
+
+
+@pytest.mark.slow
+def test_a_6d_region_file_with_its_speed_margin_verifies(tmp_path: Path, capsys: Any) -> None:
+    # Full symmetric gains (the 6-D path) from a declared initial state: check writes the
+    # region claim, the local rate and the region's speed margin, and verify re-proves every
+    # one (a claim check reports but a file cannot carry would be a certificate nobody can
+    # check; the speed-margin proof is at the requirement's rate, on [1, K]).
+    gains = Path(__file__).parent / "analyses" / "periodic_cases" / "coupled-circle-start.yaml"
+    cert = tmp_path / "certificate.json"
+    assert main(["check", str(gains), "--certificate", str(cert), "--format", "json"]) == 0
+    capsys.readouterr()
+    assert main(["verify", str(cert), "--spec", str(gains), "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    kinds = {(c["claim"], c["proof"]) for c in out["covered"]}
+    assert ("region", "claim") in kinds
+    assert ("speed_margin", "further_proofs[1]") in kinds or (
+        "speed_margin",
+        "further_proofs[0]",
+    ) in kinds

@@ -938,8 +938,8 @@ def _verify_periodic(
         f"(rebuilt rigorously from the spec on the {n}-interval grid)"
     )
     factors = _factors(claim)
-    if factors[0] != 1 or any(k < 1 for k in factors) or (len(factors) > 1 and level is not None):
-        raise _Malformed("claim.speed_factors: [1] or [1, K] with K ≥ 1 (a local claim)")
+    if factors[0] != 1 or any(k < 1 for k in factors):
+        raise _Malformed("claim.speed_factors: [1] or [1, K] with K ≥ 1")
     proved_torque = None
     if torque is not None and _cheap_conditions_hold(P, b, level):
         # Before the decrease conditions: the bound needs only every P_k ≻ 0 (proved just now);
@@ -952,7 +952,9 @@ def _verify_periodic(
     min_pivot = result.min_pivot
     for k in factors[1:]:
         # The same P_k at k times the speed: chord data scaled by k and Y by k (periodic.py,
-        # search_speed_margin); both ends proved cover [1, K].
+        # search_speed_margin); both ends proved cover [1, K].  A region's level c, its e23
+        # interval and e0 ∈ Ω(t0) do not depend on the speed: proved at s = 1 above, and the
+        # decrease condition at k keeps the same ±b in the remainder.
         kq = fmpq(k.numerator, k.denominator)
         at_k = verify_periodic(spec, scale_chord(chord, k), P, [M * kq for M in Y], alpha, b, None)
         if not at_k.ok:

@@ -190,7 +190,7 @@ def test_requirements_decide_certified_not_certified_and_refuted(payload_result)
     between = F(seen + bound) / 2
     r_mid = R.analyse(paper(plant, requirements={"max_tracking_error": between}))
     assert r_mid.status is Status.NOT_CERTIFIED
-    assert "exceeds the required" in r_mid.reason
+    assert "exceeds requirements.max_tracking_error" in r_mid.reason
     r_low = R.analyse(paper(plant, requirements={"max_tracking_error": F(seen) / 2}))
     assert r_low.status is Status.REFUTED
     r_ok = R.analyse(paper(plant, requirements={"max_tracking_error": F(bound) * 2}))
@@ -330,7 +330,7 @@ def test_with_a_plant_only_the_robust_analysis_can_certify():
     )
     assert result.analysis("closed_form_corrected").status is Status.CERTIFIED
     assert result.verdict.kind is VerdictKind.NOT_CERTIFIED
-    assert "exceeds the required 3 mm" in " ".join(result.verdict.reasons)
+    assert "exceeds requirements.max_tracking_error = 3 mm" in " ".join(result.verdict.reasons)
     # Without the robust analysis nothing covers the box.
     assert check(paper(plant), ["closed_form"]).verdict.kind is VerdictKind.NOT_CERTIFIED
     # No plant: robust is optional and absent from the default run, skipped when asked for.

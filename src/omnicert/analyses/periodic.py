@@ -1108,11 +1108,13 @@ def certificate_speed_margin(
         fast = scale_chord(cert.chord, K)
         check = verify_periodic(spec, fast, cert.P, scaled_Y, aq, cert.e23_bound, cert.level)
         if check.ok:
+            # Both ends are proved at the requirement's dyadic floor (the end s = 1 at a rate
+            # ≥ it): the claim on [1, K] is that rate, not the certificate's own.
             proved = PeriodicCertificate(
                 cert.chord,
                 cert.P,
                 cert.Y,
-                cert.alpha,
+                aq,
                 cert.e23_bound,
                 cert.level,
                 min(cert.min_pivot, check.min_pivot or cert.min_pivot),

@@ -87,9 +87,9 @@ from omnicert.proofs.robust import (
     RobustRejected,
     disturbance_bounds,
     heading_decoupled,
-    heading_deg_upper,
     prove_robust,
     robust_problem,
+    robust_unmet,
     verify_decrease,
 )
 from omnicert.spec import Spec
@@ -348,24 +348,9 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
             f"{math.degrees(cc.worst_heading_error):.4g}° "
             f"exceeds requirements.max_heading_error_deg {float(req.max_heading_error_deg):g}°"
         )
-    if ult is not None:
-        if req.max_tracking_error is not None and ult.position > req.max_tracking_error:
-            reasons.append(
-                f"certified position bound {1e3 * float(ult.position):.4g} mm exceeds the required "
-                f"{1e3 * float(req.max_tracking_error):g} mm"
-            )
-        if (
-            req.max_heading_error_deg is not None
-            and heading_deg_upper(ult.heading) > req.max_heading_error_deg
-        ):
-            reasons.append(
-                f"certified heading bound {math.degrees(float(ult.heading)):.4g}° exceeds the "
-                f"required {float(req.max_heading_error_deg):g}°"
-            )
-        if spec.limits is not None and (torque is None or torque > spec.limits.wheel_torque):
-            reasons.append("the certified torque bound exceeds the wheel-torque limit")
-        if rate_value is not None and rate_value < req.min_decay_rate:
-            reasons.append("the robust rate is below requirements.min_decay_rate")
+    if certificate is not None:
+        # The requirements are judged on the proved facts, by the rule verify applies.
+        reasons.extend(robust_unmet(spec, certificate[1]))
     json = record.to_json()
     json["seconds"] = time.perf_counter() - t0
     if refuted:
