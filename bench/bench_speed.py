@@ -226,13 +226,19 @@ def _fmt(x: Any) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--before", type=Path, default=Path("/work/main/src"))
+    ap.add_argument(
+        "--before",
+        type=Path,
+        help="the src/ folder of the tree to compare with (e.g. a worktree of an older commit)",
+    )
     ap.add_argument("--after", type=Path, default=ROOT / "src")
     ap.add_argument("--rows", help="comma-separated row names (default: all but sweep_1e4_j2)")
     ap.add_argument("--memory", action="store_true", help="also the 10⁴-point sweep")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--after-only", action="store_true", help="time the after tree alone")
     args = ap.parse_args()
+    if args.before is None and not args.after_only:
+        ap.error("--before SRC is required (or --after-only)")
     table = rows(args.repeats)
     names = args.rows.split(",") if args.rows else [n for n in table if n != "sweep_1e4_j2"]
     if args.memory and "sweep_1e4_j2" not in names:

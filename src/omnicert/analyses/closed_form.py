@@ -1,11 +1,11 @@
-"""Closed-form analyses: the paper's printed test (unsound) and the audit's corrected V2 test.
+"""Closed-form analyses: the paper's printed test (unsound) and the corrected V2 test.
 
 ``closed_form_paper`` reproduces eq. (23) and the γ's of eq. (28) exactly as printed, labelled
 for what they are: with the paper's own Lyapunov function (26)
 (docs/paper-errata.md#proposition-8) det P → −λM(K1)²/4 < 0 as ε → 0, so "γ3 > 0"
 (Proposition 8) certifies nothing.  It never certifies.
 
-``closed_form_corrected`` is the audit's minimal fix, V2 = ½e2ᵀDe2 + ½e1ᵀ(I+K1)e1 + εe1ᵀDe2 +
+``closed_form_corrected`` is the minimal fix, V2 = ½e2ᵀDe2 + ½e1ᵀ(I+K1)e1 + εe1ᵀDe2 +
 ½εe1ᵀK2e1 (docs/paper-errata.md#v2), with its conditions
 
 - C0: H2 = [[I + K1 + εK2, εD], [εD, D]] ≻ 0 (V2 > 0);
