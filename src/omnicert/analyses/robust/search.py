@@ -89,6 +89,24 @@ def _unit(n: int, i: int, c: float = 1.0) -> FloatArray:
     return v
 
 
+def _planar_extent(prob: _sdp.ConicLmiProblem, P: int) -> int:
+    """A new scalar t that bounds the squared planar extent of {eᵀPe ≤ 1}.
+
+    [[P, [ê1 ê2]], [[ê1 ê2]ᵀ, t·I₂]] ⪰ 0, i.e. (P⁻¹)_xy ⪯ t·I by the Schur complement; the
+    caller minimises t.
+    """
+    t = prob.matrix(1)
+    const = np.zeros((8, 8))
+    const[6, 0] = const[0, 6] = const[7, 1] = const[1, 7] = 1.0
+    W = np.zeros((6, 8))
+    W[:, :6] = np.eye(6)
+    prob.lmi(
+        const,
+        [(P, 0.5 * W, W), (t, _unit(8, 6, 0.5), _unit(8, 6)), (t, _unit(8, 7, 0.5), _unit(8, 7))],
+    )
+    return t
+
+
 def _add_decrease(
     prob: _sdp.ConicLmiProblem,
     P: int,
@@ -362,15 +380,7 @@ def _stage2(
         np.array([[alpha * (1 - 1e-6)]]),
         [(m, np.array([[-0.5]]), np.array([[1.0]])) for m in mus],
     )
-    t = prob.matrix(1)
-    const = np.zeros((8, 8))
-    const[6, 0] = const[0, 6] = const[7, 1] = const[1, 7] = 1.0
-    W = np.zeros((6, 8))
-    W[:, :6] = np.eye(6)
-    prob.lmi(
-        const,
-        [(P, 0.5 * W, W), (t, _unit(8, 6, 0.5), _unit(8, 6)), (t, _unit(8, 7, 0.5), _unit(8, 7))],
-    )
+    t = _planar_extent(prob, P)
     # Ω2 ⊂ {|e23| ≤ b} for the expected level c2: c2·σ²(P⁻¹)₆₆ ≤ b² (Schur complement).
     const = np.zeros((7, 7))
     const[5, 6] = const[6, 5] = 1.0
@@ -514,15 +524,7 @@ def _stage2_cascade(
         [(m, np.array([[-0.5]]), np.array([[1.0]])) for m in mus]
         + [(tau, np.array([[-0.5 * rho_z]]), np.array([[1.0]]))],
     )
-    t = prob.matrix(1)
-    const = np.zeros((8, 8))
-    const[6, 0] = const[0, 6] = const[7, 1] = const[1, 7] = 1.0
-    W = np.zeros((6, 8))
-    W[:, :6] = np.eye(6)
-    prob.lmi(
-        const,
-        [(P, 0.5 * W, W), (t, _unit(8, 6, 0.5), _unit(8, 6)), (t, _unit(8, 7, 0.5), _unit(8, 7))],
-    )
+    t = _planar_extent(prob, P)
     prob.minimise_trace(t, 1.0)
     x = _solve(prob)
     if x is None:
