@@ -39,7 +39,7 @@ from omnicert import __version__
 from omnicert.errors import InputError
 from omnicert.exact import polytope_vertices, prove_positive_definite, to_fraction
 from omnicert.files import write_atomic
-from omnicert.numbers import parse_rational
+from omnicert.numbers import read_rational, read_rational_matrix
 from omnicert.proofs.common import CommonCertificate, verify_common
 from omnicert.proofs.periodic import (
     PeriodicCertificate,
@@ -426,12 +426,7 @@ MAX_GRID_INTERVALS = 4096
 
 
 def _frac(x: Any, where: str) -> Fraction:
-    if not isinstance(x, str | int) or isinstance(x, bool):
-        raise _Malformed(f"{where}: expected an exact rational as text")
-    try:
-        return parse_rational(x) if isinstance(x, str) else Fraction(x)
-    except ValueError as exc:
-        raise _Malformed(f"{where}: {str(x)[:40]!r} {exc}") from None
+    return read_rational(x, where, _Malformed)
 
 
 def _get(doc: Mapping[str, Any], key: str, kind: type | tuple[type, ...], where: str = "") -> Any:
@@ -498,18 +493,7 @@ def _declared_pieces(doc: Mapping[str, Any]) -> tuple[list[Point], list[tuple[Po
 
 
 def _matrix(rows: Any, n: int, where: str) -> fmpq_mat:
-    if (
-        not isinstance(rows, list)
-        or len(rows) != n
-        or any(not isinstance(r, list) or len(r) != n for r in rows)
-    ):
-        raise _Malformed(f"{where}: must be a {n}x{n} list of rationals")
-    out = fmpq_mat(n, n)
-    for i in range(n):
-        for j in range(n):
-            q = _frac(rows[i][j], where)
-            out[i, j] = fmpq(q.numerator, q.denominator)
-    return out
+    return read_rational_matrix(rows, n, where, _Malformed)
 
 
 def verify_document(

@@ -10,11 +10,12 @@ FLINT's ball arithmetic (``flint.arb``), converted here to rational bounds.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
-from flint import arb, ctx, fmpq, fmpz
+from flint import arb, ctx, fmpq, fmpq_mat, fmpz
 
 __all__ = [
     "ARB_PRECISION_BITS",
@@ -29,6 +30,8 @@ __all__ = [
     "matrix_to_float",
     "parse_decimal",
     "parse_rational",
+    "read_rational",
+    "read_rational_matrix",
     "sqrt_upper",
     "to_fmpq",
     "to_fraction",
@@ -184,3 +187,35 @@ def parse_rational(text: str, max_digits: int = MAX_RATIONAL_DIGITS) -> Fraction
     if q is not None and int(q) == 0:
         raise ValueError("has the denominator 0")
     return Fraction(int(p), int(q) if q is not None else 1)
+
+
+def read_rational(x: Any, where: str, error: Callable[[str], Exception]) -> Fraction:
+    """A document's exact rational: text ``p/q`` (:func:`parse_rational`) or an integer.
+
+    Anything else raises ``error(message)``, the message starting with ``where`` (a field path
+    of the document that is being read, e.g. a certificate file).
+    """
+    if not isinstance(x, str | int) or isinstance(x, bool):
+        raise error(f"{where}: expected an exact rational as text")
+    try:
+        return parse_rational(x) if isinstance(x, str) else Fraction(x)
+    except ValueError as exc:
+        raise error(f"{where}: {str(x)[:40]!r} {exc}") from None
+
+
+def read_rational_matrix(
+    rows: Any, n: int, where: str, error: Callable[[str], Exception]
+) -> fmpq_mat:
+    """A document's n×n matrix of exact rationals (a list of n lists of n :func:`read_rational`)."""
+    if (
+        not isinstance(rows, list)
+        or len(rows) != n
+        or any(not isinstance(r, list) or len(r) != n for r in rows)
+    ):
+        raise error(f"{where}: must be a {n}x{n} list of rationals")
+    out = fmpq_mat(n, n)
+    for i in range(n):
+        for j in range(n):
+            q = read_rational(rows[i][j], where, error)
+            out[i, j] = fmpq(q.numerator, q.denominator)
+    return out

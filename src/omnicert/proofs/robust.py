@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from flint import arb, fmpq, fmpq_mat
+from flint import arb, fmpq_mat
 
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import (
@@ -46,7 +46,8 @@ from omnicert.model import RobotParameters
 from omnicert.numbers import (
     arb_bounds,
     arb_from_fraction,
-    parse_rational,
+    read_rational,
+    read_rational_matrix,
     sqrt_upper,
     to_fmpq,
     to_fraction,
@@ -785,12 +786,7 @@ def robust_document(spec: Spec, cert: RobustCertificate, facts: RobustFacts) -> 
 
 
 def _frac(x: Any, where: str) -> Fraction:
-    if not isinstance(x, str | int) or isinstance(x, bool):
-        raise RobustRejected(f"robust.{where}: expected an exact rational as text")
-    try:
-        return parse_rational(x) if isinstance(x, str) else Fraction(x)
-    except ValueError as exc:
-        raise RobustRejected(f"robust.{where}: {str(x)[:40]!r} {exc}") from None
+    return read_rational(x, f"robust.{where}", RobustRejected)
 
 
 def _dict(doc: Any, key: str, where: str, allowed: set[str]) -> dict[str, Any]:
@@ -813,17 +809,7 @@ def _list(doc: Mapping[str, Any], key: str, where: str) -> list[Any]:
 
 
 def _matrix(rows: Any, n: int, where: str) -> fmpq_mat:
-    if (
-        not isinstance(rows, list)
-        or len(rows) != n
-        or any(not isinstance(r, list) or len(r) != n for r in rows)
-    ):
-        raise RobustRejected(f"robust.{where}: must be a {n}x{n} list of rationals")
-    out = fmpq_mat(n, n)
-    for i in range(n):
-        for j in range(n):
-            q = _frac(rows[i][j], where)
-            out[i, j] = fmpq(q.numerator, q.denominator)
+    out = read_rational_matrix(rows, n, f"robust.{where}", RobustRejected)
     for i in range(n):
         for j in range(i + 1, n):
             if out[i, j] != out[j, i]:
