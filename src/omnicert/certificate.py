@@ -164,20 +164,27 @@ def _header(spec: Spec, versions: Mapping[str, str]) -> dict[str, Any]:
     }
 
 
+def _claim(
+    statement: str, cert: CommonCertificate | PeriodicCertificate, torque_bound: Fraction | None
+) -> dict[str, Any]:
+    """The claim of a certificate's proof part: what is proved, with its exact numbers."""
+    return {
+        "statement": statement,
+        "speed_factors": [_q(k) for k in cert.factors],
+        "decay_rate": _q(cert.alpha),
+        "e23_bound": _q(cert.e23_bound),
+        "region_level": _q(cert.level) if cert.level is not None else None,
+        "initial_error_inside": cert.initial_error_inside,
+        "torque_bound": _q(torque_bound) if torque_bound is not None else None,
+    }
+
+
 def _common_proof(cert: CommonCertificate) -> dict[str, Any]:
     """The proof part of a common-P certificate: method, claim and witnesses."""
     points, discs = cert.velocities.pieces(cert.factors, cert.e23_bound)
     return {
         "method": "common",
-        "claim": {
-            "statement": COMMON_STATEMENT,
-            "speed_factors": [_q(k) for k in cert.factors],
-            "decay_rate": _q(cert.alpha),
-            "e23_bound": _q(cert.e23_bound),
-            "region_level": _q(cert.level) if cert.level is not None else None,
-            "initial_error_inside": cert.initial_error_inside,
-            "torque_bound": _q(cert.torque_bound) if cert.torque_bound is not None else None,
-        },
+        "claim": _claim(COMMON_STATEMENT, cert, cert.torque_bound),
         "velocity_set": _velocity_set_json(cert.velocities),
         "pieces": {
             "points": [[_q(x) for x in p] for p in points],
@@ -194,15 +201,7 @@ def _periodic_proof(cert: PeriodicCertificate, torque_bound: Fraction | None) ->
     chord = cert.chord
     return {
         "method": "periodic",
-        "claim": {
-            "statement": PERIODIC_STATEMENT,
-            "speed_factors": [_q(k) for k in cert.factors],
-            "decay_rate": _q(cert.alpha),
-            "e23_bound": _q(cert.e23_bound),
-            "region_level": _q(cert.level) if cert.level is not None else None,
-            "initial_error_inside": cert.initial_error_inside,
-            "torque_bound": _q(torque_bound) if torque_bound is not None else None,
-        },
+        "claim": _claim(PERIODIC_STATEMENT, cert, torque_bound),
         "grid": {
             "phases": [_q(x) for x in chord.phases],
             "chord_points": [[_q(x) for x in p] for p in chord.points],
