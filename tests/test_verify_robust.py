@@ -415,3 +415,61 @@ def test_every_proof_element_has_a_tamper() -> None:
         "heading P",
         "heading level",
     } <= elements
+
+
+# -------------------------------------------------------------------------------------------
+# A file with the robust proofs alone (method robust: no nominal LMI certificate was made)
+# -------------------------------------------------------------------------------------------
+
+
+def test_check_without_the_lmi_writes_a_robust_file_that_verifies(
+    tmp_path: Path, capsys: Any
+) -> None:
+    """`--analyses robust`: the verdict rests on the robust proofs, and the file holds them."""
+    gains = CERTS / PAYLOAD / "gains.yaml"
+    cert = tmp_path / "robust.json"
+    assert main(["check", str(gains), "--analyses", "robust", "--certificate", str(cert)]) == 0
+    doc = read_certificate(cert)
+    assert doc["method"] == "robust"
+    assert "claim" not in doc and "P" not in doc and "further_proofs" not in doc
+    capsys.readouterr()
+    assert main(["verify", str(cert), "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["valid"] is True
+    assert {c["claim"] for c in out["covered"]} >= {"robust_stability", "ultimate_bound"}
+    assert "rate" not in {c["claim"] for c in out["covered"]}  # no nominal claim is made
+
+
+def _robust_only(doc: dict[str, Any]) -> dict[str, Any]:
+    """The committed payload file reduced to the robust method (what check writes without lmi)."""
+    keep = {"kind", "schema_version", "omnicert_version", "input", "spec", "error_dynamics"}
+    out = {k: v for k, v in doc.items() if k in keep | {"versions", "robust"}}
+    out["method"] = "robust"
+    return out
+
+
+def test_a_robust_file_is_rejected_for_a_spec_without_plant() -> None:
+    doc, _ = honest(PAYLOAD)
+    forged = _robust_only(doc)
+    del forged["spec"]["plant"]  # verify then rebuilds the spec from the file (no --spec)
+    result = verify_document(forged, spec_from_document)
+    assert not result.valid
+    assert "needs a spec that declares plant:" in result.reason
+
+
+def test_a_robust_file_with_nominal_proofs_or_a_tampered_section_is_rejected() -> None:
+    doc, spec = honest(PAYLOAD)
+    honest_result = verify_document(_robust_only(doc), spec_from_document, spec)
+    assert honest_result.valid, honest_result.reason
+    # A nominal proof smuggled in (it would not be re-proved under method robust).
+    for extra in ("claim", "P", "further_proofs"):
+        smuggled = _robust_only(doc)
+        smuggled[extra] = doc.get(extra, [])
+        result = verify_document(smuggled, spec_from_document, spec)
+        assert not result.valid and result.reason.startswith(extra), (extra, result.reason)
+    # The robust P changed: the section is re-proved, so the tamper is found.
+    tampered = _robust_only(doc)
+    P = tampered["robust"]["robust_stability"]["P"]
+    P[0][0] = scaled(P[0][0], Fraction(1, 4))
+    result = verify_document(tampered, spec_from_document, spec)
+    assert not result.valid and "robust.robust_stability" in result.reason, result.reason

@@ -300,6 +300,23 @@ def lmi_certificate_document(
     return certificate_document(spec, main, versions, further)
 
 
+def robust_certificate_document(
+    spec: Spec, robust: Mapping[str, Any], versions: Mapping[str, str]
+) -> dict[str, Any]:
+    """A certificate file whose only proof is the ``robust`` section (method ``robust``).
+
+    Written when the robust analysis proves the ``plant:`` box but no nominal LMI certificate
+    was made (the ``lmi`` analysis not requested, or not certifying): the verdict of such a spec
+    rests on the robust proofs alone (docs/methods/robust.md), and ``verify`` re-proves them.
+    """
+    assert spec.plant is not None
+    doc = _header(spec, versions)
+    doc["method"] = "robust"
+    doc["robust"] = dict(robust)
+    doc["versions"] = dict(versions)
+    return doc
+
+
 def write_certificate(path: str | Path, document: Mapping[str, Any]) -> None:
     """Write a certificate document atomically."""
     write_atomic(path, json.dumps(document, indent=1, sort_keys=False) + "\n")
@@ -360,6 +377,17 @@ class _Rejected(Exception):
 #: The fields of a certificate of each method, and of its claim.  A field outside these is
 #: something ``verify`` cannot re-derive, so the certificate is rejected (docs/threat-model.md).
 _FIELDS = {
+    "robust": {
+        "kind",
+        "schema_version",
+        "omnicert_version",
+        "method",
+        "input",
+        "spec",
+        "error_dynamics",
+        "versions",
+        "robust",
+    },
     "common": {
         "kind",
         "schema_version",
@@ -555,7 +583,10 @@ def _verify(
     method = _get(doc, "method", str)
     if method not in _FIELDS:
         raise _Malformed(f"method: {method!r} is not supported by this version")
-    fields = _FIELDS[method] | ({"further_proofs"} if version >= 2 else set())
+    if method == "robust" and version < CERTIFICATE_SCHEMA_VERSION:
+        raise _Malformed(f"method: 'robust' needs schema_version {CERTIFICATE_SCHEMA_VERSION}")
+    further_field = {"further_proofs"} if version >= 2 and method != "robust" else set()
+    fields = _FIELDS[method] | further_field
     unknown = sorted(set(doc) - fields)
     if unknown:
         raise _Rejected(
@@ -569,6 +600,15 @@ def _verify(
     spec = _spec_of(doc, rebuild, given, checks)
     if doc.get("error_dynamics") != _FACTORISATION:
         raise _Rejected("error_dynamics: not the factorisation this version proves with")
+    if method == "robust":
+        # The robust section is the whole proof (robust_certificate_document).
+        if spec.plant is None:
+            raise _Rejected("method: a robust certificate needs a spec that declares plant:")
+        robust_checks, robust = _verify_robust(spec, doc)
+        assert robust is not None
+        checks.extend(robust_checks)
+        covered.extend(_covered_robust(robust))
+        return
     proved = _verify_proof(doc, method, spec, checks, "", main=True)
     unmet = unmet_requirements(spec, proved)
     if unmet:

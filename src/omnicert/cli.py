@@ -486,31 +486,44 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
 
 
 def _write_certificate(result: Any, path: str, document: dict[str, Any]) -> None:
-    from omnicert.certificate import lmi_certificate_document, write_certificate
+    from omnicert.certificate import (
+        lmi_certificate_document,
+        robust_certificate_document,
+        write_certificate,
+    )
 
     lmi = result.analysis("lmi")
-    if lmi is None:
-        return
-    # The main proof is the certificate the verdict rests on (analyses.lyapunov).
-    method = lmi.data.get("certificate_method", "common")
-    doc = lmi_certificate_document(result.spec, method, lmi.data, result.versions)
-    if doc is None:
+    robust = result.analysis("robust")
+    robust_section = None
+    if robust is not None and robust.data.get("certificate") is not None:
+        from omnicert.proofs.robust import robust_document
+
+        robust_section = robust_document(result.spec, *robust.data["certificate"])
+    doc = None
+    if lmi is not None:
+        # The main proof is the certificate the verdict rests on (analyses.lyapunov).
+        method = lmi.data.get("certificate_method", "common")
+        doc = lmi_certificate_document(result.spec, method, lmi.data, result.versions)
+    if doc is None and robust_section is not None:
+        # A plant: box proved without a nominal certificate: the robust proofs alone.
+        doc = robust_certificate_document(result.spec, robust_section, result.versions)
+        where = "robust"
+    elif doc is None:
         sys.stderr.write(
             f"omnicert: no LMI certificate to write to {path} (the LMI did not certify)\n"
         )
         return
-    robust = result.analysis("robust")
-    if robust is not None and robust.data.get("certificate") is not None:
-        from omnicert.proofs.robust import robust_document
-
-        doc["robust"] = robust_document(result.spec, *robust.data["certificate"])
-    elif result.spec.plant is not None:
-        sys.stderr.write(
-            f"omnicert: {path} has no robust section (the robust analysis did not certify): "
-            "verify rejects it for this spec, whose plant: box it does not cover\n"
-        )
+    else:
+        where = "lmi"
+        if robust_section is not None:
+            doc["robust"] = robust_section
+        elif result.spec.plant is not None:
+            sys.stderr.write(
+                f"omnicert: {path} has no robust section (the robust analysis did not certify): "
+                "verify rejects it for this spec, whose plant: box it does not cover\n"
+            )
     write_certificate(path, doc)
-    document["analyses"]["lmi"]["certificate"] = path
+    document["analyses"][where]["certificate"] = path
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
