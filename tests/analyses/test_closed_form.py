@@ -270,7 +270,7 @@ def test_pointwise_margin_hand_formula(rho):
     assert pointwise_margin(spec) == pytest.approx(pointwise_by_hand(rho), rel=1e-9, abs=1e-9)
 
 
-def test_pointwise_limit_matches_the_audit():
+def test_pointwise_limit_matches_the_errata():
     # Checks the hand formula used below against the printed limits of docs/paper-errata.md#table-1.
     assert pytest.approx(0.849655, rel=1e-6) == RHO_POINTWISE
     assert pytest.approx(1.69931, rel=1e-6) == W_POINTWISE

@@ -171,7 +171,7 @@ def test_floquet_equals_the_exact_block_eigenvalues_on_the_circle(paper_spec, w)
     ("w", "mu", "half_digit"),
     [("0.2", 9.8e-5, 0.05e-5), ("1", 0.469, 5e-4), ("3", 0.946, 5e-4), ("10", 0.998, 5e-4)],
 )
-def test_largest_multipliers_match_the_audit(paper_spec, w, mu, half_digit):
+def test_largest_multipliers_match_the_errata(paper_spec, w, mu, half_digit):
     # docs/paper-errata.md#floquet-numbers: the largest Floquet multipliers on the
     # circle, printed to 2-3 digits (tolerance: half a unit of the last printed digit).
     k = Fraction(w) / Fraction("0.5")

@@ -136,7 +136,7 @@ def _rk4_error_dynamics(times, substeps=8):
     return np.array(out)
 
 
-def test_robot_simulation_follows_the_audits_error_dynamics(paper_run):
+def test_robot_simulation_follows_the_documented_error_dynamics(paper_run):
     # The robot is simulated, not the error equation; the two must agree (residual ≤ 1.6e-11
     # along nonlinear simulations: docs/paper-errata.md#error-dynamics-residual).
     t = paper_run.data["t"]
