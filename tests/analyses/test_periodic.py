@@ -98,7 +98,11 @@ def test_on_circles_periodic_agrees_with_common() -> None:
     spec = make_spec(trajectory={"angular_rate": Fraction(1)}, initial_state=DROP)
     truth = 0.12034867940151896  # exact block eigenvalues (tests/analyses/test_lmi.py)
     common = lmi.local_decay_rate(spec)
-    cert, _, why = periodic.search_local_rate(spec, truth, start_intervals=8, max_intervals=8)
+    # target_fraction=1: the bisection runs its 7 steps (the default stops at the first rate
+    # ≥ 0.952 of the truth).
+    cert, _, why = periodic.search_local_rate(
+        spec, truth, start_intervals=8, max_intervals=8, target_fraction=1.0
+    )
     assert cert is not None, why
     assert common is not None
     # Not worse than the common P, within the bisection's resolution (7 halvings of [0, truth]).

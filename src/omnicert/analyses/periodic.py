@@ -49,7 +49,7 @@ import itertools
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any
 
@@ -154,18 +154,49 @@ class _ReducedSolution:
     solve_seconds: float
 
 
-def _solve_reduced(
+@dataclass(frozen=True, slots=True)
+class _ReducedProblem:
+    """The periodic LMI of the (x, y) subsystem on one grid, built once for every rate α.
+
+    α enters the decrease conditions only through the terms −α(P_e + P_e) of
+    :func:`_reduced_problem`, which are linear in α: their coefficients are stored at α = 1
+    (``alpha_terms`` indexes them in the problem's coefficient list) and scaled at each solve,
+    so a bisection on one grid assembles its problem once.
+    """
+
+    problem: ConicLmiProblem
+    alpha_terms: frozenset[int]
+    P: tuple[int, ...]
+    Y: tuple[int, ...]
+
+    def solve(self, alpha: float) -> tuple[_ReducedSolution | None, str, float]:
+        """Solve at rate α [1/s]; (solution or None, solver status, solver seconds)."""
+        pr = self.problem
+        vals = [v * alpha if i in self.alpha_terms else v for i, v in enumerate(pr.vals)]
+        at_alpha = replace(pr, vals=vals)
+        status, x, seconds = at_alpha.solve()
+        if x is None:
+            return None, status, seconds
+        Pv = np.array([at_alpha.value(x, v) for v in self.P])
+        Yv = np.array([at_alpha.value(x, v) for v in self.Y])
+        return _ReducedSolution(alpha, Pv, Yv, seconds), status, seconds
+
+
+def _reduced_problem(
     spec: Spec,
     chord: ChordData,
-    alpha: float,
     b: float,
     speeds: Sequence[tuple[float, ChordData]] = (),
-) -> tuple[_ReducedSolution | None, str, float]:
-    """The periodic LMI of the (x, y) subsystem (cascade path), solved with Clarabel.
+    trace_weight: float = 1.0,
+) -> _ReducedProblem:
+    """The periodic LMI of the (x, y) subsystem (cascade path), for Clarabel.
 
     ``speeds`` adds the decrease conditions at other speed factors s (chord data of the
     reference run s times faster), with the same P_k and Y scaled by s: see
-    :func:`search_speed_margin` for why both ends of a speed interval cover it.
+    :func:`search_speed_margin` for why both ends of a speed interval cover it.  The objective
+    is ``trace_weight``·(mean of tr P_k): a small weight leaves a feasibility problem that
+    interior-point iterations settle quickly, where the conditions barely hold (the speed
+    margin's at large factors), while P ⪰ I keeps the scale.
     """
     n = chord.n
     ix = np.ix_(XY, XY)
@@ -180,8 +211,9 @@ def _solve_reduced(
     Y = [pr.matrix(4) for _ in range(n)]
     I4 = np.eye(4)
     half = 0.5 * I4
+    alpha_terms: set[int] = set()
     for k in range(n):
-        pr.minimise_trace(P[k], 1.0 / n)
+        pr.minimise_trace(P[k], trace_weight / n)
         pr.lmi(-I4, [(P[k], half, I4)])  # P_k ⪰ I
         k1 = (k + 1) % n
         dA = A_pts[k + 1] - A_pts[k]
@@ -195,20 +227,30 @@ def _solve_reduced(
                 Ae = A_c[k + end]
                 for sign in (-1.0, 1.0):
                     Ar = Ae + sign * r3 * A3
-                    # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼sY) − mI ⪰ 0
+                    # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼sY) − mI ⪰ 0; the last term is −αPe·2
+                    # at α = 1, scaled by α at the solve.
                     terms = [
                         (P[k1], -0.5 * inv_h * I4, I4),
                         (P[k], 0.5 * inv_h * I4, I4),
                         (Y[k], -0.125 * factor * I4, I4),
+                        (Pe, -Ar, I4),
                     ]
-                    terms.append((Pe, -(Ar + alpha * I4), I4))
-                    pr.lmi(-MARGIN * I4, terms)
-    status, x, seconds = pr.solve()
-    if x is None:
-        return None, status, seconds
-    Pv = np.array([pr.value(x, v) for v in P])
-    Yv = np.array([pr.value(x, v) for v in Y])
-    return _ReducedSolution(alpha, Pv, Yv, seconds), status, seconds
+                    before = len(pr.vals)
+                    pr.lmi(-MARGIN * I4, [*terms, (Pe, -I4, I4)])
+                    alpha_terms.add(before + len(terms))
+    return _ReducedProblem(pr, frozenset(alpha_terms), tuple(P), tuple(Y))
+
+
+def _solve_reduced(
+    spec: Spec,
+    chord: ChordData,
+    alpha: float,
+    b: float,
+    speeds: Sequence[tuple[float, ChordData]] = (),
+    trace_weight: float = 1.0,
+) -> tuple[_ReducedSolution | None, str, float]:
+    """The periodic LMI of the (x, y) subsystem at one rate α (:func:`_reduced_problem`)."""
+    return _reduced_problem(spec, chord, b, speeds, trace_weight).solve(alpha)
 
 
 def _solve_full(
@@ -411,6 +453,14 @@ def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction
     return tuple(out)
 
 
+def _refined_mask(tight: Sequence[bool]) -> list[bool]:
+    """The mask of :func:`_refine`'s output grid that refines the same intervals again."""
+    out: list[bool] = []
+    for t in tight:
+        out.extend([t, t] if t else [False])
+    return out
+
+
 def _tightness(
     spec: Spec, chord: ChordData, sol: _ReducedSolution, target: float, b: float
 ) -> list[bool]:
@@ -435,25 +485,55 @@ def _tightness(
     return out
 
 
+#: Share of the gap between the proved rate and the upper bracket that one refinement of the
+#: grid closes (measured on the Table 1 lemniscate: each doubling closes about 55 %).  A
+#: stage whose predicted rate, lo + this·(upper − lo), is within 2 % of the goal tries the goal
+#: first; the prediction orders the solves, it proves nothing.
+GAP_CLOSED_PER_REFINEMENT = 0.55
+
+
+@dataclass(frozen=True, slots=True)
+class _Candidate:
+    """The best float solution of one stage: its grid, solution and rate [1/s] (unproved)."""
+
+    chord: ChordData
+    solution: Any
+    alpha: float
+
+
 def _stage(
-    spec: Spec, chord: ChordData, lo: float, hi: float, steps: int, log: SearchLog, budget: int
-) -> tuple[PeriodicCertificate | None, Any, float, str]:
-    """Bisect α on one grid and prove the best solution; (certificate, solution, α, failure).
+    spec: Spec,
+    chord: ChordData,
+    lo: float,
+    hi: float,
+    steps: int,
+    log: SearchLog,
+    budget: int,
+    goal: float | None = None,
+    goal_first: bool = False,
+) -> tuple[_Candidate | None, str]:
+    """Bisect α on one grid in floats; (the best feasible solution, the failure).
 
     Each solve costs ``chord.n`` units of work; no solve starts that would pass ``budget``.
+    The bisection stops at the first feasible α ≥ ``goal`` (the search's target, when given),
+    and with ``goal_first`` its first solve is at the goal.  Nothing is proved here: the
+    search proves only the certificate it returns (:func:`_prove_candidate`).
     """
     cascade = spec.gains.phi_decoupled
-    best_sol: Any = None
-    best_alpha = lo
+    problem = _reduced_problem(spec, chord, 0.0) if cascade else None
+    best: _Candidate | None = None
     failure = "no feasible rate"
-    for _ in range(steps):
+    for step in range(steps):
         if log.work + chord.n > budget:
             failure = f"work budget of {budget} interval-solves spent"
             break
-        mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
+        if step == 0 and goal_first and goal is not None and lo < goal < hi:
+            mid = goal
+        else:
+            mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
         sol: Any
-        if cascade:
-            sol, status, secs = _solve_reduced(spec, chord, mid, 0.0)
+        if problem is not None:
+            sol, status, secs = problem.solve(mid)
         else:
             sol, status, secs = _solve_full(spec, chord, mid, 0.0)
             # An "AlmostSolved" answer must still satisfy the conditions it will be proved on.
@@ -465,24 +545,27 @@ def _stage(
         log.work += chord.n
         log.solver_seconds += secs
         if sol is not None:
-            lo, best_sol, best_alpha = mid, sol, mid
+            lo, best = mid, _Candidate(chord, sol, mid)
+            if goal is not None and mid >= goal:
+                break
         else:
             hi = mid
             failure = f"solver status: {status}"
-    if best_sol is None:
-        return None, None, lo, failure
-    if cascade:
-        P_phi = _phi_lyapunov(spec, best_alpha)
-        asm = _assemble(spec, chord, best_sol, P_phi, 0.0) if P_phi is not None else None
+    return best, failure
+
+
+def _prove_candidate(spec: Spec, cand: _Candidate) -> PeriodicCertificate | str:
+    """The exact certificate of a stage's solution (cascade assembly first), or why not."""
+    if spec.gains.phi_decoupled:
+        P_phi = _phi_lyapunov(spec, cand.alpha)
+        asm = _assemble(spec, cand.chord, cand.solution, P_phi, 0.0) if P_phi is not None else None
         if asm is None:
-            return None, best_sol, best_alpha, "the cascade assembly failed"
+            return "the cascade assembly failed"
         P_full, Y_full = asm
     else:
-        P_full, Y_full = list(best_sol[0]), list(best_sol[1])
-    cert = _prove_assembled(spec, chord, P_full, Y_full, best_alpha, Fraction(0), None)
-    if isinstance(cert, str):
-        return None, best_sol, best_alpha, f"exact verification failed: {cert}"
-    return cert, best_sol, best_alpha, ""
+        P_full, Y_full = list(cand.solution[0]), list(cand.solution[1])
+    cert = _prove_assembled(spec, cand.chord, P_full, Y_full, cand.alpha, Fraction(0), None)
+    return cert if isinstance(cert, PeriodicCertificate) else f"exact verification failed: {cert}"
 
 
 def search_local_rate(
@@ -498,11 +581,14 @@ def search_local_rate(
 
     Starts from a uniform grid, bisects α (bracketed by ``upper``, e.g. the Floquet rate, when
     known), then refines the intervals whose conditions are tight at a higher rate, keeping the
-    proved rate as the next lower bracket (a certificate on a grid stays one on its refinement:
+    best rate as the next lower bracket (a certificate on a grid stays one on its refinement:
     every interval's data only shrinks).  Stops when the rate improves by less than 0.5 %,
     reaches ``target_fraction`` of ``upper``, or the size or work budget is spent (default
     :data:`CASCADE_WORK_BUDGET` or :data:`FULL_WORK_BUDGET`).  Uses the cascade path when the
     gains allow it (module docstring), else the full 6-dimensional LMI.
+
+    The stages search in floats; only the best stage's solution is proved exactly, and the
+    next best when that proof fails (one exact proof per certificate, not per stage).
     """
     log = SearchLog([])
     ref = spec.trajectory
@@ -522,52 +608,71 @@ def search_local_rate(
         log.solves += seed_log.solves
         work_budget += seed_log.work
         log.work = seed_log.work
+    goal = target_fraction * upper if upper is not None and upper > 0 else None
     phases = tuple(Fraction(k, start_intervals) for k in range(start_intervals + 1))
-    best: PeriodicCertificate | None = None
+    found: list[_Candidate] = []
     lo = 0.0
+    jumped = 1  # refinements since the last stage
     failure = "no feasible rate"
     while True:
         chord = chord_data(ref, phases)
         # A refined grid closes a part of the gap to the upper bracket, not all of it: its
-        # bisection searches the lower three quarters of [proved rate, upper] (measured on the
-        # Table 1 lemniscate: each doubling closes about 55 % of the gap).
-        top = hi if best is None else lo + 0.75 * (hi - lo)
-        proved, sol, stage_alpha, why = _stage(
-            spec, chord, lo, top, 7 if best is None else 5, log, work_budget
+        # bisection searches the lower three quarters of [best rate, upper] (15/16 after two
+        # refinements).
+        first = not found
+        top = hi if first else lo + (1 - 0.25**jumped) * (hi - lo)
+        predicted = lo + GAP_CLOSED_PER_REFINEMENT * (hi - lo) if jumped == 1 else lo
+        if jumped == 2:
+            predicted = lo + (1 - (1 - GAP_CLOSED_PER_REFINEMENT) ** 2) * (hi - lo)
+        goal_first = not first and goal is not None and predicted >= 0.98 * goal
+        cand, why = _stage(
+            spec, chord, lo, top, 7 if first else 5, log, work_budget, goal, goal_first
         )
         failure = why or failure
         log.stages.append(
-            {
-                "intervals": chord.n,
-                "rate": float(proved.alpha) if proved else None,
-                "solves": log.solves,
-            }
+            {"intervals": chord.n, "rate": cand.alpha if cand else None, "solves": log.solves}
         )
-        improved = proved is not None and (
-            best is None or proved.alpha > best.alpha * Fraction(1005, 1000)
-        )
-        if proved is not None and (best is None or proved.alpha > best.alpha):
-            best = proved
-            lo = float(proved.alpha)
+        improved = cand is not None and (not found or cand.alpha > found[-1].alpha * 1.005)
+        if cand is not None and (not found or cand.alpha > found[-1].alpha):
+            found.append(cand)
+            lo = cand.alpha
         if (
             not improved
             or chord.n * 2 > max_intervals
             or log.work + 2 * chord.n > work_budget
-            or (
-                upper is not None
-                and best is not None
-                and float(best.alpha) >= target_fraction * upper
-            )
+            or (goal is not None and found and found[-1].alpha >= goal)
         ):
             break
-        if cascade and sol is not None:
-            tight = _tightness(spec, chord, sol, min(hi, 1.02 * stage_alpha), 0.0)
+        if cascade and cand is not None:
+            tight = _tightness(spec, chord, cand.solution, min(hi, 1.02 * cand.alpha), 0.0)
         else:
             tight = [True] * chord.n
         if sum(tight) == 0 or sum(tight) > 0.6 * chord.n:
             tight = [True] * chord.n
         phases = _refine(phases, tight)
-    return best, log, "" if best is not None else failure
+        # Two refinements at once when one is predicted to fall short of the goal and two to
+        # reach it (GAP_CLOSED_PER_REFINEMENT): the stage in between would only bracket.
+        gap = hi - lo
+        closed_twice = 1 - (1 - GAP_CLOSED_PER_REFINEMENT) ** 2
+        grown = len(phases) - 1
+        jumped = 1
+        if (
+            goal is not None
+            and lo + GAP_CLOSED_PER_REFINEMENT * gap < 0.98 * goal <= lo + closed_twice * gap
+            and 2 * grown <= max_intervals
+            and log.work + 2 * grown <= work_budget
+        ):
+            doubled = [True] * grown if all(tight) else _refined_mask(tight)
+            phases = _refine(phases, doubled)
+            jumped = 2
+    for cand in reversed(found):
+        t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
+        proved = _prove_candidate(spec, cand)
+        log.verify_seconds += time.process_time() - t0
+        if isinstance(proved, PeriodicCertificate):
+            return proved, log, ""
+        failure = proved
+    return None, log, failure
 
 
 # -------------------------------------------------------------------------------------------
@@ -947,6 +1052,12 @@ def search_region_rate(
 # -------------------------------------------------------------------------------------------
 
 
+#: Objective weight of the speed margin's SDP (:func:`_reduced_problem`): at the largest
+#: factors the conditions barely hold, and with the trace at full weight Clarabel spends its
+#: 200 iterations there (lemniscate-table1 at K = 100: 200 iterations, against 22 at 1e-3).
+MARGIN_TRACE_WEIGHT = 1e-3
+
+
 def search_speed_margin(
     spec: Spec, phases: Sequence[Fraction], alpha: float
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
@@ -971,7 +1082,9 @@ def search_speed_margin(
             return proofs[i]
         K = speed_factor(i)
         fast = scale_chord(chord, K)
-        sol, _, _ = _solve_reduced(spec, chord, alpha, 0.0, speeds=[(float(K), fast)])
+        sol, _, _ = _solve_reduced(
+            spec, chord, alpha, 0.0, [(float(K), fast)], trace_weight=MARGIN_TRACE_WEIGHT
+        )
         cert = None
         asm = None if sol is None else _assemble(spec, chord, sol, P_phi, 0.0, [(float(K), fast)])
         if asm is not None:
