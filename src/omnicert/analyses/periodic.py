@@ -54,7 +54,7 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import fmpq
+from flint import fmpq, fmpq_mat
 
 from omnicert.analyses._sdp import ConicLmiProblem
 from omnicert.analyses.base import SPEED_GRID, AnalysisResult, Status, speed_factor
@@ -442,6 +442,51 @@ class SearchLog:
     work: int = 0
     solver_seconds: float = 0.0
     verify_seconds: float = 0.0
+    #: The region Ω(t) proved with the local certificate (``with_region``): its proof implies
+    #: the local one (:func:`_prove_local`).
+    region: PeriodicCertificate | None = None
+
+
+def _prove_local(
+    spec: Spec,
+    chord: ChordData,
+    P: list[np.ndarray],
+    Y: list[np.ndarray],
+    alpha: float,
+    log: SearchLog,
+    with_region: bool,
+) -> PeriodicCertificate | str:
+    """The local certificate of P_k, Y_k at rate α, proved exactly; or why not.
+
+    With ``with_region`` the region of :func:`region_of_local` (the largest e23 bound b whose
+    float conditions hold, c = b²/max_k (P_k⁻¹)₆₆) is proved instead, into ``log.region``, and
+    the local claim follows from it without a proof of its own: the conditions differ only in
+    the yaw remainder, ±δ3 locally against ±(δ3 + b), and each local vertex matrix is a convex
+    combination of two region vertex matrices (affine in r), so it is positive definite when
+    they are.  Its least LDLᵀ pivot is at least theirs too: each pivot is a Schur complement,
+    concave on positive definite matrices.  When the region fails, the local claim is proved
+    alone.
+    """
+    if with_region:
+        Pq = tuple(round_symmetric(M, _ROUND_BITS) for M in P)
+        Yq = tuple(round_symmetric(M, _ROUND_BITS) for M in Y)
+        aq = dyadic_floor(alpha)
+        b = _region_bound(spec, chord, Pq, Yq, aq)
+        if b is not None:
+            level = b * b / max(to_fraction(M.inv()[5, 5]) for M in Pq)
+            t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
+            check = verify_periodic(spec, chord, Pq, Yq, aq, b, level)
+            log.verify_seconds += time.process_time() - t0
+            if check.ok:
+                assert check.min_pivot is not None
+                log.region = PeriodicCertificate(chord, Pq, Yq, aq, b, level, check.min_pivot, None)
+                return PeriodicCertificate(
+                    chord, Pq, Yq, aq, Fraction(0), None, check.min_pivot, None
+                )
+    t0 = time.process_time()
+    cert = _prove_assembled(spec, chord, P, Y, alpha, Fraction(0), None)
+    log.verify_seconds += time.process_time() - t0
+    return cert
 
 
 def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction, ...]:
@@ -554,8 +599,13 @@ def _stage(
     return best, failure
 
 
-def _prove_candidate(spec: Spec, cand: _Candidate) -> PeriodicCertificate | str:
-    """The exact certificate of a stage's solution (cascade assembly first), or why not."""
+def _prove_candidate(
+    spec: Spec, cand: _Candidate, log: SearchLog, with_region: bool
+) -> PeriodicCertificate | str:
+    """The exact certificate of a stage's solution (cascade assembly first), or why not.
+
+    ``with_region``: :func:`_prove_local`.
+    """
     if spec.gains.phi_decoupled:
         P_phi = _phi_lyapunov(spec, cand.alpha)
         asm = _assemble(spec, cand.chord, cand.solution, P_phi, 0.0) if P_phi is not None else None
@@ -564,7 +614,7 @@ def _prove_candidate(spec: Spec, cand: _Candidate) -> PeriodicCertificate | str:
         P_full, Y_full = asm
     else:
         P_full, Y_full = list(cand.solution[0]), list(cand.solution[1])
-    cert = _prove_assembled(spec, cand.chord, P_full, Y_full, cand.alpha, Fraction(0), None)
+    cert = _prove_local(spec, cand.chord, P_full, Y_full, cand.alpha, log, with_region)
     return cert if isinstance(cert, PeriodicCertificate) else f"exact verification failed: {cert}"
 
 
@@ -576,6 +626,7 @@ def search_local_rate(
     max_intervals: int = MAX_INTERVALS,
     work_budget: int | None = None,
     target_fraction: float = 0.952,
+    with_region: bool = False,
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """Adaptive search for the largest local periodic rate, proved exactly.
 
@@ -588,7 +639,9 @@ def search_local_rate(
     gains allow it (module docstring), else the full 6-dimensional LMI.
 
     The stages search in floats; only the best stage's solution is proved exactly, and the
-    next best when that proof fails (one exact proof per certificate, not per stage).
+    next best when that proof fails (one exact proof per certificate, not per stage).  With
+    ``with_region`` that proof is the one of its region (no initial state: ``log.region``),
+    which implies the local claim (:func:`_prove_local`).
     """
     log = SearchLog([])
     ref = spec.trajectory
@@ -600,7 +653,7 @@ def search_local_rate(
         phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
         hi = min(hi, -0.999 * float(np.max(np.linalg.eigvals(phi).real)))
     if not cascade and upper is not None and upper > 0:
-        seeded, seed_log, _ = search_seeded_rate(spec, upper)
+        seeded, seed_log, _ = search_seeded_rate(spec, upper, with_region=with_region)
         if seeded is not None:
             return seeded, seed_log, ""
         # The SDP of the 6-D LMI, with its own budget, when the seeded grid proves nothing.
@@ -666,9 +719,7 @@ def search_local_rate(
             phases = _refine(phases, doubled)
             jumped = 2
     for cand in reversed(found):
-        t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
-        proved = _prove_candidate(spec, cand)
-        log.verify_seconds += time.process_time() - t0
+        proved = _prove_candidate(spec, cand, log, with_region)
         if isinstance(proved, PeriodicCertificate):
             return proved, log, ""
         failure = proved
@@ -875,7 +926,7 @@ def _seeded_grid(
 
 
 def search_seeded_rate(
-    spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET
+    spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET, with_region: bool = False
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """The 6-D path: the periodic Lyapunov solution sampled on an adaptive grid, proved exactly.
 
@@ -884,7 +935,8 @@ def search_seeded_rate(
     whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved until none
     does or the work budget is spent (counted in interval evaluations, never seconds).  When
     the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The best grid is
-    proved exactly, backing off the rate when the proof fails.  Measured on the
+    proved exactly, backing off the rate when the proof fails (``with_region``: the region's
+    proof, which implies the local one, :func:`_prove_local`).  Measured on the
     coupled-gain cases: an SDP solve on 32 intervals of the 6-D LMI takes about 2 s, while a
     seeded grid of 500 intervals takes about 0.5 s to evaluate (bench/bench_periodic.py).
     """
@@ -908,11 +960,9 @@ def search_seeded_rate(
         return None, log, "the seeded grids prove no positive rate"
     failure = ""
     for back in (1e-6, 1e-3, 1e-2):
-        t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
-        cert = _prove_assembled(
-            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), Fraction(0), None
+        cert = _prove_local(
+            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), log, with_region
         )
-        log.verify_seconds += time.process_time() - t0
         if isinstance(cert, PeriodicCertificate):
             return cert, log, ""
         failure = cert
@@ -1059,7 +1109,7 @@ MARGIN_TRACE_WEIGHT = 1e-3
 
 
 def search_speed_margin(
-    spec: Spec, phases: Sequence[Fraction], alpha: float
+    spec: Spec, phases: Sequence[Fraction], alpha: float, *, cap_only: bool = False
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
     """Largest grid factor K whose periodic certificate at rate α covers every speed in [1, K].
 
@@ -1069,7 +1119,8 @@ def search_speed_margin(
     s·X + Z ⪯ −(margin) with X, Z independent of s, and Y_s + F2_s = s(Y + F2): affine in s.
     Proving the conditions exactly at s = 1 and s = K therefore proves them on [1, K].
     Cascade path, local claim (no initial state).  Returns (K, capped, the certificate at K).
-    Its work is fixed: a bisection on the speed grid (at most 12 solves).
+    Its work is fixed: a bisection on the speed grid (at most 12 solves); with ``cap_only``
+    only the largest factor is tried (one solve), and K = 1 is returned when it fails.
     """
     chord = chord_data(spec.trajectory, phases)
     P_phi = _phi_lyapunov(spec, alpha)
@@ -1111,6 +1162,8 @@ def search_speed_margin(
 
     if proved(SPEED_GRID) is not None:
         return speed_factor(SPEED_GRID), True, proofs[SPEED_GRID]
+    if cap_only:
+        return Fraction(1), False, None
     lo, hi = 0, SPEED_GRID
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -1175,6 +1228,52 @@ def _conditions_rate(
             G = Li @ (-B) @ Li.T
             worst = min(worst, 0.5 * float(np.linalg.eigvalsh(G)[:, 0].min()))
     return worst
+
+
+def _largest_b(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    alpha: float,
+    margin: float = 1e-12,
+) -> float:
+    """The supremum of the e23 bounds b at which the float conditions hold at rate α.
+
+    The e23 interval enters only the yaw remainder, r3 = ±(δ3 + b), so each decrease condition
+    of :func:`_conditions_rate` is N − b·T ≻ 0 with N its matrix at b = 0 and T = ±(A_lin(ê3)ᵀP_e
+    + P_eA_lin(ê3)): it holds for b < 1/λ_max(C⁻¹TC⁻ᵀ) (N = CCᵀ).  0 when a condition fails
+    at b = 0.  A float estimate: only the exact proof counts.
+    """
+    n = chord.n
+    A_pts = _chord_matrices(spec, chord)
+    basis = _a_lin_float(spec)[1]
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    best = math.inf
+    try:
+        for k in range(n):
+            k1 = (k + 1) % n
+            dP = P[k1] - P[k]
+            dA = A_pts[k + 1] - A_pts[k]
+            Yk = Y[k]
+            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
+                return 0.0
+            d = np.array([float(x) for x in chord.remainders[k]])
+            pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + margin) * np.eye(6)
+            Ls = np.tensordot(signs * d, basis, axes=1)
+            for end, Pe in ((0, P[k]), (1, P[k1])):
+                Ae = A_pts[k + end]
+                base = float(chord.inv_h[k]) * dP + Ae.T @ Pe + Pe @ Ae + 0.25 * Yk + pad
+                N = -(base + 2 * alpha * Pe + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls)
+                T3 = basis[2].T @ Pe + Pe @ basis[2]
+                Ci = np.linalg.inv(np.linalg.cholesky(N))  # raises when N is not ≻ 0
+                T = signs[:, 2, None, None] * T3
+                top = np.linalg.eigvalsh(Ci @ T @ np.transpose(Ci, (0, 2, 1)))[:, -1].max()
+                if top > 0:
+                    best = min(best, 1.0 / float(top))
+    except np.linalg.LinAlgError:
+        return 0.0
+    return best
 
 
 def certificate_speed_margin(
@@ -1318,33 +1417,56 @@ def search_seeded_region(
     return None, f"exact verification of the seeded region failed: {failure}"
 
 
+def _region_bound(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[fmpq_mat],
+    Y: Sequence[fmpq_mat],
+    alpha: Fraction,
+) -> Fraction | None:
+    """The largest e23 bound b on a log grid whose float conditions hold with P_k, Y_k at α.
+
+    b = 10⁻²·2^(i/4) for an integer i in [−96, 39]; None when even the least fails.  A float
+    estimate: only the exact proof counts.
+    """
+    Pf = [float_matrix(M) for M in P]
+    Yf = [float_matrix(M) for M in Y]
+    a = float(alpha)
+
+    def holds(i: int) -> bool:
+        return _float_conditions_hold(spec, chord, Pf, Yf, a, _region_b(i))
+
+    # The grid point below the supremum (:func:`_largest_b`), confirmed by the pre-check and
+    # moved down while it fails (float rounding at the edge).
+    sup = _largest_b(spec, chord, Pf, Yf, a)
+    if not sup > _region_b(-96):
+        return None
+    i = min(39, math.floor(4 * math.log2(sup / 1e-2)))
+    while i >= -96 and not holds(i):
+        i -= 1
+    return Fraction(_region_b(i)).limit_denominator(1 << 30) if i >= -96 else None
+
+
+def _region_b(i: int) -> float:
+    """The log grid of e23 bounds of :func:`_region_bound` [rad/s]."""
+    return float(1e-2 * 2.0 ** (i / 4))
+
+
 def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertificate | None:
     """The region the local certificate's own P(t) proves (no initial state declared).
 
     As for the common method: the local P(t) satisfies every condition strictly at b = 0, so
     also for small b > 0; the largest b on a log grid whose float pre-check passes is then
     proved exactly, with c = b² / max_k (P_k⁻¹)₆₆ so that Ω(t) lies in |e23| ≤ b at every grid
-    point (hence, by affinity, at every t).
+    point (hence, by affinity, at every t); down the grid, 8 steps at most, when it fails.
     """
-    Pf = [float_matrix(M) for M in local.P]
-    Yf = [float_matrix(M) for M in local.Y]
-    alpha = float(local.alpha)
-
-    def b_of(i: int) -> float:
-        return float(1e-2 * 2.0 ** (i / 4))
-
-    lo, hi = -96, 40
-    if not _float_conditions_hold(spec, local.chord, Pf, Yf, alpha, b_of(lo)):
+    first = _region_bound(spec, local.chord, local.P, local.Y, local.alpha)
+    if first is None:
         return None
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if _float_conditions_hold(spec, local.chord, Pf, Yf, alpha, b_of(mid)):
-            lo = mid
-        else:
-            hi = mid
-    for i in range(lo, lo - 8, -1):
-        b = Fraction(b_of(i)).limit_denominator(1 << 30)
-        worst = max(to_fraction(M.inv()[5, 5]) for M in local.P)
+    start = round(4 * math.log2(float(first) / 1e-2))
+    worst = max(to_fraction(M.inv()[5, 5]) for M in local.P)
+    for i in range(start, start - 8, -1):
+        b = Fraction(_region_b(i)).limit_denominator(1 << 30)
         level = b * b / worst
         check = verify_periodic(spec, local.chord, local.P, local.Y, local.alpha, b, level)
         if check.ok:
@@ -1353,6 +1475,13 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
                 local.chord, local.P, local.Y, local.alpha, b, level, check.min_pivot, None
             )
     return None
+
+
+def _coarsened(phases: tuple[Fraction, ...], most: int) -> tuple[Fraction, ...]:
+    """Every other point of the grid, repeatedly, until it has at most ``most`` intervals."""
+    while len(phases) - 1 > most:
+        phases = phases[::2]
+    return phases
 
 
 def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
@@ -1374,10 +1503,12 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         )
     # With an initial state the region's grid has at most 128 intervals (below), and so does
     # the local search: a finer local grid would not raise the region's rate.
+    # Without an initial state the region of the local P(t) is proved with it (one proof).
     cert, log, why = search_local_rate(
         spec,
         ctx.linearised_decay_rate(),
         max_intervals=128 if spec.initial_state is not None else MAX_INTERVALS,
+        with_region=spec.initial_state is None,
     )
     record: dict[str, Any] = {
         "method": "periodic",
@@ -1405,15 +1536,20 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
     upper = ctx.linearised_decay_rate()
     if spec.initial_state is None:
-        region = region_of_local(spec, cert)
+        region = log.region or region_of_local(spec, cert)
     if spec.initial_state is None and ctx.plan is Plan.FULL:
         if spec.gains.phi_decoupled:
-            # The speed margin of the local claim with the requirement, on a grid of at most 64
-            # intervals (speed is what the search moves, not the rate).
-            phases = cert.chord.phases
-            while len(phases) - 1 > 64:
-                phases = phases[::2]
-            margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
+            # The speed margin of the local claim with the requirement (speed is what the
+            # search moves, not the rate): the largest factor on a grid of at most 16
+            # intervals first (one cheap solve that often proves it), then the bisection on a
+            # grid of at most 64.
+            margin, capped, margin_cert = search_speed_margin(
+                spec, _coarsened(cert.chord.phases, 16), alpha_req, cap_only=True
+            )
+            if not capped:
+                margin, capped, margin_cert = search_speed_margin(
+                    spec, _coarsened(cert.chord.phases, 64), alpha_req
+                )
         else:
             # The 6-D path: a coarser certificate of its own at the requirement.
             margin, capped, margin_cert = (
@@ -1428,9 +1564,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         if spec.gains.phi_decoupled:
             # The region's rate is bounded by the e23 interval it needs, not by the grid: a
             # grid of at most 128 intervals (every other point of a finer one) keeps it cheap.
-            phases = cert.chord.phases
-            while len(phases) - 1 > 128:
-                phases = phases[::2]
+            phases = _coarsened(cert.chord.phases, 128)
             region, why_region = search_region_rate(spec, phases, float(cert.alpha))
         elif upper is not None and upper > 0:
             region, why_region = search_seeded_region(spec, cert, upper)
