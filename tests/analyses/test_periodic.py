@@ -215,3 +215,18 @@ def test_periodic_speed_margin_covers_the_interval_and_verifies() -> None:
     from omnicert.analyses.linearised import decay_rate
 
     assert decay_rate(spec, margin) > 0.01
+
+
+def test_chord_data_from_the_cache_equal_the_data_built_afresh() -> None:
+    # A refined grid built with the cache of the coarser one reuses its points and intervals;
+    # every entry depends only on its phases, so the data must be the ones built from nothing.
+    spec = lemniscate_spec()
+    coarse = tuple(Fraction(k, 16) for k in range(17))
+    cache = periodic.ChordCache.empty()
+    periodic.chord_data(spec.trajectory, coarse, cache)
+    fine = periodic._refine(coarse, [k % 3 == 0 for k in range(16)])
+    assert periodic.chord_data(spec.trajectory, fine, cache) == periodic.chord_data(
+        spec.trajectory, fine
+    )
+    # 16 coarse points plus 6 midpoints; 16 coarse intervals plus 12 halves.
+    assert (len(cache.points), len(cache.intervals)) == (22, 28)

@@ -67,6 +67,7 @@ from omnicert.exact import (
     to_fraction,
 )
 from omnicert.proofs.periodic import (
+    ChordCache,
     ChordData,
     PeriodicCertificate,
     PeriodicVerification,
@@ -77,6 +78,7 @@ from omnicert.proofs.periodic import (
 from omnicert.spec import Spec
 
 __all__ = [
+    "ChordCache",
     "ChordData",
     "PeriodicCertificate",
     "PeriodicVerification",
@@ -667,8 +669,9 @@ def search_local_rate(
     lo = 0.0
     jumped = 1  # refinements since the last stage
     failure = "no feasible rate"
+    cache = ChordCache.empty()
     while True:
-        chord = chord_data(ref, phases)
+        chord = chord_data(ref, phases, cache)
         # A refined grid closes a part of the gap to the upper bracket, not all of it: its
         # bisection searches the lower three quarters of [best rate, upper] (15/16 after two
         # refinements).
@@ -909,8 +912,9 @@ def _seeded_grid(
     n0 = SEED_START
     phases: tuple[Fraction, ...] = tuple(Fraction(k, n0) for k in range(n0 + 1))
     best: _SeededGrid | None = None
+    cache = ChordCache.empty()
     while True:
-        chord = chord_data(spec.trajectory, phases)
+        chord = chord_data(spec.trajectory, phases, cache)
         P = [seed.at(float(th)) for th in phases[:-1]]
         rates, Y = _interval_rates(spec, chord, P, 0.0)
         log.work += chord.n

@@ -36,6 +36,7 @@ from omnicert.spec import Spec
 from omnicert.trajectory import Reference
 
 __all__ = [
+    "ChordCache",
     "ChordData",
     "PeriodicCertificate",
     "PeriodicVerification",
@@ -97,41 +98,77 @@ def _mid_and_radius(x: arb) -> tuple[Fraction, Fraction]:
     return mid, max(hi - mid, mid - lo)
 
 
-def chord_data(reference: Reference, phases: Sequence[Fraction]) -> ChordData:
-    """Rigorous chord points, remainders and interval lengths for a periodic reference."""
+@dataclass(frozen=True, slots=True)
+class ChordCache:
+    """What :func:`chord_data` computed for one reference, by phase and by interval.
+
+    Every entry is a function of its phase (the chord point and its enclosure radius) or of its
+    interval's two phases (the acceleration widths and 1/h) alone, so chord data built from the
+    cache are the ones built afresh: a refined grid recomputes only its new points and
+    intervals.
+    """
+
+    points: dict[Fraction, tuple[Point, Point]]
+    intervals: dict[tuple[Fraction, Fraction], tuple[list[Fraction], Fraction, Fraction, Fraction]]
+
+    @classmethod
+    def empty(cls) -> ChordCache:
+        """A cache with nothing in it."""
+        return cls({}, {})
+
+
+def chord_data(
+    reference: Reference, phases: Sequence[Fraction], cache: ChordCache | None = None
+) -> ChordData:
+    """Rigorous chord points, remainders and interval lengths for a periodic reference.
+
+    ``cache`` (of this reference only) keeps the points and intervals computed, for the next
+    grid (:class:`ChordCache`).
+    """
     T = reference.period_ball()
     if T is None:
         raise ValueError("the periodic method needs a periodic reference")
+    cache = cache if cache is not None else ChordCache.empty()
     n = len(phases) - 1
     t0 = arb_from_fraction(Fraction(reference.start_time))
     pts: list[Point] = []
     errs: list[Point] = []
     for k in range(n):
-        tk = t0 + arb_from_fraction(phases[k]) * T
-        v = reference.velocity_ball(tk)
-        mr = [_mid_and_radius(c) for c in v]
-        pts.append((mr[0][0], mr[1][0], mr[2][0]))
-        errs.append((mr[0][1], mr[1][1], mr[2][1]))
+        if phases[k] not in cache.points:
+            tk = t0 + arb_from_fraction(phases[k]) * T
+            v = reference.velocity_ball(tk)
+            mr = [_mid_and_radius(c) for c in v]
+            cache.points[phases[k]] = (
+                (mr[0][0], mr[1][0], mr[2][0]),
+                (mr[0][1], mr[1][1], mr[2][1]),
+            )
+        point, err = cache.points[phases[k]]
+        pts.append(point)
+        errs.append(err)
     rems: list[Point] = []
     inv_h: list[Fraction] = []
     inv_h_err: list[Fraction] = []
     for k in range(n):
-        lo, hi = reference.phase_times(phases[k], phases[k + 1])
-        h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
-        h_hi = arb_bounds(h_ball)[1]
-        step = (hi - lo) / _ACC_PIECES
-        ranges: list[list[Fraction]] = [[], [], []]
-        for q in range(_ACC_PIECES):
-            a, b = lo + q * step, lo + (q + 1) * step
-            acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
-            for i in range(3):
-                ranges[i].extend(arb_bounds(acc[i]))
-        widths = [max(r) - min(r) for r in ranges]
+        key = (phases[k], phases[k + 1])
+        if key not in cache.intervals:
+            lo, hi = reference.phase_times(phases[k], phases[k + 1])
+            h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
+            h_hi = arb_bounds(h_ball)[1]
+            step = (hi - lo) / _ACC_PIECES
+            ranges: list[list[Fraction]] = [[], [], []]
+            for q in range(_ACC_PIECES):
+                a, b = lo + q * step, lo + (q + 1) * step
+                acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
+                for i in range(3):
+                    ranges[i].extend(arb_bounds(acc[i]))
+            widths = [max(r) - min(r) for r in ranges]
+            m, m_radius = _mid_and_radius(1 / h_ball)
+            cache.intervals[key] = (widths, h_hi, m, _round_up(m_radius))
+        widths, h_hi, m, m_err = cache.intervals[key]
         e0, e1 = errs[k], errs[(k + 1) % n]
         rems.append(_round_up_point([h_hi / 4 * widths[i] + max(e0[i], e1[i]) for i in range(3)]))
-        m, err = _mid_and_radius(1 / h_ball)
         inv_h.append(m)
-        inv_h_err.append(_round_up(err))
+        inv_h_err.append(m_err)
     return ChordData(tuple(phases), tuple(pts), tuple(rems), tuple(inv_h), tuple(inv_h_err))
 
 
