@@ -115,7 +115,7 @@ def _light_lemniscate() -> Any:
 @pytest.mark.slow
 def test_periodic_search_is_the_same_under_a_jumping_clock(jumping_clock: None) -> None:
     spec = _light_lemniscate()
-    budget = 32 * 7 + 64 * 5  # two stages: enough to show that no deadline cuts it short
+    budget = 32 * 5 + 64 * 5  # two stages: enough to show that no deadline cuts it short
     with_clock, log, _ = periodic.search_local_rate(spec, 10.0, work_budget=budget)
     assert with_clock is not None
     assert [s["intervals"] for s in log.stages] == [32, 64]

@@ -384,6 +384,7 @@ def _assemble(
         return None
     W_isqrt = np.linalg.inv(np.linalg.cholesky(W))
     p = 0.0
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
     for factor, c in ((1.0, chord), *speeds):
         A_c = A_pts if c is chord else _chord_matrices(spec, c)
         for k in range(n):
@@ -391,26 +392,26 @@ def _assemble(
             delta = [float(x) for x in c.remainders[k]]
             r3 = delta[2] + b
             inv_h = float(c.inv_h[k])
+            # The 8 vertices of the remainder box at once, shape (8, 6, 6).
+            Ls = np.tensordot(signs * np.array([delta[0], delta[1], r3]), basis, axes=1)
             for end, Pe in ((0, P_xy[k]), (1, P_xy[(k + 1) % n])):
-                Ae = A_c[k + end]
-                for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                    r = np.array([s1 * delta[0], s2 * delta[1], s3 * r3])
-                    Ar = Ae + np.tensordot(r, basis, axes=1)
-                    # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
-                    M0 = -(
-                        inv_h * dP
-                        + Ar.T @ Pe
-                        + Pe @ Ar
-                        + 2 * sol.alpha * Pe
-                        + 0.25 * factor * Y_full[k]
-                    )
-                    Mxy = M0[np.ix_(xy, xy)]
-                    H = M0[np.ix_(xy, ph)]
-                    if np.linalg.eigvalsh(Mxy)[0] <= 0:
-                        return None
-                    need_mat = H.T @ np.linalg.solve(Mxy, H) - M0[np.ix_(ph, ph)]
-                    need = np.linalg.eigvalsh(W_isqrt @ need_mat @ W_isqrt.T)[-1]
-                    p = max(p, float(need))
+                Ar = A_c[k + end] + Ls
+                # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
+                M0 = -(
+                    inv_h * dP
+                    + np.transpose(Ar, (0, 2, 1)) @ Pe
+                    + Pe @ Ar
+                    + 2 * sol.alpha * Pe
+                    + 0.25 * factor * Y_full[k]
+                )
+                Mxy = M0[:, xy][:, :, xy]
+                H = M0[:, xy][:, :, ph]
+                if np.linalg.eigvalsh(Mxy)[:, 0].min() <= 0:
+                    return None
+                need_mat = np.transpose(H, (0, 2, 1)) @ np.linalg.solve(Mxy, H)
+                need_mat = need_mat - M0[:, ph][:, :, ph]
+                need = np.linalg.eigvalsh(W_isqrt @ need_mat @ W_isqrt.T)[:, -1].max()
+                p = max(p, float(need))
     p = 4.0 * p + 1.0
     return [P_xy[k] + p * Pphi6 for k in range(n)], Y_full
 
@@ -681,9 +682,10 @@ def search_local_rate(
         if jumped == 2:
             predicted = lo + (1 - (1 - GAP_CLOSED_PER_REFINEMENT) ** 2) * (hi - lo)
         goal_first = not first and goal is not None and predicted >= 0.98 * goal
-        cand, why = _stage(
-            spec, chord, lo, top, 7 if first else 5, log, work_budget, goal, goal_first
-        )
+        # On the cascade path the first stage only brackets when a refinement can follow it:
+        # 5 steps, else 7 (the 6-D SDP's budget is its first stage of 7).
+        steps = 7 if first and (not cascade or 2 * chord.n > max_intervals) else 5
+        cand, why = _stage(spec, chord, lo, top, steps, log, work_budget, goal, goal_first)
         failure = why or failure
         log.stages.append(
             {"intervals": chord.n, "rate": cand.alpha if cand else None, "solves": log.solves}
