@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -12,6 +13,7 @@ import pytest
 
 from omnicert.analyses import lmi, periodic
 from omnicert.certificate import read_certificate, verify_document
+from omnicert.exact import float_matrix
 from omnicert.load import load_spec, spec_from_document
 from omnicert.pipeline import check
 from support import DROP, make_spec
@@ -230,3 +232,24 @@ def test_chord_data_from_the_cache_equal_the_data_built_afresh() -> None:
     )
     # 16 coarse points plus 6 midpoints; 16 coarse intervals plus 12 halves.
     assert (len(cache.points), len(cache.intervals)) == (22, 28)
+
+
+def test_the_direct_e23_bound_and_speed_factor_are_the_edges_of_the_float_conditions() -> None:
+    # The conditions are affine in the e23 bound b and in the speed factor K, so the supremum
+    # that one generalised eigenvalue pass gives must be where the float pre-check flips.
+    spec = lemniscate_spec()
+    cert, _, why = periodic.search_local_rate(spec, FLOQUET, start_intervals=16, max_intervals=16)
+    assert cert is not None, why
+    P = [float_matrix(M) for M in cert.P]
+    Y = [float_matrix(M) for M in cert.Y]
+    alpha = 0.9 * float(cert.alpha)
+    b = periodic._largest_b(spec, cert.chord, P, Y, alpha)
+    assert 0 < b < math.inf
+    for factor, holds in ((0.99, True), (1.01, False)):
+        assert periodic._float_conditions_hold(spec, cert.chord, P, Y, alpha, b * factor) is holds
+    K = periodic._largest_speed(spec, cert.chord, P, Y, 0.0, alpha)
+    assert 1 < K < math.inf
+    for factor, holds in ((0.99, True), (1.01, False)):
+        fast = periodic.scale_chord(cert.chord, Fraction(K * factor))
+        rate = periodic._conditions_rate(spec, fast, P, [K * factor * M for M in Y], 0.0)
+        assert (rate > alpha) is holds

@@ -1282,6 +1282,55 @@ def _largest_b(
     return best
 
 
+def _largest_speed(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    b: float,
+    alpha: float,
+    margin: float = MARGIN,
+) -> float:
+    """The supremum of the speed factors K ≥ 1 at which the float conditions hold at rate α.
+
+    At speed K (:func:`scale_chord`, Y scaled by K) each decrease condition of
+    :func:`_conditions_rate` is Z + K·X ⪯ −(margin) (:func:`search_speed_margin`; the e23
+    interval ±b and 2αP_e are in Z): with N = −(Z + X) = CCᵀ ≻ 0 at K = 1 it holds for
+    K < 1 + 1/λ_max(C⁻¹XC⁻ᵀ).  Y ⪰ 0 and Y + F2 ⪰ 0 do not depend on K.  1 when a condition
+    fails at K = 1.  A float estimate: only the exact proof counts.
+    """
+    n = chord.n
+    A0, basis = _a_lin_float(spec)
+    A_pts = _chord_matrices(spec, chord)
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    best = math.inf
+    try:
+        for k in range(n):
+            k1 = (k + 1) % n
+            dP = P[k1] - P[k]
+            dA = A_pts[k + 1] - A_pts[k]
+            Yk = Y[k]
+            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
+                return 1.0
+            d = np.array([float(x) for x in chord.remainders[k]])
+            Ls = np.tensordot(signs * d, basis, axes=1)  # the part of L(r) that scales with K
+            Lb = signs[:, 2, None, None] * (b * basis[2])  # the e23 interval's, which does not
+            pad = float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) * np.eye(6)
+            for end, Pe in ((0, P[k]), (1, P[k1])):
+                Av = A_pts[k + end] - A0  # A_lin(ṽ): scales with K
+                X1 = float(chord.inv_h[k]) * dP + Av.T @ Pe + Pe @ Av + 0.25 * Yk + pad
+                X = X1 + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls
+                Z1 = A0.T @ Pe + Pe @ A0 + 2 * alpha * Pe + margin * np.eye(6)
+                Z = Z1 + np.transpose(Lb, (0, 2, 1)) @ Pe + Pe @ Lb
+                Ci = np.linalg.inv(np.linalg.cholesky(-(Z + X)))  # raises when not ≻ 0
+                top = np.linalg.eigvalsh(Ci @ X @ np.transpose(Ci, (0, 2, 1)))[:, -1].max()
+                if top > 0:
+                    best = min(best, 1.0 + 1.0 / float(top))
+    except np.linalg.LinAlgError:
+        return 1.0
+    return best
+
+
 def certificate_speed_margin(
     spec: Spec, cert: PeriodicCertificate, alpha: float
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
@@ -1291,10 +1340,10 @@ def certificate_speed_margin(
     at speed s the decrease conditions are s·X + Z ⪯ −(margin) with X, Z independent of s
     (:func:`search_speed_margin`; the e23 interval adds the same ±b at every speed, and Ω(t)
     and e0 ∈ Ω(t0) do not depend on s), so the exact proofs at s = 1 (``cert`` itself, at a rate
-    ≥ α) and at s = K prove every s in [1, K].  K is bisected on the speed grid with the float
-    conditions; the exact proof at K backs off down the grid when it fails.  Returns
-    (K, capped, the certificate with factors (1, K)); K = 1 and None when nothing is proved
-    beyond the declared speed.
+    ≥ α) and at s = K prove every s in [1, K].  K is the speed-grid point below the supremum
+    of the float conditions (:func:`_largest_speed`), confirmed by their pre-check; the exact
+    proof at K backs off down the grid when it fails.  Returns (K, capped, the certificate with
+    factors (1, K)); K = 1 and None when nothing is proved beyond the declared speed.
     """
     if float(cert.alpha) < alpha:
         return Fraction(1), False, None
@@ -1307,16 +1356,21 @@ def certificate_speed_margin(
         fast = scale_chord(cert.chord, K)
         return _conditions_rate(spec, fast, Pf, [float(K) * M for M in Yf], b) > alpha
 
+    # The grid point below the supremum (:func:`_largest_speed`), confirmed by the pre-check
+    # and moved down while it fails (float rounding at the edge).
+    sup = _largest_speed(spec, cert.chord, Pf, Yf, b, alpha)
     lo, hi = 0, SPEED_GRID
-    if holds(hi):
+    if float(speed_factor(hi)) < sup:
         lo = hi
     else:
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            if holds(mid):
+            if float(speed_factor(mid)) < sup:
                 lo = mid
             else:
                 hi = mid
+    while lo > 0 and not holds(lo):
+        lo -= 1
     aq = dyadic_floor(alpha)
     for i in (lo, lo * 15 // 16, lo * 3 // 4, lo // 2):
         if i <= 0:
