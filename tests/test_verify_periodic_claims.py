@@ -20,12 +20,16 @@ from typing import Any
 
 import numpy as np
 import pytest
+from flint import fmpq, fmpq_mat
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from forgery import CERTS, honest, q, rehash, write_spec
 from omnicert.certificate import ClaimKind, verify_document
 from omnicert.cli import main
 from omnicert.errors import InputError
 from omnicert.load import spec_from_document
+from omnicert.proofs.periodic import _min_pivot_if_positive_definite
 
 F = Fraction
 CASE = "lemniscate-torque"
@@ -263,3 +267,34 @@ def test_a_6d_region_file_with_its_speed_margin_verifies(tmp_path: Path, capsys:
         "speed_margin",
         "further_proofs[0]",
     ) in kinds
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    entries=st.lists(st.integers(-6, 6), min_size=21, max_size=21),
+    shift=st.integers(-3, 12),
+    den=st.integers(1, 7),
+)
+def test_the_exact_pivots_are_the_ratios_of_leading_minors(
+    entries: list[int], shift: int, den: int
+) -> None:
+    # Sylvester: M ≻ 0 iff every leading principal minor Δ_k > 0, and then the LDLᵀ pivots are
+    # Δ_k/Δ_{k−1}; the minors here are determinants of the leading blocks (python-flint's
+    # fmpq_mat.det), independent of the fraction-free elimination under test.  Symmetric
+    # 6×6 rationals, definite or not (zero leading minors included: entries are small).
+    M = fmpq_mat(6, 6)
+    it = iter(entries)
+    for i in range(6):
+        for j in range(i, 6):
+            v = fmpq(next(it) + (shift if i == j else 0), den)
+            M[i, j] = M[j, i] = v
+    minors = []
+    for k in range(1, 7):
+        block = fmpq_mat(k, k, [M[i, j] for i in range(k) for j in range(k)])
+        minors.append(block.det())
+    got = _min_pivot_if_positive_definite(M)
+    if all(m > 0 for m in minors):
+        pivots = [minors[0]] + [minors[k] / minors[k - 1] for k in range(1, 6)]
+        assert got == min(pivots)
+    else:
+        assert got is None

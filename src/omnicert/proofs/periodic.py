@@ -26,7 +26,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from flint import arb, fmpq, fmpq_mat, fmpz
+from flint import arb, fmpq, fmpq_mat, fmpz, fmpz_mat
 
 from omnicert.error_dynamics import error_matrix_exact
 from omnicert.exact import rational_matrix, to_fraction
@@ -340,11 +340,31 @@ def _min_pivot_if_positive_definite(M: fmpq_mat) -> fmpq | None:
 
     Sylvester's criterion as in :func:`omnicert.exact.prove_positive_definite` (M ≻ 0 iff every
     leading principal minor is > 0; the pivots are d_k = Δ_k/Δ_{k−1}), with the minors of the
-    integer matrix λM (λ a common denominator) from one fraction-free Bareiss elimination:
-    its k-th pivot is Δ_k(λM), every division exact.  About 2.5× faster than k determinants.
+    integer matrix λM (λ a common denominator) from one fraction-free (Bareiss) elimination:
+    its k-th pivot is Δ_k(λM), every division exact.  FLINT's ``fflu`` does it in C when it
+    needs no row exchange (P·λM = L·D⁻¹·U with P = I: then U's diagonal holds the leading
+    minors); otherwise (a zero leading minor, so M is not ≻ 0) the elimination here decides.
     """
     n = M.nrows()
     num, den = M.numer_denom()
+    perm, _, _, U = num.fflu()
+    if perm.is_one():
+        previous_minor = fmpz(1)
+        least_pivot: fmpq | None = None
+        for k in range(n):
+            minor = U[k, k]
+            if minor <= 0:
+                return None
+            pivot = fmpq(minor, previous_minor * den)
+            least_pivot = pivot if least_pivot is None or pivot < least_pivot else least_pivot
+            previous_minor = minor
+        return least_pivot
+    return _bareiss_min_pivot(num, den)
+
+
+def _bareiss_min_pivot(num: fmpz_mat, den: fmpz) -> fmpq | None:
+    """:func:`_min_pivot_if_positive_definite` of num/den by Bareiss elimination in Python."""
+    n = num.nrows()
     a = [[num[i, j] for j in range(n)] for i in range(n)]
     previous = fmpz(1)
     least: fmpq | None = None
