@@ -6,8 +6,9 @@ source tree given by ``--src`` (default: this checkout's).  The table shows the 
 entry's method and local rate, the fraction of the Floquet rate it certifies, the periodic
 grid, the wall and CPU time of the check (CPU: user + system of the child, which a loaded
 machine distorts least), and the share of the CPU time spent in the exact proof of the
-periodic certificate (when the source records it: the 6-D path's local certificate; the
-region and speed-margin proofs are not in it).  ``--before SRC`` also runs a second source
+periodic certificate (when the source records it: the proof that ends the local search,
+which without an initial state is the region's and implies the local claim; the other region
+and speed-margin proofs are not in it).  ``--before SRC`` also runs a second source
 tree (e.g. a checkout of an older commit), case by case right before this one's, so that both
 rows of a case see the same load.
 
@@ -28,7 +29,9 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES_DIR = ROOT / "tests" / "analyses" / "periodic_cases"
-#: (name, file, Floquet rate [1/s]); the rates are tests/analyses/test_periodic_tight.py's.
+#: (name, file, Floquet rate [1/s]); the rates are tests/analyses/test_periodic_tight.py's
+#: (the two lemniscate certificates and coupled-circle-start share the rates of the cases whose
+#: robot, gains and reference they repeat).
 CASES = [
     ("coupled-circle", ROOT / "certificates" / "coupled-circle" / "gains.yaml", 0.0627262),
     ("coupled-circle-tangent", CASES_DIR / "coupled-circle-tangent.yaml", 0.1252469),
@@ -36,6 +39,8 @@ CASES = [
     ("anisotropic-lemniscate", CASES_DIR / "anisotropic-lemniscate.yaml", 0.0781427),
     ("coupled-lemniscate", CASES_DIR / "coupled-lemniscate.yaml", 0.0416306),
     ("lemniscate-table1", ROOT / "certificates" / "lemniscate-table1" / "gains.yaml", 0.15328),
+    ("lemniscate-torque", ROOT / "certificates" / "lemniscate-torque" / "gains.yaml", 0.15328),
+    ("coupled-circle-start", CASES_DIR / "coupled-circle-start.yaml", 0.0627262),
     ("paper-table1", ROOT / "certificates" / "paper-table1" / "gains.yaml", None),
     ("coupled-resonance", CASES_DIR / "coupled-resonance.yaml", -0.0543402),
 ]
