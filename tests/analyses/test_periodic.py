@@ -253,3 +253,18 @@ def test_the_direct_e23_bound_and_speed_factor_are_the_edges_of_the_float_condit
         fast = periodic.scale_chord(cert.chord, Fraction(K * factor))
         rate = periodic._conditions_rate(spec, fast, P, [K * factor * M for M in Y], 0.0)
         assert (rate > alpha) is holds
+
+
+def test_a_seed_is_given_up_only_when_its_shortfall_extrapolates_past_the_largest_grid() -> None:
+    # d(h) = d∞ + C·h through two grids (h = 1/N), by hand: 15.36 and 7.76 1/s short on 128 and
+    # 256 intervals give C = 7.6·256 = 1945.6 and d∞ = 7.76 − 7.6 = 0.16 ≥ 0 (never reached);
+    # 0.662 and 0.147 on 128 and 253 give C ≈ 133.4, d∞ ≈ −0.380, so N ≈ 351 suffices.
+    assert periodic._seed_out_of_reach((128, 15.36), (256, 7.76))
+    assert not periodic._seed_out_of_reach((128, 0.662), (253, 0.147))
+    # C = 1/(1/100 − 1/200) = 200 and d∞ = 2 − 1 = 1 ≥ 0; a shortfall that does not fall is
+    # not extrapolated (the refinement goes on).
+    assert periodic._seed_out_of_reach((100, 3.0), (200, 2.0))
+    assert not periodic._seed_out_of_reach((100, 2.0), (200, 2.0))
+    # C = 4000, d∞ = −1: N = C/−d∞ = 4000 > 2·1536; C = 3000, d∞ = −1: N = 3000 will do.
+    assert periodic._seed_out_of_reach((1000, 3.0), (2000, 1.0))
+    assert not periodic._seed_out_of_reach((1000, 2.0), (2000, 0.5))

@@ -910,11 +910,16 @@ class _SeededGrid:
 def _seeded_grid(
     spec: Spec, seed: LyapunovSeed, target: float, log: SearchLog, budget: int
 ) -> _SeededGrid | None:
-    """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``."""
+    """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``.
+
+    The refinement stops early when the grid proves no positive rate yet and the seed cannot
+    reach the target on any grid the search allows (:func:`_seed_out_of_reach`).
+    """
     n0 = SEED_START
     phases: tuple[Fraction, ...] = tuple(Fraction(k, n0) for k in range(n0 + 1))
     best: _SeededGrid | None = None
     cache = ChordCache.empty()
+    previous: tuple[int, float] | None = None
     while True:
         chord = chord_data(spec.trajectory, phases, cache)
         P = [seed.at(float(th)) for th in phases[:-1]]
@@ -928,7 +933,40 @@ def _seeded_grid(
         grown = chord.n + sum(bad)
         if not any(bad) or grown > SEED_MAX_INTERVALS or log.work + grown > budget:
             return best
+        # Only a seed whose grid proves nothing yet is given up (a near miss refines on).
+        shortfall = target - grid.alpha
+        if (
+            previous is not None
+            and grid.alpha < 0
+            and _seed_out_of_reach(previous, (chord.n, shortfall))
+        ):
+            return best
+        previous = (chord.n, shortfall)
         phases = _refine(phases, bad)
+
+
+def _seed_out_of_reach(before: tuple[int, float], after: tuple[int, float]) -> bool:
+    """Whether a seed's shortfall to its target extrapolates past every grid the search allows.
+
+    ``before`` and ``after`` are (intervals, shortfall [1/s]) at two successive grids; "past"
+    is more than twice :data:`SEED_MAX_INTERVALS` intervals.  The sampled P(t_k) miss the
+    pointwise decrease condition by O(h) (the chord errors), so the shortfall is modelled as
+    d(h) = d∞ + C·h with h = 1/N through the two grids; this is pessimistic when it falls
+    faster (O(h²)), hence the factor 2.  Measured: the seed at 0.96 λ of full symmetric gains
+    on a lemniscate falls short by 15.4, 7.8, 3.7, 1.6 1/s on 128 to 1024 intervals (d∞ ≥ 0
+    from the first two: out of reach), while the seeds that succeed on circles extrapolate to
+    351–469 intervals.  A heuristic that orders the work, never a proof.
+    """
+    (n1, d1), (n2, d2) = before, after
+    if d2 <= 0 or n2 <= n1:
+        return False
+    slope = (d1 - d2) / (1 / n1 - 1 / n2)
+    if slope <= 0:
+        return False
+    limit = d2 - slope / n2
+    if limit >= 0:
+        return True
+    return slope / -limit > 2 * SEED_MAX_INTERVALS
 
 
 def search_seeded_rate(
