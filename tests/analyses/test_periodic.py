@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -12,6 +13,7 @@ import pytest
 
 from omnicert.analyses import lmi, periodic
 from omnicert.certificate import read_certificate, verify_document
+from omnicert.exact import float_matrix
 from omnicert.load import load_spec, spec_from_document
 from omnicert.pipeline import check
 from support import DROP, make_spec
@@ -98,7 +100,11 @@ def test_on_circles_periodic_agrees_with_common() -> None:
     spec = make_spec(trajectory={"angular_rate": Fraction(1)}, initial_state=DROP)
     truth = 0.12034867940151896  # exact block eigenvalues (tests/analyses/test_lmi.py)
     common = lmi.local_decay_rate(spec)
-    cert, _, why = periodic.search_local_rate(spec, truth, start_intervals=8, max_intervals=8)
+    # target_fraction=1: the bisection runs its 7 steps (the default stops at the first rate
+    # ≥ 0.952 of the truth).
+    cert, _, why = periodic.search_local_rate(
+        spec, truth, start_intervals=8, max_intervals=8, target_fraction=1.0
+    )
     assert cert is not None, why
     assert common is not None
     # Not worse than the common P, within the bisection's resolution (7 halvings of [0, truth]).
@@ -211,3 +217,54 @@ def test_periodic_speed_margin_covers_the_interval_and_verifies() -> None:
     from omnicert.analyses.linearised import decay_rate
 
     assert decay_rate(spec, margin) > 0.01
+
+
+def test_chord_data_from_the_cache_equal_the_data_built_afresh() -> None:
+    # A refined grid built with the cache of the coarser one reuses its points and intervals;
+    # every entry depends only on its phases, so the data must be the ones built from nothing.
+    spec = lemniscate_spec()
+    coarse = tuple(Fraction(k, 16) for k in range(17))
+    cache = periodic.ChordCache.empty()
+    periodic.chord_data(spec.trajectory, coarse, cache)
+    fine = periodic._refine(coarse, [k % 3 == 0 for k in range(16)])
+    assert periodic.chord_data(spec.trajectory, fine, cache) == periodic.chord_data(
+        spec.trajectory, fine
+    )
+    # 16 coarse points plus 6 midpoints; 16 coarse intervals plus 12 halves.
+    assert (len(cache.points), len(cache.intervals)) == (22, 28)
+
+
+def test_the_direct_e23_bound_and_speed_factor_are_the_edges_of_the_float_conditions() -> None:
+    # The conditions are affine in the e23 bound b and in the speed factor K, so the supremum
+    # that one generalised eigenvalue pass gives must be where the float pre-check flips.
+    spec = lemniscate_spec()
+    cert, _, why = periodic.search_local_rate(spec, FLOQUET, start_intervals=16, max_intervals=16)
+    assert cert is not None, why
+    P = [float_matrix(M) for M in cert.P]
+    Y = [float_matrix(M) for M in cert.Y]
+    alpha = 0.9 * float(cert.alpha)
+    b = periodic._largest_b(spec, cert.chord, P, Y, alpha)
+    assert 0 < b < math.inf
+    for factor, holds in ((0.99, True), (1.01, False)):
+        assert periodic._float_conditions_hold(spec, cert.chord, P, Y, alpha, b * factor) is holds
+    K = periodic._largest_speed(spec, cert.chord, P, Y, 0.0, alpha)
+    assert 1 < K < math.inf
+    for factor, holds in ((0.99, True), (1.01, False)):
+        fast = periodic.scale_chord(cert.chord, Fraction(K * factor))
+        rate = periodic._conditions_rate(spec, fast, P, [K * factor * M for M in Y], 0.0)
+        assert (rate > alpha) is holds
+
+
+def test_a_seed_is_given_up_only_when_its_shortfall_extrapolates_past_the_largest_grid() -> None:
+    # d(h) = d∞ + C·h through two grids (h = 1/N), by hand: 15.36 and 7.76 1/s short on 128 and
+    # 256 intervals give C = 7.6·256 = 1945.6 and d∞ = 7.76 − 7.6 = 0.16 ≥ 0 (never reached);
+    # 0.662 and 0.147 on 128 and 253 give C ≈ 133.4, d∞ ≈ −0.380, so N ≈ 351 suffices.
+    assert periodic._seed_out_of_reach((128, 15.36), (256, 7.76))
+    assert not periodic._seed_out_of_reach((128, 0.662), (253, 0.147))
+    # C = 1/(1/100 − 1/200) = 200 and d∞ = 2 − 1 = 1 ≥ 0; a shortfall that does not fall is
+    # not extrapolated (the refinement goes on).
+    assert periodic._seed_out_of_reach((100, 3.0), (200, 2.0))
+    assert not periodic._seed_out_of_reach((100, 2.0), (200, 2.0))
+    # C = 4000, d∞ = −1: N = C/−d∞ = 4000 > 2·1536; C = 3000, d∞ = −1: N = 3000 will do.
+    assert periodic._seed_out_of_reach((1000, 3.0), (2000, 1.0))
+    assert not periodic._seed_out_of_reach((1000, 2.0), (2000, 0.5))

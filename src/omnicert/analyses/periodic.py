@@ -49,12 +49,12 @@ import itertools
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import fmpq
+from flint import fmpq, fmpq_mat
 
 from omnicert.analyses._sdp import ConicLmiProblem
 from omnicert.analyses.base import SPEED_GRID, AnalysisResult, Status, speed_factor
@@ -67,6 +67,7 @@ from omnicert.exact import (
     to_fraction,
 )
 from omnicert.proofs.periodic import (
+    ChordCache,
     ChordData,
     PeriodicCertificate,
     PeriodicVerification,
@@ -77,6 +78,7 @@ from omnicert.proofs.periodic import (
 from omnicert.spec import Spec
 
 __all__ = [
+    "ChordCache",
     "ChordData",
     "PeriodicCertificate",
     "PeriodicVerification",
@@ -154,18 +156,49 @@ class _ReducedSolution:
     solve_seconds: float
 
 
-def _solve_reduced(
+@dataclass(frozen=True, slots=True)
+class _ReducedProblem:
+    """The periodic LMI of the (x, y) subsystem on one grid, built once for every rate α.
+
+    α enters the decrease conditions only through the terms −α(P_e + P_e) of
+    :func:`_reduced_problem`, which are linear in α: their coefficients are stored at α = 1
+    (``alpha_terms`` indexes them in the problem's coefficient list) and scaled at each solve,
+    so a bisection on one grid assembles its problem once.
+    """
+
+    problem: ConicLmiProblem
+    alpha_terms: frozenset[int]
+    P: tuple[int, ...]
+    Y: tuple[int, ...]
+
+    def solve(self, alpha: float) -> tuple[_ReducedSolution | None, str, float]:
+        """Solve at rate α [1/s]; (solution or None, solver status, solver seconds)."""
+        pr = self.problem
+        vals = [v * alpha if i in self.alpha_terms else v for i, v in enumerate(pr.vals)]
+        at_alpha = replace(pr, vals=vals)
+        status, x, seconds = at_alpha.solve()
+        if x is None:
+            return None, status, seconds
+        Pv = np.array([at_alpha.value(x, v) for v in self.P])
+        Yv = np.array([at_alpha.value(x, v) for v in self.Y])
+        return _ReducedSolution(alpha, Pv, Yv, seconds), status, seconds
+
+
+def _reduced_problem(
     spec: Spec,
     chord: ChordData,
-    alpha: float,
     b: float,
     speeds: Sequence[tuple[float, ChordData]] = (),
-) -> tuple[_ReducedSolution | None, str, float]:
-    """The periodic LMI of the (x, y) subsystem (cascade path), solved with Clarabel.
+    trace_weight: float = 1.0,
+) -> _ReducedProblem:
+    """The periodic LMI of the (x, y) subsystem (cascade path), for Clarabel.
 
     ``speeds`` adds the decrease conditions at other speed factors s (chord data of the
     reference run s times faster), with the same P_k and Y scaled by s: see
-    :func:`search_speed_margin` for why both ends of a speed interval cover it.
+    :func:`search_speed_margin` for why both ends of a speed interval cover it.  The objective
+    is ``trace_weight``·(mean of tr P_k): a small weight leaves a feasibility problem that
+    interior-point iterations settle quickly, where the conditions barely hold (the speed
+    margin's at large factors), while P ⪰ I keeps the scale.
     """
     n = chord.n
     ix = np.ix_(XY, XY)
@@ -180,8 +213,9 @@ def _solve_reduced(
     Y = [pr.matrix(4) for _ in range(n)]
     I4 = np.eye(4)
     half = 0.5 * I4
+    alpha_terms: set[int] = set()
     for k in range(n):
-        pr.minimise_trace(P[k], 1.0 / n)
+        pr.minimise_trace(P[k], trace_weight / n)
         pr.lmi(-I4, [(P[k], half, I4)])  # P_k ⪰ I
         k1 = (k + 1) % n
         dA = A_pts[k + 1] - A_pts[k]
@@ -195,20 +229,30 @@ def _solve_reduced(
                 Ae = A_c[k + end]
                 for sign in (-1.0, 1.0):
                     Ar = Ae + sign * r3 * A3
-                    # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼sY) − mI ⪰ 0
+                    # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼sY) − mI ⪰ 0; the last term is −αPe·2
+                    # at α = 1, scaled by α at the solve.
                     terms = [
                         (P[k1], -0.5 * inv_h * I4, I4),
                         (P[k], 0.5 * inv_h * I4, I4),
                         (Y[k], -0.125 * factor * I4, I4),
+                        (Pe, -Ar, I4),
                     ]
-                    terms.append((Pe, -(Ar + alpha * I4), I4))
-                    pr.lmi(-MARGIN * I4, terms)
-    status, x, seconds = pr.solve()
-    if x is None:
-        return None, status, seconds
-    Pv = np.array([pr.value(x, v) for v in P])
-    Yv = np.array([pr.value(x, v) for v in Y])
-    return _ReducedSolution(alpha, Pv, Yv, seconds), status, seconds
+                    before = len(pr.vals)
+                    pr.lmi(-MARGIN * I4, [*terms, (Pe, -I4, I4)])
+                    alpha_terms.add(before + len(terms))
+    return _ReducedProblem(pr, frozenset(alpha_terms), tuple(P), tuple(Y))
+
+
+def _solve_reduced(
+    spec: Spec,
+    chord: ChordData,
+    alpha: float,
+    b: float,
+    speeds: Sequence[tuple[float, ChordData]] = (),
+    trace_weight: float = 1.0,
+) -> tuple[_ReducedSolution | None, str, float]:
+    """The periodic LMI of the (x, y) subsystem at one rate α (:func:`_reduced_problem`)."""
+    return _reduced_problem(spec, chord, b, speeds, trace_weight).solve(alpha)
 
 
 def _solve_full(
@@ -340,6 +384,7 @@ def _assemble(
         return None
     W_isqrt = np.linalg.inv(np.linalg.cholesky(W))
     p = 0.0
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
     for factor, c in ((1.0, chord), *speeds):
         A_c = A_pts if c is chord else _chord_matrices(spec, c)
         for k in range(n):
@@ -347,26 +392,26 @@ def _assemble(
             delta = [float(x) for x in c.remainders[k]]
             r3 = delta[2] + b
             inv_h = float(c.inv_h[k])
+            # The 8 vertices of the remainder box at once, shape (8, 6, 6).
+            Ls = np.tensordot(signs * np.array([delta[0], delta[1], r3]), basis, axes=1)
             for end, Pe in ((0, P_xy[k]), (1, P_xy[(k + 1) % n])):
-                Ae = A_c[k + end]
-                for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                    r = np.array([s1 * delta[0], s2 * delta[1], s3 * r3])
-                    Ar = Ae + np.tensordot(r, basis, axes=1)
-                    # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
-                    M0 = -(
-                        inv_h * dP
-                        + Ar.T @ Pe
-                        + Pe @ Ar
-                        + 2 * sol.alpha * Pe
-                        + 0.25 * factor * Y_full[k]
-                    )
-                    Mxy = M0[np.ix_(xy, xy)]
-                    H = M0[np.ix_(xy, ph)]
-                    if np.linalg.eigvalsh(Mxy)[0] <= 0:
-                        return None
-                    need_mat = H.T @ np.linalg.solve(Mxy, H) - M0[np.ix_(ph, ph)]
-                    need = np.linalg.eigvalsh(W_isqrt @ need_mat @ W_isqrt.T)[-1]
-                    p = max(p, float(need))
+                Ar = A_c[k + end] + Ls
+                # M = M0 + p·M1 must be ≻ 0; M1 = embed(W), its xy block is zero.
+                M0 = -(
+                    inv_h * dP
+                    + np.transpose(Ar, (0, 2, 1)) @ Pe
+                    + Pe @ Ar
+                    + 2 * sol.alpha * Pe
+                    + 0.25 * factor * Y_full[k]
+                )
+                Mxy = M0[:, xy][:, :, xy]
+                H = M0[:, xy][:, :, ph]
+                if np.linalg.eigvalsh(Mxy)[:, 0].min() <= 0:
+                    return None
+                need_mat = np.transpose(H, (0, 2, 1)) @ np.linalg.solve(Mxy, H)
+                need_mat = need_mat - M0[:, ph][:, :, ph]
+                need = np.linalg.eigvalsh(W_isqrt @ need_mat @ W_isqrt.T)[:, -1].max()
+                p = max(p, float(need))
     p = 4.0 * p + 1.0
     return [P_xy[k] + p * Pphi6 for k in range(n)], Y_full
 
@@ -400,6 +445,51 @@ class SearchLog:
     work: int = 0
     solver_seconds: float = 0.0
     verify_seconds: float = 0.0
+    #: The region Ω(t) proved with the local certificate (``with_region``): its proof implies
+    #: the local one (:func:`_prove_local`).
+    region: PeriodicCertificate | None = None
+
+
+def _prove_local(
+    spec: Spec,
+    chord: ChordData,
+    P: list[np.ndarray],
+    Y: list[np.ndarray],
+    alpha: float,
+    log: SearchLog,
+    with_region: bool,
+) -> PeriodicCertificate | str:
+    """The local certificate of P_k, Y_k at rate α, proved exactly; or why not.
+
+    With ``with_region`` the region of :func:`region_of_local` (the largest e23 bound b whose
+    float conditions hold, c = b²/max_k (P_k⁻¹)₆₆) is proved instead, into ``log.region``, and
+    the local claim follows from it without a proof of its own: the conditions differ only in
+    the yaw remainder, ±δ3 locally against ±(δ3 + b), and each local vertex matrix is a convex
+    combination of two region vertex matrices (affine in r), so it is positive definite when
+    they are.  Its least LDLᵀ pivot is at least theirs too: each pivot is a Schur complement,
+    concave on positive definite matrices.  When the region fails, the local claim is proved
+    alone.
+    """
+    if with_region:
+        Pq = tuple(round_symmetric(M, _ROUND_BITS) for M in P)
+        Yq = tuple(round_symmetric(M, _ROUND_BITS) for M in Y)
+        aq = dyadic_floor(alpha)
+        b = _region_bound(spec, chord, Pq, Yq, aq)
+        if b is not None:
+            level = b * b / max(to_fraction(M.inv()[5, 5]) for M in Pq)
+            t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
+            check = verify_periodic(spec, chord, Pq, Yq, aq, b, level)
+            log.verify_seconds += time.process_time() - t0
+            if check.ok:
+                assert check.min_pivot is not None
+                log.region = PeriodicCertificate(chord, Pq, Yq, aq, b, level, check.min_pivot, None)
+                return PeriodicCertificate(
+                    chord, Pq, Yq, aq, Fraction(0), None, check.min_pivot, None
+                )
+    t0 = time.process_time()
+    cert = _prove_assembled(spec, chord, P, Y, alpha, Fraction(0), None)
+    log.verify_seconds += time.process_time() - t0
+    return cert
 
 
 def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction, ...]:
@@ -409,6 +499,14 @@ def _refine(phases: Sequence[Fraction], tight: Sequence[bool]) -> tuple[Fraction
             out.append((phases[k] + phases[k + 1]) / 2)
         out.append(phases[k + 1])
     return tuple(out)
+
+
+def _refined_mask(tight: Sequence[bool]) -> list[bool]:
+    """The mask of :func:`_refine`'s output grid that refines the same intervals again."""
+    out: list[bool] = []
+    for t in tight:
+        out.extend([t, t] if t else [False])
+    return out
 
 
 def _tightness(
@@ -435,25 +533,55 @@ def _tightness(
     return out
 
 
+#: Share of the gap between the proved rate and the upper bracket that one refinement of the
+#: grid closes (measured on the Table 1 lemniscate: each doubling closes about 55 %).  A
+#: stage whose predicted rate, lo + this·(upper − lo), is within 2 % of the goal tries the goal
+#: first; the prediction orders the solves, it proves nothing.
+GAP_CLOSED_PER_REFINEMENT = 0.55
+
+
+@dataclass(frozen=True, slots=True)
+class _Candidate:
+    """The best float solution of one stage: its grid, solution and rate [1/s] (unproved)."""
+
+    chord: ChordData
+    solution: Any
+    alpha: float
+
+
 def _stage(
-    spec: Spec, chord: ChordData, lo: float, hi: float, steps: int, log: SearchLog, budget: int
-) -> tuple[PeriodicCertificate | None, Any, float, str]:
-    """Bisect α on one grid and prove the best solution; (certificate, solution, α, failure).
+    spec: Spec,
+    chord: ChordData,
+    lo: float,
+    hi: float,
+    steps: int,
+    log: SearchLog,
+    budget: int,
+    goal: float | None = None,
+    goal_first: bool = False,
+) -> tuple[_Candidate | None, str]:
+    """Bisect α on one grid in floats; (the best feasible solution, the failure).
 
     Each solve costs ``chord.n`` units of work; no solve starts that would pass ``budget``.
+    The bisection stops at the first feasible α ≥ ``goal`` (the search's target, when given),
+    and with ``goal_first`` its first solve is at the goal.  Nothing is proved here: the
+    search proves only the certificate it returns (:func:`_prove_candidate`).
     """
     cascade = spec.gains.phi_decoupled
-    best_sol: Any = None
-    best_alpha = lo
+    problem = _reduced_problem(spec, chord, 0.0) if cascade else None
+    best: _Candidate | None = None
     failure = "no feasible rate"
-    for _ in range(steps):
+    for step in range(steps):
         if log.work + chord.n > budget:
             failure = f"work budget of {budget} interval-solves spent"
             break
-        mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
+        if step == 0 and goal_first and goal is not None and lo < goal < hi:
+            mid = goal
+        else:
+            mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
         sol: Any
-        if cascade:
-            sol, status, secs = _solve_reduced(spec, chord, mid, 0.0)
+        if problem is not None:
+            sol, status, secs = problem.solve(mid)
         else:
             sol, status, secs = _solve_full(spec, chord, mid, 0.0)
             # An "AlmostSolved" answer must still satisfy the conditions it will be proved on.
@@ -465,24 +593,32 @@ def _stage(
         log.work += chord.n
         log.solver_seconds += secs
         if sol is not None:
-            lo, best_sol, best_alpha = mid, sol, mid
+            lo, best = mid, _Candidate(chord, sol, mid)
+            if goal is not None and mid >= goal:
+                break
         else:
             hi = mid
             failure = f"solver status: {status}"
-    if best_sol is None:
-        return None, None, lo, failure
-    if cascade:
-        P_phi = _phi_lyapunov(spec, best_alpha)
-        asm = _assemble(spec, chord, best_sol, P_phi, 0.0) if P_phi is not None else None
+    return best, failure
+
+
+def _prove_candidate(
+    spec: Spec, cand: _Candidate, log: SearchLog, with_region: bool
+) -> PeriodicCertificate | str:
+    """The exact certificate of a stage's solution (cascade assembly first), or why not.
+
+    ``with_region``: :func:`_prove_local`.
+    """
+    if spec.gains.phi_decoupled:
+        P_phi = _phi_lyapunov(spec, cand.alpha)
+        asm = _assemble(spec, cand.chord, cand.solution, P_phi, 0.0) if P_phi is not None else None
         if asm is None:
-            return None, best_sol, best_alpha, "the cascade assembly failed"
+            return "the cascade assembly failed"
         P_full, Y_full = asm
     else:
-        P_full, Y_full = list(best_sol[0]), list(best_sol[1])
-    cert = _prove_assembled(spec, chord, P_full, Y_full, best_alpha, Fraction(0), None)
-    if isinstance(cert, str):
-        return None, best_sol, best_alpha, f"exact verification failed: {cert}"
-    return cert, best_sol, best_alpha, ""
+        P_full, Y_full = list(cand.solution[0]), list(cand.solution[1])
+    cert = _prove_local(spec, cand.chord, P_full, Y_full, cand.alpha, log, with_region)
+    return cert if isinstance(cert, PeriodicCertificate) else f"exact verification failed: {cert}"
 
 
 def search_local_rate(
@@ -493,16 +629,22 @@ def search_local_rate(
     max_intervals: int = MAX_INTERVALS,
     work_budget: int | None = None,
     target_fraction: float = 0.952,
+    with_region: bool = False,
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """Adaptive search for the largest local periodic rate, proved exactly.
 
     Starts from a uniform grid, bisects α (bracketed by ``upper``, e.g. the Floquet rate, when
     known), then refines the intervals whose conditions are tight at a higher rate, keeping the
-    proved rate as the next lower bracket (a certificate on a grid stays one on its refinement:
+    best rate as the next lower bracket (a certificate on a grid stays one on its refinement:
     every interval's data only shrinks).  Stops when the rate improves by less than 0.5 %,
     reaches ``target_fraction`` of ``upper``, or the size or work budget is spent (default
     :data:`CASCADE_WORK_BUDGET` or :data:`FULL_WORK_BUDGET`).  Uses the cascade path when the
     gains allow it (module docstring), else the full 6-dimensional LMI.
+
+    The stages search in floats; only the best stage's solution is proved exactly, and the
+    next best when that proof fails (one exact proof per certificate, not per stage).  With
+    ``with_region`` that proof is the one of its region (no initial state: ``log.region``),
+    which implies the local claim (:func:`_prove_local`).
     """
     log = SearchLog([])
     ref = spec.trajectory
@@ -514,7 +656,7 @@ def search_local_rate(
         phi = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
         hi = min(hi, -0.999 * float(np.max(np.linalg.eigvals(phi).real)))
     if not cascade and upper is not None and upper > 0:
-        seeded, seed_log, _ = search_seeded_rate(spec, upper)
+        seeded, seed_log, _ = search_seeded_rate(spec, upper, with_region=with_region)
         if seeded is not None:
             return seeded, seed_log, ""
         # The SDP of the 6-D LMI, with its own budget, when the seeded grid proves nothing.
@@ -522,52 +664,71 @@ def search_local_rate(
         log.solves += seed_log.solves
         work_budget += seed_log.work
         log.work = seed_log.work
+    goal = target_fraction * upper if upper is not None and upper > 0 else None
     phases = tuple(Fraction(k, start_intervals) for k in range(start_intervals + 1))
-    best: PeriodicCertificate | None = None
+    found: list[_Candidate] = []
     lo = 0.0
+    jumped = 1  # refinements since the last stage
     failure = "no feasible rate"
+    cache = ChordCache.empty()
     while True:
-        chord = chord_data(ref, phases)
+        chord = chord_data(ref, phases, cache)
         # A refined grid closes a part of the gap to the upper bracket, not all of it: its
-        # bisection searches the lower three quarters of [proved rate, upper] (measured on the
-        # Table 1 lemniscate: each doubling closes about 55 % of the gap).
-        top = hi if best is None else lo + 0.75 * (hi - lo)
-        proved, sol, stage_alpha, why = _stage(
-            spec, chord, lo, top, 7 if best is None else 5, log, work_budget
-        )
+        # bisection searches the lower three quarters of [best rate, upper] (15/16 after two
+        # refinements).
+        first = not found
+        top = hi if first else lo + (1 - 0.25**jumped) * (hi - lo)
+        predicted = lo + GAP_CLOSED_PER_REFINEMENT * (hi - lo) if jumped == 1 else lo
+        if jumped == 2:
+            predicted = lo + (1 - (1 - GAP_CLOSED_PER_REFINEMENT) ** 2) * (hi - lo)
+        goal_first = not first and goal is not None and predicted >= 0.98 * goal
+        # On the cascade path the first stage only brackets when a refinement can follow it:
+        # 5 steps, else 7 (the 6-D SDP's budget is its first stage of 7).
+        steps = 7 if first and (not cascade or 2 * chord.n > max_intervals) else 5
+        cand, why = _stage(spec, chord, lo, top, steps, log, work_budget, goal, goal_first)
         failure = why or failure
         log.stages.append(
-            {
-                "intervals": chord.n,
-                "rate": float(proved.alpha) if proved else None,
-                "solves": log.solves,
-            }
+            {"intervals": chord.n, "rate": cand.alpha if cand else None, "solves": log.solves}
         )
-        improved = proved is not None and (
-            best is None or proved.alpha > best.alpha * Fraction(1005, 1000)
-        )
-        if proved is not None and (best is None or proved.alpha > best.alpha):
-            best = proved
-            lo = float(proved.alpha)
+        improved = cand is not None and (not found or cand.alpha > found[-1].alpha * 1.005)
+        if cand is not None and (not found or cand.alpha > found[-1].alpha):
+            found.append(cand)
+            lo = cand.alpha
         if (
             not improved
             or chord.n * 2 > max_intervals
             or log.work + 2 * chord.n > work_budget
-            or (
-                upper is not None
-                and best is not None
-                and float(best.alpha) >= target_fraction * upper
-            )
+            or (goal is not None and found and found[-1].alpha >= goal)
         ):
             break
-        if cascade and sol is not None:
-            tight = _tightness(spec, chord, sol, min(hi, 1.02 * stage_alpha), 0.0)
+        if cascade and cand is not None:
+            tight = _tightness(spec, chord, cand.solution, min(hi, 1.02 * cand.alpha), 0.0)
         else:
             tight = [True] * chord.n
         if sum(tight) == 0 or sum(tight) > 0.6 * chord.n:
             tight = [True] * chord.n
         phases = _refine(phases, tight)
-    return best, log, "" if best is not None else failure
+        # Two refinements at once when one is predicted to fall short of the goal and two to
+        # reach it (GAP_CLOSED_PER_REFINEMENT): the stage in between would only bracket.
+        gap = hi - lo
+        closed_twice = 1 - (1 - GAP_CLOSED_PER_REFINEMENT) ** 2
+        grown = len(phases) - 1
+        jumped = 1
+        if (
+            goal is not None
+            and lo + GAP_CLOSED_PER_REFINEMENT * gap < 0.98 * goal <= lo + closed_twice * gap
+            and 2 * grown <= max_intervals
+            and log.work + 2 * grown <= work_budget
+        ):
+            doubled = [True] * grown if all(tight) else _refined_mask(tight)
+            phases = _refine(phases, doubled)
+            jumped = 2
+    for cand in reversed(found):
+        proved = _prove_candidate(spec, cand, log, with_region)
+        if isinstance(proved, PeriodicCertificate):
+            return proved, log, ""
+        failure = proved
+    return None, log, failure
 
 
 # -------------------------------------------------------------------------------------------
@@ -749,12 +910,18 @@ class _SeededGrid:
 def _seeded_grid(
     spec: Spec, seed: LyapunovSeed, target: float, log: SearchLog, budget: int
 ) -> _SeededGrid | None:
-    """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``."""
+    """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``.
+
+    The refinement stops early when the grid proves no positive rate yet and the seed cannot
+    reach the target on any grid the search allows (:func:`_seed_out_of_reach`).
+    """
     n0 = SEED_START
     phases: tuple[Fraction, ...] = tuple(Fraction(k, n0) for k in range(n0 + 1))
     best: _SeededGrid | None = None
+    cache = ChordCache.empty()
+    previous: tuple[int, float] | None = None
     while True:
-        chord = chord_data(spec.trajectory, phases)
+        chord = chord_data(spec.trajectory, phases, cache)
         P = [seed.at(float(th)) for th in phases[:-1]]
         rates, Y = _interval_rates(spec, chord, P, 0.0)
         log.work += chord.n
@@ -766,11 +933,44 @@ def _seeded_grid(
         grown = chord.n + sum(bad)
         if not any(bad) or grown > SEED_MAX_INTERVALS or log.work + grown > budget:
             return best
+        # Only a seed whose grid proves nothing yet is given up (a near miss refines on).
+        shortfall = target - grid.alpha
+        if (
+            previous is not None
+            and grid.alpha < 0
+            and _seed_out_of_reach(previous, (chord.n, shortfall))
+        ):
+            return best
+        previous = (chord.n, shortfall)
         phases = _refine(phases, bad)
 
 
+def _seed_out_of_reach(before: tuple[int, float], after: tuple[int, float]) -> bool:
+    """Whether a seed's shortfall to its target extrapolates past every grid the search allows.
+
+    ``before`` and ``after`` are (intervals, shortfall [1/s]) at two successive grids; "past"
+    is more than twice :data:`SEED_MAX_INTERVALS` intervals.  The sampled P(t_k) miss the
+    pointwise decrease condition by O(h) (the chord errors), so the shortfall is modelled as
+    d(h) = d∞ + C·h with h = 1/N through the two grids; this is pessimistic when it falls
+    faster (O(h²)), hence the factor 2.  Measured: the seed at 0.96 λ of full symmetric gains
+    on a lemniscate falls short by 15.4, 7.8, 3.7, 1.6 1/s on 128 to 1024 intervals (d∞ ≥ 0
+    from the first two: out of reach), while the seeds that succeed on circles extrapolate to
+    351–469 intervals.  A heuristic that orders the work, never a proof.
+    """
+    (n1, d1), (n2, d2) = before, after
+    if d2 <= 0 or n2 <= n1:
+        return False
+    slope = (d1 - d2) / (1 / n1 - 1 / n2)
+    if slope <= 0:
+        return False
+    limit = d2 - slope / n2
+    if limit >= 0:
+        return True
+    return slope / -limit > 2 * SEED_MAX_INTERVALS
+
+
 def search_seeded_rate(
-    spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET
+    spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET, with_region: bool = False
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """The 6-D path: the periodic Lyapunov solution sampled on an adaptive grid, proved exactly.
 
@@ -779,7 +979,8 @@ def search_seeded_rate(
     whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved until none
     does or the work budget is spent (counted in interval evaluations, never seconds).  When
     the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The best grid is
-    proved exactly, backing off the rate when the proof fails.  Measured on the
+    proved exactly, backing off the rate when the proof fails (``with_region``: the region's
+    proof, which implies the local one, :func:`_prove_local`).  Measured on the
     coupled-gain cases: an SDP solve on 32 intervals of the 6-D LMI takes about 2 s, while a
     seeded grid of 500 intervals takes about 0.5 s to evaluate (bench/bench_periodic.py).
     """
@@ -803,11 +1004,9 @@ def search_seeded_rate(
         return None, log, "the seeded grids prove no positive rate"
     failure = ""
     for back in (1e-6, 1e-3, 1e-2):
-        t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
-        cert = _prove_assembled(
-            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), Fraction(0), None
+        cert = _prove_local(
+            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), log, with_region
         )
-        log.verify_seconds += time.process_time() - t0
         if isinstance(cert, PeriodicCertificate):
             return cert, log, ""
         failure = cert
@@ -947,8 +1146,14 @@ def search_region_rate(
 # -------------------------------------------------------------------------------------------
 
 
+#: Objective weight of the speed margin's SDP (:func:`_reduced_problem`): at the largest
+#: factors the conditions barely hold, and with the trace at full weight Clarabel spends its
+#: 200 iterations there (lemniscate-table1 at K = 100: 200 iterations, against 22 at 1e-3).
+MARGIN_TRACE_WEIGHT = 1e-3
+
+
 def search_speed_margin(
-    spec: Spec, phases: Sequence[Fraction], alpha: float
+    spec: Spec, phases: Sequence[Fraction], alpha: float, *, cap_only: bool = False
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
     """Largest grid factor K whose periodic certificate at rate α covers every speed in [1, K].
 
@@ -958,7 +1163,8 @@ def search_speed_margin(
     s·X + Z ⪯ −(margin) with X, Z independent of s, and Y_s + F2_s = s(Y + F2): affine in s.
     Proving the conditions exactly at s = 1 and s = K therefore proves them on [1, K].
     Cascade path, local claim (no initial state).  Returns (K, capped, the certificate at K).
-    Its work is fixed: a bisection on the speed grid (at most 12 solves).
+    Its work is fixed: a bisection on the speed grid (at most 12 solves); with ``cap_only``
+    only the largest factor is tried (one solve), and K = 1 is returned when it fails.
     """
     chord = chord_data(spec.trajectory, phases)
     P_phi = _phi_lyapunov(spec, alpha)
@@ -971,7 +1177,9 @@ def search_speed_margin(
             return proofs[i]
         K = speed_factor(i)
         fast = scale_chord(chord, K)
-        sol, _, _ = _solve_reduced(spec, chord, alpha, 0.0, speeds=[(float(K), fast)])
+        sol, _, _ = _solve_reduced(
+            spec, chord, alpha, 0.0, [(float(K), fast)], trace_weight=MARGIN_TRACE_WEIGHT
+        )
         cert = None
         asm = None if sol is None else _assemble(spec, chord, sol, P_phi, 0.0, [(float(K), fast)])
         if asm is not None:
@@ -998,6 +1206,8 @@ def search_speed_margin(
 
     if proved(SPEED_GRID) is not None:
         return speed_factor(SPEED_GRID), True, proofs[SPEED_GRID]
+    if cap_only:
+        return Fraction(1), False, None
     lo, hi = 0, SPEED_GRID
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -1064,6 +1274,101 @@ def _conditions_rate(
     return worst
 
 
+def _largest_b(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    alpha: float,
+    margin: float = 1e-12,
+) -> float:
+    """The supremum of the e23 bounds b at which the float conditions hold at rate α.
+
+    The e23 interval enters only the yaw remainder, r3 = ±(δ3 + b), so each decrease condition
+    of :func:`_conditions_rate` is N − b·T ≻ 0 with N its matrix at b = 0 and T = ±(A_lin(ê3)ᵀP_e
+    + P_eA_lin(ê3)): it holds for b < 1/λ_max(C⁻¹TC⁻ᵀ) (N = CCᵀ).  0 when a condition fails
+    at b = 0.  A float estimate: only the exact proof counts.
+    """
+    n = chord.n
+    A_pts = _chord_matrices(spec, chord)
+    basis = _a_lin_float(spec)[1]
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    best = math.inf
+    try:
+        for k in range(n):
+            k1 = (k + 1) % n
+            dP = P[k1] - P[k]
+            dA = A_pts[k + 1] - A_pts[k]
+            Yk = Y[k]
+            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
+                return 0.0
+            d = np.array([float(x) for x in chord.remainders[k]])
+            pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + margin) * np.eye(6)
+            Ls = np.tensordot(signs * d, basis, axes=1)
+            for end, Pe in ((0, P[k]), (1, P[k1])):
+                Ae = A_pts[k + end]
+                base = float(chord.inv_h[k]) * dP + Ae.T @ Pe + Pe @ Ae + 0.25 * Yk + pad
+                N = -(base + 2 * alpha * Pe + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls)
+                T3 = basis[2].T @ Pe + Pe @ basis[2]
+                Ci = np.linalg.inv(np.linalg.cholesky(N))  # raises when N is not ≻ 0
+                T = signs[:, 2, None, None] * T3
+                top = np.linalg.eigvalsh(Ci @ T @ np.transpose(Ci, (0, 2, 1)))[:, -1].max()
+                if top > 0:
+                    best = min(best, 1.0 / float(top))
+    except np.linalg.LinAlgError:
+        return 0.0
+    return best
+
+
+def _largest_speed(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    b: float,
+    alpha: float,
+    margin: float = MARGIN,
+) -> float:
+    """The supremum of the speed factors K ≥ 1 at which the float conditions hold at rate α.
+
+    At speed K (:func:`scale_chord`, Y scaled by K) each decrease condition of
+    :func:`_conditions_rate` is Z + K·X ⪯ −(margin) (:func:`search_speed_margin`; the e23
+    interval ±b and 2αP_e are in Z): with N = −(Z + X) = CCᵀ ≻ 0 at K = 1 it holds for
+    K < 1 + 1/λ_max(C⁻¹XC⁻ᵀ).  Y ⪰ 0 and Y + F2 ⪰ 0 do not depend on K.  1 when a condition
+    fails at K = 1.  A float estimate: only the exact proof counts.
+    """
+    n = chord.n
+    A0, basis = _a_lin_float(spec)
+    A_pts = _chord_matrices(spec, chord)
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    best = math.inf
+    try:
+        for k in range(n):
+            k1 = (k + 1) % n
+            dP = P[k1] - P[k]
+            dA = A_pts[k + 1] - A_pts[k]
+            Yk = Y[k]
+            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
+                return 1.0
+            d = np.array([float(x) for x in chord.remainders[k]])
+            Ls = np.tensordot(signs * d, basis, axes=1)  # the part of L(r) that scales with K
+            Lb = signs[:, 2, None, None] * (b * basis[2])  # the e23 interval's, which does not
+            pad = float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) * np.eye(6)
+            for end, Pe in ((0, P[k]), (1, P[k1])):
+                Av = A_pts[k + end] - A0  # A_lin(ṽ): scales with K
+                X1 = float(chord.inv_h[k]) * dP + Av.T @ Pe + Pe @ Av + 0.25 * Yk + pad
+                X = X1 + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls
+                Z1 = A0.T @ Pe + Pe @ A0 + 2 * alpha * Pe + margin * np.eye(6)
+                Z = Z1 + np.transpose(Lb, (0, 2, 1)) @ Pe + Pe @ Lb
+                Ci = np.linalg.inv(np.linalg.cholesky(-(Z + X)))  # raises when not ≻ 0
+                top = np.linalg.eigvalsh(Ci @ X @ np.transpose(Ci, (0, 2, 1)))[:, -1].max()
+                if top > 0:
+                    best = min(best, 1.0 + 1.0 / float(top))
+    except np.linalg.LinAlgError:
+        return 1.0
+    return best
+
+
 def certificate_speed_margin(
     spec: Spec, cert: PeriodicCertificate, alpha: float
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
@@ -1073,10 +1378,10 @@ def certificate_speed_margin(
     at speed s the decrease conditions are s·X + Z ⪯ −(margin) with X, Z independent of s
     (:func:`search_speed_margin`; the e23 interval adds the same ±b at every speed, and Ω(t)
     and e0 ∈ Ω(t0) do not depend on s), so the exact proofs at s = 1 (``cert`` itself, at a rate
-    ≥ α) and at s = K prove every s in [1, K].  K is bisected on the speed grid with the float
-    conditions; the exact proof at K backs off down the grid when it fails.  Returns
-    (K, capped, the certificate with factors (1, K)); K = 1 and None when nothing is proved
-    beyond the declared speed.
+    ≥ α) and at s = K prove every s in [1, K].  K is the speed-grid point below the supremum
+    of the float conditions (:func:`_largest_speed`), confirmed by their pre-check; the exact
+    proof at K backs off down the grid when it fails.  Returns (K, capped, the certificate with
+    factors (1, K)); K = 1 and None when nothing is proved beyond the declared speed.
     """
     if float(cert.alpha) < alpha:
         return Fraction(1), False, None
@@ -1089,16 +1394,21 @@ def certificate_speed_margin(
         fast = scale_chord(cert.chord, K)
         return _conditions_rate(spec, fast, Pf, [float(K) * M for M in Yf], b) > alpha
 
+    # The grid point below the supremum (:func:`_largest_speed`), confirmed by the pre-check
+    # and moved down while it fails (float rounding at the edge).
+    sup = _largest_speed(spec, cert.chord, Pf, Yf, b, alpha)
     lo, hi = 0, SPEED_GRID
-    if holds(hi):
+    if float(speed_factor(hi)) < sup:
         lo = hi
     else:
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            if holds(mid):
+            if float(speed_factor(mid)) < sup:
                 lo = mid
             else:
                 hi = mid
+    while lo > 0 and not holds(lo):
+        lo -= 1
     aq = dyadic_floor(alpha)
     for i in (lo, lo * 15 // 16, lo * 3 // 4, lo // 2):
         if i <= 0:
@@ -1205,33 +1515,56 @@ def search_seeded_region(
     return None, f"exact verification of the seeded region failed: {failure}"
 
 
+def _region_bound(
+    spec: Spec,
+    chord: ChordData,
+    P: Sequence[fmpq_mat],
+    Y: Sequence[fmpq_mat],
+    alpha: Fraction,
+) -> Fraction | None:
+    """The largest e23 bound b on a log grid whose float conditions hold with P_k, Y_k at α.
+
+    b = 10⁻²·2^(i/4) for an integer i in [−96, 39]; None when even the least fails.  A float
+    estimate: only the exact proof counts.
+    """
+    Pf = [float_matrix(M) for M in P]
+    Yf = [float_matrix(M) for M in Y]
+    a = float(alpha)
+
+    def holds(i: int) -> bool:
+        return _float_conditions_hold(spec, chord, Pf, Yf, a, _region_b(i))
+
+    # The grid point below the supremum (:func:`_largest_b`), confirmed by the pre-check and
+    # moved down while it fails (float rounding at the edge).
+    sup = _largest_b(spec, chord, Pf, Yf, a)
+    if not sup > _region_b(-96):
+        return None
+    i = min(39, math.floor(4 * math.log2(sup / 1e-2)))
+    while i >= -96 and not holds(i):
+        i -= 1
+    return Fraction(_region_b(i)).limit_denominator(1 << 30) if i >= -96 else None
+
+
+def _region_b(i: int) -> float:
+    """The log grid of e23 bounds of :func:`_region_bound` [rad/s]."""
+    return float(1e-2 * 2.0 ** (i / 4))
+
+
 def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertificate | None:
     """The region the local certificate's own P(t) proves (no initial state declared).
 
     As for the common method: the local P(t) satisfies every condition strictly at b = 0, so
     also for small b > 0; the largest b on a log grid whose float pre-check passes is then
     proved exactly, with c = b² / max_k (P_k⁻¹)₆₆ so that Ω(t) lies in |e23| ≤ b at every grid
-    point (hence, by affinity, at every t).
+    point (hence, by affinity, at every t); down the grid, 8 steps at most, when it fails.
     """
-    Pf = [float_matrix(M) for M in local.P]
-    Yf = [float_matrix(M) for M in local.Y]
-    alpha = float(local.alpha)
-
-    def b_of(i: int) -> float:
-        return float(1e-2 * 2.0 ** (i / 4))
-
-    lo, hi = -96, 40
-    if not _float_conditions_hold(spec, local.chord, Pf, Yf, alpha, b_of(lo)):
+    first = _region_bound(spec, local.chord, local.P, local.Y, local.alpha)
+    if first is None:
         return None
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if _float_conditions_hold(spec, local.chord, Pf, Yf, alpha, b_of(mid)):
-            lo = mid
-        else:
-            hi = mid
-    for i in range(lo, lo - 8, -1):
-        b = Fraction(b_of(i)).limit_denominator(1 << 30)
-        worst = max(to_fraction(M.inv()[5, 5]) for M in local.P)
+    start = round(4 * math.log2(float(first) / 1e-2))
+    worst = max(to_fraction(M.inv()[5, 5]) for M in local.P)
+    for i in range(start, start - 8, -1):
+        b = Fraction(_region_b(i)).limit_denominator(1 << 30)
         level = b * b / worst
         check = verify_periodic(spec, local.chord, local.P, local.Y, local.alpha, b, level)
         if check.ok:
@@ -1240,6 +1573,13 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
                 local.chord, local.P, local.Y, local.alpha, b, level, check.min_pivot, None
             )
     return None
+
+
+def _coarsened(phases: tuple[Fraction, ...], most: int) -> tuple[Fraction, ...]:
+    """Every other point of the grid, repeatedly, until it has at most ``most`` intervals."""
+    while len(phases) - 1 > most:
+        phases = phases[::2]
+    return phases
 
 
 def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
@@ -1261,10 +1601,12 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         )
     # With an initial state the region's grid has at most 128 intervals (below), and so does
     # the local search: a finer local grid would not raise the region's rate.
+    # Without an initial state the region of the local P(t) is proved with it (one proof).
     cert, log, why = search_local_rate(
         spec,
         ctx.linearised_decay_rate(),
         max_intervals=128 if spec.initial_state is not None else MAX_INTERVALS,
+        with_region=spec.initial_state is None,
     )
     record: dict[str, Any] = {
         "method": "periodic",
@@ -1292,15 +1634,20 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
     upper = ctx.linearised_decay_rate()
     if spec.initial_state is None:
-        region = region_of_local(spec, cert)
+        region = log.region or region_of_local(spec, cert)
     if spec.initial_state is None and ctx.plan is Plan.FULL:
         if spec.gains.phi_decoupled:
-            # The speed margin of the local claim with the requirement, on a grid of at most 64
-            # intervals (speed is what the search moves, not the rate).
-            phases = cert.chord.phases
-            while len(phases) - 1 > 64:
-                phases = phases[::2]
-            margin, capped, margin_cert = search_speed_margin(spec, phases, alpha_req)
+            # The speed margin of the local claim with the requirement (speed is what the
+            # search moves, not the rate): the largest factor on a grid of at most 16
+            # intervals first (one cheap solve that often proves it), then the bisection on a
+            # grid of at most 64.
+            margin, capped, margin_cert = search_speed_margin(
+                spec, _coarsened(cert.chord.phases, 16), alpha_req, cap_only=True
+            )
+            if not capped:
+                margin, capped, margin_cert = search_speed_margin(
+                    spec, _coarsened(cert.chord.phases, 64), alpha_req
+                )
         else:
             # The 6-D path: a coarser certificate of its own at the requirement.
             margin, capped, margin_cert = (
@@ -1315,9 +1662,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         if spec.gains.phi_decoupled:
             # The region's rate is bounded by the e23 interval it needs, not by the grid: a
             # grid of at most 128 intervals (every other point of a finer one) keeps it cheap.
-            phases = cert.chord.phases
-            while len(phases) - 1 > 128:
-                phases = phases[::2]
+            phases = _coarsened(cert.chord.phases, 128)
             region, why_region = search_region_rate(spec, phases, float(cert.alpha))
         elif upper is not None and upper > 0:
             region, why_region = search_seeded_region(spec, cert, upper)

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from flint import arb, fmpq, fmpq_mat, fmpz
+from flint import arb, fmpq, fmpq_mat, fmpz, fmpz_mat
 
 from omnicert.error_dynamics import error_matrix_exact
 from omnicert.exact import rational_matrix, to_fraction
@@ -36,6 +36,7 @@ from omnicert.spec import Spec
 from omnicert.trajectory import Reference
 
 __all__ = [
+    "ChordCache",
     "ChordData",
     "PeriodicCertificate",
     "PeriodicVerification",
@@ -97,41 +98,77 @@ def _mid_and_radius(x: arb) -> tuple[Fraction, Fraction]:
     return mid, max(hi - mid, mid - lo)
 
 
-def chord_data(reference: Reference, phases: Sequence[Fraction]) -> ChordData:
-    """Rigorous chord points, remainders and interval lengths for a periodic reference."""
+@dataclass(frozen=True, slots=True)
+class ChordCache:
+    """What :func:`chord_data` computed for one reference, by phase and by interval.
+
+    Every entry is a function of its phase (the chord point and its enclosure radius) or of its
+    interval's two phases (the acceleration widths and 1/h) alone, so chord data built from the
+    cache are the ones built afresh: a refined grid recomputes only its new points and
+    intervals.
+    """
+
+    points: dict[Fraction, tuple[Point, Point]]
+    intervals: dict[tuple[Fraction, Fraction], tuple[list[Fraction], Fraction, Fraction, Fraction]]
+
+    @classmethod
+    def empty(cls) -> ChordCache:
+        """A cache with nothing in it."""
+        return cls({}, {})
+
+
+def chord_data(
+    reference: Reference, phases: Sequence[Fraction], cache: ChordCache | None = None
+) -> ChordData:
+    """Rigorous chord points, remainders and interval lengths for a periodic reference.
+
+    ``cache`` (of this reference only) keeps the points and intervals computed, for the next
+    grid (:class:`ChordCache`).
+    """
     T = reference.period_ball()
     if T is None:
         raise ValueError("the periodic method needs a periodic reference")
+    cache = cache if cache is not None else ChordCache.empty()
     n = len(phases) - 1
     t0 = arb_from_fraction(Fraction(reference.start_time))
     pts: list[Point] = []
     errs: list[Point] = []
     for k in range(n):
-        tk = t0 + arb_from_fraction(phases[k]) * T
-        v = reference.velocity_ball(tk)
-        mr = [_mid_and_radius(c) for c in v]
-        pts.append((mr[0][0], mr[1][0], mr[2][0]))
-        errs.append((mr[0][1], mr[1][1], mr[2][1]))
+        if phases[k] not in cache.points:
+            tk = t0 + arb_from_fraction(phases[k]) * T
+            v = reference.velocity_ball(tk)
+            mr = [_mid_and_radius(c) for c in v]
+            cache.points[phases[k]] = (
+                (mr[0][0], mr[1][0], mr[2][0]),
+                (mr[0][1], mr[1][1], mr[2][1]),
+            )
+        point, err = cache.points[phases[k]]
+        pts.append(point)
+        errs.append(err)
     rems: list[Point] = []
     inv_h: list[Fraction] = []
     inv_h_err: list[Fraction] = []
     for k in range(n):
-        lo, hi = reference.phase_times(phases[k], phases[k + 1])
-        h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
-        h_hi = arb_bounds(h_ball)[1]
-        step = (hi - lo) / _ACC_PIECES
-        ranges: list[list[Fraction]] = [[], [], []]
-        for q in range(_ACC_PIECES):
-            a, b = lo + q * step, lo + (q + 1) * step
-            acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
-            for i in range(3):
-                ranges[i].extend(arb_bounds(acc[i]))
-        widths = [max(r) - min(r) for r in ranges]
+        key = (phases[k], phases[k + 1])
+        if key not in cache.intervals:
+            lo, hi = reference.phase_times(phases[k], phases[k + 1])
+            h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
+            h_hi = arb_bounds(h_ball)[1]
+            step = (hi - lo) / _ACC_PIECES
+            ranges: list[list[Fraction]] = [[], [], []]
+            for q in range(_ACC_PIECES):
+                a, b = lo + q * step, lo + (q + 1) * step
+                acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
+                for i in range(3):
+                    ranges[i].extend(arb_bounds(acc[i]))
+            widths = [max(r) - min(r) for r in ranges]
+            m, m_radius = _mid_and_radius(1 / h_ball)
+            cache.intervals[key] = (widths, h_hi, m, _round_up(m_radius))
+        widths, h_hi, m, m_err = cache.intervals[key]
         e0, e1 = errs[k], errs[(k + 1) % n]
         rems.append(_round_up_point([h_hi / 4 * widths[i] + max(e0[i], e1[i]) for i in range(3)]))
-        m, err = _mid_and_radius(1 / h_ball)
         inv_h.append(m)
-        inv_h_err.append(_round_up(err))
+        inv_h_err.append(m_err)
     return ChordData(tuple(phases), tuple(pts), tuple(rems), tuple(inv_h), tuple(inv_h_err))
 
 
@@ -303,11 +340,31 @@ def _min_pivot_if_positive_definite(M: fmpq_mat) -> fmpq | None:
 
     Sylvester's criterion as in :func:`omnicert.exact.prove_positive_definite` (M ≻ 0 iff every
     leading principal minor is > 0; the pivots are d_k = Δ_k/Δ_{k−1}), with the minors of the
-    integer matrix λM (λ a common denominator) from one fraction-free Bareiss elimination:
-    its k-th pivot is Δ_k(λM), every division exact.  About 2.5× faster than k determinants.
+    integer matrix λM (λ a common denominator) from one fraction-free (Bareiss) elimination:
+    its k-th pivot is Δ_k(λM), every division exact.  FLINT's ``fflu`` does it in C when it
+    needs no row exchange (P·λM = L·D⁻¹·U with P = I: then U's diagonal holds the leading
+    minors); otherwise (a zero leading minor, so M is not ≻ 0) the elimination here decides.
     """
     n = M.nrows()
     num, den = M.numer_denom()
+    perm, _, _, U = num.fflu()
+    if perm.is_one():
+        previous_minor = fmpz(1)
+        least_pivot: fmpq | None = None
+        for k in range(n):
+            minor = U[k, k]
+            if minor <= 0:
+                return None
+            pivot = fmpq(minor, previous_minor * den)
+            least_pivot = pivot if least_pivot is None or pivot < least_pivot else least_pivot
+            previous_minor = minor
+        return least_pivot
+    return _bareiss_min_pivot(num, den)
+
+
+def _bareiss_min_pivot(num: fmpz_mat, den: fmpz) -> fmpq | None:
+    """:func:`_min_pivot_if_positive_definite` of num/den by Bareiss elimination in Python."""
+    n = num.nrows()
     a = [[num[i, j] for j in range(n)] for i in range(n)]
     previous = fmpz(1)
     least: fmpq | None = None
