@@ -268,6 +268,32 @@ def _bisect(pred: Callable[[int], bool], lo: int, hi: int) -> int:
     return lo
 
 
+def _bisect_cheap_first(
+    cheap: Callable[[int], bool], pred: Callable[[int], bool], lo: int, hi: int
+) -> int:
+    """Largest integer in [lo, hi] with ``pred`` true, given ``pred(lo)``; steered by ``cheap``.
+
+    ``cheap(i)`` true must imply ``pred(i)`` true (here: the first solve of ``pred``, at the
+    hinted b, accepted and proved).  A bisection on ``cheap`` ends at some i₀ with ``pred(i₀)``
+    true; from there ``pred`` itself gallops up (steps 1, 2, 4, …, ``hi`` last) to its first
+    false point and bisects that last bracket.  When ``pred`` is monotone on [lo, hi] this is
+    what ``hi if pred(hi) else _bisect(pred, lo, hi)`` returns (the one i with ``pred(i)`` and
+    not ``pred(i + 1)``), at the cost of about one expensive false ``pred`` instead of half of
+    the steps; the grid is the same, so the answer is a function of the problem alone.
+    """
+    if cheap(hi):
+        return hi
+    start = _bisect(cheap, lo, hi)
+    step = 1
+    while True:
+        j = min(start + step, hi)
+        if not pred(j):
+            return _bisect(pred, start, j)
+        if j == hi:
+            return hi
+        start, step = j, 2 * step
+
+
 def _rate_upper_bound(search: _Search, factors: tuple[Fraction, ...]) -> float:
     """Min over the pieces' centre matrices of −max Re λ(A) [1/s].
 
@@ -292,6 +318,49 @@ def _errors(spec: Spec, factors: Sequence[Fraction]) -> list[np.ndarray]:
     return out
 
 
+def _b_search_grid(errors: Sequence[np.ndarray]) -> tuple[float, int, int]:
+    """(b_ref, lo, hi) of :func:`_region_exists`'s grid b_ref·2^(i/4), i in [lo, hi]."""
+    need = max(abs(e[5]) for e in errors)
+    # The grid's scale: |e0,23| (b must exceed it), or a twentieth of ‖e0‖ when the initial
+    # yaw-rate error is small (the region must still hold the other components, and tiny b
+    # make the problem badly scaled).
+    scale = max(float(np.linalg.norm(e)) for e in errors)
+    b_ref = max(need, 0.05 * scale, 1e-3)
+    lo = 1 if need >= b_ref else -8  # b_grid(1) > need
+    hi = 7 * _B_STEPS_PER_OCTAVE  # b up to 128·b_ref
+    return b_ref, lo, hi
+
+
+def _accepted(search: _Search, out: _sdp.SolveOutcome, alpha: float, b: Fraction) -> _Found | None:
+    """A region solve's solution when it holds the initial errors (e0ᵀPe0 ≤ 1 − slack)."""
+    if out.ok and out.value is not None and out.value <= 1.0 - _INSIDE_SLACK:
+        return search.found(out, alpha, b, 1.0)
+    return None
+
+
+def _first_region(search: _Search, factors: tuple[Fraction, ...], alpha: float) -> _Found | None:
+    """The first solve of :func:`_region_exists` without a hint, at the smallest grid b.
+
+    When it holds the initial errors it is what :func:`_region_exists` returns; else None
+    (which says nothing about the other b).
+    """
+    b_ref, lo, _ = _b_search_grid(_errors(search.spec, factors))
+    b = _b_grid(b_ref, lo)
+    return _accepted(search, search.region(factors, b, alpha), alpha, b)
+
+
+def _hinted_region(
+    search: _Search, factors: tuple[Fraction, ...], alpha: float, hint: Fraction
+) -> _Found | None:
+    """The region at the hinted b when it holds the initial errors (:func:`_region_exists`)."""
+    errors = _errors(search.spec, factors)
+    # Scale the hint with the initial yaw-rate error, which grows with the speed factor.
+    base = _errors(search.spec, (Fraction(1),))
+    ratio = max(abs(e[5]) for e in errors) / max(abs(base[0][5]), 1e-12) if base else 1.0
+    b = Fraction(float(hint) * max(1.0, ratio)).limit_denominator(1 << 30)
+    return _accepted(search, search.region(factors, b, alpha), alpha, b)
+
+
 def _region_exists(
     search: _Search, factors: tuple[Fraction, ...], alpha: float, hint: Fraction | None = None
 ) -> _Found | None:
@@ -306,31 +375,15 @@ def _region_exists(
     the grid, stopping at the first b whose value is ≤ 1 − slack.
     """
     errors = _errors(search.spec, factors)
-    if hint is not None:
-        # Scale the hint with the initial yaw-rate error, which grows with the speed factor.
-        base = _errors(search.spec, (Fraction(1),))
-        ratio = max(abs(e[5]) for e in errors) / max(abs(base[0][5]), 1e-12) if base else 1.0
-        hint = Fraction(float(hint) * max(1.0, ratio)).limit_denominator(1 << 30)
-        out = search.region(factors, hint, alpha)
-        if out.ok and out.value is not None and out.value <= 1.0 - _INSIDE_SLACK:
-            return search.found(out, alpha, hint, 1.0)
-    need = max(abs(e[5]) for e in errors)
-    # The grid's scale: |e0,23| (b must exceed it), or a twentieth of ‖e0‖ when the initial
-    # yaw-rate error is small (the region must still hold the other components, and tiny b
-    # make the problem badly scaled).
-    scale = max(float(np.linalg.norm(e)) for e in errors)
-    b_ref = max(need, 0.05 * scale, 1e-3)
-    lo = 1 if need >= b_ref else -8  # b_grid(1) > need
-    hi = 7 * _B_STEPS_PER_OCTAVE  # b up to 128·b_ref
+    if hint is not None and (found := _hinted_region(search, factors, alpha, hint)) is not None:
+        return found
+    b_ref, lo, hi = _b_search_grid(errors)
 
     def solve(i: int) -> _sdp.SolveOutcome:
         return search.region(factors, _b_grid(b_ref, i), alpha)
 
     def accept(i: int) -> _Found | None:
-        out = solve(i)
-        if out.ok and out.value is not None and out.value <= 1.0 - _INSIDE_SLACK:
-            return search.found(out, alpha, _b_grid(b_ref, i), 1.0)
-        return None
+        return _accepted(search, solve(i), alpha, _b_grid(b_ref, i))
 
     # The smallest b may fail numerically (tiny b scale the problem badly): then step up an
     # octave at a time.  "infeasible" at the smallest b is final, as feasibility only gets
@@ -339,10 +392,14 @@ def _region_exists(
         if solve(lo).status == "infeasible" or lo + _B_STEPS_PER_OCTAVE >= hi:
             return None
         lo += _B_STEPS_PER_OCTAVE
+    # The smallest feasible b is tried first: when it holds the initial errors it is the answer
+    # (the order below is lo, then the largest feasible b), and the bisection for that one is
+    # not needed.
+    if (f := accept(lo)) is not None:
+        return f
     top = hi if solve(hi).ok else _bisect(lambda i: solve(i).ok, lo, hi)
-    for i in (lo, top):
-        if (f := accept(i)) is not None:
-            return f
+    if (f := accept(top)) is not None:
+        return f
 
     def value(i: int) -> float:
         out = solve(i)
@@ -416,10 +473,12 @@ def _rate_with_region(
     def ok(j: int) -> bool:
         return _region_exists(search, factors, alpha_of(j)) is not None
 
+    def cheap(j: int) -> bool:  # the first solve of ok(j) (_bisect_cheap_first)
+        return _first_region(search, factors, alpha_of(j)) is not None
+
     if not ok(0):
         return
-    top_j = local_j // coarse
-    top = top_j if ok(top_j) else _bisect(ok, 0, top_j)
+    top = _bisect_cheap_first(cheap, ok, 0, local_j // coarse)
     for j in range(top, max(top - _BACKOFF, -1), -1):
         found = _region_exists(search, factors, alpha_of(j))
         if found is not None:
@@ -531,14 +590,31 @@ def _speed_margin(
     def ok(i: int) -> bool:
         return proved(i) is not None
 
+    def cheap(i: int) -> bool:
+        # The first solve of ``ok(i)``: the region at the hinted b (cached, so ``ok`` reuses
+        # it); when it holds the initial errors and its proof passes, ``ok(i)`` is that result.
+        if i in proofs:
+            return proofs[i] is not None
+        f = factors_of(i)
+        if search.spec.initial_state is None or hint is None:
+            return ok(i)
+        found = _hinted_region(search, f, alpha_req, hint)
+        if found is None:
+            return False
+        cert = _prove(search, f, found)
+        good = isinstance(cert, CommonCertificate) and torque_ok(cert)
+        proofs[i] = cert if good else None  # what ok(i) computes from the same solve
+        return good
+
     if below:
         if not ok(1):
             return Fraction(0), False, None
-        i = SPEED_GRID - 1 if ok(SPEED_GRID - 1) else _bisect(ok, 1, SPEED_GRID - 1)
+        i = _bisect_cheap_first(cheap, ok, 1, SPEED_GRID - 1)
         return _speed_factor(i, True), False, proved(i)
-    if ok(SPEED_GRID):
+    # pred(0), the declared speed, holds (holds_at_one); the cap SPEED_GRID is k = SPEED_CAP.
+    i = _bisect_cheap_first(cheap, ok, 0, SPEED_GRID)
+    if i == SPEED_GRID:
         return _speed_factor(SPEED_GRID, False), True, proved(SPEED_GRID)
-    i = _bisect(ok, 0, SPEED_GRID)
     return _speed_factor(i, False), False, proved(i) if i > 0 else None
 
 
