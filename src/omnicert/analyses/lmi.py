@@ -602,9 +602,9 @@ def _speed_margin(
         if found is None:
             return False
         cert = _prove(search, f, found)
-        good = isinstance(cert, CommonCertificate) and torque_ok(cert)
-        proofs[i] = cert if good else None  # what ok(i) computes from the same solve
-        return good
+        good = cert if isinstance(cert, CommonCertificate) and torque_ok(cert) else None
+        proofs[i] = good  # what ok(i) computes from the same solve
+        return good is not None
 
     if below:
         if not ok(1):
