@@ -7,8 +7,9 @@ state at every evaluation: not the error equation, so that the simulation checks
 law and the error dynamics together.  The state integrated is the robot's in error coordinates,
 (e1, e2) = (q − q_d(t), q̇ − q̇_d(t)), plus two quadrature states for the ISE integrals: each
 evaluation rebuilds q and q̇ from them (:func:`simulate`, Notes).  scipy's DOP853 at rtol 1e-9,
-atol 1e-11 on those coordinates, restarted at every breakpoint of the reference (a waypoint
-spline's knots), with the pieces' dense outputs stitched together.
+atol 1e-11 on those coordinates, restarted at the breakpoints of the reference (a waypoint
+spline's knots, where they are not denser than the integrator's steps; its jumps), with the
+pieces' dense outputs stitched together.
 
 Metrics (docs/methods/simulation.md#metrics), with e = (e1, e2) = (q − q_d, q̇ − q̇_d):
 
@@ -60,7 +61,6 @@ compare, docs/input.md#initial-state).
 
 from __future__ import annotations
 
-import itertools
 import math
 import warnings
 from collections.abc import Callable, Sequence
@@ -241,7 +241,8 @@ class Run:
     evaluations
         Right-hand-side evaluations spent [-].
     pieces
-        Smooth pieces the horizon was integrated in (restarts at the reference's breakpoints).
+        Pieces the horizon was integrated in (restarts at the reference's breakpoints, dense
+        knots straddled: :func:`_next_piece`).
     """
 
     t: FloatArray
@@ -354,6 +355,50 @@ class _Stitched:
         return out[:, 0] if scalar else out
 
 
+#: Knots of the reference closer together than this many of the integrator's natural steps
+#: (its last step not cut short by a piece's end) are straddled rather than restarted at
+#: (:func:`_next_piece`).
+_KNOT_STEPS = 8
+
+
+def _reference_jumps(
+    sample: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]], t: float
+) -> bool:
+    """Whether the reference's pose or velocity jumps at t (beyond rounding), see _rebase."""
+    pose_l, vel_l, _ = sample(t)
+    pose_r, vel_r, _ = sample(math.nextafter(t, math.inf))
+    scale = 1.0 + max(float(np.max(np.abs(pose_l))), float(np.max(np.abs(vel_l))))
+    gap = max(float(np.max(np.abs(pose_l - pose_r))), float(np.max(np.abs(vel_l - vel_r))))
+    return gap > 1e-12 * scale
+
+
+def _next_piece(
+    a: float,
+    t_end: float,
+    breaks: FloatArray,
+    jumps: Sequence[bool],
+    nxt: int,
+    h_natural: float | None,
+) -> tuple[float, float, int]:
+    """The next piece (a, b) of :func:`simulate`'s horizon and the index of the breakpoint after b.
+
+    A piece ends at the reference's next jump (where e must be rebased, :func:`_rebase`), at
+    the end of the horizon, or at the first knot at least :data:`_KNOT_STEPS` natural steps
+    past its start: knots closer together are straddled.  A knot of a waypoint spline is a
+    kink of ẋ2*, which enters ė2 only multiplied by e (:func:`simulate`, Notes), so a step
+    across it is one the step-size control accepts or shrinks like any other; restarting at
+    each of 2 000 knots 0.05 s apart cost one full DOP853 step per knot.  Sparse knots are
+    restarted at, as every knot was before.
+    """
+    reach = a + (_KNOT_STEPS * h_natural if h_natural is not None else 0.0)
+    j = nxt
+    while j < len(breaks) and (breaks[j] <= a or (breaks[j] < reach and not jumps[j])):
+        j += 1
+    if j < len(breaks) and breaks[j] < t_end:
+        return a, float(breaks[j]), j + 1
+    return a, t_end, len(breaks)
+
+
 def _rebase(
     y: FloatArray, sample: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]], t: float
 ) -> FloatArray:
@@ -423,7 +468,9 @@ def simulate(
     The horizon is integrated piece by piece between the reference's breakpoints
     (:meth:`Reference.breakpoints`: a waypoint spline's knots, where its third derivative
     jumps), restarting DOP853 at each with the last step size, so that no step straddles a
-    kink of ẋ2*; the pieces' dense outputs are stitched into one.  The blow-up event is
+    kink of ẋ2* or a jump of the reference; knots closer together than a few natural steps
+    are straddled instead (:func:`_next_piece`).  The pieces' dense outputs are stitched into
+    one.  The blow-up event is
     detected at step ends and located by ``brentq`` on the step's dense output, as
     ``solve_ivp`` does.
     """
@@ -474,7 +521,8 @@ def simulate(
     y = np.concatenate(
         [np.asarray(q0, float) - start[0], np.asarray(qdot0, float) - start[1], [0.0, 0.0]]
     )
-    edges = np.concatenate([[t0], reference.breakpoints(t0, t_end), [t_end]])
+    breaks = reference.breakpoints(t0, t_end)
+    jumps = [bool(_reference_jumps(sample, float(t))) for t in breaks]
     ts: list[float] = [t0]
     ys: list[FloatArray] = [y.copy()]
     interpolants: list[Callable[[FloatArray], FloatArray]] = []
@@ -505,8 +553,11 @@ def simulate(
     try:
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
-            for a_piece, b_piece in itertools.pairwise(edges):
+            a_piece, nxt = t0, 0
+            while a_piece < t_end:
+                a_piece, b_piece, nxt = _next_piece(a_piece, t_end, breaks, jumps, nxt, h_natural)
                 if not b_piece > a_piece:
+                    a_piece = b_piece
                     continue
                 pieces += 1
                 first = None if h_natural is None else min(h_natural, b_piece - a_piece)
@@ -555,6 +606,7 @@ def simulate(
                 if failed or diverged:
                     break
                 y = _rebase(solver.y, sample, float(b_piece))
+                a_piece = b_piece
                 if bound is not None:
                     g_old = excess(y)
                     if g_old >= 0.0:  # the reference's jump alone puts ‖e‖ past the bound
