@@ -18,6 +18,7 @@ Time scaling: running a reference k times faster maps x2* to k·x2*(k t)
 from __future__ import annotations
 
 import bisect
+import functools
 import heapq
 import math
 from abc import ABC, abstractmethod
@@ -27,7 +28,7 @@ from fractions import Fraction
 from typing import Literal
 
 import numpy as np
-from flint import arb, fmpq
+from flint import arb, ctx, fmpq
 
 from omnicert.numbers import (
     Interval,
@@ -420,6 +421,28 @@ def _heading_text(h: Heading) -> str:
 # -------------------------------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=64)
+def _circle_balls(
+    phase: tuple[int, int], w: tuple[int, int], radius: tuple[int, int], tangent: bool, prec: int
+) -> tuple[arb, arb, arb, arb, arb]:
+    """(θ0, w, ρw, yaw rate, ρw²) of a :class:`Circle` as balls, at working precision ``prec``.
+
+    The rationals come as (numerator, denominator) pairs (cheap to hash, unlike Fractions).  The
+    same conversions as at every call (:func:`omnicert.numbers.arb_from_fraction` rounds to the
+    working precision, hence ``prec`` in the key), made once: the branch and bound of
+    :func:`rigorous_sup` calls the balls thousands of times.
+    """
+    del prec
+    th, rate, rho = Fraction(*phase), Fraction(*w), Fraction(*radius)
+    return (
+        arb_from_fraction(th),
+        arb_from_fraction(rate),
+        arb_from_fraction(rho * rate),
+        arb_from_fraction(rate if tangent else Fraction(0)),
+        arb_from_fraction(rho * rate**2),
+    )
+
+
 @dataclass(frozen=True, slots=True)
 class Circle(Reference):
     """Circle x = cx + ρ cos(θ0 + w t), y = cy + ρ sin(θ0 + w t) (paper, Section 4).
@@ -513,18 +536,29 @@ class Circle(Reference):
             f"{_heading_text(self.heading)}"
         )
 
+    def _balls(self) -> tuple[arb, arb, arb, arb, arb]:
+        """(θ0, w, ρw, yaw rate, ρw²) as balls, converted once per working precision."""
+        th, w, rho = self.phase, self.angular_rate, self.radius
+        return _circle_balls(
+            (th.numerator, th.denominator),
+            (w.numerator, w.denominator),
+            (rho.numerator, rho.denominator),
+            self.heading == "tangent",
+            ctx.prec,
+        )
+
     def _u(self, t: arb) -> arb:
-        return arb_from_fraction(self.phase) + arb_from_fraction(self.angular_rate) * t
+        phase, w = self._balls()[:2]
+        return phase + w * t
 
     def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
         u = self._u(t)
-        rw = arb_from_fraction(self.radius * self.angular_rate)
-        yaw = arb_from_fraction(self.angular_rate if self.heading == "tangent" else Fraction(0))
+        _, _, rw, yaw, _ = self._balls()
         return -rw * u.sin(), rw * u.cos(), yaw
 
     def acceleration_ball(self, t: arb) -> Ball3:  # noqa: D102
         u = self._u(t)
-        rw2 = arb_from_fraction(self.radius * self.angular_rate**2)
+        rw2 = self._balls()[4]
         return -rw2 * u.cos(), -rw2 * u.sin(), arb(0)
 
     def pose_ball(self, t: arb) -> Ball3:  # noqa: D102
