@@ -369,10 +369,11 @@ def _region_exists(
     ``hint`` (a b that worked nearby, e.g. at the declared speed) is tried first: one solve
     when it works.
 
-    Feasibility of the region problem is monotone in b (a wider yaw-rate interval makes every
-    piece's condition harder), so the largest feasible grid b is found by bisection; the value
-    max e0ᵀPe0 (≤ 1 means e0 ∈ Ω) is then minimised over the feasible b by a ternary search on
-    the grid, stopping at the first b whose value is ≤ 1 − slack.
+    The smallest grid b that solves is tried first (one solve when it holds the initial
+    errors).  Feasibility of the region problem is monotone in b (a wider yaw-rate interval
+    makes every piece's condition harder), so the largest feasible grid b is found by
+    bisection; the value max e0ᵀPe0 (≤ 1 means e0 ∈ Ω) is then minimised over the feasible b by
+    a ternary search on the grid, stopping at the first b whose value is ≤ 1 − slack.
     """
     errors = _errors(search.spec, factors)
     if hint is not None and (found := _hinted_region(search, factors, alpha, hint)) is not None:
