@@ -274,24 +274,22 @@ def _bisect_cheap_first(
     """Largest integer in [lo, hi] with ``pred`` true, given ``pred(lo)``; steered by ``cheap``.
 
     ``cheap(i)`` true must imply ``pred(i)`` true (here: the first solve of ``pred``, at the
-    hinted b, accepted and proved).  A bisection on ``cheap`` ends at some i₀ with ``pred(i₀)``
-    true; from there ``pred`` itself gallops up (steps 1, 2, 4, …, ``hi`` last) to its first
-    false point and bisects that last bracket.  When ``pred`` is monotone on [lo, hi] this is
-    what ``hi if pred(hi) else _bisect(pred, lo, hi)`` returns (the one i with ``pred(i)`` and
-    not ``pred(i + 1)``), at the cost of about one expensive false ``pred`` instead of half of
-    the steps; the grid is the same, so the answer is a function of the problem alone.
+    hinted or smallest b, accepted).  A bisection on ``cheap`` ends at some i₀ with ``pred(i₀)``
+    true; when ``pred(i₀ + 1)`` is false that is the answer, with one expensive false ``pred``
+    instead of about half of the steps of a bisection.  Otherwise (``cheap`` said false where
+    ``pred`` holds) ``pred`` is bisected on [i₀ + 1, hi] as :func:`_bisect` would.  When
+    ``pred`` is monotone on [lo, hi] the result is what ``hi if pred(hi) else _bisect(pred,
+    lo, hi)`` returns (the one i with ``pred(i)`` and not ``pred(i + 1)``); the grid is the
+    same, so the answer is a function of the problem alone.
     """
     if cheap(hi):
         return hi
     start = _bisect(cheap, lo, hi)
-    step = 1
-    while True:
-        j = min(start + step, hi)
-        if not pred(j):
-            return _bisect(pred, start, j)
-        if j == hi:
-            return hi
-        start, step = j, 2 * step
+    if not pred(start + 1):
+        return start
+    if start + 1 == hi or pred(hi):
+        return hi
+    return _bisect(pred, start + 1, hi)
 
 
 def _rate_upper_bound(search: _Search, factors: tuple[Fraction, ...]) -> float:
