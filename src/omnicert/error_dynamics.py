@@ -16,6 +16,7 @@ interval |e23| ≤ b (docs/methods/common-lmi.md#nonlinear-term).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from fractions import Fraction
 
@@ -37,15 +38,31 @@ def error_matrix(robot: RobotParameters, gains: Gains, s: np.ndarray) -> np.ndar
     With s = x2*(t) it is the linearisation along the reference; with s = x2*(t) + e23·ê3 it
     is the exact nonlinear system (module docstring).
     """
-    K1, K2, R = gains.as_float()
-    D_inv = np.diag(1.0 / np.diag(robot.inertia))
-    a = float(robot.a)
+    D_inv, a, stiffness, damping = _float_parts(robot, gains)
     s = np.asarray(s, dtype=float)
     out = np.zeros((*s.shape[:-1], 6, 6))
     out[..., :3, 3:] = np.eye(3)
-    out[..., 3:, :3] = -D_inv @ (np.eye(3) + K1)
-    out[..., 3:, 3:] = -D_inv @ (R + K2 - a * matrix_G(s))
+    out[..., 3:, :3] = stiffness
+    out[..., 3:, 3:] = -D_inv @ (damping - a * matrix_G(s))
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def _float_parts(
+    robot: RobotParameters, gains: Gains
+) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+    """(D⁻¹, a, −D⁻¹(I + K1), R + K2) as floats, once per robot and gains (pure values).
+
+    :func:`error_matrix` combines them by the same operations as before they were cached, so
+    its matrices are the same to the last bit.  The arrays are read-only (shared by callers).
+    """
+    K1, K2, R = gains.as_float()
+    D_inv = np.diag(1.0 / np.diag(robot.inertia))
+    stiffness = -D_inv @ (np.eye(3) + K1)
+    damping = R + K2
+    for m in (D_inv, stiffness, damping):
+        m.flags.writeable = False
+    return D_inv, float(robot.a), stiffness, damping
 
 
 def error_rhs(

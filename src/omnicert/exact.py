@@ -131,15 +131,14 @@ def prove_positive_definite(matrix: QMatrix) -> DefinitenessProof:
     n = matrix.nrows()
     if matrix.ncols() != n:
         raise ValueError("matrix is not square")
-    for i in range(n):
-        for j in range(i + 1, n):
-            if matrix[i, j] != matrix[j, i]:
-                raise ValueError("matrix is not exactly symmetric")
-    entries = matrix.entries()
-    scale = fmpz(1)
-    for x in entries:
-        scale = scale.lcm(x.q)
-    ints = [(x * scale).p for x in entries]
+    if matrix != matrix.transpose():
+        raise ValueError("matrix is not exactly symmetric")
+    scaled, scale = matrix.numer_denom()  # λM with λ a common denominator
+    fast = _leading_minors(scaled)
+    if fast is not None:
+        pivots = [fmpq(fast[0], scale)] + [fmpq(fast[k], fast[k - 1] * scale) for k in range(1, n)]
+        return DefinitenessProof(True, to_fraction(min(pivots)), None)
+    ints = scaled.entries()
     previous = fmpz(1)
     min_pivot: fmpq | None = None
     for k in range(1, n + 1):
@@ -151,6 +150,24 @@ def prove_positive_definite(matrix: QMatrix) -> DefinitenessProof:
         previous = minor
     assert min_pivot is not None
     return DefinitenessProof(True, to_fraction(min_pivot), None)
+
+
+def _leading_minors(scaled: fmpz_mat) -> list[fmpz] | None:
+    """Every leading principal minor Δ_k of an integer matrix when all are > 0, else None.
+
+    The fraction-free LU of FLINT (Bareiss) leaves Δ_k on the diagonal of U when it made no
+    row exchange, which it makes only at a zero pivot; one factorisation replaces n
+    determinants.  None (any exchange, or a minor ≤ 0) sends the caller to its minor-by-minor
+    loop, which then names the first failing pivot.
+    """
+    n = scaled.nrows()
+    if n == 0:
+        return None
+    perm, _, _, upper = scaled.fflu()
+    if not perm.is_one():
+        return None
+    minors = [upper[k, k] for k in range(n)]
+    return minors if all(m > 0 for m in minors) else None
 
 
 def rational_lower_bound(x: float, relative: float = 1e-9, absolute: float = 1e-12) -> Fraction:

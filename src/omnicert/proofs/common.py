@@ -23,20 +23,29 @@ inequality is proved by exact LDLᵀ (:func:`omnicert.exact.prove_positive_defin
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
-from flint import arb, fmpq_mat
+from flint import arb, fmpq, fmpq_mat
 
 from omnicert.error_dynamics import error_matrix_exact
 from omnicert.exact import float_matrix, prove_positive_definite, rational_matrix, to_fraction
+from omnicert.gains import Gains
+from omnicert.model import RobotParameters
 from omnicert.numbers import arb_bounds, arb_from_fraction, to_fmpq
 from omnicert.proofs.velocity_set import VelocitySet
 from omnicert.spec import Spec
 
-__all__ = ["CommonCertificate", "Verification", "quad_upper", "verify_common"]
+__all__ = [
+    "CommonCertificate",
+    "Verification",
+    "exact_error_matrix",
+    "quad_upper",
+    "verify_common",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +121,29 @@ def _coupling_exact(spec: Spec) -> fmpq_mat:
     return B
 
 
+@functools.lru_cache(maxsize=64)
+def _exact_parts(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
+    """(A(0), a/d1) of the error dynamics, exact; cached per robot and gains (pure values)."""
+    return rational_matrix(error_matrix_exact(robot, gains, (0, 0, 0))), to_fmpq(robot.a / robot.d1)
+
+
+def exact_error_matrix(robot: RobotParameters, gains: Gains, s: Sequence[Fraction]) -> fmpq_mat:
+    """A(s) exactly, equal to :func:`omnicert.error_dynamics.error_matrix_exact` entry by entry.
+
+    A is affine in s and s enters only through G(s) (paper eq. 29, docs/methods/common-lmi.md):
+    A(s) = A(0) + (a/d1)·(−s3 at (4, 5), s3 at (5, 4), −s2 at (4, 6), s1 at (5, 6)) in 1-based
+    indices, so the spec's rationals are converted once per robot and gains, not per piece.
+    """
+    A0, g = _exact_parts(robot, gains)
+    s1, s2, s3 = (to_fmpq(Fraction(x)) for x in s)
+    A = fmpq_mat(A0)
+    A[3, 4] = A0[3, 4] - g * s3
+    A[4, 3] = A0[4, 3] + g * s3
+    A[3, 5] = A0[3, 5] - g * s2
+    A[4, 5] = A0[4, 5] + g * s1
+    return A
+
+
 def _fmt(s: Sequence[Fraction]) -> str:
     return "(" + ", ".join(f"{float(x):.6g}" for x in s) + ")"
 
@@ -153,7 +185,7 @@ def verify_common(
             False, f"multipliers: {len(multipliers)} given for {len(discs)} disc pieces"
         )
     for s in points:
-        A = rational_matrix(error_matrix_exact(spec.robot, spec.gains, s))
+        A = exact_error_matrix(spec.robot, spec.gains, s)
         pr = prove_positive_definite(-(A.transpose() * P + P * A + a2 * P))
         if not pr.positive_definite:
             return Verification(
@@ -168,7 +200,7 @@ def verify_common(
     for j, ((centre, radius), lam) in enumerate(zip(discs, multipliers, strict=True)):
         if lam <= 0:
             return Verification(False, f"multipliers[{j}]: the disc multiplier λ is not positive")
-        A = rational_matrix(error_matrix_exact(spec.robot, spec.gains, centre))
+        A = exact_error_matrix(spec.robot, spec.gains, centre)
         top = A.transpose() * P + P * A + a2 * P
         top[5, 5] += to_fmpq(lam * radius * radius)
         block = fmpq_mat(8, 8)
