@@ -47,10 +47,25 @@ def error_matrix(robot: RobotParameters, gains: Gains, s: np.ndarray) -> np.ndar
     return out
 
 
+_FloatParts = tuple[np.ndarray, float, np.ndarray, np.ndarray]
+#: The last (robot, gains, parts) of :func:`_float_parts`: the same objects again skip even the
+#: hashing of their rationals (held here, so their ids cannot be reused meanwhile).
+_LAST_FLOAT_PARTS: list[tuple[RobotParameters, Gains, _FloatParts]] = []
+
+
+def _float_parts(robot: RobotParameters, gains: Gains) -> _FloatParts:
+    """:func:`_float_parts_of`, for the same objects as the last call without hashing them."""
+    if _LAST_FLOAT_PARTS:
+        last = _LAST_FLOAT_PARTS[0]
+        if last[0] is robot and last[1] is gains:
+            return last[2]
+    parts = _float_parts_of(robot, gains)
+    _LAST_FLOAT_PARTS[:] = [(robot, gains, parts)]
+    return parts
+
+
 @functools.lru_cache(maxsize=64)
-def _float_parts(
-    robot: RobotParameters, gains: Gains
-) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+def _float_parts_of(robot: RobotParameters, gains: Gains) -> _FloatParts:
     """(D⁻¹, a, −D⁻¹(I + K1), R + K2) as floats, once per robot and gains (pure values).
 
     :func:`error_matrix` combines them by the same operations as before they were cached, so

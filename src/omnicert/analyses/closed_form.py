@@ -21,9 +21,10 @@ the decimal inputs, with rigorous enclosures for π and square roots.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from fractions import Fraction
 from typing import Any
 
@@ -457,6 +458,36 @@ class _Problem:
     feedforward: tuple[Fraction, Fraction] | None
     #: The C0 limit of ε (:func:`v2_epsilon_limits`).
     eps_max: float
+    #: The refinement grids of :func:`_best_choice` by the grid index they refine around:
+    #: (ε, H2(ε), its eigenvalues), computed on first use (they depend on the gains alone).
+    refinements: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(
+        default_factory=dict, compare=False, repr=False
+    )
+    #: :func:`_best_choice` by its arguments (test, factors, fixed ē): the margin searches and
+    #: the proofs after them ask for the same factors again.
+    choices: dict[tuple[str, tuple[float, ...], float | None], Any] = field(
+        default_factory=dict, compare=False, repr=False
+    )
+    #: The polygon's vertices as FLINT rationals, for the exact C1 test.
+    polygon_fmpq: tuple[tuple[fmpq, fmpq], ...] = ()
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_polygon(ref: Any, directions: int) -> tuple[tuple[Fraction, Fraction], ...]:
+    return tuple(planar_velocity_polygon(ref, directions))
+
+
+def _velocity_polygon(ref: Any, directions: int) -> tuple[tuple[Fraction, Fraction], ...]:
+    """:func:`planar_velocity_polygon` of a reference, cached per process by its value.
+
+    The polygon depends on the reference alone (a frozen value), so a sweep over the gains at
+    one trajectory computes it once; an unhashable reference is computed every time.
+    """
+    try:
+        hash(ref)
+    except TypeError:
+        return tuple(planar_velocity_polygon(ref, directions))
+    return _cached_polygon(ref, directions)
 
 
 def _problem(spec: Spec) -> _Problem:
@@ -468,7 +499,7 @@ def _problem(spec: Spec) -> _Problem:
     H = _h2(K1, K2, D, eps_grid)
     lam = np.linalg.eigvalsh(H)
     ref = spec.trajectory
-    polygon = tuple(planar_velocity_polygon(ref, 128 if ref.planar_velocity_circle() else 64))
+    polygon = _velocity_polygon(ref, 128 if ref.planar_velocity_circle() else 64)
     return _Problem(
         spec=spec,
         a=float(spec.robot.a),
@@ -488,6 +519,7 @@ def _problem(spec: Spec) -> _Problem:
         h2_grid=H,
         feedforward=feedforward_sup(spec) if spec.limits is not None else None,
         eps_max=eps_max,
+        polygon_fmpq=tuple((to_fmpq(x), to_fmpq(y)) for x, y in polygon),
     )
 
 
@@ -546,8 +578,19 @@ def _best_choice(
     """Maximise the certified rate over ε (float), for the speed factors ``factors``.
 
     With an initial state the region radius is the smallest that holds every initial error of
-    the factors (V2(e0) ≤ ½λmin(H2)ē²); without one it is ``e_bar_fixed``.
+    the factors (V2(e0) ≤ ½λmin(H2)ē²); without one it is ``e_bar_fixed``.  Computed once
+    per problem and arguments (a pure function of them).
     """
+    key = (test, tuple(factors), e_bar_fixed)
+    if key not in p.choices:
+        p.choices[key] = _best_choice_of(p, test, factors, e_bar_fixed)
+    out: _Choice | None = p.choices[key]
+    return out
+
+
+def _best_choice_of(
+    p: _Problem, test: str, factors: tuple[float, ...], e_bar_fixed: float | None
+) -> _Choice | None:
     beta = _beta_float(p, test, factors)
     if beta <= 0:
         return None
@@ -570,11 +613,13 @@ def _best_choice(
     if not np.isfinite(rates[j]) or rates[j] <= 0:
         return None
     # Refine between the neighbours of the best grid point.
-    lo = p.eps_grid[max(j - 1, 0)]
-    hi = p.eps_grid[min(j + 1, p.eps_grid.size - 1)]
-    fine = np.linspace(lo, hi, 161)
-    H = _h2(p.K1, p.K2, p.D, fine)
-    lam = np.linalg.eigvalsh(H)
+    if j not in p.refinements:
+        lo = p.eps_grid[max(j - 1, 0)]
+        hi = p.eps_grid[min(j + 1, p.eps_grid.size - 1)]
+        fine = np.linspace(lo, hi, 161)
+        H = _h2(p.K1, p.K2, p.D, fine)
+        p.refinements[j] = (fine, H, np.linalg.eigvalsh(H))
+    fine, H, lam = p.refinements[j]
     r_f, e_f = evaluate(fine, H, lam[:, 0], lam[:, -1])
     i = int(np.argmax(r_f))
     if r_f[i] > rates[j]:
@@ -762,9 +807,9 @@ def _prove(
         half_a = to_fmpq(a / 2)
         for k in factors:
             hk = half_a * to_fmpq(k)
-            for vx, vy in p.polygon if k != 0 else ((Fraction(0), Fraction(0)),):
-                m02 = base[0][2] + hk * to_fmpq(vy)
-                m12 = base[1][2] - hk * to_fmpq(vx)
+            for vx, vy in p.polygon_fmpq if k != 0 else ((fmpq(0), fmpq(0)),):
+                m02 = base[0][2] + hk * vy
+                m12 = base[1][2] - hk * vx
                 if not _positive_definite_3(
                     base[0][0], base[0][1], m02, base[1][1], m12, base[2][2]
                 ):

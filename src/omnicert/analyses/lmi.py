@@ -507,11 +507,15 @@ _LAMBDA_REFINE = np.linspace(-0.25, 0.25, 21)
 
 
 def _lyap2(A: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """The 2×2 symmetric P of AᵀP + PA = −Q (A Hurwitz), by its 4×4 Kronecker system."""
-    eye = np.eye(2)
-    M = np.kron(eye, A.T) + np.kron(A.T, eye)
-    P = np.linalg.solve(M, -Q.reshape(-1)).reshape(2, 2)
-    return 0.5 * (P + P.T)
+    """The symmetric 2×2 P of AᵀP + PA = −Q (A Hurwitz): three linear equations in P's entries.
+
+    With P = [[x, y], [y, z]] the entries (1,1), (1,2) and (2,2) of AᵀP + PA are
+    2(a11x + a21y), a12x + (a11 + a22)y + a21z and 2(a12y + a22z).
+    """
+    (a11, a12), (a21, a22) = A
+    M = np.array([[2 * a11, 2 * a21, 0.0], [a12, a11 + a22, a21], [0.0, 2 * a12, 2 * a22]])
+    x, y, z = np.linalg.solve(M, -np.array([Q[0, 0], 0.5 * (Q[0, 1] + Q[1, 0]), Q[1, 1]]))
+    return np.array([[x, y], [y, z]])
 
 
 def _disc_multiplier(L: np.ndarray, PB: np.ndarray, r2: float) -> tuple[float, float]:

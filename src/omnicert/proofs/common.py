@@ -121,10 +121,26 @@ def _coupling_exact(spec: Spec) -> fmpq_mat:
     return B
 
 
-@functools.lru_cache(maxsize=64)
+#: The last (robot, gains, parts) of :func:`_exact_parts`: the same objects again skip the
+#: hashing of their rationals (held here, so their ids cannot be reused meanwhile).
+_LAST_EXACT_PARTS: list[tuple[RobotParameters, Gains, tuple[fmpq_mat, fmpq]]] = []
+
+
 def _exact_parts(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
-    """(A(0), a/d1) of the error dynamics, exact; cached per robot and gains (pure values)."""
-    return rational_matrix(error_matrix_exact(robot, gains, (0, 0, 0))), to_fmpq(robot.a / robot.d1)
+    """(A(0), a/d1) of the error dynamics, exact, once per robot and gains (pure values)."""
+    if _LAST_EXACT_PARTS:
+        last = _LAST_EXACT_PARTS[0]
+        if last[0] is robot and last[1] is gains:
+            return last[2]
+    parts = _exact_parts_of(robot, gains)
+    _LAST_EXACT_PARTS[:] = [(robot, gains, parts)]
+    return parts
+
+
+@functools.lru_cache(maxsize=64)
+def _exact_parts_of(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
+    A0 = rational_matrix(error_matrix_exact(robot, gains, (0, 0, 0)))
+    return A0, to_fmpq(robot.a / robot.d1)
 
 
 def exact_error_matrix(robot: RobotParameters, gains: Gains, s: Sequence[Fraction]) -> fmpq_mat:
