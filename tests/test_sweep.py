@@ -417,7 +417,10 @@ def test_verdict_metric_is_consistent_with_check(
 
 # ---- interrupt and resume -----------------------------------------------------------------
 
-PAPER_AXES = ["gains.K2*=0.5:2:7", "trajectory.angular_rate=0.3:2.5:12"]
+#: 7 × 48 = 336 points: at the verdict plan's speed (issue 16, a few ms a point) a smaller grid
+#: can finish between two polls of the journal, before the interrupt lands.
+PAPER_AXES = ["gains.K2*=0.5:2:7", "trajectory.angular_rate=0.3:2.5:48"]
+PAPER_POINTS = 7 * 48
 
 
 def test_sigint_then_resume_equals_an_uninterrupted_run(tmp_path: Path) -> None:
@@ -452,9 +455,9 @@ def test_sigint_then_resume_equals_an_uninterrupted_run(tmp_path: Path) -> None:
     meta = json.loads((out / sweep.FILES["meta"]).read_text())
     assert meta["state"] == "interrupted"
     done = journal.read_bytes().count(b"\n")
-    assert 8 <= done < 84
+    assert 8 <= done < PAPER_POINTS
     with journal.open("ab") as fh:  # a write cut by the interrupt: a partial last line
-        fh.write(b'{"point": 83, "gains.K2*": 2.0, "verd')
+        fh.write(b'{"point": 335, "gains.K2*": 2.0, "verd')
     resumed = subprocess.run(
         [*cmd, "--resume", "--quiet"],
         env=ENV,
@@ -466,9 +469,10 @@ def test_sigint_then_resume_equals_an_uninterrupted_run(tmp_path: Path) -> None:
     assert resumed.returncode == 0, resumed.stderr
     meta = json.loads((out / sweep.FILES["meta"]).read_text())
     assert meta["state"] == "complete"
-    assert meta["runs"][-1]["resumed_with"] == done and meta["runs"][-1]["computed"] == 84 - done
+    assert meta["runs"][-1]["resumed_with"] == done
+    assert meta["runs"][-1]["computed"] == PAPER_POINTS - done
     points = [json.loads(line)["point"] for line in journal.read_text().splitlines()]
-    assert sorted(points) == list(range(84))  # no duplicate, none missing
+    assert sorted(points) == list(range(PAPER_POINTS))  # no duplicate, none missing
     reference = tmp_path / "reference"
     plan = sweep.plan_sweep(EXAMPLE, PAPER_AXES)
     sweep.run_sweep(plan, reference, executor=sweep.JoblibExecutor(2), report=False)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import re
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -60,10 +61,26 @@ class JoblibExecutor:
             batch_size=1,
             pre_dispatch="2*n_jobs",
         )
-        yield from parallel(delayed(fn)(t) for t in tasks)
+        outputs = parallel(delayed(fn)(t) for t in tasks)
+        try:
+            # A plain loop, not ``yield from``: closing this generator must leave ``outputs``
+            # open for the ``finally`` below.
+            for out in outputs:  # noqa: UP028 (see above)
+                yield out
+        finally:
+            # An interrupt (Ctrl-C while this process writes the journal) closes the generator
+            # early: joblib then warns that the tasks in flight were cancelled, which is what
+            # an interrupt means (the journal holds every finished row, --resume the rest).
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", _JOBLIB_EARLY_EXIT, UserWarning)
+                outputs.close()
 
     def close(self) -> None:
         """Nothing to release: loky keeps its workers for the next sweep of this process."""
+
+
+#: joblib's warning when its result generator is closed before the end.
+_JOBLIB_EARLY_EXIT = r".*(tasks which were still being processed|tasks have been successfully)"
 
 
 @dataclass(slots=True)
