@@ -139,7 +139,7 @@ def _exact_parts(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
 
 @functools.lru_cache(maxsize=64)
 def _exact_parts_of(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
-    A0 = rational_matrix(error_matrix_exact(robot, gains, (0, 0, 0)))
+    A0 = rational_matrix(error_matrix_exact(robot, gains, (Fraction(0),) * 3))
     return A0, to_fmpq(robot.a / robot.d1)
 
 
