@@ -572,7 +572,8 @@ def _lyapunov_candidate(
     initial error inside Ω ⊂ {|e23| ≤ b} and passes the float test of every piece (decrease
     matrices; the discs' S-procedure with λ from :func:`_disc_multiplier`) is returned, scaled
     to max e0ᵀPe0 = 1 − 2·slack.  It is only a candidate: :func:`_prove` proves it exactly like
-    a solver's solution.  Everything here depends on the spec alone.
+    a solver's solution.  Everything here depends on the spec alone
+    (docs/methods/common-lmi.md#at-the-requirement).
     """
     errors = _errors(search.spec, factors)
     if not errors:
