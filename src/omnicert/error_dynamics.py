@@ -16,6 +16,7 @@ interval |e23| ≤ b (docs/methods/common-lmi.md#nonlinear-term).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from fractions import Fraction
 
@@ -37,15 +38,46 @@ def error_matrix(robot: RobotParameters, gains: Gains, s: np.ndarray) -> np.ndar
     With s = x2*(t) it is the linearisation along the reference; with s = x2*(t) + e23·ê3 it
     is the exact nonlinear system (module docstring).
     """
-    K1, K2, R = gains.as_float()
-    D_inv = np.diag(1.0 / np.diag(robot.inertia))
-    a = float(robot.a)
+    D_inv, a, stiffness, damping = _float_parts(robot, gains)
     s = np.asarray(s, dtype=float)
     out = np.zeros((*s.shape[:-1], 6, 6))
     out[..., :3, 3:] = np.eye(3)
-    out[..., 3:, :3] = -D_inv @ (np.eye(3) + K1)
-    out[..., 3:, 3:] = -D_inv @ (R + K2 - a * matrix_G(s))
+    out[..., 3:, :3] = stiffness
+    out[..., 3:, 3:] = -D_inv @ (damping - a * matrix_G(s))
     return out
+
+
+_FloatParts = tuple[np.ndarray, float, np.ndarray, np.ndarray]
+#: The last (robot, gains, parts) of :func:`_float_parts`: the same objects again skip even the
+#: hashing of their rationals (held here, so their ids cannot be reused meanwhile).
+_LAST_FLOAT_PARTS: list[tuple[RobotParameters, Gains, _FloatParts]] = []
+
+
+def _float_parts(robot: RobotParameters, gains: Gains) -> _FloatParts:
+    """:func:`_float_parts_of`, for the same objects as the last call without hashing them."""
+    if _LAST_FLOAT_PARTS:
+        last = _LAST_FLOAT_PARTS[0]
+        if last[0] is robot and last[1] is gains:
+            return last[2]
+    parts = _float_parts_of(robot, gains)
+    _LAST_FLOAT_PARTS[:] = [(robot, gains, parts)]
+    return parts
+
+
+@functools.lru_cache(maxsize=64)
+def _float_parts_of(robot: RobotParameters, gains: Gains) -> _FloatParts:
+    """(D⁻¹, a, −D⁻¹(I + K1), R + K2) as floats, once per robot and gains (pure values).
+
+    :func:`error_matrix` combines them by the same operations as before they were cached, so
+    its matrices are the same to the last bit.  The arrays are read-only (shared by callers).
+    """
+    K1, K2, R = gains.as_float()
+    D_inv = np.diag(1.0 / np.diag(robot.inertia))
+    stiffness = -D_inv @ (np.eye(3) + K1)
+    damping = R + K2
+    for m in (D_inv, stiffness, damping):
+        m.flags.writeable = False
+    return D_inv, float(robot.a), stiffness, damping
 
 
 def error_rhs(
