@@ -567,14 +567,14 @@ def test_a_failing_point_is_a_row(
 ) -> None:
     from omnicert.analyses import lmi
 
-    real = lmi.certify_at
+    real = lmi._certify_at  # what the analysis and its quick test call
 
     def flaky(spec: Any, *args: Any, **kwargs: Any) -> Any:
         if spec.gains.K2[0][0] == 200:  # K2 × 1
             raise RuntimeError("solver exploded")
         return real(spec, *args, **kwargs)
 
-    monkeypatch.setattr(lmi, "certify_at", flaky)
+    monkeypatch.setattr(lmi, "_certify_at", flaky)
     plan = sweep.plan_sweep(line_file, LINE_AXES)
     outcome = sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
     rows = _rows(tmp_path)

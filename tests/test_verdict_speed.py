@@ -152,3 +152,22 @@ def test_cached_polygon_is_the_polygon() -> None:
     poly = closed_form._velocity_polygon(ref, 128)
     assert poly == tuple(planar_velocity_polygon(same, 128))
     assert closed_form._velocity_polygon(same, 128) is poly
+
+
+def test_the_candidate_needs_no_solver(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every solve fails: the full analysis still certifies the paper's case, by the candidate's
+    exact proof at the requirement (its fallback), and reports the proved rate."""
+    from omnicert.analyses import _sdp
+    from omnicert.analyses.base import Status
+
+    def failing(*_: object, **__: object) -> _sdp.SolveOutcome:
+        return _sdp.SolveOutcome(
+            False, "infeasible", "solver status: infeasible", None, None, None, 0.0, 0.0
+        )
+
+    monkeypatch.setattr(_sdp, "solve_rate", failing)
+    monkeypatch.setattr(_sdp, "solve_region", failing)
+    r = lmi.analyse(make_spec())
+    assert r.status is Status.CERTIFIED
+    assert r.record["verified"] == "exact"
+    assert 1e-6 <= r.record["proved_rate"] <= 1e-6 + 2.0**-39  # the rate floor, solved 2⁻³⁹ above

@@ -241,8 +241,15 @@ def test_solver_words_keep_the_first_line_without_advice(text: str, words: str) 
     assert _sdp.solver_words(text) == words
 
 
+def _no_candidate(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without the structured candidate, which proves the paper's case with no solve at all
+    (docs/methods/common-lmi.md#at-the-requirement): these tests are about the solver's failures."""
+    monkeypatch.setattr(lmi, "_lyapunov_candidate", lambda *_a, **_k: None)
+
+
 def test_solver_chatter_never_reaches_the_lmi_reason(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("Solved", raise_error=True))
+    _no_candidate(monkeypatch)
     r = lmi.analyse(make_spec())
     assert r.status is Status.NOT_CERTIFIED
     assert "solver failed: Solver 'CLARABEL' failed" in r.reason
@@ -260,6 +267,7 @@ def test_analysis_with_failing_solver_is_not_certified(
 
     monkeypatch.setattr(_sdp, "solve_rate", failing)
     monkeypatch.setattr(_sdp, "solve_region", failing)
+    _no_candidate(monkeypatch)
     r = lmi.analyse(make_spec())
     assert r.status is Status.NOT_CERTIFIED
     assert status in r.reason
