@@ -86,10 +86,28 @@ def _versions() -> tuple[tuple[str, str], ...]:
     out = {"omnicert": __version__}
     for dist in ("numpy", "scipy", "cvxpy", "clarabel", "control", "python-flint"):
         try:
-            out[dist] = importlib.metadata.version(dist)
+            out[dist] = _dist_version(dist)
         except importlib.metadata.PackageNotFoundError:
             out[dist] = "not installed"
     return tuple(out.items())
+
+
+def _dist_version(name: str) -> str:
+    """``importlib.metadata.version(name)``, read from the metadata's header lines only.
+
+    The metadata file is an e-mail style header and a long description (scipy's: 60 kB of
+    licence text); ``version()`` parses all of it with the e-mail parser (~2 ms a package), the
+    ``Version:`` header line is all it returns.  Falls back to ``version()`` when the header
+    has no such line.
+    """
+    dist = importlib.metadata.distribution(name)
+    text = dist.read_text("METADATA") or dist.read_text("PKG-INFO") or ""
+    for line in text.splitlines():
+        if not line.strip():
+            break  # the end of the header
+        if line.startswith("Version:"):
+            return line[len("Version:") :].strip()
+    return dist.version
 
 
 @dataclass(frozen=True, slots=True)

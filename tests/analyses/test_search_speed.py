@@ -4,15 +4,20 @@
   every monotone predicate of a small grid and every cheap test that implies it (hypothesis),
   and the count of expensive evaluations when the cheap test is exact;
 - :func:`omnicert.analyses.simulation._next_piece`, the pieces a simulation is integrated in,
-  on hand-made knot sequences: dense knots are stepped over, jumps and sparse knots are not.
+  on hand-made knot sequences: dense knots are stepped over, jumps and sparse knots are not;
+- :func:`omnicert.pipeline._dist_version` against ``importlib.metadata.version``.
 """
 
 from __future__ import annotations
 
+import importlib.metadata
+
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from omnicert import pipeline
 from omnicert.analyses import lmi
 from omnicert.analyses import simulation as sim
 
@@ -85,3 +90,13 @@ def test_sparse_knots_are_each_restarted_at() -> None:
         ends.append(b)
         a = b
     assert ends == [10.0, 20.0, 30.0, 40.0]
+
+
+@pytest.mark.parametrize("name", ["numpy", "scipy", "clarabel", "python-flint", "pydantic"])
+def test_the_header_version_is_importlib_metadatas(name: str) -> None:
+    assert pipeline._dist_version(name) == importlib.metadata.version(name)
+
+
+def test_a_missing_distribution_is_not_found() -> None:
+    with pytest.raises(importlib.metadata.PackageNotFoundError):
+        pipeline._dist_version("no-such-distribution-omnicert")
