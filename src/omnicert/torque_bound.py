@@ -10,7 +10,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
-from flint import arb, fmpq_mat
+from flint import arb, fmpq_mat, fmpz
 
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.numbers import arb_bounds, arb_from_fraction, to_fraction
@@ -37,14 +37,28 @@ def feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
     d3 = arb_from_fraction(spec.robot.d3)
     a = arb_from_fraction(spec.robot.a)
 
+    # Both searches start from the same cover: a waypoint spline's acceleration balls (each an
+    # exact search over its segments) are computed once per box, a ball (mid, rad) being
+    # exactly its key.  The analytic shapes' balls cost less than the key.
+    accelerations: dict[tuple[tuple[fmpz, fmpz], tuple[fmpz, fmpz]], tuple[arb, arb, arb]] = {}
+    cached = ref.kind == "waypoints"
+
+    def acceleration(t: arb) -> tuple[arb, arb, arb]:
+        if not cached:
+            return ref.acceleration_ball(t)
+        key = (t.mid().man_exp(), t.rad().man_exp())
+        if key not in accelerations:
+            accelerations[key] = ref.acceleration_ball(t)
+        return accelerations[key]
+
     def xy2(t: arb) -> arb:
-        v, acc = ref.velocity_ball(t), ref.acceleration_ball(t)
+        v, acc = ref.velocity_ball(t), acceleration(t)
         fx = d1 * acc[0] + a * v[2] * v[1]
         fy = d1 * acc[1] - a * v[2] * v[0]
         return fx * fx + fy * fy
 
     def z(t: arb) -> arb:
-        return abs(d3 * ref.acceleration_ball(t)[2])
+        return abs(d3 * acceleration(t)[2])
 
     # A torque bound needs no more than 0.1 % accuracy; the box budget bounds the cost on
     # flat functions (a circle's ‖ff_xy‖ is constant), where the result stays rigorous.
