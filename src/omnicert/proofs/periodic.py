@@ -20,7 +20,6 @@ encloses the reference, by comparison with the data rebuilt here from the spec.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -325,11 +324,13 @@ def verify_periodic(
             for i in range(3):
                 BP = basis[i].transpose() * Pe
                 terms.append((BP + BP.transpose()) * radii[i])
-            for s1, s2, s3 in itertools.product((-1, 1), repeat=3):
-                M = neg_base
-                for sign, term in ((s1, terms[0]), (s2, terms[1]), (s3, terms[2])):
-                    M = M - term if sign > 0 else M + term
-                what = f"P, Y, claim.decay_rate: decrease condition on interval {k} at end {end}"
+            # The 8 sign vertices as a tree of partial sums (14 matrix additions, not 24),
+            # in the order of itertools.product((−1, 1), repeat=3).
+            vertices = [neg_base]
+            for term in terms:
+                vertices = [M + sign_term for M in vertices for sign_term in (term, -term)]
+            what = f"P, Y, claim.decay_rate: decrease condition on interval {k} at end {end}"
+            for M in vertices:
                 if (why := check(M, what)) is not None:
                     return PeriodicVerification(False, why)
     return PeriodicVerification(True, "", to_fraction(min(pivots)) if pivots else None)
@@ -349,16 +350,19 @@ def _min_pivot_if_positive_definite(M: fmpq_mat) -> fmpq | None:
     num, den = M.numer_denom()
     perm, _, _, U = num.fflu()
     if perm.is_one():
+        # Pivot k is Δ_k/(Δ_{k−1}·λ); all positive, so they are compared by cross products and
+        # only the least is reduced to lowest terms.
         previous_minor = fmpz(1)
-        least_pivot: fmpq | None = None
+        least_num, least_den = fmpz(0), fmpz(0)
         for k in range(n):
             minor = U[k, k]
             if minor <= 0:
                 return None
-            pivot = fmpq(minor, previous_minor * den)
-            least_pivot = pivot if least_pivot is None or pivot < least_pivot else least_pivot
+            pden = previous_minor * den
+            if k == 0 or minor * least_den < least_num * pden:
+                least_num, least_den = minor, pden
             previous_minor = minor
-        return least_pivot
+        return fmpq(least_num, least_den)
     return _bareiss_min_pivot(num, den)
 
 
