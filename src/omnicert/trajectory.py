@@ -651,6 +651,17 @@ def _gerono_tangent_angle(u: np.ndarray, w: float) -> np.ndarray:
     return out
 
 
+@functools.lru_cache(maxsize=64)
+def _lemniscate_balls(w: tuple[int, int], size: tuple[int, int], prec: int) -> tuple[arb, arb, arb]:
+    """(w, A·w, A·w²) of a :class:`Lemniscate` as balls at working precision ``prec``.
+
+    As :func:`_circle_balls`: the conversions every ball evaluation made, made once.
+    """
+    del prec
+    rate, A = Fraction(*w), Fraction(*size)
+    return arb_from_fraction(rate), arb_from_fraction(A * rate), arb_from_fraction(A * rate**2)
+
+
 @dataclass(frozen=True, slots=True)
 class Lemniscate(Reference):
     """Lemniscate of Gerono x = cx + A sin(w t), y = cy + (A/2) sin(2 w t).
@@ -737,9 +748,15 @@ class Lemniscate(Reference):
             f"{float(self.angular_rate):g} rad/s, {_heading_text(self.heading)}"
         )
 
+    def _balls(self) -> tuple[arb, arb, arb]:
+        """(w, A·w, A·w²) as balls, converted once per working precision (:func:`_circle_balls`)."""
+        w, size = self.angular_rate, self.size
+        return _lemniscate_balls(
+            (w.numerator, w.denominator), (size.numerator, size.denominator), ctx.prec
+        )
+
     def velocity_ball(self, t: arb) -> Ball3:  # noqa: D102
-        w = arb_from_fraction(self.angular_rate)
-        aw = arb_from_fraction(self.size * self.angular_rate)
+        w, aw, _ = self._balls()
         u = w * t
         cu, c2u = u.cos(), (2 * u).cos()
         if self.heading == "tangent":
@@ -749,8 +766,7 @@ class Lemniscate(Reference):
         return aw * cu, aw * c2u, yaw
 
     def acceleration_ball(self, t: arb) -> Ball3:  # noqa: D102
-        w = arb_from_fraction(self.angular_rate)
-        aw2 = arb_from_fraction(self.size * self.angular_rate**2)
+        w, _, aw2 = self._balls()
         u = w * t
         if self.heading == "tangent":
             c, s = u.cos(), u.sin()
