@@ -18,7 +18,7 @@ from typing import Any
 import pytest
 
 from omnicert import sweep
-from omnicert.analyses.registry import REGISTRY
+from omnicert.analyses.registry import REGISTRY, record_value, sweep_column
 from omnicert.pipeline import check
 from support import EXAMPLE
 
@@ -98,8 +98,8 @@ def test_both_metrics_give_checks_verdict_and_full_gives_its_numbers(
         for e in REGISTRY:
             assert full[f"{e.name}_status"] == doc[e.name]["status"], (plan.label(i), e.name)
             for key, kind in e.sweep_columns:
-                want = doc[e.name].get(key)
+                want = record_value(doc[e.name], key)
                 if kind == "max":
                     want = max(want) if want else None
-                assert _same(full[f"{e.name}_{key}"], want), (plan.label(i), e.name, key)
+                assert _same(full[sweep_column(e.name, key)], want), (plan.label(i), e.name, key)
     assert len(seen) >= 2, seen  # the grid crosses a verdict boundary

@@ -95,3 +95,25 @@ def test_the_allowed_paths_name_the_plant_axes(tmp_path: Path) -> None:
     with pytest.raises(InputError) as err:
         plan_sweep(_file(tmp_path), ["nowhere=1,2"])
     assert "plant.P.lo, plant.P.hi, plant.P.rel (P: mass, yaw_inertia" in err.value.one_line()
+
+
+def test_payload_rows_carry_the_robust_bounds_that_check_reports(tmp_path: Path) -> None:
+    """The robust columns of a row are check's record; the zero-width box has bound 0."""
+    from omnicert import sweep
+    from omnicert.analyses.registry import record_value
+    from omnicert.pipeline import check
+
+    path = _file(tmp_path)
+    plan = plan_sweep(path, ["plant.mass.hi=9.58,14.58"])
+    sweep.run_sweep(plan, tmp_path / "out", executor=sweep.JoblibExecutor(1), report=False)
+    rows = sorted(sweep.read_table(tmp_path / "out").to_pylist(), key=lambda r: r["point"])
+    for i, row in enumerate(rows):
+        record = check(point_spec(plan, i)).to_json()["analyses"]["robust"]
+        assert row["robust_status"] == record["status"] == "certified"
+        for key in ("robust_stability.decay_rate", "ultimate_bound.position_error_mm"):
+            column = "robust_" + key.rsplit(".", 1)[1]
+            assert row[column] == pytest.approx(record_value(record, key), rel=1e-12)
+    # The nominal robot alone (mass interval [9.58, 9.58]) has no mismatch, so no steady error;
+    # 5 kg of payload leaves a positive bound.
+    assert rows[0]["robust_position_error_mm"] == 0
+    assert rows[1]["robust_position_error_mm"] > 0

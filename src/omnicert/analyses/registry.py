@@ -13,11 +13,19 @@ the analysis runs, which keeps the solver and scipy's integrators off the start-
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["GROUPS", "REGISTRY", "AnalysisEntry", "entry", "resolve_names"]
+__all__ = [
+    "GROUPS",
+    "REGISTRY",
+    "AnalysisEntry",
+    "entry",
+    "record_value",
+    "resolve_names",
+    "sweep_column",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,6 +50,8 @@ class AnalysisEntry:
     sweep_columns
         Record keys copied into sweep rows as ``<name>_<key>``, with their column type
         (``float``, ``int``, ``bool``, ``str``; ``max``: the largest entry of a list, a float).
+        A dotted key names a value inside a nested record (``a.b``: ``record["a"]["b"]``), and
+        its column is ``<name>_b`` (:func:`sweep_column`, :func:`record_value`).
     may_refute
         Whether its result can refute the case (the verdict plan runs it while nothing
         certifies).
@@ -166,6 +176,12 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         sound=True,
         label="Robust (plant: box)",
         keys=("robust_stability", "ultimate_bound"),
+        sweep_columns=(
+            ("robust_stability.decay_rate", "float"),
+            ("ultimate_bound.position_error_mm", "float"),
+            ("ultimate_bound.heading_error_deg", "float"),
+            ("cross_check.conservatism_ratio", "float"),
+        ),
         may_refute=True,
     ),
     AnalysisEntry(
@@ -190,6 +206,19 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
 
 #: ``--analyses`` groups, in run order.
 GROUPS: tuple[str, ...] = tuple(dict.fromkeys(e.group for e in REGISTRY))
+
+
+def sweep_column(name: str, key: str) -> str:
+    """The sweep column of the record key ``key`` of analysis ``name``: ``<name>_<last part>``."""
+    return f"{name}_{key.rsplit('.', 1)[-1]}"
+
+
+def record_value(record: Mapping[str, Any], key: str) -> Any:
+    """The value at a (dotted) record key; None where a part is missing or not an object."""
+    value: Any = record
+    for part in key.split("."):
+        value = value.get(part) if isinstance(value, Mapping) else None
+    return value
 
 
 def entry(name: str) -> AnalysisEntry:

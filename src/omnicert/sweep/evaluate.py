@@ -16,13 +16,14 @@ from omnicert.spec import Spec
 
 def analysis_columns() -> tuple[tuple[str, str], ...]:
     """The sweep columns of every registered analysis: its status, then its declared keys."""
-    from omnicert.analyses.registry import REGISTRY
+    from omnicert.analyses.registry import REGISTRY, sweep_column
 
     out: list[tuple[str, str]] = []
     for e in REGISTRY:
         out.append((f"{e.name}_status", "str"))
         out += [
-            (f"{e.name}_{key}", "float" if kind == "max" else kind) for key, kind in e.sweep_columns
+            (sweep_column(e.name, key), "float" if kind == "max" else kind)
+            for key, kind in e.sweep_columns
         ]
     return tuple(out)
 
@@ -40,7 +41,7 @@ def evaluate_spec(spec: Spec, metric: str) -> dict[str, Any]:
     the one pipeline that ``omnicert check`` uses, so a point's verdict and exit code are
     ``check``'s, and under ``full`` so is every number (docs/verdicts.md#one-answer-per-input).
     """
-    from omnicert.analyses.registry import REGISTRY
+    from omnicert.analyses.registry import REGISTRY, record_value, sweep_column
     from omnicert.pipeline import Plan, check
 
     result = check(spec, plan=Plan.VERDICT if metric == "verdict" else Plan.FULL)
@@ -54,7 +55,7 @@ def evaluate_spec(spec: Spec, metric: str) -> dict[str, Any]:
         assert r is not None
         row[f"{e.name}_status"] = r.status.value
         for key, kind in e.sweep_columns:
-            row[f"{e.name}_{key}"] = _column_value(r.record.get(key), kind)
+            row[sweep_column(e.name, key)] = _column_value(record_value(r.record, key), kind)
     lmi = result.analysis("lmi")
     row["solves"] = (lmi.record.get("solves") if lmi is not None else None) or 0
     row["solver_seconds"] = lmi.record.get("solver_seconds") if lmi is not None else None
