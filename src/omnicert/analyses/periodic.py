@@ -48,7 +48,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any
@@ -1274,6 +1274,48 @@ def _conditions_rate(
     return worst
 
 
+#: The sign vertices (±1)³ of the remainder box, one row each.
+_SIGNS = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+
+#: A matrix pencil of one end of one grid interval: (k, A at the end, P at the end, P_{k+1} −
+#: P_k, the interval's remainders) ↦ (N, T), batched over :data:`_SIGNS`.
+_Pencil = Callable[
+    [int, np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]
+]
+
+
+def _pencil_edge(
+    spec: Spec, chord: ChordData, P: Sequence[np.ndarray], Y: Sequence[np.ndarray], pencil: _Pencil
+) -> float | None:
+    """The largest t ≥ 0 with N − t·T ≻ 0 at every end of every interval (inf if unbounded).
+
+    With N = CCᵀ ≻ 0 the condition holds for t < 1/λ_max(C⁻¹TC⁻ᵀ).  None when a condition
+    fails at t = 0 (Y_k ⪰ 0, Y_k + F2 ⪰ 0, or an N not ≻ 0).  A float estimate for
+    :func:`_largest_b` and :func:`_largest_speed`: only the exact proof counts.
+    """
+    n = chord.n
+    A_pts = _chord_matrices(spec, chord)
+    best = math.inf
+    try:
+        for k in range(n):
+            k1 = (k + 1) % n
+            dP = P[k1] - P[k]
+            dA = A_pts[k + 1] - A_pts[k]
+            Yk = Y[k]
+            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
+                return None
+            d = np.array([float(x) for x in chord.remainders[k]])
+            for end, Pe in ((0, P[k]), (1, P[k1])):
+                N, T = pencil(k, A_pts[k + end], Pe, dP, d)
+                Ci = np.linalg.inv(np.linalg.cholesky(N))  # raises when N is not ≻ 0
+                top = np.linalg.eigvalsh(Ci @ T @ np.transpose(Ci, (0, 2, 1)))[:, -1].max()
+                if top > 0:
+                    best = min(best, 1.0 / float(top))
+    except np.linalg.LinAlgError:
+        return None
+    return best
+
+
 def _largest_b(
     spec: Spec,
     chord: ChordData,
@@ -1286,38 +1328,23 @@ def _largest_b(
 
     The e23 interval enters only the yaw remainder, r3 = ±(δ3 + b), so each decrease condition
     of :func:`_conditions_rate` is N − b·T ≻ 0 with N its matrix at b = 0 and T = ±(A_lin(ê3)ᵀP_e
-    + P_eA_lin(ê3)): it holds for b < 1/λ_max(C⁻¹TC⁻ᵀ) (N = CCᵀ).  0 when a condition fails
-    at b = 0.  A float estimate: only the exact proof counts.
+    + P_eA_lin(ê3)): it holds for b < 1/λ_max(C⁻¹TC⁻ᵀ) (N = CCᵀ, :func:`_pencil_edge`).  0 when
+    a condition fails at b = 0.  A float estimate: only the exact proof counts.
     """
-    n = chord.n
-    A_pts = _chord_matrices(spec, chord)
     basis = _a_lin_float(spec)[1]
-    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
-    best = math.inf
-    try:
-        for k in range(n):
-            k1 = (k + 1) % n
-            dP = P[k1] - P[k]
-            dA = A_pts[k + 1] - A_pts[k]
-            Yk = Y[k]
-            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
-                return 0.0
-            d = np.array([float(x) for x in chord.remainders[k]])
-            pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + margin) * np.eye(6)
-            Ls = np.tensordot(signs * d, basis, axes=1)
-            for end, Pe in ((0, P[k]), (1, P[k1])):
-                Ae = A_pts[k + end]
-                base = float(chord.inv_h[k]) * dP + Ae.T @ Pe + Pe @ Ae + 0.25 * Yk + pad
-                N = -(base + 2 * alpha * Pe + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls)
-                T3 = basis[2].T @ Pe + Pe @ basis[2]
-                Ci = np.linalg.inv(np.linalg.cholesky(N))  # raises when N is not ≻ 0
-                T = signs[:, 2, None, None] * T3
-                top = np.linalg.eigvalsh(Ci @ T @ np.transpose(Ci, (0, 2, 1)))[:, -1].max()
-                if top > 0:
-                    best = min(best, 1.0 / float(top))
-    except np.linalg.LinAlgError:
-        return 0.0
-    return best
+
+    def pencil(
+        k: int, Ae: np.ndarray, Pe: np.ndarray, dP: np.ndarray, d: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + margin) * np.eye(6)
+        Ls = np.tensordot(_SIGNS * d, basis, axes=1)
+        base = float(chord.inv_h[k]) * dP + Ae.T @ Pe + Pe @ Ae + 0.25 * Y[k] + pad
+        N = -(base + 2 * alpha * Pe + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls)
+        T3 = basis[2].T @ Pe + Pe @ basis[2]
+        return N, _SIGNS[:, 2, None, None] * T3
+
+    edge = _pencil_edge(spec, chord, P, Y, pencil)
+    return 0.0 if edge is None else edge
 
 
 def _largest_speed(
@@ -1334,39 +1361,26 @@ def _largest_speed(
     At speed K (:func:`scale_chord`, Y scaled by K) each decrease condition of
     :func:`_conditions_rate` is Z + K·X ⪯ −(margin) (:func:`search_speed_margin`; the e23
     interval ±b and 2αP_e are in Z): with N = −(Z + X) = CCᵀ ≻ 0 at K = 1 it holds for
-    K < 1 + 1/λ_max(C⁻¹XC⁻ᵀ).  Y ⪰ 0 and Y + F2 ⪰ 0 do not depend on K.  1 when a condition
-    fails at K = 1.  A float estimate: only the exact proof counts.
+    K < 1 + 1/λ_max(C⁻¹XC⁻ᵀ) (:func:`_pencil_edge`).  Y ⪰ 0 and Y + F2 ⪰ 0 do not depend on K.
+    1 when a condition fails at K = 1.  A float estimate: only the exact proof counts.
     """
-    n = chord.n
     A0, basis = _a_lin_float(spec)
-    A_pts = _chord_matrices(spec, chord)
-    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
-    best = math.inf
-    try:
-        for k in range(n):
-            k1 = (k + 1) % n
-            dP = P[k1] - P[k]
-            dA = A_pts[k + 1] - A_pts[k]
-            Yk = Y[k]
-            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
-                return 1.0
-            d = np.array([float(x) for x in chord.remainders[k]])
-            Ls = np.tensordot(signs * d, basis, axes=1)  # the part of L(r) that scales with K
-            Lb = signs[:, 2, None, None] * (b * basis[2])  # the e23 interval's, which does not
-            pad = float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) * np.eye(6)
-            for end, Pe in ((0, P[k]), (1, P[k1])):
-                Av = A_pts[k + end] - A0  # A_lin(ṽ): scales with K
-                X1 = float(chord.inv_h[k]) * dP + Av.T @ Pe + Pe @ Av + 0.25 * Yk + pad
-                X = X1 + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls
-                Z1 = A0.T @ Pe + Pe @ A0 + 2 * alpha * Pe + margin * np.eye(6)
-                Z = Z1 + np.transpose(Lb, (0, 2, 1)) @ Pe + Pe @ Lb
-                Ci = np.linalg.inv(np.linalg.cholesky(-(Z + X)))  # raises when not ≻ 0
-                top = np.linalg.eigvalsh(Ci @ X @ np.transpose(Ci, (0, 2, 1)))[:, -1].max()
-                if top > 0:
-                    best = min(best, 1.0 + 1.0 / float(top))
-    except np.linalg.LinAlgError:
-        return 1.0
-    return best
+
+    def pencil(
+        k: int, Ae: np.ndarray, Pe: np.ndarray, dP: np.ndarray, d: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        Ls = np.tensordot(_SIGNS * d, basis, axes=1)  # the part of L(r) that scales with K
+        Lb = _SIGNS[:, 2, None, None] * (b * basis[2])  # the e23 interval's, which does not
+        pad = float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) * np.eye(6)
+        Av = Ae - A0  # A_lin(ṽ): scales with K
+        X1 = float(chord.inv_h[k]) * dP + Av.T @ Pe + Pe @ Av + 0.25 * Y[k] + pad
+        X = X1 + np.transpose(Ls, (0, 2, 1)) @ Pe + Pe @ Ls
+        Z1 = A0.T @ Pe + Pe @ A0 + 2 * alpha * Pe + margin * np.eye(6)
+        Z = Z1 + np.transpose(Lb, (0, 2, 1)) @ Pe + Pe @ Lb
+        return -(Z + X), X
+
+    edge = _pencil_edge(spec, chord, P, Y, pencil)
+    return 1.0 if edge is None else 1.0 + edge
 
 
 def certificate_speed_margin(
