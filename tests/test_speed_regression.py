@@ -34,7 +34,14 @@ from compare import ACROSS_RELEASES_IGNORED, SOLVER_REL, Tolerance, differences
 from speed_cases import cases
 
 BEFORE = Path(__file__).parent / "data" / "speed_before.json"
-IGNORED = ACROSS_RELEASES_IGNORED | {"lmi_solves"}
+#: The sweep's robust columns came after the record (null on these cases, which have no plant:).
+NEW_COLUMNS = {
+    "robust_decay_rate",
+    "robust_position_error_mm",
+    "robust_heading_error_deg",
+    "robust_conservatism_ratio",
+}
+IGNORED = ACROSS_RELEASES_IGNORED | {"lmi_solves"} | NEW_COLUMNS
 #: Speed margins: a few steps of the speed-factor grid (module docstring).
 RULES = {pattern: Tolerance(rel=2 * SOLVER_REL) for pattern in ("*speed_margin", "*reason*")}
 

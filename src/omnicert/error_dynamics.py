@@ -17,8 +17,9 @@ interval |e23| ≤ b (docs/methods/common-lmi.md#nonlinear-term).
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from fractions import Fraction
+from typing import TypeVar
 
 import numpy as np
 
@@ -29,6 +30,7 @@ __all__ = [
     "error_matrix",
     "error_matrix_exact",
     "error_rhs",
+    "per_robot_and_gains",
 ]
 
 
@@ -47,25 +49,38 @@ def error_matrix(robot: RobotParameters, gains: Gains, s: np.ndarray) -> np.ndar
     return out
 
 
+_T = TypeVar("_T")
+
+
+def per_robot_and_gains(
+    fn: Callable[[RobotParameters, Gains], _T],
+) -> Callable[[RobotParameters, Gains], _T]:
+    """Cache ``fn(robot, gains)`` (a pure function of the two values) per robot and gains.
+
+    An LRU cache by value, in front of which the same two objects as the last call are
+    recognised by identity, without hashing their rationals (analyses call these once per
+    matrix, thousands of times per check).  The last objects are held, so their ids cannot be
+    reused meanwhile.
+    """
+    by_value = functools.lru_cache(maxsize=64)(fn)
+    last: list[tuple[RobotParameters, Gains, _T]] = []
+
+    @functools.wraps(fn)
+    def cached(robot: RobotParameters, gains: Gains) -> _T:
+        if last and last[0][0] is robot and last[0][1] is gains:
+            return last[0][2]
+        value = by_value(robot, gains)
+        last[:] = [(robot, gains, value)]
+        return value
+
+    return cached
+
+
 _FloatParts = tuple[np.ndarray, float, np.ndarray, np.ndarray]
-#: The last (robot, gains, parts) of :func:`_float_parts`: the same objects again skip even the
-#: hashing of their rationals (held here, so their ids cannot be reused meanwhile).
-_LAST_FLOAT_PARTS: list[tuple[RobotParameters, Gains, _FloatParts]] = []
 
 
+@per_robot_and_gains
 def _float_parts(robot: RobotParameters, gains: Gains) -> _FloatParts:
-    """:func:`_float_parts_of`, for the same objects as the last call without hashing them."""
-    if _LAST_FLOAT_PARTS:
-        last = _LAST_FLOAT_PARTS[0]
-        if last[0] is robot and last[1] is gains:
-            return last[2]
-    parts = _float_parts_of(robot, gains)
-    _LAST_FLOAT_PARTS[:] = [(robot, gains, parts)]
-    return parts
-
-
-@functools.lru_cache(maxsize=64)
-def _float_parts_of(robot: RobotParameters, gains: Gains) -> _FloatParts:
     """(D⁻¹, a, −D⁻¹(I + K1), R + K2) as floats, once per robot and gains (pure values).
 
     :func:`error_matrix` combines them by the same operations as before they were cached, so

@@ -23,7 +23,6 @@ inequality is proved by exact LDLᵀ (:func:`omnicert.exact.prove_positive_defin
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -31,7 +30,7 @@ from fractions import Fraction
 import numpy as np
 from flint import arb, fmpq, fmpq_mat
 
-from omnicert.error_dynamics import error_matrix_exact
+from omnicert.error_dynamics import error_matrix_exact, per_robot_and_gains
 from omnicert.exact import float_matrix, prove_positive_definite, rational_matrix, to_fraction
 from omnicert.gains import Gains
 from omnicert.model import RobotParameters
@@ -121,24 +120,9 @@ def _coupling_exact(spec: Spec) -> fmpq_mat:
     return B
 
 
-#: The last (robot, gains, parts) of :func:`_exact_parts`: the same objects again skip the
-#: hashing of their rationals (held here, so their ids cannot be reused meanwhile).
-_LAST_EXACT_PARTS: list[tuple[RobotParameters, Gains, tuple[fmpq_mat, fmpq]]] = []
-
-
+@per_robot_and_gains
 def _exact_parts(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
     """(A(0), a/d1) of the error dynamics, exact, once per robot and gains (pure values)."""
-    if _LAST_EXACT_PARTS:
-        last = _LAST_EXACT_PARTS[0]
-        if last[0] is robot and last[1] is gains:
-            return last[2]
-    parts = _exact_parts_of(robot, gains)
-    _LAST_EXACT_PARTS[:] = [(robot, gains, parts)]
-    return parts
-
-
-@functools.lru_cache(maxsize=64)
-def _exact_parts_of(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
     A0 = rational_matrix(error_matrix_exact(robot, gains, (Fraction(0),) * 3))
     return A0, to_fmpq(robot.a / robot.d1)
 
