@@ -376,51 +376,22 @@ class _Rejected(Exception):
 
 #: The fields of a certificate of each method, and of its claim.  A field outside these is
 #: something ``verify`` cannot re-derive, so the certificate is rejected (docs/threat-model.md).
+#: The fields every certificate file has, whatever its method (and its optional robust section).
+_FILE_FIELDS = {
+    "kind",
+    "schema_version",
+    "omnicert_version",
+    "method",
+    "input",
+    "spec",
+    "error_dynamics",
+    "versions",
+    "robust",
+}
 _FIELDS = {
-    "robust": {
-        "kind",
-        "schema_version",
-        "omnicert_version",
-        "method",
-        "input",
-        "spec",
-        "error_dynamics",
-        "versions",
-        "robust",
-    },
-    "common": {
-        "kind",
-        "schema_version",
-        "omnicert_version",
-        "method",
-        "input",
-        "spec",
-        "claim",
-        "error_dynamics",
-        "velocity_set",
-        "pieces",
-        "P",
-        "multipliers",
-        "margins",
-        "versions",
-        "robust",
-    },
-    "periodic": {
-        "kind",
-        "schema_version",
-        "omnicert_version",
-        "method",
-        "input",
-        "spec",
-        "claim",
-        "error_dynamics",
-        "grid",
-        "P",
-        "Y",
-        "margins",
-        "versions",
-        "robust",
-    },
+    "robust": _FILE_FIELDS,
+    "common": _FILE_FIELDS | {"claim", "velocity_set", "pieces", "P", "multipliers", "margins"},
+    "periodic": _FILE_FIELDS | {"claim", "grid", "P", "Y", "margins"},
 }
 #: The fields of a further proof of each method (schema version 2): its role, method, claim
 #: and witnesses; the spec, input and versions are the file's.

@@ -1236,6 +1236,24 @@ def _float_conditions_hold(
         return False
 
 
+def _interval_data(
+    chord: ChordData,
+    A_pts: np.ndarray,
+    P: Sequence[np.ndarray],
+    Y: Sequence[np.ndarray],
+    k: int,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """(P_{k+1} − P_k, the remainders δ of interval k) as floats, for the float pre-checks.
+
+    None when Y_k ⪰ 0 or Y_k + F2 ⪰ 0 fails (F2 = ΔAᵀΔP + ΔPΔA, :func:`verify_periodic`).
+    """
+    dP = P[(k + 1) % chord.n] - P[k]
+    dA = A_pts[k + 1] - A_pts[k]
+    if min(np.linalg.eigvalsh(Y[k])[0], np.linalg.eigvalsh(Y[k] + dA.T @ dP + dP @ dA)[0]) <= 0:
+        return None
+    return dP, np.array([float(x) for x in chord.remainders[k]])
+
+
 def _conditions_rate(
     spec: Spec,
     chord: ChordData,
@@ -1257,11 +1275,10 @@ def _conditions_rate(
     worst = math.inf
     for k in range(n):
         k1 = (k + 1) % n
-        dP = P[k1] - P[k]
-        dA = A_pts[k + 1] - A_pts[k]
-        if min(np.linalg.eigvalsh(Y[k])[0], np.linalg.eigvalsh(Y[k] + dA.T @ dP + dP @ dA)[0]) <= 0:
+        data = _interval_data(chord, A_pts, P, Y, k)
+        if data is None:
             return -math.inf
-        d = np.array([float(x) for x in chord.remainders[k]])
+        dP, d = data
         d[2] += b
         pad = (float(chord.inv_h_err[k]) * float(np.linalg.norm(dP)) + margin) * np.eye(6)
         Ls = np.tensordot(signs * d, basis, axes=1)
@@ -1299,12 +1316,10 @@ def _pencil_edge(
     try:
         for k in range(n):
             k1 = (k + 1) % n
-            dP = P[k1] - P[k]
-            dA = A_pts[k + 1] - A_pts[k]
-            Yk = Y[k]
-            if min(np.linalg.eigvalsh(Yk)[0], np.linalg.eigvalsh(Yk + dA.T @ dP + dP @ dA)[0]) <= 0:
+            data = _interval_data(chord, A_pts, P, Y, k)
+            if data is None:
                 return None
-            d = np.array([float(x) for x in chord.remainders[k]])
+            dP, d = data
             for end, Pe in ((0, P[k]), (1, P[k1])):
                 N, T = pencil(k, A_pts[k + end], Pe, dP, d)
                 Ci = np.linalg.inv(np.linalg.cholesky(N))  # raises when N is not ≻ 0
