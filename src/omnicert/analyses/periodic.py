@@ -802,11 +802,12 @@ def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
         return None
     t0 = float(ref.start_time)
     A0, basis = _a_lin_float(spec)
-    shift = alpha * np.eye(6)
+    A0_shift = A0 + alpha * np.eye(6)
+    sample = ref.sampler()  # the integrators' scalar evaluation of x2*(t)
 
     def A_s(t: float) -> np.ndarray:
-        v = ref.sample(np.array([t])).velocity[0]
-        out: np.ndarray = A0 + np.tensordot(v, basis, axes=1) + shift
+        v = sample(t)[1]
+        out: np.ndarray = A0_shift + v[0] * basis[0] + v[1] * basis[1] + v[2] * basis[2]
         return out
 
     def forward(t: float, y: np.ndarray) -> np.ndarray:
