@@ -30,7 +30,7 @@ from flint import arb, fmpq, fmpq_mat, fmpz, fmpz_mat
 from omnicert.error_dynamics import error_matrix_exact
 from omnicert.exact import rational_matrix, to_fraction
 from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
-from omnicert.proofs.common import quad_upper
+from omnicert.proofs.common import exact_error_matrix, quad_upper
 from omnicert.spec import Spec
 from omnicert.trajectory import Reference
 
@@ -232,11 +232,11 @@ class PeriodicVerification:
 
 
 def _frobenius_upper(M: fmpq_mat) -> Fraction:
-    s = Fraction(0)
-    for i in range(M.nrows()):
-        for j in range(M.ncols()):
-            s += to_fraction(M[i, j]) ** 2
-    return sqrt_upper(s)
+    """A rational upper bound of the Frobenius norm of M (the sum of squares is exact)."""
+    s = fmpq(0)
+    for x in M.entries():
+        s += x * x
+    return sqrt_upper(to_fraction(s))
 
 
 def _a_lin_basis(spec: Spec) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
@@ -293,10 +293,7 @@ def verify_periodic(
             return PeriodicVerification(
                 False, "claim.initial_error_inside: the initial error is not inside Ω(t0)"
             )
-    A_at = [
-        rational_matrix(error_matrix_exact(spec.robot, spec.gains, chord.point(k)))
-        for k in range(n)
-    ]
+    A_at = [exact_error_matrix(spec.robot, spec.gains, chord.point(k)) for k in range(n)]
     basis = _a_lin_basis(spec)
     for k in range(n):
         P0, P1 = P[k], P[(k + 1) % n]
