@@ -15,6 +15,7 @@ from __future__ import annotations
 import re
 import subprocess
 import unicodedata
+from collections.abc import Iterator
 from functools import cache
 from pathlib import Path
 
@@ -219,6 +220,14 @@ def test_committed_reports_cite_only_the_docs(path: Path) -> None:
     )
 
 
+def _texts(files: list[Path]) -> Iterator[tuple[Path, str]]:
+    """(path, text) of each file that is not binary (no NUL byte)."""
+    for path in files:
+        data = path.read_bytes()
+        if b"\0" not in data:
+            yield path, data.decode("utf-8", errors="replace")
+
+
 def test_no_tracked_file_cites_outside_files() -> None:
     # The repository stands alone: no tracked text file (source, tests, bench, tools, docs,
     # certificates, data, CI files) cites the private notes it was built from; cite the docs
@@ -227,13 +236,9 @@ def test_no_tracked_file_cites_outside_files() -> None:
     if not files:
         pytest.skip("not a git checkout")
     assert ROOT / "tests" / "test_docs_links.py" in files
-    problems = []
-    for path in files:
-        data = path.read_bytes()
-        if b"\0" in data:
-            continue  # binary
-        text = data.decode("utf-8", errors="replace")
-        problems += [f"{_rel(path)}: {p}" for p in outside_citations(text)]
+    problems = [
+        f"{_rel(path)}: {p}" for path, text in _texts(files) for p in outside_citations(text)
+    ]
     assert not problems, "cite docs/ pages instead:\n" + "\n".join(problems)
 
 
@@ -244,11 +249,7 @@ def test_every_tracked_file_cites_existing_docs_anchors() -> None:
     files = [p for p in _tracked_text_files() if p != me]
     if not files:
         pytest.skip("not a git checkout")
-    problems = []
-    for path in files:
-        data = path.read_bytes()
-        if b"\0" in data:
-            continue  # binary
-        text = data.decode("utf-8", errors="replace")
-        problems += [f"{_rel(path)}: {p}" for p in broken_docs_links(text)]
+    problems = [
+        f"{_rel(path)}: {p}" for path, text in _texts(files) for p in broken_docs_links(text)
+    ]
     assert not problems, "\n".join(problems)
