@@ -120,7 +120,11 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         rec["local_decay_rate"] = p_rate
     status, reason, margin = common.status, common.reason, common.margin
     if periodic.status is not Status.CERTIFIED or p_rate is None:
-        if periodic.status is Status.FAILED:
+        # What the periodic method tried is part of a failure's reason (a certified common P's
+        # reason stays its own: the periodic method only could not improve it).
+        if periodic.status is Status.FAILED or (
+            status is not Status.CERTIFIED and periodic.status is Status.NOT_CERTIFIED
+        ):
             reason = f"{reason}; {periodic.reason}"
         return _lmi_result(rec, data, status, reason, margin, common, periodic)
     # The rate the periodic certificate proves on its region (local without an initial state).
