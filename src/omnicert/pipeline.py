@@ -21,7 +21,9 @@ from __future__ import annotations
 
 import functools
 import importlib
-import importlib.metadata
+import os
+import re
+import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -83,31 +85,100 @@ def versions() -> dict[str, str]:
 @functools.cache
 def _versions() -> tuple[tuple[str, str], ...]:
     # Read once per process: package metadata costs ~5 ms a read, a sweep point ~25 ms.
+    names = ("numpy", "scipy", "cvxpy", "clarabel", "control", "python-flint")
+    found = _dist_info_versions(names)
     out = {"omnicert": __version__}
-    for dist in ("numpy", "scipy", "cvxpy", "clarabel", "control", "python-flint"):
-        try:
-            out[dist] = _dist_version(dist)
-        except importlib.metadata.PackageNotFoundError:
-            out[dist] = "not installed"
+    for dist in names:
+        version = found.get(dist)
+        out[dist] = version if version is not None else _metadata_version(dist)
     return tuple(out.items())
 
 
-def _dist_version(name: str) -> str:
-    """``importlib.metadata.version(name)``, read from the metadata's header lines only.
+def _metadata_version(name: str) -> str:
+    """``importlib.metadata.version(name)``, or ``"not installed"``; the slow, general way."""
+    import importlib.metadata  # ~20 ms of imports (email, zipfile): only when needed
 
-    The metadata file is an e-mail style header and a long description (scipy's: 60 kB of
-    licence text); ``version()`` parses all of it with the e-mail parser (~2 ms a package), the
-    ``Version:`` header line is all it returns.  Falls back to ``version()`` when the header
-    has no such line.
+    try:
+        dist = importlib.metadata.distribution(name)
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+    return _header_version(dist.read_text("METADATA") or dist.read_text("PKG-INFO") or "") or (
+        dist.version
+    )
+
+
+def _header_version(text: str) -> str | None:
+    """The ``Version:`` header of a core-metadata file, or None.
+
+    The header is the e-mail style block before the first empty line; what follows is the
+    long description (scipy's: 60 kB of licence text), never read.
     """
-    dist = importlib.metadata.distribution(name)
-    text = dist.read_text("METADATA") or dist.read_text("PKG-INFO") or ""
     for line in text.splitlines():
         if not line.strip():
             break  # the end of the header
         if line.startswith("Version:"):
             return line[len("Version:") :].strip()
-    return dist.version
+    return None
+
+
+def _normalized(name: str) -> str:
+    # importlib.metadata's Prepared.normalize (PEP 503 with underscores).
+    return re.sub(r"[-_.]+", "-", name).lower().replace("-", "_")
+
+
+def _dist_info_versions(names: Sequence[str]) -> dict[str, str | None]:
+    """The versions that ``importlib.metadata.version`` returns for ``names``, without it.
+
+    Looks for ``<name>-*.dist-info/METADATA`` in the folders of ``sys.path``, in order, as
+    importlib.metadata's path finder does (the first folder that has the name wins), and reads
+    its ``Version:`` header.  A name maps to None (the caller then asks importlib.metadata)
+    whenever the answer could differ: a ``sys.path`` entry that is a file (a zip), an extra
+    metadata finder on ``sys.meta_path``, an ``.egg-info`` or several ``.dist-info`` of the
+    name in one folder, or no METADATA with a ``Version:`` line.
+    """
+    import importlib.machinery
+
+    out: dict[str, str | None] = dict.fromkeys(names)
+    if any(
+        getattr(f, "find_distributions", None) is not None
+        and f is not importlib.machinery.PathFinder
+        for f in sys.meta_path
+    ):
+        return out
+    wanted: dict[str, list[str]] = {}
+    for n in names:
+        wanted.setdefault(_normalized(n), []).append(n)
+    for path_entry in sys.path:
+        if not wanted:
+            break
+        folder = path_entry or "."
+        if os.path.isfile(folder):
+            return out  # a zip on the path: importlib.metadata may find names there
+        try:
+            children = os.listdir(folder)
+        except OSError:
+            continue
+        hits: dict[str, list[str]] = {}
+        for child in children:
+            low = child.lower()
+            if low.endswith((".dist-info", ".egg-info")):
+                key = _normalized(low.rpartition(".")[0].partition("-")[0])
+                if key in wanted:
+                    hits.setdefault(key, []).append(child)
+        for key, found in hits.items():
+            same = wanted.pop(key)  # this folder decides, whatever it holds
+            if len(found) == 1 and found[0].lower().endswith(".dist-info"):
+                version = _read_version(os.path.join(folder, found[0], "METADATA"))
+                out.update(dict.fromkeys(same, version))
+    return out
+
+
+def _read_version(path: str) -> str | None:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return _header_version(fh.read())
+    except (OSError, UnicodeDecodeError):
+        return None
 
 
 @dataclass(frozen=True, slots=True)
