@@ -10,7 +10,11 @@ Reading is in three steps, each of which may stop with a one-line
 2. **Convert** nodes to plain data, keeping every node's line and column, rejecting duplicate
    keys, non-string keys and unknown tags.  Numbers become the exact rational of their decimal
    text (docs/input.md#exact-inputs).
-3. **Validate** with pydantic models whose errors are mapped back to the nodes' positions.
+3. **Validate**: a well-formed document is validated here, without pydantic (:func:`_fast_tree`
+   accepts only what the models accept, with the same values; importing pydantic and building
+   the models would cost ~0.1 s of every check, docs/methods/closed-forms.md#start-up); any
+   other document goes to the pydantic models of :mod:`omnicert.input_models`, whose errors are
+   mapped back to the nodes' positions.  Every error message comes from the models.
 
 ``input_schema()`` returns the JSON Schema of the same models (``omnicert schema``).
 """
@@ -29,33 +33,30 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Annotated, Any, Literal, TypeAlias
-
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    StrictBool,
-    ValidationError,
-    WithJsonSchema,
-    model_validator,
-)
-from pydantic.functional_validators import PlainValidator
-from pydantic_core import PydanticCustomError
+from typing import Any
 
 from omnicert.errors import InputError
 from omnicert.files import callable_module
 from omnicert.gains import Definiteness, Gains, definiteness_problem
 from omnicert.model import RobotParameters
-from omnicert.numbers import MAX_SIGNIFICANT_DIGITS, Matrix3, parse_decimal, parse_rational
-from omnicert.plant import PLANT_PARAMETERS, ParameterBox
+from omnicert.numbers import (
+    MAX_MAGNITUDE,
+    MAX_SIGNIFICANT_DIGITS,
+    MIN_POSITIVE,
+    Matrix3,
+    parse_decimal,
+    parse_rational,
+)
+from omnicert.plant import ParameterBox
 from omnicert.spec import InitialState, Limits, Requirements, Source, Spec, angle_warning
-from omnicert.trajectory import Circle, Heading, Lemniscate, Line, Reference, Waypoints
+from omnicert.trajectory import Circle, Lemniscate, Line, Reference, Waypoints
 
 __all__ = [
     "MAX_CSV_ROWS",
     "MAX_FILE_BYTES",
+    "MAX_MAGNITUDE",
     "MAX_NODES",
+    "MIN_POSITIVE",
     "input_schema",
     "load_spec",
     "spec_from_data",
@@ -64,13 +65,7 @@ __all__ = [
 
 #: Largest gains.yaml accepted [bytes] (docs/input.md#number-limits).
 MAX_FILE_BYTES = 1 << 20
-#: Largest magnitude of any number in the input [SI].  Far beyond any robot, and small enough
-#: that squares and products of inputs (a = 3I_φ/(2r²), (a·n*)², speed factors up to 100) stay
-#: finite floats: without it, 1e400 or a radius of 1e-400 crashed the analyses with an
-#: OverflowError (exit 4) instead of an input error.
-MAX_MAGNITUDE = Fraction(10**9)
-#: Smallest value of a quantity that must be positive [SI] (1/MAX_MAGNITUDE, same reason).
-MIN_POSITIVE = Fraction(1, 10**9)
+# MAX_MAGNITUDE and MIN_POSITIVE (the bounds on every input number) live in omnicert.numbers.
 #: Largest waypoints CSV accepted [rows] (docs/input.md#number-limits).
 MAX_CSV_ROWS = 100_000
 #: Largest number of nodes after alias expansion; a real gains file has well under 200.
@@ -283,598 +278,6 @@ def _compose(text: str, file: str) -> Any:
 
 
 # -------------------------------------------------------------------------------------------
-# Step 3: validation models
-# -------------------------------------------------------------------------------------------
-
-
-def _number(value: Any) -> Fraction:
-    q = _parse_number(value)
-    if abs(q) > MAX_MAGNITUDE:
-        raise PydanticCustomError(
-            "magnitude",
-            "is too large in size (allowed: |x| ≤ {m} in SI units)",
-            {"m": f"{float(MAX_MAGNITUDE):g}"},
-        )
-    return q
-
-
-def _parse_number(value: Any) -> Fraction:
-    if isinstance(value, bool):
-        raise PydanticCustomError(
-            "number", "must be a number, got {got}", {"got": str(value).lower()}
-        )
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, int):
-        return Fraction(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise PydanticCustomError(
-                "finite", "must be a finite number, got {got}", {"got": repr(value)}
-            )
-        return Fraction(repr(value))
-    if value is None:
-        raise PydanticCustomError("number", "must be a number, got null", {})
-    if isinstance(value, str):
-        raise PydanticCustomError(
-            "number", "must be a number, got the text {got}", {"got": repr(value[:40])}
-        )
-    raise PydanticCustomError(
-        "number", "must be a number, got a {got}", {"got": type(value).__name__}
-    )
-
-
-def _positive(value: Any) -> Fraction:
-    q = _number(value)
-    if q <= 0:
-        raise PydanticCustomError("positive", "must be > 0, got {got}", {"got": f"{float(q):g}"})
-    if q < MIN_POSITIVE:
-        raise PydanticCustomError(
-            "positive",
-            "is too small (allowed: ≥ {m} in SI units)",
-            {"m": f"{float(MIN_POSITIVE):g}"},
-        )
-    return q
-
-
-def _nonnegative(value: Any) -> Fraction:
-    q = _number(value)
-    if q < 0:
-        raise PydanticCustomError("nonnegative", "must be ≥ 0, got {got}", {"got": f"{float(q):g}"})
-    return q
-
-
-_NUMBER_SCHEMA = {
-    "type": "number",
-    "minimum": -float(MAX_MAGNITUDE),
-    "maximum": float(MAX_MAGNITUDE),
-}
-Real = Annotated[Fraction, PlainValidator(_number), WithJsonSchema(_NUMBER_SCHEMA)]
-Positive = Annotated[
-    Fraction,
-    PlainValidator(_positive),
-    WithJsonSchema({**_NUMBER_SCHEMA, "minimum": float(MIN_POSITIVE)}),
-]
-NonNegative = Annotated[
-    Fraction, PlainValidator(_nonnegative), WithJsonSchema({**_NUMBER_SCHEMA, "minimum": 0})
-]
-
-
-def _vector_validator(n: int) -> Callable[[Any], tuple[Fraction, ...]]:
-    def check(value: Any) -> tuple[Fraction, ...]:
-        if not isinstance(value, list) or len(value) != n:
-            got = f"a list of {len(value)}" if isinstance(value, list) else _kind(value)
-            raise PydanticCustomError(
-                "vector", "must be a list of {n} numbers, got {got}", {"n": n, "got": got}
-            )
-        out = []
-        for i, v in enumerate(value):
-            try:
-                out.append(_number(v))
-            except PydanticCustomError as exc:
-                raise PydanticCustomError(
-                    "entry", "{message}", {"message": exc.message(), "index": [i]}
-                ) from None
-        return tuple(out)
-
-    return check
-
-
-def _vector_schema(n: int) -> dict[str, Any]:
-    return {"type": "array", "items": _NUMBER_SCHEMA, "minItems": n, "maxItems": n}
-
-
-Vec2: TypeAlias = Annotated[
-    tuple[Fraction, ...], PlainValidator(_vector_validator(2)), WithJsonSchema(_vector_schema(2))
-]
-Vec3: TypeAlias = Annotated[
-    tuple[Fraction, ...], PlainValidator(_vector_validator(3)), WithJsonSchema(_vector_schema(3))
-]
-
-
-def _kind(value: Any) -> str:
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, Fraction | int | float):
-        return "a number"
-    if isinstance(value, str):
-        return "text"
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return f"a list of {len(value)}"
-    return "null" if value is None else type(value).__name__
-
-
-def _gain(value: Any) -> Matrix3:
-    allowed = "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists"
-    if not isinstance(value, list) or len(value) != 3:
-        raise PydanticCustomError(
-            "gain", "must be {allowed}, got {got}", {"allowed": allowed, "got": _kind(value)}
-        )
-    if all(not isinstance(v, list) for v in value):
-        diag = []
-        for i, v in enumerate(value):
-            try:
-                diag.append(_number(v))
-            except PydanticCustomError as exc:
-                raise PydanticCustomError(
-                    "entry", "{message}", {"message": exc.message(), "index": [i]}
-                ) from None
-        z = Fraction(0)
-        return ((diag[0], z, z), (z, diag[1], z), (z, z, diag[2]))
-    rows: list[tuple[Fraction, Fraction, Fraction]] = []
-    for i, row in enumerate(value):
-        if not isinstance(row, list) or len(row) != 3:
-            raise PydanticCustomError(
-                "entry",
-                "row must be a list of 3 numbers, got {got} ({allowed})",
-                {"got": _kind(row), "allowed": allowed, "index": [i]},
-            )
-        entries = []
-        for j, v in enumerate(row):
-            try:
-                entries.append(_number(v))
-            except PydanticCustomError as exc:
-                raise PydanticCustomError(
-                    "entry", "{message}", {"message": exc.message(), "index": [i, j]}
-                ) from None
-        rows.append((entries[0], entries[1], entries[2]))
-    for i in range(3):
-        for j in range(i + 1, 3):
-            if rows[i][j] != rows[j][i]:
-                raise PydanticCustomError(
-                    "entry",
-                    "is not symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b} "
-                    "(a full gain must be symmetric)",
-                    {
-                        "i": i,
-                        "j": j,
-                        "a": f"{float(rows[i][j]):g}",
-                        "b": f"{float(rows[j][i]):g}",
-                        "index": [j, i],
-                    },
-                )
-    return tuple(rows)
-
-
-_GAIN_SCHEMA = {
-    "description": "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists",
-    "oneOf": [
-        {"type": "array", "items": _NUMBER_SCHEMA, "minItems": 3, "maxItems": 3},
-        {
-            "type": "array",
-            "minItems": 3,
-            "maxItems": 3,
-            "items": {"type": "array", "items": _NUMBER_SCHEMA, "minItems": 3, "maxItems": 3},
-        },
-    ],
-}
-GainMatrix = Annotated[Matrix3, PlainValidator(_gain), WithJsonSchema(_GAIN_SCHEMA)]
-
-
-def _heading(value: Any) -> Heading:
-    if value == "tangent":
-        return "tangent"
-    if isinstance(value, str):
-        raise PydanticCustomError(
-            "heading", "must be 'tangent' or a number [rad], got {got}", {"got": repr(value[:40])}
-        )
-    try:
-        return _number(value)
-    except PydanticCustomError as exc:
-        raise PydanticCustomError(
-            "heading", "{message} (or 'tangent')", {"message": exc.message()}
-        ) from None
-
-
-HeadingField = Annotated[
-    Fraction | Literal["tangent"],
-    PlainValidator(_heading),
-    WithJsonSchema({"oneOf": [{"const": "tangent"}, {"type": "number"}]}),
-]
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(
-        extra="forbid", frozen=True, arbitrary_types_allowed=True, defer_build=True
-    )
-
-
-class RobotIn(_Model):
-    """robot: physical parameters (SI)."""
-
-    mass: Positive = Field(description="M_p [kg]")
-    yaw_inertia: Positive = Field(description="I_p [kg m^2]; not given in the paper")
-    wheel_inertia: Positive = Field(description="I_phi [kg m^2], the paper's I_r")
-    wheel_radius: Positive = Field(description="r [m]")
-    wheel_distance: Positive = Field(description="L [m], centre to wheel")
-    wheel_angle_deg: Real = Field(
-        default=Fraction(30), description="delta [deg]; the model's D is constant only at 30"
-    )
-
-    @model_validator(mode="after")
-    def _thirty(self) -> RobotIn:
-        if self.wheel_angle_deg != 30:
-            raise PydanticCustomError(
-                "field:wheel_angle_deg",
-                "is {got}, but the model (4) has a constant D only at δ = 30° "
-                "(docs/paper-errata.md#model) (allowed: 30)",
-                {"got": f"{float(self.wheel_angle_deg):g}"},
-            )
-        return self
-
-
-class GainsIn(_Model):
-    """gains: K1 ⪰ 0, K2 ≻ 0, R ≻ 0 (eq. 29)."""
-
-    K1: GainMatrix = Field(description="position-error gain, positive semidefinite")
-    K2: GainMatrix = Field(description="velocity-error gain, positive definite")
-    R: GainMatrix = Field(description="damping of eq. (18), positive definite")
-
-    @model_validator(mode="after")
-    def _definite(self) -> GainsIn:
-        for name, required in (
-            ("K1", Definiteness.POSITIVE_SEMIDEFINITE),
-            ("K2", Definiteness.POSITIVE_DEFINITE),
-            ("R", Definiteness.POSITIVE_DEFINITE),
-        ):
-            problem = definiteness_problem(getattr(self, name), required)
-            if problem:
-                allowed = "K1 ⪰ 0" if name == "K1" else f"{name} ≻ 0"
-                raise PydanticCustomError(
-                    f"field:{name}", "{p} (allowed: {a})", {"p": problem, "a": allowed}
-                )
-        return self
-
-
-def _check_tangent(heading: Heading, rate: Fraction) -> None:
-    if heading == "tangent" and rate == 0:
-        raise PydanticCustomError(
-            "field:heading",
-            "is 'tangent' but angular_rate is 0, so the path has no direction "
-            "(allowed: a nonzero angular_rate, or a constant heading)",
-            {},
-        )
-
-
-class CircleIn(_Model):
-    """A circle run at a constant angular rate."""
-
-    type: Literal["circle"]
-    radius: Positive = Field(description="[m]")
-    angular_rate: Real = Field(description="w [rad/s]")
-    center: Vec2 = Field(default=(Fraction(0), Fraction(0)), description="[m]")
-    phase: Real = Field(default=Fraction(0), description="theta0 [rad]")
-    heading: HeadingField = Field(default="tangent", description="'tangent' or a constant [rad]")
-
-    @model_validator(mode="after")
-    def _tangent(self) -> CircleIn:
-        _check_tangent(self.heading, self.angular_rate)
-        return self
-
-
-class LemniscateIn(_Model):
-    """A Gerono lemniscate x = cx + A sin(wt), y = cy + (A/2) sin(2wt)."""
-
-    type: Literal["lemniscate"]
-    size: Positive = Field(description="A [m]")
-    angular_rate: Real = Field(description="w [rad/s]")
-    center: Vec2 = Field(default=(Fraction(0), Fraction(0)), description="[m]")
-    heading: HeadingField = Field(default="tangent", description="'tangent' or a constant [rad]")
-
-    @model_validator(mode="after")
-    def _tangent(self) -> LemniscateIn:
-        _check_tangent(self.heading, self.angular_rate)
-        return self
-
-
-class LineIn(_Model):
-    """A straight line at constant velocity."""
-
-    type: Literal["line"]
-    start: Vec2 = Field(description="[m]")
-    velocity: Vec2 = Field(description="[m/s]")
-    heading: Real = Field(description="constant heading [rad] (a number only)")
-
-
-class WaypointsIn(_Model):
-    """A cubic spline through a CSV of t,x,y,phi rows."""
-
-    type: Literal["waypoints"]
-    file: str = Field(description="CSV path relative to the YAML file's folder")
-    # Strict: YAML 1.2 booleans are true/false only; pydantic's lax mode would take "yes", 1.
-    periodic: StrictBool = Field(default=False, description="the last row repeats the first")
-
-
-TrajectoryIn = Annotated[
-    CircleIn | LemniscateIn | LineIn | WaypointsIn, Field(discriminator="type")
-]
-
-
-class InitialStateIn(_Model):
-    """The robot's state at the start."""
-
-    pose: Vec3 = Field(description="q(0) = (x, y, phi) [m, m, rad]")
-    velocity: Vec3 = Field(description="world-frame qdot(0) [m/s, m/s, rad/s]")
-
-
-class LimitsIn(_Model):
-    """Actuator limits."""
-
-    wheel_torque: Positive = Field(description="[N m], each wheel")
-
-
-class RequirementsIn(_Model):
-    """What a certificate must also show."""
-
-    min_decay_rate: NonNegative = Field(default=Fraction(0), description="[1/s]")
-    min_region: Positive | None = Field(
-        default=None,
-        description="[m] radius of the ball of position errors e1 (with e2 = 0) that the "
-        "certified region must hold; unset: any region (docs/verdicts.md#qualifiers)",
-    )
-    max_tracking_error: Positive | None = Field(
-        default=None, description="steady-state position error ||(e11, e12)|| [m] (plant:)"
-    )
-    max_heading_error_deg: Positive | None = Field(
-        default=None, description="steady-state heading error |e13| [deg] (plant:)"
-    )
-
-
-_RANGE_ALLOWED = "a list [lo, hi] with 0 < lo ≤ hi, or a mapping {rel: p} with 0 ≤ p < 1"
-
-
-def _parameter_range(value: Any) -> tuple[Fraction, Fraction] | RelativeRangeIn:
-    """One ``plant:`` entry: ``[lo, hi]`` or ``{nominal: x, rel: p}`` (nominal optional)."""
-    if isinstance(value, list):
-        if len(value) != 2:
-            raise PydanticCustomError(
-                "range",
-                "must be a list of 2 numbers, got a list of {n} (allowed: {a})",
-                {"n": len(value), "a": _RANGE_ALLOWED},
-            )
-        bounds = []
-        for i, v in enumerate(value):
-            try:
-                bounds.append(_positive(v))
-            except PydanticCustomError as exc:
-                raise PydanticCustomError(
-                    "entry", "{message}", {"message": exc.message(), "index": [i]}
-                ) from None
-        if bounds[0] > bounds[1]:
-            raise PydanticCustomError("range", "has lo > hi (allowed: {a})", {"a": _RANGE_ALLOWED})
-        return bounds[0], bounds[1]
-    if isinstance(value, dict):
-        for key in value:
-            if key not in ("nominal", "rel"):
-                raise PydanticCustomError(
-                    "range",
-                    "unknown key '{k}' (allowed: nominal, rel)",
-                    {"k": str(key), "index": [str(key)]},
-                )
-        if "rel" not in value:
-            raise PydanticCustomError("range", "needs rel (allowed: {a})", {"a": _RANGE_ALLOWED})
-        try:
-            rel = _nonnegative(value["rel"])
-        except PydanticCustomError as exc:
-            raise PydanticCustomError(
-                "entry", "{message}", {"message": exc.message(), "index": ["rel"]}
-            ) from None
-        if rel >= 1:
-            raise PydanticCustomError(
-                "range",
-                "rel must be < 1, got {got} (allowed: 0 ≤ rel < 1)",
-                {"got": f"{float(rel):g}", "index": ["rel"]},
-            )
-        nominal = None
-        if "nominal" in value:
-            try:
-                nominal = _positive(value["nominal"])
-            except PydanticCustomError as exc:
-                raise PydanticCustomError(
-                    "entry", "{message}", {"message": exc.message(), "index": ["nominal"]}
-                ) from None
-        return RelativeRangeIn.model_construct(nominal=nominal, rel=rel)
-    raise PydanticCustomError(
-        "range",
-        "must be a list or a mapping, got {got} (allowed: {a})",
-        {"got": _kind(value), "a": _RANGE_ALLOWED},
-    )
-
-
-class RelativeRangeIn(_Model):
-    """{nominal: x, rel: p}: the interval [x(1 − p), x(1 + p)]; x defaults to robot:'s value."""
-
-    nominal: Fraction | None = None
-    rel: Fraction
-
-
-ParameterRange: TypeAlias = Annotated[
-    tuple[Fraction, ...] | RelativeRangeIn,
-    PlainValidator(_parameter_range),
-    WithJsonSchema(
-        {
-            "oneOf": [
-                {**_vector_schema(2), "items": {**_NUMBER_SCHEMA, "minimum": float(MIN_POSITIVE)}},
-                {
-                    "type": "object",
-                    "properties": {
-                        "nominal": {**_NUMBER_SCHEMA, "minimum": float(MIN_POSITIVE)},
-                        "rel": {"type": "number", "minimum": 0, "exclusiveMaximum": 1},
-                    },
-                    "required": ["rel"],
-                    "additionalProperties": False,
-                },
-            ]
-        }
-    ),
-]
-
-
-class PlantIn(_Model):
-    """plant: the real robot's parameters as intervals; a parameter left out is exact."""
-
-    mass: ParameterRange | None = Field(default=None, description="M_p [kg]")
-    yaw_inertia: ParameterRange | None = Field(default=None, description="I_p [kg m^2]")
-    wheel_inertia: ParameterRange | None = Field(default=None, description="I_phi [kg m^2]")
-    wheel_radius: ParameterRange | None = Field(default=None, description="r [m]")
-    wheel_distance: ParameterRange | None = Field(default=None, description="L [m]")
-
-
-def _name(value: Any) -> str:
-    if not isinstance(value, str):
-        raise PydanticCustomError("name", "must be text, got {got}", {"got": _kind(value)})
-    if not value or len(value) > 80 or not value.isprintable():
-        raise PydanticCustomError(
-            "name", "must be 1 to 80 printable characters, got {n} characters", {"n": len(value)}
-        )
-    return value
-
-
-class SpecIn(_Model):
-    """gains.yaml (docs/input.md)."""
-
-    name: (
-        Annotated[str, PlainValidator(_name), WithJsonSchema({"type": "string", "maxLength": 80})]
-        | None
-    ) = Field(default=None, description="case name; defaults to the file's stem")
-    robot: RobotIn
-    gains: GainsIn
-    trajectory: TrajectoryIn
-    initial_state: InitialStateIn | None = None
-    limits: LimitsIn | None = None
-    requirements: RequirementsIn = Field(default_factory=RequirementsIn)
-    plant: PlantIn | None = Field(
-        default=None, description="the real robot's parameter intervals (robust analysis)"
-    )
-
-    @model_validator(mode="after")
-    def _plant_holds_model(self) -> SpecIn:
-        if self.plant is not None:
-            _parameter_box(self.plant, self.robot)
-        return self
-
-
-def _parameter_box(plant: PlantIn, robot: RobotIn) -> tuple[tuple[str, Fraction, Fraction], ...]:
-    """The (name, lo, hi) of each plant: entry; each interval must hold robot:'s value."""
-    out = []
-    for name in PLANT_PARAMETERS:
-        entry = getattr(plant, name)
-        if entry is None:
-            continue
-        value: Fraction = getattr(robot, name)
-        if isinstance(entry, RelativeRangeIn):
-            if entry.nominal is not None and entry.nominal != value:
-                raise PydanticCustomError(
-                    "field:plant",
-                    "nominal {n} differs from robot.{f} = {v}, the controller's model "
-                    "(allowed: the robot's value, or leave nominal out)",
-                    {
-                        "n": f"{float(entry.nominal):g}",
-                        "f": name,
-                        "v": f"{float(value):g}",
-                        "index": [name, "nominal"],
-                    },
-                )
-            lo, hi = value * (1 - entry.rel), value * (1 + entry.rel)
-        else:
-            lo, hi = entry[0], entry[1]
-        if not lo <= value <= hi:
-            raise PydanticCustomError(
-                "field:plant",
-                "[{lo}, {hi}] does not hold robot.{f} = {v} (allowed: an interval that holds "
-                "the controller's model value)",
-                {
-                    "lo": f"{float(lo):g}",
-                    "hi": f"{float(hi):g}",
-                    "f": name,
-                    "v": f"{float(value):g}",
-                    "index": [name],
-                },
-            )
-        out.append((name, lo, hi))
-    return tuple(out)
-
-
-_SECTION_KEYS: dict[Path_, tuple[str, ...]] = {
-    (): tuple(SpecIn.model_fields),
-    ("robot",): tuple(RobotIn.model_fields),
-    ("gains",): tuple(GainsIn.model_fields),
-    ("initial_state",): tuple(InitialStateIn.model_fields),
-    ("limits",): tuple(LimitsIn.model_fields),
-    ("requirements",): tuple(RequirementsIn.model_fields),
-    ("plant",): tuple(PlantIn.model_fields),
-}
-_TRAJECTORY_KEYS: dict[str, tuple[str, ...]] = {
-    "circle": tuple(CircleIn.model_fields),
-    "lemniscate": tuple(LemniscateIn.model_fields),
-    "line": tuple(LineIn.model_fields),
-    "waypoints": tuple(WaypointsIn.model_fields),
-}
-
-
-def _json_number(value: Any) -> Any:
-    """Turn a default as pydantic prints it (a Fraction's text, "0") back into a JSON number."""
-    if isinstance(value, list):
-        return [_json_number(v) for v in value]
-    if isinstance(value, str):
-        try:
-            q = Fraction(value)
-        except (ValueError, ZeroDivisionError):
-            return value
-        return int(q) if q.denominator == 1 else float(q)
-    return value
-
-
-def _numeric_defaults(node: Any) -> None:
-    """Make every default of a number or list-of-numbers field a number, in place."""
-    if isinstance(node, dict):
-        if "default" in node and node.get("type") in ("number", "array"):
-            node["default"] = _json_number(node["default"])
-        for v in node.values():
-            _numeric_defaults(v)
-    elif isinstance(node, list):
-        for v in node:
-            _numeric_defaults(v)
-
-
-def input_schema() -> dict[str, Any]:
-    """Return the JSON Schema of gains.yaml (``omnicert schema``)."""
-    schema = SpecIn.model_json_schema()
-    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
-    schema["title"] = "omnicert gains.yaml"
-    # Fractions print as text ("0"), which would make a default invalid under its own type.
-    _numeric_defaults(schema)
-    # The validator admits δ = 30° only (model (4) has a constant D only there).
-    angle = schema["$defs"]["RobotIn"]["properties"]["wheel_angle_deg"]
-    angle.pop("minimum", None)
-    angle.pop("maximum", None)
-    angle["const"] = 30
-    return schema
-
-
-# -------------------------------------------------------------------------------------------
 # Error mapping
 # -------------------------------------------------------------------------------------------
 
@@ -882,6 +285,8 @@ def input_schema() -> dict[str, Any]:
 def _error_to_input_error(
     err: Mapping[str, Any], data: Any, positions: _Positions, file: str
 ) -> InputError:
+    from omnicert.input_models import _TRAJECTORY_KEYS, _kind
+
     loc: list[str | int] = list(err["loc"])
     # Discriminated unions add the tag to the location: trajectory.circle.radius.
     if len(loc) >= 2 and loc[0] == "trajectory" and loc[1] in _TRAJECTORY_KEYS:
@@ -950,6 +355,8 @@ def _lookup(data: Any, path: Path_) -> Any:
 
 
 def _known_keys(parent: Path_, data: Any) -> tuple[str, ...]:
+    from omnicert.input_models import _SECTION_KEYS, _TRAJECTORY_KEYS
+
     if parent == ("trajectory",):
         kind = _lookup(data, ("trajectory", "type"))
         return _TRAJECTORY_KEYS.get(kind, ("type",)) if isinstance(kind, str) else ("type",)
@@ -983,13 +390,12 @@ def _decimal_text(q: Fraction) -> str:
 
 
 def _jsonable(value: Any) -> Any:
-    """Plain JSON data of a validated model; numbers as their exact decimal text."""
-    if isinstance(value, BaseModel):
-        return {
-            k: _jsonable(getattr(value, k))
-            for k in type(value).model_fields
-            if getattr(value, k) is not None
-        }
+    """Plain JSON data of a validated tree (:func:`_fast_tree`); numbers as exact decimal text.
+
+    A field that is None (not given, and no default) is left out.
+    """
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items() if v is not None}
     if isinstance(value, Fraction):
         return _decimal_text(value)
     if isinstance(value, list | tuple):
@@ -998,24 +404,28 @@ def _jsonable(value: Any) -> Any:
 
 
 def _read_waypoints(
-    spec_in: WaypointsIn, base_dir: Path, file: str, positions: _Positions
+    spec_in: Mapping[str, Any], base_dir: Path, file: str, positions: _Positions
 ) -> Waypoints:
     line, col = positions.of(("trajectory", "file")) or (None, None)
 
     def fail(message: str, allowed: str = "") -> InputError:
         return InputError(file, line, col, "trajectory.file", message, allowed)
 
-    raw = Path(spec_in.file)
+    raw = Path(spec_in["file"])
     if raw.is_absolute():
         raise fail(
-            f"{spec_in.file!r} is an absolute path", "a path relative to the YAML file's folder"
+            f"{spec_in['file']!r} is an absolute path", "a path relative to the YAML file's folder"
         )
     base = base_dir.resolve()
     target = (base / raw).resolve()
     if not target.is_relative_to(base):
-        raise fail(f"{spec_in.file!r} leaves the YAML file's folder", "a path inside that folder")
+        raise fail(
+            f"{spec_in['file']!r} leaves the YAML file's folder", "a path inside that folder"
+        )
     if not target.is_file():
-        raise fail(f"the CSV file {spec_in.file!r} does not exist", "an existing CSV of t,x,y,phi")
+        raise fail(
+            f"the CSV file {spec_in['file']!r} does not exist", "an existing CSV of t,x,y,phi"
+        )
     csv_name = str(Path(file).parent / raw) if file else str(target)
     data = target.read_bytes()[: MAX_FILE_BYTES * 8 + 1]
     if len(data) > MAX_FILE_BYTES * 8:
@@ -1096,12 +506,12 @@ def _read_waypoints(
         raise InputError(
             csv_name, None, None, "", "is empty", "a header t,x,y,phi and at least 2 rows"
         )
-    need = 3 if spec_in.periodic else 2
+    need = 3 if spec_in["periodic"] else 2
     if len(rows) < need:
         raise InputError(
             csv_name, None, None, "", f"has {len(rows)} rows", f"at least {need} waypoints"
         )
-    if spec_in.periodic and rows[0][1:] != rows[-1][1:]:
+    if spec_in["periodic"] and rows[0][1:] != rows[-1][1:]:
         raise InputError(
             csv_name,
             last_line,
@@ -1116,50 +526,336 @@ def _read_waypoints(
         xs=tuple(cols[1]),
         ys=tuple(cols[2]),
         phis=tuple(cols[3]),
-        periodic=spec_in.periodic,
+        periodic=spec_in["periodic"],
         source=raw.name,
     )
 
 
-def _reference(traj: Any, base_dir: Path, file: str, positions: _Positions) -> Reference:
-    if isinstance(traj, CircleIn):
+def _reference(
+    traj: Mapping[str, Any], base_dir: Path, file: str, positions: _Positions
+) -> Reference:
+    kind = traj["type"]
+    if kind == "circle":
         return Circle(
-            radius=traj.radius,
-            angular_rate=traj.angular_rate,
-            center=(traj.center[0], traj.center[1]),
-            phase=traj.phase,
-            heading=traj.heading,
+            radius=traj["radius"],
+            angular_rate=traj["angular_rate"],
+            center=(traj["center"][0], traj["center"][1]),
+            phase=traj["phase"],
+            heading=traj["heading"],
         )
-    if isinstance(traj, LemniscateIn):
+    if kind == "lemniscate":
         return Lemniscate(
-            size=traj.size,
-            angular_rate=traj.angular_rate,
-            center=(traj.center[0], traj.center[1]),
-            heading=traj.heading,
+            size=traj["size"],
+            angular_rate=traj["angular_rate"],
+            center=(traj["center"][0], traj["center"][1]),
+            heading=traj["heading"],
         )
-    if isinstance(traj, LineIn):
+    if kind == "line":
         return Line(
-            start=(traj.start[0], traj.start[1]),
-            velocity=(traj.velocity[0], traj.velocity[1]),
-            heading=traj.heading,
+            start=(traj["start"][0], traj["start"][1]),
+            velocity=(traj["velocity"][0], traj["velocity"][1]),
+            heading=traj["heading"],
         )
-    assert isinstance(traj, WaypointsIn)
+    assert kind == "waypoints"
     return _read_waypoints(traj, base_dir, file, positions)
 
 
-def _warnings(model: SpecIn) -> Iterator[str]:
+def _warnings(tree: Mapping[str, Any]) -> Iterator[str]:
     candidates: list[tuple[str, Fraction]] = []
-    traj = model.trajectory
-    if isinstance(traj, CircleIn):
-        candidates.append(("trajectory.phase", traj.phase))
-    if isinstance(traj, CircleIn | LemniscateIn | LineIn) and traj.heading != "tangent":
-        candidates.append(("trajectory.heading", Fraction(traj.heading)))
-    if model.initial_state is not None:
-        candidates.append(("initial_state.pose[2]", model.initial_state.pose[2]))
+    traj = tree["trajectory"]
+    if traj["type"] == "circle":
+        candidates.append(("trajectory.phase", traj["phase"]))
+    if traj["type"] in ("circle", "lemniscate", "line") and traj["heading"] != "tangent":
+        candidates.append(("trajectory.heading", Fraction(traj["heading"])))
+    if tree["initial_state"] is not None:
+        candidates.append(("initial_state.pose[2]", tree["initial_state"]["pose"][2]))
     for path, value in candidates:
         w = angle_warning(path, value)
         if w:
             yield w
+
+
+# -------------------------------------------------------------------------------------------
+# Step 3: validation, the fast path
+# -------------------------------------------------------------------------------------------
+# Each function returns the value the model's validator returns (omnicert.input_models), or
+# None where that validator raises, or might: then the models run and report the error.  A
+# test compares both on every test input and on random edits of them
+# (tests/test_load_fast.py).
+
+Tree = dict[str, Any]
+#: What a check returns for an accepted explicit null (None means: refused).
+_NULL = object()
+
+
+def _q(value: Any) -> Fraction | None:
+    """input_models._number."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, Fraction):
+        q = value
+    elif isinstance(value, int):
+        q = Fraction(value)
+    elif isinstance(value, float) and math.isfinite(value):
+        q = Fraction(repr(value))
+    else:
+        return None
+    return q if abs(q) <= MAX_MAGNITUDE else None
+
+
+def _q_positive(value: Any) -> Fraction | None:
+    q = _q(value)
+    return q if q is not None and q > 0 and q >= MIN_POSITIVE else None
+
+
+def _q_nonnegative(value: Any) -> Fraction | None:
+    q = _q(value)
+    return q if q is not None and q >= 0 else None
+
+
+def _q_vector(value: Any, n: int) -> tuple[Fraction, ...] | None:
+    if not isinstance(value, list) or len(value) != n:
+        return None
+    out = []
+    for v in value:
+        q = _q(v)
+        if q is None:
+            return None
+        out.append(q)
+    return tuple(out)
+
+
+def _q_gain(value: Any) -> Matrix3 | None:
+    if not isinstance(value, list) or len(value) != 3:
+        return None
+    if all(not isinstance(v, list) for v in value):
+        d = _q_vector(value, 3)
+        if d is None:
+            return None
+        z = Fraction(0)
+        return ((d[0], z, z), (z, d[1], z), (z, z, d[2]))
+    rows = [_q_vector(row, 3) for row in value]
+    if any(r is None for r in rows):
+        return None
+    m = tuple((r[0], r[1], r[2]) for r in rows if r is not None)
+    if any(m[i][j] != m[j][i] for i in range(3) for j in range(i + 1, 3)):
+        return None
+    return m
+
+
+def _q_heading(value: Any) -> Fraction | str | None:
+    if isinstance(value, str):
+        return "tangent" if value == "tangent" else None
+    return _q(value)
+
+
+def _section(value: Any, required: tuple[str, ...], optional: tuple[str, ...]) -> bool:
+    """A mapping with string keys, every required key, and no other keys than these."""
+    if not isinstance(value, dict):
+        return False
+    keys = set(value)
+    return all(k in keys for k in required) and keys <= {*required, *optional}
+
+
+def _fields(
+    value: dict[str, Any], checks: Mapping[str, Callable[[Any], Any]], defaults: Mapping[str, Any]
+) -> Tree | None:
+    """Each given field through its check, the defaults for the others; None on a refusal."""
+    out: Tree = dict(defaults)
+    for key, v in value.items():
+        got = checks[key](v)
+        if got is None:
+            return None
+        out[key] = None if got is _NULL else got
+    return out
+
+
+_OPTIONAL_POSITIVE = ("min_region", "max_tracking_error", "max_heading_error_deg")
+_REQUIREMENT_DEFAULTS: Mapping[str, Any] = {
+    "min_decay_rate": Fraction(0),
+    **dict.fromkeys(_OPTIONAL_POSITIVE),
+}
+_ROBOT_KEYS = ("mass", "yaw_inertia", "wheel_inertia", "wheel_radius", "wheel_distance")
+
+
+def _fast_robot(value: Any) -> Tree | None:
+    if not _section(value, _ROBOT_KEYS, ("wheel_angle_deg",)):
+        return None
+    checks = {**dict.fromkeys(_ROBOT_KEYS, _q_positive), "wheel_angle_deg": _q}
+    out = _fields(value, checks, {"wheel_angle_deg": Fraction(30)})
+    return out if out is not None and out["wheel_angle_deg"] == 30 else None
+
+
+def _fast_gains(value: Any) -> Tree | None:
+    if not _section(value, ("K1", "K2", "R"), ()):
+        return None
+    out = _fields(value, dict.fromkeys(("K1", "K2", "R"), _q_gain), {})
+    if out is None:
+        return None
+    for name, required in (
+        ("K1", Definiteness.POSITIVE_SEMIDEFINITE),
+        ("K2", Definiteness.POSITIVE_DEFINITE),
+        ("R", Definiteness.POSITIVE_DEFINITE),
+    ):
+        if definiteness_problem(out[name], required):
+            return None
+    return out
+
+
+def _vec2(v: Any) -> tuple[Fraction, ...] | None:
+    return _q_vector(v, 2)
+
+
+def _vec3(v: Any) -> tuple[Fraction, ...] | None:
+    return _q_vector(v, 3)
+
+
+def _literal(kind: str) -> Any:
+    return lambda v: v if type(v) is str and v == kind else None
+
+
+def _fast_trajectory(value: Any) -> Tree | None:
+    if not isinstance(value, dict) or type(value.get("type")) is not str:
+        return None
+    kind = value["type"]
+    zero = (Fraction(0), Fraction(0))
+    if kind in ("circle", "lemniscate"):
+        size = "radius" if kind == "circle" else "size"
+        extra = ("phase",) if kind == "circle" else ()
+        if not _section(value, ("type", size, "angular_rate"), ("center", "heading", *extra)):
+            return None
+        defaults: Tree = {"center": zero, "heading": "tangent"}
+        if kind == "circle":
+            defaults["phase"] = Fraction(0)
+        checks = {
+            "type": _literal(kind),
+            size: _q_positive,
+            "angular_rate": _q,
+            "center": _vec2,
+            "phase": _q,
+            "heading": _q_heading,
+        }
+        out = _fields(value, checks, defaults)
+        if out is None or (out["heading"] == "tangent" and out["angular_rate"] == 0):
+            return None
+        return out
+    if kind == "line":
+        if not _section(value, ("type", "start", "velocity", "heading"), ()):
+            return None
+        checks = {"type": _literal(kind), "start": _vec2, "velocity": _vec2, "heading": _q}
+        return _fields(value, checks, {})
+    if kind == "waypoints":
+        if not _section(value, ("type", "file"), ("periodic",)):
+            return None
+        checks = {
+            "type": _literal(kind),
+            "file": lambda v: v if type(v) is str else None,
+            "periodic": lambda v: v if type(v) is bool else None,
+        }
+        return _fields(value, checks, {"periodic": False})
+    return None
+
+
+def _fast_name(value: Any) -> str | None:
+    if type(value) is not str or not value or len(value) > 80 or not value.isprintable():
+        return None
+    return value
+
+
+def _fast_tree(data: Any) -> Tree | None:
+    """The validated document as a tree of plain values, or None to let the models decide.
+
+    The tree is what :func:`_model_tree` makes of the models' result: every field of every
+    section, defaults filled in; a section not given and without a default is None.  A
+    ``plant:`` section is left to the models.
+    """
+    top = ("robot", "gains", "trajectory")
+    optional = ("name", "initial_state", "limits", "requirements", "plant")
+    if not _section(data, top, optional) or data.get("plant") is not None:
+        return None
+    tree: Tree = {"name": None, "initial_state": None, "limits": None, "plant": None}
+    name = data.get("name")
+    if name is not None:
+        if (tree_name := _fast_name(name)) is None:
+            return None
+        tree["name"] = tree_name
+    sections = (
+        ("robot", _fast_robot(data["robot"])),
+        ("gains", _fast_gains(data["gains"])),
+        ("trajectory", _fast_trajectory(data["trajectory"])),
+    )
+    for key, section in sections:
+        if section is None:
+            return None
+        tree[key] = section
+    init = data.get("initial_state")
+    if init is not None:
+        if not _section(init, ("pose", "velocity"), ()):
+            return None
+        if (tree_init := _fields(init, {"pose": _vec3, "velocity": _vec3}, {})) is None:
+            return None
+        tree["initial_state"] = tree_init
+    limits = data.get("limits")
+    if limits is not None:
+        if not _section(limits, ("wheel_torque",), ()):
+            return None
+        if (tree_limits := _fields(limits, {"wheel_torque": _q_positive}, {})) is None:
+            return None
+        tree["limits"] = tree_limits
+    if "requirements" not in data:
+        tree["requirements"] = dict(_REQUIREMENT_DEFAULTS)
+    else:
+        req = data["requirements"]
+        if not _section(req, (), tuple(_REQUIREMENT_DEFAULTS)):
+            return None
+        checks = {
+            "min_decay_rate": _q_nonnegative,
+            **dict.fromkeys(_OPTIONAL_POSITIVE, _nullable_positive),
+        }
+        if (tree_req := _fields(req, checks, _REQUIREMENT_DEFAULTS)) is None:
+            return None
+        tree["requirements"] = tree_req
+    return tree
+
+
+def _nullable_positive(value: Any) -> Any:
+    # ``Positive | None``: an explicit null is a value here, so it must not read as a refusal.
+    return _NULL if value is None else _q_positive(value)
+
+
+def _model_tree(model: Any) -> Any:
+    """The tree of a validated model: a mapping of every field, recursively."""
+    from pydantic import BaseModel
+
+    if isinstance(model, BaseModel):
+        return {k: _model_tree(getattr(model, k)) for k in type(model).model_fields}
+    return model
+
+
+def _validated_tree(
+    data: Any, positions: _Positions, file: str
+) -> tuple[Tree, tuple[tuple[str, Fraction, Fraction], ...] | None]:
+    """Validate with the pydantic models: the tree and the plant box, or the first error."""
+    from omnicert.input_models import SpecIn, ValidationError, _parameter_box
+
+    try:
+        model = SpecIn.model_validate(data)
+    except ValidationError as exc:
+        # A misspelt key is also a missing one: report the unknown key first (it carries the
+        # "did you mean" suggestion), then the other problems in file order.
+        ranked = sorted(
+            (
+                (e["type"] != "extra_forbidden", _error_to_input_error(e, data, positions, file))
+                for e in exc.errors()
+            ),
+            key=lambda pe: (pe[0], pe[1].line or 0, pe[1].column or 0),
+        )
+        errors = [e for _, e in ranked]
+        first = errors[0]
+        first.others = tuple(errors[1:])  # every problem is reported (InputError.problems)
+        raise first from None
+    box = _parameter_box(model.plant, model.robot) if model.plant is not None else None
+    return _model_tree(model), box
 
 
 def spec_from_data(
@@ -1179,6 +875,8 @@ def spec_from_data(
     """
     positions = positions or _Positions({}, {})
     if not isinstance(data, dict):
+        from omnicert.input_models import _kind
+
         line, col = positions.of(()) or (None, None)
         raise InputError(
             file,
@@ -1188,51 +886,38 @@ def spec_from_data(
             f"the document must be a mapping, got {_kind(data)}",
             "a mapping with robot, gains, trajectory",
         )
-    try:
-        model = SpecIn.model_validate(data)
-    except ValidationError as exc:
-        # A misspelt key is also a missing one: report the unknown key first (it carries the
-        # "did you mean" suggestion), then the other problems in file order.
-        ranked = sorted(
-            (
-                (e["type"] != "extra_forbidden", _error_to_input_error(e, data, positions, file))
-                for e in exc.errors()
-            ),
-            key=lambda pe: (pe[0], pe[1].line or 0, pe[1].column or 0),
-        )
-        errors = [e for _, e in ranked]
-        first = errors[0]
-        first.others = tuple(errors[1:])  # every problem is reported (InputError.problems)
-        raise first from None
+    tree = _fast_tree(data)
+    box = None
+    if tree is None:
+        tree, box = _validated_tree(data, positions, file)
     base_dir = base_dir or Path.cwd()
-    reference = _reference(model.trajectory, base_dir, file, positions)
+    reference = _reference(tree["trajectory"], base_dir, file, positions)
+    r = tree["robot"]
     robot = RobotParameters(
-        mass=model.robot.mass,
-        yaw_inertia=model.robot.yaw_inertia,
-        wheel_inertia=model.robot.wheel_inertia,
-        wheel_radius=model.robot.wheel_radius,
-        wheel_distance=model.robot.wheel_distance,
-        wheel_angle_deg=model.robot.wheel_angle_deg,
+        mass=r["mass"],
+        yaw_inertia=r["yaw_inertia"],
+        wheel_inertia=r["wheel_inertia"],
+        wheel_radius=r["wheel_radius"],
+        wheel_distance=r["wheel_distance"],
+        wheel_angle_deg=r["wheel_angle_deg"],
     )
-    gains = Gains(K1=model.gains.K1, K2=model.gains.K2, R=model.gains.R)
+    g = tree["gains"]
+    gains = Gains(K1=g["K1"], K2=g["K2"], R=g["R"])
     init = None
-    if model.initial_state is not None:
-        p, v = model.initial_state.pose, model.initial_state.velocity
+    if tree["initial_state"] is not None:
+        p, v = tree["initial_state"]["pose"], tree["initial_state"]["velocity"]
         init = InitialState(pose=(p[0], p[1], p[2]), velocity=(v[0], v[1], v[2]))
-    limits = Limits(model.limits.wheel_torque) if model.limits is not None else None
+    limits = Limits(tree["limits"]["wheel_torque"]) if tree["limits"] is not None else None
+    q = tree["requirements"]
     requirements = Requirements(
-        min_decay_rate=model.requirements.min_decay_rate,
-        min_region=model.requirements.min_region,
-        max_tracking_error=model.requirements.max_tracking_error,
-        max_heading_error_deg=model.requirements.max_heading_error_deg,
+        min_decay_rate=q["min_decay_rate"],
+        min_region=q["min_region"],
+        max_tracking_error=q["max_tracking_error"],
+        max_heading_error_deg=q["max_heading_error_deg"],
     )
-    plant = (
-        ParameterBox(robot, _parameter_box(model.plant, model.robot))
-        if model.plant is not None
-        else None
-    )
-    name = model.name or (Path(file).stem if file and not file.startswith("<") else "unnamed")
-    document = json.dumps(_jsonable(model), sort_keys=True)
+    plant = ParameterBox(robot, box) if box is not None else None
+    name = tree["name"] or (Path(file).stem if file and not file.startswith("<") else "unnamed")
+    document = json.dumps(_jsonable(tree), sort_keys=True)
     return Spec(
         name=name[:80],
         robot=robot,
@@ -1243,7 +928,7 @@ def spec_from_data(
         requirements=requirements,
         source=Source(file, sha256),
         document=document,
-        warnings=tuple(_warnings(model)),
+        warnings=tuple(_warnings(tree)),
         plant=plant,
     )
 
@@ -1347,6 +1032,24 @@ def load_spec(path: str | Path) -> Spec:
         base_dir=Path.cwd() if str(path) == "-" else Path(path).parent,
         positions=positions,
     )
+
+
+def input_schema() -> dict[str, Any]:
+    """Return the JSON Schema of gains.yaml (``omnicert schema``)."""
+    from omnicert import input_models
+
+    return input_models.input_schema()
+
+
+def __getattr__(name: str) -> Any:
+    # The pydantic models (load.SpecIn, load.RobotIn, ...) are in omnicert.input_models, imported
+    # on first use (the module docstring).
+    if name.endswith("In") and not name.startswith("_"):
+        from omnicert import input_models
+
+        if name in input_models.__all__:
+            return getattr(input_models, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # ``omnicert.load(...)`` is the API function omnicert.api.load (docs/api.md#python-api).

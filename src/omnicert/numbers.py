@@ -20,8 +20,10 @@ from flint import arb, ctx, fmpq, fmpq_mat, fmpz
 __all__ = [
     "ARB_PRECISION_BITS",
     "MAX_EXPONENT",
+    "MAX_MAGNITUDE",
     "MAX_RATIONAL_DIGITS",
     "MAX_SIGNIFICANT_DIGITS",
+    "MIN_POSITIVE",
     "Interval",
     "Matrix3",
     "arb_bounds",
@@ -41,6 +43,14 @@ __all__ = [
 #: balls stay tiny and comparisons are decided, while arithmetic stays microseconds.
 ARB_PRECISION_BITS = 96
 ctx.prec = ARB_PRECISION_BITS
+
+#: Largest magnitude of any number in the input [SI].  Far beyond any robot, and small enough
+#: that squares and products of inputs (a = 3I_φ/(2r²), (a·n*)², speed factors up to 100) stay
+#: finite floats: without it, 1e400 or a radius of 1e-400 crashed the analyses with an
+#: OverflowError (exit 4) instead of an input error (docs/input.md#number-limits).
+MAX_MAGNITUDE = Fraction(10**9)
+#: Smallest value of a quantity that must be positive [SI] (1/MAX_MAGNITUDE, same reason).
+MIN_POSITIVE = Fraction(1, 10**9)
 
 Matrix3 = tuple[tuple[Fraction, Fraction, Fraction], ...]
 Interval = tuple[Fraction, Fraction]
