@@ -56,3 +56,37 @@ def test_the_probe_would_see_a_heavy_import():
     # a library that path really imports (numpy).
     result = run_script(SCRIPT.format(heavy={"numpy"}), str(EXAMPLE))
     assert "numpy" in result["heavy"]
+
+
+BLAS_SCRIPT = """
+import contextlib, io, json, os, sys
+from omnicert.cli import main
+with contextlib.redirect_stdout(io.StringIO()):
+    code = main(["check", sys.argv[1], "--analyses", sys.argv[2]])
+print(json.dumps({"code": code, "threads": os.environ.get("OPENBLAS_NUM_THREADS")}))
+"""
+
+
+def _blas_threads(analyses: str, preset: str | None) -> dict:
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if preset is not None:
+        env["OPENBLAS_NUM_THREADS"] = preset
+    proc = subprocess.run(
+        [sys.executable, "-c", BLAS_SCRIPT, str(EXAMPLE), analyses],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=120, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_a_closed_form_check_starts_openblas_with_one_thread():
+    assert _blas_threads("closed_form", None) == {"code": 0, "threads": "1"}
+    assert _blas_threads("closed_form_corrected", None) == {"code": 0, "threads": "1"}
+
+
+def test_the_blas_threads_are_left_alone_otherwise():
+    # The user's setting is kept; another analysis keeps OpenBLAS's default.
+    assert _blas_threads("closed_form", "2")["threads"] == "2"
+    assert _blas_threads("closed_form,linearised", None)["threads"] is None

@@ -658,6 +658,24 @@ _COMMANDS = {
 }
 
 
+def _one_blas_thread_for_closed_forms(args: argparse.Namespace) -> None:
+    """Start OpenBLAS with one thread on a check that runs only closed forms.
+
+    numpy's OpenBLAS starts its thread pool when numpy is imported: about 45 ms of CPU time on
+    2 cores, a seventh of ``omnicert check --analyses closed_form``
+    (docs/methods/closed-forms.md#start-up).  The closed forms' linear algebra is on 3x3
+    matrices, far below the sizes OpenBLAS splits between threads, so their results are the
+    same.  A value the user set is kept; nothing changes once numpy is imported (an in-process
+    caller) or for the other analyses.
+    """
+    if args.command != "check" or args.analyses is None or "numpy" in sys.modules:
+        return
+    from omnicert.analyses.registry import resolve_names
+
+    if resolve_names(args.analyses) <= resolve_names("closed_form"):
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (never raises, except SystemExit of --help)."""
     parser = _build_parser()
@@ -668,6 +686,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:  # bare `omnicert`: help, as ruff and pytest do
         parser.print_help()
         return 0
+    _one_blas_thread_for_closed_forms(args)
     try:
         return _COMMANDS[args.command](args)
     except InputError as exc:
