@@ -21,8 +21,6 @@ Reading is in three steps, each of which may stop with a one-line
 
 from __future__ import annotations
 
-import csv
-import difflib
 import hashlib
 import io
 import json
@@ -306,6 +304,8 @@ def _error_to_input_error(
         known = _known_keys(parent, data)
         section = _format_path(parent) or "the top level"
         message = f"unknown key {key!r} in {section}"
+        import difflib  # error messages only
+
         close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
         if close:
             message += f"; did you mean {close[0]!r}?"
@@ -434,6 +434,8 @@ def _read_waypoints(
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise InputError(csv_name, None, None, "", "is not UTF-8 text") from None
+    import csv  # waypoints only
+
     reader = csv.reader(io.StringIO(text))
     rows: list[list[float]] = []
     last_line: int | None = None
