@@ -18,6 +18,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -237,6 +238,8 @@ NUMBERS = st.one_of(
     st.sampled_from([0, 1, -1, 30, 10**9, -(10**9), 10**9 + 1, True, False]),
     st.sampled_from([1e-9, 9.99e-10, 0.5, -0.5, 1e9, 1.0000000001e9, 0.0, -0.0, 2.5e-324]),
     st.sampled_from([Fraction(1, 10**9), Fraction(1, 10**9 + 1), Fraction(10**9 + 1, 1)]),
+    # What a script may pass to spec_from_data: numpy scalars (np.float64 is a float).
+    st.sampled_from([np.float64(0.5), np.float64(200.0), np.int64(3), np.float32(1.5)]),
     st.integers(min_value=-300, max_value=300),
     st.floats(min_value=-1e3, max_value=1e3),
     st.fractions(min_value=-1000, max_value=1000, max_denominator=1000),

@@ -598,7 +598,8 @@ def _q(value: Any) -> Fraction | None:
         q = value
     elif isinstance(value, int):
         q = Fraction(value)
-    elif isinstance(value, float) and math.isfinite(value):
+    elif type(value) is float and math.isfinite(value):
+        # Exactly float: a subclass's repr may not be a number (numpy 2: "np.float64(0.5)").
         q = Fraction(repr(value))
     else:
         return None
