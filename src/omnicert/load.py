@@ -585,7 +585,7 @@ def _warnings(tree: Mapping[str, Any]) -> Iterator[str]:
 # test compares both on every test input and on random edits of them
 # (tests/test_load_fast.py).
 
-Tree = dict[str, Any]
+_Tree = dict[str, Any]
 #: What a check returns for an accepted explicit null (None means: refused).
 _NULL = object()
 
@@ -662,9 +662,9 @@ def _section(value: Any, required: tuple[str, ...], optional: tuple[str, ...]) -
 
 def _fields(
     value: dict[str, Any], checks: Mapping[str, Callable[[Any], Any]], defaults: Mapping[str, Any]
-) -> Tree | None:
+) -> _Tree | None:
     """Each given field through its check, the defaults for the others; None on a refusal."""
-    out: Tree = dict(defaults)
+    out: _Tree = dict(defaults)
     for key, v in value.items():
         got = checks[key](v)
         if got is None:
@@ -681,7 +681,7 @@ _REQUIREMENT_DEFAULTS: Mapping[str, Any] = {
 _ROBOT_KEYS = ("mass", "yaw_inertia", "wheel_inertia", "wheel_radius", "wheel_distance")
 
 
-def _fast_robot(value: Any) -> Tree | None:
+def _fast_robot(value: Any) -> _Tree | None:
     if not _section(value, _ROBOT_KEYS, ("wheel_angle_deg",)):
         return None
     checks = {**dict.fromkeys(_ROBOT_KEYS, _q_positive), "wheel_angle_deg": _q}
@@ -689,7 +689,7 @@ def _fast_robot(value: Any) -> Tree | None:
     return out if out is not None and out["wheel_angle_deg"] == 30 else None
 
 
-def _fast_gains(value: Any) -> Tree | None:
+def _fast_gains(value: Any) -> _Tree | None:
     if not _section(value, ("K1", "K2", "R"), ()):
         return None
     out = _fields(value, dict.fromkeys(("K1", "K2", "R"), _q_gain), {})
@@ -717,7 +717,7 @@ def _literal(kind: str) -> Any:
     return lambda v: v if type(v) is str and v == kind else None
 
 
-def _fast_trajectory(value: Any) -> Tree | None:
+def _fast_trajectory(value: Any) -> _Tree | None:
     if not isinstance(value, dict) or type(value.get("type")) is not str:
         return None
     kind = value["type"]
@@ -727,7 +727,7 @@ def _fast_trajectory(value: Any) -> Tree | None:
         extra = ("phase",) if kind == "circle" else ()
         if not _section(value, ("type", size, "angular_rate"), ("center", "heading", *extra)):
             return None
-        defaults: Tree = {"center": zero, "heading": "tangent"}
+        defaults: _Tree = {"center": zero, "heading": "tangent"}
         if kind == "circle":
             defaults["phase"] = Fraction(0)
         checks = {
@@ -765,7 +765,7 @@ def _fast_name(value: Any) -> str | None:
     return value
 
 
-def _fast_tree(data: Any) -> Tree | None:
+def _fast_tree(data: Any) -> _Tree | None:
     """The validated document as a tree of plain values, or None to let the models decide.
 
     The tree is what :func:`_model_tree` makes of the models' result: every field of every
@@ -776,7 +776,7 @@ def _fast_tree(data: Any) -> Tree | None:
     optional = ("name", "initial_state", "limits", "requirements", "plant")
     if not _section(data, top, optional) or data.get("plant") is not None:
         return None
-    tree: Tree = {"name": None, "initial_state": None, "limits": None, "plant": None}
+    tree: _Tree = {"name": None, "initial_state": None, "limits": None, "plant": None}
     name = data.get("name")
     if name is not None:
         if (tree_name := _fast_name(name)) is None:
@@ -837,7 +837,7 @@ def _model_tree(model: Any) -> Any:
 
 def _validated_tree(
     data: Any, positions: _Positions, file: str
-) -> tuple[Tree, tuple[tuple[str, Fraction, Fraction], ...] | None]:
+) -> tuple[_Tree, tuple[tuple[str, Fraction, Fraction], ...] | None]:
     """Validate with the pydantic models: the tree and the plant box, or the first error."""
     from omnicert.input_models import SpecIn, ValidationError, _parameter_box
 
