@@ -99,12 +99,27 @@ def _metadata_version(name: str) -> str:
     import importlib.metadata  # ~20 ms of imports (email, zipfile): only when needed
 
     try:
-        dist = importlib.metadata.distribution(name)
+        return _dist_version(name)
     except importlib.metadata.PackageNotFoundError:
         return "not installed"
-    return _header_version(dist.read_text("METADATA") or dist.read_text("PKG-INFO") or "") or (
-        dist.version
-    )
+
+
+def _dist_version(name: str) -> str:
+    """``importlib.metadata.version(name)``: the dist-info header when it decides, else asked.
+
+    Raises
+    ------
+    importlib.metadata.PackageNotFoundError
+        When ``name`` is not installed.
+    """
+    found = _dist_info_versions([name])[name]
+    if found is not None:
+        return found
+    import importlib.metadata
+
+    dist = importlib.metadata.distribution(name)
+    text = dist.read_text("METADATA") or dist.read_text("PKG-INFO") or ""
+    return _header_version(text) or dist.version
 
 
 def _header_version(text: str) -> str | None:
