@@ -30,6 +30,7 @@ FLOQUET = {
     "coupled-circle-tangent": 0.1252469,
     "coupled-circle-fast": 0.0910511,
     "coupled-resonance": -0.0543402,
+    "coupled-lemniscate": 0.0416306,
 }
 
 
@@ -48,6 +49,21 @@ def _hand_matrix(spec: Any, s: np.ndarray) -> np.ndarray:
 def _circle(radius: float, w: float, tangent: bool) -> Callable[[float], np.ndarray]:
     def velocity(t: float) -> np.ndarray:
         return np.array([-radius * w * np.sin(w * t), radius * w * np.cos(w * t), w * tangent])
+
+    return velocity
+
+
+def _lemniscate(size: float, w: float) -> Callable[[float], np.ndarray]:
+    """x2*(t) of the Gerono lemniscate x = A sin wt, y = (A/2) sin 2wt with tangent heading.
+
+    φ̇* = (ẋÿ − ẏẍ)/(ẋ² + ẏ²), the turning rate of the velocity (t ↦ atan2(ẏ, ẋ)).
+    """
+
+    def velocity(t: float) -> np.ndarray:
+        u = w * t
+        dx, dy = size * w * np.cos(u), size * w * np.cos(2 * u)
+        ddx, ddy = -size * w * w * np.sin(u), -2 * size * w * w * np.sin(2 * u)
+        return np.array([dx, dy, (dx * ddy - dy * ddx) / (dx * dx + dy * dy)])
 
     return velocity
 
@@ -79,6 +95,12 @@ def test_stated_floquet_rates_match_a_hand_monodromy(
     spec = load_spec(CASES / f"{name}.yaml")
     rate = _rk4_floquet(spec, _circle(radius, w, tangent), 2 * np.pi / w, 1500)
     assert rate == pytest.approx(FLOQUET[name], rel=1e-4, abs=1e-6)
+
+
+def test_the_coupled_lemniscate_floquet_rate_matches_a_hand_monodromy() -> None:
+    spec = load_spec(CASES / "coupled-lemniscate.yaml")
+    rate = _rk4_floquet(spec, _lemniscate(0.8, 0.7), 2 * np.pi / 0.7, 1500)
+    assert rate == pytest.approx(FLOQUET["coupled-lemniscate"], rel=1e-4)
 
 
 def test_the_fast_circle_has_no_common_P() -> None:
@@ -125,7 +147,43 @@ def test_seeded_search_reaches_095_of_floquet_on_coupled_circle() -> None:
     cert, log, why = periodic.search_seeded_rate(spec, truth)
     assert cert is not None, why
     assert 0.95 * truth <= float(cert.alpha) < truth
-    assert log.solves == 1  # one Lyapunov integration, no SDP
+    # No SDP: the Floquet seed (its multipliers span too many decades here) and one Lyapunov
+    # integration.
+    assert log.solves == 2 and log.solver_seconds == 0.0
+    check = periodic.verify_periodic(
+        spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
+    )
+    assert check.ok, check.reason
+
+
+def test_the_floquet_seed_decays_at_the_floquet_rate() -> None:
+    # Floquet–Lyapunov: each term d_i|m_i(t)e|² of the seed decays at exactly 2·Re ν_i, so
+    # Ṗ + AᵀP + PA + 2λP ⪯ 0 along the reference (A built by hand), with P(t + T) = P(t).
+    spec = load_spec(CASES / "coupled-lemniscate.yaml")
+    truth = FLOQUET["coupled-lemniscate"]
+    seed = periodic.floquet_seed(spec, 0.951 * truth)
+    assert seed is not None
+    T = 2 * np.pi / 0.7
+    velocity = _lemniscate(0.8, 0.7)
+    assert np.allclose(seed.at(0.0), seed.at(1.0), rtol=1e-6, atol=1e-9)
+    for theta in (0.1, 0.36, 0.8):
+        eps = 1e-6
+        dP = (seed.at(theta + eps) - seed.at(theta - eps)) / (2 * eps * T)
+        A = _hand_matrix(spec, velocity(theta * T))
+        P = seed.at(theta)
+        L = np.linalg.inv(np.linalg.cholesky(P))
+        decay = -0.5 * np.linalg.eigvalsh(L @ (dP + A.T @ P + P @ A) @ L.T)
+        assert decay.min() == pytest.approx(truth, rel=1e-3)  # the slowest mode's rate
+
+
+def test_seeded_search_reaches_095_of_floquet_on_coupled_lemniscate() -> None:
+    # Full symmetric gains on a lemniscate: no common P; the Floquet seed on a grid
+    # equidistributing its predicted density reaches 0.95 of the Floquet rate.
+    spec = load_spec(CASES / "coupled-lemniscate.yaml")
+    truth = FLOQUET["coupled-lemniscate"]
+    cert, _, why = periodic.search_seeded_rate(spec, truth)
+    assert cert is not None, why
+    assert 0.95 * truth <= float(cert.alpha) < truth
     check = periodic.verify_periodic(
         spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
     )

@@ -80,11 +80,13 @@ from omnicert.spec import Spec
 __all__ = [
     "ChordCache",
     "ChordData",
+    "FloquetSeed",
     "PeriodicCertificate",
     "PeriodicVerification",
     "analyse",
     "certificate_speed_margin",
     "chord_data",
+    "floquet_seed",
     "lyapunov_seed",
     "region_of_local",
     "scale_chord",
@@ -846,6 +848,245 @@ def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
     return LyapunovSeed(alpha, bw.sol, t0, float(T))
 
 
+# -------------------------------------------------------------------------------------------
+# The Floquet seed: a periodic P(t) built from the Floquet modes (docs/methods/floquet.md)
+# -------------------------------------------------------------------------------------------
+
+#: Steps per period of the Floquet seed's transition matrices (classical RK4 on each step).
+FLOQUET_STEPS = 4096
+#: Least ratio |μ_min/μ_max| of the Floquet multipliers whose modes the seed resolves: the
+#: monodromy is formed in double precision, so a multiplier below about 1e-16·|μ_max| is noise.
+FLOQUET_RESOLVED = 1e-10
+#: Largest relative mismatch |m_i(T) − m_i(0)| of the propagated modes (periodicity check).
+FLOQUET_CLOSURE = 1e-6
+#: Work of the weight search: Nelder–Mead evaluations of the predicted grid size, each on every
+#: FLOQUET_WEIGHT_STRIDE-th step of the base grid.
+FLOQUET_WEIGHT_EVALUATIONS = 60
+FLOQUET_WEIGHT_STRIDE = 16
+#: First grid of the Floquet seed: this many times its predicted size [intervals] (measured on
+#: full symmetric gains on a lemniscate: 657 predicted, 874 needed after one refinement).
+FLOQUET_GRID_FACTOR = 1.3
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class FloquetSeed:
+    """P(t) = Σ_i d_i Re(m_i(t)ᴴm_i(t)) from the periodic left Floquet vectors m_i (6 rows).
+
+    With M = Φ(t0 + T, t0) the monodromy, μ_i its multipliers and ν_i = log(μ_i)/T, the rows
+    m_i(t) = e^{ν_i (t − t0)}·w_iΦ(t, t0)⁻¹ (w_i the left eigenvectors of M) are T-periodic and
+    m_i(t)e(t) = e^{ν_i (t − t0)}·w_ie(t0) along every solution, so each term d_i|m_i e|² of
+    V = eᵀP(t)e decays at exactly 2·Re ν_i, and V at the Floquet rate λ = −max Re ν_i
+    (Floquet–Lyapunov, docs/methods/floquet.md): the seed has the most slack a periodic P can
+    have in the slowest mode, where the Lyapunov seed (:class:`LyapunovSeed`) at a rate close
+    to λ has almost none.  The weights d_i > 0 (equal within a complex pair) are free: they are
+    chosen to minimise the grid size the interval conditions need (:func:`floquet_seed`).
+    Only the exact proof counts.
+
+    Attributes
+    ----------
+    rows, slopes
+        m_i and ṁ_i = m_i(ν_iI − A(t)) at the FLOQUET_STEPS + 1 base times t0 + jT/FLOQUET_STEPS,
+        shape (steps + 1, 6, 6) complex (row i of each 6×6 is mode i) [1, 1/s].
+    weights
+        d_i, shape (6,).
+    period
+        T [s].
+    density
+        The estimated least interval density ρ(t) at the base times [1/s]: the grid must have
+        h(t) ≲ 1/ρ(t) (:func:`_grid_density`).
+    predicted
+        ∫ρ dt over a period: the predicted grid size [intervals].
+    """
+
+    rows: np.ndarray
+    slopes: np.ndarray
+    weights: np.ndarray
+    period: float
+    density: np.ndarray
+    predicted: float
+
+    def at(self, theta: float) -> np.ndarray:
+        """P at the phase θ ∈ [0, 1], from the cubic Hermite interpolant of the rows m_i."""
+        steps = self.rows.shape[0] - 1
+        x = theta * steps
+        j = min(math.floor(x), steps - 1)
+        s = x - j
+        h = self.period / steps
+        m = (
+            (2 * s**3 - 3 * s**2 + 1) * self.rows[j]
+            + (s**3 - 2 * s**2 + s) * h * self.slopes[j]
+            + (-2 * s**3 + 3 * s**2) * self.rows[j + 1]
+            + (s**3 - s**2) * h * self.slopes[j + 1]
+        )
+        # Re(mᴴDm) of the Hermitian mᴴDm is symmetric.
+        out: np.ndarray = np.real(np.einsum("i,ia,ib->ab", self.weights, m.conj(), m))
+        return out
+
+    def phases(self, n: int) -> tuple[Fraction, ...]:
+        """About ``n`` intervals equidistributing the density, on the base grid's phases j/steps."""
+        steps = self.rows.shape[0] - 1
+        rho = self.density
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]))])
+        cum /= cum[-1]
+        cuts = np.searchsorted(cum, np.arange(1, n) / n)
+        inner = sorted({int(j) for j in cuts if 0 < j < steps})
+        return (Fraction(0), *(Fraction(j, steps) for j in inner), Fraction(1))
+
+
+def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(multipliers μ_i, rates ν_i, rows m_i at the base times) of A at the base times, or None.
+
+    ``A`` has shape (steps + 1, 6, 6) at t0 + jh, h = T/steps, plus the midpoints A(t0 + (j + ½)h)
+    stacked after them (shape (2·steps + 1, 6, 6) in all).  Each step's transition matrix is one
+    classical RK4 step.  Mode i is propagated in the direction in which the other modes'
+    components do not grow faster than its own by more than the multipliers' ratio allows: the
+    slow modes backward (m(t) = e^{−νh}m(t + h)Φ), the fast ones forward.  None when a
+    multiplier is not inside the unit circle, the multipliers span more than FLOQUET_RESOLVED,
+    or a mode does not close over the period to FLOQUET_CLOSURE.
+    """
+    steps = (A.shape[0] - 1) // 2
+    h = period / steps
+    Ak, Am = A[: steps + 1], A[steps + 1 :]
+    eye = np.eye(6)
+    k1 = Ak[:-1]
+    k2 = Am @ (eye + 0.5 * h * k1)
+    k3 = Am @ (eye + 0.5 * h * k2)
+    k4 = Ak[1:] @ (eye + h * k3)
+    Phi = eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    M = eye
+    for F in Phi:
+        M = F @ M
+    mu, W = np.linalg.eig(M.T)
+    size = np.abs(mu)
+    if not np.all(np.isfinite(mu)) or size.max() >= 1.0:
+        return None
+    if size.min() < FLOQUET_RESOLVED * size.max():
+        return None
+    order = np.argsort(-size, kind="stable")
+    mu, W, size = mu[order], W[:, order], size[order]
+    nu = np.log(mu.astype(complex)) / period
+    back = size.max() / size <= size / size.min()
+    rows = np.zeros((steps + 1, 6, 6), dtype=complex)
+    ib, jf = np.flatnonzero(back), np.flatnonzero(~back)
+    rows[steps, ib] = W[:, ib].T
+    rows[0, jf] = W[:, jf].T
+    down = np.exp(-nu[ib] * h)[:, None]
+    for j in range(steps - 1, -1, -1):
+        rows[j, ib] = down * (rows[j + 1, ib] @ Phi[j])
+    if jf.size:
+        up = np.exp(nu[jf] * h)[:, None]
+        Phi_inv = np.linalg.inv(Phi)
+        for j in range(steps):
+            rows[j + 1, jf] = up * (rows[j, jf] @ Phi_inv[j])
+    rows /= np.sqrt(np.mean(np.sum(np.abs(rows) ** 2, axis=2), axis=0))[None, :, None]
+    closure = np.abs(rows[0] - rows[steps]).max(axis=1) / np.abs(rows).max(axis=(0, 2))
+    if not np.all(closure < FLOQUET_CLOSURE):
+        return None
+    return mu, nu, rows
+
+
+def _grid_density(
+    P: np.ndarray, A: np.ndarray, h: float, alpha: float
+) -> tuple[float, np.ndarray] | None:
+    """(∫ρ dt, ρ) of samples P_j of a seed at spacing h [s] for the rate α [1/s], or None.
+
+    On an interval of length h the chord slope ΔP/h differs from Ṗ at its ends by about
+    ±(h/2)P̈, and the decrease conditions have the slack S = −(Ṗ + AᵀP + PA + 2αP) there: they
+    hold while (h/2)·|P̈| ⪯ S, so the grid needs h(t) ≲ 1/ρ(t) with
+    ρ = ½·max|eig(S^{−½}P̈S^{−½})| (derivatives by central differences).  None when S is not
+    positive definite somewhere (the seed does not reach α).  An estimate that orders the work.
+    """
+    Pd = (P[2:] - P[:-2]) / (2.0 * h)
+    Pdd = (P[2:] - 2.0 * P[1:-1] + P[:-2]) / (h * h)
+    Pc, Ac = P[1:-1], A[1:-1]
+    S = -(Pd + np.transpose(Ac, (0, 2, 1)) @ Pc + Pc @ Ac + 2.0 * alpha * Pc)
+    try:
+        L = np.linalg.inv(np.linalg.cholesky(S))
+    except np.linalg.LinAlgError:
+        return None
+    R = L @ Pdd @ np.transpose(L, (0, 2, 1))
+    rho = 0.5 * np.abs(np.linalg.eigvalsh(R)).max(axis=1)
+    rho = np.concatenate([[rho[0]], rho, [rho[-1]]])
+    return float(np.sum(0.5 * (rho[1:] + rho[:-1])) * h), rho
+
+
+def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
+    """The Floquet seed (:class:`FloquetSeed`) for the rate ``target`` [1/s], or None.
+
+    The weights: one per real mode or complex pair, the slowest fixed at 1 (V's scale is free),
+    the others by a Nelder–Mead search of FLOQUET_WEIGHT_EVALUATIONS evaluations (work, never
+    seconds) over their logarithms, minimising the predicted grid size ∫ρ dt
+    (:func:`_grid_density`) on every FLOQUET_WEIGHT_STRIDE-th base time.  None when the modes
+    are not resolved (:func:`_floquet_rows`) or the seed does not reach ``target``.
+    """
+    from scipy.optimize import minimize
+
+    ref = spec.trajectory
+    T = ref.period
+    if T is None:
+        return None
+    steps = FLOQUET_STEPS
+    h = T / steps
+    t = float(ref.start_time) + h * np.arange(steps + 1)
+    times = np.concatenate([t, t[:-1] + 0.5 * h])
+    A0, basis = _a_lin_float(spec)
+    A = A0 + np.einsum("ni,ijk->njk", ref.sample(times).velocity, basis)
+    modes = _floquet_rows(A, T)
+    if modes is None:
+        return None
+    mu, nu, rows = modes
+    A_base = A[: steps + 1]
+    groups: list[list[int]] = []
+    for i in range(6):
+        if any(i in g for g in groups):
+            continue
+        pair = [
+            j
+            for j in range(i + 1, 6)
+            if mu[i].imag != 0 and abs(mu[j] - np.conj(mu[i])) <= 1e-9 * abs(mu[i])
+        ]
+        groups.append([i, *pair[:1]])
+
+    def weights(x: np.ndarray) -> np.ndarray:
+        d = np.ones(6)
+        for g, xi in zip(groups[1:], x, strict=True):
+            d[g] = math.exp(min(max(float(xi), -30.0), 30.0))
+        return d
+
+    def seed_P(d: np.ndarray, stride: int) -> np.ndarray:
+        m = rows[::stride]
+        out: np.ndarray = np.real(np.einsum("i,kia,kib->kab", d, m.conj(), m))
+        return out
+
+    def predicted(x: np.ndarray) -> float:
+        got = _grid_density(
+            seed_P(weights(x), FLOQUET_WEIGHT_STRIDE),
+            A_base[::FLOQUET_WEIGHT_STRIDE],
+            h * FLOQUET_WEIGHT_STRIDE,
+            target,
+        )
+        return math.inf if got is None else got[0]
+
+    x = np.zeros(len(groups) - 1)
+    if x.size:
+        if not math.isfinite(predicted(x)):
+            return None
+        found = minimize(
+            predicted,
+            x,
+            method="Nelder-Mead",
+            options={"maxfev": FLOQUET_WEIGHT_EVALUATIONS, "xatol": 1e-2, "fatol": 1e-3},
+        )
+        if math.isfinite(float(found.fun)):
+            x = np.asarray(found.x, dtype=float)
+    d = weights(x)
+    full = _grid_density(seed_P(d, 1), A_base, h, target)
+    if full is None:
+        return None
+    slopes = nu[None, :, None] * rows - rows @ A_base
+    return FloquetSeed(rows, slopes, d, float(T), full[1], full[0])
+
+
 def _interval_rates(
     spec: Spec,
     chord: ChordData,
@@ -909,15 +1150,21 @@ class _SeededGrid:
 
 
 def _seeded_grid(
-    spec: Spec, seed: LyapunovSeed, target: float, log: SearchLog, budget: int
+    spec: Spec,
+    seed: LyapunovSeed | FloquetSeed,
+    target: float,
+    log: SearchLog,
+    budget: int,
+    start: tuple[Fraction, ...] | None = None,
 ) -> _SeededGrid | None:
     """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``.
 
-    The refinement stops early when the grid proves no positive rate yet and the seed cannot
-    reach the target on any grid the search allows (:func:`_seed_out_of_reach`).
+    The first grid is ``start``, or uniform with :data:`SEED_START` intervals.  The refinement
+    stops early when the grid proves no positive rate yet and the seed cannot reach the target
+    on any grid the search allows (:func:`_seed_out_of_reach`).
     """
     n0 = SEED_START
-    phases: tuple[Fraction, ...] = tuple(Fraction(k, n0) for k in range(n0 + 1))
+    phases: tuple[Fraction, ...] = start or tuple(Fraction(k, n0) for k in range(n0 + 1))
     best: _SeededGrid | None = None
     cache = ChordCache.empty()
     previous: tuple[int, float] | None = None
@@ -989,8 +1236,19 @@ def search_seeded_rate(
     if upper <= 0:
         return None, log, "the linearised rate is not positive"
     grid: _SeededGrid | None = None
+    floquet = floquet_seed(spec, TARGET_FRACTION * upper)
+    log.solves += 1
+    if floquet is not None:
+        n0 = min(max(math.ceil(FLOQUET_GRID_FACTOR * floquet.predicted), 16), SEED_MAX_INTERVALS)
+        grid = _seeded_grid(
+            spec, floquet, TARGET_FRACTION * upper, log, work_budget, floquet.phases(n0)
+        )
+        if grid is not None and grid.alpha <= 0:
+            grid = None
     for seed_fraction, target_fraction in SEED_LADDER:
-        if log.work >= work_budget:
+        if log.work >= work_budget or (
+            grid is not None and grid.alpha >= 0.99 * TARGET_FRACTION * upper
+        ):
             break
         seed = lyapunov_seed(spec, seed_fraction * upper)
         log.solves += 1
