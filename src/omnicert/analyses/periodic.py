@@ -1075,14 +1075,24 @@ def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
             predicted,
             x,
             method="Nelder-Mead",
-            options={"maxfev": FLOQUET_WEIGHT_EVALUATIONS, "xatol": 1e-2, "fatol": 1e-3},
+            options={
+                "maxfev": FLOQUET_WEIGHT_EVALUATIONS,
+                "xatol": 1e-2,
+                "fatol": 1e-3,
+                # Steps of e (a factor 2.7 in each weight): the default simplex about 0 is 1e-4.
+                "initial_simplex": np.vstack([x, x + np.eye(x.size)]),
+            },
         )
         if math.isfinite(float(found.fun)):
             x = np.asarray(found.x, dtype=float)
     d = weights(x)
-    full = _grid_density(seed_P(d, 1), A_base, h, target)
+    P = seed_P(d, 1)
+    full = _grid_density(P, A_base, h, target)
     if full is None:
         return None
+    # The scale of P is free: P(t) ⪰ I at the base times, the units of the search's absolute
+    # margins (MARGIN, and Y's εI).
+    d = d / float(np.linalg.eigvalsh(P)[:, 0].min())
     slopes = nu[None, :, None] * rows - rows @ A_base
     return FloquetSeed(rows, slopes, d, float(T), full[1], full[0])
 
