@@ -147,7 +147,7 @@ def test_seeded_search_reaches_095_of_floquet_on_coupled_circle() -> None:
     cert, log, why = periodic.search_seeded_rate(spec, truth)
     assert cert is not None, why
     assert 0.95 * truth <= float(cert.alpha) < truth
-    # No SDP: the Floquet seed (its multipliers span too many decades here) and one Lyapunov
+    # No SDP: the Floquet seed (it predicts more than the largest grid here) and one Lyapunov
     # integration.
     assert log.solves == 2 and log.solver_seconds == 0.0
     check = periodic.verify_periodic(

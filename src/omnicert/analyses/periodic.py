@@ -854,11 +854,8 @@ def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
 
 #: Steps per period of the Floquet seed's transition matrices (classical RK4 on each step).
 FLOQUET_STEPS = 4096
-#: Least ratio |μ_min/μ_max| of the Floquet multipliers whose modes the seed resolves: the
-#: monodromy is formed in double precision, so a multiplier below about 1e-16·|μ_max| is noise.
-FLOQUET_RESOLVED = 1e-10
-#: Largest relative mismatch |m_i(T) − m_i(0)| of the propagated modes (periodicity check).
-FLOQUET_CLOSURE = 1e-6
+#: Segments of the period in the Floquet seed's block-cyclic eigenproblem (:func:`_floquet_rows`).
+FLOQUET_SEGMENTS = 8
 #: Work of the weight search: Nelder–Mead evaluations of the predicted grid size, each on every
 #: FLOQUET_WEIGHT_STRIDE-th step of the base grid.
 FLOQUET_WEIGHT_EVALUATIONS = 60
@@ -937,12 +934,17 @@ def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray,
     """(multipliers μ_i, rates ν_i, rows m_i at the base times) of A at the base times, or None.
 
     ``A`` has shape (steps + 1, 6, 6) at t0 + jh, h = T/steps, plus the midpoints A(t0 + (j + ½)h)
-    stacked after them (shape (2·steps + 1, 6, 6) in all).  Each step's transition matrix is one
-    classical RK4 step.  Mode i is propagated in the direction in which the other modes'
-    components do not grow faster than its own by more than the multipliers' ratio allows: the
-    slow modes backward (m(t) = e^{−νh}m(t + h)Φ), the fast ones forward.  None when a
-    multiplier is not inside the unit circle, the multipliers span more than FLOQUET_RESOLVED,
-    or a mode does not close over the period to FLOQUET_CLOSURE.
+    stacked after them (shape (2·steps + 1, 6, 6) in all).  Each step's transition matrix Φ_j is
+    one classical RK4 step.  The monodromy itself is never formed: its multipliers can span more
+    decades than double precision holds (eighteen on the coupled circle at 0.3 rad/s).  Instead,
+    with the period cut into S = FLOQUET_SEGMENTS segments of transition matrices F_s, the
+    left eigenvectors y = (y_0, …, y_{S−1}) of the block-cyclic matrix C (block (s + 1, s) is
+    F_s, cyclically), y_{s+1}F_s = ζy_s, are the rows m(t_s) at the segment ends, with ζ^S = μ:
+    the eigenvalues of C are the S-th roots of the multipliers, whose span is the S-th root of
+    theirs.  Any root gives the same term |m e|² (the roots differ by the periodic phase
+    e^{2πik(t − t0)/T}); one per distinct multiplier is kept, ν = S·log(ζ)/T.  Inside a segment
+    the rows are propagated backward from its end, m(t) = e^{−νh}m(t + h)Φ, over T/S only.  None
+    when a multiplier is not inside the unit circle or six distinct ones are not found.
     """
     steps = (A.shape[0] - 1) // 2
     h = period / steps
@@ -953,60 +955,61 @@ def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray,
     k3 = Am @ (eye + 0.5 * h * k2)
     k4 = Ak[1:] @ (eye + h * k3)
     Phi = eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    M = eye
-    for F in Phi:
-        M = F @ M
-    mu, W = np.linalg.eig(M.T)
-    size = np.abs(mu)
-    if not np.all(np.isfinite(mu)) or size.max() >= 1.0:
+    S = FLOQUET_SEGMENTS
+    per = steps // S
+    C = np.zeros((6 * S, 6 * S))
+    for seg in range(S):
+        F = eye
+        for j in range(seg * per, (seg + 1) * per):
+            F = Phi[j] @ F
+        r = (seg + 1) % S
+        C[6 * r : 6 * r + 6, 6 * seg : 6 * seg + 6] = F
+    zeta, Y = np.linalg.eig(C.T)  # columns: yC = ζy, as yᵀ = Cᵀyᵀ
+    if not np.all(np.isfinite(zeta)) or np.abs(zeta).max() >= 1.0:
         return None
-    if size.min() < FLOQUET_RESOLVED * size.max():
+    picked: list[int] = []
+    mus: list[complex] = []
+    for i in np.argsort(-np.abs(zeta), kind="stable"):
+        mu_i = complex(zeta[i]) ** S
+        if all(abs(mu_i - m) > 1e-6 * abs(m) for m in mus):
+            picked.append(int(i))
+            mus.append(mu_i)
+        if len(picked) == 6:
+            break
+    if len(picked) < 6:
         return None
-    order = np.argsort(-size, kind="stable")
-    mu, W, size = mu[order], W[:, order], size[order]
-    nu = np.log(mu.astype(complex)) / period
-    back = size.max() / size <= size / size.min()
+    mu = np.array(mus)
+    nu = S * np.log(zeta[picked].astype(complex)) / period
+    ends = Y[:, picked].T.reshape(6, S, 6)  # ends[i, s] = m_i(t_s)
     rows = np.zeros((steps + 1, 6, 6), dtype=complex)
-    ib, jf = np.flatnonzero(back), np.flatnonzero(~back)
-    rows[steps, ib] = W[:, ib].T
-    rows[0, jf] = W[:, jf].T
-    down = np.exp(-nu[ib] * h)[:, None]
-    for j in range(steps - 1, -1, -1):
-        rows[j, ib] = down * (rows[j + 1, ib] @ Phi[j])
-    if jf.size:
-        up = np.exp(nu[jf] * h)[:, None]
-        Phi_inv = np.linalg.inv(Phi)
-        for j in range(steps):
-            rows[j + 1, jf] = up * (rows[j, jf] @ Phi_inv[j])
+    down = np.exp(-nu * h)[:, None]
+    for seg in range(S):
+        j_end = (seg + 1) * per
+        rows[j_end] = ends[:, (seg + 1) % S]
+        for j in range(j_end - 1, seg * per - 1, -1):
+            rows[j] = down * (rows[j + 1] @ Phi[j])
     rows /= np.sqrt(np.mean(np.sum(np.abs(rows) ** 2, axis=2), axis=0))[None, :, None]
-    closure = np.abs(rows[0] - rows[steps]).max(axis=1) / np.abs(rows).max(axis=(0, 2))
-    if not np.all(closure < FLOQUET_CLOSURE):
-        return None
     return mu, nu, rows
 
 
 def _grid_density(
-    P: np.ndarray, A: np.ndarray, h: float, alpha: float
+    P: np.ndarray, Pd: np.ndarray, Pdd: np.ndarray, A: np.ndarray, h: float, alpha: float
 ) -> tuple[float, np.ndarray] | None:
-    """(∫ρ dt, ρ) of samples P_j of a seed at spacing h [s] for the rate α [1/s], or None.
+    """(∫ρ dt, ρ) of a seed's P, Ṗ, P̈ at times h [s] apart, for the rate α [1/s], or None.
 
     On an interval of length h the chord slope ΔP/h differs from Ṗ at its ends by about
     ±(h/2)P̈, and the decrease conditions have the slack S = −(Ṗ + AᵀP + PA + 2αP) there: they
     hold while (h/2)·|P̈| ⪯ S, so the grid needs h(t) ≲ 1/ρ(t) with
-    ρ = ½·max|eig(S^{−½}P̈S^{−½})| (derivatives by central differences).  None when S is not
-    positive definite somewhere (the seed does not reach α).  An estimate that orders the work.
+    ρ = ½·max|eig(S^{−½}P̈S^{−½})|.  None when S is not positive definite somewhere (the seed
+    does not reach α).  An estimate that orders the work.
     """
-    Pd = (P[2:] - P[:-2]) / (2.0 * h)
-    Pdd = (P[2:] - 2.0 * P[1:-1] + P[:-2]) / (h * h)
-    Pc, Ac = P[1:-1], A[1:-1]
-    S = -(Pd + np.transpose(Ac, (0, 2, 1)) @ Pc + Pc @ Ac + 2.0 * alpha * Pc)
+    S = -(Pd + np.transpose(A, (0, 2, 1)) @ P + P @ A + 2.0 * alpha * P)
     try:
         L = np.linalg.inv(np.linalg.cholesky(S))
     except np.linalg.LinAlgError:
         return None
     R = L @ Pdd @ np.transpose(L, (0, 2, 1))
     rho = 0.5 * np.abs(np.linalg.eigvalsh(R)).max(axis=1)
-    rho = np.concatenate([[rho[0]], rho, [rho[-1]]])
     return float(np.sum(0.5 * (rho[1:] + rho[:-1])) * h), rho
 
 
@@ -1016,8 +1019,9 @@ def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
     The weights: one per real mode or complex pair, the slowest fixed at 1 (V's scale is free),
     the others by a Nelder–Mead search of FLOQUET_WEIGHT_EVALUATIONS evaluations (work, never
     seconds) over their logarithms, minimising the predicted grid size ∫ρ dt
-    (:func:`_grid_density`) on every FLOQUET_WEIGHT_STRIDE-th base time.  None when the modes
-    are not resolved (:func:`_floquet_rows`) or the seed does not reach ``target``.
+    (:func:`_grid_density`) on every FLOQUET_WEIGHT_STRIDE-th base time, with Ṗ and P̈ from
+    ṁ = m(νI − A) and m̈ = ṁ(νI − A) − mȦ.  None when six distinct modes are not found
+    (:func:`_floquet_rows`) or the seed does not reach ``target``.
     """
     from scipy.optimize import minimize
 
@@ -1030,12 +1034,17 @@ def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
     t = float(ref.start_time) + h * np.arange(steps + 1)
     times = np.concatenate([t, t[:-1] + 0.5 * h])
     A0, basis = _a_lin_float(spec)
-    A = A0 + np.einsum("ni,ijk->njk", ref.sample(times).velocity, basis)
+    sample = ref.sample(times)
+    A = A0 + np.einsum("ni,ijk->njk", sample.velocity, basis)
     modes = _floquet_rows(A, T)
     if modes is None:
         return None
     mu, nu, rows = modes
     A_base = A[: steps + 1]
+    # ṁ = m(νI − A) and m̈ = ṁ(νI − A) − mȦ (Ȧ = A_lin(ẋ2*): A is affine in x2*).
+    A_dot = np.einsum("ni,ijk->njk", sample.acceleration[: steps + 1], basis)
+    slopes = nu[None, :, None] * rows - rows @ A_base
+    curves = nu[None, :, None] * slopes - slopes @ A_base - rows @ A_dot
     groups: list[list[int]] = []
     for i in range(6):
         if any(i in g for g in groups):
@@ -1053,18 +1062,21 @@ def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
             d[g] = math.exp(min(max(float(xi), -30.0), 30.0))
         return d
 
-    def seed_P(d: np.ndarray, stride: int) -> np.ndarray:
-        m = rows[::stride]
-        out: np.ndarray = np.real(np.einsum("i,kia,kib->kab", d, m.conj(), m))
+    def gram(d: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Re Σ_i d_i a_iᴴb_i at every time (a, b: rows i of each 6×6)."""
+        out: np.ndarray = np.real(np.transpose(a.conj() * d[None, :, None], (0, 2, 1)) @ b)
         return out
 
+    def density(d: np.ndarray, stride: int) -> tuple[float, np.ndarray] | None:
+        m, dm, ddm = rows[::stride], slopes[::stride], curves[::stride]
+        X, Z = gram(d, m, dm), gram(d, m, ddm)
+        P = gram(d, m, m)
+        Pd = X + np.transpose(X, (0, 2, 1))
+        Pdd = Z + np.transpose(Z, (0, 2, 1)) + 2.0 * gram(d, dm, dm)
+        return _grid_density(P, Pd, Pdd, A_base[::stride], h * stride, target)
+
     def predicted(x: np.ndarray) -> float:
-        got = _grid_density(
-            seed_P(weights(x), FLOQUET_WEIGHT_STRIDE),
-            A_base[::FLOQUET_WEIGHT_STRIDE],
-            h * FLOQUET_WEIGHT_STRIDE,
-            target,
-        )
+        got = density(weights(x), FLOQUET_WEIGHT_STRIDE)
         return math.inf if got is None else got[0]
 
     x = np.zeros(len(groups) - 1)
@@ -1086,14 +1098,12 @@ def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
         if math.isfinite(float(found.fun)):
             x = np.asarray(found.x, dtype=float)
     d = weights(x)
-    P = seed_P(d, 1)
-    full = _grid_density(P, A_base, h, target)
+    full = density(d, 1)
     if full is None:
         return None
     # The scale of P is free: P(t) ⪰ I at the base times, the units of the search's absolute
     # margins (MARGIN, and Y's εI).
-    d = d / float(np.linalg.eigvalsh(P)[:, 0].min())
-    slopes = nu[None, :, None] * rows - rows @ A_base
+    d = d / float(np.linalg.eigvalsh(gram(d, rows, rows))[:, 0].min())
     return FloquetSeed(rows, slopes, d, float(T), full[1], full[0])
 
 
@@ -1248,8 +1258,10 @@ def search_seeded_rate(
     grid: _SeededGrid | None = None
     floquet = floquet_seed(spec, TARGET_FRACTION * upper)
     log.solves += 1
-    if floquet is not None:
-        n0 = min(max(math.ceil(FLOQUET_GRID_FACTOR * floquet.predicted), 16), SEED_MAX_INTERVALS)
+    n0 = 0 if floquet is None else max(math.ceil(FLOQUET_GRID_FACTOR * floquet.predicted), 16)
+    # A seed predicted to need more than the largest grid is left to the Lyapunov seeds (on the
+    # coupled circles at 0.3 rad/s it predicts 3100–3600 intervals, their seed needs about 500).
+    if floquet is not None and n0 <= SEED_MAX_INTERVALS:
         grid = _seeded_grid(
             spec, floquet, TARGET_FRACTION * upper, log, work_budget, floquet.phases(n0)
         )
