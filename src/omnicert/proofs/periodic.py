@@ -154,13 +154,19 @@ def chord_data(
             h_ball = arb_from_fraction(phases[k + 1] - phases[k]) * T
             h_hi = arb_bounds(h_ball)[1]
             step = (hi - lo) / _ACC_PIECES
-            ranges: list[list[Fraction]] = [[], [], []]
+            lows: list[list[arb]] = [[], [], []]
+            highs: list[list[arb]] = [[], [], []]
             for q in range(_ACC_PIECES):
                 a, b = lo + q * step, lo + (q + 1) * step
                 acc = reference.acceleration_ball(arb_from_fraction(a).union(arb_from_fraction(b)))
                 for i in range(3):
-                    ranges[i].extend(arb_bounds(acc[i]))
-            widths = [max(r) - min(r) for r in ranges]
+                    if not acc[i].is_finite():
+                        raise ValueError("ball is not finite")
+                    lows[i].append(acc[i].lower())
+                    highs[i].append(acc[i].upper())
+            # The range of the pieces' union: its end points are exact dyadics, compared exactly
+            # and converted once (the same numbers as the bounds of every piece).
+            widths = [arb_bounds(max(highs[i]))[1] - arb_bounds(min(lows[i]))[0] for i in range(3)]
             m, m_radius = _mid_and_radius(1 / h_ball)
             cache.intervals[key] = (widths, h_hi, m, _round_up(m_radius))
         widths, h_hi, m, m_err = cache.intervals[key]
