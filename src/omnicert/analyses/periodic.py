@@ -48,7 +48,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any
@@ -450,6 +450,8 @@ class SearchLog:
     #: The region Ω(t) proved with the local certificate (``with_region``): its proof implies
     #: the local one (:func:`_prove_local`).
     region: PeriodicCertificate | None = None
+    #: The 6-D grid is the Floquet seed's (:func:`search_seeded_rate`).
+    floquet: bool = False
 
 
 def _prove_local(
@@ -1267,6 +1269,7 @@ def search_seeded_rate(
         )
         if grid is not None and grid.alpha <= 0:
             grid = None
+        log.floquet = grid is not None
     for seed_fraction, target_fraction in SEED_LADDER:
         if log.work >= work_budget or (
             grid is not None and grid.alpha >= 0.99 * TARGET_FRACTION * upper
@@ -1279,6 +1282,7 @@ def search_seeded_rate(
         got = _seeded_grid(spec, seed, target_fraction * upper, log, work_budget)
         if got is not None and got.alpha > 0 and (grid is None or got.alpha > grid.alpha):
             grid = got
+            log.floquet = False
         if grid is not None and grid.alpha >= 0.99 * target_fraction * upper:
             break
     if grid is None:
@@ -1781,24 +1785,38 @@ def seeded_speed_margin(
 
 
 def search_seeded_region(
-    spec: Spec, local: PeriodicCertificate, upper: float
+    spec: Spec, local: PeriodicCertificate, upper: float, *, floquet: bool = False
 ) -> tuple[PeriodicCertificate | None, str]:
     """A periodic region Ω(t) holding the declared initial error on the 6-D path, proved.
 
     For a seed P(t) (:func:`lyapunov_seed`) sampled on the local certificate's grid, the level
     is c = e0ᵀP(t0)e0 (the initial error on Ω(t0)'s boundary) and the e23 bound the least b with
     c·(P_k⁻¹)₆₆ ≤ b² at every grid point (Ω(t) ⊂ |e23| ≤ b); the rate is the one the float
-    conditions give with the e23 interval ±b.  Seeds at 0.96, 0.8, 0.6, 0.4 and 0.2 of the
-    Floquet rate ``upper`` are tried (a lower seed rate gives a better conditioned P(t), hence a
-    smaller b); the best is proved exactly.  Its work is fixed: five seeds on one grid.
+    conditions give with the e23 interval ±b.  The Lyapunov seeds at 0.96, 0.8, 0.6, 0.4 and
+    0.2 of the Floquet rate ``upper`` are tried (a lower seed rate gives a better conditioned
+    P(t), hence a smaller b); on a grid of the Floquet seed (``floquet``: the grid equidistributes
+    that seed's needs, not theirs) the Floquet seeds with the weights for 0.7, 0.5, 0.3 and 0.1 of
+    ``upper`` instead (the e23 interval, not the grid, bounds the region's rate, and the lower
+    targets weight the fast modes less: measured on full symmetric gains on a lemniscate from a
+    start 1 mm and 0.001 rad off, 0.49, 0.55, 0.58 and 0.57 λ, where the Lyapunov seeds reach
+    0.28 λ on that grid).  The best is proved exactly.  Its work is fixed: four or five seeds on
+    one grid.
     """
     e0 = spec.initial_error()
     if e0 is None:
         return None, "no initial state is declared"
     chord = local.chord
     best: tuple[float, list[np.ndarray], list[np.ndarray], Fraction, Fraction] | None = None
-    for frac in (SEED_FRACTION, 0.8, 0.6, 0.4, 0.2):
-        seed = lyapunov_seed(spec, frac * upper)
+
+    def seeds() -> Iterator[LyapunovSeed | FloquetSeed | None]:
+        if floquet:
+            for frac in (0.7, 0.5, 0.3, 0.1):
+                yield floquet_seed(spec, frac * upper)
+        else:
+            for frac in (SEED_FRACTION, 0.8, 0.6, 0.4, 0.2):
+                yield lyapunov_seed(spec, frac * upper)
+
+    for seed in seeds():
         if seed is None:
             continue
         P = [seed.at(float(th)) for th in chord.phases[:-1]]
@@ -1975,7 +1993,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             phases = _coarsened(cert.chord.phases, 128)
             region, why_region = search_region_rate(spec, phases, float(cert.alpha))
         elif upper is not None and upper > 0:
-            region, why_region = search_seeded_region(spec, cert, upper)
+            region, why_region = search_seeded_region(spec, cert, upper, floquet=log.floquet)
         else:
             region, why_region = None, "the 6-D region needs the linearised rate"
         record["region_failure"] = why_region or None
