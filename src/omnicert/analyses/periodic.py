@@ -1242,15 +1242,19 @@ def _seed_out_of_reach(before: tuple[int, float], after: tuple[int, float]) -> b
 def search_seeded_rate(
     spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET, with_region: bool = False
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
-    """The 6-D path: the periodic Lyapunov solution sampled on an adaptive grid, proved exactly.
+    """The 6-D path: a periodic seed P(t) sampled on an adaptive grid, proved exactly.
 
-    No SDP: P_k = P(t_k) of the seed at rate :data:`SEED_FRACTION`·``upper`` (the Floquet rate),
-    Y_k the least Y that the conditions allow, and the rate the float conditions give on the
-    whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved until none
-    does or the work budget is spent (counted in interval evaluations, never seconds).  When
-    the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The best grid is
-    proved exactly, backing off the rate when the proof fails (``with_region``: the region's
-    proof, which implies the local one, :func:`_prove_local`).  Measured on the
+    The Floquet seed (:func:`floquet_seed`) first, on a grid of
+    :data:`FLOQUET_GRID_FACTOR` times its predicted size placed by its predicted density, unless
+    that exceeds :data:`SEED_MAX_INTERVALS`; then, while the best grid falls short, the periodic
+    Lyapunov solutions.  No SDP: P_k = P(t_k) of the seed (the Lyapunov one at rate
+    :data:`SEED_FRACTION`·``upper``, the Floquet rate, on a uniform grid of :data:`SEED_START`
+    intervals), Y_k the least Y that the conditions allow, and the rate the float conditions
+    give on the whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved
+    until none does or the work budget is spent (counted in interval evaluations, never
+    seconds).  When the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The
+    best grid is proved exactly, backing off the rate when the proof fails (``with_region``:
+    the region's proof, which implies the local one, :func:`_prove_local`).  Measured on the
     coupled-gain cases: an SDP solve on 32 intervals of the 6-D LMI takes about 2 s, while a
     seeded grid of 500 intervals takes about 0.5 s to evaluate (bench/bench_periodic.py).
     """
