@@ -749,7 +749,7 @@ TARGET_FRACTION = 0.951
 #: (seed, target) fractions of the Floquet rate tried in turn while the previous ones fall short
 #: of their target: a lower seed is better conditioned, so it needs fewer intervals for a lower
 #: rate (full symmetric gains on a lemniscate: 0.96 proves nothing on 1024 intervals, 0.8 proves
-#: 0.70 of the Floquet rate on about 1100).
+#: 0.70 of the Floquet rate on about 1100; the Floquet seed, tried first, proves 0.95 on 788).
 SEED_LADDER = ((SEED_FRACTION, TARGET_FRACTION), (0.8, 0.7), (0.5, 0.45))
 #: Work budget of the seeded 6-D search, in interval evaluations (each costs one set of float
 #: conditions; the exact proof of the final grid is not counted).
