@@ -190,6 +190,24 @@ def test_seeded_search_reaches_095_of_floquet_on_coupled_lemniscate() -> None:
     assert check.ok, check.reason
 
 
+@pytest.mark.slow
+def test_a_floquet_grid_region_holds_the_initial_error_on_the_coupled_lemniscate() -> None:
+    # The region's candidates on the Floquet seed's grid are Floquet seeds: e0 ∈ Ω(t0), and the
+    # rate on Ω(t) is more than half the Floquet rate.
+    spec = load_spec(CASES / "coupled-lemniscate-start.yaml")
+    truth = FLOQUET["coupled-lemniscate"]
+    local, log, why = periodic.search_seeded_rate(spec, truth)
+    assert local is not None and log.floquet, why
+    region, why = periodic.search_seeded_region(spec, local, truth, floquet=True)
+    assert region is not None, why
+    assert region.initial_error_inside is True
+    assert 0.5 * truth <= float(region.alpha) < truth
+    check = periodic.verify_periodic(
+        spec, region.chord, region.P, region.Y, region.alpha, region.e23_bound, region.level
+    )
+    assert check.ok, check.reason
+
+
 def test_a_parametric_resonance_is_refuted_by_check() -> None:
     out = subprocess.run(
         [sys.executable, "-m", "omnicert", "check", str(CASES / "coupled-resonance.yaml"), "-q"],
