@@ -48,7 +48,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any
@@ -80,11 +80,13 @@ from omnicert.spec import Spec
 __all__ = [
     "ChordCache",
     "ChordData",
+    "FloquetSeed",
     "PeriodicCertificate",
     "PeriodicVerification",
     "analyse",
     "certificate_speed_margin",
     "chord_data",
+    "floquet_seed",
     "lyapunov_seed",
     "region_of_local",
     "scale_chord",
@@ -448,6 +450,8 @@ class SearchLog:
     #: The region Ω(t) proved with the local certificate (``with_region``): its proof implies
     #: the local one (:func:`_prove_local`).
     region: PeriodicCertificate | None = None
+    #: The 6-D grid is the Floquet seed's (:func:`search_seeded_rate`).
+    floquet: bool = False
 
 
 def _prove_local(
@@ -745,7 +749,7 @@ TARGET_FRACTION = 0.951
 #: (seed, target) fractions of the Floquet rate tried in turn while the previous ones fall short
 #: of their target: a lower seed is better conditioned, so it needs fewer intervals for a lower
 #: rate (full symmetric gains on a lemniscate: 0.96 proves nothing on 1024 intervals, 0.8 proves
-#: 0.70 of the Floquet rate on about 1100).
+#: 0.70 of the Floquet rate on about 1100; the Floquet seed, tried first, proves 0.95 on 788).
 SEED_LADDER = ((SEED_FRACTION, TARGET_FRACTION), (0.8, 0.7), (0.5, 0.45))
 #: Work budget of the seeded 6-D search, in interval evaluations (each costs one set of float
 #: conditions; the exact proof of the final grid is not counted).
@@ -846,6 +850,265 @@ def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
     return LyapunovSeed(alpha, bw.sol, t0, float(T))
 
 
+# -------------------------------------------------------------------------------------------
+# The Floquet seed: a periodic P(t) built from the Floquet modes (docs/methods/floquet.md)
+# -------------------------------------------------------------------------------------------
+
+#: Steps per period of the Floquet seed's transition matrices (classical RK4 on each step).
+FLOQUET_STEPS = 4096
+#: Segments of the period in the Floquet seed's block-cyclic eigenproblem (:func:`_floquet_rows`).
+FLOQUET_SEGMENTS = 8
+#: Work of the weight search: Nelder–Mead evaluations of the predicted grid size, each on every
+#: FLOQUET_WEIGHT_STRIDE-th step of the base grid.
+FLOQUET_WEIGHT_EVALUATIONS = 60
+FLOQUET_WEIGHT_STRIDE = 16
+#: First grid of the Floquet seed: this many times its predicted size [intervals] (measured on
+#: full symmetric gains on a lemniscate: 657 predicted, 874 needed after one refinement).
+FLOQUET_GRID_FACTOR = 1.3
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class FloquetSeed:
+    """P(t) = Σ_i d_i Re(m_i(t)ᴴm_i(t)) from the periodic left Floquet vectors m_i (6 rows).
+
+    With M = Φ(t0 + T, t0) the monodromy, μ_i its multipliers and ν_i = log(μ_i)/T, the rows
+    m_i(t) = e^{ν_i (t − t0)}·w_iΦ(t, t0)⁻¹ (w_i the left eigenvectors of M) are T-periodic and
+    m_i(t)e(t) = e^{ν_i (t − t0)}·w_ie(t0) along every solution, so each term d_i|m_i e|² of
+    V = eᵀP(t)e decays at exactly 2·Re ν_i, and V at the Floquet rate λ = −max Re ν_i
+    (Floquet–Lyapunov, docs/methods/floquet.md): the seed has the most slack a periodic P can
+    have in the slowest mode, where the Lyapunov seed (:class:`LyapunovSeed`) at a rate close
+    to λ has almost none.  The weights d_i > 0 (equal within a complex pair) are free: they are
+    chosen to minimise the grid size the interval conditions need (:func:`floquet_seed`).
+    Only the exact proof counts.
+
+    Attributes
+    ----------
+    rows, slopes
+        m_i and ṁ_i = m_i(ν_iI − A(t)) at the FLOQUET_STEPS + 1 base times t0 + jT/FLOQUET_STEPS,
+        shape (steps + 1, 6, 6) complex (row i of each 6×6 is mode i) [1, 1/s].
+    weights
+        d_i, shape (6,).
+    period
+        T [s].
+    density
+        The estimated least interval density ρ(t) at the base times [1/s]: the grid must have
+        h(t) ≲ 1/ρ(t) (:func:`_grid_density`).
+    predicted
+        ∫ρ dt over a period: the predicted grid size [intervals].
+    """
+
+    rows: np.ndarray
+    slopes: np.ndarray
+    weights: np.ndarray
+    period: float
+    density: np.ndarray
+    predicted: float
+
+    def at(self, theta: float) -> np.ndarray:
+        """P at the phase θ ∈ [0, 1], from the cubic Hermite interpolant of the rows m_i."""
+        steps = self.rows.shape[0] - 1
+        x = theta * steps
+        j = min(math.floor(x), steps - 1)
+        s = x - j
+        h = self.period / steps
+        m = (
+            (2 * s**3 - 3 * s**2 + 1) * self.rows[j]
+            + (s**3 - 2 * s**2 + s) * h * self.slopes[j]
+            + (-2 * s**3 + 3 * s**2) * self.rows[j + 1]
+            + (s**3 - s**2) * h * self.slopes[j + 1]
+        )
+        # Re(mᴴDm) of the Hermitian mᴴDm is symmetric.
+        out: np.ndarray = np.real(np.einsum("i,ia,ib->ab", self.weights, m.conj(), m))
+        return out
+
+    def phases(self, n: int) -> tuple[Fraction, ...]:
+        """About ``n`` intervals equidistributing the density, on the base grid's phases j/steps."""
+        steps = self.rows.shape[0] - 1
+        rho = self.density
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]))])
+        cum /= cum[-1]
+        cuts = np.searchsorted(cum, np.arange(1, n) / n)
+        inner = sorted({int(j) for j in cuts if 0 < j < steps})
+        return (Fraction(0), *(Fraction(j, steps) for j in inner), Fraction(1))
+
+
+def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(multipliers μ_i, rates ν_i, rows m_i at the base times) of A at the base times, or None.
+
+    ``A`` has shape (steps + 1, 6, 6) at t0 + jh, h = T/steps, plus the midpoints A(t0 + (j + ½)h)
+    stacked after them (shape (2·steps + 1, 6, 6) in all).  Each step's transition matrix Φ_j is
+    one classical RK4 step.  The monodromy itself is never formed: its multipliers can span more
+    decades than double precision holds (eighteen on the coupled circle at 0.3 rad/s).  Instead,
+    with the period cut into S = FLOQUET_SEGMENTS segments of transition matrices F_s, the
+    left eigenvectors y = (y_0, …, y_{S−1}) of the block-cyclic matrix C (block (s + 1, s) is
+    F_s, cyclically), y_{s+1}F_s = ζy_s, are the rows m(t_s) at the segment ends, with ζ^S = μ:
+    the eigenvalues of C are the S-th roots of the multipliers, whose span is the S-th root of
+    theirs.  Any root gives the same term |m e|² (the roots differ by the periodic phase
+    e^{2πik(t − t0)/T}); one per distinct multiplier is kept, ν = S·log(ζ)/T.  Inside a segment
+    the rows are propagated backward from its end, m(t) = e^{−νh}m(t + h)Φ, over T/S only.  None
+    when a multiplier is not inside the unit circle or six distinct ones are not found.
+    """
+    steps = (A.shape[0] - 1) // 2
+    h = period / steps
+    Ak, Am = A[: steps + 1], A[steps + 1 :]
+    eye = np.eye(6)
+    k1 = Ak[:-1]
+    k2 = Am @ (eye + 0.5 * h * k1)
+    k3 = Am @ (eye + 0.5 * h * k2)
+    k4 = Ak[1:] @ (eye + h * k3)
+    Phi = eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    S = FLOQUET_SEGMENTS
+    per = steps // S
+    C = np.zeros((6 * S, 6 * S))
+    for seg in range(S):
+        F = eye
+        for j in range(seg * per, (seg + 1) * per):
+            F = Phi[j] @ F
+        r = (seg + 1) % S
+        C[6 * r : 6 * r + 6, 6 * seg : 6 * seg + 6] = F
+    zeta, Y = np.linalg.eig(C.T)  # columns: yC = ζy, as yᵀ = Cᵀyᵀ
+    if not np.all(np.isfinite(zeta)) or np.abs(zeta).max() >= 1.0:
+        return None
+    picked: list[int] = []
+    mus: list[complex] = []
+    for i in np.argsort(-np.abs(zeta), kind="stable"):
+        mu_i = complex(zeta[i]) ** S
+        if all(abs(mu_i - m) > 1e-6 * abs(m) for m in mus):
+            picked.append(int(i))
+            mus.append(mu_i)
+        if len(picked) == 6:
+            break
+    if len(picked) < 6:
+        return None
+    mu = np.array(mus)
+    nu = S * np.log(zeta[picked].astype(complex)) / period
+    ends = Y[:, picked].T.reshape(6, S, 6)  # ends[i, s] = m_i(t_s)
+    rows = np.zeros((steps + 1, 6, 6), dtype=complex)
+    down = np.exp(-nu * h)[:, None]
+    for seg in range(S):
+        j_end = (seg + 1) * per
+        rows[j_end] = ends[:, (seg + 1) % S]
+        for j in range(j_end - 1, seg * per - 1, -1):
+            rows[j] = down * (rows[j + 1] @ Phi[j])
+    rows /= np.sqrt(np.mean(np.sum(np.abs(rows) ** 2, axis=2), axis=0))[None, :, None]
+    return mu, nu, rows
+
+
+def _grid_density(
+    P: np.ndarray, Pd: np.ndarray, Pdd: np.ndarray, A: np.ndarray, h: float, alpha: float
+) -> tuple[float, np.ndarray] | None:
+    """(∫ρ dt, ρ) of a seed's P, Ṗ, P̈ at times h [s] apart, for the rate α [1/s], or None.
+
+    On an interval of length h the chord slope ΔP/h differs from Ṗ at its ends by about
+    ±(h/2)P̈, and the decrease conditions have the slack S = −(Ṗ + AᵀP + PA + 2αP) there: they
+    hold while (h/2)·|P̈| ⪯ S, so the grid needs h(t) ≲ 1/ρ(t) with
+    ρ = ½·max|eig(S^{−½}P̈S^{−½})|.  None when S is not positive definite somewhere (the seed
+    does not reach α).  An estimate that orders the work.
+    """
+    S = -(Pd + np.transpose(A, (0, 2, 1)) @ P + P @ A + 2.0 * alpha * P)
+    try:
+        L = np.linalg.inv(np.linalg.cholesky(S))
+    except np.linalg.LinAlgError:
+        return None
+    R = L @ Pdd @ np.transpose(L, (0, 2, 1))
+    rho = 0.5 * np.abs(np.linalg.eigvalsh(R)).max(axis=1)
+    return float(np.sum(0.5 * (rho[1:] + rho[:-1])) * h), rho
+
+
+def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
+    """The Floquet seed (:class:`FloquetSeed`) for the rate ``target`` [1/s], or None.
+
+    The weights: one per real mode or complex pair, the slowest fixed at 1 (V's scale is free),
+    the others by a Nelder–Mead search of FLOQUET_WEIGHT_EVALUATIONS evaluations (work, never
+    seconds) over their logarithms, minimising the predicted grid size ∫ρ dt
+    (:func:`_grid_density`) on every FLOQUET_WEIGHT_STRIDE-th base time, with Ṗ and P̈ from
+    ṁ = m(νI − A) and m̈ = ṁ(νI − A) − mȦ.  None when six distinct modes are not found
+    (:func:`_floquet_rows`) or the seed does not reach ``target``.
+    """
+    from scipy.optimize import minimize
+
+    ref = spec.trajectory
+    T = ref.period
+    if T is None:
+        return None
+    steps = FLOQUET_STEPS
+    h = T / steps
+    t = float(ref.start_time) + h * np.arange(steps + 1)
+    times = np.concatenate([t, t[:-1] + 0.5 * h])
+    A0, basis = _a_lin_float(spec)
+    sample = ref.sample(times)
+    A = A0 + np.einsum("ni,ijk->njk", sample.velocity, basis)
+    modes = _floquet_rows(A, T)
+    if modes is None:
+        return None
+    mu, nu, rows = modes
+    A_base = A[: steps + 1]
+    # ṁ = m(νI − A) and m̈ = ṁ(νI − A) − mȦ (Ȧ = A_lin(ẋ2*): A is affine in x2*).
+    A_dot = np.einsum("ni,ijk->njk", sample.acceleration[: steps + 1], basis)
+    slopes = nu[None, :, None] * rows - rows @ A_base
+    curves = nu[None, :, None] * slopes - slopes @ A_base - rows @ A_dot
+    groups: list[list[int]] = []
+    for i in range(6):
+        if any(i in g for g in groups):
+            continue
+        pair = [
+            j
+            for j in range(i + 1, 6)
+            if mu[i].imag != 0 and abs(mu[j] - np.conj(mu[i])) <= 1e-9 * abs(mu[i])
+        ]
+        groups.append([i, *pair[:1]])
+
+    def weights(x: np.ndarray) -> np.ndarray:
+        d = np.ones(6)
+        for g, xi in zip(groups[1:], x, strict=True):
+            d[g] = math.exp(min(max(float(xi), -30.0), 30.0))
+        return d
+
+    def gram(d: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Re Σ_i d_i a_iᴴb_i at every time (a, b: rows i of each 6×6)."""
+        out: np.ndarray = np.real(np.transpose(a.conj() * d[None, :, None], (0, 2, 1)) @ b)
+        return out
+
+    def density(d: np.ndarray, stride: int) -> tuple[float, np.ndarray] | None:
+        m, dm, ddm = rows[::stride], slopes[::stride], curves[::stride]
+        X, Z = gram(d, m, dm), gram(d, m, ddm)
+        P = gram(d, m, m)
+        Pd = X + np.transpose(X, (0, 2, 1))
+        Pdd = Z + np.transpose(Z, (0, 2, 1)) + 2.0 * gram(d, dm, dm)
+        return _grid_density(P, Pd, Pdd, A_base[::stride], h * stride, target)
+
+    def predicted(x: np.ndarray) -> float:
+        got = density(weights(x), FLOQUET_WEIGHT_STRIDE)
+        return math.inf if got is None else got[0]
+
+    x = np.zeros(len(groups) - 1)
+    if x.size:
+        if not math.isfinite(predicted(x)):
+            return None
+        found = minimize(
+            predicted,
+            x,
+            method="Nelder-Mead",
+            options={
+                "maxfev": FLOQUET_WEIGHT_EVALUATIONS,
+                "xatol": 1e-2,
+                "fatol": 1e-3,
+                # Steps of e (a factor 2.7 in each weight): the default simplex about 0 is 1e-4.
+                "initial_simplex": np.vstack([x, x + np.eye(x.size)]),
+            },
+        )
+        if math.isfinite(float(found.fun)):
+            x = np.asarray(found.x, dtype=float)
+    d = weights(x)
+    full = density(d, 1)
+    if full is None:
+        return None
+    # The scale of P is free: P(t) ⪰ I at the base times, the units of the search's absolute
+    # margins (MARGIN, and Y's εI).
+    d = d / float(np.linalg.eigvalsh(gram(d, rows, rows))[:, 0].min())
+    return FloquetSeed(rows, slopes, d, float(T), full[1], full[0])
+
+
 def _interval_rates(
     spec: Spec,
     chord: ChordData,
@@ -909,15 +1172,21 @@ class _SeededGrid:
 
 
 def _seeded_grid(
-    spec: Spec, seed: LyapunovSeed, target: float, log: SearchLog, budget: int
+    spec: Spec,
+    seed: LyapunovSeed | FloquetSeed,
+    target: float,
+    log: SearchLog,
+    budget: int,
+    start: tuple[Fraction, ...] | None = None,
 ) -> _SeededGrid | None:
     """Refine a grid where the seed's intervals miss ``target`` [1/s], within ``budget``.
 
-    The refinement stops early when the grid proves no positive rate yet and the seed cannot
-    reach the target on any grid the search allows (:func:`_seed_out_of_reach`).
+    The first grid is ``start``, or uniform with :data:`SEED_START` intervals.  The refinement
+    stops early when the grid proves no positive rate yet and the seed cannot reach the target
+    on any grid the search allows (:func:`_seed_out_of_reach`).
     """
     n0 = SEED_START
-    phases: tuple[Fraction, ...] = tuple(Fraction(k, n0) for k in range(n0 + 1))
+    phases: tuple[Fraction, ...] = start or tuple(Fraction(k, n0) for k in range(n0 + 1))
     best: _SeededGrid | None = None
     cache = ChordCache.empty()
     previous: tuple[int, float] | None = None
@@ -973,15 +1242,19 @@ def _seed_out_of_reach(before: tuple[int, float], after: tuple[int, float]) -> b
 def search_seeded_rate(
     spec: Spec, upper: float, *, work_budget: int = SEED_WORK_BUDGET, with_region: bool = False
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
-    """The 6-D path: the periodic Lyapunov solution sampled on an adaptive grid, proved exactly.
+    """The 6-D path: a periodic seed P(t) sampled on an adaptive grid, proved exactly.
 
-    No SDP: P_k = P(t_k) of the seed at rate :data:`SEED_FRACTION`·``upper`` (the Floquet rate),
-    Y_k the least Y that the conditions allow, and the rate the float conditions give on the
-    whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved until none
-    does or the work budget is spent (counted in interval evaluations, never seconds).  When
-    the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The best grid is
-    proved exactly, backing off the rate when the proof fails (``with_region``: the region's
-    proof, which implies the local one, :func:`_prove_local`).  Measured on the
+    The Floquet seed (:func:`floquet_seed`) first, on a grid of
+    :data:`FLOQUET_GRID_FACTOR` times its predicted size placed by its predicted density, unless
+    that exceeds :data:`SEED_MAX_INTERVALS`; then, while the best grid falls short, the periodic
+    Lyapunov solutions.  No SDP: P_k = P(t_k) of the seed (the Lyapunov one at rate
+    :data:`SEED_FRACTION`·``upper``, the Floquet rate, on a uniform grid of :data:`SEED_START`
+    intervals), Y_k the least Y that the conditions allow, and the rate the float conditions
+    give on the whole grid; intervals that miss :data:`TARGET_FRACTION`·``upper`` are halved
+    until none does or the work budget is spent (counted in interval evaluations, never
+    seconds).  When the grid falls short, the lower seeds of :data:`SEED_LADDER` follow.  The
+    best grid is proved exactly, backing off the rate when the proof fails (``with_region``:
+    the region's proof, which implies the local one, :func:`_prove_local`).  Measured on the
     coupled-gain cases: an SDP solve on 32 intervals of the 6-D LMI takes about 2 s, while a
     seeded grid of 500 intervals takes about 0.5 s to evaluate (bench/bench_periodic.py).
     """
@@ -989,8 +1262,22 @@ def search_seeded_rate(
     if upper <= 0:
         return None, log, "the linearised rate is not positive"
     grid: _SeededGrid | None = None
+    floquet = floquet_seed(spec, TARGET_FRACTION * upper)
+    log.solves += 1
+    n0 = 0 if floquet is None else max(math.ceil(FLOQUET_GRID_FACTOR * floquet.predicted), 16)
+    # A seed predicted to need more than the largest grid is left to the Lyapunov seeds (on the
+    # coupled circles at 0.3 rad/s it predicts 3100–3600 intervals, their seed needs about 500).
+    if floquet is not None and n0 <= SEED_MAX_INTERVALS:
+        grid = _seeded_grid(
+            spec, floquet, TARGET_FRACTION * upper, log, work_budget, floquet.phases(n0)
+        )
+        if grid is not None and grid.alpha <= 0:
+            grid = None
+        log.floquet = grid is not None
     for seed_fraction, target_fraction in SEED_LADDER:
-        if log.work >= work_budget:
+        if log.work >= work_budget or (
+            grid is not None and grid.alpha >= 0.99 * TARGET_FRACTION * upper
+        ):
             break
         seed = lyapunov_seed(spec, seed_fraction * upper)
         log.solves += 1
@@ -999,6 +1286,7 @@ def search_seeded_rate(
         got = _seeded_grid(spec, seed, target_fraction * upper, log, work_budget)
         if got is not None and got.alpha > 0 and (grid is None or got.alpha > grid.alpha):
             grid = got
+            log.floquet = False
         if grid is not None and grid.alpha >= 0.99 * target_fraction * upper:
             break
     if grid is None:
@@ -1501,24 +1789,38 @@ def seeded_speed_margin(
 
 
 def search_seeded_region(
-    spec: Spec, local: PeriodicCertificate, upper: float
+    spec: Spec, local: PeriodicCertificate, upper: float, *, floquet: bool = False
 ) -> tuple[PeriodicCertificate | None, str]:
     """A periodic region Ω(t) holding the declared initial error on the 6-D path, proved.
 
     For a seed P(t) (:func:`lyapunov_seed`) sampled on the local certificate's grid, the level
     is c = e0ᵀP(t0)e0 (the initial error on Ω(t0)'s boundary) and the e23 bound the least b with
     c·(P_k⁻¹)₆₆ ≤ b² at every grid point (Ω(t) ⊂ |e23| ≤ b); the rate is the one the float
-    conditions give with the e23 interval ±b.  Seeds at 0.96, 0.8, 0.6, 0.4 and 0.2 of the
-    Floquet rate ``upper`` are tried (a lower seed rate gives a better conditioned P(t), hence a
-    smaller b); the best is proved exactly.  Its work is fixed: five seeds on one grid.
+    conditions give with the e23 interval ±b.  The Lyapunov seeds at 0.96, 0.8, 0.6, 0.4 and
+    0.2 of the Floquet rate ``upper`` are tried (a lower seed rate gives a better conditioned
+    P(t), hence a smaller b); on a grid of the Floquet seed (``floquet``: the grid equidistributes
+    that seed's needs, not theirs) the Floquet seeds with the weights for 0.7, 0.5, 0.3 and 0.1 of
+    ``upper`` instead (the e23 interval, not the grid, bounds the region's rate, and the lower
+    targets weight the fast modes less: measured on full symmetric gains on a lemniscate from a
+    start 1 mm and 0.001 rad off, 0.49, 0.55, 0.58 and 0.57 λ, where the Lyapunov seeds reach
+    0.28 λ on that grid).  The best is proved exactly.  Its work is fixed: four or five seeds on
+    one grid.
     """
     e0 = spec.initial_error()
     if e0 is None:
         return None, "no initial state is declared"
     chord = local.chord
     best: tuple[float, list[np.ndarray], list[np.ndarray], Fraction, Fraction] | None = None
-    for frac in (SEED_FRACTION, 0.8, 0.6, 0.4, 0.2):
-        seed = lyapunov_seed(spec, frac * upper)
+
+    def seeds() -> Iterator[LyapunovSeed | FloquetSeed | None]:
+        if floquet:
+            for frac in (0.7, 0.5, 0.3, 0.1):
+                yield floquet_seed(spec, frac * upper)
+        else:
+            for frac in (SEED_FRACTION, 0.8, 0.6, 0.4, 0.2):
+                yield lyapunov_seed(spec, frac * upper)
+
+    for seed in seeds():
         if seed is None:
             continue
         P = [seed.at(float(th)) for th in chord.phases[:-1]]
@@ -1695,7 +1997,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             phases = _coarsened(cert.chord.phases, 128)
             region, why_region = search_region_rate(spec, phases, float(cert.alpha))
         elif upper is not None and upper > 0:
-            region, why_region = search_seeded_region(spec, cert, upper)
+            region, why_region = search_seeded_region(spec, cert, upper, floquet=log.floquet)
         else:
             region, why_region = None, "the 6-D region needs the linearised rate"
         record["region_failure"] = why_region or None
