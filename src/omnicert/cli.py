@@ -599,7 +599,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.dask:
         executor: sweep.Executor = sweep.dask_executor(args.dask, workers)
     else:
-        executor = sweep.JoblibExecutor(workers)
+        executor = sweep.local_executor(workers)
     try:
         with sweep.interrupt_on_sigterm(), sweep.progress_display(not args.quiet) as bar:
             outcome = sweep.run_sweep(

@@ -516,3 +516,63 @@ def test_example_certificate_holds_along_a_simulation(corrected_example):
     assert np.all(v <= v[0] * np.exp(-2 * alpha * ts) * (1 + 1e-6))
     # And the bound is not vacuous: the error really decays over the run.
     assert v[-1] < 0.5 * v[0]
+
+
+# ---- the exact pointwise C1 test (issue 16: the same decision, fewer operations) -----------
+
+
+def _sylvester_by_hand(m: list[list[Fraction]]) -> bool:
+    """Sylvester's criterion of a symmetric 3×3 rational matrix, the cofactor determinant."""
+    det = (
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    )
+    return m[0][0] > 0 and m[0][0] * m[1][1] - m[0][1] * m[1][0] > 0 and det > 0
+
+
+def test_pointwise_c1_exact_is_sylvester_at_every_vertex() -> None:
+    """The hoisted test decides what Sylvester's criterion decides at every factor and vertex
+    (random rationals, many of them near the boundary of definiteness)."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from omnicert.analyses.closed_form import _pointwise_c1_exact
+    from omnicert.numbers import to_fmpq
+
+    small = st.fractions(min_value=-3, max_value=3, max_denominator=7)
+
+    @settings(max_examples=300, deadline=None, derandomize=True)
+    @given(
+        diag=st.tuples(*(st.fractions(min_value=0, max_value=4, max_denominator=5),) * 3),
+        off=st.tuples(small, small, small),
+        half_a=st.fractions(min_value=0, max_value=2, max_denominator=4),
+        ks=st.lists(st.sampled_from([F(0), F(1, 2), F(1), F(3, 2), F(5)]), min_size=1, max_size=2),
+        polygon=st.lists(st.tuples(small, small), min_size=1, max_size=6),
+    )
+    def prop(
+        diag: tuple[F, F, F],
+        off: tuple[F, F, F],
+        half_a: F,
+        ks: list[F],
+        polygon: list[tuple[F, F]],
+    ) -> None:
+        (d0, d1, d2), (m01, m02, m12) = diag, off
+        base = [[d0, m01, m02], [m01, d1, m12], [m02, m12, d2]]
+        expected = True
+        for k in ks:
+            for vx, vy in polygon if k != 0 else [(F(0), F(0))]:
+                m = [row[:] for row in base]
+                # R + K2 + (a/2)F(k v): F(s) = [[0, 0, s2], [0, 0, −s1], [s2, −s1, 0]].
+                m[0][2] = m[2][0] = base[0][2] + half_a * k * vy
+                m[1][2] = m[2][1] = base[1][2] - half_a * k * vx
+                expected = expected and _sylvester_by_hand(m)
+        got = _pointwise_c1_exact(
+            [[to_fmpq(x) for x in row] for row in base],
+            to_fmpq(half_a),
+            ks,
+            [(to_fmpq(x), to_fmpq(y)) for x, y in polygon],
+        )
+        assert got is expected
+
+    prop()

@@ -470,6 +470,12 @@ class _Problem:
     )
     #: The polygon's vertices as FLINT rationals, for the exact C1 test.
     polygon_fmpq: tuple[tuple[fmpq, fmpq], ...] = ()
+    #: min over the polygon of λmin(R + K2 + (a/2)F(k·v)) by the factor k (:func:`_beta_float`).
+    pointwise_beta: dict[float, float] = field(default_factory=dict, compare=False, repr=False)
+    #: The initial errors e(0) by speed factor (:func:`_initial_error`).
+    initial_errors: dict[float, np.ndarray | None] = field(
+        default_factory=dict, compare=False, repr=False
+    )
 
 
 @functools.lru_cache(maxsize=32)
@@ -528,14 +534,18 @@ def _beta_float(p: _Problem, test: str, factors: Sequence[float]) -> float:
     k_max = max(factors)
     if test == "eq23":
         return float(p.g.k2_min + p.g.r_min - 0.5 * p.a * k_max * p.rho_star)
-    M = p.R + p.K2
     worst = math.inf
     for k in factors:
-        if k == 0:
-            worst = min(worst, float(np.linalg.eigvalsh(M)[0]))
-            continue
-        lam = np.linalg.eigvalsh(M + 0.5 * p.a * k * matrix_F(p.polygon_float))[:, 0]
-        worst = min(worst, float(lam.min()))
+        if k not in p.pointwise_beta:
+            # λmin over the polygon at one factor: the margin searches ask for (1, k) at every
+            # k, so the factor 1 is computed once per problem.
+            M = p.R + p.K2
+            if k == 0:
+                p.pointwise_beta[k] = float(np.linalg.eigvalsh(M)[0])
+            else:
+                lam = np.linalg.eigvalsh(M + 0.5 * p.a * k * matrix_F(p.polygon_float))[:, 0]
+                p.pointwise_beta[k] = float(lam.min())
+        worst = min(worst, p.pointwise_beta[k])
     return worst
 
 
@@ -588,6 +598,16 @@ def _best_choice(
     return out
 
 
+def _initial_error(p: _Problem, k: float) -> np.ndarray | None:
+    """``spec.initial_error(k)``, once per problem and factor (read-only; a pure function)."""
+    if k not in p.initial_errors:
+        e = p.spec.initial_error(k)
+        if e is not None:
+            e.flags.writeable = False
+        p.initial_errors[k] = e
+    return p.initial_errors[k]
+
+
 def _best_choice_of(
     p: _Problem, test: str, factors: tuple[float, ...], e_bar_fixed: float | None
 ) -> _Choice | None:
@@ -595,7 +615,7 @@ def _best_choice_of(
     if beta <= 0:
         return None
     n_bar = max(factors) * p.n_star
-    errors = [e for k in factors if (e := p.spec.initial_error(k)) is not None]
+    errors = [e for k in factors if (e := _initial_error(p, k)) is not None]
 
     def evaluate(
         eps: np.ndarray, H: np.ndarray, lmin: np.ndarray, lmax: np.ndarray
@@ -715,6 +735,39 @@ def _positive_definite_3(m00: fmpq, m01: fmpq, m02: fmpq, m11: fmpq, m12: fmpq, 
     return bool(det > 0)
 
 
+def _pointwise_c1_exact(
+    base: list[list[fmpq]],
+    half_a: fmpq,
+    factors: Sequence[Fraction],
+    polygon: Sequence[tuple[fmpq, fmpq]],
+) -> bool:
+    """Decide base + (a/2)F(k·v) ≻ 0 exactly for every factor k and polygon vertex v.
+
+    The same decision as :func:`_positive_definite_3` at every vertex (Sylvester's criterion),
+    with what does not depend on the vertex taken out of the loop: F(v) only changes the
+    entries m02 = b02 + (a/2)k·vy and m12 = b12 − (a/2)k·vx (:func:`omnicert.model.matrix_F`),
+    so the first two leading minors m00 and d2 = m00·m11 − m01² are the base's, and the
+    determinant of the symmetric matrix is
+    m22·d2 − (m11·m02² − 2·m01·m02·m12 + m00·m12²).  (k = 0 tests the base itself.)
+    """
+    m00, m01, m11, m22 = base[0][0], base[0][1], base[1][1], base[2][2]
+    if not m00 > 0:
+        return False
+    d2 = m00 * m11 - m01 * m01
+    if not d2 > 0:
+        return False
+    top = m22 * d2
+    two_m01 = 2 * m01
+    for k in factors:
+        hk = half_a * to_fmpq(k)
+        for vx, vy in polygon if k != 0 else ((fmpq(0), fmpq(0)),):
+            m02 = base[0][2] + hk * vy
+            m12 = base[1][2] - hk * vx
+            if not top > m11 * m02 * m02 - two_m01 * m02 * m12 + m00 * m12 * m12:
+                return False
+    return True
+
+
 def _lower_eigen_bound(m: Matrix3, float_value: float) -> Fraction | None:
     """A proved rational ℓ ≤ λmin(m) (exact for diagonal m), or None if the proof fails."""
     if is_diagonal(m):
@@ -805,17 +858,8 @@ def _prove(
             for i in range(3)
         ]
         half_a = to_fmpq(a / 2)
-        for k in factors:
-            hk = half_a * to_fmpq(k)
-            for vx, vy in p.polygon_fmpq if k != 0 else ((fmpq(0), fmpq(0)),):
-                m02 = base[0][2] + hk * vy
-                m12 = base[1][2] - hk * vx
-                if not _positive_definite_3(
-                    base[0][0], base[0][1], m02, base[1][1], m12, base[2][2]
-                ):
-                    return None, (
-                        "C1: the pointwise bound did not pass the exact test at a polygon vertex"
-                    )
+        if not _pointwise_c1_exact(base, half_a, factors, p.polygon_fmpq):
+            return None, "C1: the pointwise bound did not pass the exact test at a polygon vertex"
     if beta <= 0:
         return None, f"C1 fails: β = {float(beta):.6g} ≤ 0"
     # Initial errors and region.

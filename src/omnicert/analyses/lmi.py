@@ -181,8 +181,24 @@ class _Search:
     last_failure: str = ""
     cache: dict[tuple[Any, ...], _sdp.SolveOutcome] = field(default_factory=dict)
     feedforward: tuple[Fraction, Fraction] | None = None
+    #: :func:`_coupling` of the spec, made once per search (read-only: shared by the pieces).
+    coupling: np.ndarray | None = None
+    #: :meth:`pieces` by (factors, b).
+    piece_cache: dict[tuple[Any, ...], _sdp.Pieces] = field(default_factory=dict)
 
     def pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
+        """The float pieces of S at the factors and e23 interval b, once per search.
+
+        A pure function of the search's spec and S; the arrays are read-only (shared by the
+        solves and candidate tests that ask for the same factors and b).
+        """
+        key = (tuple(factors), b)
+        cached = self.piece_cache.get(key)
+        if cached is None:
+            cached = self.piece_cache[key] = self._pieces(factors, b)
+        return cached
+
+    def _pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
         points, discs = self.S.pieces(factors, b)
         robot, gains = self.spec.robot, self.spec.gains
 
@@ -191,12 +207,18 @@ class _Search:
                 return np.zeros((0, 6, 6))
             return error_matrix(robot, gains, np.array([[float(x) for x in p] for p in ss]))
 
-        return _sdp.Pieces(
+        if self.coupling is None:
+            self.coupling = _coupling(self.spec)
+            self.coupling.flags.writeable = False
+        out = _sdp.Pieces(
             points=mats(points),
             discs=mats([c for c, _ in discs]),
             radii2=np.array([float(r) ** 2 for _, r in discs]),
-            coupling=_coupling(self.spec),
+            coupling=self.coupling,
         )
+        for array in (out.points, out.discs, out.radii2):
+            array.flags.writeable = False
+        return out
 
     def rate(self, factors: tuple[Fraction, ...], b: Fraction, alpha: float) -> _sdp.SolveOutcome:
         key = ("rate", factors, b, alpha)

@@ -31,9 +31,11 @@ table does not depend on the number of workers or the backend: every point is co
 from its own data, and rows are sorted by point index (the grid's lexicographic order of the
 axes' ascending values); only the timing columns (:data:`TIMING_COLUMNS`) differ between runs.
 
-Work is spread over local processes with joblib (loky reuses its workers across batches, so each
-worker pays its imports once) or over a Dask
-cluster (``dask.distributed``, the optional extra ``omnicert[cluster]``).
+Work is spread over local processes (``--jobs N``: processes forked from the sweep's own after it
+has imported the analyses, so they start warm, :func:`~omnicert.sweep.executors.local_executor`;
+joblib's loky where fork is unavailable, and loky reuses its workers across batches, so each
+worker pays its imports once) or over a Dask cluster (``dask.distributed``, the optional extra
+``omnicert[cluster]``).
 
 Modules: :mod:`~omnicert.sweep.axes` (``--vary`` axes), :mod:`~omnicert.sweep.plan` (the
 validated grid and its closed forms), :mod:`~omnicert.sweep.evaluate` (one point),
@@ -48,7 +50,14 @@ import sys as _sys
 from omnicert.files import callable_module
 from omnicert.sweep.axes import Axis, exact_text, parse_vary
 from omnicert.sweep.evaluate import evaluate_spec
-from omnicert.sweep.executors import DaskExecutor, Executor, JoblibExecutor, dask_executor
+from omnicert.sweep.executors import (
+    DaskExecutor,
+    Executor,
+    ForkExecutor,
+    JoblibExecutor,
+    dask_executor,
+    local_executor,
+)
 from omnicert.sweep.plan import (
     METRICS,
     ClosedFormInputs,
@@ -76,6 +85,7 @@ __all__ = [
     "ClosedFormInputs",
     "DaskExecutor",
     "Executor",
+    "ForkExecutor",
     "JoblibExecutor",
     "SweepInterrupted",
     "SweepOutcome",
@@ -86,6 +96,7 @@ __all__ = [
     "evaluate_spec",
     "exact_text",
     "interrupt_on_sigterm",
+    "local_executor",
     "parse_vary",
     "plan_sweep",
     "point_spec",

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import contextlib
+import multiprocessing
 import re
+import signal
+import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -77,6 +80,94 @@ class JoblibExecutor:
 
     def close(self) -> None:
         """Nothing to release: loky keeps its workers for the next sweep of this process."""
+
+
+#: What a point of either metric imports on first use (scipy.linalg alone is ~0.4 s): a forked
+#: worker imports it once, while the parent process builds the plan.
+_WARM_MODULES = ("scipy.linalg", "clarabel", "omnicert.analyses._sdp")
+
+
+def warm_imports() -> None:
+    """Import every registered analysis' module and :data:`_WARM_MODULES` (a worker's start).
+
+    The first point would otherwise pay for them.  Nothing computed is kept: only modules.
+    """
+    import importlib
+
+    from omnicert.analyses.registry import REGISTRY
+
+    for e in REGISTRY:
+        with contextlib.suppress(ImportError):
+            importlib.import_module(e.module)
+    for name in _WARM_MODULES:
+        with contextlib.suppress(ImportError):
+            importlib.import_module(name)
+
+
+def _warm_worker() -> None:
+    """Initializer of a :class:`ForkExecutor` worker: leave Ctrl-C to the parent, import.
+
+    The parent handles an interrupt (it keeps the journal and terminates the pool).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm_imports()
+
+
+@dataclass(slots=True)
+class ForkExecutor:
+    """Local processes forked from this one (``multiprocessing``'s fork start method).
+
+    The workers are forked when the executor is made, so they inherit this process's imports
+    (omnicert, numpy, pydantic, FLINT, and the analyses' modules after :func:`warm_imports`)
+    at no cost; a loky worker instead starts a fresh interpreter and imports everything itself
+    (about 2 s here, more than a 300-point verdict sweep takes).  Points are computed exactly
+    as in any other executor: each from its own data, by the same
+    :func:`~omnicert.sweep.evaluate.evaluate_task`.  Make it (:func:`local_executor`) before
+    any thread starts in this process.
+    """
+
+    workers: int
+    name: str = "fork"
+    _pool: Any = None
+
+    def __post_init__(self) -> None:
+        ctx = multiprocessing.get_context("fork")
+        self._pool = ctx.Pool(self.workers, initializer=_warm_worker)
+
+    def run(
+        self, fn: Callable[[_Task], _TaskResult], tasks: Sequence[_Task]
+    ) -> Iterator[_TaskResult]:
+        """Yield ``fn(task)`` for every task, in completion order."""
+        yield from self._pool.imap_unordered(fn, tasks, chunksize=1)
+
+    def close(self) -> None:
+        """Stop the workers (tasks still running are abandoned: an interrupt's meaning)."""
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
+
+
+def local_executor(workers: int) -> Executor:
+    """The executor of ``--jobs N`` without ``--dask``.
+
+    :class:`ForkExecutor` for two workers or more where the fork start method exists and this
+    process runs a single thread (forking a threaded process may deadlock), else
+    :class:`JoblibExecutor` (one worker: in this process).  This process first imports what
+    the points need (:func:`warm_imports`): forked workers inherit the modules instead of each
+    importing them, and one worker in this process starts as a warm worker would.  The caller
+    closes it.
+    """
+    fork = (
+        workers > 1
+        and "fork" in multiprocessing.get_all_start_methods()
+        and threading.active_count() == 1
+    )
+    if workers <= 1 or fork:
+        warm_imports()
+    if fork:
+        return ForkExecutor(workers)
+    return JoblibExecutor(workers)
 
 
 #: joblib's warning when its result generator is closed before the end.

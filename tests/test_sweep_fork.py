@@ -1,0 +1,92 @@
+"""Issue 16: the fork-based local executor gives the table any other executor gives.
+
+Its workers are forked from the process that makes it (they inherit its imports) and import
+the analyses at their start; the rows are computed by the same task function, each point from
+its own data, so the table (timing columns aside) equals the one-process table.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import warnings
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from omnicert import sweep
+from omnicert.sweep import executors
+
+pytestmark = pytest.mark.skipif(
+    "fork" not in multiprocessing.get_all_start_methods(), reason="no fork start method"
+)
+
+#: A straight line: LTI error dynamics, a few ms a point under the verdict plan.
+LINE = """\
+name: line-table1
+robot:
+  mass: 9.58
+  yaw_inertia: 0.17
+  wheel_inertia: 0.52
+  wheel_radius: 0.03812
+  wheel_distance: 0.1877
+gains:
+  K1: [200, 200, 200]
+  K2: [200, 200, 100]
+  R:  [200, 200, 30]
+trajectory:
+  type: line
+  start: [0, 0]
+  velocity: [0.3, 0.1]
+  heading: 0.5
+"""
+#: Certified and refuted (1 1/s is above every true rate) points.
+AXES = ["gains.K2*=0.5,1,2", "requirements.min_decay_rate=0,0.2745,1"]
+
+
+def _fork_executor(workers: int) -> executors.ForkExecutor:
+    # pytest-xdist runs tests beside its own threads: forking is safe here (the workers only
+    # run the task function), and Python 3.12 warns about it.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return executors.ForkExecutor(workers)
+
+
+def _table(folder: Path) -> Any:
+    return sweep.read_table(folder).drop(list(sweep.TIMING_COLUMNS)).replace_schema_metadata(None)
+
+
+def test_fork_executor_gives_the_one_process_table(tmp_path: Path) -> None:
+    path = tmp_path / "line.yaml"
+    path.write_text(LINE)
+    plan = sweep.plan_sweep(path, AXES)
+    fork = _fork_executor(2)
+    try:
+        sweep.run_sweep(plan, tmp_path / "fork", executor=fork, report=False)
+    finally:
+        fork.close()
+    sweep.run_sweep(plan, tmp_path / "serial", executor=sweep.JoblibExecutor(1), report=False)
+    reference = _table(tmp_path / "serial")
+    assert reference.num_rows == 9
+    assert {"certified", "refuted"} <= set(reference.column("verdict").to_pylist())
+    assert _table(tmp_path / "fork").equals(reference)
+    meta = json.loads((tmp_path / "fork" / sweep.FILES["meta"]).read_text())
+    assert meta["runs"][0]["backend"] == "fork"
+    assert meta["runs"][0]["workers"] == 2
+
+
+def test_local_executor_choice(monkeypatch: pytest.MonkeyPatch) -> None:
+    """One worker: this process; several: forked, unless threads run (then loky)."""
+    assert isinstance(sweep.local_executor(1), sweep.JoblibExecutor)
+    made: list[int] = []
+
+    class Fake:
+        def __init__(self, workers: int) -> None:
+            made.append(workers)
+
+    monkeypatch.setattr(executors, "ForkExecutor", Fake)
+    monkeypatch.setattr(executors.threading, "active_count", lambda: 1)
+    assert isinstance(sweep.local_executor(3), Fake) and made == [3]
+    monkeypatch.setattr(executors.threading, "active_count", lambda: 2)
+    assert isinstance(sweep.local_executor(3), sweep.JoblibExecutor)
