@@ -90,3 +90,29 @@ def test_local_executor_choice(monkeypatch: pytest.MonkeyPatch) -> None:
     assert isinstance(sweep.local_executor(3), Fake) and made == [3]
     monkeypatch.setattr(executors.threading, "active_count", lambda: 2)
     assert isinstance(sweep.local_executor(3), sweep.JoblibExecutor)
+
+
+def test_the_plan_keeps_the_specs_it_validated(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The points evaluated in the planning process (or forked from it) start from the specs
+    the plan validated: each equals what ``spec_from_data`` builds from the point's data, as
+    ``check`` would; a grid above KEPT_SPECS keeps none, and its points are validated again."""
+    from omnicert.sweep import evaluate
+    from omnicert.sweep import plan as plan_module
+
+    path = tmp_path / "line.yaml"
+    path.write_text(LINE)
+    plan = sweep.plan_sweep(path, AXES)
+    kept = evaluate._KEPT[plan.specs_key]
+    assert len(kept) == plan.size == 9
+    for i in range(plan.size):
+        assert kept[i] == sweep.point_spec(plan, i)
+        assert kept[i].gains == sweep.point_spec(plan, i).gains
+    assert kept[0] != kept[1]
+    monkeypatch.setattr(plan_module, "KEPT_SPECS", 8)
+    big = sweep.plan_sweep(path, AXES)
+    assert big.specs_key == "" and not evaluate._KEPT
+    sweep.run_sweep(big, tmp_path / "validated", executor=sweep.JoblibExecutor(1), report=False)
+    sweep.run_sweep(plan, tmp_path / "kept", executor=sweep.JoblibExecutor(1), report=False)
+    assert _table(tmp_path / "validated").equals(_table(tmp_path / "kept"))

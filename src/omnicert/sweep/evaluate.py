@@ -98,13 +98,44 @@ _EVAL_LOCK = threading.Lock()
 
 @dataclass(frozen=True, slots=True)
 class _Task:
-    """A batch of points for one worker call (plain, picklable data)."""
+    """A batch of points for one worker call (plain, picklable data).
+
+    ``plan_key`` names the plan whose validated specs this process may hold
+    (:func:`keep_specs`); empty when it holds none.
+    """
 
     metric: str
     file: str
     sha256: str
     base_dir: str
     points: tuple[tuple[int, dict[str, Any]], ...]
+    plan_key: str = ""
+
+
+#: The validated specs of the last plan made in this process, by its key (:func:`keep_specs`).
+_KEPT: dict[str, tuple[Spec, ...]] = {}
+
+
+def keep_specs(plan_key: str, specs: tuple[Spec, ...]) -> None:
+    """Hold the validated specs of a plan's points for the evaluations of this process.
+
+    The plan validates every point before any work (:func:`omnicert.sweep.plan.plan_sweep`),
+    by :func:`~omnicert.load.spec_from_data` on the point's data, as ``check`` does: a point
+    evaluated in this process, or in a worker forked from it
+    (:class:`~omnicert.sweep.executors.ForkExecutor`), starts from that spec instead of
+    validating the same data a second time.  Other workers (loky, Dask) validate the data they
+    receive.  Only the last plan's specs are held.
+    """
+    _KEPT.clear()
+    if specs:
+        _KEPT[plan_key] = specs
+
+
+def _point_spec(task: _Task, index: int, data: dict[str, Any]) -> Spec:
+    kept = _KEPT.get(task.plan_key) if task.plan_key else None
+    if kept is not None and 0 <= index < len(kept):
+        return kept[index]
+    return spec_from_data(data, file=task.file, sha256=task.sha256, base_dir=Path(task.base_dir))
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,10 +148,7 @@ def _evaluate_point(task: _Task, index: int, data: dict[str, Any]) -> dict[str, 
     t0, c0 = time.perf_counter(), time.process_time()
     row: dict[str, Any]
     try:
-        spec = spec_from_data(
-            data, file=task.file, sha256=task.sha256, base_dir=Path(task.base_dir)
-        )
-        row = evaluate_spec(spec, task.metric)
+        row = evaluate_spec(_point_spec(task, index, data), task.metric)
         row["failure"] = None
     except Exception as exc:
         row = {

@@ -32,9 +32,14 @@ from omnicert.sweep.axes import (
     exact_text,
     parse_vary,
 )
+from omnicert.sweep.evaluate import keep_specs
 
 #: The two ways of evaluating a point (module docstring).
 METRICS = ("verdict", "full")
+#: Grids of at most this many points keep their validated specs in the planning process
+#: (a few kB a point), so that the points evaluated there or in workers forked from it are not
+#: validated twice (:func:`omnicert.sweep.evaluate.keep_specs`).
+KEPT_SPECS = 20_000
 
 
 # -------------------------------------------------------------------------------------------
@@ -162,6 +167,9 @@ class SweepPlan:
         ``"verdict"`` or ``"full"``.
     closed_forms
         :func:`closed_form_columns` of every point, by column.
+    specs_key
+        The key under which this process holds the validated specs of the points
+        (:func:`omnicert.sweep.evaluate.keep_specs`; at most :data:`KEPT_SPECS` points), or "".
     """
 
     file: str
@@ -171,6 +179,7 @@ class SweepPlan:
     axes: tuple[Axis, ...]
     metric: str
     closed_forms: Mapping[str, np.ndarray] = field(repr=False)
+    specs_key: str = ""
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -331,6 +340,8 @@ def plan_sweep(
             ", ".join(a.path for a in axes), f"the grid has {size} points", f"at most {MAX_POINTS}"
         )
 
+    kept: list[Spec] = []
+
     def validated() -> Iterator[tuple[Spec, str]]:
         # Row-major over the axes, as SweepPlan.coordinates: the last axis varies fastest.
         grid = itertools.product(*(a.values for a in axes))
@@ -354,11 +365,26 @@ def plan_sweep(
                 sort_keys=True,
                 default=str,
             )
+            if size <= KEPT_SPECS:
+                kept.append(spec)
             yield spec, key
             if progress is not None and (i % 256 == 255 or i == size - 1):
                 progress(i + 1, size)
 
     inputs = closed_form_inputs(validated(), size)
+    specs_key = ""
+    if kept:
+        # What makes the specs these: the file's bytes and folder (waypoint CSVs), the axes.
+        identity = {"file": file, "base_dir": str(base_dir), "sha256": sha256, "vary": list(vary)}
+        specs_key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()
+    keep_specs(specs_key, tuple(kept))  # none for a large grid: then the last plan's are dropped
     return SweepPlan(
-        file, sha256, str(base_dir), data, tuple(axes), metric, closed_form_columns(inputs)
+        file,
+        sha256,
+        str(base_dir),
+        data,
+        tuple(axes),
+        metric,
+        closed_form_columns(inputs),
+        specs_key,
     )

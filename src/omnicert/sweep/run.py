@@ -107,7 +107,9 @@ def _batches(plan: SweepPlan, pending: Sequence[int], workers: int) -> list[_Tas
     for start in range(0, len(pending), size):
         chunk = pending[start : start + size]
         points = tuple((i, plan.point_data(i)) for i in chunk)
-        tasks.append(_Task(plan.metric, plan.file, plan.sha256, plan.base_dir, points))
+        tasks.append(
+            _Task(plan.metric, plan.file, plan.sha256, plan.base_dir, points, plan.specs_key)
+        )
     return tasks
 
 
