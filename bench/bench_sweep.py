@@ -3,8 +3,9 @@
 The issue's sweep ``--vary gains.K2*=0.25:2:15 --vary trajectory.angular_rate=0.1:3:20`` (300
 points) of certificates/paper-table1/gains.yaml (closed forms + linearised + LMI):
 
-- verdict metric: points per second over two joblib workers, worker start-up excluded (a
-  warm-up sweep starts the workers and compiles their LMI structures first), each point's
+- verdict metric: points per second over two local workers (forked, as ``--jobs 2``), worker
+  start-up excluded (a warm-up sweep starts the workers and compiles their LMI structures first),
+  each point's
   certificate proved exactly; where the time goes (Clarabel, cvxpy, exact proof) from an
   instrumented in-process sample;
 - full metric (``check`` per point) on a 3 × 5 sub-grid of the same ranges (the whole grid takes
@@ -162,7 +163,7 @@ def main() -> None:
     plan = sweep.plan_sweep(EXAMPLE, AXES)
     plan_seconds = time.perf_counter() - t0
 
-    executor = sweep.JoblibExecutor(WORKERS)
+    executor = sweep.local_executor(WORKERS)
     t0 = time.perf_counter()
     _timed_sweep(
         ["gains.K2*=0.25,2", "trajectory.angular_rate=0.1,1,2,3"],

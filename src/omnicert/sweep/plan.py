@@ -10,6 +10,7 @@ import hashlib
 import itertools
 import json
 import math
+import os
 from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -40,6 +41,7 @@ METRICS = ("verdict", "full")
 #: (a few kB a point), so that the points evaluated there or in workers forked from it are not
 #: validated twice (:func:`omnicert.sweep.evaluate.keep_specs`).
 KEPT_SPECS = 20_000
+_PLAN_NUMBERS = itertools.count()
 
 
 # -------------------------------------------------------------------------------------------
@@ -372,11 +374,10 @@ def plan_sweep(
                 progress(i + 1, size)
 
     inputs = closed_form_inputs(validated(), size)
-    specs_key = ""
-    if kept:
-        # What makes the specs these: the file's bytes and folder (waypoint CSVs), the axes.
-        identity = {"file": file, "base_dir": str(base_dir), "sha256": sha256, "vary": list(vary)}
-        specs_key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()
+    # One key per plan made (never the same for two plans, even of the same file and axes: a
+    # waypoint CSV may change in between), so a forked worker holds only the specs of the plan
+    # whose data its tasks carry.
+    specs_key = f"{os.getpid()}-{next(_PLAN_NUMBERS)}" if kept else ""
     keep_specs(specs_key, tuple(kept))  # none for a large grid: then the last plan's are dropped
     return SweepPlan(
         file,
