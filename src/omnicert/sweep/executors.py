@@ -115,15 +115,16 @@ def _warm_worker() -> None:
 
 @dataclass(slots=True)
 class ForkExecutor:
-    """Local processes forked from this one (``multiprocessing``'s fork start method).
+    """Local processes forked from this one (``concurrent.futures`` with the fork start method).
 
     The workers are forked when the executor is made, so they inherit this process's imports
     (omnicert, numpy, pydantic, FLINT, and the analyses' modules after :func:`warm_imports`)
     at no cost; a loky worker instead starts a fresh interpreter and imports everything itself
     (about 2 s here, more than a 300-point verdict sweep takes).  Points are computed exactly
     as in any other executor: each from its own data, by the same
-    :func:`~omnicert.sweep.evaluate.evaluate_task`.  Make it (:func:`local_executor`) before
-    any thread starts in this process.
+    :func:`~omnicert.sweep.evaluate.evaluate_task`.  A worker that dies (killed, out of memory)
+    fails the sweep with ``BrokenProcessPool`` instead of hanging it.  Make it
+    (:func:`local_executor`) before any thread starts in this process.
     """
 
     workers: int
@@ -131,21 +132,42 @@ class ForkExecutor:
     _pool: Any = None
 
     def __post_init__(self) -> None:
-        ctx = multiprocessing.get_context("fork")
-        self._pool = ctx.Pool(self.workers, initializer=_warm_worker)
+        from concurrent.futures import ProcessPoolExecutor
+
+        self._pool = ProcessPoolExecutor(
+            self.workers,
+            mp_context=multiprocessing.get_context("fork"),
+            initializer=_warm_worker,
+        )
+        # With fork, the first submission forks every worker, before the executor's own
+        # management thread starts: they are all forked now, from a single-threaded process.
+        self._pool.submit(int).result()
 
     def run(
         self, fn: Callable[[_Task], _TaskResult], tasks: Sequence[_Task]
     ) -> Iterator[_TaskResult]:
-        """Yield ``fn(task)`` for every task, in completion order."""
-        yield from self._pool.imap_unordered(fn, tasks, chunksize=1)
+        """Yield ``fn(task)`` for every task, in completion order; cancel the rest on exit."""
+        from concurrent.futures import as_completed
+
+        futures = [self._pool.submit(fn, t) for t in tasks]
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        finally:
+            for fut in futures:
+                fut.cancel()
 
     def close(self) -> None:
-        """Stop the workers (tasks still running are abandoned: an interrupt's meaning)."""
-        if self._pool is not None:
-            self._pool.terminate()
-            self._pool.join()
-            self._pool = None
+        """Stop the workers; tasks still running are abandoned (what an interrupt means)."""
+        if self._pool is None:
+            return
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:  # a running task is not waited for
+            proc.terminate()
+        for proc in processes:
+            proc.join()
+        self._pool = None
 
 
 def local_executor(workers: int) -> Executor:
