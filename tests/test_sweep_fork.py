@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import multiprocessing
+import os
 import warnings
 from pathlib import Path
 from typing import Any
@@ -116,3 +117,20 @@ def test_the_plan_keeps_the_specs_it_validated(
     sweep.run_sweep(big, tmp_path / "validated", executor=sweep.JoblibExecutor(1), report=False)
     sweep.run_sweep(plan, tmp_path / "kept", executor=sweep.JoblibExecutor(1), report=False)
     assert _table(tmp_path / "validated").equals(_table(tmp_path / "kept"))
+
+
+def _die(task: Any) -> Any:
+    os._exit(3)  # a worker killed mid-task (out of memory, a crash of a native library)
+
+
+def test_a_dead_worker_fails_the_sweep_instead_of_hanging_it() -> None:
+    from concurrent.futures.process import BrokenProcessPool
+
+    from omnicert.sweep.evaluate import _Task
+
+    fork = _fork_executor(2)
+    try:
+        with pytest.raises(BrokenProcessPool):
+            list(fork.run(_die, [_Task("verdict", "f", "0", ".", ())]))
+    finally:
+        fork.close()
