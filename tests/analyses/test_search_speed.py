@@ -2,7 +2,7 @@
 
 - :func:`omnicert.analyses.lmi._bisect_cheap_first` against the plain bisection it replaces, on
   every monotone predicate of a small grid and every cheap test that implies it (hypothesis),
-  and the count of expensive evaluations when the cheap test is exact;
+  and the count of expensive evaluations when the cheap test is exact or wrong by one step;
 - :func:`omnicert.analyses.simulation._next_piece`, the pieces a simulation is integrated in,
   on hand-made knot sequences: dense knots are stepped over, jumps and sparse knots are not;
 - :func:`omnicert.pipeline._dist_version` against ``importlib.metadata.version``.
@@ -47,8 +47,24 @@ def test_the_steered_bisection_ends_where_the_plain_one_does(hi: int, data) -> N
 
     got = lmi._bisect_cheap_first(cheap, pred, 0, hi)
     assert got == boundary == _plain(lambda i: i <= boundary, 0, hi)
-    # Never more expensive tests than the plain bisection, plus the one next to the cheap end.
-    assert len(expensive) <= 2 + hi.bit_length()
+    # Never more expensive tests than the plain bisection, plus the two next to the cheap end.
+    assert len(expensive) <= 3 + hi.bit_length()
+
+
+@given(hi=st.integers(min_value=1, max_value=1024), boundary=st.data())
+def test_a_cheap_test_wrong_by_one_step_costs_two_expensive_evaluations(hi: int, boundary) -> None:
+    # The cheap test fails one step before the boundary (the hinted region solve fails at the
+    # edge, another b works): pred at the two points after the cheap end decides, without the
+    # bisection of the rest of the grid (whose evaluations would all be false).
+    b = boundary.draw(st.integers(min_value=1, max_value=hi))
+    calls: list[int] = []
+
+    def pred(i: int) -> bool:
+        calls.append(i)
+        return i <= b
+
+    assert lmi._bisect_cheap_first(lambda i: i <= b - 1, pred, 0, hi) == b
+    assert calls == ([b] if b == hi else [b, b + 1])
 
 
 @given(hi=st.integers(min_value=1, max_value=1024), boundary=st.data())

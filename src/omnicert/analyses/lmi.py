@@ -303,13 +303,24 @@ def _bisect_cheap_first(
     ``pred`` is monotone on [lo, hi] the result is what ``hi if pred(hi) else _bisect(pred,
     lo, hi)`` returns (the one i with ``pred(i)`` and not ``pred(i + 1)``); the grid is the
     same, so the answer is a function of the problem alone.
+
+    When ``cheap`` was wrong at i₀ + 1 the boundary is usually right there (the cheap test
+    fails near the edge of feasibility first): ``pred(i₀ + 2)`` is tried next, and when it is
+    false the answer is i₀ + 1 without the bisection of [i₀ + 1, hi] (about log₂(hi − i₀)
+    expensive evaluations that are all false); under a monotone ``pred`` that is the answer
+    above.  When it holds, the search goes on exactly as above (``pred(hi)``, then the
+    bisection of [i₀ + 1, hi]), one expensive evaluation more than without the probe.
     """
     if cheap(hi):
         return hi
     start = _bisect(cheap, lo, hi)
     if not pred(start + 1):
         return start
-    if start + 1 == hi or pred(hi):
+    if start + 1 == hi:
+        return hi
+    if not pred(start + 2):
+        return start + 1
+    if pred(hi):
         return hi
     return _bisect(pred, start + 1, hi)
 
