@@ -5,9 +5,8 @@ points) of certificates/paper-table1/gains.yaml (closed forms + linearised + LMI
 
 - verdict metric: points per second over two local workers (forked, as ``--jobs 2``), worker
   start-up excluded (a warm-up sweep starts the workers and compiles their LMI structures first),
-  each point's
-  certificate proved exactly; where the time goes (Clarabel, cvxpy, exact proof) from an
-  instrumented in-process sample;
+  each point's certificate proved exactly; where the time goes (Clarabel, cvxpy, exact proof)
+  from an instrumented in-process sample;
 - full metric (``check`` per point) on a 3 × 5 sub-grid of the same ranges (the whole grid takes
   about 10 minutes at ~4 s a point; ``--full-grid`` runs it): points per second, LMI solves per
   point, Clarabel time against the total;
