@@ -181,8 +181,24 @@ class _Search:
     last_failure: str = ""
     cache: dict[tuple[Any, ...], _sdp.SolveOutcome] = field(default_factory=dict)
     feedforward: tuple[Fraction, Fraction] | None = None
+    #: :func:`_coupling` of the spec, made once per search (read-only: shared by the pieces).
+    coupling: np.ndarray | None = None
+    #: :meth:`pieces` by (factors, b).
+    piece_cache: dict[tuple[Any, ...], _sdp.Pieces] = field(default_factory=dict)
 
     def pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
+        """The float pieces of S at the factors and e23 interval b, once per search.
+
+        A pure function of the search's spec and S; the arrays are read-only (shared by the
+        solves and candidate tests that ask for the same factors and b).
+        """
+        key = (tuple(factors), b)
+        cached = self.piece_cache.get(key)
+        if cached is None:
+            cached = self.piece_cache[key] = self._pieces(factors, b)
+        return cached
+
+    def _pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
         points, discs = self.S.pieces(factors, b)
         robot, gains = self.spec.robot, self.spec.gains
 
@@ -191,12 +207,18 @@ class _Search:
                 return np.zeros((0, 6, 6))
             return error_matrix(robot, gains, np.array([[float(x) for x in p] for p in ss]))
 
-        return _sdp.Pieces(
+        if self.coupling is None:
+            self.coupling = _coupling(self.spec)
+            self.coupling.flags.writeable = False
+        out = _sdp.Pieces(
             points=mats(points),
             discs=mats([c for c, _ in discs]),
             radii2=np.array([float(r) ** 2 for _, r in discs]),
-            coupling=_coupling(self.spec),
+            coupling=self.coupling,
         )
+        for array in (out.points, out.discs, out.radii2):
+            array.flags.writeable = False
+        return out
 
     def rate(self, factors: tuple[Fraction, ...], b: Fraction, alpha: float) -> _sdp.SolveOutcome:
         key = ("rate", factors, b, alpha)
@@ -281,13 +303,24 @@ def _bisect_cheap_first(
     ``pred`` is monotone on [lo, hi] the result is what ``hi if pred(hi) else _bisect(pred,
     lo, hi)`` returns (the one i with ``pred(i)`` and not ``pred(i + 1)``); the grid is the
     same, so the answer is a function of the problem alone.
+
+    When ``cheap`` was wrong at i₀ + 1 the boundary is usually right there (the cheap test
+    fails near the edge of feasibility first): ``pred(i₀ + 2)`` is tried next, and when it is
+    false the answer is i₀ + 1 without the bisection of [i₀ + 1, hi] (about log₂(hi − i₀)
+    expensive evaluations that are all false); under a monotone ``pred`` that is the answer
+    above.  When it holds, the search goes on exactly as above (``pred(hi)``, then the
+    bisection of [i₀ + 1, hi]), one expensive evaluation more than without the probe.
     """
     if cheap(hi):
         return hi
     start = _bisect(cheap, lo, hi)
     if not pred(start + 1):
         return start
-    if start + 1 == hi or pred(hi):
+    if start + 1 == hi:
+        return hi
+    if not pred(start + 2):
+        return start + 1
+    if pred(hi):
         return hi
     return _bisect(pred, start + 1, hi)
 

@@ -10,6 +10,7 @@ import hashlib
 import itertools
 import json
 import math
+import os
 from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -32,9 +33,15 @@ from omnicert.sweep.axes import (
     exact_text,
     parse_vary,
 )
+from omnicert.sweep.evaluate import keep_specs
 
 #: The two ways of evaluating a point (module docstring).
 METRICS = ("verdict", "full")
+#: Grids of at most this many points keep their validated specs in the planning process
+#: (a few kB a point), so that the points evaluated there or in workers forked from it are not
+#: validated twice (:func:`omnicert.sweep.evaluate.keep_specs`).
+KEPT_SPECS = 20_000
+_PLAN_NUMBERS = itertools.count()
 
 
 # -------------------------------------------------------------------------------------------
@@ -162,6 +169,9 @@ class SweepPlan:
         ``"verdict"`` or ``"full"``.
     closed_forms
         :func:`closed_form_columns` of every point, by column.
+    specs_key
+        The key under which this process holds the validated specs of the points
+        (:func:`omnicert.sweep.evaluate.keep_specs`; at most :data:`KEPT_SPECS` points), or "".
     """
 
     file: str
@@ -171,6 +181,7 @@ class SweepPlan:
     axes: tuple[Axis, ...]
     metric: str
     closed_forms: Mapping[str, np.ndarray] = field(repr=False)
+    specs_key: str = ""
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -331,6 +342,8 @@ def plan_sweep(
             ", ".join(a.path for a in axes), f"the grid has {size} points", f"at most {MAX_POINTS}"
         )
 
+    kept: list[Spec] = []
+
     def validated() -> Iterator[tuple[Spec, str]]:
         # Row-major over the axes, as SweepPlan.coordinates: the last axis varies fastest.
         grid = itertools.product(*(a.values for a in axes))
@@ -354,11 +367,25 @@ def plan_sweep(
                 sort_keys=True,
                 default=str,
             )
+            if size <= KEPT_SPECS:
+                kept.append(spec)
             yield spec, key
             if progress is not None and (i % 256 == 255 or i == size - 1):
                 progress(i + 1, size)
 
     inputs = closed_form_inputs(validated(), size)
+    # One key per plan made (never the same for two plans, even of the same file and axes: a
+    # waypoint CSV may change in between), so a forked worker holds only the specs of the plan
+    # whose data its tasks carry.
+    specs_key = f"{os.getpid()}-{next(_PLAN_NUMBERS)}" if kept else ""
+    keep_specs(specs_key, tuple(kept))  # none for a large grid: then the last plan's are dropped
     return SweepPlan(
-        file, sha256, str(base_dir), data, tuple(axes), metric, closed_form_columns(inputs)
+        file,
+        sha256,
+        str(base_dir),
+        data,
+        tuple(axes),
+        metric,
+        closed_form_columns(inputs),
+        specs_key,
     )
