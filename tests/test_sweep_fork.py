@@ -134,3 +134,18 @@ def test_a_dead_worker_fails_the_sweep_instead_of_hanging_it() -> None:
             list(fork.run(_die, [_Task("verdict", "f", "0", ".", ())]))
     finally:
         fork.close()
+
+
+def test_the_python_api_sweep_is_one_answer_for_any_worker_count(tmp_path: Path) -> None:
+    import omnicert
+
+    gains = tmp_path / "gains.yaml"
+    gains.write_text(LINE, encoding="utf-8")
+    frames = [omnicert.sweep(gains, AXES, jobs=jobs) for jobs in (1, 2)]
+    timing = [c for c in frames[0].columns if c in sweep.TIMING_COLUMNS]
+    one, two = (f.drop(columns=timing) for f in frames)
+    assert len(one) == 9
+    assert one.equals(two)
+    # 1 1/s is above every true rate of these gains on a line: those points never certify.
+    refuted = one[one["requirements.min_decay_rate"] == 1]
+    assert set(refuted["verdict"]) == {"refuted"}

@@ -166,7 +166,7 @@ def sweep(
     """
     import tempfile
 
-    from omnicert.sweep.executors import JoblibExecutor
+    from omnicert.sweep.executors import local_executor
     from omnicert.sweep.plan import plan_sweep
     from omnicert.sweep.run import run_sweep
     from omnicert.sweep.table import read_table
@@ -175,7 +175,9 @@ def sweep(
     plan = plan_sweep(source, axes, metric)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(output) if output is not None else Path(tmp) / "sweep"
-        executor = JoblibExecutor(jobs)
+        # The command line's executor: forked warm workers where that is safe (no threads),
+        # else joblib (a notebook's kernel runs threads); the same table either way.
+        executor = local_executor(jobs)
         try:
             run_sweep(plan, folder, executor=executor, report=output is not None)
         finally:
