@@ -188,7 +188,10 @@ def _sweep_row(
     axes: tuple[str, ...], metric: str, jobs: int, sample: bool = False
 ) -> Callable[[Path, Path], tuple[Run, dict[str, Any]]]:
     def go(src: Path, tmp: Path) -> tuple[Run, dict[str, Any]]:
-        folder = tmp / f"sweep-{metric}-{jobs}-{src.parent.name}"
+        # One folder per grid as well: the 10⁴-point row shares metric and workers with the
+        # README row, and a sweep folder holds one sweep.
+        size = "x".join(a.rsplit(":", 1)[-1] for a in axes)  # 15x20, 100x100, ...
+        folder = tmp / f"sweep-{metric}-{jobs}-{size}-{src.parent.name}"
         vary = [x for a in axes for x in ("--vary", a)]
         args = ["sweep", str(PAPER), *vary, "-o", str(folder), "-j", str(jobs), "-q"]
         r = run(src, [*args, "--metric", metric], sample=sample)
