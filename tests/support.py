@@ -17,6 +17,27 @@ from omnicert.spec import Spec
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "certificates" / "paper-table1" / "gains.yaml"
 
+#: A cheap case (a straight line: constant reference velocity, LTI error dynamics): a full
+#: ``check`` of it takes about 0.25 s, so both a sweep and ``check`` can run on every point.
+LINE_YAML = """\
+name: line-table1
+robot:
+  mass: 9.58
+  yaw_inertia: 0.17
+  wheel_inertia: 0.52
+  wheel_radius: 0.03812
+  wheel_distance: 0.1877
+gains:
+  K1: [200, 200, 200]
+  K2: [200, 200, 100]
+  R:  [200, 200, 30]
+trajectory:
+  type: line
+  start: [0, 0]
+  velocity: [0.3, 0.1]
+  heading: 0.5
+"""
+
 #: The paper's Section 4 case as plain data (what the example file says), numbers exact.
 PAPER_DATA: dict[str, Any] = {
     "name": "paper-table1",

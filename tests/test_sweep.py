@@ -31,30 +31,11 @@ from omnicert.pipeline import check
 from omnicert.sweep import run as sweep_run
 from omnicert.sweep.axes import parse_values
 from support import EXAMPLE, ROOT
+from support import LINE_YAML as LINE
 
 ENV = {**os.environ, "PYTHONWARNINGS": "error"}
 ENV.pop("OMNICERT_DEBUG", None)
 
-#: A cheap case (a straight line: constant reference velocity, LTI error dynamics): a full
-#: ``check`` of it takes about 0.25 s, so both the sweep and ``check`` can run on every point.
-LINE = """\
-name: line-table1
-robot:
-  mass: 9.58
-  yaw_inertia: 0.17
-  wheel_inertia: 0.52
-  wheel_radius: 0.03812
-  wheel_distance: 0.1877
-gains:
-  K1: [200, 200, 200]
-  K2: [200, 200, 100]
-  R:  [200, 200, 30]
-trajectory:
-  type: line
-  start: [0, 0]
-  velocity: [0.3, 0.1]
-  heading: 0.5
-"""
 #: Three axes, 18 points: certified, not certified (the required rate 0.2745 1/s lies between
 #: the LMI's 0.27428 and the true 0.27455 at K2 × 0.5) and refuted (1 1/s is above every true
 #: rate) points.

@@ -18,30 +18,12 @@ import pytest
 
 from omnicert import sweep
 from omnicert.sweep import executors
+from support import LINE_YAML as LINE
 
 pytestmark = pytest.mark.skipif(
     "fork" not in multiprocessing.get_all_start_methods(), reason="no fork start method"
 )
 
-#: A straight line: LTI error dynamics, a few ms a point under the verdict plan.
-LINE = """\
-name: line-table1
-robot:
-  mass: 9.58
-  yaw_inertia: 0.17
-  wheel_inertia: 0.52
-  wheel_radius: 0.03812
-  wheel_distance: 0.1877
-gains:
-  K1: [200, 200, 200]
-  K2: [200, 200, 100]
-  R:  [200, 200, 30]
-trajectory:
-  type: line
-  start: [0, 0]
-  velocity: [0.3, 0.1]
-  heading: 0.5
-"""
 #: Certified and refuted (1 1/s is above every true rate) points.
 AXES = ["gains.K2*=0.5,1,2", "requirements.min_decay_rate=0,0.2745,1"]
 
