@@ -37,9 +37,47 @@ def test_versions_agree_with_importlib_metadata():
     assert versions() == expected
 
 
+def _read_plainly(names: tuple[str, ...]) -> dict[str, str | None]:
+    """The reader on sys.meta_path without the extra distribution finders a library may add.
+
+    Importing dask (the sweep's cluster executor) imports the importlib_metadata backport: its
+    MetadataPathFinder joins sys.meta_path (and takes over the stdlib PathFinder's
+    find_distributions), and the reader then hands every name back to importlib.metadata
+    (tested below).  Which tests ran before in the same worker decides whether it is there,
+    so the reading tests call the reader as a fresh process would, and take their references
+    from importlib.metadata with the process's own finders.
+    """
+    import importlib.machinery
+
+    plain = [
+        f
+        for f in sys.meta_path
+        if getattr(f, "find_distributions", None) is None or f is importlib.machinery.PathFinder
+    ]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sys, "meta_path", plain)
+        return _dist_info_versions(names)
+
+
+def test_an_extra_distribution_finder_hands_every_name_back(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    class Finder:
+        def find_spec(self, *args: object) -> None:
+            return None
+
+        def find_distributions(self, *args: object) -> list[object]:
+            return []
+
+    monkeypatch.setattr(sys, "meta_path", [*sys.meta_path, Finder()])
+    assert _dist_info_versions(("numpy", "scipy")) == {"numpy": None, "scipy": None}
+    # ... and versions() still gives importlib.metadata's answers.
+    assert versions()["numpy"] == importlib.metadata.version("numpy")
+
+
 def test_every_installed_name_is_read_without_importlib_metadata():
     names = (*STACK, *SPELLINGS, "no-such-distribution-xyz")
-    found = _dist_info_versions(names)
+    found = _read_plainly(names)
     for name in names:
         ref = _reference(name)
         # Found means equal; not found is allowed only where importlib.metadata finds nothing
@@ -79,7 +117,7 @@ def test_hand_made_folders_agree_with_importlib_metadata(tmp_path, monkeypatch):
     _dist(first, "gamma-2.0.dist-info", "2.0", extra="Summary: x\n")
     monkeypatch.setattr(sys, "path", [str(first), str(second)])
     names = ("alpha-pkg", "beta_pkg", "beta-pkg", "Gamma", "delta")
-    found = _dist_info_versions(names)
+    found = _read_plainly(names)
     assert found == {
         "alpha-pkg": "1.2.3",
         "beta_pkg": "0.5rc1",
