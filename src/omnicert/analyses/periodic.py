@@ -1141,9 +1141,9 @@ def _interval_rates(
     F2 = np.swapaxes(dA, 1, 2) @ dP + dP @ dA
     w, V = np.linalg.eigh(F2)
     eps = np.array([1e-9 * float(np.trace(M)) for M in Ps])
-    Y = (V * np.maximum(-w, 0.0)[:, None, :]) @ np.swapaxes(V, 1, 2) + eps[:, None, None] * np.eye(
-        6
-    )
+    # Y_k = V max(−w, 0) Vᵀ + ε_k I: the least slack (docstring), ε_k = 1e-9 tr P_k.
+    negative_part = (V * np.maximum(-w, 0.0)[:, None, :]) @ np.swapaxes(V, 1, 2)
+    Y = negative_part + eps[:, None, None] * np.eye(6)
     dP_norm = np.array([float(np.linalg.norm(M)) for M in dP])
     signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
     worst = np.full(n, math.inf)
