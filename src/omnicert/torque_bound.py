@@ -8,6 +8,7 @@ wheel torque over its region Ω (docs/verdicts.md#certified); a simulated peak c
 from __future__ import annotations
 
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 from flint import arb, fmpq_mat, fmpz
@@ -26,12 +27,31 @@ __all__ = [
 ]
 
 
+#: The last :func:`feedforward_sup`: (robot, reference, value), recognised by identity.  One
+#: check asks for the same spec's bound up to three times (the corrected closed form, the common
+#: LMI, the periodic torque bound), each a branch and bound of about 0.2 s on a lemniscate.  The
+#: objects are held, so their ids cannot be reused meanwhile; the value is a pure function of the
+#: two, so a hit returns exactly what a new search would.
+_LAST_FEEDFORWARD: tuple[Any, Any, tuple[Fraction, Fraction]] | None = None
+
+
 def feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
     """Rigorous upper bounds of sup_t ‖(D q̈_d + C(q̇_d)q̇_d)_xy‖ [N] and sup_t |d3 φ̈_d| [N m].
 
     The feed-forward of (29) (docs/paper-errata.md#controller-29) is D q̈_d + C(q̇_d)q̇_d, with
-    C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0).
+    C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0).  It depends on the robot and the reference only; the last call's
+    result is kept (:data:`_LAST_FEEDFORWARD`).
     """
+    global _LAST_FEEDFORWARD
+    last = _LAST_FEEDFORWARD  # one read: another thread may replace it
+    if last is not None and last[0] is spec.robot and last[1] is spec.trajectory:
+        return last[2]
+    value = _feedforward_sup(spec)
+    _LAST_FEEDFORWARD = (spec.robot, spec.trajectory, value)
+    return value
+
+
+def _feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
     ref = spec.trajectory
     d1 = arb_from_fraction(spec.robot.d1)
     d3 = arb_from_fraction(spec.robot.d3)

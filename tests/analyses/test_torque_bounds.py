@@ -167,3 +167,38 @@ def test_least_torque_bound_covers_the_simulated_peak_on_another_case() -> None:
     sim = simulation.analyse(spec)
     peak = max(sim.record["peak_wheel_torque"])
     assert 5.0 <= peak <= bound <= 20
+
+
+def test_the_feedforward_bound_is_kept_for_the_same_robot_and_reference_only(
+    monkeypatch: Any,
+) -> None:
+    """One check asks three times for the same spec's bound: one search, the same value.
+
+    A different reference (or a copy of the same values) is searched again, so a kept value
+    never answers for another case.  The kept value is checked against the tangent circle's
+    exact ‖ff_xy‖ = ρw²|a − d1| (D q̈_d and a φ̇*(ẏ_d, −ẋ_d) are both radial, φ̇* = w): above it,
+    and within the 34 % the branch and bound's box budget leaves on a circle.
+    """
+    import omnicert.torque_bound as tb
+
+    calls: list[Any] = []
+    search = tb._feedforward_sup
+
+    def counted(spec: Any) -> tuple[Fraction, Fraction]:
+        calls.append(spec)
+        return search(spec)
+
+    monkeypatch.setattr(tb, "_feedforward_sup", counted)
+    monkeypatch.setattr(tb, "_LAST_FEEDFORWARD", None)
+    circle = make_spec()
+    faster = make_spec(trajectory={"angular_rate": 1.5})
+    first = tb.feedforward_sup(circle)
+    assert tb.feedforward_sup(circle) == first and len(calls) == 1
+    other = tb.feedforward_sup(faster)
+    assert len(calls) == 2 and other != first
+    assert tb.feedforward_sup(circle) == first and len(calls) == 3  # the last one was `faster`
+    assert tb.feedforward_sup(make_spec()) == first and len(calls) == 4  # equal, not the same
+    ref, robot = circle.trajectory, circle.robot
+    w, rho = float(ref.angular_rate), float(ref.radius)
+    exact = rho * w * w * abs(float(robot.a) - float(robot.d1))
+    assert exact <= float(first[0]) <= 1.4 * exact
