@@ -180,7 +180,6 @@ class _Search:
     wall_seconds: float = 0.0
     last_failure: str = ""
     cache: dict[tuple[Any, ...], _sdp.SolveOutcome] = field(default_factory=dict)
-    feedforward: tuple[Fraction, Fraction] | None = None
     #: :func:`_coupling` of the spec, made once per search (read-only: shared by the pieces).
     coupling: np.ndarray | None = None
     #: :meth:`pieces` by (factors, b).
@@ -238,10 +237,8 @@ class _Search:
         return self.cache[key]
 
     def feedforward_bounds(self) -> tuple[Fraction, Fraction]:
-        """:func:`feedforward_sup` of the spec, computed once per search (a branch and bound)."""
-        if self.feedforward is None:
-            self.feedforward = feedforward_sup(self.spec)
-        return self.feedforward
+        """:func:`feedforward_sup` of the spec (a branch and bound, which keeps its last result)."""
+        return feedforward_sup(self.spec)
 
     def _torque(self, factors: Sequence[Fraction]) -> tuple[np.ndarray, float] | None:
         """The region problem's torque budget when a limit is declared (torque_bound).
