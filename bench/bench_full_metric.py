@@ -1,0 +1,162 @@
+"""Where a ``sweep --metric full`` point spends its time, and the floor that sets on points/s.
+
+Issue 16 asks for ≥ 5 points/s from ``sweep --metric full`` on 2 workers: 0.4 s of one core per
+point, for every number ``check`` reports.  This script measures, in one warm process (as a
+forked sweep worker is), each point of bench_speed.py's 4 × 3 corner of the README sweep
+(``gains.K2*=0.25:2:4``, ``trajectory.angular_rate=0.1:3:3`` on
+certificates/paper-table1/gains.yaml):
+
+- the whole full check, and its analyses (the pipeline's own timings);
+- the LMI's Clarabel solves, grouped by the search that asked for them (local rate, the rate of
+  a region holding the initial error, the speed margin, the least torque), with their
+  iterations and Clarabel's own time;
+- the solves near the edge of feasibility (over 60 interior-point iterations: a bisection's
+  last steps, which end at the boundary of the feasible set by construction).
+
+It then prints two floors on 2 workers: with the LMI free (the other analyses alone), and with
+every LMI solve at the fastest one's cost (Clarabel's ~15 iterations of a well-posed solve).
+The instrumentation wraps ``omnicert.analyses._sdp._clarabel_solve`` with a copy that also keeps
+the iteration count; it solves with the same data and settings, so the numbers are the
+check's.
+
+Run: python bench/bench_full_metric.py [--points N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import os
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "certificates" / "paper-table1" / "gains.yaml"
+AXES = ["gains.K2*=0.25:2:4", "trajectory.angular_rate=0.1:3:3"]
+WORKERS = 2
+#: A solve with more interior-point iterations than this is "near the boundary" here.
+HARD_ITERATIONS = 60
+#: The searches of omnicert.analyses.lmi, by the function of theirs on the call stack.
+PHASES = (
+    ("_speed_margin", "speed margin"),
+    ("_least_torque", "least torque"),
+    ("_rate_with_region", "region rate"),
+    ("_local_rate", "local rate"),
+    ("_certify_at", "rate at the requirement"),
+)
+
+
+def _phase() -> str:
+    names = {f.name for f in traceback.extract_stack() if f.filename.endswith("lmi.py")}
+    for fn, label in PHASES:
+        if fn in names:
+            return label
+    return "other"
+
+
+def _instrument(log: list[tuple[str, int, float, str]]) -> None:
+    import clarabel
+    from scipy import sparse
+
+    from omnicert.analyses import _sdp
+
+    def solve(q: Any, A: Any, b: Any, cones: Any) -> tuple[str, Any, float]:
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        n = q.shape[0]
+        sol = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, A, b, cones, settings).solve()
+        log.append((_phase(), int(sol.iterations), float(sol.solve_time), str(sol.status)))
+        x = np.array(sol.x, dtype=float) if sol.x is not None else None
+        return str(sol.status), x, float(sol.solve_time)
+
+    _sdp._clarabel_solve = solve
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--points", type=int, default=None, help="only the first N points")
+    args = parser.parse_args()
+
+    from omnicert import sweep
+    from omnicert.pipeline import check
+    from omnicert.sweep.plan import point_spec
+
+    plan = sweep.plan_sweep(EXAMPLE, AXES, "full")
+    log: list[tuple[str, int, float, str]] = []
+    _instrument(log)
+    check(point_spec(plan, 0), plan="full")  # warm: imports, structures (a worker's start)
+    n = plan.size if args.points is None else min(args.points, plan.size)
+    print(f"load average {os.getloadavg()[0]:.2f}; {n} points of {' '.join(AXES)}, metric full")
+    print(
+        f"{'point':>46} {'total':>6} {'lmi':>6} {'solver':>6} {'other':>6} {'solves':>6} "
+        f"{'hard':>4} {'hard s':>6} {'margin s':>8}"
+    )
+    totals: collections.Counter[str] = collections.Counter()
+    phase_time: collections.Counter[str] = collections.Counter()
+    phase_solves: collections.Counter[str] = collections.Counter()
+    iterations: list[int] = []
+    per_iteration: list[float] = []
+    for index in range(n):
+        spec = point_spec(plan, index)
+        start = len(log)
+        t0 = time.perf_counter()
+        result = check(spec, plan="full")
+        total = time.perf_counter() - t0
+        timings = {a.name: a.seconds for a in result.analyses}
+        lmi = timings.get("lmi", 0.0)
+        mine = log[start:]
+        solver = sum(t for _, _, t, _ in mine)
+        hard = [(p, it, t) for p, it, t, _ in mine if it > HARD_ITERATIONS]
+        margin = sum(t for p, _, t, _ in mine if p == "speed margin")
+        for p, it, t, _ in mine:
+            phase_time[p] += t
+            phase_solves[p] += 1
+            iterations.append(it)
+            per_iteration.append(t / max(it, 1))
+        totals.update(
+            total=total,
+            lmi=lmi,
+            solver=solver,
+            other=total - lmi,
+            solves=len(mine),
+            hard=len(hard),
+            hard_s=sum(t for _, _, t in hard),
+        )
+        label = plan.label(index)
+        print(
+            f"{label:>46} {total:6.2f} {lmi:6.2f} {solver:6.2f} {total - lmi:6.2f} "
+            f"{len(mine):6d} {len(hard):4d} {sum(t for _, _, t in hard):6.2f} {margin:8.2f}"
+        )
+    print()
+    print(
+        f"mean per point: {totals['total'] / n:.2f} s (LMI {totals['lmi'] / n:.2f} s, Clarabel "
+        f"{totals['solver'] / n:.2f} s, other analyses {totals['other'] / n:.2f} s), "
+        f"{totals['solves'] / n:.1f} solves, {totals['hard'] / n:.1f} of them over "
+        f"{HARD_ITERATIONS} iterations ({totals['hard_s'] / n:.2f} s)"
+    )
+    print("Clarabel time by search:")
+    for p, t in phase_time.most_common():
+        print(f"  {p:>24}: {t / n:6.2f} s/point, {phase_solves[p] / n:5.1f} solves/point")
+    it = np.array(iterations)
+    print(
+        f"iterations per solve: median {np.median(it):.0f}, 90th percentile "
+        f"{np.percentile(it, 90):.0f}, max {it.max()}; Clarabel time per iteration: median "
+        f"{1e3 * float(np.median(per_iteration)):.2f} ms"
+    )
+    fastest = float(np.min([t for _, _, t, _ in log]))
+    now = WORKERS * n / totals["total"]
+    lmi_free = WORKERS * n / totals["other"]
+    floor = WORKERS * n / (totals["other"] + totals["solves"] * fastest)
+    print(
+        f"points/s on {WORKERS} workers: measured here {now:.2f}; with the LMI free "
+        f"{lmi_free:.2f}; with every solve at the fastest one's {1e3 * fastest:.1f} ms "
+        f"{floor:.2f} (target 5)"
+    )
+
+
+if __name__ == "__main__":
+    main()
