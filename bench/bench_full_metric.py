@@ -19,13 +19,20 @@ The instrumentation wraps ``omnicert.analyses._sdp._clarabel_solve`` with a copy
 the iteration count; it solves with the same data and settings, so the numbers are the
 check's.
 
-Run: python bench/bench_full_metric.py [--points N]
+``--speed-grid N`` is a what-if for a decision, not a setting of omnicert: it runs the points
+with the speed-margin grid of N log-spaced factors on [1, 100] instead of
+``omnicert.analyses.base.SPEED_GRID`` (2¹⁰), patched into this process only, and prints each
+point's speed margin beside the one on the shipped grid (run without the option first: the
+margins are read from ``--compare``, a JSON file that a run without it writes with ``--save``).
+
+Run: python bench/bench_full_metric.py [--points N] [--save F] [--speed-grid N --compare F]
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import json
 import os
 import time
 import traceback
@@ -79,7 +86,17 @@ def _instrument(log: list[tuple[str, int, float, str]]) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--points", type=int, default=None, help="only the first N points")
+    parser.add_argument("--save", type=Path, help="write the points' speed margins here (JSON)")
+    parser.add_argument("--speed-grid", type=int, help="what-if: this many speed grid points")
+    parser.add_argument("--compare", type=Path, help="speed margins of a --save run")
     args = parser.parse_args()
+    if args.speed_grid is not None:
+        from omnicert.analyses import base, lmi, periodic
+
+        for module in (base, lmi, periodic):
+            module.SPEED_GRID = args.speed_grid  # type: ignore[attr-defined]
+    before = json.loads(args.compare.read_text()) if args.compare else {}
+    margins: dict[str, float | None] = {}
 
     from omnicert import sweep
     from omnicert.pipeline import check
@@ -127,10 +144,16 @@ def main() -> None:
             hard_s=sum(t for _, _, t in hard),
         )
         label = plan.label(index)
+        lmi_result = result.analysis("lmi")
+        margins[label] = lmi_result.record.get("speed_margin") if lmi_result else None
         print(
             f"{label:>46} {total:6.2f} {lmi:6.2f} {solver:6.2f} {total - lmi:6.2f} "
             f"{len(mine):6d} {len(hard):4d} {sum(t for _, _, t in hard):6.2f} {margin:8.2f}"
         )
+        if label in before:
+            old, new = before[label], margins[label]
+            ratio = f"{new / old:.4f}" if old and new is not None else "-"
+            print(f"{'':>46} speed margin {new} (shipped grid {old}, ratio {ratio})")
     print()
     print(
         f"mean per point: {totals['total'] / n:.2f} s (LMI {totals['lmi'] / n:.2f} s, Clarabel "
@@ -147,6 +170,8 @@ def main() -> None:
         f"{np.percentile(it, 90):.0f}, max {it.max()}; Clarabel time per iteration: median "
         f"{1e3 * float(np.median(per_iteration)):.2f} ms"
     )
+    if args.save:
+        args.save.write_text(json.dumps(margins, indent=1))
     fastest = float(np.min([t for _, _, t, _ in log]))
     now = WORKERS * n / totals["total"]
     lmi_free = WORKERS * n / totals["other"]
