@@ -16,7 +16,7 @@ from flint import arb, fmpq_mat, fmpz
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.numbers import arb_bounds, arb_from_fraction, to_fraction
 from omnicert.spec import Spec
-from omnicert.trajectory import rigorous_sup
+from omnicert.trajectory import Circle, rigorous_sup
 
 __all__ = [
     "certified_torque_bound",
@@ -39,8 +39,9 @@ def feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
     """Rigorous upper bounds of sup_t ‖(D q̈_d + C(q̇_d)q̇_d)_xy‖ [N] and sup_t |d3 φ̈_d| [N m].
 
     The feed-forward of (29) (docs/paper-errata.md#controller-29) is D q̈_d + C(q̇_d)q̇_d, with
-    C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0).  It depends on the robot and the reference only; the last call's
-    result is kept (:data:`_LAST_FEEDFORWARD`).
+    C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0).  A circle's are exact (:func:`_circle_feedforward`); the other
+    shapes' come from a branch and bound (:func:`_feedforward_search`).  It depends on the robot
+    and the reference only; the last call's result is kept (:data:`_LAST_FEEDFORWARD`).
     """
     global _LAST_FEEDFORWARD
     last = _LAST_FEEDFORWARD  # one read: another thread may replace it
@@ -52,6 +53,14 @@ def feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
 
 
 def _feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
+    ref = spec.trajectory
+    if isinstance(ref, Circle):
+        return _circle_feedforward(spec, ref)
+    return _feedforward_search(spec)
+
+
+def _feedforward_search(spec: Spec) -> tuple[Fraction, Fraction]:
+    """:func:`feedforward_sup` by a rigorous branch and bound over the reference's time cover."""
     ref = spec.trajectory
     d1 = arb_from_fraction(spec.robot.d1)
     d3 = arb_from_fraction(spec.robot.d3)
@@ -81,12 +90,29 @@ def _feedforward_sup(spec: Spec) -> tuple[Fraction, Fraction]:
         return abs(d3 * acceleration(t)[2])
 
     # A torque bound needs no more than 0.1 % accuracy; the box budget bounds the cost on
-    # flat functions (a circle's ‖ff_xy‖ is constant), where the result stays rigorous.
+    # flat stretches (where no box can be discarded), where the result stays rigorous.
     cover = ref.time_cover()
     xy = rigorous_sup(xy2, cover=cover, rtol=1e-3, max_boxes=1000)
     zz = rigorous_sup(z, cover=cover, rtol=1e-3, max_boxes=1000)
     xy_up = arb_bounds(arb_from_fraction(max(xy, Fraction(0))).sqrt())[1]
     return xy_up, max(zz, Fraction(0))
+
+
+def _circle_feedforward(spec: Spec, ref: Circle) -> tuple[Fraction, Fraction]:
+    """A circle's feed-forward, exactly: (ρ|w|·|a φ̇* − d1 w|, 0).
+
+    With x*(t) = c + ρ(cos u, sin u), u = θ0 + w t, the acceleration is −ρw²(cos u, sin u) and
+    (ẏ*, −ẋ*) = ρw(cos u, sin u), so ff_xy = d1 ẍ* + a φ̇*(ẏ*, −ẋ*) = ρw(a φ̇* − d1 w)(cos u, sin u)
+    has the constant norm ρ|w|·|a φ̇* − d1 w|, with φ̇* = w for the tangent heading and 0 for a
+    constant one; φ̈* = 0 (docs/methods/common-lmi.md#torque-bound).  Both are rational: the
+    supremum itself, where the branch and bound of the other shapes over-estimates a circle's
+    by about a third (its two terms nearly cancel when a ≈ d1, and interval arithmetic does not
+    see the cancellation).
+    """
+    w = ref.angular_rate
+    yaw_rate = w if ref.heading == "tangent" else Fraction(0)
+    xy = ref.radius * abs(w) * abs(spec.robot.a * yaw_rate - spec.robot.d1 * w)
+    return xy, Fraction(0)
 
 
 def certified_torque_bound(

@@ -14,6 +14,7 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -176,8 +177,8 @@ def test_the_feedforward_bound_is_kept_for_the_same_robot_and_reference_only(
 
     A different reference (or a copy of the same values) is searched again, so a kept value
     never answers for another case.  The kept value is checked against the tangent circle's
-    exact ‖ff_xy‖ = ρw²|a − d1| (D q̈_d and a φ̇*(ẏ_d, −ẋ_d) are both radial, φ̇* = w): above it,
-    and within the 34 % the branch and bound's box budget leaves on a circle.
+    exact ‖ff_xy‖ = ρw²|a − d1| (D q̈_d and a φ̇*(ẏ_d, −ẋ_d) are both radial, φ̇* = w), which a
+    circle's bound now is.
     """
     import omnicert.torque_bound as tb
 
@@ -199,6 +200,56 @@ def test_the_feedforward_bound_is_kept_for_the_same_robot_and_reference_only(
     assert tb.feedforward_sup(circle) == first and len(calls) == 3  # the last one was `faster`
     assert tb.feedforward_sup(make_spec()) == first and len(calls) == 4  # equal, not the same
     ref, robot = circle.trajectory, circle.robot
-    w, rho = float(ref.angular_rate), float(ref.radius)
-    exact = rho * w * w * abs(float(robot.a) - float(robot.d1))
-    assert exact <= float(first[0]) <= 1.4 * exact
+    exact = ref.radius * ref.angular_rate**2 * abs(robot.a - robot.d1)
+    assert first == (exact, 0)
+    assert float(exact) == pytest.approx(1.1975, rel=1e-12)  # 0.5 · 0.5² · M_p, as a = d1 − M_p
+
+
+def _sampled_feedforward(spec: Any, n: int = 2001) -> tuple[float, float]:
+    """max over n times of one period of ‖(D q̈_d + C(q̇_d)q̇_d)_xy‖ and |d3 φ̈_d|, in floats.
+
+    From the reference's float sampler and the model's constants (paper-errata's (29)), not from
+    the closed form or the branch and bound.
+    """
+    ref, robot = spec.trajectory, spec.robot
+    s = ref.sample(np.linspace(0.0, float(ref.period), n))
+    d1, d3, a = float(robot.d1), float(robot.d3), float(robot.a)
+    v, acc = s.velocity, s.acceleration
+    fx = d1 * acc[:, 0] + a * v[:, 2] * v[:, 1]
+    fy = d1 * acc[:, 1] - a * v[:, 2] * v[:, 0]
+    return float(np.max(np.hypot(fx, fy))), float(np.max(np.abs(d3 * acc[:, 2])))
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    radius=st.fractions(F(1, 20), F(3)).map(lambda q: q.limit_denominator(1000)),
+    rate=st.fractions(F(1, 20), F(5)).map(lambda q: q.limit_denominator(1000)),
+    clockwise=st.booleans(),
+    heading=st.one_of(
+        st.just("tangent"), st.fractions(-3, 3).map(lambda q: q.limit_denominator(100))
+    ),
+    mass=st.fractions(F(2), F(40)).map(lambda q: q.limit_denominator(100)),
+)
+def test_a_circles_feedforward_bound_is_its_supremum(
+    radius: Fraction, rate: Fraction, clockwise: bool, heading: Any, mass: Fraction
+) -> None:
+    """On any circle the bound is the supremum itself: the sampled maximum of the feed-forward
+    (a float evaluation of the reference) reaches it, and the rigorous branch and bound that the
+    other shapes use is never below it (both bound the same supremum from above)."""
+    import omnicert.torque_bound as tb
+
+    spec = make_spec(
+        robot={"mass": mass},
+        trajectory={
+            "angular_rate": -rate if clockwise else rate,
+            "radius": radius,
+            "heading": heading,
+        },
+    )
+    xy, z = tb._feedforward_sup(spec)
+    assert z == 0
+    sampled_xy, sampled_z = _sampled_feedforward(spec)
+    assert sampled_z == pytest.approx(0.0, abs=1e-9 * float(xy) + 1e-12)
+    assert sampled_xy == pytest.approx(float(xy), rel=1e-9)
+    search_xy, search_z = tb._feedforward_search(spec)
+    assert search_xy >= xy and search_z >= z
