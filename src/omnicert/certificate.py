@@ -37,7 +37,11 @@ from flint import fmpq, fmpq_mat
 
 from omnicert import __version__
 from omnicert.errors import InputError
-from omnicert.exact import polytope_vertices, prove_positive_definite, to_fraction
+from omnicert.exact import (
+    inverse_diagonal_entry,
+    polytope_vertices,
+    prove_positive_definite,
+)
 from omnicert.files import write_atomic
 from omnicert.numbers import read_rational, read_rational_matrix
 from omnicert.proofs.common import CommonCertificate, verify_common
@@ -980,7 +984,7 @@ def _cheap_conditions_hold(P: Sequence[fmpq_mat], b: Fraction, level: Fraction |
     """Every P_k ≻ 0 and Ω(t_k) ⊂ {|e23| ≤ b}, exactly (what verify_periodic proves first)."""
     if not all(prove_positive_definite(M).positive_definite for M in P):
         return False
-    return level is None or all(level * to_fraction(M.inv()[5, 5]) <= b * b for M in P)
+    return level is None or all(level * inverse_diagonal_entry(M, 5) <= b * b for M in P)
 
 
 def _periodic_torque(

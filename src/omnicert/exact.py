@@ -27,6 +27,7 @@ __all__ = [
     "QMatrix",
     "dyadic_floor",
     "float_matrix",
+    "inverse_diagonal_entry",
     "polytope_vertices",
     "prove_positive_definite",
     "rational_lower_bound",
@@ -54,6 +55,17 @@ def rational_matrix(rows: Sequence[Sequence[Fraction | int | fmpq]]) -> QMatrix:
     """Build an exact rational matrix from nested sequences of rationals."""
     n, m = len(rows), len(rows[0])
     return fmpq_mat(n, m, [_q(x) for row in rows for x in row])
+
+
+def inverse_diagonal_entry(matrix: QMatrix, i: int) -> Fraction:
+    """(M⁻¹)ᵢᵢ exactly, from one solve M x = êᵢ rather than the whole inverse.
+
+    The same rational as ``to_fraction(matrix.inv()[i, i])`` (both are exact), for about half
+    the work on a 6×6 matrix; a singular matrix raises ``ZeroDivisionError`` as ``inv`` does.
+    """
+    n = matrix.nrows()
+    unit = fmpq_mat(n, 1, [fmpq(1) if k == i else fmpq(0) for k in range(n)])
+    return to_fraction(matrix.solve(unit)[i, 0])
 
 
 def round_symmetric(matrix: np.ndarray, bits: int = 48) -> QMatrix:

@@ -146,7 +146,7 @@ def certified_torque_bound(
             for i in range(3)
         ]
     )
-    Q = M * P.inv() * M.transpose()
+    Q = M * P.solve(M.transpose())  # M P⁻¹ Mᵀ, exactly, without the whole inverse
     q = [[arb(Q[i, j]) for j in range(3)] for i in range(3)]
     half_tr = (q[0][0] + q[1][1]) / 2
     # Squares by multiplication (arb's ** is NaN on balls centred at 0, trajectory.py), and
@@ -159,10 +159,11 @@ def certified_torque_bound(
     # A second bound: uᵀQu = (ĉ, 1)ᵀ W (ĉ, 1) ≤ 2λmax(W) with W = S Q S, S the row scaling;
     # a third, the tightest: the S-procedure bound of (ĉ, 1)ᵀ W (ĉ, 1) over the unit circle of
     # ĉ (what the LMI's torque budget controls, :func:`circle_sup_upper`).  All of them hold.
-    lam_w = _lambda_max_upper(Q, spec)
+    W = _scaled(Q, spec)
+    lam_w = _lambda_max_upper(W)
     if lam_w is not None:
         quad = quad.min(arb_from_fraction(2 * lam_w))
-    circle = circle_sup_upper(_scaled(Q, spec))
+    circle = circle_sup_upper(W)
     if circle is not None:
         quad = quad.min(arb_from_fraction(circle))
     ff = k2 * (u_xy * arb_from_fraction(ff_xy) + u_z * arb_from_fraction(ff_z))
@@ -216,9 +217,8 @@ def circle_sup_upper(W: list[list[Fraction]]) -> Fraction | None:
     return mu + W[2][2] + (d * x * x - 2 * b * x * y + a * y * y) / det
 
 
-def _lambda_max_upper(Q: fmpq_mat, spec: Spec) -> Fraction | None:
-    """A proved rational upper bound of λmax(S Q S), S = diag(2r/3, 2r/3, r/(3L)), or None."""
-    W = _scaled(Q, spec)
+def _lambda_max_upper(W: list[list[Fraction]]) -> Fraction | None:
+    """A proved rational upper bound of λmax(W) (W = S Q S of :func:`_scaled`), or None."""
     lam = float(np.linalg.eigvalsh(np.array([[float(x) for x in row] for row in W]))[-1])
     up = -rational_lower_bound(-lam)
     shifted = [[(up if i == j else 0) - W[i][j] for j in range(3)] for i in range(3)]

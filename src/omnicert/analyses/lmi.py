@@ -53,6 +53,7 @@ from omnicert.analyses.context import Context, Plan
 from omnicert.error_dynamics import error_matrix
 from omnicert.exact import (
     dyadic_floor,
+    inverse_diagonal_entry,
     polytope_vertices,
     round_dyadic,
     round_symmetric,
@@ -523,7 +524,7 @@ def _region_of_local(search: _Search, local: CommonCertificate) -> CommonCertifi
     local rate itself.
     """
     spec = search.spec
-    pinv66 = to_fraction(local.P.inv()[5, 5])
+    pinv66 = inverse_diagonal_entry(local.P, 5)
     b_ref = 1e-2
     lam = local.multipliers[0] if local.multipliers else None
 
@@ -560,7 +561,7 @@ def _prove(
         # The largest level whose Ω lies in |e23| ≤ b, computed exactly from the rounded P
         # (the solve made (P⁻¹)₆₆ ≤ b² tight, so rounding may move it either way); with an
         # initial state Ω = {eᵀPe ≤ 1} was solved for, and the slack on e0ᵀPe0 ≤ 1 absorbs it.
-        level = found.b**2 / to_fraction(P.inv()[5, 5])
+        level = found.b**2 / inverse_diagonal_entry(P, 5)
         if spec.initial_state is not None:
             level = min(level, Fraction(1))
     check = verify_common(spec, P, multipliers, alpha, search.S, factors, found.b, level)

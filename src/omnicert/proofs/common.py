@@ -31,7 +31,12 @@ import numpy as np
 from flint import arb, fmpq, fmpq_mat
 
 from omnicert.error_dynamics import error_matrix_exact, per_robot_and_gains
-from omnicert.exact import float_matrix, prove_positive_definite, rational_matrix, to_fraction
+from omnicert.exact import (
+    float_matrix,
+    inverse_diagonal_entry,
+    prove_positive_definite,
+    rational_matrix,
+)
 from omnicert.gains import Gains
 from omnicert.model import RobotParameters
 from omnicert.numbers import arb_bounds, arb_from_fraction, to_fmpq
@@ -220,7 +225,7 @@ def verify_common(
             )
         min_pivot = min(min_pivot, pr.min_pivot)
     if level is not None:
-        pinv66 = to_fraction(P.inv()[5, 5])
+        pinv66 = inverse_diagonal_entry(P, 5)
         if level * pinv66 > e23_bound**2:
             return Verification(
                 False,

@@ -28,7 +28,7 @@ from fractions import Fraction
 from flint import arb, fmpq, fmpq_mat, fmpz, fmpz_mat
 
 from omnicert.error_dynamics import error_matrix_exact
-from omnicert.exact import rational_matrix, to_fraction
+from omnicert.exact import inverse_diagonal_entry, rational_matrix, to_fraction
 from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
 from omnicert.proofs.common import exact_error_matrix, quad_upper
 from omnicert.spec import Spec
@@ -287,7 +287,7 @@ def verify_periodic(
     # The region's conditions are cheap: proved before the decrease conditions.
     if level is not None:
         for k in range(n):
-            pinv66 = to_fraction(P[k].inv()[5, 5])
+            pinv66 = inverse_diagonal_entry(P[k], 5)
             if level * pinv66 > e23_bound**2:
                 return PeriodicVerification(
                     False,

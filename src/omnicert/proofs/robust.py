@@ -37,6 +37,7 @@ from flint import arb, fmpq_mat
 from omnicert.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.exact import (
     float_matrix,
+    inverse_diagonal_entry,
     polytope_vertices,
     prove_positive_definite,
     rational_lower_bound,
@@ -584,7 +585,7 @@ def prove_robust(
         rho1 = sum(g.mu, Fraction(0)) / g.alpha
         if rho1 >= 1:
             raise RobustRejected(f"robust.region: its level ρ1 = {float(rho1):.6g} is not < 1")
-        if to_fraction(Q.inv()[5, 5]) > g.b * g.b:
+        if inverse_diagonal_entry(Q, 5) > g.b * g.b:
             raise RobustRejected("robust.region: Ω1 does not lie in its e23 interval")
         box0 = spec.initial_error_enclosure()
         if box0 is not None:

@@ -26,6 +26,7 @@ from omnicert.analyses import _sdp
 from omnicert.exact import (
     dyadic_floor,
     float_matrix,
+    inverse_diagonal_entry,
     prove_positive_definite,
     round_dyadic,
     round_symmetric,
@@ -344,7 +345,7 @@ def _stage1(
     ok, _, pivot = verify_decrease(problem, cert)
     if not ok:
         return None
-    Qinv66 = to_fraction(cert.P.inv()[5, 5])
+    Qinv66 = inverse_diagonal_entry(cert.P, 5)
     if Qinv66 > b * b or quad_upper(cert.P, box0, Fraction(1)) > 1:
         return None
     # E's columns carry δ, so each group's ‖d̃‖ ≤ 1 and ρ1 = Σμ/α.
@@ -639,7 +640,7 @@ def ultimate_bound(
     if outer is not None:
         # The e23 extent of {V1 ≤ ρ1} is √(ρ1 (Q⁻¹)₆₆): Ω2 must reach past it.
         Q, rho1 = outer
-        ext = math.sqrt(float(rho1) * float(to_fraction(Q.inv()[5, 5])))
+        ext = math.sqrt(float(rho1) * float(inverse_diagonal_entry(Q, 5)))
         b_start = max(b_start, Fraction(2 * ext).limit_denominator(1 << 30))
     for fa in _STAGE2_RATES:
         b, c2_guess = b_start, 1.0
