@@ -119,6 +119,55 @@ def test_floquet_below_requirement_is_never_certified() -> None:
     assert result.analysis("lmi").status.value != "certified"  # type: ignore[union-attr]
 
 
+def test_the_search_goal_rises_to_a_requirement_above_it() -> None:
+    # 0.952 of the Floquet rate by default; just above a higher requirement (1e-4 of room for
+    # the rounding of the proved rate), never beyond 0.999 of it.
+    assert periodic.search_goal(0.0, 0.2) == 0.952
+    assert periodic.search_goal(0.19, 0.2) == 0.952  # 0.95 of it: below the default goal
+    assert periodic.search_goal(0.194, 0.2) == pytest.approx(0.97 * 1.0001, rel=1e-12)
+    assert periodic.search_goal(0.25, 0.2) == 0.999  # above the Floquet rate: refuted anyway
+    assert periodic.search_goal(0.1, None) == periodic.search_goal(0.1, -0.3) == 0.952
+
+
+def test_the_analysis_searches_for_the_declared_requirement(monkeypatch: Any) -> None:
+    from support import rate_context
+
+    seen: list[float] = []
+
+    def search(spec: Any, upper: Any, **kw: Any) -> Any:
+        seen.append(kw["target_fraction"])
+        return None, periodic.SearchLog([]), "not searched here"
+
+    monkeypatch.setattr(periodic, "search_local_rate", search)
+    required = Fraction(97, 100) * Fraction(FLOQUET)
+    periodic.analyse(
+        lemniscate_spec(requirements={"min_decay_rate": required}), rate_context(FLOQUET)
+    )
+    periodic.analyse(lemniscate_spec(), rate_context(FLOQUET))
+    assert seen == [pytest.approx(0.97 * 1.0001, rel=1e-9), 0.952]
+
+
+def test_a_goal_above_the_default_is_reached_and_proved() -> None:
+    # The search stopped at 0.952 of Floquet whatever the requirement, so a required 0.955 was
+    # never certified (found by tools/fuzz_soundness.py on a lemniscate at 0.96); on the same
+    # 128 intervals and as many solves the goal 0.955 is proved.
+    spec = lemniscate_spec()
+    cert, _, why = periodic.search_local_rate(
+        spec, FLOQUET, max_intervals=128, target_fraction=0.955, with_region=True
+    )
+    assert cert is not None, why
+    assert cert.chord.n <= 128
+    assert 0.955 * FLOQUET * (1 - 1e-9) <= float(cert.alpha) < FLOQUET  # rounded down
+    assert verify_periodic_local(spec, cert)
+
+
+def verify_periodic_local(spec: Any, cert: Any) -> bool:
+    """The certificate's local claim, proved again from the problem data."""
+    from omnicert.proofs.periodic import verify_periodic
+
+    return verify_periodic(spec, cert.chord, cert.P, cert.Y, cert.alpha, Fraction(0), None).ok
+
+
 # ---------------------------------------------------------------------------------------------
 # Coupled gains: no common P exists, the periodic P(t) certifies (issue 6)
 # ---------------------------------------------------------------------------------------------

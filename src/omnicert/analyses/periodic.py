@@ -71,8 +71,8 @@ from omnicert.error_dynamics import error_matrix
 from omnicert.exact import (
     dyadic_floor,
     float_matrix,
+    inverse_diagonal_entry,
     round_symmetric,
-    to_fraction,
 )
 from omnicert.proofs.periodic import (
     ChordCache,
@@ -98,6 +98,7 @@ __all__ = [
     "lyapunov_seed",
     "region_of_local",
     "scale_chord",
+    "search_goal",
     "search_local_rate",
     "search_seeded_rate",
     "search_seeded_region",
@@ -116,6 +117,14 @@ MARGIN = 1e-5
 _ROUND_BITS = 48
 #: Default size budget of the adaptive search [intervals].
 MAX_INTERVALS = 512
+#: The adaptive search's goal, as a fraction of the Floquet rate: it stops at the first stage
+#: that proves this much (docs/methods/periodic.md#budgets) ...
+GOAL_FRACTION = 0.952
+#: ... or, when the declared min_decay_rate is above that, this much above the requirement
+#: (room for the rounding of the proved rate to a dyadic rational), up to
+#: :data:`MAX_GOAL_FRACTION` of the Floquet rate (no certificate reaches the rate itself).
+REQUIREMENT_ROOM = 1e-4
+MAX_GOAL_FRACTION = 0.999
 #: Work budgets of the adaptive search, in interval-solves (the sum over its SDP solves of the
 #: grid's number of intervals, which the cost of a solve grows with).  Work, never seconds,
 #: bounds the search, so its result is a function of the input alone
@@ -481,7 +490,7 @@ def _prove_local(
         aq = dyadic_floor(alpha)
         b = _region_bound(spec, chord, Pq, Yq, aq)
         if b is not None:
-            level = b * b / max(to_fraction(M.inv()[5, 5]) for M in Pq)
+            level = b * b / max(inverse_diagonal_entry(M, 5) for M in Pq)
             t0 = time.process_time()  # reported only (CPU seconds): no decision depends on it
             check = verify_periodic(spec, chord, Pq, Yq, aq, b, level)
             log.verify_seconds += time.process_time() - t0
@@ -633,7 +642,7 @@ def search_local_rate(
     start_intervals: int = 32,
     max_intervals: int = MAX_INTERVALS,
     work_budget: int | None = None,
-    target_fraction: float = 0.952,
+    target_fraction: float = GOAL_FRACTION,
     with_region: bool = False,
 ) -> tuple[PeriodicCertificate | None, SearchLog, str]:
     """Adaptive search for the largest local periodic rate, proved exactly.
@@ -1555,7 +1564,7 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
     if first is None:
         return None
     start = round(4 * math.log2(float(first) / 1e-2))
-    worst = max(to_fraction(M.inv()[5, 5]) for M in local.P)
+    worst = max(inverse_diagonal_entry(M, 5) for M in local.P)
     for i in range(start, start - 8, -1):
         b = Fraction(_region_b(i)).limit_denominator(1 << 30)
         level = b * b / worst
@@ -1566,6 +1575,20 @@ def region_of_local(spec: Spec, local: PeriodicCertificate) -> PeriodicCertifica
                 local.chord, local.P, local.Y, local.alpha, b, level, check.min_pivot, None
             )
     return None
+
+
+def search_goal(required: float, upper: float | None) -> float:
+    """The adaptive search's goal as a fraction of the Floquet rate ``upper``.
+
+    :data:`GOAL_FRACTION`, or just above the declared rate ``required`` when that is higher
+    (a requirement between 0.952 and 1 of the Floquet rate is then proved when the grid allows
+    it, instead of the search stopping below it), at most :data:`MAX_GOAL_FRACTION`.  A
+    function of the input alone: the requirement and the linearised rate.
+    """
+    if upper is None or upper <= 0:
+        return GOAL_FRACTION
+    wanted = required * (1.0 + REQUIREMENT_ROOM) / upper
+    return max(GOAL_FRACTION, min(wanted, MAX_GOAL_FRACTION))
 
 
 def _coarsened(phases: tuple[Fraction, ...], most: int) -> tuple[Fraction, ...]:
@@ -1599,6 +1622,9 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         spec,
         ctx.linearised_decay_rate(),
         max_intervals=128 if spec.initial_state is not None else MAX_INTERVALS,
+        target_fraction=search_goal(
+            float(spec.requirements.min_decay_rate), ctx.linearised_decay_rate()
+        ),
         with_region=spec.initial_state is None,
     )
     record: dict[str, Any] = {
