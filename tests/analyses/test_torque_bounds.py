@@ -250,6 +250,7 @@ def test_a_circles_feedforward_bound_is_its_supremum(
     assert z == 0
     sampled_xy, sampled_z = _sampled_feedforward(spec)
     assert sampled_z == pytest.approx(0.0, abs=1e-9 * float(xy) + 1e-12)
+    # The norm is constant, so every sample is the supremum, up to float rounding of the terms.
     assert sampled_xy == pytest.approx(float(xy), rel=1e-9)
     search_xy, search_z = tb._feedforward_search(spec)
     assert search_xy >= xy and search_z >= z

@@ -1618,13 +1618,12 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     # With an initial state the region's grid has at most 128 intervals (below), and so does
     # the local search: a finer local grid would not raise the region's rate.
     # Without an initial state the region of the local P(t) is proved with it (one proof).
+    upper = ctx.linearised_decay_rate()
     cert, log, why = search_local_rate(
         spec,
-        ctx.linearised_decay_rate(),
+        upper,
         max_intervals=128 if spec.initial_state is not None else MAX_INTERVALS,
-        target_fraction=search_goal(
-            float(spec.requirements.min_decay_rate), ctx.linearised_decay_rate()
-        ),
+        target_fraction=search_goal(float(spec.requirements.min_decay_rate), upper),
         with_region=spec.initial_state is None,
     )
     record: dict[str, Any] = {
@@ -1651,7 +1650,6 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     margin_cert: PeriodicCertificate | None = None
     region: PeriodicCertificate | None = None
     alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
-    upper = ctx.linearised_decay_rate()
     if spec.initial_state is None:
         region = log.region or region_of_local(spec, cert)
     if spec.initial_state is None and ctx.plan is Plan.FULL:
