@@ -28,7 +28,7 @@ from forgery import CERTS, honest, q, rehash, write_spec
 from omnicert.certificate import ClaimKind, verify_document
 from omnicert.cli import main
 from omnicert.errors import InputError
-from omnicert.load import spec_from_document
+from omnicert.load import load_spec, spec_from_document
 from omnicert.proofs.periodic import _min_pivot_if_positive_definite
 
 F = Fraction
@@ -129,6 +129,11 @@ def _speed_factor(doc: dict[str, Any]) -> None:
     proof["claim"]["speed_factors"] = ["1", q(F(proof["claim"]["speed_factors"][1]) * 10)]
 
 
+def _margin_torque_dropped(doc: dict[str, Any]) -> None:
+    proof = doc["further_proofs"][_margin_index(doc, "periodic")]
+    proof["claim"]["torque_bound"] = None  # the spec declares a limit: the margin must carry it
+
+
 def _torque(doc: dict[str, Any]) -> None:
     doc["claim"]["torque_bound"] = "10"  # within the limit, below the recomputed bound
 
@@ -154,7 +159,10 @@ TAMPERINGS: list[tuple[str, Callable[[dict[str, Any]], None], tuple[str, ...]]] 
     ("the level c doubled", _level, ("claim.region_level",)),
     ("b halved", _b, ("claim.e23_bound",)),
     ("e0 claimed inside", _e0, ("claim.initial_error_inside",)),
-    ("a speed factor ×10", _speed_factor, ("further_proofs[", "claim.speed_factors")),
+    # At ten times the margin the feed-forward alone is 100× its value: the torque bound the
+    # file states is recomputed at the new factor and fails.
+    ("a speed factor ×10", _speed_factor, ("further_proofs[", "claim.torque_bound")),
+    ("the margin's torque bound dropped", _margin_torque_dropped, ("further_proofs[", "torque")),
     ("the torque bound lowered", _torque, ("claim.torque_bound",)),
     ("a chord enclosure halved", _chord, ("grid.remainders",)),
     ("a grid phase moved", _phases, ("grid.",)),
@@ -250,11 +258,15 @@ def test_a_further_proof_is_proved_not_read() -> None:
 
 
 @pytest.mark.slow
-def test_a_6d_region_file_with_its_speed_margin_verifies(tmp_path: Path, capsys: Any) -> None:
+def test_a_6d_region_file_verifies_and_a_margin_leaving_e0_behind_is_rejected(
+    tmp_path: Path, capsys: Any
+) -> None:
     # Full symmetric gains (the 6-D path) from a declared initial state: check writes the
-    # region claim, the local rate and the region's speed margin, and verify re-proves every
-    # one (a claim check reports but a file cannot carry would be a certificate nobody can
-    # check; the speed-margin proof is at the requirement's rate, on [1, K]).
+    # region claim and the local rate, and verify re-proves both.  The robot starts on the
+    # reference's velocity, so at speed k the initial error gains q̇*(0)(1 − k), which the thin
+    # region cannot hold above k = 1: the file has no speed-margin proof, and one forged from
+    # the region's own P(t) at [1, 1.05] is rejected for the initial error at 1.05, the
+    # requirement a margin must carry at every factor.
     gains = Path(__file__).parent / "analyses" / "periodic_cases" / "coupled-circle-start.yaml"
     cert = tmp_path / "certificate.json"
     assert main(["check", str(gains), "--certificate", str(cert), "--format", "json"]) == 0
@@ -263,10 +275,21 @@ def test_a_6d_region_file_with_its_speed_margin_verifies(tmp_path: Path, capsys:
     out = json.loads(capsys.readouterr().out)
     kinds = {(c["claim"], c["proof"]) for c in out["covered"]}
     assert ("region", "claim") in kinds
-    assert ("speed_margin", "further_proofs[1]") in kinds or (
-        "speed_margin",
-        "further_proofs[0]",
-    ) in kinds
+    assert not any(kind == "speed_margin" for kind, _ in kinds)
+    doc = json.loads(cert.read_text())
+    forged = {k: copy.deepcopy(v) for k, v in doc.items() if k in _PROOF_KEYS}
+    forged["role"] = "speed_margin"
+    forged["claim"]["speed_factors"] = ["1", "21/20"]
+    forged["claim"]["torque_bound"] = None  # reported only: the spec declares no limit
+    doc["further_proofs"] = [forged]
+    result = verify(doc, load_spec(gains))
+    assert not result.valid
+    assert result.reason.startswith("further_proofs[0]."), result.reason
+    assert "claim.initial_error_inside: the initial error at speed factor 1.05" in result.reason
+
+
+#: The keys of a periodic proof (the main one's, copied into a further proof).
+_PROOF_KEYS = ("method", "claim", "grid", "P", "Y", "margins")
 
 
 @settings(max_examples=60, deadline=None)

@@ -53,7 +53,12 @@ from omnicert.proofs.periodic import (
     verify_periodic,
     with_declared_chords,
 )
-from omnicert.proofs.requirements import ProvedClaim, missing_torque_bound, unmet_requirements
+from omnicert.proofs.requirements import (
+    ProvedClaim,
+    min_region_held,
+    missing_torque_bound,
+    unmet_requirements,
+)
 from omnicert.proofs.torque import periodic_torque_bound
 from omnicert.proofs.velocity_set import MAX_NORMALS, Point, VelocitySet, verify_velocity_set
 from omnicert.spec import Spec
@@ -295,7 +300,7 @@ def lmi_certificate_document(
     for key in ("speed_certificate", "periodic_speed_certificate"):
         margin = data.get(key)
         if isinstance(margin, CommonCertificate | PeriodicCertificate) and max(margin.factors) > 1:
-            further.append((ProofRole.SPEED_MARGIN, margin, None))
+            further.append((ProofRole.SPEED_MARGIN, margin, margin.torque_bound))
     if isinstance(main, PeriodicCertificate):
         torque = data.get("periodic_torque_bound")
         return periodic_certificate_document(
@@ -621,7 +626,7 @@ def _verify(
             allowed = ", ".join(r.value for r in ProofRole)
             raise _Malformed(f"{where}role: {role_raw[:40]!r} (allowed: {allowed})") from None
         got = _verify_proof(proof, sub, spec, checks, where, main=False)
-        _check_role(role, got, where)
+        _check_role(spec, role, got, where)
         covered.extend(_covered(got, where[:-1], sub, role))
 
     robust_checks, robust = _verify_robust(spec, doc)
@@ -724,11 +729,14 @@ def _verify_proof(
     return proved
 
 
-def _check_role(role: ProofRole, proved: ProvedClaim, where: str) -> None:
-    """A further proof must prove what its role says; its rate is reported, not required.
+def _check_role(spec: Spec, role: ProofRole, proved: ProvedClaim, where: str) -> None:
+    """A further proof must prove what its role says.
 
-    (The searches prove the required rate rounded down to a short dyadic rational, which may
-    lie a hair below a non-dyadic requirement.)
+    A local-rate proof is local, and its rate is reported, not required.  A speed-margin proof
+    covers [1, K] with K > 1 and meets every requirement the spec declares at every factor it
+    covers (docs/verdicts.md#speed-margin): the rate, the region holding the initial error, the
+    torque bound within the limit, the ``min_region`` ball; and no nominal proof covers a
+    ``plant:`` box.  The first requirement it lacks is named.
     """
     if role is ProofRole.LOCAL_RATE and proved.region_level is not None:
         raise _Rejected(f"{where}role: a local_rate proof is local (region_level null)")
@@ -738,8 +746,9 @@ def _check_role(role: ProofRole, proved: ProvedClaim, where: str) -> None:
                 f"{where}claim.speed_factors: a speed_margin proof covers [1, K] or [0, K] "
                 "with K > 1"
             )
-        if proved.decay_rate <= 0:
-            raise _Rejected(f"{where}claim.decay_rate: a speed margin is proved at a rate > 0")
+        unmet = unmet_requirements(spec, proved, speed_margin=True)
+        if unmet:
+            raise _Rejected(f"{where}role: a speed_margin proof lacks a requirement: {unmet[0]}")
 
 
 def _covered(
@@ -751,6 +760,10 @@ def _covered(
     lo, hi = min(proved.factors), max(proved.factors)
     if role is ProofRole.SPEED_MARGIN or hi > 1 or lo < 1:
         where = " on a region holding the initial error" if proved.initial_error_inside else ""
+        if proved.torque_bound is not None:
+            where += f", every wheel torque ≤ {float(proved.torque_bound):.6g} N m"
+        if proved.min_region_held:
+            where += ", Ω holding the ball of requirements.min_region"
         out.append(
             CoveredClaim(
                 ClaimKind.SPEED_MARGIN,
@@ -888,7 +901,10 @@ def _verify_common(
             )
         proved_torque = stated
         checks.append(f"every wheel torque ≤ {float(stated):.6g} N m over Ω (recomputed)")
-    return ProvedClaim(alpha, factors, level, inside, proved_torque), result.min_pivot
+    held = min_region_held(spec, [P], level)
+    if held:
+        checks.append("Ω holds the ball of requirements.min_region")
+    return ProvedClaim(alpha, factors, level, inside, proved_torque, held), result.min_pivot
 
 
 def _verify_periodic(
@@ -950,11 +966,15 @@ def _verify_periodic(
     min_pivot = result.min_pivot
     for k in factors[1:]:
         # The same P_k at k times the speed: chord data scaled by k and Y by k (periodic.py,
-        # search_speed_margin); both ends proved cover [1, K].  A region's level c, its e23
-        # interval and e0 ∈ Ω(t0) do not depend on the speed: proved at s = 1 above, and the
-        # decrease condition at k keeps the same ±b in the remainder.
+        # search_speed_margin); both ends proved cover [1, K].  A region's level c and its e23
+        # interval do not depend on the speed, and the decrease condition at k keeps the same
+        # ±b in the remainder.
+        # The initial error depends on the speed, e0(k) = (q(0) − q*(0), q̇(0) − k q̇*(0)):
+        # proved inside Ω(t0) at k as at 1 (it is affine in k, so both ends cover [1, K]).
         kq = fmpq(k.numerator, k.denominator)
-        at_k = verify_periodic(spec, scale_chord(chord, k), P, [M * kq for M in Y], alpha, b, None)
+        at_k = verify_periodic(
+            spec, scale_chord(chord, k), P, [M * kq for M in Y], alpha, b, level, initial_factor=k
+        )
         if not at_k.ok:
             raise _Rejected(f"claim.speed_factors: at speed factor {float(k):g}: {at_k.reason}")
         min_pivot = min(min_pivot, at_k.min_pivot or min_pivot)
@@ -969,7 +989,7 @@ def _verify_periodic(
     if level is not None:
         checks.append("Ω(t) lies inside the e23 interval at every grid point")
         if inside:
-            checks.append("the initial error lies in Ω(t0)")
+            checks.append("the initial error lies in Ω(t0) at every covered speed factor")
     if torque is not None and proved_torque is None:
         proved_torque = _periodic_torque(spec, P, level, factors, torque)
     if proved_torque is not None:
@@ -977,7 +997,10 @@ def _verify_periodic(
             f"every wheel torque ≤ {float(proved_torque):.6g} N m over Ω(t) for all t "
             "(recomputed at every grid point; the inverse is operator convex)"
         )
-    return ProvedClaim(alpha, factors, level, inside, proved_torque), min_pivot
+    held = min_region_held(spec, P, level)
+    if held:
+        checks.append("Ω(t) holds the ball of requirements.min_region at every grid point")
+    return ProvedClaim(alpha, factors, level, inside, proved_torque, held), min_pivot
 
 
 def _cheap_conditions_hold(P: Sequence[fmpq_mat], b: Fraction, level: Fraction | None) -> bool:

@@ -23,6 +23,7 @@ __all__ = [
     "circle_sup_upper",
     "feedforward_sup",
     "feedforward_torque",
+    "torque_bound_parts",
     "torque_scaling",
 ]
 
@@ -134,10 +135,37 @@ def certified_torque_bound(
     with Q = M P⁻¹ Mᵀ, computed exactly and bounded by ball arithmetic.  The feed-forward scales
     with the square of the speed factor.  The bound holds for each of the three wheels.
     """
+    ff, feedback = _torque_parts(spec, P, level, feedforward)
+    return arb_bounds(arb_from_fraction(factor * factor) * ff + feedback)[1]
+
+
+def torque_bound_parts(
+    spec: Spec,
+    P: fmpq_mat,
+    level: Fraction,
+    feedforward: tuple[Fraction, Fraction] | None = None,
+) -> tuple[Fraction, Fraction]:
+    """(F, G) with every |τ_i| over Ω at speed factor k at most k²·F + G [N m].
+
+    The two parts of :func:`certified_torque_bound`, each a rigorous upper bound: F the
+    feed-forward's at k = 1 (it scales with k², docs/verdicts.md#speed-margin), G the feedback's
+    over Ω (independent of k).  A float search uses them to place the largest factor within a
+    limit; only :func:`certified_torque_bound` at that factor is a claim.
+    """
+    ff, feedback = _torque_parts(spec, P, level, feedforward)
+    return arb_bounds(ff)[1], arb_bounds(feedback)[1]
+
+
+def _torque_parts(
+    spec: Spec,
+    P: fmpq_mat,
+    level: Fraction,
+    feedforward: tuple[Fraction, Fraction] | None,
+) -> tuple[arb, arb]:
+    """The feed-forward part at k = 1 and the feedback part of :func:`certified_torque_bound`."""
     r = arb_from_fraction(spec.robot.wheel_radius)
     L = arb_from_fraction(spec.robot.wheel_distance)
     ff_xy, ff_z = feedforward if feedforward is not None else feedforward_sup(spec)
-    k2 = arb_from_fraction(factor * factor)
     K1, K2, R = spec.gains.K1, spec.gains.K2, spec.gains.R
     M = rational_matrix(
         [
@@ -166,9 +194,8 @@ def certified_torque_bound(
     circle = circle_sup_upper(W)
     if circle is not None:
         quad = quad.min(arb_from_fraction(circle))
-    ff = k2 * (u_xy * arb_from_fraction(ff_xy) + u_z * arb_from_fraction(ff_z))
-    total = ff + (arb_from_fraction(level) * quad).nonnegative_part().sqrt()
-    return arb_bounds(total)[1]
+    ff = u_xy * arb_from_fraction(ff_xy) + u_z * arb_from_fraction(ff_z)
+    return ff, (arb_from_fraction(level) * quad).nonnegative_part().sqrt()
 
 
 def _scaled(Q: fmpq_mat, spec: Spec) -> list[list[Fraction]]:

@@ -18,6 +18,8 @@ import numpy as np
 import pytest
 
 from omnicert.analyses import lmi, periodic
+from omnicert.analyses.base import speed_factor
+from omnicert.exact import float_matrix
 from omnicert.load import load_spec
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -231,8 +233,16 @@ def test_region_and_speed_margin_on_a_coupled_case() -> None:
     rec = result.record
     assert rec["initial_error_inside"] is True, rec.get("region_failure")
     assert 0 < rec["decay_rate"] < truth
-    assert rec["speed_margin"] > 1.0
+    # The robot starts on the reference's velocity, so at k times the speed the initial error
+    # gains q̇*(0)·(1 − k) (docs/verdicts.md#speed-margin): 0.6 m/s·(k − 1) in e22, which the
+    # region (|e23| ≤ 0.01 rad/s, ‖e1‖ ≤ 1.8 mm) cannot hold at the next grid factor.  The
+    # margin is the declared speed itself.
+    assert rec["speed_margin"] == 1.0
     cert = result.data["certificate"]
+    P0 = float_matrix(cert.P[0])
+    next_k = float(speed_factor(1))
+    e0 = spec.initial_error(next_k)
+    assert e0 is not None and float(e0 @ P0 @ e0) > float(cert.level)
     check = periodic.verify_periodic(
         spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level
     )

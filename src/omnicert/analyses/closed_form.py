@@ -33,11 +33,13 @@ from flint import arb, fmpq
 
 from omnicert.analyses.base import SPEED_CAP, AnalysisResult, Status, finite_or_none
 from omnicert.analyses.context import Context
+from omnicert.analyses.margins import PLANT_NOT_COVERED, margin_at, margin_text
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.gains import is_diagonal
 from omnicert.model import matrix_F
 from omnicert.numbers import Matrix3, arb_from_fraction, matrix_to_float, to_fmpq
 from omnicert.paper import AUDIT_COUNTEREXAMPLE
+from omnicert.proofs.requirements import ProvedClaim
 from omnicert.spec import Spec
 from omnicert.strength import ball_inside
 from omnicert.torque_bound import certified_torque_bound, feedforward_sup
@@ -895,6 +897,14 @@ def _prove(
             f"rate {float(rate):.6g} 1/s is below the required "
             f"{float(spec.requirements.min_decay_rate):g}",
         )
+    radius = spec.requirements.min_region
+    if radius is not None:
+        # On e2 = 0, V2 = ½e1ᵀ(I + K1 + εK2)e1 (docs/paper-errata.md#v2).
+        e1_form = [[H[i][j] / 2 for j in range(3)] for i in range(3)]
+        if not ball_inside(e1_form, level, radius):
+            return None, (
+                f"Ω does not hold the ball ‖e1‖ ≤ {float(radius):g} m of requirements.min_region"
+            )
     torque = None
     if spec.limits is not None:
         # Ω = {V2 ≤ c} = {eᵀ(H2/2)e ≤ c}: the same certified bound as the LMI's
@@ -935,23 +945,24 @@ _MARGIN_BACKOFF_STEPS = 8
 
 def _proved_margin(
     p: _Problem, test: str, margin: float, capped: bool, at_one: V2Certificate | None
-) -> tuple[float, bool]:
+) -> tuple[float, bool, V2Certificate | None]:
     """The float search's speed margin as a claim: the largest factor proved exactly.
 
     Steps down the grid while the exact proof disagrees with the float search; the factor
-    reported is the proved one (its rational, never the float above it).  When no step is
-    proved, the claim is k = 1 if the declared speed is certified (``at_one``), else none.
+    reported is the proved one (its rational, never the float above it), with its certificate
+    (every requirement proved at [1, k] or [0, k]: :func:`_prove`).  When no step is proved,
+    the claim is k = 1 if the declared speed is certified (``at_one``), else none.
     """
     for _ in range(_MARGIN_BACKOFF_STEPS):
         if margin == 0.0:
-            return 0.0, False
+            return 0.0, False, None
         if margin == 1.0 and at_one is not None:
-            return float(at_one.factor_hi), False
+            return float(at_one.factor_hi), False, at_one
         proved = _certify_at(p, test, margin)[1]
         if proved is not None:
-            return float(proved.factor_hi), capped
+            return float(proved.factor_hi), capped, proved
         margin, capped = _speed_grid_below(margin), False
-    return (1.0, False) if at_one is not None else (0.0, False)
+    return (1.0, False, at_one) if at_one is not None else (0.0, False, None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -961,8 +972,31 @@ class _TestOutcome:
     choice: _Choice | None
     cert: V2Certificate | None
     why: str
-    margin: float
+    margin: float | None
     capped: bool
+    margin_cert: V2Certificate | None = None
+
+
+def _claim(cert: V2Certificate | None) -> ProvedClaim | None:
+    """What a V2 certificate proves (:mod:`omnicert.proofs.requirements`): its Ω = {V2 ≤ c}.
+
+    :func:`_prove` has checked every requirement the spec declares (the ``min_region`` ball
+    included), so a certificate of a spec that declares one holds it.
+    """
+    if cert is None:
+        return None
+    return ProvedClaim(
+        cert.decay_rate,
+        (cert.factor_lo, cert.factor_hi),
+        cert.region_level,
+        bool(cert.initial_error_inside),
+        cert.torque_bound,
+        True,
+    )
+
+
+def _speed_summary(margin: float | None, sep: str = ", ") -> str:
+    return "" if margin is None else f"{sep}speed ×{margin:.4g}"
 
 
 def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
@@ -977,34 +1011,27 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         choice, cert, why = _certify_at(p, test, 1.0)
 
         def holds(k: float, test: str = test) -> bool:
-            if spec.limits is not None:
-                # The torque bound is part of the claim: only the exact proof decides it.
+            if spec.limits is not None or spec.requirements.min_region is not None:
+                # The torque bound and the ball are part of the claim: only the exact proof
+                # decides them.
                 return _certify_at(p, test, k)[1] is not None
             return _meets(
                 p, _best_choice(p, test, _factors(k), None if spec.initial_state else 0.0)
             )
 
-        margin, capped = _proved_margin(p, test, *_speed_margin(holds, cert is not None), cert)
-        tests[test] = _TestOutcome(choice, cert, why, margin, capped)
+        if spec.plant is not None:
+            # No nominal claim covers the plant: box (omnicert.analyses.margins).
+            tests[test] = _TestOutcome(choice, cert, why, None, False)
+            continue
+        margin, capped, margin_cert = _proved_margin(
+            p, test, *_speed_margin(holds, cert is not None), cert
+        )
+        tests[test] = _TestOutcome(choice, cert, why, margin, capped, margin_cert)
     sharpest = (
         "pointwise" if tests["pointwise"].cert is not None or tests["eq23"].cert is None else "eq23"
     )
     best = tests[sharpest]
     cert, choice = best.cert, best.choice
-    radius = spec.requirements.min_region
-    if cert is not None and radius is not None:
-        # On e2 = 0, V2 = ½e1ᵀ(I + K1 + εK2)e1 (docs/paper-errata.md#v2).
-        H = _h2_exact(spec, cert.epsilon)
-        half = [[H[i][j] / 2 for j in range(3)] for i in range(3)]
-        if not ball_inside(half, cert.region_level, radius):
-            best = _TestOutcome(
-                choice,
-                None,
-                f"Ω does not hold the ball ‖e1‖ ≤ {float(radius):g} m of requirements.min_region",
-                best.margin,
-                best.capped,
-            )
-            cert = None
     eps_c0 = p.eps_max
     interval = None
     v2_gammas = None
@@ -1039,6 +1066,8 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         "initial_error_inside": cert.initial_error_inside if cert else None,
         "speed_margin": best.margin,
         "speed_margin_capped": best.capped,
+        "speed_margin_at": margin_at(spec, _claim(best.margin_cert)),
+        "speed_margin_reason": PLANT_NOT_COVERED if spec.plant is not None else None,
         "verified": "exact" if cert else "none",
         "local": True,
         "certified_peak_wheel_torque": (
@@ -1059,13 +1088,17 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             f"proved exactly: local exponential stability at rate {float(cert.decay_rate):.3g} 1/s "
             f"on Ω = {{V2 ≤ {float(cert.region_level):.4g}}} ({region})"
         )
-        summary = f"α = {float(cert.decay_rate):.3g} 1/s, speed ×{best.margin:.4g}"
+        if best.margin is not None:
+            reason += f"; speed margin ×{best.margin:.4g} " + margin_text(
+                record["speed_margin_at"]
+            )
+        summary = f"α = {float(cert.decay_rate):.3g} 1/s" + _speed_summary(best.margin)
     else:
         status = Status.NOT_CERTIFIED
         reason = f"V2 conditions not met: {best.why}"
         if pw <= 0:
             reason = f"V2 pointwise test fails: inf λmin(R + K2 + (a/2)F) = {pw:.4g} ≤ 0"
-        summary = f"pointwise margin {pw:.4g} N s/m; speed ×{best.margin:.4g}"
+        summary = f"pointwise margin {pw:.4g} N s/m" + _speed_summary(best.margin, "; ")
     return AnalysisResult(
         name="closed_form_corrected",
         sound=True,

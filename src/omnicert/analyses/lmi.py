@@ -50,6 +50,14 @@ from omnicert.analyses.base import (
     speed_factor,
 )
 from omnicert.analyses.context import Context, Plan
+from omnicert.analyses.margins import (
+    PLANT_NOT_COVERED,
+    RATE_FLOOR,
+    feedforward_cap,
+    margin_at,
+    margin_text,
+    required_rate,
+)
 from omnicert.error_dynamics import error_matrix
 from omnicert.exact import (
     dyadic_floor,
@@ -57,12 +65,11 @@ from omnicert.exact import (
     polytope_vertices,
     round_dyadic,
     round_symmetric,
-    to_fraction,
 )
 from omnicert.proofs.common import CommonCertificate, verify_common
+from omnicert.proofs.requirements import ProvedClaim, min_region_held
 from omnicert.proofs.velocity_set import Point, VelocitySet
 from omnicert.spec import Spec
-from omnicert.strength import ball_inside
 from omnicert.torque_bound import (
     certified_torque_bound,
     feedforward_sup,
@@ -91,9 +98,6 @@ REGION_RATE_GRID = 1 << 7
 #: below 1 on i/2¹⁰.
 #: Region radii b are searched on b_ref·2^(i/4).
 _B_STEPS_PER_OCTAVE = 4
-#: Smallest rate counted as a rate [1/s]: α ≥ this, so that "α > 0" of docs/verdicts.md#rates is
-#: strict.
-RATE_FLOOR = 1e-6
 #: P is rounded to this dyadic grid before the exact test (keeps the rationals short).
 _ROUND_BITS = 48
 #: Relative slack kept between e0ᵀPe0 and the level c, so that the exact test of "inside" has
@@ -763,10 +767,16 @@ def _speed_margin(
     search: _Search,
     holds_at_one: bool,
     alpha_req: float,
-    torque_ok: Callable[[CommonCertificate], bool],
+    meets: Callable[[CommonCertificate], CommonCertificate | None],
     hint: Fraction | None = None,
 ) -> tuple[Fraction, bool, CommonCertificate | None]:
-    """Largest grid factor k whose claim (with requirements) is proved on [1, k] (or [0, k])."""
+    """Largest grid factor k whose claim (with requirements) is proved on [1, k] (or [0, k]).
+
+    ``meets`` returns the proved certificate with what it needs to meet every requirement (its
+    torque bound at k) or None when it misses one.  Above the factor where the feed-forward
+    torque alone exceeds a declared limit no claim holds (:func:`margins.feedforward_cap`): the
+    search ends there.
+    """
     below = not holds_at_one
     proofs: dict[int, CommonCertificate | None] = {}
 
@@ -774,12 +784,14 @@ def _speed_margin(
         k = _speed_factor(i, below)
         return (Fraction(0), k) if below else (Fraction(1), k)
 
+    def settle(f: tuple[Fraction, ...], found: _Found | None) -> CommonCertificate | None:
+        cert = None if found is None else _prove(search, f, found)
+        return meets(cert) if isinstance(cert, CommonCertificate) else None
+
     def proved(i: int) -> CommonCertificate | None:
         if i not in proofs:
             f = factors_of(i)
-            found = _claim_holds(search, f, alpha_req, hint)
-            cert = None if found is None else _prove(search, f, found)
-            proofs[i] = cert if isinstance(cert, CommonCertificate) and torque_ok(cert) else None
+            proofs[i] = settle(f, _claim_holds(search, f, alpha_req, hint))
         return proofs[i]
 
     def ok(i: int) -> bool:
@@ -796,10 +808,8 @@ def _speed_margin(
         found = _hinted_region(search, f, alpha_req, hint)
         if found is None:
             return False
-        cert = _prove(search, f, found)
-        good = cert if isinstance(cert, CommonCertificate) and torque_ok(cert) else None
-        proofs[i] = good  # what ok(i) computes from the same solve
-        return good is not None
+        proofs[i] = settle(f, found)  # what ok(i) computes from the same solve
+        return proofs[i] is not None
 
     if below:
         if not ok(1):
@@ -807,10 +817,10 @@ def _speed_margin(
         i = _bisect_cheap_first(cheap, ok, 1, SPEED_GRID - 1)
         return _speed_factor(i, True), False, proved(i)
     # pred(0), the declared speed, holds (holds_at_one); the cap SPEED_GRID is k = SPEED_CAP.
-    i = _bisect_cheap_first(cheap, ok, 0, SPEED_GRID)
-    if i == SPEED_GRID:
-        return _speed_factor(SPEED_GRID, False), True, proved(SPEED_GRID)
-    return _speed_factor(i, False), False, proved(i) if i > 0 else None
+    top = max(0, feedforward_cap(search.spec))
+    i = _bisect_cheap_first(cheap, ok, 0, top) if top > 0 else 0
+    capped = i == SPEED_GRID
+    return _speed_factor(i, False), capped, proved(i) if i > 0 else None
 
 
 def _with_torque(
@@ -907,11 +917,21 @@ def _requirements_unmet(spec: Spec, cert: CommonCertificate) -> str:
         bound = "none" if cert.torque_bound is None else f"{float(cert.torque_bound):.4g} N m"
         return f"certified torque bound {bound} over Ω exceeds the limit {float(limit):g} N m"
     radius = spec.requirements.min_region
-    if radius is not None:
-        P11 = [[to_fraction(cert.P[i, j]) for j in range(3)] for i in range(3)]
-        if cert.level is None or not ball_inside(P11, cert.level, radius):
-            return f"Ω does not hold the ball ‖e1‖ ≤ {float(radius):g} m of requirements.min_region"
+    if radius is not None and not min_region_held(spec, [cert.P], cert.level):
+        return f"Ω does not hold the ball ‖e1‖ ≤ {float(radius):g} m of requirements.min_region"
     return ""
+
+
+def proved_claim(spec: Spec, cert: CommonCertificate) -> ProvedClaim:
+    """What a proved common certificate establishes, for :mod:`omnicert.proofs.requirements`."""
+    return ProvedClaim(
+        cert.alpha,
+        cert.factors,
+        cert.level,
+        bool(cert.initial_error_inside),
+        cert.torque_bound,
+        min_region_held(spec, [cert.P], cert.level),
+    )
 
 
 def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
@@ -942,8 +962,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     S = velocity_set(spec.trajectory)
     search = _Search(spec, S)
     one = (Fraction(1),)
-    min_rate = float(spec.requirements.min_decay_rate)
-    alpha_req = max(min_rate, RATE_FLOOR)
+    alpha_req = required_rate(spec)
     limit = spec.limits.wheel_torque if spec.limits is not None else None
     ff = search.feedforward_bounds() if limit is not None else None
 
@@ -954,11 +973,16 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             return cert
         return _with_torque(spec, cert, ff)
 
-    def torque_ok(cert: CommonCertificate) -> bool:
-        if limit is None:
-            return True
-        bound = _with_torque(spec, cert, ff).torque_bound
-        return bound is not None and bound <= limit
+    def meets(cert: CommonCertificate) -> CommonCertificate | None:
+        # A margin's claim at [1, k] with every requirement (docs/verdicts.md#speed-margin):
+        # its torque bound at k, and a region of its own P for requirements.min_region.
+        if limit is not None:
+            cert = _with_torque(spec, cert, ff)
+        if spec.requirements.min_region is not None and cert.level is None:
+            cert = _region_of_local(search, cert) or cert
+            if limit is not None:
+                cert = _with_torque(spec, cert, ff)
+        return None if _requirements_unmet(spec, cert) else cert
 
     record: dict[str, Any] = {
         "method": "common",
@@ -1022,9 +1046,18 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             record.update(_certificate_record(cert), proved_rate=float(cert.alpha))
     hint = cert.e23_bound if cert is not None and cert.e23_bound > 0 else None
     margin_cert: CommonCertificate | None = None
-    if ctx.plan is Plan.FULL:
-        margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, torque_ok, hint)
-        record.update(speed_margin=float(margin), speed_margin_capped=capped)
+    if ctx.plan is Plan.FULL and spec.plant is not None:
+        record.update(speed_margin_at=None, speed_margin_reason=PLANT_NOT_COVERED)
+    elif ctx.plan is Plan.FULL:
+        margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, meets, hint)
+        # What the margin holds at: its own proof, or the declared speed's (k = 1).
+        at = margin_cert if margin_cert is not None else (cert if holds and margin else None)
+        record.update(
+            speed_margin=float(margin),
+            speed_margin_capped=capped,
+            speed_margin_at=margin_at(spec, proved_claim(spec, at) if at else None),
+            speed_margin_reason=None,
+        )
     record.update(
         solves=search.solves,
         solver_seconds=search.solver_seconds,
@@ -1032,9 +1065,11 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         seconds=time.perf_counter() - t0,
     )
     speed = (
-        f"speed margin ×{record['speed_margin']:.4g}"
+        f"speed margin ×{record['speed_margin']:.4g} "
+        + margin_text(record.get("speed_margin_at"))
         if record["speed_margin"] is not None
-        else "speed margin not searched (verdict plan)"
+        else "speed margin not searched"
+        + (" (plant: box declared)" if spec.plant is not None else " (verdict plan)")
     )
     if holds and cert is not None:
         status = Status.CERTIFIED

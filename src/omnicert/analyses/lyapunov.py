@@ -18,11 +18,16 @@ already certifies ends the analysis: the periodic method could only raise the nu
 
 from __future__ import annotations
 
+from dataclasses import replace
+from fractions import Fraction
 from typing import Any
 
 from omnicert.analyses import lmi, periodic, periodic_torque
 from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status, failed_result
 from omnicert.analyses.context import Context, Plan
+from omnicert.analyses.margins import margin_at, margin_text
+from omnicert.analyses.periodic import PeriodicCertificate
+from omnicert.analyses.periodic import proved_claim as periodic_claim
 from omnicert.spec import Spec
 
 __all__ = [
@@ -164,16 +169,29 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
     # so the larger one holds.  Without its own margin search (an initial state is declared)
     # the periodic certificate proves exactly the declared speed.
     p_margin = periodic.record.get("speed_margin")
+    p_at = periodic.record.get("speed_margin_at")
     c_margin = rec.get("speed_margin") if common.status is Status.CERTIFIED else None
     if p_margin is None and rec.get("speed_margin") is not None:
         p_margin = 1.0
+    if p_margin == 1.0 and p_at is None and rec.get("speed_margin") is not None:
+        # Nothing proved beyond the declared speed: the margin holds at the main claim.
+        main = periodic.data.get("certificate")
+        if isinstance(main, PeriodicCertificate):
+            bound = periodic.data.get(periodic_torque.TORQUE_KEY)
+            main = replace(main, torque_bound=bound if isinstance(bound, Fraction) else None)
+            p_at = margin_at(spec, periodic_claim(spec, main))
     if p_margin is not None and (c_margin is None or p_margin > c_margin):
         rec.update(
             speed_margin=p_margin,
             speed_margin_capped=bool(periodic.record.get("speed_margin_capped")),
+            speed_margin_at=p_at,
             speed_margin_method="periodic",
         )
     tail = f"; the common P certifies {c_rate:.4g} 1/s locally" if c_rate is not None else ""
+    if rec.get("speed_margin") is not None:
+        tail += f"; speed margin ×{rec['speed_margin']:.4g} " + margin_text(
+            rec.get("speed_margin_at")
+        )
     # The certificate the verdict rests on (``method`` names the best local rate's method even
     # when the common certificate is the one that meets the case): the file's main proof.
     data[CERTIFICATE_METHOD] = "periodic"

@@ -59,6 +59,14 @@ from flint import fmpq, fmpq_mat
 from omnicert.analyses._sdp import ConicLmiProblem
 from omnicert.analyses.base import SPEED_GRID, AnalysisResult, Status, speed_factor
 from omnicert.analyses.context import Context, Plan
+from omnicert.analyses.margins import (
+    PLANT_NOT_COVERED,
+    feedforward_cap,
+    initial_error_cap,
+    margin_at,
+    required_rate,
+    torque_cap,
+)
 from omnicert.analyses.periodic_seeds import (
     FLOQUET_GRID_FACTOR,
     FloquetSeed,
@@ -83,6 +91,8 @@ from omnicert.proofs.periodic import (
     scale_chord,
     verify_periodic,
 )
+from omnicert.proofs.requirements import ProvedClaim, min_region_held
+from omnicert.proofs.torque import periodic_torque_bound
 from omnicert.spec import Spec
 
 __all__ = [
@@ -1121,13 +1131,19 @@ def search_speed_margin(
     A(0) + s·A_lin(v), so each decrease condition of :func:`verify_periodic` is
     s·X + Z ⪯ −(margin) with X, Z independent of s, and Y_s + F2_s = s(Y + F2): affine in s.
     Proving the conditions exactly at s = 1 and s = K therefore proves them on [1, K].
-    Cascade path, local claim (no initial state).  Returns (K, capped, the certificate at K).
-    Its work is fixed: a bisection on the speed grid (at most 12 solves); with ``cap_only``
-    only the largest factor is tried (one solve), and K = 1 is returned when it fails.
+    Cascade path, local claim (no initial state): with a declared limit its torque bound is the
+    feed-forward's at K (Ω shrinks to the reference), so the search ends at the factor where
+    that exceeds the limit (:func:`omnicert.analyses.margins.feedforward_cap`).  Returns (K,
+    capped, the certificate at K, with its torque bound).  Its work is fixed: a bisection on the
+    speed grid (at most 12 solves); with ``cap_only`` only the largest factor is tried (one
+    solve), and K = 1 is returned when it fails.
     """
     chord = chord_data(spec.trajectory, phases)
     P_phi = _phi_lyapunov(spec, alpha)
     if P_phi is None or not spec.gains.phi_decoupled:
+        return Fraction(1), False, None
+    top = feedforward_cap(spec)
+    if top <= 0:
         return Fraction(1), False, None
     proofs: dict[int, PeriodicCertificate | None] = {}
 
@@ -1159,15 +1175,16 @@ def search_speed_margin(
                         min(at_one.min_pivot, check.min_pivot or at_one.min_pivot),
                         None,
                         (Fraction(1), K),
+                        _margin_torque(spec, at_one.P, None, K),
                     )
         proofs[i] = cert
         return cert
 
-    if proved(SPEED_GRID) is not None:
-        return speed_factor(SPEED_GRID), True, proofs[SPEED_GRID]
+    if proved(top) is not None:
+        return speed_factor(top), top >= SPEED_GRID, proofs[top]
     if cap_only:
         return Fraction(1), False, None
-    lo, hi = 0, SPEED_GRID
+    lo, hi = 0, top
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if proved(mid) is not None:
@@ -1175,6 +1192,15 @@ def search_speed_margin(
         else:
             hi = mid
     return speed_factor(lo), False, proofs.get(lo)
+
+
+def _margin_torque(
+    spec: Spec, P: Sequence[fmpq_mat], level: Fraction | None, factor: Fraction
+) -> Fraction | None:
+    """The certified torque bound over Ω(t) at ``factor`` when a limit is declared, else None."""
+    if spec.limits is None:
+        return None
+    return periodic_torque_bound(spec, P, level, factor)
 
 
 def _float_conditions_hold(
@@ -1360,16 +1386,21 @@ def _largest_speed(
 def certificate_speed_margin(
     spec: Spec, cert: PeriodicCertificate, alpha: float
 ) -> tuple[Fraction, bool, PeriodicCertificate | None]:
-    """Largest grid factor K at which ``cert``'s own P_k (Y scaled by K) prove rate α on [1, K].
+    """Largest grid factor K at which ``cert``'s own P_k (Y scaled by K) prove the claim on [1, K].
 
     Either path, local or region claim (the e23 bound b and the level c are the certificate's):
     at speed s the decrease conditions are s·X + Z ⪯ −(margin) with X, Z independent of s
     (:func:`search_speed_margin`; the e23 interval adds the same ±b at every speed, and Ω(t)
-    and e0 ∈ Ω(t0) do not depend on s), so the exact proofs at s = 1 (``cert`` itself, at a rate
-    ≥ α) and at s = K prove every s in [1, K].  K is the speed-grid point below the supremum
-    of the float conditions (:func:`_largest_speed`), confirmed by their pre-check; the exact
-    proof at K backs off down the grid when it fails.  Returns (K, capped, the certificate with
-    factors (1, K)); K = 1 and None when nothing is proved beyond the declared speed.
+    does not depend on s), so the exact proofs at s = 1 (``cert`` itself, at a rate ≥ α) and at
+    s = K prove the rate on [1, K].  The other requirements at K (docs/verdicts.md#speed-margin):
+    the initial error e0(K), affine in K, inside Ω(t0) (both ends then hold every factor
+    between, Ω being convex), and the certified torque bound at K within a declared limit (it
+    grows with K², so K bounds every factor below).  K is the speed-grid point below the least
+    of the float estimates (:func:`_largest_speed`, :func:`omnicert.analyses.margins.torque_cap`,
+    :func:`omnicert.analyses.margins.initial_error_cap`), confirmed by the rate's pre-check; the
+    exact proof at K backs off down the grid when it fails.  Returns (K, capped, the
+    certificate with factors (1, K) and its torque bound); K = 1 and None when nothing is
+    proved beyond the declared speed.
     """
     if float(cert.alpha) < alpha:
         return Fraction(1), False, None
@@ -1395,6 +1426,10 @@ def certificate_speed_margin(
                 lo = mid
             else:
                 hi = mid
+    # The requirements with a known dependence on K cap it (each exactly at its grid point).
+    lo = min(lo, torque_cap(spec, list(cert.P), cert.level, lo))
+    if cert.level is not None and spec.initial_state is not None:
+        lo = min(lo, initial_error_cap(spec, cert.P[0], cert.level, lo))
     while lo > 0 and not holds(lo):
         lo -= 1
     aq = dyadic_floor(alpha)
@@ -1404,8 +1439,11 @@ def certificate_speed_margin(
         K = speed_factor(i)
         scaled_Y = tuple(M * fmpq(K.numerator, K.denominator) for M in cert.Y)
         fast = scale_chord(cert.chord, K)
-        check = verify_periodic(spec, fast, cert.P, scaled_Y, aq, cert.e23_bound, cert.level)
-        if check.ok:
+        check = verify_periodic(
+            spec, fast, cert.P, scaled_Y, aq, cert.e23_bound, cert.level, initial_factor=K
+        )
+        torque = _margin_torque(spec, cert.P, cert.level, K)
+        if check.ok and (torque is None or torque <= _limit(spec)):
             # Both ends are proved at the requirement's dyadic floor (the end s = 1 at a rate
             # ≥ it): the claim on [1, K] is that rate, not the certificate's own.
             proved = PeriodicCertificate(
@@ -1418,9 +1456,27 @@ def certificate_speed_margin(
                 min(cert.min_pivot, check.min_pivot or cert.min_pivot),
                 cert.initial_error_inside,
                 (Fraction(1), K),
+                torque,
             )
             return K, i >= SPEED_GRID, proved
     return Fraction(1), False, None
+
+
+def _limit(spec: Spec) -> Fraction:
+    assert spec.limits is not None
+    return spec.limits.wheel_torque
+
+
+def proved_claim(spec: Spec, cert: PeriodicCertificate) -> ProvedClaim:
+    """What a proved periodic certificate establishes (:mod:`omnicert.proofs.requirements`)."""
+    return ProvedClaim(
+        cert.alpha,
+        cert.factors,
+        cert.level,
+        bool(cert.initial_error_inside),
+        cert.torque_bound,
+        min_region_held(spec, cert.P, cert.level),
+    )
 
 
 #: The 6-D speed margin's certificate: its grid [intervals] and seed rate (fraction of the
@@ -1649,10 +1705,16 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         )
     margin_cert: PeriodicCertificate | None = None
     region: PeriodicCertificate | None = None
-    alpha_req = max(float(spec.requirements.min_decay_rate), 1e-6)
+    alpha_req = required_rate(spec)
+    # Margins carry every requirement (omnicert.analyses.margins): none covers a plant: box.
+    margins = ctx.plan is Plan.FULL and spec.plant is None
+    if spec.plant is not None and ctx.plan is Plan.FULL:
+        record.update(
+            speed_margin=None, speed_margin_at=None, speed_margin_reason=PLANT_NOT_COVERED
+        )
     if spec.initial_state is None:
         region = log.region or region_of_local(spec, cert)
-    if spec.initial_state is None and ctx.plan is Plan.FULL:
+    if spec.initial_state is None and margins:
         if spec.gains.phi_decoupled:
             # The speed margin of the local claim with the requirement (speed is what the
             # search moves, not the rate): the largest factor on a grid of at most 16
@@ -1672,7 +1734,13 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
                 if upper is not None
                 else (Fraction(1), False, None)
             )
-        record.update(speed_margin=float(margin), speed_margin_capped=capped)
+        record.update(
+            speed_margin=float(margin),
+            speed_margin_capped=capped,
+            speed_margin_at=margin_at(spec, proved_claim(spec, margin_cert))
+            if margin_cert is not None
+            else None,
+        )
         if margin_cert is not None:
             record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     elif spec.initial_state is not None:
@@ -1686,10 +1754,16 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         else:
             region, why_region = None, "the 6-D region needs the linearised rate"
         record["region_failure"] = why_region or None
-        if region is not None and region.initial_error_inside and ctx.plan is Plan.FULL:
+        if region is not None and region.initial_error_inside and margins:
             # The speed margin of the region claim: the region's own P_k, b and c.
             margin, capped, margin_cert = certificate_speed_margin(spec, region, alpha_req)
-            record.update(speed_margin=float(margin), speed_margin_capped=capped)
+            record.update(
+                speed_margin=float(margin),
+                speed_margin_capped=capped,
+                speed_margin_at=margin_at(spec, proved_claim(spec, margin_cert))
+                if margin_cert is not None
+                else None,
+            )
             if margin_cert is not None:
                 record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     record.update(

@@ -215,6 +215,9 @@ class PeriodicCertificate:
     factors
         The speed factors proved, (1,) or (1, K): the same P_k hold at every speed in [1, K]
         with Y scaled by the speed (:func:`search_speed_margin`).
+    torque_bound
+        Certified bound on each |τ_i| over Ω(t) at the largest factor [N m]
+        (:func:`omnicert.proofs.torque.periodic_torque_bound`), or None when not computed.
     """
 
     chord: ChordData
@@ -226,6 +229,7 @@ class PeriodicCertificate:
     min_pivot: Fraction
     initial_error_inside: bool | None
     factors: tuple[Fraction, ...] = (Fraction(1),)
+    torque_bound: Fraction | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -263,8 +267,13 @@ def verify_periodic(
     alpha: Fraction,
     e23_bound: Fraction,
     level: Fraction | None,
+    initial_factor: Fraction = Fraction(1),
 ) -> PeriodicVerification:
-    """Prove a periodic certificate in exact arithmetic (module docstring, every condition)."""
+    """Prove a periodic certificate in exact arithmetic (module docstring, every condition).
+
+    With a level and an initial state, e0 ∈ Ω(t0) is proved for the initial error at speed
+    factor ``initial_factor`` (e0 = (q(0) − q*(0), q̇(0) − k q̇*(0)), docs/verdicts.md#speed-margin).
+    """
     n = chord.n
     if len(P) != n or len(Y) != n:
         return PeriodicVerification(False, "P, Y: the grid and the number of P_k or Y_k differ")
@@ -294,10 +303,11 @@ def verify_periodic(
                     f"claim.region_level, claim.e23_bound: Ω(t_{k}) is not inside the e23 "
                     "interval |e23| ≤ b",
                 )
-        box = spec.initial_error_enclosure()
+        box = spec.initial_error_enclosure(initial_factor)
         if box is not None and quad_upper(P[0], box) > level:
+            at = "" if initial_factor == 1 else f" at speed factor {float(initial_factor):g}"
             return PeriodicVerification(
-                False, "claim.initial_error_inside: the initial error is not inside Ω(t0)"
+                False, f"claim.initial_error_inside: the initial error{at} is not inside Ω(t0)"
             )
     A_at = [exact_error_matrix(spec.robot, spec.gains, chord.point(k)) for k in range(n)]
     basis = _a_lin_basis(spec)

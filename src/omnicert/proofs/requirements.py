@@ -2,20 +2,28 @@
 
 A certificate's exact proof establishes a claim (a rate on a region, at some speed factors,
 perhaps with a torque bound).  The claim meets the spec only when it covers everything the spec
-declares (``docs/verdicts.md``): the declared trajectory itself (speed factor 1), a rate α > 0
-and ≥ ``requirements.min_decay_rate``, a region Ω holding the initial error when
-``initial_state`` is declared, and a proved torque bound within ``limits.wheel_torque`` when a
-limit is declared.  A requirement the claim does not prove is unmet, not assumed.
+declares (docs/verdicts.md#certified): a rate α > 0 and ≥ ``requirements.min_decay_rate``, a
+region Ω holding the initial error when ``initial_state`` is declared, a proved torque bound
+within ``limits.wheel_torque`` when a limit is declared, and Ω holding the ball of
+``requirements.min_region`` when one is declared.  The main claim must also cover the declared
+trajectory itself (speed factor 1).  A speed margin's claim must meet the same requirements at
+every factor it covers (docs/verdicts.md#speed-margin), and, with a ``plant:`` box, cover the
+box, which no nominal proof does.  A requirement the claim does not prove is unmet, not assumed.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from omnicert.spec import Spec
+from flint import fmpq_mat
 
-__all__ = ["ProvedClaim", "missing_torque_bound", "unmet_requirements"]
+from omnicert.numbers import to_fraction
+from omnicert.spec import Spec
+from omnicert.strength import ball_inside
+
+__all__ = ["ProvedClaim", "min_region_held", "missing_torque_bound", "unmet_requirements"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,9 +39,14 @@ class ProvedClaim:
     region_level
         c of Ω (None: a local claim).
     initial_error_inside
-        Whether e0 ∈ Ω was proved (False without an initial state or a region).
+        Whether e0 ∈ Ω was proved at every covered factor (False without an initial state or
+        a region).
     torque_bound
-        A proved bound on every |τ_i| over Ω [N m], or None when none was proved.
+        A proved bound on every |τ_i| over Ω at every covered factor [N m], or None when none
+        was proved.
+    min_region_held
+        Whether Ω was proved to hold the ball ‖e1‖ ≤ ``requirements.min_region`` (e2 = 0)
+        (False when the spec declares none, or nothing was proved).
     """
 
     decay_rate: Fraction
@@ -41,12 +54,20 @@ class ProvedClaim:
     region_level: Fraction | None
     initial_error_inside: bool
     torque_bound: Fraction | None
+    min_region_held: bool = False
 
 
-def unmet_requirements(spec: Spec, claim: ProvedClaim) -> list[str]:
-    """Every requirement of the spec that the proved claim does not meet (empty: all met)."""
+def unmet_requirements(spec: Spec, claim: ProvedClaim, *, speed_margin: bool = False) -> list[str]:
+    """Every requirement of the spec that the proved claim does not meet (empty: all met).
+
+    ``speed_margin``: the claim is a speed margin's, [1, K] or [0, K] (docs/verdicts.md#speed-
+    margin): it need not cover the declared speed when K < 1, and it must cover a declared
+    ``plant:`` box.
+    """
     out: list[str] = []
-    if not claim.factors or not min(claim.factors) <= 1 <= max(claim.factors):
+    if not claim.factors:
+        out.append("claim.speed_factors: no speed factor is covered")
+    elif not speed_margin and not min(claim.factors) <= 1 <= max(claim.factors):
         out.append(
             "claim.speed_factors: the covered speed factors do not include 1, the declared "
             "trajectory itself"
@@ -62,7 +83,7 @@ def unmet_requirements(spec: Spec, claim: ProvedClaim) -> list[str]:
     if spec.initial_state is not None and not claim.initial_error_inside:
         out.append(
             "the spec declares initial_state; the certificate proves no region Ω holding the "
-            "initial error"
+            "initial error" + (" at every covered speed factor" if speed_margin else "")
         )
     if spec.limits is not None:
         limit = spec.limits.wheel_torque
@@ -73,6 +94,17 @@ def unmet_requirements(spec: Spec, claim: ProvedClaim) -> list[str]:
                 f"claim.torque_bound: the proved bound {float(claim.torque_bound):.6g} N m "
                 f"exceeds limits.wheel_torque = {float(limit):g} N m"
             )
+    radius = spec.requirements.min_region
+    if radius is not None and not claim.min_region_held:
+        out.append(
+            f"the spec declares requirements.min_region = {float(radius):g} m; the certificate "
+            "proves no region Ω holding that ball of position errors"
+        )
+    if speed_margin and spec.plant is not None:
+        out.append(
+            "the spec declares a plant: box; a nominal proof covers the model's robot only, "
+            "not every robot of the box"
+        )
     return out
 
 
@@ -82,4 +114,20 @@ def missing_torque_bound(spec: Spec) -> str:
     return (
         f"the spec declares limits.wheel_torque = {float(spec.limits.wheel_torque):g} N m; the "
         "certificate proves no torque bound"
+    )
+
+
+def min_region_held(spec: Spec, P: Sequence[fmpq_mat], level: Fraction | None) -> bool:
+    """Whether every Ω = {eᵀP_k e ≤ c} holds the ball of ``requirements.min_region``, exactly.
+
+    False when the spec declares none or the claim is local.  For a periodic P(t), piecewise
+    linear between the P_k, the grid points suffice: the ball lies in Ω(t) iff
+    r²·λmax(P(t)₁₁) ≤ c, and λmax is convex, so its largest value on an interval is at an end.
+    """
+    radius = spec.requirements.min_region
+    if radius is None or level is None:
+        return False
+    return all(
+        ball_inside([[to_fraction(M[i, j]) for j in range(3)] for i in range(3)], level, radius)
+        for M in P
     )
