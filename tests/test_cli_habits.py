@@ -364,11 +364,15 @@ def test_warnings_go_to_stderr(tmp_path):
     path = variant(tmp_path, "h90.yaml", "heading: tangent", "heading: 90")
     result = run("check", str(path), "--analyses", "closed_form")
     assert result.returncode in (0, 1, 3), result.stderr
-    assert "warning: trajectory.heading = 90 rad is more than 2π" in result.stderr
+    # FILE:LINE:COL: warning: field: ..., as a compiler's warning (docs/input.md#plausibility).
+    assert f"{path}:21:12: warning: trajectory.heading: 90 rad is more than 2π" in result.stderr
     assert "warning:" not in result.stdout and "more than 2π" not in result.stdout
     json_run = run("check", str(path), "--analyses", "closed_form", "--format", "json")
     assert "warning: trajectory.heading" in json_run.stderr
-    assert json.loads(json_run.stdout)["warnings"]  # the JSON holds it as data
+    # The JSON holds it as data: the same line, without "warning:".
+    assert json.loads(json_run.stdout)["warnings"] == [
+        line.replace(" warning:", "", 1) for line in json_run.stderr.splitlines()
+    ]
 
 
 def test_every_analysis_name_printed_is_accepted(capsys):

@@ -189,10 +189,11 @@ def test_angles_that_look_like_degrees_warn():
         trajectory={"type": "circle", "radius": F(1), "angular_rate": F(1), "heading": F(90)}
     )
     assert len(s.warnings) == 1
-    assert "trajectory.heading" in s.warnings[0]
-    assert "1.5708" in s.warnings[0]  # 90 rad read as degrees would be π/2
+    assert s.warnings[0].field == "trajectory.heading"
+    assert s.warnings[0].suggestion == "1.5708 rad"  # 90 rad read as degrees would be π/2
+    assert "1.5708" in str(s.warnings[0])
     s = make_spec(initial_state={"pose": [F(0), F(0), F(-7)], "velocity": [F(0)] * 3})
-    assert any("initial_state.pose[2]" in w for w in s.warnings)
+    assert any(w.field == "initial_state.pose[2]" for w in s.warnings)
     assert make_spec().warnings == ()
 
 

@@ -16,10 +16,13 @@ import sys
 import traceback
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn, TextIO
+from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from omnicert import __version__
 from omnicert.errors import InputError, exception_summary
+
+if TYPE_CHECKING:
+    from omnicert.spec import Spec
 
 __all__ = ["main"]
 
@@ -75,6 +78,7 @@ documentation: docs/getting-started.md (exit codes: docs/verdicts.md#exit-codes)
   omnicert check a.yaml b.yaml                       # several files: one line each, a summary
   cat gains.yaml | omnicert check -                  # '-' reads the file from stdin
   omnicert check gains.yaml --analyses closed_form   # cheap: closed forms only
+  omnicert check gains.yaml --strict                 # unit-slip warnings are input errors
   omnicert check gains.yaml --format json -o result.json --report report.html
 
 exit: 0 certified, 1 refuted, 2 input error, 3 not certified, 4 internal error
@@ -142,6 +146,12 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--verbose", "-v", action="store_true", help="every reason in full, with the paper's note"
+    )
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="treat plausibility warnings (unit slips, docs/input.md#plausibility) as input "
+        "errors: exit 2, nothing solved or written",
     )
     p.add_argument("--output", "-o", help="write the JSON result to this file as well")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress messages")
@@ -241,6 +251,12 @@ def _build_parser() -> argparse.ArgumentParser:
         help="continue the sweep in DIR; recompute nothing it holds",
     )
     w.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    w.add_argument(
+        "--strict",
+        action="store_true",
+        help="treat a plausibility warning of the file or of any point as an input error "
+        "(exit 2 before any work)",
+    )
 
     t = sub.add_parser(
         "tune",
@@ -384,6 +400,19 @@ def _report_input_error(exc: InputError) -> None:
         sys.stderr.write(problem.one_line() + "\n")
 
 
+def _loaded(path: str, strict: bool) -> Spec:
+    """The spec of ``path``; its warnings on stderr, or with ``strict`` as an input error."""
+    from omnicert.errors import warnings_error
+    from omnicert.load import load_spec
+
+    spec = load_spec(path)
+    if strict and spec.warnings:
+        raise warnings_error(spec.warnings)
+    for w in spec.warnings:
+        sys.stderr.write(w.one_line("warning") + "\n")
+    return spec
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     if len(args.file) == 1:
         return _check_one(args, args.file[0])
@@ -394,14 +423,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
             )
     if args.report:
         raise InputError("--report", None, None, "", "names one file", "one gains.yaml")
-    from omnicert.load import load_spec
     from omnicert.pipeline import ANALYSES, check
 
     codes: list[int] = []
     documents: list[dict[str, Any]] = []
     for path in args.file:
         try:
-            spec = load_spec(path)
+            spec = _loaded(path, args.strict)
         except InputError as exc:
             _report_input_error(exc)
             codes.append(EXIT_INPUT)
@@ -412,8 +440,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
         result = check(spec, args.analyses or ANALYSES)
         codes.append(result.verdict.exit_code)
         documents.append(result.to_json())
-        for w in spec.warnings:
-            sys.stderr.write(f"{path}: warning: {w}\n")
         if args.format != "json":
             v = result.verdict
             line = _verdict_line(v.kind.value, v.exit_code, sys.stdout).replace("VERDICT: ", "")
@@ -434,7 +460,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 def _check_one(args: argparse.Namespace, path: str) -> int:
     from omnicert.files import write_atomic
-    from omnicert.load import load_spec
     from omnicert.pipeline import ANALYSES, check
 
     for out, what in [(args.output, "--output"), (args.certificate, "--certificate")] + [
@@ -447,9 +472,7 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
 
         for out in args.report:
             report_format(out)  # a bad suffix fails before any solving
-    spec = load_spec(path)
-    for w in spec.warnings:
-        sys.stderr.write(f"{path}: warning: {w}\n")
+    spec = _loaded(path, args.strict)
     say = _progress(not args.quiet, sys.stderr)
     result = check(spec, args.analyses or ANALYSES, progress=say)
     document = result.to_json()
@@ -594,7 +617,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError("--jobs", None, None, "", f"{args.jobs} workers", "a whole number ≥ 1")
-    plan = sweep.plan_sweep(args.file, args.vary, args.metric)
+    plan = sweep.plan_sweep(args.file, args.vary, args.metric, strict=args.strict)
     workers = args.jobs or os.cpu_count() or 1
     if args.dask:
         executor: sweep.Executor = sweep.dask_executor(args.dask, workers)

@@ -6,7 +6,16 @@ and a one-line message without a traceback (docs/verdicts.md#exit-codes).
 
 from __future__ import annotations
 
-__all__ = ["InputError", "OmnicertError", "SolverFailure", "exception_summary"]
+from dataclasses import dataclass
+
+__all__ = [
+    "InputError",
+    "InputWarning",
+    "OmnicertError",
+    "SolverFailure",
+    "exception_summary",
+    "warnings_error",
+]
 
 
 def exception_summary(exc: BaseException, limit: int = 300) -> str:
@@ -33,6 +42,8 @@ class InputError(OmnicertError):
         What is wrong.
     allowed
         What is allowed instead, shown in parentheses; empty when the message says it already.
+    suggestion
+        The likely intended value, when the message's "did you mean" names more than it.
     """
 
     def __init__(
@@ -43,6 +54,8 @@ class InputError(OmnicertError):
         field: str,
         message: str,
         allowed: str = "",
+        *,
+        suggestion: str | None = None,
     ) -> None:
         self.file = file
         self.line = line
@@ -50,6 +63,7 @@ class InputError(OmnicertError):
         self.field = field
         self.message = message
         self.allowed = allowed
+        self._suggestion = suggestion
         #: Further problems found in the same input, in file order (all are reported).
         self.others: tuple[InputError, ...] = ()
         super().__init__(self.one_line())
@@ -62,6 +76,8 @@ class InputError(OmnicertError):
     @property
     def suggestion(self) -> str | None:
         """The "did you mean" suggestion of the message, if any."""
+        if self._suggestion is not None:
+            return self._suggestion
         _, sep, tail = self.message.partition("did you mean ")
         if not sep:
             return None
@@ -81,17 +97,94 @@ class InputError(OmnicertError):
 
     def one_line(self) -> str:
         """Return the single line shown to the user."""
-        where = self.file
-        if self.line is not None:
-            where += f":{self.line}:{self.column if self.column is not None else 1}"
-        text = f"{where}: "
-        if self.field:
-            text += f"{self.field}: "
-        text += self.message
-        if self.allowed:
-            text += f" ({self.allowed})"
-        # One line, always: a message built from user data must not break the contract.
-        return " ".join(text.split())
+        return _one_line(self.file, self.line, self.column, self.field, self.message, self.allowed)
+
+
+def _one_line(
+    file: str,
+    line: int | None,
+    column: int | None,
+    field: str,
+    message: str,
+    allowed: str,
+    kind: str = "",
+) -> str:
+    """``FILE:LINE:COL: [kind: ]field.path: message (allowed)``, on one line."""
+    where = file
+    if line is not None:
+        where += f":{line}:{column if column is not None else 1}"
+    text = f"{where}: "
+    if kind:
+        text += f"{kind}: "
+    if field:
+        text += f"{field}: "
+    text += message
+    if allowed:
+        text += f" ({allowed})"
+    # One line, always: a message built from user data must not break the contract.
+    return " ".join(text.split())
+
+
+@dataclass(frozen=True, slots=True)
+class InputWarning:
+    """A valid input that is probably not what was meant (docs/input.md#plausibility).
+
+    The fields and the one-line form are those of :class:`InputError`, so that ``--strict``
+    reports a warning as the input error :meth:`as_error` makes of it, on the same line.
+
+    Parameters
+    ----------
+    file, line, column, field
+        Where, as for :class:`InputError`.
+    message
+        What looks wrong, with the "did you mean" of ``suggestion`` when there is one.
+    allowed
+        The plausible range, shown in parentheses.
+    suggestion
+        The likely intended value (``0.03812 m``), or None.
+    """
+
+    file: str
+    line: int | None
+    column: int | None
+    field: str
+    message: str
+    allowed: str = ""
+    suggestion: str | None = None
+
+    def one_line(self, kind: str = "") -> str:
+        """The single line shown to the user; ``kind`` (``warning``) follows the position."""
+        return _one_line(
+            self.file, self.line, self.column, self.field, self.message, self.allowed, kind
+        )
+
+    def __str__(self) -> str:
+        return self.one_line()
+
+    def as_error(self) -> InputError:
+        """The same problem as an input error (``--strict``), with the same one line."""
+        return InputError(
+            self.file,
+            self.line,
+            self.column,
+            self.field,
+            self.message,
+            self.allowed,
+            suggestion=self.suggestion,
+        )
+
+    def to_json(self) -> dict[str, object]:
+        """As :meth:`InputError.to_json`."""
+        return self.as_error().to_json()
+
+
+def warnings_error(warnings: tuple[InputWarning, ...]) -> InputError:
+    """One input error holding every warning as a problem, in order (``--strict``)."""
+    if not warnings:
+        raise ValueError("no warnings to report as an error")
+    first = warnings[0].as_error()
+    first.others = tuple(w.as_error() for w in warnings[1:])
+    return first
 
 
 class SolverFailure(OmnicertError):

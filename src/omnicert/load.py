@@ -16,6 +16,10 @@ Reading is in three steps, each of which may stop with a one-line
    other document goes to the pydantic models of :mod:`omnicert.input_models`, whose errors are
    mapped back to the nodes' positions.  Every error message comes from the models.
 
+A valid file may still hold a unit slip (a wheel radius in millimetres, an angle in degrees):
+its plausibility warnings are computed once from the validated tree, at the nodes' positions
+(:mod:`omnicert.plausibility`, docs/input.md#plausibility); they are not errors.
+
 ``input_schema()`` returns the JSON Schema of the same models (``omnicert schema``).
 """
 
@@ -27,13 +31,13 @@ import json
 import math
 import sys
 import warnings
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from omnicert.errors import InputError
+from omnicert.errors import InputError, InputWarning
 from omnicert.files import callable_module
 from omnicert.gains import Definiteness, Gains, definiteness_problem
 from omnicert.model import RobotParameters
@@ -46,7 +50,8 @@ from omnicert.numbers import (
     parse_rational,
 )
 from omnicert.plant import ParameterBox
-from omnicert.spec import InitialState, Limits, Requirements, Source, Spec, angle_warning
+from omnicert.plausibility import plausibility_warnings
+from omnicert.spec import InitialState, Limits, Requirements, Source, Spec
 from omnicert.trajectory import Circle, Lemniscate, Line, Reference, Waypoints
 
 __all__ = [
@@ -562,19 +567,15 @@ def _reference(
     return _read_waypoints(traj, base_dir, file, positions)
 
 
-def _warnings(tree: Mapping[str, Any]) -> Iterator[str]:
-    candidates: list[tuple[str, Fraction]] = []
-    traj = tree["trajectory"]
-    if traj["type"] == "circle":
-        candidates.append(("trajectory.phase", traj["phase"]))
-    if traj["type"] in ("circle", "lemniscate", "line") and traj["heading"] != "tangent":
-        candidates.append(("trajectory.heading", Fraction(traj["heading"])))
-    if tree["initial_state"] is not None:
-        candidates.append(("initial_state.pose[2]", tree["initial_state"]["pose"][2]))
-    for path, value in candidates:
-        w = angle_warning(path, value)
-        if w:
-            yield w
+def _warnings(
+    tree: Mapping[str, Any], data: Mapping[str, Any], file: str, positions: _Positions
+) -> tuple[InputWarning, ...]:
+    """The plausibility warnings of a validated tree, at their nodes' positions.
+
+    Not validation: computed once from the validated tree, whichever validator made it
+    (docs/input.md#plausibility).
+    """
+    return plausibility_warnings(tree, data, file, positions.of)
 
 
 # -------------------------------------------------------------------------------------------
@@ -931,7 +932,7 @@ def spec_from_data(
         requirements=requirements,
         source=Source(file, sha256),
         document=document,
-        warnings=tuple(_warnings(tree)),
+        warnings=_warnings(tree, data, file, positions),
         plant=plant,
     )
 

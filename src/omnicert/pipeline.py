@@ -270,7 +270,7 @@ class CheckResult:
             "qualifiers": [
                 f"{a.name}: {q}" for a in self.analyses for q in a.record.get("qualifiers") or ()
             ],
-            "warnings": list(spec.warnings),
+            "warnings": [w.one_line() for w in spec.warnings],
             "model": {
                 "a": float(spec.robot.a),
                 "d1": float(spec.robot.d1),

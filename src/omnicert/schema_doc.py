@@ -304,6 +304,100 @@ def _rules() -> Iterator[tuple[str, str, str, str]]:
     )
 
 
+#: Slips of the example shown on the page: (what, the example's text, the slipped text).
+_SLIPS = (
+    ("a wheel radius in millimetres", "wheel_radius: 0.03812 ", "wheel_radius: 38.12   "),
+    ("an angle in degrees", "heading: tangent ", "heading: 90      "),
+    ("a yaw inertia in kg cm²", "yaw_inertia: 0.17 ", "yaw_inertia: 1700 "),
+    ("a gain entry a million times too large", "K1: [200, 200, 200]", "K1: [2e8, 200, 200]"),
+    ("a damping 10⁹ times too small", "K2: [200, 200, 100]", "K2: [200, 200, 1e-7]"),
+)
+
+
+def _warning_lines(old: str, new: str) -> list[str]:
+    """The loader's warnings, as ``omnicert check`` prints them, for the example slipped."""
+    from omnicert.load import load_spec
+
+    assert old in EXAMPLE, old
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "gains.yaml"
+        path.write_text(EXAMPLE.replace(old, new, 1), encoding="utf-8")
+        spec = load_spec(path)
+    lines = [w.one_line("warning").replace(str(path), "gains.yaml", 1) for w in spec.warnings]
+    assert lines, f"the example with {new!r} gives no warning"
+    return lines
+
+
+def _plausibility() -> Iterator[str]:
+    """The section on plausibility warnings (docs/input.md#plausibility)."""
+    from omnicert import plausibility as p
+
+    yield from (
+        "## Plausibility warnings {#plausibility}",
+        "",
+        "A file can be valid and still not say what its author meant: a wheel radius typed in "
+        "millimetres, an angle in degrees, an inertia or a gain several orders of magnitude "
+        "from the robot's scale. omnicert compares each such value with a broad band that "
+        "every (3,0) robot it is for lies in, from lab robots to industrial bases, and warns "
+        "when it is outside: one line on stderr per warning, `FILE:LINE:COL: warning: "
+        "field.path: what looks wrong; did you mean ...? (plausible: ...)`, and the same line "
+        "without `warning:` in the result's `warnings` list ([JSON](verdicts.md#json)). The "
+        '"did you mean" is given when a unit slip puts the value inside its band. A warning '
+        "changes nothing else: the file is checked as written.",
+        "",
+        "With `omnicert check --strict` (and `omnicert sweep --strict`, for the file and every "
+        "point of the grid) each warning is an [input error](verdicts.md#input-error) "
+        "instead: the same lines on stderr, exit 2, nothing solved and nothing written; with "
+        "`--format json` they are the `problems` of the [input-error object]"
+        "(verdicts.md#input-errors), each with its `suggestion`. CI can gate on them "
+        "([howto](howto/ci.md#strict)).",
+        "",
+        "Every file under `certificates/` (the paper's Table 1 among them) is inside every band.",
+        "",
+        "| field | plausible | why |",
+        "|---|---|---|",
+    )
+    for fields, band, why in p.bands():
+        names = ", ".join(f"`{f}`" for f in fields)
+        yield f"| {names} | {_cell(band)} | {_cell(why)} |"
+    yield from (
+        "",
+        "How they are checked:",
+        "",
+        "- **Lengths** are compared with their band as given. Above it, the value divided by "
+        "1000 (millimetres typed as metres), then by 100 (centimetres), is suggested when it "
+        "lands inside.",
+        f"- **Angles** in radians (`trajectory.heading`, `trajectory.phase`, "
+        f"`initial_state.pose[2]`) above 2π = {p.ANGLE_LIMIT:.4f} in size are probably "
+        "degrees; the value in radians is suggested.",
+        "- **Inertias** are compared with the robot's mass and size: `robot.yaw_inertia` as "
+        "a multiple k of M·L², `robot.wheel_inertia` as a multiple of M·r². Above the band, "
+        "the value in kg m² read as kg mm², g cm², g mm² or kg cm² (in that order) is "
+        "suggested when it lands inside. An inertia compared with a length that is itself "
+        "out of its band is not warned about again.",
+        "- **Gains** are compared with the robot's scale D = diag(d1, d1, d3) of model (4), "
+        "d1 = M + 3I_φ/(2r²), d3 = I_p + 3I_φL²/r², channel by channel (x, y, φ, with each "
+        "gain's diagonal entries k1, k2, r): the closed loop D ë = −(I + K1)e − (R + K2)ė "
+        "has the natural frequency ω_n = √((1 + k1)/d) and the damping ratio "
+        "ζ = (r + k2)/(2√((1 + k1)d)). An ω_n out of its band names the K1 entry; a ζ out of "
+        "its band names the K1 entry when it stands out more from the gain's other channels "
+        "(under the square root) than R + K2 does, else the larger of the K2 and R entries. "
+        "A gain named by no channel is then checked for the spread of its eigenvalues. The "
+        "channel checks are skipped when a robot value is out of its band (the scale D would "
+        "be wrong with it).",
+        "",
+        "The warnings of the example above, slipped in one place each:",
+        "",
+    )
+    for what, old, new in _SLIPS:
+        yield f"{what.capitalize()} (`{new.strip()}`):"
+        yield ""
+        yield "```text"
+        yield from _warning_lines(old, new)
+        yield "```"
+        yield ""
+
+
 def _moving_end_reason() -> str:
     """The reason ``check`` gives for an aperiodic waypoint path that ends in motion."""
     from omnicert.load import spec_from_data
@@ -344,7 +438,9 @@ def input_reference() -> str:
         "### Units and frames {#frames-and-units}",
         "",
         "- All units are SI. Angles are in radians, except where a key ends in `_deg`. "
-        "An angle above 2π in size draws a warning (radians were probably meant as degrees).",
+        "An angle above 2π in size draws a warning (radians were probably meant as degrees), "
+        "as do lengths, inertias and gains far from a robot's ([plausibility warnings]"
+        "(#plausibility)).",
         "- `initial_state.velocity` is the world-frame q̇ = (ẋ, ẏ, φ̇), not body-frame velocities.",
         "- The heading error e13 = φ − φ* is never wrapped: a heading of 2π + 0.1 is 2π away from "
         "0.1.",
@@ -446,6 +542,7 @@ def input_reference() -> str:
     for anchor, title, rule, message in _rules():
         out += [f"### {title} {{#{anchor}}}", ""]
         out += [rule, "", "```text", message, "```", ""]
+    out += _plausibility()
     out += [
         "## Limits on numbers and files {#number-limits}",
         "",

@@ -7,19 +7,19 @@ so analyses use floats and verification rebuilds the same data exactly.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
 
+from omnicert.errors import InputWarning
 from omnicert.gains import Gains
 from omnicert.model import RobotParameters
 from omnicert.numbers import Interval, arb_bounds, arb_from_fraction
 from omnicert.plant import ParameterBox
 from omnicert.trajectory import Reference
 
-__all__ = ["InitialState", "Limits", "Requirements", "Source", "Spec", "angle_warning"]
+__all__ = ["InitialState", "Limits", "Requirements", "Source", "Spec"]
 
 Vector3 = tuple[Fraction, Fraction, Fraction]
 
@@ -103,7 +103,9 @@ class Spec:
     requirements: Requirements
     source: Source
     document: str = field(compare=False)
-    warnings: tuple[str, ...] = ()
+    #: Plausibility warnings (docs/input.md#plausibility): a function of the document and of
+    #: where its nodes are in the file, so not part of the spec's value.
+    warnings: tuple[InputWarning, ...] = field(default=(), compare=False)
     #: The real robot's parameter box (``plant:``), or None: the plant is the model.
     plant: ParameterBox | None = None
 
@@ -139,13 +141,3 @@ class Spec:
         """‖e1(0)‖ [SI], or 0 without an initial state (the paper's ‖e1‖ in (28))."""
         e = self.initial_error()
         return 0.0 if e is None else float(np.linalg.norm(e[:3]))
-
-
-def angle_warning(field_path: str, value: Fraction) -> str | None:
-    """Warn when an angle given in radians looks like degrees (|angle| > 2π)."""
-    if abs(float(value)) > 2.0 * math.pi:
-        return (
-            f"{field_path} = {float(value):g} rad is more than 2π: angles are in radians "
-            f"(did you mean {math.radians(float(value)):.6g} rad?)"
-        )
-    return None

@@ -21,7 +21,7 @@ import numpy as np
 
 from omnicert import __version__
 from omnicert.analyses import closed_form
-from omnicert.errors import InputError
+from omnicert.errors import InputError, warnings_error
 from omnicert.load import read_document, spec_from_data
 from omnicert.spec import Spec
 from omnicert.sweep.axes import (
@@ -287,11 +287,25 @@ def closed_form_inputs(points: Iterable[tuple[Spec, Hashable]], size: int) -> Cl
     )
 
 
+def _at_point(exc: InputError, at: str, *, every: bool) -> InputError:
+    """``exc`` with ``at`` (the sweep point) after each message: its first problem, or every."""
+    first, *others = (
+        InputError(
+            e.file, e.line, e.column, e.field, e.message + at, e.allowed, suggestion=e.suggestion
+        )
+        for e in (exc.problems if every else exc.problems[:1])
+    )
+    first.others = tuple(others)
+    return first
+
+
 def plan_sweep(
     path: str | Path,
     vary: Sequence[str],
     metric: str = "verdict",
     progress: Callable[[int, int], None] | None = None,
+    *,
+    strict: bool = False,
 ) -> SweepPlan:
     """Read the file, parse the axes and validate every point of the grid.
 
@@ -305,6 +319,9 @@ def plan_sweep(
         ``"verdict"`` or ``"full"``.
     progress
         Called as ``progress(done, total)`` while points are validated.
+    strict
+        Make a plausibility warning (docs/input.md#plausibility) of the file, or of a point,
+        an input error (``omnicert sweep --strict``).
 
     Raises
     ------
@@ -320,9 +337,11 @@ def plan_sweep(
     sha256 = hashlib.sha256(raw).hexdigest()
     base_dir = Path(path).parent
     # The file itself must be valid: its errors are reported with their positions first.
-    spec_from_data(
+    own = spec_from_data(
         copy.deepcopy(data), file=file, sha256=sha256, base_dir=base_dir, positions=positions
     )
+    if strict and own.warnings:
+        raise warnings_error(own.warnings)
     if not vary:
         raise _vary_error("", "no axis given", "at least one --vary " + _VALUES_HELP)
     axes = [parse_vary(v, data) for v in vary]
@@ -354,14 +373,11 @@ def plan_sweep(
                     point, file=file, sha256=sha256, base_dir=base_dir, positions=positions
                 )
             except InputError as exc:
-                raise InputError(
-                    exc.file,
-                    exc.line,
-                    exc.column,
-                    exc.field,
-                    f"{exc.message} at sweep point {i} ({_label(axes, coordinates)})",
-                    exc.allowed,
-                ) from None
+                at = f" at sweep point {i} ({_label(axes, coordinates)})"
+                raise _at_point(exc, at, every=False) from None
+            if strict and spec.warnings:
+                at = f" at sweep point {i} ({_label(axes, coordinates)})"
+                raise _at_point(warnings_error(spec.warnings), at, every=True)
             key = json.dumps(
                 [point.get("robot"), point.get("trajectory"), point.get("initial_state")],
                 sort_keys=True,
