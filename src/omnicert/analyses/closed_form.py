@@ -33,7 +33,7 @@ from flint import arb, fmpq
 
 from omnicert.analyses.base import SPEED_CAP, AnalysisResult, Status, finite_or_none
 from omnicert.analyses.context import Context
-from omnicert.analyses.margins import PLANT_NOT_COVERED, margin_at, margin_text
+from omnicert.analyses.margins import PLANT_NOT_COVERED, margin_at, margin_tag, margin_text
 from omnicert.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.gains import is_diagonal
 from omnicert.model import matrix_F
@@ -995,8 +995,8 @@ def _claim(cert: V2Certificate | None) -> ProvedClaim | None:
     )
 
 
-def _speed_summary(margin: float | None, sep: str = ", ") -> str:
-    return "" if margin is None else f"{sep}speed ×{margin:.4g}"
+def _speed_summary(margin: float | None, at: dict[str, Any] | None) -> str:
+    return "" if margin is None else "; " + margin_tag(margin, at)
 
 
 def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
@@ -1067,6 +1067,7 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         "speed_margin": best.margin,
         "speed_margin_capped": best.capped,
         "speed_margin_at": margin_at(spec, _claim(best.margin_cert)),
+        "decay_rate_at": margin_at(spec, _claim(cert)),
         "speed_margin_reason": PLANT_NOT_COVERED if spec.plant is not None else None,
         "verified": "exact" if cert else "none",
         "local": True,
@@ -1089,16 +1090,18 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             f"on Ω = {{V2 ≤ {float(cert.region_level):.4g}}} ({region})"
         )
         if best.margin is not None:
-            reason += f"; speed margin ×{best.margin:.4g} " + margin_text(
-                record["speed_margin_at"]
-            )
-        summary = f"α = {float(cert.decay_rate):.3g} 1/s" + _speed_summary(best.margin)
+            reason += f"; speed margin ×{best.margin:.4g} " + margin_text(record["speed_margin_at"])
+        summary = f"α = {float(cert.decay_rate):.3g} 1/s" + _speed_summary(
+            best.margin, record["speed_margin_at"]
+        )
     else:
         status = Status.NOT_CERTIFIED
         reason = f"V2 conditions not met: {best.why}"
         if pw <= 0:
             reason = f"V2 pointwise test fails: inf λmin(R + K2 + (a/2)F) = {pw:.4g} ≤ 0"
-        summary = f"pointwise margin {pw:.4g} N s/m" + _speed_summary(best.margin, "; ")
+        summary = f"pointwise margin {pw:.4g} N s/m" + _speed_summary(
+            best.margin, record["speed_margin_at"]
+        )
     return AnalysisResult(
         name="closed_form_corrected",
         sound=True,

@@ -55,6 +55,7 @@ from omnicert.analyses.margins import (
     RATE_FLOOR,
     feedforward_cap,
     margin_at,
+    margin_tag,
     margin_text,
     required_rate,
 )
@@ -1044,6 +1045,10 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         if isinstance(quick, CommonCertificate):
             cert, holds = quick, True
             record.update(_certificate_record(cert), proved_rate=float(cert.alpha))
+    # What the certified rate (and the torque bound, the region) holds at: the declared speed.
+    record["decay_rate_at"] = (
+        margin_at(spec, proved_claim(spec, cert)) if holds and cert is not None else None
+    )
     hint = cert.e23_bound if cert is not None and cert.e23_bound > 0 else None
     margin_cert: CommonCertificate | None = None
     if ctx.plan is Plan.FULL and spec.plant is not None:
@@ -1065,8 +1070,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         seconds=time.perf_counter() - t0,
     )
     speed = (
-        f"speed margin ×{record['speed_margin']:.4g} "
-        + margin_text(record.get("speed_margin_at"))
+        f"speed margin ×{record['speed_margin']:.4g} " + margin_text(record.get("speed_margin_at"))
         if record["speed_margin"] is not None
         else "speed margin not searched"
         + (" (plant: box declared)" if spec.plant is not None else " (verdict plan)")
@@ -1079,10 +1083,14 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             f" (local {local:.4g})" if local is not None else ""
         )
         if record["speed_margin"] is not None:
-            summary += f", speed ×{record['speed_margin']:.4g}"
+            summary += "; " + margin_tag(record["speed_margin"], record.get("speed_margin_at"))
     else:
         status = Status.NOT_CERTIFIED
-        summary = f"speed ×{record['speed_margin']:.4g}" if record["speed_margin"] else "none"
+        summary = (
+            margin_tag(record["speed_margin"], record.get("speed_margin_at"))
+            if record["speed_margin"]
+            else "none"
+        )
         if record["local_decay_rate"] is not None:
             summary = f"local α = {record['local_decay_rate']:.4g} 1/s; " + summary
     return AnalysisResult(

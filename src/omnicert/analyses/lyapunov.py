@@ -25,7 +25,7 @@ from typing import Any
 from omnicert.analyses import lmi, periodic, periodic_torque
 from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status, failed_result
 from omnicert.analyses.context import Context, Plan
-from omnicert.analyses.margins import margin_at, margin_text
+from omnicert.analyses.margins import margin_at, margin_tag, margin_text
 from omnicert.analyses.periodic import PeriodicCertificate
 from omnicert.analyses.periodic import proved_claim as periodic_claim
 from omnicert.spec import Spec
@@ -164,6 +164,7 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         min_pivot=periodic.record.get("min_pivot"),
         lyapunov_matrix=periodic.record.get("lyapunov_matrix"),
         certified_peak_wheel_torque=periodic.record.get("certified_peak_wheel_torque"),
+        decay_rate_at=_periodic_at(spec, periodic),
     )
     # The speed margin of the best method: each proves the claim on its own range of factors,
     # so the larger one holds.  Without its own margin search (an initial state is declared)
@@ -175,11 +176,7 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         p_margin = 1.0
     if p_margin == 1.0 and p_at is None and rec.get("speed_margin") is not None:
         # Nothing proved beyond the declared speed: the margin holds at the main claim.
-        main = periodic.data.get("certificate")
-        if isinstance(main, PeriodicCertificate):
-            bound = periodic.data.get(periodic_torque.TORQUE_KEY)
-            main = replace(main, torque_bound=bound if isinstance(bound, Fraction) else None)
-            p_at = margin_at(spec, periodic_claim(spec, main))
+        p_at = rec["decay_rate_at"]
     if p_margin is not None and (c_margin is None or p_margin > c_margin):
         rec.update(
             speed_margin=p_margin,
@@ -195,9 +192,22 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
     # The certificate the verdict rests on (``method`` names the best local rate's method even
     # when the common certificate is the one that meets the case): the file's main proof.
     data[CERTIFICATE_METHOD] = "periodic"
+    summary = periodic.margin
+    if rec.get("speed_margin") is not None:
+        summary += "; " + margin_tag(rec["speed_margin"], rec.get("speed_margin_at"))
     return _lmi_result(
-        rec, data, Status.CERTIFIED, periodic.reason + tail, periodic.margin, common, periodic
+        rec, data, Status.CERTIFIED, periodic.reason + tail, summary, common, periodic
     )
+
+
+def _periodic_at(spec: Spec, periodic: AnalysisResult) -> dict[str, Any] | None:
+    """What the periodic main claim holds at (``decay_rate_at``), its torque bound included."""
+    main = periodic.data.get("certificate")
+    if not isinstance(main, PeriodicCertificate):
+        return None
+    bound = periodic.data.get(periodic_torque.TORQUE_KEY)
+    main = replace(main, torque_bound=bound if isinstance(bound, Fraction) else None)
+    return margin_at(spec, periodic_claim(spec, main))
 
 
 def _lmi_result(

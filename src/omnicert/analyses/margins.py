@@ -44,6 +44,7 @@ __all__ = [
     "grid_cap",
     "initial_error_cap",
     "margin_at",
+    "margin_tag",
     "margin_text",
     "required_rate",
     "torque_cap",
@@ -213,3 +214,16 @@ def margin_text(at: dict[str, Any] | None) -> str:
     if at["min_region"] is not None:
         parts.append(f"holding ‖e1‖ ≤ {at['min_region']:g} m")
     return ", ".join(parts)
+
+
+def margin_tag(margin: float | None, at: dict[str, Any] | None) -> str:
+    """The terminal table's margin entry: "speed ×16.92 at α > 0" (what it holds at, in short)."""
+    if margin is None:
+        return ""
+    if at is None:
+        return f"speed ×{margin:.4g}"
+    need = at["rate_required"]
+    tag = f"speed ×{margin:.4g} at α {'> 0' if need == 0 else f'≥ {need:g}'}"
+    if at["torque_limit"] is not None and at["torque_bound"] is not None:
+        tag += f", τ ≤ {at['torque_bound']:.3g} N m"
+    return tag

@@ -83,6 +83,30 @@ def refuse_unbuilt(objective: Objective, file: str) -> None:
         )
 
 
+def refuse_uncovered(objective: Objective, spec: Spec, file: str) -> None:
+    """Refuse an objective no certified number of this spec carries every requirement of.
+
+    With a ``plant:`` box no nominal analysis reports a speed margin: a margin must hold for
+    every robot of the box (docs/verdicts.md#speed-margin), which only the robust analysis
+    covers, and it has no speed search.
+
+    Raises
+    ------
+    InputError
+        For ``speed_margin`` on a spec with a ``plant:`` box (exit 2).
+    """
+    if objective is Objective.SPEED_MARGIN and spec.plant is not None:
+        raise InputError(
+            file,
+            None,
+            None,
+            "--maximize",
+            "speed_margin: the file declares a plant: box, and no certified speed margin "
+            "covers every robot of the box",
+            "decay_rate",
+        )
+
+
 class Scoring(enum.StrEnum):
     """Which exact call scores a search step (the module docstring)."""
 

@@ -28,7 +28,14 @@ from typing import Any
 from omnicert import __version__
 from omnicert.errors import InputError
 from omnicert.files import write_atomic
-from omnicert.tune.objective import Objective, Score, Scoring, choose_scoring, refuse_unbuilt
+from omnicert.tune.objective import (
+    Objective,
+    Score,
+    Scoring,
+    choose_scoring,
+    refuse_unbuilt,
+    refuse_uncovered,
+)
 from omnicert.tune.search import Evaluation, Method, SearchOutcome, candidate_key, run_search
 from omnicert.tune.space import GAIN_NAMES, GainSpace, Structure, read_bounds
 
@@ -190,6 +197,7 @@ def tune(options: TuneOptions, write_certificate: CertificateWriter) -> TuneOutc
             "--budget", None, None, "", f"{o.budget} evaluations", "a whole number ≥ 1"
         )
     spec = load_spec(o.file)
+    refuse_uncovered(o.objective, spec, o.file)
     data, _positions, file, raw = read_document(o.file)
     original = raw.decode("utf-8-sig")
     sha = hashlib.sha256(raw).hexdigest()
