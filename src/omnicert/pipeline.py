@@ -451,7 +451,8 @@ def unmet_preconditions(spec: Spec) -> list[str]:
     ]
 
 
-#: Speed factors of the report's curves: 0.1 to 10 on a log grid of 25 points, plus 1.
+#: Speed factors of the report's curves: 0.1 to 10 on a log grid of 25 points, plus 1;
+#: :func:`figure_data` extends them past every sound speed margin (report.speed_grid).
 REPORT_SPEED_FACTORS = tuple(sorted({round(0.1 * 100.0 ** (i / 24), 6) for i in range(25)} | {1.0}))
 
 
@@ -482,8 +483,12 @@ def figure_data(
 ) -> dict[str, Any]:
     """The data only report figures need (issue 5), computed when a report is asked for.
 
-    - ``speed_curves``: on the stated grid of speed factors k, the true linearised decay rate
-      and the proved local LMI rate of the declared trajectory run k times faster;
+    - ``speed_factors``: ``factors`` extended on the same log step to 1.25 times the largest
+      speed margin of a sound analysis, at most 100 (:func:`omnicert.report.speed_grid.speed_grid`,
+      a function of the records alone), so that the truth the speed-margin figure draws beside
+      each certified margin is never cut short by the grid;
+    - ``speed_curves``: on those speed factors k, the true linearised decay rate and the proved
+      local LMI rate of the declared trajectory run k times faster;
     - ``simulation``: the time series of the simulation (pose, reference, errors, torques of the
       passive law and of the computed-torque comparison), downsampled;
     - ``region``: P, the level c, b and the initial error, to draw projections of Ω.
@@ -492,8 +497,11 @@ def figure_data(
     """
     from fractions import Fraction
 
+    from omnicert.report.speed_grid import speed_grid
+
     spec = result.spec
     say = progress or (lambda _m: None)
+    factors = speed_grid({a.name: a.to_json() for a in result.analyses}, factors)
     out: dict[str, Any] = {"speed_factors": list(factors)}
     lin_rates: list[float | None] = []
     lmi_rates: list[float | None] = []

@@ -32,6 +32,7 @@ from compare import (
 )
 from omnicert.pipeline import ANALYSES, REPORT_SPEED_FACTORS
 from omnicert.report import render_bytes
+from omnicert.report.speed_grid import speed_grid
 
 REGENERATE = "stale: run `python tools/regenerate.py` and commit reports/"
 HTML = ROOT / "reports" / "paper-table1.html"
@@ -59,16 +60,19 @@ def test_committed_pdf_is_current(example_doc):
 
 # ---- the committed JSON against a fresh check ----------------------------------------------
 
-#: The speed curves are re-computed at 5 of the grid's 25 factors (each costs solves).
+#: The speed curves are re-computed at 5 of the base grid's 25 factors (each costs solves), and
+#: at every factor figure_data adds past the base grid's end (report.speed_grid).
 SAMPLED_FACTORS = REPORT_SPEED_FACTORS[::6]
 CERTIFICATE = ROOT / "certificates" / "paper-table1" / "certificate.json"
 
 
 def _sampled(doc: dict[str, Any]) -> dict[str, Any]:
-    """The document with its speed curves at :data:`SAMPLED_FACTORS` only."""
+    """The document with its speed curves at :data:`SAMPLED_FACTORS` and the extension only."""
     out = copy.deepcopy(doc)
     fd = out["figure_data"]
+    end = max(REPORT_SPEED_FACTORS)
     at = [fd["speed_factors"].index(k) for k in SAMPLED_FACTORS]
+    at += [i for i, k in enumerate(fd["speed_factors"]) if k > end]
     fd["speed_factors"] = [fd["speed_factors"][i] for i in at]
     fd["speed_curves"] = {n: [c[i] for i in at] for n, c in fd["speed_curves"].items()}
     return out
@@ -98,7 +102,8 @@ def monkeypatch_module() -> Iterator[pytest.MonkeyPatch]:
 
 
 def test_committed_json_is_what_check_gives_now(example_doc, fresh_doc):
-    assert example_doc["figure_data"]["speed_factors"] == list(REPORT_SPEED_FACTORS), REGENERATE
+    grid = speed_grid(example_doc["analyses"], REPORT_SPEED_FACTORS)
+    assert example_doc["figure_data"]["speed_factors"] == grid, REGENERATE
     assert_same(
         _sampled(example_doc),
         fresh_doc,

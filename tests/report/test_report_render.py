@@ -19,8 +19,8 @@ from omnicert.report import read_result, render_bytes, render_report, render_rep
 from omnicert.report.content import build_content
 from omnicert.report.figures import FIGURE_KEYS, render_figures
 
-#: Pages of the example's PDF: verdict and evidence; five pages of figures and model.
-EXAMPLE_PAGES = 5
+#: Pages of the example's PDF: verdict and evidence, then figures, model and the claim's limits.
+EXAMPLE_PAGES = 6
 #: The refuted case ran no LMI and no linearised check: two figures fewer.
 REFUTED_PAGES = 5
 

@@ -28,19 +28,28 @@ __all__ = [
     "ReportContent",
     "ReportOrigin",
     "Table",
+    "analysis_label",
+    "analysis_method",
     "build_content",
+    "certificate_method",
     "fmt",
     "min_rate",
+    "rate_phrase",
+    "region_phrase",
     "report_date",
+    "speed_margin_phrase",
     "speed_meaning",
+    "torque_bound_phrase",
     "wheel_limit",
 ]
 
-#: Display names of the analyses of docs/verdicts.md#analyses, in the report's order.
+#: Display names of the analyses of docs/verdicts.md#analyses, in the report's order.  The LMI's
+#: name says which method proved it (:func:`analysis_label`): "LMI (common P)" or
+#: "LMI (periodic P(t))"; "LMI" is for a record that names neither.
 ANALYSIS_LABELS: Mapping[str, str] = {
     "closed_form_paper": "Paper's test, as printed",
     "closed_form_corrected": "Corrected closed form (V2)",
-    "lmi": "LMI (common P)",
+    "lmi": "LMI",
     "linearised": "Linearised (Floquet)",
     "simulation": "Simulation",
     "robust": "Robust (plant: box)",
@@ -54,6 +63,13 @@ ANALYSIS_METHODS: Mapping[str, str] = {
     "linearised": "error dynamics linearised along the reference",
     "simulation": "model (4) under (29), and computed torque",
     "robust": "invariant ellipsoids over the box's vertices, re-proved exactly",
+}
+
+#: The LMI's name and method phrase by the method of its certificate (:func:`certificate_method`).
+_LMI_LABELS: Mapping[str, str] = {"common": "LMI (common P)", "periodic": "LMI (periodic P(t))"}
+_LMI_METHODS: Mapping[str, str] = {
+    "common": ANALYSIS_METHODS["lmi"],
+    "periodic": "V = eᵀP(t)e, P(t) periodic along the reference, re-proved exactly",
 }
 
 _VERIFIED: Mapping[str, str] = {
@@ -176,6 +192,8 @@ class EvidenceRow:
     result: str
     margin: str
     reason: str
+    #: The record's ``weak: …`` qualifiers (docs/verdicts.md#qualifiers), shown in the row.
+    qualifiers: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -213,6 +231,8 @@ class ReportContent:
     claim: str
     margin: str
     reasons: tuple[str, ...]
+    #: The result's ``weak: …`` qualifiers, each named by its analysis (shown in the verdict box).
+    qualifiers: tuple[str, ...]
     evidence: tuple[EvidenceRow, ...]
     comparison: Table
     audit_note: str
@@ -295,9 +315,46 @@ def speed_meaning(document: Mapping[str, Any], k: float | None) -> str:
     return ", ".join(parts) if parts else "no speed to scale"
 
 
-def _label(key: str) -> str:
+def certificate_method(record: Mapping[str, Any]) -> str | None:
+    """Which LMI method an ``lmi`` record's certificate is by: ``"common"``, ``"periodic"``, None.
+
+    The record's ``certificate_method`` (the method the verdict rests on) when it has one; else
+    its ``method`` (the method of the best local rate, which results without the key certify
+    by); else what its reason begins with ("periodic P(t)" or "common P").
+    """
+    for key in ("certificate_method", "method"):
+        value = record.get(key)
+        if value in _LMI_LABELS:
+            return str(value)
+    reason = str(record.get("reason") or "")
+    if reason.startswith("periodic P(t)"):
+        return "periodic"
+    if reason.startswith("common P"):
+        return "common"
+    return None
+
+
+def analysis_label(key: str, record: Mapping[str, Any] | None = None) -> str:
+    """The display name of analysis ``key``; the LMI's names the method of ``record``."""
+    if key == "lmi" and record is not None:
+        method = certificate_method(record)
+        if method is not None:
+            return _LMI_LABELS[method]
+    return ANALYSIS_LABELS.get(key, key.replace("_", " "))
+
+
+def analysis_method(key: str, record: Mapping[str, Any] | None = None) -> str:
+    """What analysis ``key`` is, one phrase; the LMI's says which method ``record`` used."""
+    if key == "lmi" and record is not None:
+        method = certificate_method(record)
+        if method is not None:
+            return _LMI_METHODS[method]
+    return ANALYSIS_METHODS.get(key, "")
+
+
+def _label(key: str, record: Mapping[str, Any] | None = None) -> str:
     """Return an analysis's name for use inside a sentence (lower-case first, except LMI)."""
-    label = ANALYSIS_LABELS.get(key, key.replace("_", " "))
+    label = analysis_label(key, record)
     return label if label[1:2].isupper() else label[:1].lower() + label[1:]
 
 
@@ -307,6 +364,160 @@ def _factor(record: Mapping[str, Any], key: str = "speed_margin") -> str:
         return "n/a"
     capped = record.get("speed_margin_capped") and key == "speed_margin"
     return f"≥ ×{fmt(k)} (search cap)" if capped else f"×{fmt(k)}"
+
+
+# ---- what each certified number holds at ---------------------------------------------------
+#
+# A certified number is a claim about one region at one speed: the speed margin about the
+# covered speed factors (at the rate, on the region and with the torque bound of
+# ``speed_margin_at``), the decay rate, the region and the torque bound about the declared
+# speed.  Every place that prints one prints it with what it holds at, by these helpers.
+
+#: Said of a speed margin whose record does not say what it holds at (a result saved before
+#: ``speed_margin_at``): the report cannot show which rate, region or torque bound.
+_MARGIN_UNRECORDED = "its rate, region and torque bound are not recorded in this result"
+
+
+def _number(x: Any) -> float | None:
+    if isinstance(x, bool) or not isinstance(x, int | float):
+        return None
+    return float(x)
+
+
+def _margin_conditions(at: Mapping[str, Any]) -> str:
+    """The conditions of a ``speed_margin_at`` object: " at α ≥ … 1/s …, torque …"."""
+    text = ""
+    rate, required = _number(at.get("rate")), _number(at.get("rate_required"))
+    if rate is not None:
+        text += f" at α ≥ {fmt(rate)} 1/s"
+        if required is not None and required <= 0:
+            text += " (the requirement: α > 0)"
+        elif required is not None and fmt(required) != fmt(rate):
+            text += f" (the requirement: α ≥ {fmt(required)} 1/s)"
+    elif required is not None:
+        text += " at α > 0" if required <= 0 else f" at α ≥ {fmt(required)} 1/s"
+    region = at.get("region")
+    if region == "local":
+        text += ", local"
+    elif region == "region":
+        held = []
+        if at.get("initial_error_inside"):
+            held.append("the initial error")
+        min_region = _number(at.get("min_region"))
+        if min_region is not None:
+            held.append(f"every ‖e1‖ ≤ {fmt(min_region)} m (e2 = 0)")
+        if held:
+            text += " on a region holding " + " and ".join(held)
+        else:
+            text += " on a region of positive size"
+    bound, limit = _number(at.get("torque_bound")), _number(at.get("torque_limit"))
+    if limit is None:
+        text += (
+            ", no torque limit declared"
+            if bound is None
+            else f", torque ≤ {fmt(bound)} N m (no limit declared)"
+        )
+    elif bound is None:
+        text += f", torque not bounded (limit {fmt(limit)} N m)"
+    else:
+        text += f", torque ≤ {fmt(bound)} N m (limit {fmt(limit)} N m)"
+    return text
+
+
+def speed_margin_phrase(record: Mapping[str, Any]) -> str:
+    """A sound record's speed margin with what it holds at, for every place that prints it.
+
+    From ``speed_margin`` and ``speed_margin_at`` (docs/verdicts.md#speed-margin), e.g.
+    "×16.77 at α ≥ 1e−6 1/s (the requirement: α > 0), local, no torque limit declared" or
+    "×2.56 at α ≥ 0.1 1/s on a region holding the initial error, torque ≤ 19.87 N m (limit
+    20 N m)".  "×K" covers every speed factor from the declared one (1) to K; a claim that fails
+    at the declared speed covers [0, K], and says so.  A null margin gives its
+    ``speed_margin_reason``, or "n/a"; a record without ``speed_margin_at`` (an older result)
+    gives the margin and says that what it holds at is not recorded.
+    """
+    k = _number(record.get("speed_margin"))
+    if k is None:
+        why = record.get("speed_margin_reason")
+        return f"none: {why}" if why else "n/a"
+    head = _factor(record)
+    if k <= 0:
+        return f"{head}: holds at no speed factor tried"
+    at = record.get("speed_margin_at")
+    if not isinstance(at, Mapping):  # an older result, or a margin without the object
+        if record.get("speed_margin_capped"):
+            return f"≥ ×{fmt(k)} (search cap; {_MARGIN_UNRECORDED})"
+        return f"{head} ({_MARGIN_UNRECORDED})"
+    factors = at.get("factors")
+    if isinstance(factors, Sequence) and len(factors) == 2 and _number(factors[0]) == 0:
+        head += f" (fails at the declared speed; holds at every factor from 0 to {fmt(k)})"
+    return head + _margin_conditions(at)
+
+
+def _omega(key: str, record: Mapping[str, Any]) -> str:
+    """The name of an analysis's region: Ω(t) for a periodic P(t), else Ω."""
+    return "Ω(t)" if key == "lmi" and certificate_method(record) == "periodic" else "Ω"
+
+
+def rate_phrase(key: str, record: Mapping[str, Any], local: bool = False) -> str:
+    """A certified rate with where and at which speed it holds.
+
+    ``decay_rate`` holds on the analysis's region Ω (which holds the declared initial error,
+    when one is declared); ``local_decay_rate`` (``local=True``) for errors small enough, as Ω
+    shrinks to the reference.  Both are at the declared speed (k = 1).
+    """
+    omega = _omega(key, record)
+    if local:
+        return (
+            f"local α = {fmt(record.get('local_decay_rate'))} 1/s (errors near the reference, "
+            f"{omega} shrunk to it), at the declared speed"
+        )
+    inside = record.get("initial_error_inside")
+    where = (
+        f"on {omega}, which holds the initial error"
+        if inside
+        else f"on {omega} (no initial state declared)"
+        if inside is None
+        else f"on {omega}, which does not hold the initial error"
+    )
+    return f"α = {fmt(record.get('decay_rate'))} 1/s {where}, at the declared speed"
+
+
+def region_phrase(key: str, record: Mapping[str, Any]) -> str:
+    """A certified region (``region_level``, ``e23_bound``, ``region_e1_radius``) and its speed."""
+    level = fmt(record.get("region_level"))
+    if key == "lmi":
+        periodic = certificate_method(record) == "periodic"
+        text = f"Ω(t) = {{eᵀP(t)e ≤ {level}}}" if periodic else f"Ω = {{eᵀPe ≤ {level}}}"
+        omega = _omega(key, record)
+        extras = []
+        if record.get("e23_bound") is not None:
+            extras.append(f"|e23| ≤ {fmt(record['e23_bound'])} rad/s on {omega}")
+        if record.get("region_e1_radius") is not None:
+            extras.append(
+                f"every e1 with ‖e1‖ ≤ {fmt(record['region_e1_radius'])} m and e2 = 0 lies "
+                f"in {omega}"
+            )
+        text += " at the declared speed"
+        return text + (f" ({'; '.join(extras)})" if extras else "")
+    if key == "closed_form_corrected":
+        text = f"Ω = {{V2 ≤ {level}}} at the declared speed"
+        if record.get("region_radius") is not None:
+            text += f" (inside ‖e‖ ≤ {fmt(record['region_radius'])})"
+        return text
+    return "its region, at the declared speed"
+
+
+def torque_bound_phrase(key: str, record: Mapping[str, Any]) -> str | None:
+    """The certified bound on every wheel torque, over the region at the declared speed, or None.
+
+    ``certified_peak_wheel_torque`` bounds |τ_i| for every error in Ω along the declared
+    trajectory (k = 1); the speed margin's own bound, at its top factor, is in
+    :func:`speed_margin_phrase`.
+    """
+    bound = record.get("certified_peak_wheel_torque")
+    if not bound:
+        return None
+    return f"every |τ_i| ≤ {fmt(max(bound))} N m over {_omega(key, record)}, at the declared speed"
 
 
 # ---- evidence ------------------------------------------------------------------------------
@@ -320,18 +531,21 @@ def _margin_text(key: str, r: Mapping[str, Any], document: Mapping[str, Any]) ->
     if key == "closed_form_paper":
         return f"speed {_factor(r)} (not a bound: unsound)"
     if key == "closed_form_corrected":
-        text = f"speed {_factor(r)}"
+        text = _speed_cell(r)
         if r.get("decay_rate") is not None:
-            text += f"; α = {fmt(r['decay_rate'])} 1/s"
+            text += f"; {rate_phrase(key, r)}"
         if r.get("pointwise_margin") is not None:
             text += f"; inf λmin = {fmt(r['pointwise_margin'])}"
         return text
     if key == "lmi":
-        text = f"speed {_factor(r)}"
+        text = _speed_cell(r)
         if r.get("decay_rate") is not None:
-            text += f"; α = {fmt(r['decay_rate'])} 1/s on Ω"
+            text += f"; {rate_phrase(key, r)}"
         if r.get("local_decay_rate") is not None:
-            text += f" (local {fmt(r['local_decay_rate'])})"
+            text += f"; {rate_phrase(key, r, local=True)}"
+        torque = torque_bound_phrase(key, r)
+        if torque is not None:
+            text += f"; {torque}"
         return text
     if key == "linearised":
         rate = r.get("decay_rate")
@@ -353,8 +567,42 @@ def _margin_text(key: str, r: Mapping[str, Any], document: Mapping[str, Any]) ->
         if limit is not None:
             text += f"; limit {fmt(limit)} N m"
         return text
+    if r.get("sound"):
+        return _speed_cell(r)
     k = r.get("speed_margin")
     return f"speed {_factor(r)}" if k is not None else "n/a"
+
+
+def _speed_cell(r: Mapping[str, Any]) -> str:
+    """The evidence table's speed margin of a sound record, with what it holds at."""
+    phrase = speed_margin_phrase(r)
+    return f"speed {phrase}" if r.get("speed_margin") is not None else f"speed margin {phrase}"
+
+
+def _record_qualifiers(r: Mapping[str, Any]) -> tuple[str, ...]:
+    quals = r.get("qualifiers")
+    if not isinstance(quals, Sequence) or isinstance(quals, str):
+        return ()
+    return tuple(str(q) for q in quals)
+
+
+def _qualifiers(document: Mapping[str, Any]) -> tuple[str, ...]:
+    """The result's qualifiers, each named by its analysis's display name.
+
+    The top-level ``qualifiers`` ("lmi: weak: …"), else (a document without the key) those of
+    every analysis record; the analysis key before the colon becomes its name (LMI (periodic
+    P(t)): weak: …), anything else is shown as written.
+    """
+    analyses = _analyses(document)
+    top = document.get("qualifiers")
+    if isinstance(top, Sequence) and not isinstance(top, str):
+        pairs = []
+        for q in top:
+            key, sep, rest = str(q).partition(": ")
+            pairs.append((key, rest) if sep and key in analyses else ("", str(q)))
+    else:
+        pairs = [(k, q) for k, r in analyses.items() for q in _record_qualifiers(r)]
+    return tuple(f"{analysis_label(k, analyses.get(k) or {})}: {q}" if k else q for k, q in pairs)
 
 
 def _evidence(document: Mapping[str, Any]) -> tuple[EvidenceRow, ...]:
@@ -372,13 +620,14 @@ def _evidence(document: Mapping[str, Any]) -> tuple[EvidenceRow, ...]:
         rows.append(
             EvidenceRow(
                 key=key,
-                analysis=ANALYSIS_LABELS.get(key, key.replace("_", " ")),
-                method=ANALYSIS_METHODS.get(key, ""),
+                analysis=analysis_label(key, r),
+                method=analysis_method(key, r),
                 sound="yes" if r.get("sound") else "no",
                 status=status,
                 result=_STATUS_LABELS.get(status, status),
                 margin=_margin_text(key, r, document),
                 reason=reason,
+                qualifiers=_record_qualifiers(r),
             )
         )
     return tuple(rows)
@@ -497,24 +746,6 @@ def _certifying(document: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any
     ]
 
 
-def _region_text(key: str, r: Mapping[str, Any]) -> str:
-    level = fmt(r.get("region_level"))
-    if key == "lmi":
-        text = f"Ω = {{eᵀPe ≤ {level}}}"
-        extras = []
-        if r.get("e23_bound") is not None:
-            extras.append(f"|e23| ≤ {fmt(r['e23_bound'])} rad/s on Ω")
-        if r.get("region_e1_radius") is not None:
-            extras.append(f"every e1 with ‖e1‖ ≤ {fmt(r['region_e1_radius'])} and e2 = 0 lies in Ω")
-        return text + (f" ({'; '.join(extras)})" if extras else "")
-    if key == "closed_form_corrected":
-        text = f"Ω = {{V2 ≤ {level}}}"
-        if r.get("region_radius") is not None:
-            text += f" (inside ‖e‖ ≤ {fmt(r['region_radius'])})"
-        return text
-    return "its region"
-
-
 def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
     """Return the claim in one sentence and the speed margin with its physical meaning."""
     verdict = document.get("verdict")
@@ -528,26 +759,25 @@ def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
     if verdict == "certified" and certs:
         key, r = max(certs, key=lambda kr: (kr[1].get("decay_rate") or 0.0, kr[0] == "lmi"))
         inside = r.get("initial_error_inside")
+        omega = _omega(key, r)
         where = (
-            "; Ω holds the declared initial error"
+            f"; {omega} holds the declared initial error"
             if inside
             else ("; no initial state is declared, so the claim is local" if inside is None else "")
         )
         how = _VERIFIED.get(str(r.get("verified")), "not re-verified")
         claim = (
             f"Tracking the {trajectory}, {at_speed}, with controller (29), every error that "
-            f"starts in Ω stays in Ω and decays at least as fast as e^(−αt) with "
-            f"α = {fmt(r.get('decay_rate'))} 1/s, where {_region_text(key, r)}{where}. "
-            f"Proved by the {_label(key)} analysis, {how}."
+            f"starts in {omega} stays in {omega} and decays at least as fast as e^(−αt) with "
+            f"α = {fmt(r.get('decay_rate'))} 1/s, where {region_phrase(key, r)}{where}. "
+            f"Proved by the {_label(key, r)} analysis, {how}."
         )
-        best = max(certs, key=lambda kr: kr[1].get("speed_margin") or 0.0)
-        k = best[1].get("speed_margin")
-        margin = (
-            f"Speed margin {_factor(best[1])} ({ANALYSIS_LABELS.get(best[0], best[0])}): the "
-            f"claim also holds with the trajectory run up to {fmt(k)} times as fast, i.e. "
-            f"{speed_meaning(document, k)}."
-        )
-        return claim, margin
+        torque = torque_bound_phrase(key, r)
+        if torque is not None and wheel_limit(document) is not None:
+            claim += f" Its torque bound: {torque} (limit {fmt(wheel_limit(document))} N m)."
+        # The largest margin; without any, the claim's own analysis (and why it has none).
+        best = max(certs, key=lambda kr: (_number(kr[1].get("speed_margin")) or -1.0, kr[0] == key))
+        return claim, _certified_margin(document, *best)
     sound = [
         (k, r)
         for k, r in _analyses(document).items()
@@ -570,8 +800,8 @@ def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
     if certified:
         key, r = max(certified, key=lambda kr: kr[1].get("speed_margin") or 0.0)
         margin = (
-            f"Speed margin: none for the declared case. The {_label(key)} "
-            f"analysis certifies stability up to {_factor(r)} "
+            f"Speed margin: none for the declared case. The {_label(key, r)} "
+            f"analysis certifies stability up to {speed_margin_phrase(r)} "
             f"({speed_meaning(document, r.get('speed_margin'))}), but that does not cover what "
             "refutes the case (section 4)."
         )
@@ -579,14 +809,61 @@ def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
         key, r = max(closest, key=lambda kr: kr[1].get("speed_margin") or 0.0)
         margin = (
             f"Speed margin: none at the declared speed. Closest: the "
-            f"{_label(key)} analysis would hold at {_factor(r)} "
+            f"{_label(key, r)} analysis would hold at {speed_margin_phrase(r)} "
             f"({speed_meaning(document, r.get('speed_margin'))}); see section 4."
         )
     elif sound:
         margin = "Speed margin: none; no sound analysis holds at any speed factor tried."
     else:
         margin = f"Speed margin: {NOT_RUN} (no sound analysis ran)."
+    why = _margin_reasons(document)
+    if why and not sound:
+        margin = f"Speed margin: none computed ({why})."
+    elif why:
+        margin += f" No speed margin: {why}."
     return claim, margin
+
+
+def _margin_reasons(document: Mapping[str, Any]) -> str:
+    """Why sound analyses that ran have no speed margin (``speed_margin_reason``), or ""."""
+    out = [
+        f"{analysis_label(k, r)}: {r['speed_margin_reason']}"
+        for k, r in _analyses(document).items()
+        if r.get("sound")
+        and _ran(r)
+        and r.get("speed_margin") is None
+        and r.get("speed_margin_reason")
+    ]
+    return "; ".join(out)
+
+
+def _certified_margin(document: Mapping[str, Any], key: str, r: Mapping[str, Any]) -> str:
+    """The verdict box's speed margin of a certified case, with what it holds at."""
+    label = analysis_label(key, r)
+    k = r.get("speed_margin")
+    if k is None:
+        why = r.get("speed_margin_reason")
+        return (
+            f"Speed margin ({label}): none computed: {why}."
+            if why
+            else f"Speed margin ({label}): n/a."
+        )
+    at = r.get("speed_margin_at")
+    meaning = speed_meaning(document, k)
+    if not isinstance(at, Mapping):  # an older result: the margin, and no more than it shows
+        return (
+            f"Speed margin ({label}): {_factor(r)}. The analysis also holds with the trajectory "
+            f"run up to {fmt(k)} times as fast, i.e. {meaning}; at which rate, on which region "
+            "and with which torque bound is not recorded in this result. The claim above, with "
+            "its rate and region, is at the declared speed."
+        )
+    text = (
+        f"Speed margin ({label}): {speed_margin_phrase(r)}. Proved at every speed factor from 1 "
+        f"(the declared speed) to {fmt(k)}, i.e. up to {meaning}"
+    )
+    if at.get("region") == "local":
+        text += "; local: for errors close enough to the reference"
+    return text + ". The claim above, with its rate and region, is at the declared speed."
 
 
 def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
@@ -608,23 +885,24 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
     certs = _certifying(document)
     if limit is not None and certs:
         bounds = [
-            (k, max(r["certified_peak_wheel_torque"]))
+            (k, r, max(r["certified_peak_wheel_torque"]))
             for k, r in certs
             if r.get("certified_peak_wheel_torque")
         ]
-        within = [(k, b) for k, b in bounds if b <= limit]
+        within = [(k, r, b) for k, r, b in bounds if b <= limit]
         if within:
-            key, bound = min(within, key=lambda kb: kb[1])
+            key, rec, bound = min(within, key=lambda krb: krb[2])
             out.append(
-                f"Wheel torque limit {fmt(limit)} N m: the {_label(key)} analysis bounds every "
-                f"|τ_i| over Ω by {fmt(bound)} N m."
+                f"Wheel torque limit {fmt(limit)} N m: the {_label(key, rec)} analysis bounds "
+                f"every |τ_i| over {_omega(key, rec)} by {fmt(bound)} N m, at the declared "
+                "speed."
             )
         else:
             sim = _analyses(document).get("simulation") or {}
             peak = sim.get("peak_wheel_torque")
             out.append(
                 f"Wheel torque limit {fmt(limit)} N m: no certifying analysis bounds the torque "
-                "within it over Ω; only the simulation checks it"
+                "within it over its region at the declared speed; only the simulation checks it"
                 + (f" (peak {fmt(max(peak))} N m from the declared initial state)" if peak else "")
                 + ", and a simulation cannot certify."
             )
@@ -632,8 +910,23 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
     lmi = _analyses(document).get("lmi") or {}
     if lin.get("decay_rate") is not None and lmi.get("decay_rate") is not None:
         out.append(
-            f"Certified rate {fmt(lmi['decay_rate'])} 1/s on Ω against the true linearised "
-            f"rate {fmt(lin['decay_rate'])} 1/s: the gap is what the certificate gives up."
+            f"Certified rate {rate_phrase('lmi', lmi)}, against the true linearised "
+            f"rate {fmt(lin['decay_rate'])} 1/s there: the gap is what the certificate gives up."
+        )
+    for key, r in certs:
+        if r.get("speed_margin") is not None:
+            out.append(
+                f"Faster than declared, the {_label(key, r)} analysis holds up to "
+                f"{speed_margin_phrase(r)}."
+            )
+        elif r.get("speed_margin_reason"):
+            out.append(
+                f"The {_label(key, r)} analysis has no speed margin: {r['speed_margin_reason']}."
+            )
+    quals = _qualifiers(document)
+    if quals:
+        out.append(
+            "The certificate is weak (docs/verdicts.md#qualifiers): " + "; ".join(quals) + "."
         )
     return tuple(out)
 
@@ -787,7 +1080,7 @@ def _robust(document: Mapping[str, Any]) -> Table | None:
         torque = ub.get("certified_peak_wheel_torque")
         rows.append(
             (
-                "certified wheel torque over the region",
+                "certified wheel torque over the region, at the declared speed",
                 fmt(max(torque)) if torque else "not asked (no limit declared)",
                 "N m" if torque else "",
             )
@@ -898,7 +1191,7 @@ def _remedies(document: Mapping[str, Any]) -> tuple[str, str, tuple[Remedy, ...]
     for key, r in analyses.items():
         status = r.get("status")
         reason = str(r.get("reason") or "")
-        label = ANALYSIS_LABELS.get(key, key)
+        label = analysis_label(key, r)
         if status == "refuted":
             out.append(
                 Remedy(
@@ -946,12 +1239,9 @@ def _refuted_change(
                 "; here the peak is at t = 0, i.e. the gains acting on the initial error, so "
                 "start closer to the reference or use smaller K1, K2"
             )
-        bound = lmi.get("certified_peak_wheel_torque")
+        bound = torque_bound_phrase("lmi", lmi)
         if bound:
-            text += (
-                f". A certificate also needs the certified bound over Ω ({fmt(max(bound))} N m) "
-                "within the limit"
-            )
+            text += f". A certificate also needs its certified bound ({bound}) within the limit"
         return text + "."
     if key == "simulation":
         return (
@@ -979,8 +1269,11 @@ def _sound_change(
     changes = []
     k = r.get("speed_margin")
     if k is not None and 0 < k < 1:
+        at = r.get("speed_margin_at")
+        holds = _margin_conditions(at) if isinstance(at, Mapping) else ""
         changes.append(
             f"run the trajectory at most ×{fmt(k)} as fast ({speed_meaning(document, k)})"
+            + (f": there it holds{holds}" if holds else "")
         )
     if r.get("initial_error_inside") is False:
         changes.append("start closer to the reference: the initial error lies outside Ω")
@@ -990,8 +1283,8 @@ def _sound_change(
     bound = r.get("certified_peak_wheel_torque")
     if limit is not None and bound and max(bound) > limit:
         changes.append(
-            f"raise the torque limit to {fmt(max(bound))} N m (the certified bound over Ω) or "
-            "certify a smaller region (a smaller initial error)"
+            f"raise the torque limit to {fmt(max(bound))} N m (the certified bound over the "
+            "region, at the declared speed) or certify a smaller region (a smaller initial error)"
         )
     if r.get("local_decay_rate") and r.get("decay_rate") is None:
         changes.append(
@@ -1043,6 +1336,7 @@ def build_content(document: Mapping[str, Any], date: str, renderer: str = "") ->
         claim=claim,
         margin=margin,
         reasons=tuple(str(x) for x in document.get("reasons") or ()),
+        qualifiers=_qualifiers(document),
         evidence=_evidence(document),
         comparison=_comparison(document),
         audit_note=_audit_note(document),

@@ -19,7 +19,18 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
-from omnicert.report.content import NOT_RUN, fmt, min_rate, wheel_limit
+from omnicert.report.content import (
+    NOT_RUN,
+    analysis_label,
+    certificate_method,
+    fmt,
+    min_rate,
+    region_phrase,
+    speed_margin_phrase,
+    torque_bound_phrase,
+    wheel_limit,
+)
+from omnicert.report.speed_grid import largest_sound_margin
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -285,9 +296,10 @@ def _fig_torques(document: Mapping[str, Any], fig: Figure) -> str:
     caption += (
         f", limit ±{fmt(limit)} N m drawn" if limit is not None else ", no torque limit declared"
     )
-    lmi_bound = _record(document, "lmi").get("certified_peak_wheel_torque")
+    lmi = _record(document, "lmi")
+    lmi_bound = torque_bound_phrase("lmi", lmi)
     if lmi_bound:
-        caption += f"; the LMI's certified bound over Ω is {fmt(max(lmi_bound))} N m"
+        caption += f"; the {analysis_label('lmi', lmi)} certifies {lmi_bound}"
     return caption + "."
 
 
@@ -429,7 +441,12 @@ def _bar_rows(document: Mapping[str, Any]) -> list[tuple[str, float | None, str,
         ("γ3 > 0 as printed", paper.get("gamma3_speed_margin"), "unsound", False),
         ("(23) corrected", corr.get("eq23_speed_margin"), "sound", False),
         ("pointwise test", corr.get("pointwise_speed_margin"), "sound", False),
-        ("LMI", lmi.get("speed_margin"), "sound", bool(lmi.get("speed_margin_capped"))),
+        (
+            analysis_label("lmi", lmi) if lmi.get("status") not in (None, "skipped") else "LMI",
+            lmi.get("speed_margin"),
+            "sound",
+            bool(lmi.get("speed_margin_capped")),
+        ),
     ]
     rows.append(_linearised_reach(document))
     return rows
@@ -466,16 +483,42 @@ def _grid_end(document: Mapping[str, Any]) -> float | None:
     return max(factors) if factors else None
 
 
+#: Width of a character of the bar labels (7 pt DejaVu Sans, digits and spaces) [in]: a little
+#: more than the average, so that a label always fits.
+_LABEL_CHAR_WIDTH = 0.06
+
+
+def _room_for_labels(lo: float, labels: Sequence[tuple[float, str]], fig: Figure) -> float:
+    """The right end of a log axis from ``lo`` that shows every label starting at its x.
+
+    A label of n characters at x needs log10(hi/x) ≥ f·log10(hi/lo), f its share of the axis
+    width: log10(hi) ≥ (log10 x − f·log10 lo)/(1 − f).  At least 3, and 4 times every x, as
+    before labels were measured.
+    """
+    pos = _MARGINS["speed_margins"]
+    width = fig.get_size_inches()[0] * (pos["right"] - pos["left"])
+    top = math.log10(3.0)
+    for x, text in labels:
+        f = min(0.6, len(text) * _LABEL_CHAR_WIDTH / width)
+        top = max(top, math.log10(4.0 * x / 1.06), (math.log10(x) - f * math.log10(lo)) / (1 - f))
+    return float(10.0**top)
+
+
 def _fig_speed_margins(document: Mapping[str, Any], fig: Figure) -> str:
     rows = _bar_rows(document)
     if all(r[1] is None for r in rows):
         raise _NotRunError(f"{NOT_RUN}: no analysis computed a speed margin")
     ax = fig.subplots()
-    present = [r for r in rows if r[1] is not None and r[1] > 0]
-    lo = min([0.5] + [0.6 * float(r[1]) for r in present])  # type: ignore[arg-type]
-    hi = max([3.0] + [4.0 * float(r[1]) for r in present])  # type: ignore[arg-type]
-    colours = {"unsound": _GREY, "sound": _BLUE, "truth": _GREEN}
+    present = [(float(k), ended) for _n, k, _kind, ended in rows if k is not None and k > 0]
+    lo = min([0.5] + [0.6 * k for k, _ in present])
     rho = (document.get("reference") or {}).get("max_planar_speed")
+
+    def label(k: float, open_ended: bool) -> str:
+        text = ("≥ " if open_ended else "") + f"×{fmt(k)}"
+        return text + (f"  ({fmt(k * rho)} m/s)" if rho else "")
+
+    hi = _room_for_labels(lo, [(1.06 * k, label(k, ended)) for k, ended in present], fig)
+    colours = {"unsound": _GREY, "sound": _BLUE, "truth": _GREEN}
     for i, (_name, k, kind, open_ended) in enumerate(rows):
         y = len(rows) - 1 - i
         if k is None:
@@ -499,10 +542,7 @@ def _fig_speed_margins(document: Mapping[str, Any], fig: Figure) -> str:
             edgecolor="white",
             linewidth=0,
         )
-        text = ("≥ " if open_ended else "") + f"×{fmt(k)}"
-        if rho:
-            text += f"  ({fmt(k * rho)} m/s)"
-        ax.text(k * 1.06, y, text, va="center", fontsize=7)
+        ax.text(k * 1.06, y, label(k, open_ended), va="center", fontsize=7)
     ax.set_yticks(range(len(rows)), [f"{r[0]} ({r[2]})" for r in reversed(rows)])
     _factor_axis(ax, lo, hi)
     ax.grid(axis="y", visible=False)
@@ -513,7 +553,7 @@ def _fig_speed_margins(document: Mapping[str, Any], fig: Figure) -> str:
         f"largest speed factor k (the declared trajectory run k times faster"
         f"{_speed_note(document)})"
     )
-    return (
+    caption = (
         "Largest speed for which each bound holds, as a factor k of the declared speed, with "
         "the planar speed it means. Grey hatched bars are the paper's printed tests (unsound, "
         "shown for comparison only); blue bars are sound certificates; the green bar is the "
@@ -521,6 +561,32 @@ def _fig_speed_margins(document: Mapping[str, Any], fig: Figure) -> str:
         f"up to that factor (a “≥” bar reaches the grid's end, k = {fmt(_grid_end(document))}). No "
         "sound certificate can hold where the linearisation is unstable."
     )
+    held = _margins_held(document)
+    if held:
+        caption += " What each sound margin holds at: " + "; ".join(held) + "."
+    end, largest = _grid_end(document), largest_sound_margin(document.get("analyses") or {})
+    truth_at_end = rows[-1][3]  # the truth is stable up to the grid's end
+    if end is not None and largest is not None and truth_at_end and end < largest:
+        caption += (
+            f" This result's grid ends at k = {fmt(end)}, below the largest sound margin "
+            f"×{fmt(largest)}: the truth beyond it was not computed, so its bar stops short of "
+            "what it may reach (omnicert check --report now extends the grid past every margin)."
+        )
+    return caption
+
+
+def _margins_held(document: Mapping[str, Any]) -> list[str]:
+    """Each sound analysis's speed margin with what it holds at (the caption's last sentence)."""
+    out = []
+    for key in ("closed_form_corrected", "lmi"):
+        r = _record(document, key)
+        if r.get("status") in (None, "skipped", "failed"):
+            continue
+        if r.get("speed_margin") is None and not r.get("speed_margin_reason"):
+            continue
+        which = f" ({r['test']} test)" if key == "closed_form_corrected" and r.get("test") else ""
+        out.append(f"{analysis_label(key, r)}{which} {speed_margin_phrase(r)}")
+    return out
 
 
 def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
@@ -552,7 +618,7 @@ def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
             linestyle="--",
             marker=".",
             markersize=4,
-            label="LMI, certified local rate (proved)",
+            label="common-P LMI, certified local rate at each k (proved)",
         )
     lmi_rec = _record(document, "lmi")
     corr = _record(document, "closed_form_corrected")
@@ -563,7 +629,11 @@ def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
             marker="D",
             color=_BLUE,
             linestyle="none",
-            label=f"LMI on Ω at the declared speed: {fmt(lmi_rec['decay_rate'])} 1/s",
+            label=(
+                f"{analysis_label('lmi', lmi_rec)} on "
+                f"{'Ω(t)' if certificate_method(lmi_rec) == 'periodic' else 'Ω'} at the declared "
+                f"speed: {fmt(lmi_rec['decay_rate'])} 1/s"
+            ),
         )
     if corr.get("decay_rate") is not None:
         ax.plot(
@@ -619,8 +689,9 @@ def _fig_decay_rate(document: Mapping[str, Any], fig: Figure) -> str:
     caption = (
         f"Exponential decay rate of the error against speed, on {len(factors)} speed factors "
         f"from {fmt(min(factors))} to {fmt(max(factors))}: the true rate of the linearised "
-        "error dynamics beside the rate the LMI proves for small errors; the markers at k = 1 "
-        "are the rates proved on the regions Ω that hold the initial error."
+        "error dynamics beside the rate the common-P LMI proves for small errors at each speed "
+        "(local, at that speed only); the markers at k = 1 are the rates proved at the declared "
+        "speed, on the regions Ω that hold the initial error when one is declared."
     )
     gap = _worst_gap(lin, lmi)
     if gap is not None:
@@ -841,9 +912,11 @@ def _fig_region(document: Mapping[str, Any], fig: Figure) -> str:
     handles, labels = panels[1].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncols=3, bbox_to_anchor=(0.5, 0.0))
     caption = (
-        f"The certified region Ω = {{eᵀPe ≤ {fmt(level)}}} of the LMI, projected on (e1x, e1y) "
-        "and on (e1φ, e2φ)"
+        f"The certified region of the {analysis_label('lmi', lmi)}, {region_phrase('lmi', lmi)}, "
+        "projected on (e1x, e1y) and on (e1φ, e2φ)"
     )
+    if certificate_method(lmi) == "periodic":
+        caption += " and drawn at t = 0, with P(0)"
     if e0 is not None:
         inside = lmi.get("initial_error_inside")
         caption += ", with the initial error" + (" (inside Ω)" if inside else "")

@@ -71,6 +71,19 @@
   #h(6pt) #text(8pt, fill: muted)[exit code #c.exit_code]
   #v(0.2em)
   #text(9.2pt, c.claim)
+  #if c.qualifiers.len() > 0 [
+    #block(
+      width: 100%,
+      fill: tones.not_certified.at(1),
+      stroke: 0.6pt + tones.not_certified.at(0),
+      inset: (x: 6pt, y: 4pt),
+      radius: 2pt,
+    )[
+      #set text(8.4pt, fill: tones.not_certified.at(0))
+      #text(weight: "bold")[Weak certificate] (docs/verdicts.md\#qualifiers): the proof holds, but proves little.
+      #list(..c.qualifiers.map(q => [#q]))
+    ]
+  ]
 
   #c.margin
   #if c.reasons.len() > 0 [
@@ -82,7 +95,7 @@
 // ---- evidence -------------------------------------------------------------------------------
 = 1. Evidence
 #table(
-  columns: (28mm, 11mm, 23mm, 34mm, 1fr),
+  columns: (28mm, 11mm, 23mm, 1.3fr, 1fr),
   fill: (_, y) => if y == 0 { soft },
   table.header(..("analysis", "sound", "result", "margin", "reason").map(h => strong(h))),
   ..c.evidence.map(r => (
@@ -90,7 +103,10 @@
     [#r.sound],
     text(8pt, weight: "bold", fill: status-colour(r.status), r.result),
     [#r.margin],
-    text(7.6pt, r.reason),
+    [
+      #for q in r.qualifiers [#text(7.6pt, weight: "bold", fill: tones.not_certified.at(0), q) \ ]
+      #text(7.6pt, r.reason)
+    ],
   )).flatten(),
 )
 
