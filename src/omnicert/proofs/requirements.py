@@ -60,9 +60,9 @@ class ProvedClaim:
 def unmet_requirements(spec: Spec, claim: ProvedClaim, *, speed_margin: bool = False) -> list[str]:
     """Every requirement of the spec that the proved claim does not meet (empty: all met).
 
-    ``speed_margin``: the claim is a speed margin's, [1, K] or [0, K] (docs/verdicts.md#speed-
-    margin): it need not cover the declared speed when K < 1, and it must cover a declared
-    ``plant:`` box.
+    ``speed_margin``: the claim is a speed margin's, [1, K] or [0, K]
+    (docs/verdicts.md#speed-margin): it need not cover the declared speed when K < 1, and it
+    must cover a declared ``plant:`` box.
     """
     out: list[str] = []
     if not claim.factors:
