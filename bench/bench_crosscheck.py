@@ -49,7 +49,7 @@ def cold(code: str) -> float:
 
 
 def cases() -> dict[str, Any]:
-    from omnicert.load import load_spec, spec_from_data
+    from omnicert.input.load import load_spec, spec_from_data
 
     paper = load_spec(EXAMPLE)
     robot = {
@@ -150,7 +150,7 @@ def main() -> None:
                 f"T = {res.record['horizon']:.4g} s, CT runs {cmp.get('evaluations')}",
             )
         )
-        from omnicert.controller import PassivityLaw
+        from omnicert.core.controller import PassivityLaw
 
         law = PassivityLaw.from_gains(spec.robot, spec.gains)
         q0 = [float(x) for x in spec.initial_state.pose]
@@ -166,14 +166,14 @@ def main() -> None:
 
     cold_rate = cold(
         "import time; t = time.perf_counter()\n"
-        "from omnicert.load import load_spec\n"
+        "from omnicert.input.load import load_spec\n"
         "from omnicert.analyses.linearised import decay_rate\n"
         f"decay_rate(load_spec({str(EXAMPLE)!r}))\n"
         "print(time.perf_counter() - t)"
     )
     cold_analyse = cold(
         "import time; t = time.perf_counter()\n"
-        "from omnicert.load import load_spec\n"
+        "from omnicert.input.load import load_spec\n"
         "from omnicert.analyses.linearised import analyse\n"
         f"analyse(load_spec({str(EXAMPLE)!r}))\n"
         "print(time.perf_counter() - t)"

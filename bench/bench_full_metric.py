@@ -15,13 +15,13 @@ certificates/paper-table1/gains.yaml):
 
 It then prints two floors on 2 workers: with the LMI free (the other analyses alone), and with
 every LMI solve at the fastest one's cost (Clarabel's ~15 iterations of a well-posed solve).
-The instrumentation wraps ``omnicert.analyses._sdp._clarabel_solve`` with a copy that also keeps
+The instrumentation wraps ``omnicert.numeric.sdp._clarabel_solve`` with a copy that also keeps
 the iteration count; it solves with the same data and settings, so the numbers are the
 check's.
 
 ``--speed-grid N`` is a what-if for a decision, not a setting of omnicert: it runs the points
 with the speed-margin grid of N log-spaced factors on [1, 100] instead of
-``omnicert.analyses.base.SPEED_GRID`` (2¹⁰), patched into this process only, and prints each
+``omnicert.analyses.records.SPEED_GRID`` (2¹⁰), patched into this process only, and prints each
 point's speed margin beside the one on the shipped grid (run without the option first: the
 margins are read from ``--compare``, a JSON file that a run without it writes with ``--save``).
 
@@ -69,7 +69,7 @@ def _instrument(log: list[tuple[str, int, float, str]]) -> None:
     import clarabel
     from scipy import sparse
 
-    from omnicert.analyses import _sdp
+    from omnicert.numeric import sdp as _sdp
 
     def solve(q: Any, A: Any, b: Any, cones: Any) -> tuple[str, Any, float]:
         settings = clarabel.DefaultSettings()
@@ -91,16 +91,17 @@ def main() -> None:
     parser.add_argument("--compare", type=Path, help="speed margins of a --save run")
     args = parser.parse_args()
     if args.speed_grid is not None:
-        from omnicert.analyses import base, lmi, periodic
+        from omnicert.analyses import lmi, periodic
+        from omnicert.analyses import records as base
 
         for module in (base, lmi, periodic):
             module.SPEED_GRID = args.speed_grid  # type: ignore[attr-defined]
     before = json.loads(args.compare.read_text()) if args.compare else {}
     margins: dict[str, float | None] = {}
 
-    from omnicert import sweep
+    from omnicert import sweeps as sweep
     from omnicert.pipeline import check
-    from omnicert.sweep.plan import point_spec
+    from omnicert.sweeps.plan import point_spec
 
     plan = sweep.plan_sweep(EXAMPLE, AXES, "full")
     log: list[tuple[str, int, float, str]] = []

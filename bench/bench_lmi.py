@@ -16,7 +16,7 @@ EXAMPLE = ROOT / "certificates" / "paper-table1" / "gains.yaml"
 COLD = """
 import time
 t0 = time.perf_counter()
-from omnicert.load import load_spec
+from omnicert.input.load import load_spec
 from omnicert.analyses import lmi
 r = lmi.analyse(load_spec({path!r}))
 print(time.perf_counter() - t0, r.record["solves"])
@@ -24,8 +24,9 @@ print(time.perf_counter() - t0, r.record["solves"])
 
 
 def main() -> None:
-    from omnicert.analyses import _sdp, lmi
-    from omnicert.load import load_spec
+    from omnicert.analyses import lmi
+    from omnicert.input.load import load_spec
+    from omnicert.numeric import sdp as _sdp
 
     cold = []
     for _ in range(3):

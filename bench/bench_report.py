@@ -48,7 +48,7 @@ def document(from_json: bool) -> dict[str, Any]:
 
     if from_json:
         return read_result(COMMITTED)
-    from omnicert.load import load_spec
+    from omnicert.input.load import load_spec
     from omnicert.pipeline import check, figure_data
 
     t0 = time.perf_counter()

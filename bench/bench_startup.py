@@ -112,7 +112,7 @@ def profile() -> None:
         print(f"  {cum / 1000:7.1f} {own / 1000:7.1f}  {name}")
     code = (
         "import cProfile, pstats, io, contextlib\n"
-        "from omnicert.load import load_spec\n"
+        "from omnicert.input.load import load_spec\n"
         "from omnicert.pipeline import check\n"
         f"spec = load_spec({EXAMPLE!r})\n"
         "pr = cProfile.Profile(); pr.enable()\n"

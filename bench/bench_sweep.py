@@ -43,7 +43,7 @@ WORKERS = 2
 def _timed_sweep(
     axes: list[str], metric: str, out: Path, executor: Any
 ) -> tuple[Any, Any, list[dict[str, Any]]]:
-    from omnicert import sweep
+    from omnicert import sweeps as sweep
 
     plan = sweep.plan_sweep(EXAMPLE, axes, metric)
     outcome = sweep.run_sweep(plan, out, executor=executor, report=True)
@@ -53,10 +53,10 @@ def _timed_sweep(
 def _instrumented_sample(n: int) -> dict[str, float]:
     """Verdict points in this process with the solver calls timed: Clarabel's own time and
     cvxpy's wall time per solve (bench-only instrumentation of analyses/_sdp.py)."""
-    from omnicert import sweep
-    from omnicert.analyses import _sdp
-    from omnicert.sweep import evaluate as sweep_evaluate
-    from omnicert.sweep import run as sweep_run
+    from omnicert import sweeps as sweep
+    from omnicert.numeric import sdp as _sdp
+    from omnicert.sweeps import evaluate as sweep_evaluate
+    from omnicert.sweeps import run as sweep_run
 
     plan = sweep.plan_sweep(EXAMPLE, AXES)
     acc = {"clarabel": 0.0, "cvxpy": 0.0, "solves": 0.0}
@@ -91,7 +91,7 @@ def _instrumented_sample(n: int) -> dict[str, float]:
 
 
 def _closed_form_rates(plan: Any) -> tuple[float, float]:
-    from omnicert import sweep
+    from omnicert import sweeps as sweep
 
     n = plan.size
     # Rebuild the kernel's inputs from the plan's points (as plan_sweep does), then time it.
@@ -126,7 +126,7 @@ def _closed_form_rates(plan: Any) -> tuple[float, float]:
 def _pngs(folder: Path, out: Path, tag: str, columns: list[str]) -> list[Path]:
     import matplotlib
 
-    from omnicert import sweep
+    from omnicert import sweeps as sweep
     from omnicert.report import sweep as report
 
     meta = json.loads((folder / sweep.FILES["meta"]).read_text())
@@ -142,8 +142,8 @@ def _pngs(folder: Path, out: Path, tag: str, columns: list[str]) -> list[Path]:
 
 
 def main() -> None:
-    from omnicert import sweep
-    from omnicert.sweep import run as sweep_run
+    from omnicert import sweeps as sweep
+    from omnicert.sweeps import run as sweep_run
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(

@@ -110,7 +110,7 @@ def _quiet_main(argv: list[str]) -> tuple[int, str]:
 
 def _baseline(path: Path, objective: str, budget: int, seed: int, true: bool) -> dict[str, Any]:
     """Random search (or CMA-ES on the true rate) with tune's own space and scoring."""
-    from omnicert.load import load_spec, read_document, spec_from_data
+    from omnicert.input.load import load_spec, read_document, spec_from_data
     from omnicert.tune.objective import Objective, choose_scoring, score_spec, true_rate
     from omnicert.tune.run import _gains_data, _gains_text_of
     from omnicert.tune.search import Method, gains_text, run_search

@@ -32,7 +32,7 @@ def _frozen(spec, samples: int = 24) -> list[np.ndarray]:  # type: ignore[no-unt
 
 def _a_parts(spec, s: np.ndarray):  # type: ignore[no-untyped-def]
     """A(s; k1, c) = A0 + Σ k1_j E_j + Σ c_j F_j, with c = diag(R + K2)."""
-    from omnicert.error_dynamics import matrix_G
+    from omnicert.core.error_dynamics import matrix_G
 
     d_inv = 1.0 / np.diag(spec.robot.inertia).astype(float)
     a = float(spec.robot.a)
@@ -108,7 +108,7 @@ def k_step(parts, P):  # type: ignore[no-untyped-def]
 
 def main() -> None:
     from bench_tune import CASES
-    from omnicert.load import load_spec, read_document, spec_from_data
+    from omnicert.input.load import load_spec, read_document, spec_from_data
     from omnicert.tune.objective import Objective, Scoring, score_spec
     from omnicert.tune.run import _gains_data
     from omnicert.tune.search import gains_text

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from omnicert.certificate import read_certificate, verify_document
-from omnicert.load import load_spec, spec_from_document
+from omnicert.input.load import load_spec, spec_from_document
 
 ROOT = Path(__file__).resolve().parents[1]
 

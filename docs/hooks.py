@@ -1,7 +1,7 @@
 """MkDocs hooks of the omnicert documentation (``hooks:`` in mkdocs.yml).
 
 The gains.yaml reference, ``docs/input.md``, is generated from the loader's validation models
-(:mod:`omnicert.schema_doc`).  A stale page is a warning, so ``mkdocs build --strict`` fails on
+(:mod:`omnicert.input.schema_doc`).  A stale page is a warning, so ``mkdocs build --strict`` fails on
 it, with the command that regenerates it.
 """
 
@@ -16,10 +16,10 @@ log = logging.getLogger("mkdocs.hooks.omnicert")
 
 def on_pre_build(config: Any) -> None:
     """Warn when docs/input.md is not what the loader's models generate now."""
-    from omnicert.schema_doc import input_reference
+    from omnicert.input.schema_doc import input_reference
 
     page = Path(config["docs_dir"]) / "input.md"
     if not page.is_file() or page.read_text(encoding="utf-8") != input_reference():
         log.warning(
-            "docs/input.md is stale: run python -m omnicert.schema_doc --write docs/input.md"
+            "docs/input.md is stale: run python -m omnicert.input.schema_doc --write docs/input.md"
         )

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from omnicert.load import load_spec
-from omnicert.spec import Spec
+from omnicert.core.spec import Spec
+from omnicert.input.load import load_spec
 from support import EXAMPLE, make_spec
 
 

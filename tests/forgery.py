@@ -25,15 +25,15 @@ from typing import Any
 
 import numpy as np
 
-from omnicert.analyses import _sdp
 from omnicert.certificate import certificate_document, read_certificate
-from omnicert.error_dynamics import error_matrix
-from omnicert.exact import dyadic_floor, polytope_vertices, round_dyadic, round_symmetric
-from omnicert.load import load_spec, spec_from_document
+from omnicert.core.error_dynamics import error_matrix
+from omnicert.core.spec import Spec
+from omnicert.input.load import load_spec, spec_from_document
+from omnicert.numeric import sdp as _sdp
+from omnicert.numeric.exact import dyadic_floor, polytope_vertices, round_dyadic, round_symmetric
 from omnicert.proofs.common import CommonCertificate, verify_common
+from omnicert.proofs.torque_bound import certified_torque_bound
 from omnicert.proofs.velocity_set import VelocitySet
-from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound
 
 ROOT = Path(__file__).resolve().parents[1]
 CERTS = ROOT / "certificates"

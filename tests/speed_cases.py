@@ -57,7 +57,7 @@ SWEEP_COLUMNS_SKIPPED = frozenset({"seconds", "cpu_seconds", "lmi_seconds", "sol
 
 
 def _sweep(axes: tuple[str, ...], metric: str) -> list[dict[str, Any]]:
-    from omnicert import sweep
+    from omnicert import sweeps as sweep
 
     plan = sweep.plan_sweep(PAPER, list(axes), metric)
     with tempfile.TemporaryDirectory() as tmp:

@@ -11,8 +11,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from omnicert.load import spec_from_data
-from omnicert.spec import Spec
+from omnicert.core.spec import Spec
+from omnicert.input.load import spec_from_data
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "certificates" / "paper-table1" / "gains.yaml"

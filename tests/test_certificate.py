@@ -16,7 +16,7 @@ import pytest
 
 from omnicert.certificate import read_certificate, verify_document
 from omnicert.cli import main
-from omnicert.load import load_spec, spec_from_document
+from omnicert.input.load import load_spec, spec_from_document
 
 ROOT = Path(__file__).resolve().parents[1]
 CERT = ROOT / "certificates" / "paper-table1" / "certificate.json"

@@ -25,7 +25,7 @@ from typing import Any
 import pytest
 
 from omnicert.cli import _build_parser, _verdict_line, main
-from omnicert.schemas import InputErrorOutput, error_schema
+from omnicert.pipeline.schemas import InputErrorOutput, error_schema
 from support import EXAMPLE, ROOT
 
 BAD = Path(__file__).parent / "bad_inputs"

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from omnicert.controller import (
+from omnicert.core.controller import (
     ComputedTorqueLaw,
     PassivityLaw,
     classical_computed_torque,

@@ -6,8 +6,8 @@ from pathlib import Path
 
 from ruamel.yaml import YAML
 
-from omnicert import load
-from omnicert.schema_doc import input_reference
+from omnicert.input import load
+from omnicert.input.schema_doc import input_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "input.md"
@@ -15,7 +15,7 @@ PAGE = ROOT / "docs" / "input.md"
 
 def test_committed_page_is_current() -> None:
     assert PAGE.read_text(encoding="utf-8") == input_reference(), (
-        "docs/input.md is stale: run python -m omnicert.schema_doc --write docs/input.md"
+        "docs/input.md is stale: run python -m omnicert.input.schema_doc --write docs/input.md"
     )
 
 

@@ -6,7 +6,7 @@ With full symmetric gains (docs/input.md#gains), the exact closed loop is
 
 (docs/paper-errata.md#error-dynamics)
 
-and it equals ė = A(x2* + e23·ê3) e (the factorisation of omnicert.error_dynamics), whose
+and it equals ė = A(x2* + e23·ê3) e (the factorisation of omnicert.core.error_dynamics), whose
 Jacobian at e = 0 is A(x2*), the matrix the linearised analysis integrates.  The code's
 matrices and laws are then checked against these symbolic expressions at random points; the
 laws are evaluated with B(φ) as printed in the paper and inverted numerically, independently of
@@ -22,14 +22,14 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from omnicert.controller import (
+from omnicert.core.controller import (
     classical_computed_torque,
     corrected_computed_torque,
     passivity_torque,
 )
-from omnicert.error_dynamics import error_matrix, error_matrix_exact, error_rhs
-from omnicert.gains import Gains
-from omnicert.model import RobotParameters
+from omnicert.core.error_dynamics import error_matrix, error_matrix_exact, error_rhs
+from omnicert.core.gains import Gains
+from omnicert.core.model import RobotParameters
 
 a, d1, d3, r, L, phi = sp.symbols("a d1 d3 r L phi", positive=True)
 D = sp.diag(d1, d1, d3)

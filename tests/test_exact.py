@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from omnicert.exact import inverse_diagonal_entry, prove_positive_definite, rational_matrix
+from omnicert.numeric.exact import inverse_diagonal_entry, prove_positive_definite, rational_matrix
 
 F = Fraction
 

@@ -1,6 +1,6 @@
 """Fault injection: a lying SDP solver never yields CERTIFIED, a traceback or an internal error.
 
-The hook of :mod:`omnicert.testing` makes every solve of :mod:`omnicert.analyses._sdp` lie
+The hook of :mod:`omnicert.numeric.faults` makes every solve of :mod:`omnicert.numeric.sdp` lie
 (status "optimal" with a wrong, random or NaN P; an exception; a stop at the iteration limit).
 Each mode runs through ``check`` and ``sweep``: the LMI analysis must end "not certified" (or
 "failed") with the reason, and every other analysis keeps its result.
@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from omnicert import testing
 from omnicert.cli import main
 from omnicert.errors import NonFiniteValue
-from omnicert.exact import dyadic_floor, round_dyadic, round_symmetric
+from omnicert.numeric import faults as testing
+from omnicert.numeric.exact import dyadic_floor, round_dyadic, round_symmetric
 
 ROOT = Path(__file__).resolve().parents[1]
 GAINS = ROOT / "certificates" / "paper-table1" / "gains.yaml"
@@ -137,7 +137,7 @@ def test_rounding_a_non_finite_float_is_a_clear_error(x: float) -> None:
 
 
 def _tiny_conic() -> tuple[Any, int]:
-    from omnicert.analyses._sdp import ConicLmiProblem
+    from omnicert.numeric.sdp import ConicLmiProblem
 
     pr = ConicLmiProblem.empty()
     X = pr.matrix(2)

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from omnicert.load import spec_from_data, spec_from_document
+from omnicert.input.load import spec_from_data, spec_from_document
 from support import DROP, make_data, make_spec
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from omnicert.gains import Definiteness, Gains, definiteness_problem, is_diagonal
-from omnicert.numbers import diag3
+from omnicert.core.gains import Definiteness, Gains, definiteness_problem, is_diagonal
+from omnicert.numeric.numbers import diag3
 
 PD = Definiteness.POSITIVE_DEFINITE
 PSD = Definiteness.POSITIVE_SEMIDEFINITE

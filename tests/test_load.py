@@ -15,9 +15,9 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
+from omnicert.core.trajectory import Circle, Lemniscate, Line, Waypoints
 from omnicert.errors import InputError
-from omnicert.load import MAX_CSV_ROWS, input_schema, load_spec, spec_from_data
-from omnicert.trajectory import Circle, Lemniscate, Line, Waypoints
+from omnicert.input.load import MAX_CSV_ROWS, input_schema, load_spec, spec_from_data
 from support import DROP, EXAMPLE, make_data, make_spec
 
 F = Fraction

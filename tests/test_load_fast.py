@@ -2,7 +2,7 @@
 
 ``load._fast_tree`` validates a well-formed gains.yaml without pydantic (docs/input.md; the
 start-up cost, docs/methods/closed-forms.md#start-up); anything it declines goes to the models
-of ``omnicert.input_models``, which also write every error message.  The reference here is the
+of ``omnicert.input.models``, which also write every error message.  The reference here is the
 models: on every YAML file of the repository and on random edits of valid documents, the fast
 path either declines, or gives exactly the models' tree (same values, same types) for a
 document the models accept.
@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from omnicert.errors import InputError
-from omnicert.load import _fast_tree, _Positions, _validated_tree, read_document
+from omnicert.input.load import _fast_tree, _Positions, _validated_tree, read_document
 
 ROOT = Path(__file__).resolve().parents[1]
 YAML_FILES = sorted(

@@ -20,10 +20,10 @@ from fractions import Fraction
 import numpy as np
 import sympy as sp
 
-from omnicert.error_dynamics import error_matrix_exact
-from omnicert.gains import Gains
-from omnicert.model import RobotParameters
-from omnicert.plant import effective_parameters
+from omnicert.core.error_dynamics import error_matrix_exact
+from omnicert.core.gains import Gains
+from omnicert.core.model import RobotParameters
+from omnicert.core.plant import effective_parameters
 
 M, Ip, Ir, r, L = sp.symbols("M I_p I_r r L", positive=True)
 Mh, Iph, Irh, rh, Lh = sp.symbols("Mh I_ph I_rh rh Lh", positive=True)

@@ -15,7 +15,7 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from omnicert.model import (
+from omnicert.core.model import (
     RobotParameters,
     coriolis,
     coriolis_alt,

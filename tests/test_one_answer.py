@@ -17,8 +17,9 @@ from typing import Any
 
 import pytest
 
-from omnicert.analyses import _sdp, periodic
-from omnicert.load import load_spec
+from omnicert.analyses import periodic
+from omnicert.input.load import load_spec
+from omnicert.numeric import sdp as _sdp
 from omnicert.pipeline import check
 from support import DROP, EXAMPLE, make_spec
 

@@ -16,9 +16,9 @@ from hypothesis import strategies as st
 
 from omnicert.cli import main
 from omnicert.errors import InputError, InputWarning
-from omnicert.load import load_spec, spec_from_data
-from omnicert.plausibility import LENGTHS, WHEEL_INERTIA, YAW_INERTIA
-from omnicert.sweep import plan_sweep
+from omnicert.input.load import load_spec, spec_from_data
+from omnicert.input.plausibility import LENGTHS, WHEEL_INERTIA, YAW_INERTIA
+from omnicert.sweeps import plan_sweep
 from support import EXAMPLE, PAPER_DATA, ROOT
 
 F = Fraction

@@ -7,7 +7,7 @@ from fractions import Fraction
 import pytest
 
 from omnicert.pipeline import check
-from omnicert.strength import WEAK_E23, WEAK_RATE, ball_inside, qualifiers
+from omnicert.proofs.strength import WEAK_E23, WEAK_RATE, ball_inside, qualifiers
 from support import make_spec
 
 

@@ -23,13 +23,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from omnicert import sweep
+from omnicert import sweeps as sweep
 from omnicert.analyses import closed_form, linearised
 from omnicert.cli import main
 from omnicert.errors import InputError
 from omnicert.pipeline import check
-from omnicert.sweep import run as sweep_run
-from omnicert.sweep.axes import parse_values
+from omnicert.sweeps import run as sweep_run
+from omnicert.sweeps.axes import parse_values
 from support import EXAMPLE, ROOT
 from support import LINE_YAML as LINE
 
@@ -575,7 +575,7 @@ def test_a_failing_point_is_a_row(
 def test_solver_chatter_never_reaches_a_reason_column(
     monkeypatch: pytest.MonkeyPatch, line_file: Path, tmp_path: Path, metric: str
 ) -> None:
-    from omnicert.analyses import _sdp
+    from omnicert.numeric import sdp as _sdp
 
     def failing(*_: object, **__: object) -> None:
         # A solver error whose text carries advice to a terminal user (cvxpy's words).

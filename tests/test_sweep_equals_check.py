@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 
-from omnicert import sweep
+from omnicert import sweeps as sweep
 from omnicert.analyses.registry import REGISTRY, record_value, sweep_column
 from omnicert.pipeline import check
 from support import EXAMPLE

@@ -16,8 +16,8 @@ from typing import Any
 
 import pytest
 
-from omnicert import sweep
-from omnicert.sweep import executors
+from omnicert import sweeps as sweep
+from omnicert.sweeps import executors
 from support import LINE_YAML as LINE
 
 pytestmark = pytest.mark.skipif(
@@ -81,8 +81,8 @@ def test_the_plan_keeps_the_specs_it_validated(
     """The points evaluated in the planning process (or forked from it) start from the specs
     the plan validated: each equals what ``spec_from_data`` builds from the point's data, as
     ``check`` would; a grid above KEPT_SPECS keeps none, and its points are validated again."""
-    from omnicert.sweep import evaluate
-    from omnicert.sweep import plan as plan_module
+    from omnicert.sweeps import evaluate
+    from omnicert.sweeps import plan as plan_module
 
     path = tmp_path / "line.yaml"
     path.write_text(LINE)
@@ -108,7 +108,7 @@ def _die(task: Any) -> Any:
 def test_a_dead_worker_fails_the_sweep_instead_of_hanging_it() -> None:
     from concurrent.futures.process import BrokenProcessPool
 
-    from omnicert.sweep.evaluate import _Task
+    from omnicert.sweeps.evaluate import _Task
 
     fork = _fork_executor(2)
     try:

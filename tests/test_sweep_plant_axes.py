@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from omnicert.errors import InputError
-from omnicert.sweep.plan import plan_sweep, point_spec
+from omnicert.sweeps.plan import plan_sweep, point_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = (ROOT / "certificates" / "paper-table1" / "gains.yaml").read_text()
@@ -99,7 +99,7 @@ def test_the_allowed_paths_name_the_plant_axes(tmp_path: Path) -> None:
 
 def test_payload_rows_carry_the_robust_bounds_that_check_reports(tmp_path: Path) -> None:
     """The robust columns of a row are check's record; the zero-width box has bound 0."""
-    from omnicert import sweep
+    from omnicert import sweeps as sweep
     from omnicert.analyses.registry import record_value
     from omnicert.pipeline import check
 

@@ -16,8 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from omnicert.load import load_spec
-from omnicert.trajectory import (
+from omnicert.core.trajectory import (
     Circle,
     Lemniscate,
     Line,
@@ -25,6 +24,7 @@ from omnicert.trajectory import (
     Waypoints,
     planar_velocity_polygon,
 )
+from omnicert.input.load import load_spec
 
 F = Fraction
 

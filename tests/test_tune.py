@@ -83,7 +83,7 @@ def test_partial_correlations_give_a_definite_unit_diagonal_matrix(z: tuple[floa
 
 
 def test_symmetric_candidates_are_exactly_positive_definite() -> None:
-    from omnicert.gains import Definiteness, definiteness_problem
+    from omnicert.core.gains import Definiteness, definiteness_problem
 
     space = _space(Structure.SYMMETRIC)
     rng = np.random.default_rng(3)
@@ -236,7 +236,7 @@ def test_ctrl_c_keeps_every_candidate_scored_so_far() -> None:
 
 
 def test_tuned_yaml_keeps_comments_and_writes_exact_decimals(tmp_path: Path) -> None:
-    from omnicert.load import load_spec
+    from omnicert.input.load import load_spec
 
     new = dict(TABLE1)
     new["K1"] = [["216.7", "0", "0"], ["0", "0.001", "0"], ["0", "0", "1999"]]
@@ -254,7 +254,7 @@ def test_tuned_yaml_keeps_comments_and_writes_exact_decimals(tmp_path: Path) -> 
 
 
 def load_spec_text(tmp_path: Path, text: str):  # type: ignore[no-untyped-def]
-    from omnicert.load import load_spec
+    from omnicert.input.load import load_spec
 
     f = tmp_path / "u.yaml"
     f.write_text(text, "utf-8")

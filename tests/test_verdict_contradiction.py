@@ -6,8 +6,8 @@ of a certified case can never be a verdict of its own.  docs/verdicts.md#one-ans
 
 from __future__ import annotations
 
-from omnicert.analyses.base import AnalysisResult, Status
-from omnicert.verdict import VerdictKind, decide
+from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.pipeline.verdict import VerdictKind, decide
 
 
 def _r(name: str, sound: bool, status: Status, **record: float) -> AnalysisResult:

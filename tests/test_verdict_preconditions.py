@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from omnicert.load import spec_from_data
+from omnicert.input.load import spec_from_data
 from omnicert.pipeline import check
 from support import make_data
 

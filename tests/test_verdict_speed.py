@@ -20,10 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnicert.analyses import closed_form, lmi
-from omnicert.error_dynamics import error_matrix, error_matrix_exact
-from omnicert.exact import prove_positive_definite, rational_matrix
+from omnicert.core.error_dynamics import error_matrix, error_matrix_exact
+from omnicert.core.trajectory import planar_velocity_polygon
+from omnicert.numeric.exact import prove_positive_definite, rational_matrix
 from omnicert.proofs.common import exact_error_matrix, verify_common
-from omnicert.trajectory import planar_velocity_polygon
 from support import make_spec
 
 
@@ -157,8 +157,8 @@ def test_cached_polygon_is_the_polygon() -> None:
 def test_the_candidate_needs_no_solver(monkeypatch: pytest.MonkeyPatch) -> None:
     """Every solve fails: the full analysis still certifies the paper's case, by the candidate's
     exact proof at the requirement (its fallback), and reports the proved rate."""
-    from omnicert.analyses import _sdp
-    from omnicert.analyses.base import Status
+    from omnicert.analyses.records import Status
+    from omnicert.numeric import sdp as _sdp
 
     def failing(*_: object, **__: object) -> _sdp.SolveOutcome:
         return _sdp.SolveOutcome(

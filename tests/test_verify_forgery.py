@@ -34,9 +34,9 @@ from forgery import (
 from omnicert.analyses.linearised import decay_rate
 from omnicert.certificate import verify_document
 from omnicert.cli import main
-from omnicert.controller import PassivityLaw
+from omnicert.core.controller import PassivityLaw
 from omnicert.errors import InputError
-from omnicert.load import spec_from_document
+from omnicert.input.load import spec_from_document
 from omnicert.proofs.velocity_set import recession_direction
 
 F = Fraction

@@ -28,7 +28,7 @@ from forgery import CERTS, honest, q, rehash, write_spec
 from omnicert.certificate import ClaimKind, verify_document
 from omnicert.cli import main
 from omnicert.errors import InputError
-from omnicert.load import load_spec, spec_from_document
+from omnicert.input.load import load_spec, spec_from_document
 from omnicert.proofs.periodic import _min_pivot_if_positive_definite
 
 F = Fraction

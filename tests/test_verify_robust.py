@@ -27,9 +27,9 @@ import pytest
 
 from omnicert.certificate import read_certificate, verify_document
 from omnicert.cli import main
-from omnicert.load import load_spec, spec_from_document
+from omnicert.core.spec import Spec
+from omnicert.input.load import load_spec, spec_from_document
 from omnicert.proofs.robust import RobustRejected, verify_robust_section
-from omnicert.spec import Spec
 
 ROOT = Path(__file__).resolve().parents[1]
 CERTS = ROOT / "certificates"

@@ -22,8 +22,8 @@ certificate does not produce (docs/verdicts.md, docs/methods/floquet.md):
      ``requirements.min_decay_rate``, nor ≤ 0, beyond its error;
    - ``feedforward``: the open-loop torque τ* = B⁻¹(φ*)[D q̈* + C(q̇*)q̇*], sampled at 4096
      points over one period of the scaled reference (:func:`feedforward_peak`, independent of
-     omnicert.torque_bound), is within ``limits.wheel_torque``: every certified torque bound is
-     at least the feed-forward, the torque on the reference itself;
+     omnicert.proofs.torque_bound), is within ``limits.wheel_torque``: every certified torque
+     bound is at least the feed-forward, the torque on the reference itself;
    - ``simulation``: the nonlinear simulation from the declared initial state at k (the
      ``simulation`` analysis) does not refute (a torque above the limit, a blow-up, a failed
      integration).
@@ -64,7 +64,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from omnicert.spec import Spec
+    from omnicert.core.spec import Spec
 
 #: Slack on rate comparisons [1/s]: the dyadic rounding of certified rates is far below it.
 RATE_SLACK = 1e-9
@@ -173,7 +173,7 @@ def with_torque_limit(data: dict[str, Any], seed: int, index: int) -> dict[str, 
     main draw is untouched.  A reference without feed-forward (a line) keeps its limit, or
     draws one in [2, 60] N m.
     """
-    from omnicert.load import spec_from_data
+    from omnicert.input.load import spec_from_data
 
     rng = random.Random(f"torque-limits:{seed}:{index}")
     ratio = rng.uniform(*TORQUE_LIMIT_RATIO)
@@ -215,13 +215,13 @@ def feedforward_times(spec: Spec, points: int = FEEDFORWARD_POINTS) -> Any:
 def feedforward_peak(spec: Spec, points: int = FEEDFORWARD_POINTS) -> FeedforwardPeak:
     """The open-loop torque τ* = B⁻¹(φ*)[D q̈* + C(q̇*)q̇*] of law (29), sampled (a lower bound).
 
-    From the model (omnicert.model, the feed-forward of omnicert.controller) and the reference
-    sampler alone, not omnicert.torque_bound: every torque bound a certificate proves over a
-    region holding the reference must be at least this.
+    From the model (omnicert.core.model, the feed-forward of omnicert.core.controller) and the
+    reference sampler alone, not omnicert.proofs.torque_bound: every torque bound a certificate
+    proves over a region holding the reference must be at least this.
     """
     import numpy as np
 
-    from omnicert.controller import feedforward_torque
+    from omnicert.core.controller import feedforward_torque
 
     t = feedforward_times(spec, points)
     s = spec.trajectory.sample(t)
@@ -414,7 +414,7 @@ def check_factor(
 ) -> FactorOutcome:
     """The checks (:data:`FACTOR_CHECKS`) of the case ``document`` run k times faster."""
     from omnicert.errors import InputError
-    from omnicert.load import spec_from_document
+    from omnicert.input.load import spec_from_document
     from omnicert.pipeline import check
 
     out = FactorOutcome(k)
@@ -634,7 +634,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     from omnicert.errors import InputError
-    from omnicert.load import load_spec, read_document, spec_from_data
+    from omnicert.input.load import load_spec, read_document, spec_from_data
 
     campaign = Campaign()
     common = {"out_dir": args.out, "samples": args.margin_samples, "campaign": campaign}

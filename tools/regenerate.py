@@ -90,7 +90,7 @@ def write_certificate(case: str, target: Path) -> None:
 def write_report(folder: Path, case: str = REPORT_CASE) -> list[Path]:
     """A case's result JSON with figure data, and its HTML and PDF, into ``folder``."""
     from omnicert.files import write_atomic
-    from omnicert.load import load_spec
+    from omnicert.input.load import load_spec
     from omnicert.pipeline import check, figure_data
     from omnicert.report import ReportOrigin, dump_result, made_by, read_result, render_reports
 

@@ -14,16 +14,45 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from omnicert.spec import Spec
+from omnicert.core.spec import Spec
+from omnicert.pipeline import CheckResult as _PipelineResult
 
 if TYPE_CHECKING:
-    from omnicert.certificate import VerifyResult
-    from omnicert.pipeline import CheckResult, Progress
+    from omnicert.certificate import CheckCertificate, VerifyResult
+    from omnicert.pipeline import Progress
 
-__all__ = ["check", "load", "sweep", "verify"]
+__all__ = ["CheckResult", "check", "load", "sweep", "verify", "write_certificate"]
+
+
+@dataclass(frozen=True, slots=True)
+class CheckResult(_PipelineResult):
+    """What :func:`check` returns: the pipeline's result, with the reports and the certificate.
+
+    ``.verdict``, ``.exit_code``, ``.analyses``, ``.analysis(name)`` and ``.to_json()`` come
+    from :class:`omnicert.pipeline.CheckResult`; a notebook shows it as a verdict card.
+    """
+
+    def report(self, path: str | Path | Sequence[str | Path]) -> None:
+        """Write the stability report(s): ``.html`` or ``.pdf`` by the suffix.
+
+        Computes the figure data the report draws (speed curves, time series), then renders;
+        the same as ``omnicert check FILE --report PATH``.
+        """
+        from omnicert.pipeline import figure_data
+        from omnicert.report import ReportOrigin, made_by, render_reports
+
+        outs = [str(path)] if isinstance(path, str | Path) else [str(p) for p in path]
+        document = dict(self.to_json())
+        document["figure_data"] = figure_data(self)
+        render_reports(made_by(document, ReportOrigin.CHECK), outs)
+
+    def write_certificate(self, path: str | Path) -> CheckCertificate:
+        """Write the certificate file of this check (:func:`write_certificate`)."""
+        return write_certificate(self, path)
 
 Source = str | Path | Mapping[str, Any] | Spec
 
@@ -36,7 +65,7 @@ def load(source: Source, *, base_dir: str | Path | None = None) -> Spec:
     source
         A path to a gains.yaml file; a mapping with the file's content (numbers as ints,
         ``fractions.Fraction`` or floats, a float taken as its shortest decimal text, so
-        ``0.03812`` is 1906/50000); or a :class:`~omnicert.spec.Spec` (returned as it is).
+        ``0.03812`` is 1906/50000); or a :class:`~omnicert.core.spec.Spec` (returned as it is).
     base_dir
         For a mapping: the folder that a waypoints CSV path is relative to (default: the
         working directory).
@@ -47,7 +76,7 @@ def load(source: Source, *, base_dir: str | Path | None = None) -> Spec:
         For an unreadable or invalid input, naming the field and what is allowed
         (docs/input.md).
     """
-    from omnicert.load import load_spec, spec_from_data
+    from omnicert.input.load import load_spec, spec_from_data
 
     if isinstance(source, Spec):
         return source
@@ -105,12 +134,33 @@ def check(
     from omnicert.pipeline import ANALYSES
     from omnicert.pipeline import check as run
 
-    return run(
+    result = run(
         load(source), ANALYSES if analyses is None else analyses, plan=plan, progress=progress
     )
+    return CheckResult(*(getattr(result, f.name) for f in fields(result)))
 
 
-def verify(certificate: str | Path | Mapping[str, Any], spec: Source | None = None) -> VerifyResult:
+def write_certificate(result: _PipelineResult, path: str | Path) -> CheckCertificate:
+    """Write the certificate file of a check to ``path``, atomically (``check --certificate``).
+
+    Returns what was made (:class:`omnicert.certificate.CheckCertificate`): the document, the
+    analysis whose proofs it holds (None when nothing certified: then no file is written) and
+    a note for the user (docs/threat-model.md#format).
+    """
+    from omnicert.certificate import check_certificate
+    from omnicert.certificate import write_certificate as write
+
+    made = check_certificate(
+        result.spec, result.analysis("lmi"), result.analysis("robust"), result.versions
+    )
+    if made.document is not None:
+        write(path, made.document)
+    return made
+
+
+def verify(
+    certificate: str | Path | Mapping[str, Any], spec: Source | None = None
+) -> VerifyResult:
     """Re-prove a certificate from scratch: ``omnicert verify`` as a function.
 
     Parameters
@@ -128,7 +178,7 @@ def verify(certificate: str | Path | Mapping[str, Any], spec: Source | None = No
         speed margin, torque bound) each proof of the file covered (docs/threat-model.md#format).
     """
     from omnicert.certificate import read_certificate, verify_document
-    from omnicert.load import spec_from_document
+    from omnicert.input.load import spec_from_document
 
     doc = dict(certificate) if isinstance(certificate, Mapping) else read_certificate(certificate)
     given = load(spec) if spec is not None else None
@@ -166,10 +216,10 @@ def sweep(
     """
     import tempfile
 
-    from omnicert.sweep.executors import local_executor
-    from omnicert.sweep.plan import plan_sweep
-    from omnicert.sweep.run import run_sweep
-    from omnicert.sweep.table import read_table
+    from omnicert.sweeps.executors import local_executor
+    from omnicert.sweeps.plan import plan_sweep
+    from omnicert.sweeps.run import run_sweep
+    from omnicert.sweeps.table import read_table
 
     axes = [f"{k}={v}" for k, v in vary.items()] if isinstance(vary, Mapping) else list(vary)
     plan = plan_sweep(source, axes, metric)

@@ -194,6 +194,6 @@ class SolverFailure(OmnicertError):
 class NonFiniteValue(OmnicertError, ValueError):
     """A NaN or infinite float where an exact rational was to be made of it (a solver's lie).
 
-    Raised by the float-to-rational roundings of :mod:`omnicert.exact`; the pipeline records
+    Raised by the float-to-rational roundings of :mod:`omnicert.numeric.exact`; the pipeline records
     it as the failure of the analysis that met it, keeping the other analyses' results.
     """

@@ -10,7 +10,6 @@ import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 __all__ = ["write_atomic", "write_atomic_with"]
 
@@ -47,19 +46,3 @@ def write_atomic_with(path: str | Path, produce: Callable[[Path], object]) -> No
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
-
-
-def callable_module(function: str) -> type:
-    """A module class whose modules call :mod:`omnicert.api`'s ``function``.
-
-    ``omnicert.load`` and ``omnicert.sweep`` are modules and, for the Python API, also the
-    functions ``omnicert.api.load`` and ``omnicert.api.sweep`` (docs/api.md#python-api): the
-    module sets ``sys.modules[__name__].__class__`` to this class.
-    """
-    import importlib
-    import types
-
-    def call(self: types.ModuleType, *args: Any, **kwargs: Any) -> Any:
-        return getattr(importlib.import_module("omnicert.api"), function)(*args, **kwargs)
-
-    return type(f"Callable_{function}", (types.ModuleType,), {"__call__": call})

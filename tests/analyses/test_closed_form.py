@@ -14,13 +14,13 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from omnicert.analyses.base import Status
 from omnicert.analyses.closed_form import (
     analyse_corrected,
     analyse_paper,
     pointwise_margin,
     v2_epsilon_limits,
 )
+from omnicert.analyses.records import Status
 from support import DROP, make_spec
 
 F = Fraction
@@ -315,7 +315,7 @@ def test_v2_certificate_just_outside_the_pointwise_limit(rel):
 
 @pytest.fixture(scope="module")
 def corrected_example():
-    from omnicert.load import load_spec
+    from omnicert.input.load import load_spec
     from support import EXAMPLE
 
     return analyse_corrected(load_spec(EXAMPLE))
@@ -414,7 +414,7 @@ def test_speed_margin_is_never_more_than_the_exact_proof_covers(monkeypatch):
     # with the float search everywhere: the claimed margin must fall back to k = 1, the one the
     # proof still covers, never stay at a grid factor the float search chose.
     from omnicert.analyses import closed_form
-    from omnicert.load import load_spec
+    from omnicert.input.load import load_spec
     from support import EXAMPLE
 
     real = closed_form._certify_at
@@ -538,7 +538,7 @@ def test_pointwise_c1_exact_is_sylvester_at_every_vertex() -> None:
     from hypothesis import strategies as st
 
     from omnicert.analyses.closed_form import _pointwise_c1_exact
-    from omnicert.numbers import to_fmpq
+    from omnicert.numeric.numbers import to_fmpq
 
     small = st.fractions(min_value=-3, max_value=3, max_denominator=7)
 

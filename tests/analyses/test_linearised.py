@@ -21,7 +21,6 @@ import pytest
 from scipy.interpolate import CubicSpline
 from scipy.linalg import expm
 
-from omnicert.analyses.base import AnalysisResult, Status
 from omnicert.analyses.linearised import (
     LINEARISED_KEYS,
     AffineErrorMatrix,
@@ -30,8 +29,9 @@ from omnicert.analyses.linearised import (
     floquet,
     frozen_time_poles,
 )
+from omnicert.analyses.records import AnalysisResult, Status
 from omnicert.pipeline import check
-from omnicert.verdict import VerdictKind, decide
+from omnicert.pipeline.verdict import VerdictKind, decide
 
 # Table 1 robot, written out (paper Section 4; I_p = 0.17 as in docs/paper-errata.md#table-1).
 M_P, I_P, I_R, R_W, L_W = 9.58, 0.17, 0.52, 0.03812, 0.1877
@@ -419,7 +419,7 @@ def test_standstill_rate_is_the_slowest_decoupled_channel(spec_variant):
 
 
 def test_aperiodic_waypoints_use_the_rest_state_rate_and_record_the_transient(tmp_path):
-    from omnicert.load import spec_from_data
+    from omnicert.input.load import spec_from_data
 
     rows = [
         "t,x,y,phi",
@@ -525,7 +525,7 @@ def test_a_certified_rate_above_floquet_is_an_internal_contradiction(paper_resul
 def test_decay_rate_does_not_import_python_control():
     code = (
         "import sys\n"
-        "from omnicert.load import load_spec\n"
+        "from omnicert.input.load import load_spec\n"
         "from omnicert.analyses.linearised import decay_rate\n"
         "s = load_spec('certificates/paper-table1/gains.yaml')\n"
         "assert abs(decay_rate(s) - 0.20700) < 1e-4\n"
@@ -568,7 +568,7 @@ def test_frozen_time_poles_are_python_controls_damp(paper_spec):
 def test_frozen_time_poles_do_not_import_python_control():
     code = (
         "import sys\n"
-        "from omnicert.load import load_spec\n"
+        "from omnicert.input.load import load_spec\n"
         "from omnicert.analyses.linearised import frozen_time_poles\n"
         "s = load_spec('certificates/paper-table1/gains.yaml')\n"
         "frozen_time_poles(s.robot, s.gains, s.trajectory)\n"

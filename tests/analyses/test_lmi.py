@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 from flint import fmpq
 
-from omnicert.analyses import _sdp, lmi
-from omnicert.analyses.base import Status
-from omnicert.model import matrix_G
+from omnicert.analyses import lmi
+from omnicert.analyses.records import Status
+from omnicert.core.model import matrix_G
+from omnicert.numeric import sdp as _sdp
 from support import DROP, make_spec
 
 # ---------------------------------------------------------------------------------------------
@@ -129,7 +130,7 @@ def test_disc_certificate_holds_at_sampled_points() -> None:
     assert not isinstance(local, str)
     cert = local[2]
     P, alpha = cert.P_float(), float(cert.alpha)
-    from omnicert.error_dynamics import error_matrix
+    from omnicert.core.error_dynamics import error_matrix
 
     th = np.linspace(0, 2 * np.pi, 721)
     s = np.stack([-0.5 * np.sin(th), 0.5 * np.cos(th), np.ones_like(th)], axis=1)

@@ -6,9 +6,9 @@ the two statuses and rates alone, so these cases are solvable on paper.
 
 from __future__ import annotations
 
-from omnicert.analyses.base import AnalysisResult, Status
 from omnicert.analyses.lyapunov import merge_periodic
-from omnicert.spec import Spec
+from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.core.spec import Spec
 
 
 def _result(name: str, status: Status, reason: str, **record: object) -> AnalysisResult:

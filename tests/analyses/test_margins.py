@@ -1,7 +1,7 @@
 """Speed margins carry every declared requirement (omnicert.analyses.margins).
 
 The truths here do not come from the code under test: the open-loop torque of law (29) is
-sampled from the model (B⁻¹(φ*)[D q̈* + C(q̇*)q̇*], omnicert.model) along the scaled reference,
+sampled from the model (B⁻¹(φ*)[D q̈* + C(q̇*)q̇*], omnicert.core.model) along the scaled reference,
 and the hand cases have closed forms.
 """
 
@@ -18,11 +18,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnicert.analyses import margins
-from omnicert.analyses.base import SPEED_GRID, speed_factor
-from omnicert.load import load_spec, spec_from_document
-from omnicert.model import input_matrix_inverse
-from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound
+from omnicert.analyses.records import SPEED_GRID, speed_factor
+from omnicert.core.model import input_matrix_inverse
+from omnicert.core.spec import Spec
+from omnicert.input.load import load_spec, spec_from_document
+from omnicert.proofs.torque_bound import certified_torque_bound
 
 ROOT = Path(__file__).resolve().parents[2]
 LEMNISCATE_TORQUE = ROOT / "certificates" / "lemniscate-torque" / "gains.yaml"

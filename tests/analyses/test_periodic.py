@@ -13,8 +13,8 @@ import pytest
 
 from omnicert.analyses import lmi, periodic
 from omnicert.certificate import read_certificate, verify_document
-from omnicert.exact import float_matrix
-from omnicert.load import load_spec, spec_from_document
+from omnicert.input.load import load_spec, spec_from_document
+from omnicert.numeric.exact import float_matrix
 from omnicert.pipeline import check
 from support import DROP, make_spec
 

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from omnicert.analyses import lmi, periodic
-from omnicert.analyses.base import speed_factor
-from omnicert.exact import float_matrix
-from omnicert.load import load_spec
+from omnicert.analyses.records import speed_factor
+from omnicert.input.load import load_spec
+from omnicert.numeric.exact import float_matrix
 
 ROOT = Path(__file__).resolve().parents[2]
 CASES = Path(__file__).resolve().parent / "periodic_cases"

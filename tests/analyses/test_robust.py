@@ -17,16 +17,16 @@ import pytest
 
 from omnicert.analyses import lmi
 from omnicert.analyses import robust as R  # noqa: N812
-from omnicert.analyses.base import Status
 from omnicert.analyses.linearised import floquet
+from omnicert.analyses.records import Status
 from omnicert.analyses.robust import search as S  # noqa: N812
 from omnicert.analyses.simulation import simulate
-from omnicert.controller import PassivityLaw
+from omnicert.core.controller import PassivityLaw
+from omnicert.core.plant import ParameterBox, effective_parameters
+from omnicert.core.spec import Spec
 from omnicert.errors import InputError
-from omnicert.exact import float_matrix
-from omnicert.load import spec_from_data
-from omnicert.plant import ParameterBox, effective_parameters
-from omnicert.spec import Spec
+from omnicert.input.load import spec_from_data
+from omnicert.numeric.exact import float_matrix
 from support import DROP, make_data
 
 F = Fraction
@@ -320,7 +320,7 @@ def test_the_two_stages_chain_float_check(payload_result):
 
 def test_with_a_plant_only_the_robust_analysis_can_certify():
     from omnicert.pipeline import check
-    from omnicert.verdict import VerdictKind
+    from omnicert.pipeline.verdict import VerdictKind
 
     plant = {"mass": [F("9.58"), F("14.58")]}
     # The corrected closed form certifies the nominal model; a requirement the robust bound

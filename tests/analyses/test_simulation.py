@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from omnicert.analyses import simulation as sim
-from omnicert.analyses.base import Status
+from omnicert.analyses.records import Status
 from omnicert.analyses.simulation import (
     SIMULATION_KEYS,
     analyse,
@@ -399,7 +399,7 @@ def test_work_budget_is_no_conclusion_not_a_refutation(paper_spec, monkeypatch):
 
 
 def test_without_initial_state_the_run_measures_the_feedforward(spec_variant):
-    from omnicert.load import spec_from_data
+    from omnicert.input.load import spec_from_data
 
     spec = spec_from_data(
         {

@@ -33,10 +33,10 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from omnicert.analyses import simulation as sim
-from omnicert.analyses.base import Status
 from omnicert.analyses.linearised import linearised_rate
+from omnicert.analyses.records import Status
 from omnicert.analyses.simulation import analyse
-from omnicert.load import load_spec
+from omnicert.input.load import load_spec
 from support import make_spec, rate_context
 
 M_P, I_P, I_R, R_W, L_W = 9.58, 0.17, 0.52, 0.03812, 0.1877

@@ -16,8 +16,8 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from omnicert.analyses.simulation import _first_exceedance, run_metrics, simulate
-from omnicert.controller import PassivityLaw
-from omnicert.load import load_spec
+from omnicert.core.controller import PassivityLaw
+from omnicert.input.load import load_spec
 
 GAINS = Path(__file__).resolve().parents[2] / "certificates" / "paper-table1" / "gains.yaml"
 

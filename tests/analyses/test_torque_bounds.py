@@ -2,8 +2,8 @@
 over the heading, and the common LMI's bound of least torque.
 
 Every bound is checked against an independent source: the torque of law (29) computed by the
-controller code (:class:`omnicert.controller.PassivityLaw`) at sampled errors and times, a dense
-sampling of the heading, the operator convexity of the matrix inverse on random matrices, and
+controller code (:class:`omnicert.core.controller.PassivityLaw`) at sampled errors and times, a
+dense sampling of the heading, the operator convexity of the matrix inverse on random matrices, and
 the nonlinear simulation's peak.
 """
 
@@ -19,12 +19,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnicert.analyses import lmi, simulation
-from omnicert.analyses.base import AnalysisResult, Status
 from omnicert.analyses.lyapunov import periodic_wanted
-from omnicert.controller import PassivityLaw
-from omnicert.exact import round_symmetric
+from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.core.controller import PassivityLaw
+from omnicert.numeric.exact import round_symmetric
 from omnicert.proofs.torque import periodic_torque_bound
-from omnicert.torque_bound import circle_sup_upper
+from omnicert.proofs.torque_bound import circle_sup_upper
 from support import DROP, make_spec
 
 F = Fraction
@@ -180,7 +180,7 @@ def test_the_feedforward_bound_is_kept_for_the_same_robot_and_reference_only(
     exact ‖ff_xy‖ = ρw²|a − d1| (D q̈_d and a φ̇*(ẏ_d, −ẋ_d) are both radial, φ̇* = w), which a
     circle's bound now is.
     """
-    import omnicert.torque_bound as tb
+    import omnicert.proofs.torque_bound as tb
 
     calls: list[Any] = []
     search = tb._feedforward_sup
@@ -236,7 +236,7 @@ def test_a_circles_feedforward_bound_is_its_supremum(
     """On any circle the bound is the supremum itself: the sampled maximum of the feed-forward
     (a float evaluation of the reference) reaches it, and the rigorous branch and bound that the
     other shapes use is never below it (both bound the same supremum from above)."""
-    import omnicert.torque_bound as tb
+    import omnicert.proofs.torque_bound as tb
 
     spec = make_spec(
         robot={"mass": mass},

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from omnicert.load import load_spec
+from omnicert.input.load import load_spec
 from omnicert.pipeline import check, figure_data
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -31,8 +31,8 @@ from compare import (
     differences,
 )
 from omnicert.pipeline import ANALYSES, REPORT_SPEED_FACTORS
+from omnicert.pipeline.speed_grid import speed_grid
 from omnicert.report import render_bytes
-from omnicert.report.speed_grid import speed_grid
 
 REGENERATE = "stale: run `python tools/regenerate.py` and commit reports/"
 HTML = ROOT / "reports" / "paper-table1.html"
@@ -61,7 +61,7 @@ def test_committed_pdf_is_current(example_doc):
 # ---- the committed JSON against a fresh check ----------------------------------------------
 
 #: The speed curves are re-computed at 5 of the base grid's 25 factors (each costs solves), and
-#: at every factor figure_data adds past the base grid's end (report.speed_grid).
+#: at every factor figure_data adds past the base grid's end (pipeline.speed_grid).
 SAMPLED_FACTORS = REPORT_SPEED_FACTORS[::6]
 CERTIFICATE = ROOT / "certificates" / "paper-table1" / "certificate.json"
 

@@ -13,8 +13,9 @@ from typing import Any
 import pytest
 from report_support import GENERATED, parse_html, pdf_text, variant_file
 
-from omnicert.load import load_spec
+from omnicert.input.load import load_spec
 from omnicert.pipeline import REPORT_SPEED_FACTORS, check, figure_data
+from omnicert.pipeline.speed_grid import CAP, REACH, largest_sound_margin, speed_grid
 from omnicert.report import render_bytes
 from omnicert.report.content import (
     analysis_label,
@@ -23,7 +24,6 @@ from omnicert.report.content import (
     speed_margin_phrase,
 )
 from omnicert.report.figures import _bar_rows, render_figures
-from omnicert.report.speed_grid import CAP, REACH, largest_sound_margin, speed_grid
 
 # ---- the speed margin's phrase -------------------------------------------------------------
 

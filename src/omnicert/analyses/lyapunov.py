@@ -22,13 +22,14 @@ from dataclasses import replace
 from fractions import Fraction
 from typing import Any
 
-from omnicert.analyses import lmi, periodic, periodic_torque
-from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status, failed_result
+from omnicert.analyses import lmi, periodic
 from omnicert.analyses.context import Context, Plan
 from omnicert.analyses.margins import margin_at, margin_tag, margin_text
 from omnicert.analyses.periodic import PeriodicCertificate
 from omnicert.analyses.periodic import proved_claim as periodic_claim
-from omnicert.spec import Spec
+from omnicert.analyses.periodic import torque as periodic_torque
+from omnicert.analyses.records import ANALYSIS_ERRORS, AnalysisResult, Status, failed_result
+from omnicert.core.spec import Spec
 
 __all__ = [
     "CERTIFICATE_METHOD",
@@ -58,7 +59,7 @@ def periodic_wanted(spec: Spec, common: AnalysisResult, truth: float | None) -> 
     certifies less than :data:`PERIODIC_TRIGGER` of the linearised truth; never when the
     requirement exceeds the truth.  Both paths (cascade and 6-D) search regions that hold a
     declared initial error, and a declared torque limit is met by the certificate's own
-    certified bound (:mod:`omnicert.analyses.periodic_torque`).
+    certified bound (:mod:`omnicert.analyses.periodic.torque`).
     """
     ref = spec.trajectory
     if ref.period is None or ref.constant_velocity() is not None or common.status is Status.SKIPPED:

@@ -11,12 +11,13 @@ Two of the requirements have a known dependence on k, which gives the largest fa
 certificate can reach without a solve:
 
 - the feed-forward of (29) scales with k² and the feedback over Ω does not, so every certified
-  torque bound is k²·F + G with F, G ≥ 0 (:func:`omnicert.torque_bound.torque_bound_parts`); the
-  feed-forward alone (G = 0, the bound at the reference itself) caps every certificate;
+  torque bound is k²·F + G with F, G ≥ 0
+  (:func:`omnicert.proofs.torque_bound.torque_bound_parts`); the feed-forward alone (G = 0,
+  the bound at the reference itself) caps every certificate;
 - the initial error e0(k) = (q(0) − q*(0), q̇(0) − k q̇*(0)) is affine in k, so e0(k)ᵀP e0(k) is
   a convex quadratic in k and the factors whose e0(k) lies in Ω = {eᵀPe ≤ c} form an interval.
 
-Every cap here is a float placement on the grid of :func:`omnicert.analyses.base.speed_factor`
+Every cap here is a float placement on the grid of :func:`omnicert.analyses.records.speed_factor`
 followed by the exact test at the grid point (stepping down while it fails): only exact tests
 are claims.
 """
@@ -31,11 +32,11 @@ from typing import Any
 import numpy as np
 from flint import fmpq_mat
 
-from omnicert.analyses.base import SPEED_GRID, speed_factor
+from omnicert.analyses.records import SPEED_GRID, speed_factor
+from omnicert.core.spec import Spec
 from omnicert.proofs.common import quad_upper
 from omnicert.proofs.requirements import ProvedClaim
-from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound, feedforward_sup, torque_bound_parts
+from omnicert.proofs.torque_bound import certified_torque_bound, feedforward_sup, torque_bound_parts
 
 __all__ = [
     "PLANT_NOT_COVERED",
@@ -53,7 +54,7 @@ __all__ = [
 #: Smallest rate counted as a rate [1/s]: α ≥ this, so that "α > 0" of docs/verdicts.md#rates is
 #: strict.
 RATE_FLOOR = 1e-6
-#: Bits of the dyadic grid proved rates are rounded to (omnicert.exact.dyadic_floor).
+#: Bits of the dyadic grid proved rates are rounded to (omnicert.numeric.exact.dyadic_floor).
 _RATE_BITS = 40
 
 #: ``speed_margin_reason`` of a nominal analysis when the spec declares a ``plant:`` box.

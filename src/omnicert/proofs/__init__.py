@@ -12,5 +12,5 @@ is proved here in exact rational (and rigorous ball) arithmetic from the spec's 
 - :mod:`omnicert.proofs.requirements`: a proved claim meets every requirement a spec declares.
 
 Nothing here imports a solver: these modules sit below :mod:`omnicert.analyses` and above
-:mod:`omnicert.exact` (the import-layer contract in ``pyproject.toml``).
+:mod:`omnicert.numeric.exact` (the import-layer contract in ``pyproject.toml``).
 """

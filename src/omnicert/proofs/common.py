@@ -1,7 +1,7 @@
 """The exact proof of a common-P certificate: V = eᵀPe decreases on every piece of S ⊕ [−b, b]ê3.
 
 The error dynamics of (29) are ė = A(x2*(t) + e23·ê3)e with A affine in its argument
-(:mod:`omnicert.error_dynamics`; the factorisation of the nonlinear term is in
+(:mod:`omnicert.core.error_dynamics`; the factorisation of the nonlinear term is in
 ``docs/methods/common-lmi.md``).  Let S be a bounded set that provably holds every x2*(t)
 (:mod:`omnicert.proofs.velocity_set`) and let |e23| ≤ b on the region.  For a polytope S with
 vertices {v_i}, the argument lies in the polytope S ⊕ [−b, b]ê3 whose vertices are v_i ± b ê3,
@@ -12,13 +12,13 @@ affine in A, so
 
 implies it along every trajectory that stays in |e23| ≤ b.  For a disc S (planar speed ≤ r at a
 fixed yaw rate) the condition on the whole disc follows from one 8×8 S-procedure matrix with a
-multiplier λ > 0 (:mod:`omnicert.analyses._sdp`).  On Ω = {eᵀPe ≤ c} with c·(P⁻¹)₆₆ ≤ b²,
+multiplier λ > 0 (:mod:`omnicert.numeric.sdp`).  On Ω = {eᵀPe ≤ c} with c·(P⁻¹)₆₆ ≤ b²,
 |e23| ≤ b holds, so V decreases on Ω, Ω is invariant and ‖e(t)‖ ≤ √(λmax/λmin)·e^(−αt)‖e(0)‖.
 Running the trajectory k times faster multiplies x2* by k; the pieces of kS for the end factors
 cover every factor between them, since every condition is affine in s.
 
 Every matrix is rebuilt here from the spec's exact decimals (never from solver floats) and every
-inequality is proved by exact LDLᵀ (:func:`omnicert.exact.prove_positive_definite`).
+inequality is proved by exact LDLᵀ (:func:`omnicert.numeric.exact.prove_positive_definite`).
 """
 
 from __future__ import annotations
@@ -30,18 +30,18 @@ from fractions import Fraction
 import numpy as np
 from flint import arb, fmpq, fmpq_mat
 
-from omnicert.error_dynamics import error_matrix_exact, per_robot_and_gains
-from omnicert.exact import (
+from omnicert.core.error_dynamics import error_matrix_exact, per_robot_and_gains
+from omnicert.core.gains import Gains
+from omnicert.core.model import RobotParameters
+from omnicert.core.spec import Spec
+from omnicert.numeric.exact import (
     float_matrix,
     inverse_diagonal_entry,
     prove_positive_definite,
     rational_matrix,
 )
-from omnicert.gains import Gains
-from omnicert.model import RobotParameters
-from omnicert.numbers import arb_bounds, arb_from_fraction, to_fmpq
+from omnicert.numeric.numbers import arb_bounds, arb_from_fraction, to_fmpq
 from omnicert.proofs.velocity_set import VelocitySet
-from omnicert.spec import Spec
 
 __all__ = [
     "CommonCertificate",
@@ -117,7 +117,7 @@ def quad_upper(P: fmpq_mat, box: Sequence[tuple[Fraction, Fraction]]) -> Fractio
 
 
 def _coupling_exact(spec: Spec) -> fmpq_mat:
-    """B = (a/d1)[ê5, −ê4] of the disc S-procedure (:mod:`omnicert.analyses._sdp`), exact."""
+    """B = (a/d1)[ê5, −ê4] of the disc S-procedure (:mod:`omnicert.numeric.sdp`), exact."""
     g = spec.robot.a / spec.robot.d1
     B = fmpq_mat(6, 2)
     B[4, 0] = to_fmpq(g)
@@ -133,7 +133,7 @@ def _exact_parts(robot: RobotParameters, gains: Gains) -> tuple[fmpq_mat, fmpq]:
 
 
 def exact_error_matrix(robot: RobotParameters, gains: Gains, s: Sequence[Fraction]) -> fmpq_mat:
-    """A(s) exactly, equal to :func:`omnicert.error_dynamics.error_matrix_exact` entry by entry.
+    """A(s) exactly, equal to :func:`~omnicert.core.error_dynamics.error_matrix_exact` entrywise.
 
     A is affine in s and s enters only through G(s) (paper eq. 29, docs/methods/common-lmi.md):
     A(s) = A(0) + (a/d1)·(−s3 at (4, 5), s3 at (5, 4), −s2 at (4, 6), s1 at (5, 6)) in 1-based
@@ -167,7 +167,7 @@ def verify_common(
 
     Checks that P is symmetric and P ≻ 0; that −(A(s)ᵀP + PA(s) + 2αP) ≻ 0 at every point
     piece and that the disc pieces' 8×8 S-procedure matrices are negative definite with λ > 0
-    (:mod:`omnicert.analyses._sdp`), every A rebuilt exactly (never from solver floats); if a
+    (:mod:`omnicert.numeric.sdp`), every A rebuilt exactly (never from solver floats); if a
     level c is given, that c·(P⁻¹)₆₆ ≤ b² (Ω inside the e23 interval) and, when the spec declares
     an initial state, that e0ᵀPe0 ≤ c for the initial error at every factor (π and the
     reference's trigonometric values by rigorous enclosures).  That S is bounded and holds the

@@ -27,12 +27,12 @@ from fractions import Fraction
 
 from flint import arb, fmpq, fmpq_mat, fmpz, fmpz_mat
 
-from omnicert.error_dynamics import error_matrix_exact
-from omnicert.exact import inverse_diagonal_entry, rational_matrix, to_fraction
-from omnicert.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
+from omnicert.core.error_dynamics import error_matrix_exact
+from omnicert.core.spec import Spec
+from omnicert.core.trajectory import Reference
+from omnicert.numeric.exact import inverse_diagonal_entry, rational_matrix, to_fraction
+from omnicert.numeric.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
 from omnicert.proofs.common import exact_error_matrix, quad_upper
-from omnicert.spec import Spec
-from omnicert.trajectory import Reference
 
 __all__ = [
     "ChordCache",
@@ -352,9 +352,9 @@ def verify_periodic(
 def _min_pivot_if_positive_definite(M: fmpq_mat) -> fmpq | None:
     """The least LDLᵀ pivot of the symmetric rational M when M ≻ 0, else None; exact.
 
-    Sylvester's criterion as in :func:`omnicert.exact.prove_positive_definite` (M ≻ 0 iff every
-    leading principal minor is > 0; the pivots are d_k = Δ_k/Δ_{k−1}), with the minors of the
-    integer matrix λM (λ a common denominator) from one fraction-free (Bareiss) elimination:
+    Sylvester's criterion as in :func:`~omnicert.numeric.exact.prove_positive_definite` (M ≻ 0
+    iff every leading principal minor is > 0; the pivots are d_k = Δ_k/Δ_{k−1}), with the minors
+    of the integer matrix λM (λ a common denominator) from one fraction-free (Bareiss) elimination:
     its k-th pivot is Δ_k(λM), every division exact.  FLINT's ``fflu`` does it in C when it
     needs no row exchange (P·λM = L·D⁻¹·U with P = I: then U's diagonal holds the leading
     minors); otherwise (a zero leading minor, so M is not ≻ 0) the elimination here decides.

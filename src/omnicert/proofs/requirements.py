@@ -19,9 +19,9 @@ from fractions import Fraction
 
 from flint import fmpq_mat
 
-from omnicert.numbers import to_fraction
-from omnicert.spec import Spec
-from omnicert.strength import ball_inside
+from omnicert.core.spec import Spec
+from omnicert.numeric.numbers import to_fraction
+from omnicert.proofs.strength import ball_inside
 
 __all__ = ["ProvedClaim", "min_region_held", "missing_torque_bound", "unmet_requirements"]
 

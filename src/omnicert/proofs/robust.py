@@ -4,17 +4,18 @@ The searches of :mod:`omnicert.analyses.robust` find the matrices; everything th
 proof is here, below the solvers (the import-layer contract in ``pyproject.toml``), so that the
 analysis and ``omnicert verify`` run the same checks (docs/methods/robust.md, docs/threat-model.md):
 
-- the box's effective-parameter vertices θ (:meth:`~omnicert.plant.ParameterBox.effective_vertices`)
-  and the velocity set S (:mod:`omnicert.proofs.velocity_set`): the vertex pairs (θ, s) at which
-  every decrease condition is proved (A(θ, s) is bi-affine, docs/methods/robust.md);
+- the box's effective-parameter vertices θ
+  (:meth:`~omnicert.core.plant.ParameterBox.effective_vertices`) and the velocity set S
+  (:mod:`omnicert.proofs.velocity_set`): the vertex pairs (θ, s) at which every decrease
+  condition is proved (A(θ, s) is bi-affine, docs/methods/robust.md);
 - ``robust_stability``: one P with A(θ, s)ᵀP + PA(θ, s) + 2αP ≺ 0 at every vertex pair;
 - the disturbance bounds δ_xy ≥ sup‖d_xy‖, δ_z ≥ sup|d_z| of d = D′⁻¹w, recomputed rigorously;
 - the invariant ellipsoids of the ultimate bound (Boyd, El Ghaoui, Feron, Balakrishnan, *LMIs in
   System and Control Theory*, SIAM 1994, §6.1.3): the region Ω1 holding e0, the steady-state
   ellipsoid (two stages, or the heading cascade), the bounds on ‖e1,xy‖ and |e13| read from it,
-  and the wheel-torque bound over the region (:func:`omnicert.torque_bound.certified_torque_bound`:
-  the law's torque is computed from the nominal model and the measured state, so it does not
-  depend on the real robot).
+  and the wheel-torque bound over the region
+  (:func:`omnicert.proofs.torque_bound.certified_torque_bound`: the law's torque is computed
+  from the nominal model and the measured state, so it does not depend on the real robot).
 
 :func:`prove_robust` proves a :class:`RobustCertificate` (every number rebuilt from the spec's
 decimals, every matrix inequality by exact LDLᵀ); :func:`robust_document` and
@@ -34,8 +35,12 @@ import numpy as np
 import numpy.typing as npt
 from flint import arb, fmpq_mat
 
-from omnicert.error_dynamics import error_matrix, error_matrix_exact
-from omnicert.exact import (
+from omnicert.core.error_dynamics import error_matrix, error_matrix_exact
+from omnicert.core.model import RobotParameters
+from omnicert.core.plant import EffectiveParameters, ParameterBox
+from omnicert.core.spec import Spec
+from omnicert.core.trajectory import rigorous_sup
+from omnicert.numeric.exact import (
     float_matrix,
     inverse_diagonal_entry,
     polytope_vertices,
@@ -43,8 +48,7 @@ from omnicert.exact import (
     rational_lower_bound,
     rational_matrix,
 )
-from omnicert.model import RobotParameters
-from omnicert.numbers import (
+from omnicert.numeric.numbers import (
     arb_bounds,
     arb_from_fraction,
     read_rational,
@@ -53,11 +57,8 @@ from omnicert.numbers import (
     to_fmpq,
     to_fraction,
 )
-from omnicert.plant import EffectiveParameters, ParameterBox
+from omnicert.proofs.torque_bound import certified_torque_bound
 from omnicert.proofs.velocity_set import MAX_NORMALS, Point, VelocitySet, verify_velocity_set
-from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound
-from omnicert.trajectory import rigorous_sup
 
 __all__ = [
     "ROBUST_STATEMENT",
@@ -145,7 +146,7 @@ def _piece(robot: RobotParameters, spec: Spec, s: Point, radius: Fraction | None
 
 
 def robust_problem(spec: Spec, box: ParameterBox, S: VelocitySet) -> RobustProblem:
-    """The vertex data of ``box`` (:meth:`~omnicert.plant.ParameterBox.effective_vertices`), S."""
+    """The vertex data of ``box`` (its effective-parameter vertices) and S."""
     return RobustProblem(
         spec, box, tuple(box.effective_vertices()), S, spec.robot.a / spec.robot.d1
     )

@@ -15,7 +15,7 @@ operator convex on positive definite matrices, (θP_{k+1} + (1 − θ)P_k)⁻¹ 
 
 the feedback torque over Ω(t), for every t, is at most its largest value over the grid points'
 ellipsoids (docs/methods/periodic.md#torque-bound).  Each grid point's bound is the one of the
-common certificate (:func:`omnicert.torque_bound.certified_torque_bound`: uniform in the
+common certificate (:func:`omnicert.proofs.torque_bound.certified_torque_bound`: uniform in the
 heading, with the rigorous feed-forward enclosure of the reference), so the periodic bound is
 their maximum, every one computed exactly and by ball arithmetic.
 """
@@ -27,8 +27,8 @@ from fractions import Fraction
 
 from flint import fmpq_mat
 
-from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound, feedforward_sup
+from omnicert.core.spec import Spec
+from omnicert.proofs.torque_bound import certified_torque_bound, feedforward_sup
 
 __all__ = ["periodic_torque_bound"]
 
@@ -54,7 +54,7 @@ def periodic_torque_bound(
     factor
         The speed factor k the reference runs at (the feed-forward scales with k²).
     feedforward
-        :func:`omnicert.torque_bound.feedforward_sup` of the spec, when already computed.
+        :func:`omnicert.proofs.torque_bound.feedforward_sup` of the spec, when already computed.
 
     Returns
     -------

@@ -12,11 +12,11 @@ H-description and the spec, never taken from the certificate file:
    extreme ray exists; every extreme ray of a pointed cone in ℝ³ lies on two of its planes with
    independent normals, so it is ±(n_i × n_j) for some pair.  Each candidate is tested exactly.
 2. **The vertices are those of the H-description** (every triple of planes, Cramer's rule,
-   exact rationals: :func:`omnicert.exact.polytope_vertices`), compared with any list a file
+   exact rationals: :func:`omnicert.numeric.exact.polytope_vertices`), compared with any list a file
    declares.
 3. **S holds every reference velocity**: sup_t n_jᵀx2*(t) ≤ c_j for every plane, with a rigorous
-   upper bound of the supremum (:meth:`omnicert.trajectory.Reference.support_upper`); for a disc,
-   the reference's planar velocity runs exactly on a circle of radius ρ ≤ r at exactly the
+   upper bound of the supremum (:meth:`omnicert.core.trajectory.Reference.support_upper`); for a
+   disc, the reference's planar velocity runs exactly on a circle of radius ρ ≤ r at exactly the
    disc's yaw rate.
 """
 
@@ -27,14 +27,17 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from omnicert.exact import polytope_vertices
-from omnicert.spec import Spec
+from omnicert.core.spec import Spec
+from omnicert.core.trajectory import Reference
+from omnicert.numeric.exact import polytope_vertices
 
 __all__ = [
     "MAX_NORMALS",
     "Point",
     "VelocitySet",
+    "polytope_directions",
     "recession_direction",
+    "velocity_set",
     "verify_velocity_set",
 ]
 
@@ -228,3 +231,44 @@ def verify_velocity_set(
                 f"{float(bound):.9g} is not below the offset {float(c):.9g} for n = {_fmt(n)}"
             )
     return None
+
+
+# -------------------------------------------------------------------------------------------
+# Building S for a reference (the LMI searches and the robust analysis)
+# -------------------------------------------------------------------------------------------
+
+
+def polytope_directions(reference: Reference) -> list[Point]:
+    """The rational directions n_j of a polytope S for a reference."""
+    if reference.constant_velocity() is not None:
+        return [
+            tuple(Fraction(s * (i == k)) for k in range(3))  # type: ignore[misc]
+            for i in range(3)
+            for s in (1, -1)
+        ]
+    # The axes and the planar diagonals: an octagonal prism (16 vertices).  The yaw-rate range
+    # is what binds (the planar velocity only enters the coupling column of A); on the Table 1
+    # lemniscate the 26 directions of the cube, with 48 vertices, certify the same rate at three
+    # times the cost.
+    return [
+        (Fraction(i), Fraction(j), Fraction(k))
+        for i, j, k in itertools.product((-1, 0, 1), repeat=3)
+        if (i, j, k) != (0, 0, 0) and (k == 0 or (i, j) == (0, 0))
+    ]
+
+
+def velocity_set(reference: Reference) -> VelocitySet:
+    """Build S for a reference.
+
+    A disc when the planar velocity runs on a circle at constant yaw rate, else an H-polytope
+    with rigorous offsets and exact vertices.
+    """
+    circle = reference.planar_velocity_circle()
+    if circle is not None and reference.constant_velocity() is None:
+        return VelocitySet("disc", radius=circle[0], yaw=circle[1])
+    normals = polytope_directions(reference)
+    offsets = [reference.support_upper(n) for n in normals]
+    vertices = polytope_vertices(normals, offsets)
+    return VelocitySet(
+        "polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices)
+    )

@@ -73,7 +73,7 @@ def report_format(path: str | Path) -> str:
 
 
 def _check_document(document: Any, file: str = "<result>") -> Mapping[str, Any]:
-    from omnicert import SCHEMA_VERSION
+    from omnicert._version import SCHEMA_VERSION
 
     if not isinstance(document, Mapping):
         raise InputError(

@@ -19,6 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
+from omnicert.pipeline.speed_grid import largest_sound_margin
 from omnicert.report.content import (
     NOT_RUN,
     analysis_label,
@@ -30,7 +31,6 @@ from omnicert.report.content import (
     torque_bound_phrase,
     wheel_limit,
 )
-from omnicert.report.speed_grid import largest_sound_margin
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -28,9 +28,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from omnicert.analyses.base import ANALYSIS_ERRORS, AnalysisResult, Status
+from omnicert.analyses.records import ANALYSIS_ERRORS, AnalysisResult, Status
+from omnicert.core.spec import Spec
 from omnicert.errors import InputError
-from omnicert.spec import Spec
 
 __all__ = [
     "SOUND",
@@ -183,8 +183,8 @@ def score_of(objective: Objective, analyses: Mapping[str, AnalysisResult]) -> Sc
 
 def _common_analyses(spec: Spec) -> dict[str, AnalysisResult]:
     from omnicert.analyses import closed_form, lmi
-    from omnicert.analyses.base import failed_result
     from omnicert.analyses.context import Context, Plan
+    from omnicert.analyses.records import failed_result
 
     out: dict[str, AnalysisResult] = {}
     for name, fn in (

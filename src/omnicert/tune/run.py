@@ -25,7 +25,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from omnicert import __version__
+from omnicert._version import __version__
+from omnicert.api import write_certificate
 from omnicert.errors import InputError
 from omnicert.files import write_atomic
 from omnicert.tune.objective import (
@@ -53,7 +54,6 @@ FILES = {
 FINAL_TRIES = 3
 TUNE_SCHEMA_VERSION = 1
 
-CertificateWriter = Callable[[Any, str, dict[str, Any]], None]
 
 
 @dataclass(frozen=True, slots=True)
@@ -179,15 +179,15 @@ def _progress(enabled: bool, budget: int, objective: Objective) -> Iterator[Any]
         yield update
 
 
-def tune(options: TuneOptions, write_certificate: CertificateWriter) -> TuneOutcome:
-    """Run ``omnicert tune`` (the module docstring); ``write_certificate`` is the CLI's writer.
+def tune(options: TuneOptions) -> TuneOutcome:
+    """Run ``omnicert tune`` (the module docstring).
 
     Raises
     ------
     InputError
         For a bad input file, bounds file, budget or output folder (exit 2).
     """
-    from omnicert.load import load_spec, read_document, spec_from_data
+    from omnicert.input.load import load_spec, read_document, spec_from_data
 
     t0 = time.perf_counter()
     o = options
@@ -253,7 +253,7 @@ def tune(options: TuneOptions, write_certificate: CertificateWriter) -> TuneOutc
 
         outcome = run_search(o.method, space, x0, o.budget, o.seed, score, known, on_eval)
     return _finish(
-        o, outcome, spec, start_gains, original, out, scoring, save, write_certificate, t0
+        o, outcome, spec, start_gains, original, out, scoring, save, t0
     )
 
 
@@ -275,11 +275,10 @@ def _finish(
     out: Path,
     scoring: Scoring,
     save: Callable[[Mapping[str, Any] | None], None],
-    write_certificate: CertificateWriter,
     t0: float,
 ) -> TuneOutcome:
     """Steps 3 of the module docstring: full checks from disk, then the files."""
-    from omnicert.load import load_spec
+    from omnicert.input.load import load_spec
     from omnicert.pipeline import ANALYSES, Plan, check
     from omnicert.tune.output import convergence_svg, render_html, summary, tuned_yaml
 
@@ -333,7 +332,9 @@ def _finish(
     cand, result, full = accepted
     document = result.to_json()
     cert_path = str(out / FILES["certificate"])
-    write_certificate(result, cert_path, document)
+    made = write_certificate(result, cert_path)
+    if made.analysis is not None:
+        document["analyses"][made.analysis]["certificate"] = cert_path
     has_cert = Path(cert_path).exists()
     tuned_summary = summary(document)
     svg = convergence_svg(outcome.history, o.objective.value, full.value)

@@ -23,8 +23,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+from omnicert.core.gains import Definiteness, definiteness_problem
 from omnicert.errors import InputError
-from omnicert.gains import Definiteness, definiteness_problem
 
 __all__ = [
     "DEFAULT_BOUNDS",
@@ -209,7 +209,7 @@ def read_bounds(path: str | Path | None) -> Bounds:
     out: Bounds = {name: (DEFAULT_BOUNDS,) * 3 for name in GAIN_NAMES}
     if path is None:
         return out
-    from omnicert.load import read_document
+    from omnicert.input.load import read_document
 
     data, positions, file, _raw = read_document(path)
     if not isinstance(data, dict):

@@ -1,7 +1,7 @@
 """Robust analysis: certified tracking accuracy when the robot is not the model (``plant:``).
 
 The controller (29) uses the nominal D̂, Ĉ, B̂; the real robot's parameters lie in the box of
-``plant:`` (:mod:`omnicert.plant`).  For a real robot with effective parameters θ (D′ = Λ⁻¹D,
+``plant:`` (:mod:`omnicert.core.plant`).  For a real robot with effective parameters θ (D′ = Λ⁻¹D,
 a′ = (r/r̂)a, Λ = B B̂⁻¹ constant; derived in docs/methods/robust.md and checked entry for entry
 in tests/test_mismatch_symbolic.py) the error dynamics are
 
@@ -11,11 +11,11 @@ in tests/test_mismatch_symbolic.py) the error dynamics are
 
 with (p1, g, p3) = (1/d1′, a′/d1′, 1/d3′).  A is affine in (p1, g, p3) for fixed s and affine in
 s for fixed θ, so a quadratic form eᵀ(AᵀP + PA)e is bi-affine; over the product of the
-θ-polytope (vertices :meth:`~omnicert.plant.ParameterBox.effective_vertices`) and the velocity
+θ-polytope (vertices :meth:`~omnicert.core.plant.ParameterBox.effective_vertices`) and the velocity
 set S ⊕ [−b, b]ê3 its maximum is reached at a pair of vertices (fix one factor: an affine
 function of the other is maximal at a vertex).  So the vertex pairs suffice, for every LMI
 below (they are affine in A for fixed P and multipliers; the disc S-procedure of
-:mod:`omnicert.analyses._sdp` is jointly affine in θ and its multiplier, so a convex combination
+:mod:`omnicert.numeric.sdp` is jointly affine in θ and its multiplier, so a convex combination
 of the vertices' multipliers serves in between).
 
 The package: :mod:`~omnicert.analyses.robust.search` (the LMIs), :mod:`omnicert.proofs.robust`
@@ -45,7 +45,7 @@ called certified:
 
 δ_xy, δ_z are rigorous: ‖d_xy(t, θ)‖² is convex in θ (a square of an affine function), so its
 maximum over the θ-polytope is at a vertex, where it is bounded by ball-arithmetic branch and
-bound over the reference's time cover (:func:`omnicert.trajectory.rigorous_sup`).
+bound over the reference's time cover (:func:`omnicert.core.trajectory.rigorous_sup`).
 
 Cross-checks (never certify, :mod:`~omnicert.analyses.robust.crosscheck`): Floquet at the box's
 corners and seeded samples refutes ``robust_stability``; simulations there give the worst
@@ -61,8 +61,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
-from omnicert.analyses.base import AnalysisResult, Status, finite_or_none, skipped
-from omnicert.analyses.lmi import velocity_set
+from omnicert.analyses.records import AnalysisResult, Status, finite_or_none, skipped
 from omnicert.analyses.robust.crosscheck import (
     SAMPLES,
     SEED,
@@ -78,8 +77,9 @@ from omnicert.analyses.robust.search import (
     robust_rate,
     ultimate_bound,
 )
-from omnicert.numbers import to_fmpq
-from omnicert.plant import ParameterBox
+from omnicert.core.plant import ParameterBox
+from omnicert.core.spec import Spec
+from omnicert.numeric.numbers import to_fmpq
 from omnicert.proofs.robust import (
     RobustCertificate,
     RobustFacts,
@@ -92,8 +92,8 @@ from omnicert.proofs.robust import (
     robust_unmet,
     verify_decrease,
 )
-from omnicert.spec import Spec
-from omnicert.torque_bound import certified_torque_bound
+from omnicert.proofs.torque_bound import certified_torque_bound
+from omnicert.proofs.velocity_set import velocity_set
 
 __all__ = [
     "ROBUST_KEYS",

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from omnicert.analyses.base import finite_or_none
-from omnicert.model import RobotParameters, matrix_G
-from omnicert.plant import ParameterBox, effective_parameters
-from omnicert.spec import Spec
+from omnicert.analyses.records import finite_or_none
+from omnicert.core.model import RobotParameters, matrix_G
+from omnicert.core.plant import ParameterBox, effective_parameters
+from omnicert.core.spec import Spec
 
 __all__ = [
     "SAMPLES",

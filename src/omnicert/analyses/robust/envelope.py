@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from omnicert.exact import float_matrix
+from omnicert.core.spec import Spec
+from omnicert.numeric.exact import float_matrix
 from omnicert.proofs.robust import RobustCertificate, RobustFacts
-from omnicert.spec import Spec
 
 __all__ = ["certified_envelope", "figure_series"]
 

@@ -22,8 +22,9 @@ import numpy as np
 import numpy.typing as npt
 from flint import fmpq_mat
 
-from omnicert.analyses import _sdp
-from omnicert.exact import (
+from omnicert.core.spec import Spec
+from omnicert.numeric import sdp as _sdp
+from omnicert.numeric.exact import (
     dyadic_floor,
     float_matrix,
     inverse_diagonal_entry,
@@ -31,7 +32,7 @@ from omnicert.exact import (
     round_dyadic,
     round_symmetric,
 )
-from omnicert.numbers import sqrt_upper, to_fmpq, to_fraction
+from omnicert.numeric.numbers import sqrt_upper, to_fmpq, to_fraction
 from omnicert.proofs.robust import (
     Decrease,
     HeadingCertificate,
@@ -46,8 +47,7 @@ from omnicert.proofs.robust import (
     verify_decrease,
     verify_heading,
 )
-from omnicert.spec import Spec
-from omnicert.torque_bound import feedforward_sup, feedforward_torque, torque_scaling
+from omnicert.proofs.torque_bound import feedforward_sup, feedforward_torque, torque_scaling
 
 __all__ = [
     "MARGIN",
@@ -60,7 +60,7 @@ __all__ = [
 FloatArray = npt.NDArray[np.float64]
 
 #: Margin m of the decrease conditions (−block − m(I₆ ⊕ 0) ⪰ 0), in the units of P: as in
-#: :mod:`omnicert.analyses._sdp`, far above the solver's tolerance, far below any bound read.
+#: :mod:`omnicert.numeric.sdp`, far above the solver's tolerance, far below any bound read.
 MARGIN = 1e-6
 #: Rational rounding of solver matrices before the exact proof [bits].
 _ROUND_BITS = 48
@@ -193,7 +193,7 @@ def _round_decrease(
 
 
 def _rate_pieces(problem: RobustProblem) -> _sdp.Pieces:
-    """The b = 0 pieces in :mod:`omnicert.analyses._sdp`'s form (discs in piece order)."""
+    """The b = 0 pieces in :mod:`omnicert.numeric.sdp`'s form (discs in piece order)."""
     pieces = problem.pieces(Fraction(0))
     pts = [p for p in pieces if p.radius is None]
     dsc = [p for p in pieces if p.radius is not None]
@@ -285,7 +285,7 @@ def _torque_budget(spec: Spec) -> tuple[FloatArray, float] | None:
     """(S M, τ²) with τ = (limit − feed-forward)/√2 less 0.1 %, or None without a limit.
 
     The law's torque does not depend on the real robot (it is computed from the nominal model
-    and the measured state), so the nominal budget of :mod:`omnicert.torque_bound` applies.
+    and the measured state), so the nominal budget of :mod:`omnicert.proofs.torque_bound` applies.
     """
     if spec.limits is None:
         return None
@@ -328,8 +328,8 @@ def _stage1(
     prob.lmi(const, [(Q, 0.5 * W, W)])
     budget = _torque_budget(problem.spec)
     if budget is not None:
-        # Wheel torques over Ω1: S M Q⁻¹ Mᵀ S ⪯ τ²I (the budget of omnicert.torque_bound); the
-        # bound itself is proved afterwards by certified_torque_bound.
+        # Wheel torques over Ω1: S M Q⁻¹ Mᵀ S ⪯ τ²I (the budget of omnicert.proofs.torque_bound);
+        # the bound itself is proved afterwards by certified_torque_bound.
         SM, tau2 = budget
         const = np.zeros((9, 9))
         const[6:, :6] = SM

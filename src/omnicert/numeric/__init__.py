@@ -1,0 +1,1 @@
+"""Numbers: decimal and rational text, exact and interval arithmetic, the SDP solves."""
