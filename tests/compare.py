@@ -102,10 +102,10 @@ _NUMBER = re.compile(r"(?<![\w.])[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?(?!
 
 
 #: Tolerances by path of a committed result document (``reports/*.json``).  The simulation's
-#: time series are integrated at rtol 1e-9, atol 1e-11 (analyses/simulation.py) and agree
-#: between scipy releases to far better than 1 %; values crossing zero (torques [N m], errors
-#: [m, rad]) get a 1e-6 SI floor, 10⁵ times the integrator's atol and far below what a figure
-#: can show.
+#: time series are integrated at rtol 1e-9, atol 1e-11 (analyses/simulation/integrate.py) and
+#: agree between scipy releases to far better than 1 %; values crossing zero (torques [N m],
+#: errors [m, rad]) get a 1e-6 SI floor, 10⁵ times the integrator's atol and far below what a
+#: figure can show.
 RESULT_RULES: Mapping[str, Tolerance] = {
     "figure_data.simulation.*": Tolerance(rel=SOLVER_REL, abs=1e-6),
 }

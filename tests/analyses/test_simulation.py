@@ -17,14 +17,15 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from omnicert.analyses import simulation as sim
 from omnicert.analyses.records import Status
 from omnicert.analyses.simulation import (
     SIMULATION_KEYS,
     analyse,
+    integrate,
     simulate,
     simulation_horizon,
 )
+from omnicert.core.controller import PassivityLaw
 from omnicert.pipeline import check
 from support import rate_context
 
@@ -358,7 +359,7 @@ class _Unstable:
 
 def test_blowup_bound_ends_the_run_and_refutes(paper_spec, monkeypatch):
     monkeypatch.setattr(
-        sim.PassivityLaw, "from_gains", classmethod(lambda cls, robot, gains: _Unstable())
+        PassivityLaw, "from_gains", classmethod(lambda cls, robot, gains: _Unstable())
     )
     result = analyse(paper_spec, rate_context(ALPHA_PAPER))
     assert result.status is Status.REFUTED
@@ -377,7 +378,7 @@ def test_integration_failure_is_a_result_not_an_exception(paper_spec, monkeypatc
     run = simulate(paper_spec.robot, paper_spec.trajectory, _NaNLaw(), Q0, np.zeros(3), 5.0)
     assert not run.success
     monkeypatch.setattr(
-        sim.PassivityLaw, "from_gains", classmethod(lambda cls, robot, gains: _NaNLaw())
+        PassivityLaw, "from_gains", classmethod(lambda cls, robot, gains: _NaNLaw())
     )
     result = analyse(paper_spec, rate_context(ALPHA_PAPER))
     assert result.status is Status.REFUTED
@@ -387,7 +388,7 @@ def test_integration_failure_is_a_result_not_an_exception(paper_spec, monkeypatc
 def test_work_budget_is_no_conclusion_not_a_refutation(paper_spec, monkeypatch):
     # The paper's case converges (tests above); a run cut short by the tool's own work budget
     # says nothing about the gains, so it must not refute them.
-    monkeypatch.setattr(sim, "_MAX_EVALUATIONS", 50)
+    monkeypatch.setattr(integrate, "_MAX_EVALUATIONS", 50)
     result = analyse(paper_spec, rate_context(ALPHA_PAPER))
     assert result.status is Status.FAILED
     assert "work budget" in result.reason and "50 right-hand-side evaluations" in result.reason

@@ -32,10 +32,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from omnicert.analyses import simulation as sim
 from omnicert.analyses.linearised import linearised_rate
 from omnicert.analyses.records import Status
-from omnicert.analyses.simulation import analyse
+from omnicert.analyses.simulation import Comparison, analyse
+from omnicert.analyses.simulation import analysis as simulation_analysis
 from omnicert.input.load import load_spec
 from support import make_spec, rate_context
 
@@ -239,9 +239,9 @@ def test_waypoints_stopping_dead_rebase_the_error_at_the_jump(tmp_module, monkey
     # The computed-torque comparison (tests/analyses/test_simulation.py) needs a dozen runs
     # here: skipped, it does not touch the passive run's metrics compared below.
     monkeypatch.setattr(
-        sim,
+        simulation_analysis,
         "compare_computed_torque",
-        lambda *a, **k: sim.Comparison(None, None, None, 0, "skipped"),
+        lambda *a, **k: Comparison(None, None, None, 0, "skipped"),
     )
     result = analyse(spec, rate_context(0.5))
     ref, knots = spline_reference(table)

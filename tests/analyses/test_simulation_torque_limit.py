@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from omnicert.analyses.simulation import _first_exceedance, run_metrics, simulate
+from omnicert.analyses.simulation import run_metrics, simulate
+from omnicert.analyses.simulation.metrics import _first_exceedance
 from omnicert.core.controller import PassivityLaw
 from omnicert.input.load import load_spec
 
