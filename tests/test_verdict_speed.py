@@ -19,7 +19,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from omnicert.analyses import closed_form, lmi
+from omnicert.analyses import lmi
+from omnicert.analyses.closed_form import corrected
 from omnicert.core.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.core.trajectory import planar_velocity_polygon
 from omnicert.numeric.exact import prove_positive_definite, rational_matrix
@@ -149,9 +150,9 @@ def test_cached_polygon_is_the_polygon() -> None:
     ref = make_spec().trajectory
     same = make_spec().trajectory
     assert ref is not same and ref == same
-    poly = closed_form._velocity_polygon(ref, 128)
+    poly = corrected._velocity_polygon(ref, 128)
     assert poly == tuple(planar_velocity_polygon(same, 128))
-    assert closed_form._velocity_polygon(same, 128) is poly
+    assert corrected._velocity_polygon(same, 128) is poly
 
 
 def test_the_candidate_needs_no_solver(monkeypatch: pytest.MonkeyPatch) -> None:

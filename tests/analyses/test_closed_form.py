@@ -413,18 +413,18 @@ def test_speed_margin_is_never_more_than_the_exact_proof_covers(monkeypatch):
     # Make the exact proof refuse every factor above the declared speed, as if it disagreed
     # with the float search everywhere: the claimed margin must fall back to k = 1, the one the
     # proof still covers, never stay at a grid factor the float search chose.
-    from omnicert.analyses import closed_form
+    from omnicert.analyses.closed_form import corrected
     from omnicert.input.load import load_spec
     from support import EXAMPLE
 
-    real = closed_form._certify_at
+    real = corrected._certify_at
 
     def refuse_above_one(p, test, k):
         if k > 1.0:
             return None, None, "refused by the test"
         return real(p, test, k)
 
-    monkeypatch.setattr(closed_form, "_certify_at", refuse_above_one)
+    monkeypatch.setattr(corrected, "_certify_at", refuse_above_one)
     rec = analyse_corrected(load_spec(EXAMPLE)).record
     assert rec["speed_margin"] == 1.0
     assert rec["speed_margin_capped"] is False
@@ -537,8 +537,8 @@ def test_pointwise_c1_exact_is_sylvester_at_every_vertex() -> None:
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from omnicert.analyses.closed_form import _pointwise_c1_exact
     from omnicert.numeric.numbers import to_fmpq
+    from omnicert.proofs.closed_form import _pointwise_c1_exact
 
     small = st.fractions(min_value=-3, max_value=3, max_denominator=7)
 

@@ -9,6 +9,8 @@ is proved here in exact rational (and rigorous ball) arithmetic from the spec's 
   the e23 interval and holds the initial error;
 - :mod:`omnicert.proofs.periodic`: a periodic P(t) on a phase grid, with chord data rebuilt
   rigorously from the spec;
+- :mod:`omnicert.proofs.closed_form`: a V2 certificate of the corrected closed-form test
+  (conditions C0–C2, the region, the rate);
 - :mod:`omnicert.proofs.requirements`: a proved claim meets every requirement a spec declares.
 
 Nothing here imports a solver: these modules sit below :mod:`omnicert.analyses` and above
