@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from omnicert.analyses import lmi, periodic
+from omnicert.analyses.periodic import analysis, conditions, proof, seeded
 from omnicert.certificate import read_certificate, verify_document
 from omnicert.input.load import load_spec, spec_from_document
 from omnicert.numeric.exact import float_matrix
@@ -138,7 +139,7 @@ def test_the_analysis_searches_for_the_declared_requirement(monkeypatch: Any) ->
         seen.append(kw["target_fraction"])
         return None, periodic.SearchLog([]), "not searched here"
 
-    monkeypatch.setattr(periodic, "search_local_rate", search)
+    monkeypatch.setattr(analysis, "search_local_rate", search)  # where analyse looks it up
     required = Fraction(97, 100) * Fraction(FLOQUET)
     periodic.analyse(
         lemniscate_spec(requirements={"min_decay_rate": required}), rate_context(FLOQUET)
@@ -275,7 +276,7 @@ def test_chord_data_from_the_cache_equal_the_data_built_afresh() -> None:
     coarse = tuple(Fraction(k, 16) for k in range(17))
     cache = periodic.ChordCache.empty()
     periodic.chord_data(spec.trajectory, coarse, cache)
-    fine = periodic._refine(coarse, [k % 3 == 0 for k in range(16)])
+    fine = proof._refine(coarse, [k % 3 == 0 for k in range(16)])
     assert periodic.chord_data(spec.trajectory, fine, cache) == periodic.chord_data(
         spec.trajectory, fine
     )
@@ -292,15 +293,15 @@ def test_the_direct_e23_bound_and_speed_factor_are_the_edges_of_the_float_condit
     P = [float_matrix(M) for M in cert.P]
     Y = [float_matrix(M) for M in cert.Y]
     alpha = 0.9 * float(cert.alpha)
-    b = periodic._largest_b(spec, cert.chord, P, Y, alpha)
+    b = conditions._largest_b(spec, cert.chord, P, Y, alpha)
     assert 0 < b < math.inf
     for factor, holds in ((0.99, True), (1.01, False)):
-        assert periodic._float_conditions_hold(spec, cert.chord, P, Y, alpha, b * factor) is holds
-    K = periodic._largest_speed(spec, cert.chord, P, Y, 0.0, alpha)
+        assert conditions._float_conditions_hold(spec, cert.chord, P, Y, alpha, b * factor) is holds
+    K = conditions._largest_speed(spec, cert.chord, P, Y, 0.0, alpha)
     assert 1 < K < math.inf
     for factor, holds in ((0.99, True), (1.01, False)):
         fast = periodic.scale_chord(cert.chord, Fraction(K * factor))
-        rate = periodic._conditions_rate(spec, fast, P, [K * factor * M for M in Y], 0.0)
+        rate = conditions._conditions_rate(spec, fast, P, [K * factor * M for M in Y], 0.0)
         assert (rate > alpha) is holds
 
 
@@ -308,12 +309,12 @@ def test_a_seed_is_given_up_only_when_its_shortfall_extrapolates_past_the_larges
     # d(h) = d∞ + C·h through two grids (h = 1/N), by hand: 15.36 and 7.76 1/s short on 128 and
     # 256 intervals give C = 7.6·256 = 1945.6 and d∞ = 7.76 − 7.6 = 0.16 ≥ 0 (never reached);
     # 0.662 and 0.147 on 128 and 253 give C ≈ 133.4, d∞ ≈ −0.380, so N ≈ 351 suffices.
-    assert periodic._seed_out_of_reach((128, 15.36), (256, 7.76))
-    assert not periodic._seed_out_of_reach((128, 0.662), (253, 0.147))
+    assert seeded._seed_out_of_reach((128, 15.36), (256, 7.76))
+    assert not seeded._seed_out_of_reach((128, 0.662), (253, 0.147))
     # C = 1/(1/100 − 1/200) = 200 and d∞ = 2 − 1 = 1 ≥ 0; a shortfall that does not fall is
     # not extrapolated (the refinement goes on).
-    assert periodic._seed_out_of_reach((100, 3.0), (200, 2.0))
-    assert not periodic._seed_out_of_reach((100, 2.0), (200, 2.0))
+    assert seeded._seed_out_of_reach((100, 3.0), (200, 2.0))
+    assert not seeded._seed_out_of_reach((100, 2.0), (200, 2.0))
     # C = 4000, d∞ = −1: N = C/−d∞ = 4000 > 2·1536; C = 3000, d∞ = −1: N = 3000 will do.
-    assert periodic._seed_out_of_reach((1000, 3.0), (2000, 1.0))
-    assert not periodic._seed_out_of_reach((1000, 2.0), (2000, 0.5))
+    assert seeded._seed_out_of_reach((1000, 3.0), (2000, 1.0))
+    assert not seeded._seed_out_of_reach((1000, 2.0), (2000, 0.5))

@@ -2,7 +2,7 @@
 
 P(t) is piecewise linear on a grid 0 = θ_0 < … < θ_N = 1 of the period's phase
 (t_k = t0 + θ_k T), with P(θ_N) = P(θ_0); the conditions and why they suffice are derived in
-``docs/methods/periodic.md`` and in :mod:`omnicert.analyses.periodic`.  In short, on interval k
+``docs/methods/periodic.md#interval-condition``.  In short, on interval k
 (local time θ ∈ [0, 1], length h) the reference velocity is a chord plus a remainder,
 x2*(t) = ṽ_k + θΔṽ + r(t) with |r_i| ≤ δ_i (:func:`chord_data`, rigorous), and
 
