@@ -58,7 +58,8 @@ PHASES = (
 
 
 def _phase() -> str:
-    names = {f.name for f in traceback.extract_stack() if f.filename.endswith("lmi.py")}
+    stack = traceback.extract_stack()
+    names = {f.name for f in stack if Path(f.filename).parent.name == "lmi"}
     for fn, label in PHASES:
         if fn in names:
             return label
@@ -91,10 +92,11 @@ def main() -> None:
     parser.add_argument("--compare", type=Path, help="speed margins of a --save run")
     args = parser.parse_args()
     if args.speed_grid is not None:
-        from omnicert.analyses import lmi, periodic
         from omnicert.analyses import records as base
+        from omnicert.analyses.lmi import margin as lmi_margin
+        from omnicert.analyses.periodic import margin as periodic_margin
 
-        for module in (base, lmi, periodic):
+        for module in (base, lmi_margin, periodic_margin):
             module.SPEED_GRID = args.speed_grid  # type: ignore[attr-defined]
     before = json.loads(args.compare.read_text()) if args.compare else {}
     margins: dict[str, float | None] = {}

@@ -25,6 +25,7 @@ print(time.perf_counter() - t0, r.record["solves"])
 
 def main() -> None:
     from omnicert.analyses import lmi
+    from omnicert.analyses.lmi.search import _Search
     from omnicert.input.load import load_spec
     from omnicert.numeric import sdp as _sdp
 
@@ -47,7 +48,7 @@ def main() -> None:
         warm.append(time.perf_counter() - t0)
         solves = r.record["solves"]
     # Re-solve overhead: wall time of a DPP re-solve over Clarabel's own solve time.
-    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))
+    search = _Search(spec, lmi.velocity_set(spec.trajectory))
     pieces = search.pieces((Fraction(1),), Fraction(1, 2))
     ratios, walls = [], []
     for i in range(40):

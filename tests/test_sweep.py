@@ -546,16 +546,16 @@ def test_joblib_and_dask_give_the_same_table(line_file: Path, tmp_path: Path) ->
 def test_a_failing_point_is_a_row(
     line_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from omnicert.analyses import lmi
+    from omnicert.analyses.lmi import analysis as lmi_analysis
 
-    real = lmi._certify_at  # what the analysis and its quick test call
+    real = lmi_analysis._certify_at  # what the analysis and its quick test call
 
     def flaky(spec: Any, *args: Any, **kwargs: Any) -> Any:
         if spec.gains.K2[0][0] == 200:  # K2 × 1
             raise RuntimeError("solver exploded")
         return real(spec, *args, **kwargs)
 
-    monkeypatch.setattr(lmi, "_certify_at", flaky)
+    monkeypatch.setattr(lmi_analysis, "_certify_at", flaky)
     plan = sweep.plan_sweep(line_file, LINE_AXES)
     outcome = sweep.run_sweep(plan, tmp_path, executor=sweep.JoblibExecutor(1), report=False)
     rows = _rows(tmp_path)

@@ -20,6 +20,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnicert.analyses import closed_form, lmi
+from omnicert.analyses.lmi import analysis as lmi_analysis
+from omnicert.analyses.lmi.search import _Found, _Search
 from omnicert.core.error_dynamics import error_matrix, error_matrix_exact
 from omnicert.core.trajectory import planar_velocity_polygon
 from omnicert.numeric.exact import prove_positive_definite, rational_matrix
@@ -106,10 +108,10 @@ def test_cached_float_constants_never_mix_two_cases() -> None:
 
 def test_the_candidate_certifies_the_paper_case_without_a_solve() -> None:
     spec = make_spec()  # certificates/paper-table1: e0,23 = 0 − 0.5 rad/s
-    cert, solves = lmi._certify_at(spec)
+    cert, solves = lmi_analysis._certify_at(spec)
     assert isinstance(cert, lmi.CommonCertificate)
     assert solves == 0
-    # b = 5/4·|e0,23| + 1/100 (lmi.VERDICT_B_FACTOR, VERDICT_B_OFFSET) = 0.635 rad/s.
+    # b = 5/4·|e0,23| + 1/100 (lmi_analysis.VERDICT_B_FACTOR, VERDICT_B_OFFSET) = 0.635 rad/s.
     assert cert.e23_bound == Fraction(635, 1000)
     assert cert.level == 1
     assert cert.initial_error_inside is True
@@ -131,15 +133,13 @@ def test_the_candidate_certifies_the_paper_case_without_a_solve() -> None:
 def test_a_wrong_candidate_is_never_certified(monkeypatch: pytest.MonkeyPatch) -> None:
     spec = make_spec()
 
-    def wrong(
-        search: lmi._Search, factors: tuple[Fraction, ...], b: Fraction, alpha: float
-    ) -> lmi._Found:
+    def wrong(search: _Search, factors: tuple[Fraction, ...], b: Fraction, alpha: float) -> _Found:
         # P = I holds e0 = (−0.5, 0, …) only with ‖e0‖² ≤ 1 but (P⁻¹)₆₆ = 1 > b² = 0.40:
         # Ω = {eᵀe ≤ 1} is not inside |e23| ≤ b, the exact proof must refuse it.
-        return lmi._Found(alpha, b, np.eye(6), np.ones(2), 1.0)
+        return _Found(alpha, b, np.eye(6), np.ones(2), 1.0)
 
-    monkeypatch.setattr(lmi, "_lyapunov_candidate", wrong)
-    cert, solves = lmi._certify_at(spec)
+    monkeypatch.setattr(lmi_analysis, "_lyapunov_candidate", wrong)
+    cert, solves = lmi_analysis._certify_at(spec)
     assert solves == 1  # the solve decided
     assert isinstance(cert, lmi.CommonCertificate)
     assert not np.allclose(cert.P_float(), np.eye(6))

@@ -13,6 +13,9 @@ import pytest
 from flint import fmpq
 
 from omnicert.analyses import lmi
+from omnicert.analyses.lmi import analysis as lmi_analysis
+from omnicert.analyses.lmi.region import _region_of_local
+from omnicert.analyses.lmi.search import _local_rate, _Search
 from omnicert.analyses.records import Status
 from omnicert.core.model import matrix_G
 from omnicert.numeric import sdp as _sdp
@@ -125,8 +128,8 @@ def test_disc_certificate_holds_at_sampled_points() -> None:
     # The disc pieces use the S-procedure; check the proved P at points on the velocity circle
     # with plain float eigenvalues: the decrease condition must hold everywhere on it.
     spec = circle_spec(1.0)
-    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))  # type: ignore[attr-defined]
-    local = lmi._local_rate(search, (Fraction(1),))
+    search = _Search(spec, lmi.velocity_set(spec.trajectory))  # type: ignore[attr-defined]
+    local = _local_rate(search, (Fraction(1),))
     assert not isinstance(local, str)
     cert = local[2]
     P, alpha = cert.P_float(), float(cert.alpha)
@@ -206,7 +209,7 @@ def test_solve_maps_non_optimal_outcomes_to_failure(
     monkeypatch: pytest.MonkeyPatch, status: str, raise_error: bool, warn: bool, message: str
 ) -> None:
     monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel(status, raise_error, warn))
-    pieces = lmi._Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
+    pieces = _Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
         (Fraction(1),), Fraction(0)
     )
     out = _sdp.solve_rate(pieces, 0.1)
@@ -216,7 +219,7 @@ def test_solve_maps_non_optimal_outcomes_to_failure(
 
 def test_solve_accepts_an_optimal_status(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("Solved"))
-    pieces = lmi._Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
+    pieces = _Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
         (Fraction(1),), Fraction(0)
     )
     out = _sdp.solve_rate(pieces, 0.1)
@@ -245,7 +248,7 @@ def test_solver_words_keep_the_first_line_without_advice(text: str, words: str) 
 def _no_candidate(monkeypatch: pytest.MonkeyPatch) -> None:
     """Without the structured candidate, which proves the paper's case with no solve at all
     (docs/methods/common-lmi.md#at-the-requirement): these tests are about the solver's failures."""
-    monkeypatch.setattr(lmi, "_lyapunov_candidate", lambda *_a, **_k: None)
+    monkeypatch.setattr(lmi_analysis, "_lyapunov_candidate", lambda *_a, **_k: None)
 
 
 def test_solver_chatter_never_reaches_the_lmi_reason(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -282,7 +285,7 @@ def test_margin_free_formulation_returns_zero() -> None:
 
     spec = circle_spec(0.5)
     A = (
-        lmi._Search(spec, lmi.velocity_set(spec.trajectory))
+        _Search(spec, lmi.velocity_set(spec.trajectory))
         .pieces((Fraction(1),), Fraction(0))
         .discs[0]
     )  # type: ignore[attr-defined]
@@ -291,7 +294,7 @@ def test_margin_free_formulation_returns_zero() -> None:
     prob.solve(solver=cp.CLARABEL)
     assert np.abs(P.value).max() < 1e-6
     out = _sdp.solve_rate(
-        lmi._Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(0)),
+        _Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(0)),
         0.1,
     )  # type: ignore[attr-defined]
     assert out.ok and out.P is not None
@@ -306,8 +309,8 @@ def test_margin_free_formulation_returns_zero() -> None:
 @pytest.fixture(scope="module")
 def local_cert() -> tuple[object, object]:
     spec = circle_spec(0.5)
-    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))  # type: ignore[attr-defined]
-    local = lmi._local_rate(search, (Fraction(1),))
+    search = _Search(spec, lmi.velocity_set(spec.trajectory))  # type: ignore[attr-defined]
+    local = _local_rate(search, (Fraction(1),))
     assert not isinstance(local, str)
     return spec, local[2]
 
@@ -360,7 +363,7 @@ def _outer(v: np.ndarray, scale: float) -> object:
 
 def test_smaller_velocity_set_or_region_tampering_fails(local_cert: tuple[object, object]) -> None:
     spec, cert = local_cert
-    own = lmi._region_of_local(lmi._Search(spec, cert.velocities), cert)  # type: ignore[attr-defined]
+    own = _region_of_local(_Search(spec, cert.velocities), cert)  # type: ignore[attr-defined]
     assert own is not None
     assert _verify(spec, own).ok
     # c a little larger: Ω leaves the e23 interval.
@@ -440,7 +443,7 @@ def test_direct_clarabel_assembly_matches_a_cvxpy_model(alpha: float) -> None:
     # The rate and region problems are assembled by hand in Clarabel's conic form; the same
     # problems written in cvxpy (which canonicalises them itself) have the same optimum.
     spec = circle_spec(0.5)
-    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))
+    search = _Search(spec, lmi.velocity_set(spec.trajectory))
     pieces = search.pieces((Fraction(1),), Fraction(1, 2))
     ours = _sdp.solve_rate(pieces, alpha)
     theirs = _cvxpy_pieces_problem(pieces, alpha, None)

@@ -1,8 +1,9 @@
 """The speed work of issue 16 changes which points are tried, never which one a search ends on.
 
-- :func:`omnicert.analyses.lmi._bisect_cheap_first` against the plain bisection it replaces, on
-  every monotone predicate of a small grid and every cheap test that implies it (hypothesis),
-  and the count of expensive evaluations when the cheap test is exact or wrong by one step;
+- :func:`omnicert.analyses.lmi.search._bisect_cheap_first` against the plain bisection it
+  replaces, on every monotone predicate of a small grid and every cheap test that implies it
+  (hypothesis), and the count of expensive evaluations when the cheap test is exact or wrong
+  by one step;
 - :func:`omnicert.analyses.simulation._next_piece`, the pieces a simulation is integrated in,
   on hand-made knot sequences: dense knots are stepped over, jumps and sparse knots are not;
 - :func:`omnicert.pipeline._dist_version` against ``importlib.metadata.version``.
@@ -18,13 +19,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from omnicert import pipeline
-from omnicert.analyses import lmi
 from omnicert.analyses import simulation as sim
+from omnicert.analyses.lmi import search as lmi_search
 
 
 def _plain(pred, lo: int, hi: int) -> int:
     """The search before the change: hi when it holds, else a bisection of [lo, hi)."""
-    return hi if pred(hi) else lmi._bisect(pred, lo, hi)
+    return hi if pred(hi) else lmi_search._bisect(pred, lo, hi)
 
 
 @given(
@@ -45,7 +46,7 @@ def test_the_steered_bisection_ends_where_the_plain_one_does(hi: int, data) -> N
     def cheap(i: int) -> bool:
         return i in subset
 
-    got = lmi._bisect_cheap_first(cheap, pred, 0, hi)
+    got = lmi_search._bisect_cheap_first(cheap, pred, 0, hi)
     assert got == boundary == _plain(lambda i: i <= boundary, 0, hi)
     # Never more expensive tests than the plain bisection, plus the two next to the cheap end.
     assert len(expensive) <= 3 + hi.bit_length()
@@ -63,7 +64,7 @@ def test_a_cheap_test_wrong_by_one_step_costs_two_expensive_evaluations(hi: int,
         calls.append(i)
         return i <= b
 
-    assert lmi._bisect_cheap_first(lambda i: i <= b - 1, pred, 0, hi) == b
+    assert lmi_search._bisect_cheap_first(lambda i: i <= b - 1, pred, 0, hi) == b
     assert calls == ([b] if b == hi else [b, b + 1])
 
 
@@ -76,7 +77,7 @@ def test_an_exact_cheap_test_costs_one_expensive_evaluation(hi: int, boundary) -
         calls.append(i)
         return i <= b
 
-    assert lmi._bisect_cheap_first(lambda i: i <= b, pred, 0, hi) == b
+    assert lmi_search._bisect_cheap_first(lambda i: i <= b, pred, 0, hi) == b
     assert calls == ([] if b == hi else [b + 1])
 
 
