@@ -1,9 +1,5 @@
-"""The speed work of issue 16 changes which points are tried, never which one a search ends on.
+"""Speed work that must not change an answer (the search on a grid: tests/analyses/test_grid.py).
 
-- :func:`omnicert.analyses.lmi.search._bisect_cheap_first` against the plain bisection it
-  replaces, on every monotone predicate of a small grid and every cheap test that implies it
-  (hypothesis), and the count of expensive evaluations when the cheap test is exact or wrong
-  by one step;
 - :func:`omnicert.analyses.simulation._next_piece`, the pieces a simulation is integrated in,
   on hand-made knot sequences: dense knots are stepped over, jumps and sparse knots are not;
 - :func:`omnicert.pipeline._dist_version` against ``importlib.metadata.version``.
@@ -15,70 +11,9 @@ import importlib.metadata
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
 
 from omnicert import pipeline
 from omnicert.analyses import simulation as sim
-from omnicert.analyses.lmi import search as lmi_search
-
-
-def _plain(pred, lo: int, hi: int) -> int:
-    """The search before the change: hi when it holds, else a bisection of [lo, hi)."""
-    return hi if pred(hi) else lmi_search._bisect(pred, lo, hi)
-
-
-@given(
-    hi=st.integers(min_value=1, max_value=40),
-    data=st.data(),
-)
-def test_the_steered_bisection_ends_where_the_plain_one_does(hi: int, data) -> None:
-    # A monotone predicate on [0, hi] with pred(0) true: true up to its boundary.
-    boundary = data.draw(st.integers(min_value=0, max_value=hi))
-    # A cheap test implying it: true on an arbitrary subset of [0, boundary].
-    subset = data.draw(st.sets(st.integers(min_value=0, max_value=boundary)))
-    expensive: list[int] = []
-
-    def pred(i: int) -> bool:
-        expensive.append(i)
-        return i <= boundary
-
-    def cheap(i: int) -> bool:
-        return i in subset
-
-    got = lmi_search._bisect_cheap_first(cheap, pred, 0, hi)
-    assert got == boundary == _plain(lambda i: i <= boundary, 0, hi)
-    # Never more expensive tests than the plain bisection, plus the two next to the cheap end.
-    assert len(expensive) <= 3 + hi.bit_length()
-
-
-@given(hi=st.integers(min_value=1, max_value=1024), boundary=st.data())
-def test_a_cheap_test_wrong_by_one_step_costs_two_expensive_evaluations(hi: int, boundary) -> None:
-    # The cheap test fails one step before the boundary (the hinted region solve fails at the
-    # edge, another b works): pred at the two points after the cheap end decides, without the
-    # bisection of the rest of the grid (whose evaluations would all be false).
-    b = boundary.draw(st.integers(min_value=1, max_value=hi))
-    calls: list[int] = []
-
-    def pred(i: int) -> bool:
-        calls.append(i)
-        return i <= b
-
-    assert lmi_search._bisect_cheap_first(lambda i: i <= b - 1, pred, 0, hi) == b
-    assert calls == ([b] if b == hi else [b, b + 1])
-
-
-@given(hi=st.integers(min_value=1, max_value=1024), boundary=st.data())
-def test_an_exact_cheap_test_costs_one_expensive_evaluation(hi: int, boundary) -> None:
-    b = boundary.draw(st.integers(min_value=0, max_value=hi))
-    calls: list[int] = []
-
-    def pred(i: int) -> bool:
-        calls.append(i)
-        return i <= b
-
-    assert lmi_search._bisect_cheap_first(lambda i: i <= b, pred, 0, hi) == b
-    assert calls == ([] if b == hi else [b + 1])
 
 
 def test_dense_knots_are_stepped_over_and_jumps_are_not() -> None:

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from flint import fmpq_mat
 
+from omnicert.analyses.grid import largest_true, step_down
 from omnicert.analyses.records import SPEED_GRID, speed_factor
 from omnicert.core.spec import Spec
 from omnicert.proofs.common import quad_upper
@@ -81,23 +82,18 @@ def grid_cap(fits: Callable[[Fraction], bool], estimate: float, hi: int = SPEED_
     """The largest grid index i ≤ ``hi`` with ``fits(speed_factor(i))``, from a float estimate.
 
     ``estimate`` is the (float) supremum of the factors that fit; the search starts at the grid
-    point below it and steps down while the exact ``fits`` fails (at most a few steps: the
-    estimate and the exact test differ by rounding).  -1 when even k = 1 does not fit.
-    ``fits`` must be monotone on the grid (true up to some factor, false above it).
+    point below it (hi when the estimate reaches it; 0, k = 1, when it is below 1) and steps
+    down while the exact ``fits`` fails (at most a few steps: the estimate and the exact test
+    differ by rounding), :func:`omnicert.analyses.grid.step_down`.  -1 when even k = 1 does
+    not fit.  ``fits`` must be monotone on the grid (true up to some factor, false above it).
     """
     if not estimate >= 1.0:
         i = 0
     elif estimate >= float(speed_factor(hi)):
         i = hi
     else:
-        i = min(hi, max(0, math.floor(SPEED_GRID * math.log(estimate) / math.log(100.0))))
-        while i < hi and float(speed_factor(i + 1)) < estimate:
-            i += 1
-        while i > 0 and float(speed_factor(i)) >= estimate:
-            i -= 1
-    while i >= 0 and not fits(speed_factor(i)):
-        i -= 1
-    return i
+        i = largest_true(lambda j: float(speed_factor(j)) < estimate, 0, hi)
+    return step_down(lambda j: fits(speed_factor(j)), i, 0)
 
 
 def torque_cap(spec: Spec, P: list[fmpq_mat], level: Fraction | None, hi: int = SPEED_GRID) -> int:

@@ -1025,7 +1025,7 @@ def _verify_periodic(
     assert result.min_pivot is not None
     min_pivot = result.min_pivot
     for k in factors[1:]:
-        # The same P_k at k times the speed: chord data scaled by k and Y by k (periodic.py,
+        # The same P_k at k times the speed: chord data scaled by k and Y by k (periodic/margin.py,
         # search_speed_margin); both ends proved cover [1, K].  A region's level c and its e23
         # interval do not depend on the speed, and the decrease condition at k keeps the same
         # ±b in the remainder.

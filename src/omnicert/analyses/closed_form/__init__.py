@@ -32,6 +32,7 @@ import numpy as np
 from flint import arb, fmpq
 
 from omnicert.analyses.context import Context
+from omnicert.analyses.grid import largest_true
 from omnicert.analyses.margins import PLANT_NOT_COVERED, margin_at, margin_tag, margin_text
 from omnicert.analyses.records import SPEED_CAP, AnalysisResult, Status, finite_or_none
 from omnicert.core.gains import is_diagonal
@@ -704,20 +705,17 @@ def _speed_margin(holds: Callable[[float], bool], holds_at_one: bool) -> tuple[f
     """Largest grid factor where ``holds`` (monotone on the grid), docs/verdicts.md#speed-margin."""
     steps = 1 << _SPEED_GRID_BITS
     below = not holds_at_one
-    lo, hi = 0, steps  # invariant: holds(lo) (or lo is the trivial end), not holds(hi)
-    if not below and holds(_speed_grid(steps, False)):
+
+    def holds_at(i: int) -> bool:
+        return holds(_speed_grid(i, below))
+
+    # The bisection's lo holds (k = 1, or below the declared speed k = 2⁻¹⁶, tried) and its hi,
+    # grid point ``steps``, does not (k = 100, tried; below the declared speed k = 1).
+    if not below and holds_at(steps):
         return SPEED_CAP, True
-    if below:
-        if not holds(_speed_grid(1, True)):
-            return 0.0, False
-        lo = 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if holds(_speed_grid(mid, below)):
-            lo = mid
-        else:
-            hi = mid
-    return _speed_grid(lo, below), False
+    if below and not holds_at(1):
+        return 0.0, False
+    return _speed_grid(largest_true(holds_at, 1 if below else 0, steps), below), False
 
 
 # ---- exact verification --------------------------------------------------------------------

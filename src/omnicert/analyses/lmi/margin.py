@@ -10,8 +10,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from fractions import Fraction
 
+from omnicert.analyses.grid import largest_true
 from omnicert.analyses.lmi.region import _hinted_region, _region_exists
-from omnicert.analyses.lmi.search import _bisect_cheap_first, _Found, _prove, _Search
+from omnicert.analyses.lmi.search import _Found, _prove, _Search
 from omnicert.analyses.margins import feedforward_cap
 from omnicert.analyses.records import SPEED_GRID, speed_factor
 from omnicert.proofs.common import CommonCertificate
@@ -94,10 +95,10 @@ def _speed_margin(
     if below:
         if not ok(1):
             return Fraction(0), False, None
-        i = _bisect_cheap_first(cheap, ok, 1, SPEED_GRID - 1)
+        i = largest_true(ok, 1, SPEED_GRID - 1, cheap=cheap)
         return _speed_factor(i, True), False, proved(i)
     # pred(0), the declared speed, holds (holds_at_one); the cap SPEED_GRID is k = SPEED_CAP.
     top = max(0, feedforward_cap(search.spec))
-    i = _bisect_cheap_first(cheap, ok, 0, top) if top > 0 else 0
+    i = largest_true(ok, 0, top, cheap=cheap) if top > 0 else 0
     capped = i == SPEED_GRID
     return _speed_factor(i, False), capped, proved(i) if i > 0 else None

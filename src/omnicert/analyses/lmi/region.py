@@ -15,12 +15,11 @@ from fractions import Fraction
 
 import numpy as np
 
+from omnicert.analyses.grid import largest_true
 from omnicert.analyses.lmi.search import (
     _BACKOFF,
     _INSIDE_SLACK,
     RATE_GRID,
-    _bisect,
-    _bisect_cheap_first,
     _errors,
     _Found,
     _Search,
@@ -123,7 +122,7 @@ def _region_exists(
     # not needed.
     if (f := accept(lo)) is not None:
         return f
-    top = hi if solve(hi).ok else _bisect(lambda i: solve(i).ok, lo, hi)
+    top = largest_true(lambda i: solve(i).ok, lo, hi, try_hi=True)
     if (f := accept(top)) is not None:
         return f
 
@@ -165,12 +164,12 @@ def _rate_with_region(
     def ok(j: int) -> bool:
         return _region_exists(search, factors, alpha_of(j)) is not None
 
-    def cheap(j: int) -> bool:  # the first solve of ok(j) (_bisect_cheap_first)
+    def cheap(j: int) -> bool:  # the first solve of ok(j) (largest_true's cheap)
         return _first_region(search, factors, alpha_of(j)) is not None
 
     if not ok(0):
         return
-    top = _bisect_cheap_first(cheap, ok, 0, local_j // coarse)
+    top = largest_true(ok, 0, local_j // coarse, cheap=cheap)
     for j in range(top, max(top - _BACKOFF, -1), -1):
         found = _region_exists(search, factors, alpha_of(j))
         if found is not None:
@@ -206,5 +205,5 @@ def _region_of_local(search: _Search, local: CommonCertificate) -> CommonCertifi
     lo, hi = -24 * _B_STEPS_PER_OCTAVE, 10 * _B_STEPS_PER_OCTAVE
     if attempt(lo) is None:
         return None
-    top = hi if attempt(hi) is not None else _bisect(lambda i: attempt(i) is not None, lo, hi)
+    top = largest_true(lambda i: attempt(i) is not None, lo, hi, try_hi=True)
     return attempt(top)

@@ -10,13 +10,14 @@ its grid with a proved P as the region shrinks to a point
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
 
+from omnicert.analyses.grid import largest_true
 from omnicert.analyses.margins import RATE_FLOOR
 from omnicert.core.error_dynamics import error_matrix
 from omnicert.core.spec import Spec
@@ -175,52 +176,6 @@ class _Search:
         return _Found(alpha, b, out.P, out.multipliers, level)
 
 
-def _bisect(pred: Callable[[int], bool], lo: int, hi: int) -> int:
-    """Largest integer in [lo, hi) with pred true, given pred(lo) true and pred(hi) false."""
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if pred(mid):
-            lo = mid
-        else:
-            hi = mid
-    return lo
-
-
-def _bisect_cheap_first(
-    cheap: Callable[[int], bool], pred: Callable[[int], bool], lo: int, hi: int
-) -> int:
-    """Largest integer in [lo, hi] with ``pred`` true, given ``pred(lo)``; steered by ``cheap``.
-
-    ``cheap(i)`` true must imply ``pred(i)`` true (here: the first solve of ``pred``, at the
-    hinted or smallest b, accepted).  A bisection on ``cheap`` ends at some i₀ with ``pred(i₀)``
-    true; when ``pred(i₀ + 1)`` is false that is the answer, with one expensive false ``pred``
-    instead of about half of the steps of a bisection.  Otherwise (``cheap`` said false where
-    ``pred`` holds) ``pred`` is bisected on [i₀ + 1, hi] as :func:`_bisect` would.  When
-    ``pred`` is monotone on [lo, hi] the result is what ``hi if pred(hi) else _bisect(pred,
-    lo, hi)`` returns (the one i with ``pred(i)`` and not ``pred(i + 1)``); the grid is the
-    same, so the answer is a function of the problem alone.
-
-    When ``cheap`` was wrong at i₀ + 1 the boundary is usually right there (the cheap test
-    fails near the edge of feasibility first): ``pred(i₀ + 2)`` is tried next, and when it is
-    false the answer is i₀ + 1 without the bisection of [i₀ + 1, hi] (about log₂(hi − i₀)
-    expensive evaluations that are all false); under a monotone ``pred`` that is the answer
-    above.  When it holds, the search goes on exactly as above (``pred(hi)``, then the
-    bisection of [i₀ + 1, hi]), one expensive evaluation more than without the probe.
-    """
-    if cheap(hi):
-        return hi
-    start = _bisect(cheap, lo, hi)
-    if not pred(start + 1):
-        return start
-    if start + 1 == hi:
-        return hi
-    if not pred(start + 2):
-        return start + 1
-    if pred(hi):
-        return hi
-    return _bisect(pred, start + 1, hi)
-
-
 def _rate_upper_bound(search: _Search, factors: tuple[Fraction, ...]) -> float:
     """Min over the pieces' centre matrices of −max Re λ(A) [1/s].
 
@@ -262,7 +217,7 @@ def _local_rate(
 
     if not ok(0):
         return search.last_failure or "no common P exists at any positive rate"
-    top = _bisect(ok, 0, RATE_GRID)
+    top = largest_true(ok, 0, RATE_GRID)
     failure = ""
     for j in range(top, max(top - _BACKOFF, -1), -1):
         out = search.rate(factors, Fraction(0), alpha_of(j))

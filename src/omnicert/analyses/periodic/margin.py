@@ -15,6 +15,7 @@ from fractions import Fraction
 
 from flint import fmpq, fmpq_mat
 
+from omnicert.analyses.grid import largest_true, step_down
 from omnicert.analyses.margins import feedforward_cap, initial_error_cap, torque_cap
 from omnicert.analyses.periodic.cascade import _assemble, _phi_lyapunov, _solve_reduced
 from omnicert.analyses.periodic.conditions import (
@@ -109,13 +110,7 @@ def search_speed_margin(
         return speed_factor(top), top >= SPEED_GRID, proofs[top]
     if cap_only:
         return Fraction(1), False, None
-    lo, hi = 0, top
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if proved(mid) is not None:
-            lo = mid
-        else:
-            hi = mid
+    lo = largest_true(lambda i: proved(i) is not None, 0, top)
     return speed_factor(lo), False, proofs.get(lo)
 
 
@@ -161,22 +156,12 @@ def certificate_speed_margin(
     # The grid point below the supremum (:func:`_largest_speed`), confirmed by the pre-check
     # and moved down while it fails (float rounding at the edge).
     sup = _largest_speed(spec, cert.chord, Pf, Yf, b, alpha)
-    lo, hi = 0, SPEED_GRID
-    if float(speed_factor(hi)) < sup:
-        lo = hi
-    else:
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if float(speed_factor(mid)) < sup:
-                lo = mid
-            else:
-                hi = mid
+    lo = largest_true(lambda i: float(speed_factor(i)) < sup, 0, SPEED_GRID, try_hi=True)
     # The requirements with a known dependence on K cap it (each exactly at its grid point).
     lo = min(lo, torque_cap(spec, list(cert.P), cert.level, lo))
     if cert.level is not None and spec.initial_state is not None:
         lo = min(lo, initial_error_cap(spec, cert.P[0], cert.level, lo))
-    while lo > 0 and not holds(lo):
-        lo -= 1
+    lo = step_down(holds, lo, 1)  # 0, the declared speed, when no factor above it holds
     aq = dyadic_floor(alpha)
     for i in (lo, lo * 15 // 16, lo * 3 // 4, lo // 2):
         if i <= 0:

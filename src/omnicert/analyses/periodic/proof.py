@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from flint import fmpq_mat
 
+from omnicert.analyses.grid import step_down
 from omnicert.analyses.periodic.conditions import _float_conditions_hold, _largest_b
 from omnicert.core.spec import Spec
 from omnicert.numeric.exact import (
@@ -157,8 +158,7 @@ def _region_bound(
     if not sup > _region_b(-96):
         return None
     i = min(39, math.floor(4 * math.log2(sup / 1e-2)))
-    while i >= -96 and not holds(i):
-        i -= 1
+    i = step_down(holds, i, -96)
     return Fraction(_region_b(i)).limit_denominator(1 << 30) if i >= -96 else None
 
 

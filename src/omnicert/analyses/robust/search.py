@@ -22,6 +22,7 @@ import numpy as np
 import numpy.typing as npt
 from flint import fmpq_mat
 
+from omnicert.analyses.grid import largest_true
 from omnicert.core.spec import Spec
 from omnicert.numeric import sdp as _sdp
 from omnicert.numeric.exact import (
@@ -238,11 +239,8 @@ def robust_rate(problem: RobustProblem) -> tuple[Decrease, Fraction, int] | str:
 
     if not out(0).ok:
         return f"no common P over the box at any positive rate ({out(0).message})"
-    lo, hi = 0, RATE_GRID
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        lo, hi = (mid, hi) if out(mid).ok else (lo, mid)
-    # Back off as lmi.py does (5 steps), then geometrically: near α_ub the solution is badly
+    lo = largest_true(lambda j: out(j).ok, 0, RATE_GRID)
+    # Back off as lmi/search.py does (5 steps), then geometrically: near α_ub the solution is badly
     # conditioned (its exact proof failed for a dozen steps, 1 % of α_ub, on the lemniscate).
     for j in sorted({max(lo - d, 0) for d in (0, 1, 2, 3, 4, 5, 8, 16, 32, 64)}, reverse=True):
         o = out(j)
@@ -250,7 +248,7 @@ def robust_rate(problem: RobustProblem) -> tuple[Decrease, Fraction, int] | str:
             continue
         # The discs' λ come in piece order, the order verify_decrease walks them in.
         lam = tuple(round_dyadic(float(m), _ROUND_BITS) for m in o.multipliers)
-        # The proved rate is the 40-bit dyadic below the grid rate, as lmi.py's _prove claims.
+        # The proved rate is the 40-bit dyadic below the grid rate, as the common P's _prove claims.
         alpha = 2 * dyadic_floor(alpha_of(j))
         cert = Decrease(round_symmetric(o.P, _ROUND_BITS), alpha, (), lam, (), Fraction(0))
         ok, _, pivot = verify_decrease(problem, cert)
