@@ -31,9 +31,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from omnicert.analyses import robust
 from omnicert.analyses.robust import search
+from omnicert.certificate.robust import robust_document, verify_robust_section
 from omnicert.input.load import spec_from_data
 from omnicert.pipeline import check
-from omnicert.proofs.robust import robust_document, verify_robust_section
 from support import DROP, make_data
 
 F = Fraction

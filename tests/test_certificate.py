@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from omnicert.certificate import read_certificate, verify_document
+from omnicert.certificate import CertificateFile, ProofRole, read_certificate, verify_document
+from omnicert.certificate.codec import Malformed, Rejected
 from omnicert.cli import main
 from omnicert.input.load import load_spec, spec_from_document
 
@@ -60,6 +61,38 @@ def test_committed_certificate_is_about_the_example(document: dict[str, Any]) ->
     claim = document["claim"]
     assert claim["initial_error_inside"] is True
     assert 0 < float(Fraction(claim["decay_rate"])) < 0.207
+
+
+def test_a_certificate_file_is_split_into_its_parts(document: dict[str, Any]) -> None:
+    spec = load_spec(GAINS)
+    parsed = CertificateFile.parse(document)
+    assert (parsed.schema_version, parsed.method) == (2, "common")
+    assert parsed.input_sha256 == spec.source.sha256
+    assert parsed.spec_document == json.loads(spec.document)
+    assert parsed.main is not None and parsed.main.name == "claim"
+    assert parsed.main.fields["claim"] == document["claim"]
+    assert "spec" not in parsed.main.fields  # the header is not part of the proof
+    further = list(parsed.further_proofs())
+    assert [(p.name, p.role, p.method) for p in further] == [
+        ("further_proofs[0]", ProofRole.LOCAL_RATE, "common"),
+        ("further_proofs[1]", ProofRole.SPEED_MARGIN, "common"),
+    ]
+    assert parsed.robust is None
+
+
+def test_a_further_proof_is_read_only_when_it_is_reached(document: dict[str, Any]) -> None:
+    # The header is checked at once; a defect of a further proof shows when the iteration reaches
+    # it, after the proofs before it (verify proves each before reading the next).
+    doc = copy.deepcopy(document)
+    doc["further_proofs"][1]["role"] = "trust_me"
+    parsed = CertificateFile.parse(doc)
+    proofs = parsed.further_proofs()
+    assert next(proofs).role is ProofRole.LOCAL_RATE
+    with pytest.raises(Malformed, match=r"further_proofs\[1\]\.role: 'trust_me'"):
+        next(proofs)
+    doc["extra"] = 1
+    with pytest.raises(Rejected, match="extra: not a field of a common certificate"):
+        CertificateFile.parse(doc)
 
 
 def test_rate_just_above_the_truth_fails(document: dict[str, Any]) -> None:

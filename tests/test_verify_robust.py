@@ -8,8 +8,8 @@ robust P, rate and multipliers, the disturbance bound, the region and the initia
 the steady-state ellipsoid and its level, the heading set, the claimed bounds, the torque bound
 — and checks that verify rejects it, naming the element.  The honest files stay valid.  Tampers
 that leave the nominal part of the file untouched are checked on the section with
-:func:`omnicert.proofs.robust.verify_robust_section`, the function ``verify`` calls for it
-(``omnicert.certificate._verify_robust``); the others go through the CLI.
+:func:`omnicert.certificate.robust.verify_robust_section`, the function ``verify`` calls for it
+(``omnicert.certificate.verify._verify_robust``); the others go through the CLI.
 """
 
 from __future__ import annotations
@@ -26,10 +26,11 @@ from typing import Any
 import pytest
 
 from omnicert.certificate import read_certificate, verify_document
+from omnicert.certificate.robust import verify_robust_section
 from omnicert.cli import main
 from omnicert.core.spec import Spec
 from omnicert.input.load import load_spec, spec_from_document
-from omnicert.proofs.robust import RobustRejected, verify_robust_section
+from omnicert.proofs.robust import RobustRejected
 
 ROOT = Path(__file__).resolve().parents[1]
 CERTS = ROOT / "certificates"

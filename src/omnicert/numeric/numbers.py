@@ -1,10 +1,12 @@
-"""Exact numbers: decimal inputs as rationals, rational matrices, rigorous arb enclosures.
+"""Exact numbers: decimal inputs as rationals, rational matrices, rigorous arb enclosures, text.
 
 The spec keeps every number the user wrote as the exact rational of its decimal text
 (``0.03812`` is ``1906/50000``, docs/input.md#exact-inputs), so that verification rebuilds the
 problem data exactly instead of trusting the floats a solver saw.  Transcendental values (π,
 sin, cos, atan2, square roots) enter verification only as rigorous enclosures computed with
-FLINT's ball arithmetic (``flint.arb``), converted here to rational bounds.
+FLINT's ball arithmetic (``flint.arb``), converted here to rational bounds.  Rationals are
+written back as exact text: ``p/q`` in certificate files (docs/threat-model.md#format), the
+shortest decimal in sweep tables.
 """
 
 from __future__ import annotations
@@ -29,9 +31,12 @@ __all__ = [
     "arb_bounds",
     "arb_from_fraction",
     "diag3",
+    "exact_text",
     "matrix_to_float",
     "parse_decimal",
     "parse_rational",
+    "rational_matrix_text",
+    "rational_text",
     "read_rational",
     "read_rational_matrix",
     "sqrt_upper",
@@ -229,3 +234,40 @@ def read_rational_matrix(
             q = read_rational(rows[i][j], where, error)
             out[i, j] = fmpq(q.numerator, q.denominator)
     return out
+
+
+# -------------------------------------------------------------------------------------------
+# Exact text of rationals
+# -------------------------------------------------------------------------------------------
+
+
+def rational_text(x: Fraction | fmpq | int) -> str:
+    """A rational as the text :func:`parse_rational` reads: ``p/q``, or ``p`` for an integer."""
+    if isinstance(x, fmpq):
+        p, q = int(x.p), int(x.q)
+    else:
+        p, q = x.numerator, x.denominator
+    return f"{p}/{q}" if q != 1 else str(p)
+
+
+def rational_matrix_text(M: fmpq_mat) -> list[list[str]]:
+    """A rational matrix as rows of :func:`rational_text` (read back by read_rational_matrix)."""
+    return [[rational_text(M[i, j]) for j in range(M.ncols())] for i in range(M.nrows())]
+
+
+def exact_text(q: Fraction) -> str:
+    """Shortest exact text of a rational: a terminating decimal when there is one, else p/q."""
+    if q.denominator == 1:
+        return str(q.numerator)
+    d, twos, fives = q.denominator, 0, 0
+    while d % 2 == 0:
+        d, twos = d // 2, twos + 1
+    while d % 5 == 0:
+        d, fives = d // 5, fives + 1
+    if d != 1:
+        return f"{q.numerator}/{q.denominator}"
+    digits = max(twos, fives)
+    scaled = abs(q.numerator * 10**digits // q.denominator)
+    s = str(scaled).rjust(digits + 1, "0")
+    sign = "-" if q < 0 else ""
+    return f"{sign}{s[:-digits]}.{s[-digits:]}".rstrip("0").rstrip(".")

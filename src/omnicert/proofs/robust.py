@@ -1,4 +1,4 @@
-"""Exact proofs of the robust claims (``plant:``), and their certificate-file section.
+"""Exact proofs of the robust claims (``plant:``): the analysis and ``omnicert verify`` share them.
 
 The searches of :mod:`omnicert.analyses.robust` find the matrices; everything that makes them a
 proof is here, below the solvers (the import-layer contract in ``pyproject.toml``), so that the
@@ -18,18 +18,16 @@ analysis and ``omnicert verify`` run the same checks (docs/methods/robust.md, do
   from the nominal model and the measured state, so it does not depend on the real robot).
 
 :func:`prove_robust` proves a :class:`RobustCertificate` (every number rebuilt from the spec's
-decimals, every matrix inequality by exact LDLᵀ); :func:`robust_document` and
-:func:`robust_from_document` write and read the ``robust`` section of a certificate file, and
-:func:`verify_robust_section` is what ``omnicert verify`` calls.
+decimals, every matrix inequality by exact LDLᵀ), whether it comes from the analysis or from the
+``robust`` section of a certificate file (:mod:`omnicert.certificate.robust` writes and reads it).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -43,7 +41,6 @@ from omnicert.core.trajectory import rigorous_sup
 from omnicert.numeric.exact import (
     float_matrix,
     inverse_diagonal_entry,
-    polytope_vertices,
     prove_positive_definite,
     rational_lower_bound,
     rational_matrix,
@@ -51,17 +48,14 @@ from omnicert.numeric.exact import (
 from omnicert.numeric.numbers import (
     arb_bounds,
     arb_from_fraction,
-    read_rational,
-    read_rational_matrix,
     sqrt_upper,
     to_fmpq,
     to_fraction,
 )
 from omnicert.proofs.torque_bound import certified_torque_bound
-from omnicert.proofs.velocity_set import MAX_NORMALS, Point, VelocitySet, verify_velocity_set
+from omnicert.proofs.velocity_set import Point, VelocitySet, verify_velocity_set
 
 __all__ = [
-    "ROBUST_STATEMENT",
     "SUP_BOXES",
     "Decrease",
     "HeadingCertificate",
@@ -73,31 +67,20 @@ __all__ = [
     "disturbance_bounds",
     "e_columns",
     "heading_decoupled",
+    "heading_deg_upper",
     "lambda_max_upper",
     "prove_robust",
     "quad_upper",
-    "robust_document",
-    "robust_from_document",
     "robust_problem",
+    "robust_unmet",
     "verify_decrease",
     "verify_heading",
-    "verify_robust_section",
 ]
 
 FloatArray = npt.NDArray[np.float64]
 
 #: Box budget of the disturbance sup (rigorous whatever the budget; 0.1 % is all it needs).
 SUP_BOXES = 300
-
-#: The claim of the ``robust`` section, in words; ``verify`` accepts no other text for it.
-ROBUST_STATEMENT = (
-    "for every robot whose parameters lie in the plant: box, driven by the controller built "
-    "from the nominal robot: the linear part of the error dynamics is exponentially stable at "
-    "rate ≥ robust_stability.decay_rate for every reference velocity in S; every error starting "
-    "in the region stays in it and enters, in finite time, the steady-state ellipsoid, on which "
-    "‖(e11, e12)‖ ≤ position_error and |e13| ≤ heading_error; every wheel torque stays ≤ "
-    "torque_bound on the region"
-)
 
 # -------------------------------------------------------------------------------------------
 # Vertex pieces
@@ -705,291 +688,6 @@ def prove_robust(
     return RobustFacts(r.alpha / 2, pos, head, rho1, rho2, inside, torque, min_pivot, tuple(checks))
 
 
-# -------------------------------------------------------------------------------------------
-# The certificate-file section
-# -------------------------------------------------------------------------------------------
-
-
-def _q(x: Fraction) -> str:
-    return f"{x.numerator}/{x.denominator}" if x.denominator != 1 else str(x.numerator)
-
-
-def _mq(M: fmpq_mat) -> list[list[str]]:
-    return [[_q(to_fraction(M[i, j])) for j in range(M.ncols())] for i in range(M.nrows())]
-
-
-def velocity_set_json(S: VelocitySet) -> dict[str, Any]:
-    """S as certificate text (the H-description and the vertices; a disc's radius and yaw)."""
-    if S.kind == "disc":
-        return {"kind": "disc", "radius": _q(S.radius), "yaw": _q(S.yaw)}
-    return {
-        "kind": "polytope",
-        "normals": [[_q(x) for x in n] for n in S.normals],
-        "offsets": [_q(c) for c in S.offsets],
-        "vertices": [[_q(x) for x in v] for v in S.vertices],
-    }
-
-
-def _decrease_json(d: Decrease, disturbance: bool) -> dict[str, Any]:
-    """A decrease condition as text: α of V̇ ≤ −α(V − ρ) (``alpha``), b, P, λ and μ."""
-    out: dict[str, Any] = {
-        "alpha": _q(d.alpha),
-        "e23_bound": _q(d.b),
-        "P": _mq(d.P),
-        "disc_multipliers": [_q(x) for x in d.lam],
-    }
-    if disturbance:
-        out["disturbance_multipliers"] = [_q(x) for x in d.mu]
-    return out
-
-
-def robust_document(spec: Spec, cert: RobustCertificate, facts: RobustFacts) -> dict[str, Any]:
-    """The ``robust`` section of a certificate file (exact numbers as "p/q" text)."""
-    assert spec.plant is not None
-    thetas = sorted((t.d1, t.a, t.d3) for t in spec.plant.effective_vertices())
-    steady = None
-    if cert.steady is not None:
-        steady = _decrease_json(cert.steady, True)
-        steady["scale"] = _q(cert.scale)
-        steady["level"] = _q(cert.level)
-        steady["heading_multiplier"] = _q(cert.steady.tau)
-    heading = None
-    if cert.heading is not None:
-        h = cert.heading
-        heading = {
-            "P": _mq(h.Pz),
-            "alpha": _q(h.alpha),
-            "multiplier": _q(h.mu),
-            "level": _q(h.level),
-        }
-    return {
-        "statement": ROBUST_STATEMENT,
-        "box": [{"parameter": n, "lo": _q(lo), "hi": _q(hi)} for n, lo, hi in spec.plant.intervals],
-        "vertices": [[_q(x) for x in v] for v in thetas],
-        "velocity_set": velocity_set_json(cert.velocities),
-        "disturbance_bound": {"xy": _q(cert.disturbance[0]), "z": _q(cert.disturbance[1])},
-        "robust_stability": {
-            "decay_rate": _q(cert.rate.alpha / 2),
-            "P": _mq(cert.rate.P),
-            "disc_multipliers": [_q(x) for x in cert.rate.lam],
-        },
-        "region": None if cert.region is None else _decrease_json(cert.region, True),
-        "heading": heading,
-        "steady": steady,
-        "claim": {
-            "decay_rate": _q(cert.rate.alpha / 2),
-            "position_error": _q(cert.position_error),
-            "heading_error": _q(cert.heading_error),
-            "initial_error_inside": True if facts.initial_error_inside else None,
-            "torque_bound": None if cert.torque_bound is None else _q(cert.torque_bound),
-        },
-        "margins": {"min_pivot": _q(facts.min_pivot)},
-    }
-
-
-def _frac(x: Any, where: str) -> Fraction:
-    return read_rational(x, f"robust.{where}", RobustRejected)
-
-
-def _dict(doc: Any, key: str, where: str, allowed: set[str]) -> dict[str, Any]:
-    value = doc.get(key) if isinstance(doc, Mapping) else None
-    if not isinstance(value, dict):
-        raise RobustRejected(f"robust.{where}{key}: missing or not an object")
-    extra = sorted(set(value) - allowed)
-    if extra:
-        raise RobustRejected(
-            f"robust.{where}{key}.{extra[0]}: not a field of it; verify cannot re-derive it"
-        )
-    return value
-
-
-def _list(doc: Mapping[str, Any], key: str, where: str) -> list[Any]:
-    value = doc.get(key)
-    if not isinstance(value, list):
-        raise RobustRejected(f"robust.{where}{key}: missing or not a list")
-    return value
-
-
-def _matrix(rows: Any, n: int, where: str) -> fmpq_mat:
-    out = read_rational_matrix(rows, n, f"robust.{where}", RobustRejected)
-    for i in range(n):
-        for j in range(i + 1, n):
-            if out[i, j] != out[j, i]:
-                raise RobustRejected(f"robust.{where}: not symmetric")
-    return out
-
-
-def _point(raw: Any, where: str) -> Point:
-    if not isinstance(raw, list) or len(raw) != 3:
-        raise RobustRejected(f"robust.{where}: each must be 3 rationals")
-    return (_frac(raw[0], where), _frac(raw[1], where), _frac(raw[2], where))
-
-
-def _velocity_set_from(doc: Mapping[str, Any]) -> VelocitySet:
-    raw = doc.get("velocity_set")
-    if not isinstance(raw, dict):
-        raise RobustRejected("robust.velocity_set: missing")
-    if raw.get("kind") == "disc":
-        if set(raw) - {"kind", "radius", "yaw"}:
-            raise RobustRejected("robust.velocity_set: a disc has only a radius and a yaw rate")
-        return VelocitySet(
-            "disc",
-            radius=_frac(raw.get("radius"), "velocity_set.radius"),
-            yaw=_frac(raw.get("yaw"), "velocity_set.yaw"),
-        )
-    if raw.get("kind") != "polytope" or set(raw) - {"kind", "normals", "offsets", "vertices"}:
-        raise RobustRejected("robust.velocity_set: a disc or a polytope (normals, offsets)")
-    normals = [_point(n, "velocity_set.normals") for n in _list(raw, "normals", "velocity_set.")]
-    offsets = [_frac(c, "velocity_set.offsets") for c in _list(raw, "offsets", "velocity_set.")]
-    if len(normals) != len(offsets) or not normals or len(normals) > MAX_NORMALS:
-        raise RobustRejected("robust.velocity_set: normals and offsets differ in number")
-    vertices = polytope_vertices(normals, offsets)  # derived here, never read
-    if "vertices" in raw:
-        declared = [_point(v, "velocity_set.vertices") for v in _list(raw, "vertices", "")]
-        if sorted(declared) != sorted(vertices):
-            raise RobustRejected(
-                "robust.velocity_set.vertices: not the vertices of the H-description"
-            )
-    return VelocitySet(
-        "polytope", normals=tuple(normals), offsets=tuple(offsets), vertices=tuple(vertices)
-    )
-
-
-_DECREASE_FIELDS = {"alpha", "e23_bound", "P", "disc_multipliers"}
-
-
-def _decrease_from(raw: Mapping[str, Any], where: str, disturbance: bool) -> Decrease:
-    P = _matrix(raw.get("P"), 6, f"{where}.P")
-    alpha = _frac(raw.get("alpha"), f"{where}.alpha")
-    b = _frac(raw.get("e23_bound"), f"{where}.e23_bound")
-    lam = tuple(_frac(x, f"{where}.disc_multipliers") for x in _list(raw, "disc_multipliers", ""))
-    mu: tuple[Fraction, ...] = ()
-    if disturbance:
-        mu = tuple(
-            _frac(x, f"{where}.disturbance_multipliers")
-            for x in _list(raw, "disturbance_multipliers", f"{where}.")
-        )
-    tau = Fraction(0)
-    if "heading_multiplier" in raw:
-        tau = _frac(raw["heading_multiplier"], f"{where}.heading_multiplier")
-    if b < 0:
-        raise RobustRejected(f"robust.{where}.e23_bound: negative")
-    return Decrease(P, alpha, mu, lam, (), b, tau)
-
-
-_SECTION_FIELDS = {
-    "statement",
-    "box",
-    "vertices",
-    "velocity_set",
-    "disturbance_bound",
-    "robust_stability",
-    "region",
-    "heading",
-    "steady",
-    "claim",
-    "margins",
-}
-_CLAIM_FIELDS = {
-    "decay_rate",
-    "position_error",
-    "heading_error",
-    "initial_error_inside",
-    "torque_bound",
-}
-
-
-def robust_from_document(
-    spec: Spec, doc: Any
-) -> tuple[RobustCertificate, list[tuple[Fraction, Fraction, Fraction]], dict[str, Any]]:
-    """Read a ``robust`` section: (certificate, declared vertices, claim object).
-
-    Raises
-    ------
-    RobustRejected
-        When a field is missing, unknown, of the wrong form, or not the spec's.
-    """
-    if not isinstance(doc, dict):
-        raise RobustRejected("robust: not an object")
-    extra = sorted(set(doc) - _SECTION_FIELDS)
-    if extra:
-        raise RobustRejected(f"robust.{extra[0]}: not a field of it; verify cannot re-derive it")
-    if doc.get("statement") != ROBUST_STATEMENT:
-        raise RobustRejected("robust.statement: not the statement of a robust certificate")
-    box = spec.plant
-    if box is None:
-        raise RobustRejected("robust: the spec has no plant: section")
-    stated_box = []
-    for item in _list(doc, "box", ""):
-        if not isinstance(item, dict) or set(item) != {"parameter", "lo", "hi"}:
-            raise RobustRejected("robust.box: each entry is {parameter, lo, hi}")
-        stated_box.append((item["parameter"], _frac(item["lo"], "box"), _frac(item["hi"], "box")))
-    if tuple(stated_box) != box.intervals:
-        raise RobustRejected("robust.box: not the spec's plant: box")
-    vertices = [_point(v, "vertices") for v in _list(doc, "vertices", "")]
-    S = _velocity_set_from(doc)
-    dist = _dict(doc, "disturbance_bound", "", {"xy", "z"})
-    delta = (
-        _frac(dist.get("xy"), "disturbance_bound.xy"),
-        _frac(dist.get("z"), "disturbance_bound.z"),
-    )
-    raw_rate = _dict(doc, "robust_stability", "", {"decay_rate", "P", "disc_multipliers"})
-    rate = Decrease(
-        _matrix(raw_rate.get("P"), 6, "robust_stability.P"),
-        2 * _frac(raw_rate.get("decay_rate"), "robust_stability.decay_rate"),
-        (),
-        tuple(
-            _frac(x, "robust_stability.disc_multipliers")
-            for x in _list(raw_rate, "disc_multipliers", "robust_stability.")
-        ),
-        (),
-        Fraction(0),
-    )
-    region = None
-    if doc.get("region") is not None:
-        raw = _dict(doc, "region", "", _DECREASE_FIELDS | {"disturbance_multipliers"})
-        region = _decrease_from(raw, "region", True)
-    heading = None
-    if doc.get("heading") is not None:
-        h = _dict(doc, "heading", "", {"P", "alpha", "multiplier", "level"})
-        heading = HeadingCertificate(
-            _matrix(h.get("P"), 2, "heading.P"),
-            _frac(h.get("alpha"), "heading.alpha"),
-            _frac(h.get("multiplier"), "heading.multiplier"),
-            _frac(h.get("level"), "heading.level"),
-        )
-    steady = None
-    scale, level = Fraction(1), Fraction(0)
-    if doc.get("steady") is not None:
-        raw = _dict(
-            doc,
-            "steady",
-            "",
-            _DECREASE_FIELDS | {"disturbance_multipliers", "scale", "level", "heading_multiplier"},
-        )
-        steady = _decrease_from(raw, "steady", True)
-        scale = _frac(raw.get("scale"), "steady.scale")
-        level = _frac(raw.get("level"), "steady.level")
-    claim = _dict(doc, "claim", "", _CLAIM_FIELDS)
-    torque_raw = claim.get("torque_bound")
-    cert = RobustCertificate(
-        S,
-        delta,
-        rate,
-        region,
-        heading,
-        steady,
-        scale,
-        level,
-        _frac(claim.get("position_error"), "claim.position_error"),
-        _frac(claim.get("heading_error"), "claim.heading_error"),
-        None if torque_raw is None else _frac(torque_raw, "claim.torque_bound"),
-    )
-    if _frac(claim.get("decay_rate"), "claim.decay_rate") != rate.alpha / 2:
-        raise RobustRejected("robust.claim.decay_rate: not the rate of robust_stability")
-    return cert, vertices, claim
-
-
 def heading_deg_upper(rad: Fraction) -> Fraction:
     """A rational upper bound of rad·180/π [deg] (rigorous)."""
     return arb_bounds(arb_from_fraction(rad) * 180 / arb.pi())[1]
@@ -1035,39 +733,3 @@ def robust_unmet(spec: Spec, facts: RobustFacts) -> list[str]:
                 f"limits.wheel_torque = {float(spec.limits.wheel_torque):g} N m"
             )
     return out
-
-
-def verify_robust_section(
-    spec: Spec, doc: Mapping[str, Any]
-) -> tuple[list[str], RobustFacts | None]:
-    """What ``omnicert verify`` runs on a certificate file: its checks and proved facts.
-
-    The facts are None without a robust section; a failing proof raises RobustRejected.
-
-    A spec with ``plant:`` needs the ``robust`` section (the nominal claim is about one robot
-    of the box only); a spec without it must not have one.
-    """
-    if "robust" not in doc:
-        if spec.plant is not None:
-            raise RobustRejected(
-                "robust: the spec declares plant:; the certificate proves nothing for the box "
-                "(no robust section)"
-            )
-        return [], None
-    cert, vertices, claim = robust_from_document(spec, doc["robust"])
-    facts = prove_robust(spec, cert, vertices)
-    stated_inside = claim.get("initial_error_inside")
-    if stated_inside != (True if facts.initial_error_inside else None):
-        raise RobustRejected("robust.claim.initial_error_inside: not what the proof gives")
-    margins = doc["robust"].get("margins")
-    if not isinstance(margins, dict) or set(margins) != {"min_pivot"}:
-        raise RobustRejected("robust.margins: only min_pivot")
-    if _frac(margins["min_pivot"], "margins.min_pivot") > facts.min_pivot:
-        raise RobustRejected("robust.margins.min_pivot: above the smallest pivot proved")
-    unmet = robust_unmet(spec, facts)
-    if unmet:
-        raise RobustRejected("; ".join(unmet))
-    return [
-        *facts.checks,
-        "robust: the proved bounds meet every requirement the spec declares",
-    ], facts

@@ -45,7 +45,8 @@ journal, Parquet and CSV) and :mod:`~omnicert.sweeps.run` (running into a folder
 
 from __future__ import annotations
 
-from omnicert.sweeps.axes import Axis, exact_text, parse_vary
+from omnicert.numeric.numbers import exact_text
+from omnicert.sweeps.axes import Axis, parse_vary
 from omnicert.sweeps.evaluate import evaluate_spec
 from omnicert.sweeps.executors import (
     DaskExecutor,

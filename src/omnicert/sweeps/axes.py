@@ -12,6 +12,7 @@ from typing import Any
 
 from omnicert.core.plant import PLANT_PARAMETERS
 from omnicert.errors import InputError
+from omnicert.numeric.numbers import exact_text
 
 #: Largest grid accepted [points]: each point is validated one by one before the sweep starts
 #: (about 0.6 ms each), so a million points already take ten minutes of validation alone.
@@ -22,24 +23,6 @@ _VALUES_HELP = "PATH=lo:hi:n, PATH=lo:hi:n:log or PATH=a,b,c"
 # -------------------------------------------------------------------------------------------
 # Exact numbers
 # -------------------------------------------------------------------------------------------
-
-
-def exact_text(q: Fraction) -> str:
-    """Shortest exact text of a rational: a terminating decimal when there is one, else p/q."""
-    if q.denominator == 1:
-        return str(q.numerator)
-    d, twos, fives = q.denominator, 0, 0
-    while d % 2 == 0:
-        d, twos = d // 2, twos + 1
-    while d % 5 == 0:
-        d, fives = d // 5, fives + 1
-    if d != 1:
-        return f"{q.numerator}/{q.denominator}"
-    digits = max(twos, fives)
-    scaled = abs(q.numerator * 10**digits // q.denominator)
-    s = str(scaled).rjust(digits + 1, "0")
-    sign = "-" if q < 0 else ""
-    return f"{sign}{s[:-digits]}.{s[-digits:]}".rstrip("0").rstrip(".")
 
 
 def _number(text: str, where: str) -> Fraction:

@@ -24,13 +24,13 @@ from omnicert.analyses import closed_form
 from omnicert.core.spec import Spec
 from omnicert.errors import InputError, warnings_error
 from omnicert.input.load import read_document, spec_from_data
+from omnicert.numeric.numbers import exact_text
 from omnicert.sweeps.axes import (
     _VALUES_HELP,
     MAX_POINTS,
     Axis,
     _vary_error,
     apply_axis,
-    exact_text,
     parse_vary,
 )
 from omnicert.sweeps.evaluate import keep_specs

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from omnicert.errors import InputError
-from omnicert.sweeps.axes import exact_text
+from omnicert.numeric.numbers import exact_text
 from omnicert.sweeps.evaluate import analysis_columns
 from omnicert.sweeps.plan import SweepPlan
 
