@@ -49,7 +49,8 @@ def document(from_json: bool) -> dict[str, Any]:
     if from_json:
         return read_result(COMMITTED)
     from omnicert.input.load import load_spec
-    from omnicert.pipeline import check, figure_data
+    from omnicert.pipeline import check
+    from omnicert.pipeline.figure_data import figure_data
 
     t0 = time.perf_counter()
     result = check(load_spec(EXAMPLE))

@@ -1,6 +1,6 @@
 """The version strings of the JSON output, read without importing importlib.metadata.
 
-``pipeline._dist_info_versions`` reads ``<name>-*.dist-info/METADATA`` headers itself (the
+``pipeline.versions._dist_info_versions`` reads ``<name>-*.dist-info/METADATA`` headers itself (the
 import of importlib.metadata costs ~20 ms of the start-up, docs/methods/closed-forms.md#start-up);
 the reference it must agree with is importlib.metadata, on the real environment and on
 hand-made ``sys.path`` folders.
@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from omnicert import __version__
-from omnicert.pipeline import _dist_info_versions, versions
+from omnicert.pipeline.versions import _dist_info_versions, versions
 
 STACK = ("numpy", "scipy", "cvxpy", "clarabel", "control", "python-flint")
 # Spellings that importlib.metadata treats as the same distribution.
@@ -88,7 +88,7 @@ def test_every_installed_name_is_read_without_importlib_metadata():
 
 def test_a_fresh_process_does_not_import_importlib_metadata():
     code = (
-        "import sys, json\nfrom omnicert.pipeline import versions\nv = versions()\n"
+        "import sys, json\nfrom omnicert.pipeline.versions import versions\nv = versions()\n"
         "print(json.dumps([v, 'importlib.metadata' in sys.modules]))"
     )
     proc = subprocess.run(

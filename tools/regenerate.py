@@ -91,7 +91,8 @@ def write_report(folder: Path, case: str = REPORT_CASE) -> list[Path]:
     """A case's result JSON with figure data, and its HTML and PDF, into ``folder``."""
     from omnicert.files import write_atomic
     from omnicert.input.load import load_spec
-    from omnicert.pipeline import check, figure_data
+    from omnicert.pipeline import check
+    from omnicert.pipeline.figure_data import figure_data
     from omnicert.report import ReportOrigin, dump_result, made_by, read_result, render_reports
 
     result = check(load_spec(CERTIFICATES / case / "gains.yaml"))

@@ -42,7 +42,7 @@ class CheckResult(_PipelineResult):
         Computes the figure data the report draws (speed curves, time series), then renders;
         the same as ``omnicert check FILE --report PATH``.
         """
-        from omnicert.pipeline import figure_data
+        from omnicert.pipeline.figure_data import figure_data
         from omnicert.report import ReportOrigin, made_by, render_reports
 
         outs = [str(path)] if isinstance(path, str | Path) else [str(p) for p in path]

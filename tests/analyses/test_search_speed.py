@@ -5,7 +5,7 @@
   and the count of expensive evaluations when the cheap test is exact or wrong by one step;
 - :func:`omnicert.analyses.simulation._next_piece`, the pieces a simulation is integrated in,
   on hand-made knot sequences: dense knots are stepped over, jumps and sparse knots are not;
-- :func:`omnicert.pipeline._dist_version` against ``importlib.metadata.version``.
+- :func:`omnicert.pipeline.versions._dist_version` against ``importlib.metadata.version``.
 """
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from omnicert import pipeline
 from omnicert.analyses import lmi
 from omnicert.analyses import simulation as sim
+from omnicert.pipeline.versions import _dist_version
 
 
 def _plain(pred, lo: int, hi: int) -> int:
@@ -110,9 +110,9 @@ def test_sparse_knots_are_each_restarted_at() -> None:
 
 @pytest.mark.parametrize("name", ["numpy", "scipy", "clarabel", "python-flint", "pydantic"])
 def test_the_header_version_is_importlib_metadatas(name: str) -> None:
-    assert pipeline._dist_version(name) == importlib.metadata.version(name)
+    assert _dist_version(name) == importlib.metadata.version(name)
 
 
 def test_a_missing_distribution_is_not_found() -> None:
     with pytest.raises(importlib.metadata.PackageNotFoundError):
-        pipeline._dist_version("no-such-distribution-omnicert")
+        _dist_version("no-such-distribution-omnicert")

@@ -11,7 +11,8 @@ from pathlib import Path
 from typing import Any
 
 from omnicert.input.load import load_spec
-from omnicert.pipeline import check, figure_data
+from omnicert.pipeline import check
+from omnicert.pipeline.figure_data import figure_data
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "certificates" / "paper-table1" / "gains.yaml"

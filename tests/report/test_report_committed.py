@@ -30,7 +30,8 @@ from compare import (
     certificate_claim,
     differences,
 )
-from omnicert.pipeline import ANALYSES, REPORT_SPEED_FACTORS
+from omnicert.pipeline import ANALYSES
+from omnicert.pipeline.figure_data import REPORT_SPEED_FACTORS
 from omnicert.pipeline.speed_grid import speed_grid
 from omnicert.report import render_bytes
 

@@ -14,7 +14,8 @@ import pytest
 from report_support import GENERATED, parse_html, pdf_text, variant_file
 
 from omnicert.input.load import load_spec
-from omnicert.pipeline import REPORT_SPEED_FACTORS, check, figure_data
+from omnicert.pipeline import check
+from omnicert.pipeline.figure_data import REPORT_SPEED_FACTORS, figure_data
 from omnicert.pipeline.speed_grid import CAP, REACH, largest_sound_margin, speed_grid
 from omnicert.report import render_bytes
 from omnicert.report.content import (

@@ -105,7 +105,7 @@ class _VersionAction(argparse.Action):
     """``--version``: omnicert's version and those of the solver stack (no heavy imports)."""
 
     def __call__(self, parser: argparse.ArgumentParser, *args: Any, **kwargs: Any) -> NoReturn:
-        from omnicert.pipeline import versions
+        from omnicert.pipeline.versions import versions
 
         stack = versions()
         others = ", ".join(f"{k} {v}" for k, v in stack.items() if k != "omnicert")
@@ -481,7 +481,7 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
     full = document
     # Figure data costs a Floquet run and LMI solves per speed factor: only for a consumer.
     if args.report or (args.figure_data and args.output):
-        from omnicert.pipeline import figure_data
+        from omnicert.pipeline.figure_data import figure_data
 
         full = dict(document)
         full["figure_data"] = figure_data(result, progress=say)

@@ -63,7 +63,7 @@ def speed_grid(analyses: Mapping[str, Any], base: Sequence[float]) -> list[float
         The result's analysis records (``document["analyses"]``, or each
         ``AnalysisResult.record`` by name).
     base
-        The grid to extend (:data:`omnicert.pipeline.REPORT_SPEED_FACTORS`).
+        The grid to extend (:data:`omnicert.pipeline.figure_data.REPORT_SPEED_FACTORS`).
     """
     grid = sorted(float(k) for k in base)
     margin = largest_sound_margin(analyses)

@@ -2,7 +2,7 @@
 
 A report is rendered from a *document*: the JSON object of ``omnicert check --format json``
 (:meth:`omnicert.pipeline.CheckResult.to_json`) with the key ``figure_data`` added
-(:func:`omnicert.pipeline.figure_data`).  Rendering never runs an analysis, so a saved result
+(:mod:`omnicert.pipeline.figure_data`).  Rendering never runs an analysis, so a saved result
 re-renders without solving again; anything the document lacks is shown as "not run".
 
 This package is the only one that imports matplotlib, Jinja2 and Typst, and it imports them

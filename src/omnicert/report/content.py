@@ -1,7 +1,7 @@
 """What a stability report says, computed from a saved result document alone (no analysis runs).
 
 The document is the JSON object of ``omnicert check --format json`` (docs/verdicts.md#json),
-optionally with the ``figure_data`` of :func:`omnicert.pipeline.figure_data`.  Everything here
+optionally with the ``figure_data`` of :mod:`omnicert.pipeline.figure_data`.  Everything here
 is plain text: user strings (the case name, the file path, reasons) stay data, and each output
 format escapes them its own way (Jinja2 autoescape for HTML; Typst reads them as JSON strings
 and never parses them as markup).  Numbers are rounded for display (4 significant digits,

@@ -1,7 +1,7 @@
 """The report's figures, drawn from a result document and its ``figure_data`` only.
 
 Nothing here runs an analysis: every curve is a number the analyses recorded (docs/verdicts.md#json)
-or a series of :func:`omnicert.pipeline.figure_data`.  Figures are built with the
+or a series of :mod:`omnicert.pipeline.figure_data`.  Figures are built with the
 object-oriented matplotlib API (``matplotlib.figure.Figure``, no pyplot, so no global state)
 inside an ``rc_context`` and written as SVG with a fixed ``svg.hashsalt`` and no date, so the
 same document gives the same bytes.  Text is drawn as glyph paths, so that the HTML and the

@@ -360,7 +360,7 @@ def _run_locked(
 
 
 def _versions() -> dict[str, str]:
-    from omnicert.pipeline import versions
+    from omnicert.pipeline.versions import versions
 
     out = versions()
     for dist in ("joblib", "pyarrow", "dask", "distributed"):

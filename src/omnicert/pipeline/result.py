@@ -1,0 +1,107 @@
+"""CheckResult: everything one ``omnicert check`` found, and its JSON (docs/verdicts.md#json)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+from omnicert._version import SCHEMA_VERSION, __version__
+from omnicert.analyses.context import Plan
+from omnicert.analyses.records import AnalysisResult, finite_or_none
+from omnicert.analyses.registry import entry
+from omnicert.core.spec import Spec
+from omnicert.pipeline.verdict import Verdict
+from omnicert.pipeline.versions import versions
+
+__all__ = ["CheckResult", "entry_label"]
+
+
+@dataclass(frozen=True, slots=True)
+class CheckResult:
+    """Everything ``omnicert check`` found for one spec."""
+
+    spec: Spec
+    analyses: tuple[AnalysisResult, ...]
+    verdict: Verdict
+    seconds: float
+    versions: Mapping[str, str] = field(default_factory=lambda: MappingProxyType(versions()))
+    plan: Plan = Plan.FULL
+
+    def analysis(self, name: str) -> AnalysisResult | None:
+        """The result of the analysis with JSON key ``name``, if it is there."""
+        return next((a for a in self.analyses if a.name == name), None)
+
+    @property
+    def exit_code(self) -> int:
+        """The exit code of ``omnicert check`` for this result."""
+        return self.verdict.exit_code
+
+    def _repr_html_(self) -> str:
+        """The verdict card a notebook shows: verdict, reasons, one row per analysis."""
+        from html import escape
+
+        colour = {
+            "certified": "#1a7f37",
+            "refuted": "#cf222e",
+            "not_certified": "#9a6700",
+            "internal_error": "#8250df",
+        }[self.verdict.kind.value]
+        rows = "".join(
+            f"<tr><td>{escape(entry_label(a.name))}</td><td>{'sound' if a.sound else '–'}</td>"
+            f"<td>{escape(a.status.value)}</td><td>{escape(a.margin)}</td></tr>"
+            for a in self.analyses
+        )
+        reasons = "".join(f"<li>{escape(r)}</li>" for r in self.verdict.reasons)
+        return (
+            f'<div style="border-left:6px solid {colour};padding:0.4em 0.8em">'
+            f"<b>{escape(self.spec.name)}</b>: "
+            f'<b style="color:{colour}">{escape(self.verdict.kind.value.upper())}</b> '
+            f"(exit {self.exit_code})<ul>{reasons}</ul>"
+            "<table><tr><th>analysis</th><th>sound</th><th>status</th><th>margin</th></tr>"
+            f"{rows}</table></div>"
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object of the output contract (docs/verdicts.md#json)."""
+        spec = self.spec
+        ref = spec.trajectory
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "omnicert_version": __version__,
+            "name": spec.name,
+            "input": {"path": spec.source.path, "sha256": spec.source.sha256},
+            "plan": self.plan.value,
+            "verdict": self.verdict.kind.value,
+            "exit_code": self.verdict.exit_code,
+            "reasons": list(self.verdict.reasons),
+            "qualifiers": [
+                f"{a.name}: {q}" for a in self.analyses for q in a.record.get("qualifiers") or ()
+            ],
+            "warnings": [w.one_line() for w in spec.warnings],
+            "model": {
+                "a": float(spec.robot.a),
+                "d1": float(spec.robot.d1),
+                "d3": float(spec.robot.d3),
+            },
+            "reference": {
+                "description": ref.describe(),
+                "max_speed_norm": finite_or_none(ref.sup_speed_norm),
+                "max_planar_speed": finite_or_none(ref.sup_planar_speed),
+                "max_yaw_rate": finite_or_none(ref.sup_yaw_rate),
+                "period": finite_or_none(ref.period),
+            },
+            "analyses": {a.name: a.to_json() for a in self.analyses},
+            "timings": {a.name: round(a.seconds, 6) for a in self.analyses},
+            "versions": dict(self.versions),
+            "spec": spec.document,
+        }
+
+
+def entry_label(name: str) -> str:
+    """The display label of the analysis with JSON key ``name``."""
+    try:
+        return entry(name).label
+    except KeyError:
+        return name
