@@ -145,7 +145,6 @@ def _baseline(path: Path, objective: str, budget: int, seed: int, true: bool) ->
 
 
 def run_case(name: str, seed: int, budget: int | None) -> dict[str, Any]:
-    from omnicert.cli import _write_certificate
     from omnicert.tune import Objective, TuneOptions, tune
 
     case = CASES[name]
@@ -163,8 +162,7 @@ def run_case(name: str, seed: int, budget: int | None) -> dict[str, Any]:
                 budget=n,
                 seed=seed,
                 progress=False,
-            ),
-            _write_certificate,
+            )
         )
         tune_seconds = time.perf_counter() - t0
         journal = json.loads((out / "tune.json").read_text("utf-8"))

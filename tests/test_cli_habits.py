@@ -24,7 +24,10 @@ from typing import Any
 
 import pytest
 
-from omnicert.cli import _build_parser, _verdict_line, main
+from omnicert.cli import main
+from omnicert.cli.exits import exit_summary, worst_exit_code
+from omnicert.cli.main import _build_parser
+from omnicert.cli.text import verdict_line
 from omnicert.pipeline.schemas import InputErrorOutput, error_schema
 from support import EXAMPLE, ROOT
 
@@ -214,6 +217,20 @@ def test_an_input_error_among_several_files_is_the_worst(cases, capsys):
     assert lines[3].endswith("; exit 2")
 
 
+@pytest.mark.parametrize(
+    ("codes", "worst"),
+    [([], 0), ([0, 0], 0), ([0, 3], 3), ([3, 1], 1), ([1, 2, 3], 2), ([2, 4, 0], 4), ([4, 7], 7)],
+)
+def test_the_exit_code_of_several_files_is_the_worst(codes, worst):
+    # docs/verdicts.md#exit-codes: 4, 2, 1, 3, 0 from the worst; a code outside them is worse.
+    assert worst_exit_code(codes) == worst
+
+
+def test_the_summary_counts_each_exit_code():
+    summary = "4 files: 1 certified, 1 input error, 2 not certified; exit 2"
+    assert exit_summary([3, 0, 3, 2]) == summary
+
+
 def test_several_files_as_json_hold_every_result(cases, capsys):
     files = [cases["certified"], cases["bad"]]
     assert main(["check", *map(str, files), "--format", "json", *CHEAP]) == 2
@@ -395,10 +412,10 @@ class _Tty(io.StringIO):
 
 def test_colour_only_on_a_terminal_without_no_color(monkeypatch):
     monkeypatch.delenv("NO_COLOR", raising=False)
-    assert ANSI.search(_verdict_line("certified", 0, _Tty()))  # a terminal: coloured
-    assert not ANSI.search(_verdict_line("certified", 0, io.StringIO()))  # piped: plain
+    assert ANSI.search(verdict_line("certified", 0, _Tty()))  # a terminal: coloured
+    assert not ANSI.search(verdict_line("certified", 0, io.StringIO()))  # piped: plain
     monkeypatch.setenv("NO_COLOR", "1")
-    assert _verdict_line("refuted", 1, _Tty()) == "VERDICT: REFUTED (exit 1)"
+    assert verdict_line("refuted", 1, _Tty()) == "VERDICT: REFUTED (exit 1)"
 
 
 def test_piped_output_has_no_escapes(cases):
