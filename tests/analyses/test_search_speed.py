@@ -3,7 +3,7 @@
 - :func:`omnicert.analyses.simulation.integrate._next_piece`, the pieces a simulation is
   integrated in, on hand-made knot sequences: dense knots are stepped over, jumps and sparse
   knots are not;
-- :func:`omnicert.pipeline._dist_version` against ``importlib.metadata.version``.
+- :func:`omnicert.pipeline.versions._dist_version` against ``importlib.metadata.version``.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ import importlib.metadata
 import numpy as np
 import pytest
 
-from omnicert import pipeline
 from omnicert.analyses.simulation import integrate
+from omnicert.pipeline.versions import _dist_version
 
 
 def test_dense_knots_are_stepped_over_and_jumps_are_not() -> None:
@@ -47,9 +47,9 @@ def test_sparse_knots_are_each_restarted_at() -> None:
 
 @pytest.mark.parametrize("name", ["numpy", "scipy", "clarabel", "python-flint", "pydantic"])
 def test_the_header_version_is_importlib_metadatas(name: str) -> None:
-    assert pipeline._dist_version(name) == importlib.metadata.version(name)
+    assert _dist_version(name) == importlib.metadata.version(name)
 
 
 def test_a_missing_distribution_is_not_found() -> None:
     with pytest.raises(importlib.metadata.PackageNotFoundError):
-        pipeline._dist_version("no-such-distribution-omnicert")
+        _dist_version("no-such-distribution-omnicert")
