@@ -10,11 +10,9 @@ Reading is in three steps, each of which may stop with a one-line
 2. **Convert** nodes to plain data, keeping every node's line and column, rejecting duplicate
    keys, non-string keys and unknown tags.  Numbers become the exact rational of their decimal
    text (docs/input.md#exact-inputs).
-3. **Validate**: a well-formed document is validated here, without pydantic (:func:`_fast_tree`
-   accepts only what the models accept, with the same values; importing pydantic and building
-   the models would cost ~0.1 s of every check, docs/methods/closed-forms.md#start-up); any
-   other document goes to the pydantic models of :mod:`omnicert.input.models`, whose errors are
-   mapped back to the nodes' positions.  Every error message comes from the models.
+3. **Validate** with the pydantic models of :mod:`omnicert.input.models`, the one validator,
+   whose errors are mapped back to the nodes' positions.  Every error message comes from the
+   models.
 
 A valid file may still hold a unit slip (a wheel radius in millimetres, an angle in degrees):
 its plausibility warnings are computed once from the validated tree, at the nodes' positions
@@ -31,13 +29,13 @@ import json
 import math
 import sys
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from omnicert.core.gains import Definiteness, Gains, definiteness_problem
+from omnicert.core.gains import Gains
 from omnicert.core.model import RobotParameters
 from omnicert.core.plant import ParameterBox
 from omnicert.core.spec import InitialState, Limits, Requirements, Source, Spec
@@ -48,7 +46,6 @@ from omnicert.numeric.numbers import (
     MAX_MAGNITUDE,
     MAX_SIGNIFICANT_DIGITS,
     MIN_POSITIVE,
-    Matrix3,
     parse_decimal,
     parse_rational,
 )
@@ -394,7 +391,7 @@ def _decimal_text(q: Fraction) -> str:
 
 
 def _jsonable(value: Any) -> Any:
-    """Plain JSON data of a validated tree (:func:`_fast_tree`); numbers as exact decimal text.
+    """Plain JSON data of a validated tree; numbers as exact decimal text.
 
     A field that is None (not given, and no default) is left out.
     """
@@ -571,259 +568,17 @@ def _warnings(
 ) -> tuple[InputWarning, ...]:
     """The plausibility warnings of a validated tree, at their nodes' positions.
 
-    Not validation: computed once from the validated tree, whichever validator made it
-    (docs/input.md#plausibility).
+    Not validation: computed once from the validated tree (docs/input.md#plausibility).
     """
     return plausibility_warnings(tree, data, file, positions.of)
 
 
 # -------------------------------------------------------------------------------------------
-# Step 3: validation, the fast path
+# Step 3: validation by the models
 # -------------------------------------------------------------------------------------------
-# Each function returns the value the model's validator returns (omnicert.input.models), or
-# None where that validator raises, or might: then the models run and report the error.  A
-# test compares both on every test input and on random edits of them
-# (tests/test_load_fast.py).
 
+#: A validated document: every field of every section, defaults filled in (:func:`_model_tree`).
 _Tree = dict[str, Any]
-#: What a check returns for an accepted explicit null (None means: refused).
-_NULL = object()
-
-
-def _q(value: Any) -> Fraction | None:
-    """input_models._number."""
-    if isinstance(value, bool):
-        return None
-    if isinstance(value, Fraction):
-        q = value
-    elif isinstance(value, int):
-        q = Fraction(value)
-    elif type(value) is float and math.isfinite(value):
-        # Exactly float: a subclass's repr may not be a number (numpy 2: "np.float64(0.5)").
-        q = Fraction(repr(value))
-    else:
-        return None
-    return q if abs(q) <= MAX_MAGNITUDE else None
-
-
-def _q_positive(value: Any) -> Fraction | None:
-    q = _q(value)
-    return q if q is not None and q > 0 and q >= MIN_POSITIVE else None
-
-
-def _q_nonnegative(value: Any) -> Fraction | None:
-    q = _q(value)
-    return q if q is not None and q >= 0 else None
-
-
-def _q_vector(value: Any, n: int) -> tuple[Fraction, ...] | None:
-    if not isinstance(value, list) or len(value) != n:
-        return None
-    out = []
-    for v in value:
-        q = _q(v)
-        if q is None:
-            return None
-        out.append(q)
-    return tuple(out)
-
-
-def _q_gain(value: Any) -> Matrix3 | None:
-    if not isinstance(value, list) or len(value) != 3:
-        return None
-    if all(not isinstance(v, list) for v in value):
-        d = _q_vector(value, 3)
-        if d is None:
-            return None
-        z = Fraction(0)
-        return ((d[0], z, z), (z, d[1], z), (z, z, d[2]))
-    rows = [_q_vector(row, 3) for row in value]
-    if any(r is None for r in rows):
-        return None
-    m = tuple((r[0], r[1], r[2]) for r in rows if r is not None)
-    if any(m[i][j] != m[j][i] for i in range(3) for j in range(i + 1, 3)):
-        return None
-    return m
-
-
-def _q_heading(value: Any) -> Fraction | str | None:
-    if isinstance(value, str):
-        return "tangent" if value == "tangent" else None
-    return _q(value)
-
-
-def _section(value: Any, required: tuple[str, ...], optional: tuple[str, ...]) -> bool:
-    """A mapping with string keys, every required key, and no other keys than these."""
-    if not isinstance(value, dict):
-        return False
-    keys = set(value)
-    return all(k in keys for k in required) and keys <= {*required, *optional}
-
-
-def _fields(
-    value: dict[str, Any], checks: Mapping[str, Callable[[Any], Any]], defaults: Mapping[str, Any]
-) -> _Tree | None:
-    """Each given field through its check, the defaults for the others; None on a refusal."""
-    out: _Tree = dict(defaults)
-    for key, v in value.items():
-        got = checks[key](v)
-        if got is None:
-            return None
-        out[key] = None if got is _NULL else got
-    return out
-
-
-_OPTIONAL_POSITIVE = ("min_region", "max_tracking_error", "max_heading_error_deg")
-_REQUIREMENT_DEFAULTS: Mapping[str, Any] = {
-    "min_decay_rate": Fraction(0),
-    **dict.fromkeys(_OPTIONAL_POSITIVE),
-}
-_ROBOT_KEYS = ("mass", "yaw_inertia", "wheel_inertia", "wheel_radius", "wheel_distance")
-
-
-def _fast_robot(value: Any) -> _Tree | None:
-    if not _section(value, _ROBOT_KEYS, ("wheel_angle_deg",)):
-        return None
-    checks = {**dict.fromkeys(_ROBOT_KEYS, _q_positive), "wheel_angle_deg": _q}
-    out = _fields(value, checks, {"wheel_angle_deg": Fraction(30)})
-    return out if out is not None and out["wheel_angle_deg"] == 30 else None
-
-
-def _fast_gains(value: Any) -> _Tree | None:
-    if not _section(value, ("K1", "K2", "R"), ()):
-        return None
-    out = _fields(value, dict.fromkeys(("K1", "K2", "R"), _q_gain), {})
-    if out is None:
-        return None
-    for name, required in (
-        ("K1", Definiteness.POSITIVE_SEMIDEFINITE),
-        ("K2", Definiteness.POSITIVE_DEFINITE),
-        ("R", Definiteness.POSITIVE_DEFINITE),
-    ):
-        if definiteness_problem(out[name], required):
-            return None
-    return out
-
-
-def _vec2(v: Any) -> tuple[Fraction, ...] | None:
-    return _q_vector(v, 2)
-
-
-def _vec3(v: Any) -> tuple[Fraction, ...] | None:
-    return _q_vector(v, 3)
-
-
-def _literal(kind: str) -> Any:
-    return lambda v: v if type(v) is str and v == kind else None
-
-
-def _fast_trajectory(value: Any) -> _Tree | None:
-    if not isinstance(value, dict) or type(value.get("type")) is not str:
-        return None
-    kind = value["type"]
-    zero = (Fraction(0), Fraction(0))
-    if kind in ("circle", "lemniscate"):
-        size = "radius" if kind == "circle" else "size"
-        extra = ("phase",) if kind == "circle" else ()
-        if not _section(value, ("type", size, "angular_rate"), ("center", "heading", *extra)):
-            return None
-        defaults: _Tree = {"center": zero, "heading": "tangent"}
-        if kind == "circle":
-            defaults["phase"] = Fraction(0)
-        checks = {
-            "type": _literal(kind),
-            size: _q_positive,
-            "angular_rate": _q,
-            "center": _vec2,
-            "phase": _q,
-            "heading": _q_heading,
-        }
-        out = _fields(value, checks, defaults)
-        if out is None or (out["heading"] == "tangent" and out["angular_rate"] == 0):
-            return None
-        return out
-    if kind == "line":
-        if not _section(value, ("type", "start", "velocity", "heading"), ()):
-            return None
-        checks = {"type": _literal(kind), "start": _vec2, "velocity": _vec2, "heading": _q}
-        return _fields(value, checks, {})
-    if kind == "waypoints":
-        if not _section(value, ("type", "file"), ("periodic",)):
-            return None
-        checks = {
-            "type": _literal(kind),
-            "file": lambda v: v if type(v) is str else None,
-            "periodic": lambda v: v if type(v) is bool else None,
-        }
-        return _fields(value, checks, {"periodic": False})
-    return None
-
-
-def _fast_name(value: Any) -> str | None:
-    if type(value) is not str or not value or len(value) > 80 or not value.isprintable():
-        return None
-    return value
-
-
-def _fast_tree(data: Any) -> _Tree | None:
-    """The validated document as a tree of plain values, or None to let the models decide.
-
-    The tree is what :func:`_model_tree` makes of the models' result: every field of every
-    section, defaults filled in; a section not given and without a default is None.  A
-    ``plant:`` section is left to the models.
-    """
-    top = ("robot", "gains", "trajectory")
-    optional = ("name", "initial_state", "limits", "requirements", "plant")
-    if not _section(data, top, optional) or data.get("plant") is not None:
-        return None
-    tree: _Tree = {"name": None, "initial_state": None, "limits": None, "plant": None}
-    name = data.get("name")
-    if name is not None:
-        if (tree_name := _fast_name(name)) is None:
-            return None
-        tree["name"] = tree_name
-    sections = (
-        ("robot", _fast_robot(data["robot"])),
-        ("gains", _fast_gains(data["gains"])),
-        ("trajectory", _fast_trajectory(data["trajectory"])),
-    )
-    for key, section in sections:
-        if section is None:
-            return None
-        tree[key] = section
-    init = data.get("initial_state")
-    if init is not None:
-        if not _section(init, ("pose", "velocity"), ()):
-            return None
-        if (tree_init := _fields(init, {"pose": _vec3, "velocity": _vec3}, {})) is None:
-            return None
-        tree["initial_state"] = tree_init
-    limits = data.get("limits")
-    if limits is not None:
-        if not _section(limits, ("wheel_torque",), ()):
-            return None
-        if (tree_limits := _fields(limits, {"wheel_torque": _q_positive}, {})) is None:
-            return None
-        tree["limits"] = tree_limits
-    if "requirements" not in data:
-        tree["requirements"] = dict(_REQUIREMENT_DEFAULTS)
-    else:
-        req = data["requirements"]
-        if not _section(req, (), tuple(_REQUIREMENT_DEFAULTS)):
-            return None
-        checks = {
-            "min_decay_rate": _q_nonnegative,
-            **dict.fromkeys(_OPTIONAL_POSITIVE, _nullable_positive),
-        }
-        if (tree_req := _fields(req, checks, _REQUIREMENT_DEFAULTS)) is None:
-            return None
-        tree["requirements"] = tree_req
-    return tree
-
-
-def _nullable_positive(value: Any) -> Any:
-    # ``Positive | None``: an explicit null is a value here, so it must not read as a refusal.
-    return _NULL if value is None else _q_positive(value)
 
 
 def _model_tree(model: Any) -> Any:
@@ -889,10 +644,7 @@ def spec_from_data(
             f"the document must be a mapping, got {_kind(data)}",
             "a mapping with robot, gains, trajectory",
         )
-    tree = _fast_tree(data)
-    box = None
-    if tree is None:
-        tree, box = _validated_tree(data, positions, file)
+    tree, box = _validated_tree(data, positions, file)
     base_dir = base_dir or Path.cwd()
     reference = _reference(tree["trajectory"], base_dir, file, positions)
     r = tree["robot"]
@@ -1053,4 +805,3 @@ def __getattr__(name: str) -> Any:
         if name in input_models.__all__:
             return getattr(input_models, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-

@@ -1,10 +1,9 @@
-"""The pydantic models of gains.yaml: the validation that reports errors, and the JSON Schema.
+"""The pydantic models of gains.yaml: the one validator of the input, and its JSON Schema.
 
-:mod:`omnicert.load` validates a well-formed file by its own fast path and calls these models
-only to report what is wrong with a file the fast path declines (so every error message comes
-from here), for ``omnicert schema`` (:func:`input_schema`), and for the inputs the fast path
-does not cover (a ``plant:`` section).  Importing pydantic and building the models costs about
-0.1 s, a third of ``omnicert check --analyses closed_form`` (docs/methods/closed-forms.md#start-up).
+Every document is validated by :class:`SpecIn` (:mod:`omnicert.input.load` maps its errors
+to the file's positions), whose rules docs/input.md is generated from; ``omnicert schema`` prints
+:func:`input_schema`.  Importing pydantic and building the models is most of the input's share
+of a closed-form check (docs/methods/closed-forms.md#start-up).
 """
 
 from __future__ import annotations

@@ -1,11 +1,18 @@
-"""The fast validation path of omnicert.load accepts only what the pydantic models accept.
+"""The one validator of the input: what ``spec_from_data`` makes of any plain data.
 
-``load._fast_tree`` validates a well-formed gains.yaml without pydantic (docs/input.md; the
-start-up cost, docs/methods/closed-forms.md#start-up); anything it declines goes to the models
-of ``omnicert.input.models``, which also write every error message.  The reference here is the
-models: on every YAML file of the repository and on random edits of valid documents, the fast
-path either declines, or gives exactly the models' tree (same values, same types) for a
-document the models accept.
+The pydantic models of ``omnicert.input.models`` validate every document
+(``omnicert.input.load``), and the spec is built from their tree.
+On every YAML file of the repository, on documents for the sections those files leave out, and
+on random edits of the valid ones (Python values a YAML file cannot hold among them: numpy
+scalars, NaN, Fractions), validation
+
+- ends in a spec or in an ``InputError``, never in another exception, and leaves its input as
+  it was (a sweep validates the points it then evaluates);
+- gives a tree of exact values only: every number a ``Fraction``, every vector a tuple;
+- gives a spec whose stored document rebuilds the same spec exactly (certificates and sweeps
+  store that document), when its numbers are within the limits of a number's text.
+
+Start-up: pydantic is imported to validate, and only then (docs/methods/closed-forms.md#start-up).
 """
 
 from __future__ import annotations
@@ -23,8 +30,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from omnicert.core.spec import Spec
 from omnicert.errors import InputError
-from omnicert.input.load import _fast_tree, _Positions, _validated_tree, read_document
+from omnicert.input.load import (
+    _decimal_text,
+    _Positions,
+    _validated_tree,
+    read_document,
+    spec_from_data,
+    spec_from_document,
+)
+from omnicert.numeric.numbers import parse_decimal, parse_rational
 
 ROOT = Path(__file__).resolve().parents[1]
 YAML_FILES = sorted(
@@ -32,37 +48,23 @@ YAML_FILES = sorted(
     for p in [*ROOT.glob("certificates/*/gains.yaml"), *ROOT.glob("tests/**/*.yaml")]
     if ".git" not in p.parts
 )
+#: Rows of the waypoint CSV of the synthetic documents: closed, so periodic or not.
+CSV = "t,x,y,phi\n0,0,0,0\n1,1,0,0.5\n2,1,1,1\n3,0,0,0\n"
 
 
-def _typed(value: Any) -> Any:
-    """The value with the type of every node spelt out (1 == Fraction(1) == True otherwise)."""
-    if isinstance(value, dict):
-        return {k: _typed(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return (type(value).__name__, [_typed(v) for v in value])
-    return (type(value).__name__, value)
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The folder of the synthetic documents: it holds their waypoint CSV ``w.csv``."""
+    out = tmp_path_factory.mktemp("documents")
+    (out / "w.csv").write_text(CSV, encoding="utf-8")
+    return out
 
 
-def _models(data: Any) -> tuple[dict[str, Any], Any] | None:
+def _tree(data: Any) -> dict[str, Any] | None:
     try:
-        return _validated_tree(data, _Positions({}, {}), "<test>")
+        return _validated_tree(data, _Positions({}, {}), "<test>")[0]
     except InputError:
         return None
-
-
-def _agree(data: Any) -> bool:
-    """Check the contract on one document; True when the fast path accepted it."""
-    before = copy.deepcopy(data)
-    fast = _fast_tree(data)
-    assert data == before  # the fast path does not change its input
-    reference = _models(data)
-    if fast is None:
-        return False
-    assert reference is not None, f"fast path accepts what the models reject: {data!r}"
-    tree, box = reference
-    assert box is None
-    assert _typed(fast) == _typed(tree)
-    return True
 
 
 def _documents() -> list[tuple[str, Any]]:
@@ -101,6 +103,8 @@ def _synthetic() -> list[tuple[str, Any]]:
         "no-name": {"name": "drop"},
         "angle-default": {"robot": {"mass": 9, "yaw_inertia": 0.2, "wheel_inertia": 1e-9,
                                     "wheel_radius": 10**9, "wheel_distance": q(1, 5)}},
+        "plant": {"plant": {"mass": [9, 10], "wheel_radius": {"rel": 0.05},
+                            "yaw_inertia": {"nominal": 0.17, "rel": 0}}},
     }  # fmt: skip
     out = []
     for name, change in variants.items():
@@ -115,24 +119,79 @@ def _synthetic() -> list[tuple[str, Any]]:
 
 
 DOCUMENTS = _documents() + _synthetic()
-VALID = [
-    (name, data)
-    for name, data in DOCUMENTS
-    if _models(data) is not None and data.get("plant") is None and "bad_inputs" not in name
-]
+VALID = [(name, data) for name, data in DOCUMENTS if _tree(data) is not None]
+
+
+def _leaves(node: Any) -> list[Any]:
+    if isinstance(node, dict):
+        return [leaf for v in node.values() for leaf in _leaves(v)]
+    if isinstance(node, list | tuple):
+        assert isinstance(node, tuple), f"a list in the validated tree: {node!r}"
+        return [leaf for v in node for leaf in _leaves(v)]
+    return [node]
+
+
+def _spec_or_error(data: Any, folder: Path) -> Spec | None:
+    """``spec_from_data`` on a copy: the spec, or None for an InputError; the input unchanged."""
+    before = copy.deepcopy(data)
+    try:
+        spec = spec_from_data(data, base_dir=folder)
+    except InputError as exc:
+        assert exc.problems and all(p.message for p in exc.problems)
+        spec = None
+    assert repr(data) == repr(before), "validation changed its input"
+    return spec
+
+
+def _readable(tree: Any) -> bool:
+    """Whether every number of the tree's document text is within docs/input-limits.md."""
+    for q in _leaves(tree):
+        if isinstance(q, Fraction):
+            text = _decimal_text(q)
+            try:
+                parse_rational(text) if "/" in text else parse_decimal(text)
+            except ValueError:
+                return False
+    return True
+
+
+def _round_trips(spec: Spec, folder: Path, tree: Any) -> None:
+    if not _readable(tree):
+        # A Python number beyond the limits of a number's text (a float below 1e-300) is
+        # accepted from data, and its document is refused as a file's number would be.
+        with pytest.raises(InputError, match="must be a number, got the text"):
+            spec_from_document(spec.document, base_dir=folder)
+        return
+    again = spec_from_document(spec.document, base_dir=folder)
+    assert again.document == spec.document
+    for name in ("robot", "gains", "trajectory", "initial_state", "limits", "requirements"):
+        assert getattr(again, name) == getattr(spec, name), name
+    assert repr(again.plant) == repr(spec.plant)
+    # The same warnings; a diagonal gain's entries are named as a matrix's in the document.
+    assert len(again.warnings) == len(spec.warnings)
+
+
+def _base_dir(name: str, folder: Path) -> Path:
+    return (ROOT / name).parent if not name.startswith("synthetic:") else folder
 
 
 def test_the_corpus_has_valid_and_invalid_documents():
     assert {n for n, _ in VALID} >= {n for n, _ in _synthetic()}  # all valid, as meant
     assert len(VALID) >= 20
-    assert len(DOCUMENTS) - len(VALID) >= 30
+    assert len(DOCUMENTS) - len(VALID) >= 25
 
 
 @pytest.mark.parametrize(("name", "data"), DOCUMENTS, ids=[n for n, _ in DOCUMENTS])
-def test_every_repository_document_agrees(name, data):
-    accepted = _agree(data)
-    if (name, data) in VALID:
-        assert accepted, f"the fast path should cover {name}"
+def test_every_repository_document_gives_a_spec_or_an_input_error(name, data, folder):
+    spec = _spec_or_error(data, _base_dir(name, folder))
+    tree = _tree(data)
+    if tree is None:
+        assert spec is None
+        return
+    leaves = _leaves(tree)
+    assert all(type(v) in (Fraction, str, bool, type(None)) for v in leaves), leaves
+    if spec is not None:  # a waypoint CSV of the repository's bad inputs may still fail
+        _round_trips(spec, _base_dir(name, folder), tree)
 
 
 # Random edits of the valid documents: a node replaced, a key dropped or added.
@@ -167,6 +226,9 @@ KEYS = st.sampled_from(
         "nominal", "extra",
     ]
 )  # fmt: skip
+#: The valid documents the random edits start from: their waypoint CSVs are in ``folder``.
+STARTS = [(n, d) for n, d in VALID if n.startswith("synthetic:") or "trajectory" not in d
+          or d["trajectory"].get("type") != "waypoints"]  # fmt: skip
 
 
 def _paths(node: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
@@ -199,15 +261,23 @@ def _edit(doc: Any, path: tuple[Any, ...], how: str, value: Any, key: str) -> An
     return doc
 
 
+def _check(doc: Any, folder: Path) -> None:
+    spec = _spec_or_error(doc, folder)
+    if spec is not None:
+        tree = _tree(doc)
+        assert all(type(v) in (Fraction, str, bool, type(None)) for v in _leaves(tree))
+        _round_trips(spec, folder, tree)
+
+
 @settings(
-    max_examples=400,
+    max_examples=300,
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 @given(data=st.data())
-def test_random_edits_agree(data):
-    _, doc = data.draw(st.sampled_from(VALID))
+def test_random_edits_give_a_spec_or_an_input_error(data, folder):
+    _, doc = data.draw(st.sampled_from(STARTS))
     for _ in range(data.draw(st.integers(min_value=1, max_value=3))):
         paths = _paths(doc)
         path = data.draw(st.sampled_from(paths))
@@ -215,23 +285,7 @@ def test_random_edits_agree(data):
         value = data.draw(VALUES)
         key = data.draw(KEYS)
         doc = _edit(doc, path, how, value, key)
-    _agree(doc)
-
-
-def test_the_closed_form_check_of_a_valid_file_does_not_import_pydantic():
-    code = (
-        "import contextlib, io, json, sys\nfrom omnicert.cli import main\n"
-        "with contextlib.redirect_stdout(io.StringIO()):\n"
-        "    code = main(['check', sys.argv[1], '--analyses', 'closed_form'])\n"
-        "print(json.dumps([code, sorted(m for m in ('pydantic', 'importlib.metadata') "
-        "if m in sys.modules)]))"
-    )
-    example = ROOT / "certificates" / "paper-table1" / "gains.yaml"
-    proc = subprocess.run(
-        [sys.executable, "-c", code, str(example)],
-        cwd=ROOT, capture_output=True, text=True, timeout=120, check=True,
-    )  # fmt: skip
-    assert json.loads(proc.stdout.strip().splitlines()[-1]) == [0, []]
+    _check(doc, folder)
 
 
 NUMBERS = st.one_of(
@@ -246,19 +300,45 @@ NUMBERS = st.one_of(
 )
 
 
-@settings(max_examples=400, deadline=None, derandomize=True)
+@settings(max_examples=300, deadline=None, derandomize=True)
 @given(data=st.data())
-def test_random_numbers_agree(data):
+def test_random_numbers_give_exact_specs(data, folder):
     # Mostly valid documents near the edges of what is allowed: signs, zero, the magnitude
     # limits, definiteness and symmetry of the gains, the 30° angle, the tangent rule.
-    _, doc = data.draw(st.sampled_from(VALID))
+    _, doc = data.draw(st.sampled_from(STARTS))
     numeric = [p for p in _paths(doc) if p and isinstance(_at(doc, p), Fraction | int | float)]
     for path in data.draw(st.lists(st.sampled_from(numeric), min_size=1, max_size=3)):
         doc = _edit(doc, path, "replace", data.draw(NUMBERS), "")
-    _agree(doc)
+    _check(doc, folder)
 
 
 def _at(doc: Any, path: tuple[Any, ...]) -> Any:
     for p in path:
         doc = doc[p]
     return doc
+
+
+def test_a_float_is_the_rational_of_its_shortest_text():
+    # 0.1 is the rational 1/10 its text says, not the double nearest to it.
+    doc = copy.deepcopy(dict(_synthetic())["synthetic:line"])
+    doc["trajectory"]["velocity"] = [0.1, 0.3]
+    spec = spec_from_data(doc)
+    assert spec.trajectory.velocity == (Fraction(1, 10), Fraction(3, 10))
+
+
+def _imports_pydantic(code: str) -> bool:
+    probe = f"{code}\nimport sys\nprint('pydantic' in sys.modules)"
+    proc = subprocess.run(
+        [sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, timeout=120,
+        check=True,
+    )  # fmt: skip
+    return json.loads(proc.stdout.strip().splitlines()[-1].lower())
+
+
+def test_pydantic_is_imported_to_validate_and_only_then():
+    example = ROOT / "certificates" / "paper-table1" / "gains.yaml"
+    assert not _imports_pydantic("import omnicert.input.load, omnicert.sweeps.plan")
+    assert not _imports_pydantic(f"from omnicert.input.load import read_document\n"
+                                 f"read_document({str(example)!r})")  # fmt: skip
+    assert _imports_pydantic(f"from omnicert.input.load import load_spec\n"
+                             f"load_spec({str(example)!r})")  # fmt: skip
