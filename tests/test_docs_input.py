@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ruamel.yaml import YAML
 
-from omnicert.input import load
+from omnicert.input import models
 from omnicert.input.schema_doc import input_reference
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,25 +22,25 @@ def test_committed_page_is_current() -> None:
 def test_every_field_of_every_model_is_documented() -> None:
     text = PAGE.read_text(encoding="utf-8")
     sections = {
-        "robot": load.RobotIn,
-        "gains": load.GainsIn,
-        "initial_state": load.InitialStateIn,
-        "limits": load.LimitsIn,
-        "requirements": load.RequirementsIn,
+        "robot": models.RobotIn,
+        "gains": models.GainsIn,
+        "initial_state": models.InitialStateIn,
+        "limits": models.LimitsIn,
+        "requirements": models.RequirementsIn,
     }
     for prefix, model in sections.items():
         for key in model.model_fields:
             assert f"| `{prefix}.{key}` |" in text, f"{prefix}.{key} is not documented"
     for kind, model in (
-        ("circle", load.CircleIn),
-        ("lemniscate", load.LemniscateIn),
-        ("line", load.LineIn),
-        ("waypoints", load.WaypointsIn),
+        ("circle", models.CircleIn),
+        ("lemniscate", models.LemniscateIn),
+        ("line", models.LineIn),
+        ("waypoints", models.WaypointsIn),
     ):
         assert f"{{#trajectory-{kind}}}" in text
         for key in model.model_fields:
             assert f"| `trajectory.{key}` |" in text
-    for key in load.SpecIn.model_fields:
+    for key in models.SpecIn.model_fields:
         assert f"| `{key}` |" in text
 
 

@@ -1,7 +1,7 @@
 """The one validator of the input: what ``spec_from_data`` makes of any plain data.
 
 The pydantic models of ``omnicert.input.models`` validate every document
-(``omnicert.input.load``), and the spec is built from their tree.
+(``omnicert.input.validate``); the spec is built from their tree (``omnicert.input.build``).
 On every YAML file of the repository, on documents for the sections those files leave out, and
 on random edits of the valid ones (Python values a YAML file cannot hold among them: numpy
 scalars, NaN, Fractions), validation
@@ -32,14 +32,10 @@ from hypothesis import strategies as st
 
 from omnicert.core.spec import Spec
 from omnicert.errors import InputError
-from omnicert.input.load import (
-    _decimal_text,
-    _Positions,
-    _validated_tree,
-    read_document,
-    spec_from_data,
-    spec_from_document,
-)
+from omnicert.input.build import _decimal_text
+from omnicert.input.load import read_document, spec_from_data, spec_from_document
+from omnicert.input.validate import _validated_tree
+from omnicert.input.yaml import _Positions
 from omnicert.numeric.numbers import parse_decimal, parse_rational
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,6 +1,6 @@
 """The pydantic models of gains.yaml: the one validator of the input, and its JSON Schema.
 
-Every document is validated by :class:`SpecIn` (:mod:`omnicert.input.load` maps its errors
+Every document is validated by :class:`SpecIn` (:mod:`omnicert.input.validate` maps its errors
 to the file's positions), whose rules docs/input.md is generated from; ``omnicert schema`` prints
 :func:`input_schema`.  Importing pydantic and building the models is most of the input's share
 of a closed-form check (docs/methods/closed-forms.md#start-up).

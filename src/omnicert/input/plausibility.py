@@ -196,7 +196,7 @@ def plausibility_warnings(
     Parameters
     ----------
     tree
-        The validated input (:func:`omnicert.input.load._validated_tree`'s form).
+        The validated input (:func:`omnicert.input.validate._validated_tree`'s form).
     data
         The plain data it was validated from (for the form of each gain: list or matrix).
     file
