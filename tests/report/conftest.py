@@ -74,4 +74,6 @@ def fast_figures(
     monkeypatch: pytest.MonkeyPatch, example_figures: tuple[RenderedFigure, ...]
 ) -> None:
     """Reuse the example's figures (tests of file handling need not draw them again)."""
-    monkeypatch.setattr("omnicert.report.figures.render_figures", lambda _doc: example_figures)
+    monkeypatch.setattr(
+        "omnicert.report.figures.render_figures", lambda _doc, **_kw: example_figures
+    )

@@ -23,7 +23,7 @@ from omnicert.report.content import (
     certificate_method,
     speed_margin_phrase,
 )
-from omnicert.report.figures import _bar_rows, render_figures
+from omnicert.report.figures import bar_rows, render_figures
 
 # ---- the speed margin's phrase -------------------------------------------------------------
 
@@ -423,7 +423,7 @@ def test_the_truth_bar_is_never_shorter_than_a_certificate_it_outreaches(example
     lmi = EXAMPLE_LMI["speed_margin"]  # ×16.77
     grid = speed_grid(_legacy(example_doc)["analyses"], REPORT_SPEED_FACTORS)
     doc = _truth_doc(example_doc, grid)
-    rows = _bar_rows(doc)
+    rows = bar_rows(doc)
     _name, truth, kind, open_ended = rows[-1]
     assert kind == "truth" and truth is not None
     sound = [k for _n, k, kind_, _o in rows if kind_ == "sound" and k is not None]
@@ -442,7 +442,7 @@ def test_the_truth_bar_shorter_than_the_certificate_only_when_the_truth_is(examp
     doc["figure_data"]["speed_curves"]["linearised_decay_rate"] = [
         r if k < 12 else -0.01 for k, r in zip(factors, rates, strict=True)
     ]
-    _name, truth, _kind, open_ended = _bar_rows(doc)[-1]
+    _name, truth, _kind, open_ended = bar_rows(doc)[-1]
     assert truth == 10.0 and not open_ended
 
 

@@ -31,7 +31,11 @@ def _render(doc: dict[str, Any], tmp_path: Path, suffix: str) -> bytes:
 
 
 def _drawn(doc: dict[str, Any]) -> int:
-    return sum(f.svg is not None for f in render_figures(doc))
+    return sum(f.svg is not None for f in render_figures(doc, narrow=False))
+
+
+#: SVGs per drawn figure in the HTML report: the wide layout and the narrow one (a phone).
+LAYOUTS = 2
 
 
 # ---- the example ---------------------------------------------------------------------------
@@ -55,10 +59,10 @@ def test_example_pdf_has_no_metadata_date(rendered):
     assert meta.get("/Title") == "Stability report: paper-table1"
 
 
-def test_example_html_parses_with_one_svg_per_figure(rendered):
+def test_example_html_parses_with_one_svg_per_figure_and_layout(rendered):
     raw = rendered("example", "html").decode("utf-8")
     text, tags = parse_html(raw)
-    assert tags.count("svg") == len(FIGURE_KEYS) == 7
+    assert tags.count("svg") == LAYOUTS * len(FIGURE_KEYS) == 14
     assert tags.count("figure") == len(FIGURE_KEYS)
     assert "CERTIFIED" in text and "paper-table1" in text
     assert "not a valid certificate" in text
@@ -124,10 +128,10 @@ def test_refuted_pdf_and_html(refuted_doc, rendered):
     html_text, tags = parse_html(raw)
     assert "REFUTED" in html_text and "torque-limit-5" in html_text
     # No LMI and no linearised check ran: no region and no decay-rate figure; every drawn
-    # figure is one SVG, the others say "not run".
+    # figure is one SVG per layout, the others say "not run".
     drawn = _drawn(refuted_doc)
     assert drawn == len(FIGURE_KEYS) - 2
-    assert tags.count("svg") == drawn
+    assert tags.count("svg") == LAYOUTS * drawn
     assert "not run" in html_text
     assert "limit ±5 N m drawn" in html_text
 
@@ -158,7 +162,7 @@ def test_hostile_name_is_text_in_pdf(rendered):
 def test_closed_forms_only_says_not_run(hostile_doc, rendered):
     text, tags = parse_html(rendered("hostile", "html").decode("utf-8"))
     # From the closed forms alone only det P and the speed margins can be drawn.
-    assert tags.count("svg") == _drawn(hostile_doc) == 2  # det P, speed margins
+    assert tags.count("svg") == LAYOUTS * _drawn(hostile_doc) == LAYOUTS * 2  # det P, margins
     assert text.count("not run") >= 5
 
 
@@ -168,7 +172,7 @@ def test_without_figure_data_every_figure_says_not_run(example_doc, tmp_path):
     figures = render_figures(doc)
     # det P and the speed margins come from the records; the rest need figure data.
     assert [f.key for f in figures if f.svg] == ["detp", "speed_margins"]
-    assert tags.count("svg") == 2
+    assert tags.count("svg") == LAYOUTS * 2
     assert "the result has no figure data" in text
 
 

@@ -201,7 +201,8 @@ def render_bytes(
     if kind not in ("html", "pdf"):
         raise ValueError(f"unknown report kind {kind!r} (allowed: html, pdf)")
     _check_document(document)
-    return _render(document, kind, render_figures(document), _epoch(generated))
+    figures = render_figures(document, narrow=kind == "html")
+    return _render(document, kind, figures, _epoch(generated))
 
 
 def render_reports(
@@ -226,7 +227,7 @@ def render_reports(
     kinds = [report_format(p) for p in paths]
     _check_document(document)
     epoch = _epoch(generated)
-    figures = render_figures(document)
+    figures = render_figures(document, narrow="html" in kinds)
     rendered = [_render(document, kind, figures, epoch) for kind in kinds]
     out = []
     for path, payload in zip(paths, rendered, strict=True):

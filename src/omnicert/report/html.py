@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     import jinja2
     import markupsafe
 
-__all__ = ["jinja_environment", "keep_together", "render_html"]
+__all__ = ["jinja_environment", "keep_together", "render_html", "scalable_svg"]
 
 
 #: An absolute value or norm written with bars, ``|e23|`` or ``|τ|``: a line may break after
@@ -56,6 +56,19 @@ def jinja_environment() -> jinja2.Environment:
     return env
 
 
+#: The width and height attributes of an SVG's root element (matplotlib writes them in pt).
+_ROOT_SIZE = re.compile(r'\s(?:width|height)="[^"]*"')
+
+
+def scalable_svg(svg: str) -> str:
+    """``svg`` without the fixed width and height of its root: its ``viewBox`` sizes it.
+
+    The page's CSS then gives it the width of its column (``width: 100%``), at any screen width.
+    """
+    end = svg.index(">", svg.index("<svg"))
+    return _ROOT_SIZE.sub("", svg[:end]) + svg[end:]
+
+
 def _css() -> str:
     return resources.files("omnicert.report").joinpath("templates/report.css").read_text("utf-8")
 
@@ -82,7 +95,10 @@ def render_html(content: ReportContent, figures: Sequence[RenderedFigure]) -> st
                 "number": f.number,
                 "title": f.title,
                 "caption": f.caption,
-                "svg": markupsafe.Markup(f.svg) if f.svg else None,
+                "svg": markupsafe.Markup(scalable_svg(f.svg)) if f.svg else None,
+                "svg_narrow": markupsafe.Markup(scalable_svg(f.svg_narrow))
+                if f.svg_narrow
+                else None,
                 "missing": f.missing,
             }
             for f in figures

@@ -63,7 +63,11 @@ def render_pdf(
     """
     import typst
 
-    data = {"content": content.to_data(), "figures": [asdict(f) for f in figures]}
+    # The narrow layout is the HTML report's (a phone); the page has the wide one.
+    data = {
+        "content": content.to_data(),
+        "figures": [asdict(f) | {"svg_narrow": None} for f in figures],
+    }
     payload = json.dumps(data, ensure_ascii=False, allow_nan=False)
     pdf, diagnostics = typst.compile_with_warnings(
         _source(),

@@ -130,7 +130,15 @@
 #for f in data.figures {
   block(breakable: false, width: 100%, above: 0.9em, below: 0.9em)[
     #if f.svg != none {
-      image(bytes(f.svg), format: "svg", width: 100%)
+      // Natural size (the figure was drawn for this page), scaled down only if wider.
+      layout(size => {
+        let img = image(bytes(f.svg), format: "svg")
+        if measure(img).width > size.width {
+          image(bytes(f.svg), format: "svg", width: 100%)
+        } else {
+          align(center, img)
+        }
+      })
       v(0.1em)
       text(8pt)[#text(weight: "bold")[Figure #str(f.number). #f.title.] #f.caption]
     } else {

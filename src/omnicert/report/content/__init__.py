@@ -1,0 +1,145 @@
+"""What a stability report says, computed from a saved result document alone (no analysis runs).
+
+The document is the JSON object of ``omnicert check --format json`` (docs/verdicts.md#json),
+optionally with the ``figure_data`` of :func:`omnicert.pipeline.figure_data`.  Everything here
+is plain text: user strings (the case name, the file path, reasons) stay data, and each output
+format escapes them its own way (Jinja2 autoescape for HTML; Typst reads them as JSON strings
+and never parses them as markup).  Numbers are rounded for display (4 significant digits,
+6 for the model constants) so that re-rendering gives the same text.
+
+The package has one module per part of the report: :mod:`.verdict` (the verdict box),
+:mod:`.evidence` (section 1), :mod:`.model` (section 3), :mod:`.remedies` (section 4), on
+:mod:`.phrases` (what each certified number holds at), :mod:`.document` (reading the result),
+:mod:`.records` and :mod:`.text` (formatting); this module assembles them
+(:func:`build_content`) and re-exports the public names.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from omnicert.report.content.document import (
+    _VERDICT_LABELS,
+    ANALYSIS_LABELS,
+    ANALYSIS_METHODS,
+    analysis_label,
+    analysis_method,
+    certificate_method,
+    min_rate,
+    spec_of,
+    speed_meaning,
+    wheel_limit,
+)
+from omnicert.report.content.evidence import _audit_note, _comparison, _evidence, _qualifiers
+from omnicert.report.content.model import (
+    _FORMULAS,
+    _case,
+    _derived,
+    _gains,
+    _parameters,
+    _reference,
+    _robust,
+)
+from omnicert.report.content.phrases import (
+    rate_phrase,
+    region_phrase,
+    speed_margin_phrase,
+    torque_bound_phrase,
+)
+from omnicert.report.content.records import (
+    _ORIGIN_NOTES,
+    _ORIGIN_UNKNOWN,
+    ORIGIN_KEY,
+    EvidenceRow,
+    Formula,
+    Remedy,
+    ReportContent,
+    ReportOrigin,
+    Table,
+)
+from omnicert.report.content.remedies import _remedies
+from omnicert.report.content.text import NOT_RUN, fmt, report_date
+from omnicert.report.content.verdict import _claim
+
+__all__ = [
+    "ANALYSIS_LABELS",
+    "ANALYSIS_METHODS",
+    "NOT_RUN",
+    "ORIGIN_KEY",
+    "EvidenceRow",
+    "Formula",
+    "Remedy",
+    "ReportContent",
+    "ReportOrigin",
+    "Table",
+    "analysis_label",
+    "analysis_method",
+    "build_content",
+    "certificate_method",
+    "fmt",
+    "min_rate",
+    "rate_phrase",
+    "region_phrase",
+    "report_date",
+    "spec_of",
+    "speed_margin_phrase",
+    "speed_meaning",
+    "torque_bound_phrase",
+    "wheel_limit",
+]
+
+
+def build_content(document: Mapping[str, Any], date: str, renderer: str = "") -> ReportContent:
+    """Build the report's texts for ``document`` (a result of ``omnicert check``).
+
+    Parameters
+    ----------
+    document
+        The result object, optionally with ``figure_data``.
+    date
+        The date shown in the header (see :func:`report_date`).
+    renderer
+        Versions of the rendering libraries, appended to the reproducibility stamp.
+    """
+    spec = spec_of(document)
+    name = str(document.get("name") or spec.get("name") or "unnamed")
+    versions = document.get("versions") or {}
+    stamp = ", ".join(f"{k} {v}" for k, v in versions.items()) or NOT_RUN
+    if renderer:
+        stamp += f"; rendered with {renderer}"
+    verdict = str(document.get("verdict") or "internal_error")
+    claim, margin = _claim(document)
+    remedy_title, remedy_intro, remedies = _remedies(document)
+    inp = document.get("input") or {}
+    return ReportContent(
+        title=f"Stability report: {name}",
+        name=name,
+        input_path=str(inp.get("path") or NOT_RUN),
+        sha256=str(inp.get("sha256") or NOT_RUN),
+        date=date,
+        versions=stamp,
+        schema_version=str(document.get("schema_version")),
+        verdict=verdict,
+        verdict_label=_VERDICT_LABELS.get(verdict, verdict.upper()),
+        exit_code=str(document.get("exit_code")),
+        claim=claim,
+        margin=margin,
+        reasons=tuple(str(x) for x in document.get("reasons") or ()),
+        qualifiers=_qualifiers(document),
+        evidence=_evidence(document),
+        comparison=_comparison(document),
+        audit_note=_audit_note(document),
+        parameters=_parameters(spec),
+        derived=_derived(document),
+        gains=_gains(spec),
+        reference=_reference(document),
+        case=_case(document),
+        formulas=_FORMULAS,
+        remedy_title=remedy_title,
+        remedy_intro=remedy_intro,
+        remedies=remedies,
+        warnings=tuple(str(w) for w in document.get("warnings") or ()),
+        origin=_ORIGIN_NOTES.get(str(document.get(ORIGIN_KEY)), _ORIGIN_UNKNOWN),
+        robust=_robust(document),
+    )
