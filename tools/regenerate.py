@@ -2,6 +2,8 @@
 
 ``python tools/regenerate.py`` writes, from the repository's own inputs:
 
+- ``src/omnicert/examples/NAME/gains.yaml``: a copy of every ``certificates/NAME/gains.yaml``,
+  the examples an installed omnicert ships (``omnicert examples``);
 - ``certificates/NAME/certificate.json`` for every ``certificates/NAME/gains.yaml``: what
   ``omnicert check certificates/NAME/gains.yaml --certificate certificates/NAME/certificate.json``
   writes (the LMI certificate, exact; the case must certify);
@@ -103,9 +105,33 @@ def write_report(folder: Path, case: str = REPORT_CASE) -> list[Path]:
     return [json_path, *written]
 
 
+#: The examples shipped in the package (``omnicert examples``): copies of the cases' gains.yaml.
+EXAMPLES = Path("src/omnicert/examples")
+
+
+def example_copies() -> list[tuple[Path, Path]]:
+    """(committed case file, packaged example) of every case."""
+    return [(CERTIFICATES / c / "gains.yaml", EXAMPLES / c / "gains.yaml") for c in cases()]
+
+
+def write_examples() -> list[Path]:
+    """Copy every case's gains.yaml into the package's examples, and drop examples of none."""
+    written = []
+    keep = {packaged for _case, packaged in example_copies()}
+    for old in (ROOT / EXAMPLES).glob("*/gains.yaml"):
+        if old.relative_to(ROOT) not in keep:
+            old.unlink()
+            old.parent.rmdir()
+    for case, packaged in example_copies():
+        (ROOT / packaged).parent.mkdir(parents=True, exist_ok=True)
+        (ROOT / packaged).write_bytes((ROOT / case).read_bytes())
+        written.append(packaged)
+    return written
+
+
 def regenerate() -> list[Path]:
     """Write every committed artefact in place; returns the paths written."""
-    written = []
+    written = write_examples()
     for case in cases():
         target = CERTIFICATES / case / "certificate.json"
         write_certificate(case, target)
@@ -135,7 +161,12 @@ def stale() -> list[str]:
     def read(path: Path) -> Any:
         return json.loads((ROOT / path).read_text(encoding="utf-8"))
 
-    problems = []
+    problems = [
+        f"{packaged}: is not a copy of {case}"
+        for case, packaged in example_copies()
+        if not (ROOT / packaged).is_file()
+        or (ROOT / packaged).read_bytes() != (ROOT / case).read_bytes()
+    ]
     with tempfile.TemporaryDirectory(prefix="omnicert-regenerate-") as tmp:
         # The fresh certificates must name their input as the committed ones do: the input's
         # path relative to the root, so they are written from the root into an absolute folder.

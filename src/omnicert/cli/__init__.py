@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from omnicert._version import __version__
+from omnicert.cli import examples as _examples
 from omnicert.errors import InputError, exception_summary
 
 if TYPE_CHECKING:
@@ -97,7 +98,7 @@ exit: 0 valid, 1 invalid (the failing element named), 2 unreadable file, 4 inter
   omnicert sweep gains.yaml --vary robot.mass=5:15:11 --metric full -o mass/ --jobs 2""",
     "schema": """examples:
   omnicert schema > gains.schema.json                # the JSON Schema of gains.yaml
-  omnicert schema --output result                    # the JSON Schema of check's JSON output""",
+  omnicert schema --output > result.schema.json      # the JSON Schema of check's JSON output""",
 }
 
 
@@ -277,7 +278,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "--maximize",
         choices=("speed_margin", "decay_rate", "tracking_accuracy"),
         default="speed_margin",
-        help="the certified objective (tracking_accuracy needs the robust analysis: not built)",
+        help="the certified objective (tracking_accuracy: not yet, omnicert check bounds it)",
     )
     t.add_argument("--structure", choices=("diagonal", "symmetric"), default="diagonal")
     t.add_argument("--bounds", metavar="FILE", help="per-gain [lo, hi] ranges (YAML)")
@@ -292,6 +293,8 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--resume", action="store_true", help="continue from DIR/tune.json")
     t.add_argument("--output", "-o", required=True, metavar="DIR", help="the output folder")
     t.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+
+    _examples.add_parser(sub)
 
     sc = sub.add_parser(
         "schema",
@@ -648,6 +651,7 @@ _COMMANDS = {
     "schema": _cmd_schema,
     "sweep": _cmd_sweep,
     "tune": _cmd_tune,
+    "examples": _examples.run,
 }
 
 

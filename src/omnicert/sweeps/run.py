@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
-import fcntl
 import json
 import math
 import os
@@ -148,40 +147,31 @@ def _summary_of(rows: Sequence[Mapping[str, Any]], total: int) -> dict[str, Any]
 def _folder_lock(folder: Path) -> Iterator[None]:
     """Hold the folder's lock file for the block, and remove it when the block ends.
 
-    The lock is an exclusive ``flock`` on ``FILES["lock"]``; a second sweep into the same folder
+    The lock is an exclusive, non-blocking :class:`filelock.FileLock` on ``FILES["lock"]`` (an
+    ``flock`` on POSIX, ``msvcrt.locking`` on Windows); a second sweep into the same folder
     fails at once.  The file is unlinked while the lock is still held, so a run that ends
-    (normally, by an exception or an interrupt) leaves no lock file behind.  A process that
-    opened the file just before it was unlinked may then lock an orphaned inode: it sees that
-    the path no longer names what it locked and tries again on a fresh file.  Only a killed
-    process leaves the file; the kernel has released its lock, so the next run takes it over.
+    (normally, by an exception or an interrupt) leaves no lock file behind; a process that
+    opened the file just before it was unlinked finds its inode orphaned, and filelock tries
+    again on a fresh file.  Windows cannot remove an open file: there the file stays, unlocked.
+    Only a killed process leaves the file locked by no one; the next run takes it over.
     """
+    import filelock
+
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / FILES["lock"]
-    for _ in range(100):
-        fh = path.open("a")
-        try:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            fh.close()
-            raise InputError(
-                str(folder), None, None, "", "is in use by another running sweep"
-            ) from None
-        try:
-            current = os.stat(path).st_ino
-        except FileNotFoundError:
-            current = None
-        if current == os.fstat(fh.fileno()).st_ino:
-            break
-        fh.close()  # the previous holder removed the file after we opened it: retry
-    else:  # pragma: no cover - a hundred holders in a row removed the file under us
-        raise InputError(str(folder), None, None, "", "is in use by another running sweep")
+    lock = filelock.FileLock(path, timeout=0)
+    try:
+        lock.acquire()
+    except filelock.Timeout:
+        raise InputError(
+            str(folder), None, None, "", "is in use by another running sweep"
+        ) from None
     try:
         yield
     finally:
-        with contextlib.suppress(FileNotFoundError):
+        with contextlib.suppress(FileNotFoundError, PermissionError):
             path.unlink()
-        fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
-        fh.close()
+        lock.release()
 
 
 def run_sweep(
@@ -395,14 +385,32 @@ def interrupt_on_sigterm() -> Iterator[None]:
         signal.signal(signal.SIGTERM, old)
 
 
+def time_left(done: int, total: int, rate: float) -> str:
+    """The progress bar's last column: the time the remaining points take at ``rate``.
+
+    ``rate`` counts only the points computed since the bar started [points/s], so points a
+    resumed sweep had already computed do not make the time left look like nothing.  Before a
+    rate is known it says so; once every point is done it says "done".
+    """
+    if total and done >= total:
+        return "done"
+    if rate <= 0:
+        return "-:--:-- left"
+    seconds = round((total - done) / rate)
+    hours, rest = divmod(seconds, 3600)
+    return f"{hours}:{rest // 60:02d}:{rest % 60:02d} left"
+
+
 @contextlib.contextmanager
 def progress_display(
     enabled: bool, stream: TextIO = sys.stderr
 ) -> Iterator[Callable[[int, int], None]]:
-    """A rich progress bar (points, rate, time left) on a terminal; silent otherwise.
+    """A rich progress bar (points, rate, time elapsed, time left) on a terminal; else silent.
 
     Yields ``update(done, total)``.  Disabled when ``enabled`` is false or ``stream`` is not a
-    terminal; the rate counts only the points computed since the bar started.
+    terminal; the rate, and the time left from it (:func:`time_left`), count only the points
+    computed since the bar started.  It reads, for example,
+    ``sweep ━━━━━━━━━━━━━━ 120/300 4.0 points/s elapsed 0:00:30 0:00:45 left``.
     """
     if not enabled or not stream.isatty():
         yield lambda _d, _t: None
@@ -414,7 +422,6 @@ def progress_display(
         Progress,
         TextColumn,
         TimeElapsedColumn,
-        TimeRemainingColumn,
     )
 
     with Progress(
@@ -422,13 +429,13 @@ def progress_display(
         BarColumn(),
         MofNCompleteColumn(),
         TextColumn("{task.fields[rate]}"),
+        TextColumn("elapsed"),
         TimeElapsedColumn(),
-        TextColumn("left"),
-        TimeRemainingColumn(),
+        TextColumn("{task.fields[left]}"),
         console=Console(file=stream),
         transient=False,
     ) as bar:
-        task = bar.add_task("sweep", total=None, rate="")
+        task = bar.add_task("sweep", total=None, rate="", left="")
         start: list[float] = []
 
         def update(done: int, total: int) -> None:
@@ -437,7 +444,11 @@ def progress_display(
                 start.extend((now, float(done)))
             rate = (done - start[1]) / (now - start[0]) if now > start[0] else 0.0
             bar.update(
-                task, completed=done, total=total, rate=f"{rate:.1f} points/s" if rate else ""
+                task,
+                completed=done,
+                total=total,
+                rate=f"{rate:.1f} points/s" if rate else "",
+                left=time_left(done, total, rate),
             )
 
         yield update

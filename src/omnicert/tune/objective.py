@@ -7,8 +7,9 @@ The objectives (docs/howto/tune.md#objectives):
   (``lmi`` and ``closed_form_corrected``) of the full plan;
 - ``decay_rate``: the best certified ``decay_rate`` [1/s] at the declared speed over the sound
   analyses that certify the case;
-- ``tracking_accuracy`` is accepted as a name and refused with an input error: it needs a
-  ``plant:`` section and the robust analysis, which this version does not have.
+- ``tracking_accuracy`` is accepted as a name and refused with an input error: the robust
+  analysis bounds the tracking error of a ``plant:`` box (``omnicert check`` runs it), but
+  tune does not search on it yet.
 
 Scores come from two kinds of call (:class:`Scoring`), both exact proofs:
 
@@ -64,7 +65,7 @@ class Objective(enum.StrEnum):
 
 
 def refuse_unbuilt(objective: Objective, file: str) -> None:
-    """Refuse ``tracking_accuracy``: it needs a plant box and the robust analysis.
+    """Refuse ``tracking_accuracy``: tune does not search on the robust analysis yet.
 
     Raises
     ------
@@ -77,8 +78,8 @@ def refuse_unbuilt(objective: Objective, file: str) -> None:
             None,
             None,
             "--maximize",
-            "tracking_accuracy needs a plant: section and the robust analysis, which this "
-            "version does not have",
+            "tracking_accuracy is not a tune objective yet: omnicert check bounds the tracking "
+            "error of a plant: box (the robust analysis), but tune does not search on it",
             "speed_margin or decay_rate",
         )
 
