@@ -39,6 +39,7 @@ from omnicert.core.model import matrix_F
 from omnicert.core.paper import AUDIT_COUNTEREXAMPLE
 from omnicert.core.spec import Spec
 from omnicert.core.trajectory import planar_velocity_polygon
+from omnicert.docs_ref import docs_ref
 from omnicert.numeric.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.numeric.numbers import Matrix3, arb_from_fraction, matrix_to_float, to_fmpq
 from omnicert.proofs.requirements import ProvedClaim
@@ -308,7 +309,7 @@ def analyse_paper(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     claim = "holds" if g3 > 0 and interval is not None else "fails"
     reason = (
         f"printed test of Proposition 8 {claim} (γ3 = {g3:.6g}), but it is not a valid "
-        "certificate (docs/paper-errata.md#proposition-8)"
+        f"certificate ({docs_ref('paper-errata.md#proposition-8')})"
     )
     record["why_unsound"] = AUDIT_COUNTEREXAMPLE
     summary = f"(23): ‖x2*‖ {n:.4g} vs {bound23:.4g}; γ3 = {g3:.4g}"

@@ -16,9 +16,11 @@ The package has one module per part of the report: :mod:`.verdict` (the verdict 
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
+from omnicert.docs_ref import cite_docs
 from omnicert.report.content.document import (
     _VERDICT_LABELS,
     ANALYSIS_LABELS,
@@ -112,34 +114,51 @@ def build_content(document: Mapping[str, Any], date: str, renderer: str = "") ->
     claim, margin = _claim(document)
     remedy_title, remedy_intro, remedies = _remedies(document)
     inp = document.get("input") or {}
-    return ReportContent(
-        title=f"Stability report: {name}",
-        name=name,
-        input_path=str(inp.get("path") or NOT_RUN),
-        sha256=str(inp.get("sha256") or NOT_RUN),
-        date=date,
-        versions=stamp,
-        schema_version=str(document.get("schema_version")),
-        verdict=verdict,
-        verdict_label=_VERDICT_LABELS.get(verdict, verdict.upper()),
-        exit_code=str(document.get("exit_code")),
-        claim=claim,
-        margin=margin,
-        reasons=tuple(str(x) for x in document.get("reasons") or ()),
-        qualifiers=_qualifiers(document),
-        evidence=_evidence(document),
-        comparison=_comparison(document),
-        audit_note=_audit_note(document),
-        parameters=_parameters(spec),
-        derived=_derived(document),
-        gains=_gains(spec),
-        reference=_reference(document),
-        case=_case(document),
-        formulas=_FORMULAS,
-        remedy_title=remedy_title,
-        remedy_intro=remedy_intro,
-        remedies=remedies,
-        warnings=tuple(str(w) for w in document.get("warnings") or ()),
-        origin=_ORIGIN_NOTES.get(str(document.get(ORIGIN_KEY)), _ORIGIN_UNKNOWN),
-        robust=_robust(document),
+    return _cited(
+        ReportContent(
+            title=f"Stability report: {name}",
+            name=name,
+            input_path=str(inp.get("path") or NOT_RUN),
+            sha256=str(inp.get("sha256") or NOT_RUN),
+            date=date,
+            versions=stamp,
+            schema_version=str(document.get("schema_version")),
+            verdict=verdict,
+            verdict_label=_VERDICT_LABELS.get(verdict, verdict.upper()),
+            exit_code=str(document.get("exit_code")),
+            claim=claim,
+            margin=margin,
+            reasons=tuple(str(x) for x in document.get("reasons") or ()),
+            qualifiers=_qualifiers(document),
+            evidence=_evidence(document),
+            comparison=_comparison(document),
+            audit_note=_audit_note(document),
+            parameters=_parameters(spec),
+            derived=_derived(document),
+            gains=_gains(spec),
+            reference=_reference(document),
+            case=_case(document),
+            formulas=_FORMULAS,
+            remedy_title=remedy_title,
+            remedy_intro=remedy_intro,
+            remedies=remedies,
+            warnings=tuple(str(w) for w in document.get("warnings") or ()),
+            origin=_ORIGIN_NOTES.get(str(document.get(ORIGIN_KEY)), _ORIGIN_UNKNOWN),
+            robust=_robust(document),
+        )
     )
+
+
+def _cited(value: Any) -> Any:
+    """``value`` with every docs/ citation of its texts in words (:func:`.docs_ref.cite_docs`).
+
+    A reader of a report has no clone of the repository: a page is cited by its title.
+    """
+    if isinstance(value, str):
+        return cite_docs(value)
+    if isinstance(value, tuple):
+        return tuple(_cited(v) for v in value)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        changes = {f.name: _cited(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return dataclasses.replace(value, **changes)
+    return value

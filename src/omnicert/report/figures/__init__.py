@@ -23,6 +23,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
+from omnicert.docs_ref import cite_docs
 from omnicert.report.figures.closed_form import DETP_UNIT, draw_detp
 from omnicert.report.figures.common import NotRunError, record
 from omnicert.report.figures.region import (
@@ -143,7 +144,7 @@ def _draw(document: Mapping[str, Any], key: str, number: int, layout: Layout) ->
     """(caption, SVG) of one figure in one layout; :class:`NotRunError` without its data."""
     caption, fig = build_figure(document, key, layout)
     prefix = f"f{number}" + ("n" if layout.narrow else "")
-    return caption, svg_of(fig, prefix, crop=True)
+    return cite_docs(caption), svg_of(fig, prefix, crop=True)
 
 
 def render_figures(

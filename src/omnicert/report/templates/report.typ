@@ -80,7 +80,7 @@
       radius: 2pt,
     )[
       #set text(8.4pt, fill: tones.not_certified.at(0))
-      #text(weight: "bold")[Weak certificate] (docs/verdicts.md\#qualifiers): the proof holds, but proves little.
+      #text(weight: "bold")[Weak certificate] (How strong a certificate is, in Verdicts and JSON): the proof holds, but proves little.
       #list(..c.qualifiers.map(q => [#q]))
     ]
   ]
@@ -162,7 +162,7 @@
 == Case
 #grid-table(c.case, columns: (45mm, 1fr, 40mm))
 #if c.robust != none [
-  == Plant box (robust analysis, docs/methods/robust.md)
+  == Plant box (robust analysis; see Robust accuracy in the documentation)
   #grid-table(c.robust, columns: (70mm, 1fr, 30mm))
 ]
 == Formulas used
@@ -195,7 +195,7 @@
   #line(length: 100%, stroke: 0.5pt + rule)
   #text(7.4pt, fill: muted)[#c.origin Sound analyses may certify; the linearised check and the
   simulation may only refute or corroborate; the paper's test is shown for comparison only.
-  Equation numbers are the paper's; its errata are in docs/paper-errata.md.]
+  Equation numbers are the paper's; its errata are in the documentation's page What the paper gets wrong.]
 ]
 #layout(size => {
   let height = measure(block(width: size.width, closing)).height
