@@ -26,6 +26,7 @@ validation:
 
 exclude_docs: |
   hooks.py
+  griffe_roles.py
 
 hooks:
   - docs/hooks.py
@@ -64,6 +65,14 @@ markdown_extensions:
   - pymdownx.superfences
   - pymdownx.highlight
   - pymdownx.details
+  # Maths: $...$ and $$...$$ in LaTeX, typeset by MathJax in the browser (mkdocs-material's
+  # "Math" setup; docs/javascripts/mathjax.js configures it).
+  - pymdownx.arithmatex:
+      generic: true
+
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
 
 plugins:
   - search
@@ -73,6 +82,8 @@ plugins:
         python:
           paths: [src]
           options:
+            extensions:
+              - docs/griffe_roles.py
             docstring_style: numpy
             show_source: false
             show_root_heading: true
