@@ -26,7 +26,7 @@ def on_pre_build(config: Any) -> None:
         )
 
 
-#: A docs page cited in a docstring: ``docs/PATH.md`` with an optional ``#anchor``, in text (not
+#: A docs page cited in a docstring: ``docs/``, a page's path, an optional ``#anchor``, in text (not
 #: inside an attribute or a longer path).
 _DOCS_PATH = re.compile(
     r"(?<![\w/\"'=])docs/((?:[A-Za-z0-9_-]+/)*[A-Za-z0-9_-]+\.md)(#[A-Za-z0-9_.:-]*[A-Za-z0-9_-])?"
@@ -34,7 +34,7 @@ _DOCS_PATH = re.compile(
 
 
 def on_page_content(html: str, page: Any, config: Any, files: Any) -> str:
-    """Turn the ``docs/x.md#anchor`` citations of the API page's docstrings into links.
+    """Turn the docs page citations of the API page's docstrings into links.
 
     Docstrings cite pages by their path in the repository; on the site each becomes a link to
     the page, relative to the API page, with its title as the link's tooltip.  The anchors
@@ -70,7 +70,7 @@ _LITERAL = re.compile(
 
 
 def escape_symbol_stars(markdown: str) -> str:
-    """``markdown`` with the star of every reference symbol escaped (``x2\\*``), outside code."""
+    """``markdown`` with the star of every reference symbol escaped, outside code and maths."""
     out, last = [], 0
     for m in _LITERAL.finditer(markdown):
         out.append(_SYMBOL_STAR.sub(r"\1\\*", markdown[last : m.start()]))

@@ -64,7 +64,22 @@ _SECTIONS = (
     ),
     ("limits", "LimitsIn", "limits", "Optional. Actuator limits."),
     ("requirements", "RequirementsIn", "requirements", "Optional. What a certificate must show."),
+    (
+        "plant",
+        "PlantIn",
+        "plant",
+        "Optional. The real robot's parameters as intervals, for the "
+        "[robust analysis](methods/robust.md): the controller keeps the model of `robot:`, "
+        "and the robust certificates hold for every robot whose parameters lie in the box.",
+    ),
 )
+
+#: The ``plant:`` section's example: a payload of up to 5 kg, the wheel inertia known to 15 %.
+_PLANT_EXAMPLE = """\
+plant:                        # optional; a parameter left out is exact
+  mass: [9.58, 14.58]         # [lo, hi] in the parameter's unit (here kg)
+  wheel_inertia: {rel: 0.15}  # robot.wheel_inertia ± 15 %
+"""
 
 _TRAJECTORIES = (
     ("circle", "CircleIn"),
@@ -398,6 +413,37 @@ def _plausibility() -> Iterator[str]:
         yield ""
 
 
+def _plant_notes() -> list[str]:
+    """What the ``plant:`` table does not say: the two forms of an entry, and their rules."""
+    from omnicert.input.load import spec_from_data
+
+    data = _example_data()
+    data["plant"] = {"mass": [9.58, 14.58], "wheel_inertia": {"rel": 0.15}}  # _PLANT_EXAMPLE
+    spec_from_data(data, file="gains.yaml")  # the example is valid input
+    bad = _message(_set(("plant",), {"mass": [10, 12]}))
+    nominal = _message(_set(("plant",), {"mass": {"nominal": 10, "rel": 0.1}}))
+    return [
+        "Each entry is `[lo, hi]` with 0 < lo ≤ hi, or `{rel: p}` with 0 ≤ p < 1 for "
+        "robot's value × (1 ± p) (`nominal:` may repeat robot's value). The interval must "
+        "hold the value of `robot:`, the model the controller is built from:",
+        "",
+        "```yaml",
+        _PLANT_EXAMPLE.rstrip("\n"),
+        "```",
+        "",
+        "```text",
+        bad,
+        nominal,
+        "```",
+        "",
+        "With `plant:`, `check` also runs the robust analysis (rate over the box, ultimate "
+        "error bound) and a nominal speed margin is not reported: a margin must hold for "
+        "every robot of the box. `requirements.max_tracking_error` and "
+        "`requirements.max_heading_error_deg` are about the robust bound.",
+        "",
+    ]
+
+
 def _moving_end_reason() -> str:
     """The reason ``check`` gives for an aperiodic waypoint path that ends in motion."""
     from omnicert.core.spec import unmet_preconditions
@@ -477,6 +523,8 @@ def input_reference() -> str:
         out += [f"## `{key}` {{#{anchor}}}", "", what, ""]
         out += _table(defs[ref], f"{key}.")
         out.append("")
+        if key == "plant":
+            out += _plant_notes()
         if key == "initial_state":
             out += [
                 "Without `initial_state` the certificates still describe their region Ω, with "
