@@ -83,7 +83,7 @@ def test_evidence_lists_every_analysis_with_the_paper_beside_the_corrected(examp
     assert rows["What it may conclude"][1].startswith("nothing: not a valid certificate")
     # The counterexample of docs/paper-errata.md#counterexample, plainly.
     assert "+19.53" in c.audit_note and "−147.2" in c.audit_note
-    assert "docs/paper-errata.md#proposition-8" in c.audit_note
+    assert "What the paper gets wrong, § Proposition 8 certifies nothing" in c.audit_note
     assert "(−10000 here)" in c.audit_note
 
 

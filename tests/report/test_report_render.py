@@ -20,7 +20,7 @@ from omnicert.report.content import build_content
 from omnicert.report.figures import FIGURE_KEYS, render_figures
 
 #: Pages of the example's PDF: verdict and evidence, then figures, model and the claim's limits.
-EXAMPLE_PAGES = 6
+EXAMPLE_PAGES = 7  # the error figure has four panels, one per unit
 #: The refuted case ran no LMI and no linearised check: two figures fewer.
 REFUTED_PAGES = 5
 

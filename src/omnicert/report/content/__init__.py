@@ -114,7 +114,7 @@ def build_content(document: Mapping[str, Any], date: str, renderer: str = "") ->
     claim, margin = _claim(document)
     remedy_title, remedy_intro, remedies = _remedies(document)
     inp = document.get("input") or {}
-    return _cited(
+    content: ReportContent = _cited(
         ReportContent(
             title=f"Stability report: {name}",
             name=name,
@@ -147,6 +147,7 @@ def build_content(document: Mapping[str, Any], date: str, renderer: str = "") ->
             robust=_robust(document),
         )
     )
+    return content
 
 
 def _cited(value: Any) -> Any:
