@@ -79,7 +79,7 @@ exit: 0 valid, 1 invalid (the failing element named), 2 unreadable file, 4 inter
   omnicert sweep gains.yaml --vary robot.mass=5:15:11 --metric full -o mass/ --jobs 2""",
     "schema": """examples:
   omnicert schema > gains.schema.json                # the JSON Schema of gains.yaml
-  omnicert schema --output result                    # the JSON Schema of check's JSON output""",
+  omnicert schema --output > result.schema.json      # the JSON Schema of check's JSON output""",
 }
 
 
@@ -259,7 +259,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "--maximize",
         choices=("speed_margin", "decay_rate", "tracking_accuracy"),
         default="speed_margin",
-        help="the certified objective (tracking_accuracy needs the robust analysis: not built)",
+        help="the certified objective (tracking_accuracy: not yet, omnicert check bounds it)",
     )
     t.add_argument("--structure", choices=("diagonal", "symmetric"), default="diagonal")
     t.add_argument("--bounds", metavar="FILE", help="per-gain [lo, hi] ranges (YAML)")
@@ -274,6 +274,10 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--resume", action="store_true", help="continue from DIR/tune.json")
     t.add_argument("--output", "-o", required=True, metavar="DIR", help="the output folder")
     t.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+
+    from omnicert.cli import examples
+
+    examples.add_parser(sub)
 
     sc = sub.add_parser(
         "schema",
@@ -300,7 +304,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 #: The commands; each is the module ``omnicert.cli.<command>`` with a ``run(args) -> int``.
-_COMMANDS = ("check", "verify", "report", "schema", "sweep", "tune")
+_COMMANDS = ("check", "verify", "report", "schema", "sweep", "tune", "examples")
 
 
 def _command(name: str) -> Callable[[argparse.Namespace], int]:

@@ -23,6 +23,7 @@ from omnicert.analyses.context import Context
 from omnicert.analyses.records import SPEED_CAP, AnalysisResult, Status
 from omnicert.core.paper import AUDIT_COUNTEREXAMPLE
 from omnicert.core.spec import Spec
+from omnicert.docs_ref import docs_ref
 
 __all__ = [
     "GainEigenvalues",
@@ -275,7 +276,7 @@ def analyse_paper(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     claim = "holds" if g3 > 0 and interval is not None else "fails"
     reason = (
         f"printed test of Proposition 8 {claim} (γ3 = {g3:.6g}), but it is not a valid "
-        "certificate (docs/paper-errata.md#proposition-8)"
+        f"certificate ({docs_ref('paper-errata.md#proposition-8')})"
     )
     record["why_unsound"] = AUDIT_COUNTEREXAMPLE
     summary = f"(23): ‖x2*‖ {n:.4g} vs {bound23:.4g}; γ3 = {g3:.4g}"
