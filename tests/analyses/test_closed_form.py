@@ -159,7 +159,7 @@ def test_paper_analysis_is_informational_and_unsound(paper_at_rest):
     # It cites the counterexample (docs/paper-errata.md#counterexample): V̇ = +19.53 where the bound
     # claims −147.2.
     assert "19.53" in paper_at_rest.record["why_unsound"]
-    assert "docs/paper-errata.md#proposition-8" in paper_at_rest.reason
+    assert "What the paper gets wrong, § Proposition 8" in paper_at_rest.reason
     assert "not a valid certificate" in paper_at_rest.reason
 
 
