@@ -27,6 +27,21 @@ Usage::
 
 ``--analyses`` is passed to ``check`` (default: every analysis for the waypoint cases, and
 ``linearised,simulation`` for the fast circles, whose LMI analyses are timed elsewhere).
+
+Where a simulation's time goes (issue 28, ``--breakdown``), in one fresh process per case and
+tree, on ``paper`` (certificates/paper-table1), ``lemniscate`` (certificates/lemniscate-table1),
+``coupled`` (certificates/coupled-circle) and ``sweep`` (paper-table1 with ``gains.K2*=0.25``
+and ``trajectory.angular_rate=3``, a point of the README sweep)::
+
+    python bench/bench_simulation.py --breakdown [--before REV] [--repeat 5]
+
+Per case: the horizon and the shared linearised rate, then CPU time (``time.process_time``,
+the minimum of ``--repeat`` runs after one warm-up, so that other users of a shared machine
+count little) of the ``simulation`` analysis as a whole and of its parts: the passive run
+(right-hand-side evaluations, steps, pieces, CPU per evaluation), its metrics, the report's
+time series, the computed-torque comparison (simulations it ran) and the rest (the record);
+and the CPU of a whole ``check`` (every analysis, second check of the process) with the
+simulation's share of it.
 """
 
 from __future__ import annotations
@@ -214,13 +229,161 @@ def fmt(x: Any, spec: str = ".4g") -> str:
     return str(x)
 
 
+BREAKDOWN_CASES = {
+    "paper": ("certificates/paper-table1/gains.yaml", []),
+    "lemniscate": ("certificates/lemniscate-table1/gains.yaml", []),
+    "coupled": ("certificates/coupled-circle/gains.yaml", []),
+    "sweep": (
+        "certificates/paper-table1/gains.yaml",
+        ["gains.K2*=0.25", "trajectory.angular_rate=3"],
+    ),
+}
+
+
+def breakdown_child(name: str, repeat: int) -> dict[str, Any]:
+    """The breakdown of one case in this process (the tree on ``sys.path``), as a dict."""
+    import numpy as np
+
+    from omnicert import sweeps
+    from omnicert.analyses import simulation as sim_pkg
+    from omnicert.analyses.context import Context
+    from omnicert.analyses.simulation import analysis as sim_analysis
+    from omnicert.analyses.simulation import computed_torque, integrate, metrics
+    from omnicert.core.controller import PassivityLaw
+    from omnicert.input.load import load_spec
+    from omnicert.pipeline import check
+    from omnicert.pipeline.run import _linearised_provider
+    from omnicert.sweeps.plan import point_spec
+
+    path, vary = BREAKDOWN_CASES[name]
+    spec = point_spec(sweeps.plan_sweep(ROOT / path, vary), 0) if vary else load_spec(ROOT / path)
+    ctx = Context(linearised_provider=_linearised_provider(spec))
+    rate = ctx.linearised_decay_rate()
+
+    def cpu(f: Callable[[], Any]) -> tuple[float, Any]:
+        out = f()  # warm-up
+        best = math.inf
+        for _ in range(repeat):
+            c = time.process_time()
+            out = f()
+            best = min(best, time.process_time() - c)
+        return best, out
+
+    robot, ref = spec.robot, spec.trajectory
+    start = ref.sample(np.array([ref.start_time]))
+    if spec.initial_state is None:
+        q0, qd0 = start.pose[0].copy(), start.velocity[0].copy()
+    else:
+        q0 = np.array([float(x) for x in spec.initial_state.pose])
+        qd0 = np.array([float(x) for x in spec.initial_state.velocity])
+    e0 = float(np.linalg.norm(np.concatenate([q0 - start.pose[0], qd0 - start.velocity[0]])))
+    bound = integrate.BLOWUP_FACTOR * max(1.0, e0)
+    horizon = integrate.simulation_horizon(
+        ref, rate, 0.0 if spec.initial_state is None else max(e0, 1e-12)
+    )
+    law = PassivityLaw.from_gains(robot, spec.gains)
+    total, result = cpu(lambda: sim_analysis.analyse(spec, ctx))
+    t_run, run = cpu(
+        lambda: integrate.simulate(robot, ref, law, q0, qd0, horizon, blowup_bound=bound)
+    )
+    t_metrics, m = cpu(lambda: metrics.run_metrics(run))
+    t_series, _ = cpu(lambda: sim_analysis._series(run, 2001))
+    t_ct, sims, n_series = 0.0, None, 1
+    if spec.initial_state is not None:
+        t_ct, cmp = cpu(
+            lambda: computed_torque.compare_computed_torque(
+                robot, ref, q0, qd0, horizon, max(m.peak_wheel_torque), blowup_bound=bound
+            )
+        )
+        sims = cmp.evaluations
+        n_series += cmp.run is not None  # the computed-torque run's series
+    # The share of a whole check: the simulation's CPU inside the second check of the process.
+    spent: list[float] = []
+    original = sim_pkg.analyse
+
+    def timed(spec_: Any, ctx_: Any = None) -> Any:
+        c = time.process_time()
+        out = original(spec_, ctx_)
+        spent.append(time.process_time() - c)
+        return out
+
+    sim_pkg.analyse = timed  # type: ignore[assignment]
+    try:
+        check(spec)
+        c = time.process_time()
+        check(spec)
+        t_check = time.process_time() - c
+    finally:
+        sim_pkg.analyse = original  # type: ignore[assignment]
+    return {
+        "case": name,
+        "alpha": rate,
+        "horizon": horizon,
+        "status": str(result.status),
+        "analysis": total,
+        "run": t_run,
+        "evaluations": run.evaluations,
+        "steps": int(run.t.size - 1),
+        "pieces": run.pieces,
+        "per_evaluation": t_run / max(run.evaluations, 1),
+        "metrics": t_metrics,
+        "series": t_series,
+        "comparison": t_ct,
+        "comparison_runs": sims,
+        "series_runs": n_series,
+        "rest": total - t_run - t_metrics - n_series * t_series - t_ct,
+        "check": t_check,
+        "check_simulation": spent[-1],
+    }
+
+
+def breakdown(trees: dict[str, Path], cases: list[str], repeat: int) -> None:
+    """Print the breakdown table of every case on every tree (one child process each)."""
+    rows = []
+    for name in cases:
+        for label, src in trees.items():
+            env = dict(os.environ, PYTHONPATH=str(src))
+            cmd = [sys.executable, str(Path(__file__).resolve()), "--child", name]
+            cmd += ["--repeat", str(repeat)]
+            out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+            rows.append((label, json.loads(out.stdout.strip().splitlines()[-1])))
+            print(f"{name} {label}: {rows[-1][1]}", flush=True)
+    ms = 1e3
+    print()
+    print(
+        "| case | tree | T [s] | evaluations | steps | µs/eval | run | metrics | series | "
+        "comparison (runs) | rest | simulation | whole check | share |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for label, r in rows:
+        ct = (
+            f"{r['comparison'] * ms:.1f} ({r['comparison_runs']})"
+            if r["comparison_runs"] is not None
+            else "-"
+        )
+        print(
+            f"| {r['case']} | {label} | {r['horizon']:.1f} | {r['evaluations']} | {r['steps']} | "
+            f"{r['per_evaluation'] * 1e6:.1f} | {r['run'] * ms:.1f} | {r['metrics'] * ms:.1f} | "
+            f"{r['series_runs'] * r['series'] * ms:.1f} | {ct} | {r['rest'] * ms:.1f} | "
+            f"{r['analysis'] * ms:.1f} | {r['check']:.2f} s | "
+            f"{r['check_simulation'] / r['check']:.0%} |"
+        )
+    print("\nTimes in ms of CPU (process_time, minimum of the repeats) unless stated.")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--before", help="git revision to time first (e.g. HEAD~3)")
     parser.add_argument("--after", help="git revision to time second (default: the working tree)")
-    parser.add_argument("--cases", default=",".join(CASES))
+    parser.add_argument("--cases", help="comma-separated cases (default: all of the mode's)")
     parser.add_argument("--analyses", help="passed to check (default: per case)")
+    parser.add_argument("--breakdown", action="store_true", help="where a simulation's time goes")
+    parser.add_argument("--repeat", type=int, default=5, help="repetitions (--breakdown)")
+    parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.child:
+        print(json.dumps(breakdown_child(args.child, args.repeat)))
+        return
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     with tempfile.TemporaryDirectory() as tmp:
         tmpdir = Path(tmp)
@@ -233,8 +396,11 @@ def main() -> None:
             trees["after"] = extract(args.after, tmpdir / "after")
         else:
             trees["after"] = ROOT / "src"
+        if args.breakdown:
+            breakdown(trees, (args.cases or ",".join(BREAKDOWN_CASES)).split(","), args.repeat)
+            return
         rows = []
-        for name in args.cases.split(","):
+        for name in (args.cases or ",".join(CASES)).split(","):
             make, analyses = CASES[name]
             yaml = make(tmpdir)
             results = {}

@@ -20,18 +20,18 @@ from omnicert.analyses.simulation.metrics import _first_exceedance
 from omnicert.core.controller import PassivityLaw
 from omnicert.input.load import load_spec
 
-GAINS = Path(__file__).resolve().parents[2] / "certificates" / "paper-table1" / "gains.yaml"
+GAINS = Path(__file__).resolve().parents[2] / "certificates" / "lemniscate-table1" / "gains.yaml"
 
 
 @pytest.fixture(scope="module")
 def run() -> Any:
     spec = load_spec(GAINS)
     law = PassivityLaw.from_gains(spec.robot, spec.gains)
-    # Started on the reference: the torques are the feed-forward's, whose peaks fall between
-    # the samples of the metrics' grid (the paper's initial state peaks at t = 0, a grid point).
-    q0 = np.array([0.5, 0.0, np.pi / 2])
-    qd0 = np.array([0.0, 0.25, 0.5])
-    return simulate(spec.robot, spec.trajectory, law, q0, qd0, 8.0)
+    # Started on the reference: the torques are the feed-forward's, which vary along the
+    # lemniscate, so that their peaks fall between the samples of the metrics' grid (a
+    # circle's feed-forward torques are constant: their "peaks" would be rounding).
+    ref = spec.trajectory.sample(np.array([0.0]))
+    return simulate(spec.robot, spec.trajectory, law, ref.pose[0], ref.velocity[0], 8.0)
 
 
 def _true_peak(run: Any) -> float:

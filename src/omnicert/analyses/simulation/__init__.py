@@ -3,8 +3,12 @@
 The package (docs/methods/simulation.md):
 
 - :mod:`~omnicert.analyses.simulation.integrate`: one run of model (4) under a control law
-  (the right-hand side, the pieces between the reference's breakpoints, the DOP853 driver) and
-  the horizon rule;
+  (the pieces between the reference's breakpoints, the blow-up event, the work budget) and the
+  horizon rule;
+- :mod:`~omnicert.analyses.simulation.field`: its right-hand side, model (4) under law (29) or
+  the computed-torque law written out;
+- :mod:`~omnicert.analyses.simulation.dop853`: the DOP853 steps (scipy's method, stages fused
+  with the right-hand side) and their dense output;
 - :mod:`~omnicert.analyses.simulation.metrics`: final error, ISE, settling time, peak wheel
   torques and the first excess over a limit;
 - :mod:`~omnicert.analyses.simulation.computed_torque`: the classical computed-torque law at

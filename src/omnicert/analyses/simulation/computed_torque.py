@@ -13,12 +13,12 @@ bracket's upper end comes from the torque at t = 0, which the peak cannot be bel
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
 
-from omnicert.analyses.simulation.integrate import ATOL, RTOL, Run, simulate
+from omnicert.analyses.simulation.integrate import ATOL, RTOL, FloatArray, Run, simulate
 from omnicert.analyses.simulation.metrics import RunMetrics, run_metrics
 from omnicert.core.controller import ComputedTorqueLaw
 from omnicert.core.model import RobotParameters
@@ -111,23 +111,41 @@ def compare_computed_torque(
     qd0a = np.asarray(qdot0, float)
     count = 0
     cache: dict[float, tuple[Run, RunMetrics | None, bool]] = {}
+    unit = ComputedTorqueLaw.critically_damped(robot, 1.0)
+    eye = np.eye(3)
 
-    def torque0(kp: float) -> float:
-        law = ComputedTorqueLaw.critically_damped(robot, kp)
-        tau = law.torque(q0a, qd0a, ref0.pose[0], ref0.velocity[0], ref0.acceleration[0])
-        return float(np.abs(tau).max())
+    def law_at(kp: float) -> ComputedTorqueLaw:
+        """The critically damped law at kp: K_p = kp·I, K_d = 2√kp·I (the robot's floats once)."""
+        return replace(unit, kp=kp * eye, kd=2.0 * math.sqrt(kp) * eye)
+
+    # τ(0; kp) = τ_0 + kp·τ_p + 2√kp·τ_d: the law at the initial state is linear in (K_p, K_d).
+    def tau_start(kp: float, kd: float) -> FloatArray:
+        law = replace(unit, kp=kp * eye, kd=kd * eye)
+        out: FloatArray = law.torque(
+            q0a, qd0a, ref0.pose[0], ref0.velocity[0], ref0.acceleration[0]
+        )
+        return out
+
+    tau_0 = tau_start(0.0, 0.0)
+    tau_p = tau_start(1.0, 0.0) - tau_0
+    tau_d = tau_start(0.0, 1.0) - tau_0
+
+    def torque0(kp: npt.ArrayLike) -> FloatArray:
+        """max_i |τᵢ(0; kp)| [N m] for each kp (no simulation)."""
+        k = np.asarray(kp, dtype=float)[..., None]
+        out: FloatArray = np.abs(tau_0 + k * tau_p + 2.0 * np.sqrt(k) * tau_d).max(axis=-1)
+        return out
 
     def peak(kp: float, *, full: bool = False) -> float:
         """Peak wheel torque of the run at kp [N m] (inf when it fails); cached by kp."""
         nonlocal count
         if kp not in cache or (full and not cache[kp][2]):
             count += 1
-            law = ComputedTorqueLaw.critically_damped(robot, kp)
             tol = (RTOL, ATOL) if full else (_SEARCH_RTOL, _SEARCH_ATOL)
             run = simulate(
                 robot,
                 reference,
-                law,
+                law_at(kp),
                 q0a,
                 qd0a,
                 duration,
@@ -152,7 +170,7 @@ def compare_computed_torque(
     # Upper end: the first kp at which the t = 0 torque rises through the target, on a grid
     # of the closed form (cheap, no simulation); the peak of a run is never below it.
     grid = np.logspace(-8, 8, 321)
-    t0_peaks = np.array([torque0(float(k)) for k in grid])
+    t0_peaks = torque0(grid)
     below = t0_peaks < target_peak
     if not below.any():
         k = int(np.argmin(t0_peaks))
@@ -174,7 +192,7 @@ def compare_computed_torque(
     j = first_below + int(ups[0])
     hi = math.exp(
         brentq(
-            lambda u: torque0(math.exp(u)) - target_peak,
+            lambda u: float(torque0(math.exp(u))) - target_peak,
             math.log(grid[j - 1]),
             math.log(grid[j]),
             xtol=1e-12,

@@ -6,10 +6,12 @@ corrections of docs/paper-errata.md#model), with the wheel torques τ of a law o
 equation, so that the simulation checks the model, the law and the error dynamics together
 (docs/methods/simulation.md#model).  The state integrated is the robot's in error coordinates,
 (e1, e2) = (q − q_d(t), q̇ − q̇_d(t)), plus two quadrature states for the ISE integrals: each
-evaluation rebuilds q and q̇ from them (:func:`simulate`, Notes).  scipy's DOP853 at rtol 1e-9,
-atol 1e-11 on those coordinates, restarted at the breakpoints of the reference (a waypoint
-spline's knots, where they are not denser than the integrator's steps; its jumps), with the
-pieces' dense outputs stitched together.
+evaluation rebuilds q and q̇ from them (:func:`simulate`, Notes; the right-hand side is
+:mod:`~omnicert.analyses.simulation.field`).  DOP853 at rtol 1e-9, atol 1e-11 on those
+coordinates (scipy's method and step-size control, its stages fused with the right-hand side:
+:mod:`~omnicert.analyses.simulation.dop853`), restarted at the breakpoints of the reference (a
+waypoint spline's knots, where they are not denser than the integrator's steps; its jumps),
+with one dense output over the steps of all pieces.
 
 The horizon (:func:`simulation_horizon`, docs/methods/simulation.md#horizon) comes from the
 linearised decay rate α, passed in by the pipeline so that the sibling analyses stay
@@ -41,8 +43,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from omnicert.core.controller import ComputedTorqueLaw, PassivityLaw, TorqueLaw
-from omnicert.core.model import RobotParameters, input_matrix
+from omnicert.analyses.simulation.dop853 import StageError, Stepper, Steps, TooSmallStepError
+from omnicert.analyses.simulation.field import field_for
+from omnicert.core.controller import TorqueLaw
+from omnicert.core.model import RobotParameters
 from omnicert.core.trajectory import Reference
 
 __all__ = [
@@ -213,71 +217,11 @@ class Run:
 
 
 class _AbortError(Exception):
-    """Raised inside the right-hand side to stop a hopeless integration."""
+    """Stops a hopeless integration (a stage that is not finite)."""
 
 
 class _BudgetError(_AbortError):
-    """Raised inside the right-hand side when the run has spent its work budget."""
-
-
-Force = Callable[[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray], FloatArray]
-
-
-def _same_wheels(model: RobotParameters, robot: RobotParameters) -> bool:
-    """Whether B(φ) of the law's model and of the simulated robot are the same matrix."""
-    return bool(
-        model.wheel_radius == robot.wheel_radius and model.wheel_distance == robot.wheel_distance
-    )
-
-
-def _generalised_force(robot: RobotParameters, law: TorqueLaw) -> Force:
-    """B(φ)τ of ``law`` as a function of (q, q̇, q_d, q̇_d, q̈_d) [N, N, N m].
-
-    The two laws of :mod:`omnicert.core.controller` state their generalised force, of which their
-    torque is τ = B⁻¹(φ)·force (eq. (4); B⁻¹ in the closed form of the paper-errata page,
-    tested against B(φ) in tests/test_model.py), so B(φ)τ is that force; any other law goes
-    through its torques and B(φ) of eq. (4).
-    """
-    if isinstance(law, PassivityLaw | ComputedTorqueLaw) and _same_wheels(law.robot, robot):
-        # B(φ)τ = B(φ)B̂⁻¹(φ)·force = force only when the law's wheel geometry is the robot's:
-        # a plant with other wheels (r, L) scales it (docs/methods/robust.md).
-        return law.force
-
-    def through_torques(
-        q: FloatArray, qd: FloatArray, pose: FloatArray, vel: FloatArray, acc: FloatArray
-    ) -> FloatArray:
-        out: FloatArray = input_matrix(robot, q[2]) @ law.torque(q, qd, pose, vel, acc)
-        return out
-
-    return through_torques
-
-
-class _Stitched:
-    """Dense output of consecutive solver steps, possibly of several solver instances.
-
-    ``ts`` are the step ends (increasing) and ``interpolants[i]`` is valid on
-    [ts[i], ts[i + 1]]; times outside [ts[0], ts[-1]] use the first or last one.
-    """
-
-    __slots__ = ("interpolants", "ts")
-
-    def __init__(self, ts: FloatArray, interpolants: list[Callable[[FloatArray], FloatArray]]):
-        self.ts = ts
-        self.interpolants = interpolants
-
-    def __call__(self, t: FloatArray) -> FloatArray:
-        t = np.asarray(t, dtype=float)
-        scalar = t.ndim == 0
-        tv = np.atleast_1d(t)
-        seg = np.clip(np.searchsorted(self.ts, tv, side="left") - 1, 0, len(self.interpolants) - 1)
-        out = np.empty((8, tv.size))
-        # Group the times by segment: one vectorised interpolant call per segment met.
-        order = np.argsort(seg, kind="stable")
-        bounds = np.flatnonzero(np.diff(seg[order])) + 1
-        for chunk in np.split(order, bounds):
-            if chunk.size:
-                out[:, chunk] = self.interpolants[int(seg[chunk[0]])](tv[chunk])
-        return out[:, 0] if scalar else out
+    """Stops a run that has spent its work budget (checked after every step attempted)."""
 
 
 #: Knots of the reference closer together than this many of the integrator's natural steps
@@ -394,49 +338,23 @@ def simulate(
     (:meth:`Reference.breakpoints`: a waypoint spline's knots, where its third derivative
     jumps), restarting DOP853 at each with the last step size, so that no step straddles a
     kink of ẋ2* or a jump of the reference; knots closer together than a few natural steps
-    are straddled instead (:func:`_next_piece`).  The pieces' dense outputs are stitched into
-    one.  The blow-up event is
-    detected at step ends and located by ``brentq`` on the step's dense output, as
-    ``solve_ivp`` does.
+    are straddled instead (:func:`_next_piece`).  One dense output covers the steps of every
+    piece (:class:`~omnicert.analyses.simulation.dop853.Dense`).  The blow-up event is detected
+    at step ends and located by ``brentq`` on the step's dense output, as ``solve_ivp`` does.
     """
-    from scipy.integrate import DOP853
     from scipy.optimize import brentq
 
-    inertia = np.diag(robot.inertia).copy()
-    a = float(robot.a)
     t0 = reference.start_time
     t_end = t0 + duration
     sample = reference.sampler()
-    force = _generalised_force(robot, law)
-    finite = np.isfinite
+    field = field_for(robot, law)
+    budget = _MAX_EVALUATIONS
 
-    evaluations = 0
+    def over_budget(spent: int) -> None:
+        if spent > budget:
+            raise _BudgetError(f"more than {budget} right-hand-side evaluations")
 
-    def rhs(t: float, y: FloatArray) -> FloatArray:
-        nonlocal evaluations
-        evaluations += 1
-        if evaluations > _MAX_EVALUATIONS:
-            raise _BudgetError(f"more than {_MAX_EVALUATIONS} right-hand-side evaluations")
-        pose, vel, acc = sample(t)
-        e1 = y[:3]
-        e2 = y[3:6]
-        q = pose + e1
-        qd = vel + e2
-        f = force(q, qd, pose, vel, acc)
-        out = np.empty(8)
-        out[:3] = e2
-        # Model (4): q̈ = D⁻¹ (B(φ) τ − C(q̇) q̇), with C(q̇)q̇ = a φ̇ (ẏ, −ẋ, 0); ė2 = q̈ − q̈_d.
-        spin = a * qd[2]
-        out[3] = (f[0] - spin * qd[1]) / inertia[0] - acc[0]
-        out[4] = (f[1] + spin * qd[0]) / inertia[1] - acc[1]
-        out[5] = f[2] / inertia[2] - acc[2]
-        out[6] = e1[0] * e1[0] + e1[1] * e1[1]
-        out[7] = e1[2] * e1[2]
-        if not finite(out).all():
-            # A NaN derivative would make the step-size control loop forever: stop here.
-            raise _AbortError(f"non-finite state derivative at t = {t:.6g} s")
-        return out
-
+    stepper = Stepper(field, reference, rtol, atol, over_budget)
     bound = None if blowup_bound is None else float(blowup_bound)
 
     def excess(y: FloatArray) -> float:
@@ -448,9 +366,9 @@ def simulate(
     )
     breaks = reference.breakpoints(t0, t_end)
     jumps = [bool(_reference_jumps(sample, float(t))) for t in breaks]
+    steps = Steps()
     ts: list[float] = [t0]
     ys: list[FloatArray] = [y.copy()]
-    interpolants: list[Callable[[FloatArray], FloatArray]] = []
     diverged = False
     message = "The solver successfully reached the end of the integration interval."
     failed = False
@@ -459,19 +377,19 @@ def simulate(
     pieces = 0
 
     def abandoned(exc: Exception) -> Run:
-        budget = isinstance(exc, _BudgetError)
+        budget_spent = isinstance(exc, _BudgetError)
         return Run(
             np.zeros(0),
             np.zeros((8, 0)),
             None,
             False,
-            str(exc) if budget else f"{type(exc).__name__}: {exc}",
+            str(exc) if budget_spent else f"{type(exc).__name__}: {exc}",
             False,
             t_end,
             reference,
             law,
-            budget,
-            evaluations,
+            budget_spent,
+            stepper.evaluations,
             pieces,
         )
 
@@ -486,51 +404,42 @@ def simulate(
                     continue
                 pieces += 1
                 first = None if h_natural is None else min(h_natural, b_piece - a_piece)
-                solver = DOP853(
-                    rhs,
-                    float(a_piece),
-                    y,
-                    float(b_piece),
-                    rtol=rtol,
-                    atol=atol,
-                    first_step=first,
-                )
-                while solver.status == "running":
-                    t_before = solver.t
-                    solver.step()
-                    if solver.status == "failed":
+                stepper.start(a_piece, y, b_piece, first)
+                while not stepper.finished:
+                    t_before = stepper.t
+                    try:
+                        stepper.step(steps)
+                    except TooSmallStepError:
                         failed = True
-                        message = f"at t = {t_before:.6g} s: {solver.status}"
+                        message = f"at t = {t_before:.6g} s: failed"
                         break
-                    interp = solver.dense_output()
-                    if solver.t < b_piece:
-                        h_natural = float(solver.h_abs)
+                    if stepper.t < b_piece:
+                        h_natural = stepper.h_abs
                     elif h_natural is None:
-                        h_natural = float(solver.step_size or (b_piece - a_piece))
+                        h_natural = stepper.step_size or (b_piece - a_piece)
                     if bound is not None:
-                        g_new = excess(solver.y)
+                        g_new = excess(stepper.y)
                         if g_old <= 0.0 <= g_new:
+                            last = steps.dense(field, reference, len(steps.h) - 1)
                             t_hit = float(
                                 brentq(
-                                    lambda s, f=interp: excess(f(s)),
+                                    lambda s, f=last: excess(f(s)),
                                     t_before,
-                                    solver.t,
+                                    stepper.t,
                                     xtol=4 * np.finfo(float).eps,
                                 )
                             )
                             ts.append(t_hit)
-                            ys.append(np.asarray(interp(t_hit), float))
-                            interpolants.append(interp)
+                            ys.append(np.asarray(last(t_hit), float))
                             diverged = True
                             message = "A termination event occurred."
                             break
                         g_old = g_new
-                    ts.append(float(solver.t))
-                    ys.append(solver.y.copy())
-                    interpolants.append(interp)
+                    ts.append(stepper.t)
+                    ys.append(stepper.y)
                 if failed or diverged:
                     break
-                y = _rebase(solver.y, sample, float(b_piece))
+                y = _rebase(stepper.y, sample, float(b_piece))
                 a_piece = b_piece
                 if bound is not None:
                     g_old = excess(y)
@@ -538,6 +447,9 @@ def simulate(
                         diverged = True
                         message = "A termination event occurred."
                         break
+            dense = steps.dense(field, reference) if steps.h else None
+    except StageError as exc:
+        return abandoned(_AbortError(str(exc)))
     except (_AbortError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         return abandoned(exc)
     t_arr = np.asarray(ts, float)
@@ -556,7 +468,7 @@ def simulate(
     return Run(
         t_arr,
         y_q,
-        _Stitched(t_arr, interpolants) if interpolants else None,
+        dense,
         success,
         message,
         diverged,
@@ -564,6 +476,6 @@ def simulate(
         reference,
         law,
         False,
-        evaluations,
+        stepper.evaluations,
         pieces,
     )
