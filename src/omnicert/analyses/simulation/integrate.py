@@ -230,15 +230,22 @@ class _BudgetError(_AbortError):
 _KNOT_STEPS = 8
 
 
-def _reference_jumps(
-    sample: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]], t: float
-) -> bool:
-    """Whether the reference's pose or velocity jumps at t (beyond rounding), see _rebase."""
-    pose_l, vel_l, _ = sample(t)
-    pose_r, vel_r, _ = sample(math.nextafter(t, math.inf))
-    scale = 1.0 + max(float(np.max(np.abs(pose_l))), float(np.max(np.abs(vel_l))))
-    gap = max(float(np.max(np.abs(pose_l - pose_r))), float(np.max(np.abs(vel_l - vel_r))))
-    return gap > 1e-12 * scale
+def _reference_jumps(reference: Reference, breaks: FloatArray) -> list[bool]:
+    """Whether the reference's pose or velocity jumps at each breakpoint (beyond rounding).
+
+    The two sides of each breakpoint t, at t and at the next float, in one vectorised sample;
+    see :func:`_rebase`.
+    """
+    if breaks.size == 0:
+        return []
+    left = reference.sample(breaks)
+    right = reference.sample(np.nextafter(breaks, np.inf))
+    scale = 1.0 + np.maximum(np.abs(left.pose).max(axis=1), np.abs(left.velocity).max(axis=1))
+    gap = np.maximum(
+        np.abs(left.pose - right.pose).max(axis=1),
+        np.abs(left.velocity - right.velocity).max(axis=1),
+    )
+    return [bool(j) for j in gap > 1e-12 * scale]
 
 
 def _next_piece(
@@ -268,9 +275,7 @@ def _next_piece(
     return a, t_end, len(breaks)
 
 
-def _rebase(
-    y: FloatArray, sample: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]], t: float
-) -> FloatArray:
+def _rebase(y: FloatArray, reference: Reference, t: float) -> FloatArray:
     """Error coordinates just after a breakpoint t, from those just before it.
 
     The robot's q and q̇ are continuous; where the reference jumps (an aperiodic spline
@@ -278,11 +283,10 @@ def _rebase(
     reference's jump: e(t⁺) = e(t⁻) + (q_d, q̇_d)(t⁻) − (q_d, q̇_d)(t⁺).  At a knot (a C²
     spline) the two sides agree and e is unchanged to rounding.
     """
-    pose_l, vel_l, _ = sample(t)
-    pose_r, vel_r, _ = sample(math.nextafter(t, math.inf))
+    sides = reference.sample(np.array([t, math.nextafter(t, math.inf)]))
     out = y.copy()
-    out[:3] += pose_l - pose_r
-    out[3:6] += vel_l - vel_r
+    out[:3] += sides.pose[0] - sides.pose[1]
+    out[3:6] += sides.velocity[0] - sides.velocity[1]
     return out
 
 
@@ -346,7 +350,6 @@ def simulate(
 
     t0 = reference.start_time
     t_end = t0 + duration
-    sample = reference.sampler()
     field = field_for(robot, law)
     budget = _MAX_EVALUATIONS
 
@@ -360,12 +363,16 @@ def simulate(
     def excess(y: FloatArray) -> float:
         return float(np.sqrt(y[0:6] @ y[0:6])) - (bound or 0.0)
 
-    start = sample(t0)
+    start = reference.sample(np.array([t0]))
     y = np.concatenate(
-        [np.asarray(q0, float) - start[0], np.asarray(qdot0, float) - start[1], [0.0, 0.0]]
+        [
+            np.asarray(q0, float) - start.pose[0],
+            np.asarray(qdot0, float) - start.velocity[0],
+            [0.0, 0.0],
+        ]
     )
     breaks = reference.breakpoints(t0, t_end)
-    jumps = [bool(_reference_jumps(sample, float(t))) for t in breaks]
+    jumps = _reference_jumps(reference, breaks)
     steps = Steps()
     ts: list[float] = [t0]
     ys: list[FloatArray] = [y.copy()]
@@ -439,7 +446,7 @@ def simulate(
                     ys.append(stepper.y)
                 if failed or diverged:
                     break
-                y = _rebase(stepper.y, sample, float(b_piece))
+                y = _rebase(stepper.y, reference, float(b_piece))
                 a_piece = b_piece
                 if bound is not None:
                     g_old = excess(y)
