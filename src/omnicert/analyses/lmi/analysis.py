@@ -30,7 +30,7 @@ from omnicert.analyses.margins import (
     margin_text,
     required_rate,
 )
-from omnicert.analyses.records import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.records import NUMERIC_ERRORS, AnalysisResult, Status, finite_or_none
 from omnicert.core.spec import Spec
 from omnicert.numeric import sdp as _sdp
 from omnicert.proofs.common import CommonCertificate
@@ -375,7 +375,10 @@ def _certify_at(
         b = Fraction(b).limit_denominator(1 << 30)
         # A structured candidate first (no solve): when it is proved and meets every
         # requirement it is the answer; otherwise the solve decides, as without it.
-        candidate = _lyapunov_candidate(search, one, b, a)
+        try:
+            candidate = _lyapunov_candidate(search, one, b, a)
+        except NUMERIC_ERRORS:  # the structured candidate meets bad numbers: solve instead
+            candidate = None
         if candidate is not None:
             proved = _prove(search, one, candidate)
             if isinstance(proved, CommonCertificate):

@@ -28,6 +28,7 @@ from omnicert.numeric.exact import (
     round_dyadic,
     round_symmetric,
 )
+from omnicert.numeric.scaling import Similarity, balancing
 from omnicert.proofs.common import CommonCertificate, verify_common
 from omnicert.proofs.torque_bound import feedforward_sup, feedforward_torque, torque_scaling
 from omnicert.proofs.velocity_set import Point, VelocitySet, velocity_set
@@ -84,6 +85,43 @@ class _Search:
     coupling: np.ndarray | None = None
     #: :meth:`pieces` by (factors, b).
     piece_cache: dict[tuple[Any, ...], _sdp.Pieces] = field(default_factory=dict)
+    #: :meth:`solve_pieces` by (factors, b).
+    scaled_cache: dict[tuple[Any, ...], _sdp.Pieces] = field(default_factory=dict)
+    #: The similarity e = T z of every solve (:meth:`similarity`), made once per search.
+    _similarity: Similarity | None = None
+
+    def similarity(self) -> Similarity:
+        """The similarity e = T z: the balancing of the pieces at factor 1 (numeric.scaling).
+
+        A function of the spec alone (the pieces of S at factor 1 and b = 0), the same for
+        every solve of the search: the solver meets T⁻¹A(s)T, whose entries are balanced
+        (docs/methods/common-lmi.md#scale).
+        """
+        if self._similarity is None:
+            p = self.pieces((Fraction(1),), Fraction(0))
+            self._similarity = balancing(np.concatenate([p.points, p.discs]))
+        return self._similarity
+
+    def solve_pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
+        """:meth:`pieces` in the coordinates z of :meth:`similarity`, what the solver sees.
+
+        T⁻¹A(s)T for every matrix, T⁻¹B for the discs' coupling and t6²r² for their radii², so
+        a disc's multiplier λ is the same in both coordinates (numeric.scaling).
+        """
+        key = (tuple(factors), b)
+        cached = self.scaled_cache.get(key)
+        if cached is None:
+            p, T = self.pieces(factors, b), self.similarity()
+            cached = _sdp.Pieces(
+                points=T.matrices(p.points),
+                discs=T.matrices(p.discs),
+                radii2=p.radii2 * T.t[5] ** 2,
+                coupling=T.inputs(p.coupling),
+            )
+            for array in (cached.points, cached.discs, cached.radii2, cached.coupling):
+                array.flags.writeable = False
+            self.scaled_cache[key] = cached
+        return cached
 
     def pieces(self, factors: Sequence[Fraction], b: Fraction) -> _sdp.Pieces:
         """The float pieces of S at the factors and e23 interval b, once per search.
@@ -122,19 +160,51 @@ class _Search:
     def rate(self, factors: tuple[Fraction, ...], b: Fraction, alpha: float) -> _sdp.SolveOutcome:
         key = ("rate", factors, b, alpha)
         if key not in self.cache:
-            self.cache[key] = self._count(_sdp.solve_rate(self.pieces(factors, b), alpha))
+            self.cache[key] = self._count(_sdp.solve_rate(self.solve_pieces(factors, b), alpha))
         return self.cache[key]
 
     def region(self, factors: tuple[Fraction, ...], b: Fraction, alpha: float) -> _sdp.SolveOutcome:
         key = ("region", factors, b, alpha)
         if key not in self.cache:
-            errors = _errors(self.spec, factors)
-            self.cache[key] = self._count(
-                _sdp.solve_region(
-                    self.pieces(factors, b), alpha, float(b), errors, self._torque(factors)
-                )
-            )
+            torque = self._torque(factors)
+            self.cache[key] = self.region_budget(factors, b, alpha, torque)
         return self.cache[key]
+
+    def region_budget(
+        self,
+        factors: tuple[Fraction, ...],
+        b: Fraction,
+        alpha: float,
+        torque: tuple[np.ndarray, float] | None,
+    ) -> _sdp.SolveOutcome:
+        """The ``region`` problem with the torque budget (S M, τ²) given, counted, not cached.
+
+        Solved in z (numeric.scaling): initial errors T⁻¹e0, e23 bound b/t6, S M T.
+        """
+        T = self.similarity()
+        errors = T.states(_errors(self.spec, factors))
+        scaled = None if torque is None else (T.outputs(torque[0]), torque[1])
+        return self._count(
+            _sdp.solve_region(
+                self.solve_pieces(factors, b), alpha, float(b) / T.t[5], errors, scaled
+            )
+        )
+
+    def least_torque(
+        self, factors: tuple[Fraction, ...], b: Fraction, alpha: float
+    ) -> _sdp.SolveOutcome:
+        """The ``torque`` problem at α and b (solved in z, numeric.scaling), counted."""
+        T = self.similarity()
+        errors = T.states(_errors(self.spec, factors))
+        return self._count(
+            _sdp.solve_torque(
+                self.solve_pieces(factors, b),
+                alpha,
+                float(b) / T.t[5],
+                errors,
+                T.outputs(torque_scaling(self.spec)),
+            )
+        )
 
     def feedforward_bounds(self) -> tuple[Fraction, Fraction]:
         """:func:`feedforward_sup` of the spec (a branch and bound, which keeps its last result)."""
@@ -172,8 +242,9 @@ class _Search:
     def found(
         self, out: _sdp.SolveOutcome, alpha: float, b: Fraction, level: float | None
     ) -> _Found:
+        """A solve's solution as a :class:`_Found`, P back in the coordinates e (P = T⁻ᵀP_zT⁻¹)."""
         assert out.P is not None and out.multipliers is not None
-        return _Found(alpha, b, out.P, out.multipliers, level)
+        return _Found(alpha, b, self.similarity().lyapunov_back(out.P), out.multipliers, level)
 
 
 def _rate_upper_bound(search: _Search, factors: tuple[Fraction, ...]) -> float:

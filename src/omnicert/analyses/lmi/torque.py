@@ -11,7 +11,7 @@ from collections.abc import Iterator
 from fractions import Fraction
 
 from omnicert.analyses.lmi.claim import _requirements_unmet
-from omnicert.analyses.lmi.search import _INSIDE_SLACK, _errors, _prove, _Search
+from omnicert.analyses.lmi.search import _INSIDE_SLACK, _prove, _Search
 from omnicert.core.spec import Spec
 from omnicert.numeric import sdp as _sdp
 from omnicert.proofs.common import CommonCertificate
@@ -57,9 +57,7 @@ def _least_torque(
     """
     spec = search.spec
     factors, b, alpha = cert.factors, cert.e23_bound, float(cert.alpha)
-    pieces = search.pieces(factors, b)
-    errors = _errors(spec, factors)
-    out = search.count(_sdp.solve_torque(pieces, alpha, float(b), errors, torque_scaling(spec)))
+    out = search.least_torque(factors, b, alpha)
     if not out.ok or out.value is None:
         return cert
     gamma = out.value
@@ -68,7 +66,7 @@ def _least_torque(
         yield out
         for g in _TORQUE_BACKOFF:  # solved only when the earlier ones' proofs fail
             budget = (torque_scaling(spec), gamma * g)
-            yield search.count(_sdp.solve_region(pieces, alpha, float(b), errors, budget))
+            yield search.region_budget(factors, b, alpha, budget)
 
     for attempt in tries():
         # The torque problem imposes e0ᵀPe0 ≤ 1 − 10⁻⁵ (its value is γ); a region solve's
