@@ -68,8 +68,10 @@ def periodic_wanted(spec: Spec, common: AnalysisResult, truth: float | None) -> 
         return False  # no certificate can beat the true rate: the requirement is out of reach
     if common.status is not Status.CERTIFIED:
         return True
-    local = common.record.get("local_decay_rate")
-    return truth is not None and local is not None and local < PERIODIC_TRIGGER * truth
+    # A common P certified without a local rate (the solve at the requirement proved it, the
+    # rate search nothing) certifies no fraction of the truth at all.
+    local = common.record.get("local_decay_rate") or common.record.get("decay_rate")
+    return truth is not None and (local is None or local < PERIODIC_TRIGGER * truth)
 
 
 def _run(name: str, fn: Any, spec: Spec, ctx: Context) -> AnalysisResult:

@@ -14,12 +14,14 @@ from omnicert.errors import OmnicertError, exception_summary
 
 __all__ = [
     "ANALYSIS_ERRORS",
+    "NUMERIC_ERRORS",
     "SPEED_CAP",
     "SPEED_GRID",
     "AnalysisResult",
     "Status",
     "failed_result",
     "finite_or_none",
+    "numeric_failure",
     "skipped",
     "speed_factor",
 ]
@@ -28,6 +30,19 @@ __all__ = [
 #: they end that analysis as ``failed`` with the reason, and the others still run.  Anything
 #: else is a bug, and ends the check as an internal error (docs/verdicts.md#internal-error).
 ANALYSIS_ERRORS: tuple[type[Exception], ...] = (OmnicertError, ArithmeticError, ValueError)
+#: What floating-point numerics raise on bad numbers: numpy's LinAlgError (a Cholesky factor of
+#: a matrix that is not positive definite, an eigen-decomposition of an array with NaN or inf)
+#: and omnicert's NonFiniteValue are ValueErrors, overflow and division by zero
+#: ArithmeticErrors.  A search catches them where it probes, as a failed probe with its reason
+#: (docs/methods/periodic.md#budgets), so that none reaches an analysis' result.
+NUMERIC_ERRORS: tuple[type[Exception], ...] = (ArithmeticError, ValueError)
+
+
+def numeric_failure(exc: Exception) -> str:
+    """One short sentence for a failed probe: ``numerical failure (Name: first line)``."""
+    words = " ".join(str(exc).split())[:160]
+    return f"numerical failure ({type(exc).__name__}{': ' + words if words else ''})"
+
 
 #: Largest speed factor any analysis searches (docs/verdicts.md#speed-margin): a margin that
 #: reaches it is reported as 100 with ``speed_margin_capped``.

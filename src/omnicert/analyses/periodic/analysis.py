@@ -21,7 +21,7 @@ from omnicert.analyses.periodic.margin import (
 from omnicert.analyses.periodic.proof import region_of_local
 from omnicert.analyses.periodic.region import search_region_rate, search_seeded_region
 from omnicert.analyses.periodic.search import MAX_INTERVALS, search_goal, search_local_rate
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import NUMERIC_ERRORS, AnalysisResult, Status, numeric_failure
 from omnicert.core.spec import Spec
 from omnicert.numeric.exact import float_matrix
 from omnicert.proofs.periodic import PeriodicCertificate
@@ -54,9 +54,24 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
 
     The adaptive search is bracketed by the linearised rate, a shared fact of the check
     (:class:`~omnicert.analyses.context.Context`).  Under the verdict plan the speed-margin
-    search is skipped: it does not change the status.
+    search is skipped: it does not change the status.  The searches treat bad numbers as
+    failed probes; one that escapes them ends the method as not certified with its reason,
+    never as a failed analysis (valid input never makes it fail).
     """
-    ctx = ctx or Context()
+    try:
+        return _analyse(spec, ctx or Context())
+    except NUMERIC_ERRORS as exc:
+        return AnalysisResult(
+            name="periodic",
+            sound=True,
+            status=Status.NOT_CERTIFIED,
+            reason=f"periodic method: {numeric_failure(exc)}",
+            margin="no periodic certificate",
+            record={"method": "periodic", "local_decay_rate": None},
+        )
+
+
+def _analyse(spec: Spec, ctx: Context) -> AnalysisResult:
     if spec.trajectory.period is None:
         return AnalysisResult(
             name="periodic",

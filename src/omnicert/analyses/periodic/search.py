@@ -24,6 +24,7 @@ from omnicert.analyses.periodic.cascade import (
 from omnicert.analyses.periodic.conditions import _float_conditions_hold
 from omnicert.analyses.periodic.proof import SearchLog, _prove_local, _refine, _refined_mask
 from omnicert.analyses.periodic.seeded import _solve_full, search_seeded_rate
+from omnicert.analyses.records import NUMERIC_ERRORS, numeric_failure
 from omnicert.core.error_dynamics import error_matrix
 from omnicert.core.spec import Spec
 from omnicert.proofs.periodic import ChordCache, ChordData, PeriodicCertificate, chord_data
@@ -107,15 +108,19 @@ def _stage(
         else:
             mid = 0.5 * (lo + hi) if lo > 0 else 0.5 * hi
         sol: Any
-        if problem is not None:
-            sol, status, secs = problem.solve(mid)
-        else:
-            sol, status, secs = _solve_full(spec, chord, mid, 0.0)
-            # An "AlmostSolved" answer must still satisfy the conditions it will be proved on.
-            if sol is not None and not _float_conditions_hold(
-                spec, chord, list(sol[0]), list(sol[1]), mid, 0.0
-            ):
-                sol, status = None, f"{status}, conditions violated"
+        try:
+            if problem is not None:
+                sol, status, secs = problem.solve(mid)
+            else:
+                sol, status, secs = _solve_full(spec, chord, mid, 0.0)
+                # An "AlmostSolved" answer must still satisfy the conditions it will be proved
+                # on.
+                if sol is not None and not _float_conditions_hold(
+                    spec, chord, list(sol[0]), list(sol[1]), mid, 0.0
+                ):
+                    sol, status = None, f"{status}, conditions violated"
+        except NUMERIC_ERRORS as exc:  # a failed probe: the bisection goes on below it
+            sol, status, secs = None, numeric_failure(exc), 0.0
         log.solves += 1
         log.work += chord.n
         log.solver_seconds += secs
@@ -136,15 +141,22 @@ def _prove_candidate(
 
     ``with_region``: :func:`_prove_local`.
     """
-    if spec.gains.phi_decoupled:
-        P_phi = _phi_lyapunov(spec, cand.alpha)
-        asm = _assemble(spec, cand.chord, cand.solution, P_phi, 0.0) if P_phi is not None else None
-        if asm is None:
-            return "the cascade assembly failed"
-        P_full, Y_full = asm
-    else:
-        P_full, Y_full = list(cand.solution[0]), list(cand.solution[1])
-    cert = _prove_local(spec, cand.chord, P_full, Y_full, cand.alpha, log, with_region)
+    try:
+        if spec.gains.phi_decoupled:
+            P_phi = _phi_lyapunov(spec, cand.alpha)
+            asm = (
+                _assemble(spec, cand.chord, cand.solution, P_phi, 0.0)
+                if P_phi is not None
+                else None
+            )
+            if asm is None:
+                return "the cascade assembly failed"
+            P_full, Y_full = asm
+        else:
+            P_full, Y_full = list(cand.solution[0]), list(cand.solution[1])
+        cert = _prove_local(spec, cand.chord, P_full, Y_full, cand.alpha, log, with_region)
+    except NUMERIC_ERRORS as exc:
+        return numeric_failure(exc)
     return cert if isinstance(cert, PeriodicCertificate) else f"exact verification failed: {cert}"
 
 
@@ -228,10 +240,12 @@ def search_local_rate(
             or (goal is not None and found and found[-1].alpha >= goal)
         ):
             break
+        tight = [True] * chord.n
         if cascade and cand is not None:
-            tight = _tightness(spec, chord, cand.solution, min(hi, 1.02 * cand.alpha), 0.0)
-        else:
-            tight = [True] * chord.n
+            try:
+                tight = _tightness(spec, chord, cand.solution, min(hi, 1.02 * cand.alpha), 0.0)
+            except NUMERIC_ERRORS:  # no estimate: refine everywhere
+                tight = [True] * chord.n
         if sum(tight) == 0 or sum(tight) > 0.6 * chord.n:
             tight = [True] * chord.n
         phases = _refine(phases, tight)

@@ -10,8 +10,10 @@ Y_k the float conditions allow, and the best grid is proved exactly; no SDP is s
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import TypeVar
 
 import numpy as np
 
@@ -25,6 +27,7 @@ from omnicert.analyses.periodic.seeds import (
     floquet_seed,
     lyapunov_seed,
 )
+from omnicert.analyses.records import NUMERIC_ERRORS, numeric_failure
 from omnicert.core.spec import Spec
 from omnicert.numeric.sdp import ConicLmiProblem
 from omnicert.proofs.periodic import ChordCache, ChordData, PeriodicCertificate, chord_data
@@ -93,8 +96,11 @@ def _seeded_grid(
     previous: tuple[int, float] | None = None
     while True:
         chord = chord_data(spec.trajectory, phases, cache)
-        P = [seed.at(float(th)) for th in phases[:-1]]
-        rates, Y = _interval_rates(spec, chord, P, 0.0)
+        try:
+            P = [seed.at(float(th)) for th in phases[:-1]]
+            rates, Y = _interval_rates(spec, chord, P, 0.0)
+        except NUMERIC_ERRORS:  # a sample that is not positive definite, or not finite
+            return best
         log.work += chord.n
         grid = _SeededGrid(chord, P, Y, rates)
         log.stages.append({"intervals": chord.n, "rate": grid.alpha, "solves": log.solves})
@@ -114,6 +120,17 @@ def _seeded_grid(
             return best
         previous = (chord.n, shortfall)
         phases = _refine(phases, bad)
+
+
+_S = TypeVar("_S")
+
+
+def _guarded(make: Callable[[Spec, float], _S | None], spec: Spec, rate: float) -> _S | None:
+    """A seed, or None when its construction meets bad numbers (a failed probe)."""
+    try:
+        return make(spec, rate)
+    except NUMERIC_ERRORS:
+        return None
 
 
 def _seed_out_of_reach(before: tuple[int, float], after: tuple[int, float]) -> bool:
@@ -163,7 +180,7 @@ def search_seeded_rate(
     if upper <= 0:
         return None, log, "the linearised rate is not positive"
     grid: _SeededGrid | None = None
-    floquet = floquet_seed(spec, TARGET_FRACTION * upper)
+    floquet = _guarded(floquet_seed, spec, TARGET_FRACTION * upper)
     log.solves += 1
     n0 = 0 if floquet is None else max(math.ceil(FLOQUET_GRID_FACTOR * floquet.predicted), 16)
     # A seed predicted to need more than the largest grid is left to the Lyapunov seeds (on the
@@ -180,7 +197,7 @@ def search_seeded_rate(
             grid is not None and grid.alpha >= 0.99 * TARGET_FRACTION * upper
         ):
             break
-        seed = lyapunov_seed(spec, seed_fraction * upper)
+        seed = _guarded(lyapunov_seed, spec, seed_fraction * upper)
         log.solves += 1
         if seed is None:
             continue
@@ -194,9 +211,12 @@ def search_seeded_rate(
         return None, log, "the seeded grids prove no positive rate"
     failure = ""
     for back in (1e-6, 1e-3, 1e-2):
-        cert = _prove_local(
-            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), log, with_region
-        )
+        try:
+            cert = _prove_local(
+                spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), log, with_region
+            )
+        except NUMERIC_ERRORS as exc:
+            cert = numeric_failure(exc)
         if isinstance(cert, PeriodicCertificate):
             return cert, log, ""
         failure = cert

@@ -219,7 +219,34 @@ class FloquetSeed:
         return (Fraction(0), *(Fraction(j, steps) for j in inner), Fraction(1))
 
 
-def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def _rk4_steps(Ak: np.ndarray, Am: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step of Φ̇ = A(t)Φ from each time (A at the ends Ak, midpoints Am)."""
+    eye = np.eye(Ak.shape[-1])
+    k1 = Ak[:-1]
+    k2 = Am @ (eye + 0.5 * h * k1)
+    k3 = Am @ (eye + 0.5 * h * k2)
+    k4 = Ak[1:] @ (eye + h * k3)
+    out: np.ndarray = eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return out
+
+
+def _substeps(A: np.ndarray, h: float) -> int:
+    """RK4 substeps per base step: the least power of two with (h/n)·max|eig A(t)| ≤ 1.
+
+    A light robot's yaw-rate mode is fast (about 2·10³ 1/s on a wheel inertia of 10⁻³ kg m²):
+    one RK4 step of 1/4096 of a 10 s period is then outside RK4's stability interval (about
+    2.8 on the negative real axis) and the transition matrices overflow.  h·|λ| ≤ 1 keeps every
+    step stable and accurate (RK4's error per step is about (h|λ|)⁵/120).
+    """
+    rho = float(np.max(np.abs(np.linalg.eigvals(A))))
+    if not math.isfinite(rho) or h * rho <= 1.0:
+        return 1
+    return 1 << max(0, math.ceil(math.log2(h * rho)))
+
+
+def _floquet_rows(
+    A: np.ndarray, period: float, sub: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """(multipliers μ_i, rates ν_i, rows m_i at the base times) of A at the base times, or None.
 
     ``A`` has shape (steps + 1, 6, 6) at t0 + jh, h = T/steps, plus the midpoints A(t0 + (j + ½)h)
@@ -234,16 +261,25 @@ def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray,
     e^{2πik(t − t0)/T}); one per distinct multiplier is kept, ν = S·log(ζ)/T.  Inside a segment
     the rows are propagated backward from its end, m(t) = e^{−νh}m(t + h)Φ, over T/S only.  None
     when a multiplier is not inside the unit circle or six distinct ones are not found.
+
+    ``sub``, when given, is A at the ends and midpoints of n substeps of every base step
+    (shape (2·n·steps + 1, 6, 6), as ``A`` for n·steps steps): each Φ_j is then the product of
+    its n substeps' RK4 steps (:func:`_substeps`).
     """
     steps = (A.shape[0] - 1) // 2
     h = period / steps
-    Ak, Am = A[: steps + 1], A[steps + 1 :]
     eye = np.eye(6)
-    k1 = Ak[:-1]
-    k2 = Am @ (eye + 0.5 * h * k1)
-    k3 = Am @ (eye + 0.5 * h * k2)
-    k4 = Ak[1:] @ (eye + h * k3)
-    Phi = eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    if sub is None:
+        Phi = _rk4_steps(A[: steps + 1], A[steps + 1 :], h)
+    else:
+        fine = (sub.shape[0] - 1) // 2
+        n = fine // steps
+        small = _rk4_steps(sub[: fine + 1], sub[fine + 1 :], h / n).reshape(steps, n, 6, 6)
+        Phi = small[:, 0]
+        for i in range(1, n):
+            Phi = small[:, i] @ Phi
+    if not np.all(np.isfinite(Phi)):
+        return None
     S = FLOQUET_SEGMENTS
     per = steps // S
     C = np.zeros((6 * S, 6 * S))
@@ -253,7 +289,10 @@ def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray,
             F = Phi[j] @ F
         r = (seg + 1) % S
         C[6 * r : 6 * r + 6, 6 * seg : 6 * seg + 6] = F
-    zeta, Y = np.linalg.eig(C.T)  # columns: yC = ζy, as yᵀ = Cᵀyᵀ
+    try:
+        zeta, Y = np.linalg.eig(C.T)  # columns: yC = ζy, as yᵀ = Cᵀyᵀ
+    except np.linalg.LinAlgError:  # no eigenvectors found: no seed
+        return None
     if not np.all(np.isfinite(zeta)) or np.abs(zeta).max() >= 1.0:
         return None
     picked: list[int] = []
@@ -325,7 +364,13 @@ def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
     A0, basis = a_lin_float(spec)
     sample = ref.sample(times)
     A = A0 + np.einsum("ni,ijk->njk", sample.velocity, basis)
-    modes = _floquet_rows(A, T)
+    n_sub = _substeps(A, h)
+    sub = None
+    if n_sub > 1:
+        tf = float(ref.start_time) + (h / n_sub) * np.arange(steps * n_sub + 1)
+        fine = ref.sample(np.concatenate([tf, tf[:-1] + 0.5 * h / n_sub])).velocity
+        sub = A0 + np.einsum("ni,ijk->njk", fine, basis)
+    modes = _floquet_rows(A, T, sub)
     if modes is None:
         return None
     mu, nu, rows = modes
