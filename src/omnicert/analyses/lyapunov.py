@@ -9,11 +9,12 @@ docs/methods/periodic.md):
 
 The policy that picks between them lives here, and only here: the periodic method is tried
 on periodic references whenever the common P fails, misses a requirement, or proves less than
-:data:`PERIODIC_TRIGGER` of the true linearised (Floquet) rate.  That rate is a shared fact of
-the check (:meth:`omnicert.analyses.context.Context.linearised_rate`), computed on first use
-whether or not the ``linearised`` analysis was requested, so the answer never depends on which
-other analyses ran.  Under :attr:`~omnicert.analyses.context.Plan.VERDICT` a common P that
-already certifies ends the analysis: the periodic method could only raise the numbers.
+:data:`PERIODIC_TRIGGER` of the true linearised (Floquet) rate (or no local rate).  That rate
+is a shared fact of the check (:meth:`omnicert.analyses.context.Context.linearised_rate`),
+computed on first use whether or not the ``linearised`` analysis was requested, so the answer
+never depends on which other analyses ran.  Under
+:attr:`~omnicert.analyses.context.Plan.VERDICT` a common P that already certifies ends the
+analysis: the periodic method could only raise the numbers.
 """
 
 from __future__ import annotations
@@ -137,22 +138,30 @@ def merge_periodic(spec: Spec, common: AnalysisResult, periodic: AnalysisResult)
         return _lmi_result(rec, data, status, reason, margin, common, periodic)
     # The rate the periodic certificate proves on its region (local without an initial state).
     proved = periodic.record.get("decay_rate") if spec.initial_state is not None else p_rate
+    # What the periodic certificate did not prove, each named with its requirement.
     needs = []
+    required = float(spec.requirements.min_decay_rate)
+    at = f" at a rate ≥ {required:g} 1/s" if required > 0 else ""
     if spec.initial_state is not None and not periodic.record.get("initial_error_inside"):
-        needs.append("a region holding the declared initial error")
+        why = periodic.record.get("region_failure")
+        needs.append(
+            f"no region holding the declared initial error found{at}" + (f" ({why})" if why else "")
+        )
     if spec.limits is not None:
         bound = periodic.data.get(periodic_torque.TORQUE_KEY)
         if bound is None or bound > spec.limits.wheel_torque:
-            needs.append(f"a certified torque bound ≤ {float(spec.limits.wheel_torque):g} N m")
+            needs.append(
+                f"no certified torque bound ≤ {float(spec.limits.wheel_torque):g} N m found"
+            )
     if spec.requirements.min_region is not None:
-        needs.append("a proved requirements.min_region ball")
-    if proved is not None and proved < float(spec.requirements.min_decay_rate):
-        needs.append(f"a rate ≥ {float(spec.requirements.min_decay_rate):g} 1/s")
+        needs.append("no proved requirements.min_region ball")
+    if proved is not None and proved < required:
+        needs.append(f"the region's rate {proved:.4g} 1/s is below the required {required:g} 1/s")
     common_rate = rec.get("decay_rate") if common.status is Status.CERTIFIED else None
     if needs or proved is None or (common_rate is not None and proved <= common_rate):
-        what = f" but not {', '.join(needs)}" if needs else ""
+        what = f"; {'; '.join(needs)}" if needs else ""
         reason = (
-            f"{common.reason}; the periodic method proves a local rate {p_rate:.4g} 1/s "
+            f"{common.reason}; the periodic method: local rate {p_rate:.4g} 1/s proved "
             f"(N = {rec['grid_intervals']}){what}"
         )
         margin = f"{common.margin}; periodic local α = {p_rate:.4g}"

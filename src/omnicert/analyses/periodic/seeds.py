@@ -17,6 +17,7 @@ A seed proves nothing: the search samples it on a grid, and only
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -76,13 +77,93 @@ class LyapunovSeed:
         return out
 
 
+#: Sample times per period of the stiffness test of :func:`_stiff`.
+_STIFF_SAMPLES = 64
+
+
+def _stiff(A_s: Callable[[float], np.ndarray], t0: float, period: float) -> bool:
+    """Whether the period is stiff for an explicit integrator: T·max|eig A(t)| > FLOQUET_STEPS.
+
+    A light robot's yaw-rate mode decays at about 2·10³ 1/s while the Lyapunov seed is wanted
+    at rates of 0.1 1/s: DOP853's step is then held to its stability interval (|hλ| ≲ 6) over
+    the whole period, 10⁴–10⁵ steps.  Above the threshold the implicit Radau method, whose
+    steps follow the slow solution, integrates the same equations (:func:`lyapunov_seed`).
+    """
+    rho = 0.0
+    for j in range(_STIFF_SAMPLES):
+        A = A_s(t0 + period * j / _STIFF_SAMPLES)
+        rho = max(rho, float(np.max(np.abs(np.linalg.eigvals(A)))))
+    return rho * period > FLOQUET_STEPS
+
+
+def _lyapunov_jacobian(
+    A_s: Callable[[float], np.ndarray],
+) -> Callable[[float, np.ndarray], np.ndarray]:
+    """The Jacobian −(I ⊗ Aᵀ + Aᵀ ⊗ I) of vec P ↦ vec(−(AᵀP + PA + I)) (row-major vec)."""
+    eye = np.eye(6)
+
+    def jac(t: float, y: np.ndarray) -> np.ndarray:
+        del y
+        At = A_s(t).T
+        out: np.ndarray = -(np.kron(At, eye) + np.kron(eye, At))
+        return out
+
+    return jac
+
+
+def _stiff_monodromy(
+    A_s: Callable[[float], np.ndarray],
+    backward: Callable[[float, np.ndarray], np.ndarray],
+    t0: float,
+    period: float,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """(M, W) of :func:`lyapunov_seed` by the implicit Radau method, for a stiff period.
+
+    M = Φ_s(t0 + T, t0) from Φ̇ = A_sΦ (Jacobian I ⊗ A_s), and W = ∫Φ_sᵀΦ_s over the period as
+    the value at t0 of the backward Lyapunov equation from P(t0 + T) = 0 (both linear, with
+    exact Jacobians).  None when an integration fails.
+    """
+    from scipy.integrate import solve_ivp
+
+    eye = np.eye(6)
+
+    def forward(t: float, y: np.ndarray) -> np.ndarray:
+        out: np.ndarray = (A_s(t) @ y.reshape(6, 6)).ravel()
+        return out
+
+    def forward_jac(t: float, y: np.ndarray) -> np.ndarray:
+        del y
+        out: np.ndarray = np.kron(A_s(t), eye)
+        return out
+
+    span = (t0, t0 + period)
+    fw = solve_ivp(
+        forward, span, eye.ravel(), method="Radau", jac=forward_jac, rtol=1e-10, atol=1e-12
+    )
+    if fw.status != 0:
+        return None
+    ww = solve_ivp(
+        backward,
+        span[::-1],
+        np.zeros(36),
+        method="Radau",
+        jac=_lyapunov_jacobian(A_s),
+        rtol=1e-10,
+        atol=1e-12,
+    )
+    if ww.status != 0:
+        return None
+    return fw.y[:, -1].reshape(6, 6), ww.y[:, -1].reshape(6, 6)
+
+
 def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
     """The periodic Lyapunov solution at rate α (:class:`LyapunovSeed`), or None.
 
     P(t0) solves the discrete Lyapunov equation X = MᵀXM + W with M = Φ_s(t0 + T, t0) and
     W = ∫ Φ_sᵀΦ_s over one period (both integrated forward at rtol 1e-10); P(t) is then
-    integrated backward from P(t0 + T) = P(t0).  None when α is not below the Floquet rate
-    (P(t0) is not positive definite) or an integration fails.
+    integrated backward from P(t0 + T) = P(t0).  On a stiff period (:func:`_stiff`) the same
+    equations are integrated by the implicit Radau method (:func:`_stiff_monodromy`).  None when
+    α is not below the Floquet rate (P(t0) is not positive definite) or an integration fails.
     """
     from scipy.integrate import solve_ivp
     from scipy.linalg import solve_discrete_lyapunov
@@ -101,36 +182,47 @@ def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
         out: np.ndarray = A0_shift + v[0] * basis[0] + v[1] * basis[1] + v[2] * basis[2]
         return out
 
-    def forward(t: float, y: np.ndarray) -> np.ndarray:
-        Phi = y[:36].reshape(6, 6)
-        return np.concatenate([(A_s(t) @ Phi).ravel(), (Phi.T @ Phi).ravel()])
-
     def backward(t: float, y: np.ndarray) -> np.ndarray:
         P = y.reshape(6, 6)
         A = A_s(t)
         out: np.ndarray = (-(A.T @ P + P @ A + np.eye(6))).ravel()
         return out
 
-    y0 = np.concatenate([np.eye(6).ravel(), np.zeros(36)])
-    fw = solve_ivp(forward, (t0, t0 + T), y0, method="DOP853", rtol=1e-10, atol=1e-12)
-    if fw.status != 0 or not np.all(np.isfinite(fw.y[:, -1])):
+    if _stiff(A_s, t0, float(T)):
+        got = _stiff_monodromy(A_s, backward, t0, float(T))
+        if got is None:
+            return None
+        M, W = got
+        method: dict[str, Any] = {"method": "Radau", "jac": _lyapunov_jacobian(A_s)}
+    else:
+
+        def forward(t: float, y: np.ndarray) -> np.ndarray:
+            Phi = y[:36].reshape(6, 6)
+            return np.concatenate([(A_s(t) @ Phi).ravel(), (Phi.T @ Phi).ravel()])
+
+        y0 = np.concatenate([np.eye(6).ravel(), np.zeros(36)])
+        fw = solve_ivp(forward, (t0, t0 + T), y0, method="DOP853", rtol=1e-10, atol=1e-12)
+        if fw.status != 0 or not np.all(np.isfinite(fw.y[:, -1])):
+            return None
+        M = fw.y[:36, -1].reshape(6, 6)
+        W = fw.y[36:, -1].reshape(6, 6)
+        method = {"method": "DOP853"}
+    if not (np.all(np.isfinite(M)) and np.all(np.isfinite(W))):
         return None
-    M = fw.y[:36, -1].reshape(6, 6)
-    W = fw.y[36:, -1].reshape(6, 6)
     if float(np.max(np.abs(np.linalg.eigvals(M)))) >= 1.0:
         return None
     P0 = np.asarray(solve_discrete_lyapunov(M.T, 0.5 * (W + W.T)), dtype=float)
     P0 = 0.5 * (P0 + P0.T)
-    if np.linalg.eigvalsh(P0)[0] <= 0:
+    if not np.all(np.isfinite(P0)) or np.linalg.eigvalsh(P0)[0] <= 0:
         return None
     bw = solve_ivp(
         backward,
         (t0 + T, t0),
         P0.ravel(),
-        method="DOP853",
         rtol=1e-10,
         atol=1e-12 * float(np.abs(P0).max()),
         dense_output=True,
+        **method,
     )
     if bw.status != 0:
         return None
