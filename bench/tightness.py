@@ -382,12 +382,23 @@ def main(argv: list[str] | None = None) -> int:
             row["ratio"] = (rate or 0.0) / t["truth"]
         return row
 
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(one, docs))
-    if args.out is not None:
-        with args.out.open("w") as fh:
-            for row in rows:
+    done: dict[str, dict[str, Any]] = {}
+    if args.out is not None and args.out.exists():  # resume: rows already written are kept
+        for line in args.out.read_text().splitlines():
+            row = json.loads(line)
+            done[row["name"]] = row
+    todo = [d for d in docs if d["name"] not in done]
+
+    def one_written(doc: dict[str, Any]) -> dict[str, Any]:
+        row = one(doc)
+        if args.out is not None:
+            with args.out.open("a") as fh:
                 fh.write(json.dumps(row) + "\n")
+        return row
+
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        fresh = {r["name"]: r for r in pool.map(one_written, todo)}
+    rows = [done.get(d["name"]) or fresh[d["name"]] for d in docs]
     for row in rows:
         ratio = row.get("ratio")
         print(
