@@ -36,6 +36,12 @@ __all__ = ["Similarity", "balancing"]
 #: The largest ratio t_max/t_min kept: P = T⁻ᵀP_zT⁻¹ then has entries at most 2⁴⁰ times
 #: P_z's (κ = 10⁶ times that is still far inside the doubles, and the rationals stay short).
 _MAX_SPREAD = 2.0**20
+#: The balancing is used only when it shrinks the largest off-diagonal entry of the matrices
+#: by more than this factor: a problem that is balanced already is solved as it is (the margin
+#: mT⁻ᵀT⁻¹ of the balanced coordinates is larger than mI in some directions, which costs a
+#: little at the edge of feasibility: 2.7 % of the paper case's speed margin, whose balancing
+#: only halves its largest entry).  A light robot's matrices shrink by 10 to 14 times.
+_WORTH = 4.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,8 +93,9 @@ def balancing(mats: np.ndarray) -> Similarity:
     """The power-of-two balancing of a stack of matrices (…, n, n), normalised to max t = 1.
 
     The balancing of Σ|A_i| (LAPACK ``gebal`` without permutations, through
-    :func:`scipy.linalg.matrix_balance`), a function of the matrices alone.  Non-finite data
-    (never from a valid spec) or a failing balance give T = I.
+    :func:`scipy.linalg.matrix_balance`), a function of the matrices alone, or T = I when it
+    would not shrink the largest off-diagonal entry by more than :data:`_WORTH`.  Non-finite
+    data (never from a valid spec) or a failing balance give T = I too.
     """
     from scipy.linalg import matrix_balance
 
@@ -107,4 +114,10 @@ def balancing(mats: np.ndarray) -> Similarity:
     # Powers of two already (gebal's radix); rounding the logarithm makes it explicit.
     logs = np.round(np.log2(scale))
     logs = np.maximum(logs - logs.max(), -np.log2(_MAX_SPREAD))
-    return Similarity(np.exp2(logs))
+    T = Similarity(np.exp2(logs))
+    off = ~np.eye(n, dtype=bool)
+    before = float(np.abs(mats[..., off]).max())
+    after = float(np.abs(T.matrices(mats)[..., off]).max())
+    if not after * _WORTH < before:
+        return Similarity.identity(n)
+    return T
