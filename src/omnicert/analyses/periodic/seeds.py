@@ -17,6 +17,7 @@ A seed proves nothing: the search samples it on a grid, and only
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -76,13 +77,93 @@ class LyapunovSeed:
         return out
 
 
+#: Sample times per period of the stiffness test of :func:`_stiff`.
+_STIFF_SAMPLES = 64
+
+
+def _stiff(A_s: Callable[[float], np.ndarray], t0: float, period: float) -> bool:
+    """Whether the period is stiff for an explicit integrator: T·max|eig A(t)| > FLOQUET_STEPS.
+
+    A light robot's yaw-rate mode decays at about 2·10³ 1/s while the Lyapunov seed is wanted
+    at rates of 0.1 1/s: DOP853's step is then held to its stability interval (|hλ| ≲ 6) over
+    the whole period, 10⁴–10⁵ steps.  Above the threshold the implicit Radau method, whose
+    steps follow the slow solution, integrates the same equations (:func:`lyapunov_seed`).
+    """
+    rho = 0.0
+    for j in range(_STIFF_SAMPLES):
+        A = A_s(t0 + period * j / _STIFF_SAMPLES)
+        rho = max(rho, float(np.max(np.abs(np.linalg.eigvals(A)))))
+    return rho * period > FLOQUET_STEPS
+
+
+def _lyapunov_jacobian(
+    A_s: Callable[[float], np.ndarray],
+) -> Callable[[float, np.ndarray], np.ndarray]:
+    """The Jacobian −(I ⊗ Aᵀ + Aᵀ ⊗ I) of vec P ↦ vec(−(AᵀP + PA + I)) (row-major vec)."""
+    eye = np.eye(6)
+
+    def jac(t: float, y: np.ndarray) -> np.ndarray:
+        del y
+        At = A_s(t).T
+        out: np.ndarray = -(np.kron(At, eye) + np.kron(eye, At))
+        return out
+
+    return jac
+
+
+def _stiff_monodromy(
+    A_s: Callable[[float], np.ndarray],
+    backward: Callable[[float, np.ndarray], np.ndarray],
+    t0: float,
+    period: float,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """(M, W) of :func:`lyapunov_seed` by the implicit Radau method, for a stiff period.
+
+    M = Φ_s(t0 + T, t0) from Φ̇ = A_sΦ (Jacobian I ⊗ A_s), and W = ∫Φ_sᵀΦ_s over the period as
+    the value at t0 of the backward Lyapunov equation from P(t0 + T) = 0 (both linear, with
+    exact Jacobians).  None when an integration fails.
+    """
+    from scipy.integrate import solve_ivp
+
+    eye = np.eye(6)
+
+    def forward(t: float, y: np.ndarray) -> np.ndarray:
+        out: np.ndarray = (A_s(t) @ y.reshape(6, 6)).ravel()
+        return out
+
+    def forward_jac(t: float, y: np.ndarray) -> np.ndarray:
+        del y
+        out: np.ndarray = np.kron(A_s(t), eye)
+        return out
+
+    span = (t0, t0 + period)
+    fw = solve_ivp(
+        forward, span, eye.ravel(), method="Radau", jac=forward_jac, rtol=1e-10, atol=1e-12
+    )
+    if fw.status != 0:
+        return None
+    ww = solve_ivp(
+        backward,
+        span[::-1],
+        np.zeros(36),
+        method="Radau",
+        jac=_lyapunov_jacobian(A_s),
+        rtol=1e-10,
+        atol=1e-12,
+    )
+    if ww.status != 0:
+        return None
+    return fw.y[:, -1].reshape(6, 6), ww.y[:, -1].reshape(6, 6)
+
+
 def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
     """The periodic Lyapunov solution at rate α (:class:`LyapunovSeed`), or None.
 
     P(t0) solves the discrete Lyapunov equation X = MᵀXM + W with M = Φ_s(t0 + T, t0) and
     W = ∫ Φ_sᵀΦ_s over one period (both integrated forward at rtol 1e-10); P(t) is then
-    integrated backward from P(t0 + T) = P(t0).  None when α is not below the Floquet rate
-    (P(t0) is not positive definite) or an integration fails.
+    integrated backward from P(t0 + T) = P(t0).  On a stiff period (:func:`_stiff`) the same
+    equations are integrated by the implicit Radau method (:func:`_stiff_monodromy`).  None when
+    α is not below the Floquet rate (P(t0) is not positive definite) or an integration fails.
     """
     from scipy.integrate import solve_ivp
     from scipy.linalg import solve_discrete_lyapunov
@@ -101,36 +182,47 @@ def lyapunov_seed(spec: Spec, alpha: float) -> LyapunovSeed | None:
         out: np.ndarray = A0_shift + v[0] * basis[0] + v[1] * basis[1] + v[2] * basis[2]
         return out
 
-    def forward(t: float, y: np.ndarray) -> np.ndarray:
-        Phi = y[:36].reshape(6, 6)
-        return np.concatenate([(A_s(t) @ Phi).ravel(), (Phi.T @ Phi).ravel()])
-
     def backward(t: float, y: np.ndarray) -> np.ndarray:
         P = y.reshape(6, 6)
         A = A_s(t)
         out: np.ndarray = (-(A.T @ P + P @ A + np.eye(6))).ravel()
         return out
 
-    y0 = np.concatenate([np.eye(6).ravel(), np.zeros(36)])
-    fw = solve_ivp(forward, (t0, t0 + T), y0, method="DOP853", rtol=1e-10, atol=1e-12)
-    if fw.status != 0 or not np.all(np.isfinite(fw.y[:, -1])):
+    if _stiff(A_s, t0, float(T)):
+        got = _stiff_monodromy(A_s, backward, t0, float(T))
+        if got is None:
+            return None
+        M, W = got
+        method: dict[str, Any] = {"method": "Radau", "jac": _lyapunov_jacobian(A_s)}
+    else:
+
+        def forward(t: float, y: np.ndarray) -> np.ndarray:
+            Phi = y[:36].reshape(6, 6)
+            return np.concatenate([(A_s(t) @ Phi).ravel(), (Phi.T @ Phi).ravel()])
+
+        y0 = np.concatenate([np.eye(6).ravel(), np.zeros(36)])
+        fw = solve_ivp(forward, (t0, t0 + T), y0, method="DOP853", rtol=1e-10, atol=1e-12)
+        if fw.status != 0 or not np.all(np.isfinite(fw.y[:, -1])):
+            return None
+        M = fw.y[:36, -1].reshape(6, 6)
+        W = fw.y[36:, -1].reshape(6, 6)
+        method = {"method": "DOP853"}
+    if not (np.all(np.isfinite(M)) and np.all(np.isfinite(W))):
         return None
-    M = fw.y[:36, -1].reshape(6, 6)
-    W = fw.y[36:, -1].reshape(6, 6)
     if float(np.max(np.abs(np.linalg.eigvals(M)))) >= 1.0:
         return None
     P0 = np.asarray(solve_discrete_lyapunov(M.T, 0.5 * (W + W.T)), dtype=float)
     P0 = 0.5 * (P0 + P0.T)
-    if np.linalg.eigvalsh(P0)[0] <= 0:
+    if not np.all(np.isfinite(P0)) or np.linalg.eigvalsh(P0)[0] <= 0:
         return None
     bw = solve_ivp(
         backward,
         (t0 + T, t0),
         P0.ravel(),
-        method="DOP853",
         rtol=1e-10,
         atol=1e-12 * float(np.abs(P0).max()),
         dense_output=True,
+        **method,
     )
     if bw.status != 0:
         return None
@@ -219,7 +311,34 @@ class FloquetSeed:
         return (Fraction(0), *(Fraction(j, steps) for j in inner), Fraction(1))
 
 
-def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def _rk4_steps(Ak: np.ndarray, Am: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step of Φ̇ = A(t)Φ from each time (A at the ends Ak, midpoints Am)."""
+    eye = np.eye(Ak.shape[-1])
+    k1 = Ak[:-1]
+    k2 = Am @ (eye + 0.5 * h * k1)
+    k3 = Am @ (eye + 0.5 * h * k2)
+    k4 = Ak[1:] @ (eye + h * k3)
+    out: np.ndarray = eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return out
+
+
+def _substeps(A: np.ndarray, h: float) -> int:
+    """RK4 substeps per base step: the least power of two with (h/n)·max|eig A(t)| ≤ 1.
+
+    A light robot's yaw-rate mode is fast (about 2·10³ 1/s on a wheel inertia of 10⁻³ kg m²):
+    one RK4 step of 1/4096 of a 10 s period is then outside RK4's stability interval (about
+    2.8 on the negative real axis) and the transition matrices overflow.  h·|λ| ≤ 1 keeps every
+    step stable and accurate (RK4's error per step is about (h|λ|)⁵/120).
+    """
+    rho = float(np.max(np.abs(np.linalg.eigvals(A))))
+    if not math.isfinite(rho) or h * rho <= 1.0:
+        return 1
+    return 1 << max(0, math.ceil(math.log2(h * rho)))
+
+
+def _floquet_rows(
+    A: np.ndarray, period: float, sub: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """(multipliers μ_i, rates ν_i, rows m_i at the base times) of A at the base times, or None.
 
     ``A`` has shape (steps + 1, 6, 6) at t0 + jh, h = T/steps, plus the midpoints A(t0 + (j + ½)h)
@@ -234,16 +353,25 @@ def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray,
     e^{2πik(t − t0)/T}); one per distinct multiplier is kept, ν = S·log(ζ)/T.  Inside a segment
     the rows are propagated backward from its end, m(t) = e^{−νh}m(t + h)Φ, over T/S only.  None
     when a multiplier is not inside the unit circle or six distinct ones are not found.
+
+    ``sub``, when given, is A at the ends and midpoints of n substeps of every base step
+    (shape (2·n·steps + 1, 6, 6), as ``A`` for n·steps steps): each Φ_j is then the product of
+    its n substeps' RK4 steps (:func:`_substeps`).
     """
     steps = (A.shape[0] - 1) // 2
     h = period / steps
-    Ak, Am = A[: steps + 1], A[steps + 1 :]
     eye = np.eye(6)
-    k1 = Ak[:-1]
-    k2 = Am @ (eye + 0.5 * h * k1)
-    k3 = Am @ (eye + 0.5 * h * k2)
-    k4 = Ak[1:] @ (eye + h * k3)
-    Phi = eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    if sub is None:
+        Phi = _rk4_steps(A[: steps + 1], A[steps + 1 :], h)
+    else:
+        fine = (sub.shape[0] - 1) // 2
+        n = fine // steps
+        small = _rk4_steps(sub[: fine + 1], sub[fine + 1 :], h / n).reshape(steps, n, 6, 6)
+        Phi = small[:, 0]
+        for i in range(1, n):
+            Phi = small[:, i] @ Phi
+    if not np.all(np.isfinite(Phi)):
+        return None
     S = FLOQUET_SEGMENTS
     per = steps // S
     C = np.zeros((6 * S, 6 * S))
@@ -253,7 +381,10 @@ def _floquet_rows(A: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray,
             F = Phi[j] @ F
         r = (seg + 1) % S
         C[6 * r : 6 * r + 6, 6 * seg : 6 * seg + 6] = F
-    zeta, Y = np.linalg.eig(C.T)  # columns: yC = ζy, as yᵀ = Cᵀyᵀ
+    try:
+        zeta, Y = np.linalg.eig(C.T)  # columns: yC = ζy, as yᵀ = Cᵀyᵀ
+    except np.linalg.LinAlgError:  # no eigenvectors found: no seed
+        return None
     if not np.all(np.isfinite(zeta)) or np.abs(zeta).max() >= 1.0:
         return None
     picked: list[int] = []
@@ -325,7 +456,13 @@ def floquet_seed(spec: Spec, target: float) -> FloquetSeed | None:
     A0, basis = a_lin_float(spec)
     sample = ref.sample(times)
     A = A0 + np.einsum("ni,ijk->njk", sample.velocity, basis)
-    modes = _floquet_rows(A, T)
+    n_sub = _substeps(A, h)
+    sub = None
+    if n_sub > 1:
+        tf = float(ref.start_time) + (h / n_sub) * np.arange(steps * n_sub + 1)
+        fine = ref.sample(np.concatenate([tf, tf[:-1] + 0.5 * h / n_sub])).velocity
+        sub = A0 + np.einsum("ni,ijk->njk", fine, basis)
+    modes = _floquet_rows(A, T, sub)
     if modes is None:
         return None
     mu, nu, rows = modes
