@@ -136,10 +136,10 @@ def test_rounding_a_non_finite_float_is_a_clear_error(x: float) -> None:
         round_symmetric(M)
 
 
-def _tiny_conic() -> tuple[Any, int]:
-    from omnicert.numeric.sdp import ConicLmiProblem
+def _tiny_lmi() -> tuple[Any, int]:
+    from omnicert.numeric.sdp import LmiProblem
 
-    pr = ConicLmiProblem.empty()
+    pr = LmiProblem.empty()
     X = pr.matrix(2)
     pr.minimise_trace(X, 1.0)
     pr.lmi(-np.eye(2), [(X, 0.5 * np.eye(2), np.eye(2))])  # X ⪰ I
@@ -148,17 +148,18 @@ def _tiny_conic() -> tuple[Any, int]:
 
 @pytest.mark.parametrize("mode", MODES)
 def test_the_periodic_solver_call_lies_too(mode: str) -> None:
-    # The second solver call site (direct Clarabel, periodic certificates): every lie is either
-    # no solution (status says why) or a wrong one, which the exact proof then rejects.
-    pr, X = _tiny_conic()
+    # The problems whose solution the status does not judge (periodic certificates, robust
+    # stages): every lie is either no solution (status says why) or a wrong one, which the
+    # exact proof then rejects.
+    pr, X = _tiny_lmi()
     status, x, _ = pr.solve()
-    assert status == "Solved" and x is not None
+    assert status == "optimal" and x is not None
     assert np.allclose(pr.value(x, X), np.eye(2), atol=1e-6)
     with testing.solver_fault(mode):
         status, x, _ = pr.solve()
     if mode in ("nan", "exception", "timeout"):
         assert x is None
-        assert {"nan": "non-finite", "exception": "injected", "timeout": "MaxIterations"}[mode] in (
+        assert {"nan": "non-finite", "exception": "injected", "timeout": "user_limit"}[mode] in (
             status
         )
     else:

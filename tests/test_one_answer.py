@@ -60,15 +60,15 @@ def jumping_clock(monkeypatch: pytest.MonkeyPatch) -> None:
 @pytest.fixture
 def slow_solver(monkeypatch: pytest.MonkeyPatch) -> None:
     """Each SDP solve takes ten times as long (a loaded machine)."""
-    real = _sdp.ConicLmiProblem.solve
+    real = _sdp._clarabel_solve
 
-    def slow(self: Any, *args: Any, **kwargs: Any) -> Any:
+    def slow(*args: Any, **kwargs: Any) -> Any:
         t0 = time.perf_counter()
-        out = real(self, *args, **kwargs)
+        out = real(*args, **kwargs)
         time.sleep(min(9.0 * (time.perf_counter() - t0), 0.5))
         return out
 
-    monkeypatch.setattr(_sdp.ConicLmiProblem, "solve", slow)
+    monkeypatch.setattr(_sdp, "_clarabel_solve", slow)
 
 
 def test_no_clock_decides_anything_in_the_source() -> None:

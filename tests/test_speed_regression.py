@@ -15,11 +15,12 @@ here with the current code.  They must agree by tests/compare.py's rules:
   bisection on it ends a few steps apart when a solve at the edge of feasibility answers
   differently (the 1.5 rad/s point of ``sweep_full``: ×5.598 before, ×5.674 after, three steps);
 - not compared: timings, versions, the number of solves, and the float Lyapunov matrices
-  (``ACROSS_RELEASES_IGNORED``).  Clarabel called without cvxpy meets the same problems with
-  the last bits of its data different: the solutions agree to about 1e-9 relative, and a
-  problem at the edge of infeasibility may be reported ``infeasible`` where it was
-  ``infeasible_inaccurate`` (both a failed solve), which changes how many solves a search
-  takes, never which grid point it ends on.
+  (``ACROSS_RELEASES_IGNORED``).  The same problems written another way (cvxpy's
+  parametrised canonicalisation, the direct conic form) reach Clarabel with the last bits of
+  their data different: the solutions agree to about 1e-9 relative, and a problem at the edge
+  of infeasibility may be reported ``infeasible`` where it was ``infeasible_inaccurate`` (both
+  a failed solve), which changes how many solves a search takes, never which grid point it
+  ends on.
 """
 
 from __future__ import annotations

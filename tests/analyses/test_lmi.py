@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 
 import numpy as np
@@ -169,19 +169,21 @@ _CVXPY_INACCURATE = (
 
 def _fake_clarabel(
     status: str, raise_error: bool = False, warn: bool = False
-) -> Callable[..., tuple[str, np.ndarray | None, float]]:
-    """A stand-in for ``_sdp._clarabel_solve`` (the one Clarabel call) with a given outcome."""
+) -> Callable[..., tuple[str, float]]:
+    """A stand-in for ``_sdp._clarabel_solve`` (the one solver call) with a given outcome.
 
-    def solve(q: np.ndarray, *_: object) -> tuple[str, np.ndarray | None, float]:
+    Like cvxpy after a solve, it leaves values in the problem's variables: P = I, zeros for the
+    rest (finite, so that only the status decides).
+    """
+
+    def solve(problem: object, *_: object) -> tuple[str, float]:
         if raise_error:
             raise RuntimeError(_CVXPY_FAILED)
         if warn:
             warnings.warn(_CVXPY_INACCURATE, UserWarning, stacklevel=1)
-        x = np.zeros(q.shape[0])
-        # P = I (its diagonal entries are the unknowns whose basis matrix sums to 1): finite,
-        # so only the status decides.
-        x[:21] = (_sdp._entry_basis().sum(axis=(1, 2)) == 1).astype(float)
-        return status, x, 0.001
+        for v in problem.variables():  # type: ignore[attr-defined]
+            v.value = np.eye(6) if v.name() == "P" else np.zeros(v.shape)
+        return status, 0.001
 
     return solve
 
@@ -189,17 +191,12 @@ def _fake_clarabel(
 @pytest.mark.parametrize(
     ("status", "raise_error", "warn", "message"),
     [
-        ("AlmostSolved", False, True, "solver status: optimal_inaccurate"),
-        ("PrimalInfeasible", False, False, "solver status: infeasible"),
-        ("MaxIterations", False, False, "solver status: user_limit"),
-        (
-            "NumericalError",
-            False,
-            False,
-            "solver failed: Solver 'CLARABEL' failed with status NumericalError",
-        ),
-        ("Solved", True, False, "solver failed: Solver 'CLARABEL' failed"),
-        ("Solved", False, True, "solver warning: Solution may be inaccurate"),
+        ("optimal_inaccurate", False, True, "solver status: optimal_inaccurate"),
+        ("infeasible", False, False, "solver status: infeasible"),
+        ("infeasible_inaccurate", False, True, "solver status: infeasible_inaccurate"),
+        ("user_limit", False, False, "solver status: user_limit"),
+        ("optimal", True, False, "solver failed: Solver 'CLARABEL' failed"),
+        ("optimal", False, True, "solver warning: Solution may be inaccurate"),
     ],
 )
 def test_solve_maps_non_optimal_outcomes_to_failure(
@@ -215,13 +212,28 @@ def test_solve_maps_non_optimal_outcomes_to_failure(
 
 
 def test_solve_accepts_an_optimal_status(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("Solved"))
+    monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("optimal"))
     pieces = lmi._Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
         (Fraction(1),), Fraction(0)
     )
     out = _sdp.solve_rate(pieces, 0.1)
     assert out.ok and out.P is not None
     np.testing.assert_array_equal(out.P, np.eye(6))
+
+
+def test_the_outcome_does_not_depend_on_the_warning_filters() -> None:
+    # The tests run with warnings as errors; a solve must answer the same under any filter.
+    pieces = lmi._Search(make_spec(), lmi.velocity_set(make_spec().trajectory)).pieces(
+        (Fraction(1),), Fraction(0)
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        strict = _sdp.solve_rate(pieces, 0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lax = _sdp.solve_rate(pieces, 0.1)
+    assert strict.ok and lax.ok and strict.P is not None and lax.P is not None
+    np.testing.assert_array_equal(strict.P, lax.P)
 
 
 @pytest.mark.parametrize(
@@ -249,7 +261,7 @@ def _no_candidate(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_solver_chatter_never_reaches_the_lmi_reason(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("Solved", raise_error=True))
+    monkeypatch.setattr(_sdp, "_clarabel_solve", _fake_clarabel("optimal", raise_error=True))
     _no_candidate(monkeypatch)
     r = lmi.analyse(make_spec())
     assert r.status is Status.NOT_CERTIFIED
@@ -391,80 +403,105 @@ def test_torque_limit_below_the_true_peak_is_never_certified() -> None:
     assert r.record["speed_margin"] < 1
 
 
-def _cvxpy_pieces_problem(
-    pieces: _sdp.Pieces,
-    alpha: float,
-    region: tuple[float, np.ndarray] | None,
-    torque: tuple[np.ndarray, float | None] | None = None,
-):
-    """The module docstring's problems written in cvxpy (an independent modelling of them).
-
-    ``torque = (S M, τ²)``: the region problem with the torque budget; ``(S M, None)``: the
-    torque problem (least γ, with e0ᵀPe0 ≤ 1 − 10⁻⁵).
-    """
-    import cvxpy as cp
-
-    P = cp.Variable((6, 6), symmetric=True)
-    eye = np.eye(6)
-    cons = []
-    for A in pieces.points:
-        cons.append(-(A.T @ P + P @ A + 2 * alpha * P) - _sdp.MARGIN * eye >> 0)
-    lam = cp.Variable(len(pieces.discs), nonneg=True)
-    C = np.zeros((6, 6))
-    C[5, 5] = 1.0
-    for j, A in enumerate(pieces.discs):
-        top = A.T @ P + P @ A + 2 * alpha * P + _sdp.MARGIN * eye + lam[j] * pieces.radii2[j] * C
-        PB = P @ pieces.coupling
-        cons.append(-cp.bmat([[top, PB], [PB.T, -lam[j] * np.eye(2)]]) >> 0)
-    if region is None:
-        cons += [P >> eye, P << _sdp.KAPPA * eye]
-        return cp.Problem(cp.Minimize(cp.trace(P)), cons)
-    b, e0 = region
-    e6 = np.zeros((6, 1))
-    e6[5, 0] = 1.0
-    cons.append(cp.bmat([[P, e6], [e6.T, np.array([[b * b]])]]) >> 0)
-    if torque is None:
-        return cp.Problem(cp.Minimize(cp.quad_form(e0, P)), cons)
-    SM, tau2 = torque
-    mu = cp.Variable()
-    gamma = cp.Variable() if tau2 is None else tau2
-    cons.append(cp.bmat([[P, SM.T], [SM, cp.diag(cp.hstack([mu, mu, gamma - mu]))]]) >> 0)
-    if tau2 is None:
-        cons.append(cp.quad_form(e0, P) <= _sdp.TORQUE_INSIDE)
-        return cp.Problem(cp.Minimize(gamma), cons)
-    return cp.Problem(cp.Minimize(cp.quad_form(e0, P)), cons)
+# ---------------------------------------------------------------------------------------------
+# The problems of omnicert.numeric.sdp on LMIs solvable by hand, and their structure cache
+# ---------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("alpha", [0.02, 0.1])
-def test_direct_clarabel_assembly_matches_a_cvxpy_model(alpha: float) -> None:
-    # The rate and region problems are assembled by hand in Clarabel's conic form; the same
-    # problems written in cvxpy (which canonicalises them itself) have the same optimum.
-    spec = circle_spec(0.5)
-    search = lmi._Search(spec, lmi.velocity_set(spec.trajectory))
-    pieces = search.pieces((Fraction(1),), Fraction(1, 2))
-    ours = _sdp.solve_rate(pieces, alpha)
-    theirs = _cvxpy_pieces_problem(pieces, alpha, None)
-    theirs.solve(solver="CLARABEL")
-    assert ours.ok and ours.value == pytest.approx(theirs.value, rel=1e-6)
-    e0 = np.array([0.1, -0.05, 0.2, 0.0, 0.1, 0.3])
-    ours = _sdp.solve_region(pieces, alpha, 0.5, [e0])
-    theirs = _cvxpy_pieces_problem(pieces, alpha, (0.5, e0))
-    theirs.solve(solver="CLARABEL")
-    assert ours.ok and ours.value == pytest.approx(theirs.value, rel=1e-6)
-    # The torque budget (its S-procedure variable μ) and the least-torque problem.
-    SM = np.array(
-        [
-            [1.0, 0.2, 0.0, 0.5, 0.0, 0.1],
-            [0.0, 1.0, 0.3, 0.0, 0.5, 0.0],
-            [0.2, 0.0, 1.0, 0.1, 0.0, 0.5],
-        ]
+def _diagonal_pieces(rates: Sequence[float], n_points: int = 1) -> _sdp.Pieces:
+    """Point pieces A = −diag(rates) (6 rates [1/s]), repeated, and no disc."""
+    A = -np.diag(np.asarray(rates, dtype=float))
+    return _sdp.Pieces(
+        points=np.array([A] * n_points),
+        discs=np.zeros((0, 6, 6)),
+        radii2=np.zeros(0),
+        coupling=np.zeros((6, 2)),
     )
-    tau2 = 4.0 * float(SM[0] @ np.linalg.solve(ours.P, SM[0]))  # a budget the region's P meets
-    budget = _sdp.solve_region(pieces, alpha, 0.5, [e0], torque=(SM, tau2))
-    theirs = _cvxpy_pieces_problem(pieces, alpha, (0.5, e0), (SM, tau2))
-    theirs.solve(solver="CLARABEL")
-    assert budget.ok and budget.value == pytest.approx(theirs.value, rel=1e-6)
-    least = _sdp.solve_torque(pieces, alpha, 0.5, [e0], SM)
-    theirs = _cvxpy_pieces_problem(pieces, alpha, (0.5, e0), (SM, None))
-    theirs.solve(solver="CLARABEL")
-    assert least.ok and least.value == pytest.approx(theirs.value, rel=1e-6)
+
+
+def test_rate_problem_certifies_the_slowest_mode_and_no_more() -> None:
+    # A = −diag(a): AᵀP + PA + 2αP + mI ⪯ 0 with P = I holds iff α ≤ min(a) − m/2, and no P ⪰ I
+    # does better (the (6, 6) entry: 2(α − a6)P66 + m ≤ 0 needs α < a6).  The least tr P is 6.
+    rates = [3.0, 2.5, 2.0, 1.5, 1.2, 0.8]
+    pieces = _diagonal_pieces(rates)
+    below = _sdp.solve_rate(pieces, 0.8 - 1e-3)
+    assert below.ok and below.P is not None and below.multipliers is not None
+    assert below.value == pytest.approx(6.0, rel=1e-6)
+    assert np.linalg.eigvalsh(below.P)[0] >= 1 - 1e-6
+    assert below.multipliers.shape == (0,)
+    above = _sdp.solve_rate(pieces, 0.8 + 1e-3)
+    assert not above.ok and above.status == "infeasible"
+    assert above.message == "solver status: infeasible"
+
+
+@pytest.mark.parametrize("n_discs", [1, 3])
+def test_a_disc_of_radius_zero_is_its_centre(n_discs: int) -> None:
+    # [[2(α − a)P + mI, PB], [BᵀP, −λI]] ⪯ 0 with A = −aI and r = 0: P = I and a large λ hold
+    # it for every α < a, and nothing does for α > a (its top-left block alone fails).
+    a = 0.7
+    coupling = np.zeros((6, 2))
+    coupling[4, 0], coupling[3, 1] = 3.0, -3.0
+    pieces = _sdp.Pieces(
+        points=np.zeros((0, 6, 6)),
+        discs=np.array([-a * np.eye(6)] * n_discs),
+        radii2=np.zeros(n_discs),
+        coupling=coupling,
+    )
+    below = _sdp.solve_rate(pieces, a - 0.01)
+    assert below.ok and below.multipliers is not None and below.multipliers.shape == (n_discs,)
+    assert np.all(below.multipliers > 0)
+    assert not _sdp.solve_rate(pieces, a + 0.01).ok
+
+
+def test_region_problem_value_in_closed_form() -> None:
+    # A = −aI: the decrease needs P ⪰ m/(2(a − α))·I, (P⁻¹)₆₆ ≤ b² is then slack, so the least
+    # e0ᵀPe0 for e0 = s·ê1 is s²m/(2(a − α)).
+    a, alpha, s = 1.0, 0.5, 1000.0
+    pieces = _diagonal_pieces([a] * 6)
+    e0 = np.zeros(6)
+    e0[0] = s
+    out = _sdp.solve_region(pieces, alpha, 1.0, [e0])
+    assert out.ok and out.value is not None
+    assert out.value == pytest.approx(s * s * _sdp.MARGIN / (2 * (a - alpha)), rel=1e-4)
+
+
+def test_torque_problem_keeps_its_two_constraints() -> None:
+    # minimise γ with e0ᵀPe0 ≤ 1 − 10⁻⁵ and diag(μ, μ, γ − μ) ⪰ W = S M P⁻¹ Mᵀ S: at the
+    # solution e0 is inside, and γ ≥ W33 + max(W11, W22) (the diagonal of the second).
+    pieces = _diagonal_pieces([1.0] * 6)
+    SM = np.hstack([np.eye(3), np.zeros((3, 3))])
+    e0 = np.full(6, 1.0)
+    out = _sdp.solve_torque(pieces, 0.5, 10.0, [e0], SM)
+    assert out.ok and out.value is not None and out.P is not None
+    assert float(e0 @ out.P @ e0) <= _sdp.TORQUE_INSIDE + 1e-7
+    W = SM @ np.linalg.solve(out.P, SM.T)
+    assert out.value >= W[2, 2] + max(W[0, 0], W[1, 1]) - 1e-6
+
+
+def test_structure_is_compiled_once_and_reused() -> None:
+    _sdp._common.cache_clear()
+    one = _diagonal_pieces([1.0] * 6, n_points=3)
+    _sdp.solve_rate(one, 0.1)
+    _sdp.solve_rate(_diagonal_pieces([2.0] * 6, n_points=3), 0.5)
+    info = _sdp._common.cache_info()
+    assert (info.misses, info.hits) == (1, 1)  # the same structure: compiled once
+    _sdp.solve_rate(_diagonal_pieces([1.0] * 6, n_points=4), 0.1)
+    assert _sdp._common.cache_info().misses == 2  # another number of points: its own problem
+    _sdp.solve_region(one, 0.1, 1.0, [np.ones(6)])
+    assert _sdp._common.cache_info().misses == 3  # another kind
+
+
+def test_a_solve_does_not_depend_on_what_the_process_solved_before() -> None:
+    # Every structure is compiled before its first solve, so the first solve takes the path of
+    # every later one: the same data give the same floats, bit for bit.
+    _sdp._common.cache_clear()
+    spec = circle_spec(0.5)
+    pieces = lmi._Search(spec, lmi.velocity_set(spec.trajectory)).pieces(
+        (Fraction(1),), Fraction(1, 2)
+    )
+    first = _sdp.solve_rate(pieces, 0.05)
+    _sdp.solve_rate(pieces, 0.1)
+    again = _sdp.solve_rate(pieces, 0.05)
+    assert first.ok and again.ok and first.P is not None and again.P is not None
+    assert first.value == again.value
+    np.testing.assert_array_equal(first.P, again.P)

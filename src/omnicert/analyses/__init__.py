@@ -2,5 +2,5 @@
 
 Sibling analyses never import each other; they share only :mod:`omnicert.analyses.records`
 (result records and the speed-factor grid) and, for the LMI methods,
-:mod:`omnicert.numeric.sdp` (the LMI problems in Clarabel's conic form).
+:mod:`omnicert.numeric.sdp` (the LMI problems, in cvxpy).
 """

@@ -1,8 +1,16 @@
-"""Lyapunov LMIs assembled directly in Clarabel's conic form and solved with Clarabel.
+"""The Lyapunov LMIs, written in cvxpy and solved with Clarabel (docs/methods/common-lmi.md#scale).
 
-Every problem here has a fixed structure, so it is written straight into Clarabel's form
-minimise qᵀx s.t. b − Ax ∈ K (no modelling layer: cvxpy's canonicalisation cost more than the
-solve itself on these small problems, and its import about 0.7 s on the first one).
+Each family of problems is one function that states its matrix inequalities as the docs write
+them, with the data as ``cp.Parameter``s so that the problem is DPP: it is compiled once per
+structure (the number of pieces, discs and initial errors, torque or not; for the periodic
+problems the grid's number of intervals), and every solve sets the parameters and calls
+``problem.solve(solver=cp.CLARABEL)``, which reuses cvxpy's cached canonicalisation (only the
+parameters are mapped to the solver's data again).  Every structure is compiled by
+``get_problem_data`` before its first solve, so that every solve, the first included, takes the
+same cached path: the floats a solve returns depend on its data alone, never on what the
+process solved before.  Sets of matrices (the pieces' A, a periodic grid's intervals) are one
+stacked parameter and one batched PSD constraint, which cvxpy compiles in a time that hardly
+grows with the stack (docs/methods/periodic.md#search-economy).
 
 The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a set of *pieces*:
 
@@ -18,7 +26,7 @@ The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a se
   block Δ this is also necessary (Petersen's lemma), so a disc costs one 8×8 LMI instead of
   the many vertices of a polygon around it, and nothing is lost to a polygon's corners.
 
-Three problem kinds:
+Three common-P problem kinds:
 
 ``rate`` (normalised; a rate α)
     minimise tr P  s.t.  I ⪯ P ⪯ κI  and every piece's condition.  The normalisation fixes the
@@ -36,18 +44,25 @@ Three problem kinds:
     S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ): the S-procedure bound of every wheel's feedback torque
     over Ω = {eᵀPe ≤ 1}, √γ (:func:`omnicert.proofs.torque_bound.circle_sup_upper`).
 
+The periodic method's interval LMIs are :func:`reduced_periodic` and :func:`full_periodic`
+(docs/methods/periodic.md), and :class:`LmiProblem` states the small one-off problems (the
+robust analysis', the heading channel's) in the same terms.
+
 Strict inequalities do not exist numerically: every one carries the explicit margin m, and no
-solver status other than "optimal" is accepted ("optimal_inaccurate" is a failure).  A solver
-warning, exception or non-optimal status is a :class:`SolveOutcome` with ``ok=False`` and the
-solver's words; nothing raises to the caller.  A solution with a NaN or inf entry is a
-failure too, whatever the status.  The fault-injection hook of :mod:`omnicert.numeric.faults` sits
-here, at the two solver calls.  Clarabel's statuses are reported in cvxpy's words
-(``optimal``, ``infeasible``, ``user_limit``, ...), the vocabulary of the messages.
+solver status other than "optimal" is accepted by the common-P problems ("optimal_inaccurate"
+is a failure).  A solver warning, exception or non-optimal status is a :class:`SolveOutcome`
+with ``ok=False`` and the solver's words; nothing raises to the caller.  A solution with a NaN
+or inf entry is a failure too, whatever the status.  Every solve runs inside
+``warnings.catch_warnings``, so the outcome never depends on the warning filters in force.  The
+fault-injection hook of :mod:`omnicert.numeric.faults` sits here, at the one solver call
+(:func:`_clarabel_solve`).  Statuses are cvxpy's words (``optimal``, ``infeasible``,
+``user_limit``, ...), the vocabulary of the messages.
 """
 
 from __future__ import annotations
 
 import re
+import threading
 import time
 import warnings
 from collections.abc import Sequence
@@ -62,16 +77,20 @@ from omnicert.numeric import faults as testing
 __all__ = [
     "KAPPA",
     "MARGIN",
-    "ConicLmiProblem",
+    "TORQUE_INSIDE",
+    "LmiProblem",
+    "LmiSolution",
+    "PeriodicLmi",
+    "PeriodicOutcome",
     "Pieces",
     "SolveOutcome",
-    "smat",
+    "full_periodic",
+    "reduced_periodic",
     "solve_rate",
     "solve_region",
     "solve_torque",
     "solver_versions",
     "solver_words",
-    "svec",
 ]
 
 #: Upper end of the normalisation I ⪯ P ⪯ κI (docs/methods/common-lmi.md#scale).
@@ -81,10 +100,14 @@ KAPPA = 1e6
 #: the float solution is still strictly feasible once rounded to rationals, and small enough to
 #: cost less than 1e-6 1/s of rate.
 MARGIN = 1e-6
-
-_E6 = np.zeros((6, 1))
-_E6[5, 0] = 1.0
-_C_TC = _E6 @ _E6.T
+#: The torque problem's bound on e0ᵀPe0 (Ω = {eᵀPe ≤ 1} holds e0 with this relative room, so
+#: that the exact test of "inside" has room for the rounding of P).
+TORQUE_INSIDE = 1.0 - 1e-5
+#: cvxpy's backend for the stacked (3-D) expressions: its COO tensors keep the compile of a
+#: problem with thousands of parameter entries linear in their number (bench/bench_sdp.py).
+_BACKEND = "COO"
+#: Clarabel's iteration cap of the periodic and one-off problems (its default, stated).
+MAX_ITER = 200
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,7 +156,7 @@ class SolveOutcome:
     multipliers
         The discs' λ when ok, shape (n_d,).
     value
-        The optimal objective (tr P for ``rate``, max e0ᵀPe0 for ``region``).
+        The optimal objective (tr P for ``rate``, max e0ᵀPe0 for ``region``, γ for ``torque``).
     solve_seconds
         Clarabel's own solve time [s].
     wall_seconds
@@ -155,470 +178,6 @@ def solver_versions() -> dict[str, str]:
     import importlib.metadata
 
     return {"clarabel": importlib.metadata.version("clarabel")}
-
-
-# The ``rate`` and ``region`` problems are assembled directly in Clarabel's form
-# minimise qᵀx  s.t.  s = b − A x ∈ K, as the periodic problems are (ConicLmiProblem below):
-# they have a fixed structure, and cvxpy's canonicalisation cost more than Clarabel's own solve
-# on them (a wall/solver ratio of 1.42, plus about 0.7 s of cvxpy import on the first solve).
-# The unknowns are x = (svec P, λ_1 … λ_nd[, t]); every PSD block M(x) = C + Σ_k x_k M_k enters
-# as svec(C) − A x with column k of A equal to −svec(M_k), in Clarabel's svec convention
-# (upper triangle by columns, off-diagonal entries × √2: :func:`svec`).
-
-_N = 6
-_NP = _N * (_N + 1) // 2  # 21 entries of P's lower triangle
-
-
-@lru_cache(maxsize=1)
-def _entry_basis() -> np.ndarray:
-    """E_k (shape (21, 6, 6)): P = Σ p_k E_k for the entries p of P's lower triangle by columns.
-
-    The unknowns are P's entries themselves (not svec P), in the order cvxpy gave them: with
-    this scaling and order Clarabel's iterates are those it had under cvxpy (solutions agree to
-    about 1e-10), and it tells infeasible problems from hard ones as reliably.
-    """
-    out = np.zeros((_NP, _N, _N))
-    k = 0
-    for j in range(_N):
-        for i in range(j, _N):
-            out[k, i, j] = out[k, j, i] = 1.0
-            k += 1
-    return out
-
-
-def _entries_to_matrix(p: np.ndarray) -> np.ndarray:
-    out: np.ndarray = np.einsum("k,kij->ij", p, _entry_basis())
-    return out
-
-
-@lru_cache(maxsize=16)
-def _svec_rows(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Row and column indices and √2 scales that take an m×m matrix to its svec."""
-    idx = _svec_index(m)
-    i = np.array([a for a, _ in idx])
-    j = np.array([b for _, b in idx])
-    return i, j, np.where(i == j, 1.0, np.sqrt(2.0))
-
-
-def _svec_many(M: np.ndarray) -> np.ndarray:
-    """Svec over the last two axes of a stack of symmetric matrices."""
-    i, j, scale = _svec_rows(M.shape[-1])
-    out: np.ndarray = M[..., i, j] * scale
-    return out
-
-
-def _embed(M: np.ndarray, m: int) -> np.ndarray:
-    """Stack of n×n matrices placed in the top-left corner of m×m zeros."""
-    n = M.shape[-1]
-    out = np.zeros((*M.shape[:-2], m, m))
-    out[..., :n, :n] = M
-    return out
-
-
-@dataclass
-class _Conic:
-    """Blocks of a conic problem being assembled: one list entry per cone."""
-
-    n_x: int
-    rows: list[np.ndarray] = field(default_factory=list)  # −A rows, shape (dim, n_x)
-    b: list[np.ndarray] = field(default_factory=list)
-    nonneg: int = 0
-    psd: list[int] = field(default_factory=list)
-
-    def add_nonneg(self, minus_a: np.ndarray, b: np.ndarray) -> None:
-        """Rows of s = b + minus_a·x ≥ 0 (added before every PSD block)."""
-        assert not self.psd
-        self.rows.append(minus_a)
-        self.b.append(b)
-        self.nonneg += minus_a.shape[0]
-
-    def add_psd(self, const: np.ndarray, terms: Sequence[tuple[slice | int, np.ndarray]]) -> None:
-        """C + Σ x_k M_k ⪰ 0 with ``terms`` (columns of x, stack of M_k) for the unknowns."""
-        self.add_psd_svec(const, [(cols, _svec_many(mats)) for cols, mats in terms])
-
-    def add_psd_svec(
-        self, const: np.ndarray, terms: Sequence[tuple[slice | int, np.ndarray]]
-    ) -> None:
-        """As :meth:`add_psd` with the M_k given as their svecs (shape (k, m(m+1)/2))."""
-        m = const.shape[0]
-        minus_a = np.zeros((m * (m + 1) // 2, self.n_x))
-        for cols, vecs in terms:
-            minus_a[:, cols] = vecs.T
-        self.rows.append(minus_a)
-        self.b.append(svec(const))
-        self.psd.append(m)
-
-
-def _piece_blocks(conic: _Conic, pieces: Pieces, alpha: float) -> None:
-    """The decrease conditions of every piece (module docstring), as PSD blocks.
-
-    Each coefficient is summed from its terms after their svec scaling, svec(−AᵀE_k) +
-    svec(−E_kA) + svec(−2αE_k), in that order: the rounding cvxpy's canonicalisation gave the
-    same numbers, so that Clarabel meets the data it met under cvxpy bit for bit and its
-    answers at the edge of feasibility (optimal or inaccurate) stay what they were.
-    """
-    Bk = _entry_basis()
-    eye = np.eye(_N)
-    n_p, n_d = pieces.shape
-    alpha_term = _svec_many(-(2.0 * alpha) * Bk)
-    if n_p:
-        # AᵀE_k for every point and basis matrix: shape (n_p, 21, 6, 6).
-        AtB = np.einsum("pji,kjl->pkil", pieces.points, Bk)
-        vecs = _svec_many(-AtB) + _svec_many(-np.swapaxes(AtB, -1, -2)) + alpha_term
-        for v in vecs:
-            conic.add_psd_svec(-MARGIN * eye, [(slice(0, _NP), v)])
-    if n_d:
-        AtB = np.einsum("pji,kjl->pkil", pieces.discs, Bk)
-        BkB = Bk @ pieces.coupling  # (21, 6, 2)
-        const = np.zeros((_N + 2, _N + 2))
-        const[:_N, :_N] = -MARGIN * eye
-        coupling = np.zeros((_NP, _N + 2, _N + 2))
-        coupling[:, :_N, _N:] = -BkB
-        coupling[:, _N:, :_N] = -np.swapaxes(BkB, -1, -2)
-        coupling_vec = _svec_many(coupling)
-        for j in range(n_d):
-            terms = [-AtB[j], -np.swapaxes(AtB[j], -1, -2)]
-            vec = sum((_svec_many(_embed(t, _N + 2)) for t in terms), np.zeros_like(coupling_vec))
-            vec = vec + _svec_many(_embed(-(2.0 * alpha) * Bk, _N + 2)) + coupling_vec
-            lam = np.zeros((1, _N + 2, _N + 2))
-            lam[0, :_N, :_N] = -float(pieces.radii2[j]) * _C_TC
-            lam[0, _N:, _N:] = np.eye(2)
-            conic.add_psd_svec(
-                const, [(slice(0, _NP), vec), (slice(_NP + j, _NP + j + 1), _svec_many(lam))]
-            )
-
-
-def _lam_nonneg(conic: _Conic, n_d: int) -> None:
-    minus_a = np.zeros((n_d, conic.n_x))
-    minus_a[:, _NP : _NP + n_d] = np.eye(n_d)
-    conic.add_nonneg(minus_a, np.zeros(n_d))
-
-
-def _clarabel_solve(
-    q: np.ndarray, A: Any, b: np.ndarray, cones: list[Any]
-) -> tuple[str, np.ndarray | None, float]:
-    """One Clarabel solve with default settings: (status text, x, Clarabel's solve time [s]).
-
-    A new solver object every time (no warm start), so that the last digits of a solution never
-    depend on what the process solved before.
-    """
-    import clarabel
-    from scipy import sparse
-
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    n_x = q.shape[0]
-    solver = clarabel.DefaultSolver(sparse.csc_matrix((n_x, n_x)), q, A, b, cones, settings)
-    sol = solver.solve()
-    x = np.array(sol.x, dtype=float) if sol.x is not None else None
-    return str(sol.status), x, float(sol.solve_time)
-
-
-#: Clarabel's statuses in cvxpy's words (cvxpy's Clarabel interface), which the messages and
-#: the search's "infeasible is final" rule use; any other status is a solver failure.
-_STATUS = {
-    "Solved": "optimal",
-    "PrimalInfeasible": "infeasible",
-    "DualInfeasible": "unbounded",
-    "AlmostSolved": "optimal_inaccurate",
-    "AlmostPrimalInfeasible": "infeasible_inaccurate",
-    "AlmostDualInfeasible": "unbounded_inaccurate",
-    "MaxIterations": "user_limit",
-    "MaxTime": "user_limit",
-}
-_OPTIMAL = "optimal"
-
-
-def _csc(minus_a: np.ndarray, pattern: np.ndarray) -> Any:
-    """A = −minus_a as a CSC matrix that stores every entry of ``pattern``, zeros included.
-
-    The pattern is the structure for generic data (every entry that a piece's numbers can
-    make non-zero), the same for every solve of one structure: Clarabel orders its
-    factorisation by the stored pattern, so a value that happens to be zero must not change it.
-    """
-    from scipy import sparse
-
-    assert not np.any(minus_a[~pattern]), "an entry outside the structure"
-    cols, rows = np.nonzero(pattern.T)  # column-major order, rows sorted within a column
-    indptr = np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=pattern.shape[1]))])
-    return sparse.csc_matrix((-minus_a[rows, cols], rows, indptr), shape=pattern.shape)
-
-
-def _solve(
-    conic: _Conic,
-    pattern: np.ndarray,
-    q: np.ndarray,
-    n_d: int,
-    order: np.ndarray | None = None,
-    t_col: int | None = None,
-) -> SolveOutcome:
-    """Solve an assembled problem; every failure is a :class:`SolveOutcome` with ok=False.
-
-    ``order`` lists the unknowns (columns of this module's layout, the entries of P, then λ,
-    then t) in the order Clarabel receives them (default: that layout).  The value is the
-    objective evaluated at the solution as cvxpy evaluated it, tr P (``t_col`` None) or t:
-    the searches compare values, and a recomputed qᵀx or Clarabel's own objective differ from
-    it in the last bits.
-    """
-    import clarabel
-
-    t0 = time.perf_counter()
-    caught: list[warnings.WarningMessage] = []
-    fault = testing.active_fault()
-    try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            cols = np.arange(conic.n_x) if order is None else order
-            A = _csc(np.concatenate(conic.rows)[:, cols], pattern[:, cols])
-            b = np.concatenate(conic.b)
-            cones: list[Any] = []
-            if conic.nonneg:
-                cones.append(clarabel.NonnegativeConeT(conic.nonneg))
-            cones += [clarabel.PSDTriangleConeT(m) for m in conic.psd]
-            raw, x_solver, solve_time = _clarabel_solve(q[cols], A, b, cones)
-            x = None
-            if x_solver is not None:
-                x = np.empty(conic.n_x)
-                x[cols] = x_solver
-            if fault is testing.SolverFault.EXCEPTION:
-                raise testing.InjectedSolverError("injected solver exception")
-            if raw not in _STATUS:
-                raise RuntimeError(f"Solver 'CLARABEL' failed with status {raw}")
-    except Exception as exc:
-        # Any exception of the solver (an error of the native library, a status that is no
-        # answer) is this solve's failure, never the analysis's crash.
-        words = solver_words(str(exc)) or type(exc).__name__
-        name = "SolverError" if isinstance(exc, RuntimeError) else type(exc).__name__
-        if isinstance(exc, testing.InjectedSolverError):
-            name = type(exc).__name__
-        return SolveOutcome(
-            False, name, f"solver failed: {words}", None, None, None, 0.0, time.perf_counter() - t0
-        )
-    wall = time.perf_counter() - t0
-    status = _STATUS[raw]
-    if fault is testing.SolverFault.TIMEOUT:
-        status = "user_limit"  # Clarabel's MaxIterations / MaxTime
-    if status != _OPTIMAL or x is None:
-        return SolveOutcome(
-            False, status, f"solver status: {status}", None, None, None, solve_time, wall
-        )
-    if caught:
-        words = solver_words(str(caught[0].message)) or type(caught[0].message).__name__
-        return SolveOutcome(
-            False, status, f"solver warning: {words}", None, None, None, solve_time, wall
-        )
-    Pv = _entries_to_matrix(x[:_NP])
-    mult = x[_NP : _NP + n_d].copy()
-    if fault is not None:
-        Pv = testing.lie_matrix(Pv, fault)
-        if fault is not testing.SolverFault.PERTURBED:
-            mult = testing.lie_vector(mult, fault)
-    value = float(np.trace(Pv)) if t_col is None else float(x[t_col])
-    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(mult)) and np.isfinite(value)):
-        # "optimal" with NaN or inf entries is no solution: nothing non-finite reaches the
-        # rounding to rationals (exact.round_symmetric).
-        return SolveOutcome(
-            False,
-            status,
-            f"solver status {status} but non-finite values in the solution",
-            None,
-            None,
-            None,
-            solve_time,
-            wall,
-        )
-    return SolveOutcome(True, status, "", 0.5 * (Pv + Pv.T), mult, value, solve_time, wall)
-
-
-def _rate_conic(pieces: Pieces, alpha: float) -> tuple[_Conic, np.ndarray]:
-    n_d = pieces.shape[1]
-    conic = _Conic(_NP + n_d)
-    _lam_nonneg(conic, n_d)
-    Bk = _entry_basis()
-    eye = np.eye(_N)
-    _piece_blocks(conic, pieces, float(alpha))
-    conic.add_psd(-eye, [(slice(0, _NP), Bk)])  # P − I ⪰ 0
-    conic.add_psd(KAPPA * eye, [(slice(0, _NP), -Bk)])  # κI − P ⪰ 0
-    q = np.zeros(conic.n_x)
-    q[:_NP] = np.einsum("kii->k", Bk)  # tr P
-    return conic, q
-
-
-def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
-    """Solve the ``rate`` problem (module docstring) for the pieces and α [1/s]."""
-    conic, q = _rate_conic(pieces, alpha)
-    pattern = _pattern("rate", *pieces.shape, 0, False)
-    return _solve(conic, pattern, q, pieces.shape[1])
-
-
-def _region_conic(
-    pieces: Pieces,
-    alpha: float,
-    e23_bound: float,
-    errors: Sequence[np.ndarray],
-    torque: tuple[np.ndarray, float] | None,
-) -> tuple[_Conic, np.ndarray]:
-    n_d = pieces.shape[1]
-    conic = _Conic(_NP + n_d + (2 if torque is not None else 1))
-    t_col = _NP + n_d
-    mu_col = t_col + 1
-    Bk = _entry_basis()
-    # λ ≥ 0, and e0ᵀPe0 = tr(e0e0ᵀP) ≤ t for every initial error: s = t − Σ_k p_k e0ᵀB_ke0.
-    minus_a = np.zeros((n_d + len(errors), conic.n_x))
-    minus_a[:n_d, _NP:t_col] = np.eye(n_d)
-    for i, e in enumerate(errors):
-        v = np.asarray(e, dtype=float)
-        minus_a[n_d + i, :_NP] = -np.einsum("i,kij,j->k", v, Bk, v)
-        minus_a[n_d + i, t_col] = 1.0
-    conic.add_nonneg(minus_a, np.zeros(n_d + len(errors)))
-    _piece_blocks(conic, pieces, float(alpha))
-    # (P⁻¹)₆₆ ≤ b² by the Schur complement [[P, ê6], [ê6ᵀ, b²]] ⪰ 0: Ω ⊂ {|e23| ≤ b}.
-    const = np.zeros((_N + 1, _N + 1))
-    const[:_N, _N] = const[_N, :_N] = _E6[:, 0]
-    const[_N, _N] = float(e23_bound) ** 2
-    conic.add_psd(const, [(slice(0, _NP), _embed(Bk, _N + 1))])
-    if torque is not None:
-        # Wheel torques over Ω: S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, τ² − μ) by the Schur complement
-        # (omnicert.proofs.torque_bound.circle_sup_upper): the torque feedback stays within the
-        # budget.
-        _torque_block(conic, np.asarray(torque[0], dtype=float), float(torque[1]), None, mu_col)
-    q = np.zeros(conic.n_x)
-    q[t_col] = 1.0
-    return conic, q
-
-
-def _torque_block(
-    conic: _Conic, SM: np.ndarray, gamma: float, gamma_col: int | None, mu_col: int
-) -> None:
-    """[[P, (SM)ᵀ], [SM, diag(μ, μ, γ − μ)]] ⪰ 0, μ a column of its own (the S-procedure's).
-
-    γ is the constant ``gamma`` when ``gamma_col`` is None, else the unknown in that column
-    (then ``gamma`` is ignored).
-    """
-    Bk = _entry_basis()
-    const = np.zeros((_N + 3, _N + 3))
-    const[:_N, _N:] = SM.T
-    const[_N:, :_N] = SM
-    if gamma_col is None:
-        const[_N + 2, _N + 2] = gamma
-    mu = np.zeros((1, _N + 3, _N + 3))
-    mu[0, _N, _N] = mu[0, _N + 1, _N + 1] = 1.0
-    mu[0, _N + 2, _N + 2] = -1.0
-    terms: list[tuple[slice | int, np.ndarray]] = [
-        (slice(0, _NP), _embed(Bk, _N + 3)),
-        (slice(mu_col, mu_col + 1), mu),
-    ]
-    if gamma_col is not None:
-        g = np.zeros((1, _N + 3, _N + 3))
-        g[0, _N + 2, _N + 2] = 1.0
-        terms.append((slice(gamma_col, gamma_col + 1), g))
-    conic.add_psd(const, terms)
-
-
-#: The torque problem's bound on e0ᵀPe0 (Ω = {eᵀPe ≤ 1} holds e0 with this relative room, so
-#: that the exact test of "inside" has room for the rounding of P).
-TORQUE_INSIDE = 1.0 - 1e-5
-
-
-def _torque_conic(
-    pieces: Pieces,
-    alpha: float,
-    e23_bound: float,
-    errors: Sequence[np.ndarray],
-    scaling: np.ndarray,
-) -> tuple[_Conic, np.ndarray]:
-    """The ``torque`` problem: unknowns (P's entries, λ, γ, μ); minimise γ."""
-    n_d = pieces.shape[1]
-    conic = _Conic(_NP + n_d + 2)
-    g_col, mu_col = _NP + n_d, _NP + n_d + 1
-    Bk = _entry_basis()
-    # λ ≥ 0, and 1 − 10⁻⁵ − e0ᵀPe0 ≥ 0 for every initial error.
-    minus_a = np.zeros((n_d + len(errors), conic.n_x))
-    minus_a[:n_d, _NP:g_col] = np.eye(n_d)
-    b = np.zeros(n_d + len(errors))
-    for i, e in enumerate(errors):
-        v = np.asarray(e, dtype=float)
-        minus_a[n_d + i, :_NP] = -np.einsum("i,kij,j->k", v, Bk, v)
-        b[n_d + i] = TORQUE_INSIDE
-    conic.add_nonneg(minus_a, b)
-    _piece_blocks(conic, pieces, float(alpha))
-    const = np.zeros((_N + 1, _N + 1))
-    const[:_N, _N] = const[_N, :_N] = _E6[:, 0]
-    const[_N, _N] = float(e23_bound) ** 2
-    conic.add_psd(const, [(slice(0, _NP), _embed(Bk, _N + 1))])
-    _torque_block(conic, np.asarray(scaling, dtype=float), 0.0, g_col, mu_col)
-    q = np.zeros(conic.n_x)
-    q[g_col] = 1.0
-    return conic, q
-
-
-def solve_torque(
-    pieces: Pieces,
-    alpha: float,
-    e23_bound: float,
-    errors: Sequence[np.ndarray],
-    scaling: np.ndarray,
-) -> SolveOutcome:
-    """The ``torque`` problem: the region of least torque at a rate α (docs/methods/common-lmi.md).
-
-    minimise γ  s.t.  every piece's condition at α, (P⁻¹)₆₆ ≤ b², e0ᵀPe0 ≤ 1 − 10⁻⁵ for every
-    initial error and S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ) (``scaling`` = S M, 3×6): over
-    Ω = {eᵀPe ≤ 1} every wheel's feedback torque is then at most √γ.  ``value`` is γ.
-    """
-    conic, q = _torque_conic(pieces, alpha, e23_bound, errors, scaling)
-    pattern = _pattern("torque", *pieces.shape, len(errors), True)
-    n_d = pieces.shape[1]
-    return _solve(conic, pattern, q, n_d, None, _NP + n_d)  # the value is γ
-
-
-@lru_cache(maxsize=64)
-def _pattern(kind: str, n_points: int, n_discs: int, n_errors: int, torque: bool) -> np.ndarray:
-    """The stored pattern of A for one structure: the non-zeros for generic (random) data."""
-    rng = np.random.default_rng(0)
-    pieces = Pieces(
-        points=rng.uniform(1.0, 2.0, (n_points, _N, _N)),
-        discs=rng.uniform(1.0, 2.0, (n_discs, _N, _N)),
-        radii2=rng.uniform(1.0, 2.0, n_discs),
-        coupling=rng.uniform(1.0, 2.0, (_N, 2)),
-    )
-    alpha = float(rng.uniform(1.0, 2.0))
-    if kind == "rate":
-        conic, _ = _rate_conic(pieces, alpha)
-    elif kind == "torque":
-        errors = list(rng.uniform(1.0, 2.0, (n_errors, _N)))
-        conic, _ = _torque_conic(pieces, alpha, 1.0, errors, rng.uniform(1.0, 2.0, (3, _N)))
-    else:
-        errors = list(rng.uniform(1.0, 2.0, (n_errors, _N)))
-        tq = (rng.uniform(1.0, 2.0, (3, _N)), 1.0) if torque else None
-        conic, _ = _region_conic(pieces, alpha, 1.0, errors, tq)
-    mask: np.ndarray = np.concatenate(conic.rows) != 0
-    return mask
-
-
-def solve_region(
-    pieces: Pieces,
-    alpha: float,
-    e23_bound: float,
-    errors: Sequence[np.ndarray],
-    torque: tuple[np.ndarray, float] | None = None,
-) -> SolveOutcome:
-    """Solve the ``region`` problem (module docstring).
-
-    The pieces are built with the e23 interval ±b; Ω must hold every initial error given.
-    With ``torque = (S M, τ²)`` Ω must also keep S M P⁻¹ Mᵀ S ⪯ τ²I (a torque budget).
-    """
-    conic, q = _region_conic(pieces, alpha, e23_bound, errors, torque)
-    pattern = _pattern("region", *pieces.shape, len(errors), torque is not None)
-    n_p, n_d = pieces.shape
-    # The order cvxpy gave the unknowns: the objective's t, then by first appearance in the
-    # constraints (the points' LMIs hold P alone; a disc's LMI lists λ before P).
-    P_cols, lam_cols, t_col = np.arange(_NP), _NP + np.arange(n_d), np.array([_NP + n_d])
-    parts: tuple[np.ndarray, ...] = (t_col, P_cols, lam_cols) if n_p else (t_col, lam_cols, P_cols)
-    if torque is not None:
-        parts += (np.array([_NP + n_d + 1]),)  # the torque block's μ, last to appear
-    order = np.concatenate(parts)
-    assert sorted(order.tolist()) == list(range(conic.n_x)), "every unknown once"
-    return _solve(conic, pattern, q, n_d, order, _NP + n_d)
 
 
 #: Sentences of a solver's text that advise a user at a terminal ("Try another solver, or solve
@@ -650,154 +209,643 @@ def solver_words(text: str) -> str:
 
 
 # -------------------------------------------------------------------------------------------
-# Direct conic assembly for large structured LMIs (periodic certificates)
+# The one solver call, and a compiled structure
 # -------------------------------------------------------------------------------------------
-#
-# cvxpy's compile time grows steeply with the number of LMI blocks (about 8 s for 1,000 4×4
-# blocks here), while the problems of the periodic method have a fixed, simple structure.  They
-# are assembled here directly in Clarabel's form A x + s = b, s ∈ K, with each symmetric matrix
-# variable X stored as svec(X): its upper triangle column by column, off-diagonal entries
-# scaled by √2 (Clarabel's PSDTriangleConeT convention), so that svec is an isometry.
 
 
-def _svec_index(n: int) -> list[tuple[int, int]]:
-    return [(i, j) for j in range(n) for i in range(j + 1)]
+def _clarabel_solve(
+    problem: Any, max_iter: int | None, backend: str = _BACKEND
+) -> tuple[str, float]:
+    """Solve a cvxpy problem with Clarabel: (cvxpy's status, Clarabel's own solve time [s]).
+
+    Clarabel's default settings (``max_iter`` given or its default, 200), a new solver object
+    every time (no warm start).  cvxpy raises ``SolverError`` on a status that is no answer
+    (numerical error, insufficient progress) and warns on an inaccurate one.
+    """
+    import cvxpy as cp
+
+    options: dict[str, Any] = {} if max_iter is None else {"max_iter": max_iter}
+    problem.solve(solver=cp.CLARABEL, warm_start=False, canon_backend=backend, **options)
+    stats = problem.solver_stats
+    seconds = stats.solve_time if stats is not None and stats.solve_time is not None else 0.0
+    return str(problem.status), float(seconds)
 
 
-def svec(M: np.ndarray) -> np.ndarray:
-    """Svec of a symmetric matrix in Clarabel's convention (upper triangle, columns, √2)."""
-    n = M.shape[0]
-    return np.array([M[i, j] * (1.0 if i == j else np.sqrt(2.0)) for i, j in _svec_index(n)])
+@dataclass(frozen=True, slots=True)
+class _Run:
+    """What one solve said: status, failure sentence (or ""), Clarabel's time, the fault."""
+
+    status: str
+    failure: str
+    solve_seconds: float
+    fault: testing.SolverFault | None
 
 
-def smat(v: np.ndarray, n: int) -> np.ndarray:
-    """Inverse of :func:`svec`."""
-    M = np.zeros((n, n))
-    for k, (i, j) in enumerate(_svec_index(n)):
-        if i == j:
-            M[i, i] = v[k]
+def _run(problem: Any, max_iter: int | None, backend: str = _BACKEND) -> _Run:
+    """One solve behind the fault hook; a warning or exception becomes the failure sentence."""
+    fault = testing.active_fault()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            status, seconds = _clarabel_solve(problem, max_iter, backend)
+            if fault is testing.SolverFault.EXCEPTION:
+                raise testing.InjectedSolverError("injected solver exception")
+    except Exception as exc:
+        # Any exception of the solver (an error of the native library, a status that is no
+        # answer) is this solve's failure, never the analysis's crash.
+        words = solver_words(str(exc)) or type(exc).__name__
+        name = type(exc).__name__
+        if type(exc) is RuntimeError:
+            name = "SolverError"
+        return _Run(name, f"solver failed: {words}", 0.0, fault)
+    if fault is testing.SolverFault.TIMEOUT:
+        status = "user_limit"  # Clarabel's MaxIterations / MaxTime
+    if status != "optimal":
+        return _Run(status, f"solver status: {status}", seconds, fault)
+    if caught:
+        words = solver_words(str(caught[0].message)) or type(caught[0].message).__name__
+        return _Run(status, f"solver warning: {words}", seconds, fault)
+    return _Run(status, "", seconds, fault)
+
+
+@dataclass(eq=False)
+class _Compiled:
+    """A cvxpy problem of one structure, compiled, with its parameters and variables by name.
+
+    ``lock`` serialises set-the-parameters-then-solve: one structure is shared by every caller.
+    """
+
+    problem: Any
+    params: dict[str, Any]
+    variables: dict[str, Any]
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def solve(self, values: dict[str, Any], max_iter: int | None) -> tuple[_Run, dict[str, Any]]:
+        """Set every parameter, solve, and read every variable (None where it has no value)."""
+        with self.lock:
+            for name, param in self.params.items():
+                param.value = values[name]
+            run = _run(self.problem, max_iter)
+            out = {name: v.value for name, v in self.variables.items()}
+        return run, out
+
+
+def _compiled(problem: Any, params: dict[str, Any], variables: dict[str, Any]) -> _Compiled:
+    """Compile ``problem`` for Clarabel now (placeholder parameter values), once.
+
+    Compiling here, not in the first solve, gives every solve the same cached path.  cvxpy's
+    modelling notices at this point (none is expected) say nothing about a solution; they are
+    recorded and dropped.
+    """
+    import cvxpy as cp
+
+    for param in params.values():
+        param.value = np.ones(param.shape)
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        problem.get_problem_data(cp.CLARABEL, canon_backend=_BACKEND)
+    return _Compiled(problem, params, variables)
+
+
+@lru_cache(maxsize=8)
+def _smat(n: int) -> np.ndarray:
+    """S (n² × n(n+1)/2) with vec(X) = S·svec(X), vec row by row.
+
+    svec in Clarabel's order: upper triangle by columns, off-diagonal entries ×√2 (an isometry).
+    """
+    idx = [(i, j) for j in range(n) for i in range(j + 1)]
+    S = np.zeros((n * n, len(idx)))
+    for k, (i, j) in enumerate(idx):
+        c = 1.0 if i == j else 1.0 / np.sqrt(2.0)
+        S[i * n + j, k] = S[j * n + i, k] = c
+    return S
+
+
+def _symmetric(n: int, count: int | None = None, name: str | None = None) -> Any:
+    """A symmetric n×n matrix unknown (or a stack of ``count``) with its svec as the variable.
+
+    Clarabel's iterates depend on the scaling of the unknowns (not on the problem alone): in
+    svec coordinates they are scaled as its PSD cones are, the isometric scaling, whose
+    solutions the committed robust results were computed from.
+    """
+    import cvxpy as cp
+
+    S = _smat(n)
+    d = S.shape[1]
+    if count is None:
+        return cp.reshape(S @ cp.Variable(d, name=name), (n, n), order="C")
+    v = cp.Variable((d, count), name=name)  # column k = svec of matrix k, stored contiguously
+    return cp.reshape((S @ v).T, (count, n, n), order="C")
+
+
+def _t(X: Any) -> Any:
+    """The transpose of every matrix of a stack (shape (k, n, m) → (k, m, n))."""
+    import cvxpy as cp
+
+    return cp.transpose(X, axes=(0, 2, 1))
+
+
+def _column(v: Any, k: int) -> Any:
+    """A vector of k scalars as a stack of k 1×1 matrices (for products with a stack)."""
+    import cvxpy as cp
+
+    return cp.reshape(v, (k, 1, 1), order="C")
+
+
+def _times(v: Any, k: int, M: np.ndarray) -> Any:
+    """The stack v_i·M (i < k) of a vector of k scalars times one constant matrix.
+
+    The constant is given as the whole stack: cvxpy treats a stack of one 1×1 matrix as a
+    scalar, and its product with a plain matrix would lose the stack's axis.
+    """
+    import cvxpy as cp
+
+    return cp.multiply(_column(v, k), np.broadcast_to(M, (k, *M.shape)))
+
+
+# -------------------------------------------------------------------------------------------
+# The common-P problems
+# -------------------------------------------------------------------------------------------
+
+_N = 6
+_E6 = np.zeros((_N, 1))
+_E6[5, 0] = 1.0
+_CC = _E6 @ _E6.T  # CᵀC of the disc S-procedure
+
+
+def _blocks(top: Any, side: Any, corner: Any) -> Any:
+    """[[top, side], [sideᵀ, corner]] for every matrix of the stacks (batched ``cp.bmat``).
+
+    Concatenation, not embedding products (EᵀXE): cvxpy compiles it about ten times faster.
+    """
+    import cvxpy as cp
+
+    return cp.concatenate(
+        [cp.concatenate([top, side], axis=2), cp.concatenate([_t(side), corner], axis=2)], axis=1
+    )
+
+
+def _decrease(A: Any, P: Any, alpha: Any) -> Any:
+    """AᵀP + PA + 2αP for every matrix A of a stack (shape (k, 6, 6))."""
+    return _t(A) @ P + P @ A + 2 * alpha * P
+
+
+@lru_cache(maxsize=64)
+def _common(kind: str, n_points: int, n_discs: int, n_errors: int, torque: bool) -> _Compiled:
+    """The ``rate``, ``region`` or ``torque`` problem of one structure (module docstring).
+
+    ``torque`` (with ``kind == "region"``) adds the torque budget S M P⁻¹ Mᵀ S ⪯ τ²I.
+    """
+    import cvxpy as cp
+
+    P = cp.Variable((_N, _N), symmetric=True, name="P")
+    lam = cp.Variable(n_discs, name="lambda")
+    alpha = cp.Parameter(nonneg=True, name="alpha")
+    params: dict[str, Any] = {"alpha": alpha}
+    variables: dict[str, Any] = {"P": P, "lambda": lam}
+    eye = np.eye(_N)
+    cons = [lam >= 0] if n_discs else []
+    if n_points:
+        # A(s)ᵀP + PA(s) + 2αP + mI ⪯ 0 at every point.
+        A = params["points"] = cp.Parameter((n_points, _N, _N), name="points")
+        cons.append(cp.PSD(-_decrease(A, P, alpha) - MARGIN * eye))
+    if n_discs:
+        # [[A(c)ᵀP + PA(c) + 2αP + mI + λr²CᵀC, PB], [BᵀP, −λI]] ⪯ 0 on every disc.
+        Ac = params["discs"] = cp.Parameter((n_discs, _N, _N), name="discs")
+        r2 = params["radii2"] = cp.Parameter(n_discs, nonneg=True, name="radii2")
+        B = params["coupling"] = cp.Parameter((_N, 2), name="coupling")
+        top = _decrease(Ac, P, alpha) + MARGIN * eye + _times(cp.multiply(r2, lam), n_discs, _CC)
+        PB = cp.broadcast_to(P @ B, (n_discs, _N, 2))
+        cons.append(cp.PSD(-_blocks(top, PB, -_times(lam, n_discs, np.eye(2)))))
+    if kind == "rate":
+        cons += [P - eye >> 0, KAPPA * eye - P >> 0]
+        objective = cp.trace(P)
+    else:
+        # e0ᵀPe0 = ⟨e0e0ᵀ, P⟩ for every initial error: ≤ t (region), ≤ 1 − 10⁻⁵ (torque).
+        inside: list[Any] = []
+        if n_errors:
+            E = params["errors"] = cp.Parameter((n_errors, _N, _N), name="errors")
+            inside = [cp.sum(cp.multiply(E, P), axis=(1, 2))]
+        # (P⁻¹)₆₆ ≤ b² by the Schur complement [[P, ê6], [ê6ᵀ, b²]] ⪰ 0: Ω ⊂ {|e23| ≤ b}.
+        b2 = params["b2"] = cp.Parameter(nonneg=True, name="b2")
+        cons.append(cp.bmat([[P, _E6], [_E6.T, cp.reshape(b2, (1, 1), order="C")]]) >> 0)
+        if kind == "region":
+            t = variables["value"] = cp.Variable(name="t")
+            cons += [v <= t for v in inside]
+            objective = t
         else:
-            M[i, j] = M[j, i] = v[k] / np.sqrt(2.0)
-    return M
+            cons += [v <= TORQUE_INSIDE for v in inside]
+        if torque or kind == "torque":
+            # Wheel torques over Ω: [[P, (SM)ᵀ], [SM, diag(μ, μ, γ − μ)]] ⪰ 0, the S-procedure
+            # of omnicert.proofs.torque_bound.circle_sup_upper; γ = τ² (region) or minimised.
+            SM = params["scaling"] = cp.Parameter((3, _N), name="scaling")
+            mu = cp.Variable(name="mu")
+            gamma: Any
+            if kind == "torque":
+                gamma = variables["value"] = cp.Variable(name="gamma")
+                objective = gamma
+            else:
+                gamma = params["tau2"] = cp.Parameter(nonneg=True, name="tau2")
+            D = cp.diag(cp.hstack([mu, mu, gamma - mu]))
+            cons.append(cp.bmat([[P, SM.T], [SM, D]]) >> 0)
+    return _compiled(cp.Problem(cp.Minimize(objective), cons), params, variables)
 
 
-@lru_cache(maxsize=16)
-def _basis(n: int) -> np.ndarray:
-    """The svec basis B_k (shape (n(n+1)/2, n, n)): X = Σ x_k B_k for x = svec(X)."""
-    out = []
-    for i, j in _svec_index(n):
-        B = np.zeros((n, n))
-        if i == j:
-            B[i, i] = 1.0
-        else:
-            B[i, j] = B[j, i] = 1.0 / np.sqrt(2.0)
-        out.append(B)
-    return np.array(out)
+def _common_values(
+    pieces: Pieces, alpha: float, region: tuple[float, Sequence[np.ndarray]] | None
+) -> dict[str, Any]:
+    n_p, n_d = pieces.shape
+    values: dict[str, Any] = {"alpha": float(alpha)}
+    if n_p:
+        values["points"] = pieces.points
+    if n_d:
+        values["discs"] = pieces.discs
+        values["radii2"] = pieces.radii2
+        values["coupling"] = pieces.coupling
+    if region is not None:
+        b, errors = region
+        values["b2"] = float(b) ** 2
+        vs = [np.asarray(e, dtype=float) for e in errors]
+        if vs:
+            values["errors"] = np.array([np.outer(v, v) for v in vs])
+    return values
+
+
+def _outcome(compiled: _Compiled, values: dict[str, Any], n_d: int, t0: float) -> SolveOutcome:
+    """Solve a common-P problem; every failure is a :class:`SolveOutcome` with ok=False.
+
+    The value is the objective evaluated at the solution: tr P (``rate``), t or γ.  ``t0``
+    is the call's start (:func:`time.perf_counter`), before any compile it needed.
+    """
+    run, out = compiled.solve(values, None)
+    wall = time.perf_counter() - t0
+    if run.failure:
+        return SolveOutcome(
+            False, run.status, run.failure, None, None, None, run.solve_seconds, wall
+        )
+    Pv = out["P"]
+    mult = out["lambda"] if n_d else np.zeros(0)
+    if Pv is None or mult is None:
+        words = "solver status optimal but no solution"
+        return SolveOutcome(False, run.status, words, None, None, None, run.solve_seconds, wall)
+    Pv, mult = np.array(Pv, dtype=float), np.array(mult, dtype=float).reshape(n_d)
+    fault = run.fault
+    if fault is not None:
+        Pv = testing.lie_matrix(Pv, fault)
+        if fault is not testing.SolverFault.PERTURBED:
+            mult = testing.lie_vector(mult, fault)
+    value = float(np.trace(Pv)) if "value" not in out else float(out["value"])
+    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(mult)) and np.isfinite(value)):
+        # "optimal" with NaN or inf entries is no solution: nothing non-finite reaches the
+        # rounding to rationals (exact.round_symmetric).
+        words = f"solver status {run.status} but non-finite values in the solution"
+        return SolveOutcome(False, run.status, words, None, None, None, run.solve_seconds, wall)
+    P = 0.5 * (Pv + Pv.T)
+    return SolveOutcome(True, run.status, "", P, mult, value, run.solve_seconds, wall)
+
+
+def solve_rate(pieces: Pieces, alpha: float) -> SolveOutcome:
+    """Solve the ``rate`` problem (module docstring) for the pieces and α [1/s]."""
+    t0 = time.perf_counter()
+    compiled = _common("rate", *pieces.shape, 0, False)
+    return _outcome(compiled, _common_values(pieces, alpha, None), pieces.shape[1], t0)
+
+
+def solve_region(
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    torque: tuple[np.ndarray, float] | None = None,
+) -> SolveOutcome:
+    """Solve the ``region`` problem (module docstring).
+
+    The pieces are built with the e23 interval ±b [rad/s]; Ω must hold every initial error
+    given.  With ``torque = (S M, τ²)`` Ω must also keep S M P⁻¹ Mᵀ S ⪯ τ²I (a torque budget).
+    """
+    t0 = time.perf_counter()
+    compiled = _common("region", *pieces.shape, len(errors), torque is not None)
+    values = _common_values(pieces, alpha, (e23_bound, errors))
+    if torque is not None:
+        values["scaling"] = np.asarray(torque[0], dtype=float)
+        values["tau2"] = float(torque[1])
+    return _outcome(compiled, values, pieces.shape[1], t0)
+
+
+def solve_torque(
+    pieces: Pieces,
+    alpha: float,
+    e23_bound: float,
+    errors: Sequence[np.ndarray],
+    scaling: np.ndarray,
+) -> SolveOutcome:
+    """The ``torque`` problem: the region of least torque at a rate α (docs/methods/common-lmi.md).
+
+    minimise γ  s.t.  every piece's condition at α, (P⁻¹)₆₆ ≤ b², e0ᵀPe0 ≤ 1 − 10⁻⁵ for every
+    initial error and S M P⁻¹ Mᵀ S ⪯ diag(μ, μ, γ − μ) (``scaling`` = S M, 3×6): over
+    Ω = {eᵀPe ≤ 1} every wheel's feedback torque is then at most √γ.  ``value`` is γ.
+    """
+    t0 = time.perf_counter()
+    compiled = _common("torque", *pieces.shape, len(errors), True)
+    values = _common_values(pieces, alpha, (e23_bound, errors))
+    values["scaling"] = np.asarray(scaling, dtype=float)
+    return _outcome(compiled, values, pieces.shape[1], t0)
+
+
+# -------------------------------------------------------------------------------------------
+# The periodic problems (docs/methods/periodic.md)
+# -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicOutcome:
+    """Result of one periodic solve: the grid's P_k and Y_k when the solver gave a solution.
+
+    Attributes
+    ----------
+    status
+        cvxpy's status (``optimal``, ``optimal_inaccurate``, ``infeasible``, ...), or
+        ``error: <words>`` when the solver failed, or ``<status> but non-finite values in the
+        solution``.
+    P, Y
+        Shape (N, n, n), for status ``optimal`` and ``optimal_inaccurate`` (the exact proof
+        decides whether they certify anything); else None.
+    solve_seconds
+        Clarabel's own solve time [s].
+    """
+
+    status: str
+    P: np.ndarray | None
+    Y: np.ndarray | None
+    solve_seconds: float
+
+
+#: Statuses whose solution is handed on: the exact proof, not the status, decides.
+_HAS_SOLUTION = ("optimal", "optimal_inaccurate")
+
+
+def _lied(run: _Run, values: Sequence[Any]) -> tuple[str, list[np.ndarray] | None]:
+    """The status and the variables' values a caller sees (the fault hook's lies applied)."""
+    if run.failure.startswith("solver failed: "):
+        return "error: " + run.failure.removeprefix("solver failed: "), None
+    if run.status not in _HAS_SOLUTION:
+        return run.status, None
+    if any(v is None for v in values):
+        return f"{run.status} but no solution", None
+    out = [np.array(v, dtype=float) for v in values]
+    if run.fault is not None:
+        out = [testing.lie_vector(v, run.fault) for v in out]
+    if not all(np.all(np.isfinite(v)) for v in out):
+        return f"{run.status} but non-finite values in the solution", None
+    return run.status, out
+
+
+def _periodic_rows(n: int, n_speeds: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per decrease condition, in the order (speed, interval k, end, sign): k, k + 1, P_end.
+
+    Row r of a stacked parameter belongs to interval ``k[r]``; its P at the interval's end is
+    ``P[e[r]]`` (k or k + 1 mod N).
+    """
+    k = np.tile(np.repeat(np.arange(n), 4), n_speeds)
+    k1 = (k + 1) % n
+    end = np.tile(np.array([0, 0, 1, 1]), n * n_speeds)
+    return k, k1, np.where(end == 0, k, k1)
+
+
+@lru_cache(maxsize=8)
+def _reduced(n: int, n_speeds: int, margin: float) -> _Compiled:
+    """The cascade path's periodic LMI of the (x, y) subsystem on N = ``n`` intervals.
+
+    Unknowns P_k, Y_k (4×4, k = 0..N−1, P_N = P_0); m is ``margin``.  Per interval: P_k ⪰ I,
+    Y_k ⪰ mI, Y_k + ΔAᵀΔP + ΔPΔA ⪰ mI (ΔP = P_{k+1} − P_k, ΔA from the chord points), and at
+    each speed factor s, end and remainder vertex (one row of the stacked parameters)
+    ΔP/h + A_rᵀP_e + P_eA_r + 2αP_e + ¼sY_k ⪯ −mI; minimise w·mean tr P_k.
+    """
+    import cvxpy as cp
+
+    k, k1, e = _periodic_rows(n, n_speeds)
+    rows = k.size
+    P = _symmetric(4, n, "P")
+    Y = _symmetric(4, n, "Y")
+    alpha = cp.Parameter(nonneg=True, name="alpha")
+    weight = cp.Parameter(nonneg=True, name="weight")
+    dA = cp.Parameter((n, 4, 4), name="dA")
+    Ar = cp.Parameter((rows, 4, 4), name="Ar")
+    inv_h = cp.Parameter((rows, 1, 1), name="inv_h")
+    y_weight = cp.Parameter((rows, 1, 1), nonneg=True, name="y_weight")
+    eye = np.eye(4)
+    dP = P[(np.arange(n) + 1) % n] - P
+    Pe = P[e]
+    G = cp.multiply(inv_h, P[k1] - P[k]) + _decrease(Ar, Pe, alpha) + cp.multiply(y_weight, Y[k])
+    cons = [
+        cp.PSD(P - eye),
+        cp.PSD(Y - margin * eye),
+        cp.PSD(Y + _t(dA) @ dP + dP @ dA - margin * eye),
+        cp.PSD(-G - margin * eye),
+    ]
+    objective = weight * cp.sum(cp.trace(P)) / n
+    params = {"alpha": alpha, "weight": weight, "dA": dA, "Ar": Ar, "inv_h": inv_h}
+    params["y_weight"] = y_weight
+    return _compiled(cp.Problem(cp.Minimize(objective), cons), params, {"P": P, "Y": Y})
+
+
+@dataclass(frozen=True, slots=True)
+class PeriodicLmi:
+    """One periodic LMI's data on its compiled structure; solved at any rate α."""
+
+    compiled: _Compiled
+    values: dict[str, Any]
+
+    def solve(self, alpha: float, max_iter: int = MAX_ITER) -> PeriodicOutcome:
+        """Solve at the rate α [1/s]."""
+        run, out = self.compiled.solve({**self.values, "alpha": float(alpha)}, max_iter)
+        status, got = _lied(run, [out["P"], out["Y"]])
+        if got is None:
+            return PeriodicOutcome(status, None, None, run.solve_seconds)
+        return PeriodicOutcome(status, got[0], got[1], run.solve_seconds)
+
+
+def reduced_periodic(
+    dA: np.ndarray,
+    Ar: np.ndarray,
+    inv_h: np.ndarray,
+    y_weight: np.ndarray,
+    trace_weight: float,
+    margin: float,
+) -> PeriodicLmi:
+    """The cascade path's periodic LMI (:func:`_reduced`) with its data, to solve at any α.
+
+    Parameters
+    ----------
+    dA
+        A_{k+1} − A_k of the (x, y) block at the chord points, shape (N, 4, 4) [1/s].
+    Ar
+        The vertex matrices A_r, shape (4·N·S, 4, 4) [1/s], rows in the order (speed factor,
+        interval, end, remainder sign).
+    inv_h
+        1/h of each row's interval, shape (4·N·S,) [1/s].
+    y_weight
+        The coefficient ¼·s of Y_k in each row's condition (s its speed factor), shape
+        (4·N·S,) [1].
+    trace_weight
+        w of the objective w·mean tr P_k [1].
+    margin
+        m of every condition, in the units of P (P ⪰ I).
+    """
+    n = dA.shape[0]
+    rows = Ar.shape[0]
+    compiled = _reduced(n, rows // (4 * n), float(margin))
+    values = {
+        "weight": float(trace_weight),
+        "dA": dA,
+        "Ar": Ar,
+        "inv_h": np.asarray(inv_h, dtype=float).reshape(rows, 1, 1),
+        "y_weight": np.asarray(y_weight, dtype=float).reshape(rows, 1, 1),
+    }
+    return PeriodicLmi(compiled, values)
+
+
+@lru_cache(maxsize=4)
+def _full(n: int, margin: float) -> _Compiled:
+    """The general path's periodic LMI of the whole 6-dimensional error system, N = ``n``.
+
+    As :func:`_reduced` with 6×6 blocks, one speed, and the planar remainder as a disc of
+    radius ρ through the S-procedure (a multiplier μ per row):
+    [[ΔP/h + A_rᵀP_e + P_eA_r + 2αP_e + ¼Y_k + μê6ê6ᵀ + mI, ρP_eB], [ρBᵀP_e, −μI]] ⪯ 0.
+    """
+    import cvxpy as cp
+
+    k, k1, e = _periodic_rows(n, 1)
+    rows = k.size
+    P = _symmetric(_N, n, "P")
+    Y = _symmetric(_N, n, "Y")
+    mu = cp.Variable(rows, name="mu")
+    alpha = cp.Parameter(nonneg=True, name="alpha")
+    dA = cp.Parameter((n, _N, _N), name="dA")
+    Ar = cp.Parameter((rows, _N, _N), name="Ar")
+    inv_h = cp.Parameter((rows, 1, 1), name="inv_h")
+    rho_B = cp.Parameter((rows, _N, 2), name="rho_B")
+    eye = np.eye(_N)
+    dP = P[(np.arange(n) + 1) % n] - P
+    Pe = P[e]
+    G = cp.multiply(inv_h, P[k1] - P[k]) + _decrease(Ar, Pe, alpha) + 0.25 * Y[k]
+    top = G + margin * eye + _times(mu, rows, _CC)
+    block = _blocks(top, Pe @ rho_B, -_times(mu, rows, np.eye(2)))
+    cons = [
+        cp.PSD(P - eye),
+        cp.PSD(Y - margin * eye),
+        cp.PSD(Y + _t(dA) @ dP + dP @ dA - margin * eye),
+        cp.PSD(-block),
+    ]
+    objective = cp.sum(cp.trace(P)) / n
+    params = {"alpha": alpha, "dA": dA, "Ar": Ar, "inv_h": inv_h, "rho_B": rho_B}
+    return _compiled(cp.Problem(cp.Minimize(objective), cons), params, {"P": P, "Y": Y})
+
+
+def full_periodic(
+    dA: np.ndarray, Ar: np.ndarray, inv_h: np.ndarray, rho_B: np.ndarray, margin: float
+) -> PeriodicLmi:
+    """The general path's periodic LMI (:func:`_full`) with its data, to solve at any α.
+
+    Parameters
+    ----------
+    dA
+        A_{k+1} − A_k at the chord points, shape (N, 6, 6) [1/s].
+    Ar
+        The vertex matrices A_r, shape (4·N, 6, 6) [1/s], rows in the order (interval, end,
+        yaw-remainder sign).
+    inv_h
+        1/h of each row's interval, shape (4·N,) [1/s].
+    rho_B
+        ρ·B of each row (ρ its interval's planar remainder radius [m/s], B the coupling of the
+        module docstring), shape (4·N, 6, 2).
+    margin
+        m of every condition, in the units of P (P ⪰ I).
+    """
+    n = dA.shape[0]
+    rows = Ar.shape[0]
+    values = {
+        "dA": dA,
+        "Ar": Ar,
+        "inv_h": np.asarray(inv_h, dtype=float).reshape(rows, 1, 1),
+        "rho_B": rho_B,
+    }
+    return PeriodicLmi(_full(n, float(margin)), values)
+
+
+# -------------------------------------------------------------------------------------------
+# One-off problems
+# -------------------------------------------------------------------------------------------
+
+
+#: The values of an :class:`LmiProblem`'s matrix unknowns, in the order they were added.
+LmiSolution = list[np.ndarray]
 
 
 @dataclass
-class ConicLmiProblem:
-    """An SDP  minimise qᵀx  s.t.  M_c(x) = C_c + Σ_t (U_tᵀ X_t W_t + W_tᵀ X_t U_t) ⪰ 0.
+class LmiProblem:
+    """An SDP  minimise Σ ⟨C_v, X_v⟩  s.t.  M_c = C_c + Σ_t (U_tᵀ X_t W_t + W_tᵀ X_t U_t) ⪰ 0.
 
-    Built incrementally (:meth:`matrix`, :meth:`lmi`, :meth:`minimise_trace`), solved with
-    Clarabel directly.  X_t are symmetric matrix variables; U_t, W_t map an n×n variable into an
-    m×m constraint (n×m matrices), which covers c·X (U = W = (c/2)·I), AᵀX + XA (U = A, W = I),
-    and embeddings into larger blocks.
+    Written term by term (:meth:`matrix`, :meth:`lmi`, :meth:`minimise_trace`) and compiled by
+    cvxpy at its one solve: for the small problems built once each (the robust analysis', the
+    heading channel's).  X_t are symmetric matrix variables; U_t, W_t (n×m) map an n×n variable
+    into an m×m constraint, which covers c·X (U = W = (c/2)·I), AᵀX + XA (U = A, W = I) and
+    embeddings into larger blocks.
     """
 
-    sizes: list[int]
-    offsets: list[int]
-    q: list[float]
-    rows: list[np.ndarray]
-    cols: list[np.ndarray]
-    vals: list[np.ndarray]
-    b: list[np.ndarray]
-    cones: list[int]
-    n_rows: int = 0
+    sizes: list[int] = field(default_factory=list)
+    blocks: list[tuple[np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]] = field(
+        default_factory=list
+    )
+    costs: list[tuple[int, np.ndarray]] = field(default_factory=list)
 
     @classmethod
-    def empty(cls) -> ConicLmiProblem:
+    def empty(cls) -> LmiProblem:
         """A problem with no variables."""
-        return cls([], [], [], [], [], [], [], [])
+        return cls()
 
     def matrix(self, n: int) -> int:
         """Add an n×n symmetric matrix variable; returns its handle."""
-        self.offsets.append(sum(s * (s + 1) // 2 for s in self.sizes))
         self.sizes.append(n)
-        self.q.extend([0.0] * (n * (n + 1) // 2))
         return len(self.sizes) - 1
 
     def minimise_trace(self, var: int, weight: float) -> None:
         """Add weight·tr(X_var) to the objective."""
-        n = self.sizes[var]
-        for k, (i, j) in enumerate(_svec_index(n)):
-            if i == j:
-                self.q[self.offsets[var] + k] += weight
+        self.costs.append((var, weight * np.eye(self.sizes[var])))
 
     def minimise_inner(self, var: int, C: np.ndarray) -> None:
         """Add ⟨C, X_var⟩ = tr(C X_var) to the objective (C symmetric)."""
-        n = self.sizes[var]
-        for k, B in enumerate(_basis(n)):
-            self.q[self.offsets[var] + k] += float(np.sum(C * B))
+        self.costs.append((var, np.asarray(C, dtype=float)))
 
     def lmi(self, const: np.ndarray, terms: Sequence[tuple[int, np.ndarray, np.ndarray]]) -> None:
         """Add  const + Σ (UᵀXW + WᵀXU) ⪰ 0  (const symmetric m×m; U, W of shape n×m)."""
-        m = const.shape[0]
-        dim = m * (m + 1) // 2
-        # s = b − A x with s = svec(M(x)): b = svec(const), column k of A = −svec(L(B_k)).
-        self.b.append(svec(const))
-        for var, U, W in terms:
-            n = self.sizes[var]
-            Bk = _basis(n)
-            images = np.einsum("ni,knl,lj->kij", U, Bk, W)
-            images = images + np.transpose(images, (0, 2, 1))
-            idx = _svec_index(m)
-            scale = np.array([1.0 if i == j else np.sqrt(2.0) for i, j in idx])
-            cols = np.stack([images[:, i, j] for i, j in idx], axis=1) * scale  # (k, dim)
-            k_idx, r_idx = np.nonzero(np.abs(cols) > 0)
-            self.rows.append(self.n_rows + r_idx)
-            self.cols.append(self.offsets[var] + k_idx)
-            self.vals.append(-cols[k_idx, r_idx])
-        self.cones.append(m)
-        self.n_rows += dim
+        self.blocks.append((np.asarray(const, dtype=float), list(terms)))
 
-    def solve(self, max_iter: int = 200) -> tuple[str, np.ndarray | None, float]:
-        """Solve; returns (Clarabel status text, x or None, solve seconds)."""
-        import clarabel
-        from scipy import sparse
+    def _problem(self) -> tuple[Any, list[Any]]:
+        import cvxpy as cp
 
-        n_x = len(self.q)
-        A = sparse.csc_matrix(
-            (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
-            shape=(self.n_rows, n_x),
-        )
-        b = np.concatenate(self.b)
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        settings.max_iter = max_iter
-        cones = [clarabel.PSDTriangleConeT(m) for m in self.cones]
-        P = sparse.csc_matrix((n_x, n_x))
-        t0 = time.perf_counter()
-        fault = testing.active_fault()
-        try:
-            solver = clarabel.DefaultSolver(P, np.array(self.q), A, b, cones, settings)
-            sol = solver.solve()
-            if fault is testing.SolverFault.EXCEPTION:
-                raise testing.InjectedSolverError("injected solver exception")
-        except Exception as exc:
-            return f"error: {' '.join(str(exc).split())[:200]}", None, time.perf_counter() - t0
-        status = str(sol.status)
-        if fault is testing.SolverFault.TIMEOUT:
-            status = "MaxIterations"
-        x = np.array(sol.x) if status in ("Solved", "AlmostSolved") else None
-        if x is not None and fault is not None:
-            x = testing.lie_vector(x, fault)
-        if x is not None and not np.all(np.isfinite(x)):
-            status, x = f"{status} but non-finite values in the solution", None
-        return status, x, float(getattr(sol, "solve_time", time.perf_counter() - t0))
+        X = [_symmetric(n) for n in self.sizes]
+        cons = []
+        for const, terms in self.blocks:
+            M: Any = const
+            for var, U, W in terms:
+                M = M + U.T @ X[var] @ W + W.T @ X[var] @ U
+            cons.append(M >> 0)
+        objective = sum((cp.sum(cp.multiply(C, X[v])) for v, C in self.costs), cp.Constant(0.0))
+        return cp.Problem(cp.Minimize(objective), cons), X
 
-    def value(self, x: np.ndarray, var: int) -> np.ndarray:
-        """X_var from a solution vector."""
-        n = self.sizes[var]
-        o = self.offsets[var]
-        return smat(x[o : o + n * (n + 1) // 2], n)
+    def solve(self, max_iter: int = MAX_ITER) -> tuple[str, LmiSolution | None, float]:
+        """Solve: (cvxpy's status or ``error: <words>``, the X values or None, solve seconds).
+
+        Values are given for ``optimal`` and ``optimal_inaccurate``.
+        """
+        problem, X = self._problem()
+        run = _run(problem, max_iter, "CPP")
+        status, got = _lied(run, [x.value for x in X])
+        if got is not None:
+            got = [0.5 * (v + v.T) for v in got]
+        return status, got, run.solve_seconds
+
+    def value(self, x: LmiSolution, var: int) -> np.ndarray:
+        """X_var from a solution."""
+        return x[var]

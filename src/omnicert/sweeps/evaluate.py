@@ -92,7 +92,7 @@ def _finish_row(row: dict[str, Any], metric: str) -> dict[str, Any]:
 
 
 #: Serialises point evaluations within one process (a threaded Dask worker): the analyses'
-#: caches (lru_cache in analyses/_sdp.py and elsewhere) are shared by its threads.
+#: caches (the compiled LMIs of numeric/sdp.py and other lru_caches) are shared by its threads.
 _EVAL_LOCK = threading.Lock()
 
 

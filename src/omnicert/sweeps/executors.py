@@ -82,9 +82,9 @@ class JoblibExecutor:
         """Nothing to release: loky keeps its workers for the next sweep of this process."""
 
 
-#: What a point of either metric imports on first use (scipy.linalg alone is ~0.4 s): a forked
-#: worker imports it once, while the parent process builds the plan.
-_WARM_MODULES = ("scipy.linalg", "clarabel", "omnicert.numeric.sdp")
+#: What a point of either metric imports on first use (scipy.linalg alone is ~0.4 s, cvxpy
+#: ~1 s): a forked worker imports it once, while the parent process builds the plan.
+_WARM_MODULES = ("scipy.linalg", "cvxpy", "clarabel", "omnicert.numeric.sdp")
 
 
 def warm_imports() -> None:

@@ -49,7 +49,7 @@ import itertools
 import math
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
@@ -76,13 +76,13 @@ from omnicert.analyses.periodic.seeds import (
 from omnicert.analyses.records import SPEED_GRID, AnalysisResult, Status, speed_factor
 from omnicert.core.error_dynamics import error_matrix
 from omnicert.core.spec import Spec
+from omnicert.numeric import sdp as _sdp
 from omnicert.numeric.exact import (
     dyadic_floor,
     float_matrix,
     inverse_diagonal_entry,
     round_symmetric,
 )
-from omnicert.numeric.sdp import ConicLmiProblem
 from omnicert.proofs.periodic import (
     ChordCache,
     ChordData,
@@ -180,30 +180,24 @@ class _ReducedSolution:
 
 @dataclass(frozen=True, slots=True)
 class _ReducedProblem:
-    """The periodic LMI of the (x, y) subsystem on one grid, built once for every rate α.
+    """The periodic LMI of the (x, y) subsystem on one grid, with its data, for every rate α.
 
-    α enters the decrease conditions only through the terms −α(P_e + P_e) of
-    :func:`_reduced_problem`, which are linear in α: their coefficients are stored at α = 1
-    (``alpha_terms`` indexes them in the problem's coefficient list) and scaled at each solve,
-    so a bisection on one grid assembles its problem once.
+    Its structure is compiled once per grid size (:func:`omnicert.numeric.sdp.reduced_periodic`);
+    α is a parameter of it, so a bisection on one grid sets α and solves again.
     """
 
-    problem: ConicLmiProblem
-    alpha_terms: frozenset[int]
-    P: tuple[int, ...]
-    Y: tuple[int, ...]
+    problem: _sdp.PeriodicLmi
 
     def solve(self, alpha: float) -> tuple[_ReducedSolution | None, str, float]:
         """Solve at rate α [1/s]; (solution or None, solver status, solver seconds)."""
-        pr = self.problem
-        vals = [v * alpha if i in self.alpha_terms else v for i, v in enumerate(pr.vals)]
-        at_alpha = replace(pr, vals=vals)
-        status, x, seconds = at_alpha.solve()
-        if x is None:
-            return None, status, seconds
-        Pv = np.array([at_alpha.value(x, v) for v in self.P])
-        Yv = np.array([at_alpha.value(x, v) for v in self.Y])
-        return _ReducedSolution(alpha, Pv, Yv, seconds), status, seconds
+        out = self.problem.solve(alpha)
+        if out.P is None or out.Y is None:
+            return None, out.status, out.solve_seconds
+        return (
+            _ReducedSolution(alpha, out.P, out.Y, out.solve_seconds),
+            out.status,
+            out.solve_seconds,
+        )
 
 
 def _reduced_problem(
@@ -220,7 +214,8 @@ def _reduced_problem(
     :func:`search_speed_margin` for why both ends of a speed interval cover it.  The objective
     is ``trace_weight``·(mean of tr P_k): a small weight leaves a feasibility problem that
     interior-point iterations settle quickly, where the conditions barely hold (the speed
-    margin's at large factors), while P ⪰ I keeps the scale.
+    margin's at large factors), while P ⪰ I keeps the scale.  Per interval, speed, end and
+    sign of the yaw remainder (±(δ3 + b)) one vertex matrix A_r.
     """
     n = chord.n
     ix = np.ix_(XY, XY)
@@ -230,39 +225,20 @@ def _reduced_problem(
         for factor, c in ((1.0, chord), *speeds)
     ]
     A_pts = ends[0][2]
-    pr = ConicLmiProblem.empty()
-    P = [pr.matrix(4) for _ in range(n)]
-    Y = [pr.matrix(4) for _ in range(n)]
-    I4 = np.eye(4)
-    half = 0.5 * I4
-    alpha_terms: set[int] = set()
-    for k in range(n):
-        pr.minimise_trace(P[k], trace_weight / n)
-        pr.lmi(-I4, [(P[k], half, I4)])  # P_k ⪰ I
-        k1 = (k + 1) % n
-        dA = A_pts[k + 1] - A_pts[k]
-        pr.lmi(-MARGIN * I4, [(Y[k], half, I4)])  # Y ⪰ mI
-        # Y + ΔAᵀΔP + ΔPΔA ⪰ mI, ΔP = P_{k+1} − P_k.
-        pr.lmi(-MARGIN * I4, [(Y[k], half, I4), (P[k1], dA, I4), (P[k], -dA, I4)])
-        for factor, c, A_c in ends:
-            inv_h = float(c.inv_h[k])
+    Ar, inv_h, y_weight = [], [], []
+    for factor, c, A_c in ends:
+        for k in range(n):
             r3 = float(c.remainders[k][2]) + b
-            for end, Pe in ((0, P[k]), (1, P[k1])):
-                Ae = A_c[k + end]
+            for end in (0, 1):
                 for sign in (-1.0, 1.0):
-                    Ar = Ae + sign * r3 * A3
-                    # −(ΔP/h + ArᵀPe + PeAr + 2αPe + ¼sY) − mI ⪰ 0; the last term is −αPe·2
-                    # at α = 1, scaled by α at the solve.
-                    terms = [
-                        (P[k1], -0.5 * inv_h * I4, I4),
-                        (P[k], 0.5 * inv_h * I4, I4),
-                        (Y[k], -0.125 * factor * I4, I4),
-                        (Pe, -Ar, I4),
-                    ]
-                    before = len(pr.vals)
-                    pr.lmi(-MARGIN * I4, [*terms, (Pe, -I4, I4)])
-                    alpha_terms.add(before + len(terms))
-    return _ReducedProblem(pr, frozenset(alpha_terms), tuple(P), tuple(Y))
+                    Ar.append(A_c[k + end] + sign * r3 * A3)
+                    inv_h.append(float(c.inv_h[k]))
+                    y_weight.append(0.25 * factor)
+    dA = A_pts[1:] - A_pts[:-1]
+    problem = _sdp.reduced_periodic(
+        dA, np.array(Ar), np.array(inv_h), np.array(y_weight), trace_weight, MARGIN
+    )
+    return _ReducedProblem(problem)
 
 
 def _solve_reduced(
@@ -295,58 +271,23 @@ def _solve_full(
     B = np.zeros((6, 2))
     B[4, 0] = g
     B[3, 1] = -g
-    top = np.hstack([np.eye(6), np.zeros((6, 2))])  # 6×8: embeds a 6×6 block at the top left
-    bottom = np.hstack([np.zeros((2, 6)), np.eye(2)])  # 2×8
-    e5 = np.zeros((1, 8))
-    e5[0, 5] = 1.0 / np.sqrt(2.0)
-    e6 = np.zeros((1, 8))
-    e6[0, 6] = 1.0 / np.sqrt(2.0)
-    e7 = np.zeros((1, 8))
-    e7[0, 7] = 1.0 / np.sqrt(2.0)
-    I6, half6 = np.eye(6), 0.5 * np.eye(6)
-    pr = ConicLmiProblem.empty()
-    P = [pr.matrix(6) for _ in range(n)]
-    Y = [pr.matrix(6) for _ in range(n)]
-    mu = [[pr.matrix(1) for _ in range(4)] for _ in range(n)]
-    const8 = np.zeros((8, 8))
-    const8[:6, :6] = -MARGIN * I6
+    Ar, inv_h, rho_B = [], [], []
     for k in range(n):
-        pr.minimise_trace(P[k], 1.0 / n)
-        pr.lmi(-I6, [(P[k], half6, I6)])
-        k1 = (k + 1) % n
-        dA = A_pts[k + 1] - A_pts[k]
-        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6)])
-        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6), (P[k1], dA, I6), (P[k], -dA, I6)])
-        inv_h = float(chord.inv_h[k])
         d = [float(x) for x in chord.remainders[k]]
         rho = float(np.hypot(d[0], d[1]))
         r3 = d[2] + b
-        j = 0
-        for end, Pe in ((0, P[k]), (1, P[k1])):
-            Ae = A_pts[k + end]
+        for end in (0, 1):
             for sign in (-1.0, 1.0):
-                Ar = Ae + sign * r3 * A3
-                # −[[ΔP/h + ArᵀPe + PeAr + 2αPe + ¼Y + μCᵀC + mI, ρPeB], [ρBᵀPe, −μI]] ⪰ 0
-                terms = [
-                    (P[k1], -0.5 * inv_h * top, top),
-                    (P[k], 0.5 * inv_h * top, top),
-                    (Y[k], -0.125 * top, top),
-                    (Pe, -(Ar + alpha * I6) @ top, top),
-                    (Pe, top, -rho * B @ bottom),
-                    (mu[k][j], -e5, e5),
-                    (mu[k][j], e6, e6),
-                    (mu[k][j], e7, e7),
-                ]
-                pr.lmi(const8, terms)
-                j += 1
-    status, x, seconds = pr.solve()
-    if x is None:
-        return None, status, seconds
-    return (
-        (np.array([pr.value(x, v) for v in P]), np.array([pr.value(x, v) for v in Y])),
-        status,
-        seconds,
+                Ar.append(A_pts[k + end] + sign * r3 * A3)
+                inv_h.append(float(chord.inv_h[k]))
+                rho_B.append(rho * B)
+    problem = _sdp.full_periodic(
+        A_pts[1:] - A_pts[:-1], np.array(Ar), np.array(inv_h), np.array(rho_B), MARGIN
     )
+    out = problem.solve(alpha)
+    if out.P is None or out.Y is None:
+        return None, out.status, out.solve_seconds
+    return (out.P, out.Y), out.status, out.solve_seconds
 
 
 def _phi_lyapunov(spec: Spec, alpha: float) -> np.ndarray | None:
@@ -995,7 +936,7 @@ def _phi_region(spec: Spec, alpha: float, e0_phi: np.ndarray) -> tuple[np.ndarra
     complement) and A_φᵀP + PA_φ + 2αP ⪯ −mI, a 2×2 SDP.
     """
     A = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
-    pr = ConicLmiProblem.empty()
+    pr = _sdp.LmiProblem.empty()
     X = pr.matrix(2)
     I2 = np.eye(2)
     E3 = np.hstack([I2, np.zeros((2, 1))])  # embeds X in the top-left of a 3×3 block

@@ -80,7 +80,7 @@ _CASCADE_RATES = (1.0, 0.7)
 _STAGE2_TRIES = 6
 
 # -------------------------------------------------------------------------------------------
-# LMI problems (Clarabel through the conic assembly of _sdp)
+# LMI problems (cvxpy and Clarabel through _sdp.LmiProblem)
 # -------------------------------------------------------------------------------------------
 
 
@@ -90,7 +90,7 @@ def _unit(n: int, i: int, c: float = 1.0) -> FloatArray:
     return v
 
 
-def _planar_extent(prob: _sdp.ConicLmiProblem, P: int) -> int:
+def _planar_extent(prob: _sdp.LmiProblem, P: int) -> int:
     """A new scalar t that bounds the squared planar extent of {eᵀPe ≤ 1}.
 
     [[P, [ê1 ê2]], [[ê1 ê2]ᵀ, t·I₂]] ⪰ 0, i.e. (P⁻¹)_xy ⪯ t·I by the Schur complement; the
@@ -109,7 +109,7 @@ def _planar_extent(prob: _sdp.ConicLmiProblem, P: int) -> int:
 
 
 def _add_decrease(
-    prob: _sdp.ConicLmiProblem,
+    prob: _sdp.LmiProblem,
     P: int,
     mus: Sequence[int],
     pieces: Sequence[Piece],
@@ -163,14 +163,14 @@ def _add_decrease(
     return lams
 
 
-def _solve(prob: _sdp.ConicLmiProblem) -> np.ndarray | None:
+def _solve(prob: _sdp.LmiProblem) -> _sdp.LmiSolution | None:
     status, x, _ = prob.solve(max_iter=300)
-    return x if status == "Solved" and x is not None and np.all(np.isfinite(x)) else None
+    return x if status == "optimal" else None
 
 
 def _round_decrease(
-    prob: _sdp.ConicLmiProblem,
-    x: np.ndarray,
+    prob: _sdp.LmiProblem,
+    x: _sdp.LmiSolution,
     P: int,
     mus: Sequence[int],
     lams: Sequence[int],
@@ -306,7 +306,7 @@ def _stage1(
 ) -> tuple[Decrease, Fraction, Fraction] | None:
     """Ω1 = {eᵀQe ≤ 1} ∋ e0, ⊂ {|e23| ≤ b}, min ρ1 (physical units); proved, or None."""
     E = e_columns(delta, Fraction(1))
-    prob = _sdp.ConicLmiProblem.empty()
+    prob = _sdp.LmiProblem.empty()
     Q = prob.matrix(6)
     groups = sorted({g for _, _, g in E})
     mus = [prob.matrix(1) for _ in groups]
@@ -371,7 +371,7 @@ def _stage2(
     ``outer`` = (Q, ρ1) of stage 1: then c2 is the least level with c2σ²·Q − ρ1·P ≻ 0.
     """
     E = e_columns(delta, scale)
-    prob = _sdp.ConicLmiProblem.empty()
+    prob = _sdp.LmiProblem.empty()
     P = prob.matrix(6)
     mus = [prob.matrix(1) for _ in sorted({g for _, _, g in E})]
     pieces = problem.pieces(b)
@@ -452,7 +452,7 @@ def heading_stage(problem: RobustProblem, delta_z: Fraction) -> Heading | None:
     best: Heading | None = None
     for fa in (1.8, 1.4, 1.0, 0.6):
         alpha = fa * rate
-        prob = _sdp.ConicLmiProblem.empty()
+        prob = _sdp.LmiProblem.empty()
         Pz = prob.matrix(2)
         mu = prob.matrix(1)
         t = prob.matrix(1)
@@ -505,7 +505,7 @@ def _stage2_cascade(
     """
     # d_z drives ė23, a state of this V too: its column stays (only Z∞ bounds e23 here).
     E = e_columns(delta, scale)
-    prob = _sdp.ConicLmiProblem.empty()
+    prob = _sdp.LmiProblem.empty()
     P = prob.matrix(6)
     mus = [prob.matrix(1) for _ in sorted({g for _, _, g in E})]
     tau = prob.matrix(1)
