@@ -109,15 +109,15 @@ def resolve_paths(repeat: int = 40) -> list[tuple[str, float, float]]:
 def analysis_ratios(case: str) -> list[tuple[str, float, float, float]]:
     """The LMI analysis of a case twice in this process: (run, wall, Clarabel, wall/Clarabel).
 
-    The wall is the sum of the solves' ``wall_seconds`` (cvxpy's import and the compiles of
-    the first run included); the second run finds every structure compiled.
+    The wall is the sum of the solves' ``wall_seconds`` (the compiles of the first run
+    included; cvxpy is imported by then); the second run finds every structure compiled.
     """
     from omnicert.analyses import lmi
     from omnicert.input.load import load_spec
 
     spec = load_spec(ROOT / "certificates" / case / "gains.yaml")
     out = []
-    for label in ("first (import, compiles)", "second (compiled)"):
+    for label in ("first (compiles)", "second (compiled)"):
         rec = lmi.analyse(spec).record
         wall, clarabel = rec["cvxpy_seconds"], rec["solver_seconds"]
         out.append((label, wall, clarabel, wall / clarabel))
