@@ -9,8 +9,9 @@ parameters are mapped to the solver's data again).  Every structure is compiled 
 ``get_problem_data`` before its first solve, so that every solve, the first included, takes the
 same cached path: the floats a solve returns depend on its data alone, never on what the
 process solved before.  Sets of matrices (the pieces' A, a periodic grid's intervals) are one
-stacked parameter and one batched PSD constraint, which cvxpy compiles in a time that hardly
-grows with the stack (docs/methods/periodic.md#search-economy).
+stacked parameter and one batched PSD constraint: cvxpy then canonicalises a few expressions,
+not one per block, which is what keeps a grid's compile below a second up to 128 intervals
+(docs/methods/periodic.md#search-economy).
 
 The decrease condition must hold for V(e) = eᵀPe and every matrix A(s) of a set of *pieces*:
 
