@@ -29,8 +29,8 @@ from omnicert.analyses.periodic.seeded import SEED_FRACTION
 from omnicert.analyses.periodic.seeds import FloquetSeed, LyapunovSeed, floquet_seed, lyapunov_seed
 from omnicert.core.error_dynamics import error_matrix
 from omnicert.core.spec import Spec
+from omnicert.numeric import sdp as _sdp
 from omnicert.numeric.exact import float_matrix, round_symmetric
-from omnicert.numeric.sdp import ConicLmiProblem
 from omnicert.proofs.periodic import ChordData, PeriodicCertificate, chord_data
 
 __all__ = ["search_region_rate", "search_seeded_region"]
@@ -44,7 +44,7 @@ def _phi_region(spec: Spec, alpha: float, e0_phi: np.ndarray) -> tuple[np.ndarra
     complement) and A_φᵀP + PA_φ + 2αP ⪯ −mI, a 2×2 SDP.
     """
     A = error_matrix(spec.robot, spec.gains, np.zeros(3))[np.ix_(PHI, PHI)]
-    pr = ConicLmiProblem.empty()
+    pr = _sdp.LmiProblem.empty()
     X = pr.matrix(2)
     I2 = np.eye(2)
     E3 = np.hstack([I2, np.zeros((2, 1))])  # embeds X in the top-left of a 3×3 block

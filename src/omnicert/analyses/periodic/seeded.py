@@ -29,7 +29,7 @@ from omnicert.analyses.periodic.seeds import (
 )
 from omnicert.analyses.records import NUMERIC_ERRORS, numeric_failure
 from omnicert.core.spec import Spec
-from omnicert.numeric.sdp import ConicLmiProblem
+from omnicert.numeric import sdp as _sdp
 from omnicert.proofs.periodic import ChordCache, ChordData, PeriodicCertificate, chord_data
 
 __all__ = [
@@ -241,55 +241,20 @@ def _solve_full(
     B = np.zeros((6, 2))
     B[4, 0] = g
     B[3, 1] = -g
-    top = np.hstack([np.eye(6), np.zeros((6, 2))])  # 6×8: embeds a 6×6 block at the top left
-    bottom = np.hstack([np.zeros((2, 6)), np.eye(2)])  # 2×8
-    e5 = np.zeros((1, 8))
-    e5[0, 5] = 1.0 / np.sqrt(2.0)
-    e6 = np.zeros((1, 8))
-    e6[0, 6] = 1.0 / np.sqrt(2.0)
-    e7 = np.zeros((1, 8))
-    e7[0, 7] = 1.0 / np.sqrt(2.0)
-    I6, half6 = np.eye(6), 0.5 * np.eye(6)
-    pr = ConicLmiProblem.empty()
-    P = [pr.matrix(6) for _ in range(n)]
-    Y = [pr.matrix(6) for _ in range(n)]
-    mu = [[pr.matrix(1) for _ in range(4)] for _ in range(n)]
-    const8 = np.zeros((8, 8))
-    const8[:6, :6] = -MARGIN * I6
+    Ar, inv_h, rho_B = [], [], []
     for k in range(n):
-        pr.minimise_trace(P[k], 1.0 / n)
-        pr.lmi(-I6, [(P[k], half6, I6)])
-        k1 = (k + 1) % n
-        dA = A_pts[k + 1] - A_pts[k]
-        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6)])
-        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6), (P[k1], dA, I6), (P[k], -dA, I6)])
-        inv_h = float(chord.inv_h[k])
         d = [float(x) for x in chord.remainders[k]]
         rho = float(np.hypot(d[0], d[1]))
         r3 = d[2] + b
-        j = 0
-        for end, Pe in ((0, P[k]), (1, P[k1])):
-            Ae = A_pts[k + end]
+        for end in (0, 1):
             for sign in (-1.0, 1.0):
-                Ar = Ae + sign * r3 * A3
-                # −[[ΔP/h + ArᵀPe + PeAr + 2αPe + ¼Y + μCᵀC + mI, ρPeB], [ρBᵀPe, −μI]] ⪰ 0
-                terms = [
-                    (P[k1], -0.5 * inv_h * top, top),
-                    (P[k], 0.5 * inv_h * top, top),
-                    (Y[k], -0.125 * top, top),
-                    (Pe, -(Ar + alpha * I6) @ top, top),
-                    (Pe, top, -rho * B @ bottom),
-                    (mu[k][j], -e5, e5),
-                    (mu[k][j], e6, e6),
-                    (mu[k][j], e7, e7),
-                ]
-                pr.lmi(const8, terms)
-                j += 1
-    status, x, seconds = pr.solve()
-    if x is None:
-        return None, status, seconds
-    return (
-        (np.array([pr.value(x, v) for v in P]), np.array([pr.value(x, v) for v in Y])),
-        status,
-        seconds,
+                Ar.append(A_pts[k + end] + sign * r3 * A3)
+                inv_h.append(float(chord.inv_h[k]))
+                rho_B.append(rho * B)
+    problem = _sdp.full_periodic(
+        A_pts[1:] - A_pts[:-1], np.array(Ar), np.array(inv_h), np.array(rho_B), MARGIN
     )
+    out = problem.solve(alpha)
+    if out.P is None or out.Y is None:
+        return None, out.status, out.solve_seconds
+    return (out.P, out.Y), out.status, out.solve_seconds
