@@ -15,9 +15,8 @@ certificates/paper-table1/gains.yaml):
 
 It then prints two floors on 2 workers: with the LMI free (the other analyses alone), and with
 every LMI solve at the fastest one's cost (Clarabel's ~15 iterations of a well-posed solve).
-The instrumentation wraps ``omnicert.numeric.sdp._clarabel_solve`` with a copy that also keeps
-the iteration count; it solves with the same data and settings, so the numbers are the
-check's.
+The instrumentation wraps ``omnicert.numeric.sdp._clarabel_solve`` and reads the iteration
+count from cvxpy's solver statistics; the solves are the check's own.
 
 ``--speed-grid N`` is a what-if for a decision, not a setting of omnicert: it runs the points
 with the speed-margin grid of N log-spaced factors on [1, 100] instead of
@@ -67,19 +66,17 @@ def _phase() -> str:
 
 
 def _instrument(log: list[tuple[str, int, float, str]]) -> None:
-    import clarabel
-    from scipy import sparse
-
+    """Wrap the one solver call (numeric.sdp._clarabel_solve) to log phase and iterations."""
     from omnicert.numeric import sdp as _sdp
 
-    def solve(q: Any, A: Any, b: Any, cones: Any) -> tuple[str, Any, float]:
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        n = q.shape[0]
-        sol = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, A, b, cones, settings).solve()
-        log.append((_phase(), int(sol.iterations), float(sol.solve_time), str(sol.status)))
-        x = np.array(sol.x, dtype=float) if sol.x is not None else None
-        return str(sol.status), x, float(sol.solve_time)
+    original = _sdp._clarabel_solve
+
+    def solve(problem: Any, max_iter: int | None, *rest: Any) -> tuple[str, float]:
+        status, seconds = original(problem, max_iter, *rest)
+        stats = problem.solver_stats
+        iters = int(stats.num_iters) if stats is not None and stats.num_iters is not None else 0
+        log.append((_phase(), iters, float(seconds), status))
+        return status, seconds
 
     _sdp._clarabel_solve = solve
 
