@@ -54,7 +54,7 @@ def document(from_json: bool) -> dict[str, Any]:
 
     t0 = time.perf_counter()
     result = check(load_spec(EXAMPLE))
-    doc = result.to_json() | {"figure_data": figure_data(result)}
+    doc = result.to_dict() | {"figure_data": figure_data(result)}
     sys.stdout.write(f"(untimed: check + figure_data took {time.perf_counter() - t0:.1f} s)\n")
     return doc
 

@@ -44,7 +44,7 @@ def _check(path: Path, analyses: str | None = None) -> dict[str, Any]:
     spec = omnicert.load(path)
     names = None if analyses is None else analyses.split(",")
     result = omnicert.check(spec, names)
-    doc: dict[str, Any] = result.to_json()
+    doc: dict[str, Any] = result.to_dict()
     # The file's folder differs between runs; the input's name and digest stay.
     doc.pop("input", None)
     return doc

@@ -283,7 +283,7 @@ def test_a_margin_violation_writes_the_case_and_the_scaled_case(
     fake = _margin_doc(data, 3.0)
 
     class _Result:
-        def to_json(self) -> dict[str, Any]:
+        def to_dict(self) -> dict[str, Any]:
             return fake
 
     monkeypatch.setattr(omnicert.pipeline, "check", lambda *a, **k: _Result())

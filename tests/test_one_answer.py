@@ -88,18 +88,18 @@ def test_no_clock_decides_anything_in_the_source() -> None:
 
 @pytest.fixture(scope="module")
 def paper_json() -> dict[str, Any]:
-    return strip_timing(check(load_spec(EXAMPLE)).to_json())
+    return strip_timing(check(load_spec(EXAMPLE)).to_dict())
 
 
 def test_a_jumping_clock_changes_nothing(paper_json: dict[str, Any], jumping_clock: None) -> None:
-    assert strip_timing(check(load_spec(EXAMPLE)).to_json()) == paper_json
+    assert strip_timing(check(load_spec(EXAMPLE)).to_dict()) == paper_json
 
 
 def test_ten_times_slower_solves_change_nothing(
     paper_json: dict[str, Any], slow_solver: None
 ) -> None:
     assert (
-        strip_timing(check(load_spec(EXAMPLE), ["lmi"]).to_json())["analyses"]["lmi"]
+        strip_timing(check(load_spec(EXAMPLE), ["lmi"]).to_dict())["analyses"]["lmi"]
         == (paper_json["analyses"]["lmi"])
     )
 
@@ -139,8 +139,8 @@ def test_analyses_lmi_alone_gives_the_full_checks_lmi_record(
     case: str, floquet: float, fraction: float
 ) -> None:
     spec = load_spec(ROOT / "certificates" / case / "gains.yaml")
-    alone = strip_timing(check(spec, ["lmi"]).to_json())["analyses"]["lmi"]
-    full = strip_timing(check(spec).to_json())["analyses"]["lmi"]
+    alone = strip_timing(check(spec, ["lmi"]).to_dict())["analyses"]["lmi"]
+    full = strip_timing(check(spec).to_dict())["analyses"]["lmi"]
     assert alone == full
     assert full["status"] == "certified" and full["method"] == "periodic"
     assert fraction * floquet <= full["local_decay_rate"] <= floquet

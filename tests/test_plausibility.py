@@ -140,7 +140,7 @@ def test_a_warning_and_its_error_are_the_same_line(tmp_path):
     assert isinstance(e, InputError)
     assert e.one_line() == w.one_line() == str(w)
     assert e.suggestion == w.suggestion == "0.17 kg m²"
-    assert w.to_json() == e.to_json()
+    assert w.to_dict() == e.to_dict()
     assert w.one_line("warning").startswith(f"{w.file}:7:16: warning: robot.yaw_inertia: ")
 
 

@@ -16,7 +16,7 @@ def test_k1_zero_is_certified_and_weak() -> None:
     # the common P about 7e-4 1/s (issue 12): certificates, far below 1e-3 1/s.
     result = check(make_spec(gains={"K1": [Fraction(0)] * 3}), "closed_form,lmi")
     assert result.verdict.kind.value == "certified" and result.exit_code == 0
-    doc = result.to_json()
+    doc = result.to_dict()
     for name in ("closed_form_corrected", "lmi"):
         record = doc["analyses"][name]
         assert record["status"] == "certified"
@@ -27,7 +27,7 @@ def test_k1_zero_is_certified_and_weak() -> None:
 
 def test_table1_is_not_weak() -> None:
     result = check(make_spec(), "closed_form")
-    assert result.to_json()["qualifiers"] == []
+    assert result.to_dict()["qualifiers"] == []
 
 
 @pytest.mark.parametrize(

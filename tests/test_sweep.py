@@ -362,7 +362,7 @@ def test_ten_random_points_equal_check(line_full: tuple[sweep.SweepPlan, Path]) 
             row["verdict"] == result.verdict.kind.value
             and row["exit_code"] == result.verdict.exit_code
         )
-        doc = result.to_json()["analyses"]
+        doc = result.to_dict()["analyses"]
         for col, (name, key) in _COMPARED.items():
             column = "solves" if col == "lmi_solves" else col
             assert row[column] == doc[name][key], (i, col)

@@ -94,7 +94,7 @@ def test_both_metrics_give_checks_verdict_and_full_gives_its_numbers(
             got = (rows[i]["verdict"], rows[i]["exit_code"])
             assert got == expected, f"{metric} at {plan.label(i)}: {got} != check's {expected}"
         full = tables["full"][i]
-        doc = result.to_json()["analyses"]
+        doc = result.to_dict()["analyses"]
         for e in REGISTRY:
             assert full[f"{e.name}_status"] == doc[e.name]["status"], (plan.label(i), e.name)
             for key, kind in e.sweep_columns:

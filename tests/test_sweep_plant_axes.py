@@ -108,7 +108,7 @@ def test_payload_rows_carry_the_robust_bounds_that_check_reports(tmp_path: Path)
     sweep.run_sweep(plan, tmp_path / "out", executor=sweep.JoblibExecutor(1), report=False)
     rows = sorted(sweep.read_table(tmp_path / "out").to_pylist(), key=lambda r: r["point"])
     for i, row in enumerate(rows):
-        record = check(point_spec(plan, i)).to_json()["analyses"]["robust"]
+        record = check(point_spec(plan, i)).to_dict()["analyses"]["robust"]
         assert row["robust_status"] == record["status"] == "certified"
         for key in ("robust_stability.decay_rate", "ultimate_bound.position_error_mm"):
             column = "robust_" + key.rsplit(".", 1)[1]

@@ -439,7 +439,7 @@ def check_factor(
     names = [n for n, c in (("linearised", "floquet"), ("simulation", "simulation")) if c in checks]
     if not names:
         return out
-    result = check(spec, names).to_json()["analyses"]
+    result = check(spec, names).to_dict()["analyses"]
     if "floquet" in checks:
         lin = result["linearised"]
         rate, err = lin.get("decay_rate"), lin.get("error_estimate") or 0.0
@@ -567,7 +567,7 @@ def run_case(
     t0 = time.perf_counter()
     margins = MarginReport()
     try:
-        doc = check(spec, plan=Plan.FULL).to_json()
+        doc = check(spec, plan=Plan.FULL).to_dict()
         problems = violations(doc)
     except Exception as exc:  # any exception is a finding
         doc = {"verdict": "exception"}

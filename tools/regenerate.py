@@ -96,7 +96,7 @@ def write_report(folder: Path, case: str = REPORT_CASE) -> list[Path]:
     from omnicert.report import ReportOrigin, dump_result, made_by, read_result, render_reports
 
     result = check(load_spec(CERTIFICATES / case / "gains.yaml"))
-    document = result.to_json() | {"figure_data": figure_data(result)}
+    document = result.to_dict() | {"figure_data": figure_data(result)}
     json_path = folder / f"{case}.json"
     write_atomic(json_path, dump_result(document))
     saved = made_by(read_result(json_path), ReportOrigin.SAVED_RESULT)  # as omnicert report does

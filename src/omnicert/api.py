@@ -28,12 +28,13 @@ if TYPE_CHECKING:
 __all__ = ["CheckResult", "check", "load", "sweep", "verify", "write_certificate"]
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class CheckResult(_PipelineResult):
     """What :func:`check` returns: the pipeline's result, with the reports and the certificate.
 
-    ``.verdict``, ``.exit_code``, ``.analyses``, ``.analysis(name)`` and ``.to_json()`` come
-    from :class:`omnicert.pipeline.CheckResult`; a notebook shows it as a verdict card.
+    ``.verdict``, ``.exit_code``, ``.analyses``, ``.analysis(name)``, ``.to_dict()`` and
+    ``.to_json()`` come from :class:`omnicert.pipeline.CheckResult`; a notebook shows it as a
+    verdict card.
     """
 
     def report(self, path: str | Path | Sequence[str | Path]) -> None:
@@ -46,7 +47,7 @@ class CheckResult(_PipelineResult):
         from omnicert.report import ReportOrigin, made_by, render_reports
 
         outs = [str(path)] if isinstance(path, str | Path) else [str(p) for p in path]
-        document = dict(self.to_json())
+        document = self.to_dict()
         document["figure_data"] = figure_data(self)
         render_reports(made_by(document, ReportOrigin.CHECK), outs)
 
@@ -128,8 +129,9 @@ def check(
     Returns
     -------
     CheckResult
-        ``.verdict``, ``.exit_code``, the per-analysis records, ``.to_json()``,
-        ``.report(path)``; shown as a verdict card in a notebook.
+        ``.verdict``, ``.exit_code``, the per-analysis records, ``.to_dict()`` (the JSON
+        object), ``.to_json()`` (its text), ``.report(path)``; shown as a verdict card in a
+        notebook.
     """
     from omnicert.pipeline import ANALYSES
     from omnicert.pipeline import check as run

@@ -6,6 +6,7 @@ and a one-line message without a traceback (docs/verdicts.md#exit-codes).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 __all__ = [
@@ -83,8 +84,12 @@ class InputError(OmnicertError):
             return None
         return tail.rstrip("?").strip().strip("'\"") or None
 
-    def to_json(self) -> dict[str, object]:
-        """One problem as a JSON object (docs/verdicts.md#input-errors)."""
+    def to_json(self, indent: int | None = None) -> str:
+        """The JSON text of :meth:`to_dict`, ``indent`` as for :func:`json.dumps`."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    def to_dict(self) -> dict[str, object]:
+        """One problem as a JSON object (docs/verdicts.md#input-errors), as plain data."""
         return {
             "file": self.file,
             "line": self.line,
@@ -173,9 +178,13 @@ class InputWarning:
             suggestion=self.suggestion,
         )
 
-    def to_json(self) -> dict[str, object]:
+    def to_json(self, indent: int | None = None) -> str:
         """As :meth:`InputError.to_json`."""
-        return self.as_error().to_json()
+        return self.as_error().to_json(indent)
+
+    def to_dict(self) -> dict[str, object]:
+        """As :meth:`InputError.to_dict`."""
+        return self.as_error().to_dict()
 
 
 def warnings_error(warnings: tuple[InputWarning, ...]) -> InputError:

@@ -463,8 +463,8 @@ CORRECTED_CONTRACT = (
 
 
 def test_records_hold_the_contract_keys(paper_spec, corrected_example):
-    paper = analyse_paper(paper_spec).to_json()
-    corrected = corrected_example.to_json()
+    paper = analyse_paper(paper_spec).to_dict()
+    corrected = corrected_example.to_dict()
     assert set(PAPER_CONTRACT) | {"sound", "status"} <= set(paper)
     assert set(CORRECTED_CONTRACT) | {"sound", "status"} <= set(corrected)
     assert paper["sound"] is False and paper["status"] == "informational"

@@ -210,7 +210,7 @@ def test_paper_case_record(paper_result):
     # Here the frozen matrices have constant blocks, so frozen-time poles give the true rate.
     assert rec["frozen_vs_true"] == "agree"
     assert rec["frozen"]["rate_min"] == pytest.approx(rec["decay_rate"], rel=1e-9)
-    json.dumps(r.to_json(), allow_nan=False)
+    json.dumps(r.to_dict(), allow_nan=False)
 
 
 def test_frozen_poles_damping_and_natural_frequency_by_hand(paper_result):

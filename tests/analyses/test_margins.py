@@ -180,7 +180,7 @@ def test_initial_error_cap_by_hand_on_the_paper_circle() -> None:
 def lemniscate_torque_lmi() -> dict:
     from omnicert.pipeline import check
 
-    return check(load_spec(LEMNISCATE_TORQUE), {"lmi"}).to_json()["analyses"]["lmi"]
+    return check(load_spec(LEMNISCATE_TORQUE), {"lmi"}).to_dict()["analyses"]["lmi"]
 
 
 @pytest.mark.slow

@@ -86,7 +86,7 @@ def test_paper_run_converges_with_the_record_keys(paper_run):
     assert rec["final_error"] < 0.02 * rec["initial_error"]
     assert rec["horizon"] == pytest.approx(2 * math.log(50) / ALPHA_PAPER)
     assert rec["exceeds_limit"] is None and rec["wheel_torque_limit"] is None
-    json.dumps(r.to_json(), allow_nan=False)
+    json.dumps(r.to_dict(), allow_nan=False)
 
 
 def test_peak_torque_is_8_08_on_wheel_3_at_t0(paper_run):
@@ -260,7 +260,7 @@ def _hand_matched_kp():
 
 def test_comparison_is_data_in_the_json(paper_spec):
     result = check(paper_spec, ["linearised", "simulation"])
-    doc = json.loads(json.dumps(result.to_json(), allow_nan=False))
+    doc = json.loads(json.dumps(result.to_dict(), allow_nan=False))
     cmp = doc["analyses"]["simulation"]["comparison"]
     for key in ("kp", "ise_position", "ise_heading", "passive_better"):
         assert key in cmp

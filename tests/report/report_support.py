@@ -37,10 +37,10 @@ def variant_file(directory: Path, name: str, extra: str = "") -> Path:
 def run_case(
     path: Path, analyses: Sequence[str], factors: Sequence[float] | None = None
 ) -> dict[str, Any]:
-    """The document a report renders: ``check(...).to_json()`` plus its figure data."""
+    """The document a report renders: ``check(...).to_dict()`` plus its figure data."""
     result = check(load_spec(path), analyses)
     data = figure_data(result) if factors is None else figure_data(result, factors)
-    return result.to_json() | {"figure_data": data}
+    return result.to_dict() | {"figure_data": data}
 
 
 class _Text(html.parser.HTMLParser):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -11,6 +12,7 @@ from types import MappingProxyType
 from typing import Any
 
 from omnicert.errors import OmnicertError, exception_summary
+from omnicert.numeric.display import decimal, html_table, shorten
 
 __all__ = [
     "ANALYSIS_ERRORS",
@@ -64,9 +66,12 @@ def finite_or_none(x: float | None) -> float | None:
     return x if math.isfinite(x) else None
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class AnalysisResult:
     """The outcome of one analysis.
+
+    Its repr is one line (name, soundness, status, margin, time); a notebook shows a table of
+    the reason and the record's numbers.
 
     Attributes
     ----------
@@ -102,13 +107,52 @@ class AnalysisResult:
         object.__setattr__(self, "record", MappingProxyType(dict(self.record)))
         object.__setattr__(self, "data", MappingProxyType(dict(self.data)))
 
-    def to_json(self) -> dict[str, Any]:
-        """The JSON object for ``analyses.<name>``."""
+    def to_json(self, indent: int | None = None) -> str:
+        """The JSON text of :meth:`to_dict`, ``indent`` as for :func:`json.dumps`."""
+        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object for ``analyses.<name>``, as plain data."""
         out = dict(self.record)
         out["sound"] = self.sound
         out["status"] = self.status.value
         out["reason"] = self.reason
         return out
+
+    def __repr__(self) -> str:
+        sound = "sound" if self.sound else "not sound"
+        return (
+            f"AnalysisResult({self.name!r}, {sound}, {self.status.value}, "
+            f"margin {shorten(self.margin, 40)!r}, {self.seconds:.3g} s)"
+        )
+
+    def _repr_html_(self) -> str:
+        """The status, reason and margin, then one row per key of the record."""
+        rows = [
+            ("status", f"{self.status.value} ({'sound' if self.sound else 'not sound'})"),
+            ("reason", self.reason),
+            ("margin", self.margin),
+            ("time", f"{self.seconds:.3g} s"),
+        ]
+        rows += [(k, _cell(v)) for k, v in self.record.items() if k not in ("sound", "status")]
+        return html_table(rows, title=f"Analysis {self.name}")
+
+
+def _cell(value: Any) -> str:
+    """A record's value in a table cell: numbers as decimals, containers shortened."""
+    if value is None or isinstance(value, bool | str):
+        return shorten(str(value), 100)
+    if isinstance(value, int | float | Fraction):
+        return decimal(value)
+    if isinstance(value, list | tuple) and all(
+        isinstance(v, int | float | Fraction) and not isinstance(v, bool) for v in value
+    ):
+        return shorten("[" + ", ".join(decimal(v) for v in value) + "]", 100)
+    if isinstance(value, Mapping):
+        return shorten(", ".join(f"{k}: {_cell(v)}" for k, v in value.items()), 100)
+    if isinstance(value, list | tuple):
+        return shorten("[" + ", ".join(_cell(v) for v in value) + "]", 100)
+    return shorten(str(value), 100)
 
 
 def skipped(name: str, sound: bool, reason: str, keys: tuple[str, ...]) -> AnalysisResult:

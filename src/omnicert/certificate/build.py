@@ -213,7 +213,7 @@ def robust_certificate_document(
     return doc
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class CheckCertificate:
     """The certificate file of one check: its document, the analysis it is for, and a note.
 
@@ -231,6 +231,20 @@ class CheckCertificate:
     document: dict[str, Any] | None
     analysis: str | None
     note: str
+
+    def __repr__(self) -> str:
+        if self.document is None:
+            return f"CheckCertificate(no file: {self.note})"
+        method = self.document.get("method")
+        parts = [f"{method} certificate of the {self.analysis} record"]
+        if method != "robust":
+            further = len(self.document.get("further_proofs") or ())
+            parts.append(f"main proof and {further} further")
+            if "robust" in self.document:
+                parts.append("robust section")
+        if self.note:
+            parts.append(self.note)
+        return f"CheckCertificate({', '.join(parts)})"
 
 
 def check_certificate(

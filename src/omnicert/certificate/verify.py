@@ -47,6 +47,7 @@ from omnicert.certificate.format import (
 )
 from omnicert.core.spec import Spec
 from omnicert.errors import InputError
+from omnicert.numeric.display import count, html_table, shorten
 from omnicert.numeric.exact import inverse_diagonal_entry, prove_positive_definite
 from omnicert.proofs.common import verify_common
 from omnicert.proofs.periodic import (
@@ -76,9 +77,11 @@ __all__ = ["CoveredClaim", "SpecBuilder", "VerifyResult", "verify_document"]
 SpecBuilder = Callable[[Mapping[str, Any]], Spec]
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class CoveredClaim:
     """One claim a verified file proves: its kind, which proof proves it, and in words.
+
+    Its repr is one line: ``CoveredClaim(rate by claim (common): rate 0.108353 1/s on Ω)``.
 
     Attributes
     ----------
@@ -97,8 +100,12 @@ class CoveredClaim:
     method: str
     text: str
 
-    def to_json(self) -> dict[str, str]:
-        """The JSON object of ``omnicert verify --format json`` (``covered``)."""
+    def to_json(self, indent: int | None = None) -> str:
+        """The JSON text of :meth:`to_dict`, ``indent`` as for :func:`json.dumps`."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    def to_dict(self) -> dict[str, str]:
+        """The JSON object of ``omnicert verify --format json`` (``covered``), as plain data."""
         return {
             "claim": self.kind.value,
             "proof": self.proof,
@@ -106,18 +113,51 @@ class CoveredClaim:
             "text": self.text,
         }
 
+    def __repr__(self) -> str:
+        return f"CoveredClaim({self.kind.value} by {self.proof} ({self.method}): {self.text})"
 
-@dataclass(frozen=True, slots=True)
+    def _repr_html_(self) -> str:
+        """One row: the claim, its proof, the method and the text."""
+        return html_table([self._row()], header=("claim", "proof", "method", "what is proved"))
+
+    def _row(self) -> tuple[str, str, str, str]:
+        return (self.kind.value, self.proof, self.method, self.text)
+
+
+@dataclass(frozen=True, slots=True, repr=False)
 class VerifyResult:
     """Outcome of ``omnicert verify``: valid, or the first failing condition.
 
-    ``covered`` lists the claims proved (empty unless valid).
+    ``covered`` lists the claims proved (empty unless valid).  Its repr is one line (valid or
+    not, the reason, what is covered); a notebook shows the covered claims and the checks.
     """
 
     valid: bool
     reason: str
     checks: tuple[str, ...]
     covered: tuple[CoveredClaim, ...] = ()
+
+    def __repr__(self) -> str:
+        checks = count(len(self.checks), "check")
+        if not self.valid:
+            return f"VerifyResult(INVALID: {shorten(self.reason, 100)}; {checks})"
+        kinds = ", ".join(dict.fromkeys(c.kind.value for c in self.covered))
+        claims = count(len(self.covered), "claim")
+        return f"VerifyResult(VALID: {claims} covered ({kinds}); {checks})"
+
+    def _repr_html_(self) -> str:
+        """The outcome, a table of the covered claims, and the checks made."""
+        title = "VALID" if self.valid else f"INVALID: {self.reason}"
+        covered = (
+            html_table(
+                [c._row() for c in self.covered],
+                header=("claim", "proof", "method", "what is proved"),
+            )
+            if self.covered
+            else ""
+        )
+        checks = html_table([(c,) for c in self.checks], header=("checks made",))
+        return html_table([], title=f"Certificate {title}") + covered + checks
 
 
 def verify_document(

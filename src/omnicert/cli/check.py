@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
             continue
         result = check(spec, args.analyses or ANALYSES)
         codes.append(result.verdict.exit_code)
-        documents.append(result.to_json())
+        documents.append(result.to_dict())
         if args.format != "json":
             v = result.verdict
             line = verdict_line(v.kind.value, v.exit_code, sys.stdout).replace("VERDICT: ", "")
@@ -99,7 +99,7 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
     spec = _loaded(path, args.strict)
     say = progress_printer(not args.quiet, sys.stderr)
     result = check(spec, args.analyses or ANALYSES, progress=say)
-    document = result.to_json()
+    document = result.to_dict()
     if args.certificate:
         _write_certificate(result, args.certificate, document)
     full = document

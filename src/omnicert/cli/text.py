@@ -88,7 +88,7 @@ def error_json(exc: InputError) -> dict[str, Any]:
         "schema_version": 1,
         "error": "input_error",
         "exit_code": EXIT_INPUT,
-        "problems": [p.to_json() for p in exc.problems],
+        "problems": [p.to_dict() for p in exc.problems],
     }
 
 

@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
             "valid": result.valid,
             "reason": result.reason,
             "checks": list(result.checks),
-            "covered": [c.to_json() for c in result.covered],
+            "covered": [c.to_dict() for c in result.covered],
         }
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     else:

@@ -17,6 +17,7 @@ from omnicert.core.model import RobotParameters
 from omnicert.core.plant import ParameterBox
 from omnicert.core.trajectory import Reference
 from omnicert.errors import InputWarning
+from omnicert.numeric.display import decimal, html_table, matrix3, quantity
 from omnicert.numeric.numbers import Interval, arb_bounds, arb_from_fraction
 
 __all__ = [
@@ -93,12 +94,13 @@ class Source:
     sha256: str
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class Spec:
     """One validated gains file.
 
     ``document`` is the validated input as plain JSON data (numbers as their exact decimal or
-    rational text), the form certificates store and sweeps modify.
+    rational text), the form certificates store and sweeps modify.  Its repr is one line (the
+    name, the reference and the gains, as decimals); a notebook shows a table.
     """
 
     name: str
@@ -148,6 +150,62 @@ class Spec:
         """‖e1(0)‖ [SI], or 0 without an initial state (the paper's ‖e1‖ in (28))."""
         e = self.initial_error()
         return 0.0 if e is None else float(np.linalg.norm(e[:3]))
+
+    def __repr__(self) -> str:
+        g = self.gains
+        parts = [
+            repr(self.name),
+            self.trajectory.describe(),
+            f"K1={matrix3(g.K1)}, K2={matrix3(g.K2)}, R={matrix3(g.R)}",
+        ]
+        if self.limits is not None:
+            parts.append(f"|τ| ≤ {quantity(self.limits.wheel_torque, 'N m')}")
+        if self.plant is not None:
+            parts.append(f"plant box over {', '.join(n for n, _, _ in self.plant.intervals)}")
+        return f"Spec({', '.join(parts)})"
+
+    def _repr_html_(self) -> str:
+        """The spec as a notebook shows it: one row per section, numbers as decimals."""
+        r, g, req = self.robot, self.gains, self.requirements
+        rows = [
+            ("file", f"{self.source.path} (sha256 {self.source.sha256[:12]}…)"),
+            (
+                "robot",
+                f"M_p = {quantity(r.mass, 'kg')}, I_p = {quantity(r.yaw_inertia, 'kg m²')}, "
+                f"I_φ = {quantity(r.wheel_inertia, 'kg m²')}, r = {quantity(r.wheel_radius, 'm')}, "
+                f"L = {quantity(r.wheel_distance, 'm')}",
+            ),
+            ("K1", matrix3(g.K1)),
+            ("K2", matrix3(g.K2)),
+            ("R", matrix3(g.R)),
+            ("reference", self.trajectory.describe()),
+        ]
+        if self.initial_state is not None:
+            pose = ", ".join(decimal(x) for x in self.initial_state.pose)
+            vel = ", ".join(decimal(x) for x in self.initial_state.velocity)
+            rows.append(("initial state", f"q(0) = ({pose}), q̇(0) = ({vel})"))
+        if self.limits is not None:
+            rows.append(("wheel torque", f"≤ {quantity(self.limits.wheel_torque, 'N m')}"))
+        wanted = [f"decay rate ≥ {quantity(req.min_decay_rate, '1/s')}"]
+        for label, value, unit in (
+            ("region radius ≥", req.min_region, "m"),
+            ("tracking error ≤", req.max_tracking_error, "m"),
+            ("heading error ≤", req.max_heading_error_deg, "deg"),
+        ):
+            if value is not None:
+                wanted.append(f"{label} {quantity(value, unit)}")
+        rows.append(("requirements", "; ".join(wanted)))
+        if self.plant is not None:
+            rows.append(
+                (
+                    "plant",
+                    "; ".join(
+                        f"{n} ∈ [{decimal(lo)}, {decimal(hi)}]"
+                        for n, lo, hi in self.plant.intervals
+                    ),
+                )
+            )
+        return html_table(rows, title=f"Spec {self.name}")
 
 
 def unmet_preconditions(spec: Spec) -> list[str]:

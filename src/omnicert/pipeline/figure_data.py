@@ -70,7 +70,7 @@ def figure_data(
 
     spec = result.spec
     say = progress or (lambda _m: None)
-    factors = speed_grid({a.name: a.to_json() for a in result.analyses}, factors)
+    factors = speed_grid({a.name: a.to_dict() for a in result.analyses}, factors)
     out: dict[str, Any] = {"speed_factors": list(factors)}
     lin_rates: list[float | None] = []
     lmi_rates: list[float | None] = []

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -18,9 +19,13 @@ from omnicert.pipeline.versions import versions
 __all__ = ["CheckResult", "entry_label"]
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class CheckResult:
-    """Everything ``omnicert check`` found for one spec."""
+    """Everything ``omnicert check`` found for one spec.
+
+    Its repr is one line (the case, the verdict, the analyses run); a notebook shows it as a
+    verdict card (:meth:`_repr_html_`).
+    """
 
     spec: Spec
     analyses: tuple[AnalysisResult, ...]
@@ -37,6 +42,14 @@ class CheckResult:
     def exit_code(self) -> int:
         """The exit code of ``omnicert check`` for this result."""
         return self.verdict.exit_code
+
+    def __repr__(self) -> str:
+        ran = sum(a.status.value != "skipped" for a in self.analyses)
+        return (
+            f"{type(self).__name__}({self.spec.name!r}: {self.verdict.kind.value.upper()} "
+            f"(exit {self.exit_code}), {ran} of {len(self.analyses)} analyses run, "
+            f"{self.seconds:.3g} s)"
+        )
 
     def _repr_html_(self) -> str:
         """The verdict card a notebook shows: verdict, reasons, one row per analysis."""
@@ -63,8 +76,16 @@ class CheckResult:
             f"{rows}</table></div>"
         )
 
-    def to_json(self) -> dict[str, Any]:
-        """The JSON object of the output contract (docs/verdicts.md#json)."""
+    def to_json(self, indent: int | None = None) -> str:
+        """The JSON text of :meth:`to_dict`, ``indent`` as for :func:`json.dumps`.
+
+        With ``indent=2`` it is what ``omnicert check --format json`` prints; the object itself
+        is :meth:`to_dict` (docs/howto/notebook.md#json).
+        """
+        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of the output contract (docs/verdicts.md#json), as plain data."""
         spec = self.spec
         ref = spec.trajectory
         return {
@@ -92,7 +113,7 @@ class CheckResult:
                 "max_yaw_rate": finite_or_none(ref.sup_yaw_rate),
                 "period": finite_or_none(ref.period),
             },
-            "analyses": {a.name: a.to_json() for a in self.analyses},
+            "analyses": {a.name: a.to_dict() for a in self.analyses},
             "timings": {a.name: round(a.seconds, 6) for a in self.analyses},
             "versions": dict(self.versions),
             "spec": spec.document,

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.numeric.display import html_table, shorten
 
 __all__ = ["CONTRADICTION_RTOL", "Verdict", "VerdictKind", "decide"]
 
@@ -38,9 +39,13 @@ class VerdictKind(enum.StrEnum):
         return {"certified": 0, "refuted": 1, "not_certified": 3, "internal_error": 4}[self.value]
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class Verdict:
-    """A verdict with its reasons, one sentence each."""
+    """A verdict with its reasons, one sentence each.
+
+    Its repr is one line (the verdict, its exit code and the first reason); a notebook shows
+    the reasons as a table.
+    """
 
     kind: VerdictKind
     reasons: tuple[str, ...]
@@ -49,6 +54,18 @@ class Verdict:
     def exit_code(self) -> int:
         """Exit code of the verdict."""
         return self.kind.exit_code
+
+    def __repr__(self) -> str:
+        head = f"{self.kind.value.upper()} (exit {self.exit_code})"
+        if not self.reasons:
+            return f"Verdict({head})"
+        more = f" (+{len(self.reasons) - 1} more)" if len(self.reasons) > 1 else ""
+        return f"Verdict({head}: {shorten(self.reasons[0], 60)}{more})"
+
+    def _repr_html_(self) -> str:
+        """The verdict and one row per reason."""
+        title = f"Verdict: {self.kind.value.replace('_', ' ')} (exit {self.exit_code})"
+        return html_table([(r,) for r in self.reasons], title=title)
 
 
 def _contradictions(results: Sequence[AnalysisResult]) -> list[str]:

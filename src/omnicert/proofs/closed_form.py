@@ -26,6 +26,7 @@ from flint import arb, fmpq
 
 from omnicert.core.gains import is_diagonal
 from omnicert.core.spec import Spec
+from omnicert.numeric.display import Summarised, decimal, quantity
 from omnicert.numeric.exact import prove_positive_definite, rational_lower_bound, rational_matrix
 from omnicert.numeric.numbers import Matrix3, arb_from_fraction, matrix_to_float, to_fmpq
 from omnicert.proofs.strength import ball_inside
@@ -34,9 +35,11 @@ from omnicert.proofs.torque_bound import certified_torque_bound
 __all__ = ["V2Candidate", "V2Certificate", "prove_v2"]
 
 
-@dataclass(frozen=True, slots=True)
-class V2Certificate:
+@dataclass(frozen=True, slots=True, repr=False)
+class V2Certificate(Summarised):
     """A V2 certificate proved in exact arithmetic (all numbers are the proved rationals).
+
+    Its repr is one line of decimals.
 
     Attributes
     ----------
@@ -70,6 +73,21 @@ class V2Certificate:
     beta: Fraction
     initial_error_inside: bool | None
     torque_bound: Fraction | None = None
+
+    _repr_keys = ("test", "decay_rate", "region_level", "factors", "torque_bound")
+
+    def _summary(self) -> list[tuple[str, str]]:
+        return [
+            ("test", self.test),
+            ("decay_rate", quantity(self.decay_rate, "1/s")),
+            ("region_level", decimal(self.region_level)),
+            ("region_radius", decimal(self.region_radius)),
+            ("factors", f"[{decimal(self.factor_lo)}, {decimal(self.factor_hi)}]"),
+            ("epsilon", decimal(self.epsilon)),
+            ("beta", quantity(self.beta, "N s/m")),
+            ("initial_error_inside", str(self.initial_error_inside)),
+            ("torque_bound", quantity(self.torque_bound, "N m")),
+        ]
 
 
 @dataclass(frozen=True, slots=True)

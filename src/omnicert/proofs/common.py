@@ -34,6 +34,7 @@ from omnicert.core.error_dynamics import error_matrix_exact, per_robot_and_gains
 from omnicert.core.gains import Gains
 from omnicert.core.model import RobotParameters
 from omnicert.core.spec import Spec
+from omnicert.numeric.display import Summarised, decimal, numbers, quantity
 from omnicert.numeric.exact import (
     float_matrix,
     inverse_diagonal_entry,
@@ -52,9 +53,11 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, slots=True)
-class CommonCertificate:
+@dataclass(frozen=True, slots=True, repr=False)
+class CommonCertificate(Summarised):
     """A common-P certificate, every number exact.
+
+    Its repr is one line of decimals (rate, region, factors, torque bound), never P's entries.
 
     Attributes
     ----------
@@ -91,9 +94,25 @@ class CommonCertificate:
     initial_error_inside: bool | None
     torque_bound: Fraction | None = None
 
+    _repr_keys = ("alpha", "level", "factors", "torque_bound")
+
     def P_float(self) -> np.ndarray:
         """P as floats."""
         return float_matrix(self.P)
+
+    def _summary(self) -> list[tuple[str, str]]:
+        return [
+            ("alpha", quantity(self.alpha, "1/s")),
+            ("level", "local" if self.level is None else decimal(self.level)),
+            ("e23_bound", quantity(self.e23_bound, "rad/s")),
+            ("factors", numbers(self.factors)),
+            ("velocities", self.velocities.describe()),
+            ("P", f"{self.P.nrows()}×{self.P.ncols()} exact rationals"),
+            ("multipliers", f"{len(self.multipliers)}"),
+            ("min_pivot", decimal(self.min_pivot)),
+            ("initial_error_inside", str(self.initial_error_inside)),
+            ("torque_bound", quantity(self.torque_bound, "N m")),
+        ]
 
 
 @dataclass(frozen=True, slots=True)

@@ -30,6 +30,7 @@ from flint import arb, fmpq, fmpq_mat, fmpz, fmpz_mat
 from omnicert.core.error_dynamics import error_matrix_exact
 from omnicert.core.spec import Spec
 from omnicert.core.trajectory import Reference
+from omnicert.numeric.display import Summarised, decimal, numbers, quantity
 from omnicert.numeric.exact import inverse_diagonal_entry, rational_matrix, to_fraction
 from omnicert.numeric.numbers import arb_bounds, arb_from_fraction, sqrt_upper, to_fmpq
 from omnicert.proofs.common import exact_error_matrix, quad_upper
@@ -192,9 +193,12 @@ def _round_up_point(p: Sequence[Fraction]) -> Point:
 # -------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class PeriodicCertificate:
+@dataclass(frozen=True, slots=True, repr=False)
+class PeriodicCertificate(Summarised):
     """A periodic certificate, every number exact.
+
+    Its repr is one line of decimals (rate, region, grid, factors, torque bound), never the
+    entries of the P_k.
 
     Attributes
     ----------
@@ -230,6 +234,23 @@ class PeriodicCertificate:
     initial_error_inside: bool | None
     factors: tuple[Fraction, ...] = (Fraction(1),)
     torque_bound: Fraction | None = None
+
+    _repr_keys = ("alpha", "level", "intervals", "factors", "torque_bound")
+
+    def _summary(self) -> list[tuple[str, str]]:
+        n = len(self.P)
+        size = f"{self.P[0].nrows()}×{self.P[0].ncols()}" if n else "no"
+        return [
+            ("alpha", quantity(self.alpha, "1/s")),
+            ("level", "local" if self.level is None else decimal(self.level)),
+            ("e23_bound", quantity(self.e23_bound, "rad/s")),
+            ("intervals", str(self.chord.n)),
+            ("factors", numbers(self.factors)),
+            ("P", f"{n} matrices P_k, {size} exact rationals"),
+            ("min_pivot", decimal(self.min_pivot)),
+            ("initial_error_inside", str(self.initial_error_inside)),
+            ("torque_bound", quantity(self.torque_bound, "N m")),
+        ]
 
 
 @dataclass(frozen=True, slots=True)

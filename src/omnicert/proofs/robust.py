@@ -38,6 +38,7 @@ from omnicert.core.model import RobotParameters
 from omnicert.core.plant import EffectiveParameters, ParameterBox
 from omnicert.core.spec import Spec
 from omnicert.core.trajectory import rigorous_sup
+from omnicert.numeric.display import Summarised, decimal, quantity
 from omnicert.numeric.exact import (
     float_matrix,
     inverse_diagonal_entry,
@@ -391,9 +392,12 @@ class HeadingCertificate:
     level: Fraction
 
 
-@dataclass(frozen=True, slots=True)
-class RobustCertificate:
+@dataclass(frozen=True, slots=True, repr=False)
+class RobustCertificate(Summarised):
     """Every element the robust claims rest on (what ``robust`` in a certificate file holds).
+
+    Its repr is one line of decimals (rate, steady-state bounds, torque bound), never the
+    matrices.
 
     Attributes
     ----------
@@ -434,10 +438,32 @@ class RobustCertificate:
     heading_error: Fraction
     torque_bound: Fraction | None
 
+    _repr_keys = ("decay_rate", "position_error", "heading_error", "torque_bound")
 
-@dataclass(frozen=True, slots=True)
-class RobustFacts:
+    def _summary(self) -> list[tuple[str, str]]:
+        delta_xy, delta_z = self.disturbance
+        return [
+            ("decay_rate", quantity(self.rate.alpha / 2, "1/s")),  # V decreases at 2× it
+            ("position_error", quantity(self.position_error, "m")),
+            ("heading_error", quantity(self.heading_error, "rad")),
+            ("torque_bound", quantity(self.torque_bound, "N m")),
+            ("velocities", self.velocities.describe()),
+            (
+                "disturbance",
+                f"δ_xy = {quantity(delta_xy, 'm/s²')}, δ_z = {quantity(delta_z, 'rad/s²')}",
+            ),
+            ("region", "none (no initial state)" if self.region is None else "Ω1 = {eᵀQe ≤ 1}"),
+            ("heading_cascade", "yes" if self.heading is not None else "no"),
+            ("scale", decimal(self.scale)),
+            ("level", decimal(self.level)),
+        ]
+
+
+@dataclass(frozen=True, slots=True, repr=False)
+class RobustFacts(Summarised):
     """What :func:`prove_robust` proved (nothing here is taken from a file unproved).
+
+    Its repr is one line of decimals; the checks are in the notebook's table.
 
     Attributes
     ----------
@@ -468,6 +494,21 @@ class RobustFacts:
     torque_bound: Fraction | None
     min_pivot: Fraction
     checks: tuple[str, ...]
+
+    _repr_keys = ("decay_rate", "position_error", "heading_error", "torque_bound")
+
+    def _summary(self) -> list[tuple[str, str]]:
+        rows = [
+            ("decay_rate", quantity(self.decay_rate, "1/s")),
+            ("position_error", quantity(self.position_error, "m")),
+            ("heading_error", quantity(self.heading_error, "rad")),
+            ("torque_bound", quantity(self.torque_bound, "N m")),
+            ("region_level", decimal(self.region_level)),
+            ("steady_level", decimal(self.steady_level)),
+            ("initial_error_inside", str(self.initial_error_inside)),
+            ("min_pivot", decimal(self.min_pivot)),
+        ]
+        return rows + [("check", c) for c in self.checks]
 
 
 def _groups(E: Sequence[tuple[int, Fraction, int]]) -> int:

@@ -152,7 +152,7 @@ def _known(o: TuneOptions, journal: Path, settings: dict[str, Any]) -> dict[Any,
                 "differs from this run",
                 "the same input file and options as the run it continues",
             )
-    return {candidate_key(e.gains): e for e in map(Evaluation.from_json, doc["history"])}
+    return {candidate_key(e.gains): e for e in map(Evaluation.from_dict, doc["history"])}
 
 
 @contextmanager
@@ -235,7 +235,7 @@ def tune(options: TuneOptions) -> TuneOutcome:
             "input": {"path": file, "sha256": sha},
             "settings": settings,
             "budget": o.budget,
-            "history": [e.to_json() for e in history],
+            "history": [e.to_dict() for e in history],
             **(extra or {}),
         }
         write_atomic(journal, json.dumps(doc, indent=1, allow_nan=False) + "\n")
@@ -284,7 +284,7 @@ def _finish(
 
     start_result = check(spec, ANALYSES, plan=Plan.FULL)
     start_score = _objective_of(start_result, o.objective)
-    start_doc = start_result.to_json()
+    start_doc = start_result.to_dict()
     target = out / FILES["gains"]
     rejected: list[dict[str, Any]] = []
     accepted: tuple[Evaluation, Any, Score] | None = None
@@ -330,7 +330,7 @@ def _finish(
             outcome.history,
         )
     cand, result, full = accepted
-    document = result.to_json()
+    document = result.to_dict()
     cert_path = str(out / FILES["certificate"])
     made = write_certificate(result, cert_path)
     if made.analysis is not None:

@@ -68,7 +68,7 @@ class Evaluation:
     source: str | None
     seconds: float
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """The entry of ``tune.json``'s history."""
         return {
             "index": self.index,
@@ -81,8 +81,8 @@ class Evaluation:
         }
 
     @classmethod
-    def from_json(cls, d: Mapping[str, Any]) -> Evaluation:
-        """Inverse of :meth:`to_json`."""
+    def from_dict(cls, d: Mapping[str, Any]) -> Evaluation:
+        """Inverse of :meth:`to_dict`."""
         return cls(
             int(d["index"]),
             {k: [[str(v) for v in row] for row in d["gains"][k]] for k in GAIN_NAMES},
