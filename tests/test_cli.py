@@ -104,7 +104,8 @@ STATUSES = {
 
 def assert_contract(doc: dict, exit_code: int) -> None:
     assert set(doc) >= TOP_KEYS
-    assert doc["schema_version"] == 1
+    assert doc["schema_version"] == 2
+    assert isinstance(doc["spec"], dict) and doc["spec"]["name"] == doc["name"]
     assert isinstance(doc["omnicert_version"], str) and doc["omnicert_version"]
     assert {"path", "sha256"} <= set(doc["input"])
     assert doc["exit_code"] == exit_code

@@ -65,3 +65,39 @@ def test_report_of_a_malformed_result_is_an_input_error(
     assert main(["report", str(bad), "-o", str(out)]) == 2
     assert "Traceback" not in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_report_of_a_saved_version_1_result(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Version 1 held the spec as JSON text (docs/verdicts.md#json-versions).  The report reads
+    # the input from it: a torque limit written only there is shown.
+    saved = tmp_path / "r.json"
+    args = ["check", str(EXAMPLE), "--analyses", "closed_form", "--output", str(saved), "--quiet"]
+    assert main(args) == 0
+    doc = json.loads(saved.read_text())
+    assert doc["schema_version"] == 2 and isinstance(doc["spec"], dict)
+    doc["spec"]["limits"] = {"wheel_torque": "17.25"}
+    old = tmp_path / "v1.json"
+    old.write_text(json.dumps({**doc, "schema_version": 1, "spec": json.dumps(doc["spec"])}))
+    capsys.readouterr()
+    out = tmp_path / "v1.html"
+    assert main(["report", str(old), "-o", str(out)]) == 0
+    assert "17.25 N m" in out.read_text()
+    # A version the reader does not know is still refused, naming what it reads.
+    doc["schema_version"] = 7
+    old.write_text(json.dumps(doc))
+    assert main(["report", str(old), "-o", str(out)]) == 2
+    assert "schema_version: unsupported value 7" in capsys.readouterr().err
+
+
+def test_upgrade_result_turns_the_spec_text_into_its_object() -> None:
+    from omnicert.pipeline.result import upgrade_result
+
+    spec = {"name": "x", "robot": {"mass": "9.58"}}
+    v1 = {"schema_version": 1, "verdict": "certified", "spec": json.dumps(spec)}
+    assert upgrade_result(v1) == {"schema_version": 2, "verdict": "certified", "spec": spec}
+    assert v1["spec"] == json.dumps(spec)  # the argument is not changed
+    assert upgrade_result({"schema_version": 1, "spec": "{not"}) == {"schema_version": 2}
+    v2 = {"schema_version": 2, "spec": spec}
+    assert upgrade_result(v2) == v2

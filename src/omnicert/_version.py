@@ -4,4 +4,4 @@ __all__ = ["SCHEMA_VERSION", "__version__"]
 
 __version__ = "0.1.0"
 #: Version of the JSON output contract (docs/verdicts.md#json).
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2

@@ -9,7 +9,14 @@ from typing import Any
 
 import pytest
 
-from omnicert.report.content import build_content, fmt, speed_meaning
+from omnicert.report.content import (
+    build_content,
+    fmt,
+    min_rate,
+    spec_of,
+    speed_meaning,
+    wheel_limit,
+)
 
 
 @pytest.mark.parametrize(
@@ -58,9 +65,17 @@ def test_the_speed_margin_is_stated_physically(example_doc):
 def test_speed_meaning_of_a_line_has_no_angular_rate():
     doc = {
         "reference": {"max_planar_speed": 0.3, "max_yaw_rate": 0.0},
-        "spec": json.dumps({"trajectory": {"type": "line", "velocity": ["0.3", "0"]}}),
+        "spec": {"trajectory": {"type": "line", "velocity": ["0.3", "0"]}},
     }
     assert speed_meaning(doc, 2.0) == "planar speed ρ* ≤ 0.6 m/s"
+
+
+def test_the_spec_of_a_version_1_result_is_its_json_text():
+    spec = {"limits": {"wheel_torque": "20"}, "requirements": {"min_decay_rate": "0.5"}}
+    for stored in (spec, json.dumps(spec)):  # schema_version 2, then 1
+        doc = {"spec": stored}
+        assert spec_of(doc) == spec and wheel_limit(doc) == 20.0 and min_rate(doc) == 0.5
+    assert spec_of({"spec": "{not json"}) == {} and spec_of({}) == {}
 
 
 def test_evidence_lists_every_analysis_with_the_paper_beside_the_corrected(example_doc):
@@ -127,9 +142,7 @@ def test_a_slow_rate_refutation_bounds_the_requirement(example_doc):
         },
     )
     doc["verdict"], doc["exit_code"] = "refuted", 1
-    spec = json.loads(doc["spec"])
-    spec["requirements"] = {"min_decay_rate": "0.5"}
-    doc["spec"] = json.dumps(spec)
+    doc["spec"] = {**doc["spec"], "requirements": {"min_decay_rate": "0.5"}}
     c = build_content(doc, "DATE")
     lin = next(r for r in c.remedies if r.condition.startswith("Linearised"))
     assert lin.refutes and "true rate 0.207 1/s" in lin.change
@@ -215,9 +228,7 @@ def test_every_character_is_in_the_report_font(example_doc, refuted_doc, hostile
 
 def _with_limit(doc: dict[str, Any], limit: str) -> dict[str, Any]:
     out = copy.deepcopy(doc)
-    spec = json.loads(out["spec"])
-    spec["limits"] = {"wheel_torque": limit}
-    out["spec"] = json.dumps(spec)
+    out["spec"]["limits"] = {"wheel_torque": limit}
     return out
 
 

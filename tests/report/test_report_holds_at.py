@@ -6,7 +6,6 @@ example; nothing here solves, except one closed-form check for the figure data's
 from __future__ import annotations
 
 import copy
-import json
 import re
 from typing import Any
 
@@ -248,9 +247,7 @@ def test_a_torque_limited_certificate_says_its_bound_and_where(example_doc):
         ),
     )
     doc["analyses"]["closed_form_corrected"]["speed_margin"] = 1.2  # below the LMI's
-    spec = json.loads(doc["spec"])
-    spec["limits"] = {"wheel_torque": "20"}
-    doc["spec"] = json.dumps(spec)
+    doc["spec"] = {**doc["spec"], "limits": {"wheel_torque": "20"}}
     c = build_content(doc, "DATE")
     assert (
         "Its torque bound: every |τ_i| ≤ 19.87 N m over Ω, at the declared speed (limit 20 N m)"
@@ -466,10 +463,10 @@ def test_figure_data_extends_the_grid_of_a_fast_certificate(tmp_path):
         encoding="utf-8",
     )
     result = check(load_spec(path), ("closed_form",))
-    margin = result.to_json()["analyses"]["closed_form_corrected"]["speed_margin"]
+    margin = result.to_dict()["analyses"]["closed_form_corrected"]["speed_margin"]
     assert margin > 10
     data = figure_data(result)
     assert data["speed_factors"][: len(REPORT_SPEED_FACTORS)] == list(REPORT_SPEED_FACTORS)
     assert data["speed_factors"][-1] >= min(CAP, REACH * margin)
     assert data["speed_curves"]["linearised_decay_rate"] is None  # not run
-    assert data["speed_factors"] == speed_grid(result.to_json()["analyses"], REPORT_SPEED_FACTORS)
+    assert data["speed_factors"] == speed_grid(result.to_dict()["analyses"], REPORT_SPEED_FACTORS)

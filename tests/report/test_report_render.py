@@ -255,7 +255,7 @@ def test_read_result_round_trips_dump_result(example_doc, tmp_path):
     assert read_result(path) == example_doc
     # The figure data is one line; the rest is indented as the CLI writes it.
     lines = path.read_text(encoding="utf-8").splitlines()
-    assert lines[0] == "{" and lines[1].startswith('  "schema_version": 1')
+    assert lines[0] == "{" and lines[1].startswith('  "schema_version": 2')
     assert sum(line.startswith('  "figure_data": ') for line in lines) == 1
     assert len(lines) < 2000  # indenting the 2001-sample series would take ~10⁵ lines
 
@@ -265,9 +265,9 @@ def test_read_result_round_trips_dump_result(example_doc, tmp_path):
     [
         ("{not json", r"r\.json:1:2: not JSON"),
         ("[1, 2]", "a result must be a JSON object"),
-        ('{"schema_version": 99}', r"schema_version: unsupported value 99 \(allowed: 1\)"),
-        ('{"schema_version": 1, "verdict": "maybe"}', "verdict: unknown value 'maybe'"),
-        ('{"schema_version": 1, "verdict": "certified"}', "analyses: missing or not an object"),
+        ('{"schema_version": 99}', r"schema_version: unsupported value 99 \(allowed: 2\)"),
+        ('{"schema_version": 2, "verdict": "maybe"}', "verdict: unknown value 'maybe'"),
+        ('{"schema_version": 2, "verdict": "certified"}', "analyses: missing or not an object"),
     ],
 )
 def test_read_result_rejects_what_is_not_a_result(tmp_path, text, message):

@@ -11,6 +11,7 @@ import json
 import sys
 from typing import TYPE_CHECKING, Any
 
+from omnicert._version import SCHEMA_VERSION
 from omnicert.cli.exits import EXIT_INPUT, exit_summary, worst_exit_code
 from omnicert.cli.outputs import check_output_path
 from omnicert.cli.text import (
@@ -75,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
             sys.stdout.write(f"{path}: {line}: {v.reasons[0] if v.reasons else ''}\n")
     worst = worst_exit_code(codes)
     if args.format == "json":
-        out = {"schema_version": 1, "exit_code": worst, "results": documents}
+        out = {"schema_version": SCHEMA_VERSION, "exit_code": worst, "results": documents}
         sys.stdout.write(json.dumps(out, indent=2, allow_nan=False) + "\n")
     else:
         sys.stdout.write(exit_summary(codes) + "\n")

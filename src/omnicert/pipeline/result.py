@@ -16,7 +16,7 @@ from omnicert.core.spec import Spec
 from omnicert.pipeline.verdict import Verdict
 from omnicert.pipeline.versions import versions
 
-__all__ = ["CheckResult", "entry_label"]
+__all__ = ["CheckResult", "entry_label", "upgrade_result"]
 
 
 @dataclass(frozen=True, slots=True, repr=False)
@@ -116,8 +116,28 @@ class CheckResult:
             "analyses": {a.name: a.to_dict() for a in self.analyses},
             "timings": {a.name: round(a.seconds, 6) for a in self.analyses},
             "versions": dict(self.versions),
-            "spec": spec.document,
+            "spec": json.loads(spec.document),
         }
+
+
+def upgrade_result(document: Mapping[str, Any]) -> dict[str, Any]:
+    """A saved result of an earlier ``schema_version`` in the current form (docs/verdicts.md#json).
+
+    Version 1 held ``spec`` as the JSON text of the validated input; version 2 holds the object
+    that text encodes.  Nothing else differs, so a version-1 result re-renders (``omnicert
+    report``) as the version-2 result of the same check.  A document of any other version is
+    returned as it is, for the reader to judge.
+    """
+    out = dict(document)
+    if out.get("schema_version") == 1:
+        text = out.get("spec")
+        if isinstance(text, str):
+            try:
+                out["spec"] = json.loads(text)
+            except json.JSONDecodeError:
+                out.pop("spec")  # unreadable: the report reads a result without a spec
+        out["schema_version"] = 2
+    return out
 
 
 def entry_label(name: str) -> str:

@@ -57,11 +57,11 @@ class ReferenceInfo(BaseModel):
 
 
 class CheckOutput(BaseModel):
-    """The JSON object of ``omnicert check --format json`` (schema_version 1)."""
+    """The JSON object of ``omnicert check --format json`` (schema_version 2)."""
 
     model_config = ConfigDict(extra="allow")
 
-    schema_version: Literal[1]
+    schema_version: Literal[2]
     omnicert_version: str
     name: str
     input: InputInfo
@@ -76,7 +76,11 @@ class CheckOutput(BaseModel):
     analyses: dict[str, AnalysisRecord]
     timings: dict[str, float] = Field(description="wall time per analysis [s]; never decides")
     versions: dict[str, str]
-    spec: str = Field(description="the validated input, numbers as exact decimal text")
+    spec: dict[str, Any] = Field(
+        description="the validated input with its defaults filled in, every number as its "
+        'exact text ("0.03812", or "p/q" when it has no terminating decimal), as certificates '
+        "store it; schema_version 1 held the JSON text of this object"
+    )
 
 
 class Problem(BaseModel):
