@@ -38,10 +38,12 @@ ENV.pop("NO_COLOR", None)
 PROBLEM_KEYS = {"file", "line", "column", "field", "message", "allowed", "suggestion"}
 ANSI = re.compile(r"\x1b\[")
 
-#: Thirteen kinds of bad input, each a file of tests/bad_inputs/ with its expected first problem.
+#: Fifteen kinds of bad input, each a file of tests/bad_inputs/ with its expected first problem.
 JSON_CASES = (
     "missing_field.yaml",
-    "unknown_key_typo.yaml",  # a misspelt key: a suggestion, and the key it misses (2 problems)
+    "unknown_key_typo.yaml",  # a misspelt key: one problem, with its suggestion
+    "gain_key_case.yaml",  # k2 for K2
+    "misspelt_trajectory_type.yaml",  # cirlce for circle
     "unknown_top_key.yaml",
     "duplicate_key.yaml",
     "syntax_error.yaml",
@@ -126,17 +128,53 @@ def test_json_error_object_lists_every_problem(name, monkeypatch, capsys):
     where, text = expectation(name)
     first = problems[0]
     assert {k: first[k] for k in where} == where
-    assert text in first["message"] + " " + (first["allowed"] or "")
+    # The message and its "(allowed: …)" make the human line.
+    allowed = f" ({first['allowed']})" if first["allowed"] else ""
+    assert text in first["message"] + allowed
 
 
-def test_a_misspelt_key_gives_its_suggestion_and_the_missing_key(monkeypatch, capsys):
+def test_a_misspelt_key_is_one_problem_with_its_suggestion(monkeypatch, capsys):
+    # The unknown key stands for the missing one it was meant to be: one line, not two.
     monkeypatch.chdir(BAD)
     assert main(["check", "unknown_key_typo.yaml", "--format", "json"]) == 2
-    problems = json.loads(capsys.readouterr().out)["problems"]
+    out, err = capsys.readouterr()
+    problems = json.loads(out)["problems"]
     assert [(p["field"], p["suggestion"]) for p in problems] == [
-        ("robot.wheel_raduis", "wheel_radius"),
-        ("robot.wheel_radius", None),
+        ("robot.wheel_raduis", "wheel_radius")
     ]
+    assert err == (
+        "unknown_key_typo.yaml:8:3: robot.wheel_raduis: unknown key 'wheel_raduis' in robot; "
+        "did you mean 'wheel_radius'? (allowed: mass, yaw_inertia, wheel_inertia, wheel_radius, "
+        "wheel_distance, wheel_angle_deg)\n"
+    )
+
+
+@pytest.mark.parametrize(
+    ("name", "suggestion"),
+    [
+        ("gain_key_case.yaml", "K2"),
+        ("misspelt_trajectory_type.yaml", "circle"),
+        ("misspelt_heading.yaml", "tangent"),
+    ],
+)
+def test_misspelt_names_and_values_are_suggested(name, suggestion, monkeypatch, capsys):
+    monkeypatch.chdir(BAD)
+    assert main(["check", name, "--format", "json"]) == 2
+    (problem,) = json.loads(capsys.readouterr().out)["problems"]
+    assert problem["suggestion"] == suggestion
+
+
+def test_every_problem_of_every_bad_input_but_a_syntax_error_says_what_is_allowed(
+    monkeypatch, capsys
+):
+    monkeypatch.chdir(BAD)
+    for path in sorted(BAD.glob("*.yaml")):
+        assert main(["check", path.name, "--format", "json"]) == 2
+        for problem in json.loads(capsys.readouterr().out)["problems"]:
+            if problem["message"].startswith("YAML syntax error"):
+                assert problem["allowed"] is None
+            else:
+                assert problem["allowed"], (path.name, problem)
 
 
 def test_two_independent_problems_are_both_listed(tmp_path, capsys):

@@ -246,8 +246,12 @@ def test_errors_name_position_and_field(tmp_path):
     assert err.field == "robot.wheel_radius"
     assert err.line == 1
     assert err.column == robot.index("-1") + 1
-    expected = f"{tmp_path / 'gains.yaml'}:1:{err.column}: robot.wheel_radius: must be > 0, got -1"
+    expected = (
+        f"{tmp_path / 'gains.yaml'}:1:{err.column}: robot.wheel_radius: must be > 0, got -1 "
+        "(allowed: a number > 0)"
+    )
     assert err.one_line() == expected
+    assert (err.message, err.allowed) == ("must be > 0, got -1", "allowed: a number > 0")
 
 
 def test_every_problem_is_reported(tmp_path):
@@ -271,6 +275,59 @@ def test_unknown_key_wins_over_the_missing_key_it_causes(tmp_path):
     )
     assert err.field == "robot.wheel_distanse"
     assert "did you mean 'wheel_distance'?" in err.message
+
+
+def test_a_misspelt_required_key_is_one_problem(tmp_path):
+    # k2 is K2 in lower case: the unknown key, with its suggestion, stands for the missing K2.
+    err = load_error(
+        tmp_path,
+        ROBOT
+        + GAINS.replace("K2:", "k2:")
+        + "trajectory: {type: circle, radius: 1, angular_rate: 1}\n",
+    )
+    assert [p.field for p in err.problems] == ["gains.k2"]
+    assert err.message == "unknown key 'k2' in gains; did you mean 'K2'?"
+    assert err.allowed == "allowed: K1, K2, R"
+    assert err.suggestion == "K2"
+
+
+def test_a_misspelt_key_and_another_missing_one_are_two_problems(tmp_path):
+    robot = ROBOT.replace("wheel_distance", "wheel_distanse").replace("mass: 9.58, ", "")
+    err = load_error(
+        tmp_path, robot + GAINS + "trajectory: {type: circle, radius: 1, angular_rate: 1}\n"
+    )
+    assert [p.field for p in err.problems] == ["robot.wheel_distanse", "robot.mass"]
+    assert err.problems[1].message == "is required but missing"
+
+
+@pytest.mark.parametrize(
+    ("typed", "meant"),
+    [("cirlce", "circle"), ("Circle", "circle"), ("lemniskate", "lemniscate"), ("square", None)],
+)
+def test_a_misspelt_trajectory_type_is_suggested(tmp_path, typed, meant):
+    err = load_error(tmp_path, ROBOT + GAINS + f"trajectory: {{type: {typed}, radius: 1}}\n")
+    assert err.field == "trajectory.type" and err.suggestion == meant
+    hint = f"; did you mean {meant!r}?" if meant else ""
+    assert err.message == f"unknown trajectory type {typed!r}{hint}"
+    assert err.allowed == "allowed: circle, lemniscate, line, waypoints"
+
+
+@pytest.mark.parametrize(
+    ("typed", "meant"), [("tangnet", "tangent"), ("Tangent", "tangent"), ("pi", None)]
+)
+def test_a_misspelt_heading_is_suggested(tmp_path, typed, meant):
+    trajectory = f"trajectory: {{type: circle, radius: 1, angular_rate: 1, heading: {typed}}}\n"
+    err = load_error(tmp_path, ROBOT + GAINS + trajectory)
+    assert err.field == "trajectory.heading" and err.suggestion == meant
+    assert err.allowed == "allowed: 'tangent' or a number [rad]"
+
+
+def test_a_misspelt_section_is_suggested_whatever_its_case(tmp_path):
+    err = load_error(
+        tmp_path, ROBOT.replace("robot:", "Robot:") + GAINS + "trajectory: {type: line}\n"
+    )
+    assert err.field == "Robot" and err.suggestion == "robot"
+    assert "robot" not in [p.field for p in err.problems]  # not also "robot is missing"
 
 
 def test_unknown_trajectory_key_suggests_from_its_type(tmp_path):
@@ -312,6 +369,42 @@ def test_numbers_must_be_finite_plain_and_in_range(value, message):
         spec_from_data(make_data(robot={"mass": value}))
     assert info.value.field == "robot.mass"
     assert message in info.value.message
+
+
+_NUMBER = "a number, e.g. 9.58, -0.5 or 1e-3"
+_GAIN = "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists"
+_LINE = {"type": "line", "start": [F(0), F(0)], "velocity": [F(1), F(0)], "heading": "tangent"}
+_CIRCLE_NAN = {"type": "circle", "radius": F(1), "angular_rate": F(1), "heading": math.nan}
+_WAYPOINTS_YES = {"type": "waypoints", "file": "p.csv", "periodic": "yes"}
+
+
+@pytest.mark.parametrize(
+    ("changes", "field", "allowed"),
+    [
+        ({"robot": {"mass": F("-9.58")}}, "robot.mass", "a number > 0"),
+        ({"robot": {"mass": "heavy"}}, "robot.mass", _NUMBER),
+        ({"robot": {"mass": math.inf}}, "robot.mass", "a finite number"),
+        ({"robot": {"mass": F(10) ** 10}}, "robot.mass", "|x| ≤ 1e+09 in SI units"),
+        ({"robot": {"wheel_radius": F(1, 10**10)}}, "robot.wheel_radius", "≥ 1e-09 in SI units"),
+        ({"requirements": {"min_decay_rate": -1}}, "requirements.min_decay_rate", "a number ≥ 0"),
+        ({"initial_state": {"pose": [F(0)]}}, "initial_state.pose", "[number, number, number]"),
+        ({"gains": {"K1": [F(1), F(2)]}}, "gains.K1", _GAIN),
+        ({"gains": {"R": [F(200), F(200), F(0)]}}, "gains.R", "R ≻ 0"),
+        ({"gains": "strong"}, "gains", "a mapping of K1, K2, R"),
+        ({"name": "x" * 81}, "name", "1 to 80 printable characters"),
+        ({"trajectory": _WAYPOINTS_YES}, "trajectory.periodic", "true or false"),
+        ({"trajectory": _LINE}, "trajectory.heading", _NUMBER),
+        ({"trajectory": _CIRCLE_NAN}, "trajectory.heading", "'tangent', or a finite number"),
+    ],
+)
+def test_every_constraint_message_says_what_is_allowed(changes, field, allowed):
+    with pytest.raises(InputError) as info:
+        spec_from_data(make_data(**changes))
+    err = info.value
+    assert err.field == field
+    assert err.allowed == f"allowed: {allowed}"
+    assert err.to_dict()["allowed"] == f"allowed: {allowed}"
+    assert err.one_line().endswith(f"{err.message} (allowed: {allowed})")
 
 
 def test_positive_quantities_have_a_floor():
@@ -371,7 +464,7 @@ def test_csv_symlink_leaving_the_folder_is_rejected(tmp_path):
         ("t,x,y,phi\n0,0,0,0\n1,nan,0,0\n", "is not finite", 3),
         ("t,x,y,phi\n0,0,0,0\n1,1e10,0,0\n", "too large", 3),
         ("t,x,y,phi\n0,0,0,0\n0,1,0,0\n", "does not increase", 3),
-        ("x,y,phi,t\n0,0,0,0\n1,1,0,0\n", "exactly t,x,y,phi", 1),
+        ("x,y,phi,t\n0,0,0,0\n1,1,0,0\n", "(allowed: exactly t,x,y,phi)", 1),
     ],
 )
 def test_bad_csv_content(tmp_path, content, message, line):

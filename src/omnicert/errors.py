@@ -42,7 +42,8 @@ class InputError(OmnicertError):
     message
         What is wrong.
     allowed
-        What is allowed instead, shown in parentheses; empty when the message says it already.
+        What is allowed instead, shown in parentheses.  A ``message`` that ends in
+        ``(allowed: …)`` gives it when ``allowed`` is empty.
     suggestion
         The likely intended value, when the message's "did you mean" names more than it.
     """
@@ -58,6 +59,10 @@ class InputError(OmnicertError):
         *,
         suggestion: str | None = None,
     ) -> None:
+        if not allowed and message.endswith(")"):
+            head, sep, tail = message.rpartition(" (allowed: ")
+            if sep:
+                message, allowed = head, f"allowed: {tail[:-1]}"
         self.file = file
         self.line = line
         self.column = column

@@ -1,5 +1,5 @@
 # a boolean where a number belongs
-# expect: bool_for_number.yaml:5:9: robot.mass: |must be a number, got true
+# expect: bool_for_number.yaml:5:9: robot.mass: |must be a number, got true (allowed: a number, e.g. 9.58, -0.5 or 1e-3)
 name: bad-case
 robot:
   mass: true

@@ -1,5 +1,5 @@
 # a number where the gains mapping belongs
-# expect: gains_not_mapping.yaml:10:8: gains: |must be a mapping, got a number
+# expect: gains_not_mapping.yaml:10:8: gains: |must be a mapping, got a number (allowed: a mapping of K1, K2, R)
 name: bad-case
 robot:
   mass: 9.58

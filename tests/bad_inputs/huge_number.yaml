@@ -1,5 +1,5 @@
 # a number beyond float range
-# expect: huge_number.yaml:7:18: robot.wheel_inertia: |is too large
+# expect: huge_number.yaml:7:18: robot.wheel_inertia: |is too large: its exponent is beyond ±300 (allowed: |exponent| ≤ 300)
 name: bad-case
 robot:
   mass: 9.58

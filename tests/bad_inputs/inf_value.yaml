@@ -1,5 +1,5 @@
 # infinity
-# expect: inf_value.yaml:16:11: trajectory.radius: |must be a finite number, got inf
+# expect: inf_value.yaml:16:11: trajectory.radius: |must be a finite number, got inf (allowed: a finite number)
 name: bad-case
 robot:
   mass: 9.58

@@ -1,5 +1,5 @@
 # line takes a number only
-# expect: line_tangent_heading.yaml:18:12: trajectory.heading: |must be a number, got the text 'tangent'
+# expect: line_tangent_heading.yaml:18:12: trajectory.heading: |must be a number, got the text 'tangent' (allowed: a number, e.g. 9.58, -0.5 or 1e-3)
 name: bad-case
 robot:
   mass: 9.58

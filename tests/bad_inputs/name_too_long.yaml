@@ -1,5 +1,5 @@
 # a name over 80 characters
-# expect: name_too_long.yaml:3:7: name: |got 81 characters
+# expect: name_too_long.yaml:3:7: name: |got 81 characters (allowed: 1 to 80 printable characters)
 name: nnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnn
 robot:
   mass: 9.58

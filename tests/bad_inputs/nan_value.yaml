@@ -1,5 +1,5 @@
 # NaN
-# expect: nan_value.yaml:7:18: robot.wheel_inertia: |must be a finite number, got nan
+# expect: nan_value.yaml:7:18: robot.wheel_inertia: |must be a finite number, got nan (allowed: a finite number)
 name: bad-case
 robot:
   mass: 9.58

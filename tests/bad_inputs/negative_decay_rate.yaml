@@ -1,5 +1,5 @@
 # min_decay_rate below 0
-# expect: negative_decay_rate.yaml:22:19: requirements.min_decay_rate: |must be ≥ 0
+# expect: negative_decay_rate.yaml:22:19: requirements.min_decay_rate: |must be ≥ 0, got -0.5 (allowed: a number ≥ 0)
 name: bad-case
 robot:
   mass: 9.58

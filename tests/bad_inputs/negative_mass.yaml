@@ -1,5 +1,5 @@
 # a negative mass
-# expect: negative_mass.yaml:5:9: robot.mass: |must be > 0, got -9.58
+# expect: negative_mass.yaml:5:9: robot.mass: |must be > 0, got -9.58 (allowed: a number > 0)
 name: bad-case
 robot:
   mass: -9.58

@@ -1,5 +1,5 @@
 # an integer key
-# expect: non_string_key.yaml:21:1: |keys must be plain strings
+# expect: non_string_key.yaml:21:1: |keys must be plain strings (allowed: text keys, such as mass)
 name: bad-case
 robot:
   mass: 9.58

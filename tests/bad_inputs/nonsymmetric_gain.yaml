@@ -1,5 +1,5 @@
 # a full gain that is not symmetric
-# expect: nonsymmetric_gain.yaml:13:21: gains.R[1][0]: |is not symmetric
+# expect: nonsymmetric_gain.yaml:13:21: gains.R[1][0]: |is not symmetric: [0][1] = 1 but [1][0] = 0 (allowed: a symmetric gain, [0][1] = [1][0])
 name: bad-case
 robot:
   mass: 9.58

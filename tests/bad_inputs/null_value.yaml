@@ -1,5 +1,5 @@
 # a key with no value
-# expect: null_value.yaml:5:3: robot.mass: |must be a number, got null
+# expect: null_value.yaml:5:3: robot.mass: |must be a number, got null (allowed: a number, e.g. 9.58, -0.5 or 1e-3)
 name: bad-case
 robot:
   mass:

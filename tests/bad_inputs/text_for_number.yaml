@@ -1,5 +1,5 @@
 # text where a number belongs
-# expect: text_for_number.yaml:5:9: robot.mass: |must be a number, got the text 'heavy'
+# expect: text_for_number.yaml:5:9: robot.mass: |must be a number, got the text 'heavy' (allowed: a number, e.g. 9.58, -0.5 or 1e-3)
 name: bad-case
 robot:
   mass: heavy

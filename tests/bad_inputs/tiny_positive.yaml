@@ -1,5 +1,5 @@
 # a positive number that underflows to 0.0 as a float
-# expect: tiny_positive.yaml:8:17: robot.wheel_radius: |is too small
+# expect: tiny_positive.yaml:8:17: robot.wheel_radius: |is too small in size: its exponent is beyond ±300 (allowed: |exponent| ≤ 300)
 name: bad-case
 robot:
   mass: 9.58

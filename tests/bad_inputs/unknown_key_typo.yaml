@@ -1,5 +1,5 @@
 # a misspelt key
-# expect: unknown_key_typo.yaml:8:3: robot.wheel_raduis: |unknown key 'wheel_raduis' in robot; did you mean 'wheel_radius'?
+# expect: unknown_key_typo.yaml:8:3: robot.wheel_raduis: |unknown key 'wheel_raduis' in robot; did you mean 'wheel_radius'? (allowed: mass, yaw_inertia, wheel_inertia, wheel_radius, wheel_distance, wheel_angle_deg)
 name: bad-case
 robot:
   mass: 9.58

@@ -1,5 +1,5 @@
 # no such shape
-# expect: unknown_trajectory_type.yaml:15:9: trajectory.type: |unknown trajectory type 'square'
+# expect: unknown_trajectory_type.yaml:15:9: trajectory.type: |unknown trajectory type 'square' (allowed: circle, lemniscate, line, waypoints)
 name: bad-case
 robot:
   mass: 9.58

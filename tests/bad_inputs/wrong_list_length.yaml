@@ -1,5 +1,5 @@
 # a gain of two numbers
-# expect: wrong_list_length.yaml:11:7: gains.K1: |got a list of 2
+# expect: wrong_list_length.yaml:11:7: gains.K1: |must be a 3×3 gain, got a list of 2 (allowed: a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists)
 name: bad-case
 robot:
   mass: 9.58

@@ -1,5 +1,5 @@
 # a 3x3 gain with a short row
-# expect: wrong_matrix_row.yaml:12:21: gains.K2[1]: |row must be a list of 3 numbers, got a list of 2
+# expect: wrong_matrix_row.yaml:12:21: gains.K2[1]: |row must be a list of 3 numbers, got a list of 2 (allowed: a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists)
 name: bad-case
 robot:
   mass: 9.58

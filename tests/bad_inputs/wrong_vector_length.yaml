@@ -1,5 +1,5 @@
 # a pose of two numbers
-# expect: wrong_vector_length.yaml:19:9: initial_state.pose: |must be a list of 3 numbers, got a list of 2
+# expect: wrong_vector_length.yaml:19:9: initial_state.pose: |must be a list of 3 numbers, got a list of 2 (allowed: [number, number, number])
 name: bad-case
 robot:
   mass: 9.58

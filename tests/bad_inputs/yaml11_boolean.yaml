@@ -1,5 +1,5 @@
 # YAML 1.1 wrote booleans as yes/no; in YAML 1.2 yes is text
-# expect: yaml11_boolean.yaml:17:13: trajectory.periodic: |must be true or false, got text
+# expect: yaml11_boolean.yaml:17:13: trajectory.periodic: |must be true or false, got text (allowed: true or false)
 name: bad-case
 robot:
   mass: 9.58

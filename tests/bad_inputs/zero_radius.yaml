@@ -1,5 +1,5 @@
 # a zero wheel radius
-# expect: zero_radius.yaml:8:17: robot.wheel_radius: |must be > 0, got 0
+# expect: zero_radius.yaml:8:17: robot.wheel_radius: |must be > 0, got 0 (allowed: a number > 0)
 name: bad-case
 robot:
   mass: 9.58

@@ -1,5 +1,5 @@
 # a torque limit of 0
-# expect: zero_torque_limit.yaml:22:17: limits.wheel_torque: |must be > 0
+# expect: zero_torque_limit.yaml:22:17: limits.wheel_torque: |must be > 0, got 0 (allowed: a number > 0)
 name: bad-case
 robot:
   mass: 9.58

@@ -78,26 +78,34 @@ def _read_waypoints(
     raw = Path(spec_in["file"])
     if raw.is_absolute():
         raise fail(
-            f"{spec_in['file']!r} is an absolute path", "a path relative to the YAML file's folder"
+            f"{spec_in['file']!r} is an absolute path",
+            "allowed: a path relative to the YAML file's folder",
         )
     base = base_dir.resolve()
     target = (base / raw).resolve()
     if not target.is_relative_to(base):
         raise fail(
-            f"{spec_in['file']!r} leaves the YAML file's folder", "a path inside that folder"
+            f"{spec_in['file']!r} leaves the YAML file's folder",
+            "allowed: a path inside that folder",
         )
     if not target.is_file():
         raise fail(
-            f"the CSV file {spec_in['file']!r} does not exist", "an existing CSV of t,x,y,phi"
+            f"the CSV file {spec_in['file']!r} does not exist",
+            "allowed: an existing CSV of t,x,y,phi",
         )
     csv_name = str(Path(file).parent / raw) if file else str(target)
     data = target.read_bytes()[: MAX_FILE_BYTES * 8 + 1]
     if len(data) > MAX_FILE_BYTES * 8:
-        raise fail(f"the CSV file is larger than {MAX_FILE_BYTES * 8} bytes")
+        raise fail(
+            f"the CSV file is larger than {MAX_FILE_BYTES * 8} bytes",
+            f"allowed: at most {MAX_FILE_BYTES * 8 // 2**20} MiB",
+        )
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
-        raise InputError(csv_name, None, None, "", "is not UTF-8 text") from None
+        raise InputError(
+            csv_name, None, None, "", "is not UTF-8 text", "allowed: UTF-8 text"
+        ) from None
     import csv  # waypoints only
 
     reader = csv.reader(io.StringIO(text))
@@ -112,13 +120,23 @@ def _read_waypoints(
             header = [c.strip().lower() for c in row]
             if header != ["t", "x", "y", "phi"]:
                 raise InputError(
-                    csv_name, lineno, 1, "header", f"is {','.join(row)!r}", "exactly t,x,y,phi"
+                    csv_name,
+                    lineno,
+                    1,
+                    "header",
+                    f"is {','.join(row)!r}",
+                    "allowed: exactly t,x,y,phi",
                 )
             header_seen = True
             continue
         if len(row) != 4:
             raise InputError(
-                csv_name, lineno, 1, "row", f"has {len(row)} columns", "4 columns t,x,y,phi"
+                csv_name,
+                lineno,
+                1,
+                "row",
+                f"has {len(row)} columns",
+                "allowed: 4 columns t,x,y,phi",
             )
         vals = []
         for j, cell in enumerate(row):
@@ -127,7 +145,12 @@ def _read_waypoints(
                 v = float(cell)
             except ValueError:
                 raise InputError(
-                    csv_name, lineno, j + 1, name, f"{cell.strip()!r} is not a number"
+                    csv_name,
+                    lineno,
+                    j + 1,
+                    name,
+                    f"{cell.strip()!r} is not a number",
+                    "allowed: a number, e.g. 9.58, -0.5 or 1e-3",
                 ) from None
             if not math.isfinite(v):
                 raise InputError(
@@ -136,7 +159,7 @@ def _read_waypoints(
                     j + 1,
                     name,
                     f"{cell.strip()!r} is not finite",
-                    "finite numbers",
+                    "allowed: finite numbers",
                 )
             if abs(v) > MAX_MAGNITUDE:
                 raise InputError(
@@ -145,7 +168,7 @@ def _read_waypoints(
                     j + 1,
                     name,
                     f"{cell.strip()!r} is too large in size",
-                    f"|x| ≤ {float(MAX_MAGNITUDE):g} in SI units",
+                    f"allowed: |x| ≤ {float(MAX_MAGNITUDE):g} in SI units",
                 )
             vals.append(v)
         if rows and vals[0] <= rows[-1][0]:
@@ -155,7 +178,7 @@ def _read_waypoints(
                 1,
                 "t",
                 f"{vals[0]:g} does not increase",
-                "strictly increasing times",
+                "allowed: strictly increasing times",
             )
         rows.append(vals)
         last_line = lineno
@@ -166,16 +189,16 @@ def _read_waypoints(
                 1,
                 "",
                 f"has more than {MAX_CSV_ROWS} rows",
-                f"at most {MAX_CSV_ROWS}",
+                f"allowed: at most {MAX_CSV_ROWS}",
             )
     if not header_seen:
         raise InputError(
-            csv_name, None, None, "", "is empty", "a header t,x,y,phi and at least 2 rows"
+            csv_name, None, None, "", "is empty", "allowed: a header t,x,y,phi and at least 2 rows"
         )
     need = 3 if spec_in["periodic"] else 2
     if len(rows) < need:
         raise InputError(
-            csv_name, None, None, "", f"has {len(rows)} rows", f"at least {need} waypoints"
+            csv_name, None, None, "", f"has {len(rows)} rows", f"allowed: at least {need} waypoints"
         )
     if spec_in["periodic"] and rows[0][1:] != rows[-1][1:]:
         raise InputError(
@@ -184,7 +207,7 @@ def _read_waypoints(
             1,
             "",
             "is periodic but its last row does not repeat the first",
-            "with periodic: true the last x,y,phi equal the first",
+            "allowed: with periodic: true, a last row whose x,y,phi equal the first",
         )
     cols = list(zip(*rows, strict=True))
     return Waypoints(

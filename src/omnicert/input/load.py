@@ -76,7 +76,7 @@ def spec_from_data(
             col,
             "",
             f"the document must be a mapping, got {_kind(data)}",
-            "a mapping with robot, gains, trajectory",
+            "allowed: a mapping with robot, gains, trajectory",
         )
     from omnicert.input.validate import _validated_tree  # imports pydantic: only to validate
 

@@ -9,7 +9,7 @@ of a closed-form check (docs/methods/closed-forms.md#start-up).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 from typing import Annotated, Any, Literal, TypeAlias
 
@@ -44,10 +44,26 @@ __all__ = [
     "SpecIn",
     "ValidationError",
     "WaypointsIn",
+    "did_you_mean",
     "input_schema",
 ]
 
 Path_ = tuple[str | int, ...]
+
+
+#: What a number may be, in the "(allowed: …)" of a message about one.
+_A_NUMBER = "a number, e.g. 9.58, -0.5 or 1e-3"
+
+
+def did_you_mean(word: str, choices: Sequence[str]) -> str | None:
+    """The allowed name ``word`` probably meant, case-insensitively (``k2`` → ``K2``), or None."""
+    import difflib  # error messages only
+
+    lower = {c.lower(): c for c in choices}
+    if word.lower() in lower:
+        return lower[word.lower()]
+    close = difflib.get_close_matches(word.lower(), list(lower), n=1, cutoff=0.6)
+    return lower[close[0]] if close else None
 
 
 def _number(value: Any) -> Fraction:
@@ -64,7 +80,9 @@ def _number(value: Any) -> Fraction:
 def _parse_number(value: Any) -> Fraction:
     if isinstance(value, bool):
         raise PydanticCustomError(
-            "number", "must be a number, got {got}", {"got": str(value).lower()}
+            "number",
+            "must be a number, got {got} (allowed: {a})",
+            {"got": str(value).lower(), "a": _A_NUMBER},
         )
     if isinstance(value, Fraction):
         return value
@@ -73,24 +91,34 @@ def _parse_number(value: Any) -> Fraction:
     if isinstance(value, float):
         if not math.isfinite(value):
             raise PydanticCustomError(
-                "finite", "must be a finite number, got {got}", {"got": repr(value)}
+                "finite",
+                "must be a finite number, got {got} (allowed: a finite number)",
+                {"got": repr(value)},
             )
         return Fraction(repr(value))
     if value is None:
-        raise PydanticCustomError("number", "must be a number, got null", {})
+        raise PydanticCustomError(
+            "number", "must be a number, got null (allowed: {a})", {"a": _A_NUMBER}
+        )
     if isinstance(value, str):
         raise PydanticCustomError(
-            "number", "must be a number, got the text {got}", {"got": repr(value[:40])}
+            "number",
+            "must be a number, got the text {got} (allowed: {a})",
+            {"got": repr(value[:40]), "a": _A_NUMBER},
         )
     raise PydanticCustomError(
-        "number", "must be a number, got a {got}", {"got": type(value).__name__}
+        "number",
+        "must be a number, got a {got} (allowed: {a})",
+        {"got": type(value).__name__, "a": _A_NUMBER},
     )
 
 
 def _positive(value: Any) -> Fraction:
     q = _number(value)
     if q <= 0:
-        raise PydanticCustomError("positive", "must be > 0, got {got}", {"got": f"{float(q):g}"})
+        raise PydanticCustomError(
+            "positive", "must be > 0, got {got} (allowed: a number > 0)", {"got": f"{float(q):g}"}
+        )
     if q < MIN_POSITIVE:
         raise PydanticCustomError(
             "positive",
@@ -103,7 +131,11 @@ def _positive(value: Any) -> Fraction:
 def _nonnegative(value: Any) -> Fraction:
     q = _number(value)
     if q < 0:
-        raise PydanticCustomError("nonnegative", "must be ≥ 0, got {got}", {"got": f"{float(q):g}"})
+        raise PydanticCustomError(
+            "nonnegative",
+            "must be ≥ 0, got {got} (allowed: a number ≥ 0)",
+            {"got": f"{float(q):g}"},
+        )
     return q
 
 
@@ -128,7 +160,9 @@ def _vector_validator(n: int) -> Callable[[Any], tuple[Fraction, ...]]:
         if not isinstance(value, list) or len(value) != n:
             got = f"a list of {len(value)}" if isinstance(value, list) else _kind(value)
             raise PydanticCustomError(
-                "vector", "must be a list of {n} numbers, got {got}", {"n": n, "got": got}
+                "vector",
+                "must be a list of {n} numbers, got {got} (allowed: [{a}])",
+                {"n": n, "got": got, "a": ", ".join(["number"] * n)},
             )
         out = []
         for i, v in enumerate(value):
@@ -173,7 +207,9 @@ def _gain(value: Any) -> Matrix3:
     allowed = "a list of 3 numbers (diagonal) or a symmetric 3x3 list of lists"
     if not isinstance(value, list) or len(value) != 3:
         raise PydanticCustomError(
-            "gain", "must be {allowed}, got {got}", {"allowed": allowed, "got": _kind(value)}
+            "gain",
+            "must be a 3×3 gain, got {got} (allowed: {allowed})",
+            {"allowed": allowed, "got": _kind(value)},
         )
     if all(not isinstance(v, list) for v in value):
         diag = []
@@ -191,7 +227,7 @@ def _gain(value: Any) -> Matrix3:
         if not isinstance(row, list) or len(row) != 3:
             raise PydanticCustomError(
                 "entry",
-                "row must be a list of 3 numbers, got {got} ({allowed})",
+                "row must be a list of 3 numbers, got {got} (allowed: {allowed})",
                 {"got": _kind(row), "allowed": allowed, "index": [i]},
             )
         entries = []
@@ -209,7 +245,7 @@ def _gain(value: Any) -> Matrix3:
                 raise PydanticCustomError(
                     "entry",
                     "is not symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b} "
-                    "(a full gain must be symmetric)",
+                    "(allowed: a symmetric gain, [{i}][{j}] = [{j}][{i}])",
                     {
                         "i": i,
                         "j": j,
@@ -240,14 +276,22 @@ def _heading(value: Any) -> Heading:
     if value == "tangent":
         return "tangent"
     if isinstance(value, str):
+        close = did_you_mean(value, ("tangent",))
+        hint = f"; did you mean {close!r}?" if close else ""
         raise PydanticCustomError(
-            "heading", "must be 'tangent' or a number [rad], got {got}", {"got": repr(value[:40])}
+            "heading",
+            "must be 'tangent' or a number [rad], got {got}{hint} "
+            "(allowed: 'tangent' or a number [rad])",
+            {"got": repr(value[:40]), "hint": hint},
         )
     try:
         return _number(value)
     except PydanticCustomError as exc:
+        message, _, allowed = exc.message().partition(" (allowed: ")
         raise PydanticCustomError(
-            "heading", "{message} (or 'tangent')", {"message": exc.message()}
+            "heading",
+            "{message} (allowed: 'tangent', or {allowed})",
+            {"message": message, "allowed": allowed.removesuffix(")") or "a number [rad]"},
         ) from None
 
 
@@ -506,11 +550,16 @@ class PlantIn(_Model):
 
 
 def _name(value: Any) -> str:
+    allowed = "1 to 80 printable characters"
     if not isinstance(value, str):
-        raise PydanticCustomError("name", "must be text, got {got}", {"got": _kind(value)})
+        raise PydanticCustomError(
+            "name", "must be text, got {got} (allowed: {a})", {"got": _kind(value), "a": allowed}
+        )
     if not value or len(value) > 80 or not value.isprintable():
         raise PydanticCustomError(
-            "name", "must be 1 to 80 printable characters, got {n} characters", {"n": len(value)}
+            "name",
+            "must be {a}, got {n} characters (allowed: {a})",
+            {"n": len(value), "a": allowed},
         )
     return value
 

@@ -222,8 +222,18 @@ def _rules() -> Iterator[tuple[str, str, str, str]]:
     yield (
         "rule-unknown-key",
         "Unknown keys",
-        "Unknown keys are errors, with the closest known key suggested.",
-        _message(lambda d: d["robot"].update(wheel_raduis=d["robot"]["wheel_radius"])),
+        "Unknown keys are errors, with the known key probably meant suggested, compared "
+        "without case (`k2` for `K2`, `wheel_raduis` for `wheel_radius`).  A misspelt required "
+        "key is one error, the unknown key, not also a missing one.",
+        _message(lambda d: d["gains"].update(k2=d["gains"].pop("K2"))),
+    )
+    yield (
+        "rule-misspelt-value",
+        "Misspelt names",
+        "A trajectory `type` or a `heading` that is not one of the allowed names is an error, "
+        "with the name probably meant suggested the same way (`cirlce` for `circle`, "
+        "`Tangent` for `tangent`).",
+        _message(_set(("trajectory", "type"), "cirlce")),
     )
     yield (
         "rule-wheel-angle",

@@ -22,6 +22,7 @@ from omnicert.input.models import (
     ValidationError,
     _kind,
     _parameter_box,
+    did_you_mean,
 )
 from omnicert.input.yaml import Path_, _format_path, _Positions
 
@@ -40,6 +41,7 @@ def _error_to_input_error(
     etype = err["type"]
     message = err["msg"]
     allowed = ""
+    suggestion = None
     if etype.startswith("field:"):
         loc.append(etype.split(":", 1)[1])
     if "index" in ctx:
@@ -51,11 +53,9 @@ def _error_to_input_error(
         known = _known_keys(parent, data)
         section = _format_path(parent) or "the top level"
         message = f"unknown key {key!r} in {section}"
-        import difflib  # error messages only
-
-        close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
-        if close:
-            message += f"; did you mean {close[0]!r}?"
+        suggestion = did_you_mean(key, known)
+        if suggestion:
+            message += f"; did you mean {suggestion!r}?"
         allowed = "allowed: " + ", ".join(known)
         key_pos = True
     elif etype == "missing":
@@ -65,7 +65,11 @@ def _error_to_input_error(
         if known:
             allowed = f"{_format_path(parent) or 'the top level'} takes: " + ", ".join(known)
     elif etype == "union_tag_invalid":
-        message = f"unknown trajectory type {ctx.get('tag')!r}"
+        tag = str(ctx.get("tag"))
+        message = f"unknown trajectory type {tag!r}"
+        suggestion = did_you_mean(tag, tuple(_TRAJECTORY_KEYS))
+        if suggestion:
+            message += f"; did you mean {suggestion!r}?"
         allowed = "allowed: " + ", ".join(_TRAJECTORY_KEYS)
         path = (*path, "type")
     elif etype == "union_tag_not_found":
@@ -73,22 +77,30 @@ def _error_to_input_error(
         allowed = "allowed: " + ", ".join(_TRAJECTORY_KEYS)
     elif etype in ("model_type", "model_attributes_type", "dict_type"):
         message = f"must be a mapping, got {_kind(_lookup(data, path))}"
+        keys = _known_keys(path, data)
+        allowed = "allowed: a mapping" + (f" of {', '.join(keys)}" if keys else "")
     elif etype == "literal_error":
-        message = f"must be {ctx.get('expected', 'one of the allowed values')}"
+        expected = ctx.get("expected", "one of the allowed values")
+        message = f"must be {expected}"
+        allowed = f"allowed: {expected}"
     elif etype in ("bool_type", "bool_parsing"):
         message = f"must be true or false, got {_kind(_lookup(data, path))}"
+        allowed = "allowed: true or false"
     elif etype in ("string_type",):
         message = f"must be text, got {_kind(_lookup(data, path))}"
-    if (
-        etype not in ("extra_forbidden", "missing", "union_tag_invalid", "union_tag_not_found")
-        and message.endswith(")")
-        and " (allowed: " in message
-    ):
-        message, allowed = message.rsplit(" (", 1)
-        allowed = allowed[:-1]
+        allowed = "allowed: text"
     where = positions.of(path, key=key_pos)
     line, col = where if where is not None else (None, None)
-    return InputError(file, line, col, _format_path(path), message, allowed)
+    # A message's own trailing "(allowed: …)" becomes the allowed part (InputError).
+    return InputError(file, line, col, _format_path(path), message, allowed, suggestion=suggestion)
+
+
+def _sibling(field: str, key: str | None) -> str | None:
+    """The dotted path of ``key`` beside the field ``field`` (``gains.k2``, K2 → ``gains.K2``)."""
+    if key is None:
+        return None
+    parent = field.rpartition(".")[0]
+    return f"{parent}.{key}" if parent else key
 
 
 def _lookup(data: Any, path: Path_) -> Any:
@@ -122,13 +134,15 @@ def _validated_tree(
     try:
         model = SpecIn.model_validate(data)
     except ValidationError as exc:
-        # A misspelt key is also a missing one: report the unknown key first (it carries the
-        # "did you mean" suggestion), then the other problems in file order.
+        mapped = [
+            (e["type"], _error_to_input_error(e, data, positions, file)) for e in exc.errors()
+        ]
+        # A misspelt key is also a missing one: its line, with the "did you mean", stands for
+        # both.  Unknown keys come first, then the other problems in file order.
+        meant = {_sibling(e.field, e.suggestion) for t, e in mapped if t == "extra_forbidden"}
+        kept = [(t, e) for t, e in mapped if t != "missing" or e.field not in meant]
         ranked = sorted(
-            (
-                (e["type"] != "extra_forbidden", _error_to_input_error(e, data, positions, file))
-                for e in exc.errors()
-            ),
+            ((t != "extra_forbidden", e) for t, e in kept),
             key=lambda pe: (pe[0], pe[1].line or 0, pe[1].column or 0),
         )
         errors = [e for _, e in ranked]

@@ -106,9 +106,10 @@ def _number_text(t: str) -> Fraction:
         digits = body[2:]
         # A hexadecimal digit is worth 1.2 decimal digits: the same bound on the value's size.
         if not digits or len(digits) > MAX_SIGNIFICANT_DIGITS * 5 // 6:
+            kind, most = ("hexadecimal" if base == 16 else "octal"), MAX_SIGNIFICANT_DIGITS * 5 // 6
             raise ValueError(
-                f"is not a {'hexadecimal' if base == 16 else 'octal'} integer of at most "
-                f"{MAX_SIGNIFICANT_DIGITS * 5 // 6} digits"
+                f"is not a {kind} integer of at most {most} digits "
+                f"(allowed: 1 to {most} {kind} digits after {body[:2]})"
             )
         try:
             return Fraction(sign * int(digits, base))
@@ -137,7 +138,7 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
                 col,
                 _format_path(path),
                 f"the document expands to more than {MAX_NODES} nodes (YAML aliases?)",
-                f"at most {MAX_NODES} nodes",
+                f"allowed: at most {MAX_NODES} nodes",
             )
         if depth > MAX_DEPTH:
             line, col = pos(node)
@@ -147,7 +148,7 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
                 col,
                 _format_path(path),
                 "nesting is too deep",
-                f"at most {MAX_DEPTH} levels",
+                f"allowed: at most {MAX_DEPTH} levels",
             )
         if node.tag not in _YAML_TAGS:
             line, col = pos(node)
@@ -157,7 +158,7 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
                 col,
                 _format_path(path),
                 f"the tag {node.tag!r} is not allowed",
-                "plain YAML scalars, lists and mappings only",
+                "allowed: plain YAML scalars, lists and mappings only",
             )
         values[path] = pos(node)
         if node.tag == "tag:yaml.org,2002:map":
@@ -167,7 +168,12 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
                 if knode.tag != "tag:yaml.org,2002:str":
                     line, col = pos(knode)
                     raise InputError(
-                        file, line, col, _format_path(path), "keys must be plain strings"
+                        file,
+                        line,
+                        col,
+                        _format_path(path),
+                        "keys must be plain strings",
+                        "allowed: text keys, such as mass",
                     )
                 key = str(knode.value)
                 if key in out:
@@ -178,7 +184,7 @@ def _convert(root: Any, file: str) -> tuple[Any, _Positions]:
                         col,
                         _format_path((*path, key)),
                         f"duplicate key {key!r} (first given on line {first_at[key]})",
-                        "each key once",
+                        "allowed: each key once",
                     )
                 first_at[key] = pos(knode)[0]
                 keys[(*path, key)] = pos(knode)
@@ -210,7 +216,7 @@ def _compose(text: str, file: str) -> Any:
         lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
         first = " ".join((lines[0] if lines else type(exc).__name__).split())[:200]
         raise InputError(
-            file, None, None, "", f"YAML error: {first}", "each anchor name defined once"
+            file, None, None, "", f"YAML error: {first}", "allowed: each anchor name defined once"
         ) from None
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -255,7 +261,7 @@ def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:
         raise InputError(file, None, None, "", f"cannot be read: {exc.strerror}") from None
     if len(raw) > MAX_FILE_BYTES:
         raise InputError(
-            file, None, None, "", f"is larger than {MAX_FILE_BYTES} bytes", "at most 1 MiB"
+            file, None, None, "", f"is larger than {MAX_FILE_BYTES} bytes", "allowed: at most 1 MiB"
         )
     try:
         text = raw.decode("utf-8-sig")
@@ -263,14 +269,14 @@ def read_document(path: str | Path) -> tuple[Any, _Positions, str, bytes]:
         before = raw[: exc.start]
         line, col = before.count(b"\n") + 1, exc.start - (before.rfind(b"\n") + 1) + 1
         raise InputError(
-            file, line, col, "", f"is not UTF-8 text (byte {exc.start})", "UTF-8 text"
+            file, line, col, "", f"is not UTF-8 text (byte {exc.start})", "allowed: UTF-8 text"
         ) from None
     if "\x00" in text:
-        raise InputError(file, None, None, "", "contains a NUL character", "UTF-8 text")
+        raise InputError(file, None, None, "", "contains a NUL character", "allowed: UTF-8 text")
     root = _compose(text, file)
     if root is None:
         raise InputError(
-            file, None, None, "", "is empty", "a mapping with robot, gains, trajectory"
+            file, None, None, "", "is empty", "allowed: a mapping with robot, gains, trajectory"
         )
     data, positions = _convert(root, file)
     return data, positions, file, raw

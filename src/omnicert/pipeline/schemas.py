@@ -91,8 +91,16 @@ class Problem(BaseModel):
     column: int | None
     field: str = Field(description="dotted path of the field; empty for the whole file")
     message: str
-    allowed: str | None
-    suggestion: str | None = Field(description="the closest known key, for a misspelt one")
+    allowed: str | None = Field(
+        description="what is allowed instead, as the line shows it in parentheses "
+        '("allowed: a number > 0", "robot takes: mass, ..."); null only for a problem that '
+        "breaks no rule of the input (a YAML syntax error, an unreadable file)"
+    )
+    suggestion: str | None = Field(
+        description="the allowed name probably meant, for a misspelt key or value (k2 → K2, "
+        "cirlce → circle, tangnet → tangent), or the value probably meant by a plausibility "
+        "warning made an error by --strict"
+    )
 
 
 class InputErrorOutput(BaseModel):

@@ -1,0 +1,21 @@
+# a misspelt heading
+# expect: misspelt_heading.yaml:18:12: trajectory.heading: |got 'tangnet'; did you mean 'tangent'? (allowed: 'tangent' or a number [rad])
+name: bad-case
+robot:
+  mass: 9.58
+  yaw_inertia: 0.17
+  wheel_inertia: 0.52
+  wheel_radius: 0.03812
+  wheel_distance: 0.1877
+gains:
+  K1: [200, 200, 200]
+  K2: [200, 200, 100]
+  R: [200, 200, 30]
+trajectory:
+  type: circle
+  radius: 0.5
+  angular_rate: 0.5
+  heading: tangnet
+initial_state:
+  pose: [0, 0, 1.5]
+  velocity: [0, 0, 0]
