@@ -51,6 +51,29 @@ def test_help_does_not_import_heavy_libraries():
     assert result == {"code": 0, "heavy": []}
 
 
+def test_help_and_json_output_do_not_import_rich():
+    # rich draws the terminal table and the progress bars: imported only to draw one.  --help
+    # neither validates an input (pydantic) nor reads the version strings (importlib.metadata).
+    help_script = (
+        "import contextlib, io, json, sys\nfrom omnicert.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n    code = main(['--help'])\n"
+        "print(json.dumps({'code': code, 'heavy': sorted(m for m in sys.modules "
+        "if m.split('.')[0] in {'rich', 'pydantic', 'numpy'} or m == 'importlib.metadata')}))\n"
+    )
+    assert run_script(help_script) == {"code": 0, "heavy": []}
+    result = run_script(SCRIPT.format(heavy={"rich"}), str(EXAMPLE))
+    assert result["code"] == 0 and result["heavy"] == []
+
+
+def test_the_text_table_imports_rich():
+    # The probe above would see it: the text output of the same check draws the table.
+    script = SCRIPT.replace('"--format", "json"', "").replace(
+        'json.loads(out.getvalue())["verdict"]', 'out.getvalue().splitlines()[-2]'
+    )
+    result = run_script(script.format(heavy={"rich"}), str(EXAMPLE))
+    assert result["code"] == 0 and "rich" in result["heavy"]
+
+
 def test_the_probe_would_see_a_heavy_import():
     # The checks above cannot pass by accident: the same probe run on the same path does see
     # a library that path really imports (numpy).

@@ -1,20 +1,14 @@
 """Speed work that must not change an answer (the search on a grid: tests/analyses/test_grid.py).
 
-- :func:`omnicert.analyses.simulation.integrate._next_piece`, the pieces a simulation is
-  integrated in, on hand-made knot sequences: dense knots are stepped over, jumps and sparse
-  knots are not;
-- :func:`omnicert.pipeline.versions._dist_version` against ``importlib.metadata.version``.
+:func:`omnicert.analyses.simulation.integrate._next_piece`, the pieces a simulation is integrated
+in, on hand-made knot sequences: dense knots are stepped over, jumps and sparse knots are not.
 """
 
 from __future__ import annotations
 
-import importlib.metadata
-
 import numpy as np
-import pytest
 
 from omnicert.analyses.simulation import integrate
-from omnicert.pipeline.versions import _dist_version
 
 
 def test_dense_knots_are_stepped_over_and_jumps_are_not() -> None:
@@ -43,13 +37,3 @@ def test_sparse_knots_are_each_restarted_at() -> None:
         ends.append(b)
         a = b
     assert ends == [10.0, 20.0, 30.0, 40.0]
-
-
-@pytest.mark.parametrize("name", ["numpy", "scipy", "clarabel", "python-flint", "pydantic"])
-def test_the_header_version_is_importlib_metadatas(name: str) -> None:
-    assert _dist_version(name) == importlib.metadata.version(name)
-
-
-def test_a_missing_distribution_is_not_found() -> None:
-    with pytest.raises(importlib.metadata.PackageNotFoundError):
-        _dist_version("no-such-distribution-omnicert")

@@ -17,7 +17,7 @@ from omnicert.cli.outputs import check_output_path
 from omnicert.cli.text import (
     error_json,
     print_input_error,
-    progress_printer,
+    progress_display,
     text_report,
     verdict_line,
 )
@@ -98,20 +98,18 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
         for out in args.report:
             report_format(out)  # a bad suffix fails before any solving
     spec = _loaded(path, args.strict)
-    say = progress_printer(not args.quiet, sys.stderr)
-    result = check(spec, args.analyses or ANALYSES, progress=say)
+    figures = None
+    with progress_display(not args.quiet, sys.stderr) as say:
+        result = check(spec, args.analyses or ANALYSES, progress=say)
+        # Figure data costs a Floquet run and LMI solves per speed factor: only for a consumer.
+        if args.report or (args.figure_data and args.output):
+            from omnicert.pipeline.figure_data import figure_data
+
+            figures = figure_data(result, progress=say)
     document = result.to_dict()
     if args.certificate:
         _write_certificate(result, args.certificate, document)
-    full = document
-    # Figure data costs a Floquet run and LMI solves per speed factor: only for a consumer.
-    if args.report or (args.figure_data and args.output):
-        from omnicert.pipeline.figure_data import figure_data
-
-        full = dict(document)
-        full["figure_data"] = figure_data(result, progress=say)
-    if say is not None:
-        sys.stderr.write("\r\033[K")
+    full = document if figures is None else {**document, "figure_data": figures}
     if args.report:
         from omnicert.report import ReportOrigin, made_by, render_reports
 
@@ -129,7 +127,7 @@ def _check_one(args: argparse.Namespace, path: str) -> int:
     if args.format == "json":
         sys.stdout.write(payload)
     else:
-        sys.stdout.write(text_report(result, args.verbose))
+        sys.stdout.write(text_report(result, args.verbose, sys.stdout))
     return int(result.verdict.exit_code)
 
 

@@ -84,7 +84,7 @@ exit: 0 valid, 1 invalid (the failing element named), 2 unreadable file, 4 inter
 
 
 class _VersionAction(argparse.Action):
-    """``--version``: omnicert's version and those of the solver stack (no heavy imports)."""
+    """``--version``: omnicert's version and those of the solver stack (importlib.metadata)."""
 
     def __call__(self, parser: argparse.ArgumentParser, *args: Any, **kwargs: Any) -> NoReturn:
         from omnicert.pipeline.versions import versions

@@ -6,7 +6,7 @@
 - :mod:`~omnicert.pipeline.run`: :func:`check` and its plans (full, verdict);
 - :mod:`~omnicert.pipeline.result`: :class:`CheckResult` and its JSON (docs/verdicts.md#json);
 - :mod:`~omnicert.pipeline.verdict`: the verdict of the analyses' results;
-- :mod:`~omnicert.pipeline.versions`: the versions of the solver stack, read without imports;
+- :mod:`~omnicert.pipeline.versions`: the versions of the solver stack (importlib.metadata);
 - :mod:`~omnicert.pipeline.figure_data`: what only report figures need, computed on request;
 - :mod:`~omnicert.pipeline.speed_grid`, :mod:`~omnicert.pipeline.schemas`: the report's speed
   grid, and the JSON Schemas of the output.
