@@ -32,6 +32,7 @@ from typing import Any
 import pytest
 
 from compare import ACROSS_RELEASES_IGNORED, SOLVER_REL, Tolerance, differences
+from omnicert.pipeline.result import upgrade_result
 from speed_cases import cases
 
 BEFORE = Path(__file__).parent / "data" / "speed_before.json"
@@ -49,8 +50,13 @@ RULES = {pattern: Tolerance(rel=2 * SOLVER_REL) for pattern in ("*speed_margin",
 
 @pytest.fixture(scope="module")
 def before() -> dict[str, Any]:
+    # The record holds results of output schema 1 (spec as JSON text): read in today's form, so
+    # that the comparison is of answers, not of the format (docs/verdicts.md#json-versions).
     doc: dict[str, Any] = json.loads(BEFORE.read_text())
-    return doc
+    return {
+        k: upgrade_result(v) if isinstance(v, dict) and v.get("schema_version") == 1 else v
+        for k, v in doc.items()
+    }
 
 
 @pytest.mark.parametrize(
