@@ -1,4 +1,4 @@
-"""Design-space sweeps (issue 7): a cartesian grid of gains.yaml variants, checked point by point.
+"""Design-space sweeps: a cartesian grid of gains.yaml variants, checked point by point.
 
 A sweep takes one gains.yaml and a few axes ``--vary PATH=VALUES``, builds every point of the
 cartesian grid by editing the file's plain data (:func:`omnicert.input.load.read_document`), and
