@@ -242,7 +242,27 @@ def test_bad_input_through_main(name, capsys, monkeypatch, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_bad_inputs_through_subprocesses(tmp_path):
+#: Bad inputs of each kind through a real process in the default run: a whole-file problem, a
+#: YAML syntax error, a field's value, a CSV's own line.  Every file goes through ``main`` above,
+#: and through subprocesses in the slow run.
+SUBPROCESS_SAMPLE = [
+    "empty.yaml",
+    "syntax_error.yaml",
+    "negative_mass.yaml",
+    "csv_bad_content.yaml",
+]
+
+
+@pytest.mark.parametrize(
+    "names",
+    [
+        pytest.param(SUBPROCESS_SAMPLE, id="sample"),
+        pytest.param(BAD_FILES, id="all", marks=pytest.mark.slow),
+    ],
+)
+def test_bad_inputs_through_subprocesses(names, tmp_path):
+    assert set(names) <= set(BAD_FILES)
+
     def one(name: str) -> tuple[str, subprocess.CompletedProcess[str], Path]:
         out_file = tmp_path / f"{name}.json"
         proc = run(
@@ -259,7 +279,7 @@ def test_bad_inputs_through_subprocesses(tmp_path):
         return name, proc, out_file
 
     with ThreadPoolExecutor(max_workers=4) as pool:
-        results = list(pool.map(one, BAD_FILES))
+        results = list(pool.map(one, names))
     for name, proc, out_file in results:
         prefix, text = expectation(name)
         assert_one_line_input_error(proc.returncode, proc.stdout, proc.stderr, prefix, text)

@@ -8,9 +8,10 @@ analyses) in this process.  Exit 2 must come with exactly one line on stderr nam
 no input may end as an internal error (exit 4) or a traceback.  Wall time is measured only to
 detect hangs (a generous bound); it decides nothing else.
 
-CI runs :data:`CI_EXAMPLES` examples; a longer run is ``OMNICERT_FUZZ_EXAMPLES=10000 python -m
-pytest tests/test_fuzz_input.py -p no:xdist`` (see docs/input-limits.md), which also prints the
-counts and the slowest input when ``OMNICERT_FUZZ_REPORT=path`` names a file to write them to.
+The default run makes :data:`DEFAULT_EXAMPLES` examples and CI's slow run :data:`CI_EXAMPLES`; a
+longer run is ``OMNICERT_FUZZ_EXAMPLES=10000 python -m pytest tests/test_fuzz_input.py -p no:xdist
+-m slow`` (see docs/input-limits.md), which also prints the counts and the slowest input when
+``OMNICERT_FUZZ_REPORT=path`` names a file to write them to.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BASE = (ROOT / "certificates" / "paper-table1" / "gains.yaml").read_text()
 CI_EXAMPLES = 150
 EXAMPLES = int(os.environ.get("OMNICERT_FUZZ_EXAMPLES", CI_EXAMPLES))
+DEFAULT_EXAMPLES = min(40, EXAMPLES)
 #: A hang detector only: the slowest input of the 10⁴ run took well under a second.
 HANG_SECONDS = 20.0
 
@@ -231,12 +233,12 @@ def _report() -> Any:
         Path(target).write_text(json.dumps(_STATS, indent=1) + "\n")
 
 
-@settings(
-    max_examples=EXAMPLES,
-    deadline=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-    derandomize=EXAMPLES <= CI_EXAMPLES,
+FUZZ = settings(
+    deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
 )
+
+
+@settings(FUZZ, max_examples=DEFAULT_EXAMPLES, derandomize=True)  # EXAMPLES when slow (below)
 @given(documents())
 def test_every_mutated_file_ends_cleanly(text: str) -> None:
     code, _out, err, seconds = _run(text)
@@ -248,6 +250,13 @@ def test_every_mutated_file_ends_cleanly(text: str) -> None:
         # Every problem is listed, one line each (issue 12), each naming the file.
         lines = err.splitlines()
         assert lines and all(x.startswith(tempfile.gettempdir()) for x in lines), err[:500]
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=EXAMPLES, derandomize=EXAMPLES <= CI_EXAMPLES)
+@given(documents())
+def test_every_mutated_file_ends_cleanly_all(text: str) -> None:
+    test_every_mutated_file_ends_cleanly.hypothesis.inner_test(text)
 
 
 @pytest.mark.parametrize(

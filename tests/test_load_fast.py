@@ -199,12 +199,14 @@ def _edit(doc: Any, path: tuple[Any, ...], how: str, value: Any, key: str) -> An
     return doc
 
 
-@settings(
-    max_examples=400,
+EDITS = settings(
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
+
+
+@settings(EDITS, max_examples=100)  # 400 in the slow run (below)
 @given(data=st.data())
 def test_random_edits_agree(data):
     _, doc = data.draw(st.sampled_from(VALID))
@@ -216,6 +218,13 @@ def test_random_edits_agree(data):
         key = data.draw(KEYS)
         doc = _edit(doc, path, how, value, key)
     _agree(doc)
+
+
+@pytest.mark.slow
+@settings(EDITS, max_examples=400)
+@given(data=st.data())
+def test_random_edits_agree_400(data):
+    test_random_edits_agree.hypothesis.inner_test(data)
 
 
 def test_the_closed_form_check_of_a_valid_file_does_not_import_pydantic():
@@ -246,7 +255,7 @@ NUMBERS = st.one_of(
 )
 
 
-@settings(max_examples=400, deadline=None, derandomize=True)
+@settings(max_examples=100, deadline=None, derandomize=True)  # 400 in the slow run (below)
 @given(data=st.data())
 def test_random_numbers_agree(data):
     # Mostly valid documents near the edges of what is allowed: signs, zero, the magnitude
@@ -256,6 +265,13 @@ def test_random_numbers_agree(data):
     for path in data.draw(st.lists(st.sampled_from(numeric), min_size=1, max_size=3)):
         doc = _edit(doc, path, "replace", data.draw(NUMBERS), "")
     _agree(doc)
+
+
+@pytest.mark.slow
+@settings(max_examples=400, deadline=None, derandomize=True)
+@given(data=st.data())
+def test_random_numbers_agree_400(data):
+    test_random_numbers_agree.hypothesis.inner_test(data)
 
 
 def _at(doc: Any, path: tuple[Any, ...]) -> Any:

@@ -404,6 +404,7 @@ PAPER_AXES = ["gains.K2*=0.5:2:7", "trajectory.angular_rate=0.3:2.5:48"]
 PAPER_POINTS = 7 * 48
 
 
+@pytest.mark.slow  # two CLI sweeps of 336 points; the default run interrupts in process
 def test_sigint_then_resume_equals_an_uninterrupted_run(tmp_path: Path) -> None:
     """Must show: a real SIGINT once the journal has rows, then --resume: the final table is
     the uninterrupted one, every point once, and the resumed run computed only the rest."""

@@ -7,6 +7,12 @@ full symmetric gains that couple x and φ.  Both metrics must give check's verdi
 and ``full`` must give check's numbers.  Every number compared here is computed by the same
 deterministic pipeline, so equality is exact; the test is what keeps the sweep from growing a
 second evaluation path again.
+
+The 35 paper and lemniscate points cost minutes: they are ``slow``, split into grids of 2 to 9
+points (one value of the first axis each, the same specs as the whole grid's, each grid crossing
+a verdict boundary) so that they spread over the workers.  The default run keeps the coupled
+grid and adds a cheap 2-point grid on the paper's circle with a torque limit (a certified point
+and one refuted by its requirement).
 """
 
 from __future__ import annotations
@@ -42,21 +48,50 @@ gains:
 trajectory: {type: line, start: [0, 0], velocity: [0.3, 0.1], heading: 0}
 """
 
+_PAPER_REST = ["trajectory.angular_rate=0.1,0.5,1.2", "limits.wheel_torque=8,10,30"]
+_LEMNISCATE_REST = ["requirements.min_decay_rate=0,5"]
+slow = pytest.mark.slow
+
 CASES = [
-    # 3 × 3 × 3 = 27: gains, slow to fast circles, tight to loose torque limits.
-    (
+    # 2 × 3 = 6: coupled gains, requirements around the true rate.
+    pytest.param(
+        "coupled",
+        COUPLED,
+        ["trajectory.velocity[0]=0.3,2", "requirements.min_decay_rate=0,0.01,5"],
+        id="coupled",
+    ),
+    # 2: the paper's circle at 1.2 rad/s with half its K1 and a 30 N m limit, certified, and
+    # refuted by a required rate of 5 1/s (seconds, where the grid below takes minutes).
+    pytest.param(
         "paper",
         None,
-        ["gains.K1*=0.5,1,2", "trajectory.angular_rate=0.1,0.5,1.2", "limits.wheel_torque=8,10,30"],
+        [
+            "gains.K1*=0.5",
+            "trajectory.angular_rate=1.2",
+            "limits.wheel_torque=30",
+            "requirements.min_decay_rate=0,5",
+        ],
+        id="paper-cheap",
+    ),
+    # 3 × 3 × 3 = 27: gains, slow to fast circles, tight to loose torque limits; issue 10's
+    # point is K1 × 1, 0.1 rad/s, 10 N m.
+    *(
+        pytest.param(
+            "paper", None, [f"gains.K1*={k}", *_PAPER_REST], id=f"paper-K1x{k}", marks=slow
+        )
+        for k in ("0.5", "1", "2")
     ),
     # 4 × 2 = 8: a lemniscate with and without a rate requirement.
-    (
-        "lemniscate",
-        LEMNISCATE,
-        ["trajectory.angular_rate=0.3,0.7,1.5,3", "requirements.min_decay_rate=0,5"],
+    *(
+        pytest.param(
+            "lemniscate",
+            LEMNISCATE,
+            [f"trajectory.angular_rate={w}", *_LEMNISCATE_REST],
+            id=f"lemniscate-w{w.replace(',', '-')}",
+            marks=slow,
+        )
+        for w in ("0.3,0.7", "1.5", "3")
     ),
-    # 2 × 3 = 6: coupled gains, requirements around the true rate.
-    ("coupled", COUPLED, ["trajectory.velocity[0]=0.3,2", "requirements.min_decay_rate=0,0.01,5"]),
 ]
 
 
@@ -70,8 +105,7 @@ def _same(a: Any, b: Any) -> bool:
     return bool(a == b)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("name", "text", "axes"), CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize(("name", "text", "axes"), CASES)
 def test_both_metrics_give_checks_verdict_and_full_gives_its_numbers(
     name: str, text: str | None, axes: list[str], tmp_path: Path
 ) -> None:

@@ -48,7 +48,7 @@ def _pivots(rows: list[list[Fraction]]) -> list[Fraction]:
 small = st.fractions(min_value=-20, max_value=20, max_denominator=50)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=20, deadline=None)  # 80 in the slow run (below)
 @given(
     n=st.integers(1, 8),
     data=st.data(),
@@ -66,6 +66,13 @@ def test_definiteness_test_gives_sylvesters_pivots(n: int, data: st.DataObject) 
     assert proof.positive_definite == (len(pivots) == n and pivots[-1] > 0)
     assert proof.min_pivot == min(pivots)
     assert proof.failing_index == (None if proof.positive_definite else len(pivots) - 1)
+
+
+@pytest.mark.slow
+@settings(max_examples=80, deadline=None)
+@given(n=st.integers(1, 8), data=st.data())
+def test_definiteness_test_gives_sylvesters_pivots_80(n: int, data: st.DataObject) -> None:
+    test_definiteness_test_gives_sylvesters_pivots.hypothesis.inner_test(n, data)
 
 
 FULL_GAINS = {

@@ -531,9 +531,13 @@ def _sylvester_by_hand(m: list[list[Fraction]]) -> bool:
     return m[0][0] > 0 and m[0][0] * m[1][1] - m[0][1] * m[1][0] > 0 and det > 0
 
 
-def test_pointwise_c1_exact_is_sylvester_at_every_vertex() -> None:
+@pytest.mark.parametrize(
+    "examples", [pytest.param(60, id="60"), pytest.param(300, id="300", marks=pytest.mark.slow)]
+)
+def test_pointwise_c1_exact_is_sylvester_at_every_vertex(examples: int) -> None:
     """The hoisted test decides what Sylvester's criterion decides at every factor and vertex
-    (random rationals, many of them near the boundary of definiteness)."""
+    (random rationals, many of them near the boundary of definiteness); 300 examples in the
+    slow run."""
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
@@ -542,7 +546,7 @@ def test_pointwise_c1_exact_is_sylvester_at_every_vertex() -> None:
 
     small = st.fractions(min_value=-3, max_value=3, max_denominator=7)
 
-    @settings(max_examples=300, deadline=None, derandomize=True)
+    @settings(max_examples=examples, deadline=None, derandomize=True)
     @given(
         diag=st.tuples(*(st.fractions(min_value=0, max_value=4, max_denominator=5),) * 3),
         off=st.tuples(small, small, small),

@@ -247,6 +247,16 @@ def test_periodic_region_holds_the_initial_error_on_a_small_grid() -> None:
         [[float(Fraction(int(x.p), int(x.q))) for x in row] for row in cert.P[0].tolist()]
     )
     assert e0 @ P0 @ e0 <= float(cert.level)
+    # At twice the speed the initial velocity error is q̇(0) − 2q̇*(0): Ω(t0) no longer holds
+    # it (in floats here), and the exact proof at that factor names the claim, as it must for
+    # every factor of a speed margin (the slow 6-D file test of test_verify_periodic_claims.py).
+    e2 = spec.initial_error(2.0)
+    assert e2 @ P0 @ e2 > float(cert.level)
+    at2 = periodic.verify_periodic(
+        spec, cert.chord, cert.P, cert.Y, cert.alpha, cert.e23_bound, cert.level, Fraction(2)
+    )
+    assert not at2.ok
+    assert at2.reason.startswith("claim.initial_error_inside: the initial error at speed factor 2 ")
 
 
 def test_periodic_speed_margin_covers_the_interval_and_verifies() -> None:

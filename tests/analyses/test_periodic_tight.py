@@ -178,6 +178,7 @@ def test_the_floquet_seed_decays_at_the_floquet_rate() -> None:
         assert decay.min() == pytest.approx(truth, rel=1e-3)  # the slowest mode's rate
 
 
+@pytest.mark.slow  # the same search on the coupled circle, and this seed, run by default
 def test_seeded_search_reaches_095_of_floquet_on_coupled_lemniscate() -> None:
     # Full symmetric gains on a lemniscate: no common P; the Floquet seed on a grid
     # equidistributing its predicted density reaches 0.95 of the Floquet rate.

@@ -101,6 +101,7 @@ def monkeypatch_module() -> Iterator[pytest.MonkeyPatch]:
         yield mp
 
 
+@pytest.mark.slow  # a full check with report curves; test_speed_regression's paper_full is fast
 def test_committed_json_is_what_check_gives_now(example_doc, fresh_doc):
     grid = speed_grid(example_doc["analyses"], REPORT_SPEED_FACTORS)
     assert example_doc["figure_data"]["speed_factors"] == grid, REGENERATE
@@ -113,6 +114,7 @@ def test_committed_json_is_what_check_gives_now(example_doc, fresh_doc):
     )
 
 
+@pytest.mark.slow  # fresh_doc; tests/test_certificate.py proves the file in the default run
 def test_committed_certificate_claims_what_check_certifies_now(fresh_doc):
     """The certificate's exact rationals differ between solver releases, so they are not
     compared; it must still prove (tests/test_certificate.py) and claim what ``check``
