@@ -130,11 +130,11 @@ def test_check_gives_the_command_lines_answer(
     code = main(["check", str(EXAMPLE), "--analyses", "closed_form", "--format", "json"])
     cli = json.loads(capsys.readouterr().out)
     assert code == 0
-    assert _no_timing(cli) == _no_timing(json.loads(json.dumps(closed_forms.to_json())))
+    assert _no_timing(cli) == _no_timing(json.loads(json.dumps(closed_forms.to_dict())))
 
 
 def test_check_takes_a_path_a_mapping_or_a_spec_alike(closed_forms: api.CheckResult) -> None:
-    doc = closed_forms.to_json()
+    doc = closed_forms.to_dict()
     # The paper's printed bound (23) at Table 1: 0.242189 (docs/paper-errata.md#table-1).
     assert doc["analyses"]["closed_form_paper"]["eq23_bound"] == pytest.approx(0.242189, 1e-6)
     assert doc["analyses"]["closed_form_corrected"]["verified"] == "exact"
@@ -142,8 +142,8 @@ def test_check_takes_a_path_a_mapping_or_a_spec_alike(closed_forms: api.CheckRes
     from_data = omnicert.check(PAPER_PLAIN, "closed_form")
     for other in (from_spec, from_data):
         assert other.verdict == closed_forms.verdict
-        assert other.to_json()["analyses"] == doc["analyses"]
-    assert from_data.to_json()["input"]["path"] == "<data>"
+        assert other.to_dict()["analyses"] == doc["analyses"]
+    assert from_data.to_dict()["input"]["path"] == "<data>"
 
 
 def test_check_names_the_analyses_it_did_not_run(closed_forms: api.CheckResult) -> None:
@@ -158,7 +158,7 @@ def test_check_names_the_analyses_it_did_not_run(closed_forms: api.CheckResult) 
 def test_check_with_the_verdict_plan(line_file: Path) -> None:
     result = omnicert.check(line_file, plan="verdict")
     assert result.verdict.kind.value == "certified"
-    assert result.to_json()["plan"] == "verdict"
+    assert result.to_dict()["plan"] == "verdict"
     assert result.analysis("simulation").status.value == "skipped"
 
 

@@ -36,9 +36,9 @@ FULL_ORDER = [
     "robust",
     "simulation",
 ]
-#: The verdict plan's order (docs/verdicts.md#plans): the refuting Floquet check, the sound
-#: analyses from the cheapest (the LMI's quick test before the corrected closed form, its full
-#: search after), then what may only refute.
+#: The verdict plan's order (docs/verdicts.md#one-answer-per-input): the refuting Floquet
+#: check, the sound analyses from the cheapest (the LMI's quick test before the corrected
+#: closed form, its full search after), then what may only refute.
 VERDICT_ORDER = [
     "linearised",
     "closed_form_paper",
@@ -136,7 +136,7 @@ def test_the_full_plan_runs_every_analysis_in_the_documented_order(fakes: Fakes,
     out = check(paper, ANALYSES, plan=Plan.FULL)
     assert fakes.calls == FULL_ORDER  # no quick test: the full plan reports every number
     assert [a.name for a in out.analyses] == FULL_ORDER
-    assert out.plan is Plan.FULL and out.to_json()["plan"] == "full"
+    assert out.plan is Plan.FULL and out.to_dict()["plan"] == "full"
 
 
 def test_the_verdict_plan_runs_in_its_documented_order_while_nothing_decides(
@@ -147,7 +147,7 @@ def test_the_verdict_plan_runs_in_its_documented_order_while_nothing_decides(
     # The results are still listed in registry order, one per analysis.
     assert [a.name for a in out.analyses] == FULL_ORDER
     assert out.verdict.kind is VerdictKind.NOT_CERTIFIED and out.exit_code == 3
-    assert out.to_json()["plan"] == "verdict"
+    assert out.to_dict()["plan"] == "verdict"
 
 
 def test_a_linearised_refutation_ends_the_verdict_plan(fakes: Fakes, paper: Any):
@@ -235,7 +235,7 @@ def test_an_analysis_error_fails_that_analysis_only(fakes: Fakes, paper: Any):
     assert lmi is not None and lmi.status is Status.FAILED
     assert "a NaN from the solver" in lmi.reason and lmi.reason.startswith("analysis failed")
     # Its record still has every key of the JSON contract, as nulls.
-    assert set(entry("lmi").keys) <= set(lmi.to_json())
+    assert set(entry("lmi").keys) <= set(lmi.to_dict())
     assert all(lmi.record[k] is None for k in entry("lmi").keys)
     assert fakes.calls == FULL_ORDER  # the others still ran
     assert out.verdict.kind is VerdictKind.CERTIFIED
@@ -255,7 +255,7 @@ def test_a_weak_certificate_is_certified_with_its_qualifier(fakes: Fakes, paper:
     assert lmi is not None and lmi.status is Status.CERTIFIED
     assert lmi.record["qualifiers"] == ["weak: rate α = 0.0002 1/s < 0.001 1/s"]
     assert lmi.margin.endswith(" [weak: rate α = 0.0002 1/s < 0.001 1/s]")
-    assert out.to_json()["qualifiers"] == ["lmi: weak: rate α = 0.0002 1/s < 0.001 1/s"]
+    assert out.to_dict()["qualifiers"] == ["lmi: weak: rate α = 0.0002 1/s < 0.001 1/s"]
     assert out.verdict.kind is VerdictKind.CERTIFIED
 
 
@@ -369,7 +369,7 @@ def test_analyses_selects_groups_and_names_and_skips_the_rest(paper: Any):
     for name in ("linearised", "lmi", "robust", "simulation"):
         assert reasons(out)[name] == "not requested"
         # A skipped analysis keeps every key of its JSON record, as null.
-        record = out.to_json()["analyses"][name]
+        record = out.to_dict()["analyses"][name]
         assert all(record[k] is None for k in entry(name).keys)
     assert out.verdict.kind is VerdictKind.CERTIFIED and out.exit_code == 0
     # One analysis of a group by its JSON key; a list and a comma-separated string alike.

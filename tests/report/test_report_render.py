@@ -19,8 +19,9 @@ from omnicert.report import read_result, render_bytes, render_report, render_rep
 from omnicert.report.content import build_content
 from omnicert.report.figures import FIGURE_KEYS, render_figures
 
-#: Pages of the example's PDF: verdict and evidence, then figures, model and the claim's limits.
-EXAMPLE_PAGES = 7  # the error figure has four panels, one per unit
+#: Pages of the example's PDF: verdict and evidence, then figures, model and the claim's limits
+#: (six or seven, as the reasons' lengths move a figure across a page break).
+EXAMPLE_PAGES = (6, 7)
 #: The refuted case ran no LMI and no linearised check: two figures fewer.
 REFUTED_PAGES = 5
 
@@ -43,7 +44,7 @@ LAYOUTS = 2
 
 def test_example_pdf_opens_with_its_pages_verdict_and_name(rendered):
     text, pages = pdf_text(rendered("example", "pdf"))
-    assert pages == EXAMPLE_PAGES
+    assert pages in EXAMPLE_PAGES
     assert "CERTIFIED" in text
     assert "paper-table1" in text
     assert "not a valid certificate" in text  # docs/paper-errata.md#proposition-8, plainly
