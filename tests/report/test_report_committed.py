@@ -44,7 +44,8 @@ def test_committed_html_is_current(rendered):
     committed, committed_tags = parse_html(HTML.read_text(encoding="utf-8"))
     fresh, fresh_tags = parse_html(rendered("example", "html").decode("utf-8"))
     assert normalise(fresh) == normalise(committed), REGENERATE
-    assert fresh_tags.count("svg") == committed_tags.count("svg") == 7, REGENERATE
+    # Each of the 7 figures twice: the wide layout and the narrow one (a phone).
+    assert fresh_tags.count("svg") == committed_tags.count("svg") == 2 * 7, REGENERATE
 
 
 def test_committed_pdf_is_current(example_doc):

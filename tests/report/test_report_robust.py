@@ -29,7 +29,8 @@ def test_the_committed_payload_report_is_current_and_has_the_robust_section() ->
     committed, tags = parse_html(HTML.read_text(encoding="utf-8"))
     fresh, fresh_tags = parse_html(render_bytes(_doc(), "html").decode("utf-8"))
     assert normalise(fresh) == normalise(committed), GENERATED_NOTE
-    assert tags.count("svg") == fresh_tags.count("svg") == len(FIGURE_KEYS) + 1
+    # Each figure (the robust envelope included) twice: the wide and the narrow layout.
+    assert tags.count("svg") == fresh_tags.count("svg") == 2 * (len(FIGURE_KEYS) + 1)
     assert "Certified and simulated tracking error over the plant: box" in committed
     assert "Plant box (robust analysis" in committed
     assert "[9.58, 14.58]" in committed
