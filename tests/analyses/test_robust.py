@@ -160,22 +160,32 @@ def test_payload_case_is_certified_with_a_bound_above_every_simulation(payload_r
     # (docs/paper-errata.md#floquet-numbers; the heavy corner is slower) and positive.
     assert 0.15 < rs["decay_rate"] < 0.207003
     cc = result.record["cross_check"]
-    # Independent lower bound: the full model (4) at the heavy corner, steady state.
+    # Independent lower bound: the full model (4) at the heavy corner, steady state.  160 s let
+    # the slowest mode (0.206 1/s) fall by e⁻³³: the transient left is far below DOP853's 1e-9.
     heavy = spec.plant.corners()[-1]
     law = PassivityLaw.from_gains(spec.robot, spec.gains)
+    horizon = 160.0
     run = simulate(
         heavy,
         spec.trajectory,
         law,
         [float(x) for x in spec.initial_state.pose],
         [float(x) for x in spec.initial_state.velocity],
-        90.0,
+        horizon,
     )
-    tail = np.linspace(90.0 - 4 * math.pi, 90.0, 801)
+    tail = np.linspace(horizon - 4 * math.pi, horizon, 801)
     e1, _ = run.errors(tail)
     observed = float(np.max(np.linalg.norm(e1[:, :2], axis=1)))
     assert cc["worst_simulated_position_error"] == pytest.approx(observed, rel=1e-3)
     assert ub["position_error"] >= observed
+    # The hand solution (docs/methods/robust.md#tube): on this circle e23 → 0, and in complex
+    # notation z = e11 + i e12 the heavy robot's steady state is z = X e^(iωt) with
+    # X = ω²ρΔM / (1 + k1 − m′ω² + iω(r + k2)): the tube's bound is within 10⁻⁴ above it (its
+    # branch and bound stops at 10⁻⁴).
+    w, rho, dm, m = 0.5, 0.5, 5.0, 14.58
+    exact = w * w * rho * dm / abs(201 - m * w * w + 1j * w * 400)
+    assert exact <= ub["position_error"] <= exact * (1 + 1e-4)
+    assert ub["position_method"] == "tube"
     assert ub["position_error_mm"] == pytest.approx(1e3 * ub["position_error"])
     # Conservatism: the goal of the issue is a ratio ≤ 3.
     assert cc["conservatism_ratio"] <= 3.0
@@ -324,13 +334,18 @@ def test_with_a_plant_only_the_robust_analysis_can_certify():
 
     plant = {"mass": [F("9.58"), F("14.58")]}
     # The corrected closed form certifies the nominal model; a requirement the robust bound
-    # misses (3 mm; the bound is 5 mm) leaves the case not certified, with the robust reason.
+    # misses leaves the case not certified, with the robust reason: 2.22437 mm lies between the
+    # heavy robot's steady state, 2.2243684 mm (the hand solution of
+    # test_payload_case_is_certified_with_a_bound_above_every_simulation), and the bound,
+    # 2.2243712 mm.
     result = check(
-        paper(plant, requirements={"max_tracking_error": F("0.003")}), ["closed_form", "robust"]
+        paper(plant, requirements={"max_tracking_error": F("0.00222437")}),
+        ["closed_form", "robust"],
     )
     assert result.analysis("closed_form_corrected").status is Status.CERTIFIED
     assert result.verdict.kind is VerdictKind.NOT_CERTIFIED
-    assert "exceeds requirements.max_tracking_error = 3 mm" in " ".join(result.verdict.reasons)
+    reasons = " ".join(result.verdict.reasons)
+    assert "exceeds requirements.max_tracking_error = 2.22437 mm" in reasons
     # Without the robust analysis nothing covers the box.
     assert check(paper(plant), ["closed_form"]).verdict.kind is VerdictKind.NOT_CERTIFIED
     # No plant: robust is optional and absent from the default run, skipped when asked for.

@@ -27,6 +27,7 @@ __all__ = [
     "ROBUST_CLAIM_FIELDS",
     "ROBUST_FIELDS",
     "ROBUST_STATEMENT",
+    "ROBUST_STATEMENT_ELLIPSOID",
     "STATEMENTS",
     "ClaimKind",
     "ProofRole",
@@ -59,6 +60,17 @@ PERIODIC_STATEMENT = (
 )
 #: The claim of the ``robust`` section, in words; ``verify`` accepts no other text for it.
 ROBUST_STATEMENT = (
+    "for every robot whose parameters lie in the plant: box, driven by the controller built "
+    "from the nominal robot: the linear part of the error dynamics is exponentially stable at "
+    "rate ≥ robust_stability.decay_rate for every reference velocity in S; every error starting "
+    "in the region stays in it; every error enters, in finite time, and stays in the "
+    "steady-state ellipsoid or the tube around the forced periodic response, whichever each "
+    "bound rests on, on which ‖(e11, e12)‖ ≤ position_error and |e13| ≤ heading_error; every "
+    "wheel torque stays ≤ torque_bound on the region"
+)
+#: The statement of robust sections written before the tube (docs/methods/robust.md#tube):
+#: read only in a section without a tube, whose claim it states.
+ROBUST_STATEMENT_ELLIPSOID = (
     "for every robot whose parameters lie in the plant: box, driven by the controller built "
     "from the nominal robot: the linear part of the error dynamics is exponentially stable at "
     "rate ≥ robust_stability.decay_rate for every reference velocity in S; every error starting "
@@ -152,6 +164,7 @@ ROBUST_FIELDS = {
     "region",
     "heading",
     "steady",
+    "tube",
     "claim",
     "margins",
 }

@@ -29,7 +29,9 @@ from omnicert.certificate.format import (
     ROBUST_CLAIM_FIELDS,
     ROBUST_FIELDS,
     ROBUST_STATEMENT,
+    ROBUST_STATEMENT_ELLIPSOID,
 )
+from omnicert.certificate.robust_tube import tube_from_document, tube_json
 from omnicert.core.spec import Spec
 from omnicert.numeric.exact import polytope_vertices
 from omnicert.numeric.numbers import rational_matrix_text, rational_text
@@ -103,6 +105,7 @@ def robust_document(spec: Spec, cert: RobustCertificate, facts: RobustFacts) -> 
         "region": None if cert.region is None else _decrease_json(cert.region, True),
         "heading": heading,
         "steady": steady,
+        "tube": None if cert.tube is None else tube_json(cert.tube),
         "claim": {
             "decay_rate": rational_text(cert.rate.alpha / 2),
             "position_error": rational_text(cert.position_error),
@@ -215,7 +218,11 @@ def robust_from_document(
     extra = sorted(set(doc) - ROBUST_FIELDS)
     if extra:
         raise RobustRejected(f"robust.{extra[0]}: not a field of it; verify cannot re-derive it")
-    if doc.get("statement") != ROBUST_STATEMENT:
+    tube = None if doc.get("tube") is None else tube_from_document(doc["tube"])
+    statements = (
+        (ROBUST_STATEMENT,) if tube is not None else (ROBUST_STATEMENT, ROBUST_STATEMENT_ELLIPSOID)
+    )
+    if doc.get("statement") not in statements:
         raise RobustRejected("robust.statement: not the statement of a robust certificate")
     box = spec.plant
     if box is None:
@@ -285,6 +292,7 @@ def robust_from_document(
         _frac(claim.get("position_error"), "claim.position_error"),
         _frac(claim.get("heading_error"), "claim.heading_error"),
         None if torque_raw is None else _frac(torque_raw, "claim.torque_bound"),
+        tube,
     )
     if _frac(claim.get("decay_rate"), "claim.decay_rate") != rate.alpha / 2:
         raise RobustRejected("robust.claim.decay_rate: not the rate of robust_stability")

@@ -28,6 +28,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -54,6 +55,9 @@ from omnicert.numeric.numbers import (
 )
 from omnicert.proofs.torque_bound import certified_torque_bound
 from omnicert.proofs.velocity_set import Point, VelocitySet, verify_velocity_set
+
+if TYPE_CHECKING:
+    from omnicert.proofs.robust_tube import GridBounds, TubeCertificate, TubeFacts
 
 __all__ = [
     "SUP_BOXES",
@@ -420,6 +424,9 @@ class RobustCertificate:
         The claimed steady-state bounds on ‖(e11, e12)‖ [m] and |e13| [rad].
     torque_bound
         The claimed bound on every |τ_i| over the region (Ω1, else Ω2) [N m], or None.
+    tube
+        The tube around the forced response (:mod:`omnicert.proofs.robust_tube`), or None.
+        Each claimed bound must be proved by the invariant ellipsoids or by the tube.
     """
 
     velocities: VelocitySet
@@ -433,6 +440,7 @@ class RobustCertificate:
     position_error: Fraction
     heading_error: Fraction
     torque_bound: Fraction | None
+    tube: TubeCertificate | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -457,6 +465,10 @@ class RobustFacts:
         Smallest exact pivot of every proof.
     checks
         What was proved, one line each.
+    position_method, heading_method
+        Which proof gives each claimed bound: ``tube`` or ``invariant_ellipsoid``.
+    tube
+        The tube's proved facts, or None.
     """
 
     decay_rate: Fraction
@@ -468,6 +480,9 @@ class RobustFacts:
     torque_bound: Fraction | None
     min_pivot: Fraction
     checks: tuple[str, ...]
+    position_method: str = "invariant_ellipsoid"
+    heading_method: str = "invariant_ellipsoid"
+    tube: TubeFacts | None = None
 
 
 def _groups(E: Sequence[tuple[int, Fraction, int]]) -> int:
@@ -496,6 +511,7 @@ def prove_robust(
     spec: Spec,
     cert: RobustCertificate,
     declared_vertices: Sequence[tuple[Fraction, Fraction, Fraction]] | None = None,
+    tube_bounds: GridBounds | None = None,
 ) -> RobustFacts:
     """Prove every element of ``cert`` for ``spec`` from scratch (module docstring).
 
@@ -508,6 +524,9 @@ def prove_robust(
     declared_vertices
         The effective-parameter vertices (d1′, a′, d3′) a file lists, compared with the ones
         derived here (None: none listed).
+    tube_bounds
+        The tube's rigorous grid bounds when the caller has just computed them for this spec
+        and candidate (the analysis); None: recomputed.
 
     Returns
     -------
@@ -587,17 +606,22 @@ def prove_robust(
     pos, head = cert.position_error, cert.heading_error
     if pos < 0 or head < 0:
         raise RobustRejected("robust.claim: a negative bound")
+    pos_fail: str | None = None
+    head_fail: str | None = None
     if delta[0] == 0 and delta[1] == 0 and cert.steady is None:
         # No disturbance: every error of Ω1 tends to 0 (ρ1 = 0); nothing else is claimed.
         if Q is None:
             raise RobustRejected("robust.region: no disturbance and no region: nothing is proved")
         rho2 = Fraction(0)
         level = Fraction(0)
-        Pt: fmpq_mat = Q
+        Pt: fmpq_mat | None = Q
+    elif cert.steady is None:
+        if cert.tube is None:
+            raise RobustRejected("robust.steady: missing (the disturbance is not zero)")
+        rho2, level, Pt = Fraction(0), Fraction(0), None
+        pos_fail = head_fail = "robust.claim: no steady-state ellipsoid; the tube must prove it"
     else:
         s = cert.steady
-        if s is None:
-            raise RobustRejected("robust.steady: missing (the disturbance is not zero)")
         E = e_columns(delta, sigma)
         level = cert.level
         if cert.heading is not None:
@@ -617,7 +641,7 @@ def prove_robust(
             if s.b * s.b < h.level * to_fraction(Pz_inv[1, 1]):
                 raise RobustRejected("robust.steady.e23_bound: below the heading set's e23 extent")
             if head * head < h.level * to_fraction(Pz_inv[0, 0]):
-                raise RobustRejected(
+                head_fail = (
                     "robust.claim.heading_error: not proved (below the heading set's extent)"
                 )
             if s.tau < 0:
@@ -627,9 +651,10 @@ def prove_robust(
             rho2 = (sum(s.mu, Fraction(0)) + s.tau * h.level) / s.alpha
             if level < rho2:
                 raise RobustRejected("robust.steady.level: below ρ2")
+            extent = math.sqrt(float(h.level * to_fraction(Pz_inv[0, 0])))
             checks.append(
                 f"robust: the heading channel enters {{zᵀP_z z ≤ {float(h.level):.6g}}} and stays "
-                f"(|e13| ≤ {math.degrees(float(head)):.6g}°); then the planar decrease condition "
+                f"(|e13| ≤ {math.degrees(extent):.6g}°); then the planar decrease condition "
                 f"holds at every vertex pair with |e23| ≤ {float(s.b):.6g}"
             )
         else:
@@ -649,7 +674,7 @@ def prove_robust(
             if level * sigma * sigma * to_fraction(Pinv[5, 5]) > s.b * s.b:
                 raise RobustRejected("robust.steady: Ω2 does not lie in its e23 interval")
             if head * head < sigma * sigma * rho2 * to_fraction(Pinv[2, 2]):
-                raise RobustRejected("robust.claim.heading_error: not proved")
+                head_fail = "robust.claim.heading_error: not proved"
             checks.append(
                 f"robust: Ω2 = {{ẽᵀPẽ ≤ {float(level):.6g}}} holds the end of stage 1, lies in "
                 f"|e23| ≤ {float(s.b):.6g} and every error in it ends in {{ẽᵀPẽ ≤ "
@@ -665,17 +690,40 @@ def prove_robust(
                     sigma * sigma * rho2
                 ) * sub[i, j]
         if not prove_positive_definite(M2).positive_definite:
-            raise RobustRejected(
-                f"robust.claim.position_error: {1e3 * float(pos):.6g} mm is not proved"
-            )
+            pos_fail = f"robust.claim.position_error: {1e3 * float(pos):.6g} mm is not proved"
+    tube_facts = None
+    if cert.tube is not None:
+        from omnicert.proofs.robust_tube import prove_tube
+
+        tube_facts = prove_tube(problem, cert.tube, tube_bounds)
+        min_pivot = min(min_pivot, tube_facts.min_pivot)
+        checks.extend(tube_facts.checks)
+    # Each claimed bound rests on the ellipsoids or on the tube: the tube when its own bound is
+    # within the claim, else the ellipsoids, which must then prove it.
+    methods = []
+    for fail, tube_bound, claimed in (
+        (pos_fail, None if tube_facts is None else tube_facts.position_error, pos),
+        (head_fail, None if tube_facts is None else tube_facts.heading_error, head),
+    ):
+        if tube_bound is not None and tube_bound <= claimed:
+            methods.append("tube")
+        elif fail is not None:
+            raise RobustRejected(fail)
+        else:
+            methods.append("invariant_ellipsoid")
     checks.append(
-        f"robust: steady state ‖(e11, e12)‖ ≤ {1e3 * float(pos):.6g} mm and |e13| ≤ "
-        f"{math.degrees(float(head)):.6g}° (proved exactly)"
+        f"robust: steady state ‖(e11, e12)‖ ≤ {1e3 * float(pos):.6g} mm ({methods[0]}) and "
+        f"|e13| ≤ {math.degrees(float(head)):.6g}° ({methods[1]}) (proved exactly)"
     )
+    # The tube holds every error from any start (docs/methods/robust.md#tube): the declared
+    # initial state too.
+    inside = inside or tube_facts is not None
     torque: Fraction | None = None
     if cert.torque_bound is not None:
         if Q is not None and spec.initial_state is not None:
             bound = certified_torque_bound(spec, Q, Fraction(1))
+        elif Pt is None:
+            raise RobustRejected("robust.claim.torque_bound: no region to bound it over")
         else:
             bound = certified_torque_bound(spec, Pt * to_fmpq(1 / (sigma * sigma)), level)
         if bound > cert.torque_bound:
@@ -685,7 +733,20 @@ def prove_robust(
             )
         torque = cert.torque_bound
         checks.append(f"robust: every wheel torque ≤ {float(torque):.6g} N m over the region")
-    return RobustFacts(r.alpha / 2, pos, head, rho1, rho2, inside, torque, min_pivot, tuple(checks))
+    return RobustFacts(
+        r.alpha / 2,
+        pos,
+        head,
+        rho1,
+        rho2,
+        inside,
+        torque,
+        min_pivot,
+        tuple(checks),
+        methods[0],
+        methods[1],
+        tube_facts,
+    )
 
 
 def heading_deg_upper(rad: Fraction) -> Fraction:

@@ -61,6 +61,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
+
 from omnicert.analyses.records import AnalysisResult, Status, finite_or_none, skipped
 from omnicert.analyses.robust.crosscheck import (
     SAMPLES,
@@ -71,16 +73,20 @@ from omnicert.analyses.robust.crosscheck import (
     floquet_screen,
     simulate_mismatch,
 )
+from omnicert.analyses.robust.response import build_candidate
 from omnicert.analyses.robust.search import (
     Heading,
     heading_stage,
     robust_rate,
     ultimate_bound,
 )
+from omnicert.analyses.robust.tube import GRID as TUBE_GRID
+from omnicert.analyses.robust.tube import TubeOutcome, search_tube, unit_heading
 from omnicert.core.plant import ParameterBox
 from omnicert.core.spec import Spec
 from omnicert.numeric.numbers import to_fmpq
 from omnicert.proofs.robust import (
+    Decrease,
     RobustCertificate,
     RobustFacts,
     RobustProblem,
@@ -92,6 +98,7 @@ from omnicert.proofs.robust import (
     robust_unmet,
     verify_decrease,
 )
+from omnicert.proofs.robust_tube import GridBounds, TubeCertificate, grid_bounds
 from omnicert.proofs.torque_bound import certified_torque_bound
 from omnicert.proofs.velocity_set import velocity_set
 
@@ -122,6 +129,7 @@ ROBUST_KEYS = (
     "vertices",
     "robust_stability",
     "ultimate_bound",
+    "tube",
     "cross_check",
 )
 
@@ -166,6 +174,10 @@ class RobustRecord:
         The simulations and Floquet screens.
     solves
         SDP solves spent.
+    tube
+        The tube around the forced response (``tube`` of the JSON), or None when not tried.
+    position_method, heading_method
+        Which proof each certified bound rests on: ``tube`` or ``invariant_ellipsoid``.
     """
 
     box: tuple[tuple[str, float, float], ...]
@@ -184,6 +196,9 @@ class RobustRecord:
     ultimate_min_pivot: float | None
     cross_check: CrossCheck | None
     solves: int
+    tube: dict[str, Any] | None = None
+    position_method: str | None = None
+    heading_method: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The JSON object of ``analyses.robust`` (SI; the bounds also in mm and degrees)."""
@@ -221,7 +236,10 @@ class RobustRecord:
                 else [self.torque_bound] * 3,
                 "verified": "exact" if self.position_bound is not None else "none",
                 "min_pivot": self.ultimate_min_pivot,
+                "position_method": self.position_method,
+                "heading_method": self.heading_method,
             },
+            "tube": self.tube,
             "cross_check": None
             if cc is None
             else {
@@ -251,6 +269,98 @@ def problem_of(spec: Spec, box: ParameterBox) -> RobustProblem:
     return robust_problem(spec, box, velocity_set(spec.trajectory))
 
 
+#: The proofs each bound may rest on, in words.
+_METHOD = {"tube": "tube around the forced response", "invariant_ellipsoid": "invariant ellipsoid"}
+
+
+def _assemble(
+    problem: RobustProblem,
+    delta: tuple[Fraction, Fraction],
+    rate_cert: Decrease,
+    ult: Any,
+    tube: TubeCertificate | None,
+    torque: Fraction | None,
+) -> RobustCertificate:
+    """The robust certificate; each claimed bound the better of the two proved ones."""
+    positions: list[Fraction] = []
+    headings: list[Fraction] = []
+    if ult is not None:
+        positions.append(ult.position)
+        headings.append(ult.heading)
+    if tube is not None:
+        positions.append(tube.position_error)
+        headings.append(tube.heading_error)
+    return RobustCertificate(
+        problem.S,
+        delta,
+        rate_cert,
+        None if ult is None else ult.region,
+        None if ult is None else ult.heading_set,
+        None if ult is None else ult.steady,
+        Fraction(1) if ult is None else ult.scale,
+        Fraction(0) if ult is None else ult.level2,
+        min(positions),
+        min(headings),
+        torque,
+        tube,
+    )
+
+
+def _tube(
+    spec: Spec, problem: RobustProblem, delta: tuple[Fraction, Fraction]
+) -> tuple[TubeOutcome | None, GridBounds | None, str]:
+    """The tube around the forced response (docs/methods/robust.md#tube), or why not tried."""
+    if delta[0] == 0 and delta[1] == 0:
+        return None, None, "no disturbance"
+    if not heading_decoupled(spec):
+        return None, None, "the heading channel is coupled"
+    if spec.trajectory.period_ball() is None:
+        return None, None, "the reference is not periodic"
+    cand = build_candidate(spec, problem.box)
+    if isinstance(cand, str):
+        return None, None, cand
+    try:
+        gb = grid_bounds(spec, cand, TUBE_GRID)
+    except (ValueError, TypeError, AttributeError, AssertionError) as exc:
+        # A reference whose enclosures do not take Taylor series, or whose enclosure blows up.
+        return None, None, f"the defect of the candidate is not enclosed ({exc})"
+    base = unit_heading(problem)
+    if base is None:
+        return None, gb, "no invariant ellipsoid of the heading channel"
+    rates = floquet_screen(spec, problem.robots())
+    rate = float(np.min(rates)) if rates is not None else -1.0
+    if not rate > 0:
+        return None, gb, "a vertex robot's linearisation is not stable"
+    out = search_tube(problem, cand, gb, base, rate)
+    if isinstance(out, str):
+        return None, gb, out
+    return out, gb, ""
+
+
+def _tube_json(
+    out: TubeOutcome | None, gb: GridBounds | None, why: str, seconds: float
+) -> dict[str, Any]:
+    if out is None:
+        return {"certified": False, "reason": why, "seconds": seconds}
+    c = out.certificate
+    centre = [row[0] for row in c.candidate.nodes]  # the u⁰ coefficient: ẽ at the box centre
+    centre_xy = max(math.hypot(float(r[0]), float(r[1])) for r in centre)
+    return {
+        "certified": True,
+        "position_error_mm": 1e3 * float(c.position_error),
+        "heading_error_deg": math.degrees(float(c.heading_error)),
+        "radius_mm": 1e3 * float(out.radius),
+        "centre_response_mm": 1e3 * centre_xy,
+        "degree": c.candidate.degree,
+        "parameters": list(c.candidate.names),
+        "candidate_intervals": c.candidate.intervals,
+        "grid_intervals": c.intervals,
+        "decay_rate": float(c.alpha),
+        "max_force_defect": None if gb is None else float(max(gb.force_xy)),
+        "seconds": seconds,
+    }
+
+
 def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
     """The robust analysis (module docstring); skipped without ``plant:``."""
     del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
@@ -278,6 +388,15 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         solves += n
         if ult is None:
             reasons.append(f"ultimate bound not proved: {why}")
+    t_tube = time.perf_counter()
+    tube_out: TubeOutcome | None = None
+    tube_gb: GridBounds | None = None
+    tube_why = ""
+    if rate_cert is not None:
+        tube_out, tube_gb, tube_why = _tube(spec, problem, delta)
+        if tube_out is not None:
+            solves += tube_out.solves
+    tube_json = _tube_json(tube_out, tube_gb, tube_why, time.perf_counter() - t_tube)
     torque: Fraction | None = None
     if ult is not None and spec.limits is not None:
         if ult.Q is not None and spec.initial_state is not None:
@@ -286,27 +405,27 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
             s2 = ult.scale * ult.scale
             torque = certified_torque_bound(spec, ult.P * to_fmpq(1 / s2), ult.level2)
     certificate: tuple[RobustCertificate, RobustFacts] | None = None
-    if ult is not None and rate_cert is not None:
-        # The whole certificate, proved once more from the spec as ``omnicert verify`` does
-        # (proofs.robust.prove_robust): what the analysis reports is what a file can re-prove.
-        cert = RobustCertificate(
-            problem.S,
-            delta,
-            rate_cert,
-            ult.region,
-            ult.heading_set,
-            ult.steady,
-            ult.scale,
-            ult.level2,
-            ult.position,
-            ult.heading,
-            torque,
-        )
-        try:
-            certificate = (cert, prove_robust(spec, cert))
-        except RobustRejected as exc:
-            reasons.append(f"the assembled robust certificate is not proved: {exc}")
-            ult = None
+    tube_cert = None if tube_out is None else tube_out.certificate
+    if rate_cert is not None and (ult is not None or tube_cert is not None):
+        if ult is None:
+            reasons.clear()  # the tube proves the ultimate bound without the ellipsoids
+        for tube_used in (
+            (tube_cert, None) if tube_cert is not None and ult is not None else (tube_cert,)
+        ):
+            cert = _assemble(problem, delta, rate_cert, ult, tube_used, torque)
+            try:
+                # The whole certificate, proved once more from the spec as ``omnicert verify``
+                # does: what the analysis reports is what a file can re-prove.
+                certificate = (cert, prove_robust(spec, cert, tube_bounds=tube_gb))
+                break
+            except RobustRejected as exc:
+                if tube_used is not None and ult is not None:
+                    tube_json = _tube_json(
+                        None, tube_gb, f"not proved: {exc}", tube_json["seconds"]
+                    )
+                    continue
+                reasons.append(f"the assembled robust certificate is not proved: {exc}")
+    facts = None if certificate is None else certificate[1]
     cc = cross_check(spec, box)
     record = RobustRecord(
         box=tuple((n, float(lo), float(hi)) for n, lo, hi in box.intervals),
@@ -314,17 +433,22 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         disturbance=(float(delta[0]), float(delta[1])),
         robust_rate=None if rate_value is None else float(rate_value),
         robust_rate_min_pivot=None if rate_pivot is None else float(rate_pivot),
-        position_bound=None if ult is None else float(ult.position),
-        heading_bound=None if ult is None else float(ult.heading),
+        position_bound=None if facts is None else float(facts.position_error),
+        heading_bound=None if facts is None else float(facts.heading_error),
         region_b1=None if ult is None or ult.b1 is None else float(ult.b1),
         region_b2=None if ult is None else float(ult.b2),
         level1=None if ult is None or ult.level1 is None else float(ult.level1),
         level2=None if ult is None else float(ult.level2),
-        initial_error_inside=None if ult is None or spec.initial_state is None else True,
+        initial_error_inside=None
+        if facts is None or spec.initial_state is None
+        else facts.initial_error_inside,
         torque_bound=None if torque is None else float(torque),
         ultimate_min_pivot=None if ult is None else float(ult.min_pivot),
         cross_check=cc,
         solves=solves,
+        tube=tube_json,
+        position_method=None if facts is None else facts.position_method,
+        heading_method=None if facts is None else facts.heading_method,
     )
     req = spec.requirements
     refuted: list[str] = []
@@ -355,23 +479,24 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
     json["seconds"] = time.perf_counter() - t0
     if refuted:
         status, reason = Status.REFUTED, "; ".join(refuted)
-    elif reasons or ult is None or rate_value is None:
+    elif reasons or facts is None or rate_value is None:
         status, reason = Status.NOT_CERTIFIED, "; ".join(reasons) or "not proved"
     else:
         status = Status.CERTIFIED
         reason = (
             f"for every robot of the box: linear part exponentially stable at ≥ "
             f"{float(rate_value):.4g} 1/s, steady-state ‖e1,xy‖ ≤ "
-            f"{1e3 * float(ult.position):.4g} mm "
-            f"and |e13| ≤ {math.degrees(float(ult.heading)):.4g}° (proved exactly)"
+            f"{1e3 * float(facts.position_error):.4g} mm ({_METHOD[facts.position_method]}) "
+            f"and |e13| ≤ {math.degrees(float(facts.heading_error)):.4g}° "
+            f"({_METHOD[facts.heading_method]}) (proved exactly)"
         )
-    if ult is not None:
+    if facts is not None:
         ratio = json["cross_check"]["conservatism_ratio"]
         margin = (
-            f"‖e1,xy‖∞ ≤ {1e3 * float(ult.position):.4g} mm (simulated "
+            f"‖e1,xy‖∞ ≤ {1e3 * float(facts.position_error):.4g} mm (simulated "
             f"{1e3 * cc.worst_position_error:.4g} mm, ratio {ratio:.3g})"
             if ratio is not None
-            else f"‖e1,xy‖∞ ≤ {1e3 * float(ult.position):.4g} mm"
+            else f"‖e1,xy‖∞ ≤ {1e3 * float(facts.position_error):.4g} mm"
         )
     elif rate_value is not None:
         margin = f"robust α = {float(rate_value):.4g} 1/s; no ultimate bound"

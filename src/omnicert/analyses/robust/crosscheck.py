@@ -44,7 +44,7 @@ _SCREEN_TOL = 1e-3
 #: Simulated steady state: the last period (or 10 s) of a horizon that lets the slowest
 #: linearised mode fall by 10⁻⁶ (that allowance capped at 400 s; an aperiodic reference's moving
 #: part is always simulated whole, as in docs/methods/simulation.md#horizon).
-_SETTLE_DECADES = 6.0
+_SETTLE_DECADES = 12.0
 _HORIZON_CAP = 400.0
 #: Points of the stored ‖e1,xy‖ envelopes (the report's figure).
 _ENVELOPE_POINTS = 400
