@@ -203,3 +203,29 @@ def test_code_effective_parameters_and_error_matrix_match_the_derivation():
             expected = sp.diff(rhs[i].subs(sub), x[j])
             assert sp.Rational(A[i + 3][j]) == sp.nsimplify(expected), (i, j)
     assert np.allclose([[float(v) for v in row[:3]] for row in A[:3]], np.zeros((3, 3)))
+
+
+def test_the_tube_error_dynamics_around_any_candidate():
+    """δ = e − ẽ obeys D′δ̇2 = −(I+K1)δ1 − (R+K2 − a′G(x2* + ẽ2 + δ23ê3))δ2 + W, W the residual
+    of ẽ: W = −(I+K1)ẽ1 − (R+K2 − a′G(x2* + ẽ23ê3))ẽ2 + w − D′ẽ2′ (docs/methods/robust.md#tube),
+    with full symmetric gains, every entry."""
+    x = sp.symbols("x1:4", real=True)  # x2*
+    ec1, ec2, d1s, d2s = (sp.Matrix(sp.symbols(f"{n}1:4", real=True)) for n in ("p", "v", "q", "u"))
+    ec2dot = sp.Matrix(sp.symbols("vd1:4", real=True))
+    w = sp.Matrix(sp.symbols("w1:4", real=True))
+    a, d1, d3 = sp.symbols("a d1 d3", positive=True)
+    D = sp.diag(d1, d1, d3)
+    K1, K2, R = (
+        sp.Matrix(3, 3, lambda i, j, n=n: sp.Symbol(f"{n}{min(i, j)}{max(i, j)}"))
+        for n in ("k", "l", "m")
+    )
+    xs = sp.Matrix(x)
+    e1, e2 = ec1 + d1s, ec2 + d2s
+    # The exact nonlinear error dynamics: D′ė2 = −(I+K1)e1 − (R+K2 − a′G(x2* + e23ê3))e2 + w.
+    rhs = -(EYE + K1) * e1 - (R + K2 - a * G(xs + sp.Matrix([0, 0, e2[2]]))) * e2 + w
+    # D′δ̇2 = D′ė2 − D′ẽ2′.
+    lhs = rhs - D * ec2dot
+    W = -(EYE + K1) * ec1 - (R + K2 - a * G(xs + sp.Matrix([0, 0, ec2[2]]))) * ec2 + w - D * ec2dot
+    s_delta = xs + ec2 + sp.Matrix([0, 0, d2s[2]])
+    claimed = -(EYE + K1) * d1s - (R + K2 - a * G(s_delta)) * d2s + W
+    assert sp.simplify(lhs - claimed) == sp.zeros(3, 1)

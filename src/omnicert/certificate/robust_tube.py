@@ -18,7 +18,12 @@ from flint import fmpq_mat
 from omnicert.certificate.codec import read_fraction, read_matrix
 from omnicert.numeric.numbers import rational_matrix_text, rational_text
 from omnicert.proofs.robust import HeadingCertificate, RobustRejected
-from omnicert.proofs.robust_response import MAX_CANDIDATE_DEGREE, NODE_WIDTH, Candidate
+from omnicert.proofs.robust_response import (
+    MAX_CANDIDATE_DEGREE,
+    MAX_PARAMETERS,
+    NODE_WIDTH,
+    Candidate,
+)
 from omnicert.proofs.robust_tube import TubeCertificate
 
 __all__ = ["TUBE_FIELDS", "tube_from_document", "tube_json"]
@@ -31,7 +36,6 @@ TUBE_FIELDS = {
     "alpha",
     "P",
     "Y",
-    "heading_multipliers",
     "disturbance_multipliers",
     "force_bound",
     "yaw_remainder",
@@ -64,9 +68,8 @@ def tube_json(tube: TubeCertificate) -> dict[str, Any]:
         "alpha": rational_text(tube.alpha),
         "P": [rational_matrix_text(M) for M in tube.P],
         "Y": [rational_matrix_text(M) for M in tube.Y],
-        "heading_multipliers": [rational_text(x) for x in tube.tau],
-        "disturbance_multipliers": [[rational_text(a), rational_text(b)] for a, b in tube.mu],
-        "force_bound": [[rational_text(a), rational_text(b)] for a, b in tube.force],
+        "disturbance_multipliers": [rational_text(x) for x in tube.mu],
+        "force_bound": [rational_text(x) for x in tube.force],
         "yaw_remainder": [rational_text(x) for x in tube.yaw_remainder],
         "position_error": rational_text(tube.position_error),
         "heading_error": rational_text(tube.heading_error),
@@ -112,7 +115,7 @@ def _candidate(raw: Any) -> Candidate:
     degree = doc["degree"]
     if not isinstance(degree, int) or isinstance(degree, bool):
         raise RobustRejected("robust.tube.candidate.degree: not an integer")
-    if not 0 <= degree <= MAX_CANDIDATE_DEGREE or len(names) > 5:
+    if not 0 <= degree <= MAX_CANDIDATE_DEGREE or len(names) > MAX_PARAMETERS:
         raise RobustRejected("robust.tube.candidate.degree: out of range")
     width = (degree + 1) ** len(names)
     nodes_raw = _list(doc["nodes"], "candidate.nodes")
@@ -153,27 +156,21 @@ def tube_from_document(raw: Any) -> TubeCertificate:
     n = len(P_raw)
     if not 1 <= n <= MAX_INTERVALS:
         raise RobustRejected("robust.tube.P: not 1 to 1024 matrices")
-    pairs = {}
-    for key in ("disturbance_multipliers", "force_bound"):
-        pairs[key] = tuple(
-            (_frac(a, key), _frac(b, key))
-            for a, b in (_list(x, key, 2) for x in _list(doc[key], key, n))
-        )
+    lists = {
+        key: tuple(_frac(x, key) for x in _list(doc[key], key, n))
+        for key in ("disturbance_multipliers", "force_bound", "yaw_remainder")
+    }
     return TubeCertificate(
         cand,
         heading,
         _frac(h["disturbance_bound"], "heading.disturbance_bound"),
         _frac(doc["scale"], "scale"),
         _frac(doc["alpha"], "alpha"),
-        tuple(_matrix(M, 6, "P") for M in P_raw),
-        tuple(_matrix(M, 6, "Y") for M in _list(doc["Y"], "Y", n)),
-        tuple(
-            _frac(x, "heading_multipliers")
-            for x in _list(doc["heading_multipliers"], "heading_multipliers", n)
-        ),
-        pairs["disturbance_multipliers"],
-        pairs["force_bound"],
-        tuple(_frac(x, "yaw_remainder") for x in _list(doc["yaw_remainder"], "yaw_remainder", n)),
+        tuple(_matrix(M, 4, "P") for M in P_raw),
+        tuple(_matrix(M, 4, "Y") for M in _list(doc["Y"], "Y", n)),
+        lists["disturbance_multipliers"],
+        lists["force_bound"],
+        lists["yaw_remainder"],
         _frac(doc["position_error"], "position_error"),
         _frac(doc["heading_error"], "heading_error"),
     )

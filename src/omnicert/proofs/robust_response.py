@@ -47,7 +47,9 @@ from omnicert.numeric.numbers import arb_bounds, arb_from_fraction
 from omnicert.proofs.taylor import SIGMA_DEGREE, TM, Poly, series_of
 
 __all__ = [
+    "ANALYTIC_REFERENCES",
     "MAX_CANDIDATE_DEGREE",
+    "MAX_PARAMETERS",
     "NODE_WIDTH",
     "REMAINDER_SUBBALLS",
     "Candidate",
@@ -60,8 +62,16 @@ __all__ = [
     "position_items",
 ]
 
-#: Largest u-degree of a candidate read (4 is the largest the analysis builds).
-MAX_CANDIDATE_DEGREE = 6
+#: The references whose interval extensions are built of +, ×, /, sin and cos of t alone, so
+#: that they take Taylor series (``flint.arb_series``) for t and return the reference's Taylor
+#: coefficients; a waypoint spline is piecewise (its pieces are chosen by comparing t), which a
+#: series cannot decide.
+ANALYTIC_REFERENCES = ("circle", "lemniscate")
+#: Largest u-degree of a candidate read, and most uncertain parameters (the analysis builds at
+#: most these: the Taylor models of 3 parameters at degree 4 have 15·9³ packed terms, which
+#: bounds the work a certificate file can ask of ``verify``).
+MAX_CANDIDATE_DEGREE = 4
+MAX_PARAMETERS = 3
 #: Sub-balls of an interval on which the reference's last Taylor coefficient is enclosed: the
 #: union of 4 is 5–40 times tighter than one ball on the Table 1 lemniscate's yaw rate.
 REMAINDER_SUBBALLS = 4
@@ -159,9 +169,9 @@ def _inverse(centre: Fraction, half: Fraction, axis: int | None, k: int, cap: in
     terms = {}
     for j in range(cap + 1):
         key = tuple(j if i == axis else 0 for i in range(k))
-        terms[key] = series_of([arb_from_fraction((-half / centre) ** j / centre)])
+        terms[key] = [arb_from_fraction((-half / centre) ** j / centre)]
     tail = rho ** (cap + 1) / (centre * (1 - rho))
-    return TM(terms, arb_from_fraction(tail).upper(), k, cap)
+    return TM.from_terms(terms, arb_from_fraction(tail).upper(), k, cap)
 
 
 def parameter_models(spec: Spec, cand: Candidate, cap: int) -> tuple[TM, TM, TM]:
@@ -215,6 +225,8 @@ def reference_models(spec: Spec, t_start: arb, h: arb, k: int, cap: int) -> list
     on a ball).
     """
     ref = spec.trajectory
+    if ref.kind not in ANALYTIC_REFERENCES:
+        raise ValueError(f"a {ref.kind} reference has no Taylor series enclosure")
     n = SIGMA_DEGREE + 2
     at = arb_series([t_start, h], prec=n)
     # The reference's interval extensions take Taylor series as well as balls (duck typing:
@@ -250,17 +262,17 @@ def candidate_models(
     inv_h = 1 / h
     e1, e2, e2d = [], [], []
     for i in range(3):
-        t1: dict[tuple[int, ...], arb_series] = {}
-        t2: dict[tuple[int, ...], arb_series] = {}
-        t3: dict[tuple[int, ...], arb_series] = {}
+        t1: dict[tuple[int, ...], list[arb]] = {}
+        t2: dict[tuple[int, ...], list[arb]] = {}
+        t3: dict[tuple[int, ...], list[arb]] = {}
         for a, alpha in enumerate(alphas):
             c = coeffs[a][i]
-            t1[alpha] = series_of(list(c))
-            t2[alpha] = series_of([(m + 1) * c[m + 1] * inv_h for m in range(5)])
-            t3[alpha] = series_of([(m + 2) * (m + 1) * c[m + 2] * inv_h * inv_h for m in range(4)])
-        e1.append(TM(t1, arb(0), cand.k, cap))
-        e2.append(TM(t2, arb(0), cand.k, cap))
-        e2d.append(TM(t3, arb(0), cand.k, cap))
+            t1[alpha] = list(c)
+            t2[alpha] = [(m + 1) * c[m + 1] * inv_h for m in range(5)]
+            t3[alpha] = [(m + 2) * (m + 1) * c[m + 2] * inv_h * inv_h for m in range(4)]
+        e1.append(TM.from_terms(t1, arb(0), cand.k, cap))
+        e2.append(TM.from_terms(t2, arb(0), cand.k, cap))
+        e2d.append(TM.from_terms(t3, arb(0), cand.k, cap))
     return e1, e2, e2d
 
 
@@ -301,7 +313,7 @@ def interval_bounds(spec: Spec, cand: Candidate, j: int) -> IntervalBounds:
     K1, K2, R = spec.gains.K1, spec.gains.K2, spec.gains.R
     lin = []
     for i in range(3):
-        acc = TM({}, arb(0), k, cap)
+        acc = TM.constant(0, k, cap)
         for m in range(3):
             kp = (1 if i == m else 0) + K1[i][m]
             kd = R[i][m] + K2[i][m]
@@ -373,6 +385,8 @@ def check_shape(cand: Candidate, names: Sequence[str]) -> str | None:
     """Why a candidate cannot be the box's (its parameters, degree or data shape), or None."""
     if tuple(names) != cand.names:
         return "parameters: not the box's uncertain parameters"
+    if cand.k > MAX_PARAMETERS:
+        return f"parameters: more than {MAX_PARAMETERS}"
     if not 0 <= cand.degree <= MAX_CANDIDATE_DEGREE:
         return f"degree: not in [0, {MAX_CANDIDATE_DEGREE}]"
     width = (cand.degree + 1) ** cand.k

@@ -4,33 +4,36 @@ docs/methods/robust.md#tube derives every condition; in short, for the candidate
 :mod:`omnicert.proofs.robust_response` and δ = e − ẽ, every robot of the box (heading channel
 decoupled) obeys δ̇1 = δ2,
 
-    δ̇2 = D′⁻¹[−(I + K1)δ1 − (R + K2 − a′G(x2* + ẽ2 + δ23ê3))δ2 + W(t, u)],
+    D′δ̇2 = −(I + K1)δ1 − (R + K2 − a′G(x2* + ẽ2 + δ23ê3))δ2 + W(t, u),
 
-the heading part (δ13, δ23) a linear time-invariant system of its own.  The proof:
+whose heading part (δ13, δ23) is a linear time-invariant system of its own, and whose planar
+part (δ11, δ12, δ21, δ22) is linear given δ23.  The proof:
 
 1. **The defect.** On every candidate interval ‖(W_x, W_y)‖ and |W_z| are bounded
-   (:func:`~omnicert.proofs.robust_response.interval_bounds`); on every interval k of the tube's
-   grid the declared force bounds F_xy,k, F_z,k are at least their maximum, F_xy,k also covering
-   the term a′(−Δs2, Δs1)δ23 moved out of the frozen matrices (Δs the planar velocity's distance
-   to its chord, |δ23| ≤ b_z), and the declared yaw remainder r3,k at least the chord's
-   remainder + sup|ẽ23| + b_z.
+   (:func:`~omnicert.proofs.robust_response.interval_bounds`).
 2. **The heading tube.** Z = {δ_zᵀP_zδ_z ≤ level} with the heading decrease condition at every
    p3 vertex for the disturbance p3·W_z (:func:`omnicert.proofs.robust.verify_heading`): the
-   linear heading error enters Z in finite time from anywhere and stays; |δ23| ≤ b_z on it.
-3. **The planar tube.** V = δ̃ᵀP(t)δ̃, δ̃ = δ/σ, P(t) piecewise linear and periodic on the
-   uniform phase grid (docs/methods/periodic.md#interval-condition): at both ends of every
-   interval, every θ-vertex and both signs of the yaw remainder,
+   linear heading error enters Z in finite time from anywhere and stays; there |δ23| ≤ b_z and
+   |δ13| ≤ h_z.
+3. **The planar tube.** Once δ_z ∈ Z, with s = (chord₁, chord₂, chord₃ + r) the reference
+   velocity's chord on the tube's grid and |r| ≤ r3,k, δ_xy obeys
 
-       −[[ΔP_k/h + AᵀP_e + P_eA + αP_e + ¼Y_k − τ_k Z̃, P_eẼ_k(θ)], [·, −M_k]] ≻ 0,
-       M_k = diag(μ_xy,k, μ_xy,k, μ_z,k),
-       Y_k ≻ 0,  Y_k + ΔA(θ)ᵀΔP_k + ΔP_kΔA(θ) ≻ 0,  τ_k·level + μ_xy,k + μ_z,k ≤ α,
+       δ̇_xy = A_xy(θ, s)δ_xy + [0; p1 f],   f = W_xy + a′(−s2*, s1*)δ23,  s* = x2* + ẽ2,
 
-   Ẽ_k(θ) = [0; diag(p1F_xy,k, p1F_xy,k, p3F_z,k)]/σ, Z̃ the heading set's matrix in δ̃: then
-   once δ_z ∈ Z, V̇ ≤ −α(V − 1) for every δ, so V → [0, 1] and the error enters, in finite
-   time, and stays near ẽ(t, u) + {δ : V ≤ 1 + ε}.
-4. **The bounds.** ‖e_xy(t)‖ ≤ ‖ẽ_xy(t, u)‖ + σ√λmax((P_k⁻¹)_xy) at the nearer-worse end
+   and the declared F_k must hold ‖f‖ on interval k: the defect's bound plus
+   a′·‖(s1*, s2*)‖·b_z, and r3,k the chord's yaw remainder + sup|ẽ23| + b_z.  V = δ̃ᵀP(t)δ̃,
+   δ̃ = δ_xy/σ, P(t) piecewise linear and periodic on the uniform phase grid
+   (docs/methods/periodic.md#interval-condition): at both ends of every interval, every
+   (p1, g) vertex and both signs of r,
+
+       −[[ΔP_k/h + AᵀP_e + P_eA + αP_e + ¼Y_k, P_eẼ_k(θ)], [·, −μ_k I₂]] ≻ 0,
+       Y_k ≻ 0,  Y_k + ΔA(θ)ᵀΔP_k + ΔP_kΔA(θ) ≻ 0,  μ_k ≤ α,
+
+   Ẽ_k(θ) = [0; p1 F_k I₂]/σ: then V̇ ≤ −α(V − 1) for every δ_xy, so V → [0, 1] and the error
+   enters, in finite time, and stays near ẽ(t, u) + {δ : V ≤ 1 + ε}, for every ε > 0.
+4. **The bounds.** ‖e_xy(t)‖ ≤ ‖ẽ_xy(t, u)‖ + σ√λmax(P_k⁻¹) at the worse end of the interval
    (operator convexity of the inverse between grid points), bounded by branch and bound over
-   the intervals (:func:`omnicert.proofs.taylor.sup_of_roots`); |e13| ≤ |ẽ13| + √(level (P_z⁻¹)₁₁).
+   the intervals (:func:`omnicert.proofs.taylor.sup_of_roots`); |e13| ≤ |ẽ13| + h_z.
 
 Every matrix is rebuilt from the spec's decimals and the box's vertices, every condition is
 proved by exact LDLᵀ, every bound of the candidate recomputed here from its data.
@@ -55,12 +58,12 @@ from omnicert.proofs.robust import (
     HeadingCertificate,
     RobustProblem,
     RobustRejected,
-    embed_heading,
     heading_decoupled,
     lambda_max_upper,
     verify_heading,
 )
 from omnicert.proofs.robust_response import (
+    ANALYTIC_REFERENCES,
     Candidate,
     IntervalBounds,
     check_shape,
@@ -71,14 +74,17 @@ from omnicert.proofs.robust_response import (
 from omnicert.proofs.taylor import sup_of_roots
 
 __all__ = [
+    "XY",
     "GridBounds",
     "TubeCertificate",
     "TubeFacts",
     "grid_bounds",
     "heading_extents",
+    "planar_vertices",
     "prove_tube",
     "required_coefficients",
     "tube_radii",
+    "verify_tube_lmis",
 ]
 
 #: Boxes of the branch and bound that proves a claimed bound (it stops once below the claim).
@@ -98,17 +104,15 @@ class TubeCertificate:
     heading_disturbance
         The bound of |p3 W_z| its decrease condition uses [rad/s²].
     scale
-        σ > 0 of δ̃ = δ/σ.
+        σ > 0 of δ̃ = δ_xy/σ.
     alpha
         α of the planar tube [1/s].
     P, Y
-        P_k and Y_k of the tube's grid (in δ̃).
-    tau
-        τ_k ≥ 0, the heading set's multipliers.
+        P_k and Y_k (4×4, in δ̃) of the tube's grid.
     mu
-        (μ_xy,k, μ_z,k) > 0, the disturbance multipliers.
+        μ_k > 0, the disturbance multipliers.
     force
-        (F_xy,k [N], F_z,k [N m]), the force bounds of each interval.
+        F_k [N], the bound of the planar force f on each interval.
     yaw_remainder
         r3,k [rad/s] of each interval.
     position_error, heading_error
@@ -122,9 +126,8 @@ class TubeCertificate:
     alpha: Fraction
     P: tuple[fmpq_mat, ...]
     Y: tuple[fmpq_mat, ...]
-    tau: tuple[Fraction, ...]
-    mu: tuple[tuple[Fraction, Fraction], ...]
-    force: tuple[tuple[Fraction, Fraction], ...]
+    mu: tuple[Fraction, ...]
+    force: tuple[Fraction, ...]
     yaw_remainder: tuple[Fraction, ...]
     position_error: Fraction
     heading_error: Fraction
@@ -183,22 +186,46 @@ def heading_extents(h: HeadingCertificate) -> tuple[Fraction, Fraction]:
 
 def required_coefficients(
     problem: RobustProblem, gb: GridBounds, b_z: Fraction
-) -> tuple[list[Fraction], list[Fraction], list[Fraction]]:
-    """The least F_xy,k, F_z,k and r3,k item 1 of the module docstring allows (rationals)."""
+) -> tuple[list[Fraction], list[Fraction]]:
+    """The least F_k and r3,k item 3 of the module docstring allows (rationals).
+
+    |s_i*| ≤ max(|chord point|) + chord remainder + sup|ẽ2,i| on each interval (a chord's
+    largest modulus is at an end).
+    """
     a_max = max(t.a for t in problem.thetas)
-    fxy, fz, r3 = [], [], []
+    force, r3 = [], []
     for k in range(gb.chord.n):
         rem = gb.chord.remainders[k]
         s = gb.spread[k]
-        moved = sqrt_upper((rem[0] + s[0]) ** 2 + (rem[1] + s[1]) ** 2)
-        fxy.append(gb.force_xy[k] + a_max * moved * b_z)
-        fz.append(gb.force_z[k])
+        ends = (gb.chord.point(k), gb.chord.point(k + 1))
+        s1, s2 = (max(abs(ends[0][i]), abs(ends[1][i])) + rem[i] + s[i] for i in (0, 1))
+        force.append(gb.force_xy[k] + a_max * sqrt_upper(s1 * s1 + s2 * s2) * b_z)
         r3.append(rem[2] + s[2] + b_z)
-    return fxy, fz, r3
+    return force, r3
+
+
+def planar_vertices(problem: RobustProblem) -> list[EffectiveParameters]:
+    """The θ-vertices with distinct (d1′, a′): A_xy and Ẽ depend on (p1, g) alone."""
+    seen: dict[tuple[Fraction, Fraction], EffectiveParameters] = {}
+    for t in problem.thetas:
+        seen.setdefault((t.d1, t.a), t)
+    return list(seen.values())
+
+
+#: The planar errors (e11, e12, e21, e22): indices of e.
+XY = (0, 1, 3, 4)
+
+
+def _planar(A: fmpq_mat) -> fmpq_mat:
+    out = fmpq_mat(4, 4)
+    for i, a in enumerate(XY):
+        for j, b in enumerate(XY):
+            out[i, j] = A[a, b]
+    return out
 
 
 def _robots(problem: RobustProblem) -> list[tuple[EffectiveParameters, object]]:
-    return [(t, t.robot(problem.spec.robot)) for t in problem.thetas]
+    return [(t, t.robot(problem.spec.robot)) for t in planar_vertices(problem)]
 
 
 def _frobenius_upper(M: fmpq_mat) -> Fraction:
@@ -209,7 +236,7 @@ def _frobenius_upper(M: fmpq_mat) -> Fraction:
 
 
 def verify_tube_lmis(problem: RobustProblem, tube: TubeCertificate, chord: ChordData) -> Fraction:
-    """Prove item 3 of the module docstring exactly; returns the least pivot.
+    """Prove item 3's conditions of the module docstring exactly; returns the least pivot.
 
     Raises
     ------
@@ -218,9 +245,6 @@ def verify_tube_lmis(problem: RobustProblem, tube: TubeCertificate, chord: Chord
     """
     spec = problem.spec
     n = tube.intervals
-    sigma = tube.scale
-    Zt = embed_heading(tube.heading.Pz, sigma)
-    level = tube.heading.level
     alpha = to_fmpq(tube.alpha)
     quarter = fmpq(1, 4)
     pivots: list[Fraction] = []
@@ -232,13 +256,11 @@ def verify_tube_lmis(problem: RobustProblem, tube: TubeCertificate, chord: Chord
         pivots.append(proof.min_pivot)
 
     for k in range(n):
+        if tube.P[k].nrows() != 4 or tube.Y[k].nrows() != 4:
+            raise RobustRejected(f"robust.tube.P, robust.tube.Y: interval {k} is not 4×4")
         pd(tube.P[k], f"P: P_{k} is not positive definite")
-        tau = tube.tau[k]
-        mxy, mz = tube.mu[k]
-        if tau < 0 or mxy <= 0 or mz <= 0:
-            raise RobustRejected(f"robust.tube.multipliers: interval {k} has a non-positive one")
-        if tau * level + mxy + mz > tube.alpha:
-            raise RobustRejected(f"robust.tube.multipliers: interval {k} is above the level 1")
+        if not 0 < tube.mu[k] <= tube.alpha:
+            raise RobustRejected(f"robust.tube.disturbance_multipliers: interval {k} not in (0, α]")
     robots = _robots(problem)
     gains = spec.gains
     for k in range(n):
@@ -250,44 +272,41 @@ def verify_tube_lmis(problem: RobustProblem, tube: TubeCertificate, chord: Chord
         v0, v1 = chord.point(k), chord.point(k + 1)
         shift = to_fmpq(chord.inv_h_err[k] * _frobenius_upper(dP))
         dP_h = dP * to_fmpq(chord.inv_h[k])
-        fxy, fz = tube.force[k]
         r3 = tube.yaw_remainder[k]
-        tau_k = to_fmpq(tube.tau[k])
-        mu = (to_fmpq(tube.mu[k][0]), to_fmpq(tube.mu[k][0]), to_fmpq(tube.mu[k][1]))
+        mu = to_fmpq(tube.mu[k])
         for theta, robot in robots:
-            A0 = exact_error_matrix(robot, gains, v0)  # type: ignore[arg-type]
-            A1 = exact_error_matrix(robot, gains, v1)  # type: ignore[arg-type]
+            A0 = _planar(exact_error_matrix(robot, gains, v0))  # type: ignore[arg-type]
+            A1 = _planar(exact_error_matrix(robot, gains, v1))  # type: ignore[arg-type]
             dA = A1 - A0
             pd(Y + dA.transpose() * dP + dP * dA, f"Y: Y_{k} + F2 is not positive definite")
-            cols = (
-                (3, to_fmpq(fxy / (theta.d1 * sigma))),
-                (4, to_fmpq(fxy / (theta.d1 * sigma))),
-                (5, to_fmpq(fz / (theta.d3 * sigma))),
-            )
+            coef = to_fmpq(tube.force[k] / (theta.d1 * tube.scale))
             for Pe, ve in ((P0, v0), (P1, v1)):
                 for sign in (-1, 1):
                     s = (ve[0], ve[1], ve[2] + sign * r3)
-                    A = exact_error_matrix(robot, gains, s)  # type: ignore[arg-type]
-                    top = dP_h + A.transpose() * Pe + Pe * A + alpha * Pe + quarter * Y - tau_k * Zt
-                    block = fmpq_mat(9, 9)
-                    for i in range(6):
-                        for j in range(6):
+                    A = _planar(exact_error_matrix(robot, gains, s))  # type: ignore[arg-type]
+                    top = dP_h + A.transpose() * Pe + Pe * A + alpha * Pe + quarter * Y
+                    block = fmpq_mat(6, 6)
+                    for i in range(4):
+                        for j in range(4):
                             block[i, j] = -top[i, j]
                         block[i, i] -= shift
-                    for c, (row, coef) in enumerate(cols):
-                        for i in range(6):
-                            block[i, 6 + c] = block[6 + c, i] = -coef * Pe[i, row]
-                        block[6 + c, 6 + c] = mu[c]
-                    pd(block, f"P, Y, multipliers: decrease condition on interval {k} fails")
+                    for c, row in enumerate((2, 3)):
+                        for i in range(4):
+                            block[i, 4 + c] = block[4 + c, i] = -coef * Pe[i, row]
+                        block[4 + c, 4 + c] = mu
+                    pd(block, f"P, Y, disturbance_multipliers: decrease condition on interval {k}")
     return min(pivots)
 
 
 def tube_radii(tube: TubeCertificate) -> list[Fraction]:
-    """R_k ≥ σ√λmax((P_k⁻¹)_xy) at every grid point, proved (rationals) [m]."""
+    """R_k ≥ σ√λmax((P_k⁻¹)_xy) at every grid point, proved (rationals) [m].
+
+    (P_k⁻¹)_xy is the block of the position errors (δ11, δ12), the first two of δ_xy.
+    """
     out = []
     for k, P in enumerate(tube.P):
         inv = P.inv()
-        sub = rational_matrix([[inv[0, 0], inv[0, 1]], [inv[1, 0], inv[1, 1]]])
+        sub = rational_matrix([[inv[0, 0], inv[0, 1]], [inv[1, 0], inv[1, 1]]])  # (δ11, δ12)
         lam = lambda_max_upper(sub)
         if lam is None:
             raise RobustRejected(f"robust.tube.P: the extent of P_{k} is not proved")
@@ -347,12 +366,16 @@ def prove_tube(
         raise RobustRejected("robust.tube: the heading channel is coupled; the tube needs it not")
     if spec.trajectory.period_ball() is None:
         raise RobustRejected("robust.tube: the reference is not periodic")
+    if spec.trajectory.kind not in ANALYTIC_REFERENCES:
+        raise RobustRejected(
+            f"robust.tube: a {spec.trajectory.kind} reference has no Taylor series enclosure"
+        )
     cand = tube.candidate
     why = check_shape(cand, box.uncertain)
     if why:
         raise RobustRejected(f"robust.tube.candidate.{why}")
     n = tube.intervals
-    lengths = {len(tube.Y), len(tube.tau), len(tube.mu), len(tube.force), len(tube.yaw_remainder)}
+    lengths = {len(tube.Y), len(tube.mu), len(tube.force), len(tube.yaw_remainder)}
     if n < 1 or lengths != {n} or cand.intervals % n:
         raise RobustRejected("robust.tube: the grid's lists differ in length or do not divide")
     if tube.scale <= 0 or tube.alpha <= 0:
@@ -370,12 +393,10 @@ def prove_tube(
     if h.level <= h.mu / h.alpha:
         raise RobustRejected("robust.tube.heading.level: not above μ/α")
     b_z, h_z = heading_extents(h)
-    # 1. The declared coefficients cover the rigorous ones.
-    fxy, fz, r3 = required_coefficients(problem, gb, b_z)
-    _declared([f[0] for f in tube.force], fxy, "force_bound (xy)")
-    _declared([f[1] for f in tube.force], fz, "force_bound (z)")
+    # 3. The declared coefficients cover the rigorous ones.
+    force, r3 = required_coefficients(problem, gb, b_z)
+    _declared(tube.force, force, "force_bound")
     _declared(tube.yaw_remainder, r3, "yaw_remainder")
-    # 3. The planar tube.
     pivot = min(hp, verify_tube_lmis(problem, tube, gb.chord))
     # 4. The bounds.
     radii = tube_radii(tube)

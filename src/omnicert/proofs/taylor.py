@@ -4,16 +4,17 @@ The robust tube (docs/methods/robust.md#tube) bounds functions of the local time
 one interval and of the normalised uncertain parameters u ∈ [−1, 1]ᵏ.  Two kinds of object:
 
 :class:`TM`, a Taylor model (Makino and Berz, *Taylor models and other validated functional
-inclusion methods*, Int. J. Pure Appl. Math. 4, 2003, §2): a polynomial Σ_α s_α(σ) u^α whose
-coefficients s_α are polynomials in σ with ball coefficients (``flint.arb_series``), and a
-remainder r ≥ 0, standing for every function f with
+inclusion methods*, Int. J. Pure Appl. Math. 4, 2003, §2): a polynomial p(σ, u) = Σ c_(j,α) σʲu^α
+with ball coefficients and a remainder r ≥ 0, standing for every function f with
 
-    f(σ, u) ∈ Σ_α s_α(σ) u^α + [−r, r]   for every (σ, u) in the box.
+    f(σ, u) ∈ p(σ, u) + [−r, r]   for every (σ, u) in the box.
 
-Sums are exact; a product keeps the terms of σ-degree ≤ :data:`SIGMA_DEGREE` and u-degree ≤ the
+Sums are exact; a product (one univariate product of FLINT's ``arb_poly``, the variables packed
+by Kronecker substitution) keeps the terms of σ-degree ≤ :data:`SIGMA_DEGREE` and u-degree ≤ the
 model's cap in every variable, and moves every other term into the remainder by its bound
-(|σʲu^α| ≤ 1 on the box); the remainders propagate as |f g − p q| ≤ r_f·|g| + r_g·|p| + … .
-:meth:`TM.bound` is Σ|coefficient| + r, an upper bound of |f| on the box.
+(|σʲu^α| ≤ 1 on the box); the remainders propagate as |fg − pq| ≤ r_f·(|q| + r_g) + r_g·|p|.
+:meth:`TM.bound` is Σ|coefficient| + r, an upper bound of |f| on the box, and
+:meth:`TM.tight_bound` the same in the Chebyshev basis.
 
 :class:`Poly`, an exact polynomial in (σ, u) (dyadic rational coefficients as balls), with
 :func:`sup_of_roots`, a branch and bound for a rigorous upper bound of max_j (√q_j + c_j) over
@@ -26,7 +27,7 @@ import functools
 import heapq
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -47,10 +48,10 @@ __all__ = [
 #: candidate's 128 intervals per period the reference's 8th Taylor coefficient over an interval
 #: is below 10⁻⁵ of its value on the Table 1 lemniscate (the worst shape measured).
 SIGMA_DEGREE = 7
-#: Length of every σ-series: a product of two kept polynomials is exact before it is folded.
+#: Length of a σ-series built here.  Series arithmetic truncates to the context's length (10 by
+#: default), and the reference's Taylor coefficients are read to degree SIGMA_DEGREE + 1, so the
+#: length is raised, once.
 _LENGTH = 2 * SIGMA_DEGREE + 2
-# Series arithmetic truncates to the context's length (10 by default): every product must be
-# exact to σ-degree 2·SIGMA_DEGREE before it is folded, so the length is raised, once.
 ctx.cap = max(ctx.cap, _LENGTH)
 
 Key = tuple[int, ...]
@@ -73,12 +74,33 @@ def _series_bound(s: arb_series, start: int = 0) -> arb:
     return total
 
 
-def _fold(s: arb_series) -> tuple[arb_series, arb]:
-    """(the terms of σ-degree ≤ SIGMA_DEGREE, a bound of the rest on [0, 1])."""
-    coeffs = s.coeffs()
-    if len(coeffs) <= SIGMA_DEGREE + 1:
-        return s, arb(0)
-    return series_of(coeffs[: SIGMA_DEGREE + 1]), _series_bound(s, SIGMA_DEGREE + 1)
+@functools.lru_cache(maxsize=32)
+def _layout(k: int, cap: int) -> tuple[int, int, tuple[bool, ...]]:
+    """(Lσ, Lu, kept): the packed layout of a Taylor model and which of its indices are kept.
+
+    Index j + Lσ·(α1 + Lu·(α2 + …)), Lσ = 2·SIGMA_DEGREE + 1 and Lu = 2·cap + 1: a product of two
+    kept terms (j ≤ SIGMA_DEGREE, αᵢ ≤ cap) lands on one index without carrying into the next
+    variable (Kronecker substitution), so one univariate product of FLINT multiplies the models.
+    """
+    ls, lu = 2 * SIGMA_DEGREE + 1, 2 * cap + 1
+    kept = []
+    for idx in range(ls * lu**k):
+        j, rest = idx % ls, idx // ls
+        ok = j <= SIGMA_DEGREE
+        for _ in range(k):
+            ok = ok and rest % lu <= cap
+            rest //= lu
+        kept.append(ok)
+    return ls, lu, tuple(kept)
+
+
+def _index(j: int, alpha: Key, k: int, cap: int) -> int:
+    ls, lu, _ = _layout(k, cap)
+    out, scale = j, ls
+    for a in alpha:
+        out += a * scale
+        scale *= lu
+    return out
 
 
 @dataclass(slots=True)
@@ -87,8 +109,9 @@ class TM:
 
     Attributes
     ----------
-    terms
-        u-exponent α ↦ the σ-polynomial s_α (degree ≤ SIGMA_DEGREE).
+    poly
+        Σ c_(j,α) σʲu^α packed into one polynomial (:func:`_layout`); only kept terms are
+        non-zero.
     rem
         r ≥ 0 (an exact point ball): the model holds f up to ±r.
     k
@@ -97,39 +120,72 @@ class TM:
         Largest u-degree kept in each variable.
     """
 
-    terms: dict[Key, arb_series]
+    poly: arb_poly
     rem: arb
     k: int
     cap: int
 
     @classmethod
+    def from_terms(cls, terms: Mapping[Key, Sequence[arb]], rem: arb, k: int, cap: int) -> TM:
+        """Σ_α (Σ_j terms[α][j] σʲ) u^α ± rem; every degree must be within the caps."""
+        _, _, kept = _layout(k, cap)
+        out = [arb(0)] * len(kept)
+        for alpha, coeffs in terms.items():
+            for j, c in enumerate(coeffs):
+                i = _index(j, alpha, k, cap)
+                if j > SIGMA_DEGREE or not kept[i]:
+                    raise ValueError("a term beyond the Taylor model's degrees")
+                out[i] = c
+        return cls(arb_poly(out), _abs_upper(rem), k, cap)
+
+    @classmethod
     def constant(cls, value: arb | int | Fraction, k: int, cap: int) -> TM:
         """The constant ``value`` (a ball: its radius is kept in the coefficient)."""
         x = arb_from_fraction(value) if isinstance(value, Fraction) else arb(value)
-        return cls({(0,) * k: series_of([x])}, arb(0), k, cap)
+        return cls(arb_poly([x]), arb(0), k, cap)
 
     @classmethod
     def of_sigma(cls, s: arb_series, rem: arb, k: int, cap: int) -> TM:
-        """A function of σ alone: the polynomial ``s`` and remainder ``rem``."""
-        s, extra = _fold(series_of(s.coeffs()))
-        return cls({(0,) * k: s}, _abs_upper(rem) + extra, k, cap)
+        """A function of σ alone: the polynomial ``s`` (degree ≤ SIGMA_DEGREE) and ``rem``."""
+        coeffs = s.coeffs()
+        extra = _series_bound(s, SIGMA_DEGREE + 1)
+        return cls.from_terms(
+            {(0,) * k: coeffs[: SIGMA_DEGREE + 1]}, _abs_upper(rem) + extra, k, cap
+        )
 
     @classmethod
     def affine(
         cls, centre: Fraction, half_width: Fraction, axis: int | None, k: int, cap: int
     ) -> TM:
         """Centre + half_width·u_axis (a parameter over its interval; axis None: exact)."""
-        out = cls.constant(centre, k, cap)
+        terms: dict[Key, Sequence[arb]] = {(0,) * k: [arb_from_fraction(centre)]}
         if axis is not None and half_width != 0:
             key = tuple(1 if i == axis else 0 for i in range(k))
-            out.terms[key] = series_of([arb_from_fraction(half_width)])
+            terms[key] = [arb_from_fraction(half_width)]
+        return cls.from_terms(terms, arb(0), k, cap)
+
+    def terms(self) -> dict[Key, list[arb]]:
+        """α ↦ the σ-coefficients of the kept terms (zeros dropped)."""
+        ls, lu, _ = _layout(self.k, self.cap)
+        out: dict[Key, list[arb]] = {}
+        for idx, c in enumerate(self.poly.coeffs()):
+            if c == 0:
+                continue
+            j, rest = idx % ls, idx // ls
+            alpha = []
+            for _ in range(self.k):
+                alpha.append(rest % lu)
+                rest //= lu
+            row = out.setdefault(tuple(alpha), [arb(0)] * (SIGMA_DEGREE + 1))
+            row[j] = c
         return out
 
     def bound(self) -> arb:
         """An exact point ball ≥ |f| on the whole box: Σ|monomial coefficient| + r (cheap)."""
         total = _abs_upper(self.rem)
-        for s in self.terms.values():
-            total += _series_bound(s)
+        for c in self.poly.coeffs():
+            if c != 0:
+                total += _abs_upper(c)
         return total
 
     def tight_bound(self) -> arb:
@@ -143,9 +199,9 @@ class TM:
         dims = (SIGMA_DEGREE + 1, *((self.cap + 1,) * self.k))
         dense: list[arb] = [arb(0)] * math.prod(dims)
         strides = [math.prod(dims[i + 1 :]) for i in range(len(dims))]
-        for key, series in self.terms.items():
+        for key, coeffs in self.terms().items():
             base = sum(e * st for e, st in zip(key, strides[1:], strict=True))
-            for j, c in enumerate(series.coeffs()[: SIGMA_DEGREE + 1]):
+            for j, c in enumerate(coeffs):
                 dense[j * strides[0] + base] = c
         # One axis at a time: X (dim × rest, that axis first) ↦ M·X, in FLINT's arb_mat.
         shape = list(dims)
@@ -162,44 +218,40 @@ class TM:
             total += _abs_upper(c)
         return total
 
-    def _like(self, terms: dict[Key, arb_series], rem: arb) -> TM:
-        return TM(terms, rem, self.k, self.cap)
+    def _like(self, poly: arb_poly, rem: arb) -> TM:
+        return TM(poly, rem, self.k, self.cap)
 
     def __add__(self, other: TM) -> TM:
-        terms = dict(self.terms)
-        for key, s in other.terms.items():
-            terms[key] = terms[key] + s if key in terms else s
-        return self._like(terms, self.rem + other.rem)
+        return self._like(self.poly + other.poly, self.rem + other.rem)
 
     def __neg__(self) -> TM:
-        return self._like({k: -s for k, s in self.terms.items()}, self.rem)
+        return self._like(-self.poly, self.rem)
 
     def __sub__(self, other: TM) -> TM:
-        return self + (-other)
+        return self._like(self.poly - other.poly, self.rem + other.rem)
 
     def scale(self, x: arb | int | Fraction) -> TM:
         """x·f for a ball (or exact number) x."""
         c = arb_from_fraction(x) if isinstance(x, Fraction) else arb(x)
-        return self._like({k: s * c for k, s in self.terms.items()}, self.rem * _abs_upper(c))
+        return self._like(self.poly * c, self.rem * _abs_upper(c))
 
     def __mul__(self, other: TM) -> TM:
-        terms: dict[Key, arb_series] = {}
+        _, _, kept = _layout(self.k, self.cap)
+        coeffs = (self.poly * other.poly).coeffs()
         extra = arb(0)
-        for a, sa in self.terms.items():
-            assert sa.prec == _LENGTH, "a σ-series of another length would truncate products"
-            for b, sb in other.terms.items():
-                key = tuple(i + j for i, j in zip(a, b, strict=True))
-                prod = sa * sb
-                if max(key, default=0) > self.cap:
-                    extra += _series_bound(prod)
-                else:
-                    terms[key] = terms[key] + prod if key in terms else prod
-        folded: dict[Key, arb_series] = {}
-        for key, s in terms.items():
-            folded[key], e = _fold(s)
-            extra += e
-        rem = extra + self.rem * other.bound() + other.rem * self._like(self.terms, arb(0)).bound()
-        return self._like(folded, _abs_upper(rem))
+        out = [arb(0)] * len(kept)
+        for i, c in enumerate(coeffs):
+            if kept[i]:
+                out[i] = c
+            elif c != 0:
+                extra += _abs_upper(c)
+        # |fg − pq| ≤ r_f·(|q| + r_g) + r_g·|p| (the bounds are only needed when r ≠ 0).
+        rem = extra
+        if self.rem != 0:
+            rem += self.rem * other.bound()
+        if other.rem != 0:
+            rem += other.rem * self._like(self.poly, arb(0)).bound()
+        return self._like(arb_poly(out), _abs_upper(rem))
 
 
 @functools.lru_cache(maxsize=16)
@@ -240,12 +292,15 @@ class Poly:
     """An exact polynomial Σ c[j, α] σʲ u^α (``coeffs`` of shape (dσ+1, du+1, …), balls)."""
 
     coeffs: np.ndarray
-    #: The innermost axis' polynomials (``flint.arb_poly``), one per leading index, built once.
-    _inner: list[arb_poly] = field(init=False, repr=False, compare=False)
+    #: The innermost axis' polynomials (``flint.arb_poly``), one per leading index, built on
+    #: the first evaluation.
+    _inner: list[arb_poly] = field(init=False, repr=False, compare=False, default_factory=list)
 
-    def __post_init__(self) -> None:
-        flat = self.coeffs.reshape(-1, self.coeffs.shape[-1])
-        object.__setattr__(self, "_inner", [arb_poly(list(row)) for row in flat])
+    def _inner_polys(self) -> list[arb_poly]:
+        if not self._inner:
+            flat = self.coeffs.reshape(-1, self.coeffs.shape[-1])
+            self._inner.extend(arb_poly(list(row)) for row in flat)
+        return self._inner
 
     @property
     def k(self) -> int:
@@ -260,15 +315,25 @@ class Poly:
         return Poly(out)
 
     def __mul__(self, other: Poly) -> Poly:
+        """The product, by Kronecker substitution.
+
+        The coefficient arrays are packed into univariate polynomials with the product's
+        strides (no index can carry into the next), multiplied by FLINT and unpacked.
+        """
         shape = tuple(a + b - 1 for a, b in zip(self.coeffs.shape, other.coeffs.shape, strict=True))
-        out = _coeff_array(shape)
-        for idx in np.ndindex(self.coeffs.shape):
-            c = self.coeffs[idx]
-            if c == 0:
-                continue
-            sl = tuple(slice(i, i + n) for i, n in zip(idx, other.coeffs.shape, strict=True))
-            out[sl] += other.coeffs * c
-        return Poly(out)
+        strides = [math.prod(shape[i + 1 :]) for i in range(len(shape))]
+
+        def packed(c: np.ndarray) -> arb_poly:
+            out = [arb(0)] * math.prod(shape)
+            for idx in np.ndindex(c.shape):
+                out[sum(i * st for i, st in zip(idx, strides, strict=True))] = c[idx]
+            return arb_poly(out)
+
+        prod = (packed(self.coeffs) * packed(other.coeffs)).coeffs()
+        flat = np.empty(math.prod(shape), dtype=object)
+        flat[:] = [arb(0)] * flat.size
+        flat[: len(prod)] = prod
+        return Poly(flat.reshape(shape))
 
     def derivative(self, axis: int) -> Poly:
         """∂/∂(variable ``axis``): 0 is σ, i ≥ 1 is u_i."""
@@ -282,7 +347,7 @@ class Poly:
 
     def __call__(self, point: Sequence[arb]) -> arb:
         """The value at a point or box (a ball per variable), by Horner's rule on each axis."""
-        values = [p(point[-1]) for p in self._inner]
+        values = [p(point[-1]) for p in self._inner_polys()]
         shape = self.coeffs.shape[:-1]
         for x in reversed(point[:-1]):
             n = shape[-1]

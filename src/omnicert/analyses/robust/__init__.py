@@ -98,6 +98,7 @@ from omnicert.proofs.robust import (
     robust_unmet,
     verify_decrease,
 )
+from omnicert.proofs.robust_response import ANALYTIC_REFERENCES, MAX_PARAMETERS
 from omnicert.proofs.robust_tube import GridBounds, TubeCertificate, grid_bounds
 from omnicert.proofs.torque_bound import certified_torque_bound
 from omnicert.proofs.velocity_set import velocity_set
@@ -316,6 +317,10 @@ def _tube(
         return None, None, "the heading channel is coupled"
     if spec.trajectory.period_ball() is None:
         return None, None, "the reference is not periodic"
+    if spec.trajectory.kind not in ANALYTIC_REFERENCES:
+        return None, None, f"a {spec.trajectory.kind} reference has no Taylor series enclosure"
+    if len(problem.box.uncertain) > MAX_PARAMETERS:
+        return None, None, f"more than {MAX_PARAMETERS} uncertain parameters"
     cand = build_candidate(spec, problem.box)
     if isinstance(cand, str):
         return None, None, cand

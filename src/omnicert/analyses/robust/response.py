@@ -35,8 +35,9 @@ __all__ = ["DEGREES", "INTERVALS", "build_candidate", "periodic_orbits"]
 FloatArray = npt.NDArray[np.float64]
 
 #: Degree n in each u_i by the number k of uncertain parameters: (n + 1)ᵏ robots are solved
-#: (5, 16, 27, then 2ᵏ).  On the Table 1 lemniscate (I_φ ± 15 %) the interpolant of degree 3 is
-#: within 0.02 mm of the orbit of every robot tried, of degree 4 within 0.001 mm.
+#: (5, 16, 27; more parameters are left to the invariant ellipsoids).  On the Table 1
+#: lemniscate (I_φ ± 15 %) the interpolant of degree 3 is within 0.02 mm of the orbit of every
+#: robot tried, of degree 4 within 0.001 mm.
 DEGREES = {1: 4, 2: 3, 3: 2}
 #: Candidate intervals per period: the reference's Taylor remainder over T/128 is below 10⁻⁵
 #: of its size on the Table 1 lemniscate (:mod:`omnicert.proofs.taylor`).
@@ -163,7 +164,9 @@ def build_candidate(
     k = len(names)
     if k == 0:
         return "the box has no width"
-    n = degree if degree is not None else DEGREES.get(k, 1)
+    if k not in DEGREES and degree is None:
+        return f"{k} uncertain parameters (the tube takes at most {max(DEGREES)})"
+    n = degree if degree is not None else DEGREES[k]
     nodes = _nodes(n)
     points = np.array(list(itertools.product(nodes, repeat=k)), dtype=float)
     d1, a, d3 = _robots(box, spec, points)

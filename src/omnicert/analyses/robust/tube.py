@@ -25,13 +25,15 @@ import numpy.typing as npt
 from omnicert.analyses.robust.search import Heading, heading_stage
 from omnicert.core.error_dynamics import error_matrix
 from omnicert.numeric import sdp as _sdp
-from omnicert.numeric.exact import float_matrix, round_dyadic, round_symmetric
-from omnicert.proofs.robust import HeadingCertificate, RobustProblem, RobustRejected, embed_heading
+from omnicert.numeric.exact import round_dyadic, round_symmetric
+from omnicert.proofs.robust import HeadingCertificate, RobustProblem, RobustRejected
 from omnicert.proofs.robust_response import Candidate, heading_items, position_items
 from omnicert.proofs.robust_tube import (
+    XY,
     GridBounds,
     TubeCertificate,
     heading_extents,
+    planar_vertices,
     required_coefficients,
     tube_radii,
     verify_tube_lmis,
@@ -102,89 +104,70 @@ def _solve(
     problem: RobustProblem,
     chord_points: list[tuple[float, float, float]],
     inv_h: list[float],
-    force: list[tuple[Fraction, Fraction]],
+    force: list[Fraction],
     r3: list[Fraction],
-    heading: HeadingCertificate,
     sigma: Fraction,
     alpha: float,
-) -> tuple[list[np.ndarray], list[np.ndarray], list[float], list[tuple[float, float]]] | None:
+) -> tuple[list[np.ndarray], list[np.ndarray], list[float]] | None:
+    """P_k, Y_k, μ_k of the planar tube at rate α (the conditions of proofs.robust_tube)."""
     spec = problem.spec
     n = len(force)
     prob = _sdp.ConicLmiProblem.empty()
-    P = [prob.matrix(6) for _ in range(n)]
-    Y = [prob.matrix(6) for _ in range(n)]
-    tau = [prob.matrix(1) for _ in range(n)]
-    mxy = [prob.matrix(1) for _ in range(n)]
-    mz = [prob.matrix(1) for _ in range(n)]
+    P = [prob.matrix(4) for _ in range(n)]
+    Y = [prob.matrix(4) for _ in range(n)]
+    mu = [prob.matrix(1) for _ in range(n)]
     t = prob.matrix(1)
-    Zt = float_matrix(embed_heading(heading.Pz, sigma))
-    L2 = np.linalg.cholesky(Zt[np.ix_((2, 5), (2, 5))])
-    L6 = np.zeros((6, 2))
-    L6[2, :], L6[5, :] = L2[0, :], L2[1, :]
-    level = float(heading.level)
-    robots = [(th, th.robot(spec.robot)) for th in problem.thetas]
-    I6 = np.eye(6)
-    W9 = np.zeros((6, 9))
-    W9[:, :6] = I6
-    const9 = np.zeros((9, 9))
-    const9[:6, :6] = -MARGIN * I6
+    xy = np.ix_(XY, XY)
+    robots = [(th, th.robot(spec.robot)) for th in planar_vertices(problem)]
+    I4 = np.eye(4)
+    W6 = np.zeros((4, 6))
+    W6[:, :4] = I4
+    const6 = np.zeros((6, 6))
+    const6[:4, :4] = -MARGIN * I4
     one = np.array([[1.0]])
     for k in range(n):
         k1 = (k + 1) % n
-        prob.lmi(-MARGIN * I6, [(P[k], 0.5 * I6, I6)])
-        prob.lmi(-MARGIN * I6, [(Y[k], 0.5 * I6, I6)])
-        for var in (tau[k], mxy[k], mz[k]):
-            prob.lmi(np.zeros((1, 1)), [(var, 0.5 * one, one)])
-        prob.lmi(
-            np.array([[alpha * (1 - 1e-6)]]),
-            [
-                (tau[k], -0.5 * level * one, one),
-                (mxy[k], -0.5 * one, one),
-                (mz[k], -0.5 * one, one),
-            ],
-        )
+        prob.lmi(-MARGIN * I4, [(P[k], 0.5 * I4, I4)])
+        prob.lmi(-MARGIN * I4, [(Y[k], 0.5 * I4, I4)])
+        prob.lmi(np.zeros((1, 1)), [(mu[k], 0.5 * one, one)])
+        prob.lmi(np.array([[alpha * (1 - 1e-6)]]), [(mu[k], -0.5 * one, one)])
         v0 = np.array(chord_points[k])
         v1 = np.array(chord_points[k1])
-        fxy, fz = float(force[k][0] / sigma), float(force[k][1] / sigma)
+        f = float(force[k] / sigma)
         for theta, robot in robots:
-            A0 = error_matrix(robot, spec.gains, v0)
-            A1 = error_matrix(robot, spec.gains, v1)
+            A0 = error_matrix(robot, spec.gains, v0)[xy]
+            A1 = error_matrix(robot, spec.gains, v1)[xy]
             dA = A1 - A0
-            prob.lmi(-MARGIN * I6, [(Y[k], 0.5 * I6, I6), (P[k1], dA, I6), (P[k], -dA, I6)])
-            p1, p3 = 1 / float(theta.d1), 1 / float(theta.d3)
+            prob.lmi(-MARGIN * I4, [(Y[k], 0.5 * I4, I4), (P[k1], dA, I4), (P[k], -dA, I4)])
+            p1 = 1 / float(theta.d1)
             for Pe, ve in ((P[k], v0), (P[k1], v1)):
                 for sign in (-1.0, 1.0):
                     s = ve + np.array([0.0, 0.0, sign * float(r3[k])])
-                    A = error_matrix(robot, spec.gains, s)
-                    U = np.zeros((6, 9))
-                    U[:, :6] = A + 0.5 * alpha * I6
-                    U[3, 6] = U[4, 7] = p1 * fxy
-                    U[5, 8] = p3 * fz
-                    terms = [
-                        (Pe, -U, W9),
-                        (P[k1], -0.5 * inv_h[k] * W9, W9),
-                        (P[k], 0.5 * inv_h[k] * W9, W9),
-                        (Y[k], -0.125 * W9, W9),
-                        (mxy[k], _unit(9, 6, 0.5), _unit(9, 6)),
-                        (mxy[k], _unit(9, 7, 0.5), _unit(9, 7)),
-                        (mz[k], _unit(9, 8, 0.5), _unit(9, 8)),
-                    ]
-                    for col in range(2):
-                        vec = np.zeros((1, 9))
-                        vec[0, :6] = L6[:, col]
-                        terms.append((tau[k], 0.5 * vec, vec))
-                    prob.lmi(const9, terms)
-    const8 = np.zeros((8, 8))
-    const8[6, 0] = const8[0, 6] = const8[7, 1] = const8[1, 7] = 1.0
-    W8 = np.zeros((6, 8))
-    W8[:, :6] = I6
+                    A = error_matrix(robot, spec.gains, s)[xy]
+                    U = np.zeros((4, 6))
+                    U[:, :4] = A + 0.5 * alpha * I4
+                    U[2, 4] = U[3, 5] = p1 * f
+                    prob.lmi(
+                        const6,
+                        [
+                            (Pe, -U, W6),
+                            (P[k1], -0.5 * inv_h[k] * W6, W6),
+                            (P[k], 0.5 * inv_h[k] * W6, W6),
+                            (Y[k], -0.125 * W6, W6),
+                            (mu[k], _unit(6, 4, 0.5), _unit(6, 4)),
+                            (mu[k], _unit(6, 5, 0.5), _unit(6, 5)),
+                        ],
+                    )
+    # (P_k⁻¹)_xy ⪯ t I: [[P_k, [ê1 ê2]], [·, t I₂]] ⪰ 0 (Schur complement).
+    const6e = np.zeros((6, 6))
+    const6e[4, 0] = const6e[0, 4] = const6e[5, 1] = const6e[1, 5] = 1.0
     for k in range(n):
         prob.lmi(
-            const8,
+            const6e,
             [
-                (P[k], 0.5 * W8, W8),
-                (t, _unit(8, 6, 0.5), _unit(8, 6)),
-                (t, _unit(8, 7, 0.5), _unit(8, 7)),
+                (P[k], 0.5 * W6, W6),
+                (t, _unit(6, 4, 0.5), _unit(6, 4)),
+                (t, _unit(6, 5, 0.5), _unit(6, 5)),
             ],
         )
     prob.minimise_trace(t, 1.0)
@@ -195,11 +178,7 @@ def _solve(
     return (
         [prob.value(x, v) for v in P],
         [prob.value(x, v) for v in Y],
-        [float(prob.value(x, v)[0, 0]) for v in tau],
-        [
-            (float(prob.value(x, a)[0, 0]), float(prob.value(x, b)[0, 0]))
-            for a, b in zip(mxy, mz, strict=True)
-        ],
+        [float(prob.value(x, v)[0, 0]) for v in mu],
     )
 
 
@@ -216,43 +195,33 @@ def search_tube(
     p1_max = max(1 / t.d1 for t in problem.thetas)
     delta_z = max(_round_up(p3_max * max(gb.force_z)), _TINY)
     heading = _scaled(base, delta_z)
-    b_z, _ = heading_extents(heading)
-    fxy, fz, r3 = required_coefficients(problem, gb, b_z)
-    force = [(_round_up(a), _round_up(b)) for a, b in zip(fxy, fz, strict=True)]
-    r3q = [_round_up(x) for x in r3]
-    biggest = max(max(p1_max * a, p3_max * b) for a, b in force)
+    b_z, h_z = heading_extents(heading)
+    force_exact, r3_exact = required_coefficients(problem, gb, b_z)
+    force = [_round_up(x) for x in force_exact]
+    r3 = [_round_up(x) for x in r3_exact]
+    biggest = p1_max * max(force)
     sigma = Fraction(2) ** math.ceil(math.log2(float(biggest))) if biggest > 0 else Fraction(1)
     points = [tuple(float(c) for c in gb.chord.point(k)) for k in range(n)]
     inv_h = [float(x) for x in gb.chord.inv_h]
-    solves = 0
     why = "no tube found"
-    for fraction in RATE_FRACTIONS:
+    for solves, fraction in enumerate(RATE_FRACTIONS, start=1):
         alpha = fraction * floquet_rate
-        solves += 1
-        sol = _solve(problem, points, inv_h, force, r3q, heading, sigma, alpha)  # type: ignore[arg-type]
+        sol = _solve(problem, points, inv_h, force, r3, sigma, alpha)  # type: ignore[arg-type]
         if sol is None:
             why = f"the tube's SDP has no solution at α = {alpha:.4g} 1/s"
             continue
-        Pf, Yf, tauf, muf = sol
-        alpha_q = Fraction(alpha).limit_denominator(1 << 20)
+        Pf, Yf, muf = sol
         tube = TubeCertificate(
             cand,
             heading,
             delta_z,
             sigma,
-            alpha_q,
+            Fraction(alpha).limit_denominator(1 << 20),
             tuple(round_symmetric(M, _ROUND_BITS) for M in Pf),
             tuple(round_symmetric(M, _ROUND_BITS) for M in Yf),
-            tuple(round_dyadic(max(x, 0.0), _ROUND_BITS) for x in tauf),
-            tuple(
-                (
-                    round_dyadic(max(a, 0.0) * _MU_BUMP + 1e-13, _ROUND_BITS),
-                    round_dyadic(max(b, 0.0) * _MU_BUMP + 1e-13, _ROUND_BITS),
-                )
-                for a, b in muf
-            ),
+            tuple(round_dyadic(max(x, 0.0) * _MU_BUMP + 1e-13, _ROUND_BITS) for x in muf),
             tuple(force),
-            tuple(r3q),
+            tuple(r3),
             Fraction(0),
             Fraction(0),
         )
@@ -268,10 +237,8 @@ def search_tube(
             for j, q in enumerate(position_items(cand))
         ]
         pos = _round_up(sup_of_roots(items, cand.k) * _CLAIM_ROOM)
-        _, h_z = heading_extents(heading)
-        head = _round_up(
-            sup_of_roots([(q, h_z) for q in heading_items(cand)], cand.k) * _CLAIM_ROOM
-        )
+        heads = [(q, h_z) for q in heading_items(cand)]
+        head = _round_up(sup_of_roots(heads, cand.k) * _CLAIM_ROOM)
         done = replace(tube, position_error=pos, heading_error=head)
         return TubeOutcome(done, solves, max(radii))
     return why
