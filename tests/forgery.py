@@ -17,7 +17,7 @@ import hashlib
 import itertools
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from functools import lru_cache
 from pathlib import Path
@@ -481,6 +481,91 @@ def _inside(folder: Path) -> tuple[dict[str, Any], Spec]:
     return doc, spec
 
 
+# -------------------------------------------------------------------------------------------
+# The robust tube (docs/methods/robust.md#tube)
+# -------------------------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=4)
+def _robust_section(text: str) -> str:
+    """The robust section the analysis writes for the spec of a gains file's text (JSON)."""
+    from ruamel.yaml import YAML
+
+    from omnicert.analyses import robust
+    from omnicert.certificate.robust import robust_document
+    from omnicert.input.load import spec_from_data
+
+    spec = spec_from_data(YAML(typ="safe").load(text))
+    result = robust.analyse(spec)
+    pair = result.data["certificate"]
+    assert pair is not None and pair[0].tube is not None, result.reason
+    return json.dumps(robust_document(spec, *pair))
+
+
+def honest_with_tube(folder: Path, extra: str = "") -> tuple[dict[str, Any], Spec]:
+    """certificates/paper-payload with the robust section (and its tube) the analysis writes.
+
+    ``extra`` is appended to the gains file (a forger's changed spec); the file is rehashed.
+    """
+    doc, _ = honest("paper-payload")
+    text = (CERTS / "paper-payload" / "gains.yaml").read_text() + extra
+    spec, _ = write_spec(folder, text)
+    rehash(doc, spec)
+    doc["robust"] = json.loads(_robust_section(text))
+    return doc, spec
+
+
+def _wider_box_text() -> str:
+    text = (CERTS / "paper-payload" / "gains.yaml").read_text()
+    return text.replace("  mass: [9.58, 14.58]", "  mass: [9.58, 19.58]")
+
+
+def _tube_of_a_narrower_box(folder: Path) -> tuple[dict[str, Any], Spec]:
+    # Everything honest for 10 kg of payload (box, vertices, S, ellipsoids, recomputed by the
+    # analysis of that spec) but the tube, which is the 5 kg box's, and the claim, its bound.
+    narrow, _ = honest_with_tube(folder)
+    doc, _ = honest("paper-payload")
+    text = _wider_box_text()
+    spec, _ = write_spec(folder, text, "wider.yaml")
+    rehash(doc, spec)
+    doc["robust"] = json.loads(_robust_section(text))
+    doc["robust"]["tube"] = narrow["robust"]["tube"]
+    doc["robust"]["claim"]["position_error"] = narrow["robust"]["tube"]["position_error"]
+    return doc, spec
+
+
+def _claim_below_the_tube(folder: Path) -> tuple[dict[str, Any], Spec]:
+    # The claimed bound 1 % below the tube's own: neither the tube nor the ellipsoids prove it.
+    doc, spec = honest_with_tube(folder)
+    tube = F(doc["robust"]["tube"]["position_error"])
+    doc["robust"]["claim"]["position_error"] = q(tube * F(99, 100))
+    return doc, spec
+
+
+def _tube_force_bound(folder: Path) -> tuple[dict[str, Any], Spec]:
+    # The force bounds of the planar tube divided by 10⁴ and the P(t) solved again on them: the
+    # decrease conditions hold, the defect they stand for is larger.
+    from omnicert.analyses import robust
+    from omnicert.analyses.robust.response import build_candidate
+    from omnicert.analyses.robust.tube import search_tube, unit_heading
+    from omnicert.certificate.robust_tube import tube_json
+    from omnicert.proofs.robust_tube import grid_bounds
+
+    doc, spec = honest_with_tube(folder)
+    assert spec.plant is not None
+    problem = robust.problem_of(spec, spec.plant)
+    cand = build_candidate(spec, spec.plant)
+    assert not isinstance(cand, str)
+    gb = grid_bounds(spec, cand, 16)
+    small = replace(gb, force_xy=tuple(x / 10**4 for x in gb.force_xy))
+    base = unit_heading(problem)
+    assert base is not None
+    out = search_tube(problem, cand, small, base, 0.2)
+    assert not isinstance(out, str), out
+    doc["robust"]["tube"] = tube_json(out.certificate)
+    return doc, spec
+
+
 FORGERIES = [
     Forgery(
         "set",
@@ -542,6 +627,24 @@ FORGERIES = [
     Forgery("statement", "a torque promise added to the statement", _statement, "claim.statement"),
     Forgery("unknown field", "claim.tracking_bound added", _extra_claim, "claim.tracking_bound"),
     Forgery("margin", "min_pivot ×1000", _margin, "margins.min_pivot"),
+    Forgery(
+        "robust tube",
+        "the 5 kg box's tube under a 10 kg box's proofs",
+        _tube_of_a_narrower_box,
+        "robust.tube.force_bound",
+    ),
+    Forgery(
+        "robust tube",
+        "the claim 1 % below the tube's bound",
+        _claim_below_the_tube,
+        "robust.claim.position_error",
+    ),
+    Forgery(
+        "robust tube",
+        "force bounds ÷10⁴, P(t) solved on them",
+        _tube_force_bound,
+        "robust.tube.force_bound",
+    ),
 ]
 
 
@@ -555,6 +658,7 @@ __all__ = [
     "Forgery",
     "dropped_torque_bound",
     "honest",
+    "honest_with_tube",
     "open_yaw_box",
     "periodic_against_limit",
     "spec_from_document",

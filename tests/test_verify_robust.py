@@ -474,3 +474,190 @@ def test_a_robust_file_with_nominal_proofs_or_a_tampered_section_is_rejected() -
     P[0][0] = scaled(P[0][0], Fraction(1, 4))
     result = verify_document(tampered, spec_from_document, spec)
     assert not result.valid and "robust.robust_stability" in result.reason, result.reason
+
+
+# -------------------------------------------------------------------------------------------
+# The tube around the forced response (docs/methods/robust.md#tube): the section the analysis
+# writes for certificates/paper-payload (two stages and the tube) and lemniscate-inertia (the
+# cascade and the tube), one tamper per element
+# -------------------------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=2)
+def _tube_section(name: str) -> str:
+    from omnicert.analyses import robust
+    from omnicert.certificate.robust import robust_document
+
+    spec = load_spec(CERTS / name / "gains.yaml")
+    pair = robust.analyse(spec).data["certificate"]
+    assert pair is not None and pair[0].tube is not None
+    return json.dumps({"robust": robust_document(spec, *pair)})
+
+
+def with_tube(name: str) -> tuple[dict[str, Any], Spec]:
+    return json.loads(_tube_section(name)), load_spec(CERTS / name / "gains.yaml")
+
+
+@pytest.mark.parametrize("name", [PAYLOAD, LEMNISCATE])
+def test_a_section_with_a_tube_verifies_and_says_which_proof_gives_each_bound(name: str) -> None:
+    doc, spec = with_tube(name)
+    checks, facts = verify_robust_section(spec, doc)
+    assert facts is not None and facts.tube is not None
+    assert facts.position_method == facts.heading_method == "tube"
+    joined = " | ".join(checks)
+    assert "periodic P(t) on 16 intervals" in joined
+    assert "(tube) and |e13|" in joined
+    # The tube's bound is the claim, and the claim is above the simulated worst of the box
+    # (tests/analyses/test_robust.py compares it with the hand solution on the circle).
+    assert facts.position_error == F(doc["robust"]["tube"]["position_error"])
+
+
+def _scale_node(doc: dict[str, Any]) -> None:
+    row = doc["robust"]["tube"]["candidate"]["nodes"][5][1]
+    row[0] = scaled(row[0], F(2)) if row[0] != "0" else "1/1000"
+
+
+def _drop_tube_field(key: str) -> Callable[[dict[str, Any]], None]:
+    def edit(doc: dict[str, Any]) -> None:
+        del doc["robust"]["tube"][key]
+
+    return edit
+
+
+def _tube_list(key: str, factor: Fraction) -> Callable[[dict[str, Any]], None]:
+    def edit(doc: dict[str, Any]) -> None:
+        doc["robust"]["tube"][key] = [scaled(x, factor) for x in doc["robust"]["tube"][key]]
+
+    return edit
+
+
+def _tube_matrix(
+    key: str, k: int, i: int, j: int, factor: Fraction
+) -> Callable[[dict[str, Any]], None]:
+    def edit(doc: dict[str, Any]) -> None:
+        M = doc["robust"]["tube"][key][k]
+        M[i][j] = M[j][i] = scaled(M[i][j], factor) if M[i][j] != "0" else "1/10"
+
+    return edit
+
+
+def _tube_heading_level_at_rho(doc: dict[str, Any]) -> None:
+    h = doc["robust"]["tube"]["heading"]
+    h["level"] = q(Fraction(h["multiplier"]) / Fraction(h["alpha"]))
+
+
+def _old_statement(doc: dict[str, Any]) -> None:
+    from omnicert.certificate.format import ROBUST_STATEMENT_ELLIPSOID
+
+    doc["robust"]["statement"] = ROBUST_STATEMENT_ELLIPSOID
+
+
+TUBE_TAMPERS = [
+    Tamper("tube candidate", _scale_node, "robust.tube.force_bound"),
+    Tamper(
+        "tube parameters",
+        _set("robust.tube.candidate.parameters", ["wheel_inertia"]),
+        "robust.tube.candidate.parameters: not the box's uncertain parameters",
+    ),
+    Tamper(
+        "tube degree",
+        _set("robust.tube.candidate.degree", 3),
+        "robust.tube.candidate.nodes: not a list of 4",
+    ),
+    Tamper(
+        "tube heading P",
+        _set("robust.tube.heading.P.0.0", lambda x: scaled(x, F(1, 3))),
+        "robust.tube.heading",
+    ),
+    Tamper(
+        "tube heading level", _tube_heading_level_at_rho, "robust.tube.heading.level: not above μ/α"
+    ),
+    Tamper(
+        "tube scale",
+        _set("robust.tube.scale", lambda x: scaled(x, F(1, 2))),
+        "robust.tube.P, Y, disturbance_multipliers: decrease condition",
+    ),
+    Tamper(
+        "tube rate",
+        _set("robust.tube.alpha", lambda x: scaled(x, F(4))),
+        "robust.tube.P, Y, disturbance_multipliers: decrease condition",
+    ),
+    Tamper("tube P", _tube_matrix("P", 3, 0, 2, F(3)), "robust.tube."),
+    Tamper("tube Y", _tube_matrix("Y", 2, 2, 2, F(1, 1000)), "robust.tube."),
+    Tamper(
+        "tube multipliers",
+        _tube_list("disturbance_multipliers", F(1, 2)),
+        "robust.tube.P, Y, disturbance_multipliers: decrease condition",
+    ),
+    Tamper(
+        "tube force bound", _tube_list("force_bound", F(1, 2)), "robust.tube.force_bound: interval"
+    ),
+    Tamper(
+        "tube yaw remainder",
+        _tube_list("yaw_remainder", F(1, 2)),
+        "robust.tube.yaw_remainder: interval",
+    ),
+    Tamper(
+        "tube position bound",
+        _set("robust.tube.position_error", lambda x: scaled(x, F(1, 2))),
+        "robust.tube.position_error",
+    ),
+    Tamper(
+        "tube heading bound",
+        _set("robust.tube.heading_error", lambda x: scaled(x, F(1, 2))),
+        "robust.tube.heading_error: not proved",
+    ),
+    Tamper(
+        "claim below the tube",
+        _set("robust.claim.position_error", lambda x: scaled(x, F(9, 10))),
+        "robust.claim.position_error",
+    ),
+    Tamper(
+        "tube unknown field", _set("robust.tube.trust_me", "1"), "robust.tube.trust_me: not a field"
+    ),
+    Tamper("tube missing field", _drop_tube_field("Y"), "robust.tube.Y: missing"),
+    Tamper("statement without the tube", _old_statement, "robust.statement: not the statement"),
+]
+
+
+@pytest.mark.parametrize("tamper", TUBE_TAMPERS, ids=lambda t: t.element)
+def test_each_tamper_of_the_tube_is_rejected(tamper: Tamper) -> None:
+    doc, spec = with_tube(PAYLOAD)
+    tamper.edit(doc)
+    assert tamper.names in reject(doc, spec)
+
+
+def test_the_tube_heading_disturbance_below_the_defect_is_rejected() -> None:
+    """On the lemniscate the heading defect is not 0: a heading tube for a tenth of it."""
+    doc, spec = with_tube(LEMNISCATE)
+    h = doc["robust"]["tube"]["heading"]
+    h["disturbance_bound"] = scaled(h["disturbance_bound"], F(1, 10))
+    assert "robust.tube.heading.disturbance_bound: below p3·sup|W_z|" in reject(doc, spec)
+
+
+def test_a_tube_on_coupled_heading_gains_is_rejected() -> None:
+    doc, _ = with_tube(LEMNISCATE)
+    doc["spec"] = json.loads(load_spec(CERTS / LEMNISCATE / "gains.yaml").document)
+
+    def coupled(data: dict[str, Any]) -> None:
+        data["gains"]["K2"][0][2] = data["gains"]["K2"][2][0] = "1"
+
+    reason = reject(doc, respec(doc, coupled))
+    assert "robust.robust_stability" in reason or "heading channel is coupled" in reason
+
+
+def test_every_tube_element_has_a_tamper() -> None:
+    assert {t.element for t in TUBE_TAMPERS} >= {
+        "tube candidate",
+        "tube parameters",
+        "tube heading P",
+        "tube scale",
+        "tube rate",
+        "tube P",
+        "tube Y",
+        "tube multipliers",
+        "tube force bound",
+        "tube yaw remainder",
+        "tube position bound",
+        "tube heading bound",
+    }

@@ -14,7 +14,10 @@ V2(t1) ≤ λmax(Q⁻¹P)/σ² on Ω1),
 
     V2(t) ≤ ρ2 + (V2(t1) − ρ2)e^(−α2 (t − t1)),  ‖e1,xy(t)‖ ≤ σ√(V2(t) λmax((P⁻¹)_xy)).
 
-The envelope is the smaller of the two; it decays to the ultimate bound σ√(ρ2 λmax((P⁻¹)_xy)).
+The envelope is the smaller of the two; it decays to the ellipsoids' ultimate bound
+σ√(ρ2 λmax((P⁻¹)_xy)).  When the tube around the forced response proves a smaller bound
+(docs/methods/robust.md#tube), the figure draws that bound as the ultimate line: the tube is
+entered in finite time, which this envelope does not time.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from omnicert.core.spec import Spec
 from omnicert.numeric.exact import float_matrix
 from omnicert.proofs.robust import RobustCertificate, RobustFacts
 
-__all__ = ["certified_envelope", "figure_series"]
+__all__ = ["certified_envelope", "ellipsoid_ultimate", "figure_series"]
 
 #: Points of the certified envelope's time grid.
 _CERTIFIED_POINTS = 400
@@ -38,12 +41,28 @@ def _lmax(M: np.ndarray) -> float:
     return float(np.max(np.linalg.eigvalsh(0.5 * (M + M.T))))
 
 
+def ellipsoid_ultimate(cert: RobustCertificate, facts: RobustFacts) -> float | None:
+    """The invariant ellipsoids' own position bound σ√(ρ2 λmax((P⁻¹)_xy)) [m], or None."""
+    if cert.steady is None:
+        return None if cert.region is None else 0.0
+    P = float_matrix(cert.steady.P)
+    return float(cert.scale) * math.sqrt(
+        float(facts.steady_level) * _lmax(np.linalg.inv(P)[:2, :2])
+    )
+
+
 def certified_envelope(
     spec: Spec, cert: RobustCertificate, facts: RobustFacts, times: np.ndarray
 ) -> np.ndarray:
-    """The certified bound on ‖e1,xy(t)‖ at ``times`` [s] (from the start time) [m]."""
+    """The ellipsoids' certified bound on ‖e1,xy(t)‖ at ``times`` [s] (from the start time) [m].
+
+    Infinite everywhere when the certificate has no ellipsoids (the tube alone).
+    """
     t = np.asarray(times, dtype=float)
-    ultimate = float(facts.position_error)
+    own = ellipsoid_ultimate(cert, facts)
+    if own is None:
+        return np.full(t.shape, np.inf)
+    ultimate = own
     out = np.full(t.shape, np.inf)
     e0 = spec.initial_error()
     sigma = float(cert.scale)
@@ -104,13 +123,14 @@ def figure_series(spec: Spec, data: dict[str, Any]) -> dict[str, Any] | None:
     if pair is not None:
         cert, facts = pair
         ultimate = float(facts.position_error)
-        # On its own grid, long enough to come within 5 % of the ultimate bound (a proof's
-        # transient can outlast the simulation).
+        own = ellipsoid_ultimate(cert, facts)
+        # On its own grid, long enough to come within 5 % of the ellipsoids' ultimate bound (a
+        # proof's transient can outlast the simulation).
         end = float(times[-1]) if len(times) else 1.0
         for _ in range(8):
             grid = np.linspace(0.0, end, _CERTIFIED_POINTS)
             values = certified_envelope(spec, cert, facts, grid)
-            if values[-1] <= 1.05 * ultimate or not np.isfinite(values[-1]):
+            if own is None or values[-1] <= 1.05 * own or not np.isfinite(values[-1]):
                 break
             end *= 2.0
         t_cert = [float(x) for x in grid]
