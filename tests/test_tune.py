@@ -147,7 +147,7 @@ def test_bad_bounds_exit_2_with_one_line(
     assert len(err) == 1 and "b.yaml:1:" in err[0] and "K2" in err[0]
 
 
-def test_tracking_accuracy_is_refused_with_the_reason(
+def test_tracking_accuracy_without_a_plant_box_is_refused_with_the_reason(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     (tmp_path / "g.yaml").write_text(LIGHT, "utf-8")
@@ -313,3 +313,30 @@ def test_tuned_objective_is_what_check_reports(
     # A second run into the same folder without --resume is refused (exit 2).
     capsys.readouterr()
     assert main(["tune", str(src), "--budget", "6", "-o", str(out), "-q"]) == 2
+
+
+@pytest.mark.slow
+def test_tracking_accuracy_is_the_robust_bound_check_certifies(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """On certificates/paper-payload: the objective is the robust bound, minimised; the tuned
+    file's bound is below the start's and is what ``check`` reports from scratch."""
+    src = Path(__file__).resolve().parents[1] / "certificates" / "paper-payload" / "gains.yaml"
+    out = tmp_path / "tuned"
+    args = ["tune", str(src), "--maximize", "tracking_accuracy", "--budget", "4", "-o", str(out)]
+    code = main([*args, "-q"])
+    capsys.readouterr()
+    journal = json.loads((out / "tune.json").read_text("utf-8"))
+    start = journal["start"]["objective"]
+    # The start's bound: the hand solution on this circle, 2.2243684 mm, and 10⁻⁴ above
+    # (tests/analyses/test_robust.py), every candidate's value a bound in metres.
+    assert 0.0022243684 <= start <= 0.0022243684 * (1 + 1e-4)
+    assert journal["settings"]["scoring"] == "robust"
+    assert all(e["value"] is None or e["value"] > 0 for e in journal["history"])
+    assert code in (0, 3)
+    if code == 0:
+        claimed = journal["tuned"]["claimed_objective"]
+        assert claimed < start
+        assert main(["check", str(out / "gains.yaml"), "--format", "json", "-q"]) == 0
+        doc = json.loads(capsys.readouterr().out)
+        assert doc["analyses"]["robust"]["ultimate_bound"]["position_error"] == claimed

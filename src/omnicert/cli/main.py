@@ -259,7 +259,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "--maximize",
         choices=("speed_margin", "decay_rate", "tracking_accuracy"),
         default="speed_margin",
-        help="the certified objective (tracking_accuracy needs the robust analysis: not built)",
+        help="the certified objective (tracking_accuracy: the robust bound over plant:, minimised)",
     )
     t.add_argument("--structure", choices=("diagonal", "symmetric"), default="diagonal")
     t.add_argument("--bounds", metavar="FILE", help="per-gain [lo, hi] ranges (YAML)")

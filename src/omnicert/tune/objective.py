@@ -7,13 +7,17 @@ The objectives (docs/howto/tune.md#objectives):
   (``lmi`` and ``closed_form_corrected``) of the full plan;
 - ``decay_rate``: the best certified ``decay_rate`` [1/s] at the declared speed over the sound
   analyses that certify the case;
-- ``tracking_accuracy`` is accepted as a name and refused with an input error: it needs a
-  ``plant:`` section and the robust analysis, which this version does not have.
+- ``tracking_accuracy``: the certified steady-state position bound ‖(e11, e12)‖ [m] of the
+  ``robust`` analysis over the ``plant:`` box (docs/methods/robust.md); a smaller bound is a
+  better accuracy, so the search maximises its negative and ``value`` is the bound itself.
+  Refused with an input error on a file without ``plant:``.
 
 Scores come from two kinds of call (:class:`Scoring`), both exact proofs:
 
-- the **search score** of a candidate: ``pipeline.check(spec, ("closed_form", "lmi"),
-  plan="full")`` (no Floquet run, no simulation), or, on references where the ``lmi`` entry
+- the **search score** of a candidate: for ``tracking_accuracy`` the robust analysis' proofs
+  without its simulations (:func:`omnicert.analyses.robust.certified_bounds`); else
+  ``pipeline.check(spec, ("closed_form", "lmi"), plan="full")`` (no Floquet run, no
+  simulation), or, on references where the ``lmi`` entry
   would try the expensive periodic P(t), the common-P part of that entry alone
   (:func:`omnicert.analyses.lmi.analyse`, the same function the pipeline's ``lmi`` runs
   first) with the corrected closed form: a lower bound of the full check's number, because the
@@ -48,6 +52,8 @@ SOUND = ("lmi", "closed_form_corrected")
 
 #: Search score of a candidate that is not certified: below every certified one.
 _NOT_CERTIFIED = -1.0
+#: The same for ``tracking_accuracy``, whose certified scores are −bound [m]: a bound of 10⁹ m.
+_NOT_ACCURATE = -1e9
 
 
 class Objective(enum.StrEnum):
@@ -62,24 +68,29 @@ class Objective(enum.StrEnum):
         """Unit of the objective."""
         return {"speed_margin": "×", "decay_rate": "1/s", "tracking_accuracy": "m"}[self.value]
 
+    @property
+    def minimised(self) -> bool:
+        """Whether a smaller value is better (the bound of ``tracking_accuracy``)."""
+        return self is Objective.TRACKING_ACCURACY
 
-def refuse_unbuilt(objective: Objective, file: str) -> None:
-    """Refuse ``tracking_accuracy``: it needs a plant box and the robust analysis.
+
+def refuse_unbuilt(objective: Objective, spec: Spec, file: str) -> None:
+    """Refuse ``tracking_accuracy`` on a file without ``plant:``: there is no box to bound.
 
     Raises
     ------
     InputError
-        For ``tracking_accuracy`` (exit 2).
+        For ``tracking_accuracy`` without a plant box (exit 2).
     """
-    if objective is Objective.TRACKING_ACCURACY:
+    if objective is Objective.TRACKING_ACCURACY and spec.plant is None:
         raise InputError(
             file,
             None,
             None,
             "--maximize",
-            "tracking_accuracy needs a plant: section and the robust analysis, which this "
-            "version does not have",
-            "speed_margin or decay_rate",
+            "tracking_accuracy needs a plant: section: it is the robust analysis' certified "
+            "bound over the box of real robots (docs/methods/robust.md)",
+            "a plant: section, or speed_margin or decay_rate",
         )
 
 
@@ -112,10 +123,11 @@ class Scoring(enum.StrEnum):
 
     PIPELINE = "pipeline"  # check(spec, ("closed_form", "lmi"), plan="full")
     COMMON = "common"  # the lmi entry's common P alone, and the corrected closed form
+    ROBUST = "robust"  # the robust analysis' proofs (tracking_accuracy)
     FULL = "full"  # the full check (the result)
 
 
-def choose_scoring(spec: Spec) -> Scoring:
+def choose_scoring(spec: Spec, objective: Objective = Objective.SPEED_MARGIN) -> Scoring:
     """The search scoring of a case: common P where the periodic P(t) would run.
 
     The ``lmi`` entry may try the periodic P(t) on periodic references whose velocity is not
@@ -124,7 +136,10 @@ def choose_scoring(spec: Spec) -> Scoring:
     tangent heading) the common P falls well short of the Floquet rate, the periodic search
     runs and costs minutes per candidate: search steps score the common P there.  On circles
     the common P's velocity set is exact (docs/methods/common-lmi.md) and the pipeline scores.
+    ``tracking_accuracy`` is scored by the robust proofs alone.
     """
+    if objective is Objective.TRACKING_ACCURACY:
+        return Scoring.ROBUST
     ref = spec.trajectory
     periodic_possible = (
         ref.period is not None and ref.constant_velocity() is None and spec.limits is None
@@ -157,8 +172,20 @@ class Score:
     source: str | None
 
 
+def _accuracy(bound: float | None, certified: bool) -> Score:
+    """The ``tracking_accuracy`` score of a certified position bound [m] (module docstring)."""
+    if bound is None or not certified:
+        return Score(None, False, _NOT_ACCURATE, "robust")
+    return Score(bound, True, -bound, "robust")
+
+
 def score_of(objective: Objective, analyses: Mapping[str, AnalysisResult]) -> Score:
     """The objective of a set of analysis results (each a pipeline ``AnalysisResult``)."""
+    if objective is Objective.TRACKING_ACCURACY:
+        r = analyses.get("robust")
+        if r is None or r.status is not Status.CERTIFIED:
+            return _accuracy(None, False)
+        return _accuracy(r.record["ultimate_bound"]["position_error"], True)
     best: tuple[float, str] | None = None
     certified = any(analyses[n].status is Status.CERTIFIED for n in SOUND if n in analyses)
     for name in SOUND:
@@ -206,6 +233,15 @@ def score_spec(spec: Spec, objective: Objective, scoring: Scoring) -> tuple[Scor
     if scoring is Scoring.COMMON:
         analyses = _common_analyses(spec)
         return score_of(objective, analyses), analyses
+    if scoring is Scoring.ROBUST:
+        from omnicert.analyses.robust import certified_bounds
+
+        try:
+            facts = certified_bounds(spec)
+        except ANALYSIS_ERRORS:
+            facts = None
+        bound = None if facts is None else float(facts.position_error)
+        return _accuracy(bound, facts is not None), facts
     from omnicert.pipeline import ANALYSES, Plan, check
 
     if scoring is Scoring.PIPELINE:
@@ -215,7 +251,8 @@ def score_spec(spec: Spec, objective: Objective, scoring: Scoring) -> tuple[Scor
     by_name = {a.name: a for a in result.analyses}
     score = score_of(objective, by_name)
     if scoring is Scoring.FULL and result.verdict.kind.value != "certified":
-        score = Score(None, False, min(score.score, _NOT_CERTIFIED), score.source)
+        floor = _NOT_ACCURATE if objective.minimised else _NOT_CERTIFIED
+        score = Score(None, False, min(score.score, floor), score.source)
     return score, result
 
 

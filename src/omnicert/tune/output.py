@@ -86,6 +86,10 @@ def summary(document: Mapping[str, Any]) -> dict[str, Any]:
     """The numbers the report compares, from a full check's JSON (docs/verdicts.md#json)."""
     an = document["analyses"]
     lmi, cf, sim = an.get("lmi", {}), an.get("closed_form_corrected", {}), an.get("simulation", {})
+    robust = an.get("robust") or {}
+    ub = robust.get("ultimate_bound") or {}
+    cc = robust.get("cross_check") or {}
+    certified_box = robust.get("status") == "certified"
     rates = [r.get("decay_rate") for r in (lmi, cf) if r.get("status") == "certified"]
     margins = [r.get("speed_margin") for r in (lmi, cf) if r.get("speed_margin") is not None]
     return {
@@ -96,6 +100,8 @@ def summary(document: Mapping[str, Any]) -> dict[str, Any]:
         "simulated_peak_torque": sim.get("peak_wheel_torque"),
         "final_error": sim.get("final_error"),
         "true_rate": an.get("linearised", {}).get("decay_rate"),
+        "robust_position": ub.get("position_error") if certified_box else None,
+        "robust_simulated": cc.get("worst_simulated_position_error"),
     }
 
 
@@ -107,6 +113,8 @@ _ROWS = (
     ("simulated peak wheel torque [N m]", "simulated_peak_torque"),
     ("simulated final error ‖e(T)‖ [SI]", "final_error"),
     ("linearised (true) rate [1/s]", "true_rate"),
+    ("certified ‖(e11, e12)‖∞ over the plant box [m]", "robust_position"),
+    ("simulated worst ‖(e11, e12)‖ of the plant box [m]", "robust_simulated"),
 )
 
 
@@ -157,8 +165,12 @@ def convergence_svg(
     objective: str,
     tuned_value: float | None,
     baseline: Sequence[Evaluation] | None = None,
+    minimise: bool = False,
 ) -> str:
-    """The convergence plot: best certified objective so far against evaluations (SVG)."""
+    """The convergence plot: best certified objective so far against evaluations (SVG).
+
+    ``minimise``: the objective is a bound, smaller is better (``tracking_accuracy``).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -167,7 +179,10 @@ def convergence_svg(
     def best_so_far(h: Sequence[Evaluation]) -> tuple[list[int], list[float | None]]:
         xs, ys, best = [], [], None
         for e in h:
-            if e.certified and e.value is not None and (best is None or e.value > best):
+            improves = best is None or (
+                e.value is not None and (e.value < best if minimise else e.value > best)
+            )
+            if e.certified and e.value is not None and improves:
                 best = e.value
             xs.append(e.index + 1)
             ys.append(best)

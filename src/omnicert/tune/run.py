@@ -55,7 +55,6 @@ FINAL_TRIES = 3
 TUNE_SCHEMA_VERSION = 1
 
 
-
 @dataclass(frozen=True, slots=True)
 class TuneOptions:
     """What ``omnicert tune`` was asked (the command line's options)."""
@@ -191,12 +190,12 @@ def tune(options: TuneOptions) -> TuneOutcome:
 
     t0 = time.perf_counter()
     o = options
-    refuse_unbuilt(o.objective, o.file)
     if o.budget < 1:
         raise InputError(
             "--budget", None, None, "", f"{o.budget} evaluations", "a whole number ≥ 1"
         )
     spec = load_spec(o.file)
+    refuse_unbuilt(o.objective, spec, o.file)
     refuse_uncovered(o.objective, spec, o.file)
     data, _positions, file, raw = read_document(o.file)
     original = raw.decode("utf-8-sig")
@@ -204,7 +203,7 @@ def tune(options: TuneOptions) -> TuneOutcome:
     base_dir = Path(o.file).parent
     bounds = read_bounds(o.bounds)
     space = GainSpace(o.structure, bounds)
-    scoring = o.scoring or choose_scoring(spec)
+    scoring = o.scoring or choose_scoring(spec, o.objective)
     out = Path(o.output)
     out.mkdir(parents=True, exist_ok=True)
     journal = out / FILES["journal"]
@@ -245,24 +244,25 @@ def tune(options: TuneOptions) -> TuneOutcome:
 
         def on_eval(ev: Evaluation, _replayed: bool) -> None:
             history.append(ev)
-            better = best_value[0] is None or (ev.value or 0.0) > best_value[0]
+            value = ev.value or 0.0
+            best = best_value[0]
+            better = best is None or (value < best if o.objective.minimised else value > best)
             if ev.certified and ev.value is not None and better:
                 best_value[0] = ev.value
             save({"state": "searching"})
             bar(ev, best_value[0])
 
         outcome = run_search(o.method, space, x0, o.budget, o.seed, score, known, on_eval)
-    return _finish(
-        o, outcome, spec, start_gains, original, out, scoring, save, t0
-    )
+    return _finish(o, outcome, spec, start_gains, original, out, scoring, save, t0)
 
 
 def _objective_of(result: Any, objective: Objective) -> Score:
-    from omnicert.tune.objective import _NOT_CERTIFIED, score_of
+    from omnicert.tune.objective import _NOT_ACCURATE, _NOT_CERTIFIED, score_of
 
     s = score_of(objective, {a.name: a for a in result.analyses})
     if result.verdict.kind.value != "certified":
-        return Score(None, False, min(s.score, _NOT_CERTIFIED), s.source)
+        floor = _NOT_ACCURATE if objective.minimised else _NOT_CERTIFIED
+        return Score(None, False, min(s.score, floor), s.source)
     return s
 
 
@@ -293,7 +293,8 @@ def _finish(
         # at or below the start cannot beat it.  The common-P scoring is only a lower bound
         # (the periodic P(t) can only add), so its candidates are all tried.
         lower_bound_only = scoring is Scoring.COMMON
-        at_or_below = start_score.value is not None and cand.score <= start_score.value
+        # Scores are maximised (the bound of tracking_accuracy enters as its negative).
+        at_or_below = start_score.value is not None and cand.score <= start_score.score
         if at_or_below and not lower_bound_only:
             break  # ranked: no later candidate can beat the start either
         write_atomic(target, tuned_yaml(original, cand.gains))
@@ -303,7 +304,7 @@ def _finish(
         result = check(reloaded, ANALYSES, plan=Plan.FULL)
         full = _objective_of(result, o.objective)
         better = start_score.value is None or (
-            full.value is not None and full.value > start_score.value
+            full.value is not None and full.score > start_score.score
         )
         if full.certified and full.value is not None and better:
             accepted = (cand, result, full)
@@ -337,7 +338,9 @@ def _finish(
         document["analyses"][made.analysis]["certificate"] = cert_path
     has_cert = Path(cert_path).exists()
     tuned_summary = summary(document)
-    svg = convergence_svg(outcome.history, o.objective.value, full.value)
+    svg = convergence_svg(
+        outcome.history, o.objective.value, full.value, minimise=o.objective.minimised
+    )
     write_atomic(out / FILES["plot"], svg)
     context = {
         "name": spec.name,

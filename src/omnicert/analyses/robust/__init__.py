@@ -112,6 +112,7 @@ __all__ = [
     "Heading",
     "RobustRecord",
     "analyse",
+    "certified_bounds",
     "cross_check",
     "disturbance_bounds",
     "floquet_screen",
@@ -366,15 +367,29 @@ def _tube_json(
     }
 
 
-def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
-    """The robust analysis (module docstring); skipped without ``plant:``."""
-    del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
-    box = spec.plant
-    if box is None:
-        return skipped(
-            "robust", True, "the spec has no plant: section (the robot is the model)", ROBUST_KEYS
-        )
-    t0 = time.perf_counter()
+@dataclass(slots=True)
+class _Proofs:
+    """What the proofs of the analysis established (before the cross-checks)."""
+
+    problem: RobustProblem
+    delta: tuple[Fraction, Fraction]
+    rate_value: Fraction | None
+    rate_pivot: Fraction | None
+    ult: Any
+    tube_json: dict[str, Any] | None
+    torque: Fraction | None
+    certificate: tuple[RobustCertificate, RobustFacts] | None
+    reasons: list[str]
+    solves: int
+
+    @property
+    def facts(self) -> RobustFacts | None:
+        """The proved facts, or None."""
+        return None if self.certificate is None else self.certificate[1]
+
+
+def _proofs(spec: Spec, box: ParameterBox) -> _Proofs:
+    """Every proof of the analysis (module docstring), proved once more as ``verify`` does."""
     problem = problem_of(spec, box)
     delta = disturbance_bounds(spec, problem.thetas)
     rate = robust_rate(problem)
@@ -430,7 +445,39 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
                     )
                     continue
                 reasons.append(f"the assembled robust certificate is not proved: {exc}")
-    facts = None if certificate is None else certificate[1]
+    return _Proofs(
+        problem, delta, rate_value, rate_pivot, ult, tube_json, torque, certificate, reasons, solves
+    )
+
+
+def certified_bounds(spec: Spec) -> RobustFacts | None:
+    """The proved robust facts when they meet every declared requirement, else None.
+
+    The proofs of :func:`analyse` without its simulations (which refute, never certify): what
+    ``omnicert tune --maximize tracking_accuracy`` scores a candidate by.
+    """
+    if spec.plant is None:
+        return None
+    proofs = _proofs(spec, spec.plant)
+    facts = proofs.facts
+    if facts is None or proofs.rate_value is None or robust_unmet(spec, facts):
+        return None
+    return facts
+
+
+def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
+    """The robust analysis (module docstring); skipped without ``plant:``."""
+    del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
+    box = spec.plant
+    if box is None:
+        return skipped(
+            "robust", True, "the spec has no plant: section (the robot is the model)", ROBUST_KEYS
+        )
+    t0 = time.perf_counter()
+    proofs = _proofs(spec, box)
+    problem, delta, ult, torque = proofs.problem, proofs.delta, proofs.ult, proofs.torque
+    rate_value, rate_pivot, reasons = proofs.rate_value, proofs.rate_pivot, proofs.reasons
+    certificate, facts, solves = proofs.certificate, proofs.facts, proofs.solves
     cc = cross_check(spec, box)
     record = RobustRecord(
         box=tuple((n, float(lo), float(hi)) for n, lo, hi in box.intervals),
@@ -451,7 +498,7 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         ultimate_min_pivot=None if ult is None else float(ult.min_pivot),
         cross_check=cc,
         solves=solves,
-        tube=tube_json,
+        tube=proofs.tube_json,
         position_method=None if facts is None else facts.position_method,
         heading_method=None if facts is None else facts.heading_method,
     )
