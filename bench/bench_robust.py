@@ -1,11 +1,14 @@
-"""Robust analysis (issue 14): timings and the certified-vs-simulated table of the two cases.
+"""Robust analysis (issues 14, 25): timings and the certified-vs-simulated table of the two cases.
 
 Run: python bench/bench_robust.py [--samples 50] [--limits]
 
 For each case: the time of the nominal ``check`` and of the same check with the ``plant:``
-section (the robust analysis' own time beside it), the certified steady-state bounds, the worst
-steady-state error simulated over the box's corners plus N seeded samples, their ratio, and the
-time ``verify`` takes to re-prove the robust section of the certificate file.
+section (the robust analysis' own time beside it, wall and CPU), the certified steady-state
+bounds and the proof each rests on (docs/methods/robust.md#tube), both proofs' own bounds
+(the invariant ellipsoids and the tube around the forced response, with the tube's radius and
+the forced response at the box's centre), the worst steady-state error simulated over the box's
+corners plus N seeded samples (default 50, against the check's 8), their ratio, and the time
+``verify`` takes to re-prove the robust section of the certificate file.
 
 ``--limits`` adds what limits the lemniscate's bound (docs/methods/robust.md): the peak-to-peak
 floor of any peak-bounded-disturbance method (the L1 norm of the planar channel's impulse
@@ -71,7 +74,11 @@ def main() -> None:
         rob = result.analysis("robust")
         assert rob is not None
         ub = rob.record["ultimate_bound"]
+        tube = rob.record["tube"] or {}
         assert spec.plant is not None
+        c0 = time.process_time()
+        robust.analyse(spec)
+        cpu = time.process_time() - c0
         t0 = time.perf_counter()
         cc = robust.cross_check(spec, spec.plant, samples=args.samples)
         t_cc = time.perf_counter() - t0
@@ -82,18 +89,38 @@ def main() -> None:
         print(f"  nominal check                {t_nominal:.2f} s")
         print(
             f"  check with plant:            {t_robust_check:.2f} s "
-            f"(+{t_robust_check - t_nominal:.2f} s; robust analysis {rob.seconds:.2f} s)"
+            f"(+{t_robust_check - t_nominal:.2f} s; robust analysis {rob.seconds:.2f} s wall, "
+            f"{cpu:.2f} s CPU)"
         )
         print(f"  robust rate                  {rob.record['robust_stability']['decay_rate']}")
         if bound is not None:
-            print(f"  certified ‖e1,xy‖∞           {1e3 * bound:.4g} mm")
-            print(f"  certified |e13|∞             {ub['heading_error_deg']:.4g} deg")
+            print(
+                f"  certified ‖e1,xy‖∞           {1e3 * bound:.6g} mm ({ub['position_method']})"
+            )
+            print(
+                f"  certified |e13|∞             {ub['heading_error_deg']:.4g} deg "
+                f"({ub['heading_method']})"
+            )
+        if ub.get("ellipsoid_position_error") is not None:
+            print(
+                f"  invariant ellipsoids         {1e3 * ub['ellipsoid_position_error']:.4g} mm, "
+                f"{math.degrees(ub['ellipsoid_heading_error']):.4g} deg"
+            )
+        if tube.get("certified"):
+            print(
+                f"  tube                         {tube['position_error_mm']:.6g} mm, "
+                f"{tube['heading_error_deg']:.4g} deg (radius {tube['radius_mm']:.3g} mm, "
+                f"centre response {tube['centre_response_mm']:.4g} mm, defect ≤ "
+                f"{tube['max_force_defect']:.3g} N, {tube['seconds']:.2f} s)"
+            )
+        else:
+            print(f"  tube                         not certified: {tube.get('reason')}")
         print(
-            f"  simulated worst ‖e1,xy‖      {1e3 * cc.worst_position_error:.4g} mm over "
+            f"  simulated worst ‖e1,xy‖      {1e3 * cc.worst_position_error:.6g} mm over "
             f"{cc.robots} robots ({t_cc:.2f} s; worst {cc.worst_robot})"
         )
         print(f"  simulated worst |e13|        {math.degrees(cc.worst_heading_error):.4g} deg")
-        print(f"  ratio certified/simulated    {ratio:.3g}" if ratio else "  ratio  n/a")
+        print(f"  ratio certified/simulated    {ratio:.4g}" if ratio else "  ratio  n/a")
         print(f"  min Floquet rate             {cc.min_floquet_rate:.6g} 1/s")
         pair = rob.data.get("certificate")
         if pair is not None:

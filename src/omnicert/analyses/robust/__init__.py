@@ -180,6 +180,9 @@ class RobustRecord:
         The tube around the forced response (``tube`` of the JSON), or None when not tried.
     position_method, heading_method
         Which proof each certified bound rests on: ``tube`` or ``invariant_ellipsoid``.
+    ellipsoid_position, ellipsoid_heading
+        The invariant ellipsoids' own bounds [m], [rad] (proved; the claim is the better of
+        them and the tube's), or None.
     """
 
     box: tuple[tuple[str, float, float], ...]
@@ -201,6 +204,8 @@ class RobustRecord:
     tube: dict[str, Any] | None = None
     position_method: str | None = None
     heading_method: str | None = None
+    ellipsoid_position: float | None = None
+    ellipsoid_heading: float | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The JSON object of ``analyses.robust`` (SI; the bounds also in mm and degrees)."""
@@ -240,6 +245,8 @@ class RobustRecord:
                 "min_pivot": self.ultimate_min_pivot,
                 "position_method": self.position_method,
                 "heading_method": self.heading_method,
+                "ellipsoid_position_error": self.ellipsoid_position,
+                "ellipsoid_heading_error": self.ellipsoid_heading,
             },
             "tube": self.tube,
             "cross_check": None
@@ -501,6 +508,8 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         tube=proofs.tube_json,
         position_method=None if facts is None else facts.position_method,
         heading_method=None if facts is None else facts.heading_method,
+        ellipsoid_position=None if ult is None or facts is None else float(ult.position),
+        ellipsoid_heading=None if ult is None or facts is None else float(ult.heading),
     )
     req = spec.requirements
     refuted: list[str] = []

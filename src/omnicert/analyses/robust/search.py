@@ -510,7 +510,11 @@ def _stage2_cascade(
     # P_z in ẽ = e/σ coordinates: σ²·P_z on (e13, e23), embedded.
     s2 = float(scale) ** 2
     Pz = float_matrix(heading.Pz) * s2
-    L2 = np.linalg.cholesky(Pz)
+    try:
+        L2 = np.linalg.cholesky(Pz)
+    except np.linalg.LinAlgError:
+        # σ²P_z can underflow in floats when σ is tiny (its exact matrix is positive definite).
+        return "the heading set's matrix is not positive definite in floats"
     L6 = np.zeros((6, 2))
     L6[2, :] = L2[0, :]
     L6[5, :] = L2[1, :]
