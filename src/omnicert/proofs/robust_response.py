@@ -40,7 +40,7 @@ from fractions import Fraction
 from typing import cast
 
 import numpy as np
-from flint import arb, arb_series
+from flint import arb, arb_poly, arb_series
 
 from omnicert.core.spec import Spec
 from omnicert.numeric.numbers import arb_bounds, arb_from_fraction
@@ -49,6 +49,7 @@ from omnicert.proofs.taylor import SIGMA_DEGREE, TM, Poly, series_of
 __all__ = [
     "ANALYTIC_REFERENCES",
     "MAX_CANDIDATE_DEGREE",
+    "MAX_DEGREE",
     "MAX_PARAMETERS",
     "NODE_WIDTH",
     "REMAINDER_SUBBALLS",
@@ -67,11 +68,13 @@ __all__ = [
 #: coefficients; a waypoint spline is piecewise (its pieces are chosen by comparing t), which a
 #: series cannot decide.
 ANALYTIC_REFERENCES = ("circle", "lemniscate")
-#: Largest u-degree of a candidate read, and most uncertain parameters (the analysis builds at
-#: most these: the Taylor models of 3 parameters at degree 4 have 15·9³ packed terms, which
-#: bounds the work a certificate file can ask of ``verify``).
-MAX_CANDIDATE_DEGREE = 4
-MAX_PARAMETERS = 3
+#: Largest u-degree of a candidate read, by its number of uncertain parameters (at most 3): the
+#: degrees the analysis builds.  The Taylor models then have at most 15·19 (k = 1), 15·11²
+#: (k = 2) and 15·7³ (k = 3) packed terms, which bounds the work a certificate file can ask of
+#: ``verify``.
+MAX_DEGREE = {1: 8, 2: 4, 3: 2}
+MAX_CANDIDATE_DEGREE = max(MAX_DEGREE.values())
+MAX_PARAMETERS = max(MAX_DEGREE)
 #: Sub-balls of an interval on which the reference's last Taylor coefficient is enclosed: the
 #: union of 4 is 5–40 times tighter than one ball on the Table 1 lemniscate's yaw rate.
 REMAINDER_SUBBALLS = 4
@@ -157,28 +160,48 @@ def grid_times(spec: Spec, intervals: int) -> tuple[arb, arb]:
 # -------------------------------------------------------------------------------------------
 
 
-def _inverse(centre: Fraction, half: Fraction, axis: int | None, k: int, cap: int) -> TM:
-    """1/(c + w·u_axis) on |u| ≤ 1: (1/c)Σ_{j ≤ cap}(−w/c)ʲuʲ + remainder (geometric series).
+def _chebyshev_monomials(n: int) -> list[list[int]]:
+    """T_j(x) = Σ_m M[j][m] xᵐ for j ≤ n (T_(j+1) = 2xT_j − T_(j−1), integers)."""
+    rows = [[1] + [0] * n, [0, 1] + [0] * (n - 1)][: n + 1]
+    for j in range(2, n + 1):
+        rows.append([2 * (rows[j - 1][m - 1] if m else 0) - rows[j - 2][m] for m in range(n + 1)])
+    return rows
 
-    The tail is (1/c)Σ_{j > cap}(−ρ u)ʲ with ρ = |w|/c < 1 (every interval of ``plant:`` has a
-    positive lower end), so |tail| ≤ ρ^(cap+1)/(c(1 − ρ)).
+
+def _inverse(centre: Fraction, half: Fraction, axis: int | None, k: int, cap: int) -> TM:
+    """1/(c + w·u_axis) on |u| ≤ 1, by its Chebyshev series truncated at degree ``cap``.
+
+    With a = c/w > 1 (every interval of ``plant:`` has a positive lower end), s = √(a² − 1) and
+    q = a − s < 1, 1/(a + u) = (2/s)Σ'_(j ≥ 0) (−q)ʲ T_j(u) (the j = 0 term halved; from the
+    generating function Σ tʲT_j(u) = (1 − tu)/(1 − 2tu + t²), Mason and Handscomb, *Chebyshev
+    Polynomials*, 2003, §5.3), and |T_j| ≤ 1 bounds the tail by (2/s)q^(cap+1)/(1 − q): for
+    ρ = w/c = 0.3 it is 9 times smaller at degree 3 than the geometric series' ρ⁴/(1 − ρ).
     """
     if axis is None or half == 0:
         return TM.constant(1 / centre, k, cap)
-    rho = abs(half) / centre
+    a = arb_from_fraction(centre / half)
+    s_ = (a * a - 1).sqrt()
+    q = a - s_
+    w = arb_from_fraction(half)
+    cheb = [1 / s_] + [2 / s_ * (-q) ** j for j in range(1, cap + 1)]
+    mono = [arb(0)] * (cap + 1)
+    for j, row in enumerate(_chebyshev_monomials(cap)):
+        for m, c in enumerate(row):
+            if c:
+                mono[m] += cheb[j] * c
     terms = {}
-    for j in range(cap + 1):
-        key = tuple(j if i == axis else 0 for i in range(k))
-        terms[key] = [arb_from_fraction((-half / centre) ** j / centre)]
-    tail = rho ** (cap + 1) / (centre * (1 - rho))
-    return TM.from_terms(terms, arb_from_fraction(tail).upper(), k, cap)
+    for m in range(cap + 1):
+        key = tuple(m if i == axis else 0 for i in range(k))
+        terms[key] = [mono[m] / w]
+    tail = 2 / s_ * q ** (cap + 1) / (1 - q) / w
+    return TM.from_terms(terms, abs(tail).upper(), k, cap)
 
 
 def parameter_models(spec: Spec, cand: Candidate, cap: int) -> tuple[TM, TM, TM]:
-    """(d1′, a′, d3′) of the robot with parameters u, as Taylor models in u (exact up to 1/r, 1/L).
+    """(m′, a′, d3′) of the robot with parameters u, as Taylor models in u (exact up to 1/r, 1/L).
 
     With the nominal r̂, L̂ (:func:`omnicert.core.plant.effective_parameters`): m′ = (r/r̂)M,
-    a′ = 3I_φ/(2r r̂), d3′ = (rL̂/(r̂L))I_p + 3I_φLL̂/(r r̂), d1′ = m′ + a′.
+    a′ = 3I_φ/(2r r̂), d3′ = (rL̂/(r̂L))I_p + 3I_φLL̂/(r r̂) (and d1′ = m′ + a′).
     """
     box = spec.plant
     if box is None:
@@ -204,7 +227,7 @@ def parameter_models(spec: Spec, cand: Candidate, cap: int) -> tuple[TM, TM, TM]
     m_eff = (r * mass).scale(1 / r_hat)
     a_eff = (iphi * inv_r).scale(Fraction(3) / (2 * r_hat))
     d3_eff = (r * ip * inv_L).scale(L_hat / r_hat) + (iphi * L * inv_r).scale(3 * L_hat / r_hat)
-    return m_eff + a_eff, a_eff, d3_eff
+    return m_eff, a_eff, d3_eff
 
 
 def _arg(x: arb_series) -> arb:
@@ -307,8 +330,11 @@ def interval_bounds(spec: Spec, cand: Candidate, j: int) -> IntervalBounds:
     cap = cand.degree + 1
     k = cand.k
     t0, h = grid_times(spec, cand.intervals)
-    d1p, ap, d3p = parameter_models(spec, cand, cap)
-    v1, v2, v3, a1, a2, a3 = reference_models(spec, t0 + h * j, h, k, cap)
+    mp, ap, d3p = parameter_models(spec, cand, cap)
+    ref = reference_models(spec, t0 + h * j, h, k, cap)
+    # Each reference signal as its Taylor polynomial (exact) plus its Lagrange remainder alone.
+    v1, v2, v3, a1, a2, a3 = (TM(t.poly, arb(0), k, cap) for t in ref)
+    r1, r2, r3, q1, q2, q3 = (TM(arb_poly([]), t.rem, k, cap) for t in ref)
     e1, e2, e2d = candidate_models(cand, j, h, cap)
     K1, K2, R = spec.gains.K1, spec.gains.K2, spec.gains.R
     lin = []
@@ -322,19 +348,44 @@ def interval_bounds(spec: Spec, cand: Candidate, j: int) -> IntervalBounds:
             if kd:
                 acc = acc - e2[m].scale(Fraction(kd))
         lin.append(acc)
+    # W = W̄ + Δ.  W̄ is W of the reference's Taylor polynomials, grouped by parameter
+    # (d1′ = m′ + a′), so that each parameter's remainder (from 1/r, 1/L) meets one bracket, small
+    # where the physics cancels (on a circle at the tangent heading ẍ* + φ̇*(ẏ*, −ẋ*) = 0):
+    #   W̄_x = lin_x + d̂1ẍ* + âφ̇*ẏ* − m′(ẍ* + ẽ2′_x) + a′([G(s)ẽ2]_x − ẍ* − φ̇*ẏ* − ẽ2′_x),
+    #   W̄_y = lin_y + d̂1ÿ* − âφ̇*ẋ* − m′(ÿ* + ẽ2′_y) + a′([G(s)ẽ2]_y − ÿ* + φ̇*ẋ* − ẽ2′_y),
+    #   W̄_z = lin_z + d̂3φ̈* − d3′(φ̈* + ẽ2′_z),   s = x2* + ẽ23ê3;
+    # Δ is what the remainders ε add, grouped by signal, so that each remainder meets its small
+    # coefficient (d̂ − d′, â − a′) rather than d̂ and d′ apart:
+    #   Δ_x = (d̂1 − d1′)ε(ẍ*) + (â − a′)(φ̇*ε(ẏ*) + ε(φ̇*)ẏ* + ε(φ̇*)ε(ẏ*))
+    #         − a′(ε(φ̇*)ẽ22 + ε(ẏ*)ẽ23),
+    #   Δ_y = (d̂1 − d1′)ε(ÿ*) − (â − a′)(φ̇*ε(ẋ*) + ε(φ̇*)ẋ* + ε(φ̇*)ε(ẋ*))
+    #         + a′(ε(φ̇*)ẽ21 + ε(ẋ*)ẽ23),
+    #   Δ_z = (d̂3 − d3′)ε(φ̈*).
     s3 = v3 + e2[2]
-    cor_x = ap * -(s3 * e2[1] + v2 * e2[2])
-    cor_y = ap * (s3 * e2[0] + v1 * e2[2])
+    g_x = -(s3 * e2[1] + v2 * e2[2])
+    g_y = s3 * e2[0] + v1 * e2[2]
     d1h, ah, d3h = spec.robot.d1, spec.robot.a, spec.robot.d3
-    dd1 = TM.constant(d1h, k, cap) - d1p
-    da = TM.constant(ah, k, cap) - ap
     yaw_v2, yaw_v1 = v3 * v2, v3 * v1
-    w_x = dd1 * a1 + da * yaw_v2
-    w_y = dd1 * a2 - da * yaw_v1
-    w_z = (TM.constant(d3h, k, cap) - d3p) * a3
-    W_x = lin[0] + cor_x + w_x - d1p * e2d[0]
-    W_y = lin[1] + cor_y + w_y - d1p * e2d[1]
-    W_z = lin[2] + w_z - d3p * e2d[2]
+    W_x = (
+        lin[0]
+        + a1.scale(d1h)
+        + yaw_v2.scale(ah)
+        - mp * (a1 + e2d[0])
+        + ap * (g_x - a1 - yaw_v2 - e2d[0])
+    )
+    W_y = (
+        lin[1]
+        + a2.scale(d1h)
+        - yaw_v1.scale(ah)
+        - mp * (a2 + e2d[1])
+        + ap * (g_y - a2 + yaw_v1 - e2d[1])
+    )
+    W_z = lin[2] + a3.scale(d3h) - d3p * (a3 + e2d[2])
+    dd1 = TM.constant(d1h, k, cap) - mp - ap
+    da = TM.constant(ah, k, cap) - ap
+    W_x = W_x + dd1 * q1 + da * (v3 * r2 + r3 * v2 + r3 * r2) - ap * (r3 * e2[1] + r2 * e2[2])
+    W_y = W_y + dd1 * q2 - da * (v3 * r1 + r3 * v1 + r3 * r1) + ap * (r3 * e2[0] + r1 * e2[2])
+    W_z = W_z + (TM.constant(d3h, k, cap) - d3p) * q3
     bx, by = W_x.tight_bound(), W_y.tight_bound()
     xy = (bx * bx + by * by).sqrt()
     return IntervalBounds(
@@ -387,8 +438,8 @@ def check_shape(cand: Candidate, names: Sequence[str]) -> str | None:
         return "parameters: not the box's uncertain parameters"
     if cand.k > MAX_PARAMETERS:
         return f"parameters: more than {MAX_PARAMETERS}"
-    if not 0 <= cand.degree <= MAX_CANDIDATE_DEGREE:
-        return f"degree: not in [0, {MAX_CANDIDATE_DEGREE}]"
+    if not 0 <= cand.degree <= MAX_DEGREE.get(cand.k, 0):
+        return f"degree: not in [0, {MAX_DEGREE.get(cand.k, 0)}] for {cand.k} parameters"
     width = (cand.degree + 1) ** cand.k
     for node in cand.nodes:
         if len(node) != width or any(len(x) != NODE_WIDTH for x in node):

@@ -35,10 +35,10 @@ __all__ = ["DEGREES", "INTERVALS", "build_candidate", "periodic_orbits"]
 FloatArray = npt.NDArray[np.float64]
 
 #: Degree n in each u_i by the number k of uncertain parameters: (n + 1)ᵏ robots are solved
-#: (5, 16, 27; more parameters are left to the invariant ellipsoids).  On the Table 1
-#: lemniscate (I_φ ± 15 %) the interpolant of degree 3 is within 0.02 mm of the orbit of every
-#: robot tried, of degree 4 within 0.001 mm.
-DEGREES = {1: 4, 2: 3, 3: 2}
+#: (9, 25, 27; more parameters are left to the invariant ellipsoids).  The defect falls fast with
+#: n: on a Table 1 lemniscate at 0.88 rad/s with I_φ ± 37 % its force bound is 9.7 N at n = 4,
+#: 2.6 N at 6 and 0.6 N at 8 (the largest degree a certificate may have: MAX_DEGREE).
+DEGREES = {1: 8, 2: 4, 3: 2}
 #: Candidate intervals per period: the reference's Taylor remainder over T/128 is below 10⁻⁵
 #: of its size on the Table 1 lemniscate (:mod:`omnicert.proofs.taylor`).
 INTERVALS = 128

@@ -53,7 +53,7 @@ GRID = 16
 RATE_FRACTIONS = (0.35, 0.2, 0.1)
 #: Margin of the decrease conditions, in the units of P (δ̃ = δ/σ, level 1): far above the
 #: solver's tolerance, far below the conditions' own size (α·P ≈ 10⁻³ on the two committed cases).
-MARGIN = 1e-7
+MARGIN = 1e-6
 _ROUND_BITS = 48
 #: Multipliers are raised by this factor before the proof (a larger μ only helps the decrease
 #: condition, and the level keeps 10⁻⁶ of room).
