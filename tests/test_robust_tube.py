@@ -216,3 +216,15 @@ def test_a_box_of_masses_and_wheel_radii_on_the_circle_is_bounded_by_the_hand_so
             worst, w * w * rho * abs(m_eff - m_hat) / abs(201 - m_eff * w * w + 1j * w * 400)
         )
     assert worst <= ub["position_error"] <= worst * (1 + 1e-4)
+
+
+def test_a_coefficient_ball_around_zero_still_counts_in_the_bounds():
+    # arb's ``c != 0`` is False for a ball around 0: such a coefficient must not be skipped.
+    k, cap = 1, 2
+    tiny = arb(0, 1e-3)
+    tm = T.TM.from_terms({(0,): [tiny], (2,): [tiny]}, arb(0), k, cap)
+    assert float(tm.bound()) >= 2e-3
+    # A product whose out-of-cap term is such a ball keeps it in the remainder.
+    u = T.TM.from_terms({(1,): [arb(1)]}, arb(0), k, cap)
+    prod = tm * u  # the u³ term (ball around 0) is beyond the cap
+    assert float(prod.rem) >= 1e-3

@@ -661,3 +661,17 @@ def test_every_tube_element_has_a_tamper() -> None:
         "tube position bound",
         "tube heading bound",
     }
+
+
+def test_a_section_whose_bounds_rest_on_the_tube_alone_verifies() -> None:
+    """Without the ellipsoids (region, heading set, steady state), the tube proves the bounds
+    and, entered from any start, covers the declared initial state; without the tube too,
+    nothing proves them."""
+    doc, spec = with_tube(PAYLOAD)
+    for key in ("region", "heading", "steady"):
+        doc["robust"][key] = None
+    _, facts = verify_robust_section(spec, copy.deepcopy(doc))
+    assert facts is not None and facts.position_method == "tube"
+    assert facts.initial_error_inside
+    doc["robust"]["tube"] = None
+    assert "robust.steady: missing" in reject(doc, spec)

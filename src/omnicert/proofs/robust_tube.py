@@ -381,7 +381,12 @@ def prove_tube(
     if tube.scale <= 0 or tube.alpha <= 0:
         raise RobustRejected("robust.tube.scale, robust.tube.alpha: not positive")
     if gb is None or gb.chord.n != n:
-        gb = grid_bounds(spec, cand, n)
+        try:
+            gb = grid_bounds(spec, cand, n)
+        except ValueError as exc:  # an enclosure that is not finite
+            raise RobustRejected(
+                f"robust.tube.candidate: its defect is not enclosed ({exc})"
+            ) from exc
     # 2. The heading tube.
     h = tube.heading
     p3_max = max(1 / t.d3 for t in problem.thetas)

@@ -169,7 +169,7 @@ class TM:
         ls, lu, _ = _layout(self.k, self.cap)
         out: dict[Key, list[arb]] = {}
         for idx, c in enumerate(self.poly.coeffs()):
-            if c == 0:
+            if c.is_zero():
                 continue
             j, rest = idx % ls, idx // ls
             alpha = []
@@ -184,7 +184,8 @@ class TM:
         """An exact point ball ≥ |f| on the whole box: Σ|monomial coefficient| + r (cheap)."""
         total = _abs_upper(self.rem)
         for c in self.poly.coeffs():
-            if c != 0:
+            # Not ``c != 0``: for a ball around 0 that is False (not certainly non-zero).
+            if not c.is_zero():
                 total += _abs_upper(c)
         return total
 
@@ -243,13 +244,13 @@ class TM:
         for i, c in enumerate(coeffs):
             if kept[i]:
                 out[i] = c
-            elif c != 0:
+            elif not c.is_zero():
                 extra += _abs_upper(c)
         # |fg − pq| ≤ r_f·(|q| + r_g) + r_g·|p| (the bounds are only needed when r ≠ 0).
         rem = extra
-        if self.rem != 0:
+        if not self.rem.is_zero():
             rem += self.rem * other.bound()
-        if other.rem != 0:
+        if not other.rem.is_zero():
             rem += other.rem * self._like(self.poly, arb(0)).bound()
         return self._like(arb_poly(out), _abs_upper(rem))
 

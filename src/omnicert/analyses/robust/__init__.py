@@ -125,13 +125,13 @@ __all__ = [
     "verify_decrease",
 ]
 
-#: Keys of ``analyses.robust`` in the JSON output.
+#: Keys of ``analyses.robust`` in the JSON output (null when skipped).  A record of an analysis
+#: that ran also has ``tube`` (docs/methods/robust.md#tube) and ``disturbance_bound``.
 ROBUST_KEYS = (
     "box",
     "vertices",
     "robust_stability",
     "ultimate_bound",
-    "tube",
     "cross_check",
 )
 
