@@ -120,7 +120,7 @@ def main() -> None:
             f"{cc.robots} robots ({t_cc:.2f} s; worst {cc.worst_robot})"
         )
         print(f"  simulated worst |e13|        {math.degrees(cc.worst_heading_error):.4g} deg")
-        print(f"  ratio certified/simulated    {ratio:.4g}" if ratio else "  ratio  n/a")
+        print(f"  ratio certified/simulated    {ratio:.7g}" if ratio else "  ratio  n/a")
         print(f"  min Floquet rate             {cc.min_floquet_rate:.6g} 1/s")
         pair = rob.data.get("certificate")
         if pair is not None:

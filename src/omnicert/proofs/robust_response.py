@@ -33,6 +33,7 @@ needs about it, in ball arithmetic (``flint.arb``):
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -414,8 +415,9 @@ def _component_polys(cand: Candidate, j: int) -> list[Poly]:
     return out
 
 
+@functools.lru_cache(maxsize=4)
 def position_items(cand: Candidate) -> list[Poly]:
-    """‖(ẽ11, ẽ12)‖² of every interval, exactly."""
+    """‖(ẽ11, ẽ12)‖² of every interval, exactly (kept for the candidate: search and proof)."""
     out = []
     for j in range(cand.intervals):
         x, y, _ = _component_polys(cand, j)
@@ -423,8 +425,9 @@ def position_items(cand: Candidate) -> list[Poly]:
     return out
 
 
+@functools.lru_cache(maxsize=4)
 def heading_items(cand: Candidate) -> list[Poly]:
-    """ẽ13² of every interval, exactly."""
+    """ẽ13² of every interval, exactly (kept for the candidate: search and proof)."""
     out = []
     for j in range(cand.intervals):
         z = _component_polys(cand, j)[2]
