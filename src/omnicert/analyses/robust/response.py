@@ -47,8 +47,10 @@ SUBSTEPS = 4
 #: Newton steps at most; the iteration stops when a step moves e(t0) by less than this [SI].
 _NEWTON_STEPS = 40
 _NEWTON_TOL = 1e-14
-#: Dyadic rounding of the node data [bits below 1 SI unit]: 2⁻⁵⁶ ≈ 10⁻¹⁷, far below any bound.
-_ROUND_BITS = 56
+#: Dyadic rounding of the node data [bits below 1 SI unit]: 2⁻⁴⁴ ≈ 6·10⁻¹⁴, short in a
+#: certificate file and far below any bound (measured: it moves the payload circle's force defect
+#: from 5·10⁻⁸ N to 1.1·10⁻⁷ N, against forces of about 1 N, and its tube radius stays 10⁻⁹ m).
+_ROUND_BITS = 44
 
 
 def _nodes(n: int) -> FloatArray:
