@@ -15,11 +15,12 @@ here with the current code.  They must agree by tests/compare.py's rules:
   bisection on it ends a few steps apart when a solve at the edge of feasibility answers
   differently (the 1.5 rad/s point of ``sweep_full``: ×5.598 before, ×5.674 after, three steps);
 - not compared: timings, versions, the number of solves, and the float Lyapunov matrices
-  (``ACROSS_RELEASES_IGNORED``).  Clarabel called without cvxpy meets the same problems with
-  the last bits of its data different: the solutions agree to about 1e-9 relative, and a
-  problem at the edge of infeasibility may be reported ``infeasible`` where it was
-  ``infeasible_inaccurate`` (both a failed solve), which changes how many solves a search
-  takes, never which grid point it ends on.
+  (``ACROSS_RELEASES_IGNORED``).  The same problems written another way (cvxpy's
+  parametrised canonicalisation, the direct conic form) reach Clarabel with the last bits of
+  their data different: the solutions agree to about 1e-9 relative, and a problem at the edge
+  of infeasibility may be reported ``infeasible`` where it was ``infeasible_inaccurate`` (both
+  a failed solve), which changes how many solves a search takes, never which grid point it
+  ends on.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from typing import Any
 import pytest
 
 from compare import ACROSS_RELEASES_IGNORED, SOLVER_REL, Tolerance, differences
+from omnicert.pipeline.result import upgrade_result
 from speed_cases import cases
 
 BEFORE = Path(__file__).parent / "data" / "speed_before.json"
@@ -49,8 +51,13 @@ RULES = {pattern: Tolerance(rel=2 * SOLVER_REL) for pattern in ("*speed_margin",
 
 @pytest.fixture(scope="module")
 def before() -> dict[str, Any]:
+    # The record holds results of output schema 1 (spec as JSON text): read in today's form, so
+    # that the comparison is of answers, not of the format (docs/verdicts.md#json-versions).
     doc: dict[str, Any] = json.loads(BEFORE.read_text())
-    return doc
+    return {
+        k: upgrade_result(v) if isinstance(v, dict) and v.get("schema_version") == 1 else v
+        for k, v in doc.items()
+    }
 
 
 @pytest.mark.parametrize(

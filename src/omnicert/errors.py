@@ -6,6 +6,7 @@ and a one-line message without a traceback (docs/verdicts.md#exit-codes).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 __all__ = [
@@ -41,7 +42,8 @@ class InputError(OmnicertError):
     message
         What is wrong.
     allowed
-        What is allowed instead, shown in parentheses; empty when the message says it already.
+        What is allowed instead, shown in parentheses.  A ``message`` that ends in
+        ``(allowed: …)`` gives it when ``allowed`` is empty.
     suggestion
         The likely intended value, when the message's "did you mean" names more than it.
     """
@@ -57,6 +59,10 @@ class InputError(OmnicertError):
         *,
         suggestion: str | None = None,
     ) -> None:
+        if not allowed and message.endswith(")"):
+            head, sep, tail = message.rpartition(" (allowed: ")
+            if sep:
+                message, allowed = head, f"allowed: {tail[:-1]}"
         self.file = file
         self.line = line
         self.column = column
@@ -83,8 +89,12 @@ class InputError(OmnicertError):
             return None
         return tail.rstrip("?").strip().strip("'\"") or None
 
-    def to_json(self) -> dict[str, object]:
-        """One problem as a JSON object (docs/verdicts.md#input-errors)."""
+    def to_json(self, indent: int | None = None) -> str:
+        """The JSON text of :meth:`to_dict`, ``indent`` as for :func:`json.dumps`."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    def to_dict(self) -> dict[str, object]:
+        """One problem as a JSON object (docs/verdicts.md#input-errors), as plain data."""
         return {
             "file": self.file,
             "line": self.line,
@@ -173,9 +183,13 @@ class InputWarning:
             suggestion=self.suggestion,
         )
 
-    def to_json(self) -> dict[str, object]:
+    def to_json(self, indent: int | None = None) -> str:
         """As :meth:`InputError.to_json`."""
-        return self.as_error().to_json()
+        return self.as_error().to_json(indent)
+
+    def to_dict(self) -> dict[str, object]:
+        """As :meth:`InputError.to_dict`."""
+        return self.as_error().to_dict()
 
 
 def warnings_error(warnings: tuple[InputWarning, ...]) -> InputError:

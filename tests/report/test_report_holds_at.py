@@ -6,7 +6,6 @@ example; nothing here solves, except one closed-form check for the figure data's
 from __future__ import annotations
 
 import copy
-import json
 import re
 from typing import Any
 
@@ -24,7 +23,7 @@ from omnicert.report.content import (
     certificate_method,
     speed_margin_phrase,
 )
-from omnicert.report.figures import _bar_rows, render_figures
+from omnicert.report.figures import bar_rows, render_figures
 
 # ---- the speed margin's phrase -------------------------------------------------------------
 
@@ -248,9 +247,7 @@ def test_a_torque_limited_certificate_says_its_bound_and_where(example_doc):
         ),
     )
     doc["analyses"]["closed_form_corrected"]["speed_margin"] = 1.2  # below the LMI's
-    spec = json.loads(doc["spec"])
-    spec["limits"] = {"wheel_torque": "20"}
-    doc["spec"] = json.dumps(spec)
+    doc["spec"] = {**doc["spec"], "limits": {"wheel_torque": "20"}}
     c = build_content(doc, "DATE")
     assert (
         "Its torque bound: every |τ_i| ≤ 19.87 N m over Ω, at the declared speed (limit 20 N m)"
@@ -424,7 +421,7 @@ def test_the_truth_bar_is_never_shorter_than_a_certificate_it_outreaches(example
     lmi = EXAMPLE_LMI["speed_margin"]  # ×16.77
     grid = speed_grid(_legacy(example_doc)["analyses"], REPORT_SPEED_FACTORS)
     doc = _truth_doc(example_doc, grid)
-    rows = _bar_rows(doc)
+    rows = bar_rows(doc)
     _name, truth, kind, open_ended = rows[-1]
     assert kind == "truth" and truth is not None
     sound = [k for _n, k, kind_, _o in rows if kind_ == "sound" and k is not None]
@@ -443,7 +440,7 @@ def test_the_truth_bar_shorter_than_the_certificate_only_when_the_truth_is(examp
     doc["figure_data"]["speed_curves"]["linearised_decay_rate"] = [
         r if k < 12 else -0.01 for k, r in zip(factors, rates, strict=True)
     ]
-    _name, truth, _kind, open_ended = _bar_rows(doc)[-1]
+    _name, truth, _kind, open_ended = bar_rows(doc)[-1]
     assert truth == 10.0 and not open_ended
 
 
@@ -466,10 +463,10 @@ def test_figure_data_extends_the_grid_of_a_fast_certificate(tmp_path):
         encoding="utf-8",
     )
     result = check(load_spec(path), ("closed_form",))
-    margin = result.to_json()["analyses"]["closed_form_corrected"]["speed_margin"]
+    margin = result.to_dict()["analyses"]["closed_form_corrected"]["speed_margin"]
     assert margin > 10
     data = figure_data(result)
     assert data["speed_factors"][: len(REPORT_SPEED_FACTORS)] == list(REPORT_SPEED_FACTORS)
     assert data["speed_factors"][-1] >= min(CAP, REACH * margin)
     assert data["speed_curves"]["linearised_decay_rate"] is None  # not run
-    assert data["speed_factors"] == speed_grid(result.to_json()["analyses"], REPORT_SPEED_FACTORS)
+    assert data["speed_factors"] == speed_grid(result.to_dict()["analyses"], REPORT_SPEED_FACTORS)

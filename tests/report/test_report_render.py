@@ -19,8 +19,9 @@ from omnicert.report import read_result, render_bytes, render_report, render_rep
 from omnicert.report.content import build_content
 from omnicert.report.figures import FIGURE_KEYS, render_figures
 
-#: Pages of the example's PDF: verdict and evidence, then figures, model and the claim's limits.
-EXAMPLE_PAGES = 6
+#: Pages of the example's PDF: verdict and evidence, then figures, model and the claim's limits
+#: (six or seven, as the reasons' lengths move a figure across a page break).
+EXAMPLE_PAGES = (6, 7)
 #: The refuted case ran no LMI and no linearised check: two figures fewer.
 REFUTED_PAGES = 5
 
@@ -31,7 +32,11 @@ def _render(doc: dict[str, Any], tmp_path: Path, suffix: str) -> bytes:
 
 
 def _drawn(doc: dict[str, Any]) -> int:
-    return sum(f.svg is not None for f in render_figures(doc))
+    return sum(f.svg is not None for f in render_figures(doc, narrow=False))
+
+
+#: SVGs per drawn figure in the HTML report: the wide layout and the narrow one (a phone).
+LAYOUTS = 2
 
 
 # ---- the example ---------------------------------------------------------------------------
@@ -39,7 +44,7 @@ def _drawn(doc: dict[str, Any]) -> int:
 
 def test_example_pdf_opens_with_its_pages_verdict_and_name(rendered):
     text, pages = pdf_text(rendered("example", "pdf"))
-    assert pages == EXAMPLE_PAGES
+    assert pages in EXAMPLE_PAGES
     assert "CERTIFIED" in text
     assert "paper-table1" in text
     assert "not a valid certificate" in text  # docs/paper-errata.md#proposition-8, plainly
@@ -55,10 +60,10 @@ def test_example_pdf_has_no_metadata_date(rendered):
     assert meta.get("/Title") == "Stability report: paper-table1"
 
 
-def test_example_html_parses_with_one_svg_per_figure(rendered):
+def test_example_html_parses_with_one_svg_per_figure_and_layout(rendered):
     raw = rendered("example", "html").decode("utf-8")
     text, tags = parse_html(raw)
-    assert tags.count("svg") == len(FIGURE_KEYS) == 7
+    assert tags.count("svg") == LAYOUTS * len(FIGURE_KEYS) == 14
     assert tags.count("figure") == len(FIGURE_KEYS)
     assert "CERTIFIED" in text and "paper-table1" in text
     assert "not a valid certificate" in text
@@ -124,10 +129,10 @@ def test_refuted_pdf_and_html(refuted_doc, rendered):
     html_text, tags = parse_html(raw)
     assert "REFUTED" in html_text and "torque-limit-5" in html_text
     # No LMI and no linearised check ran: no region and no decay-rate figure; every drawn
-    # figure is one SVG, the others say "not run".
+    # figure is one SVG per layout, the others say "not run".
     drawn = _drawn(refuted_doc)
     assert drawn == len(FIGURE_KEYS) - 2
-    assert tags.count("svg") == drawn
+    assert tags.count("svg") == LAYOUTS * drawn
     assert "not run" in html_text
     assert "limit ±5 N m drawn" in html_text
 
@@ -158,7 +163,7 @@ def test_hostile_name_is_text_in_pdf(rendered):
 def test_closed_forms_only_says_not_run(hostile_doc, rendered):
     text, tags = parse_html(rendered("hostile", "html").decode("utf-8"))
     # From the closed forms alone only det P and the speed margins can be drawn.
-    assert tags.count("svg") == _drawn(hostile_doc) == 2  # det P, speed margins
+    assert tags.count("svg") == LAYOUTS * _drawn(hostile_doc) == LAYOUTS * 2  # det P, margins
     assert text.count("not run") >= 5
 
 
@@ -168,7 +173,7 @@ def test_without_figure_data_every_figure_says_not_run(example_doc, tmp_path):
     figures = render_figures(doc)
     # det P and the speed margins come from the records; the rest need figure data.
     assert [f.key for f in figures if f.svg] == ["detp", "speed_margins"]
-    assert tags.count("svg") == 2
+    assert tags.count("svg") == LAYOUTS * 2
     assert "the result has no figure data" in text
 
 
@@ -255,7 +260,7 @@ def test_read_result_round_trips_dump_result(example_doc, tmp_path):
     assert read_result(path) == example_doc
     # The figure data is one line; the rest is indented as the CLI writes it.
     lines = path.read_text(encoding="utf-8").splitlines()
-    assert lines[0] == "{" and lines[1].startswith('  "schema_version": 1')
+    assert lines[0] == "{" and lines[1].startswith('  "schema_version": 2')
     assert sum(line.startswith('  "figure_data": ') for line in lines) == 1
     assert len(lines) < 2000  # indenting the 2001-sample series would take ~10⁵ lines
 
@@ -265,9 +270,9 @@ def test_read_result_round_trips_dump_result(example_doc, tmp_path):
     [
         ("{not json", r"r\.json:1:2: not JSON"),
         ("[1, 2]", "a result must be a JSON object"),
-        ('{"schema_version": 99}', r"schema_version: unsupported value 99 \(allowed: 1\)"),
-        ('{"schema_version": 1, "verdict": "maybe"}', "verdict: unknown value 'maybe'"),
-        ('{"schema_version": 1, "verdict": "certified"}', "analyses: missing or not an object"),
+        ('{"schema_version": 99}', r"schema_version: unsupported value 99 \(allowed: 2\)"),
+        ('{"schema_version": 2, "verdict": "maybe"}', "verdict: unknown value 'maybe'"),
+        ('{"schema_version": 2, "verdict": "certified"}', "analyses: missing or not an object"),
     ],
 )
 def test_read_result_rejects_what_is_not_a_result(tmp_path, text, message):

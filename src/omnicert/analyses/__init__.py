@@ -5,5 +5,5 @@ Sibling analyses never import each other; they share only the modules below them
 :mod:`omnicert.analyses.context` (the plan and the facts shared within one check),
 :mod:`omnicert.analyses.grid` (the largest index of a grid where a monotone test holds),
 :mod:`omnicert.analyses.margins` (what a speed margin holds at, and its caps) and, for the LMI
-methods, :mod:`omnicert.numeric.sdp` (the LMI problems in Clarabel's conic form).
+methods, :mod:`omnicert.numeric.sdp` (the LMI problems, in cvxpy).
 """

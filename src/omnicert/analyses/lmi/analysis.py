@@ -30,7 +30,7 @@ from omnicert.analyses.margins import (
     margin_text,
     required_rate,
 )
-from omnicert.analyses.records import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.records import NUMERIC_ERRORS, AnalysisResult, Status, finite_or_none
 from omnicert.core.spec import Spec
 from omnicert.numeric import sdp as _sdp
 from omnicert.proofs.common import CommonCertificate
@@ -166,7 +166,12 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     if ctx.plan is Plan.FULL and spec.plant is not None:
         record.update(speed_margin_at=None, speed_margin_reason=PLANT_NOT_COVERED)
     elif ctx.plan is Plan.FULL:
-        margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, meets, hint)
+        # The fixed-P bracket from below starts at the declared speed's proof: the region's
+        # with an initial state, else the local one (the margin's claim is then local).
+        start = (cert if spec.initial_state is not None else local_proof) if holds else None
+        margin, capped, margin_cert = _speed_margin(
+            search, holds, alpha_req, meets, hint, start
+        )
         # What the margin holds at: its own proof, or the declared speed's (k = 1).
         at = margin_cert if margin_cert is not None else (cert if holds and margin else None)
         record.update(
@@ -375,7 +380,10 @@ def _certify_at(
         b = Fraction(b).limit_denominator(1 << 30)
         # A structured candidate first (no solve): when it is proved and meets every
         # requirement it is the answer; otherwise the solve decides, as without it.
-        candidate = _lyapunov_candidate(search, one, b, a)
+        try:
+            candidate = _lyapunov_candidate(search, one, b, a)
+        except NUMERIC_ERRORS:  # the structured candidate meets bad numbers: solve instead
+            candidate = None
         if candidate is not None:
             proved = _prove(search, one, candidate)
             if isinstance(proved, CommonCertificate):

@@ -10,8 +10,10 @@ Y_k the float conditions allow, and the best grid is proved exactly; no SDP is s
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import TypeVar
 
 import numpy as np
 
@@ -25,8 +27,9 @@ from omnicert.analyses.periodic.seeds import (
     floquet_seed,
     lyapunov_seed,
 )
+from omnicert.analyses.records import NUMERIC_ERRORS, numeric_failure
 from omnicert.core.spec import Spec
-from omnicert.numeric.sdp import ConicLmiProblem
+from omnicert.numeric import sdp as _sdp
 from omnicert.proofs.periodic import ChordCache, ChordData, PeriodicCertificate, chord_data
 
 __all__ = [
@@ -93,8 +96,11 @@ def _seeded_grid(
     previous: tuple[int, float] | None = None
     while True:
         chord = chord_data(spec.trajectory, phases, cache)
-        P = [seed.at(float(th)) for th in phases[:-1]]
-        rates, Y = _interval_rates(spec, chord, P, 0.0)
+        try:
+            P = [seed.at(float(th)) for th in phases[:-1]]
+            rates, Y = _interval_rates(spec, chord, P, 0.0)
+        except NUMERIC_ERRORS:  # a sample that is not positive definite, or not finite
+            return best
         log.work += chord.n
         grid = _SeededGrid(chord, P, Y, rates)
         log.stages.append({"intervals": chord.n, "rate": grid.alpha, "solves": log.solves})
@@ -114,6 +120,17 @@ def _seeded_grid(
             return best
         previous = (chord.n, shortfall)
         phases = _refine(phases, bad)
+
+
+_S = TypeVar("_S")
+
+
+def _guarded(make: Callable[[Spec, float], _S | None], spec: Spec, rate: float) -> _S | None:
+    """A seed, or None when its construction meets bad numbers (a failed probe)."""
+    try:
+        return make(spec, rate)
+    except NUMERIC_ERRORS:
+        return None
 
 
 def _seed_out_of_reach(before: tuple[int, float], after: tuple[int, float]) -> bool:
@@ -163,7 +180,7 @@ def search_seeded_rate(
     if upper <= 0:
         return None, log, "the linearised rate is not positive"
     grid: _SeededGrid | None = None
-    floquet = floquet_seed(spec, TARGET_FRACTION * upper)
+    floquet = _guarded(floquet_seed, spec, TARGET_FRACTION * upper)
     log.solves += 1
     n0 = 0 if floquet is None else max(math.ceil(FLOQUET_GRID_FACTOR * floquet.predicted), 16)
     # A seed predicted to need more than the largest grid is left to the Lyapunov seeds (on the
@@ -180,7 +197,7 @@ def search_seeded_rate(
             grid is not None and grid.alpha >= 0.99 * TARGET_FRACTION * upper
         ):
             break
-        seed = lyapunov_seed(spec, seed_fraction * upper)
+        seed = _guarded(lyapunov_seed, spec, seed_fraction * upper)
         log.solves += 1
         if seed is None:
             continue
@@ -194,9 +211,12 @@ def search_seeded_rate(
         return None, log, "the seeded grids prove no positive rate"
     failure = ""
     for back in (1e-6, 1e-3, 1e-2):
-        cert = _prove_local(
-            spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), log, with_region
-        )
+        try:
+            cert = _prove_local(
+                spec, grid.chord, grid.P, grid.Y, grid.alpha * (1 - back), log, with_region
+            )
+        except NUMERIC_ERRORS as exc:
+            cert = numeric_failure(exc)
         if isinstance(cert, PeriodicCertificate):
             return cert, log, ""
         failure = cert
@@ -221,55 +241,20 @@ def _solve_full(
     B = np.zeros((6, 2))
     B[4, 0] = g
     B[3, 1] = -g
-    top = np.hstack([np.eye(6), np.zeros((6, 2))])  # 6×8: embeds a 6×6 block at the top left
-    bottom = np.hstack([np.zeros((2, 6)), np.eye(2)])  # 2×8
-    e5 = np.zeros((1, 8))
-    e5[0, 5] = 1.0 / np.sqrt(2.0)
-    e6 = np.zeros((1, 8))
-    e6[0, 6] = 1.0 / np.sqrt(2.0)
-    e7 = np.zeros((1, 8))
-    e7[0, 7] = 1.0 / np.sqrt(2.0)
-    I6, half6 = np.eye(6), 0.5 * np.eye(6)
-    pr = ConicLmiProblem.empty()
-    P = [pr.matrix(6) for _ in range(n)]
-    Y = [pr.matrix(6) for _ in range(n)]
-    mu = [[pr.matrix(1) for _ in range(4)] for _ in range(n)]
-    const8 = np.zeros((8, 8))
-    const8[:6, :6] = -MARGIN * I6
+    Ar, inv_h, rho_B = [], [], []
     for k in range(n):
-        pr.minimise_trace(P[k], 1.0 / n)
-        pr.lmi(-I6, [(P[k], half6, I6)])
-        k1 = (k + 1) % n
-        dA = A_pts[k + 1] - A_pts[k]
-        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6)])
-        pr.lmi(-MARGIN * I6, [(Y[k], half6, I6), (P[k1], dA, I6), (P[k], -dA, I6)])
-        inv_h = float(chord.inv_h[k])
         d = [float(x) for x in chord.remainders[k]]
         rho = float(np.hypot(d[0], d[1]))
         r3 = d[2] + b
-        j = 0
-        for end, Pe in ((0, P[k]), (1, P[k1])):
-            Ae = A_pts[k + end]
+        for end in (0, 1):
             for sign in (-1.0, 1.0):
-                Ar = Ae + sign * r3 * A3
-                # −[[ΔP/h + ArᵀPe + PeAr + 2αPe + ¼Y + μCᵀC + mI, ρPeB], [ρBᵀPe, −μI]] ⪰ 0
-                terms = [
-                    (P[k1], -0.5 * inv_h * top, top),
-                    (P[k], 0.5 * inv_h * top, top),
-                    (Y[k], -0.125 * top, top),
-                    (Pe, -(Ar + alpha * I6) @ top, top),
-                    (Pe, top, -rho * B @ bottom),
-                    (mu[k][j], -e5, e5),
-                    (mu[k][j], e6, e6),
-                    (mu[k][j], e7, e7),
-                ]
-                pr.lmi(const8, terms)
-                j += 1
-    status, x, seconds = pr.solve()
-    if x is None:
-        return None, status, seconds
-    return (
-        (np.array([pr.value(x, v) for v in P]), np.array([pr.value(x, v) for v in Y])),
-        status,
-        seconds,
+                Ar.append(A_pts[k + end] + sign * r3 * A3)
+                inv_h.append(float(chord.inv_h[k]))
+                rho_B.append(rho * B)
+    problem = _sdp.full_periodic(
+        A_pts[1:] - A_pts[:-1], np.array(Ar), np.array(inv_h), np.array(rho_B), MARGIN
     )
+    out = problem.solve(alpha)
+    if out.P is None or out.Y is None:
+        return None, out.status, out.solve_seconds
+    return (out.P, out.Y), out.status, out.solve_seconds
