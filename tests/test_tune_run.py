@@ -88,12 +88,15 @@ def test_an_unknown_objective_or_a_non_integer_budget_is_a_usage_error(
     assert not (tmp_path / "out").exists()
 
 
-def test_tracking_accuracy_is_refused_naming_the_option(tmp_path: Path, no_search: None) -> None:
+def test_tracking_accuracy_without_a_plant_box_is_refused_naming_the_option(
+    tmp_path: Path, no_search: None
+) -> None:
+    assert load_spec(EXAMPLE).plant is None  # paper-table1: no box to bound
     with pytest.raises(InputError) as exc:
         tune.tune(options(tmp_path, objective=tune.Objective.TRACKING_ACCURACY))
     message = str(exc.value)
-    assert message.startswith(f"{EXAMPLE}: --maximize: tracking_accuracy ")
-    assert message.endswith("(speed_margin or decay_rate)")
+    assert message.startswith(f"{EXAMPLE}: --maximize: tracking_accuracy needs a plant: section")
+    assert message.endswith("(a plant: section, or speed_margin or decay_rate)")
     assert not (tmp_path / "out").exists()
 
 

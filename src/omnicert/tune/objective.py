@@ -34,6 +34,7 @@ from typing import Any
 
 from omnicert.analyses.records import ANALYSIS_ERRORS, AnalysisResult, Status
 from omnicert.core.spec import Spec
+from omnicert.docs_ref import docs_ref
 from omnicert.errors import InputError
 
 __all__ = [
@@ -89,7 +90,7 @@ def refuse_unbuilt(objective: Objective, spec: Spec, file: str) -> None:
             None,
             "--maximize",
             "tracking_accuracy needs a plant: section: it is the robust analysis' certified "
-            "bound over the box of real robots (docs/methods/robust.md)",
+            f"bound over the box of real robots ({docs_ref('methods/robust.md')})",
             "a plant: section, or speed_margin or decay_rate",
         )
 

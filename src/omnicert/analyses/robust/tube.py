@@ -112,7 +112,7 @@ def _solve(
     """P_k, Y_k, μ_k of the planar tube at rate α (the conditions of proofs.robust_tube)."""
     spec = problem.spec
     n = len(force)
-    prob = _sdp.ConicLmiProblem.empty()
+    prob = _sdp.LmiProblem.empty()
     P = [prob.matrix(4) for _ in range(n)]
     Y = [prob.matrix(4) for _ in range(n)]
     mu = [prob.matrix(1) for _ in range(n)]
@@ -171,9 +171,9 @@ def _solve(
             ],
         )
     prob.minimise_trace(t, 1.0)
-    # "AlmostSolved" too: the solution only steers, the exact proof decides.
+    # "optimal_inaccurate" too: the solution only steers, the exact proof decides.
     status, x, _ = prob.solve(max_iter=300)
-    if status not in ("Solved", "AlmostSolved") or x is None:
+    if status not in ("optimal", "optimal_inaccurate") or x is None:
         return None
     return (
         [prob.value(x, v) for v in P],
