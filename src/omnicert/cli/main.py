@@ -79,12 +79,12 @@ exit: 0 valid, 1 invalid (the failing element named), 2 unreadable file, 4 inter
   omnicert sweep gains.yaml --vary robot.mass=5:15:11 --metric full -o mass/ --jobs 2""",
     "schema": """examples:
   omnicert schema > gains.schema.json                # the JSON Schema of gains.yaml
-  omnicert schema --output > result.schema.json      # the JSON Schema of check's JSON output""",
+  omnicert schema --output result                    # the JSON Schema of check's JSON output""",
 }
 
 
 class _VersionAction(argparse.Action):
-    """``--version``: omnicert's version and those of the solver stack (importlib.metadata)."""
+    """``--version``: omnicert's version and those of the solver stack (no heavy imports)."""
 
     def __call__(self, parser: argparse.ArgumentParser, *args: Any, **kwargs: Any) -> NoReturn:
         from omnicert.pipeline.versions import versions
@@ -259,7 +259,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "--maximize",
         choices=("speed_margin", "decay_rate", "tracking_accuracy"),
         default="speed_margin",
-        help="the certified objective (tracking_accuracy: not yet, omnicert check bounds it)",
+        help="the certified objective (tracking_accuracy: the robust bound over plant:, minimised)",
     )
     t.add_argument("--structure", choices=("diagonal", "symmetric"), default="diagonal")
     t.add_argument("--bounds", metavar="FILE", help="per-gain [lo, hi] ranges (YAML)")
@@ -274,10 +274,6 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--resume", action="store_true", help="continue from DIR/tune.json")
     t.add_argument("--output", "-o", required=True, metavar="DIR", help="the output folder")
     t.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
-
-    from omnicert.cli import examples
-
-    examples.add_parser(sub)
 
     sc = sub.add_parser(
         "schema",
@@ -304,7 +300,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 #: The commands; each is the module ``omnicert.cli.<command>`` with a ``run(args) -> int``.
-_COMMANDS = ("check", "verify", "report", "schema", "sweep", "tune", "examples")
+_COMMANDS = ("check", "verify", "report", "schema", "sweep", "tune")
 
 
 def _command(name: str) -> Callable[[argparse.Namespace], int]:
