@@ -1,6 +1,6 @@
 # Table 1 gains on the Gerono lemniscate of size 0.8 m at 0.7 rad/s with tangent heading: the
 # yaw rate varies along the path, so a single quadratic V certifies only about 0.043 1/s of the
-# true (Floquet) 0.15328 1/s, and the periodic V = eᵀP(t)e is needed (issue 6).
+# true (Floquet) 0.15328 1/s, and the periodic V = eᵀP(t)e is needed (docs/methods/periodic.md).
 name: lemniscate-table1
 robot:
   mass: 9.58

@@ -1,7 +1,7 @@
 # The Table 1 lemniscate of certificates/lemniscate-table1 with a wheel-torque limit of 20 N m:
 # a single quadratic V certifies only about 0.043 1/s of the true (Floquet) 0.15328 1/s, so the
 # periodic V = eᵀP(t)e is needed, and it must also prove a torque bound over its region Ω(t)
-# within the limit (issue 13; docs/methods/periodic.md#torque-bound).  On the reference the
+# within the limit (docs/methods/periodic.md#torque-bound).  On the reference the
 # simulated peak is 14.56 N m (wheel 3): the bound is mostly the feed-forward.
 name: lemniscate-torque
 robot:

@@ -1,7 +1,7 @@
 # Full symmetric gains that couple x and φ, on a circle of radius 2.0 m at 0.3 rad/s with a constant
 # heading: some frozen-time linearisation is unstable (max Re λ = +0.0510 1/s), so no common quadratic
 # Lyapunov function exists, yet the time-varying linearisation decays (Floquet rate 0.06273 1/s).  Only the
-# periodic V = eᵀP(t)e certifies it (issue 6).  Found by a random search over coupled gains.
+# periodic V = eᵀP(t)e certifies it (docs/methods/periodic.md).  Found by a random search over coupled gains.
 name: coupled-circle
 robot:
   mass: 9.58
