@@ -2,7 +2,8 @@
 
 The committed HTML is what its committed JSON renders to today, it holds the robust figure (the
 certified envelope over the simulated ones) and the "Plant box" table, and the envelope lies
-above every simulated ‖e1,xy‖ and decays to the certified bound.  A report of a spec without
+above every simulated ‖e1,xy‖ and decays to the invariant ellipsoids' bound (the claimed bound,
+the tube's, is below it: the tube holds in steady state).  A report of a spec without
 ``plant:`` has no robust figure (the seven figures of every report).
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 import itertools
 import json
 
+import pytest
 from report_support import ROOT, normalise, parse_html
 
 from omnicert.report import ReportOrigin, made_by, read_result, render_bytes
@@ -37,12 +39,19 @@ def test_the_committed_payload_report_is_current_and_has_the_robust_section() ->
 
 
 def test_the_certified_envelope_lies_above_every_simulated_error() -> None:
-    series = json.loads(JSON.read_text(encoding="utf-8"))["figure_data"]["robust"]
+    result = json.loads(JSON.read_text(encoding="utf-8"))
+    series = result["figure_data"]["robust"]
     t_sim, t_cert, cert = series["t"], series["t_certified"], series["certified"]
     ultimate = series["ultimate"]
-    # The certified envelope is non-increasing and ends within 5 % of the ultimate bound.
+    bound = result["analyses"]["robust"]["ultimate_bound"]
+    assert ultimate == pytest.approx(bound["position_error"], rel=1e-6)  # figure data: 7 digits
+    # The certified envelope is the invariant ellipsoids' transient (the tube's bound holds in
+    # steady state, entered at a time no proof gives): non-increasing, ending within 5 % of the
+    # ellipsoids' own ultimate bound, which is above the claimed (tube) bound.
+    ellipsoids = bound["ellipsoid_position_error"]
     assert all(b <= a * (1 + 1e-6) for a, b in itertools.pairwise(cert))
-    assert ultimate <= cert[-1] <= 1.05 * ultimate
+    assert ultimate <= ellipsoids
+    assert ellipsoids * (1 - 1e-6) <= cert[-1] <= 1.05 * ellipsoids  # 7 digits of figure data
     # Above every simulated robot at every simulated time: the envelope is non-increasing, so
     # its value at the last grid time ≤ t is at least its value at t.
     for corner in [*series["corners"], series["samples_max"]]:

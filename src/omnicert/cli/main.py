@@ -79,12 +79,12 @@ exit: 0 valid, 1 invalid (the failing element named), 2 unreadable file, 4 inter
   omnicert sweep gains.yaml --vary robot.mass=5:15:11 --metric full -o mass/ --jobs 2""",
     "schema": """examples:
   omnicert schema > gains.schema.json                # the JSON Schema of gains.yaml
-  omnicert schema --output result                    # the JSON Schema of check's JSON output""",
+  omnicert schema --output > result.schema.json      # the JSON Schema of check's JSON output""",
 }
 
 
 class _VersionAction(argparse.Action):
-    """``--version``: omnicert's version and those of the solver stack (no heavy imports)."""
+    """``--version``: omnicert's version and those of the solver stack (importlib.metadata)."""
 
     def __call__(self, parser: argparse.ArgumentParser, *args: Any, **kwargs: Any) -> NoReturn:
         from omnicert.pipeline.versions import versions
@@ -275,6 +275,10 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--output", "-o", required=True, metavar="DIR", help="the output folder")
     t.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
+    from omnicert.cli import examples
+
+    examples.add_parser(sub)
+
     sc = sub.add_parser(
         "schema",
         help="print the JSON Schema of gains.yaml (or of check's output, or of input errors)",
@@ -300,7 +304,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 #: The commands; each is the module ``omnicert.cli.<command>`` with a ``run(args) -> int``.
-_COMMANDS = ("check", "verify", "report", "schema", "sweep", "tune")
+_COMMANDS = ("check", "verify", "report", "schema", "sweep", "tune", "examples")
 
 
 def _command(name: str) -> Callable[[argparse.Namespace], int]:
