@@ -1,6 +1,6 @@
 """Points per second of ``sweep --metric full``, before and after, on local workers and Dask.
 
-The measurement of docs/howto/sweep.md's full metric on the README grid's corner
+The measurement of docs/howto/sweeps.md's full metric on the README grid's corner
 (``gains.K2*=0.25:2:N`` × ``trajectory.angular_rate=0.1:3:3`` of
 certificates/paper-table1/gains.yaml): for each source tree and each executor, a 12-point and
 a 24-point sweep, and points/s = 12 / (t24 − t12), which cancels the start-up (imports, worker

@@ -18,6 +18,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
+import pytest
 import sympy as sp
 
 from omnicert.core.error_dynamics import error_matrix_exact
@@ -76,6 +77,7 @@ Dh, ah = inertia(Mh, Iph, Irh, rh, Lh)
 LAMBDA = sp.diag(rh / r, rh / r, rh * L / (r * Lh))
 
 
+@pytest.mark.slow
 def test_input_matrix_ratio_is_constant_and_diagonal():
     product = B_printed(r, L) * B_printed(rh, Lh).inv()
     for i in range(3):

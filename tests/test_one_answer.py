@@ -95,6 +95,7 @@ def test_a_jumping_clock_changes_nothing(paper_json: dict[str, Any], jumping_clo
     assert strip_timing(check(load_spec(EXAMPLE)).to_dict()) == paper_json
 
 
+@pytest.mark.slow
 def test_ten_times_slower_solves_change_nothing(
     paper_json: dict[str, Any], slow_solver: None
 ) -> None:

@@ -97,6 +97,7 @@ def test_the_allowed_paths_name_the_plant_axes(tmp_path: Path) -> None:
     assert "plant.P.lo, plant.P.hi, plant.P.rel (P: mass, yaw_inertia" in err.value.one_line()
 
 
+@pytest.mark.slow
 def test_payload_rows_carry_the_robust_bounds_that_check_reports(tmp_path: Path) -> None:
     """The robust columns of a row are check's record; the zero-width box has bound 0."""
     from omnicert import sweeps as sweep

@@ -498,7 +498,10 @@ def with_tube(name: str) -> tuple[dict[str, Any], Spec]:
     return json.loads(_tube_section(name)), load_spec(CERTS / name / "gains.yaml")
 
 
-@pytest.mark.parametrize("name", [PAYLOAD, LEMNISCATE])
+@pytest.mark.parametrize(
+    "name",
+    [PAYLOAD, pytest.param(LEMNISCATE, marks=pytest.mark.slow)],  # 12 s: a slow test
+)
 def test_a_section_with_a_tube_verifies_and_says_which_proof_gives_each_bound(name: str) -> None:
     doc, spec = with_tube(name)
     checks, facts = verify_robust_section(spec, doc)

@@ -188,6 +188,7 @@ def _hand_matrix(spec: Any, s: np.ndarray) -> np.ndarray:
     )
 
 
+@pytest.mark.slow
 def test_coupled_case_has_no_common_P_but_is_stable_and_periodically_certified() -> None:
     spec = load_spec(COUPLED / "gains.yaml")
     radius, w = 2.0, 0.3

@@ -192,6 +192,7 @@ def test_payload_case_is_certified_with_a_bound_above_every_simulation(payload_r
     assert cc["min_floquet_rate"] > 0 and cc["unstable_robot"] is None
 
 
+@pytest.mark.slow
 def test_requirements_decide_certified_not_certified_and_refuted(payload_result):
     _, result = payload_result
     bound = result.record["ultimate_bound"]["position_error"]
@@ -352,6 +353,7 @@ def test_with_a_plant_only_the_robust_analysis_can_certify():
     assert check(paper(), ["closed_form", "robust"]).analysis("robust").status is Status.SKIPPED
 
 
+@pytest.mark.slow
 def test_torque_bound_over_the_region_holds_the_simulated_torques_of_the_box():
     plant = {"mass": [F("9.58"), F("14.58")]}
     spec = paper(plant, limits={"wheel_torque": F(30)})
