@@ -166,3 +166,26 @@ def test_drawing_leaves_no_global_matplotlib_state(example_doc):
     )
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     assert out.stdout.split() == ["no-pyplot", "True"]
+
+
+def test_the_torque_panel_keeps_its_scale_when_computed_torque_is_not_run(example_doc):
+    # The empty computed-torque panel shares its y axis with the passive law's: marking it
+    # empty must not take the tick labels (the scale in N m) off its neighbour.
+    from matplotlib.figure import Figure
+
+    from omnicert.report.figures.simulation import draw_torques
+    from omnicert.report.figures.style import NARROW, WIDE
+
+    doc = dict(example_doc)
+    sim = dict(doc["figure_data"]["simulation"])
+    sim["ct_torque"] = None
+    doc["figure_data"] = {**doc["figure_data"], "simulation": sim}
+    for layout in (WIDE, NARROW):
+        fig = Figure(figsize=(layout.width, 4.0))
+        draw_torques(doc, fig, layout)
+        fig.canvas.draw()
+        passive, empty = fig.axes[:2]
+        assert [t.get_text() for t in passive.get_yticklabels() if t.get_text()], layout
+        assert not [
+            t.get_text() for t in empty.get_yticklabels() if t.get_visible() and t.get_text()
+        ]

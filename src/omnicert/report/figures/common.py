@@ -92,8 +92,9 @@ def note(ax: Axes, text: str) -> None:
         fontsize=7.5,
         color="#555555",
     )
-    ax.set_xticks([])
-    ax.set_yticks([])
+    # Tick marks and labels off on this panel alone: set_xticks([]) would empty the locator an
+    # axis shares with its neighbour (sharey), and take the neighbour's scale with it.
+    ax.tick_params(left=False, bottom=False, labelleft=False, labelbottom=False)
     ax.grid(False)
 
 

@@ -10,7 +10,14 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-from omnicert.report.content import NOT_RUN, analysis_label, fmt, torque_bound_phrase, wheel_limit
+from omnicert.report.content import (
+    NOT_RUN,
+    analysis_label,
+    fmt,
+    spec_of,
+    torque_bound_phrase,
+    wheel_limit,
+)
 from omnicert.report.figures.common import (
     column,
     figure_legend_below,
@@ -82,8 +89,13 @@ def draw_path(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
     else:
         ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5))
     horizon = sim["t"][-1]
+    start = (
+        "the declared initial state"
+        if spec_of(document).get("initial_state") is not None
+        else "the reference (no initial state declared)"
+    )
     caption = (
-        f"The robot's path in the plane over {fmt(horizon)} s from the declared initial state "
+        f"The robot's path in the plane over {fmt(horizon)} s from {start} "
         "(paper Fig. 2): model (4) under the passive law (29)"
     )
     if ct_drawn:
