@@ -46,6 +46,8 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+import fuzz_soundness  # noqa: E402  (the same random draws as the soundness campaign)
 
 #: Reference velocities sampled on a circle for the common-P truth.
 CIRCLE_SAMPLES = 48
@@ -57,23 +59,16 @@ def _dec(x: float, digits: int = 4) -> float:
     return float(f"{x:.{digits}g}")
 
 
+def _floats(value: Any) -> Any:
+    """Exact decimals as floats (the YAML this corpus writes)."""
+    if isinstance(value, list):
+        return [_floats(v) for v in value]
+    return float(value)
+
+
 def _gain(rng: random.Random, shape: str) -> list[Any]:
-    if shape == "diagonal":
-        v = _dec(rng.uniform(5, 300))
-        return [v, v, _dec(rng.uniform(2, 200))]
-    if shape == "anisotropic":
-        return [_dec(rng.uniform(5, 300)) for _ in range(3)]
-    b = [[rng.uniform(-8, 8) for _ in range(3)] for _ in range(3)]
-    c = rng.uniform(5, 80)
-    m = [
-        [sum(b[i][k] * b[j][k] for k in range(3)) + (c if i == j else 0.0) for j in range(3)]
-        for i in range(3)
-    ]
-    out = [[_dec(m[i][j], 5) for j in range(3)] for i in range(3)]
-    for i in range(3):
-        for j in range(i):
-            out[i][j] = out[j][i]
-    return out
+    """The soundness campaign's gain draw (tools/fuzz_soundness.py), as floats."""
+    return _floats(fuzz_soundness.gain(rng, shape))
 
 
 def _robot(rng: random.Random, light: bool) -> dict[str, float]:
@@ -85,13 +80,7 @@ def _robot(rng: random.Random, light: bool) -> dict[str, float]:
             "wheel_radius": _dec(rng.uniform(0.03, 0.05)),
             "wheel_distance": _dec(rng.uniform(0.1, 0.2)),
         }
-    return {
-        "mass": _dec(rng.uniform(3, 25)),
-        "yaw_inertia": _dec(rng.uniform(0.03, 0.6)),
-        "wheel_inertia": _dec(rng.uniform(0.05, 1.0)),
-        "wheel_radius": _dec(rng.uniform(0.02, 0.08)),
-        "wheel_distance": _dec(rng.uniform(0.1, 0.35)),
-    }
+    return {k: float(v) for k, v in fuzz_soundness.heavy_robot(rng).items()}
 
 
 def _trajectory(rng: random.Random, kind: str) -> dict[str, Any]:

@@ -90,7 +90,8 @@ def _dec(x: float, digits: int = 4) -> Fraction:
     return Fraction(f"{x:.{digits}g}")
 
 
-def _gain(rng: random.Random, shape: str) -> list[Any]:
+def gain(rng: random.Random, shape: str) -> list[Any]:
+    """A random gain matrix of ``shape`` (diagonal, anisotropic or full) in exact decimals."""
     if shape == "diagonal":
         v = _dec(rng.uniform(5, 300))
         return [v, v, _dec(rng.uniform(2, 200))]
@@ -137,20 +138,24 @@ def _trajectory(rng: random.Random) -> dict[str, Any]:
     }
 
 
+def heavy_robot(rng: random.Random) -> dict[str, Fraction]:
+    """A random robot of the campaign's ranges (mass 3–25 kg ...), in exact decimals."""
+    return {
+        "mass": _dec(rng.uniform(3, 25)),
+        "yaw_inertia": _dec(rng.uniform(0.03, 0.6)),
+        "wheel_inertia": _dec(rng.uniform(0.05, 1.0)),
+        "wheel_radius": _dec(rng.uniform(0.02, 0.08)),
+        "wheel_distance": _dec(rng.uniform(0.1, 0.35)),
+    }
+
+
 def draw(rng: random.Random, index: int) -> dict[str, Any]:
     """One random case as the data of a gains file (exact decimals)."""
     shape = rng.choice(("diagonal", "anisotropic", "full"))
     data: dict[str, Any] = {
         "name": f"fuzz-{index}",
-        "robot": {
-            "mass": _dec(rng.uniform(3, 25)),
-            "yaw_inertia": _dec(rng.uniform(0.03, 0.6)),
-            "wheel_inertia": _dec(rng.uniform(0.05, 1.0)),
-            "wheel_radius": _dec(rng.uniform(0.02, 0.08)),
-            "wheel_distance": _dec(rng.uniform(0.1, 0.35)),
-            "wheel_angle_deg": Fraction(30),
-        },
-        "gains": {key: _gain(rng, shape) for key in ("K1", "K2", "R")},
+        "robot": {**heavy_robot(rng), "wheel_angle_deg": Fraction(30)},
+        "gains": {key: gain(rng, shape) for key in ("K1", "K2", "R")},
         "trajectory": _trajectory(rng),
     }
     if rng.random() < 0.5:
