@@ -65,6 +65,24 @@ def _arb_pi() -> arb:
     return arb.pi()
 
 
+def angular_period_ball(angular_rate: Fraction) -> arb | None:
+    """The period 2π/|w| of a reference turning at ``angular_rate`` w, as a ball; None at w = 0."""
+    if angular_rate == 0:
+        return None
+    return 2 * _arb_pi() / arb_from_fraction(abs(angular_rate))
+
+
+def angular_period_cover(angular_rate: Fraction, pieces: int) -> list[Interval]:
+    """``pieces`` equal rational intervals covering one period 2π/|w| (from above); [0, 0] at w = 0.
+
+    Covering more than a period only repeats values, so the period's upper bound is used.
+    """
+    if angular_rate == 0:
+        return [(Fraction(0), Fraction(0))]
+    t_hi = arb_bounds(2 * _arb_pi() / arb_from_fraction(abs(angular_rate)))[1]
+    return [(t_hi * j / pieces, t_hi * (j + 1) / pieces) for j in range(pieces)]
+
+
 class Reference(ABC):
     """A reference trajectory; subclasses are frozen dataclasses of exact parameters."""
 

@@ -19,8 +19,10 @@ from omnicert.core.trajectory.base import (
     ReferenceSample,
     _arb_pi,
     _heading_text,
+    angular_period_ball,
+    angular_period_cover,
 )
-from omnicert.numeric.numbers import Interval, arb_bounds, arb_from_fraction, sqrt_upper
+from omnicert.numeric.numbers import Interval, arb_from_fraction, sqrt_upper
 
 __all__ = ["Circle"]
 
@@ -178,18 +180,10 @@ class Circle(Reference):
         return x, y, phi
 
     def period_ball(self) -> arb | None:  # noqa: D102
-        if self.angular_rate == 0:
-            return None
-        return 2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate))
+        return angular_period_ball(self.angular_rate)
 
     def time_cover(self) -> list[Interval]:  # noqa: D102
-        if self.angular_rate == 0:
-            return [(Fraction(0), Fraction(0))]
-        # One period 2π/|w|, covered from above by a rational bound (covering more than a
-        # period only repeats values).
-        t_hi = arb_bounds(2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate)))[1]
-        n = 64
-        return [(t_hi * j / n, t_hi * (j + 1) / n) for j in range(n)]
+        return angular_period_cover(self.angular_rate, 64)
 
     def sup_bounds(self) -> tuple[Fraction, Fraction, Fraction]:  # noqa: D102
         planar = self.radius * abs(self.angular_rate)

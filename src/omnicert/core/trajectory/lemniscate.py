@@ -19,8 +19,10 @@ from omnicert.core.trajectory.base import (
     ReferenceSample,
     _arb_pi,
     _heading_text,
+    angular_period_ball,
+    angular_period_cover,
 )
-from omnicert.numeric.numbers import Interval, arb_bounds, arb_from_fraction
+from omnicert.numeric.numbers import Interval, arb_from_fraction
 
 __all__ = ["Lemniscate"]
 
@@ -242,13 +244,7 @@ class Lemniscate(Reference):
         return x, y, phi
 
     def period_ball(self) -> arb | None:  # noqa: D102
-        if self.angular_rate == 0:
-            return None
-        return 2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate))
+        return angular_period_ball(self.angular_rate)
 
     def time_cover(self) -> list[Interval]:  # noqa: D102
-        if self.angular_rate == 0:
-            return [(Fraction(0), Fraction(0))]
-        t_hi = arb_bounds(2 * _arb_pi() / arb_from_fraction(abs(self.angular_rate)))[1]
-        n = 128
-        return [(t_hi * j / n, t_hi * (j + 1) / n) for j in range(n)]
+        return angular_period_cover(self.angular_rate, 128)
