@@ -133,21 +133,21 @@ def main() -> None:
                 name,
                 lo,
                 med,
-                f"{res.record['method']}, err {res.record['error_estimate']:.1e}",
+                f"{res.record.method}, err {res.record.error_estimate:.1e}",
             )
         )
     for name in ("paper circle w=0.5", "circle w=5", "lemniscate 0.8, w=0.7"):
         spec = specs[name]
         ctx = {"linearised_decay_rate": rates[name]}
         lo, med, res = timed(lambda s=spec, c=ctx: simulation.analyse(s, c), max(1, n // 2))
-        cmp = res.record["comparison"] or {}
+        cmp = res.record.comparison
         rows.append(
             (
                 "simulation.analyse",
                 name,
                 lo,
                 med,
-                f"T = {res.record['horizon']:.4g} s, CT runs {cmp.get('evaluations')}",
+                f"T = {res.record.horizon:.4g} s, CT runs {cmp.evaluations if cmp else None}",
             )
         )
         from omnicert.core.controller import PassivityLaw
@@ -155,7 +155,7 @@ def main() -> None:
         law = PassivityLaw.from_gains(spec.robot, spec.gains)
         q0 = [float(x) for x in spec.initial_state.pose]
         v0 = [float(x) for x in spec.initial_state.velocity]
-        T = res.record["horizon"]
+        T = res.record.horizon
         lo, med, run = timed(
             lambda s=spec, l=law, q=q0, v=v0, T=T: simulation.simulate(
                 s.robot, s.trajectory, l, q, v, T

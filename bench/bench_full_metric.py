@@ -145,7 +145,7 @@ def main() -> None:
         )
         label = plan.label(index)
         lmi_result = result.analysis("lmi")
-        margins[label] = lmi_result.record.get("speed_margin") if lmi_result else None
+        margins[label] = lmi_result.record.speed_margin if lmi_result else None
         print(
             f"{label:>46} {total:6.2f} {lmi:6.2f} {solver:6.2f} {total - lmi:6.2f} "
             f"{len(mine):6d} {len(hard):4d} {sum(t for _, _, t in hard):6.2f} {margin:8.2f}"

@@ -19,7 +19,7 @@ t0 = time.perf_counter()
 from omnicert.input.load import load_spec
 from omnicert.analyses import lmi
 r = lmi.analyse(load_spec({path!r}))
-print(time.perf_counter() - t0, r.record["solves"])
+print(time.perf_counter() - t0, r.record.solves)
 """
 
 
@@ -46,7 +46,7 @@ def main() -> None:
         t0 = time.perf_counter()
         r = lmi.analyse(spec)
         warm.append(time.perf_counter() - t0)
-        solves = r.record["solves"]
+        solves = r.record.solves
     # Re-solve overhead: wall time of a DPP re-solve over Clarabel's own solve time.
     search = _Search(spec, lmi.velocity_set(spec.trajectory))
     pieces = search.pieces((Fraction(1),), Fraction(1, 2))
@@ -57,7 +57,7 @@ def main() -> None:
             ratios.append(outc.wall_seconds / outc.solve_seconds)
             walls.append(outc.wall_seconds)
     # Exact verification of the paper certificate (P, 4 discs, region and initial error).
-    cert = r.data["certificate"]
+    cert = r.data.certificate
     ver = []
     for _ in range(20):
         t0 = time.perf_counter()

@@ -70,12 +70,12 @@ def main() -> None:
         t_robust_check = time.perf_counter() - t0
         rob = result.analysis("robust")
         assert rob is not None
-        ub = rob.record["ultimate_bound"]
+        rec = rob.record
         assert spec.plant is not None
         t0 = time.perf_counter()
         cc = robust.cross_check(spec, spec.plant, samples=args.samples)
         t_cc = time.perf_counter() - t0
-        bound = ub["position_error"]
+        bound = rec.position_bound
         ratio = bound / cc.worst_position_error if bound and cc.worst_position_error else None
         print(f"== {name}")
         print(f"  verdict                      {result.verdict.kind.value} ({rob.status.value})")
@@ -84,10 +84,10 @@ def main() -> None:
             f"  check with plant:            {t_robust_check:.2f} s "
             f"(+{t_robust_check - t_nominal:.2f} s; robust analysis {rob.seconds:.2f} s)"
         )
-        print(f"  robust rate                  {rob.record['robust_stability']['decay_rate']}")
+        print(f"  robust rate                  {rec.robust_rate}")
         if bound is not None:
             print(f"  certified ‖e1,xy‖∞           {1e3 * bound:.4g} mm")
-            print(f"  certified |e13|∞             {ub['heading_error_deg']:.4g} deg")
+            print(f"  certified |e13|∞             {rec.heading_error_deg:.4g} deg")
         print(
             f"  simulated worst ‖e1,xy‖      {1e3 * cc.worst_position_error:.4g} mm over "
             f"{cc.robots} robots ({t_cc:.2f} s; worst {cc.worst_robot})"
@@ -95,9 +95,9 @@ def main() -> None:
         print(f"  simulated worst |e13|        {math.degrees(cc.worst_heading_error):.4g} deg")
         print(f"  ratio certified/simulated    {ratio:.3g}" if ratio else "  ratio  n/a")
         print(f"  min Floquet rate             {cc.min_floquet_rate:.6g} 1/s")
-        pair = rob.data.get("certificate")
-        if pair is not None:
-            section = {"robust": robust_document(spec, *pair)}
+        proofs = rob.data
+        if proofs.certificate is not None and proofs.facts is not None:
+            section = {"robust": robust_document(spec, proofs.certificate, proofs.facts)}
             t0 = time.perf_counter()
             verify_robust_section(spec, section)
             print(f"  verify of the robust section {time.perf_counter() - t0:.2f} s")

@@ -233,7 +233,7 @@ def floquet_truth(doc: dict[str, Any]) -> float | None:
     from omnicert.input.load import spec_from_data
 
     spec = spec_from_data(doc)
-    rate = linearised.analyse(spec).record.get("decay_rate")
+    rate = linearised.analyse(spec).record.decay_rate
     return None if rate is None else float(rate)
 
 

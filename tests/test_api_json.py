@@ -13,7 +13,7 @@ import io
 import json
 
 import omnicert
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import AnalysisResult, LmiRecord, Status
 from omnicert.certificate import ClaimKind, CoveredClaim
 from omnicert.cli import main
 from omnicert.errors import InputError, InputWarning
@@ -70,7 +70,9 @@ def test_the_command_line_prints_the_same_spec_object():
 
 
 def test_analysis_result_and_covered_claim():
-    a = AnalysisResult("lmi", True, Status.CERTIFIED, "why", "m", {"decay_rate": 0.25})
+    a = AnalysisResult(
+        "lmi", True, Status.CERTIFIED, "why", "m", LmiRecord.from_dict({"decay_rate": 0.25})
+    )
     expected = {"decay_rate": 0.25, "sound": True, "status": "certified", "reason": "why"}
     assert a.to_dict() == expected
     assert a.to_json() == (

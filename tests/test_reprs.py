@@ -11,7 +11,7 @@ from fractions import Fraction
 
 from flint import fmpq, fmpq_mat
 
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import AnalysisResult, LmiRecord, Status
 from omnicert.api import load
 from omnicert.certificate import CheckCertificate, ClaimKind, CoveredClaim, VerifyResult
 from omnicert.pipeline.result import CheckResult
@@ -75,7 +75,9 @@ def _analysis(**changes: object) -> AnalysisResult:
         "status": Status.CERTIFIED,
         "reason": "common P at α = 1/3 1/s <here>",
         "margin": "α = 0.333 1/s",
-        "record": {"decay_rate": Fraction(1, 3), "speed_margin": 16.9245, "verified": "exact"},
+        "record": LmiRecord.from_dict(
+            {"decay_rate": Fraction(1, 3), "speed_margin": 16.9245, "verified": "exact"}
+        ),
         "seconds": 1.25,
     }
     fields.update(changes)

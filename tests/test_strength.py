@@ -41,7 +41,7 @@ def test_table1_is_not_weak() -> None:
     ],
 )
 def test_qualifiers_at_and_below_the_thresholds(record: dict, expected: int) -> None:
-    assert len(qualifiers(record)) == expected
+    assert len(qualifiers(**record)) == expected
 
 
 def test_ball_inside_is_tight() -> None:

@@ -7,11 +7,13 @@ of a certified case can never be a verdict of its own.  docs/verdicts.md#one-ans
 from __future__ import annotations
 
 from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.registry import entry
 from omnicert.pipeline.verdict import VerdictKind, decide
 
 
 def _r(name: str, sound: bool, status: Status, **record: float) -> AnalysisResult:
-    return AnalysisResult(name, sound, status, f"{name} says {status.value}", "", record)
+    typed = entry(name).record_class.from_dict(record)
+    return AnalysisResult(name, sound, status, f"{name} says {status.value}", "", typed)
 
 
 def test_a_refuted_certificate_is_an_internal_contradiction() -> None:

@@ -29,7 +29,7 @@ from omnicert.analyses.linearised import (
     floquet,
     frozen_time_poles,
 )
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import AnalysisResult, LmiRecord, Status
 from omnicert.pipeline import check
 from omnicert.pipeline.verdict import VerdictKind, decide
 
@@ -510,7 +510,7 @@ def _fake_certificate(alpha):
         status=Status.CERTIFIED,
         reason="test double",
         margin="",
-        record={"decay_rate": alpha, "local_decay_rate": alpha},
+        record=LmiRecord.from_dict({"decay_rate": alpha, "local_decay_rate": alpha}),
     )
 
 

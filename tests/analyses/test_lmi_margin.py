@@ -87,7 +87,7 @@ def test_the_frozen_cap_is_the_whole_grid_when_nothing_loses_stability() -> None
 def paper_main():
     spec = load_spec(PAPER)
     result = lmi_analysis.analyse(spec, Context(plan=Plan.FULL))
-    cert = result.data["certificate"]
+    cert = result.data.certificate
     return spec, cert
 
 

@@ -7,13 +7,14 @@ the two statuses and rates alone, so these cases are solvable on paper.
 from __future__ import annotations
 
 from omnicert.analyses.lyapunov import merge_periodic
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import AnalysisResult, LmiRecord, PeriodicRecord, Status
 from omnicert.core.spec import Spec
 
 
 def _result(name: str, status: Status, reason: str, **record: object) -> AnalysisResult:
+    typed = (LmiRecord if name == "lmi" else PeriodicRecord).from_dict(record)
     return AnalysisResult(
-        name=name, sound=True, status=status, reason=reason, margin="-", record=record
+        name=name, sound=True, status=status, reason=reason, margin="-", record=typed
     )
 
 

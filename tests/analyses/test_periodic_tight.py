@@ -238,7 +238,7 @@ def test_region_and_speed_margin_on_a_coupled_case() -> None:
     # region (|e23| ≤ 0.01 rad/s, ‖e1‖ ≤ 1.8 mm) cannot hold at the next grid factor.  The
     # margin is the declared speed itself.
     assert rec["speed_margin"] == 1.0
-    cert = result.data["certificate"]
+    cert = result.data.certificate
     P0 = float_matrix(cert.P[0])
     next_k = float(speed_factor(1))
     e0 = spec.initial_error(next_k)

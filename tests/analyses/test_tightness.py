@@ -17,7 +17,7 @@ import pytest
 
 from omnicert.analyses.lmi.search import local_decay_rate
 from omnicert.analyses.lyapunov import periodic_wanted
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import AnalysisResult, LmiRecord, Status
 from omnicert.input.load import spec_from_data
 from omnicert.numeric.scaling import Similarity, balancing
 
@@ -141,9 +141,9 @@ def test_periodic_method_is_wanted_when_the_common_p_proves_no_local_rate() -> N
     spec = spec_from_data(LIGHT_FULL_CIRCLE)
     # Certified at the rate floor by the solve at the requirement, no local rate (the record
     # of issue 24's failing case), with a Floquet rate of 0.2017 1/s.
-    common = AnalysisResult(
-        "lmi", True, Status.CERTIFIED, "", "", {"local_decay_rate": None, "decay_rate": 1e-6}
-    )
+    record = LmiRecord.from_dict({"local_decay_rate": None, "decay_rate": 1e-6})
+    common = AnalysisResult("lmi", True, Status.CERTIFIED, "", "", record)
     assert periodic_wanted(spec, common, 0.2017)
-    proved = AnalysisResult("lmi", True, Status.CERTIFIED, "", "", {"local_decay_rate": 0.2})
+    record = LmiRecord.from_dict({"local_decay_rate": 0.2})
+    proved = AnalysisResult("lmi", True, Status.CERTIFIED, "", "", record)
     assert not periodic_wanted(spec, proved, 0.2017)

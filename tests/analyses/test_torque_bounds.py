@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from omnicert.analyses import lmi, simulation
 from omnicert.analyses.lyapunov import periodic_wanted
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import AnalysisResult, LmiRecord, Status
 from omnicert.core.controller import PassivityLaw
 from omnicert.numeric.exact import round_symmetric
 from omnicert.proofs.torque import periodic_torque_bound
@@ -122,7 +122,8 @@ def test_periodic_method_is_wanted_with_a_torque_limit() -> None:
         initial_state=DROP,
         limits={"wheel_torque": F(20)},
     )
-    common = AnalysisResult("lmi", True, Status.CERTIFIED, "", "", {"local_decay_rate": 0.043})
+    record = LmiRecord.from_dict({"local_decay_rate": 0.043})
+    common = AnalysisResult("lmi", True, Status.CERTIFIED, "", "", record)
     # The common P proves 0.28 of the Floquet rate 0.15328 (tests/analyses/test_periodic.py).
     assert periodic_wanted(spec, common, 0.15328)
 

@@ -32,6 +32,7 @@ from compare import (
 )
 from omnicert.pipeline import ANALYSES
 from omnicert.pipeline.figure_data import REPORT_SPEED_FACTORS
+from omnicert.pipeline.output import analyses_of
 from omnicert.pipeline.speed_grid import speed_grid
 from omnicert.report import render_bytes
 
@@ -103,7 +104,7 @@ def monkeypatch_module() -> Iterator[pytest.MonkeyPatch]:
 
 
 def test_committed_json_is_what_check_gives_now(example_doc, fresh_doc):
-    grid = speed_grid(example_doc["analyses"], REPORT_SPEED_FACTORS)
+    grid = speed_grid(analyses_of(example_doc["analyses"]), REPORT_SPEED_FACTORS)
     assert example_doc["figure_data"]["speed_factors"] == grid, REGENERATE
     assert_same(
         _sampled(example_doc),

@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from omnicert.pipeline.output import DeclaredInput
 from omnicert.report.content import (
     build_content,
     fmt,
@@ -74,8 +75,10 @@ def test_the_spec_of_a_version_1_result_is_its_json_text():
     spec = {"limits": {"wheel_torque": "20"}, "requirements": {"min_decay_rate": "0.5"}}
     for stored in (spec, json.dumps(spec)):  # schema_version 2, then 1
         doc = {"spec": stored}
-        assert spec_of(doc) == spec and wheel_limit(doc) == 20.0 and min_rate(doc) == 0.5
-    assert spec_of({"spec": "{not json"}) == {} and spec_of({}) == {}
+        declared = DeclaredInput.from_dict(spec)
+        assert spec_of(doc) == declared and wheel_limit(doc) == 20.0 and min_rate(doc) == 0.5
+    empty = DeclaredInput.from_dict({})
+    assert spec_of({"spec": "{not json"}) == empty and spec_of({}) == empty
 
 
 def test_evidence_lists_every_analysis_with_the_paper_beside_the_corrected(example_doc):

@@ -12,9 +12,11 @@ from typing import Any
 import pytest
 from report_support import GENERATED, parse_html, pdf_text, variant_file
 
+from omnicert.analyses.records import LmiRecord
 from omnicert.input.load import load_spec
 from omnicert.pipeline import check
 from omnicert.pipeline.figure_data import REPORT_SPEED_FACTORS, figure_data
+from omnicert.pipeline.output import analyses_of
 from omnicert.pipeline.speed_grid import CAP, REACH, largest_sound_margin, speed_grid
 from omnicert.report import render_bytes
 from omnicert.report.content import (
@@ -145,7 +147,7 @@ def _margin(k: float, at: dict[str, Any] | None, **record: Any) -> dict[str, Any
     ],
 )
 def test_the_speed_margin_says_what_it_holds_at(record, phrase):
-    assert speed_margin_phrase(record) == phrase
+    assert speed_margin_phrase(LmiRecord.from_dict(record)) == phrase
 
 
 # ---- the verdict box and the evidence of hand-made documents ------------------------------
@@ -293,9 +295,10 @@ def test_a_periodic_certificate_is_named_periodic(example_doc):
     ],
 )
 def test_certificate_method_prefers_the_certificate_key(record, method):
-    assert certificate_method(record) == method
+    (lmi,) = analyses_of({"lmi": record})
+    assert certificate_method(lmi) == method
     label = {"periodic": "LMI (periodic P(t))", "common": "LMI (common P)", None: "LMI"}[method]
-    assert analysis_label("lmi", record) == label
+    assert analysis_label("lmi", lmi) == label
 
 
 def test_the_certificate_key_names_the_method_in_the_report(example_doc):
@@ -387,22 +390,22 @@ def test_the_grid_extends_past_the_largest_sound_margin():
         "lmi": {"sound": True, "status": "certified", "speed_margin": 16.77},
         "robust": {"sound": True, "status": "skipped", "speed_margin": 80.0},
     }
-    assert largest_sound_margin(records) == 16.77  # the unsound and the skipped do not count
-    grid = speed_grid(records, base)
+    # The unsound and the skipped do not count.
+    assert largest_sound_margin(analyses_of(records)) == 16.77
+    grid = speed_grid(analyses_of(records), base)
     assert grid[: len(base)] == base and grid == sorted(grid)
     assert grid[-1] >= REACH * 16.77 and grid[-2] < REACH * 16.77  # just past it, on the step
     assert grid[len(base) :] == [12.115277, 14.677993, 17.782794, 21.544347]
-    assert speed_grid(copy.deepcopy(records), base) == grid  # a function of the records alone
+    assert speed_grid(analyses_of(copy.deepcopy(records)), base) == grid  # of the records alone
     # A margin at the search's cap: the grid ends at the cap, exactly.
     capped = speed_grid(
-        {"lmi": {"sound": True, "status": "certified", "speed_margin": 100.0}}, base
+        analyses_of({"lmi": {"sound": True, "status": "certified", "speed_margin": 100.0}}), base
     )
     assert capped[-1] == CAP and max(capped) == CAP and len(capped) == len(base) + 12
     # Margins inside the base grid, or none: the base unchanged.
-    assert (
-        speed_grid({"lmi": {"sound": True, "status": "certified", "speed_margin": 5}}, base) == base
-    )
-    assert speed_grid({}, base) == base
+    inside = analyses_of({"lmi": {"sound": True, "status": "certified", "speed_margin": 5}})
+    assert speed_grid(inside, base) == base
+    assert speed_grid((), base) == base
 
 
 def _truth_doc(example_doc: dict[str, Any], factors: list[float]) -> dict[str, Any]:
@@ -419,7 +422,7 @@ def _truth_doc(example_doc: dict[str, Any], factors: list[float]) -> dict[str, A
 
 def test_the_truth_bar_is_never_shorter_than_a_certificate_it_outreaches(example_doc):
     lmi = EXAMPLE_LMI["speed_margin"]  # ×16.77
-    grid = speed_grid(_legacy(example_doc)["analyses"], REPORT_SPEED_FACTORS)
+    grid = speed_grid(analyses_of(_legacy(example_doc)["analyses"]), REPORT_SPEED_FACTORS)
     doc = _truth_doc(example_doc, grid)
     rows = bar_rows(doc)
     _name, truth, kind, open_ended = rows[-1]
@@ -434,7 +437,7 @@ def test_the_truth_bar_is_never_shorter_than_a_certificate_it_outreaches(example
 
 def test_the_truth_bar_shorter_than_the_certificate_only_when_the_truth_is(example_doc):
     # Unstable from k = 12.1 on: the truth really is shorter than the grid, and is drawn so.
-    factors = speed_grid(_legacy(example_doc)["analyses"], REPORT_SPEED_FACTORS)
+    factors = speed_grid(analyses_of(_legacy(example_doc)["analyses"]), REPORT_SPEED_FACTORS)
     doc = _truth_doc(example_doc, factors)
     rates = doc["figure_data"]["speed_curves"]["linearised_decay_rate"]
     doc["figure_data"]["speed_curves"]["linearised_decay_rate"] = [
@@ -469,4 +472,4 @@ def test_figure_data_extends_the_grid_of_a_fast_certificate(tmp_path):
     assert data["speed_factors"][: len(REPORT_SPEED_FACTORS)] == list(REPORT_SPEED_FACTORS)
     assert data["speed_factors"][-1] >= min(CAP, REACH * margin)
     assert data["speed_curves"]["linearised_decay_rate"] is None  # not run
-    assert data["speed_factors"] == speed_grid(result.to_dict()["analyses"], REPORT_SPEED_FACTORS)
+    assert data["speed_factors"] == speed_grid(result.analyses, REPORT_SPEED_FACTORS)

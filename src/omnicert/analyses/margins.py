@@ -27,13 +27,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from fractions import Fraction
-from typing import Any
 
 import numpy as np
 from flint import fmpq_mat
 
 from omnicert.analyses.grid import largest_true, step_down
-from omnicert.analyses.records import SPEED_GRID, speed_factor
+from omnicert.analyses.records import SPEED_GRID, MarginAt, speed_factor
 from omnicert.core.spec import Spec
 from omnicert.proofs.common import quad_upper
 from omnicert.proofs.requirements import ProvedClaim
@@ -166,7 +165,7 @@ def initial_error_cap(spec: Spec, P0: fmpq_mat, level: Fraction, hi: int = SPEED
 _IDENTITY = fmpq_mat([[int(i == j) for j in range(6)] for i in range(6)])
 
 
-def margin_at(spec: Spec, claim: ProvedClaim | None) -> dict[str, Any] | None:
+def margin_at(spec: Spec, claim: ProvedClaim | None) -> MarginAt | None:
     """The ``speed_margin_at`` record of a margin's claim (docs/verdicts.md#speed-margin).
 
     What the claim holds at every factor it covers: the factors, the proved rate beside the
@@ -177,50 +176,50 @@ def margin_at(spec: Spec, claim: ProvedClaim | None) -> dict[str, Any] | None:
         return None
     limit = spec.limits.wheel_torque if spec.limits is not None else None
     radius = spec.requirements.min_region
-    return {
-        "factors": [float(min(claim.factors)), float(max(claim.factors))],
-        "rate": float(claim.decay_rate),
-        "rate_required": float(spec.requirements.min_decay_rate),
-        "region": "local" if claim.region_level is None else "region",
-        "initial_error_inside": True if claim.initial_error_inside else None,
-        "torque_bound": (
+    return MarginAt(
+        factors=(float(min(claim.factors)), float(max(claim.factors))),
+        rate=float(claim.decay_rate),
+        rate_required=float(spec.requirements.min_decay_rate),
+        region="local" if claim.region_level is None else "region",
+        initial_error_inside=True if claim.initial_error_inside else None,
+        torque_bound=(
             float(claim.torque_bound)
             if limit is not None and claim.torque_bound is not None
             else None
         ),
-        "torque_limit": float(limit) if limit is not None else None,
-        "min_region": float(radius) if radius is not None and claim.min_region_held else None,
-    }
+        torque_limit=float(limit) if limit is not None else None,
+        min_region=float(radius) if radius is not None and claim.min_region_held else None,
+    )
 
 
-def margin_text(at: dict[str, Any] | None) -> str:
+def margin_text(at: MarginAt | None) -> str:
     """What a margin holds at, in words: "at α ≥ 1e-06 1/s (the requirement α > 0), local, ..."."""
     if at is None:
         return ""
-    need = at["rate_required"]
+    need = at.rate_required
     req = "the requirement α > 0" if need == 0 else f"required {need:g}"
-    parts = [f"at α ≥ {at['rate']:.4g} 1/s ({req})"]
-    if at["initial_error_inside"]:
+    parts = [f"at α ≥ {at.rate:.4g} 1/s ({req})"]
+    if at.initial_error_inside:
         parts.append("on a region holding the initial error")
-    elif at["region"] == "local":
+    elif at.region == "local":
         parts.append("local")
-    if at["torque_limit"] is None:
+    if at.torque_limit is None:
         parts.append("no torque limit declared")
     else:
-        parts.append(f"torque ≤ {at['torque_bound']:.4g} N m (limit {at['torque_limit']:g})")
-    if at["min_region"] is not None:
-        parts.append(f"holding ‖e1‖ ≤ {at['min_region']:g} m")
+        parts.append(f"torque ≤ {at.torque_bound:.4g} N m (limit {at.torque_limit:g})")
+    if at.min_region is not None:
+        parts.append(f"holding ‖e1‖ ≤ {at.min_region:g} m")
     return ", ".join(parts)
 
 
-def margin_tag(margin: float | None, at: dict[str, Any] | None) -> str:
+def margin_tag(margin: float | None, at: MarginAt | None) -> str:
     """The terminal table's margin entry: "speed ×16.92 at α > 0" (what it holds at, in short)."""
     if margin is None:
         return ""
     if at is None:
         return f"speed ×{margin:.4g}"
-    need = at["rate_required"]
+    need = at.rate_required
     tag = f"speed ×{margin:.4g} at α {'> 0' if need == 0 else f'≥ {need:g}'}"
-    if at["torque_limit"] is not None and at["torque_bound"] is not None:
-        tag += f", τ ≤ {at['torque_bound']:.3g} N m"
+    if at.torque_limit is not None and at.torque_bound is not None:
+        tag += f", τ ≤ {at.torque_bound:.3g} N m"
     return tag

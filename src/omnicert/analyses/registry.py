@@ -7,7 +7,10 @@ over :data:`REGISTRY` instead of branching on names.  To add an analysis: write 
 
 Entries are listed in the order the full plan runs them.  The module is imported only when
 the analysis runs, which keeps the solver and scipy's integrators off the start-up path of
-``--analyses closed_form``.
+``--analyses closed_form``; an entry names its record class (:mod:`omnicert.analyses.records`)
+the same way, imported on first use, so that reading the registry imports no numpy
+(``--help``, and the CLI sets the BLAS threads before numpy starts).  The record's fields
+declare its JSON keys and sweep columns.
 """
 
 from __future__ import annotations
@@ -15,7 +18,10 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from omnicert.analyses.records import Record
 
 __all__ = [
     "GROUPS",
@@ -45,13 +51,10 @@ class AnalysisEntry:
         Whether it may certify (docs/verdicts.md#analyses).
     label
         Its name in the terminal table and the reports.
-    keys
-        The keys of its JSON record (docs/verdicts.md#json), null when it is skipped.
-    sweep_columns
-        Record keys copied into sweep rows as ``<name>_<key>``, with their column type
-        (``float``, ``int``, ``bool``, ``str``; ``max``: the largest entry of a list, a float).
-        A dotted key names a value inside a nested record (``a.b``: ``record["a"]["b"]``), and
-        its column is ``<name>_b`` (:func:`sweep_column`, :func:`record_value`).
+    record
+        Where its record class lives, ``module:Class`` (imported on first use,
+        :attr:`record_class`): its fields are the JSON keys (:attr:`keys`) and the sweep
+        columns (:attr:`sweep_columns`).
     may_refute
         Whether its result can refute the case (the verdict plan runs it while nothing
         certifies).
@@ -67,8 +70,7 @@ class AnalysisEntry:
     function: str
     sound: bool
     label: str
-    keys: tuple[str, ...]
-    sweep_columns: tuple[tuple[str, str], ...] = ()
+    record: str
     may_refute: bool = False
     quick: str | None = None
 
@@ -77,6 +79,31 @@ class AnalysisEntry:
         module = importlib.import_module(self.module)
         return getattr(module, function or self.function)  # type: ignore[no-any-return]
 
+    @property
+    def record_class(self) -> type[Record]:
+        """The class of its record (imports its module)."""
+        module, _, name = self.record.partition(":")
+        found: type[Record] = getattr(importlib.import_module(module), name)
+        return found
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The contract keys of its JSON record (docs/verdicts.md#json), null when skipped."""
+        return self.record_class.contract_keys()
+
+    @property
+    def sweep_columns(self) -> tuple[tuple[str, str], ...]:
+        """Record keys copied into sweep rows as ``<name>_<key>``, with their column type.
+
+        ``float``, ``int``, ``bool``, ``str``; ``max``: the largest entry of a list, a float.
+        A dotted key names a value inside a nested object (``a.b``: ``record["a"]["b"]``), and
+        its column is ``<name>_b`` (:func:`sweep_column`; the value is
+        :meth:`~omnicert.analyses.records.Record.column`).
+        """
+        return self.record_class.sweep_columns()
+
+
+_RECORDS = "omnicert.analyses.records"
 
 REGISTRY: tuple[AnalysisEntry, ...] = (
     AnalysisEntry(
@@ -86,18 +113,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         function="analyse_paper",
         sound=False,
         label="Paper (23)/(28), as printed",
-        keys=(
-            "eq23_bound",
-            "eq23_holds",
-            "gamma1",
-            "gamma2",
-            "gamma2_half_restored",
-            "gamma3",
-            "epsilon_interval",
-            "eq23_speed_margin",
-            "gamma3_speed_margin",
-            "speed_margin",
-        ),
+        record=f"{_RECORDS}:ClosedFormPaperRecord",
     ),
     AnalysisEntry(
         name="closed_form_corrected",
@@ -106,23 +122,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         function="analyse_corrected",
         sound=True,
         label="Corrected V2 / (23)",
-        keys=(
-            "eq23_bound",
-            "pointwise_margin",
-            "epsilon",
-            "epsilon_interval",
-            "decay_rate",
-            "region_level",
-            "initial_error_inside",
-            "speed_margin",
-            "speed_margin_capped",
-            "verified",
-        ),
-        sweep_columns=(
-            ("decay_rate", "float"),
-            ("speed_margin", "float"),
-            ("pointwise_margin", "float"),
-        ),
+        record=f"{_RECORDS}:ClosedFormCorrectedRecord",
     ),
     AnalysisEntry(
         name="linearised",
@@ -131,8 +131,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         function="analyse",
         sound=False,
         label="Linearised (Floquet)",
-        keys=("decay_rate", "method"),
-        sweep_columns=(("decay_rate", "float"), ("method", "str"), ("error_estimate", "float")),
+        record=f"{_RECORDS}:LinearisedRecord",
         may_refute=True,
     ),
     AnalysisEntry(
@@ -143,30 +142,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         quick="quick_test",
         sound=True,
         label="LMI (common / periodic P)",
-        keys=(
-            "method",
-            "local_decay_rate",
-            "decay_rate",
-            "speed_margin",
-            "speed_margin_capped",
-            "region_level",
-            "initial_error_inside",
-            "certified_peak_wheel_torque",
-            "verified",
-            "min_pivot",
-            "certificate",
-        ),
-        sweep_columns=(
-            ("method", "str"),
-            ("decay_rate", "float"),
-            ("proved_rate", "float"),
-            ("local_decay_rate", "float"),
-            ("speed_margin", "float"),
-            ("speed_margin_capped", "bool"),
-            ("region_level", "float"),
-            ("e23_bound", "float"),
-            ("solves", "int"),
-        ),
+        record=f"{_RECORDS}:LmiRecord",
     ),
     AnalysisEntry(
         name="robust",
@@ -175,13 +151,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         function="analyse",
         sound=True,
         label="Robust (plant: box)",
-        keys=("robust_stability", "ultimate_bound"),
-        sweep_columns=(
-            ("robust_stability.decay_rate", "float"),
-            ("ultimate_bound.position_error_mm", "float"),
-            ("ultimate_bound.heading_error_deg", "float"),
-            ("cross_check.conservatism_ratio", "float"),
-        ),
+        record="omnicert.analyses.robust:RobustRecord",
         may_refute=True,
     ),
     AnalysisEntry(
@@ -191,15 +161,7 @@ REGISTRY: tuple[AnalysisEntry, ...] = (
         function="analyse",
         sound=False,
         label="Simulation (model 4)",
-        keys=(
-            "converged",
-            "final_error",
-            "peak_wheel_torque",
-            "peak_wheel",
-            "peak_time",
-            "comparison",
-        ),
-        sweep_columns=(("final_error", "float"), ("peak_wheel_torque", "max")),
+        record=f"{_RECORDS}:SimulationRecord",
         may_refute=True,
     ),
 )

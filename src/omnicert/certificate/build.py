@@ -31,7 +31,7 @@ from omnicert.proofs.common import CommonCertificate
 from omnicert.proofs.periodic import PeriodicCertificate
 
 if TYPE_CHECKING:
-    from omnicert.analyses.records import AnalysisResult
+    from omnicert.analyses.records import AnalysisResult, LmiProofs
 
 __all__ = [
     "CheckCertificate",
@@ -161,37 +161,32 @@ def periodic_certificate_document(
 
 
 def lmi_certificate_document(
-    spec: Spec, method: str | None, data: Mapping[str, Any], versions: Mapping[str, str]
+    spec: Spec, proofs: LmiProofs, versions: Mapping[str, str]
 ) -> dict[str, Any] | None:
     """The certificate file of the ``lmi`` entry's result: every proof it made, or None.
 
-    The main proof is the certificate the entry reports (``method``: common or periodic);
-    the further proofs are the local rate's certificate when it proves a faster rate than the
-    main one, and every speed-margin certificate that covers a factor above 1
-    (docs/threat-model.md#format).  ``data`` is the entry's ``AnalysisResult.data``.
+    The main proof is the certificate the entry reports (``proofs.certificate_method``: common
+    or periodic); the further proofs are the local rate's certificate when it proves a faster
+    rate than the main one, and every speed-margin certificate that covers a factor above 1
+    (docs/threat-model.md#format).  ``proofs`` is the entry's ``AnalysisResult.data``.
     """
-    periodic = data.get("periodic_certificate")
-    common = data.get("certificate")
     further: list[FurtherProof] = []
     main: CommonCertificate | PeriodicCertificate
-    if method == "periodic" and isinstance(periodic, PeriodicCertificate):
-        main = periodic
-        local = data.get("periodic_local_certificate")
-    elif isinstance(common, CommonCertificate):
-        main = common
-        local = data.get("local_certificate")
+    local: CommonCertificate | PeriodicCertificate | None
+    if proofs.certificate_method == "periodic" and proofs.periodic_certificate is not None:
+        main, local = proofs.periodic_certificate, proofs.periodic_local_certificate
+    elif proofs.certificate is not None:
+        main, local = proofs.certificate, proofs.local_certificate
     else:
         return None
-    if isinstance(local, CommonCertificate | PeriodicCertificate) and local.alpha > main.alpha:
+    if local is not None and local.alpha > main.alpha:
         further.append((ProofRole.LOCAL_RATE, local, None))
-    for key in ("speed_certificate", "periodic_speed_certificate"):
-        margin = data.get(key)
-        if isinstance(margin, CommonCertificate | PeriodicCertificate) and max(margin.factors) > 1:
+    for margin in (proofs.speed_certificate, proofs.periodic_speed_certificate):
+        if margin is not None and max(margin.factors) > 1:
             further.append((ProofRole.SPEED_MARGIN, margin, margin.torque_bound))
     if isinstance(main, PeriodicCertificate):
-        torque = data.get("periodic_torque_bound")
         return periodic_certificate_document(
-            spec, main, versions, torque if isinstance(torque, Fraction) else None, further
+            spec, main, versions, proofs.periodic_torque_bound, further
         )
     return certificate_document(spec, main, versions, further)
 
@@ -259,15 +254,18 @@ def check_certificate(
     a robust section is added when the robust analysis proved the ``plant:`` box; with no
     nominal certificate the robust proofs alone make the file (docs/threat-model.md#format).
     """
+    from omnicert.analyses.records import LmiProofs
+    from omnicert.analyses.robust import RobustProofs
+
     robust_section = None
-    if robust is not None and robust.data.get("certificate") is not None:
+    proved = robust.data if robust is not None else None
+    if isinstance(proved, RobustProofs) and proved.certificate and proved.facts:
         from omnicert.certificate.robust import robust_document
 
-        robust_section = robust_document(spec, *robust.data["certificate"])
+        robust_section = robust_document(spec, proved.certificate, proved.facts)
     doc = None
-    if lmi is not None:
-        method = lmi.data.get("certificate_method", "common")
-        doc = lmi_certificate_document(spec, method, lmi.data, versions)
+    if lmi is not None and isinstance(lmi.data, LmiProofs):
+        doc = lmi_certificate_document(spec, lmi.data, versions)
     if doc is None and robust_section is not None:
         robust_only = robust_certificate_document(spec, robust_section, versions)
         return CheckCertificate(robust_only, "robust", "")

@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TextIO
 
 from omnicert._version import __version__
+from omnicert.analyses.records import ClosedFormPaperRecord
 from omnicert.cli.exits import EXIT_INPUT
 from omnicert.errors import InputError
 
@@ -146,10 +147,10 @@ def text_report(result: Any, verbose: bool = False, stream: TextIO | None = None
     for a in result.analyses:
         if a.status.value != "skipped" or verbose:
             lines.append(f"- {a.name}: {a.reason}")
-            note = a.record.get("why_unsound") if verbose else None
-            if note:
+            note = a.record.why_unsound if isinstance(a.record, ClosedFormPaperRecord) else None
+            if note and verbose:
                 lines.append(f"  {note}")
-        for q in a.record.get("qualifiers") or ():
+        for q in a.record.qualifiers or ():
             lines.append(f"  {a.name} is {q}")
     v = result.verdict
     lines += ["", verdict_line(v.kind.value, v.exit_code, stream)]

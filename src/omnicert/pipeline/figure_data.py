@@ -8,10 +8,10 @@ time series, the region's projections and the robust envelope (docs/methods/robu
 from __future__ import annotations
 
 import importlib
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
-from omnicert.analyses.records import Status, finite_or_none
+from omnicert.analyses.records import LmiRecord, Status, finite_or_none
 from omnicert.errors import OmnicertError
 from omnicert.pipeline.result import CheckResult
 from omnicert.pipeline.run import Progress
@@ -70,7 +70,7 @@ def figure_data(
 
     spec = result.spec
     say = progress or (lambda _m: None)
-    factors = speed_grid({a.name: a.to_dict() for a in result.analyses}, factors)
+    factors = speed_grid(result.analyses, factors)
     out: dict[str, Any] = {"speed_factors": list(factors)}
     lin_rates: list[float | None] = []
     lmi_rates: list[float | None] = []
@@ -108,22 +108,28 @@ def figure_data(
         except (ImportError, ArithmeticError, ValueError, LinAlgError):
             out["python_control"] = None
     sim = result.analysis("simulation")
-    out["simulation"] = _plain(dict(sim.data)) if sim is not None and sim.data else None
+    series = sim.data if sim is not None else None
+    out["simulation"] = _plain(dict(series)) if isinstance(series, Mapping) and series else None
     lmi = result.analysis("lmi")
-    if lmi is not None and lmi.record.get("lyapunov_matrix") is not None:
+    rec = lmi.record if lmi is not None else None
+    if isinstance(rec, LmiRecord) and rec.lyapunov_matrix is not None:
         e0 = spec.initial_error()
         out["region"] = _plain(
             {
-                "P": lmi.record["lyapunov_matrix"],
-                "level": lmi.record.get("region_level"),
-                "e23_bound": lmi.record.get("e23_bound"),
+                "P": rec.lyapunov_matrix,
+                "level": rec.region_level,
+                "e23_bound": rec.e23_bound,
                 "initial_error": e0,
             }
         )
     else:
         out["region"] = None
     rob = result.analysis("robust")
-    if rob is not None and rob.data.get("record") is not None:
-        envelope = importlib.import_module("omnicert.analyses.robust.envelope")
-        out["robust"] = _plain(envelope.figure_series(spec, dict(rob.data)))
+    if rob is not None:
+        from omnicert.analyses.robust import RobustProofs, RobustRecord
+
+        if isinstance(rob.record, RobustRecord) and rob.record.box is not None:
+            envelope = importlib.import_module("omnicert.analyses.robust.envelope")
+            proofs = rob.data if isinstance(rob.data, RobustProofs) else RobustProofs()
+            out["robust"] = _plain(envelope.figure_series(spec, rob.record, proofs))
     return out

@@ -98,7 +98,7 @@ class CheckResult:
             "exit_code": self.verdict.exit_code,
             "reasons": list(self.verdict.reasons),
             "qualifiers": [
-                f"{a.name}: {q}" for a in self.analyses for q in a.record.get("qualifiers") or ()
+                f"{a.name}: {q}" for a in self.analyses for q in a.record.qualifiers or ()
             ],
             "warnings": [w.one_line() for w in spec.warnings],
             "model": {

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from types import MappingProxyType
 from typing import Any
 
@@ -28,6 +29,9 @@ from omnicert.analyses.context import Context, Plan
 from omnicert.analyses.records import (
     ANALYSIS_ERRORS,
     AnalysisResult,
+    ClosedFormCorrectedRecord,
+    LmiRecord,
+    Record,
     Status,
     failed_result,
     skipped,
@@ -75,32 +79,38 @@ def _run(e: AnalysisEntry, spec: Spec, ctx: Context, function: str | None = None
     except ModuleNotFoundError as exc:
         if exc.name != e.module:
             raise
-        return skipped(e.name, e.sound, "not built in this version", e.keys)
+        return skipped(e.name, e.sound, "not built in this version", e.record_class)
     try:
         result: AnalysisResult | None = fn(spec, ctx)
     except ANALYSIS_ERRORS as exc:
-        result = failed_result(e.name, e.sound, exc)
+        result = failed_result(e.name, e.sound, exc, e.record_class)
     if result is None:  # a quick test that proved nothing
-        return skipped(e.name, e.sound, "quick test inconclusive", e.keys)
-    if result.status is Status.FAILED and not result.record:
-        result = AnalysisResult(
-            e.name, e.sound, result.status, result.reason, result.margin, dict.fromkeys(e.keys)
-        )
+        return skipped(e.name, e.sound, "quick test inconclusive", e.record_class)
     if e.sound and result.status is Status.CERTIFIED:
         # How strong the proof is: informs, never changes the status (docs/verdicts.md#qualifiers).
-        weak = qualifiers(result.record)
-        result = AnalysisResult(
-            result.name,
-            result.sound,
-            result.status,
-            result.reason,
-            result.margin + "".join(f" [{q}]" for q in weak),
-            {**result.record, "qualifiers": weak},
-            result.data,
+        weak = _weak(result.record)
+        result = replace(
+            result,
+            margin=result.margin + "".join(f" [{q}]" for q in weak),
+            record=replace(result.record, qualifiers=weak),
         )
     # Wall time is measured and reported, never used to decide anything.
     object.__setattr__(result, "seconds", time.perf_counter() - t0)
     return result
+
+
+def _weak(record: Record) -> tuple[str, ...]:
+    """The ``weak: …`` qualifiers of a certified record (docs/verdicts.md#qualifiers)."""
+    if isinstance(record, LmiRecord):
+        return qualifiers(
+            decay_rate=record.decay_rate,
+            proved_rate=record.proved_rate,
+            e23_bound=record.e23_bound,
+            region_e1_radius=record.region_e1_radius,
+        )
+    if isinstance(record, ClosedFormCorrectedRecord):
+        return qualifiers(decay_rate=record.decay_rate)
+    return qualifiers()
 
 
 def _counts(spec: Spec, r: AnalysisResult) -> bool:
@@ -180,11 +190,11 @@ def check(
                     ctx.quick_failed.add(name)
             continue
         if e.name not in wanted:
-            done[e.name] = skipped(e.name, e.sound, "not requested", e.keys)
+            done[e.name] = skipped(e.name, e.sound, "not requested", e.record_class)
             continue
         why = _verdict_skip(spec, done, e) if plan is Plan.VERDICT else None
         if why is not None:
-            done[e.name] = skipped(e.name, e.sound, why, e.keys)
+            done[e.name] = skipped(e.name, e.sound, why, e.record_class)
             continue
         say(f"{e.label}")
         done[e.name] = _run(e, spec, ctx)

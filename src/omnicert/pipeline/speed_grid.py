@@ -13,8 +13,10 @@ fresh check give the same factors.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Iterable, Sequence
+from dataclasses import fields
+
+from omnicert.analyses.records import AnalysisResult, Status
 
 __all__ = ["CAP", "REACH", "STEP", "largest_sound_margin", "speed_grid"]
 
@@ -26,7 +28,7 @@ CAP = 100.0
 STEP = 100.0 ** (1 / 24)
 
 
-def largest_sound_margin(analyses: Mapping[str, Any]) -> float | None:
+def largest_sound_margin(analyses: Iterable[AnalysisResult]) -> float | None:
     """The largest speed margin a sound analysis that ran recorded, or None.
 
     Every margin a sound record holds counts (``speed_margin`` and each ``*_speed_margin``,
@@ -34,14 +36,13 @@ def largest_sound_margin(analyses: Mapping[str, Any]) -> float | None:
     beside the truth.
     """
     best: float | None = None
-    for record in analyses.values():
-        if not isinstance(record, Mapping) or not record.get("sound"):
+    for a in analyses:
+        if not a.sound or a.status in (Status.SKIPPED, Status.FAILED):
             continue
-        if record.get("status") in (None, "skipped", "failed"):
-            continue
-        for key, value in record.items():
-            if key != "speed_margin" and not key.endswith("_speed_margin"):
+        for f in fields(a.record):
+            if f.name != "speed_margin" and not f.name.endswith("_speed_margin"):
                 continue
+            value = getattr(a.record, f.name)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 continue
             if math.isfinite(value) and (best is None or value > best):
@@ -49,7 +50,7 @@ def largest_sound_margin(analyses: Mapping[str, Any]) -> float | None:
     return best
 
 
-def speed_grid(analyses: Mapping[str, Any], base: Sequence[float]) -> list[float]:
+def speed_grid(analyses: Iterable[AnalysisResult], base: Sequence[float]) -> list[float]:
     """``base`` (sorted), extended past :data:`REACH` × the largest sound margin, ≤ :data:`CAP`.
 
     The extension continues from the base's largest factor by :data:`STEP`, each factor
@@ -60,8 +61,8 @@ def speed_grid(analyses: Mapping[str, Any], base: Sequence[float]) -> list[float
     Parameters
     ----------
     analyses
-        The result's analysis records (``document["analyses"]``, or each
-        ``AnalysisResult.record`` by name).
+        The result's analyses (a check's, or the views of a saved result,
+        :class:`omnicert.pipeline.output.CheckOutput`).
     base
         The grid to extend (:data:`omnicert.pipeline.figure_data.REPORT_SPEED_FACTORS`).
     """

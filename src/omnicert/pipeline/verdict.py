@@ -15,7 +15,13 @@ import enum
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from omnicert.analyses.records import AnalysisResult, Status
+from omnicert.analyses.records import (
+    AnalysisResult,
+    ClosedFormCorrectedRecord,
+    LinearisedRecord,
+    LmiRecord,
+    Status,
+)
 from omnicert.numeric.display import html_table, shorten
 
 __all__ = ["CONTRADICTION_RTOL", "Verdict", "VerdictKind", "decide"]
@@ -72,22 +78,32 @@ def _contradictions(results: Sequence[AnalysisResult]) -> list[str]:
     lin = next((r for r in results if r.name == "linearised"), None)
     if lin is None or lin.status in (Status.SKIPPED, Status.FAILED):
         return []
-    truth = lin.record.get("decay_rate")
-    if truth is None:
+    rec = lin.record
+    truth = rec.decay_rate if isinstance(rec, LinearisedRecord) else None
+    if truth is None or not isinstance(rec, LinearisedRecord):
         return []
-    tol = CONTRADICTION_RTOL * abs(truth) + float(lin.record.get("error_estimate") or 0.0)
+    tol = CONTRADICTION_RTOL * abs(truth) + float(rec.error_estimate or 0.0)
     out = []
     for r in results:
         if not r.sound or r.status is not Status.CERTIFIED:
             continue
-        for key in ("decay_rate", "local_decay_rate"):
-            alpha = r.record.get(key)
+        for key, alpha in _certified_rates(r):
             if alpha is not None and alpha > truth + tol:
                 out.append(
                     f"internal_contradiction: {r.name} certifies {key} = {alpha:.9g} 1/s above "
                     f"the linearised truth {truth:.9g} 1/s (a bug; please report it)"
                 )
     return out
+
+
+def _certified_rates(result: AnalysisResult) -> tuple[tuple[str, float | None], ...]:
+    """The rates a sound record certifies at the declared speed, by their key."""
+    rec = result.record
+    if isinstance(rec, LmiRecord):
+        return (("decay_rate", rec.decay_rate), ("local_decay_rate", rec.local_decay_rate))
+    if isinstance(rec, ClosedFormCorrectedRecord):
+        return (("decay_rate", rec.decay_rate),)
+    return ()
 
 
 def decide(results: Sequence[AnalysisResult], unmet: Sequence[str] = ()) -> Verdict:

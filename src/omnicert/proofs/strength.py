@@ -17,7 +17,7 @@ the ball of position errors e1 (with e2 = 0) that Ω must hold, proved exactly b
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -67,18 +67,31 @@ def ball_inside(quadratic: Sequence[Sequence[Any]], level: Fraction, radius: Fra
     return prove_positive_definite(fmpq_mat(rows)).positive_definite
 
 
-def qualifiers(record: Mapping[str, Any]) -> list[str]:
-    """The ``weak: …`` qualifiers of a certified analysis' record (the module docstring)."""
+def qualifiers(
+    *,
+    decay_rate: float | None = None,
+    proved_rate: float | None = None,
+    e23_bound: float | None = None,
+    region_e1_radius: float | None = None,
+) -> tuple[str, ...]:
+    """The ``weak: …`` qualifiers of a certified claim (the module docstring).
+
+    Parameters
+    ----------
+    decay_rate
+        The certified rate [1/s]; without it, ``proved_rate`` [1/s] (the solve at the
+        requirement) is the claim's.
+    e23_bound
+        b of Ω ⊂ {|e23| ≤ b} [rad/s].
+    region_e1_radius
+        The radius of the largest ball of e1 (e2 = 0) inside Ω [m].
+    """
     out = []
-    rate = record.get("decay_rate")
-    if rate is None:
-        rate = record.get("proved_rate")
+    rate = decay_rate if decay_rate is not None else proved_rate
     if rate is not None and rate < WEAK_RATE:
         out.append(f"weak: rate α = {rate:.2g} 1/s < {WEAK_RATE:g} 1/s")
-    e23 = record.get("e23_bound")
-    if e23 is not None and 0 < e23 < WEAK_E23:
-        out.append(f"weak: region |e23| ≤ {e23:.2g} rad/s")
-    radius = record.get("region_e1_radius")
-    if radius is not None and radius < WEAK_E1_RADIUS:
-        out.append(f"weak: region holds ‖e1‖ ≤ {radius:.2g} m only")
-    return out
+    if e23_bound is not None and 0 < e23_bound < WEAK_E23:
+        out.append(f"weak: region |e23| ≤ {e23_bound:.2g} rad/s")
+    if region_e1_radius is not None and region_e1_radius < WEAK_E1_RADIUS:
+        out.append(f"weak: region holds ‖e1‖ ≤ {region_e1_radius:.2g} m only")
+    return tuple(out)

@@ -28,7 +28,8 @@ from pathlib import Path
 from typing import Any
 
 from omnicert.errors import InputError
-from omnicert.report.content import ORIGIN_KEY, ReportOrigin
+from omnicert.pipeline.output import ORIGIN_KEY, CheckOutput
+from omnicert.report.content import ReportOrigin
 
 __all__ = [
     "FORMATS",
@@ -178,11 +179,11 @@ def _epoch(generated: _dt.datetime | None) -> int:
     return int(_dt.datetime.now(tz=_dt.UTC).timestamp())
 
 
-def _render(document: Mapping[str, Any], kind: str, figures: Sequence[Any], epoch: int) -> bytes:
+def _render(output: CheckOutput, kind: str, figures: Sequence[Any], epoch: int) -> bytes:
     from omnicert.report.content import build_content, report_date
 
     date = report_date(_dt.datetime.fromtimestamp(epoch, tz=_dt.UTC))
-    content = build_content(document, date, _renderer(kind))
+    content = build_content(output, date, _renderer(kind))
     if kind == "html":
         from omnicert.report.html import render_html
 
@@ -200,9 +201,9 @@ def render_bytes(
 
     if kind not in ("html", "pdf"):
         raise ValueError(f"unknown report kind {kind!r} (allowed: html, pdf)")
-    _check_document(document)
-    figures = render_figures(document, narrow=kind == "html")
-    return _render(document, kind, figures, _epoch(generated))
+    output = CheckOutput.from_dict(_check_document(document))
+    figures = render_figures(output, narrow=kind == "html")
+    return _render(output, kind, figures, _epoch(generated))
 
 
 def render_reports(
@@ -225,10 +226,10 @@ def render_reports(
     from omnicert.report.figures import render_figures
 
     kinds = [report_format(p) for p in paths]
-    _check_document(document)
+    output = CheckOutput.from_dict(_check_document(document))
     epoch = _epoch(generated)
-    figures = render_figures(document, narrow="html" in kinds)
-    rendered = [_render(document, kind, figures, epoch) for kind in kinds]
+    figures = render_figures(output, narrow="html" in kinds)
+    rendered = [_render(output, kind, figures, epoch) for kind in kinds]
     out = []
     for path, payload in zip(paths, rendered, strict=True):
         write_atomic(path, payload)

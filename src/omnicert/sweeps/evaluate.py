@@ -28,9 +28,9 @@ def analysis_columns() -> tuple[tuple[str, str], ...]:
     return tuple(out)
 
 
-def _column_value(value: Any, kind: str) -> Any:
+def _column_value(value: object, kind: str) -> object:
     if kind == "max":
-        return max(value) if isinstance(value, list) and value else None
+        return max(value) if isinstance(value, tuple | list) and value else None
     return value
 
 
@@ -41,7 +41,8 @@ def evaluate_spec(spec: Spec, metric: str) -> dict[str, Any]:
     the one pipeline that ``omnicert check`` uses, so a point's verdict and exit code are
     ``check``'s, and under ``full`` so is every number (docs/verdicts.md#one-answer-per-input).
     """
-    from omnicert.analyses.registry import REGISTRY, record_value, sweep_column
+    from omnicert.analyses.records import LmiRecord
+    from omnicert.analyses.registry import REGISTRY, sweep_column
     from omnicert.pipeline import Plan, check
 
     result = check(spec, plan=Plan.VERDICT if metric == "verdict" else Plan.FULL)
@@ -55,10 +56,11 @@ def evaluate_spec(spec: Spec, metric: str) -> dict[str, Any]:
         assert r is not None
         row[f"{e.name}_status"] = r.status.value
         for key, kind in e.sweep_columns:
-            row[sweep_column(e.name, key)] = _column_value(record_value(r.record, key), kind)
+            row[sweep_column(e.name, key)] = _column_value(r.record.column(key), kind)
     lmi = result.analysis("lmi")
-    row["solves"] = (lmi.record.get("solves") if lmi is not None else None) or 0
-    row["solver_seconds"] = lmi.record.get("solver_seconds") if lmi is not None else None
+    rec = lmi.record if lmi is not None and isinstance(lmi.record, LmiRecord) else None
+    row["solves"] = (rec.solves if rec is not None else None) or 0
+    row["solver_seconds"] = rec.solver_seconds if rec is not None else None
     row["lmi_seconds"] = lmi.seconds if lmi is not None else None
     return row
 

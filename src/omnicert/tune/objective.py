@@ -29,7 +29,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from omnicert.analyses.records import ANALYSIS_ERRORS, AnalysisResult, Status
+from omnicert.analyses.records import (
+    ANALYSIS_ERRORS,
+    AnalysisResult,
+    ClosedFormCorrectedRecord,
+    LmiRecord,
+    Status,
+)
 from omnicert.core.spec import Spec
 from omnicert.errors import InputError
 
@@ -166,10 +172,13 @@ def score_of(objective: Objective, analyses: Mapping[str, AnalysisResult]) -> Sc
         r = analyses.get(name)
         if r is None or r.status is Status.SKIPPED:
             continue
+        rec = r.record
+        if not isinstance(rec, LmiRecord | ClosedFormCorrectedRecord):
+            continue
         if objective is Objective.SPEED_MARGIN:
-            v = r.record.get("speed_margin")
+            v = rec.speed_margin
         else:
-            v = r.record.get("decay_rate") if r.status is Status.CERTIFIED else None
+            v = rec.decay_rate if r.status is Status.CERTIFIED else None
         if v is not None and (best is None or float(v) > best[0]):
             best = (float(v), name)
     if best is None:
@@ -188,14 +197,14 @@ def _common_analyses(spec: Spec) -> dict[str, AnalysisResult]:
     from omnicert.analyses.records import failed_result
 
     out: dict[str, AnalysisResult] = {}
-    for name, fn in (
-        ("lmi", lmi.analyse),
-        ("closed_form_corrected", closed_form.analyse_corrected),
+    for name, fn, record in (
+        ("lmi", lmi.analyse, LmiRecord),
+        ("closed_form_corrected", closed_form.analyse_corrected, ClosedFormCorrectedRecord),
     ):
         try:
             out[name] = fn(spec, Context(plan=Plan.FULL))
         except ANALYSIS_ERRORS as exc:
-            out[name] = failed_result(name, True, exc)
+            out[name] = failed_result(name, True, exc, record)
     return out
 
 

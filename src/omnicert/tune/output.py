@@ -13,8 +13,17 @@ from __future__ import annotations
 
 import io
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, TypeVar
 
+from omnicert.analyses.records import (
+    ClosedFormCorrectedRecord,
+    LinearisedRecord,
+    LmiRecord,
+    Record,
+    SimulationRecord,
+    Status,
+)
+from omnicert.pipeline.result import CheckResult
 from omnicert.tune.search import Evaluation
 from omnicert.tune.space import GAIN_NAMES
 
@@ -74,6 +83,9 @@ def tuned_yaml(original: str, gains: Mapping[str, Sequence[Sequence[str]]]) -> s
     return out.getvalue()
 
 
+R = TypeVar("R", bound=Record)
+
+
 def _fmt(x: Any, digits: int = 4) -> str:
     if x is None:
         return "–"
@@ -82,21 +94,47 @@ def _fmt(x: Any, digits: int = 4) -> str:
     return f"{float(x):.{digits}g}"
 
 
-def summary(document: Mapping[str, Any]) -> dict[str, Any]:
-    """The numbers the report compares, from a full check's JSON (docs/verdicts.md#json)."""
-    an = document["analyses"]
-    lmi, cf, sim = an.get("lmi", {}), an.get("closed_form_corrected", {}), an.get("simulation", {})
-    rates = [r.get("decay_rate") for r in (lmi, cf) if r.get("status") == "certified"]
-    margins = [r.get("speed_margin") for r in (lmi, cf) if r.get("speed_margin") is not None]
+def summary(result: CheckResult) -> dict[str, Any]:
+    """The numbers the report compares, from a full check (JSON-ready, docs/verdicts.md#json)."""
+    sound = [
+        a
+        for a in (result.analysis("lmi"), result.analysis("closed_form_corrected"))
+        if a is not None and isinstance(a.record, LmiRecord | ClosedFormCorrectedRecord)
+    ]
+    rates = [
+        a.record.decay_rate
+        for a in sound
+        if a.status is Status.CERTIFIED
+        and isinstance(a.record, LmiRecord | ClosedFormCorrectedRecord)
+    ]
+    margins = [
+        a.record.speed_margin
+        for a in sound
+        if isinstance(a.record, LmiRecord | ClosedFormCorrectedRecord)
+        and a.record.speed_margin is not None
+    ]
+    lmi = _record(result, "lmi", LmiRecord)
+    sim = _record(result, "simulation", SimulationRecord)
+    lin = _record(result, "linearised", LinearisedRecord)
     return {
-        "verdict": document["verdict"],
+        "verdict": result.verdict.kind.value,
         "certified_rate": max((r for r in rates if r is not None), default=None),
-        "speed_margin": max(margins, default=None),
-        "certified_torque": lmi.get("certified_peak_wheel_torque"),
-        "simulated_peak_torque": sim.get("peak_wheel_torque"),
-        "final_error": sim.get("final_error"),
-        "true_rate": an.get("linearised", {}).get("decay_rate"),
+        "speed_margin": max((m for m in margins if m is not None), default=None),
+        "certified_torque": _listed(lmi.certified_peak_wheel_torque if lmi else None),
+        "simulated_peak_torque": _listed(sim.peak_wheel_torque if sim else None),
+        "final_error": sim.final_error if sim else None,
+        "true_rate": lin.decay_rate if lin else None,
     }
+
+
+def _record(result: CheckResult, name: str, kind: type[R]) -> R | None:
+    """The record of analysis ``name`` when it is one of ``kind``."""
+    a = result.analysis(name)
+    return a.record if a is not None and isinstance(a.record, kind) else None
+
+
+def _listed(values: tuple[float | None, ...] | None) -> list[float | None] | None:
+    return list(values) if values is not None else None
 
 
 _ROWS = (

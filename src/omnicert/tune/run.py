@@ -284,7 +284,6 @@ def _finish(
 
     start_result = check(spec, ANALYSES, plan=Plan.FULL)
     start_score = _objective_of(start_result, o.objective)
-    start_doc = start_result.to_dict()
     target = out / FILES["gains"]
     rejected: list[dict[str, Any]] = []
     accepted: tuple[Evaluation, Any, Score] | None = None
@@ -315,7 +314,7 @@ def _finish(
     base = {
         "state": "interrupted" if outcome.interrupted else "done",
         "evaluations": len(outcome.history),
-        "start": {"gains": start_gains, "objective": start_score.value, **summary(start_doc)},
+        "start": {"gains": start_gains, "objective": start_score.value, **summary(start_result)},
         "rejected": rejected,
     }
     n = len(outcome.history)
@@ -336,7 +335,7 @@ def _finish(
     if made.analysis is not None:
         document["analyses"][made.analysis]["certificate"] = cert_path
     has_cert = Path(cert_path).exists()
-    tuned_summary = summary(document)
+    tuned_summary = summary(result)
     svg = convergence_svg(outcome.history, o.objective.value, full.value)
     write_atomic(out / FILES["plot"], svg)
     context = {
@@ -351,7 +350,7 @@ def _finish(
         "start_path": o.file,
         "certificate": FILES["certificate"] if has_cert else None,
     }
-    html = render_html(context, summary(start_doc), tuned_summary, start_gains, cand.gains, svg)
+    html = render_html(context, summary(start_result), tuned_summary, start_gains, cand.gains, svg)
     write_atomic(out / FILES["report"], html)
     save(
         {

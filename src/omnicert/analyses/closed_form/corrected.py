@@ -32,7 +32,14 @@ from omnicert.analyses.closed_form.paper import GainEigenvalues, corrected_speed
 from omnicert.analyses.context import Context
 from omnicert.analyses.grid import largest_true
 from omnicert.analyses.margins import PLANT_NOT_COVERED, margin_at, margin_tag, margin_text
-from omnicert.analyses.records import SPEED_CAP, AnalysisResult, Status, finite_or_none
+from omnicert.analyses.records import (
+    SPEED_CAP,
+    AnalysisResult,
+    ClosedFormCorrectedRecord,
+    MarginAt,
+    Status,
+    finite_or_none,
+)
 from omnicert.core.model import matrix_F
 from omnicert.core.spec import Spec
 from omnicert.core.trajectory import planar_velocity_polygon
@@ -493,7 +500,7 @@ def _claim(cert: V2Certificate | None) -> ProvedClaim | None:
     )
 
 
-def _speed_summary(margin: float | None, at: dict[str, Any] | None) -> str:
+def _speed_summary(margin: float | None, at: MarginAt | None) -> str:
     return "" if margin is None else "; " + margin_tag(margin, at)
 
 
@@ -542,39 +549,39 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             one * _beta_float(p, sharpest, (1.0,)),
         )
         hi = min(eps_c0, v2_gammas[1] / v2_gammas[0])
-        interval = [0.0, hi] if hi > 0 else None
-    record = {
-        "eq23_bound": bound23,
-        "eq23_holds": p.rho_star < bound23,
-        "eq23_speed_margin": tests["eq23"].margin,
-        "pointwise_margin": pw,
-        "pointwise_holds": pw > 0,
-        "pointwise_speed_margin": tests["pointwise"].margin,
-        "test": sharpest,
-        "epsilon": float(cert.epsilon) if cert else (choice.epsilon if choice else None),
-        "epsilon_interval": interval,
-        "epsilon_c0_limit": eps_c0,
+        interval = (0.0, hi) if hi > 0 else None
+    record = ClosedFormCorrectedRecord(
+        eq23_bound=bound23,
+        eq23_holds=p.rho_star < bound23,
+        eq23_speed_margin=tests["eq23"].margin,
+        pointwise_margin=pw,
+        pointwise_holds=pw > 0,
+        pointwise_speed_margin=tests["pointwise"].margin,
+        test=sharpest,
+        epsilon=float(cert.epsilon) if cert else (choice.epsilon if choice else None),
+        epsilon_interval=interval,
+        epsilon_c0_limit=eps_c0,
         # det P = −γ1′ε² + γ2′ε of C2 at the chosen region (docs/paper-errata.md#v2-conditions),
         # for the report's figure of det P against ε.
-        "v2_gamma1": v2_gammas[0] if v2_gammas else None,
-        "v2_gamma2": v2_gammas[1] if v2_gammas else None,
-        "region_radius": float(cert.region_radius) if cert else None,
-        "region_level": float(cert.region_level) if cert else None,
-        "decay_rate": finite_or_none(float(cert.decay_rate)) if cert else None,
-        "initial_error_inside": cert.initial_error_inside if cert else None,
-        "speed_margin": best.margin,
-        "speed_margin_capped": best.capped,
-        "speed_margin_at": margin_at(spec, _claim(best.margin_cert)),
-        "decay_rate_at": margin_at(spec, _claim(cert)),
-        "speed_margin_reason": PLANT_NOT_COVERED if spec.plant is not None else None,
-        "verified": "exact" if cert else "none",
-        "local": True,
-        "certified_peak_wheel_torque": (
-            [float(cert.torque_bound)] * 3
+        v2_gamma1=v2_gammas[0] if v2_gammas else None,
+        v2_gamma2=v2_gammas[1] if v2_gammas else None,
+        region_radius=float(cert.region_radius) if cert else None,
+        region_level=float(cert.region_level) if cert else None,
+        decay_rate=finite_or_none(float(cert.decay_rate)) if cert else None,
+        initial_error_inside=cert.initial_error_inside if cert else None,
+        speed_margin=best.margin,
+        speed_margin_capped=best.capped,
+        speed_margin_at=margin_at(spec, _claim(best.margin_cert)),
+        decay_rate_at=margin_at(spec, _claim(cert)),
+        speed_margin_reason=PLANT_NOT_COVERED if spec.plant is not None else None,
+        verified="exact" if cert else "none",
+        local=True,
+        certified_peak_wheel_torque=(
+            (float(cert.torque_bound),) * 3
             if cert is not None and cert.torque_bound is not None
             else None
         ),
-    }
+    )
     if cert is not None:
         status = Status.CERTIFIED
         region = (
@@ -588,9 +595,9 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             f"on Ω = {{V2 ≤ {float(cert.region_level):.4g}}} ({region})"
         )
         if best.margin is not None:
-            reason += f"; speed margin ×{best.margin:.4g} " + margin_text(record["speed_margin_at"])
+            reason += f"; speed margin ×{best.margin:.4g} " + margin_text(record.speed_margin_at)
         summary = f"α = {float(cert.decay_rate):.3g} 1/s" + _speed_summary(
-            best.margin, record["speed_margin_at"]
+            best.margin, record.speed_margin_at
         )
     else:
         status = Status.NOT_CERTIFIED
@@ -598,7 +605,7 @@ def analyse_corrected(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         if pw <= 0:
             reason = f"V2 pointwise test fails: inf λmin(R + K2 + (a/2)F) = {pw:.4g} ≤ 0"
         summary = f"pointwise margin {pw:.4g} N s/m" + _speed_summary(
-            best.margin, record["speed_margin_at"]
+            best.margin, record.speed_margin_at
         )
     return AnalysisResult(
         name="closed_form_corrected",

@@ -20,7 +20,13 @@ from typing import Any
 import numpy as np
 
 from omnicert.analyses.context import Context
-from omnicert.analyses.records import SPEED_CAP, AnalysisResult, Status
+from omnicert.analyses.records import (
+    SPEED_CAP,
+    AnalysisResult,
+    ClosedFormPaperRecord,
+    Status,
+    V26Corrected,
+)
 from omnicert.core.paper import AUDIT_COUNTEREXAMPLE
 from omnicert.core.spec import Spec
 from omnicert.docs_ref import docs_ref
@@ -40,7 +46,7 @@ __all__ = [
     "speed_bound_eq23",
 ]
 
-# Record keys of both analyses: declared once, in omnicert.analyses.registry.
+# The records of both analyses: omnicert.analyses.records.closed_form.
 
 # -------------------------------------------------------------------------------------------
 # Gains' eigenvalue bounds
@@ -249,36 +255,36 @@ def analyse_paper(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     mg3, capg3 = _margin_from_bound(g3_bound, n)
     c1, c2, c3 = gamma_coefficients_v26(g, d_max, a, n, rho, e1)
     v26_interval = epsilon_interval(c1, c2, c3)
-    record = {
-        "eq23_bound": bound23,
-        "eq23_holds": n < bound23,
-        "gamma1": g1,
-        "gamma2": g2,
-        "gamma2_half_restored": g2h,
-        "gamma3": g3,
-        "gamma3_holds": g3 > 0,
-        "gamma3_bound": g3_bound,
-        "epsilon_interval": list(interval) if interval else None,
-        "epsilon_interval_half_restored": _as_list(epsilon_interval(g1, g2h, g3)),
-        "eq23_speed_margin": m23,
-        "gamma3_speed_margin": mg3,
-        "speed_margin": min(m23, mg3),
-        "speed_margin_capped": cap23 and capg3,
-        "e1_norm": e1,
-        "v26_corrected": {
-            "gamma1": c1,
-            "gamma2": c2,
-            "gamma3": c3,
-            "epsilon_interval": _as_list(v26_interval),
-            "feasible": v26_interval is not None,
-        },
-    }
     claim = "holds" if g3 > 0 and interval is not None else "fails"
     reason = (
         f"printed test of Proposition 8 {claim} (γ3 = {g3:.6g}), but it is not a valid "
         f"certificate ({docs_ref('paper-errata.md#proposition-8')})"
     )
-    record["why_unsound"] = AUDIT_COUNTEREXAMPLE
+    record = ClosedFormPaperRecord(
+        eq23_bound=bound23,
+        eq23_holds=n < bound23,
+        gamma1=g1,
+        gamma2=g2,
+        gamma2_half_restored=g2h,
+        gamma3=g3,
+        gamma3_holds=g3 > 0,
+        gamma3_bound=g3_bound,
+        epsilon_interval=interval,
+        epsilon_interval_half_restored=epsilon_interval(g1, g2h, g3),
+        eq23_speed_margin=m23,
+        gamma3_speed_margin=mg3,
+        speed_margin=min(m23, mg3),
+        speed_margin_capped=cap23 and capg3,
+        e1_norm=e1,
+        v26_corrected=V26Corrected(
+            gamma1=c1,
+            gamma2=c2,
+            gamma3=c3,
+            epsilon_interval=v26_interval,
+            feasible=v26_interval is not None,
+        ),
+        why_unsound=AUDIT_COUNTEREXAMPLE,
+    )
     summary = f"(23): ‖x2*‖ {n:.4g} vs {bound23:.4g}; γ3 = {g3:.4g}"
     return AnalysisResult(
         name="closed_form_paper",
@@ -288,7 +294,3 @@ def analyse_paper(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         margin=summary,
         record=record,
     )
-
-
-def _as_list(x: tuple[float, float] | None) -> list[float] | None:
-    return list(x) if x is not None else None

@@ -13,45 +13,36 @@ linearisation) or below ``requirements.min_decay_rate``, each beyond its error e
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from omnicert.analyses.context import Context, Plan
 from omnicert.analyses.linearised.frozen import FrozenTimePoles, frozen_time_poles
 from omnicert.analyses.linearised.rates import ComplexArray, spec_rate
-from omnicert.analyses.records import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.records import (
+    AnalysisResult,
+    LinearisedRecord,
+    Record,
+    Status,
+    finite_or_none,
+)
 from omnicert.core.spec import Spec
 from omnicert.errors import SolverFailure
 
 __all__ = ["LINEARISED_KEYS", "analyse"]
 
 #: Keys of ``analyses.linearised`` in the JSON output (docs/verdicts.md#json-analyses plus this
-#: module's).
-LINEARISED_KEYS = (
-    "decay_rate",
-    "method",
-    "error_estimate",
-    "period",
-    "multipliers",
-    "floquet_exponents",
-    "poles",
-    "segments",
-    "slowest_frozen_pole",
-    "slowest_frozen_time",
-    "frozen",
-    "frozen_vs_true",
-    "window",
-    "transient_gain",
-    "window_rate",
-    "min_decay_rate",
-)
+#: module's): the fields of :class:`~omnicert.analyses.records.LinearisedRecord`.
+LINEARISED_KEYS = tuple(k for k in LinearisedRecord.json_keys() if k not in Record.json_keys())
+
+#: A complex number as [re, im].
+_Pair = tuple[float | None, float | None]
 
 
-def _pairs(z: ComplexArray | None) -> list[list[float | None]] | None:
+def _pairs(z: ComplexArray | None) -> tuple[_Pair, ...] | None:
     if z is None:
         return None
-    return [[finite_or_none(float(c.real)), finite_or_none(float(c.imag))] for c in z]
+    return tuple((finite_or_none(float(c.real)), finite_or_none(float(c.imag))) for c in z)
 
 
 def _compare_frozen(rate: float, tol: float, frozen: FrozenTimePoles) -> str:
@@ -130,15 +121,13 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         frozen = frozen_time_poles(spec.robot, spec.gains, ref) if ctx.plan is Plan.FULL else None
     except (SolverFailure, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         reason = " ".join(f"linearised check could not be computed: {exc}".split())[:300]
-        record: dict[str, Any] = {k: None for k in LINEARISED_KEYS}
-        record["min_decay_rate"] = required
         return AnalysisResult(
             name="linearised",
             sound=False,
             status=Status.FAILED,
             reason=reason,
             margin="failed",
-            record=record,
+            record=LinearisedRecord.blank(min_decay_rate=required),
         )
     rate = lr.decay_rate
     err = lr.error_estimate or 0.0
@@ -150,35 +139,37 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     else:
         relation = _compare_frozen(rate, tol, frozen)
     fl = lr.floquet
-    record = {
-        "decay_rate": finite_or_none(rate),
-        "method": lr.method,
-        "error_estimate": finite_or_none(lr.error_estimate),
-        "period": finite_or_none(ref.period),
-        "multipliers": None,
-        "floquet_exponents": None,
-        "poles": _pairs(lr.poles),
-        "segments": fl.segments if fl is not None else None,
-        "slowest_frozen_pole": [frozen.slowest_pole.real, frozen.slowest_pole.imag]
-        if frozen is not None
-        else None,
-        "slowest_frozen_time": finite_or_none(frozen.slowest_time) if frozen else None,
-        "frozen": frozen.summary() if frozen is not None else None,
-        "frozen_vs_true": relation,
-        "window": list(lr.window) if lr.window is not None else None,
-        "transient_gain": finite_or_none(lr.transient_gain),
-        "window_rate": finite_or_none(lr.window_rate),
-        "min_decay_rate": required,
-    }
+    multipliers: tuple[_Pair, ...] | None = None
+    exponents: tuple[float | None, ...] | None = None
     if fl is not None:
         order = np.argsort(-fl.log_multipliers.real)
-        record["multipliers"] = _pairs(fl.multipliers[order])
-        record["floquet_exponents"] = [finite_or_none(float(x)) for x in fl.exponents]
+        multipliers = _pairs(fl.multipliers[order])
+        exponents = tuple(finite_or_none(float(x)) for x in fl.exponents)
     elif lr.method == "block_eigenvalues" and lr.poles is not None and ref.period is not None:
         # The exact multipliers e^(λT) of the block-triangular monodromy (module docstring).
         poles = np.asarray(lr.poles)[np.argsort(-np.asarray(lr.poles).real)]
-        record["multipliers"] = _pairs(np.exp(poles * float(ref.period)))
-        record["floquet_exponents"] = [finite_or_none(float(x)) for x in poles.real]
+        multipliers = _pairs(np.exp(poles * float(ref.period)))
+        exponents = tuple(finite_or_none(float(x)) for x in poles.real)
+    record = LinearisedRecord(
+        decay_rate=finite_or_none(rate),
+        method=lr.method,
+        error_estimate=finite_or_none(lr.error_estimate),
+        period=finite_or_none(ref.period),
+        multipliers=multipliers,
+        floquet_exponents=exponents,
+        poles=_pairs(lr.poles),
+        segments=fl.segments if fl is not None else None,
+        slowest_frozen_pole=(frozen.slowest_pole.real, frozen.slowest_pole.imag)
+        if frozen is not None
+        else None,
+        slowest_frozen_time=finite_or_none(frozen.slowest_time) if frozen else None,
+        frozen=frozen.summary() if frozen is not None else None,
+        frozen_vs_true=relation,
+        window=tuple(lr.window) if lr.window is not None else None,
+        transient_gain=finite_or_none(lr.transient_gain),
+        window_rate=finite_or_none(lr.window_rate),
+        min_decay_rate=required,
+    )
     data = (
         {
             "frozen_times": frozen.times,

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -29,6 +28,7 @@ from omnicert.analyses.linearised.rates import (
     _aperiodic_window,
 )
 from omnicert.analyses.records import finite_or_none
+from omnicert.analyses.records.linearised import ControlCrossCheck, FrozenSummary
 from omnicert.core.gains import Gains
 from omnicert.core.model import RobotParameters
 from omnicert.core.trajectory import Reference
@@ -84,17 +84,17 @@ class FrozenTimePoles:
         """Fastest frozen-time rate −min_t max Re λ(t) [1/s]."""
         return float(-self.poles.real.max(axis=1).min())
 
-    def summary(self) -> dict[str, Any]:
-        """JSON summary: rates, damping, frequency range, instability, sample count."""
-        return {
-            "rate_min": finite_or_none(self.rate_min),
-            "rate_max": finite_or_none(self.rate_max),
-            "min_damping_ratio": finite_or_none(float(self.damping_ratios.min())),
-            "natural_frequency_min": finite_or_none(float(self.natural_frequencies.min())),
-            "natural_frequency_max": finite_or_none(float(self.natural_frequencies.max())),
-            "unstable": bool(self.rate_min < 0.0),
-            "samples": int(self.times.size),
-        }
+    def summary(self) -> FrozenSummary:
+        """The record's summary: rates, damping, frequency range, instability, sample count."""
+        return FrozenSummary(
+            rate_min=finite_or_none(self.rate_min),
+            rate_max=finite_or_none(self.rate_max),
+            min_damping_ratio=finite_or_none(float(self.damping_ratios.min())),
+            natural_frequency_min=finite_or_none(float(self.natural_frequencies.min())),
+            natural_frequency_max=finite_or_none(float(self.natural_frequencies.max())),
+            unstable=bool(self.rate_min < 0.0),
+            samples=int(self.times.size),
+        )
 
 
 def _frozen_times(reference: Reference, samples: int) -> FloatArray:
@@ -183,7 +183,7 @@ def python_control_crosscheck(
     reference: Reference,
     *,
     samples: int = FROZEN_SAMPLES,
-) -> dict[str, Any]:
+) -> ControlCrossCheck:
     """The frozen-time poles recomputed by python-control, against :func:`frozen_time_poles`.
 
     The check computes the poles, ωₙ and ζ of each frozen system with numpy (python-control's
@@ -193,7 +193,7 @@ def python_control_crosscheck(
 
     Returns
     -------
-    dict
+    ControlCrossCheck
         ``samples``; ``max_relative_deviation`` of the poles, ωₙ and ζ (each set sorted, the
         pole deviation relative to max(1, |λ|max)); ``agrees`` (deviation ≤ 1e-9);
         ``version`` of python-control.
@@ -221,9 +221,9 @@ def python_control_crosscheck(
                 float(np.max(np.abs(np.sort(frozen.natural_frequencies[k]) - np.sort(wn)))) / scale,
                 float(np.nanmax(np.abs(np.sort(frozen.damping_ratios[k]) - np.sort(zeta)))),
             )
-    return {
-        "samples": len(mats),
-        "max_relative_deviation": worst,
-        "agrees": bool(worst <= 1e-9),
-        "version": str(control.__version__),
-    }
+    return ControlCrossCheck(
+        samples=len(mats),
+        max_relative_deviation=worst,
+        agrees=bool(worst <= 1e-9),
+        version=str(control.__version__),
+    )

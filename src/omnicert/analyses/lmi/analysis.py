@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
 
 import numpy as np
 
@@ -30,7 +30,15 @@ from omnicert.analyses.margins import (
     margin_text,
     required_rate,
 )
-from omnicert.analyses.records import NUMERIC_ERRORS, AnalysisResult, Status, finite_or_none
+from omnicert.analyses.records import (
+    NUMERIC_ERRORS,
+    AnalysisResult,
+    LmiProofs,
+    LmiRecord,
+    MarginAt,
+    Status,
+    finite_or_none,
+)
 from omnicert.core.spec import Spec
 from omnicert.numeric import sdp as _sdp
 from omnicert.proofs.common import CommonCertificate
@@ -97,33 +105,16 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
                 cert = _with_torque(spec, cert, ff)
         return None if _requirements_unmet(spec, cert) else cert
 
-    record: dict[str, Any] = {
-        "method": "common",
-        "local_decay_rate": None,
-        "decay_rate": None,
-        "speed_margin": None,
-        "speed_margin_capped": False,
-        "region_level": None,
-        "e23_bound": None,
-        "region_e1_radius": None,
-        "initial_error_inside": None,
-        "certified_peak_wheel_torque": None,
-        "verified": "none",
-        "min_pivot": None,
-        "certificate": None,
-        "velocity_set": S.describe(),
-        "kappa": _sdp.KAPPA,
-        "margin": _sdp.MARGIN,
-    }
     reason = ""
     cert: CommonCertificate | None = None
     local = _local_rate(search, one)
     local_proof = None if isinstance(local, str) else local[2]
+    local_rate: float | None = None
     if isinstance(local, str):
         reason = f"no common quadratic Lyapunov function proved at any positive rate: {local}"
     else:
         ub, local_j, local_cert = local
-        record["local_decay_rate"] = float(local_cert.alpha)
+        local_rate = float(local_cert.alpha)
         if spec.initial_state is not None:
             failure = "no region certificate holds the initial error (at any rate)"
             for region in _rate_with_region(search, one, ub, local_j):
@@ -144,8 +135,8 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         # Ω, a stronger claim of attraction); its torque bound is only reported.
         cert = _least_torque(search, cert, search.feedforward_bounds())
     holds = False
+    proved_rate: float | None = None
     if cert is not None:
-        record.update(_certificate_record(cert))
         unmet = _requirements_unmet(spec, cert)
         holds = not unmet
         reason = unmet or reason
@@ -156,15 +147,21 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             search.solves += solves
         if isinstance(quick, CommonCertificate):
             cert, holds = quick, True
-            record.update(_certificate_record(cert), proved_rate=float(cert.alpha))
+            proved_rate = float(cert.alpha)
     # What the certified rate (and the torque bound, the region) holds at: the declared speed.
-    record["decay_rate_at"] = (
+    decay_rate_at = (
         margin_at(spec, proved_claim(spec, cert)) if holds and cert is not None else None
     )
     hint = cert.e23_bound if cert is not None and cert.e23_bound > 0 else None
     margin_cert: CommonCertificate | None = None
+    speed_margin: float | None = None
+    capped = False
+    speed_margin_at: MarginAt | None = None
+    margin_reason: str | None = None
+    # The verdict plan searches no speed margin: its record has none of the margin's keys.
+    omitted = frozenset() if ctx.plan is Plan.FULL else _MARGIN_KEYS
     if ctx.plan is Plan.FULL and spec.plant is not None:
-        record.update(speed_margin_at=None, speed_margin_reason=PLANT_NOT_COVERED)
+        margin_reason = PLANT_NOT_COVERED
     elif ctx.plan is Plan.FULL:
         # The fixed-P bracket from below starts at the declared speed's proof: the region's
         # with an initial state, else the local one (the margin's claim is then local).
@@ -172,44 +169,62 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         margin, capped, margin_cert = _speed_margin(
             search, holds, alpha_req, meets, hint, start
         )
+        speed_margin = float(margin)
         # What the margin holds at: its own proof, or the declared speed's (k = 1).
         at = margin_cert if margin_cert is not None else (cert if holds and margin else None)
-        record.update(
-            speed_margin=float(margin),
-            speed_margin_capped=capped,
-            speed_margin_at=margin_at(spec, proved_claim(spec, at) if at else None),
-            speed_margin_reason=None,
-        )
-    record.update(
+        speed_margin_at = margin_at(spec, proved_claim(spec, at) if at else None)
+    shown = _Shown.of(cert)
+    record = LmiRecord(
+        method="common",
+        local_decay_rate=local_rate,
+        decay_rate=shown.decay_rate,
+        speed_margin=speed_margin,
+        speed_margin_capped=capped,
+        region_level=shown.region_level,
+        e23_bound=shown.e23_bound,
+        region_e1_radius=shown.region_e1_radius,
+        initial_error_inside=shown.initial_error_inside,
+        certified_peak_wheel_torque=shown.certified_peak_wheel_torque,
+        verified=shown.verified,
+        min_pivot=shown.min_pivot,
+        certificate=None,
+        velocity_set=S.describe(),
+        kappa=_sdp.KAPPA,
+        margin=_sdp.MARGIN,
+        lyapunov_matrix=shown.lyapunov_matrix,
+        proved_rate=proved_rate,
+        decay_rate_at=decay_rate_at,
+        speed_margin_at=speed_margin_at,
+        speed_margin_reason=margin_reason,
         solves=search.solves,
         solver_seconds=search.solver_seconds,
         cvxpy_seconds=search.wall_seconds,
         seconds=time.perf_counter() - t0,
+        omitted=omitted,
     )
     speed = (
-        f"speed margin ×{record['speed_margin']:.4g} " + margin_text(record.get("speed_margin_at"))
-        if record["speed_margin"] is not None
+        f"speed margin ×{record.speed_margin:.4g} " + margin_text(record.speed_margin_at)
+        if record.speed_margin is not None
         else "speed margin not searched"
         + (" (plant: box declared)" if spec.plant is not None else " (verdict plan)")
     )
     if holds and cert is not None:
         status = Status.CERTIFIED
         reason = f"common P proved exactly: {_claim_text(cert)}, {speed}"
-        local = record["local_decay_rate"]
         summary = f"α = {float(cert.alpha):.4g} 1/s" + (
-            f" (local {local:.4g})" if local is not None else ""
+            f" (local {local_rate:.4g})" if local_rate is not None else ""
         )
-        if record["speed_margin"] is not None:
-            summary += "; " + margin_tag(record["speed_margin"], record.get("speed_margin_at"))
+        if record.speed_margin is not None:
+            summary += "; " + margin_tag(record.speed_margin, record.speed_margin_at)
     else:
         status = Status.NOT_CERTIFIED
         summary = (
-            margin_tag(record["speed_margin"], record.get("speed_margin_at"))
-            if record["speed_margin"]
+            margin_tag(record.speed_margin, record.speed_margin_at)
+            if record.speed_margin
             else "none"
         )
-        if record["local_decay_rate"] is not None:
-            summary = f"local α = {record['local_decay_rate']:.4g} 1/s; " + summary
+        if local_rate is not None:
+            summary = f"local α = {local_rate:.4g} 1/s; " + summary
     return AnalysisResult(
         name="lmi",
         sound=True,
@@ -217,11 +232,9 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         reason=reason,
         margin=summary,
         record=record,
-        data={
-            "certificate": cert,
-            "speed_certificate": margin_cert,
-            "local_certificate": local_proof,
-        },
+        data=LmiProofs(
+            certificate=cert, speed_certificate=margin_cert, local_certificate=local_proof
+        ),
     )
 
 
@@ -245,21 +258,41 @@ def _claim_text(cert: CommonCertificate) -> str:
     )
 
 
-def _certificate_record(cert: CommonCertificate) -> dict[str, Any]:
-    """The record keys that describe one proved certificate."""
-    return {
-        "decay_rate": float(cert.alpha),
-        "region_level": float(cert.level) if cert.level is not None else None,
-        "e23_bound": float(cert.e23_bound),
-        "region_e1_radius": _e1_radius(cert),
-        "initial_error_inside": cert.initial_error_inside,
-        "certified_peak_wheel_torque": [float(cert.torque_bound)] * 3
-        if cert.torque_bound is not None
-        else None,
-        "verified": "exact",
-        "min_pivot": float(cert.min_pivot),
-        "lyapunov_matrix": cert.P_float().tolist(),
-    }
+@dataclass(frozen=True, slots=True)
+class _Shown:
+    """The record's numbers of the certificate it reports (nulls without one)."""
+
+    decay_rate: float | None
+    region_level: float | None
+    e23_bound: float | None
+    region_e1_radius: float | None
+    initial_error_inside: bool | None
+    certified_peak_wheel_torque: tuple[float, ...] | None
+    verified: str
+    min_pivot: float | None
+    lyapunov_matrix: tuple[tuple[float, ...], ...] | None
+
+    @classmethod
+    def of(cls, cert: CommonCertificate | None) -> _Shown:
+        if cert is None:
+            return cls(None, None, None, None, None, None, "none", None, None)
+        return cls(
+            decay_rate=float(cert.alpha),
+            region_level=float(cert.level) if cert.level is not None else None,
+            e23_bound=float(cert.e23_bound),
+            region_e1_radius=_e1_radius(cert),
+            initial_error_inside=cert.initial_error_inside,
+            certified_peak_wheel_torque=(float(cert.torque_bound),) * 3
+            if cert.torque_bound is not None
+            else None,
+            verified="exact",
+            min_pivot=float(cert.min_pivot),
+            lyapunov_matrix=tuple(tuple(row) for row in cert.P_float().tolist()),
+        )
+
+
+#: The keys of the speed margin's claim, which the verdict plan does not search.
+_MARGIN_KEYS = frozenset({"speed_margin_at", "speed_margin_reason"})
 
 
 def _verdict_result(spec: Spec, cert: CommonCertificate, solves: int = 1) -> AnalysisResult:
@@ -271,17 +304,31 @@ def _verdict_result(spec: Spec, cert: CommonCertificate, solves: int = 1) -> Ana
     certificate's region and torque bound, never a maximised rate: ``decay_rate``,
     ``local_decay_rate`` and ``speed_margin`` are the full plan's numbers, null here.
     """
-    record: dict[str, Any] = {key: None for key in _RECORD_KEYS}
-    record.update(_certificate_record(cert))
-    record.update(
+    shown = _Shown.of(cert)
+    record = LmiRecord(
         method="common",
+        local_decay_rate=None,
         decay_rate=None,
-        proved_rate=float(cert.alpha),
+        speed_margin=None,
         speed_margin_capped=False,
+        region_level=shown.region_level,
+        e23_bound=shown.e23_bound,
+        region_e1_radius=shown.region_e1_radius,
+        initial_error_inside=shown.initial_error_inside,
+        certified_peak_wheel_torque=shown.certified_peak_wheel_torque,
+        verified=shown.verified,
+        min_pivot=shown.min_pivot,
+        certificate=None,
         velocity_set=cert.velocities.describe(),
         kappa=_sdp.KAPPA,
         margin=_sdp.MARGIN,
+        lyapunov_matrix=shown.lyapunov_matrix,
+        proved_rate=float(cert.alpha),
+        decay_rate_at=None,
+        speed_margin_at=None,
+        speed_margin_reason=None,
         solves=solves,
+        omitted=_MARGIN_KEYS | {"decay_rate_at"},
     )
     return AnalysisResult(
         name="lmi",
@@ -290,25 +337,8 @@ def _verdict_result(spec: Spec, cert: CommonCertificate, solves: int = 1) -> Ana
         reason=f"common P proved exactly at the required rate: {_claim_text(cert)}",
         margin=f"α ≥ {float(cert.alpha):.4g} 1/s (verdict plan)",
         record=record,
-        data={"certificate": cert, "speed_certificate": None},
+        data=LmiProofs(certificate=cert),
     )
-
-
-_RECORD_KEYS = (
-    "method",
-    "local_decay_rate",
-    "decay_rate",
-    "speed_margin",
-    "speed_margin_capped",
-    "region_level",
-    "e23_bound",
-    "region_e1_radius",
-    "initial_error_inside",
-    "certified_peak_wheel_torque",
-    "verified",
-    "min_pivot",
-    "certificate",
-)
 
 
 #: The e23 interval of :func:`certify_at` with an initial state: b = 5/4·|e0,23| + 1/100 [rad/s].

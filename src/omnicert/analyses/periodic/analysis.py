@@ -8,8 +8,8 @@ record (docs/methods/periodic.md, docs/verdicts.md#speed-margin).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
 
 from omnicert.analyses.context import Context, Plan
 from omnicert.analyses.margins import PLANT_NOT_COVERED, margin_at, required_rate
@@ -21,7 +21,16 @@ from omnicert.analyses.periodic.margin import (
 from omnicert.analyses.periodic.proof import region_of_local
 from omnicert.analyses.periodic.region import search_region_rate, search_seeded_region
 from omnicert.analyses.periodic.search import MAX_INTERVALS, search_goal, search_local_rate
-from omnicert.analyses.records import NUMERIC_ERRORS, AnalysisResult, Status, numeric_failure
+from omnicert.analyses.records import (
+    NUMERIC_ERRORS,
+    AnalysisResult,
+    MarginAt,
+    PeriodicProofs,
+    PeriodicRecord,
+    PeriodicStage,
+    Status,
+    numeric_failure,
+)
 from omnicert.core.spec import Spec
 from omnicert.numeric.exact import float_matrix
 from omnicert.proofs.periodic import PeriodicCertificate
@@ -40,6 +49,36 @@ def proved_claim(spec: Spec, cert: PeriodicCertificate) -> ProvedClaim:
         cert.torque_bound,
         min_region_held(spec, cert.P, cert.level),
     )
+
+
+@dataclass(frozen=True, slots=True)
+class _Searched:
+    """What the local search did and proved (the record's first keys)."""
+
+    local_decay_rate: float | None
+    grid_intervals: int | None
+    stages: tuple[PeriodicStage, ...]
+    solves: int
+    work: int
+    solver_seconds: float
+    verify_seconds: float
+    verified: str
+    min_pivot: float | None
+
+    def record(self) -> PeriodicRecord:
+        """The record of a search that proved nothing."""
+        return PeriodicRecord.blank(
+            method="periodic",
+            local_decay_rate=self.local_decay_rate,
+            grid_intervals=self.grid_intervals,
+            stages=self.stages,
+            solves=self.solves,
+            work=self.work,
+            solver_seconds=self.solver_seconds,
+            verify_seconds=self.verify_seconds,
+            verified=self.verified,
+            min_pivot=self.min_pivot,
+        )
 
 
 def _coarsened(phases: tuple[Fraction, ...], most: int) -> tuple[Fraction, ...]:
@@ -67,7 +106,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             status=Status.NOT_CERTIFIED,
             reason=f"periodic method: {numeric_failure(exc)}",
             margin="no periodic certificate",
-            record={"method": "periodic", "local_decay_rate": None},
+            record=PeriodicRecord.blank(method="periodic"),
         )
 
 
@@ -79,7 +118,7 @@ def _analyse(spec: Spec, ctx: Context) -> AnalysisResult:
             status=Status.SKIPPED,
             reason="the reference is not periodic",
             margin="not run",
-            record={"method": "periodic"},
+            record=PeriodicRecord.blank(method="periodic"),
         )
     # With an initial state the region's grid has at most 128 intervals (below), and so does
     # the local search: a finer local grid would not raise the region's rate.
@@ -92,18 +131,17 @@ def _analyse(spec: Spec, ctx: Context) -> AnalysisResult:
         target_fraction=search_goal(float(spec.requirements.min_decay_rate), upper),
         with_region=spec.initial_state is None,
     )
-    record: dict[str, Any] = {
-        "method": "periodic",
-        "local_decay_rate": float(cert.alpha) if cert else None,
-        "grid_intervals": cert.chord.n if cert else None,
-        "stages": log.stages,
-        "solves": log.solves,
-        "work": log.work,
-        "solver_seconds": log.solver_seconds,
-        "verify_seconds": log.verify_seconds,
-        "verified": "exact" if cert else "none",
-        "min_pivot": float(cert.min_pivot) if cert else None,
-    }
+    searched = _Searched(
+        local_decay_rate=float(cert.alpha) if cert else None,
+        grid_intervals=cert.chord.n if cert else None,
+        stages=tuple(log.stages),
+        solves=log.solves,
+        work=log.work,
+        solver_seconds=log.solver_seconds,
+        verify_seconds=log.verify_seconds,
+        verified="exact" if cert else "none",
+        min_pivot=float(cert.min_pivot) if cert else None,
+    )
     if cert is None:
         return AnalysisResult(
             name="periodic",
@@ -111,17 +149,19 @@ def _analyse(spec: Spec, ctx: Context) -> AnalysisResult:
             status=Status.NOT_CERTIFIED,
             reason=f"periodic method: {why}",
             margin="no periodic certificate",
-            record=record,
+            record=searched.record(),
         )
     margin_cert: PeriodicCertificate | None = None
     region: PeriodicCertificate | None = None
     alpha_req = required_rate(spec)
     # Margins carry every requirement (omnicert.analyses.margins): none covers a plant: box.
     margins = ctx.plan is Plan.FULL and spec.plant is None
+    margin: Fraction | None = None
+    capped: bool | None = None
+    margin_reason: str | None = None
+    region_failure: str | None = None
     if spec.plant is not None and ctx.plan is Plan.FULL:
-        record.update(
-            speed_margin=None, speed_margin_at=None, speed_margin_reason=PLANT_NOT_COVERED
-        )
+        margin_reason = PLANT_NOT_COVERED
     if spec.initial_state is None:
         region = log.region or region_of_local(spec, cert)
     if spec.initial_state is None and margins:
@@ -144,15 +184,6 @@ def _analyse(spec: Spec, ctx: Context) -> AnalysisResult:
                 if upper is not None
                 else (Fraction(1), False, None)
             )
-        record.update(
-            speed_margin=float(margin),
-            speed_margin_capped=capped,
-            speed_margin_at=margin_at(spec, proved_claim(spec, margin_cert))
-            if margin_cert is not None
-            else None,
-        )
-        if margin_cert is not None:
-            record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
     elif spec.initial_state is not None:
         if spec.gains.phi_decoupled:
             # The region's rate is bounded by the e23 interval it needs, not by the grid: a
@@ -163,26 +194,38 @@ def _analyse(spec: Spec, ctx: Context) -> AnalysisResult:
             region, why_region = search_seeded_region(spec, cert, upper, floquet=log.floquet)
         else:
             region, why_region = None, "the 6-D region needs the linearised rate"
-        record["region_failure"] = why_region or None
+        region_failure = why_region or None
         if region is not None and region.initial_error_inside and margins:
             # The speed margin of the region claim: the region's own P_k, b and c.
             margin, capped, margin_cert = certificate_speed_margin(spec, region, alpha_req)
-            record.update(
-                speed_margin=float(margin),
-                speed_margin_capped=capped,
-                speed_margin_at=margin_at(spec, proved_claim(spec, margin_cert))
-                if margin_cert is not None
-                else None,
-            )
-            if margin_cert is not None:
-                record["speed_certificate_factors"] = [float(k) for k in margin_cert.factors]
-    record.update(
+    speed_at: MarginAt | None = None
+    if margin_cert is not None:
+        speed_at = margin_at(spec, proved_claim(spec, margin_cert))
+    record = PeriodicRecord(
+        method="periodic",
+        local_decay_rate=searched.local_decay_rate,
+        grid_intervals=searched.grid_intervals,
+        stages=searched.stages,
+        solves=searched.solves,
+        work=searched.work,
+        solver_seconds=searched.solver_seconds,
+        verify_seconds=searched.verify_seconds,
+        verified=searched.verified,
+        min_pivot=searched.min_pivot,
+        speed_margin=float(margin) if margin is not None else None,
+        speed_margin_capped=capped,
+        speed_margin_at=speed_at,
+        speed_margin_reason=margin_reason,
+        speed_certificate_factors=tuple(float(k) for k in margin_cert.factors)
+        if margin_cert is not None
+        else None,
+        region_failure=region_failure,
         region_level=float(region.level) if region and region.level is not None else None,
         e23_bound=float(region.e23_bound) if region else None,
         decay_rate=float(region.alpha) if region else None,
         initial_error_inside=region.initial_error_inside if region else None,
         # P(t0): the region Ω(t0) = {eᵀP(t0)e ≤ c} the report draws with the initial error.
-        lyapunov_matrix=float_matrix((region or cert).P[0]).tolist(),
+        lyapunov_matrix=tuple(tuple(row) for row in float_matrix((region or cert).P[0]).tolist()),
     )
     reason = (
         f"periodic P(t) on {cert.chord.n} intervals proved exactly: local rate "
@@ -200,9 +243,7 @@ def _analyse(spec: Spec, ctx: Context) -> AnalysisResult:
         reason=reason,
         margin=f"local α = {float(cert.alpha):.4g} 1/s (N = {cert.chord.n})",
         record=record,
-        data={
-            "certificate": region or cert,
-            "local_certificate": cert,
-            "speed_certificate": margin_cert,
-        },
+        data=PeriodicProofs(
+            certificate=region or cert, local_certificate=cert, speed_certificate=margin_cert
+        ),
     )

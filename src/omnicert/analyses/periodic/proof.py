@@ -15,13 +15,13 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
 
 import numpy as np
 from flint import fmpq_mat
 
 from omnicert.analyses.grid import step_down
 from omnicert.analyses.periodic.conditions import _float_conditions_hold, _largest_b
+from omnicert.analyses.records import PeriodicStage
 from omnicert.core.spec import Spec
 from omnicert.numeric.exact import (
     dyadic_floor,
@@ -62,7 +62,7 @@ def _prove_assembled(
 class SearchLog:
     """What the adaptive search did: grid sizes, rates and times per stage (for reports)."""
 
-    stages: list[dict[str, Any]]
+    stages: list[PeriodicStage]
     solves: int = 0
     work: int = 0
     solver_seconds: float = 0.0

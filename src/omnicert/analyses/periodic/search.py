@@ -24,7 +24,7 @@ from omnicert.analyses.periodic.cascade import (
 from omnicert.analyses.periodic.conditions import _float_conditions_hold
 from omnicert.analyses.periodic.proof import SearchLog, _prove_local, _refine, _refined_mask
 from omnicert.analyses.periodic.seeded import _solve_full, search_seeded_rate
-from omnicert.analyses.records import NUMERIC_ERRORS, numeric_failure
+from omnicert.analyses.records import NUMERIC_ERRORS, PeriodicStage, numeric_failure
 from omnicert.core.error_dynamics import error_matrix
 from omnicert.core.spec import Spec
 from omnicert.proofs.periodic import ChordCache, ChordData, PeriodicCertificate, chord_data
@@ -227,7 +227,7 @@ def search_local_rate(
         cand, why = _stage(spec, chord, lo, top, steps, log, work_budget, goal, goal_first)
         failure = why or failure
         log.stages.append(
-            {"intervals": chord.n, "rate": cand.alpha if cand else None, "solves": log.solves}
+            PeriodicStage(intervals=chord.n, rate=cand.alpha if cand else None, solves=log.solves)
         )
         improved = cand is not None and (not found or cand.alpha > found[-1].alpha * 1.005)
         if cand is not None and (not found or cand.alpha > found[-1].alpha):

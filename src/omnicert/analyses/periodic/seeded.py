@@ -27,7 +27,7 @@ from omnicert.analyses.periodic.seeds import (
     floquet_seed,
     lyapunov_seed,
 )
-from omnicert.analyses.records import NUMERIC_ERRORS, numeric_failure
+from omnicert.analyses.records import NUMERIC_ERRORS, PeriodicStage, numeric_failure
 from omnicert.core.spec import Spec
 from omnicert.numeric import sdp as _sdp
 from omnicert.proofs.periodic import ChordCache, ChordData, PeriodicCertificate, chord_data
@@ -103,7 +103,7 @@ def _seeded_grid(
             return best
         log.work += chord.n
         grid = _SeededGrid(chord, P, Y, rates)
-        log.stages.append({"intervals": chord.n, "rate": grid.alpha, "solves": log.solves})
+        log.stages.append(PeriodicStage(intervals=chord.n, rate=grid.alpha, solves=log.solves))
         if best is None or grid.alpha > best.alpha:
             best = grid
         bad = [r < target for r in rates]

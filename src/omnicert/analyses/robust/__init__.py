@@ -57,11 +57,12 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any
+from typing import Any, Self
 
-from omnicert.analyses.records import AnalysisResult, Status, finite_or_none, skipped
+from omnicert.analyses.records import AnalysisResult, Record, Status, finite_or_none, key, skipped
 from omnicert.analyses.robust.crosscheck import (
     SAMPLES,
     SEED,
@@ -102,6 +103,7 @@ __all__ = [
     "CrossCheck",
     "Envelope",
     "Heading",
+    "RobustProofs",
     "RobustRecord",
     "analyse",
     "cross_check",
@@ -130,9 +132,11 @@ ROBUST_KEYS = (
 # -------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class RobustRecord:
-    """The numbers of ``analyses.robust`` (converted to the JSON object by :meth:`to_json`).
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RobustRecord(Record):
+    """The numbers of ``analyses.robust`` (converted to the JSON object by :meth:`to_dict`).
+
+    Every field is None in the record of an analysis that did not run (:meth:`null`).
 
     Attributes
     ----------
@@ -166,11 +170,13 @@ class RobustRecord:
         The simulations and Floquet screens.
     solves
         SDP solves spent.
+    seconds
+        Wall time of the analysis [s].
     """
 
-    box: tuple[tuple[str, float, float], ...]
-    vertices: int
-    disturbance: tuple[float, float]
+    box: tuple[tuple[str, float, float], ...] | None
+    vertices: int | None
+    disturbance: tuple[float, float] | None
     robust_rate: float | None
     robust_rate_min_pivot: float | None
     position_bound: float | None
@@ -183,15 +189,16 @@ class RobustRecord:
     torque_bound: float | None
     ultimate_min_pivot: float | None
     cross_check: CrossCheck | None
-    solves: int
+    solves: int | None = field(metadata=key(column="int"))
+    seconds: float | None = None
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """The JSON object of ``analyses.robust`` (SI; the bounds also in mm and degrees)."""
+        if self.box is None or self.disturbance is None:
+            return dict.fromkeys(ROBUST_KEYS)
         cc = self.cross_check
-        ratio = None
-        if cc is not None and self.position_bound is not None and cc.worst_position_error > 0:
-            ratio = finite_or_none(self.position_bound / cc.worst_position_error)
-        return {
+        ratio = self.conservatism_ratio
+        out: dict[str, Any] = {
             "box": [{"parameter": n, "lo": lo, "hi": hi} for n, lo, hi in self.box],
             "vertices": self.vertices,
             "disturbance_bound": list(self.disturbance),
@@ -239,6 +246,128 @@ class RobustRecord:
             },
             "solves": self.solves,
         }
+        if self.seconds is not None:
+            out["seconds"] = self.seconds
+        if self.qualifiers is not None:
+            out["qualifiers"] = list(self.qualifiers)
+        return out
+
+    @property
+    def position_error_mm(self) -> float | None:
+        """The certified steady-state ‖(e11, e12)‖ bound [mm], or None."""
+        return None if self.position_bound is None else 1e3 * self.position_bound
+
+    @property
+    def heading_error_deg(self) -> float | None:
+        """The certified steady-state |e13| bound [deg], or None."""
+        return None if self.heading_bound is None else math.degrees(self.heading_bound)
+
+    @property
+    def conservatism_ratio(self) -> float | None:
+        """The certified position bound over the worst simulated error [-], or None."""
+        cc = self.cross_check
+        if cc is None or self.position_bound is None or not cc.worst_position_error > 0:
+            return None
+        return finite_or_none(self.position_bound / cc.worst_position_error)
+
+    @classmethod
+    def json_keys(cls) -> tuple[str, ...]:
+        """Every key of the JSON object, in order."""
+        return (
+            "box",
+            "vertices",
+            "disturbance_bound",
+            "robust_stability",
+            "ultimate_bound",
+            "cross_check",
+            "solves",
+            "seconds",
+            "qualifiers",
+        )
+
+    @classmethod
+    def contract_keys(cls) -> tuple[str, ...]:
+        """The keys of the record of an analysis that did not run: :data:`ROBUST_KEYS`."""
+        return ROBUST_KEYS
+
+    @classmethod
+    def sweep_columns(cls) -> tuple[tuple[str, str], ...]:
+        """The sweep columns, by their dotted path in the JSON object."""
+        return tuple((path, "float") for path in _COLUMNS)
+
+    def column(self, name: str) -> object:
+        """The value of the sweep column at dotted path ``name``."""
+        return _COLUMNS[name](self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Self:
+        """The record of a saved ``analyses.robust`` object (a null one without its box)."""
+        if not data.get("box") or not data.get("disturbance_bound"):
+            return cls.null()
+        rs = data.get("robust_stability") or {}
+        ub = data.get("ultimate_bound") or {}
+        cc = data.get("cross_check")
+        torque = ub.get("certified_peak_wheel_torque")
+        quals = data.get("qualifiers")
+        dxy, dz = data["disturbance_bound"]
+        heading = (cc or {}).get("worst_simulated_heading_error_deg")
+        return cls(
+            box=tuple((b["parameter"], b["lo"], b["hi"]) for b in data["box"]),
+            vertices=data.get("vertices"),
+            disturbance=(dxy, dz),
+            robust_rate=rs.get("decay_rate"),
+            robust_rate_min_pivot=rs.get("min_pivot"),
+            position_bound=ub.get("position_error"),
+            heading_bound=ub.get("heading_error"),
+            region_b1=ub.get("e23_bound_region"),
+            region_b2=ub.get("e23_bound_steady"),
+            level1=ub.get("level_region"),
+            level2=ub.get("level_steady"),
+            initial_error_inside=ub.get("initial_error_inside"),
+            torque_bound=torque[0] if torque else None,
+            ultimate_min_pivot=ub.get("min_pivot"),
+            cross_check=None
+            if cc is None
+            else CrossCheck(
+                robots=cc.get("robots"),
+                worst_position_error=cc.get("worst_simulated_position_error"),
+                worst_heading_error=math.radians(heading) if heading is not None else math.nan,
+                worst_robot=cc.get("worst_robot"),
+                min_floquet_rate=cc.get("min_floquet_rate"),
+                unstable_robot=cc.get("unstable_robot"),
+                diverged=cc.get("diverged"),
+                horizon=cc.get("horizon"),
+                window=cc.get("steady_window"),
+            ),
+            solves=data.get("solves"),
+            seconds=data.get("seconds"),
+            qualifiers=tuple(quals) if quals is not None else None,
+        )
+
+
+#: The sweep columns of the robust record, by their dotted path in its JSON object.
+_COLUMNS: Mapping[str, Callable[[RobustRecord], float | None]] = {
+    "robust_stability.decay_rate": lambda r: r.robust_rate,
+    "ultimate_bound.position_error_mm": lambda r: r.position_error_mm,
+    "ultimate_bound.heading_error_deg": lambda r: r.heading_error_deg,
+    "cross_check.conservatism_ratio": lambda r: r.conservatism_ratio,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class RobustProofs:
+    """The proofs of the robust analysis (its ``AnalysisResult.data``).
+
+    Attributes
+    ----------
+    certificate
+        The assembled robust certificate, proved once more from the spec, or None.
+    facts
+        What its proof establishes (:func:`omnicert.proofs.robust.prove_robust`), or None.
+    """
+
+    certificate: RobustCertificate | None = None
+    facts: RobustFacts | None = None
 
 
 # -------------------------------------------------------------------------------------------
@@ -257,7 +386,7 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
     box = spec.plant
     if box is None:
         return skipped(
-            "robust", True, "the spec has no plant: section (the robot is the model)", ROBUST_KEYS
+            "robust", True, "the spec has no plant: section (the robot is the model)", RobustRecord
         )
     t0 = time.perf_counter()
     problem = problem_of(spec, box)
@@ -325,6 +454,7 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         ultimate_min_pivot=None if ult is None else float(ult.min_pivot),
         cross_check=cc,
         solves=solves,
+        seconds=time.perf_counter() - t0,
     )
     req = spec.requirements
     refuted: list[str] = []
@@ -351,8 +481,6 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
     if certificate is not None:
         # The requirements are judged on the proved facts, by the rule verify applies.
         reasons.extend(robust_unmet(spec, certificate[1]))
-    json = record.to_json()
-    json["seconds"] = time.perf_counter() - t0
     if refuted:
         status, reason = Status.REFUTED, "; ".join(refuted)
     elif reasons or ult is None or rate_value is None:
@@ -366,7 +494,7 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
             f"and |e13| ≤ {math.degrees(float(ult.heading)):.4g}° (proved exactly)"
         )
     if ult is not None:
-        ratio = json["cross_check"]["conservatism_ratio"]
+        ratio = record.conservatism_ratio
         margin = (
             f"‖e1,xy‖∞ ≤ {1e3 * float(ult.position):.4g} mm (simulated "
             f"{1e3 * cc.worst_position_error:.4g} mm, ratio {ratio:.3g})"
@@ -383,6 +511,6 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         status=status,
         reason=reason,
         margin=margin,
-        record=json,
-        data={"record": record, "certificate": certificate},
+        record=record,
+        data=RobustProofs(*certificate) if certificate is not None else RobustProofs(),
     )

@@ -20,13 +20,16 @@ The envelope is the smaller of the two; it decays to the ultimate bound σ√(ρ
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from omnicert.core.spec import Spec
 from omnicert.numeric.exact import float_matrix
 from omnicert.proofs.robust import RobustCertificate, RobustFacts
+
+if TYPE_CHECKING:
+    from omnicert.analyses.robust import RobustProofs, RobustRecord
 
 __all__ = ["certified_envelope", "figure_series"]
 
@@ -89,20 +92,18 @@ def certified_envelope(
     return np.asarray(np.maximum(out, ultimate * (1 - 1e-12)), dtype=float)
 
 
-def figure_series(spec: Spec, data: dict[str, Any]) -> dict[str, Any] | None:
+def figure_series(spec: Spec, record: RobustRecord, proofs: RobustProofs) -> dict[str, Any] | None:
     """The robust figure's series: simulated envelopes and the certified envelope [s], [m]."""
-    record = data.get("record")
-    cc = None if record is None else record.cross_check
+    cc = record.cross_check
     if cc is None or cc.envelope is None:
         return None
     env = cc.envelope
     times = np.array(env.times) - spec.trajectory.start_time
     certified = None
     ultimate = None
-    pair = data.get("certificate")
     t_cert: list[float] = []
-    if pair is not None:
-        cert, facts = pair
+    cert, facts = proofs.certificate, proofs.facts
+    if cert is not None and facts is not None:
         ultimate = float(facts.position_error)
         # On its own grid, long enough to come within 5 % of the ultimate bound (a proof's
         # transient can outlast the simulation).

@@ -18,12 +18,23 @@ nothing to compare, docs/input.md#initial-state).
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from omnicert.analyses.context import Context
-from omnicert.analyses.records import AnalysisResult, Status, finite_or_none
+from omnicert.analyses.records import (
+    AnalysisResult,
+    ComparisonRecord,
+    ComparisonRun,
+    FirstExceedance,
+    PassiveAndComputedTorque,
+    Record,
+    SimulationRecord,
+    SmallestPeak,
+    Status,
+    finite_or_none,
+)
 from omnicert.analyses.simulation.computed_torque import Comparison, compare_computed_torque
 from omnicert.analyses.simulation.integrate import (
     BLOWUP_FACTOR,
@@ -40,26 +51,8 @@ from omnicert.core.spec import Spec
 __all__ = ["SIMULATION_KEYS", "analyse"]
 
 #: Keys of ``analyses.simulation`` in the JSON output (docs/verdicts.md#json-analyses plus this
-#: module's).
-SIMULATION_KEYS = (
-    "converged",
-    "diverged",
-    "final_error",
-    "initial_error",
-    "blowup_bound",
-    "peak_wheel_torque",
-    "peak_wheel",
-    "peak_time",
-    "ise_position",
-    "ise_heading",
-    "settling_time",
-    "horizon",
-    "wheel_torque_limit",
-    "exceeds_limit",
-    "first_exceedance",
-    "start_on_reference",
-    "comparison",
-)
+#: module's): the fields of :class:`~omnicert.analyses.records.SimulationRecord`.
+SIMULATION_KEYS = tuple(k for k in SimulationRecord.json_keys() if k not in Record.json_keys())
 
 #: Final ‖e‖ that counts as "stayed on the reference" when e(0) = 0 [SI]; far above the
 #: integration error (rtol 1e-9) and far below any physical error.
@@ -84,10 +77,28 @@ def _series(run: Run, points: int) -> dict[str, FloatArray]:
     }
 
 
-def _failed_record(base: dict[str, Any]) -> dict[str, Any]:
-    record: dict[str, Any] = {k: None for k in SIMULATION_KEYS}
-    record.update(base)
-    return record
+@dataclass(frozen=True, slots=True)
+class _Start:
+    """What every record of a run holds: its start and its bounds."""
+
+    initial_error: float
+    blowup_bound: float
+    horizon: float
+    wheel_torque_limit: float | None
+    start_on_reference: bool
+
+
+def _failed_record(start: _Start, diverged: bool) -> SimulationRecord:
+    """The record of a run that ended early: its start, and null metrics."""
+    return SimulationRecord.blank(
+        initial_error=start.initial_error,
+        blowup_bound=start.blowup_bound,
+        horizon=start.horizon,
+        wheel_torque_limit=start.wheel_torque_limit,
+        start_on_reference=start.start_on_reference,
+        converged=False,
+        diverged=diverged,
+    )
 
 
 def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
@@ -145,13 +156,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     limit = float(spec.limits.wheel_torque) if spec.limits is not None else None
     law = PassivityLaw.from_gains(robot, spec.gains)
     run = simulate(robot, ref, law, q0, qd0, duration, blowup_bound=bound)
-    base = {
-        "initial_error": e0_norm,
-        "blowup_bound": bound,
-        "horizon": duration,
-        "wheel_torque_limit": limit,
-        "start_on_reference": on_reference,
-    }
+    begin = _Start(e0_norm, bound, duration, limit, on_reference)
 
     if not run.success and run.exhausted:
         return AnalysisResult(
@@ -163,7 +168,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
                 f"({run.message} over the {duration:.6g} s horizon): no conclusion"
             ),
             margin="work budget spent",
-            record=_failed_record({**base, "converged": False, "diverged": False}),
+            record=_failed_record(begin, diverged=False),
         )
     if not run.success:
         return AnalysisResult(
@@ -175,7 +180,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
                 f"{(float(run.t[-1]) - t0) if run.t.size else 0.0:.6g} s: {run.message}"
             ),
             margin="integration failed",
-            record=_failed_record({**base, "converged": False, "diverged": False}),
+            record=_failed_record(begin, diverged=False),
         )
     if run.diverged:
         t_div = float(run.t[-1]) - t0
@@ -188,7 +193,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
                 f"(10³·max(1, ‖e(0)‖)) at t = {t_div:.6g} s"
             ),
             margin=f"diverges at t = {t_div:.4g} s",
-            record=_failed_record({**base, "converged": False, "diverged": True}),
+            record=_failed_record(begin, diverged=True),
             data=_series(run, _SERIES_POINTS),
         )
 
@@ -197,9 +202,9 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     exceed = (
         _first_exceedance(run, m.grid, limit, m.peak_wheel_torque) if limit is not None else None
     )
-    data: dict[str, Any] = dict(_series(run, _SERIES_POINTS))
+    data = _series(run, _SERIES_POINTS)
 
-    comparison: dict[str, Any] | None = None
+    comparison: ComparisonRecord | None = None
     if not on_reference:
         cmp = compare_computed_torque(
             robot, ref, q0, qd0, duration, max(m.peak_wheel_torque), blowup_bound=bound
@@ -210,23 +215,27 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
             data.update({f"ct_{k}": v for k, v in ct.items() if k != "t"})
             data["ct_t"] = ct["t"]
 
-    record = {
-        **base,
-        "converged": converged,
-        "diverged": False,
-        "final_error": finite_or_none(m.final_error),
-        "peak_wheel_torque": [finite_or_none(x) for x in m.peak_wheel_torque],
-        "peak_wheel": m.peak_wheel,
-        "peak_time": finite_or_none(m.peak_time),
-        "ise_position": finite_or_none(m.ise_position),
-        "ise_heading": finite_or_none(m.ise_heading),
-        "settling_time": finite_or_none(m.settling_time),
-        "exceeds_limit": (exceed is not None) if limit is not None else None,
-        "first_exceedance": (
-            {"wheel": exceed[0], "time": exceed[1]} if exceed is not None else None
+    record = SimulationRecord(
+        initial_error=begin.initial_error,
+        blowup_bound=begin.blowup_bound,
+        horizon=begin.horizon,
+        wheel_torque_limit=begin.wheel_torque_limit,
+        start_on_reference=begin.start_on_reference,
+        converged=converged,
+        diverged=False,
+        final_error=finite_or_none(m.final_error),
+        peak_wheel_torque=tuple(finite_or_none(x) for x in m.peak_wheel_torque),
+        peak_wheel=m.peak_wheel,
+        peak_time=finite_or_none(m.peak_time),
+        ise_position=finite_or_none(m.ise_position),
+        ise_heading=finite_or_none(m.ise_heading),
+        settling_time=finite_or_none(m.settling_time),
+        exceeds_limit=(exceed is not None) if limit is not None else None,
+        first_exceedance=(
+            FirstExceedance(wheel=exceed[0], time=exceed[1]) if exceed is not None else None
         ),
-        "comparison": comparison,
-    }
+        comparison=comparison,
+    )
     peak = max(m.peak_wheel_torque)
     margin = f"peak |τ| = {peak:.4g} N m (wheel {m.peak_wheel})"
     if exceed is not None and limit is not None:
@@ -271,49 +280,47 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
     )
 
 
-def _comparison_record(cmp: Comparison, passive: RunMetrics) -> dict[str, Any]:
-    """JSON of the computed-torque comparison (docs/methods/simulation.md#computed-torque)."""
-    out: dict[str, Any] = {
-        "law": "classical computed torque, Kp = kp I, Kd = 2 sqrt(kp) I",
-        "matched_peak_wheel_torque": finite_or_none(max(passive.peak_wheel_torque)),
-        "kp": None,
-        "kd": None,
-        "evaluations": cmp.evaluations,
-        "reason": cmp.reason,
-        "smallest_peak": (
-            {"kp": cmp.smallest_peak[0], "peak_wheel_torque": finite_or_none(cmp.smallest_peak[1])}
+def _comparison_record(cmp: Comparison, passive: RunMetrics) -> ComparisonRecord:
+    """The computed-torque comparison (docs/methods/simulation.md#computed-torque)."""
+    run: ComparisonRun | None = None
+    if cmp.kp is not None and cmp.metrics is not None:
+        ct = cmp.metrics
+        better_pos = passive.ise_position < ct.ise_position
+        better_head = passive.ise_heading < ct.ise_heading
+        run = ComparisonRun(
+            peak_wheel_torque=tuple(finite_or_none(x) for x in ct.peak_wheel_torque),
+            peak_wheel=ct.peak_wheel,
+            peak_time=finite_or_none(ct.peak_time),
+            ise_position=_both(passive.ise_position, ct.ise_position),
+            ise_heading=_both(passive.ise_heading, ct.ise_heading),
+            settling_time=_both(passive.settling_time, ct.settling_time),
+            passive_better_position=better_pos,
+            passive_better_heading=better_head,
+        )
+    return ComparisonRecord(
+        law="classical computed torque, Kp = kp I, Kd = 2 sqrt(kp) I",
+        matched_peak_wheel_torque=finite_or_none(max(passive.peak_wheel_torque)),
+        kp=cmp.kp if run is not None else None,
+        kd=2.0 * math.sqrt(cmp.kp) if run is not None and cmp.kp is not None else None,
+        evaluations=cmp.evaluations,
+        reason=cmp.reason,
+        smallest_peak=(
+            SmallestPeak(
+                kp=cmp.smallest_peak[0], peak_wheel_torque=finite_or_none(cmp.smallest_peak[1])
+            )
             if cmp.smallest_peak is not None
             else None
         ),
-        "passive_better": None,
-    }
-    if cmp.kp is None or cmp.metrics is None:
-        return out
-    ct = cmp.metrics
-    better_pos = passive.ise_position < ct.ise_position
-    better_head = passive.ise_heading < ct.ise_heading
-    out.update(
-        {
-            "kp": cmp.kp,
-            "kd": 2.0 * math.sqrt(cmp.kp),
-            "peak_wheel_torque": [finite_or_none(x) for x in ct.peak_wheel_torque],
-            "peak_wheel": ct.peak_wheel,
-            "peak_time": finite_or_none(ct.peak_time),
-            "ise_position": {
-                "passive": finite_or_none(passive.ise_position),
-                "computed_torque": finite_or_none(ct.ise_position),
-            },
-            "ise_heading": {
-                "passive": finite_or_none(passive.ise_heading),
-                "computed_torque": finite_or_none(ct.ise_heading),
-            },
-            "settling_time": {
-                "passive": finite_or_none(passive.settling_time),
-                "computed_torque": finite_or_none(ct.settling_time),
-            },
-            "passive_better_position": better_pos,
-            "passive_better_heading": better_head,
-            "passive_better": better_pos and better_head,
-        }
+        passive_better=(
+            run.passive_better_position and run.passive_better_heading
+            if run is not None and run.passive_better_position is not None
+            else None
+        ),
+        run=run,
     )
-    return out
+
+
+def _both(passive: float | None, computed_torque: float | None) -> PassiveAndComputedTorque:
+    return PassiveAndComputedTorque(
+        passive=finite_or_none(passive), computed_torque=finite_or_none(computed_torque)
+    )

@@ -17,10 +17,10 @@ The package has one module per part of the report: :mod:`.verdict` (the verdict 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from typing import Any
 
 from omnicert.docs_ref import cite_docs
+from omnicert.pipeline.output import ORIGIN_KEY, Document, as_output
 from omnicert.report.content.document import (
     _VERDICT_LABELS,
     ANALYSIS_LABELS,
@@ -52,7 +52,6 @@ from omnicert.report.content.phrases import (
 from omnicert.report.content.records import (
     _ORIGIN_NOTES,
     _ORIGIN_UNKNOWN,
-    ORIGIN_KEY,
     EvidenceRow,
     Formula,
     Remedy,
@@ -92,59 +91,59 @@ __all__ = [
 ]
 
 
-def build_content(document: Mapping[str, Any], date: str, renderer: str = "") -> ReportContent:
+def build_content(document: Document, date: str, renderer: str = "") -> ReportContent:
     """Build the report's texts for ``document`` (a result of ``omnicert check``).
 
     Parameters
     ----------
     document
-        The result object, optionally with ``figure_data``.
+        The result (:class:`~omnicert.pipeline.output.CheckOutput`, or its JSON object),
+        optionally with ``figure_data``.
     date
         The date shown in the header (see :func:`report_date`).
     renderer
         Versions of the rendering libraries, appended to the reproducibility stamp.
     """
-    spec = spec_of(document)
-    name = str(document.get("name") or spec.get("name") or "unnamed")
-    versions = document.get("versions") or {}
-    stamp = ", ".join(f"{k} {v}" for k, v in versions.items()) or NOT_RUN
+    output = as_output(document)
+    spec = output.spec
+    name = str(output.name or spec.name or "unnamed")
+    stamp = ", ".join(f"{k} {v}" for k, v in output.versions.items()) or NOT_RUN
     if renderer:
         stamp += f"; rendered with {renderer}"
-    verdict = str(document.get("verdict") or "internal_error")
-    claim, margin = _claim(document)
-    remedy_title, remedy_intro, remedies = _remedies(document)
-    inp = document.get("input") or {}
+    verdict = output.verdict
+    claim, margin = _claim(output)
+    remedy_title, remedy_intro, remedies = _remedies(output)
     content: ReportContent = _cited(
         ReportContent(
             title=f"Stability report: {name}",
             name=name,
-            input_path=str(inp.get("path") or NOT_RUN),
-            sha256=str(inp.get("sha256") or NOT_RUN),
+            input_path=str(output.input.path or NOT_RUN),
+            sha256=str(output.input.sha256 or NOT_RUN),
             date=date,
             versions=stamp,
-            schema_version=str(document.get("schema_version")),
+            schema_version=str(output.schema_version),
             verdict=verdict,
             verdict_label=_VERDICT_LABELS.get(verdict, verdict.upper()),
-            exit_code=str(document.get("exit_code")),
+            exit_code=str(output.exit_code),
             claim=claim,
             margin=margin,
-            reasons=tuple(str(x) for x in document.get("reasons") or ()),
-            qualifiers=_qualifiers(document),
-            evidence=_evidence(document),
-            comparison=_comparison(document),
-            audit_note=_audit_note(document),
+            reasons=output.reasons,
+            qualifiers=_qualifiers(output),
+            evidence=_evidence(output),
+            comparison=_comparison(output),
+            audit_note=_audit_note(output),
             parameters=_parameters(spec),
-            derived=_derived(document),
+            derived=_derived(output),
             gains=_gains(spec),
-            reference=_reference(document),
-            case=_case(document),
+            reference=_reference(output),
+            case=_case(output),
             formulas=_FORMULAS,
             remedy_title=remedy_title,
             remedy_intro=remedy_intro,
             remedies=remedies,
-            warnings=tuple(str(w) for w in document.get("warnings") or ()),
-            origin=_ORIGIN_NOTES.get(str(document.get(ORIGIN_KEY)), _ORIGIN_UNKNOWN),
-            robust=_robust(document),
+            warnings=output.warnings,
+            origin=_ORIGIN_NOTES.get(str(output.rendered_from), _ORIGIN_UNKNOWN),
+            robust=_robust(output),
         )
     )
     return content

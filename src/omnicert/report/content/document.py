@@ -1,11 +1,16 @@
-"""Reading a result document: its records, declared limits and the analyses' display names."""
+"""Reading a saved result: its records, declared limits and the analyses' display names."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
-from typing import Any
 
+from omnicert.analyses.records import (
+    AnalysisResult,
+    ClosedFormCorrectedRecord,
+    LmiRecord,
+    Status,
+)
+from omnicert.pipeline.output import DeclaredInput, Document, as_output
 from omnicert.report.content.text import NOT_RUN, fmt
 
 #: Display names of the analyses of docs/verdicts.md#analyses, in the report's order.  The LMI's
@@ -67,42 +72,38 @@ _VERDICT_LABELS: Mapping[str, str] = {
 }
 
 
-def _analyses(document: Mapping[str, Any]) -> Mapping[str, Mapping[str, Any]]:
-    analyses = document.get("analyses")
-    return analyses if isinstance(analyses, Mapping) else {}
+def _ran(a: AnalysisResult | None) -> bool:
+    return a is not None and a.status is not Status.SKIPPED
 
 
-def _ran(record: Mapping[str, Any] | None) -> bool:
-    return record is not None and record.get("status") not in (None, "skipped")
+def _lmi(a: AnalysisResult | None) -> LmiRecord | None:
+    """The LMI record of ``a``, when it is one."""
+    return a.record if a is not None and isinstance(a.record, LmiRecord) else None
 
 
-def spec_of(document: Mapping[str, Any]) -> dict[str, Any]:
-    """Return the validated input (exact decimal strings) stored in the document, or {}."""
-    text = document.get("spec")
-    if isinstance(text, str):
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError:
-            return {}
-        return data if isinstance(data, dict) else {}
-    return dict(text) if isinstance(text, Mapping) else {}
+def _margined(a: AnalysisResult | None) -> ClosedFormCorrectedRecord | LmiRecord | None:
+    """The record of ``a`` when it is a sound record with a speed margin (V2, LMI)."""
+    if a is None or not isinstance(a.record, ClosedFormCorrectedRecord | LmiRecord):
+        return None
+    return a.record
 
 
-def wheel_limit(document: Mapping[str, Any]) -> float | None:
+def spec_of(document: Document) -> DeclaredInput:
+    """What the report shows of the validated input stored in the document."""
+    return as_output(document).spec
+
+
+def wheel_limit(document: Document) -> float | None:
     """The declared wheel-torque limit [N m], or None."""
-    limits = spec_of(document).get("limits") or {}
-    value = limits.get("wheel_torque") if isinstance(limits, Mapping) else None
-    return float(value) if value is not None else None
+    return as_output(document).spec.wheel_limit
 
 
-def min_rate(document: Mapping[str, Any]) -> float:
+def min_rate(document: Document) -> float:
     """The required decay rate [1/s] (0 when none is declared)."""
-    req = spec_of(document).get("requirements") or {}
-    value = req.get("min_decay_rate") if isinstance(req, Mapping) else None
-    return float(value) if value is not None else 0.0
+    return as_output(document).spec.min_rate
 
 
-def speed_meaning(document: Mapping[str, Any], k: float | None) -> str:
+def speed_meaning(document: Document, k: float | None) -> str:
     """Say what running the declared trajectory k times faster means physically.
 
     The speed factor multiplies x2* (docs/verdicts.md#speed-margin): the planar speed ρ* [m/s],
@@ -110,67 +111,66 @@ def speed_meaning(document: Mapping[str, Any], k: float | None) -> str:
     """
     if k is None:
         return NOT_RUN
-    ref = document.get("reference") or {}
+    output = as_output(document)
+    ref = output.reference
     parts = []
-    rho = ref.get("max_planar_speed")
+    rho = ref.max_planar_speed
     if rho is not None:
         parts.append(f"planar speed ρ* ≤ {fmt(k * rho)} m/s")
-    yaw = ref.get("max_yaw_rate")
+    yaw = ref.max_yaw_rate
     if yaw:
         parts.append(f"yaw rate ≤ {fmt(k * yaw)} rad/s")
-    traj = spec_of(document).get("trajectory") or {}
-    w = traj.get("angular_rate") if isinstance(traj, Mapping) else None
-    if w is not None and traj.get("type") in ("circle", "lemniscate"):
-        parts.append(f"{traj['type']} at w ≤ {fmt(k * abs(float(w)))} rad/s")
+    traj = output.spec.trajectory
+    w = traj.angular_rate if traj is not None else None
+    if traj is not None and w is not None and traj.type in ("circle", "lemniscate"):
+        parts.append(f"{traj.type} at w ≤ {fmt(k * abs(float(w)))} rad/s")
     return ", ".join(parts) if parts else "no speed to scale"
 
 
-def certificate_method(record: Mapping[str, Any]) -> str | None:
-    """Which LMI method an ``lmi`` record's certificate is by: ``"common"``, ``"periodic"``, None.
+def certificate_method(a: AnalysisResult) -> str | None:
+    """Which LMI method an ``lmi`` result's certificate is by: ``"common"``, ``"periodic"``, None.
 
     The record's ``certificate_method`` (the method the verdict rests on) when it has one; else
     its ``method`` (the method of the best local rate, which results without the key certify
     by); else what its reason begins with ("periodic P(t)" or "common P").
     """
-    for key in ("certificate_method", "method"):
-        value = record.get(key)
+    rec = _lmi(a)
+    for value in (rec.certificate_method, rec.method) if rec is not None else ():
         if value in _LMI_LABELS:
             return str(value)
-    reason = str(record.get("reason") or "")
-    if reason.startswith("periodic P(t)"):
+    if a.reason.startswith("periodic P(t)"):
         return "periodic"
-    if reason.startswith("common P"):
+    if a.reason.startswith("common P"):
         return "common"
     return None
 
 
-def analysis_label(key: str, record: Mapping[str, Any] | None = None) -> str:
-    """The display name of analysis ``key``; the LMI's names the method of ``record``."""
-    if key == "lmi" and record is not None:
-        method = certificate_method(record)
+def analysis_label(key: str, a: AnalysisResult | None = None) -> str:
+    """The display name of analysis ``key``; the LMI's names the method of its result ``a``."""
+    if key == "lmi" and a is not None:
+        method = certificate_method(a)
         if method is not None:
             return _LMI_LABELS[method]
     return ANALYSIS_LABELS.get(key, key.replace("_", " "))
 
 
-def analysis_method(key: str, record: Mapping[str, Any] | None = None) -> str:
-    """What analysis ``key`` is, one phrase; the LMI's says which method ``record`` used."""
-    if key == "lmi" and record is not None:
-        method = certificate_method(record)
+def analysis_method(key: str, a: AnalysisResult | None = None) -> str:
+    """What analysis ``key`` is, one phrase; the LMI's says which method its result ``a`` used."""
+    if key == "lmi" and a is not None:
+        method = certificate_method(a)
         if method is not None:
             return _LMI_METHODS[method]
     return ANALYSIS_METHODS.get(key, "")
 
 
-def _label(key: str, record: Mapping[str, Any] | None = None) -> str:
+def _label(key: str, a: AnalysisResult | None = None) -> str:
     """Return an analysis's name for use inside a sentence (lower-case first, except LMI)."""
-    label = analysis_label(key, record)
+    label = analysis_label(key, a)
     return label if label[1:2].isupper() else label[:1].lower() + label[1:]
 
 
-def _factor(record: Mapping[str, Any], key: str = "speed_margin") -> str:
-    k = record.get(key)
+def _factor(k: float | None, capped: bool | None = False) -> str:
+    """A speed factor: "×k", "≥ ×k (search cap)" when ``capped``, or "n/a"."""
     if k is None:
         return "n/a"
-    capped = record.get("speed_margin_capped") and key == "speed_margin"
     return f"≥ ×{fmt(k)} (search cap)" if capped else f"×{fmt(k)}"

@@ -2,15 +2,22 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Any
-
+from omnicert.analyses.records import (
+    AnalysisResult,
+    ClosedFormCorrectedRecord,
+    ClosedFormPaperRecord,
+    LinearisedRecord,
+    LmiRecord,
+    SimulationRecord,
+    Status,
+)
+from omnicert.pipeline.output import CheckOutput
 from omnicert.report.content.document import (
     _STATUS_LABELS,
     _VERIFIED,
     ANALYSIS_LABELS,
-    _analyses,
     _factor,
+    _margined,
     _ran,
     analysis_label,
     analysis_method,
@@ -18,183 +25,184 @@ from omnicert.report.content.document import (
 )
 from omnicert.report.content.phrases import rate_phrase, speed_margin_phrase, torque_bound_phrase
 from omnicert.report.content.records import EvidenceRow, Table
-from omnicert.report.content.text import NOT_RUN, _interval, fmt
+from omnicert.report.content.text import NOT_RUN, _interval, _largest, fmt
 
 
-def _margin_text(key: str, r: Mapping[str, Any], document: Mapping[str, Any]) -> str:
-    if not _ran(r):
+def _margin_text(key: str, a: AnalysisResult | None, output: CheckOutput) -> str:
+    if a is None or not _ran(a):
         return NOT_RUN
-    if r.get("status") == "failed":
+    if a.status is Status.FAILED:
         return "failed"
-    if key == "closed_form_paper":
-        return f"speed {_factor(r)} (not a bound: unsound)"
-    if key == "closed_form_corrected":
-        text = _speed_cell(r)
-        if r.get("decay_rate") is not None:
-            text += f"; {rate_phrase(key, r)}"
-        if r.get("pointwise_margin") is not None:
-            text += f"; inf λmin = {fmt(r['pointwise_margin'])}"
+    rec = a.record
+    if key == "closed_form_paper" and isinstance(rec, ClosedFormPaperRecord):
+        return f"speed {_factor(rec.speed_margin, rec.speed_margin_capped)} (not a bound: unsound)"
+    if key == "closed_form_corrected" and isinstance(rec, ClosedFormCorrectedRecord):
+        text = _speed_cell(a)
+        if rec.decay_rate is not None:
+            text += f"; {rate_phrase(key, a)}"
+        if rec.pointwise_margin is not None:
+            text += f"; inf λmin = {fmt(rec.pointwise_margin)}"
         return text
-    if key == "lmi":
-        text = _speed_cell(r)
-        if r.get("decay_rate") is not None:
-            text += f"; {rate_phrase(key, r)}"
-        if r.get("local_decay_rate") is not None:
-            text += f"; {rate_phrase(key, r, local=True)}"
-        torque = torque_bound_phrase(key, r)
+    if key == "lmi" and isinstance(rec, LmiRecord):
+        text = _speed_cell(a)
+        if rec.decay_rate is not None:
+            text += f"; {rate_phrase(key, a)}"
+        if rec.local_decay_rate is not None:
+            text += f"; {rate_phrase(key, a, local=True)}"
+        torque = torque_bound_phrase(key, a)
         if torque is not None:
             text += f"; {torque}"
         return text
-    if key == "linearised":
-        rate = r.get("decay_rate")
+    if key == "linearised" and isinstance(rec, LinearisedRecord):
+        rate = rec.decay_rate
         text = f"true rate {fmt(rate)} 1/s" if rate is not None else "no rate"
-        pc = (document.get("figure_data") or {}).get("python_control")
+        fd = output.figure_data
+        pc = fd.python_control if fd is not None else None
         if pc:
-            word = "agree" if pc.get("agrees") else "DISAGREE"
+            word = "agree" if pc.agrees else "DISAGREE"
             text += (
-                f"; frozen-time poles at {pc.get('samples')} times: python-control's damp and "
-                f"the check's {word} (deviation {fmt(pc.get('max_relative_deviation'), 2)})"
+                f"; frozen-time poles at {pc.samples} times: python-control's damp and "
+                f"the check's {word} (deviation {fmt(pc.max_relative_deviation, 2)})"
             )
         return text
-    if key == "simulation":
-        peak = r.get("peak_wheel_torque")
+    if key == "simulation" and isinstance(rec, SimulationRecord):
+        peak = rec.peak_wheel_torque
         if not peak:
             return "no peak"
-        text = f"peak |τ| {fmt(max(peak))} N m (wheel {r.get('peak_wheel', '?')})"
-        limit = wheel_limit(document)
+        wheel = rec.peak_wheel if rec.peak_wheel is not None else "?"
+        text = f"peak |τ| {fmt(_largest(peak))} N m (wheel {wheel})"
+        limit = wheel_limit(output)
         if limit is not None:
             text += f"; limit {fmt(limit)} N m"
         return text
-    if r.get("sound"):
-        return _speed_cell(r)
-    k = r.get("speed_margin")
-    return f"speed {_factor(r)}" if k is not None else "n/a"
+    if a.sound:
+        return _speed_cell(a)
+    return "n/a"
 
 
-def _speed_cell(r: Mapping[str, Any]) -> str:
+def _speed_cell(a: AnalysisResult) -> str:
     """The evidence table's speed margin of a sound record, with what it holds at."""
-    phrase = speed_margin_phrase(r)
-    return f"speed {phrase}" if r.get("speed_margin") is not None else f"speed margin {phrase}"
+    phrase = speed_margin_phrase(a.record)
+    margined = _margined(a)
+    has = margined is not None and margined.speed_margin is not None
+    return f"speed {phrase}" if has else f"speed margin {phrase}"
 
 
-def _record_qualifiers(r: Mapping[str, Any]) -> tuple[str, ...]:
-    quals = r.get("qualifiers")
-    if not isinstance(quals, Sequence) or isinstance(quals, str):
-        return ()
-    return tuple(str(q) for q in quals)
+def _record_qualifiers(a: AnalysisResult | None) -> tuple[str, ...]:
+    quals = a.record.qualifiers if a is not None else None
+    return tuple(str(q) for q in quals) if quals is not None else ()
 
 
-def _qualifiers(document: Mapping[str, Any]) -> tuple[str, ...]:
+def _qualifiers(output: CheckOutput) -> tuple[str, ...]:
     """The result's qualifiers, each named by its analysis's display name.
 
     The top-level ``qualifiers`` ("lmi: weak: …"), else (a document without the key) those of
     every analysis record; the analysis key before the colon becomes its name (LMI (periodic
     P(t)): weak: …), anything else is shown as written.
     """
-    analyses = _analyses(document)
-    top = document.get("qualifiers")
-    if isinstance(top, Sequence) and not isinstance(top, str):
+    names = {a.name for a in output.analyses}
+    if output.qualifiers is not None:
         pairs = []
-        for q in top:
-            key, sep, rest = str(q).partition(": ")
-            pairs.append((key, rest) if sep and key in analyses else ("", str(q)))
+        for q in output.qualifiers:
+            key, sep, rest = q.partition(": ")
+            pairs.append((key, rest) if sep and key in names else ("", q))
     else:
-        pairs = [(k, q) for k, r in analyses.items() for q in _record_qualifiers(r)]
-    return tuple(f"{analysis_label(k, analyses.get(k) or {})}: {q}" if k else q for k, q in pairs)
+        pairs = [(a.name, q) for a in output.analyses for q in _record_qualifiers(a)]
+    return tuple(f"{analysis_label(k, output.analysis(k))}: {q}" if k else q for k, q in pairs)
 
 
-def _evidence(document: Mapping[str, Any]) -> tuple[EvidenceRow, ...]:
-    analyses = _analyses(document)
-    keys = [k for k in ANALYSIS_LABELS if k in analyses] + [
-        k for k in analyses if k not in ANALYSIS_LABELS
+def _evidence(output: CheckOutput) -> tuple[EvidenceRow, ...]:
+    names = [a.name for a in output.analyses]
+    keys = [k for k in ANALYSIS_LABELS if k in names] + [
+        k for k in names if k not in ANALYSIS_LABELS
     ]
     rows = []
     for key in keys:
-        r = analyses.get(key) or {}
-        status = str(r.get("status") or "skipped")
-        reason = str(r.get("reason") or "")
+        a = output.analysis(key)
+        status = a.status.value if a is not None else "skipped"
+        reason = a.reason if a is not None else ""
         if status == "skipped":
             reason = f"{NOT_RUN}: {reason}" if reason else NOT_RUN
         rows.append(
             EvidenceRow(
                 key=key,
-                analysis=analysis_label(key, r),
-                method=analysis_method(key, r),
-                sound="yes" if r.get("sound") else "no",
+                analysis=analysis_label(key, a),
+                method=analysis_method(key, a),
+                sound="yes" if a is not None and a.sound else "no",
                 status=status,
                 result=_STATUS_LABELS.get(status, status),
-                margin=_margin_text(key, r, document),
+                margin=_margin_text(key, a, output),
                 reason=reason,
-                qualifiers=_record_qualifiers(r),
+                qualifiers=_record_qualifiers(a),
             )
         )
     return tuple(rows)
 
 
-def _comparison(document: Mapping[str, Any]) -> Table:
+def _comparison(output: CheckOutput) -> Table:
     """Set the paper's own test beside the corrected one, quantity by quantity."""
-    analyses = _analyses(document)
-    p = analyses.get("closed_form_paper") or {}
-    c = analyses.get("closed_form_corrected") or {}
-    ref = document.get("reference") or {}
-    n_star, rho = ref.get("max_speed_norm"), ref.get("max_planar_speed")
+    pa, ca = output.analysis("closed_form_paper"), output.analysis("closed_form_corrected")
+    p = pa.record if pa is not None and isinstance(pa.record, ClosedFormPaperRecord) else None
+    c = ca.record if ca is not None and isinstance(ca.record, ClosedFormCorrectedRecord) else None
+    ref = output.reference
+    n_star, rho = ref.max_speed_norm, ref.max_planar_speed
     header = ("", "Paper, as printed", "Corrected (docs/paper-errata.md)")
-    if not _ran(p) and not _ran(c):
+    paper_ran, corr_ran = _ran(pa) and p is not None, _ran(ca) and c is not None
+    if not paper_ran and not corr_ran:
         return Table(header, (("closed-form analyses", NOT_RUN, NOT_RUN),))
 
-    def holds(flag: Any) -> str:
+    def holds(flag: bool | None) -> str:
         return NOT_RUN if flag is None else ("holds" if flag else "fails")
 
-    paper_ran, corr_ran = _ran(p), _ran(c)
     rows: list[tuple[str, ...]] = []
     rows.append(
         (
             "Speed condition (23)",
-            f"‖x2*‖ < (λm(K2) + λm(R))/a = {fmt(p.get('eq23_bound'))} m/s; n* = {fmt(n_star)}: "
-            f"{holds(p.get('eq23_holds'))}"
-            if paper_ran
+            f"‖x2*‖ < (λm(K2) + λm(R))/a = {fmt(p.eq23_bound)} m/s; n* = {fmt(n_star)}: "
+            f"{holds(p.eq23_holds)}"
+            if p is not None and paper_ran
             else NOT_RUN,
-            f"ρ* < 2(λm(K2) + λm(R))/a = {fmt(c.get('eq23_bound'))} m/s; ρ* = {fmt(rho)}: "
-            f"{holds(c.get('eq23_holds'))}"
-            if corr_ran
+            f"ρ* < 2(λm(K2) + λm(R))/a = {fmt(c.eq23_bound)} m/s; ρ* = {fmt(rho)}: "
+            f"{holds(c.eq23_holds)}"
+            if c is not None and corr_ran
             else NOT_RUN,
         )
     )
     rows.append(
         (
             "Stability test",
-            f"γ3 > 0 (Prop. 8): γ3 = {fmt(p.get('gamma3'))}: {holds(p.get('gamma3_holds'))}"
-            if paper_ran
+            f"γ3 > 0 (Prop. 8): γ3 = {fmt(p.gamma3)}: {holds(p.gamma3_holds)}"
+            if p is not None and paper_ran
             else NOT_RUN,
             "inf_t λmin(R + K2 + (a/2)F(x2*(t))) = "
-            f"{fmt(c.get('pointwise_margin'))} > 0: {holds(c.get('pointwise_holds'))}"
-            if corr_ran
+            f"{fmt(c.pointwise_margin)} > 0: {holds(c.pointwise_holds)}"
+            if c is not None and corr_ran
             else NOT_RUN,
         )
     )
-    v26 = p.get("v26_corrected") or {}
+    v26 = p.v26_corrected if p is not None else None
     rows.append(
         (
             "Admissible ε",
-            f"printed (28): {_interval(p.get('epsilon_interval'))}; V(26) derived correctly: "
-            f"{_interval(v26.get('epsilon_interval'))} (γ3c = {fmt(v26.get('gamma3'))})"
-            if paper_ran
+            f"printed (28): {_interval(p.epsilon_interval)}; V(26) derived correctly: "
+            f"{_interval(v26.epsilon_interval if v26 else None)} "
+            f"(γ3c = {fmt(v26.gamma3 if v26 else None)})"
+            if p is not None and paper_ran
             else NOT_RUN,
-            f"V2: {_interval(c.get('epsilon_interval'))}"
-            + (f"; chosen ε = {fmt(c['epsilon'])}" if c.get("epsilon") is not None else "")
-            if corr_ran
+            f"V2: {_interval(c.epsilon_interval)}"
+            + (f"; chosen ε = {fmt(c.epsilon)}" if c.epsilon is not None else "")
+            if c is not None and corr_ran
             else NOT_RUN,
         )
     )
     rows.append(
         (
             "Largest speed factor",
-            f"(23): {_factor(p, 'eq23_speed_margin')}; γ3 > 0: {_factor(p, 'gamma3_speed_margin')}"
-            if paper_ran
+            f"(23): {_factor(p.eq23_speed_margin)}; γ3 > 0: {_factor(p.gamma3_speed_margin)}"
+            if p is not None and paper_ran
             else NOT_RUN,
-            f"(23): {_factor(c, 'eq23_speed_margin')}; pointwise: "
-            f"{_factor(c, 'pointwise_speed_margin')}"
-            if corr_ran
+            f"(23): {_factor(c.eq23_speed_margin)}; pointwise: {_factor(c.pointwise_speed_margin)}"
+            if c is not None and corr_ran
             else NOT_RUN,
         )
     )
@@ -202,19 +210,20 @@ def _comparison(document: Mapping[str, Any]) -> Table:
         (
             "What it may conclude",
             "nothing: not a valid certificate (docs/paper-errata.md#proposition-8)",
-            f"a local certificate ({_VERIFIED.get(str(c.get('verified')), 'not re-verified')}): "
-            f"{_STATUS_LABELS.get(str(c.get('status')), NOT_RUN)}"
-            if corr_ran
+            f"a local certificate ({_VERIFIED.get(str(c.verified), 'not re-verified')}): "
+            f"{_STATUS_LABELS.get(ca.status.value if ca else '', NOT_RUN)}"
+            if c is not None and corr_ran
             else NOT_RUN,
         )
     )
     return Table(header, tuple(rows))
 
 
-def _audit_note(document: Mapping[str, Any]) -> str:
-    p = _analyses(document).get("closed_form_paper") or {}
-    v26 = p.get("v26_corrected") or {}
-    gamma3c = v26.get("gamma3")
+def _audit_note(output: CheckOutput) -> str:
+    pa = output.analysis("closed_form_paper")
+    rec = pa.record if pa is not None else None
+    v26 = rec.v26_corrected if isinstance(rec, ClosedFormPaperRecord) else None
+    gamma3c = v26.gamma3 if v26 is not None else None
     text = (
         "The paper's Proposition 8 test, γ3 > 0 with ε small, is not a valid certificate "
         "(docs/paper-errata.md#proposition-8). The printed bound after (27) is wrong (ε multiplies "

@@ -2,49 +2,59 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Sequence
 
-from omnicert.report.content.document import _analyses, _ran, min_rate, spec_of, wheel_limit
+from omnicert.analyses.robust import RobustRecord
+from omnicert.pipeline.output import CheckOutput, DeclaredInput, RobotText
+from omnicert.report.content.document import _ran, min_rate, wheel_limit
 from omnicert.report.content.records import Formula, Table
 from omnicert.report.content.text import NOT_RUN, _vector, fmt
 
 _ROBOT_ROWS = (
-    ("mass", "M_p", "platform mass", "kg"),
-    ("yaw_inertia", "I_p", "platform yaw inertia (not given in the paper)", "kg m²"),
-    ("wheel_inertia", "Iφ", "wheel inertia (the paper's I_r)", "kg m²"),
-    ("wheel_radius", "r", "wheel radius", "m"),
-    ("wheel_distance", "L", "centre to wheel", "m"),
-    ("wheel_angle_deg", "δ", "wheel angle (D is constant only at 30°)", "deg"),
+    ("M_p", "platform mass", "kg"),
+    ("I_p", "platform yaw inertia (not given in the paper)", "kg m²"),
+    ("Iφ", "wheel inertia (the paper's I_r)", "kg m²"),
+    ("r", "wheel radius", "m"),
+    ("L", "centre to wheel", "m"),
+    ("δ", "wheel angle (D is constant only at 30°)", "deg"),
 )
 
 
-def _decimal(text: Any) -> str:
+def _decimal(text: object) -> str:
     return NOT_RUN if text is None else str(text).replace("-", "−")
 
 
-def _parameters(spec: Mapping[str, Any]) -> Table:
-    robot = spec.get("robot") or {}
+def _parameters(spec: DeclaredInput) -> Table:
+    r = spec.robot or RobotText.from_dict({})
+    values = (
+        r.mass,
+        r.yaw_inertia,
+        r.wheel_inertia,
+        r.wheel_radius,
+        r.wheel_distance,
+        r.wheel_angle_deg,
+    )
     rows = tuple(
-        (symbol, what, _decimal(robot.get(key)), unit) for key, symbol, what, unit in _ROBOT_ROWS
+        (symbol, what, _decimal(value), unit)
+        for (symbol, what, unit), value in zip(_ROBOT_ROWS, values, strict=True)
     )
     return Table(("symbol", "parameter", "value (as written)", "unit"), rows)
 
 
-def _derived(document: Mapping[str, Any]) -> Table:
-    model = document.get("model") or {}
+def _derived(output: CheckOutput) -> Table:
+    model = output.model
     rows = (
         (
             "a",
-            fmt(model.get("a"), 6),
+            fmt(model.a, 6),
             "kg",
             "3Iφ/(2r²)",
             "eq. (4); docs/paper-errata.md#model",
         ),
-        ("d1", fmt(model.get("d1"), 6), "kg", "M_p + a", "paper, after eq. (4)"),
+        ("d1", fmt(model.d1, 6), "kg", "M_p + a", "paper, after eq. (4)"),
         (
             "d3",
-            fmt(model.get("d3"), 6),
+            fmt(model.d3, 6),
             "kg m²",
             "I_p + 3IφL²/r² = I_p + 2aL²",
             "eq. (4); docs/paper-errata.md#model",
@@ -53,8 +63,8 @@ def _derived(document: Mapping[str, Any]) -> Table:
     return Table(("symbol", "value", "unit", "formula", "source"), rows)
 
 
-def _matrix(m: Any) -> str:
-    if not isinstance(m, list) or len(m) != 3:
+def _matrix(m: Sequence[Sequence[str]] | None) -> str:
+    if not isinstance(m, list | tuple) or len(m) != 3:
         return NOT_RUN
     rows = [[_decimal(x) for x in row] for row in m]
     off = any(rows[i][j] not in ("0", "0.0") for i in range(3) for j in range(3) if i != j)
@@ -63,46 +73,55 @@ def _matrix(m: Any) -> str:
     return "[" + "; ".join(", ".join(row) for row in rows) + "]"
 
 
-def _gains(spec: Mapping[str, Any]) -> Table:
-    g = spec.get("gains") or {}
+def _gains(spec: DeclaredInput) -> Table:
+    g = spec.gains
     rows = (
-        ("K1", _matrix(g.get("K1")), "N/m (x, y), N m/rad (φ)", "position gain; I + K1 ≻ 0"),
-        ("K2", _matrix(g.get("K2")), "N s/m (x, y), N m s/rad (φ)", "velocity gain; R + K2 ≻ 0"),
-        ("R", _matrix(g.get("R")), "N s/m (x, y), N m s/rad (φ)", "damping of (19)"),
+        (
+            "K1",
+            _matrix(g.K1 if g else None),
+            "N/m (x, y), N m/rad (φ)",
+            "position gain; I + K1 ≻ 0",
+        ),
+        (
+            "K2",
+            _matrix(g.K2 if g else None),
+            "N s/m (x, y), N m s/rad (φ)",
+            "velocity gain; R + K2 ≻ 0",
+        ),
+        ("R", _matrix(g.R if g else None), "N s/m (x, y), N m s/rad (φ)", "damping of (19)"),
     )
     return Table(("gain", "value", "unit", "role"), rows)
 
 
-def _reference(document: Mapping[str, Any]) -> Table:
-    ref = document.get("reference") or {}
+def _reference(output: CheckOutput) -> Table:
+    ref = output.reference
     rows = [
-        ("trajectory", str(ref.get("description") or NOT_RUN), ""),
-        ("n* = sup‖x2*‖", fmt(ref.get("max_speed_norm")), "SI (m/s and rad/s mixed)"),
-        ("ρ* = sup planar speed", fmt(ref.get("max_planar_speed")), "m/s"),
-        ("sup|φ̇*|", fmt(ref.get("max_yaw_rate")), "rad/s"),
+        ("trajectory", str(ref.description or NOT_RUN), ""),
+        ("n* = sup‖x2*‖", fmt(ref.max_speed_norm), "SI (m/s and rad/s mixed)"),
+        ("ρ* = sup planar speed", fmt(ref.max_planar_speed), "m/s"),
+        ("sup|φ̇*|", fmt(ref.max_yaw_rate), "rad/s"),
     ]
-    if ref.get("period") is not None:
-        rows.append(("period", fmt(ref.get("period")), "s"))
+    if ref.period is not None:
+        rows.append(("period", fmt(ref.period), "s"))
     return Table(("quantity", "value", "unit"), tuple(rows))
 
 
-def _case(document: Mapping[str, Any]) -> Table:
-    spec = spec_of(document)
-    init = spec.get("initial_state")
+def _case(output: CheckOutput) -> Table:
+    init = output.spec.initial_state
     rows: list[tuple[str, str, str]] = []
-    if isinstance(init, Mapping):
-        pose = init.get("pose") or []
-        vel = init.get("velocity") or []
+    if init is not None:
+        pose = init.pose or ()
+        vel = init.velocity or ()
         rows.append(("initial pose q(0)", "(" + ", ".join(map(_decimal, pose)) + ")", "m, m, rad"))
         rows.append(
             ("initial velocity q̇(0)", "(" + ", ".join(map(_decimal, vel)) + ")", "m/s, m/s, rad/s")
         )
-        e0 = _initial_error(document)
+        e0 = _initial_error(output)
         if e0 is not None:
             rows.append(("initial error e(0) = (e1, e2)", _vector(e0), "SI"))
     else:
         rows.append(("initial state", "not declared (region claims are local)", ""))
-    limit = wheel_limit(document)
+    limit = wheel_limit(output)
     rows.append(
         (
             "wheel torque limit",
@@ -110,42 +129,36 @@ def _case(document: Mapping[str, Any]) -> Table:
             "N m" if limit is not None else "",
         )
     )
-    rows.append(("required decay rate", fmt(min_rate(document)), "1/s"))
+    rows.append(("required decay rate", fmt(min_rate(output)), "1/s"))
     return Table(("item", "value", "unit"), tuple(rows))
 
 
-def _robust(document: Mapping[str, Any]) -> Table | None:
+def _robust(output: CheckOutput) -> Table | None:
     """The robust analysis' numbers (docs/methods/robust.md), or None when it did not run."""
-    r = _analyses(document).get("robust") or {}
-    if not _ran(r) or not r.get("box"):
+    a = output.analysis("robust")
+    r = a.record if a is not None else None
+    if not _ran(a) or not isinstance(r, RobustRecord) or not r.box:
         return None
     rows: list[tuple[str, str, str]] = []
-    for item in r["box"]:
-        rows.append(
-            (
-                f"plant: {item.get('parameter')}",
-                f"[{fmt(item.get('lo'), 6)}, {fmt(item.get('hi'), 6)}]",
-                "SI",
-            )
-        )
-    rows.append(("effective-parameter vertices", str(r.get("vertices")), ""))
-    dxy, dz = [*(r.get("disturbance_bound") or []), None, None][:2]
+    for name, lo, hi in r.box:
+        rows.append((f"plant: {name}", f"[{fmt(lo, 6)}, {fmt(hi, 6)}]", "SI"))
+    rows.append(("effective-parameter vertices", str(r.vertices), ""))
+    dxy, dz = r.disturbance if r.disturbance is not None else (None, None)
     rows.append(
         ("disturbance bound ‖D′⁻¹w‖ (xy, heading)", f"{fmt(dxy)}, {fmt(dz)}", "m/s², rad/s²")
     )
-    rs = r.get("robust_stability") or {}
+    certified = r.robust_rate is not None
     rows.append(
         (
             "robust rate (every robot of the box)",
-            fmt(rs.get("decay_rate")) if rs.get("certified") else "not certified",
-            "1/s" if rs.get("certified") else "",
+            fmt(r.robust_rate) if certified else "not certified",
+            "1/s" if certified else "",
         )
     )
-    ub = r.get("ultimate_bound") or {}
-    if ub.get("certified"):
-        rows.append(("certified steady-state ‖(e11, e12)‖", fmt(ub.get("position_error_mm")), "mm"))
-        rows.append(("certified steady-state |e13|", fmt(ub.get("heading_error_deg")), "deg"))
-        inside = ub.get("initial_error_inside")
+    if r.position_bound is not None:
+        rows.append(("certified steady-state ‖(e11, e12)‖", fmt(r.position_error_mm), "mm"))
+        rows.append(("certified steady-state |e13|", fmt(r.heading_error_deg), "deg"))
+        inside = r.initial_error_inside
         rows.append(
             (
                 "initial error inside the region",
@@ -153,44 +166,44 @@ def _robust(document: Mapping[str, Any]) -> Table | None:
                 "",
             )
         )
-        torque = ub.get("certified_peak_wheel_torque")
+        torque = r.torque_bound
         rows.append(
             (
                 "certified wheel torque over the region, at the declared speed",
-                fmt(max(torque)) if torque else "not asked (no limit declared)",
-                "N m" if torque else "",
+                fmt(torque) if torque is not None else "not asked (no limit declared)",
+                "N m" if torque is not None else "",
             )
         )
     else:
         rows.append(("certified ultimate bound", "not certified", ""))
-    cc = r.get("cross_check") or {}
-    if cc:
+    cc = r.cross_check
+    if cc is not None:
         rows.append(
             (
-                f"worst simulated steady-state ‖(e11, e12)‖ ({cc.get('robots')} robots)",
-                fmt(cc.get("worst_simulated_position_error_mm")),
+                f"worst simulated steady-state ‖(e11, e12)‖ ({cc.robots} robots)",
+                fmt(1e3 * cc.worst_position_error),
                 "mm",
             )
         )
         rows.append(
             (
                 "ratio certified / simulated (conservatism)",
-                fmt(cc.get("conservatism_ratio"), 3),
+                fmt(r.conservatism_ratio, 3),
                 "",
             )
         )
-        rows.append(("smallest Floquet rate of the robots", fmt(cc.get("min_floquet_rate")), "1/s"))
+        rows.append(("smallest Floquet rate of the robots", fmt(cc.min_floquet_rate), "1/s"))
     return Table(("item", "value", "unit"), tuple(rows))
 
 
-def _initial_error(document: Mapping[str, Any]) -> list[float] | None:
-    fd = document.get("figure_data") or {}
-    region = fd.get("region") or {}
-    if region.get("initial_error") is not None:
-        return list(region["initial_error"])
-    sim = fd.get("simulation") or {}
-    if sim.get("e1") and sim.get("e2"):
-        return list(sim["e1"][0]) + list(sim["e2"][0])
+def _initial_error(output: CheckOutput) -> list[float | None] | None:
+    fd = output.figure_data
+    region = fd.region if fd is not None else None
+    if region is not None and region.initial_error is not None:
+        return list(region.initial_error)
+    sim = fd.simulation if fd is not None else None
+    if sim is not None and sim.e1 and sim.e2:
+        return list(sim.e1[0]) + list(sim.e2[0])
     return None
 
 

@@ -9,7 +9,9 @@ from typing import Any
 
 
 class ReportOrigin(enum.StrEnum):
-    """How a report was made, stored in the rendered document under :data:`ORIGIN_KEY`.
+    """How a report was made, stored in the rendered document under ``rendered_from``.
+
+    The key is :data:`omnicert.pipeline.output.ORIGIN_KEY`.
 
     ``CHECK``: by ``omnicert check --report`` or ``CheckResult.report``, right after the
     analyses ran; ``SAVED_RESULT``: by ``omnicert report``, from a result saved earlier, without
@@ -18,10 +20,6 @@ class ReportOrigin(enum.StrEnum):
 
     CHECK = "check"
     SAVED_RESULT = "saved_result"
-
-
-#: The document key that says how the report was made (a :class:`ReportOrigin` value).
-ORIGIN_KEY = "rendered_from"
 
 
 _ORIGIN_NOTES: Mapping[str, str] = {

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
-
+from omnicert.analyses.records import (
+    AnalysisResult,
+    LinearisedRecord,
+    LmiRecord,
+    SimulationRecord,
+    Status,
+)
+from omnicert.pipeline.output import CheckOutput
 from omnicert.report.content.document import (
-    _analyses,
+    _margined,
     analysis_label,
     min_rate,
     speed_meaning,
@@ -14,39 +19,36 @@ from omnicert.report.content.document import (
 )
 from omnicert.report.content.phrases import _margin_conditions, torque_bound_phrase
 from omnicert.report.content.records import Remedy
-from omnicert.report.content.text import fmt
+from omnicert.report.content.text import _largest, fmt
 from omnicert.report.content.verdict import _limits
 
 
-def _remedies(document: Mapping[str, Any]) -> tuple[str, str, tuple[Remedy, ...]]:
-    verdict = document.get("verdict")
-    analyses = _analyses(document)
+def _remedies(output: CheckOutput) -> tuple[str, str, tuple[Remedy, ...]]:
+    verdict = output.verdict
     if verdict == "certified":
         return (
             "Limits of the claim",
             "Certified: nothing needs to change. The claim holds only as stated:",
-            tuple(Remedy(text, "") for text in _limits(document)),
+            tuple(Remedy(text, "") for text in _limits(output)),
         )
     out: list[Remedy] = []
-    limit = wheel_limit(document)
-    required = min_rate(document)
-    lmi = analyses.get("lmi") or {}
-    for key, r in analyses.items():
-        status = r.get("status")
-        reason = str(r.get("reason") or "")
-        label = analysis_label(key, r)
-        if status == "refuted":
+    limit = wheel_limit(output)
+    required = min_rate(output)
+    lmi = output.analysis("lmi")
+    for a in output.analyses:
+        label = analysis_label(a.name, a)
+        if a.status is Status.REFUTED:
             out.append(
                 Remedy(
-                    f"{label}: {reason}",
-                    _refuted_change(key, r, limit, required, lmi),
+                    f"{label}: {a.reason}",
+                    _refuted_change(a, limit, required, lmi),
                     refutes=True,
                 )
             )
-        elif r.get("sound") and status == "not_certified":
-            out.append(Remedy(f"{label}: {reason}", _sound_change(document, r, limit, required)))
-        elif r.get("sound") and status == "failed":
-            out.append(Remedy(f"{label}: {reason}", "Fix the failure above and check again."))
+        elif a.sound and a.status is Status.NOT_CERTIFIED:
+            out.append(Remedy(f"{label}: {a.reason}", _sound_change(output, a, limit, required)))
+        elif a.sound and a.status is Status.FAILED:
+            out.append(Remedy(f"{label}: {a.reason}", "Fix the failure above and check again."))
     out.sort(key=lambda rem: not rem.refutes)
     if not out:
         out.append(
@@ -69,15 +71,16 @@ def _remedies(document: Mapping[str, Any]) -> tuple[str, str, tuple[Remedy, ...]
 
 
 def _refuted_change(
-    key: str, r: Mapping[str, Any], limit: float | None, min_rate: float, lmi: Mapping[str, Any]
+    a: AnalysisResult, limit: float | None, min_rate: float, lmi: AnalysisResult | None
 ) -> str:
-    if key == "simulation" and r.get("exceeds_limit"):
-        peak = max(r.get("peak_wheel_torque") or [0.0])
+    key, r = a.name, a.record
+    if key == "simulation" and isinstance(r, SimulationRecord) and r.exceeds_limit:
+        peak = _largest(r.peak_wheel_torque or (0.0,))
         text = (
             f"Raise the wheel torque limit to at least {fmt(peak)} N m (the simulated peak), or "
             "lower the peak: it is set by the feed-forward plus (I + K1)e1 + (R + K2)e2 of (29)"
         )
-        if r.get("peak_time") is not None and float(r["peak_time"]) <= 1e-9:
+        if r.peak_time is not None and float(r.peak_time) <= 1e-9:
             text += (
                 "; here the peak is at t = 0, i.e. the gains acting on the initial error, so "
                 "start closer to the reference or use smaller K1, K2"
@@ -92,7 +95,7 @@ def _refuted_change(
             "state: start closer to the reference, slow the trajectory, or add damping (R + K2)."
         )
     if key == "linearised":
-        rate = r.get("decay_rate")
+        rate = r.decay_rate if isinstance(r, LinearisedRecord) else None
         if rate is not None and rate > 0 and min_rate > 0:
             return (
                 f"No certificate can be faster than the true rate {fmt(rate)} 1/s: lower "
@@ -107,31 +110,33 @@ def _refuted_change(
 
 
 def _sound_change(
-    document: Mapping[str, Any], r: Mapping[str, Any], limit: float | None, min_rate: float
+    output: CheckOutput, a: AnalysisResult, limit: float | None, min_rate: float
 ) -> str:
     changes = []
-    k = r.get("speed_margin")
-    if k is not None and 0 < k < 1:
-        at = r.get("speed_margin_at")
-        holds = _margin_conditions(at) if isinstance(at, Mapping) else ""
+    r = _margined(a)
+    k = r.speed_margin if r is not None else None
+    if r is not None and k is not None and 0 < k < 1:
+        at = r.speed_margin_at
+        holds = _margin_conditions(at) if at is not None else ""
         changes.append(
-            f"run the trajectory at most ×{fmt(k)} as fast ({speed_meaning(document, k)})"
+            f"run the trajectory at most ×{fmt(k)} as fast ({speed_meaning(output, k)})"
             + (f": there it holds{holds}" if holds else "")
         )
-    if r.get("initial_error_inside") is False:
+    if r is not None and r.initial_error_inside is False:
         changes.append("start closer to the reference: the initial error lies outside Ω")
-    rate = r.get("decay_rate")
+    rate = r.decay_rate if r is not None else None
     if min_rate > 0 and rate is not None and rate < min_rate:
         changes.append(f"lower min_decay_rate to at most {fmt(rate)} 1/s (certified here)")
-    bound = r.get("certified_peak_wheel_torque")
+    bound = r.certified_peak_wheel_torque if r is not None else None
     if limit is not None and bound and max(bound) > limit:
         changes.append(
             f"raise the torque limit to {fmt(max(bound))} N m (the certified bound over the "
             "region, at the declared speed) or certify a smaller region (a smaller initial error)"
         )
-    if r.get("local_decay_rate") and r.get("decay_rate") is None:
+    local = a.record.local_decay_rate if isinstance(a.record, LmiRecord) else None
+    if local and rate is None:
         changes.append(
-            f"a local certificate exists (rate {fmt(r['local_decay_rate'])} 1/s) but no region "
+            f"a local certificate exists (rate {fmt(local)} 1/s) but no region "
             "holds the initial error: start closer to the reference"
         )
     if not changes:

@@ -50,6 +50,12 @@ def _vector(v: Sequence[Any] | None, sig: int = 4) -> str:
     return "(" + ", ".join(fmt(x, sig) for x in v) + ")"
 
 
+def _largest(values: Sequence[float | None]) -> float | None:
+    """The largest of the non-null values, or None when there is none."""
+    present = [v for v in values if v is not None]
+    return max(present) if present else None
+
+
 def report_date(generated: _dt.datetime) -> str:
     """Format the report's date for its header (UTC, to the minute)."""
     return generated.astimezone(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")

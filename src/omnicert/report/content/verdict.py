@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
-
+from omnicert.analyses.records import (
+    AnalysisResult,
+    ClosedFormCorrectedRecord,
+    LinearisedRecord,
+    LmiRecord,
+    SimulationRecord,
+    Status,
+)
+from omnicert.pipeline.output import CheckOutput
 from omnicert.report.content.document import (
     _VERIFIED,
-    _analyses,
     _factor,
     _label,
+    _margined,
     _ran,
     analysis_label,
     speed_meaning,
@@ -25,58 +31,70 @@ from omnicert.report.content.phrases import (
     speed_margin_phrase,
     torque_bound_phrase,
 )
-from omnicert.report.content.text import NOT_RUN, fmt
+from omnicert.report.content.text import NOT_RUN, _largest, fmt
 
 
-def _certifying(document: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
-    return [
-        (k, r)
-        for k, r in _analyses(document).items()
-        if r.get("sound") and r.get("status") == "certified"
-    ]
+def _certifying(output: CheckOutput) -> list[AnalysisResult]:
+    return [a for a in output.analyses if a.sound and a.status is Status.CERTIFIED]
 
 
-def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
+def _decay_rate(a: AnalysisResult) -> float | None:
+    """The record's ``decay_rate``, for the analyses that have one."""
+    rec = a.record
+    if isinstance(rec, ClosedFormCorrectedRecord | LmiRecord | LinearisedRecord):
+        return rec.decay_rate
+    return None
+
+
+def _speed_margin(a: AnalysisResult) -> float | None:
+    rec = _margined(a)
+    return rec.speed_margin if rec is not None else None
+
+
+def _margin_reason(a: AnalysisResult) -> str | None:
+    rec = _margined(a)
+    return rec.speed_margin_reason if rec is not None else None
+
+
+def _claim(output: CheckOutput) -> tuple[str, str]:
     """Return the claim in one sentence and the speed margin with its physical meaning."""
-    verdict = document.get("verdict")
-    ref = document.get("reference") or {}
-    trajectory = str(ref.get("description") or "declared reference")
+    verdict = output.verdict
+    ref = output.reference
+    trajectory = str(ref.description or "declared reference")
     at_speed = (
-        f"at the declared speed (ρ* = {fmt(ref.get('max_planar_speed'))} m/s, "
-        f"sup|φ̇*| = {fmt(ref.get('max_yaw_rate'))} rad/s)"
+        f"at the declared speed (ρ* = {fmt(ref.max_planar_speed)} m/s, "
+        f"sup|φ̇*| = {fmt(ref.max_yaw_rate)} rad/s)"
     )
-    certs = _certifying(document)
+    certs = _certifying(output)
     if verdict == "certified" and certs:
-        key, r = max(certs, key=lambda kr: (kr[1].get("decay_rate") or 0.0, kr[0] == "lmi"))
-        inside = r.get("initial_error_inside")
+        r = max(certs, key=lambda a: (_decay_rate(a) or 0.0, a.name == "lmi"))
+        key = r.name
+        rec = _margined(r)
+        inside = rec.initial_error_inside if rec is not None else None
         omega = _omega(key, r)
         where = (
             f"; {omega} holds the declared initial error"
             if inside
             else ("; no initial state is declared, so the claim is local" if inside is None else "")
         )
-        how = _VERIFIED.get(str(r.get("verified")), "not re-verified")
+        how = _VERIFIED.get(str(rec.verified if rec is not None else None), "not re-verified")
         claim = (
             f"Tracking the {trajectory}, {at_speed}, with controller (29), every error that "
             f"starts in {omega} stays in {omega} and decays at least as fast as e^(−αt) with "
-            f"α = {fmt(r.get('decay_rate'))} 1/s, where {region_phrase(key, r)}{where}. "
+            f"α = {fmt(_decay_rate(r))} 1/s, where {region_phrase(key, r)}{where}. "
             f"Proved by the {_label(key, r)} analysis, {how}."
         )
         torque = torque_bound_phrase(key, r)
-        if torque is not None and wheel_limit(document) is not None:
-            claim += f" Its torque bound: {torque} (limit {fmt(wheel_limit(document))} N m)."
+        if torque is not None and wheel_limit(output) is not None:
+            claim += f" Its torque bound: {torque} (limit {fmt(wheel_limit(output))} N m)."
         # The largest margin; without any, the claim's own analysis (and why it has none).
-        best = max(certs, key=lambda kr: (_number(kr[1].get("speed_margin")) or -1.0, kr[0] == key))
-        return claim, _certified_margin(document, *best)
-    sound = [
-        (k, r)
-        for k, r in _analyses(document).items()
-        if r.get("sound") and _ran(r) and r.get("speed_margin") is not None
-    ]
+        best = max(certs, key=lambda a: (_number(_speed_margin(a)) or -1.0, a.name == key))
+        return claim, _certified_margin(output, best)
+    sound = [a for a in output.analyses if a.sound and _ran(a) and _speed_margin(a) is not None]
     if verdict == "refuted":
         claim = (
             f"Tracking the {trajectory}, {at_speed}, with controller (29) fails the declared "
-            f"case: {'; '.join(str(x) for x in document.get('reasons') or [])}"
+            f"case: {'; '.join(output.reasons)}"
         )
     elif verdict == "internal_error":
         claim = "The analyses contradict each other; no claim is made (a bug; please report it)."
@@ -85,28 +103,28 @@ def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
             f"No sound analysis certifies tracking the {trajectory}, {at_speed}, with "
             "controller (29), and none refutes it."
         )
-    certified = [(k, r) for k, r in sound if r.get("status") == "certified"]
-    closest = [(k, r) for k, r in sound if r.get("status") != "certified"]
+    certified = [a for a in sound if a.status is Status.CERTIFIED]
+    closest = [a for a in sound if a.status is not Status.CERTIFIED]
     if certified:
-        key, r = max(certified, key=lambda kr: kr[1].get("speed_margin") or 0.0)
+        r = max(certified, key=lambda a: _speed_margin(a) or 0.0)
         margin = (
-            f"Speed margin: none for the declared case. The {_label(key, r)} "
-            f"analysis certifies stability up to {speed_margin_phrase(r)} "
-            f"({speed_meaning(document, r.get('speed_margin'))}), but that does not cover what "
+            f"Speed margin: none for the declared case. The {_label(r.name, r)} "
+            f"analysis certifies stability up to {speed_margin_phrase(r.record)} "
+            f"({speed_meaning(output, _speed_margin(r))}), but that does not cover what "
             "refutes the case (section 4)."
         )
-    elif closest and any(r.get("speed_margin") for _, r in closest):
-        key, r = max(closest, key=lambda kr: kr[1].get("speed_margin") or 0.0)
+    elif closest and any(_speed_margin(a) for a in closest):
+        r = max(closest, key=lambda a: _speed_margin(a) or 0.0)
         margin = (
             f"Speed margin: none at the declared speed. Closest: the "
-            f"{_label(key, r)} analysis would hold at {speed_margin_phrase(r)} "
-            f"({speed_meaning(document, r.get('speed_margin'))}); see section 4."
+            f"{_label(r.name, r)} analysis would hold at {speed_margin_phrase(r.record)} "
+            f"({speed_meaning(output, _speed_margin(r))}); see section 4."
         )
     elif sound:
         margin = "Speed margin: none; no sound analysis holds at any speed factor tried."
     else:
         margin = f"Speed margin: {NOT_RUN} (no sound analysis ran)."
-    why = _margin_reasons(document)
+    why = _margin_reasons(output)
     if why and not sound:
         margin = f"Speed margin: none computed ({why})."
     elif why:
@@ -114,49 +132,47 @@ def _claim(document: Mapping[str, Any]) -> tuple[str, str]:
     return claim, margin
 
 
-def _margin_reasons(document: Mapping[str, Any]) -> str:
+def _margin_reasons(output: CheckOutput) -> str:
     """Why sound analyses that ran have no speed margin (``speed_margin_reason``), or ""."""
     out = [
-        f"{analysis_label(k, r)}: {r['speed_margin_reason']}"
-        for k, r in _analyses(document).items()
-        if r.get("sound")
-        and _ran(r)
-        and r.get("speed_margin") is None
-        and r.get("speed_margin_reason")
+        f"{analysis_label(a.name, a)}: {_margin_reason(a)}"
+        for a in output.analyses
+        if a.sound and _ran(a) and _speed_margin(a) is None and _margin_reason(a)
     ]
     return "; ".join(out)
 
 
-def _certified_margin(document: Mapping[str, Any], key: str, r: Mapping[str, Any]) -> str:
+def _certified_margin(output: CheckOutput, r: AnalysisResult) -> str:
     """The verdict box's speed margin of a certified case, with what it holds at."""
-    label = analysis_label(key, r)
-    k = r.get("speed_margin")
-    if k is None:
-        why = r.get("speed_margin_reason")
+    label = analysis_label(r.name, r)
+    rec = _margined(r)
+    k = rec.speed_margin if rec is not None else None
+    if rec is None or k is None:
+        why = _margin_reason(r)
         return (
             f"Speed margin ({label}): none computed: {why}."
             if why
             else f"Speed margin ({label}): n/a."
         )
-    at = r.get("speed_margin_at")
-    meaning = speed_meaning(document, k)
-    if not isinstance(at, Mapping):  # an older result: the margin, and no more than it shows
+    at = rec.speed_margin_at
+    meaning = speed_meaning(output, k)
+    if at is None:  # an older result: the margin, and no more than it shows
         return (
-            f"Speed margin ({label}): {_factor(r)}. The analysis also holds with the trajectory "
-            f"run up to {fmt(k)} times as fast, i.e. {meaning}; at which rate, on which region "
-            "and with which torque bound is not recorded in this result. The claim above, with "
-            "its rate and region, is at the declared speed."
+            f"Speed margin ({label}): {_factor(k, rec.speed_margin_capped)}. The analysis also "
+            f"holds with the trajectory run up to {fmt(k)} times as fast, i.e. {meaning}; at "
+            "which rate, on which region and with which torque bound is not recorded in this "
+            "result. The claim above, with its rate and region, is at the declared speed."
         )
     text = (
-        f"Speed margin ({label}): {speed_margin_phrase(r)}. Proved at every speed factor from 1 "
+        f"Speed margin ({label}): {speed_margin_phrase(rec)}. Proved at every speed factor from 1 "
         f"(the declared speed) to {fmt(k)}, i.e. up to {meaning}"
     )
-    if at.get("region") == "local":
+    if at.region == "local":
         text += "; local: for errors close enough to the reference"
     return text + ". The claim above, with its rate and region, is at the declared speed."
 
 
-def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
+def _limits(output: CheckOutput) -> tuple[str, ...]:
     """List what the claim does not say."""
     out = [
         "The claim is about model (4) with exactly the parameters of section 3; it is local: "
@@ -164,56 +180,61 @@ def _limits(document: Mapping[str, Any]) -> tuple[str, ...]:
         "The linearised check and the simulation can refute or corroborate, never certify; "
         "the paper's test is shown but never counts.",
     ]
-    if _robust(document) is not None:
+    if _robust(output) is not None:
         out[0] = (
             "The nominal claims are about model (4) with exactly the parameters of section 3; "
             "the robust claims (table 'Plant box') cover every robot of the plant: box, "
             "driven by the controller built from those parameters. Both are local: errors "
             "that start outside their regions are not covered."
         )
-    limit = wheel_limit(document)
-    certs = _certifying(document)
+    limit = wheel_limit(output)
+    certs = _certifying(output)
     if limit is not None and certs:
         bounds = [
-            (k, r, max(r["certified_peak_wheel_torque"]))
-            for k, r in certs
-            if r.get("certified_peak_wheel_torque")
+            (a, max(rec.certified_peak_wheel_torque))
+            for a in certs
+            if (rec := _margined(a)) is not None and rec.certified_peak_wheel_torque
         ]
-        within = [(k, r, b) for k, r, b in bounds if b <= limit]
+        within = [(a, b) for a, b in bounds if b <= limit]
         if within:
-            key, rec, bound = min(within, key=lambda krb: krb[2])
+            best, bound = min(within, key=lambda ab: ab[1])
             out.append(
-                f"Wheel torque limit {fmt(limit)} N m: the {_label(key, rec)} analysis bounds "
-                f"every |τ_i| over {_omega(key, rec)} by {fmt(bound)} N m, at the declared "
-                "speed."
+                f"Wheel torque limit {fmt(limit)} N m: the {_label(best.name, best)} analysis "
+                f"bounds every |τ_i| over {_omega(best.name, best)} by {fmt(bound)} N m, at the "
+                "declared speed."
             )
         else:
-            sim = _analyses(document).get("simulation") or {}
-            peak = sim.get("peak_wheel_torque")
+            sim = output.analysis("simulation")
+            srec = sim.record if sim is not None else None
+            peak = srec.peak_wheel_torque if isinstance(srec, SimulationRecord) else None
             out.append(
                 f"Wheel torque limit {fmt(limit)} N m: no certifying analysis bounds the torque "
                 "within it over its region at the declared speed; only the simulation checks it"
-                + (f" (peak {fmt(max(peak))} N m from the declared initial state)" if peak else "")
+                + (
+                    f" (peak {fmt(_largest(peak))} N m from the declared initial state)"
+                    if peak
+                    else ""
+                )
                 + ", and a simulation cannot certify."
             )
-    lin = _analyses(document).get("linearised") or {}
-    lmi = _analyses(document).get("lmi") or {}
-    if lin.get("decay_rate") is not None and lmi.get("decay_rate") is not None:
+    lin, lmi = output.analysis("linearised"), output.analysis("lmi")
+    truth = _decay_rate(lin) if lin is not None else None
+    if truth is not None and lmi is not None and _decay_rate(lmi) is not None:
         out.append(
             f"Certified rate {rate_phrase('lmi', lmi)}, against the true linearised "
-            f"rate {fmt(lin['decay_rate'])} 1/s there: the gap is what the certificate gives up."
+            f"rate {fmt(truth)} 1/s there: the gap is what the certificate gives up."
         )
-    for key, r in certs:
-        if r.get("speed_margin") is not None:
+    for a in certs:
+        if _speed_margin(a) is not None:
             out.append(
-                f"Faster than declared, the {_label(key, r)} analysis holds up to "
-                f"{speed_margin_phrase(r)}."
+                f"Faster than declared, the {_label(a.name, a)} analysis holds up to "
+                f"{speed_margin_phrase(a.record)}."
             )
-        elif r.get("speed_margin_reason"):
+        elif _margin_reason(a):
             out.append(
-                f"The {_label(key, r)} analysis has no speed margin: {r['speed_margin_reason']}."
+                f"The {_label(a.name, a)} analysis has no speed margin: {_margin_reason(a)}."
             )
-    quals = _qualifiers(document)
+    quals = _qualifiers(output)
     if quals:
         out.append(
             "The certificate is weak (docs/verdicts.md#qualifiers): " + "; ".join(quals) + "."

@@ -23,9 +23,11 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
+from omnicert.analyses.records import Status
 from omnicert.docs_ref import cite_docs
+from omnicert.pipeline.output import CheckOutput, Document, as_output
 from omnicert.report.figures.closed_form import DETP_UNIT, draw_detp
-from omnicert.report.figures.common import NotRunError, record
+from omnicert.report.figures.common import NotRunError
 from omnicert.report.figures.region import (
     ZOOM_RATIO,
     draw_region,
@@ -101,7 +103,7 @@ class RenderedFigure:
     svg_narrow: str | None = None
 
 
-_Builder = Callable[[Mapping[str, Any], "Figure", Layout], str]
+_Builder = Callable[[CheckOutput, "Figure", Layout], str]
 
 #: Title, height in the wide and in the narrow layout [in], and the function that draws it.
 _BUILDERS: Mapping[str, tuple[str, tuple[float, float], _Builder]] = {
@@ -120,7 +122,7 @@ _BUILDERS: Mapping[str, tuple[str, tuple[float, float], _Builder]] = {
 }
 
 
-def build_figure(document: Mapping[str, Any], key: str, layout: Layout) -> tuple[str, Figure]:
+def build_figure(document: Document, key: str, layout: Layout) -> tuple[str, Figure]:
     """(caption, matplotlib figure) of figure ``key`` in ``layout``, not yet saved.
 
     Call it inside ``matplotlib.rc_context(RC)`` for the report's look (:func:`render_figures`
@@ -137,19 +139,17 @@ def build_figure(document: Mapping[str, Any], key: str, layout: Layout) -> tuple
     _title, heights, build = _BUILDERS[key]
     fig = Figure(figsize=(layout.width, heights[1] if layout.narrow else heights[0]))
     FigureCanvasSVG(fig)  # the SVG backend, explicitly; pyplot is never imported
-    return build(document, fig, layout), fig
+    return build(as_output(document), fig, layout), fig
 
 
-def _draw(document: Mapping[str, Any], key: str, number: int, layout: Layout) -> tuple[str, str]:
+def _draw(document: CheckOutput, key: str, number: int, layout: Layout) -> tuple[str, str]:
     """(caption, SVG) of one figure in one layout; :class:`NotRunError` without its data."""
     caption, fig = build_figure(document, key, layout)
     prefix = f"f{number}" + ("n" if layout.narrow else "")
     return cite_docs(caption), svg_of(fig, prefix, crop=True)
 
 
-def render_figures(
-    document: Mapping[str, Any], *, narrow: bool = True
-) -> tuple[RenderedFigure, ...]:
+def render_figures(document: Document, *, narrow: bool = True) -> tuple[RenderedFigure, ...]:
     """Draw every figure of the report that the document has data for.
 
     Returns one :class:`RenderedFigure` per key of :data:`FIGURE_KEYS`, in order, then one per
@@ -159,21 +159,22 @@ def render_figures(
     """
     import matplotlib
 
+    output = as_output(document)
     out = []
     # rc_context's stub types the keys as a Literal of every rcParam: pass the dict as Any.
     with matplotlib.rc_context(cast(Any, dict(RC))):
         optional = tuple(
             k
             for k in OPTIONAL_FIGURE_KEYS
-            if record(document, k).get("status") not in (None, "skipped")
+            if (a := output.analysis(k)) is not None and a.status is not Status.SKIPPED
         )
         for number, key in enumerate(FIGURE_KEYS + optional, start=1):
             title = _BUILDERS[key][0]
             try:
-                caption, svg = _draw(document, key, number, WIDE)
+                caption, svg = _draw(output, key, number, WIDE)
             except NotRunError as exc:
                 out.append(RenderedFigure(key, number, title, "", None, str(exc)))
                 continue
-            small = _draw(document, key, number, NARROW)[1] if narrow else None
+            small = _draw(output, key, number, NARROW)[1] if narrow else None
             out.append(RenderedFigure(key, number, title, caption, svg, None, small))
     return tuple(out)

@@ -7,11 +7,13 @@ kg²/s⁴ (SI throughout; the norms add the heading's rad to the position's m, a
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+from omnicert.analyses.records import ClosedFormCorrectedRecord, ClosedFormPaperRecord
+from omnicert.pipeline.output import CheckOutput
 from omnicert.report.content import NOT_RUN, fmt
-from omnicert.report.figures.common import NotRunError, legend_below, note, record
+from omnicert.report.figures.common import NotRunError, legend_below, note, reason
 from omnicert.report.figures.style import BLUE, PURPLE, RED, Layout
 
 if TYPE_CHECKING:
@@ -33,85 +35,81 @@ def _shade(ax: Axes, interval: Sequence[float] | None, colour: str, label: str) 
         ax.axvspan(interval[0], interval[1], color=colour, alpha=0.25, linewidth=0, label=label)
 
 
-def _paper_panel(ax: Axes, paper: Mapping[str, Any], eps: Sequence[float]) -> None:
-    v26 = paper.get("v26_corrected") or {}
-    _quadratic(
-        ax,
-        eps,
-        paper["gamma1"],
-        paper["gamma2"],
-        paper["gamma3"],
-        color=RED,
-        label="printed (28): −γ1ε² + γ2ε + γ3",
-    )
-    if paper.get("gamma2_half_restored") is not None:
+def _paper_panel(ax: Axes, paper: ClosedFormPaperRecord, eps: Sequence[float]) -> None:
+    v26 = paper.v26_corrected
+    g1, g2, g3 = paper.gamma1 or 0.0, paper.gamma2 or 0.0, paper.gamma3 or 0.0
+    _quadratic(ax, eps, g1, g2, g3, color=RED, label="printed (28): −γ1ε² + γ2ε + γ3")
+    if paper.gamma2_half_restored is not None:
         _quadratic(
             ax,
             eps,
-            paper["gamma1"],
-            paper["gamma2_half_restored"],
-            paper["gamma3"],
+            g1,
+            paper.gamma2_half_restored,
+            g3,
             color=RED,
             linestyle=":",
             label="printed, γ2 with its ½ restored",
         )
-    if v26.get("gamma1") is not None:
+    if v26 is not None and v26.gamma1 is not None:
         _quadratic(
             ax,
             eps,
-            v26["gamma1"],
-            v26["gamma2"],
-            v26["gamma3"],
+            v26.gamma1,
+            v26.gamma2 or 0.0,
+            v26.gamma3 or 0.0,
             color=PURPLE,
             linestyle="--",
             label="V(26) derived correctly",
         )
-    _shade(ax, paper.get("epsilon_interval"), RED, "admissible ε, printed")
-    _shade(ax, v26.get("epsilon_interval"), PURPLE, "admissible ε, V(26)")
+    _shade(ax, paper.epsilon_interval, RED, "admissible ε, printed")
+    _shade(ax, v26.epsilon_interval if v26 else None, PURPLE, "admissible ε, V(26)")
     ax.axhline(0.0, color="black", linewidth=0.6)
     ax.set_title("paper's V (26): not a certificate")
 
 
-def _corrected_panel(ax: Axes, corr: Mapping[str, Any], eps: Sequence[float]) -> None:
+def _corrected_panel(ax: Axes, corr: ClosedFormCorrectedRecord, eps: Sequence[float]) -> None:
     _quadratic(
         ax,
         eps,
-        corr["v2_gamma1"],
-        corr["v2_gamma2"],
+        corr.v2_gamma1 or 0.0,
+        corr.v2_gamma2 or 0.0,
         0.0,
         color=BLUE,
         label="corrected V2: −γ1′ε² + γ2′ε",
     )
-    _shade(ax, corr.get("epsilon_interval"), BLUE, "admissible ε (det P > 0)")
-    if corr.get("epsilon") is not None:
+    _shade(ax, corr.epsilon_interval, BLUE, "admissible ε (det P > 0)")
+    if corr.epsilon is not None:
         ax.axvline(
-            corr["epsilon"],
+            corr.epsilon,
             color=BLUE,
             linestyle=":",
             linewidth=0.9,
-            label=f"chosen ε = {fmt(corr['epsilon'])} 1/s",
+            label=f"chosen ε = {fmt(corr.epsilon)} 1/s",
         )
     ax.axhline(0.0, color="black", linewidth=0.6)
     ax.set_title("corrected V2: a certificate where det P > 0")
 
 
-def draw_detp(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+def draw_detp(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Fig. 4: det P against ε, printed (28) and the corrected V2."""
-    paper = record(document, "closed_form_paper")
-    corr = record(document, "closed_form_corrected")
-    if paper.get("gamma1") is None and corr.get("v2_gamma1") is None:
+    pa, ca = output.analysis("closed_form_paper"), output.analysis("closed_form_corrected")
+    paper = pa.record if pa is not None else None
+    corr = ca.record if ca is not None else None
+    has_paper = isinstance(paper, ClosedFormPaperRecord) and paper.gamma1 is not None
+    has_corr = isinstance(corr, ClosedFormCorrectedRecord) and corr.v2_gamma1 is not None
+    if not has_paper and not has_corr:
         raise NotRunError(f"{NOT_RUN}: the closed-form analyses were not run")
-    v26 = paper.get("v26_corrected") or {}
+    v26 = paper.v26_corrected if isinstance(paper, ClosedFormPaperRecord) else None
     ends = [0.12]
     for iv in (
-        paper.get("epsilon_interval"),
-        corr.get("epsilon_interval"),
-        v26.get("epsilon_interval"),
+        paper.epsilon_interval if isinstance(paper, ClosedFormPaperRecord) else None,
+        corr.epsilon_interval if isinstance(corr, ClosedFormCorrectedRecord) else None,
+        v26.epsilon_interval if v26 is not None else None,
     ):
         if iv is not None:
             ends.append(1.4 * float(iv[1]))
-    if corr.get("epsilon") is not None:
-        ends.append(1.4 * float(corr["epsilon"]))
+    if isinstance(corr, ClosedFormCorrectedRecord) and corr.epsilon is not None:
+        ends.append(1.4 * float(corr.epsilon))
     top = max(ends)
     eps = [top * i / 200 for i in range(201)]
     if layout.narrow:
@@ -120,14 +118,17 @@ def draw_detp(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
     else:
         fig.subplots_adjust(left=0.1, right=0.98, top=0.92, bottom=0.42, wspace=0.3)
         left, right = fig.subplots(1, 2)
-    if paper.get("gamma1") is not None:
+    if isinstance(paper, ClosedFormPaperRecord) and has_paper:
         _paper_panel(left, paper, eps)
     else:
         note(left, f"paper's closed form {NOT_RUN}")
-    if corr.get("v2_gamma1") is not None:
+    if isinstance(corr, ClosedFormCorrectedRecord) and has_corr:
         _corrected_panel(right, corr, eps)
     else:
-        note(right, f"corrected V2 coefficients {NOT_RUN}:\n{corr.get('reason') or ''}")
+        note(
+            right,
+            f"corrected V2 coefficients {NOT_RUN}:\n{reason(output, 'closed_form_corrected')}",
+        )
     for ax in (left, right):
         ax.set_xlabel("ε [1/s]")
         ax.set_xlim(0.0, top)

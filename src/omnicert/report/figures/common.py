@@ -12,6 +12,7 @@ import textwrap
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
+from omnicert.pipeline.output import CheckOutput, FigureData, SimulationSeries
 from omnicert.report.content import NOT_RUN, fmt
 from omnicert.report.figures.style import SMALLEST_FONT_PT, Layout
 
@@ -24,33 +25,41 @@ class NotRunError(Exception):
     """The data of a figure is missing; the message says which."""
 
 
-def record(document: Mapping[str, Any], key: str) -> Mapping[str, Any]:
-    """The analysis record ``key`` of the document, or {}."""
-    analyses = document.get("analyses") or {}
-    rec = analyses.get(key) or {}
-    return rec if isinstance(rec, Mapping) else {}
+def reason(output: CheckOutput, key: str) -> str:
+    """The reason of analysis ``key``, or "" when the result has none."""
+    a = output.analysis(key)
+    return a.reason if a is not None else ""
 
 
-def figure_data(document: Mapping[str, Any]) -> Mapping[str, Any]:
-    """The document's ``figure_data``; :class:`NotRunError` without it."""
-    fd = document.get("figure_data")
-    if not isinstance(fd, Mapping):
+def figure_data(output: CheckOutput) -> FigureData:
+    """The result's figure data; :class:`NotRunError` without it."""
+    if output.figure_data is None:
         raise NotRunError(f"{NOT_RUN}: the result has no figure data (re-run with a report)")
-    return fd
+    return output.figure_data
 
 
-def simulation(document: Mapping[str, Any]) -> Mapping[str, Any]:
+def simulation(output: CheckOutput) -> SimulationSeries:
     """The simulated series; :class:`NotRunError` (with the simulation's reason) without them."""
-    sim = figure_data(document).get("simulation")
-    if not isinstance(sim, Mapping) or not sim.get("t"):
-        why = record(document, "simulation").get("reason") or "the simulation was not run"
+    sim = figure_data(output).simulation
+    if sim is None or not sim.t:
+        why = reason(output, "simulation") or "the simulation was not run"
         raise NotRunError(f"{NOT_RUN}: {why}")
     return sim
 
 
 def column(rows: Sequence[Sequence[float | None]], j: int) -> list[float]:
     """Column ``j`` of sampled rows, null as NaN (a gap in the line)."""
-    return [math.nan if r[j] is None else float(r[j]) for r in rows]  # type: ignore[arg-type]
+    return values([r[j] for r in rows])
+
+
+def values(series: Sequence[float | None] | None) -> list[float]:
+    """A sampled series, null as NaN (a gap in the line)."""
+    return [math.nan if v is None else float(v) for v in series or ()]
+
+
+def matrix(rows: Sequence[Sequence[float | None]]) -> list[list[float]]:
+    """A matrix of the figure data, row by row, null as NaN."""
+    return [values(r) for r in rows]
 
 
 def factor_axis(ax: Axes, lo: float, hi: float) -> None:
@@ -65,9 +74,9 @@ def factor_axis(ax: Axes, lo: float, hi: float) -> None:
     ax.xaxis.set_minor_locator(NullLocator())
 
 
-def factor_label(document: Mapping[str, Any], what: str, layout: Layout) -> str:
+def factor_label(output: CheckOutput, what: str, layout: Layout) -> str:
     """The x label of a speed-factor axis: the factor is dimensionless; k = 1 in m/s."""
-    rho = (document.get("reference") or {}).get("max_planar_speed")
+    rho = output.reference.max_planar_speed
     text = f"{what} (dimensionless): the declared trajectory run k times faster" + (
         f"; k = 1 is ρ* = {fmt(rho)} m/s" if rho else ""
     )

@@ -8,17 +8,20 @@ zoomed to the data, and says so above it.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+from omnicert.analyses.records import AnalysisResult, LmiRecord, Status
+from omnicert.pipeline.output import CheckOutput, SimulationSeries
 from omnicert.report.content import NOT_RUN, analysis_label, certificate_method, fmt, region_phrase
 from omnicert.report.figures.common import (
     NotRunError,
     column,
     figure_data,
     figure_legend_below,
-    record,
+    matrix,
     simulation,
+    values,
     wrapped,
 )
 from omnicert.report.figures.style import BLUE, PURPLE, RED, SMALLEST_FONT_PT, Layout
@@ -142,17 +145,23 @@ def _outside_note(
     return extent
 
 
-def draw_region(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+#: The LMI's view when a result has region data but no LMI record.
+_NOT_RUN_LMI = AnalysisResult("lmi", True, Status.SKIPPED, "", "", LmiRecord.null())
+
+
+def draw_region(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Fig. 7: the certified region, on (e1x, e1y) and on (e1φ, e2φ)."""
-    region = figure_data(document).get("region")
-    lmi = record(document, "lmi")
-    if not isinstance(region, Mapping) or region.get("P") is None or region.get("level") is None:
-        why = lmi.get("reason") if lmi.get("status") not in (None, "skipped") else "LMI not run"
+    region = figure_data(output).region
+    lmi = output.analysis("lmi")
+    if region is None or region.P is None or region.level is None:
+        ran = lmi is not None and lmi.status is not Status.SKIPPED
+        why = lmi.reason if lmi is not None and ran else "LMI not run"
         raise NotRunError(f"{NOT_RUN}: no LMI region to draw ({why})")
-    P, level = region["P"], float(region["level"])
-    e0 = region.get("initial_error")
+    lmi_view = lmi if lmi is not None else _NOT_RUN_LMI
+    P, level = matrix(region.P), float(region.level)
+    e0 = values(region.initial_error) if region.initial_error is not None else None
     try:
-        sim: Mapping[str, Any] | None = simulation(document)
+        sim: SimulationSeries | None = simulation(output)
     except NotRunError:
         sim = None
     if layout.narrow:
@@ -161,9 +170,9 @@ def draw_region(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str
     else:
         fig.subplots_adjust(left=0.09, right=0.99, top=0.84, bottom=0.3, wspace=0.3)
         panels = fig.subplots(1, 2)
-    b = region.get("e23_bound")
+    b = region.e23_bound
     traj = (
-        [list(a) + list(b_) for a, b_ in zip(sim["e1"], sim["e2"], strict=False)]
+        [list(a) + list(b_) for a, b_ in zip(sim.e1 or (), sim.e2 or (), strict=False)]
         if sim is not None
         else []
     )
@@ -229,13 +238,15 @@ def draw_region(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str
         panels[0].set_aspect("equal", adjustable="datalim")
     figure_legend_below(fig, [panels[1]], layout, ncols=3)
     caption = (
-        f"The certified region of the {analysis_label('lmi', lmi)}, {region_phrase('lmi', lmi)}, "
+        f"The certified region of the {analysis_label('lmi', lmi_view)}, "
+        f"{region_phrase('lmi', lmi_view)}, "
         "projected on (e1x, e1y) and on (e1φ, e2φ)"
     )
-    if certificate_method(lmi) == "periodic":
+    if certificate_method(lmi_view) == "periodic":
         caption += " and drawn at t = 0, with P(0)"
     if e0 is not None:
-        inside = lmi.get("initial_error_inside")
+        rec = lmi_view.record
+        inside = rec.initial_error_inside if isinstance(rec, LmiRecord) else None
         caption += ", with the initial error" + (" (inside Ω)" if inside else "")
     if sim is not None:
         caption += " and the simulated error, which stays inside (Ω is invariant)"

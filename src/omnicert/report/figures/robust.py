@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
+from omnicert.analyses.robust import RobustRecord
+from omnicert.pipeline.output import CheckOutput, RobustSeries
 from omnicert.report.content import NOT_RUN, fmt
-from omnicert.report.figures.common import NotRunError, figure_data, legend_below, record
+from omnicert.report.figures.common import (
+    NotRunError,
+    figure_data,
+    legend_below,
+    reason,
+    values,
+)
 from omnicert.report.figures.style import BLUE, GREY, RED, Layout
 
 if TYPE_CHECKING:
@@ -16,29 +24,29 @@ if TYPE_CHECKING:
 __all__ = ["draw_robust"]
 
 
-def _robust_series(document: Mapping[str, Any]) -> Mapping[str, Any]:
-    series = figure_data(document).get("robust")
-    if not isinstance(series, Mapping) or not series.get("t"):
-        why = record(document, "robust").get("reason") or "the robust analysis was not run"
+def _robust_series(output: CheckOutput) -> RobustSeries:
+    series = figure_data(output).robust
+    if series is None or not series.t:
+        why = reason(output, "robust") or "the robust analysis was not run"
         raise NotRunError(f"{NOT_RUN}: {why}")
     return series
 
 
-def draw_robust(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+def draw_robust(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Certified ‖e1,xy‖ envelope over the simulated ones at the box's corners and samples."""
-    series = _robust_series(document)
+    series = _robust_series(output)
     if layout.narrow:
         fig.subplots_adjust(left=0.19, right=0.97, top=0.97, bottom=0.45)
     else:
         fig.subplots_adjust(left=0.09, right=0.98, top=0.97, bottom=0.3)
     ax = fig.subplots()
-    t = series["t"]
-    floor = 1e-3 * max(series.get("ultimate") or 0.0, series.get("simulated_worst") or 0.0, 1e-9)
+    t = values(series.t)
+    floor = 1e-3 * max(series.ultimate or 0.0, series.simulated_worst or 0.0, 1e-9)
 
     def mm(values: Sequence[float | None]) -> list[float]:
         return [1e3 * max(float(v), floor) if v is not None else math.nan for v in values]
 
-    for i, corner in enumerate(series["corners"]):
+    for i, corner in enumerate(series.corners or ()):
         ax.plot(
             t,
             mm(corner),
@@ -47,25 +55,25 @@ def draw_robust(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str
             alpha=0.8,
             label="simulated, box corners" if i == 0 else None,
         )
-    if series.get("samples_max"):
+    if series.samples_max:
         ax.plot(
             t,
-            mm(series["samples_max"]),
+            mm(series.samples_max),
             color=GREY,
             linewidth=0.7,
             label="simulated, max over samples",
         )
-    if series.get("certified"):
+    if series.certified:
         ax.plot(
-            series.get("t_certified") or t,
-            mm(series["certified"]),
+            values(series.t_certified) or t,
+            mm(series.certified),
             color=RED,
             linewidth=1.6,
             label="certified envelope",
         )
-    if series.get("ultimate") is not None:
+    if series.ultimate is not None:
         ax.axhline(
-            1e3 * series["ultimate"],
+            1e3 * series.ultimate,
             color=RED,
             linestyle="--",
             linewidth=0.9,
@@ -75,21 +83,22 @@ def draw_robust(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str
     ax.set_xlabel("t [s]")
     ax.set_ylabel("‖e1,xy‖ [mm]")
     legend_below(ax, layout)
-    rec = record(document, "robust")
-    cc = rec.get("cross_check") or {}
-    ub = rec.get("ultimate_bound") or {}
+    a = output.analysis("robust")
+    rec = a.record if a is not None and isinstance(a.record, RobustRecord) else None
+    cc = rec.cross_check if rec is not None else None
     caption = (
-        f"Position error ‖(e11, e12)‖ of {series.get('robots')} simulated robots of the plant: box "
+        f"Position error ‖(e11, e12)‖ of {series.robots} simulated robots of the plant: box "
         "(every corner, and seeded samples)"
     )
-    if ub.get("position_error_mm") is not None:
+    if rec is not None and rec.position_error_mm is not None:
+        worst = 1e3 * cc.worst_position_error if cc is not None else None
         caption += (
             f", under the certified envelope (proved invariant ellipsoids); steady state: "
-            f"certified {fmt(ub['position_error_mm'])} mm, worst simulated "
-            f"{fmt(cc.get('worst_simulated_position_error_mm'))} mm"
+            f"certified {fmt(rec.position_error_mm)} mm, worst simulated "
+            f"{fmt(worst)} mm"
         )
-        if cc.get("conservatism_ratio") is not None:
-            caption += f", ratio {fmt(cc['conservatism_ratio'], 3)}"
+        if rec.conservatism_ratio is not None:
+            caption += f", ratio {fmt(rec.conservatism_ratio, 3)}"
     else:
         caption += "; no ultimate bound is certified"
     return caption + "."

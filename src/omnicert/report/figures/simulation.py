@@ -7,17 +7,20 @@ unit; the errors are split by unit (position [m], heading [rad], velocity [m/s],
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
+from omnicert.analyses.records import ComparisonRecord, SimulationRecord
+from omnicert.pipeline.output import CheckOutput
 from omnicert.report.content import NOT_RUN, analysis_label, fmt, torque_bound_phrase, wheel_limit
+from omnicert.report.content.text import _largest
 from omnicert.report.figures.common import (
     column,
     figure_legend_below,
     legend_below,
     note,
-    record,
     simulation,
+    values,
 )
 from omnicert.report.figures.style import BLUE, COMPONENTS, GREY, RED, WHEELS, Layout
 
@@ -28,15 +31,26 @@ if TYPE_CHECKING:
 __all__ = ["draw_errors", "draw_path", "draw_torques"]
 
 
-def draw_path(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+def _record(output: CheckOutput) -> SimulationRecord | None:
+    a = output.analysis("simulation")
+    return a.record if a is not None and isinstance(a.record, SimulationRecord) else None
+
+
+def _comparison(output: CheckOutput) -> ComparisonRecord | None:
+    rec = _record(output)
+    return rec.comparison if rec is not None else None
+
+
+def draw_path(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Fig. 1: the robot's path in the plane beside the reference (paper Fig. 2)."""
-    sim = simulation(document)
+    sim = simulation(output)
     if layout.narrow:
         fig.subplots_adjust(left=0.17, right=0.97, top=0.98, bottom=0.42)
     else:
         fig.subplots_adjust(left=0.09, right=0.62, top=0.97, bottom=0.15)
     ax = fig.subplots()
-    ref = sim["pose_ref"]
+    ref = sim.pose_ref or ()
+    pose = sim.pose or ()
     ax.plot(
         column(ref, 0),
         column(ref, 1),
@@ -47,28 +61,28 @@ def draw_path(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
         label="reference q*",
         zorder=1,
     )
-    ax.plot(column(sim["pose"], 0), column(sim["pose"], 1), color=BLUE, label="passive law (29)")
-    comp = record(document, "simulation").get("comparison") or {}
-    ct_drawn = bool(sim.get("ct_pose"))
-    if ct_drawn:
+    ax.plot(column(pose, 0), column(pose, 1), color=BLUE, label="passive law (29)")
+    comp = _comparison(output)
+    ct_drawn = bool(sim.ct_pose)
+    if ct_drawn and sim.ct_pose:
         ax.plot(
-            column(sim["ct_pose"], 0),
-            column(sim["ct_pose"], 1),
+            column(sim.ct_pose, 0),
+            column(sim.ct_pose, 1),
             color=RED,
             linestyle="-.",
-            label=f"computed torque, kp = {fmt(comp.get('kp'))}",
+            label=f"computed torque, kp = {fmt(comp.kp if comp else None)}",
         )
     ax.plot(
-        [sim["pose"][0][0]],
-        [sim["pose"][0][1]],
+        column(pose[:1], 0),
+        column(pose[:1], 1),
         marker="o",
         color=BLUE,
         linestyle="none",
         label="robot at t = 0",
     )
     ax.plot(
-        [ref[0][0]],
-        [ref[0][1]],
+        column(ref[:1], 0),
+        column(ref[:1], 1),
         marker="s",
         color="black",
         linestyle="none",
@@ -81,7 +95,7 @@ def draw_path(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
         legend_below(ax, layout)
     else:
         ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5))
-    horizon = sim["t"][-1]
+    horizon = (sim.t or (None,))[-1]
     caption = (
         f"The robot's path in the plane over {fmt(horizon)} s from the declared initial state "
         "(paper Fig. 2): model (4) under the passive law (29)"
@@ -89,15 +103,19 @@ def draw_path(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
     if ct_drawn:
         caption += (
             " and under classical computed torque tuned to the same peak wheel torque "
-            f"({fmt(comp.get('matched_peak_wheel_torque'))} N m)"
+            f"({fmt(comp.matched_peak_wheel_torque if comp else None)} N m)"
         )
-    elif comp.get("reason"):
-        caption += f"; computed-torque comparison {NOT_RUN}: {comp['reason']}"
+    elif comp is not None and comp.reason:
+        caption += f"; computed-torque comparison {NOT_RUN}: {comp.reason}"
     return caption + "."
 
 
 def _torque_panel(
-    ax: Axes, t: Sequence[float], tau: Sequence[Sequence[float]], limit: float | None, title: str
+    ax: Axes,
+    t: Sequence[float],
+    tau: Sequence[Sequence[float | None]],
+    limit: float | None,
+    title: str,
 ) -> None:
     for j in range(3):
         ax.plot(t, column(tau, j), color=WHEELS[j], linestyle=COMPONENTS[j][1], label=f"τ{j + 1}")
@@ -115,34 +133,36 @@ def _torque_panel(
     ax.set_ylabel("wheel torque [N m]")
 
 
-def draw_torques(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+def draw_torques(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Fig. 2: the wheel torques under (29) and under computed torque (paper Figs. 3 and 4)."""
-    sim = simulation(document)
-    limit = wheel_limit(document)
+    sim = simulation(output)
+    limit = wheel_limit(output)
     if layout.narrow:
         fig.subplots_adjust(left=0.17, right=0.97, top=0.95, bottom=0.17, hspace=0.55)
         first, second = fig.subplots(2, 1, sharey=True)
     else:
         fig.subplots_adjust(left=0.08, right=0.99, top=0.91, bottom=0.3, wspace=0.12)
         first, second = fig.subplots(1, 2, sharey=True)
-    _torque_panel(first, sim["t"], sim["torque"], limit, "passive law (29) (paper Fig. 3)")
-    comp = record(document, "simulation").get("comparison") or {}
-    if sim.get("ct_torque"):
+    _torque_panel(first, values(sim.t), sim.torque or (), limit, "passive law (29) (paper Fig. 3)")
+    comp = _comparison(output)
+    if sim.ct_torque:
         _torque_panel(
-            second, sim["ct_t"], sim["ct_torque"], limit, "computed torque (paper Fig. 4)"
+            second, values(sim.ct_t), sim.ct_torque, limit, "computed torque (paper Fig. 4)"
         )
         second.tick_params(labelleft=True)
     else:
-        note(second, f"computed torque {NOT_RUN}:\n{comp.get('reason') or 'no initial state'}")
+        why = (comp.reason if comp is not None else None) or "no initial state"
+        note(second, f"computed torque {NOT_RUN}:\n{why}")
     figure_legend_below(fig, [first], layout, ncols=4)
-    peak = record(document, "simulation").get("peak_wheel_torque") or []
+    rec = _record(output)
+    peak = (rec.peak_wheel_torque if rec is not None else None) or ()
     caption = "Wheel torques over time"
     if peak:
-        caption += f"; peak |τ| = {fmt(max(peak))} N m under (29)"
+        caption += f"; peak |τ| = {fmt(_largest(peak))} N m under (29)"
     caption += (
         f", limit ±{fmt(limit)} N m drawn" if limit is not None else ", no torque limit declared"
     )
-    lmi = record(document, "lmi")
+    lmi = output.analysis("lmi")
     lmi_bound = torque_bound_phrase("lmi", lmi)
     if lmi_bound:
         caption += f"; the {analysis_label('lmi', lmi)} certifies {lmi_bound}"
@@ -159,9 +179,10 @@ _ERROR_PANELS = (
 _COMPONENT_NAMES = {"e1": ("e1x", "e1y", "e1φ"), "e2": ("e2x", "e2y", "e2φ")}
 
 
-def draw_errors(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+def draw_errors(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Fig. 3: the tracking errors, one panel per unit (paper Figs. 5 and 6)."""
-    sim = simulation(document)
+    sim = simulation(output)
+    series = {"e1": sim.e1 or (), "e2": sim.e2 or ()}
     if layout.narrow:
         fig.subplots_adjust(left=0.2, right=0.8, top=0.96, bottom=0.07, hspace=0.5)
         grid = fig.subplots(4, 1, sharex=True)
@@ -174,8 +195,8 @@ def draw_errors(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str
         for j in comps:
             colour, style = COMPONENTS[j]
             ax.plot(
-                sim["t"],
-                column(sim[key], j),
+                values(sim.t),
+                column(series[key], j),
                 color=colour,
                 linestyle=style,
                 label=_COMPONENT_NAMES[key][j],
@@ -189,16 +210,16 @@ def draw_errors(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str
     for ax in (panels[-1],) if layout.narrow else (panels[-1], panels[1]):
         ax.set_xlabel("t [s]")
         ax.tick_params(labelbottom=True)
-    rec = record(document, "simulation")
+    rec = _record(output)
     caption = (
         "Tracking errors under (29), one panel per unit: position [m] and heading [rad] "
         "errors e1, velocity [m/s] and yaw-rate [rad/s] errors e2"
     )
-    if rec.get("final_error") is not None:
+    if rec is not None and rec.final_error is not None:
         caption += (
-            f"; ‖e‖ falls from {fmt(rec.get('initial_error'))} to {fmt(rec['final_error'])} "
-            f"in {fmt(sim['t'][-1])} s"
+            f"; ‖e‖ falls from {fmt(rec.initial_error)} to {fmt(rec.final_error)} "
+            f"in {fmt((sim.t or (None,))[-1])} s"
         )
-    if rec.get("settling_time") is not None:
-        caption += f"; 2 % settling time of ‖e1‖ {fmt(rec['settling_time'])} s"
+    if rec is not None and rec.settling_time is not None:
+        caption += f"; 2 % settling time of ‖e1‖ {fmt(rec.settling_time)} s"
     return caption + "."

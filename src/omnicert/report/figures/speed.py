@@ -8,8 +8,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
+from omnicert.analyses.records import (
+    ClosedFormCorrectedRecord,
+    ClosedFormPaperRecord,
+    LmiRecord,
+    Record,
+    Status,
+)
+from omnicert.pipeline.output import CheckOutput, Document, as_output
 from omnicert.pipeline.speed_grid import largest_sound_margin
 from omnicert.report.content import (
     NOT_RUN,
@@ -27,7 +35,6 @@ from omnicert.report.figures.common import (
     factor_label,
     figure_data,
     legend_below,
-    record,
 )
 from omnicert.report.figures.style import (
     BLUE,
@@ -47,58 +54,69 @@ if TYPE_CHECKING:
 
 __all__ = ["bar_rows", "draw_decay_rate", "draw_speed_margins"]
 
+R = TypeVar("R", bound=Record)
 
-def bar_rows(document: Mapping[str, Any]) -> list[tuple[str, float | None, str, bool]]:
+
+def _record(output: CheckOutput, name: str, kind: type[R]) -> R | None:
+    """The record of analysis ``name`` when it is one of ``kind``."""
+    a = output.analysis(name)
+    return a.record if a is not None and isinstance(a.record, kind) else None
+
+
+def bar_rows(document: Document) -> list[tuple[str, float | None, str, bool]]:
     """The bars of Fig. 5: (name, largest factor or None, kind, open-ended), top to bottom.
 
     The kind is ``"unsound"`` (the paper's printed tests), ``"sound"`` or ``"truth"`` (the
     linearisation, :func:`linearised_reach`); open-ended bars reach a search cap or the grid.
     """
-    paper = record(document, "closed_form_paper")
-    corr = record(document, "closed_form_corrected")
-    lmi = record(document, "lmi")
+    output = as_output(document)
+    paper = _record(output, "closed_form_paper", ClosedFormPaperRecord)
+    corr = _record(output, "closed_form_corrected", ClosedFormCorrectedRecord)
+    a = output.analysis("lmi")
+    lmi = _record(output, "lmi", LmiRecord)
+    ran = a is not None and a.status is not Status.SKIPPED
     rows: list[tuple[str, float | None, str, bool]] = [
-        ("(23) as printed", paper.get("eq23_speed_margin"), "unsound", False),
-        ("γ3 > 0 as printed", paper.get("gamma3_speed_margin"), "unsound", False),
-        ("(23) corrected", corr.get("eq23_speed_margin"), "sound", False),
-        ("pointwise test", corr.get("pointwise_speed_margin"), "sound", False),
+        ("(23) as printed", paper.eq23_speed_margin if paper else None, "unsound", False),
+        ("γ3 > 0 as printed", paper.gamma3_speed_margin if paper else None, "unsound", False),
+        ("(23) corrected", corr.eq23_speed_margin if corr else None, "sound", False),
+        ("pointwise test", corr.pointwise_speed_margin if corr else None, "sound", False),
         (
-            analysis_label("lmi", lmi) if lmi.get("status") not in (None, "skipped") else "LMI",
-            lmi.get("speed_margin"),
+            analysis_label("lmi", a) if ran else "LMI",
+            lmi.speed_margin if lmi else None,
             "sound",
-            bool(lmi.get("speed_margin_capped")),
+            bool(lmi.speed_margin_capped) if lmi else False,
         ),
     ]
-    rows.append(linearised_reach(document))
+    rows.append(linearised_reach(output))
     return rows
 
 
-def linearised_reach(document: Mapping[str, Any]) -> tuple[str, float | None, str, bool]:
+def linearised_reach(output: CheckOutput) -> tuple[str, float | None, str, bool]:
     """The largest grid factor up to which the linearisation stays stable (the truth)."""
     label = "linearised stable"
     try:
-        fd = figure_data(document)
+        fd = figure_data(output)
     except NotRunError:
         return (label, None, "truth", False)
-    factors = fd.get("speed_factors") or []
-    rates = (fd.get("speed_curves") or {}).get("linearised_decay_rate")
+    factors = fd.speed_factors or ()
+    rates = fd.speed_curves.linearised_decay_rate if fd.speed_curves else None
     if not rates:
         return (label, None, "truth", False)
     reach: float | None = None
     for k, rate in zip(factors, rates, strict=False):
-        if k < 1:
+        if k is None or k < 1:
             continue
         if rate is None or rate <= 0:
             reach = reach if reach is not None else 0.0  # unstable at the declared speed
             break
         reach = k
-    end = reach is not None and reach == max(factors)
+    end = reach is not None and reach == _grid_end(output)
     return (label, reach, "truth", end)
 
 
-def _grid_end(document: Mapping[str, Any]) -> float | None:
+def _grid_end(output: CheckOutput) -> float | None:
     try:
-        factors = figure_data(document).get("speed_factors") or []
+        factors = [k for k in figure_data(output).speed_factors or () if k is not None]
     except NotRunError:
         return None
     return max(factors) if factors else None
@@ -129,9 +147,9 @@ def _room_for_labels(lo: float, labels: Sequence[tuple[float, str]], ax: Axes) -
 _BOXED: Mapping[str, Any] = {"va": "center", "bbox": LABEL_BOX}
 
 
-def draw_speed_margins(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+def draw_speed_margins(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Fig. 5: the largest speed factor of each bound, as bars on a log axis."""
-    rows = bar_rows(document)
+    rows = bar_rows(output)
     if all(r[1] is None for r in rows):
         raise NotRunError(f"{NOT_RUN}: no analysis computed a speed margin")
     if layout.narrow:  # the names above the bars: no room beside them
@@ -141,7 +159,7 @@ def draw_speed_margins(document: Mapping[str, Any], fig: Figure, layout: Layout)
     ax = fig.subplots()
     present = [(float(k), ended) for _n, k, _kind, ended in rows if k is not None and k > 0]
     lo = min([0.5] + [0.6 * k for k, _ in present])
-    rho = (document.get("reference") or {}).get("max_planar_speed")
+    rho = output.reference.max_planar_speed
 
     def label(k: float, open_ended: bool) -> str:
         text = ("≥ " if open_ended else "") + f"×{fmt(k)}"
@@ -188,19 +206,19 @@ def draw_speed_margins(document: Mapping[str, Any], fig: Figure, layout: Layout)
     top = step * (len(rows) - 1) + (1.0 if layout.narrow else 0.4)
     ax.text(1.0, top, " declared speed (k = 1)", fontsize=SMALLEST_FONT_PT, va="bottom")
     ax.set_ylim(-0.6, top + 0.45)
-    ax.set_xlabel(factor_label(document, "largest speed factor k", layout))
+    ax.set_xlabel(factor_label(output, "largest speed factor k", layout))
     caption = (
         "Largest speed for which each bound holds, as a factor k of the declared speed, with "
         "the planar speed it means. Grey hatched bars are the paper's printed tests (unsound, "
         "shown for comparison only); blue bars are sound certificates; the green bar is the "
         "truth: the linearised error dynamics are stable at every speed of the report's grid "
-        f"up to that factor (a “≥” bar reaches the grid's end, k = {fmt(_grid_end(document))}). No "
+        f"up to that factor (a “≥” bar reaches the grid's end, k = {fmt(_grid_end(output))}). No "
         "sound certificate can hold where the linearisation is unstable."
     )
-    held = _margins_held(document)
+    held = _margins_held(output)
     if held:
         caption += " What each sound margin holds at: " + "; ".join(held) + "."
-    end, largest = _grid_end(document), largest_sound_margin(document.get("analyses") or {})
+    end, largest = _grid_end(output), largest_sound_margin(output.analyses)
     truth_at_end = rows[-1][3]  # the truth is stable up to the grid's end
     if end is not None and largest is not None and truth_at_end and end < largest:
         caption += (
@@ -211,17 +229,21 @@ def draw_speed_margins(document: Mapping[str, Any], fig: Figure, layout: Layout)
     return caption
 
 
-def _margins_held(document: Mapping[str, Any]) -> list[str]:
+def _margins_held(output: CheckOutput) -> list[str]:
     """Each sound analysis's speed margin with what it holds at (the caption's last sentence)."""
     out = []
     for key in ("closed_form_corrected", "lmi"):
-        r = record(document, key)
-        if r.get("status") in (None, "skipped", "failed"):
+        a = output.analysis(key)
+        if a is None or a.status in (Status.SKIPPED, Status.FAILED):
             continue
-        if r.get("speed_margin") is None and not r.get("speed_margin_reason"):
+        r = a.record
+        if not isinstance(r, ClosedFormCorrectedRecord | LmiRecord):
             continue
-        which = f" ({r['test']} test)" if key == "closed_form_corrected" and r.get("test") else ""
-        out.append(f"{analysis_label(key, r)}{which} {speed_margin_phrase(r)}")
+        if r.speed_margin is None and not r.speed_margin_reason:
+            continue
+        test = r.test if isinstance(r, ClosedFormCorrectedRecord) else None
+        which = f" ({test} test)" if test else ""
+        out.append(f"{analysis_label(key, a)}{which} {speed_margin_phrase(r)}")
     return out
 
 
@@ -229,12 +251,13 @@ def _point(ax: Axes, y: float, marker: str, colour: str, label: str) -> None:
     ax.plot([1.0], [y], marker=marker, color=colour, linestyle="none", label=label, zorder=3)
 
 
-def draw_decay_rate(document: Mapping[str, Any], fig: Figure, layout: Layout) -> str:
+def draw_decay_rate(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     """Fig. 6: the decay rate against the speed factor, the truth beside what is proved."""
-    fd = figure_data(document)
-    factors = list(fd.get("speed_factors") or [])
-    curves = fd.get("speed_curves") or {}
-    lin, lmi = curves.get("linearised_decay_rate"), curves.get("lmi_local_decay_rate")
+    fd = figure_data(output)
+    factors = [float(k) for k in fd.speed_factors or () if k is not None]
+    curves = fd.speed_curves
+    lin = curves.linearised_decay_rate if curves else None
+    lmi = curves.lmi_local_decay_rate if curves else None
     if not factors or (lin is None and lmi is None):
         raise NotRunError(f"{NOT_RUN}: the linearised and LMI analyses were not run")
     if layout.narrow:
@@ -265,39 +288,41 @@ def draw_decay_rate(document: Mapping[str, Any], fig: Figure, layout: Layout) ->
             markersize=4,
             label="common-P LMI, certified local rate at each k (proved)",
         )
-    lmi_rec = record(document, "lmi")
-    corr = record(document, "closed_form_corrected")
-    if lmi_rec.get("decay_rate") is not None:
-        omega = "Ω(t)" if certificate_method(lmi_rec) == "periodic" else "Ω"
+    lmi_a = output.analysis("lmi")
+    lmi_rec = _record(output, "lmi", LmiRecord)
+    corr = _record(output, "closed_form_corrected", ClosedFormCorrectedRecord)
+    if lmi_a is not None and lmi_rec is not None and lmi_rec.decay_rate is not None:
+        omega = "Ω(t)" if certificate_method(lmi_a) == "periodic" else "Ω"
         _point(
             ax,
-            lmi_rec["decay_rate"],
+            lmi_rec.decay_rate,
             "D",
             BLUE,
-            f"{analysis_label('lmi', lmi_rec)} on {omega} at the declared speed: "
-            f"{fmt(lmi_rec['decay_rate'])} 1/s",
+            f"{analysis_label('lmi', lmi_a)} on {omega} at the declared speed: "
+            f"{fmt(lmi_rec.decay_rate)} 1/s",
         )
-    if corr.get("decay_rate") is not None:
+    if corr is not None and corr.decay_rate is not None:
         _point(
             ax,
-            corr["decay_rate"],
+            corr.decay_rate,
             "^",
             PURPLE,
-            f"V2 on Ω at the declared speed: {fmt(corr['decay_rate'])} 1/s",
+            f"V2 on Ω at the declared speed: {fmt(corr.decay_rate)} 1/s",
         )
-    periodic_rate = lmi_rec.get("periodic_local_decay_rate")
-    if periodic_rate is not None:  # each LMI method's rate beside the truth
+    periodic = lmi_rec.periodic if lmi_rec is not None else None
+    periodic_rate = periodic.periodic_local_decay_rate if periodic is not None else None
+    if periodic is not None and periodic_rate is not None:  # each method's rate beside the truth
         _point(
             ax,
             periodic_rate,
             "s",
             CYAN,
-            f"periodic P(t), local (N = {lmi_rec.get('grid_intervals')}): {fmt(periodic_rate)} 1/s",
+            f"periodic P(t), local (N = {periodic.grid_intervals}): {fmt(periodic_rate)} 1/s",
         )
-        common_rate = lmi_rec.get("common_local_decay_rate")
+        common_rate = periodic.common_local_decay_rate
         if common_rate is not None:
             _point(ax, common_rate, "v", YELLOW, f"common P, local: {fmt(common_rate)} 1/s")
-    req = min_rate(document)
+    req = min_rate(output)
     if req > 0:
         ax.axhline(
             req,
@@ -309,7 +334,7 @@ def draw_decay_rate(document: Mapping[str, Any], fig: Figure, layout: Layout) ->
     ax.axhline(0.0, color="black", linewidth=0.5)
     declared_speed(ax)
     factor_axis(ax, min(factors) / 1.15, max(factors) * 1.15)
-    ax.set_xlabel(factor_label(document, "speed factor k", layout))
+    ax.set_xlabel(factor_label(output, "speed factor k", layout))
     ax.set_ylabel("decay rate α [1/s]")
     legend_below(ax, layout, below=0.55 if layout.narrow else 0.42)
     caption = (

@@ -1,16 +1,45 @@
-"""Result records shared by every analysis (frozen, built whole)."""
+"""Result records shared by every analysis (frozen, built whole).
+
+:class:`AnalysisResult` is what an analysis returns: its status and reason, and its typed
+record (:mod:`.base`; one class per analysis: :mod:`.closed_form`, :mod:`.linearised`,
+:mod:`.lmi`, :mod:`.simulation`, and ``RobustRecord`` of :mod:`omnicert.analyses.robust`), whose
+:meth:`~.base.Part.to_dict` is the analysis' JSON object of docs/verdicts.md#json-analyses.
+"""
 
 from __future__ import annotations
 
 import enum
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
 from types import MappingProxyType
 from typing import Any
 
+from omnicert.analyses.records.base import Part, Record, finite_or_none, key
+from omnicert.analyses.records.closed_form import (
+    ClosedFormCorrectedRecord,
+    ClosedFormPaperRecord,
+    V26Corrected,
+)
+from omnicert.analyses.records.linearised import FrozenSummary, LinearisedRecord
+from omnicert.analyses.records.lmi import (
+    LmiPeriodic,
+    LmiProofs,
+    LmiRecord,
+    PeriodicProofs,
+    PeriodicRecord,
+    PeriodicStage,
+)
+from omnicert.analyses.records.margin import MarginAt
+from omnicert.analyses.records.simulation import (
+    ComparisonRecord,
+    ComparisonRun,
+    FirstExceedance,
+    PassiveAndComputedTorque,
+    SimulationRecord,
+    SmallestPeak,
+)
 from omnicert.errors import OmnicertError, exception_summary
 from omnicert.numeric.display import decimal, html_table, shorten
 
@@ -20,9 +49,30 @@ __all__ = [
     "SPEED_CAP",
     "SPEED_GRID",
     "AnalysisResult",
+    "ClosedFormCorrectedRecord",
+    "ClosedFormPaperRecord",
+    "ComparisonRecord",
+    "ComparisonRun",
+    "FirstExceedance",
+    "FrozenSummary",
+    "LinearisedRecord",
+    "LmiPeriodic",
+    "LmiProofs",
+    "LmiRecord",
+    "MarginAt",
+    "Part",
+    "PassiveAndComputedTorque",
+    "PeriodicProofs",
+    "PeriodicRecord",
+    "PeriodicStage",
+    "Record",
+    "SimulationRecord",
+    "SmallestPeak",
     "Status",
+    "V26Corrected",
     "failed_result",
     "finite_or_none",
+    "key",
     "numeric_failure",
     "skipped",
     "speed_factor",
@@ -73,14 +123,6 @@ class Status(enum.StrEnum):
     SKIPPED = "skipped"
 
 
-def finite_or_none(x: float | None) -> float | None:
-    """JSON has no inf or NaN: a missing or non-finite result is null (docs/verdicts.md#rates)."""
-    if x is None:
-        return None
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
 @dataclass(frozen=True, slots=True, repr=False)
 class AnalysisResult:
     """The outcome of one analysis.
@@ -101,10 +143,15 @@ class AnalysisResult:
     margin
         A short human summary of its margin, for the text table.
     record
-        The JSON object of the contract (docs/verdicts.md#json-analyses) for this analysis
-        (``sound`` and ``status`` included), read-only.
+        Its typed record (one class per analysis), whose :meth:`~.base.Part.to_dict` is the
+        JSON object of the contract (docs/verdicts.md#json-analyses) without ``sound``,
+        ``status`` and ``reason``; a record of nulls (:meth:`~.base.Record.null`) when the
+        analysis did not run or failed before it had one.
     data
-        Bulky data only reports need (time series); not part of the JSON contract.
+        What only certificate files and reports need, never part of the JSON contract: the
+        proofs (:class:`LmiProofs`, :class:`PeriodicProofs`, the robust analysis'
+        ``RobustProofs``) or the time series of a simulation and of the frozen-time poles
+        (arrays by name, read-only).
     seconds
         Wall time of the analysis [s].
     """
@@ -114,13 +161,13 @@ class AnalysisResult:
     status: Status
     reason: str
     margin: str
-    record: Mapping[str, Any]
-    data: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    record: Record
+    data: object = field(default_factory=lambda: MappingProxyType({}))
     seconds: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "record", MappingProxyType(dict(self.record)))
-        object.__setattr__(self, "data", MappingProxyType(dict(self.data)))
+        if isinstance(self.data, Mapping):
+            object.__setattr__(self, "data", MappingProxyType(dict(self.data)))
 
     def to_json(self, indent: int | None = None) -> str:
         """The JSON text of :meth:`to_dict`, ``indent`` as for :func:`json.dumps`."""
@@ -128,7 +175,7 @@ class AnalysisResult:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON object for ``analyses.<name>``, as plain data."""
-        out = dict(self.record)
+        out = self.record.to_dict()
         out["sound"] = self.sound
         out["status"] = self.status.value
         out["reason"] = self.reason
@@ -149,7 +196,7 @@ class AnalysisResult:
             ("margin", self.margin),
             ("time", f"{self.seconds:.3g} s"),
         ]
-        rows += [(k, _cell(v)) for k, v in self.record.items() if k not in ("sound", "status")]
+        rows += [(k, _cell(v)) for k, v in self.record.to_dict().items()]
         return html_table(rows, title=f"Analysis {self.name}")
 
 
@@ -170,20 +217,25 @@ def _cell(value: Any) -> str:
     return shorten(str(value), 100)
 
 
-def skipped(name: str, sound: bool, reason: str, keys: tuple[str, ...]) -> AnalysisResult:
-    """A result for an analysis that did not run: every contract key present and null."""
+def skipped(name: str, sound: bool, reason: str, record: type[Record]) -> AnalysisResult:
+    """A result for an analysis that did not run: its record of nulls (the contract keys)."""
     return AnalysisResult(
         name=name,
         sound=sound,
         status=Status.SKIPPED,
         reason=reason,
         margin="not run",
-        record={k: None for k in keys},
+        record=record.null(),
     )
 
 
-def failed_result(name: str, sound: bool, exc: BaseException) -> AnalysisResult:
-    """An analysis that raised: ``failed``, with the exception's one-line summary as reason."""
+def failed_result(
+    name: str, sound: bool, exc: BaseException, record: type[Record]
+) -> AnalysisResult:
+    """An analysis that raised: ``failed``, its record of nulls, the exception as reason.
+
+    The reason is the exception's one-line summary.
+    """
     summary = exception_summary(exc)
     return AnalysisResult(
         name=name,
@@ -191,5 +243,5 @@ def failed_result(name: str, sound: bool, exc: BaseException) -> AnalysisResult:
         status=Status.FAILED,
         reason=f"analysis failed ({summary})",
         margin="failed",
-        record={},
+        record=record.null(),
     )
