@@ -104,7 +104,7 @@ def figure_data(
         try:
             out["python_control"] = lin_mod.python_control_crosscheck(
                 spec.robot, spec.gains, spec.trajectory
-            )
+            ).to_dict()
         except (ImportError, ArithmeticError, ValueError, LinAlgError):
             out["python_control"] = None
     sim = result.analysis("simulation")

@@ -23,7 +23,7 @@ import json
 import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Self
+from typing import Any, ClassVar, Self
 
 __all__ = ["Key", "Part", "Record", "fields_of", "finite_or_none", "key", "key_of"]
 
@@ -202,6 +202,20 @@ class Record(Part):
 
     qualifiers: tuple[str, ...] | None = field(default=None, metadata=key(omit_none=True))
 
+    #: The order of :meth:`contract_keys`, where the output's is not the fields' (None: theirs).
+    CONTRACT_ORDER: ClassVar[tuple[str, ...] | None] = None
+    #: The order of :meth:`sweep_columns` by key, where the sweep's is not the fields' (None:
+    #: theirs).
+    COLUMN_ORDER: ClassVar[tuple[str, ...] | None] = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object, as plain data; one of contract keys only in their order."""
+        out = Part.to_dict(self)
+        order = self.contract_keys()
+        if self.CONTRACT_ORDER is not None and set(out) == set(order):
+            return {k: out[k] for k in order}
+        return out
+
     @classmethod
     def null(cls) -> Self:
         """The record of an analysis that did not run: every field None, its contract keys only."""
@@ -219,18 +233,33 @@ class Record(Part):
 
     @classmethod
     def contract_keys(cls) -> tuple[str, ...]:
-        """The contract keys (docs/verdicts.md#json-analyses), in the object's order."""
-        return tuple(f.name for f in cls.json_fields() if key_of(f).contract)
+        """The contract keys (docs/verdicts.md#json-analyses), in the object's order.
+
+        The order is :attr:`CONTRACT_ORDER` when the class sets one (the record of an analysis
+        that did not run lists its keys in that order).
+        """
+        declared = tuple(f.name for f in cls.json_fields() if key_of(f).contract)
+        if cls.CONTRACT_ORDER is None:
+            return declared
+        assert sorted(cls.CONTRACT_ORDER) == sorted(declared), cls
+        return cls.CONTRACT_ORDER
 
     @classmethod
     def sweep_columns(cls) -> tuple[tuple[str, str], ...]:
-        """(key, column type) of every sweep column, in the object's order."""
+        """(key, column type) of every sweep column, in the object's order.
+
+        The order is :attr:`COLUMN_ORDER` when the class sets one (the sweep's columns).
+        """
         out = []
         for f in cls.json_fields():
             column = key_of(f).column
             if column is not None:
                 out.append((f.name, column))
-        return tuple(out)
+        if cls.COLUMN_ORDER is None:
+            return tuple(out)
+        kinds = dict(out)
+        assert sorted(cls.COLUMN_ORDER) == sorted(kinds), cls
+        return tuple((name, kinds[name]) for name in cls.COLUMN_ORDER)
 
     def column(self, name: str) -> object:
         """The value of the sweep column of key ``name`` (a key of :meth:`sweep_columns`)."""

@@ -9,6 +9,7 @@ m/s and rad/s as the paper's ‖x2*‖ does.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from omnicert.analyses.records.base import Part, Record, key
 from omnicert.analyses.records.margin import MarginAt
@@ -141,6 +142,25 @@ class ClosedFormCorrectedRecord(Record):
     certified_peak_wheel_torque
         The certified bound of every wheel torque over Ω, per wheel [N m], or None.
     """
+
+    #: The contract keys and sweep columns in the order of the output and the sweeps.
+    CONTRACT_ORDER: ClassVar[tuple[str, ...] | None] = (
+        "eq23_bound",
+        "pointwise_margin",
+        "epsilon",
+        "epsilon_interval",
+        "decay_rate",
+        "region_level",
+        "initial_error_inside",
+        "speed_margin",
+        "speed_margin_capped",
+        "verified",
+    )
+    COLUMN_ORDER: ClassVar[tuple[str, ...] | None] = (
+        "decay_rate",
+        "speed_margin",
+        "pointwise_margin",
+    )
 
     eq23_bound: float | None = field(metadata=key(contract=True))
     eq23_holds: bool | None

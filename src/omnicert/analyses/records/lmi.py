@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from omnicert.analyses.records.base import Part, Record, key
 from omnicert.analyses.records.margin import MarginAt
@@ -143,6 +143,19 @@ class LmiRecord(Record):
         periodic method's keys, where the merge adds them (not a key).
     """
 
+    #: The sweep columns in the order of the sweeps.
+    COLUMN_ORDER: ClassVar[tuple[str, ...] | None] = (
+        "method",
+        "decay_rate",
+        "proved_rate",
+        "local_decay_rate",
+        "speed_margin",
+        "speed_margin_capped",
+        "region_level",
+        "e23_bound",
+        "solves",
+    )
+
     method: str | None = field(metadata=key(contract=True, column="str"))
     local_decay_rate: float | None = field(metadata=key(contract=True, column="float"))
     decay_rate: float | None = field(metadata=key(contract=True, column="float"))
@@ -175,7 +188,7 @@ class LmiRecord(Record):
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON object; the ``adopted`` keys after the periodic method's."""
-        out = Part.to_dict(self)
+        out = Record.to_dict(self)
         if not self.adopted:
             return out
         block = set(LmiPeriodic.json_keys())

@@ -58,7 +58,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any, Self
 
@@ -118,7 +118,7 @@ __all__ = [
     "verify_decrease",
 ]
 
-#: Keys of ``analyses.robust`` in the JSON output.
+#: Keys of ``analyses.robust`` in the JSON output of a spec without ``plant:`` (all null).
 ROBUST_KEYS = (
     "box",
     "vertices",
@@ -126,6 +126,9 @@ ROBUST_KEYS = (
     "ultimate_bound",
     "cross_check",
 )
+#: The contract keys (docs/verdicts.md#json-analyses): null in the record of an analysis that
+#: was not requested or failed.
+CONTRACT_KEYS = ("robust_stability", "ultimate_bound")
 
 # -------------------------------------------------------------------------------------------
 # Records
@@ -195,7 +198,7 @@ class RobustRecord(Record):
     def to_dict(self) -> dict[str, Any]:
         """The JSON object of ``analyses.robust`` (SI; the bounds also in mm and degrees)."""
         if self.box is None or self.disturbance is None:
-            return dict.fromkeys(ROBUST_KEYS)
+            return dict.fromkeys(k for k in ROBUST_KEYS if k not in self.omitted)
         cc = self.cross_check
         ratio = self.conservatism_ratio
         out: dict[str, Any] = {
@@ -287,8 +290,13 @@ class RobustRecord(Record):
 
     @classmethod
     def contract_keys(cls) -> tuple[str, ...]:
-        """The keys of the record of an analysis that did not run: :data:`ROBUST_KEYS`."""
-        return ROBUST_KEYS
+        """The keys of the record of an analysis that did not run: :data:`CONTRACT_KEYS`."""
+        return CONTRACT_KEYS
+
+    @classmethod
+    def unplanted(cls) -> Self:
+        """The record of a spec without ``plant:``: the keys of :data:`ROBUST_KEYS`, null."""
+        return replace(cls.null(), omitted=frozenset(cls.json_keys()) - frozenset(ROBUST_KEYS))
 
     @classmethod
     def sweep_columns(cls) -> tuple[tuple[str, str], ...]:
@@ -303,7 +311,7 @@ class RobustRecord(Record):
     def from_dict(cls, data: Mapping[str, Any]) -> Self:
         """The record of a saved ``analyses.robust`` object (a null one without its box)."""
         if not data.get("box") or not data.get("disturbance_bound"):
-            return cls.null()
+            return replace(cls.null(), omitted=frozenset(cls.json_keys()) - frozenset(data))
         rs = data.get("robust_stability") or {}
         ub = data.get("ultimate_bound") or {}
         cc = data.get("cross_check")
@@ -385,9 +393,10 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
     del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
     box = spec.plant
     if box is None:
-        return skipped(
+        result = skipped(
             "robust", True, "the spec has no plant: section (the robot is the model)", RobustRecord
         )
+        return replace(result, record=RobustRecord.unplanted())
     t0 = time.perf_counter()
     problem = problem_of(spec, box)
     delta = disturbance_bounds(spec, problem.thetas)
