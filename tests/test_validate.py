@@ -265,12 +265,14 @@ def _check(doc: Any, folder: Path) -> None:
         _round_trips(spec, folder, tree)
 
 
-@settings(
-    max_examples=300,
+EDITS = settings(
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
+
+
+@settings(EDITS, max_examples=100)  # 300 in the slow run (below)
 @given(data=st.data())
 def test_random_edits_give_a_spec_or_an_input_error(data, folder):
     _, doc = data.draw(st.sampled_from(STARTS))
@@ -296,7 +298,14 @@ NUMBERS = st.one_of(
 )
 
 
-@settings(max_examples=300, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(EDITS, max_examples=300)
+@given(data=st.data())
+def test_random_edits_give_a_spec_or_an_input_error_300(data, folder):
+    test_random_edits_give_a_spec_or_an_input_error.hypothesis.inner_test(data, folder)
+
+
+@settings(max_examples=100, deadline=None, derandomize=True)  # 300 in the slow run (below)
 @given(data=st.data())
 def test_random_numbers_give_exact_specs(data, folder):
     # Mostly valid documents near the edges of what is allowed: signs, zero, the magnitude
@@ -306,6 +315,13 @@ def test_random_numbers_give_exact_specs(data, folder):
     for path in data.draw(st.lists(st.sampled_from(numeric), min_size=1, max_size=3)):
         doc = _edit(doc, path, "replace", data.draw(NUMBERS), "")
     _check(doc, folder)
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(data=st.data())
+def test_random_numbers_give_exact_specs_300(data, folder):
+    test_random_numbers_give_exact_specs.hypothesis.inner_test(data, folder)
 
 
 def _at(doc: Any, path: tuple[Any, ...]) -> Any:

@@ -45,7 +45,8 @@ def test_committed_html_is_current(rendered):
     committed, committed_tags = parse_html(HTML.read_text(encoding="utf-8"))
     fresh, fresh_tags = parse_html(rendered("example", "html").decode("utf-8"))
     assert normalise(fresh) == normalise(committed), REGENERATE
-    assert fresh_tags.count("svg") == committed_tags.count("svg") == 7, REGENERATE
+    # Each of the 7 figures twice: the wide layout and the narrow one (a phone).
+    assert fresh_tags.count("svg") == committed_tags.count("svg") == 2 * 7, REGENERATE
 
 
 def test_committed_pdf_is_current(example_doc):
@@ -103,6 +104,7 @@ def monkeypatch_module() -> Iterator[pytest.MonkeyPatch]:
         yield mp
 
 
+@pytest.mark.slow  # a full check with report curves; test_speed_regression's paper_full is fast
 def test_committed_json_is_what_check_gives_now(example_doc, fresh_doc):
     grid = speed_grid(analyses_of(example_doc["analyses"]), REPORT_SPEED_FACTORS)
     assert example_doc["figure_data"]["speed_factors"] == grid, REGENERATE
@@ -115,6 +117,7 @@ def test_committed_json_is_what_check_gives_now(example_doc, fresh_doc):
     )
 
 
+@pytest.mark.slow  # fresh_doc; tests/test_certificate.py proves the file in the default run
 def test_committed_certificate_claims_what_check_certifies_now(fresh_doc):
     """The certificate's exact rationals differ between solver releases, so they are not
     compared; it must still prove (tests/test_certificate.py) and claim what ``check``

@@ -96,6 +96,8 @@ def _fmt(x: Any, digits: int = 4) -> str:
 
 def summary(result: CheckResult) -> dict[str, Any]:
     """The numbers the report compares, from a full check (JSON-ready, docs/verdicts.md#json)."""
+    from omnicert.analyses.robust import RobustRecord
+
     sound = [
         a
         for a in (result.analysis("lmi"), result.analysis("closed_form_corrected"))
@@ -116,6 +118,10 @@ def summary(result: CheckResult) -> dict[str, Any]:
     lmi = _record(result, "lmi", LmiRecord)
     sim = _record(result, "simulation", SimulationRecord)
     lin = _record(result, "linearised", LinearisedRecord)
+    robust = _record(result, "robust", RobustRecord)
+    rob = result.analysis("robust")
+    certified_box = rob is not None and rob.status is Status.CERTIFIED
+    cc = robust.cross_check if robust is not None else None
     return {
         "verdict": result.verdict.kind.value,
         "certified_rate": max((r for r in rates if r is not None), default=None),
@@ -124,6 +130,8 @@ def summary(result: CheckResult) -> dict[str, Any]:
         "simulated_peak_torque": _listed(sim.peak_wheel_torque if sim else None),
         "final_error": sim.final_error if sim else None,
         "true_rate": lin.decay_rate if lin else None,
+        "robust_position": robust.position_bound if robust and certified_box else None,
+        "robust_simulated": cc.worst_position_error if cc is not None else None,
     }
 
 
@@ -145,6 +153,8 @@ _ROWS = (
     ("simulated peak wheel torque [N m]", "simulated_peak_torque"),
     ("simulated final error ‖e(T)‖ [SI]", "final_error"),
     ("linearised (true) rate [1/s]", "true_rate"),
+    ("certified ‖(e11, e12)‖∞ over the plant box [m]", "robust_position"),
+    ("simulated worst ‖(e11, e12)‖ of the plant box [m]", "robust_simulated"),
 )
 
 
@@ -195,8 +205,12 @@ def convergence_svg(
     objective: str,
     tuned_value: float | None,
     baseline: Sequence[Evaluation] | None = None,
+    minimise: bool = False,
 ) -> str:
-    """The convergence plot: best certified objective so far against evaluations (SVG)."""
+    """The convergence plot: best certified objective so far against evaluations (SVG).
+
+    ``minimise``: the objective is a bound, smaller is better (``tracking_accuracy``).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -205,7 +219,10 @@ def convergence_svg(
     def best_so_far(h: Sequence[Evaluation]) -> tuple[list[int], list[float | None]]:
         xs, ys, best = [], [], None
         for e in h:
-            if e.certified and e.value is not None and (best is None or e.value > best):
+            improves = best is None or (
+                e.value is not None and (e.value < best if minimise else e.value > best)
+            )
+            if e.certified and e.value is not None and improves:
                 best = e.value
             xs.append(e.index + 1)
             ys.append(best)

@@ -62,7 +62,17 @@ from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any, Self
 
-from omnicert.analyses.records import AnalysisResult, Record, Status, finite_or_none, key, skipped
+import numpy as np
+
+from omnicert.analyses.records import (
+    AnalysisResult,
+    Part,
+    Record,
+    Status,
+    finite_or_none,
+    key,
+    skipped,
+)
 from omnicert.analyses.robust.crosscheck import (
     SAMPLES,
     SEED,
@@ -72,16 +82,20 @@ from omnicert.analyses.robust.crosscheck import (
     floquet_screen,
     simulate_mismatch,
 )
+from omnicert.analyses.robust.response import build_candidate
 from omnicert.analyses.robust.search import (
     Heading,
     heading_stage,
     robust_rate,
     ultimate_bound,
 )
+from omnicert.analyses.robust.tube import GRID as TUBE_GRID
+from omnicert.analyses.robust.tube import TubeOutcome, search_tube, unit_heading
 from omnicert.core.plant import ParameterBox
 from omnicert.core.spec import Spec
 from omnicert.numeric.numbers import to_fmpq
 from omnicert.proofs.robust import (
+    Decrease,
     RobustCertificate,
     RobustFacts,
     RobustProblem,
@@ -93,6 +107,8 @@ from omnicert.proofs.robust import (
     robust_unmet,
     verify_decrease,
 )
+from omnicert.proofs.robust_response import ANALYTIC_REFERENCES, MAX_PARAMETERS
+from omnicert.proofs.robust_tube import GridBounds, TubeCertificate, grid_bounds
 from omnicert.proofs.torque_bound import certified_torque_bound
 from omnicert.proofs.velocity_set import velocity_set
 
@@ -105,7 +121,9 @@ __all__ = [
     "Heading",
     "RobustProofs",
     "RobustRecord",
+    "RobustTube",
     "analyse",
+    "certified_bounds",
     "cross_check",
     "disturbance_bounds",
     "floquet_screen",
@@ -118,7 +136,9 @@ __all__ = [
     "verify_decrease",
 ]
 
-#: Keys of ``analyses.robust`` in the JSON output of a spec without ``plant:`` (all null).
+#: Keys of ``analyses.robust`` in the JSON output of a spec without ``plant:`` (all null).  A
+#: record of an analysis that ran also has ``tube`` (docs/methods/robust.md#tube) and
+#: ``disturbance_bound``.
 ROBUST_KEYS = (
     "box",
     "vertices",
@@ -133,6 +153,89 @@ CONTRACT_KEYS = ("robust_stability", "ultimate_bound")
 # -------------------------------------------------------------------------------------------
 # Records
 # -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RobustTube(Part):
+    """``analyses.robust.tube``: the tube around the forced response (docs/methods/robust.md#tube).
+
+    A tube not certified (not tried, or not proved) has ``certified``, ``reason`` and
+    ``seconds`` only (:meth:`not_certified`); a certified one every key but ``reason``.
+
+    Attributes
+    ----------
+    certified
+        Whether the tube is proved.
+    reason
+        Why not, for a tube not certified.
+    position_error_mm, heading_error_deg
+        The tube's bounds on ‖(e11, e12)‖ [mm] and |e13| [deg].
+    radius_mm
+        The tube's radius around the candidate response [mm].
+    centre_response_mm
+        The largest ‖(e11, e12)‖ of the forced response at the box's centre [mm].
+    degree
+        The degree of the candidate in the parameters.
+    parameters
+        The uncertain parameters the candidate depends on.
+    candidate_intervals, grid_intervals
+        The candidate's time intervals and the proof's grid intervals.
+    decay_rate
+        The rate α of the tube's proof [1/s].
+    max_force_defect
+        The largest planar force defect of the candidate [N], or None.
+    seconds
+        The wall time of the tube's search and proof [s].
+    """
+
+    certified: bool | None
+    reason: str | None
+    position_error_mm: float | None
+    heading_error_deg: float | None
+    radius_mm: float | None
+    centre_response_mm: float | None
+    degree: int | None
+    parameters: tuple[str, ...] | None
+    candidate_intervals: int | None
+    grid_intervals: int | None
+    decay_rate: float | None
+    max_force_defect: float | None
+    seconds: float | None
+
+    @classmethod
+    def not_certified(cls, reason: str, seconds: float) -> RobustTube:
+        """The tube of an analysis that did not prove one, and why."""
+        return cls(
+            certified=False,
+            reason=reason,
+            position_error_mm=None,
+            heading_error_deg=None,
+            radius_mm=None,
+            centre_response_mm=None,
+            degree=None,
+            parameters=None,
+            candidate_intervals=None,
+            grid_intervals=None,
+            decay_rate=None,
+            max_force_defect=None,
+            seconds=seconds,
+            omitted=frozenset(_CERTIFIED_TUBE_KEYS),
+        )
+
+
+#: The keys only a certified tube has.
+_CERTIFIED_TUBE_KEYS = (
+    "position_error_mm",
+    "heading_error_deg",
+    "radius_mm",
+    "centre_response_mm",
+    "degree",
+    "parameters",
+    "candidate_intervals",
+    "grid_intervals",
+    "decay_rate",
+    "max_force_defect",
+)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -173,6 +276,13 @@ class RobustRecord(Record):
         The simulations and Floquet screens.
     solves
         SDP solves spent.
+    tube
+        The tube around the forced response (``tube`` of the JSON), or None when not tried.
+    position_method, heading_method
+        Which proof each certified bound rests on: ``tube`` or ``invariant_ellipsoid``.
+    ellipsoid_position, ellipsoid_heading
+        The invariant ellipsoids' own bounds [m], [rad] (proved; the claim is the better of
+        them and the tube's), or None.
     seconds
         Wall time of the analysis [s].
     """
@@ -193,6 +303,11 @@ class RobustRecord(Record):
     ultimate_min_pivot: float | None
     cross_check: CrossCheck | None
     solves: int | None = field(metadata=key(column="int"))
+    tube: RobustTube | None = None
+    position_method: str | None = None
+    heading_method: str | None = None
+    ellipsoid_position: float | None = None
+    ellipsoid_heading: float | None = None
     seconds: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
@@ -231,7 +346,12 @@ class RobustRecord(Record):
                 else [self.torque_bound] * 3,
                 "verified": "exact" if self.position_bound is not None else "none",
                 "min_pivot": self.ultimate_min_pivot,
+                "position_method": self.position_method,
+                "heading_method": self.heading_method,
+                "ellipsoid_position_error": self.ellipsoid_position,
+                "ellipsoid_heading_error": self.ellipsoid_heading,
             },
+            "tube": None if self.tube is None else self.tube.to_dict(),
             "cross_check": None
             if cc is None
             else {
@@ -249,6 +369,8 @@ class RobustRecord(Record):
             },
             "solves": self.solves,
         }
+        if "tube" in self.omitted:
+            del out["tube"]  # a saved result from before the tube
         if self.seconds is not None:
             out["seconds"] = self.seconds
         if self.qualifiers is not None:
@@ -282,6 +404,7 @@ class RobustRecord(Record):
             "disturbance_bound",
             "robust_stability",
             "ultimate_bound",
+            "tube",
             "cross_check",
             "solves",
             "seconds",
@@ -319,6 +442,7 @@ class RobustRecord(Record):
         quals = data.get("qualifiers")
         dxy, dz = data["disturbance_bound"]
         heading = (cc or {}).get("worst_simulated_heading_error_deg")
+        tube = data.get("tube")
         return cls(
             box=tuple((b["parameter"], b["lo"], b["hi"]) for b in data["box"]),
             vertices=data.get("vertices"),
@@ -348,8 +472,14 @@ class RobustRecord(Record):
                 window=cc.get("steady_window"),
             ),
             solves=data.get("solves"),
+            tube=RobustTube.from_dict(tube) if isinstance(tube, Mapping) else None,
+            position_method=ub.get("position_method"),
+            heading_method=ub.get("heading_method"),
+            ellipsoid_position=ub.get("ellipsoid_position_error"),
+            ellipsoid_heading=ub.get("ellipsoid_heading_error"),
             seconds=data.get("seconds"),
             qualifiers=tuple(quals) if quals is not None else None,
+            omitted=frozenset() if "tube" in data else frozenset({"tube"}),
         )
 
 
@@ -388,16 +518,127 @@ def problem_of(spec: Spec, box: ParameterBox) -> RobustProblem:
     return robust_problem(spec, box, velocity_set(spec.trajectory))
 
 
-def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
-    """The robust analysis (module docstring); skipped without ``plant:``."""
-    del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
-    box = spec.plant
-    if box is None:
-        result = skipped(
-            "robust", True, "the spec has no plant: section (the robot is the model)", RobustRecord
-        )
-        return replace(result, record=RobustRecord.unplanted())
-    t0 = time.perf_counter()
+#: The proofs each bound may rest on, in words.
+_METHOD = {"tube": "tube around the forced response", "invariant_ellipsoid": "invariant ellipsoid"}
+
+
+def _assemble(
+    problem: RobustProblem,
+    delta: tuple[Fraction, Fraction],
+    rate_cert: Decrease,
+    ult: Any,
+    tube: TubeCertificate | None,
+    torque: Fraction | None,
+) -> RobustCertificate:
+    """The robust certificate; each claimed bound the better of the two proved ones."""
+    positions: list[Fraction] = []
+    headings: list[Fraction] = []
+    if ult is not None:
+        positions.append(ult.position)
+        headings.append(ult.heading)
+    if tube is not None:
+        positions.append(tube.position_error)
+        headings.append(tube.heading_error)
+    return RobustCertificate(
+        problem.S,
+        delta,
+        rate_cert,
+        None if ult is None else ult.region,
+        None if ult is None else ult.heading_set,
+        None if ult is None else ult.steady,
+        Fraction(1) if ult is None else ult.scale,
+        Fraction(0) if ult is None else ult.level2,
+        min(positions),
+        min(headings),
+        torque,
+        tube,
+    )
+
+
+def _tube(
+    spec: Spec, problem: RobustProblem, delta: tuple[Fraction, Fraction]
+) -> tuple[TubeOutcome | None, GridBounds | None, str]:
+    """The tube around the forced response (docs/methods/robust.md#tube), or why not tried."""
+    if delta[0] == 0 and delta[1] == 0:
+        return None, None, "no disturbance"
+    if not heading_decoupled(spec):
+        return None, None, "the heading channel is coupled"
+    if spec.trajectory.period_ball() is None:
+        return None, None, "the reference is not periodic"
+    if spec.trajectory.kind not in ANALYTIC_REFERENCES:
+        return None, None, f"a {spec.trajectory.kind} reference has no Taylor series enclosure"
+    if len(problem.box.uncertain) > MAX_PARAMETERS:
+        return None, None, f"more than {MAX_PARAMETERS} uncertain parameters"
+    cand = build_candidate(spec, problem.box)
+    if isinstance(cand, str):
+        return None, None, cand
+    try:
+        gb = grid_bounds(spec, cand, TUBE_GRID)
+    except (ValueError, TypeError, AttributeError, AssertionError) as exc:
+        # A reference whose enclosures do not take Taylor series, or whose enclosure blows up.
+        return None, None, f"the defect of the candidate is not enclosed ({exc})"
+    base = unit_heading(problem)
+    if base is None:
+        return None, gb, "no invariant ellipsoid of the heading channel"
+    rates = floquet_screen(spec, problem.robots())
+    rate = float(np.min(rates)) if rates is not None else -1.0
+    if not rate > 0:
+        return None, gb, "a vertex robot's linearisation is not stable"
+    out = search_tube(problem, cand, gb, base, rate)
+    if isinstance(out, str):
+        return None, gb, out
+    return out, gb, ""
+
+
+def _tube_record(
+    out: TubeOutcome | None, gb: GridBounds | None, why: str, seconds: float
+) -> RobustTube:
+    if out is None:
+        return RobustTube.not_certified(why, seconds)
+    c = out.certificate
+    centre = [row[0] for row in c.candidate.nodes]  # the u⁰ coefficient: ẽ at the box centre
+    centre_xy = max(math.hypot(float(r[0]), float(r[1])) for r in centre)
+    return RobustTube(
+        certified=True,
+        reason=None,
+        position_error_mm=1e3 * float(c.position_error),
+        heading_error_deg=math.degrees(float(c.heading_error)),
+        radius_mm=1e3 * float(out.radius),
+        centre_response_mm=1e3 * centre_xy,
+        degree=c.candidate.degree,
+        parameters=tuple(c.candidate.names),
+        candidate_intervals=c.candidate.intervals,
+        grid_intervals=c.intervals,
+        decay_rate=float(c.alpha),
+        max_force_defect=None if gb is None else float(max(gb.force_xy)),
+        seconds=seconds,
+        omitted=frozenset({"reason"}),
+    )
+
+
+@dataclass(slots=True)
+class _Proofs:
+    """What the proofs of the analysis established (before the cross-checks)."""
+
+    problem: RobustProblem
+    delta: tuple[Fraction, Fraction]
+    rate_value: Fraction | None
+    rate_pivot: Fraction | None
+    ult: Any
+    tube: RobustTube
+    torque: Fraction | None
+    certificate: tuple[RobustCertificate, RobustFacts] | None
+    reasons: list[str]
+    solves: int
+
+    @property
+    def facts(self) -> RobustFacts | None:
+        """The proved facts, or None."""
+        return None if self.certificate is None else self.certificate[1]
+
+
+def _proofs(spec: Spec, box: ParameterBox) -> _Proofs:
+    """Every proof of the analysis (module docstring), proved once more as ``verify`` does."""
     problem = problem_of(spec, box)
     delta = disturbance_bounds(spec, problem.thetas)
     rate = robust_rate(problem)
@@ -416,6 +657,15 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         solves += n
         if ult is None:
             reasons.append(f"ultimate bound not proved: {why}")
+    t_tube = time.perf_counter()
+    tube_out: TubeOutcome | None = None
+    tube_gb: GridBounds | None = None
+    tube_why = ""
+    if rate_cert is not None:
+        tube_out, tube_gb, tube_why = _tube(spec, problem, delta)
+        if tube_out is not None:
+            solves += tube_out.solves
+    tube = _tube_record(tube_out, tube_gb, tube_why, time.perf_counter() - t_tube)
     torque: Fraction | None = None
     if ult is not None and spec.limits is not None:
         if ult.Q is not None and spec.initial_state is not None:
@@ -424,27 +674,58 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
             s2 = ult.scale * ult.scale
             torque = certified_torque_bound(spec, ult.P * to_fmpq(1 / s2), ult.level2)
     certificate: tuple[RobustCertificate, RobustFacts] | None = None
-    if ult is not None and rate_cert is not None:
-        # The whole certificate, proved once more from the spec as ``omnicert verify`` does
-        # (proofs.robust.prove_robust): what the analysis reports is what a file can re-prove.
-        cert = RobustCertificate(
-            problem.S,
-            delta,
-            rate_cert,
-            ult.region,
-            ult.heading_set,
-            ult.steady,
-            ult.scale,
-            ult.level2,
-            ult.position,
-            ult.heading,
-            torque,
+    tube_cert = None if tube_out is None else tube_out.certificate
+    if rate_cert is not None and (ult is not None or tube_cert is not None):
+        if ult is None:
+            reasons.clear()  # the tube proves the ultimate bound without the ellipsoids
+        for tube_used in (
+            (tube_cert, None) if tube_cert is not None and ult is not None else (tube_cert,)
+        ):
+            cert = _assemble(problem, delta, rate_cert, ult, tube_used, torque)
+            try:
+                # The whole certificate, proved once more from the spec as ``omnicert verify``
+                # does: what the analysis reports is what a file can re-prove.
+                certificate = (cert, prove_robust(spec, cert, tube_bounds=tube_gb))
+                break
+            except RobustRejected as exc:
+                if tube_used is not None and ult is not None:
+                    tube = RobustTube.not_certified(f"not proved: {exc}", tube.seconds or 0.0)
+                    continue
+                reasons.append(f"the assembled robust certificate is not proved: {exc}")
+    return _Proofs(
+        problem, delta, rate_value, rate_pivot, ult, tube, torque, certificate, reasons, solves
+    )
+
+
+def certified_bounds(spec: Spec) -> RobustFacts | None:
+    """The proved robust facts when they meet every declared requirement, else None.
+
+    The proofs of :func:`analyse` without its simulations (which refute, never certify): what
+    ``omnicert tune --maximize tracking_accuracy`` scores a candidate by.
+    """
+    if spec.plant is None:
+        return None
+    proofs = _proofs(spec, spec.plant)
+    facts = proofs.facts
+    if facts is None or proofs.rate_value is None or robust_unmet(spec, facts):
+        return None
+    return facts
+
+
+def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
+    """The robust analysis (module docstring); skipped without ``plant:``."""
+    del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
+    box = spec.plant
+    if box is None:
+        result = skipped(
+            "robust", True, "the spec has no plant: section (the robot is the model)", RobustRecord
         )
-        try:
-            certificate = (cert, prove_robust(spec, cert))
-        except RobustRejected as exc:
-            reasons.append(f"the assembled robust certificate is not proved: {exc}")
-            ult = None
+        return replace(result, record=RobustRecord.unplanted())
+    t0 = time.perf_counter()
+    proofs = _proofs(spec, box)
+    problem, delta, ult, torque = proofs.problem, proofs.delta, proofs.ult, proofs.torque
+    rate_value, rate_pivot, reasons = proofs.rate_value, proofs.rate_pivot, proofs.reasons
+    certificate, facts, solves = proofs.certificate, proofs.facts, proofs.solves
     cc = cross_check(spec, box)
     record = RobustRecord(
         box=tuple((n, float(lo), float(hi)) for n, lo, hi in box.intervals),
@@ -452,17 +733,24 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         disturbance=(float(delta[0]), float(delta[1])),
         robust_rate=None if rate_value is None else float(rate_value),
         robust_rate_min_pivot=None if rate_pivot is None else float(rate_pivot),
-        position_bound=None if ult is None else float(ult.position),
-        heading_bound=None if ult is None else float(ult.heading),
+        position_bound=None if facts is None else float(facts.position_error),
+        heading_bound=None if facts is None else float(facts.heading_error),
         region_b1=None if ult is None or ult.b1 is None else float(ult.b1),
         region_b2=None if ult is None else float(ult.b2),
         level1=None if ult is None or ult.level1 is None else float(ult.level1),
         level2=None if ult is None else float(ult.level2),
-        initial_error_inside=None if ult is None or spec.initial_state is None else True,
+        initial_error_inside=None
+        if facts is None or spec.initial_state is None
+        else facts.initial_error_inside,
         torque_bound=None if torque is None else float(torque),
         ultimate_min_pivot=None if ult is None else float(ult.min_pivot),
         cross_check=cc,
         solves=solves,
+        tube=proofs.tube,
+        position_method=None if facts is None else facts.position_method,
+        heading_method=None if facts is None else facts.heading_method,
+        ellipsoid_position=None if ult is None or facts is None else float(ult.position),
+        ellipsoid_heading=None if ult is None or facts is None else float(ult.heading),
         seconds=time.perf_counter() - t0,
     )
     req = spec.requirements
@@ -492,23 +780,24 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         reasons.extend(robust_unmet(spec, certificate[1]))
     if refuted:
         status, reason = Status.REFUTED, "; ".join(refuted)
-    elif reasons or ult is None or rate_value is None:
+    elif reasons or facts is None or rate_value is None:
         status, reason = Status.NOT_CERTIFIED, "; ".join(reasons) or "not proved"
     else:
         status = Status.CERTIFIED
         reason = (
             f"for every robot of the box: linear part exponentially stable at ≥ "
             f"{float(rate_value):.4g} 1/s, steady-state ‖e1,xy‖ ≤ "
-            f"{1e3 * float(ult.position):.4g} mm "
-            f"and |e13| ≤ {math.degrees(float(ult.heading)):.4g}° (proved exactly)"
+            f"{1e3 * float(facts.position_error):.4g} mm ({_METHOD[facts.position_method]}) "
+            f"and |e13| ≤ {math.degrees(float(facts.heading_error)):.4g}° "
+            f"({_METHOD[facts.heading_method]}) (proved exactly)"
         )
-    if ult is not None:
+    if facts is not None:
         ratio = record.conservatism_ratio
         margin = (
-            f"‖e1,xy‖∞ ≤ {1e3 * float(ult.position):.4g} mm (simulated "
+            f"‖e1,xy‖∞ ≤ {1e3 * float(facts.position_error):.4g} mm (simulated "
             f"{1e3 * cc.worst_position_error:.4g} mm, ratio {ratio:.3g})"
             if ratio is not None
-            else f"‖e1,xy‖∞ ≤ {1e3 * float(ult.position):.4g} mm"
+            else f"‖e1,xy‖∞ ≤ {1e3 * float(facts.position_error):.4g} mm"
         )
     elif rate_value is not None:
         margin = f"robust α = {float(rate_value):.4g} 1/s; no ultimate bound"
