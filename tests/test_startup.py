@@ -68,7 +68,7 @@ def test_help_and_json_output_do_not_import_rich():
 def test_the_text_table_imports_rich():
     # The probe above would see it: the text output of the same check draws the table.
     script = SCRIPT.replace('"--format", "json"', "").replace(
-        'json.loads(out.getvalue())["verdict"]', 'out.getvalue().splitlines()[-2]'
+        'json.loads(out.getvalue())["verdict"]', "out.getvalue().splitlines()[-2]"
     )
     result = run_script(script.format(heavy={"rich"}), str(EXAMPLE))
     assert result["code"] == 0 and "rich" in result["heavy"]

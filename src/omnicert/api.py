@@ -55,6 +55,7 @@ class CheckResult(_PipelineResult):
         """Write the certificate file of this check (:func:`write_certificate`)."""
         return write_certificate(self, path)
 
+
 Source = str | Path | Mapping[str, Any] | Spec
 
 
@@ -160,9 +161,7 @@ def write_certificate(result: _PipelineResult, path: str | Path) -> CheckCertifi
     return made
 
 
-def verify(
-    certificate: str | Path | Mapping[str, Any], spec: Source | None = None
-) -> VerifyResult:
+def verify(certificate: str | Path | Mapping[str, Any], spec: Source | None = None) -> VerifyResult:
     """Re-prove a certificate from scratch: ``omnicert verify`` as a function.
 
     Parameters

@@ -499,9 +499,7 @@ def test_a_solve_does_not_depend_on_what_the_process_solved_before() -> None:
     # every later one: the same data give the same floats, bit for bit.
     _sdp._common.cache_clear()
     spec = circle_spec(0.5)
-    pieces = _Search(spec, lmi.velocity_set(spec.trajectory)).pieces(
-        (Fraction(1),), Fraction(1, 2)
-    )
+    pieces = _Search(spec, lmi.velocity_set(spec.trajectory)).pieces((Fraction(1),), Fraction(1, 2))
     first = _sdp.solve_rate(pieces, 0.05)
     _sdp.solve_rate(pieces, 0.1)
     again = _sdp.solve_rate(pieces, 0.05)

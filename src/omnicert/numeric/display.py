@@ -17,7 +17,9 @@ from typing import Any
 __all__ = [
     "Summarised",
     "count",
-    "decimal", "html_table", "matrix3",
+    "decimal",
+    "html_table",
+    "matrix3",
     "numbers",
     "quantity",
     "shorten",

@@ -103,4 +103,3 @@ __all__ = [
     "run_sweep",
     "sweep_exit_code",
 ]
-

@@ -166,9 +166,7 @@ def analyse(spec: Spec, ctx: Context | None = None) -> AnalysisResult:
         # The fixed-P bracket from below starts at the declared speed's proof: the region's
         # with an initial state, else the local one (the margin's claim is then local).
         start = (cert if spec.initial_state is not None else local_proof) if holds else None
-        margin, capped, margin_cert = _speed_margin(
-            search, holds, alpha_req, meets, hint, start
-        )
+        margin, capped, margin_cert = _speed_margin(search, holds, alpha_req, meets, hint, start)
         speed_margin = float(margin)
         # What the margin holds at: its own proof, or the declared speed's (k = 1).
         at = margin_cert if margin_cert is not None else (cert if holds and margin else None)
