@@ -96,8 +96,13 @@ def draw_path(output: CheckOutput, fig: Figure, layout: Layout) -> str:
     else:
         ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5))
     horizon = (sim.t or (None,))[-1]
+    start = (
+        "the declared initial state"
+        if output.spec.initial_state is not None
+        else "the reference (no initial state declared)"
+    )
     caption = (
-        f"The robot's path in the plane over {fmt(horizon)} s from the declared initial state "
+        f"The robot's path in the plane over {fmt(horizon)} s from {start} "
         "(paper Fig. 2): model (4) under the passive law (29)"
     )
     if ct_drawn:
