@@ -73,8 +73,9 @@ def main() -> None:
         t_robust_check = time.perf_counter() - t0
         rob = result.analysis("robust")
         assert rob is not None
-        ub = rob.record["ultimate_bound"]
-        tube = rob.record["tube"] or {}
+        rec = rob.record
+        assert isinstance(rec, robust.RobustRecord)
+        tube = rec.tube
         assert spec.plant is not None
         c0 = time.process_time()
         robust.analyse(spec)
@@ -82,7 +83,7 @@ def main() -> None:
         t0 = time.perf_counter()
         cc = robust.cross_check(spec, spec.plant, samples=args.samples)
         t_cc = time.perf_counter() - t0
-        bound = ub["position_error"]
+        bound = rec.position_bound
         ratio = bound / cc.worst_position_error if bound and cc.worst_position_error else None
         print(f"== {name}")
         print(f"  verdict                      {result.verdict.kind.value} ({rob.status.value})")
@@ -92,29 +93,27 @@ def main() -> None:
             f"(+{t_robust_check - t_nominal:.2f} s; robust analysis {rob.seconds:.2f} s wall, "
             f"{cpu:.2f} s CPU)"
         )
-        print(f"  robust rate                  {rob.record['robust_stability']['decay_rate']}")
+        print(f"  robust rate                  {rec.robust_rate}")
         if bound is not None:
+            print(f"  certified ‖e1,xy‖∞           {1e3 * bound:.6g} mm ({rec.position_method})")
             print(
-                f"  certified ‖e1,xy‖∞           {1e3 * bound:.6g} mm ({ub['position_method']})"
+                f"  certified |e13|∞             {rec.heading_error_deg:.4g} deg "
+                f"({rec.heading_method})"
             )
+        if rec.ellipsoid_position is not None and rec.ellipsoid_heading is not None:
             print(
-                f"  certified |e13|∞             {ub['heading_error_deg']:.4g} deg "
-                f"({ub['heading_method']})"
+                f"  invariant ellipsoids         {1e3 * rec.ellipsoid_position:.4g} mm, "
+                f"{math.degrees(rec.ellipsoid_heading):.4g} deg"
             )
-        if ub.get("ellipsoid_position_error") is not None:
+        if tube is not None and tube.certified:
             print(
-                f"  invariant ellipsoids         {1e3 * ub['ellipsoid_position_error']:.4g} mm, "
-                f"{math.degrees(ub['ellipsoid_heading_error']):.4g} deg"
-            )
-        if tube.get("certified"):
-            print(
-                f"  tube                         {tube['position_error_mm']:.6g} mm, "
-                f"{tube['heading_error_deg']:.4g} deg (radius {tube['radius_mm']:.3g} mm, "
-                f"centre response {tube['centre_response_mm']:.4g} mm, defect ≤ "
-                f"{tube['max_force_defect']:.3g} N, {tube['seconds']:.2f} s)"
+                f"  tube                         {tube.position_error_mm:.6g} mm, "
+                f"{tube.heading_error_deg:.4g} deg (radius {tube.radius_mm:.3g} mm, "
+                f"centre response {tube.centre_response_mm:.4g} mm, defect ≤ "
+                f"{tube.max_force_defect:.3g} N, {tube.seconds:.2f} s)"
             )
         else:
-            print(f"  tube                         not certified: {tube.get('reason')}")
+            print(f"  tube                         not certified: {tube and tube.reason}")
         print(
             f"  simulated worst ‖e1,xy‖      {1e3 * cc.worst_position_error:.6g} mm over "
             f"{cc.robots} robots ({t_cc:.2f} s; worst {cc.worst_robot})"
@@ -122,9 +121,9 @@ def main() -> None:
         print(f"  simulated worst |e13|        {math.degrees(cc.worst_heading_error):.4g} deg")
         print(f"  ratio certified/simulated    {ratio:.7g}" if ratio else "  ratio  n/a")
         print(f"  min Floquet rate             {cc.min_floquet_rate:.6g} 1/s")
-        pair = rob.data.get("certificate")
-        if pair is not None:
-            section = {"robust": robust_document(spec, *pair)}
+        proofs = rob.data
+        if proofs.certificate is not None and proofs.facts is not None:
+            section = {"robust": robust_document(spec, proofs.certificate, proofs.facts)}
             t0 = time.perf_counter()
             verify_robust_section(spec, section)
             print(f"  verify of the robust section {time.perf_counter() - t0:.2f} s")

@@ -497,9 +497,11 @@ def _robust_section(text: str) -> str:
 
     spec = spec_from_data(YAML(typ="safe").load(text))
     result = robust.analyse(spec)
-    pair = result.data["certificate"]
-    assert pair is not None and pair[0].tube is not None, result.reason
-    return json.dumps(robust_document(spec, *pair))
+    proofs = result.data
+    assert isinstance(proofs, robust.RobustProofs), result.reason
+    cert, facts = proofs.certificate, proofs.facts
+    assert cert is not None and facts is not None and cert.tube is not None, result.reason
+    return json.dumps(robust_document(spec, cert, facts))
 
 
 def honest_with_tube(folder: Path, extra: str = "") -> tuple[dict[str, Any], Spec]:

@@ -52,7 +52,8 @@ SOUND = {"closed_form_corrected", "lmi", "robust"}
 
 
 def result(name: str, status: Status, **record: Any) -> AnalysisResult:
-    return AnalysisResult(name, name in SOUND, status, f"{name} is {status.value}", "", record)
+    typed = entry(name).record_class.from_dict(record)  # the keys given, the others left out
+    return AnalysisResult(name, name in SOUND, status, f"{name} is {status.value}", "", typed)
 
 
 Outcome = Status | BaseException | None | tuple[Status, Mapping[str, Any]]

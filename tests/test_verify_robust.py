@@ -489,9 +489,11 @@ def _tube_section(name: str) -> str:
     from omnicert.certificate.robust import robust_document
 
     spec = load_spec(CERTS / name / "gains.yaml")
-    pair = robust.analyse(spec).data["certificate"]
-    assert pair is not None and pair[0].tube is not None
-    return json.dumps({"robust": robust_document(spec, *pair)})
+    proofs = robust.analyse(spec).data
+    assert isinstance(proofs, robust.RobustProofs)
+    cert, facts = proofs.certificate, proofs.facts
+    assert cert is not None and facts is not None and cert.tube is not None
+    return json.dumps({"robust": robust_document(spec, cert, facts)})
 
 
 def with_tube(name: str) -> tuple[dict[str, Any], Spec]:

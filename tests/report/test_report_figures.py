@@ -173,6 +173,7 @@ def test_the_torque_panel_keeps_its_scale_when_computed_torque_is_not_run(exampl
     # empty must not take the tick labels (the scale in N m) off its neighbour.
     from matplotlib.figure import Figure
 
+    from omnicert.pipeline.output import as_output
     from omnicert.report.figures.simulation import draw_torques
     from omnicert.report.figures.style import NARROW, WIDE
 
@@ -182,7 +183,7 @@ def test_the_torque_panel_keeps_its_scale_when_computed_torque_is_not_run(exampl
     doc["figure_data"] = {**doc["figure_data"], "simulation": sim}
     for layout in (WIDE, NARROW):
         fig = Figure(figsize=(layout.width, 4.0))
-        draw_torques(doc, fig, layout)
+        draw_torques(as_output(doc), fig, layout)
         fig.canvas.draw()
         passive, empty = fig.axes[:2]
         assert [t.get_text() for t in passive.get_yticklabels() if t.get_text()], layout

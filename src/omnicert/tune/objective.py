@@ -32,7 +32,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from omnicert.analyses.records import ANALYSIS_ERRORS, AnalysisResult, Status
+from omnicert.analyses.records import (
+    ANALYSIS_ERRORS,
+    AnalysisResult,
+    ClosedFormCorrectedRecord,
+    LmiRecord,
+    Status,
+)
 from omnicert.core.spec import Spec
 from omnicert.docs_ref import docs_ref
 from omnicert.errors import InputError
@@ -183,20 +189,25 @@ def _accuracy(bound: float | None, certified: bool) -> Score:
 def score_of(objective: Objective, analyses: Mapping[str, AnalysisResult]) -> Score:
     """The objective of a set of analysis results (each a pipeline ``AnalysisResult``)."""
     if objective is Objective.TRACKING_ACCURACY:
+        from omnicert.analyses.robust import RobustRecord
+
         r = analyses.get("robust")
-        if r is None or r.status is not Status.CERTIFIED:
+        if r is None or r.status is not Status.CERTIFIED or not isinstance(r.record, RobustRecord):
             return _accuracy(None, False)
-        return _accuracy(r.record["ultimate_bound"]["position_error"], True)
+        return _accuracy(r.record.position_bound, True)
     best: tuple[float, str] | None = None
     certified = any(analyses[n].status is Status.CERTIFIED for n in SOUND if n in analyses)
     for name in SOUND:
         r = analyses.get(name)
         if r is None or r.status is Status.SKIPPED:
             continue
+        rec = r.record
+        if not isinstance(rec, LmiRecord | ClosedFormCorrectedRecord):
+            continue
         if objective is Objective.SPEED_MARGIN:
-            v = r.record.get("speed_margin")
+            v = rec.speed_margin
         else:
-            v = r.record.get("decay_rate") if r.status is Status.CERTIFIED else None
+            v = rec.decay_rate if r.status is Status.CERTIFIED else None
         if v is not None and (best is None or float(v) > best[0]):
             best = (float(v), name)
     if best is None:
@@ -215,14 +226,14 @@ def _common_analyses(spec: Spec) -> dict[str, AnalysisResult]:
     from omnicert.analyses.records import failed_result
 
     out: dict[str, AnalysisResult] = {}
-    for name, fn in (
-        ("lmi", lmi.analyse),
-        ("closed_form_corrected", closed_form.analyse_corrected),
+    for name, fn, record in (
+        ("lmi", lmi.analyse, LmiRecord),
+        ("closed_form_corrected", closed_form.analyse_corrected, ClosedFormCorrectedRecord),
     ):
         try:
             out[name] = fn(spec, Context(plan=Plan.FULL))
         except ANALYSIS_ERRORS as exc:
-            out[name] = failed_result(name, True, exc)
+            out[name] = failed_result(name, True, exc, record)
     return out
 
 

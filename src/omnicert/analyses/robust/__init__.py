@@ -57,13 +57,22 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 
-from omnicert.analyses.records import AnalysisResult, Status, finite_or_none, skipped
+from omnicert.analyses.records import (
+    AnalysisResult,
+    Part,
+    Record,
+    Status,
+    finite_or_none,
+    key,
+    skipped,
+)
 from omnicert.analyses.robust.crosscheck import (
     SAMPLES,
     SEED,
@@ -110,7 +119,9 @@ __all__ = [
     "CrossCheck",
     "Envelope",
     "Heading",
+    "RobustProofs",
     "RobustRecord",
+    "RobustTube",
     "analyse",
     "certified_bounds",
     "cross_check",
@@ -125,8 +136,9 @@ __all__ = [
     "verify_decrease",
 ]
 
-#: Keys of ``analyses.robust`` in the JSON output (null when skipped).  A record of an analysis
-#: that ran also has ``tube`` (docs/methods/robust.md#tube) and ``disturbance_bound``.
+#: Keys of ``analyses.robust`` in the JSON output of a spec without ``plant:`` (all null).  A
+#: record of an analysis that ran also has ``tube`` (docs/methods/robust.md#tube) and
+#: ``disturbance_bound``.
 ROBUST_KEYS = (
     "box",
     "vertices",
@@ -134,15 +146,103 @@ ROBUST_KEYS = (
     "ultimate_bound",
     "cross_check",
 )
+#: The contract keys (docs/verdicts.md#json-analyses): null in the record of an analysis that
+#: was not requested or failed.
+CONTRACT_KEYS = ("robust_stability", "ultimate_bound")
 
 # -------------------------------------------------------------------------------------------
 # Records
 # -------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class RobustRecord:
-    """The numbers of ``analyses.robust`` (converted to the JSON object by :meth:`to_json`).
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RobustTube(Part):
+    """``analyses.robust.tube``: the tube around the forced response (docs/methods/robust.md#tube).
+
+    A tube not certified (not tried, or not proved) has ``certified``, ``reason`` and
+    ``seconds`` only (:meth:`not_certified`); a certified one every key but ``reason``.
+
+    Attributes
+    ----------
+    certified
+        Whether the tube is proved.
+    reason
+        Why not, for a tube not certified.
+    position_error_mm, heading_error_deg
+        The tube's bounds on ‖(e11, e12)‖ [mm] and |e13| [deg].
+    radius_mm
+        The tube's radius around the candidate response [mm].
+    centre_response_mm
+        The largest ‖(e11, e12)‖ of the forced response at the box's centre [mm].
+    degree
+        The degree of the candidate in the parameters.
+    parameters
+        The uncertain parameters the candidate depends on.
+    candidate_intervals, grid_intervals
+        The candidate's time intervals and the proof's grid intervals.
+    decay_rate
+        The rate α of the tube's proof [1/s].
+    max_force_defect
+        The largest planar force defect of the candidate [N], or None.
+    seconds
+        The wall time of the tube's search and proof [s].
+    """
+
+    certified: bool | None
+    reason: str | None
+    position_error_mm: float | None
+    heading_error_deg: float | None
+    radius_mm: float | None
+    centre_response_mm: float | None
+    degree: int | None
+    parameters: tuple[str, ...] | None
+    candidate_intervals: int | None
+    grid_intervals: int | None
+    decay_rate: float | None
+    max_force_defect: float | None
+    seconds: float | None
+
+    @classmethod
+    def not_certified(cls, reason: str, seconds: float) -> RobustTube:
+        """The tube of an analysis that did not prove one, and why."""
+        return cls(
+            certified=False,
+            reason=reason,
+            position_error_mm=None,
+            heading_error_deg=None,
+            radius_mm=None,
+            centre_response_mm=None,
+            degree=None,
+            parameters=None,
+            candidate_intervals=None,
+            grid_intervals=None,
+            decay_rate=None,
+            max_force_defect=None,
+            seconds=seconds,
+            omitted=frozenset(_CERTIFIED_TUBE_KEYS),
+        )
+
+
+#: The keys only a certified tube has.
+_CERTIFIED_TUBE_KEYS = (
+    "position_error_mm",
+    "heading_error_deg",
+    "radius_mm",
+    "centre_response_mm",
+    "degree",
+    "parameters",
+    "candidate_intervals",
+    "grid_intervals",
+    "decay_rate",
+    "max_force_defect",
+)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RobustRecord(Record):
+    """The numbers of ``analyses.robust`` (converted to the JSON object by :meth:`to_dict`).
+
+    Every field is None in the record of an analysis that did not run (:meth:`null`).
 
     Attributes
     ----------
@@ -183,11 +283,13 @@ class RobustRecord:
     ellipsoid_position, ellipsoid_heading
         The invariant ellipsoids' own bounds [m], [rad] (proved; the claim is the better of
         them and the tube's), or None.
+    seconds
+        Wall time of the analysis [s].
     """
 
-    box: tuple[tuple[str, float, float], ...]
-    vertices: int
-    disturbance: tuple[float, float]
+    box: tuple[tuple[str, float, float], ...] | None
+    vertices: int | None
+    disturbance: tuple[float, float] | None
     robust_rate: float | None
     robust_rate_min_pivot: float | None
     position_bound: float | None
@@ -200,20 +302,21 @@ class RobustRecord:
     torque_bound: float | None
     ultimate_min_pivot: float | None
     cross_check: CrossCheck | None
-    solves: int
-    tube: dict[str, Any] | None = None
+    solves: int | None = field(metadata=key(column="int"))
+    tube: RobustTube | None = None
     position_method: str | None = None
     heading_method: str | None = None
     ellipsoid_position: float | None = None
     ellipsoid_heading: float | None = None
+    seconds: float | None = None
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """The JSON object of ``analyses.robust`` (SI; the bounds also in mm and degrees)."""
+        if self.box is None or self.disturbance is None:
+            return dict.fromkeys(k for k in ROBUST_KEYS if k not in self.omitted)
         cc = self.cross_check
-        ratio = None
-        if cc is not None and self.position_bound is not None and cc.worst_position_error > 0:
-            ratio = finite_or_none(self.position_bound / cc.worst_position_error)
-        return {
+        ratio = self.conservatism_ratio
+        out: dict[str, Any] = {
             "box": [{"parameter": n, "lo": lo, "hi": hi} for n, lo, hi in self.box],
             "vertices": self.vertices,
             "disturbance_bound": list(self.disturbance),
@@ -248,7 +351,7 @@ class RobustRecord:
                 "ellipsoid_position_error": self.ellipsoid_position,
                 "ellipsoid_heading_error": self.ellipsoid_heading,
             },
-            "tube": self.tube,
+            "tube": None if self.tube is None else self.tube.to_dict(),
             "cross_check": None
             if cc is None
             else {
@@ -266,6 +369,143 @@ class RobustRecord:
             },
             "solves": self.solves,
         }
+        if "tube" in self.omitted:
+            del out["tube"]  # a saved result from before the tube
+        if self.seconds is not None:
+            out["seconds"] = self.seconds
+        if self.qualifiers is not None:
+            out["qualifiers"] = list(self.qualifiers)
+        return out
+
+    @property
+    def position_error_mm(self) -> float | None:
+        """The certified steady-state ‖(e11, e12)‖ bound [mm], or None."""
+        return None if self.position_bound is None else 1e3 * self.position_bound
+
+    @property
+    def heading_error_deg(self) -> float | None:
+        """The certified steady-state |e13| bound [deg], or None."""
+        return None if self.heading_bound is None else math.degrees(self.heading_bound)
+
+    @property
+    def conservatism_ratio(self) -> float | None:
+        """The certified position bound over the worst simulated error [-], or None."""
+        cc = self.cross_check
+        if cc is None or self.position_bound is None or not cc.worst_position_error > 0:
+            return None
+        return finite_or_none(self.position_bound / cc.worst_position_error)
+
+    @classmethod
+    def json_keys(cls) -> tuple[str, ...]:
+        """Every key of the JSON object, in order."""
+        return (
+            "box",
+            "vertices",
+            "disturbance_bound",
+            "robust_stability",
+            "ultimate_bound",
+            "tube",
+            "cross_check",
+            "solves",
+            "seconds",
+            "qualifiers",
+        )
+
+    @classmethod
+    def contract_keys(cls) -> tuple[str, ...]:
+        """The keys of the record of an analysis that did not run: :data:`CONTRACT_KEYS`."""
+        return CONTRACT_KEYS
+
+    @classmethod
+    def unplanted(cls) -> Self:
+        """The record of a spec without ``plant:``: the keys of :data:`ROBUST_KEYS`, null."""
+        return replace(cls.null(), omitted=frozenset(cls.json_keys()) - frozenset(ROBUST_KEYS))
+
+    @classmethod
+    def sweep_columns(cls) -> tuple[tuple[str, str], ...]:
+        """The sweep columns, by their dotted path in the JSON object."""
+        return tuple((path, "float") for path in _COLUMNS)
+
+    def column(self, name: str) -> object:
+        """The value of the sweep column at dotted path ``name``."""
+        return _COLUMNS[name](self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Self:
+        """The record of a saved ``analyses.robust`` object (a null one without its box)."""
+        if not data.get("box") or not data.get("disturbance_bound"):
+            return replace(cls.null(), omitted=frozenset(cls.json_keys()) - frozenset(data))
+        rs = data.get("robust_stability") or {}
+        ub = data.get("ultimate_bound") or {}
+        cc = data.get("cross_check")
+        torque = ub.get("certified_peak_wheel_torque")
+        quals = data.get("qualifiers")
+        dxy, dz = data["disturbance_bound"]
+        heading = (cc or {}).get("worst_simulated_heading_error_deg")
+        tube = data.get("tube")
+        return cls(
+            box=tuple((b["parameter"], b["lo"], b["hi"]) for b in data["box"]),
+            vertices=data.get("vertices"),
+            disturbance=(dxy, dz),
+            robust_rate=rs.get("decay_rate"),
+            robust_rate_min_pivot=rs.get("min_pivot"),
+            position_bound=ub.get("position_error"),
+            heading_bound=ub.get("heading_error"),
+            region_b1=ub.get("e23_bound_region"),
+            region_b2=ub.get("e23_bound_steady"),
+            level1=ub.get("level_region"),
+            level2=ub.get("level_steady"),
+            initial_error_inside=ub.get("initial_error_inside"),
+            torque_bound=torque[0] if torque else None,
+            ultimate_min_pivot=ub.get("min_pivot"),
+            cross_check=None
+            if cc is None
+            else CrossCheck(
+                robots=cc.get("robots"),
+                worst_position_error=cc.get("worst_simulated_position_error"),
+                worst_heading_error=math.radians(heading) if heading is not None else math.nan,
+                worst_robot=cc.get("worst_robot"),
+                min_floquet_rate=cc.get("min_floquet_rate"),
+                unstable_robot=cc.get("unstable_robot"),
+                diverged=cc.get("diverged"),
+                horizon=cc.get("horizon"),
+                window=cc.get("steady_window"),
+            ),
+            solves=data.get("solves"),
+            tube=RobustTube.from_dict(tube) if isinstance(tube, Mapping) else None,
+            position_method=ub.get("position_method"),
+            heading_method=ub.get("heading_method"),
+            ellipsoid_position=ub.get("ellipsoid_position_error"),
+            ellipsoid_heading=ub.get("ellipsoid_heading_error"),
+            seconds=data.get("seconds"),
+            qualifiers=tuple(quals) if quals is not None else None,
+            omitted=frozenset() if "tube" in data else frozenset({"tube"}),
+        )
+
+
+#: The sweep columns of the robust record, by their dotted path in its JSON object.
+_COLUMNS: Mapping[str, Callable[[RobustRecord], float | None]] = {
+    "robust_stability.decay_rate": lambda r: r.robust_rate,
+    "ultimate_bound.position_error_mm": lambda r: r.position_error_mm,
+    "ultimate_bound.heading_error_deg": lambda r: r.heading_error_deg,
+    "cross_check.conservatism_ratio": lambda r: r.conservatism_ratio,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class RobustProofs:
+    """The proofs of the robust analysis (its ``AnalysisResult.data``).
+
+    Attributes
+    ----------
+    certificate
+        The assembled robust certificate, proved once more from the spec, or None.
+    facts
+        What its proof establishes (:func:`omnicert.proofs.robust.prove_robust`), or None.
+    """
+
+    certificate: RobustCertificate | None = None
+    facts: RobustFacts | None = None
 
 
 # -------------------------------------------------------------------------------------------
@@ -350,28 +590,30 @@ def _tube(
     return out, gb, ""
 
 
-def _tube_json(
+def _tube_record(
     out: TubeOutcome | None, gb: GridBounds | None, why: str, seconds: float
-) -> dict[str, Any]:
+) -> RobustTube:
     if out is None:
-        return {"certified": False, "reason": why, "seconds": seconds}
+        return RobustTube.not_certified(why, seconds)
     c = out.certificate
     centre = [row[0] for row in c.candidate.nodes]  # the u⁰ coefficient: ẽ at the box centre
     centre_xy = max(math.hypot(float(r[0]), float(r[1])) for r in centre)
-    return {
-        "certified": True,
-        "position_error_mm": 1e3 * float(c.position_error),
-        "heading_error_deg": math.degrees(float(c.heading_error)),
-        "radius_mm": 1e3 * float(out.radius),
-        "centre_response_mm": 1e3 * centre_xy,
-        "degree": c.candidate.degree,
-        "parameters": list(c.candidate.names),
-        "candidate_intervals": c.candidate.intervals,
-        "grid_intervals": c.intervals,
-        "decay_rate": float(c.alpha),
-        "max_force_defect": None if gb is None else float(max(gb.force_xy)),
-        "seconds": seconds,
-    }
+    return RobustTube(
+        certified=True,
+        reason=None,
+        position_error_mm=1e3 * float(c.position_error),
+        heading_error_deg=math.degrees(float(c.heading_error)),
+        radius_mm=1e3 * float(out.radius),
+        centre_response_mm=1e3 * centre_xy,
+        degree=c.candidate.degree,
+        parameters=tuple(c.candidate.names),
+        candidate_intervals=c.candidate.intervals,
+        grid_intervals=c.intervals,
+        decay_rate=float(c.alpha),
+        max_force_defect=None if gb is None else float(max(gb.force_xy)),
+        seconds=seconds,
+        omitted=frozenset({"reason"}),
+    )
 
 
 @dataclass(slots=True)
@@ -383,7 +625,7 @@ class _Proofs:
     rate_value: Fraction | None
     rate_pivot: Fraction | None
     ult: Any
-    tube_json: dict[str, Any] | None
+    tube: RobustTube
     torque: Fraction | None
     certificate: tuple[RobustCertificate, RobustFacts] | None
     reasons: list[str]
@@ -423,7 +665,7 @@ def _proofs(spec: Spec, box: ParameterBox) -> _Proofs:
         tube_out, tube_gb, tube_why = _tube(spec, problem, delta)
         if tube_out is not None:
             solves += tube_out.solves
-    tube_json = _tube_json(tube_out, tube_gb, tube_why, time.perf_counter() - t_tube)
+    tube = _tube_record(tube_out, tube_gb, tube_why, time.perf_counter() - t_tube)
     torque: Fraction | None = None
     if ult is not None and spec.limits is not None:
         if ult.Q is not None and spec.initial_state is not None:
@@ -447,13 +689,11 @@ def _proofs(spec: Spec, box: ParameterBox) -> _Proofs:
                 break
             except RobustRejected as exc:
                 if tube_used is not None and ult is not None:
-                    tube_json = _tube_json(
-                        None, tube_gb, f"not proved: {exc}", tube_json["seconds"]
-                    )
+                    tube = RobustTube.not_certified(f"not proved: {exc}", tube.seconds or 0.0)
                     continue
                 reasons.append(f"the assembled robust certificate is not proved: {exc}")
     return _Proofs(
-        problem, delta, rate_value, rate_pivot, ult, tube_json, torque, certificate, reasons, solves
+        problem, delta, rate_value, rate_pivot, ult, tube, torque, certificate, reasons, solves
     )
 
 
@@ -477,9 +717,10 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
     del ctx  # its Floquet screen is of the box's robots, not the nominal shared rate
     box = spec.plant
     if box is None:
-        return skipped(
-            "robust", True, "the spec has no plant: section (the robot is the model)", ROBUST_KEYS
+        result = skipped(
+            "robust", True, "the spec has no plant: section (the robot is the model)", RobustRecord
         )
+        return replace(result, record=RobustRecord.unplanted())
     t0 = time.perf_counter()
     proofs = _proofs(spec, box)
     problem, delta, ult, torque = proofs.problem, proofs.delta, proofs.ult, proofs.torque
@@ -505,11 +746,12 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         ultimate_min_pivot=None if ult is None else float(ult.min_pivot),
         cross_check=cc,
         solves=solves,
-        tube=proofs.tube_json,
+        tube=proofs.tube,
         position_method=None if facts is None else facts.position_method,
         heading_method=None if facts is None else facts.heading_method,
         ellipsoid_position=None if ult is None or facts is None else float(ult.position),
         ellipsoid_heading=None if ult is None or facts is None else float(ult.heading),
+        seconds=time.perf_counter() - t0,
     )
     req = spec.requirements
     refuted: list[str] = []
@@ -536,8 +778,6 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
     if certificate is not None:
         # The requirements are judged on the proved facts, by the rule verify applies.
         reasons.extend(robust_unmet(spec, certificate[1]))
-    json = record.to_json()
-    json["seconds"] = time.perf_counter() - t0
     if refuted:
         status, reason = Status.REFUTED, "; ".join(refuted)
     elif reasons or facts is None or rate_value is None:
@@ -552,7 +792,7 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
             f"({_METHOD[facts.heading_method]}) (proved exactly)"
         )
     if facts is not None:
-        ratio = json["cross_check"]["conservatism_ratio"]
+        ratio = record.conservatism_ratio
         margin = (
             f"‖e1,xy‖∞ ≤ {1e3 * float(facts.position_error):.4g} mm (simulated "
             f"{1e3 * cc.worst_position_error:.4g} mm, ratio {ratio:.3g})"
@@ -569,6 +809,6 @@ def analyse(spec: Spec, ctx: Any = None) -> AnalysisResult:
         status=status,
         reason=reason,
         margin=margin,
-        record=json,
-        data={"record": record, "certificate": certificate},
+        record=record,
+        data=RobustProofs(*certificate) if certificate is not None else RobustProofs(),
     )
