@@ -115,7 +115,18 @@ def test_periodic_certificate_against_a_torque_limit(tmp_path: Path) -> None:
 # -------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("forgery", FORGERIES, ids=lambda f: f"{f.element}: {f.what}")
+#: Forgeries whose build solves a whole robust analysis (10 s and more): in the slow selection.
+_SLOW_FORGERIES = ("the 5 kg box's tube under a 10 kg box's proofs",)
+
+
+@pytest.mark.parametrize(
+    "forgery",
+    [
+        pytest.param(f, marks=pytest.mark.slow) if f.what in _SLOW_FORGERIES else f
+        for f in FORGERIES
+    ],
+    ids=lambda f: f"{f.element}: {f.what}",
+)
 def test_each_forgery_is_rejected_naming_its_element(forgery: Forgery, tmp_path: Path) -> None:
     doc, spec = forgery.build(tmp_path)
     try:

@@ -423,6 +423,7 @@ def test_every_proof_element_has_a_tamper() -> None:
 # -------------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_check_without_the_lmi_writes_a_robust_file_that_verifies(
     tmp_path: Path, capsys: Any
 ) -> None:
@@ -632,6 +633,7 @@ def test_each_tamper_of_the_tube_is_rejected(tamper: Tamper) -> None:
     assert tamper.names in reject(doc, spec)
 
 
+@pytest.mark.slow
 def test_the_tube_heading_disturbance_below_the_defect_is_rejected() -> None:
     """On the lemniscate the heading defect is not 0: a heading tube for a tenth of it."""
     doc, spec = with_tube(LEMNISCATE)

@@ -147,3 +147,19 @@ def test_periodic_method_is_wanted_when_the_common_p_proves_no_local_rate() -> N
     record = LmiRecord.from_dict({"local_decay_rate": 0.2})
     proved = AnalysisResult("lmi", True, Status.CERTIFIED, "", "", record)
     assert not periodic_wanted(spec, proved, 0.2017)
+
+
+@pytest.mark.slow
+def test_a_common_p_between_090_and_095_of_floquet_hands_over_to_the_periodic_p() -> None:
+    # Case 84 of the corpus (seed 24): a heavy robot, anisotropic gains, a Gerono lemniscate.
+    # Its common P proves 0.913 of the Floquet rate; the periodic P(t) must be tried and reach
+    # the corpus' 0.95 of the Floquet truth (bench/tightness.py's own integration).
+    from omnicert.pipeline import check
+
+    doc = next(d for d in tightness.corpus(24, 100) if d["name"].startswith("tight-84-"))
+    truth = tightness.floquet_truth(doc)
+    assert truth is not None and truth > 0
+    lmi = check(spec_from_data(doc), ("lmi",)).analysis("lmi")
+    assert lmi.status is Status.CERTIFIED
+    assert lmi.record.method == "periodic"
+    assert 0.95 * truth <= lmi.record.decay_rate <= truth

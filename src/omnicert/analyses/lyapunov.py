@@ -54,8 +54,10 @@ __all__ = [
 quick_test = lmi.quick_test
 
 #: The periodic method runs when the common P's local rate is below this fraction of the
-#: linearised truth (or fails, or misses the requirement) on a periodic reference.
-PERIODIC_TRIGGER = 0.9
+#: linearised truth (or fails, or misses the requirement) on a periodic reference.  0.95 is
+#: the tightness the corpus asks of every lemniscate (bench/tightness.py): at 0.9, a heavy
+#: anisotropic lemniscate stopped at 0.913 of Floquet where the periodic P(t) proves 0.969.
+PERIODIC_TRIGGER = 0.95
 
 
 def periodic_wanted(spec: Spec, common: AnalysisResult, truth: float | None) -> bool:
