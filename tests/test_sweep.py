@@ -345,6 +345,7 @@ _COMPARED = {
 }
 
 
+@pytest.mark.slow
 def test_ten_random_points_equal_check(line_full: tuple[sweep.SweepPlan, Path]) -> None:
     """The column mapping of --metric full: its rows are ``pipeline.check`` of each point (the
     same analyses), so this tests that each row column holds the check JSON key it names (and

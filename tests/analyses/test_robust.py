@@ -329,6 +329,7 @@ def test_the_two_stages_chain_float_check(payload_result):
     assert math.sqrt(np.linalg.eigvalsh(xy)[-1]) <= float(ult.position) * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_with_a_plant_only_the_robust_analysis_can_certify():
     from omnicert.pipeline import check
     from omnicert.pipeline.verdict import VerdictKind

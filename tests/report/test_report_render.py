@@ -98,6 +98,7 @@ def test_pdf_page_one_is_not_blank(rendered):
     assert image.std() > 20
 
 
+@pytest.mark.slow
 def test_typst_gives_no_warnings(example_doc, refuted_doc):
     from omnicert.report.pdf import render_pdf
 
@@ -105,6 +106,7 @@ def test_typst_gives_no_warnings(example_doc, refuted_doc):
         render_pdf(build_content(doc, "date"), render_figures(doc), strict=True)
 
 
+@pytest.mark.slow
 def test_renders_are_reproducible(example_doc, rendered):
     # A fresh render (figures drawn again) gives the same bytes as the session's.
     for kind in ("html", "pdf"):

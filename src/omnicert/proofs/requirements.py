@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Protocol
 
 from flint import fmpq_mat
 
@@ -23,7 +24,14 @@ from omnicert.core.spec import Spec
 from omnicert.numeric.numbers import to_fraction
 from omnicert.proofs.strength import ball_inside
 
-__all__ = ["ProvedClaim", "min_region_held", "missing_torque_bound", "unmet_requirements"]
+__all__ = [
+    "ProvedCertificate",
+    "ProvedClaim",
+    "claim_of",
+    "min_region_held",
+    "missing_torque_bound",
+    "unmet_requirements",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,6 +63,47 @@ class ProvedClaim:
     initial_error_inside: bool
     torque_bound: Fraction | None
     min_region_held: bool = False
+
+
+class ProvedCertificate(Protocol):
+    """What :func:`claim_of` reads of a proved certificate (common P or periodic P(t))."""
+
+    @property
+    def alpha(self) -> Fraction:
+        """α [1/s]."""
+        ...
+
+    @property
+    def factors(self) -> tuple[Fraction, ...]:
+        """The speed factors covered."""
+        ...
+
+    @property
+    def level(self) -> Fraction | None:
+        """The level c of Ω (None: local)."""
+        ...
+
+    @property
+    def initial_error_inside(self) -> bool | None:
+        """Whether e0 ∈ Ω was proved."""
+        ...
+
+    @property
+    def torque_bound(self) -> Fraction | None:
+        """The proved torque bound [N m]."""
+        ...
+
+
+def claim_of(spec: Spec, cert: ProvedCertificate, P: Sequence[fmpq_mat]) -> ProvedClaim:
+    """What a proved certificate establishes, its region given by the matrices ``P`` of Ω."""
+    return ProvedClaim(
+        cert.alpha,
+        cert.factors,
+        cert.level,
+        bool(cert.initial_error_inside),
+        cert.torque_bound,
+        min_region_held(spec, P, cert.level),
+    )
 
 
 def unmet_requirements(spec: Spec, claim: ProvedClaim, *, speed_margin: bool = False) -> list[str]:

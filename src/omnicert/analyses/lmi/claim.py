@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from omnicert.core.spec import Spec
 from omnicert.proofs.common import CommonCertificate
-from omnicert.proofs.requirements import ProvedClaim, min_region_held
+from omnicert.proofs.requirements import ProvedClaim, claim_of, min_region_held
 
 __all__ = ["proved_claim"]
 
@@ -34,11 +34,4 @@ def _requirements_unmet(spec: Spec, cert: CommonCertificate) -> str:
 
 def proved_claim(spec: Spec, cert: CommonCertificate) -> ProvedClaim:
     """What a proved common certificate establishes, for :mod:`omnicert.proofs.requirements`."""
-    return ProvedClaim(
-        cert.alpha,
-        cert.factors,
-        cert.level,
-        bool(cert.initial_error_inside),
-        cert.torque_bound,
-        min_region_held(spec, [cert.P], cert.level),
-    )
+    return claim_of(spec, cert, [cert.P])

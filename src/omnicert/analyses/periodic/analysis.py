@@ -34,21 +34,14 @@ from omnicert.analyses.records import (
 from omnicert.core.spec import Spec
 from omnicert.numeric.exact import float_matrix
 from omnicert.proofs.periodic import PeriodicCertificate
-from omnicert.proofs.requirements import ProvedClaim, min_region_held
+from omnicert.proofs.requirements import ProvedClaim, claim_of
 
 __all__ = ["analyse", "proved_claim"]
 
 
 def proved_claim(spec: Spec, cert: PeriodicCertificate) -> ProvedClaim:
     """What a proved periodic certificate establishes (:mod:`omnicert.proofs.requirements`)."""
-    return ProvedClaim(
-        cert.alpha,
-        cert.factors,
-        cert.level,
-        bool(cert.initial_error_inside),
-        cert.torque_bound,
-        min_region_held(spec, cert.P, cert.level),
-    )
+    return claim_of(spec, cert, cert.P)
 
 
 @dataclass(frozen=True, slots=True)
