@@ -241,7 +241,9 @@ def test_tuned_yaml_keeps_comments_and_writes_exact_decimals(tmp_path: Path) -> 
     new = dict(TABLE1)
     new["K1"] = [["216.7", "0", "0"], ["0", "0.001", "0"], ["0", "0", "1999"]]
     text = tuned_yaml(LIGHT, new)
-    assert "# position gain" in text and "# hand-picked" in text and text.startswith("# A light")
+    assert "# position gain" in text and text.startswith("# A light")
+    # The gains line's comment spoke of the input's gains: it says they were tuned now.
+    assert "gains:                    # tuned by omnicert tune (the input's: hand-picked)" in text
     f = tmp_path / "t.yaml"
     f.write_text(text, "utf-8")
     spec = load_spec(f)

@@ -49,7 +49,8 @@ def tuned_yaml(original: str, gains: Mapping[str, Sequence[Sequence[str]]]) -> s
 
     A diagonal gain written as a list of three stays a list of three; a full gain, or a
     diagonal one that became full, is written as a flow-style 3x3 list.  Everything else
-    (comments, order, other sections) is kept as the user wrote it.
+    (comments, order, other sections) is kept as the user wrote it, but for a comment on the
+    ``gains:`` line, which spoke of the input's gains: it says they were tuned, and quotes it.
     """
     from ruamel.yaml import YAML
     from ruamel.yaml.comments import CommentedSeq
@@ -59,6 +60,12 @@ def tuned_yaml(original: str, gains: Mapping[str, Sequence[Sequence[str]]]) -> s
     yaml.width = 120
     doc = yaml.load(original)
     node = doc["gains"]
+    # A comment on the gains: line spoke of the input's gains ("# Table 1", "# hand-picked"):
+    # it now says that they were tuned, and what it said of those.
+    token = node.ca.comment[0] if node.ca.comment else None
+    said = str(getattr(token, "value", "")).strip().lstrip("#").strip()
+    if said and "\n" not in said:
+        token.value = f"# tuned by omnicert tune (the input's: {said})\n"
     for name in GAIN_NAMES:
         m = gains[name]
         old = node.get(name)
