@@ -64,7 +64,7 @@ def tuned_yaml(original: str, gains: Mapping[str, Sequence[Sequence[str]]]) -> s
     # it now says that they were tuned, and what it said of those.
     token = node.ca.comment[0] if node.ca.comment else None
     said = str(getattr(token, "value", "")).strip().lstrip("#").strip()
-    if said and "\n" not in said:
+    if token is not None and said and "\n" not in said:
         token.value = f"# tuned by omnicert tune (the input's: {said})\n"
     for name in GAIN_NAMES:
         m = gains[name]
