@@ -11,6 +11,7 @@ from omnicert.cli import main
 from support import EXAMPLE
 
 
+@pytest.mark.slow
 def test_check_writes_both_reports_and_a_rerenderable_result(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -161,6 +161,7 @@ def test_least_torque_bound_on_the_paper_case() -> None:
     assert 8.07709 <= bound <= 11.0
 
 
+@pytest.mark.slow
 def test_least_torque_bound_covers_the_simulated_peak_on_another_case() -> None:
     spec = _other_case(limits={"wheel_torque": F(20)})
     r = lmi.analyse(spec)

@@ -149,6 +149,7 @@ def test_figures_are_deterministic(example_doc, example_figures):
     assert [f.svg for f in again] == [f.svg for f in example_figures]
 
 
+@pytest.mark.slow
 def test_drawing_leaves_no_global_matplotlib_state(example_doc):
     # rcParams are restored, and pyplot (with its global figure manager) is never imported.
     import subprocess

@@ -122,6 +122,7 @@ def test_source_date_epoch_sets_the_date(example_doc, monkeypatch, fast_figures)
 # ---- a refuted case ------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_refuted_pdf_and_html(refuted_doc, rendered):
     text, pages = pdf_text(rendered("refuted", "pdf"))
     assert pages == REFUTED_PAGES
