@@ -130,6 +130,8 @@ def _solve(
         prob.lmi(-MARGIN * I4, [(P[k], 0.5 * I4, I4)])
         prob.lmi(-MARGIN * I4, [(Y[k], 0.5 * I4, I4)])
         prob.lmi(np.zeros((1, 1)), [(mu[k], 0.5 * one, one)])
+        # 0 ≤ μ_k ≤ α(1 − 10⁻⁶): a relative 10⁻⁶ of room below α for the rounding of μ_k
+        # (_MU_BUMP raises it by 10⁻⁷) before the exact proof checks 0 < μ_k ≤ α.
         prob.lmi(np.array([[alpha * (1 - 1e-6)]]), [(mu[k], -0.5 * one, one)])
         v0 = np.array(chord_points[k])
         v1 = np.array(chord_points[k1])
